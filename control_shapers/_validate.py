@@ -1,0 +1,105 @@
+"""Argument checks shared by the modules (one wording for every error)."""
+
+import numbers
+
+import numpy as np
+
+import control as ct
+
+
+def check_kwargs(kwargs):
+    """Raise the python-control error for unknown keywords."""
+    if kwargs:
+        raise TypeError("unrecognized keyword(s): " + ", ".join(sorted(kwargs)))
+
+
+def real_scalar(value, name):
+    """Return `value` as a finite float, else raise naming `name`."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+            value, (numbers.Real, np.ndarray)):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
+    value = np.asarray(value, dtype=float)
+    if value.ndim != 0:
+        raise ValueError(f"{name} must be a scalar, got shape {value.shape}")
+    value = float(value)
+    if not np.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value}")
+    return value
+
+
+def positive(value, name):
+    """A finite float > 0."""
+    value = real_scalar(value, name)
+    if value <= 0:
+        raise ValueError(f"{name} must be > 0, got {value}")
+    return value
+
+
+def nonnegative(value, name):
+    """A finite float >= 0."""
+    value = real_scalar(value, name)
+    if value < 0:
+        raise ValueError(f"{name} must be >= 0, got {value}")
+    return value
+
+
+def natural_frequency(wn, Hz=False, name="wn"):
+    """Undamped natural frequency in rad/s from `wn` (in Hz if `Hz`)."""
+    wn = positive(wn, name)
+    return 2 * np.pi * wn if Hz else wn
+
+
+def damping_ratio(zeta, name="zeta", upper=1.0):
+    """A damping ratio in [0, upper)."""
+    zeta = real_scalar(zeta, name)
+    if not 0 <= zeta < upper:
+        raise ValueError(f"{name} must be in [0, {upper:g}), got {zeta}")
+    return zeta
+
+
+def tolerance(vtol, name="vtol"):
+    """A residual-vibration tolerance in (0, 1)."""
+    vtol = real_scalar(vtol, name)
+    if not 0 < vtol < 1:
+        raise ValueError(f"{name} must be in (0, 1), got {vtol}")
+    return vtol
+
+
+def count(value, name, minimum=1):
+    """An integer >= `minimum`."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+            value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
+    if value < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {value}")
+    return int(value)
+
+
+def frequency_array(wn, name="wn"):
+    """A float array of finite frequencies > 0 (any shape)."""
+    arr = np.asarray(wn, dtype=float)
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise ValueError(f"{name} must be finite and > 0")
+    return arr
+
+
+def damping_array(zeta, name="zeta"):
+    """A float array of damping ratios in [0, 1) (any shape)."""
+    arr = np.asarray(zeta, dtype=float)
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0) or np.any(arr >= 1):
+        raise ValueError(f"{name} must be in [0, 1)")
+    return arr
+
+
+def statespace(sys, name="sys"):
+    """Convert a SISO/MIMO ``StateSpace`` or SISO ``TransferFunction``."""
+    if isinstance(sys, ct.StateSpace):
+        return sys
+    if isinstance(sys, ct.TransferFunction):
+        if sys.ninputs != 1 or sys.noutputs != 1:
+            raise ct.ControlMIMONotImplemented(
+                f"{name}: MIMO transfer functions are not supported (their "
+                "conversion needs slycot); pass a StateSpace instead")
+        return ct.ss(sys)
+    raise TypeError(f"{name} must be a control.StateSpace or "
+                    f"control.TransferFunction, got {type(sys).__name__}")

@@ -1,0 +1,48 @@
+"""Package defaults, kept in ``control.config.defaults`` under ``shapers.*``.
+
+They are registered when control_shapers is imported, so that
+``ct.set_defaults('shapers', grid=81)`` works as for python-control's own
+modules; :func:`reset_defaults` restores them.
+"""
+
+import control as ct
+
+__all__ = ["reset_defaults"]
+
+_shapers_defaults = {
+    # Tolerable residual vibration ratio of the EI family and SI shapers.
+    "shapers.vtol": 0.05,
+    # Points of the uncertain-parameter grid of the minimax designers.
+    "shapers.grid": 41,
+    # Default bound on a minimax filter's duration, relative to the
+    # duration of its initial guess.
+    "shapers.duration_factor": 1.2,
+    # Points per parameter of the fine grid that checks a design's
+    # worst case over the whole box.
+    "shapers.check_grid": 2001,
+    # Samples per shortest period in shaped_response's default time grid.
+    "shapers.samples_per_period": 50,
+}
+
+
+def reset_defaults():
+    """Restore the ``shapers.*`` entries of ``ct.config.defaults``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> import control_shapers as cs
+    >>> ct.set_defaults('shapers', grid=81)
+    >>> cs.reset_defaults()
+    >>> ct.config.defaults['shapers.grid']
+    41
+    """
+    ct.config.defaults.update(_shapers_defaults)
+
+
+def get(key, value=None):
+    """`value` if given, else the default ``shapers.<key>``."""
+    return ct.config.defaults["shapers." + key] if value is None else value
+
+
+reset_defaults()

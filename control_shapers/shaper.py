@@ -1,0 +1,499 @@
+"""The impulse sequence: the one value type every other module builds on.
+
+A shaper (time-delay filter) is the transfer function
+
+    H(s) = sum_i A_i exp(-s T_i),
+
+an impulse sequence with amplitudes ``A_i`` and times ``T_i`` in seconds.
+It is not a python-control LTI system (python-control has no exact
+delays); it converts to one with :meth:`Shaper.to_frd` (exact frequency
+response) and :meth:`Shaper.to_tf` (discrete FIR filter).
+"""
+
+import warnings
+
+import numpy as np
+from scipy.optimize import brentq
+
+import control as ct
+
+from . import _validate
+from .exceptions import RoundingWarning
+
+__all__ = ["Shaper"]
+
+# Impulses closer than this (relative to the duration, or absolute below
+# one second) are one impulse: cascades produce equal times up to rounding.
+_MERGE_RTOL = 1e-12
+# Slack on ``V <= vtol`` so that shapers defined by ``V(wn) = vtol`` (EI)
+# count their design point as inside their band.
+_VTOL_SLACK = 1e-9
+
+
+def _merge(amplitudes, times):
+    """Sort by time and sum the amplitudes of (nearly) equal times."""
+    order = np.argsort(times, kind="stable")
+    times = times[order]
+    amplitudes = amplitudes[order]
+    if times.size > 1:
+        tol = _MERGE_RTOL * max(1.0, times[-1])
+        new_group = np.concatenate(([True], np.diff(times) > tol))
+        starts = np.flatnonzero(new_group)
+        amplitudes = np.add.reduceat(amplitudes, starts)
+        times = times[starts]
+    return amplitudes, times
+
+
+class Shaper:
+    """Impulse sequence (time-delay filter) ``sum_i A_i exp(-s T_i)``.
+
+    Parameters
+    ----------
+    amplitudes : array_like
+        Impulse amplitudes ``A_i`` (dimensionless), finite.
+    times : array_like
+        Impulse times ``T_i`` in seconds, finite and >= 0, same length as
+        `amplitudes`.  They are sorted, and impulses at equal times are
+        merged (their amplitudes summed).
+    name : str, optional
+        Name used in printouts and plot legends.
+
+    Attributes
+    ----------
+    amplitudes : ndarray
+        Read-only amplitudes, sorted by time.
+    times : ndarray
+        Read-only impulse times in seconds, increasing.
+    name : str or None
+        The shaper's name.
+
+    Notes
+    -----
+    A step through the shaper is the staircase command
+    ``u(t) = sum_i A_i H(t - T_i)``.  Shapers are immutable; ``a * b``
+    cascades two shapers (convolution of the impulse sequences) and
+    ``c * a`` scales the amplitudes by a number ``c``.  Equality
+    (``==``) compares amplitudes and times within the tolerances of
+    :meth:`allclose`.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> zv = cs.Shaper([0.5, 0.5], [0.0, 1.0], name='half-half')
+    >>> zv.duration
+    1.0
+    >>> (zv * zv).amplitudes
+    array([0.25, 0.5 , 0.25])
+    """
+
+    def __init__(self, amplitudes, times, *, name=None):
+        amplitudes = self._as_vector(amplitudes, "amplitudes")
+        times = self._as_vector(times, "times")
+        if amplitudes.shape != times.shape:
+            raise ValueError(
+                f"amplitudes and times must have the same length, got "
+                f"{amplitudes.size} and {times.size}")
+        if np.any(times < 0):
+            raise ValueError("times must be >= 0")
+        if name is not None and not isinstance(name, str):
+            raise TypeError(f"name must be a string, got {type(name).__name__}")
+        amplitudes, times = _merge(amplitudes, times)
+        amplitudes.setflags(write=False)
+        times.setflags(write=False)
+        self._amplitudes = amplitudes
+        self._times = times
+        self._name = name
+
+    @staticmethod
+    def _as_vector(values, argname):
+        try:
+            arr = np.array(values, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise TypeError(f"{argname} must be an array of real numbers")
+        if np.asarray(values).ndim > 1:
+            raise ValueError(f"{argname} must be one-dimensional")
+        if arr.size < 1:
+            raise ValueError(f"{argname} must hold at least one impulse")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{argname} must be finite")
+        return arr
+
+    # -- data ------------------------------------------------------------
+    @property
+    def amplitudes(self):
+        """Impulse amplitudes (read-only array)."""
+        return self._amplitudes
+
+    @property
+    def times(self):
+        """Impulse times in seconds (read-only array, increasing)."""
+        return self._times
+
+    @property
+    def name(self):
+        """Name of the shaper (str or None)."""
+        return self._name
+
+    @property
+    def duration(self):
+        """Time of the last impulse in seconds (the delay the shaper adds)."""
+        return float(self._times[-1])
+
+    def __len__(self):
+        return self._amplitudes.size
+
+    def __iter__(self):
+        """Iterate over ``(amplitude, time)`` pairs."""
+        return iter(zip(self._amplitudes.tolist(), self._times.tolist()))
+
+    def with_name(self, name):
+        """Return the same impulse sequence under another name."""
+        return Shaper(self._amplitudes, self._times, name=name)
+
+    def __repr__(self):
+        amps = np.array2string(self._amplitudes, precision=6, separator=", ")
+        times = np.array2string(self._times, precision=6, separator=", ")
+        name = f", name={self._name!r}" if self._name is not None else ""
+        return f"Shaper({amps}, {times}{name})"
+
+    def __str__(self):
+        title = self._name or "Shaper"
+        lines = [f"{title}: {len(self)} impulse(s), duration "
+                 f"{self.duration:.6g} s",
+                 f"{'i':>3}  {'time [s]':>12}  {'amplitude':>12}"]
+        for i, (amp, time) in enumerate(self):
+            lines.append(f"{i:>3}  {time:>12.6f}  {amp:>12.6f}")
+        return "\n".join(lines)
+
+    # -- comparison and algebra --------------------------------------------
+    def allclose(self, other, rtol=1e-9, atol=1e-12):
+        """True if `other` has the same impulses within tolerance.
+
+        Parameters
+        ----------
+        other : Shaper
+        rtol, atol : float
+            Relative and absolute tolerances of :func:`numpy.allclose`,
+            applied to amplitudes and to times (seconds).
+        """
+        if not isinstance(other, Shaper):
+            return False
+        return (len(self) == len(other)
+                and np.allclose(self._amplitudes, other._amplitudes,
+                                rtol=rtol, atol=atol)
+                and np.allclose(self._times, other._times,
+                                rtol=rtol, atol=atol))
+
+    def __eq__(self, other):
+        if not isinstance(other, Shaper):
+            return NotImplemented
+        return self.allclose(other)
+
+    __hash__ = None
+
+    def __mul__(self, other):
+        if isinstance(other, Shaper):
+            amps = np.multiply.outer(self._amplitudes, other._amplitudes)
+            times = np.add.outer(self._times, other._times)
+            names = [n for n in (self._name, other._name) if n]
+            name = "*".join(names) if len(names) == 2 else None
+            return Shaper(amps.ravel(), times.ravel(), name=name)
+        if np.isscalar(other) and np.isrealobj(other):
+            return Shaper(float(other) * self._amplitudes, self._times,
+                          name=self._name)
+        return NotImplemented
+
+    def __rmul__(self, other):
+        # Cascades commute, so only scaling by a number lands here.
+        return self.__mul__(other)
+
+    def __pow__(self, n):
+        """``shaper ** n`` cascades `n` copies (``n >= 1``)."""
+        n = _validate.count(n, "n", minimum=1)
+        result = self
+        for _ in range(n - 1):
+            result = result * self
+        name = f"({self._name})^{n}" if self._name and n > 1 else self._name
+        return result.with_name(name)
+
+    def normalized(self):
+        """Return the shaper with amplitudes scaled to sum to 1.
+
+        Raises
+        ------
+        ValueError
+            If the amplitudes sum to zero.
+        """
+        total = self._amplitudes.sum()
+        if abs(total) <= 1e-15 * np.abs(self._amplitudes).sum():
+            raise ValueError("amplitudes sum to zero; cannot normalize")
+        return Shaper(self._amplitudes / total, self._times, name=self._name)
+
+    # -- frequency domain --------------------------------------------------
+    def __call__(self, s):
+        """Evaluate ``H(s) = sum_i A_i exp(-s T_i)`` at complex `s`.
+
+        Parameters
+        ----------
+        s : complex or array_like
+            Laplace variable in rad/s (any shape).
+
+        Returns
+        -------
+        complex or ndarray
+            ``H(s)`` with the shape of `s`.
+        """
+        s = np.asarray(s, dtype=complex)
+        value = np.exp(-s[..., np.newaxis] * self._times) @ self._amplitudes
+        return value[()] if value.ndim == 0 else value
+
+    def to_frd(self, omega, *, name=None):
+        """Exact frequency response as a ``ct.FrequencyResponseData``.
+
+        Parameters
+        ----------
+        omega : array_like
+            Frequencies in rad/s (> 0).
+        name : str, optional
+            System name; defaults to the shaper's name.
+
+        Returns
+        -------
+        control.FrequencyResponseData
+            The response ``H(j omega)``.
+        """
+        omega = _validate.frequency_array(omega, "omega").reshape(-1)
+        response = self(1j * omega)
+        kwargs = {"name": name or self._name} if (name or self._name) else {}
+        return ct.frd(response, omega, **kwargs)
+
+    def to_tf(self, dt, *, rounding=None, name=None):
+        """Discrete FIR transfer function of the shaper at sample time `dt`.
+
+        ``H(z) = sum_i A_i z^{-k_i}`` with ``k_i = T_i / dt``.
+
+        Parameters
+        ----------
+        dt : float
+            Sample time in seconds (> 0).
+        rounding : {None, 'nearest'}, optional
+            With None (default) every impulse time must be a multiple of
+            `dt` (to 1e-9 of a sample), else ``ValueError``.  With
+            ``'nearest'`` off-grid times are rounded to the nearest sample
+            and a :class:`RoundingWarning` is issued; see
+            :meth:`digitize` for a rounding that keeps zero vibration.
+        name : str, optional
+            System name; defaults to the shaper's name.
+
+        Returns
+        -------
+        control.TransferFunction
+            Discrete-time SISO FIR filter with sample time `dt`.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> H = cs.Shaper([0.5, 0.5], [0.0, 0.3]).to_tf(0.1)
+        >>> H.dt
+        0.1
+        """
+        dt = _validate.positive(dt, "dt")
+        steps = self._sample_indices(dt, rounding)
+        num = np.zeros(steps[-1] + 1)
+        np.add.at(num, steps, self._amplitudes)
+        den = np.zeros(steps[-1] + 1)
+        den[0] = 1.0
+        kwargs = {"name": name or self._name} if (name or self._name) else {}
+        return ct.tf(num, den, dt, **kwargs)
+
+    def _sample_indices(self, dt, rounding):
+        """Sample index of every impulse, checked or rounded per `rounding`."""
+        if rounding not in (None, "nearest"):
+            raise ValueError(
+                f"rounding must be None or 'nearest', got {rounding!r}")
+        exact = self._times / dt
+        steps = np.rint(exact).astype(int)
+        off = np.abs(exact - steps) > 1e-9 * np.maximum(1.0, exact)
+        if np.any(off):
+            if rounding is None:
+                raise ValueError(
+                    f"impulse times {self._times[off]} are not multiples of "
+                    f"dt={dt}; pass rounding='nearest' or use digitize()")
+            warnings.warn(
+                f"{np.count_nonzero(off)} impulse time(s) rounded to the "
+                f"nearest multiple of dt={dt}", RoundingWarning, stacklevel=3)
+        return steps
+
+    # -- time domain -------------------------------------------------------
+    def shape(self, timepts, inputs=1.0):
+        """Shape a sampled command by discrete convolution.
+
+        ``y(t) = sum_i A_i u(t - T_i)``, with the command taken as zero
+        before ``timepts[0]`` and linearly interpolated between samples
+        where an impulse time is not a multiple of the sample time (the
+        result is exact when every impulse time lies on the grid).
+
+        Parameters
+        ----------
+        timepts : array_like
+            Uniform, increasing time grid in seconds.
+        inputs : float or array_like
+            The command: a number (a constant command from
+            ``timepts[0]`` on, i.e. a step) or an array whose last axis
+            has ``len(timepts)`` samples (several channels allowed).
+
+        Returns
+        -------
+        ndarray
+            The shaped command, same shape as `inputs` broadcast to the
+            grid.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import control_shapers as cs
+        >>> t = np.arange(5) * 0.5
+        >>> cs.Shaper([0.5, 0.5], [0.0, 1.0]).shape(t, 1.0)
+        array([0.5, 0.5, 1. , 1. , 1. ])
+        """
+        timepts = np.asarray(timepts, dtype=float)
+        if timepts.ndim != 1 or timepts.size < 2:
+            raise ValueError("timepts must be a 1-D array of >= 2 points")
+        dt = np.diff(timepts)
+        if np.any(dt <= 0) or not np.allclose(dt, dt[0], rtol=1e-9, atol=0):
+            raise ValueError("timepts must be uniformly spaced and increasing")
+        dt = dt[0]
+        inputs = np.asarray(inputs, dtype=float)
+        if inputs.ndim == 0:
+            inputs = np.full(timepts.shape, float(inputs))
+        if inputs.shape[-1] != timepts.size:
+            raise ct.ControlDimension(
+                f"inputs has {inputs.shape[-1]} samples along its last axis, "
+                f"timepts has {timepts.size}")
+        n = timepts.size
+        padded = np.concatenate(
+            [np.zeros(inputs.shape[:-1] + (1,)), inputs], axis=-1)
+        out = np.zeros_like(inputs)
+        index = np.arange(n)
+        for amp, delay in self:
+            shift = delay / dt
+            whole = np.floor(shift + 1e-9)
+            frac = max(shift - whole, 0.0)
+            # Sample k of the delayed command: u((k - shift) dt), with
+            # padded[0] = 0 standing for the rest before the start.
+            src = index - int(whole) + 1
+            lo = np.clip(src, 0, n)
+            hi = np.clip(src - 1, 0, n)
+            out += amp * ((1 - frac) * padded[..., lo] + frac * padded[..., hi])
+        return out
+
+    # -- classic residual vibration ---------------------------------------
+    def residual_vibration(self, wn, zeta=0.0, *, Hz=False):
+        """Classic residual vibration ratio of a second-order mode.
+
+        For a unit step (or impulse) through the shaper into the mode
+        ``wn**2 / (s**2 + 2 zeta wn s + wn**2)``, the amplitude of the
+        vibration left after the last impulse relative to that of the
+        unshaped command:
+
+        ``V = exp(-zeta wn T_n) sqrt(C**2 + S**2)``, with
+        ``C = sum_i A_i exp(zeta wn T_i) cos(wd T_i)``,
+        ``S = sum_i A_i exp(zeta wn T_i) sin(wd T_i)`` and the damped
+        frequency ``wd = wn sqrt(1 - zeta**2)``.
+
+        Parameters
+        ----------
+        wn : float or array_like
+            Undamped natural frequency of the mode, rad/s (Hz if `Hz`).
+        zeta : float or array_like
+            Damping ratio in [0, 1); broadcasts against `wn`.
+        Hz : bool
+            If True, `wn` is in hertz.
+
+        Returns
+        -------
+        float or ndarray
+            ``V`` as a ratio (1.0 = 100 %), broadcast shape of `wn` and
+            `zeta`.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> zv = cs.ZV(1.0)
+        >>> round(zv.residual_vibration(1.0), 12)
+        0.0
+        """
+        wn = _validate.frequency_array(wn, "wn")
+        zeta = _validate.damping_array(zeta, "zeta")
+        if Hz:
+            wn = 2 * np.pi * wn
+        wn, zeta = np.broadcast_arrays(wn, zeta)
+        sigma = (zeta * wn)[..., np.newaxis]
+        wd = (wn * np.sqrt(1 - zeta ** 2))[..., np.newaxis]
+        # exp(-zeta wn (T_n - T_i)) keeps the exponent <= 0 (no overflow).
+        decay = self._amplitudes * np.exp(-sigma * (self.duration - self._times))
+        phase = wd * self._times
+        value = np.hypot(np.sum(decay * np.cos(phase), axis=-1),
+                         np.sum(decay * np.sin(phase), axis=-1))
+        return value[()] if value.ndim == 0 else value
+
+    def insensitivity(self, wn, zeta=0.0, vtol=0.05, *, Hz=False):
+        """Frequency band around `wn` where the residual vibration <= vtol.
+
+        The band is the connected interval containing `wn` on which
+        :meth:`residual_vibration` stays at or below `vtol`; its edges are
+        found by a scan followed by Brent's method to 1e-10 relative.
+
+        Parameters
+        ----------
+        wn : float
+            Undamped natural frequency the band is centred on, rad/s (Hz
+            if `Hz`); the residual vibration at `wn` must be <= `vtol`.
+        zeta : float
+            Damping ratio of the mode, in [0, 1).
+        vtol : float
+            Tolerable residual vibration ratio, in (0, 1).
+        Hz : bool
+            If True, `wn` is given in hertz and the band is returned in
+            hertz.
+
+        Returns
+        -------
+        low, high : float
+            Band edges (undamped natural frequencies, rad/s or Hz);
+            ``high`` is ``inf`` if no crossing is found below ``100 wn``.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> low, high = cs.ZV(1.0).insensitivity(1.0)
+        >>> round(high - low, 4)
+        0.0638
+        """
+        wn = _validate.natural_frequency(wn, Hz)
+        zeta = _validate.damping_ratio(zeta)
+        vtol = _validate.tolerance(vtol)
+        limit = vtol * (1 + _VTOL_SLACK)
+
+        def excess(w):
+            return self.residual_vibration(w, zeta) - limit
+
+        if excess(wn) > 0:
+            raise ValueError(
+                f"the residual vibration at wn={wn:g} rad/s is "
+                f"{self.residual_vibration(wn, zeta):.4g} > vtol={vtol:g}")
+        edges = []
+        for end in (wn * 1e-3, wn * 100.0):
+            # A geometric scan fine enough not to step over a hump.
+            grid = np.geomspace(wn, end, 4001)
+            values = excess(grid)
+            above = np.flatnonzero(values > 0)
+            if above.size == 0:
+                edges.append(np.inf if end > wn else 0.0)
+                continue
+            k = above[0]
+            edges.append(brentq(excess, grid[k - 1], grid[k],
+                                xtol=1e-14 * wn, rtol=1e-12))
+        low, high = edges
+        scale = 1 / (2 * np.pi) if Hz else 1.0
+        return low * scale, high * scale

@@ -1,0 +1,28 @@
+"""Shared test setup: headless plots, deterministic hypothesis."""
+
+import os
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+
+import pytest  # noqa: E402
+from hypothesis import HealthCheck, settings  # noqa: E402
+
+import control_shapers as cs  # noqa: E402
+
+settings.register_profile(
+    "ci", derandomize=True, deadline=None, max_examples=60,
+    suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("ci")
+
+
+@pytest.fixture(autouse=True)
+def _restore_defaults():
+    """Every test starts from the package defaults and closes its figures."""
+    yield
+    cs.reset_defaults()
+    import matplotlib.pyplot as plt
+    plt.close("all")
