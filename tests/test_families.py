@@ -1,0 +1,364 @@
+"""Tests of the shaper families against closed forms and their definitions."""
+
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, strategies as st
+from numpy.testing import assert_allclose
+
+import control as ct
+import control_shapers as cs
+from control_shapers.families import _vibration_phasor
+
+SQRT2 = np.sqrt(2)
+wns = st.floats(0.05, 200.0)
+zetas = st.floats(0.0, 0.95)
+
+
+def damped_half_period_and_ratio(wn, zeta):
+    return (np.pi / (wn * np.sqrt(1 - zeta ** 2)),
+            np.exp(-zeta * np.pi / np.sqrt(1 - zeta ** 2)))
+
+
+# -- pole-cancellation shapers ----------------------------------------------
+
+@pytest.mark.parametrize("zeta", [0.0, 0.1])
+def test_zv_closed_form(zeta):
+    half, K = damped_half_period_and_ratio(2.0, zeta)
+    zv = cs.ZV(2.0, zeta)
+    assert_allclose(zv.amplitudes, [1 / (1 + K), K / (1 + K)], rtol=1e-14)
+    assert_allclose(zv.times, [0, half], rtol=1e-14)
+    assert zv.wn == 2.0 and zv.zeta == zeta and zv.n == 0 and zv.name == "ZV"
+    assert zv.residual_vibration(2.0, zeta) < 1e-14
+
+
+def test_zv_paper_eq39():
+    zv = cs.ZV(1.0, 0.1)
+    assert_allclose(zv.amplitudes, [0.5783, 0.4217], atol=5e-5)
+    assert_allclose(zv.times, [0, 3.1574], atol=5e-5)
+
+
+def test_hz_and_read_only():
+    assert cs.ZV(1.0, Hz=True) == cs.ZV(2 * np.pi)
+    assert cs.ZV(1.0, Hz=True).wn == 2 * np.pi
+    with pytest.raises(AttributeError):
+        cs.ZV(1.0).wn = 2.0
+    with pytest.raises(AttributeError):
+        cs.EI(1.0).vtol = 0.1
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.1])
+@pytest.mark.parametrize("cls, n", [(cs.ZVD, 1), (cs.ZVDD, 2), (cs.ZVDDD, 3)])
+def test_zvd_closed_forms(cls, n, zeta):
+    half, K = damped_half_period_and_ratio(1.5, zeta)
+    binomial = {1: [1, 2, 1], 2: [1, 3, 3, 1], 3: [1, 4, 6, 4, 1]}[n]
+    weights = np.array(binomial) * K ** np.arange(n + 2)
+    shaper = cls(1.5, zeta)
+    assert_allclose(shaper.amplitudes, weights / weights.sum(), rtol=1e-13)
+    assert_allclose(shaper.times, np.arange(n + 2) * half, rtol=1e-13)
+    assert shaper.allclose(cs.ZV(1.5, zeta) ** (n + 1), rtol=1e-12,
+                           atol=1e-12)
+    assert shaper == cs.ZVDn(1.5, zeta, n=n)
+    assert shaper.residual_vibration(1.5, zeta) < 1e-13
+
+
+@given(wns, zetas, st.integers(0, 6))
+def test_zvdn_is_zv_cascade(wn, zeta, n):
+    shaper = cs.ZVDn(wn, zeta, n=n)
+    assert len(shaper) == n + 2
+    assert shaper.allclose(cs.ZV(wn, zeta) ** (n + 1), rtol=1e-12,
+                           atol=1e-12)
+    assert_allclose(shaper.amplitudes.sum(), 1, rtol=1e-14)
+    assert shaper.times[0] == 0
+
+
+@given(wns, zetas)
+def test_zero_vibration_laws(wn, zeta):
+    for shaper in (cs.ZV(wn, zeta), cs.MZV(wn, zeta), cs.ZVD(wn, zeta)):
+        assert shaper.residual_vibration(wn, zeta) < 1e-12
+        assert_allclose(shaper.amplitudes.sum(), 1, rtol=1e-14)
+
+
+def test_zvd_slope_zero_and_bands():
+    # ZVD's residual vibration is flat at wn: a central difference vanishes.
+    h = 1e-4
+    zvd = cs.ZVD(1.0, 0.1)
+    slope = (zvd.residual_vibration(1 + h, 0.1)
+             - zvd.residual_vibration(1 - h, 0.1)) / (2 * h)
+    assert abs(slope) < 1e-6
+    for zeta in (0.0, 0.1):
+        widths = [np.diff(cls(1.0, zeta).insensitivity(1.0, zeta, 0.05))[0]
+                  for cls in (cs.ZV, cs.ZVD, cs.EI, cs.TwoHumpEI,
+                              cs.ThreeHumpEI)]
+        assert np.all(np.diff(widths) > 0), widths
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.1, 0.3, 0.6])
+def test_mzv(zeta):
+    half, _ = damped_half_period_and_ratio(3.0, zeta)
+    K = np.exp(-0.75 * zeta * np.pi / np.sqrt(1 - zeta ** 2))
+    weights = np.array([1 - 1 / SQRT2, SQRT2 - 1, 1 - 1 / SQRT2]) \
+        * K ** np.arange(3)
+    mzv = cs.MZV(3.0, zeta)
+    assert_allclose(mzv.amplitudes, weights / weights.sum(), rtol=1e-14)
+    assert_allclose(mzv.times, [0, 0.75 * half, 1.5 * half], rtol=1e-14)
+    assert mzv.residual_vibration(3.0, zeta) < 1e-14
+    assert mzv.duration < cs.ZVD(3.0, zeta).duration
+
+
+def test_mzv_undamped_values():
+    assert_allclose(cs.MZV(1.0).amplitudes,
+                    [1 - 1 / SQRT2, SQRT2 - 1, 1 - 1 / SQRT2], rtol=1e-14)
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.1])
+def test_time_delay_filter_eqs_1_to_5(zeta):
+    A0 = np.exp(zeta * np.pi / np.sqrt(1 - zeta ** 2))
+    T = np.pi / np.sqrt(1 - zeta ** 2)
+    tdf = cs.TimeDelayFilter(1.0, zeta)
+    assert_allclose(tdf.amplitudes, [A0 / (A0 + 1), 1 / (A0 + 1)],
+                    rtol=1e-14)
+    assert_allclose(tdf.times, [0, T], rtol=1e-14)
+    assert tdf.delay == pytest.approx(T, rel=1e-14)
+    assert tdf.order == 1 and tdf == cs.ZV(1.0, zeta)
+    # Eqs. (3)-(4): the filter zero cancels the pole -zeta wn + j wd.
+    pole = complex(-zeta, np.sqrt(1 - zeta ** 2))
+    assert abs(tdf(pole)) < 1e-14
+
+
+def test_time_delay_filter_paper_eq40():
+    robust = cs.TimeDelayFilter(1.0, 0.1, order=2)
+    # Exact cascade; the paper prints 0.1788, its amplitudes sum to 1.0009.
+    assert_allclose(robust.amplitudes, [0.3344, 0.4877, 0.1778], atol=5e-5)
+    assert_allclose(robust.amplitudes[-1], 0.4217 ** 2, atol=1e-4)
+    assert_allclose(robust.times, [0, 3.1574, 6.3148], atol=5e-5)
+    assert robust == cs.ZVD(1.0, 0.1)
+    cascade = cs.TimeDelayFilter(1.0, 0.1).cascade(3)
+    assert isinstance(cascade, cs.TimeDelayFilter) and cascade.order == 3
+    assert cascade == cs.TimeDelayFilter(1.0, 0.1) ** 3
+    assert robust.cascade(2).order == 4
+    assert robust.delay == pytest.approx(np.pi / np.sqrt(0.99))
+
+
+# -- extra-insensitive family -----------------------------------------------
+
+def ei_undamped(V):
+    return [(1 + V) / 4, (1 - V) / 2, (1 + V) / 4], [0, 0.5, 1]
+
+
+def two_hump_undamped(V):
+    X = (V ** 2 * (np.sqrt(1 - V ** 2) + 1)) ** (1 / 3)
+    A1 = (3 * X ** 2 + 2 * X + 3 * V ** 2) / (16 * X)
+    return [A1, 0.5 - A1, 0.5 - A1, A1], [0, 0.5, 1, 1.5]
+
+
+def three_hump_undamped(V):
+    A1 = (1 + 3 * V + 2 * np.sqrt(2 * V * (V + 1))) / 16
+    A2 = (1 - V) / 4
+    return [A1, A2, 1 - 2 * (A1 + A2), A2, A1], [0, 0.5, 1, 1.5, 2]
+
+
+EI_FAMILY = [(cs.EI, ei_undamped, 1), (cs.TwoHumpEI, two_hump_undamped, 2),
+             (cs.ThreeHumpEI, three_hump_undamped, 3)]
+DAMPINGS = [0.0, 0.05, 0.1, 0.2, 0.3]
+
+
+def max_zeta(cls):
+    return {cs.EI: 0.5, cs.TwoHumpEI: 0.4, cs.ThreeHumpEI: 0.25}[cls]
+
+
+@pytest.mark.parametrize("vtol", [0.01, 0.05, 0.1])
+@pytest.mark.parametrize("cls, closed_form, humps", EI_FAMILY)
+def test_ei_undamped_closed_forms(cls, closed_form, humps, vtol):
+    wn = 4.0
+    amplitudes, periods = closed_form(vtol)
+    shaper = cls(wn, vtol=vtol)
+    assert_allclose(shaper.amplitudes, amplitudes, atol=1e-6)
+    assert_allclose(shaper.times, np.array(periods) * 2 * np.pi / wn,
+                    atol=1e-6)
+    assert len(shaper.hump_frequencies) == humps
+    assert shaper.vtol == vtol and shaper.zeta == 0.0 and shaper.wn == wn
+
+
+def check_defining_conditions(shaper, wn, zeta, vtol):
+    """V <= vtol on the band with humps of vtol where claimed, zeros < 1e-8."""
+    grid = np.linspace(0.3, 2.0, 20001) * wn
+    vibration = shaper.residual_vibration(grid, zeta)
+    low, high = shaper.insensitivity(wn, zeta, vtol)
+    band = (grid >= low) & (grid <= high)
+    assert abs(vibration[band].max() - vtol) < 1e-6
+    assert vibration[band].max() <= vtol * (1 + 1e-9)
+    assert max(shaper.residual_vibration(np.array(shaper.zero_frequencies),
+                                         zeta)) < 1e-8
+    assert_allclose(shaper.residual_vibration(
+        np.array(shaper.hump_frequencies), zeta), vtol, rtol=1e-9)
+    # The grid's local maxima inside the band are the claimed humps.
+    inner = vibration[1:-1]
+    peaks = np.flatnonzero((inner > vibration[:-2]) & (inner > vibration[2:])
+                           & band[1:-1]) + 1
+    step = grid[1] - grid[0]
+    assert_allclose(grid[peaks], shaper.hump_frequencies, atol=2 * step)
+    assert low < min(shaper.zero_frequencies)
+    assert high > max(shaper.zero_frequencies)
+
+
+@pytest.mark.parametrize("zeta", DAMPINGS + [0.4, 0.5])
+@pytest.mark.parametrize("cls, closed_form, humps", EI_FAMILY)
+def test_ei_family_defining_conditions(cls, closed_form, humps, zeta):
+    if zeta > max_zeta(cls):
+        with pytest.raises(ValueError, match=r"zeta must be in \[0, "):
+            cls(2.0, zeta)
+        return
+    wn, vtol = 2.0, 0.05
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", cs.ConvergenceWarning)
+        shaper = cls(wn, zeta, vtol)
+    assert_allclose(shaper.amplitudes.sum(), 1, rtol=1e-14)
+    assert shaper.times[0] == 0 and np.all(shaper.amplitudes > 0)
+    check_defining_conditions(shaper, wn, zeta, vtol)
+    # The phasor the design uses has the modulus residual_vibration returns.
+    w = 1.1 * wn
+    value, _ = _vibration_phasor(shaper.amplitudes, shaper.times, w, zeta)
+    assert_allclose(abs(value), shaper.residual_vibration(w, zeta),
+                    rtol=1e-12)
+
+
+@pytest.mark.parametrize("cls, closed_form, humps", EI_FAMILY)
+def test_ei_family_small_vtol_damped(cls, closed_form, humps):
+    zeta = min(0.2, max_zeta(cls))
+    shaper = cls(1.0, zeta, vtol=0.01)
+    check_defining_conditions(shaper, 1.0, zeta, 0.01)
+
+
+def test_ei_design_point_and_symmetry_breaking():
+    ei = cs.EI(1.0, 0.1)
+    assert ei.hump_frequencies == (1.0,)
+    assert_allclose(ei.residual_vibration(1.0, 0.1), 0.05, rtol=1e-10)
+    # With damping the optimum is no longer symmetric.
+    assert ei.amplitudes[0] > ei.amplitudes[-1]
+    two = cs.TwoHumpEI(1.0, 0.1)
+    assert 1.0 in two.zero_frequencies
+    assert two.residual_vibration(1.0, 0.1) < 1e-12
+    assert 1.0 in cs.ThreeHumpEI(1.0, 0.1).hump_frequencies
+
+
+def test_vtol_default_from_config():
+    ct.set_defaults("shapers", vtol=0.1)
+    assert cs.EI(1.0).vtol == 0.1
+    cs.reset_defaults()
+    assert cs.EI(1.0).vtol == 0.05
+
+
+def test_ei_nonconvergence_warns():
+    # vtol = 0.2 at zeta = 0.2 is outside the verified range of ThreeHumpEI.
+    with pytest.warns(cs.ConvergenceWarning, match="did not converge"):
+        cs.ThreeHumpEI(1.0, 0.2, vtol=0.2)
+
+
+# -- bad input ---------------------------------------------------------------
+
+ALL_CLASSES = [cs.ZV, cs.ZVD, cs.ZVDD, cs.ZVDDD, cs.ZVDn, cs.MZV,
+               cs.TimeDelayFilter, cs.EI, cs.TwoHumpEI, cs.ThreeHumpEI]
+
+
+@pytest.mark.parametrize("cls", ALL_CLASSES)
+def test_bad_wn_and_zeta(cls):
+    with pytest.raises(ValueError, match="wn must be > 0"):
+        cls(0.0)
+    with pytest.raises(ValueError, match="wn must be > 0"):
+        cls(-1.0, Hz=True)
+    with pytest.raises(ValueError, match="wn must be finite"):
+        cls(np.nan)
+    with pytest.raises(TypeError, match="wn must be a real number"):
+        cls("1")
+    with pytest.raises(ValueError, match=r"zeta must be in \[0, 1\)"):
+        cls(1.0, 1.0)
+    with pytest.raises(ValueError, match=r"zeta must be in \[0, 1\)"):
+        cls(1.0, -0.1)
+    with pytest.raises(ValueError, match="zeta must be finite"):
+        cls(1.0, np.nan)
+    with pytest.raises(TypeError, match="zeta must be a real number"):
+        cls(1.0, None)
+    with pytest.raises(TypeError, match="name must be a string"):
+        cls(1.0, name=3)
+
+
+@pytest.mark.parametrize("cls", [cs.EI, cs.TwoHumpEI, cs.ThreeHumpEI])
+def test_bad_vtol(cls):
+    for bad in (0.0, 1.0, -0.1):
+        with pytest.raises(ValueError, match=r"vtol must be in \(0, 1\)"):
+            cls(1.0, vtol=bad)
+    with pytest.raises(ValueError, match="vtol must be finite"):
+        cls(1.0, vtol=np.nan)
+    with pytest.raises(TypeError, match="vtol must be a real number"):
+        cls(1.0, vtol="0.05")
+
+
+def test_bad_counts():
+    with pytest.raises(ValueError, match="n must be >= 0"):
+        cs.ZVDn(1.0, n=-1)
+    with pytest.raises(TypeError, match="n must be an integer"):
+        cs.ZVDn(1.0, n=1.5)
+    with pytest.raises(ValueError, match="order must be >= 1"):
+        cs.TimeDelayFilter(1.0, order=0)
+    with pytest.raises(TypeError, match="order must be an integer"):
+        cs.TimeDelayFilter(1.0, order=2.0)
+    with pytest.raises(ValueError, match="n must be >= 1"):
+        cs.TimeDelayFilter(1.0).cascade(0)
+
+
+# -- from_plant --------------------------------------------------------------
+
+def two_mode_plant():
+    slow = ct.tf([1], [1, 2 * 0.1 * 1.0, 1.0])
+    fast = ct.tf([9], [1, 2 * 0.05 * 3.0, 9.0])
+    return ct.ss(slow * fast)
+
+
+def test_from_plant_modes():
+    plant = two_mode_plant()
+    slow = cs.from_plant(plant)
+    assert_allclose([slow.wn, slow.zeta], [1.0, 0.1], rtol=1e-9)
+    assert isinstance(slow, cs.ZV)
+    fast = cs.from_plant(plant, cs.ZVD, mode=1)
+    assert isinstance(fast, cs.ZVD)
+    assert_allclose([fast.wn, fast.zeta], [3.0, 0.05], rtol=1e-9)
+    ei = cs.EI.from_plant(plant, mode=1, vtol=0.1)
+    assert isinstance(ei, cs.EI) and ei.vtol == 0.1
+    assert cs.ZVDn.from_plant(plant, n=2) == cs.ZVDD(1.0, 0.1)
+
+
+def test_from_plant_transfer_function_undamped_and_repeated():
+    undamped = ct.tf([4], [1, 0, 4])
+    zv = cs.ZV.from_plant(undamped)
+    assert zv.wn == pytest.approx(2.0) and zv.zeta == 0.0
+    # A repeated pole pair (and a real pole) is one mode.
+    mode = ct.tf([1], [1, 0.2, 1])
+    repeated = mode * mode * ct.tf(1, [1, 5])
+    assert len(cs.families._underdamped_modes(repeated)) == 1
+    assert cs.from_plant(repeated).wn == pytest.approx(1.0, rel=1e-6)
+
+
+def test_from_plant_discrete():
+    plant = ct.c2d(ct.tf([1], [1, 0.2, 1]), 0.1)
+    zv = cs.from_plant(plant)
+    assert_allclose([zv.wn, zv.zeta], [1.0, 0.1], rtol=1e-9)
+
+
+def test_from_plant_errors():
+    with pytest.raises(ValueError, match="sys has no underdamped mode"):
+        cs.from_plant(ct.tf([1], [1, 3, 2]))
+    with pytest.raises(ValueError, match=r"mode must be in \[0, 1\]"):
+        cs.from_plant(two_mode_plant(), mode=2)
+    with pytest.raises(ValueError, match="mode must be >= 0"):
+        cs.from_plant(two_mode_plant(), mode=-1)
+    with pytest.raises(TypeError, match="mode must be an integer"):
+        cs.from_plant(two_mode_plant(), mode=0.0)
+    with pytest.raises(TypeError, match="sys must be a control.StateSpace"):
+        cs.from_plant([1, 0.2, 1])
+    with pytest.raises(TypeError, match="unrecognized keyword"):
+        cs.from_plant(two_mode_plant(), Hz=True)
+    mimo = ct.tf([[[1], [1]]], [[[1, 0.2, 1], [1, 0.1, 4]]])
+    with pytest.raises(ct.ControlMIMONotImplemented, match="StateSpace"):
+        cs.from_plant(mimo)
