@@ -1,0 +1,485 @@
+"""Plots of shapers and shaped responses, returning ``ct.ControlPlot``.
+
+Drawing only: the numbers come from :class:`~control_shapers.Shaper`
+(:meth:`~control_shapers.Shaper.residual_vibration`) and
+:func:`~control_shapers.shaped_response`.  The functions follow
+python-control's plotting conventions: ``name_plot(data, *fmt, ax=None,
+label=None, title=None, legend_loc=None, **kwargs)``, axis labels with
+units, legend labels from object names, a default figure title (suptitle)
+that ``title=False`` suppresses, fonts from
+``ct.config.defaults['ctrlplot.rcParams']`` (or ``rcParams=``), and a
+``ct.ControlPlot`` result whose ``lines`` is an array (one entry per
+axes) of lists of ``matplotlib.lines.Line2D``.
+
+Without `ax`, a function draws into the current figure if it has the
+number of axes it needs (so that successive calls overlay, as in
+python-control), into a new figure otherwise.  Extra keyword arguments go
+to ``matplotlib.axes.Axes.plot``.
+"""
+
+from os.path import commonprefix
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+import control as ct
+
+from . import _validate
+from .shaper import Shaper
+
+__all__ = ["impulse_plot", "residual_vibration_plot", "response_plot"]
+
+_OMEGA_LIMITS = (0.25, 2.0)     # default frequency range, times wn
+_OMEGA_NUM = 500                # default number of frequencies
+# Keywords of impulse_plot that style the stems only (the markers get
+# their own line style and the stems' color).
+_LINE_ONLY = {"linestyle", "ls", "color", "c", "marker", "drawstyle", "ds",
+              "dashes", "linewidth", "lw"}
+
+
+# -- helpers (public python-control and matplotlib API only) ------------------
+def _rc(rcParams):
+    return ct.config.defaults["ctrlplot.rcParams"] if rcParams is None \
+        else rcParams
+
+
+def _get_axes(ax, shape, sharex=False):
+    """(figure, 2-D array of axes, created) for the `ax` keyword."""
+    nrows, ncols = shape
+    if ax is None:
+        fig = plt.gcf()
+        existing = fig.get_axes()
+        if len(existing) == nrows * ncols:
+            return fig, np.asarray(existing, dtype=object).reshape(shape), False
+        if existing:
+            fig = plt.figure()
+        axs = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False)
+        fig.set_layout_engine("tight")
+        return fig, np.asarray(axs, dtype=object), True
+    axs = np.atleast_1d(np.asarray(ax, dtype=object))
+    if axs.size != nrows * ncols:
+        raise ValueError(
+            f"ax must hold {nrows * ncols} axes (shape {shape}), got "
+            f"{axs.size}")
+    return axs.flat[0].figure, axs.reshape(shape), False
+
+
+def _as_list(objects, cls, argname):
+    items = list(objects) if isinstance(objects, (list, tuple)) else [objects]
+    if not items:
+        raise ValueError(f"{argname} must not be empty")
+    for item in items:
+        if not isinstance(item, cls):
+            raise TypeError(f"{argname} must be a {cls.__name__} or a list "
+                            f"of them, got {type(item).__name__}")
+    return items
+
+
+def _labels(label, defaults):
+    """One legend label per trace from `label` (None, str or list)."""
+    if label is None:
+        return list(defaults)
+    if isinstance(label, str):
+        label = [label]
+    label = list(label)
+    if len(label) != len(defaults):
+        raise ValueError(f"label must give {len(defaults)} label(s), got "
+                         f"{len(label)}")
+    return [str(item) for item in label]
+
+
+def _legend(ax, legend_loc, default_loc):
+    """Legend of the labelled lines of `ax` (shown if more than one, or if
+    `legend_loc` is given; never if it is False)."""
+    if legend_loc is False:
+        return None
+    handles, names = [], []
+    for line in ax.get_lines():
+        name = line.get_label()
+        if name.startswith("_") or name in names:
+            continue
+        handles.append(line)
+        names.append(name)
+    if not handles or (legend_loc is None and len(handles) < 2):
+        return None
+    return ax.legend(handles, names,
+                     loc=default_loc if legend_loc is None else legend_loc)
+
+
+def _set_title(fig, title, prefix, names, suffix, created, ax):
+    """Set the suptitle: `title` if a string; the default ``prefix + names +
+    suffix`` (merged with an existing default title of the same kind) when
+    no `ax` was given; nothing for ``title=False``."""
+    if title is False:
+        return
+    if title is not None:
+        fig.suptitle(str(title))
+        return
+    if ax is not None:
+        return
+    old = _suptitle_text(fig)
+    if not created and old.startswith(prefix) and old.endswith(suffix):
+        middle = old[len(prefix):len(old) - len(suffix)] if suffix else \
+            old[len(prefix):]
+        merged = [n for n in middle.split(", ") if n]
+        names = merged + [n for n in names if n not in merged]
+    fig.suptitle(prefix + ", ".join(names) + suffix)
+
+
+def _suptitle_text(fig):
+    """Text of the figure's suptitle ('' if none)."""
+    getter = getattr(fig, "get_suptitle", None)     # matplotlib >= 3.8
+    if getter is not None:
+        return getter()
+    text = getattr(fig, "_suptitle", None)
+    return text.get_text() if text is not None else ""
+
+
+def _lines_array(shape):
+    lines = np.empty(shape, dtype=object)
+    for index in np.ndindex(shape):
+        lines[index] = []
+    return lines
+
+
+# -- impulses ----------------------------------------------------------------
+def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
+                 legend_loc=None, rcParams=None, **kwargs):
+    """Stem plot of the impulse sequences of one or more shapers.
+
+    Parameters
+    ----------
+    shapers : Shaper or list of Shaper
+        The shapers; one color each.
+    *fmt : str, optional
+        Matplotlib format string (e.g. ``'r'``) for the stems and markers.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into.  Default: the current figure if it has one axes,
+        else a new figure.
+    label : str or list of str, optional
+        Legend labels, one per shaper.  Default: the shapers' names
+        (``'shaper[k]'`` for unnamed ones).
+    title : str or False, optional
+        Figure title; default "Impulse sequence of <names>" (only when `ax`
+        is not given); False for none.
+    legend_loc : str or int or False, optional
+        Legend location (matplotlib ``loc``).  Default 'upper right', with
+        a legend only for more than one shaper; False suppresses it.
+    rcParams : dict, optional
+        Matplotlib rc parameters; default
+        ``ct.config.defaults['ctrlplot.rcParams']``.
+    **kwargs
+        Passed to ``matplotlib.axes.Axes.plot`` for stems and markers.
+
+    Returns
+    -------
+    control.ControlPlot
+        ``lines[0, 0]`` lists two ``Line2D`` per shaper: the stems (one
+        line with breaks) and the markers (which carry the legend label).
+        The x axis is time in seconds, the y axis the (dimensionless)
+        amplitude.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> cplt = cs.impulse_plot(cs.Shaper([0.5, 0.5], [0, 1.5], name='ZV'))
+    >>> cplt.axes[0, 0].get_xlabel()
+    'Time [s]'
+    """
+    shapers = _as_list(shapers, Shaper, "shapers")
+    names = [s.name or f"shaper[{k}]" for k, s in enumerate(shapers)]
+    labels = _labels(label, names)
+    rc = _rc(rcParams)
+    with plt.rc_context(rc):
+        fig, axs, created = _get_axes(ax, (1, 1))
+        axes = axs[0, 0]
+        lines = _lines_array((1, 1))
+        if not any(line.get_gid() == "impulse_baseline"
+                   for line in axes.get_lines()):
+            axes.axhline(0.0, color="0.4", linewidth=0.8,
+                         label="_nolegend_", gid="impulse_baseline")
+        for shaper, name in zip(shapers, labels):
+            times = np.asarray(shaper.times)
+            amps = np.asarray(shaper.amplitudes)
+            xs = np.column_stack(
+                [times, times, np.full_like(times, np.nan)]).ravel()
+            ys = np.column_stack(
+                [np.zeros_like(amps), amps, np.full_like(amps, np.nan)]).ravel()
+            stem, = axes.plot(xs, ys, *fmt, label="_nolegend_", **kwargs)
+            # Markers in the stems' color, with the marker of fmt/kwargs.
+            marker = stem.get_marker()
+            if marker in ("None", "none", "", " ", None):
+                marker = "o"
+            stem.set_marker("")
+            marks, = axes.plot(
+                times, amps, linestyle="none", marker=marker,
+                color=stem.get_color(), label=name,
+                **{key: value for key, value in kwargs.items()
+                   if key not in _LINE_ONLY})
+            lines[0, 0] += [stem, marks]
+        axes.set_xlabel("Time [s]")
+        axes.set_ylabel("Amplitude")
+        axes.grid(True)
+        legends = np.full((1, 1), None, dtype=object)
+        legends[0, 0] = _legend(axes, legend_loc, "upper right")
+        _set_title(fig, title, "Impulse sequence of ", labels, "", created,
+                   ax)
+    return ct.ControlPlot(lines, axs, fig, legend=legends)
+
+
+# -- residual vibration --------------------------------------------------------
+def residual_vibration_plot(shapers, wn, zeta=0.0, *fmt, omega=None,
+                            omega_limits=None, omega_num=None,
+                            normalized=False, percent=True, vtol=None,
+                            Hz=False, ax=None, label=None, title=None,
+                            legend_loc=None, rcParams=None, **kwargs):
+    """Plot the classic residual vibration ratio against mode frequency.
+
+    Draws ``V(w, zeta)`` of :meth:`Shaper.residual_vibration
+    <control_shapers.Shaper.residual_vibration>` for the mode
+    ``w**2 / (s**2 + 2 zeta w s + w**2)`` over a range of undamped natural
+    frequencies ``w`` at fixed damping ratio `zeta`.
+
+    Parameters
+    ----------
+    shapers : Shaper or list of Shaper
+        The shapers; one line each.
+    wn : float
+        Nominal (modelled) undamped natural frequency in rad/s (Hz if
+        `Hz`); it sets the default range and the scale of the normalized
+        axis.
+    zeta : float
+        Damping ratio of the mode, in [0, 1), for every frequency.
+    *fmt : str, optional
+        Matplotlib format string.
+    omega : array_like, optional
+        Undamped natural frequencies to evaluate, rad/s (Hz if `Hz`).
+    omega_limits : (float, float), optional
+        Range of undamped natural frequencies, rad/s (Hz if `Hz`), default
+        ``(0.25 wn, 2 wn)``; sampled linearly.
+    omega_num : int, optional
+        Number of frequencies in `omega_limits`, default 500.
+    normalized : bool
+        If True, the x axis is the frequency ratio ``w / wn``.
+    percent : bool
+        If True (default), plot ``100 V`` in percent; else the ratio.
+    vtol : float, optional
+        Tolerable vibration ratio in (0, 1); drawn as a dashed horizontal
+        line (not in the legend or in ``lines``).
+    Hz : bool
+        If True, `wn`, `omega` and `omega_limits` are in hertz and so is
+        the x axis.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (see :func:`impulse_plot`).
+    label : str or list of str, optional
+        Legend labels, one per shaper; default the shapers' names.
+    title : str or False, optional
+        Figure title; default "Residual vibration of <names>" plus the
+        damping ratio if > 0 (only when `ax` is not given); False for
+        none.
+    legend_loc : str or int or False, optional
+        Legend location; default 'best', shown for more than one shaper.
+    rcParams : dict, optional
+        Matplotlib rc parameters; default
+        ``ct.config.defaults['ctrlplot.rcParams']``.
+    **kwargs
+        Passed to ``matplotlib.axes.Axes.plot``.
+
+    Returns
+    -------
+    control.ControlPlot
+        ``lines[0, 0]`` lists one ``Line2D`` per shaper.
+
+    Raises
+    ------
+    control.ControlArgument
+        If `omega` is given together with `omega_limits` or `omega_num`.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> zv = cs.Shaper([0.5, 0.5], [0, 3.14159265], name='ZV')
+    >>> cplt = cs.residual_vibration_plot(zv, 1.0, vtol=0.05)
+    >>> cplt.axes[0, 0].get_ylabel()
+    'Residual vibration [%]'
+    """
+    shapers = _as_list(shapers, Shaper, "shapers")
+    wn = _validate.positive(wn, "wn")
+    zeta = _validate.damping_ratio(zeta)
+    if omega is not None:
+        if omega_limits is not None or omega_num is not None:
+            raise ct.ControlArgument(
+                "give either omega or omega_limits/omega_num, not both")
+        omega = _validate.frequency_array(omega, "omega").reshape(-1)
+    else:
+        if omega_limits is None:
+            low, high = _OMEGA_LIMITS[0] * wn, _OMEGA_LIMITS[1] * wn
+        else:
+            try:
+                low, high = (float(x) for x in omega_limits)
+            except (TypeError, ValueError):
+                raise ValueError(
+                    "omega_limits must be a pair (low, high) of frequencies")
+            if not (0 < low < high < np.inf):
+                raise ValueError(
+                    f"omega_limits must satisfy 0 < low < high, got "
+                    f"{omega_limits}")
+        num = _OMEGA_NUM if omega_num is None else _validate.count(
+            omega_num, "omega_num", minimum=2)
+        omega = np.linspace(low, high, num)
+    if vtol is not None:
+        vtol = _validate.tolerance(vtol)
+    names = [s.name or f"shaper[{k}]" for k, s in enumerate(shapers)]
+    labels = _labels(label, names)
+    scale = 100.0 if percent else 1.0
+    x = omega / wn if normalized else omega
+    unit = "Hz" if Hz else "rad/s"
+
+    rc = _rc(rcParams)
+    with plt.rc_context(rc):
+        fig, axs, created = _get_axes(ax, (1, 1))
+        axes = axs[0, 0]
+        lines = _lines_array((1, 1))
+        for shaper, name in zip(shapers, labels):
+            values = scale * shaper.residual_vibration(omega, zeta, Hz=Hz)
+            lines[0, 0] += axes.plot(x, values, *fmt, label=name, **kwargs)
+        if vtol is not None:
+            axes.axhline(scale * vtol, color="k", linestyle="--",
+                         linewidth=0.8, label="_nolegend_", gid="vtol")
+        axes.set_xlabel(r"Normalized frequency $\omega/\omega_n$"
+                        if normalized else
+                        f"Undamped natural frequency [{unit}]")
+        axes.set_ylabel("Residual vibration [%]" if percent
+                        else "Residual vibration ratio")
+        axes.grid(True)
+        legends = np.full((1, 1), None, dtype=object)
+        legends[0, 0] = _legend(axes, legend_loc, "best")
+        suffix = f" (zeta = {zeta:g})" if zeta > 0 else ""
+        _set_title(fig, title, "Residual vibration of ", labels, suffix,
+                   created, ax)
+    return ct.ControlPlot(lines, axs, fig, legend=legends)
+
+
+# -- responses ---------------------------------------------------------------
+def _merge_titles(titles):
+    """python-control's rule: common prefix up to a space, then the
+    distinct remainders joined by commas."""
+    titles = [t for t in titles if t]
+    if not titles:
+        return None
+    merged = titles[0]
+    for title in titles[1:]:
+        common = commonprefix([merged, title])
+        cut = common.rfind(" ")
+        common = common[:cut] if cut > 0 else ""
+        rest = title[len(common):]
+        if rest and not merged.endswith(rest):
+            merged += ("," if common else ";") + rest
+    return merged
+
+
+def response_plot(responses, *fmt, ax=None, label=None, title=None,
+                  legend_loc=None, output=0, input=0, rcParams=None,
+                  **kwargs):
+    """Overlay shaped responses: output above, shaped command below.
+
+    Parameters
+    ----------
+    responses : control.TimeResponseData or list of them
+        Responses, typically of :func:`~control_shapers.shaped_response`
+        for one plant and several shapers.
+    *fmt : str, optional
+        Matplotlib format string for every trace.
+    ax : array of 2 matplotlib.axes.Axes, optional
+        Axes for the output and the command.  Default: the current figure
+        if it has two axes, else a new figure.
+    label : str or list of str, optional
+        Legend labels, one per response.  Default: the shaper's name
+        (attribute ``shaper`` set by ``shaped_response``), else the
+        response's ``sysname``.
+    title : str or False, optional
+        Figure title; default from the responses' titles (e.g. "Shaped
+        response of P with ZV, ZVD"), only when `ax` is not given; False
+        for none.
+    legend_loc : str or int or False, optional
+        Legend location in the output axes; default 'lower right', shown
+        for more than one response.
+    output, input : int or str
+        Output and input (index or label) to draw.
+    rcParams : dict, optional
+        Matplotlib rc parameters; default
+        ``ct.config.defaults['ctrlplot.rcParams']``.
+    **kwargs
+        Passed to ``matplotlib.axes.Axes.plot``.
+
+    Returns
+    -------
+    control.ControlPlot
+        ``lines`` has shape (2, 1): ``lines[0, 0]`` the outputs,
+        ``lines[1, 0]`` the commands (drawn as staircases, held from each
+        sample to the next), one ``Line2D`` per response.  Time in seconds
+        on the shared x axis.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import control as ct
+    >>> import control_shapers as cs
+    >>> plant = ct.tf([1], [1, 0.2, 1], name='P')
+    >>> zv = cs.Shaper([0.5, 0.5], [0, np.pi], name='ZV')
+    >>> cplt = cs.response_plot(cs.shaped_response(plant, zv))
+    >>> cplt.lines.shape
+    (2, 1)
+    """
+    responses = _as_list(responses, ct.TimeResponseData, "responses")
+    names = []
+    for k, resp in enumerate(responses):
+        shaper = getattr(resp, "shaper", None)
+        if isinstance(shaper, Shaper) and shaper.name:
+            names.append(shaper.name)
+        else:
+            names.append(resp.sysname or f"response[{k}]")
+    labels = _labels(label, names)
+
+    from .simulate import _channel
+    rc = _rc(rcParams)
+    with plt.rc_context(rc):
+        fig, axs, created = _get_axes(ax, (2, 1), sharex=True)
+        lines = _lines_array((2, 1))
+        ylabels = [None, None]
+        for resp, name in zip(responses, labels):
+            if resp.ntraces > 1:
+                raise ValueError("responses must hold a single trace each")
+            if resp.u is None:
+                raise ValueError("responses must record their inputs")
+            i = _channel(output, resp.output_labels, "output")
+            j = _channel(input, resp.input_labels, "input")
+            t = np.asarray(resp.t)
+            y = np.asarray(resp.y).reshape(resp.noutputs, -1)[i]
+            u = np.asarray(resp.u).reshape(resp.ninputs, -1)[j]
+            out, = axs[0, 0].plot(t, y, *fmt, label=name, **kwargs)
+            cmd, = axs[1, 0].plot(t, u, *fmt, label=name, **kwargs)
+            cmd.set_color(out.get_color())
+            if "drawstyle" not in kwargs and "ds" not in kwargs:
+                cmd.set_drawstyle("steps-post")
+            lines[0, 0].append(out)
+            lines[1, 0].append(cmd)
+            ylabels = [resp.output_labels[i], resp.input_labels[j]]
+        axs[0, 0].set_ylabel(f"Output {ylabels[0]}")
+        axs[1, 0].set_ylabel(f"Shaped command {ylabels[1]}")
+        axs[1, 0].set_xlabel("Time [s]")
+        for axes in axs[:, 0]:
+            axes.grid(True)
+        legends = np.full((2, 1), None, dtype=object)
+        legends[0, 0] = _legend(axs[0, 0], legend_loc, "lower right")
+        if title is False:
+            pass
+        elif title is not None:
+            fig.suptitle(str(title))
+        elif ax is None:
+            old = None if created else _suptitle_text(fig)
+            merged = _merge_titles(
+                ([old] if old else []) + [r.title for r in responses])
+            if merged:
+                fig.suptitle(merged)
+    return ct.ControlPlot(lines, axs, fig, legend=legends)

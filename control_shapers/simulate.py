@@ -1,0 +1,506 @@
+"""Validation by simulation: shaped commands through ``ct.forced_response``.
+
+:func:`shaped_response` shapes a command with a :class:`~control_shapers.Shaper`
+and simulates a python-control plant, returning the usual
+``ct.TimeResponseData`` (so ``.plot()`` works).  By default it is *exact*
+for the staircase command of a shaped step: the continuous plant is
+zero-order-hold discretised on a grid that contains every impulse time,
+so the samples of the output are the continuous response at those times
+up to rounding.  :func:`measured_residual_vibration` measures the classic
+residual vibration ratio from such a simulation; on a second-order mode it
+reproduces :meth:`Shaper.residual_vibration
+<control_shapers.Shaper.residual_vibration>`.
+
+This module computes; drawing lives in :mod:`control_shapers.plot`.
+"""
+
+import warnings
+
+import numpy as np
+
+import control as ct
+
+from . import _validate, config
+from .exceptions import RoundingWarning
+from .shaper import Shaper
+
+__all__ = ["shaped_response", "measured_residual_vibration"]
+
+# Default time horizon after the last impulse, in periods 2 pi / wn of the
+# slowest mode: at least _TAIL_MIN_PERIODS, else the 2 % settling time
+# 4 / (zeta wn) of the least damped mode, capped at _TAIL_MAX_PERIODS.
+_TAIL_MIN_PERIODS = 5
+_TAIL_MAX_PERIODS = 10
+# When the impulse times share a grid, the default sample time may be made
+# at most this many times finer than the default resolution to land on it.
+_MAX_REFINE = 10
+# Impulse times within this many samples (relative, as Shaper.to_tf) of a
+# grid point are on the grid.
+_GRID_RTOL = 1e-9
+# Relative tolerance on the uniformity of user time grids.
+_UNIFORM_RTOL = 1e-9
+
+_METHODS = ("zoh", "continuous")
+
+
+# -- grid helpers ------------------------------------------------------------
+def _on_grid(times, dt):
+    """True if every time is an integer multiple of `dt` (to _GRID_RTOL)."""
+    steps = np.asarray(times) / dt
+    return bool(np.all(np.abs(steps - np.rint(steps))
+                       <= _GRID_RTOL * np.maximum(1.0, np.abs(steps))))
+
+
+def _common_sample_time(times, dt0):
+    """Largest ``dt <= dt0`` (at most _MAX_REFINE times finer) dividing all
+    `times`, or None.
+
+    Any common grid of the times divides the smallest positive time
+    ``t_ref``, so the candidates ``t_ref / n`` are searched in order of
+    decreasing ``dt``, starting from the first ``n`` with ``t_ref / n <=
+    dt0``.
+    """
+    positive = times[times > 0]
+    if positive.size == 0:
+        return dt0
+    t_ref = positive.min()
+    n_min = max(1, int(np.ceil(t_ref / dt0 * (1 - 1e-12))))
+    ratios = positive / t_ref
+    for start in range(n_min, _MAX_REFINE * n_min + 1, 4096):
+        n = np.arange(start, min(start + 4096, _MAX_REFINE * n_min + 1))
+        steps = np.multiply.outer(n, ratios)
+        ok = np.all(np.abs(steps - np.rint(steps))
+                    <= _GRID_RTOL * np.maximum(1.0, steps), axis=1)
+        if ok.any():
+            return t_ref / n[np.argmax(ok)]
+    return None
+
+
+def _modes(sys):
+    """Undamped natural frequencies (rad/s) and decay rates (1/s) of the
+    non-zero poles of `sys` (continuous equivalents for discrete time)."""
+    poles = np.atleast_1d(sys.poles()).astype(complex)
+    if sys.isdtime(strict=True):
+        dt = 1.0 if sys.dt is True else sys.dt
+        poles = poles[poles != 0]
+        poles = np.log(poles) / dt
+    wn = np.abs(poles)
+    keep = np.isfinite(wn) & (wn > 0)
+    return wn[keep], -poles.real[keep]
+
+
+def _default_timepts(sys, shaper):
+    """Default uniform grid; returns (timepts, on_grid)."""
+    wn, sigma = _modes(sys)
+    samples = config.get("samples_per_period")
+    discrete = sys.isdtime(strict=True)
+    if wn.size:
+        dt0 = 2 * np.pi / wn.max() / samples
+        period = 2 * np.pi / wn.min()
+        settle = 4.0 / sigma.min() if sigma.min() > 0 else np.inf
+        tail = min(max(_TAIL_MIN_PERIODS * period, settle),
+                   _TAIL_MAX_PERIODS * period)
+    elif shaper.duration > 0:
+        dt0 = shaper.duration / samples
+        tail = shaper.duration
+    else:
+        raise ValueError(
+            "cannot choose a default time grid: the plant has no non-zero "
+            "poles and the shaper a zero duration; pass timepts")
+    if discrete:
+        if sys.dt is True:
+            raise ValueError(
+                "the plant has an unspecified sample time (dt=True); "
+                "pass timepts")
+        dt = float(sys.dt)
+        on_grid = _on_grid(shaper.times, dt)
+    else:
+        dt = _common_sample_time(np.asarray(shaper.times), dt0)
+        on_grid = dt is not None
+        if dt is None:
+            dt = dt0
+    t_end = shaper.duration + tail
+    num = int(np.ceil(t_end / dt * (1 - 1e-12))) + 1
+    return np.arange(num) * dt, on_grid
+
+
+def _uniform(timepts):
+    """Validate a user time grid; return (timepts, dt)."""
+    try:
+        timepts = np.asarray(timepts, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("timepts must be an array of real numbers")
+    if timepts.ndim != 1 or timepts.size < 2:
+        raise ValueError("timepts must be a 1-D array of at least 2 times")
+    if not np.all(np.isfinite(timepts)):
+        raise ValueError("timepts must be finite")
+    steps = np.diff(timepts)
+    dt = (timepts[-1] - timepts[0]) / (timepts.size - 1)
+    if np.any(steps <= 0) or not np.allclose(
+            steps, dt, rtol=_UNIFORM_RTOL, atol=0):
+        raise ValueError("timepts must be uniformly spaced and increasing")
+    return timepts, dt
+
+
+def _command(inputs, ninputs, ntimes, transpose, given_timepts):
+    """The unshaped command as an array of shape (ninputs, ntimes) (or
+    (ntimes,) for a single-input plant given a 1-D array)."""
+    try:
+        inputs = np.asarray(inputs, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("inputs must be a number or an array of numbers")
+    if inputs.ndim == 0:
+        if not np.isfinite(inputs):
+            raise ValueError("inputs must be finite")
+        shape = (ntimes,) if ninputs == 1 else (ninputs, ntimes)
+        return np.full(shape, float(inputs))
+    if not given_timepts:
+        raise ct.ControlArgument(
+            "timepts must be given when inputs is an array")
+    if transpose and inputs.ndim == 2:
+        inputs = inputs.T
+    if inputs.ndim == 1 and ninputs == 1:
+        expected = (ntimes,)
+    else:
+        expected = (ninputs, ntimes)
+    if inputs.shape != expected:
+        raise ct.ControlDimension(
+            f"inputs must have shape {expected} (inputs x times), got "
+            f"{inputs.shape}")
+    if not np.all(np.isfinite(inputs)):
+        raise ValueError("inputs must be finite")
+    return inputs
+
+
+# -- public API --------------------------------------------------------------
+def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
+                    initial_state=0, return_x=None, squeeze=None,
+                    transpose=False, **kwargs):
+    """Simulate a plant driven by a shaped command.
+
+    The command `inputs` (a step by default) is shaped by discrete
+    convolution with the impulse sequence (:meth:`Shaper.shape
+    <control_shapers.Shaper.shape>`) and fed to ``ct.forced_response``.
+    Every input of a MIMO plant is shaped by the same shaper.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or control.TransferFunction
+        The plant, continuous or discrete time.  A transfer function must
+        be SISO (it is converted with ``ct.ss``).
+    shaper : Shaper
+        The shaper (impulse times in seconds).
+    timepts : array_like, optional
+        Uniform, increasing time grid in seconds.  The command starts at
+        ``timepts[0]``.  Default: chosen from the plant and the shaper, see
+        Notes.
+    inputs : float or array_like
+        The unshaped command.  A number is a step of that size on every
+        input from ``timepts[0]`` on; an array has shape ``(ntimes,)``
+        (single input) or ``(ninputs, ntimes)`` and then needs `timepts`.
+    method : {'zoh', 'continuous'}
+        'zoh' (default): the continuous plant is discretised with
+        ``ct.sample_system(sys, dt, 'zoh')`` at the grid's sample time
+        ``dt`` and the command is held constant between samples.  A
+        staircase command whose jumps lie on the grid (every impulse time
+        a multiple of ``dt``) is then simulated exactly.  'continuous':
+        ``ct.forced_response`` of the continuous plant, which interpolates
+        the command linearly between samples, so each jump of the
+        staircase becomes a ramp over one sample, an O(dt) error.
+        Discrete-time plants are simulated as they are ('zoh' only).
+    initial_state : float or array_like
+        Initial state of the plant (default rest).  ZOH discretisation
+        keeps the state coordinates.
+    return_x : bool, optional
+        Passed to ``ct.forced_response``: return the states as well.
+    squeeze : bool, optional
+        Passed to ``ct.forced_response``.
+    transpose : bool
+        Passed to ``ct.forced_response``; an `inputs` array is then given
+        as ``(ntimes, ninputs)``.
+
+    Returns
+    -------
+    control.TimeResponseData
+        The forced response; its ``inputs`` hold the shaped command (equal
+        to ``shaper.shape(timepts, command)``).  ``sysname`` is
+        ``'<plant name>, <shaper name>'`` (the plant name alone for an
+        unnamed shaper), so that overlaid ``.plot()`` calls get legends
+        that tell the shapers apart, ``title`` reads "Shaped response of
+        <plant> with <shaper>", and the extra attribute ``shaper`` holds
+        the shaper.
+
+    Raises
+    ------
+    TypeError
+        For an unknown keyword or a `sys` of the wrong type.
+    ValueError
+        For non-uniform `timepts`, an unknown `method`, impulse times off
+        the sample grid of a discrete-time plant.
+    control.ControlMIMONotImplemented
+        For a MIMO transfer function (pass a ``StateSpace``).
+    control.ControlArgument
+        For an `inputs` array without `timepts`.
+    control.ControlDimension
+        For an `inputs` array of the wrong shape.
+
+    Warns
+    -----
+    RoundingWarning
+        With ``method='zoh'`` when an impulse time is not a multiple of the
+        sample time: :meth:`Shaper.shape <control_shapers.Shaper.shape>`
+        then splits that impulse between the two neighbouring samples
+        (linear interpolation of the delayed command), which keeps its
+        amplitude and mean time but is no longer exact.
+
+    Notes
+    -----
+    The default grid starts at 0 and uses the poles of the plant (their
+    undamped natural frequencies ``wn = |p|`` and decay rates
+    ``sigma = -Re p``, continuous-time equivalents ``log(z) / dt`` for a
+    discrete plant):
+
+    * resolution ``dt0 = (2 pi / max wn) / samples_per_period``, the
+      shortest undamped period divided by
+      ``ct.config.defaults['shapers.samples_per_period']`` (50);
+    * sample time: the largest ``dt <= dt0``, at most ten times finer,
+      of which every impulse time is an integer multiple (e.g. ``dt =
+      T_1 / n`` for the smallest positive impulse time ``T_1``); if there
+      is none, ``dt0`` (and the RoundingWarning above).  A discrete plant
+      uses its own sample time.
+    * end: the shaper's duration plus a tail of at least 5 periods
+      ``2 pi / min wn`` of the slowest mode, or the 2 % settling time
+      ``4 / min sigma`` of the least damped mode if longer, capped at 10
+      such periods.
+
+    A plant with only poles at the origin uses the shaper's duration as
+    time scale.  The number of samples grows as the ratio of the fastest
+    to the slowest mode frequency; pass `timepts` for stiff plants.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import control as ct
+    >>> import control_shapers as cs
+    >>> wn, zeta = 1.0, 0.1
+    >>> K = np.exp(-zeta * np.pi / np.sqrt(1 - zeta**2))
+    >>> zv = cs.Shaper(np.array([1, K]) / (1 + K),
+    ...                [0, np.pi / (wn * np.sqrt(1 - zeta**2))], name='ZV')
+    >>> plant = ct.tf([wn**2], [1, 2 * zeta * wn, wn**2], name='mode')
+    >>> resp = cs.shaped_response(plant, zv)
+    >>> resp.sysname
+    'mode, ZV'
+    >>> bool(np.all(np.abs(resp.outputs[resp.time > zv.duration] - 1) < 1e-9))
+    True
+    """
+    _validate.check_kwargs(kwargs)
+    if not isinstance(shaper, Shaper):
+        raise TypeError(
+            f"shaper must be a Shaper, got {type(shaper).__name__}")
+    if method not in _METHODS:
+        raise ValueError(
+            f"method must be 'zoh' or 'continuous', got {method!r}")
+    plant_name = getattr(sys, "name", None)
+    ss = _validate.statespace(sys)
+    plant_name = plant_name or ss.name
+    discrete = ss.isdtime(strict=True)
+    if discrete and method == "continuous":
+        raise ValueError(
+            "method='continuous' needs a continuous-time plant; "
+            "discrete-time plants are simulated as they are")
+
+    user_grid = timepts is not None
+    if not user_grid:
+        timepts, on_grid = _default_timepts(ss, shaper)
+        dt = timepts[1] - timepts[0]
+    else:
+        timepts, dt = _uniform(timepts)
+        if discrete and sys.dt is not True and not np.isclose(
+                dt, ss.dt, rtol=_UNIFORM_RTOL, atol=0):
+            raise ValueError(
+                f"timepts must have the plant's sample time {ss.dt}, "
+                f"got spacing {dt}")
+        on_grid = _on_grid(shaper.times, dt)
+    command = _command(inputs, ss.ninputs, timepts.size, transpose,
+                       given_timepts=user_grid)
+    if not on_grid:
+        off = ~np.isclose(np.asarray(shaper.times) / dt,
+                          np.rint(np.asarray(shaper.times) / dt),
+                          rtol=_GRID_RTOL, atol=_GRID_RTOL)
+        if discrete:
+            raise ValueError(
+                f"impulse times {np.asarray(shaper.times)[off]} s are not "
+                f"multiples of the plant's sample time {dt}; use "
+                "shaper.digitize(dt)")
+        if method == "zoh":
+            warnings.warn(
+                f"impulse times {np.asarray(shaper.times)[off]} s are not "
+                f"multiples of the sample time {dt:.6g} s; those impulses "
+                "are split between neighbouring samples and the ZOH "
+                "response is not exact", RoundingWarning, stacklevel=2)
+
+    shaped = shaper.shape(timepts, command)
+
+    if method == "zoh" and not discrete:
+        target = ct.sample_system(ss, dt, 'zoh', name=plant_name)
+    else:
+        target = ss
+    u = shaped.T if (transpose and shaped.ndim == 2) else shaped
+    options = {"transpose": transpose, "squeeze": squeeze}
+    if return_x is not None:
+        options["return_x"] = return_x
+    # Positional time, inputs and initial state: the keyword names changed
+    # between python-control 0.10.1 and 0.10.2.
+    response = ct.forced_response(target, timepts, u, initial_state,
+                                  **options)
+    if shaper.name:
+        response.sysname = f"{plant_name}, {shaper.name}"
+        response.title = f"Shaped response of {plant_name} with {shaper.name}"
+    else:
+        response.sysname = plant_name
+        response.title = f"Shaped response of {plant_name}"
+    response.shaper = shaper
+    return response
+
+
+def _channel(index, labels, what):
+    """Index of a signal given by position or label."""
+    if isinstance(index, str):
+        if index not in labels:
+            raise ValueError(f"{what} {index!r} not in {list(labels)}")
+        return list(labels).index(index)
+    index = _validate.count(index, what, minimum=0)
+    if index >= len(labels):
+        raise ValueError(
+            f"{what} must be < {len(labels)} (number of {what}s), got {index}")
+    return index
+
+
+def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
+                                output=0, Hz=False):
+    """Residual vibration ratio measured from a simulated step response.
+
+    For the response of a second-order mode ``g wn**2 / (s**2 + 2 zeta wn
+    s + wn**2)`` (any static gain ``g``), from rest, to a shaped step, the
+    output once the command is constant is
+
+    ``y(t) = y_f + exp(-sigma tau) (p cos(wd tau) + q sin(wd tau))``,
+    ``tau = t - t_a``,
+
+    with ``sigma = zeta wn`` and the damped frequency ``wd = wn sqrt(1 -
+    zeta**2)``.  The final value ``y_f`` and ``p``, ``q`` are fitted by
+    linear least squares to all samples from the fit start ``t_a`` on (on
+    exact ZOH samples the fit is exact to rounding).  The vibration
+    amplitude ``hypot(p, q)`` at ``t_a`` is divided by that of the
+    unshaped step to the same final value applied at the end ``T_n`` of
+    the shaped command, at the same time after it,
+    ``|y_f| exp(-sigma (t_a - T_n)) / sqrt(1 - zeta**2)``:
+
+    ``V = hypot(p, q) sqrt(1 - zeta**2) exp(sigma (t_a - T_n)) / |y_f|``.
+
+    This is the classic (Singer-Seering) ratio returned by
+    :meth:`Shaper.residual_vibration
+    <control_shapers.Shaper.residual_vibration>`: the shaped vibration
+    when the command is complete relative to the unshaped vibration when
+    its step is applied.  (Relative to the unshaped step applied at the
+    same time as the shaped command, the ratio is larger by ``exp(sigma
+    T_n)``.)  For a shaper whose amplitudes do not sum to 1, the result is
+    ``residual_vibration / |sum A_i|``.
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        A single-trace response from rest, typically of
+        :func:`shaped_response` with a step command; other poles of the
+        plant that show in `output` spoil the fit.
+    wn : float
+        Undamped natural frequency of the simulated mode, rad/s (Hz if
+        `Hz`).
+    zeta : float
+        Damping ratio of the simulated mode, in [0, 1).
+    after : float, optional
+        Earliest fit start in seconds.  Default and minimum: the end of the
+        shaped command, ``T_n = timepts[0] + shaper.duration`` for a
+        result of :func:`shaped_response` (attribute ``shaper``), else the
+        time from which the recorded inputs stay constant.  The fit starts
+        at the first sample at or after `after` from which the sampled
+        command is constant.
+    output : int or str
+        The output (index or label) to measure.
+    Hz : bool
+        If True, `wn` is in hertz.
+
+    Returns
+    -------
+    float
+        The residual vibration ratio ``V`` (1.0 = 100 %).
+
+    Raises
+    ------
+    ValueError
+        If `after` is before the end of the command, fewer than 4 samples
+        remain, or the output settles at zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import control as ct
+    >>> import control_shapers as cs
+    >>> half = cs.Shaper([0.5, 0.5], [0.0, np.pi])  # ZV for wn=1, zeta=0
+    >>> plant = ct.tf([1.2**2], [1, 0, 1.2**2])      # the mode at 1.2 rad/s
+    >>> resp = cs.shaped_response(plant, half)
+    >>> V = cs.measured_residual_vibration(resp, 1.2)
+    >>> bool(abs(V - half.residual_vibration(1.2)) < 1e-9)
+    True
+    """
+    if not isinstance(response, ct.TimeResponseData):
+        raise TypeError("response must be a control.TimeResponseData, got "
+                        f"{type(response).__name__}")
+    wn = _validate.natural_frequency(wn, Hz)
+    zeta = _validate.damping_ratio(zeta)
+    t = np.asarray(response.t, dtype=float)
+    if response.ntraces > 1:
+        raise ValueError("response must hold a single trace")
+    index = _channel(output, response.output_labels, "output")
+    y = np.asarray(response.y).reshape(response.noutputs, -1)[index]
+
+    # First sample from which the (sampled) command is constant.
+    start = 0
+    if response.u is not None:
+        u = np.asarray(response.u).reshape(response.ninputs, -1)
+        changed = np.flatnonzero(np.any(np.diff(u, axis=-1) != 0, axis=0))
+        if changed.size:
+            start = changed[-1] + 1
+    shaper = getattr(response, "shaper", None)
+    if isinstance(shaper, Shaper):
+        t_end = t[0] + shaper.duration
+    else:
+        t_end = t[start]
+    tol = 1e-9 * max(1.0, abs(t_end))
+    if after is None:
+        after = t_end
+    else:
+        after = _validate.real_scalar(after, "after")
+        if after < t_end - tol:
+            raise ValueError(
+                f"after must be >= the end of the shaped command "
+                f"{t_end:.6g} s, got {after}")
+    first = max(start, int(np.searchsorted(t, after - tol)))
+    if t.size - first < 4:
+        raise ValueError(
+            "fewer than 4 samples after the end of the command; extend "
+            "timepts")
+    tau = t[first:] - t[first]
+    sigma = zeta * wn
+    wd = wn * np.sqrt(1 - zeta ** 2)
+    decay = np.exp(-sigma * tau)
+    basis = np.column_stack(
+        [np.ones_like(tau), decay * np.cos(wd * tau), decay * np.sin(wd * tau)])
+    coef, *_ = np.linalg.lstsq(basis, y[first:], rcond=None)
+    final, p, q = coef
+    if abs(final) <= 1e-12 * max(np.abs(y).max(), 1e-300):
+        raise ValueError("the output settles at zero; the residual "
+                         "vibration ratio needs a step command")
+    ratio = (np.hypot(p, q) * np.sqrt(1 - zeta ** 2)
+             * np.exp(sigma * (t[first] - t_end)) / abs(final))
+    return float(ratio)

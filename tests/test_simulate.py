@@ -1,0 +1,303 @@
+"""Tests of control_shapers.simulate (shaped_response and the measured
+residual vibration).
+
+Shapers are built here from their formulas (not from families.py), and
+python-control is called positionally so that the tests run on 0.10.1 too.
+"""
+
+import numpy as np
+import pytest
+
+import control as ct
+import control_shapers as cs
+from control_shapers.exceptions import RoundingWarning
+
+
+def zv(wn, zeta):
+    wd = wn * np.sqrt(1 - zeta ** 2)
+    K = np.exp(-zeta * np.pi / np.sqrt(1 - zeta ** 2))
+    return cs.Shaper(np.array([1, K]) / (1 + K), [0, np.pi / wd], name="ZV")
+
+
+def zvd(wn, zeta):
+    return (zv(wn, zeta) * zv(wn, zeta)).with_name("ZVD")
+
+
+def ei(wn, V=0.05):
+    T = 2 * np.pi / wn
+    return cs.Shaper([(1 + V) / 4, (1 - V) / 2, (1 + V) / 4], [0, T / 2, T],
+                     name="EI")
+
+
+def mode(wn, zeta, name="mode"):
+    return ct.tf([wn ** 2], [1, 2 * zeta * wn, wn ** 2], name=name)
+
+
+CASES = [(2 * np.pi * 0.7, 0.05), (1.0, 0.1)]
+FAMILIES = {"ZV": zv, "ZVD": zvd, "EI": lambda wn, zeta: ei(wn)}
+
+
+# -- residual vibration agreement ----------------------------------------------
+@pytest.mark.parametrize("wn, zeta", CASES)
+@pytest.mark.parametrize("family", sorted(FAMILIES))
+@pytest.mark.parametrize("ratio", [1.0, 0.8, 1.2])
+def test_measured_matches_residual_vibration(wn, zeta, family, ratio):
+    shaper = FAMILIES[family](wn, zeta)
+    w = ratio * wn                       # the actual mode (off-design too)
+    resp = cs.shaped_response(mode(w, zeta), shaper)
+    measured = cs.measured_residual_vibration(resp, w, zeta)
+    expected = shaper.residual_vibration(w, zeta)
+    if ratio != 1.0 or family == "EI":
+        assert expected > 0.01           # the comparison can fail
+    np.testing.assert_allclose(measured, expected, rtol=0, atol=1e-9)
+
+
+def test_unshaped_step_has_unit_residual_vibration():
+    wn, zeta = 1.0, 0.1
+    resp = cs.shaped_response(mode(wn, zeta), cs.Shaper([1.0], [0.0]))
+    np.testing.assert_allclose(
+        cs.measured_residual_vibration(resp, wn, zeta), 1.0, atol=1e-9)
+
+
+def test_measured_with_static_gain_step_size_and_hz():
+    wn, zeta = 2 * np.pi * 0.7, 0.05
+    shaper = zv(wn, zeta)
+    plant = 3.0 * mode(1.2 * wn, zeta)
+    resp = cs.shaped_response(plant, shaper, None, 2.5)
+    np.testing.assert_allclose(resp.outputs[-1], 7.5, rtol=1e-2)
+    measured = cs.measured_residual_vibration(resp, 0.7 * 1.2, zeta, Hz=True)
+    np.testing.assert_allclose(
+        measured, shaper.residual_vibration(1.2 * wn, zeta), atol=1e-9)
+
+
+def test_measured_after_later_start_and_without_shaper_attribute():
+    wn, zeta = 1.0, 0.1
+    shaper = zvd(wn, zeta)
+    resp = cs.shaped_response(mode(1.2 * wn, zeta), shaper)
+    expected = shaper.residual_vibration(1.2 * wn, zeta)
+    later = cs.measured_residual_vibration(
+        resp, 1.2 * wn, zeta, after=shaper.duration + 7.3)
+    np.testing.assert_allclose(later, expected, atol=1e-9)
+    del resp.shaper                  # end of command found from the inputs
+    np.testing.assert_allclose(
+        cs.measured_residual_vibration(resp, 1.2 * wn, zeta), expected,
+        atol=1e-9)
+
+
+def test_measured_errors():
+    wn, zeta = 1.0, 0.1
+    shaper = zv(wn, zeta)
+    resp = cs.shaped_response(mode(wn, zeta), shaper)
+    with pytest.raises(ValueError, match="after must be >="):
+        cs.measured_residual_vibration(resp, wn, zeta, after=0.1)
+    with pytest.raises(ValueError, match="fewer than 4 samples"):
+        cs.measured_residual_vibration(resp, wn, zeta, after=resp.time[-2])
+    with pytest.raises(ValueError, match="output must be < 1"):
+        cs.measured_residual_vibration(resp, wn, zeta, output=1)
+    with pytest.raises(ValueError, match="zeta must be in"):
+        cs.measured_residual_vibration(resp, wn, 1.5)
+    with pytest.raises(TypeError, match="TimeResponseData"):
+        cs.measured_residual_vibration(resp.outputs, wn, zeta)
+    zero = cs.shaped_response(mode(wn, zeta), shaper, None, 0.0)
+    with pytest.raises(ValueError, match="settles at zero"):
+        cs.measured_residual_vibration(zero, wn, zeta)
+
+
+# -- ZOH exactness against the continuous method -------------------------------
+def analytic_step(t, wn, zeta):
+    """Unit step response of the second-order mode (t >= 0)."""
+    wd = wn * np.sqrt(1 - zeta ** 2)
+    t = np.maximum(t, 0.0)
+    return 1 - np.exp(-zeta * wn * t) * (
+        np.cos(wd * t) + zeta * wn / wd * np.sin(wd * t))
+
+
+def analytic_shaped(t, shaper, wn, zeta):
+    return sum(a * analytic_step(t - ti, wn, zeta) * (t >= ti - 1e-12)
+               for a, ti in shaper)
+
+
+def test_zoh_is_exact_and_continuous_error_is_first_order():
+    wn, zeta = 1.0, 0.1
+    shaper = zvd(wn, zeta)
+    plant = mode(1.2 * wn, zeta)
+    resp = cs.shaped_response(plant, shaper)
+    exact = analytic_shaped(resp.time, shaper, 1.2 * wn, zeta)
+    np.testing.assert_allclose(resp.outputs, exact, rtol=0, atol=1e-12)
+
+    errors = []
+    for samples in (50, 100, 200, 400):
+        ct.set_defaults("shapers", samples_per_period=samples)
+        zoh = cs.shaped_response(plant, shaper)
+        cont = cs.shaped_response(plant, shaper, method="continuous")
+        np.testing.assert_array_equal(zoh.time, cont.time)
+        exact = analytic_shaped(zoh.time, shaper, 1.2 * wn, zeta)
+        np.testing.assert_allclose(zoh.outputs, exact, rtol=0, atol=1e-12)
+        errors.append(np.abs(cont.outputs - exact).max())
+    errors = np.array(errors)
+    assert errors[0] > 1e-3
+    # halving dt halves the error: O(dt)
+    np.testing.assert_allclose(errors[:-1] / errors[1:], 2.0, rtol=0.05)
+
+
+def test_continuous_method_residual_error_shrinks_with_dt():
+    wn, zeta = 2 * np.pi * 0.7, 0.05
+    shaper = zv(wn, zeta)
+    expected = shaper.residual_vibration(1.2 * wn, zeta)
+    errs = []
+    for samples in (50, 200):
+        ct.set_defaults("shapers", samples_per_period=samples)
+        resp = cs.shaped_response(mode(1.2 * wn, zeta), shaper,
+                                  method="continuous")
+        errs.append(abs(cs.measured_residual_vibration(
+            resp, 1.2 * wn, zeta) - expected))
+    assert errs[0] > 1e-3 and errs[1] < errs[0] / 3
+
+
+# -- default grid ----------------------------------------------------------------
+def test_default_grid_contains_impulse_times():
+    wn, zeta = 2 * np.pi * 0.7, 0.05
+    for shaper in (zv(wn, zeta), zvd(wn, zeta), ei(wn)):
+        resp = cs.shaped_response(mode(1.2 * wn, zeta), shaper)
+        t = resp.time
+        dt = t[1] - t[0]
+        assert t[0] == 0.0
+        steps = np.asarray(shaper.times) / dt
+        np.testing.assert_allclose(steps, np.rint(steps), atol=1e-9)
+        # at least samples_per_period samples per period of the mode
+        assert dt <= 2 * np.pi / (1.2 * wn) / 50 * (1 + 1e-12)
+        # 5..10 periods of the mode after the shaper
+        period = 2 * np.pi / (1.2 * wn)
+        assert 5 * period <= t[-1] - shaper.duration <= 10 * period + dt
+
+
+def test_default_grid_incommensurate_times_warn():
+    shaper = cs.Shaper([0.5, 0.3, 0.2], [0.0, 1.0, np.sqrt(2)])
+    with pytest.warns(RoundingWarning, match="not multiples of the sample"):
+        resp = cs.shaped_response(mode(1.0, 0.1), shaper)
+    np.testing.assert_allclose(resp.inputs, shaper.shape(resp.time, 1.0))
+
+
+def test_user_timepts_off_grid_warn_for_zoh_only():
+    shaper = zv(1.0, 0.1)
+    t = np.arange(0, 30, 0.1)
+    with pytest.warns(RoundingWarning, match="split between neighbouring"):
+        cs.shaped_response(mode(1.0, 0.1), shaper, t)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cs.shaped_response(mode(1.0, 0.1), shaper, t, method="continuous")
+
+
+def test_integrator_plant_uses_shaper_time_scale():
+    shaper = cs.Shaper([0.5, 0.5], [0.0, 2.0])
+    resp = cs.shaped_response(ct.tf([1], [1, 0]), shaper)
+    assert resp.time[-1] == pytest.approx(4.0)
+    ramp = np.where(resp.time < 2, 0.5 * resp.time, resp.time - 1.0)
+    np.testing.assert_allclose(resp.outputs, ramp, atol=1e-12)
+    with pytest.raises(ValueError, match="pass timepts"):
+        cs.shaped_response(ct.tf([1], [1, 0]), cs.Shaper([1.0], [0.0]))
+
+
+# -- results ---------------------------------------------------------------------
+def test_result_inputs_names_and_title():
+    wn, zeta = 1.0, 0.1
+    shaper = zv(wn, zeta)
+    t = np.arange(0, 40, shaper.duration / 20)
+    u = np.sin(0.3 * t)
+    resp = cs.shaped_response(mode(wn, zeta, name="P"), shaper, t, u)
+    assert isinstance(resp, ct.TimeResponseData)
+    np.testing.assert_array_equal(resp.time, t)
+    np.testing.assert_allclose(resp.inputs, shaper.shape(t, u))
+    assert resp.sysname == "P, ZV"
+    assert resp.title == "Shaped response of P with ZV"
+    assert resp.shaper is shaper
+    unnamed = cs.shaped_response(mode(wn, zeta, name="P"),
+                                 shaper.with_name(None), t, u)
+    assert unnamed.sysname == "P"
+    assert unnamed.title == "Shaped response of P"
+
+
+def test_transfer_function_and_state_space_agree():
+    wn, zeta = 1.0, 0.1
+    shaper = ei(wn)
+    tf = mode(wn, zeta)
+    r_tf = cs.shaped_response(tf, shaper)
+    r_ss = cs.shaped_response(ct.ss(tf), shaper, r_tf.time)
+    np.testing.assert_allclose(r_tf.outputs, r_ss.outputs, atol=1e-12)
+
+
+def test_return_x_squeeze_initial_state():
+    wn, zeta = 1.0, 0.1
+    sys = ct.ss(mode(wn, zeta))
+    shaper = zv(wn, zeta)
+    resp = cs.shaped_response(sys, shaper, return_x=True, squeeze=False)
+    t, y, x = resp
+    assert y.shape == (1, t.size) and x.shape == (2, t.size)
+    x0 = np.array([1.0, -0.5])
+    moved = cs.shaped_response(sys, shaper, None, 0.0, initial_state=x0)
+    free = ct.initial_response(sys, moved.time, x0)
+    np.testing.assert_allclose(moved.outputs, free.outputs, atol=1e-10)
+
+
+def test_mimo_state_space_shapes_every_input():
+    wn, zeta = 1.0, 0.1
+    shaper = zv(wn, zeta)
+    A = [[0, 1, 0, 0], [-1, -0.2, 0, 0], [0, 0, 0, 1], [0, 0, -4, -0.4]]
+    B = [[0, 0], [1, 0], [0, 0], [0, 4]]
+    C = [[1, 0, 0, 0], [0, 0, 1, 0]]
+    sys = ct.ss(A, B, C, np.zeros((2, 2)), name="two")
+    resp = cs.shaped_response(sys, shaper)
+    assert resp.inputs.shape == (2, resp.time.size)
+    for row in resp.inputs:
+        np.testing.assert_allclose(row, shaper.shape(resp.time, 1.0))
+    # mode 1 is the design mode: no vibration after the shaper
+    after = resp.time >= shaper.duration
+    np.testing.assert_allclose(resp.outputs[0, after], 1.0, atol=1e-9)
+    t = resp.time
+    u = np.vstack([np.ones_like(t), 2 * np.ones_like(t)])
+    both = cs.shaped_response(sys, shaper, t, u)
+    np.testing.assert_allclose(both.inputs[1], 2 * shaper.shape(t, 1.0))
+    np.testing.assert_allclose(both.outputs[1, -1], 2.0, atol=0.05)
+    tr = cs.shaped_response(sys, shaper, t, u.T, transpose=True)
+    np.testing.assert_allclose(tr.outputs, both.outputs.T)
+
+
+def test_discrete_plant():
+    wn, zeta, dt = 1.0, 0.1, 0.05
+    shaper = cs.Shaper([0.5, 0.5], [0.0, 3.0])
+    sysd = ct.sample_system(ct.ss(mode(wn, zeta)), dt, 'zoh')
+    resp = cs.shaped_response(sysd, shaper)
+    np.testing.assert_allclose(np.diff(resp.time), dt)
+    cont = cs.shaped_response(mode(wn, zeta), shaper, resp.time)
+    np.testing.assert_allclose(resp.outputs, cont.outputs, atol=1e-12)
+    with pytest.raises(ValueError, match="not multiples of the plant's"):
+        cs.shaped_response(sysd, cs.Shaper([0.5, 0.5], [0.0, 3.01]))
+    with pytest.raises(ValueError, match="plant's sample time"):
+        cs.shaped_response(sysd, shaper, np.arange(0, 10, 0.1))
+    with pytest.raises(ValueError, match="continuous-time plant"):
+        cs.shaped_response(sysd, shaper, method="continuous")
+
+
+# -- errors ----------------------------------------------------------------------
+def test_errors():
+    shaper = zv(1.0, 0.1)
+    plant = mode(1.0, 0.1)
+    mimo_tf = ct.tf([[[1], [1]], [[1], [2]]],
+                    [[[1, 1], [1, 2]], [[1, 3], [1, 4]]])
+    with pytest.raises(ct.ControlMIMONotImplemented, match="StateSpace"):
+        cs.shaped_response(mimo_tf, shaper)
+    with pytest.raises(ValueError, match="uniformly spaced"):
+        cs.shaped_response(plant, shaper, [0, 0.1, 0.3, 0.4])
+    with pytest.raises(ValueError, match="method must be 'zoh' or"):
+        cs.shaped_response(plant, shaper, method="foh")
+    with pytest.raises(TypeError, match="unrecognized keyword.*: bogus"):
+        cs.shaped_response(plant, shaper, bogus=1)
+    with pytest.raises(TypeError, match="shaper must be a Shaper"):
+        cs.shaped_response(plant, [0.5, 0.5])
+    with pytest.raises(TypeError, match="sys must be"):
+        cs.shaped_response("plant", shaper)
+    with pytest.raises(ct.ControlArgument, match="timepts must be given"):
+        cs.shaped_response(plant, shaper, None, np.ones(10))
+    with pytest.raises(ct.ControlDimension, match="inputs must have shape"):
+        cs.shaped_response(plant, shaper, np.arange(10.0), np.ones(9))
