@@ -17,9 +17,9 @@ _shapers_defaults = {
     # Default bound on a minimax filter's duration, relative to the
     # duration of its initial guess.
     "shapers.duration_factor": 1.2,
-    # Points per parameter of the fine grid that checks a design's
-    # worst case over the whole box.
-    "shapers.check_grid": 2001,
+    # Points of the fine grid that checks a design's worst case over the
+    # whole box (every local maximum is then polished by a 1-D search).
+    "shapers.check_grid": 1001,
     # Samples per shortest period in shaped_response's default time grid.
     "shapers.samples_per_period": 50,
 }

@@ -420,7 +420,7 @@ class Shaper:
         --------
         >>> import control_shapers as cs
         >>> zv = cs.ZV(1.0)
-        >>> round(zv.residual_vibration(1.0), 12)
+        >>> float(round(zv.residual_vibration(1.0), 12))
         0.0
         """
         wn = _validate.frequency_array(wn, "wn")
@@ -468,7 +468,7 @@ class Shaper:
         >>> import control_shapers as cs
         >>> low, high = cs.ZV(1.0).insensitivity(1.0)
         >>> round(high - low, 4)
-        0.0638
+        0.0637
         """
         wn = _validate.natural_frequency(wn, Hz)
         zeta = _validate.damping_ratio(zeta)

@@ -1,0 +1,647 @@
+"""Plants and their uncertain parameters.
+
+Two kinds of plant feed the residual engine:
+
+* :class:`MechanicalSystem`, the paper's Eq. 13, ``M y'' + C y' + K y = D r``,
+  whose residual pseudo-energy (Eqs. 15-16) is kinetic plus potential
+  energy about the target, plus a virtual spring for rigid-body modes;
+* any python-control ``StateSpace`` or SISO ``TransferFunction``, whose
+  residual cost is a quadratic form of the state error with a weight ``Q``
+  (by default the observability Gramian of the output).
+
+:class:`UncertainPlant` maps uncertain parameters (in a box, Eq. 14) to
+plants, provides grids and samples of the box, and the Gaussian weighting
+of Eq. 17.
+"""
+
+import numbers
+
+import numpy as np
+import scipy.linalg
+from scipy.stats import qmc
+
+import control as ct
+
+from . import _validate
+
+__all__ = ["MechanicalSystem", "UncertainPlant", "Gaussian", "residual_model"]
+
+
+def _square(value, name, n=None):
+    """A finite (n, n) matrix (scalars are 1 x 1)."""
+    arr = np.atleast_2d(np.asarray(value, dtype=float))
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1]:
+        raise ct.ControlDimension(f"{name} must be a square matrix, got shape "
+                                  f"{np.shape(value)}")
+    if n is not None and arr.shape[0] != n:
+        raise ct.ControlDimension(f"{name} must be {n}x{n}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def _batch_matrix(value, name, n):
+    """A finite (n, n) or (N, n, n) matrix; for n == 1 a 1-D array is a
+    batch of scalars (a 1-D array cannot be a square matrix)."""
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim <= 1 and n == 1:
+        arr = arr.reshape(arr.shape + (1, 1)) if arr.ndim else \
+            arr.reshape(1, 1)
+    if arr.ndim not in (2, 3) or arr.shape[-2:] != (n, n):
+        raise ct.ControlDimension(
+            f"{name} must be {n}x{n} (or a stack of N such matrices), got "
+            f"shape {np.shape(value)}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def _batch_vector(value, name, n):
+    """A finite (n,) or (N, n) vector; for n == 1 a 1-D array is a batch."""
+    arr = np.asarray(value, dtype=float)
+    if n == 1 and arr.ndim <= 1:
+        arr = arr.reshape(-1, 1) if arr.ndim and arr.size > 1 else \
+            arr.reshape(1)
+    elif arr.ndim == 2 and arr.shape[-1] == 1 and n > 1 and arr.shape[0] == n:
+        arr = arr[:, 0]
+    if arr.ndim not in (1, 2) or arr.shape[-1] != n:
+        raise ct.ControlDimension(
+            f"{name} must have {n} entries (or be a stack of N such "
+            f"vectors), got shape {np.shape(value)}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def _dof(*matrices):
+    """Degrees of freedom from the first argument that is a matrix."""
+    for value in matrices:
+        shape = np.shape(value)
+        if len(shape) >= 2:
+            return shape[-1]
+    return 1
+
+
+def _positive_definite(mat, name, hint=""):
+    """Raise unless every matrix of the stack is symmetric positive
+    definite."""
+    if not np.allclose(mat, np.swapaxes(mat, -1, -2)):
+        raise ValueError(f"{name} must be symmetric{hint}")
+    scale = np.abs(mat).max(axis=(-2, -1), initial=0.0)
+    smallest = np.linalg.eigvalsh(mat)[..., 0]
+    if np.any(smallest <= 1e-12 * np.maximum(1.0, scale)):
+        raise ValueError(f"{name} must be positive definite{hint}")
+
+
+class MechanicalSystem:
+    """Second-order mechanical model ``M y'' + C y' + K y = D r`` (Eq. 13).
+
+    Parameters
+    ----------
+    M, C, K : float or array_like
+        Mass, damping and stiffness matrices (n x n; scalars for one
+        degree of freedom), in consistent units (e.g. kg, N s/m, N/m).
+        `M` must be symmetric positive definite, `K` symmetric positive
+        semidefinite.  A stack of N matrices (N x n x n; for one degree
+        of freedom a 1-D array of N values) describes N systems at once,
+        which is what a vectorised :class:`UncertainPlant` builds.
+    D : float or array_like
+        Input matrix (n, or n x 1; N x n for a stack): how the command
+        ``r`` enters.
+    target : array_like, optional
+        Final displacements ``y_f`` (n,).  Default: the static
+        equilibrium ``K^{-1} D`` for a unit command, scaled by the final
+        command level (the sum of the step amplitudes).  Required when
+        `K` is singular (rigid-body modes).
+    virtual_spring : float or array_like, optional
+        The virtual spring ``R`` of Eq. 16 whose potential energy
+        ``1/2 e^T R e`` is added so that the energy is positive definite
+        for rigid-body modes: a matrix (n x n), or per-coordinate
+        stiffnesses (n,) placed on the diagonal.
+    name : str, optional
+        Name of the system (used for ``to_ss``).
+
+    Notes
+    -----
+    The state is ``x = [y, y']`` and the residual pseudo-energy at the end
+    of a move is
+
+    ``F = sqrt(1/2 e'^T M e' + 1/2 e^T K e + 1/2 e^T R e)``,
+    ``e = y - y_f``, i.e. ``F = sqrt(1/2 (x - x_f)^T Q (x - x_f))`` with
+    ``Q = blockdiag(K + R, M)``.
+
+    Examples
+    --------
+    The paper's spring-mass-dashpot, ``m y'' + c y' + k y = k r``:
+
+    >>> import control_shapers as cs
+    >>> plant = cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0)
+    >>> plant.to_ss().nstates
+    2
+
+    The floating oscillator of Example B, with a virtual spring on the
+    rigid-body coordinate:
+
+    >>> k = 1.0
+    >>> oscillator = cs.MechanicalSystem(
+    ...     [[1, 0], [0, 1]], [[0, 0], [0, 0]], [[k, -k], [-k, k]], [1, 0],
+    ...     target=[1, 1], virtual_spring=[1, 0])
+    >>> oscillator.ndof
+    2
+    """
+
+    def __init__(self, M, C, K, D, *, target=None, virtual_spring=None,
+                 name=None):
+        n = _dof(M, C, K)
+        self.M = _batch_matrix(M, "M", n)
+        self.C = _batch_matrix(C, "C", n)
+        self.K = _batch_matrix(K, "K", n)
+        self.D = _batch_vector(D, "D", n)
+        if name is not None and not isinstance(name, str):
+            raise TypeError("name must be a string")
+        self.name = name
+        lead = [a.shape[0] for a in (self.M, self.C, self.K) if a.ndim == 3]
+        lead += [self.D.shape[0]] if self.D.ndim == 2 else []
+        if len(set(lead) - {1}) > 1:
+            raise ct.ControlDimension(
+                f"stacked M, C, K, D must have one batch length, got {lead}")
+        self.batch_size = max(lead) if lead else None
+        _positive_definite(self.M, "M")
+        if virtual_spring is None:
+            R = np.zeros((n, n))
+        else:
+            R = np.asarray(virtual_spring, dtype=float)
+            R = np.diag(np.broadcast_to(R, (n,))) if R.ndim <= 1 else \
+                _square(R, "virtual_spring", n)
+        self.virtual_spring = R
+        if target is None:
+            scale = np.abs(self.K).max(axis=(-2, -1))
+            singular = np.linalg.eigvalsh(
+                (self.K + np.swapaxes(self.K, -1, -2)) / 2)[..., 0] \
+                <= 1e-12 * np.maximum(1.0, scale)
+            if np.any(singular):
+                raise ValueError(
+                    "K is singular (the system has rigid-body modes): give "
+                    "the final displacements as target= and a "
+                    "virtual_spring= on the rigid coordinates (Eq. 16)")
+            self.target = None
+        else:
+            self.target = _batch_vector(target, "target", n)
+        _positive_definite(
+            self.K + R, "K + virtual_spring",
+            " so that the residual energy vanishes only at the target; add "
+            "a virtual_spring on the rigid-body coordinates")
+
+    @property
+    def ndof(self):
+        """Number of degrees of freedom n (the state has 2n entries)."""
+        return self.M.shape[-1]
+
+    def to_ss(self, *, name=None):
+        """State-space model with state ``[y, y']`` and outputs ``y``.
+
+        Returns
+        -------
+        control.StateSpace
+
+        Raises
+        ------
+        ValueError
+            For a stack of systems (convert one at a time).
+        """
+        if self.batch_size is not None:
+            raise ValueError("to_ss() needs a single system, not a stack")
+        A, B = self._state_matrices()
+        n = self.ndof
+        Cout = np.hstack([np.eye(n), np.zeros((n, n))])
+        kwargs = {}
+        if name or self.name:
+            kwargs["name"] = name or self.name
+        return ct.ss(A, B[:, np.newaxis], Cout, np.zeros((n, 1)), **kwargs)
+
+    def _stack(self):
+        """Batch length (1 for a single system) for internal use."""
+        return 1 if self.batch_size is None else self.batch_size
+
+    def _state_matrices(self):
+        """``A`` (..., 2n, 2n) and ``B`` (..., 2n) of ``x = [y, y']``."""
+        n = self.ndof
+        lead = () if self.batch_size is None else (self.batch_size,)
+        M = np.broadcast_to(self.M, lead + (n, n))
+        # One solve for M^-1 [K, C, D].
+        rhs = np.concatenate(np.broadcast_arrays(
+            self.K, self.C, self.D[..., np.newaxis]), axis=-1) \
+            if self.batch_size is None else np.concatenate([
+                np.broadcast_to(self.K, lead + (n, n)),
+                np.broadcast_to(self.C, lead + (n, n)),
+                np.broadcast_to(self.D[..., np.newaxis], lead + (n, 1))],
+                axis=-1)
+        sol = np.linalg.solve(M, rhs)
+        A = np.zeros(lead + (2 * n, 2 * n))
+        A[..., :n, n:] = np.eye(n)
+        A[..., n:, :n] = -sol[..., :n]
+        A[..., n:, n:] = -sol[..., n:2 * n]
+        B = np.zeros(lead + (2 * n,))
+        B[..., n:] = sol[..., 2 * n]
+        return A, B
+
+    def energy_weight(self):
+        """The weight ``Q = blockdiag(K + R, M)`` of the residual energy."""
+        n = self.ndof
+        lead = () if self.batch_size is None else (self.batch_size,)
+        Q = np.zeros(lead + (2 * n, 2 * n))
+        Q[..., :n, :n] = self.K + self.virtual_spring
+        Q[..., n:, n:] = self.M
+        return Q
+
+    def _target_state(self):
+        """``x_f`` (..., 2n) and whether it scales with the final input."""
+        n = self.ndof
+        lead = () if self.batch_size is None else (self.batch_size,)
+        if self.target is None:
+            K = np.broadcast_to(self.K, lead + (n, n))
+            D = np.broadcast_to(self.D, lead + (n,))
+            y_f = np.linalg.solve(K, D[..., np.newaxis])[..., 0]
+            scaled = True
+        else:
+            y_f = np.broadcast_to(self.target, lead + (n,))
+            scaled = False
+        return np.concatenate([y_f, np.zeros(lead + (n,))], axis=-1), scaled
+
+    def __repr__(self):
+        stack = f", stack of {self.batch_size}" if self.batch_size else ""
+        return (f"MechanicalSystem(ndof={self.ndof}{stack}"
+                + (f", name={self.name!r}" if self.name else "") + ")")
+
+
+def residual_model(plant, *, Q=None, target=None):
+    """Matrices of the residual cost of a plant.
+
+    Parameters
+    ----------
+    plant : MechanicalSystem, control.StateSpace or control.TransferFunction
+        Continuous-time plant with one input.
+    Q : array_like, optional
+        Weight of the state error (n x n, symmetric positive definite)
+        for state-space plants.  Default: the observability Gramian of the
+        output, so that ``F**2`` is half the integrated squared output
+        error of the free motion after the move; it needs a stable plant.
+    target : array_like, optional
+        Final state for state-space plants.  Default: the equilibrium
+        ``-A^{-1} B`` for a unit input, scaled by the final input level.
+
+    Returns
+    -------
+    A, B, Q, x_f : ndarray
+        ``A`` (n, n), ``B`` (n,), ``Q`` (n, n) and ``x_f`` (n,).
+    scaled : bool
+        True if ``x_f`` is the unit-input equilibrium (to be scaled by the
+        final input level), False if it is a fixed target.
+    """
+    if isinstance(plant, MechanicalSystem):
+        if Q is not None:
+            raise ct.ControlArgument(
+                "Q is given by the MechanicalSystem's energy; do not pass Q")
+        A, B = plant._state_matrices()
+        x_f, scaled = plant._target_state()
+        return A, B, plant.energy_weight(), x_f, scaled
+    sys = _validate.statespace(plant, "plant")
+    if not sys.isctime():
+        raise ValueError("plant must be a continuous-time system")
+    if sys.ninputs != 1:
+        raise ct.ControlDimension(
+            f"plant must have one input, got {sys.ninputs}; select one with "
+            "sys[:, j] or build a MechanicalSystem")
+    A = np.asarray(sys.A, dtype=float)
+    B = np.asarray(sys.B, dtype=float)[:, 0]
+    n = A.shape[0]
+    stable = np.all(np.linalg.eigvals(A).real < 0) if n else True
+    if Q is None:
+        if not stable:
+            raise ValueError(
+                "the default residual weight (observability Gramian) needs a "
+                "stable plant; pass Q= (an n x n positive definite weight)")
+        Cout = np.asarray(sys.C, dtype=float)
+        Q = scipy.linalg.solve_continuous_lyapunov(A.T, -Cout.T @ Cout)
+        Q = (Q + Q.T) / 2
+    else:
+        Q = _square(Q, "Q", n)
+    if target is None:
+        if not stable and np.linalg.matrix_rank(A) < n:
+            raise ValueError("A is singular: give the final state as target=")
+        x_f = np.linalg.solve(A, -B)
+        scaled = True
+    else:
+        x_f = np.asarray(target, dtype=float).reshape(-1)
+        if x_f.size != n:
+            raise ct.ControlDimension(f"target must have {n} entries")
+        scaled = False
+    return A, B, Q, x_f, scaled
+
+
+class Gaussian:
+    """Gaussian weighting of the uncertain parameters (paper Eq. 17).
+
+    The residual energy at parameters ``p`` is weighted by
+    ``w(p) = exp(-(p - p_nom)^T Gamma^{-1} (p - p_nom))`` exactly as printed
+    in Eq. 17 (no factor 1/2: it is the density of a normal distribution
+    with covariance ``Gamma / 2``, up to scale).
+
+    Parameters
+    ----------
+    covariance : float or array_like
+        ``Gamma``: a variance (one parameter), per-parameter variances, or
+        a symmetric positive definite matrix, in the parameters' units
+        squared.
+    mean : dict, optional
+        ``p_nom``; defaults to the nominal parameters of the plant.
+    """
+
+    def __init__(self, covariance, mean=None):
+        cov = np.asarray(covariance, dtype=float)
+        if not np.all(np.isfinite(cov)):
+            raise ValueError("covariance must be finite")
+        self.covariance = cov
+        self.mean = mean
+
+    def _matrix(self, nparams):
+        cov = self.covariance
+        if cov.ndim <= 1:
+            cov = np.diag(np.broadcast_to(cov, (nparams,)).astype(float))
+        if cov.shape != (nparams, nparams):
+            raise ct.ControlDimension(
+                f"covariance must be {nparams}x{nparams}, got {cov.shape}")
+        if not np.allclose(cov, cov.T) or np.any(np.linalg.eigvalsh(cov) <= 0):
+            raise ValueError("covariance must be symmetric positive definite")
+        return cov
+
+    def __repr__(self):
+        return f"Gaussian(covariance={self.covariance.tolist()!r})"
+
+
+class UncertainPlant:
+    """A plant whose parameters lie in a box (paper Eq. 14).
+
+    Parameters
+    ----------
+    build : callable
+        ``build(**params)`` returns the plant at the given parameter
+        values: a :class:`MechanicalSystem`, a ``control.StateSpace`` or a
+        SISO ``control.TransferFunction`` (continuous time, one input).
+    bounds : dict
+        Maps each uncertain parameter name to ``(lower, upper)``.
+    nominal : dict, optional
+        Nominal value of each parameter (default: the middle of its
+        bounds).  Must lie inside the bounds.
+    distribution : None, 'uniform' or Gaussian, optional
+        Weighting of the uncertain box: uniform (default) or the Gaussian
+        weighting of Eq. 17.
+    Q : array_like, optional
+        Residual weight for state-space plants (see :func:`residual_model`).
+    vectorized : bool
+        If True, `build` is called once with every parameter as an array
+        of N samples and must return a :class:`MechanicalSystem` holding
+        the N systems as stacked matrices (for one degree of freedom, 1-D
+        arrays of N values); this is much faster for large samples.
+
+    Examples
+    --------
+    The paper's Example A, stiffness uncertain in [0.7, 1.3]:
+
+    >>> import control_shapers as cs
+    >>> plant = cs.UncertainPlant(
+    ...     lambda k: cs.MechanicalSystem(1.0, 0.2, k, k), {'k': (0.7, 1.3)},
+    ...     nominal={'k': 1.0})
+    >>> plant.grid(3)
+    array([[0.7],
+           [1. ],
+           [1.3]])
+    """
+
+    def __init__(self, build, bounds, nominal=None, *, distribution=None,
+                 Q=None, vectorized=False):
+        if not callable(build):
+            raise TypeError("build must be callable: build(**params) -> plant")
+        if not isinstance(bounds, dict) or not bounds:
+            raise TypeError("bounds must be a non-empty dict "
+                            "{name: (lower, upper)}")
+        names, lower, upper = [], [], []
+        for key, pair in bounds.items():
+            try:
+                lo, hi = (float(v) for v in pair)
+            except (TypeError, ValueError):
+                raise ValueError(f"bounds[{key!r}] must be a pair "
+                                 "(lower, upper) of numbers")
+            if not (np.isfinite(lo) and np.isfinite(hi)) or lo >= hi:
+                raise ValueError(f"bounds[{key!r}] must be finite with "
+                                 f"lower < upper, got ({lo}, {hi})")
+            names.append(str(key))
+            lower.append(lo)
+            upper.append(hi)
+        self.build = build
+        self.names = tuple(names)
+        self.lower = np.array(lower)
+        self.upper = np.array(upper)
+        if nominal is None:
+            self.nominal = (self.lower + self.upper) / 2
+        else:
+            if set(nominal) != set(names):
+                raise ValueError(f"nominal must give exactly the parameters "
+                                 f"{names}, got {sorted(nominal)}")
+            self.nominal = np.array([float(nominal[k]) for k in names])
+            for k, v, lo, hi in zip(names, self.nominal, lower, upper):
+                if not lo <= v <= hi:
+                    raise ValueError(f"nominal[{k!r}]={v} is outside its "
+                                     f"bounds [{lo}, {hi}]")
+        if distribution in (None, "uniform"):
+            self.distribution = None
+        elif isinstance(distribution, Gaussian):
+            self.distribution = distribution
+            self._cov_inv = np.linalg.inv(distribution._matrix(len(names)))
+            if distribution.mean is not None:
+                self._mean = self._point(distribution.mean, "distribution.mean")
+            else:
+                self._mean = self.nominal
+        else:
+            raise TypeError("distribution must be None, 'uniform' or a "
+                            "control_shapers.Gaussian")
+        self.Q = Q
+        self.vectorized = bool(vectorized)
+        self._model_cache = {}
+
+    # -- parameters --------------------------------------------------------
+    @property
+    def nparams(self):
+        """Number of uncertain parameters."""
+        return len(self.names)
+
+    def _point(self, values, argname):
+        if isinstance(values, dict):
+            if set(values) != set(self.names):
+                raise ValueError(f"{argname} must give the parameters "
+                                 f"{list(self.names)}")
+            return np.array([float(values[k]) for k in self.names])
+        arr = np.asarray(values, dtype=float).reshape(-1)
+        if arr.size != self.nparams:
+            raise ct.ControlDimension(f"{argname} must have {self.nparams} "
+                                      "entries")
+        return arr
+
+    def as_params(self, params):
+        """Parameter samples as an (N, nparams) array.
+
+        `params` is an (N, nparams) or (N,) array (one parameter), a dict
+        of equal-length arrays keyed by parameter name, or None for the
+        nominal parameters.
+        """
+        if params is None:
+            return self.nominal[np.newaxis, :]
+        if isinstance(params, dict):
+            if set(params) != set(self.names):
+                raise ValueError(f"params must give the parameters "
+                                 f"{list(self.names)}, got {sorted(params)}")
+            cols = np.broadcast_arrays(
+                *[np.asarray(params[k], dtype=float).reshape(-1)
+                  for k in self.names])
+            arr = np.stack(cols, axis=-1)
+        else:
+            arr = np.asarray(params, dtype=float)
+            if arr.ndim <= 1:
+                arr = arr.reshape(-1, 1) if self.nparams == 1 else \
+                    arr.reshape(1, -1)
+        if arr.ndim != 2 or arr.shape[1] != self.nparams:
+            raise ct.ControlDimension(
+                f"params must have shape (N, {self.nparams}), got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError("params must be finite")
+        return arr
+
+    def grid(self, num=None):
+        """Uniform grid of the box, shape (N, nparams).
+
+        Parameters
+        ----------
+        num : int or sequence of int, optional
+            Points per parameter (default ``shapers.grid``, 41); several
+            parameters give the tensor grid.  One point holds that
+            parameter at its nominal value.
+        """
+        from . import config
+        num = config.get("grid", num)
+        nums = [num] * self.nparams if isinstance(num, numbers.Integral) \
+            else list(num)
+        if len(nums) != self.nparams:
+            raise ValueError(f"num must give {self.nparams} counts")
+        # One point on an axis means that parameter is held at its nominal.
+        nums = [_validate.count(n, "num", minimum=1) for n in nums]
+        axes = [np.linspace(lo, hi, n) if n > 1 else np.array([nom])
+                for lo, hi, n, nom in zip(self.lower, self.upper, nums,
+                                          self.nominal)]
+        mesh = np.meshgrid(*axes, indexing="ij")
+        return np.stack([m.ravel() for m in mesh], axis=-1)
+
+    def samples(self, n, *, method="sobol", seed=None):
+        """Samples of the box, shape (n, nparams).
+
+        Parameters
+        ----------
+        n : int
+            Number of samples.
+        method : {'sobol', 'halton', 'random', 'gaussian'}
+            Scrambled low-discrepancy sequences, uniform random samples, or
+            draws from the Gaussian weighting (normal with covariance
+            ``Gamma / 2``, see :class:`Gaussian`) truncated to the box.
+        seed : int or numpy.random.Generator, optional
+            Seed for reproducible samples.
+        """
+        n = _validate.count(n, "n", minimum=1)
+        rng = np.random.default_rng(seed)
+        d = self.nparams
+        if method == "sobol":
+            unit = qmc.Sobol(d, scramble=True, seed=rng).random(n)
+        elif method == "halton":
+            unit = qmc.Halton(d, scramble=True, seed=rng).random(n)
+        elif method == "random":
+            unit = rng.random((n, d))
+        elif method == "gaussian":
+            if self.distribution is None:
+                raise ValueError("method='gaussian' needs a Gaussian "
+                                 "distribution on the plant")
+            cov = np.linalg.inv(self._cov_inv) / 2
+            out = np.empty((0, d))
+            while out.shape[0] < n:
+                draw = rng.multivariate_normal(self._mean, cov, size=2 * n)
+                inside = np.all((draw >= self.lower) & (draw <= self.upper),
+                                axis=1)
+                out = np.concatenate([out, draw[inside]])
+            return out[:n]
+        else:
+            raise ValueError("method must be 'sobol', 'halton', 'random' or "
+                             f"'gaussian', got {method!r}")
+        return qmc.scale(unit, self.lower, self.upper)
+
+    def weights(self, params):
+        """Weight of each sample: 1 (uniform) or Eq. 17's Gaussian weight."""
+        params = self.as_params(params)
+        if self.distribution is None:
+            return np.ones(params.shape[0])
+        d = params - self._mean
+        return np.exp(-np.einsum("ni,ij,nj->n", d, self._cov_inv, d))
+
+    # -- plants ------------------------------------------------------------
+    def plant(self, params=None):
+        """The plant at one parameter point (dict or sequence; default the
+        nominal)."""
+        p = self.nominal if params is None else self._point(params, "params")
+        return self.build(**dict(zip(self.names, p.tolist())))
+
+    def residual_models(self, params):
+        """Stacked residual-cost matrices at every sample (see
+        :func:`residual_model`): ``A`` (N, n, n), ``B`` (N, n), ``Q``
+        (N, n, n), ``x_f`` (N, n) and the `scaled` flag.
+
+        The plant does not change between calls, so the last few
+        parameter sets are cached: an optimizer and its worst-case checks
+        build each plant once.
+        """
+        params = self.as_params(params)
+        key = params.tobytes()
+        cached = self._model_cache.get(key)
+        if cached is None:
+            cached = self._build_models(params)
+            if len(self._model_cache) >= 8:
+                self._model_cache.pop(next(iter(self._model_cache)))
+            self._model_cache[key] = cached
+        return cached
+
+    def _build_models(self, params):
+        if self.vectorized:
+            columns = {k: params[:, i].copy() for i, k in enumerate(self.names)}
+            plant = self.build(**columns)
+            if not isinstance(plant, MechanicalSystem):
+                raise TypeError("a vectorized build must return a "
+                                "MechanicalSystem (with stacked matrices)")
+            A, B, Qm, x_f, scaled = residual_model(plant)
+            N = params.shape[0]
+            n = A.shape[-1]
+            out = (np.broadcast_to(A, (N, n, n)), np.broadcast_to(B, (N, n)),
+                   np.broadcast_to(Qm, (N, n, n)),
+                   np.broadcast_to(x_f, (N, n)))
+            return tuple(np.ascontiguousarray(a) for a in out) + (scaled,)
+        models = [residual_model(self.build(**dict(zip(self.names, p))),
+                                 Q=self.Q) for p in params.tolist()]
+        scaled = {m[4] for m in models}
+        if len(scaled) != 1:
+            raise ValueError("build must give the same kind of target at "
+                             "every parameter value")
+        shapes = {m[0].shape for m in models}
+        if len(shapes) != 1:
+            raise ct.ControlDimension("build must give plants of one size")
+        return tuple(np.stack([m[i] for m in models]) for i in range(4)) + (
+            scaled.pop(),)
+
+    def __repr__(self):
+        box = ", ".join(f"{k} in [{lo:g}, {hi:g}]"
+                        for k, lo, hi in zip(self.names, self.lower,
+                                             self.upper))
+        return f"UncertainPlant({box})"
