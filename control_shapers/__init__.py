@@ -4,7 +4,8 @@ An extension of python-control (``import control as ct``) with
 
 * :class:`Shaper`, the impulse sequence (time-delay filter)
   ``sum_i A_i exp(-s T_i)``, and the classic shaper families (ZV, ZVD,
-  ZVDD, MZV, the EI family, Singh-Vadali time-delay filters),
+  ZVDD, MZV, the EI family, Singh-Vadali time-delay filters) and
+  :func:`from_plant`, which designs one for a mode of a plant,
 * validation of shaped commands with ``ct.forced_response``,
 * plotting helpers that return ``ct.ControlPlot`` objects.
 
@@ -17,3 +18,13 @@ __version__ = "0.1.0"
 from .config import reset_defaults
 from .exceptions import ShaperWarning, RoundingWarning, ConvergenceWarning
 from .shaper import Shaper
+from .plant import MechanicalSystem, UncertainPlant, Gaussian, residual_model
+from .residual import (ResidualEngine, IntegrationEngine, terminal_state,
+                       residual_energy, residual_energy_gradient,
+                       mode_residual_vibration)
+from .simulate import shaped_response, measured_residual_vibration
+from .plot import impulse_plot, residual_vibration_plot, response_plot
+from .families import (ZV, ZVD, ZVDD, ZVDDD, ZVDn, MZV, TimeDelayFilter, EI,
+                       TwoHumpEI, ThreeHumpEI, from_plant)
+from .minimax import (minimax_design, MinimaxResult, StepParameterization,
+                      worst_case)

@@ -1,0 +1,573 @@
+"""Minimax design of robust time-delay filters (paper Secs. IV-VI.A).
+
+The designer chooses the amplitudes ``A_i`` and times ``T_i`` of a
+time-delay filter to
+
+    min over (A_i, T_i)  max over p in the box  w(p) F(p),
+
+with ``F`` the residual energy at the last impulse time (Eqs. 15-17) and
+``w`` the optional Gaussian weight of Eq. 17.  It is solved as the
+epigraph problem ``min z  s.t.  w_k^2 F_k^2 <= z`` on a grid of the box
+with SLSQP and the closed-form gradients of :mod:`control_shapers.residual`
+(no simulation in the loop), then the worst case is checked on a much finer
+evaluation of the box and the grid is enlarged with any point the grid
+missed, so that the reported worst case holds over the whole box.
+
+The same machinery serves the bang-bang designer
+(:mod:`control_shapers.bangbang`): any command whose step amplitudes and
+times are affine functions of the design variables is a
+:class:`StepParameterization`.
+"""
+
+import warnings
+
+import numpy as np
+import scipy.linalg
+from scipy.optimize import OptimizeResult, minimize, minimize_scalar
+
+import control as ct
+
+from . import _validate, config
+from .exceptions import ConvergenceWarning
+from .families import ZV
+from .plant import UncertainPlant
+from .residual import IntegrationEngine, ResidualEngine
+from .shaper import Shaper
+
+__all__ = ["minimax_design", "MinimaxResult", "StepParameterization",
+           "worst_case", "solve_minimax"]
+
+
+class MinimaxResult(OptimizeResult):
+    """Result of :func:`minimax_design` (a ``scipy.optimize.OptimizeResult``).
+
+    Attributes
+    ----------
+    shaper : Shaper
+        The designed time-delay filter.
+    max_cost : float
+        Worst (weighted) residual energy over the whole box, found by the
+        fine check after the solve (to about 1e-6 relative).
+    worst_parameters : dict
+        Parameter values where `max_cost` is attained.
+    grid : ndarray (N, nparams)
+        The parameter points the final solve used (the initial grid plus
+        any points added by the worst-case check).
+    costs : ndarray (N,)
+        Weighted residual energy of `shaper` at every grid point.
+    nominal_cost : float
+        Residual energy at the nominal parameters.
+    initial : Shaper
+        The initial guess.
+    success : bool
+        Whether the optimizer converged.
+    message : str
+        The optimizer's message.
+    nit, nfev, njev : int
+        Iterations, cost evaluations and gradient evaluations, summed over
+        the solves.
+    refinements : int
+        How many times the worst-case check enlarged the grid.
+    x : ndarray
+        Design variables of the final solve.
+    """
+
+
+class StepParameterization:
+    """A command ``u = sum_i A_i H(t - T_i)`` affine in design variables.
+
+    ``amplitudes = amp_matrix @ x + amp_offset`` and ``times =
+    time_matrix @ x + time_offset``; the last time is the final time.
+    Linear constraints ``ineq_matrix @ x >= ineq_offset`` and
+    ``eq_matrix @ x == eq_offset`` and simple `bounds` complete it.
+
+    Parameters
+    ----------
+    amp_matrix, amp_offset, time_matrix, time_offset : array_like
+        The affine maps (k x m and k,).
+    bounds : sequence of (lower, upper)
+        Bounds on each of the m variables (None for unbounded).
+    ineq : tuple (matrix, offset), optional
+    eq : tuple (matrix, offset), optional
+    """
+
+    def __init__(self, amp_matrix, amp_offset, time_matrix, time_offset,
+                 bounds, ineq=None, eq=None):
+        self.amp_matrix = np.atleast_2d(np.asarray(amp_matrix, dtype=float))
+        self.amp_offset = np.asarray(amp_offset, dtype=float).reshape(-1)
+        self.time_matrix = np.atleast_2d(np.asarray(time_matrix, dtype=float))
+        self.time_offset = np.asarray(time_offset, dtype=float).reshape(-1)
+        self.bounds = list(bounds)
+        m = self.amp_matrix.shape[1]
+        self.ineq = ineq if ineq is not None else (np.zeros((0, m)),
+                                                   np.zeros(0))
+        self.eq = eq if eq is not None else (np.zeros((0, m)), np.zeros(0))
+
+    @property
+    def nvars(self):
+        """Number of design variables m."""
+        return self.amp_matrix.shape[1]
+
+    def steps(self, x):
+        """Step amplitudes and times for design variables `x`."""
+        return (self.amp_matrix @ x + self.amp_offset,
+                self.time_matrix @ x + self.time_offset)
+
+    def energy(self, engine, x, gradient=False):
+        """Squared residual energy at every sample of `engine` (and its
+        gradient with respect to `x`, shape (N, m))."""
+        amps, times = self.steps(x)
+        if not gradient:
+            return engine.energy(amps, times)
+        J, dJa, dJt = engine.energy(amps, times, gradient=True)
+        return J, dJa @ self.amp_matrix + dJt @ self.time_matrix
+
+    def error(self, engine, x):
+        """State error at every sample and its Jacobian (N, n, m)."""
+        amps, times = self.steps(x)
+        e, dea, det = engine.error(amps, times, jacobian=True)
+        return e, dea @ self.amp_matrix + det @ self.time_matrix
+
+
+def _time_delay_parameterization(num_impulses, scale, max_duration, positive):
+    """Variables ``[A_0..A_{k-1}, T_1/scale..T_{k-1}/scale]``, ``T_0 = 0``."""
+    k = num_impulses
+    m = 2 * k - 1
+    amp_matrix = np.hstack([np.eye(k), np.zeros((k, k - 1))])
+    time_matrix = np.zeros((k, m))
+    time_matrix[1:, k:] = scale * np.eye(k - 1)
+    amp_bounds = [(0.0, None) if positive else (None, None)] * k
+    time_bounds = [(0.0, max_duration / scale)] * (k - 1)
+    # Times stay ordered: T_{i+1} - T_i >= 0.
+    ineq = np.zeros((max(k - 2, 0), m))
+    for i in range(k - 2):
+        ineq[i, k + i] = -1.0
+        ineq[i, k + i + 1] = 1.0
+    eq = (np.concatenate([np.ones(k), np.zeros(k - 1)])[np.newaxis, :],
+          np.ones(1))
+    return StepParameterization(amp_matrix, np.zeros(k), time_matrix,
+                                np.zeros(k), amp_bounds + time_bounds,
+                                (ineq, np.zeros(ineq.shape[0])), eq)
+
+
+def _first_mode(plant):
+    """Undamped natural frequency (rad/s) and damping of the slowest
+    underdamped mode of the nominal plant."""
+    engine = ResidualEngine(plant.plant())
+    poles = np.linalg.eigvals(engine.A[0])
+    upper = poles[poles.imag > 1e-9 * np.maximum(1.0, np.abs(poles))]
+    if upper.size == 0:
+        raise ValueError("the nominal plant has no underdamped mode; give "
+                         "an initial shaper")
+    pole = upper[np.argmin(np.abs(upper))]
+    wn = float(np.abs(pole))
+    return wn, float(-pole.real / wn)
+
+
+def _independent_rows(jac, tol=1e-8):
+    """Indices of a maximal set of linearly independent rows of `jac`."""
+    if jac.size == 0:
+        return np.zeros(0, dtype=int)
+    _, R, piv = scipy.linalg.qr(jac.T, mode="economic", pivoting=True)
+    diag = np.abs(np.diag(R))
+    if diag.size == 0 or diag[0] == 0:
+        return np.zeros(0, dtype=int)
+    rank = int(np.count_nonzero(diag > tol * diag[0]))
+    return np.sort(piv[:rank])
+
+
+def _weights_for(plant, weighting):
+    """A function params -> weights implementing `weighting`."""
+    if weighting is None:
+        return plant.weights
+    if weighting == "uniform":
+        return lambda params: np.ones(plant.as_params(params).shape[0])
+    if weighting == "gaussian":
+        if plant.distribution is None:
+            raise ValueError("weighting='gaussian' needs an UncertainPlant "
+                             "with distribution=Gaussian(...)")
+        return plant.weights
+    raise ValueError("weighting must be None (the plant's distribution), "
+                     f"'uniform' or 'gaussian', got {weighting!r}")
+
+
+def worst_case(plant, cost, *, num=None, weights=None):
+    """Worst value of a cost over the whole uncertain box.
+
+    The cost is evaluated on a fine grid of the box (``num`` points per
+    parameter, default ``shapers.check_grid`` = 2001 for one parameter and
+    about as many points in total for several, at least 11 per axis), and
+    every local maximum of the grid is refined by a bounded maximisation
+    (Brent's method for one parameter, L-BFGS-B from the 5 worst points
+    for several).
+
+    Parameters
+    ----------
+    plant : UncertainPlant
+    cost : callable
+        ``cost(params)`` for an (N, nparams) array returns N values.
+    num : int, optional
+        Points per parameter of the fine grid.
+    weights : callable, optional
+        Unused; the cost should include any weighting.
+
+    Returns
+    -------
+    value : float
+        The worst cost.
+    params : ndarray (nparams,)
+        Where it is attained.
+    """
+    d = plant.nparams
+    if num is None:
+        total = config.get("check_grid")
+        num = max(11, int(round(total ** (1.0 / d)))) if d > 1 else total
+    fine = plant.grid(num)
+    values = cost(fine)
+    best_i = int(np.argmax(values))
+    best_val, best_p = float(values[best_i]), fine[best_i]
+    if d == 1:
+        p = fine[:, 0]
+        interior = np.flatnonzero((values[1:-1] >= values[:-2])
+                                  & (values[1:-1] >= values[2:])) + 1
+        for i in interior:
+            res = minimize_scalar(
+                lambda q: -float(cost(np.array([[q]]))[0]),
+                bounds=(p[i - 1], p[i + 1]), method="bounded",
+                options={"xatol": 1e-12 * max(1.0, abs(p[i]))})
+            if -res.fun > best_val:
+                best_val, best_p = float(-res.fun), np.array([res.x])
+        return best_val, best_p
+    from scipy.optimize import minimize as _minimize
+    span = plant.upper - plant.lower
+    for i in np.argsort(values)[::-1][:5]:
+        res = _minimize(lambda q: -float(cost(q[np.newaxis] * span
+                                              + plant.lower)[0]),
+                        (fine[i] - plant.lower) / span, method="L-BFGS-B",
+                        bounds=[(0.0, 1.0)] * d)
+        if -res.fun > best_val:
+            best_val, best_p = float(-res.fun), res.x * span + plant.lower
+    return best_val, best_p
+
+
+class _Problem:
+    """The epigraph problem on one grid, with cached evaluations."""
+
+    def __init__(self, param, engine, weights2, scale, zero_engine, rows):
+        self.param = param
+        self.engine = engine
+        self.weights2 = weights2
+        self.scale = scale
+        self.zero_engine = zero_engine
+        self.rows = rows
+        self._key = None
+        self.nfev = 0
+        self.njev = 0
+
+    def _evaluate(self, x):
+        key = x.tobytes()
+        if key != self._key:
+            J, dJ = self.param.energy(self.engine, x, gradient=True)
+            self._J = self.weights2 * J / self.scale
+            self._dJ = self.weights2[:, np.newaxis] * dJ / self.scale
+            self._key = key
+            self.nfev += 1
+
+    def objective(self, xz):
+        grad = np.zeros_like(xz)
+        grad[-1] = 1.0
+        return xz[-1], grad
+
+    def cost_ineq(self, xz):
+        self._evaluate(xz[:-1])
+        return xz[-1] - self._J
+
+    def cost_ineq_jac(self, xz):
+        self._evaluate(xz[:-1])
+        self.njev += 1
+        return np.hstack([-self._dJ, np.ones((self._dJ.shape[0], 1))])
+
+    def zero_eq(self, xz):
+        e, _ = self.param.error(self.zero_engine, xz[:-1])
+        return (self.zero_chol @ e[0])[self.rows]
+
+    def zero_eq_jac(self, xz):
+        _, de = self.param.error(self.zero_engine, xz[:-1])
+        jac = (self.zero_chol @ de[0])[self.rows]
+        return np.hstack([jac, np.zeros((jac.shape[0], 1))])
+
+    def constraints(self):
+        p = self.param
+        cons = [{"type": "ineq", "fun": self.cost_ineq,
+                 "jac": self.cost_ineq_jac}]
+        G, h = p.ineq
+        if G.shape[0]:
+            Gz = np.hstack([G, np.zeros((G.shape[0], 1))])
+            cons.append({"type": "ineq", "fun": lambda xz: Gz @ xz - h,
+                         "jac": lambda xz: Gz})
+        E, f = p.eq
+        if E.shape[0]:
+            Ez = np.hstack([E, np.zeros((E.shape[0], 1))])
+            cons.append({"type": "eq", "fun": lambda xz: Ez @ xz - f,
+                         "jac": lambda xz: Ez})
+        if self.zero_engine is not None and len(self.rows):
+            cons.append({"type": "eq", "fun": self.zero_eq,
+                         "jac": self.zero_eq_jac})
+        return cons
+
+
+def _solve(param, plant, grid_params, weights, x0, *, engine_cls,
+           zero_at_nominal, tol, maxiter, method):
+    """Solve the epigraph problem on `grid_params` from `x0`."""
+    engine = engine_cls(plant, grid_params)
+    w2 = weights(grid_params) ** 2
+    J0 = param.energy(engine, x0)
+    scale = float(np.max(w2 * J0))
+    if not scale > 0:
+        scale = 1.0
+    zero_engine, rows, chol = None, np.zeros(0, dtype=int), None
+    if zero_at_nominal:
+        zero_engine = ResidualEngine(plant, None)
+        # Equations in energy coordinates, L^T e = 0 with Q = L L^T, so
+        # that every row has the scale of the energy.
+        chol = np.linalg.cholesky(zero_engine.Q[0]).T
+        _, de = param.error(zero_engine, x0)
+        rows = _independent_rows(chol @ de[0])
+    problem = _Problem(param, engine, w2, scale, zero_engine, rows)
+    problem.zero_chol = chol
+    xz0 = np.append(x0, float(np.max(w2 * J0)) / scale)
+    bounds = param.bounds + [(0.0, None)]
+    options = {"maxiter": maxiter}
+    if method == "SLSQP":
+        options["ftol"] = tol
+    res = minimize(problem.objective, xz0, jac=True, method=method,
+                   bounds=bounds, constraints=problem.constraints(),
+                   options=options)
+    return res, problem
+
+
+def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
+                   zero_at_nominal=False, positive=False, max_duration=None,
+                   weighting=None, engine="closed_form", refine=True,
+                   method="SLSQP", tol=1e-10, maxiter=500, max_refinements=10,
+                   **kwargs):
+    """Minimax robust time-delay filter for an uncertain plant.
+
+    Finds the amplitudes and times of ``A_0 + sum_i A_i exp(-s T_i)`` that
+    minimise the worst (optionally Gaussian-weighted) residual energy over
+    the uncertain box, with ``sum_i A_i = 1`` (T. Singh, "Minimax Design of
+    Robust Controllers for Flexible Systems", Secs. IV-VI).
+
+    Parameters
+    ----------
+    plant : UncertainPlant
+        The uncertain plant; its residual energy is that of the built
+        plants (:class:`MechanicalSystem` energy, or the state-space
+        weight).
+    initial : Shaper, optional
+        Initial guess.  Default, as in the paper: the ``(k-1)``-fold
+        cascade of the nominal plant's Singh-Vadali time-delay filter
+        (ZV shaper) for its slowest underdamped mode, which has ``k``
+        impulses.
+    num_impulses : int, optional
+        Number of impulses ``k`` (>= 2).  Default ``len(initial)``, or 3
+        (4 with `zero_at_nominal`) without an initial guess.
+    grid : int, sequence of int or array_like, optional
+        The parameter points of the minimax: points per parameter of a
+        uniform grid (default ``shapers.grid`` = 41), or an explicit
+        (N, nparams) array of points.
+    zero_at_nominal : bool
+        Also require ``F = 0`` at the nominal parameters (Eqs. 42-43),
+        imposed as independent equations on the terminal state.
+    positive : bool
+        Require non-negative amplitudes.
+    max_duration : float, optional
+        Upper bound on the filter's duration in seconds.  Default
+        ``shapers.duration_factor`` (1.2) times the initial guess's
+        duration: without a bound, the residual energy of a damped plant
+        keeps falling as the last impulse moves later.
+    weighting : {None, 'uniform', 'gaussian'}
+        Weighting of the box: None uses the plant's ``distribution``;
+        'gaussian' requires one (Eq. 17).
+    engine : {'closed_form', 'simulation'}
+        How terminal states are computed inside the optimizer: the
+        closed form (default), or numerical integration with
+        finite-difference gradients (slow; for the paper's Table 1).
+        The worst-case check always uses the closed form.
+    refine : bool
+        Check the worst case on a fine evaluation of the box and re-solve
+        with any missed worst point added to the grid (default True).
+    method : {'SLSQP', 'trust-constr'}
+        The ``scipy.optimize.minimize`` method.
+    tol : float
+        Optimizer tolerance (SLSQP ``ftol`` on the scaled objective).
+    maxiter : int
+        Maximum optimizer iterations per solve.
+    max_refinements : int
+        Maximum number of grid enlargements.
+
+    Returns
+    -------
+    MinimaxResult
+        With ``shaper``, ``max_cost``, ``worst_parameters``, ``grid``,
+        ``costs``, ``success``, ``message``, ``nit``, ``nfev``.
+
+    Warns
+    -----
+    ConvergenceWarning
+        If the optimizer does not converge (``success`` is then False).
+
+    Examples
+    --------
+    The paper's Eq. 41 (spring-mass-dashpot, k uncertain in [0.7, 1.3]):
+
+    >>> import control_shapers as cs
+    >>> plant = cs.UncertainPlant(
+    ...     lambda k: cs.MechanicalSystem(1.0, 0.2, k, k), {'k': (0.7, 1.3)},
+    ...     nominal={'k': 1.0})
+    >>> result = cs.minimax_design(plant, num_impulses=3)
+    >>> result.success
+    True
+    >>> bool(result.max_cost < 0.02)
+    True
+    """
+    _validate.check_kwargs(kwargs)
+    if not isinstance(plant, UncertainPlant):
+        raise TypeError("plant must be a control_shapers.UncertainPlant")
+    if engine not in ("closed_form", "simulation"):
+        raise ValueError(f"engine must be 'closed_form' or 'simulation', got "
+                         f"{engine!r}")
+    if method not in ("SLSQP", "trust-constr"):
+        raise ValueError(f"method must be 'SLSQP' or 'trust-constr', got "
+                         f"{method!r}")
+    engine_cls = ResidualEngine if engine == "closed_form" else \
+        IntegrationEngine
+    weights = _weights_for(plant, weighting)
+    maxiter = _validate.count(maxiter, "maxiter")
+    max_refinements = _validate.count(max_refinements, "max_refinements",
+                                      minimum=0)
+
+    if initial is None:
+        k = 4 if zero_at_nominal else 3
+        k = _validate.count(num_impulses, "num_impulses", minimum=2) \
+            if num_impulses is not None else k
+        wn, zeta = _first_mode(plant)
+        initial = (ZV(wn, zeta) ** (k - 1)).with_name(
+            f"time-delay filter x{k - 1}")
+    else:
+        if not isinstance(initial, Shaper):
+            raise TypeError("initial must be a control_shapers.Shaper")
+        if num_impulses is not None and num_impulses != len(initial):
+            raise ct.ControlArgument(
+                f"num_impulses={num_impulses} conflicts with the "
+                f"{len(initial)} impulses of initial")
+        k = len(initial)
+        if k < 2:
+            raise ValueError("initial must have at least 2 impulses")
+        if initial.times[0] != 0:
+            raise ValueError("initial must start at time 0")
+    if max_duration is None:
+        max_duration = config.get("duration_factor") * initial.duration
+    else:
+        max_duration = _validate.positive(max_duration, "max_duration")
+        if max_duration < initial.duration:
+            raise ValueError(f"max_duration={max_duration} is shorter than "
+                             f"the initial guess ({initial.duration:.6g} s)")
+
+    if grid is None or np.ndim(grid) == 0 or (
+            np.ndim(grid) == 1 and len(grid) == plant.nparams
+            and all(float(g).is_integer() for g in grid)
+            and plant.nparams > 1):
+        grid_params = plant.grid(grid)
+    else:
+        grid_params = plant.as_params(grid)
+
+    scale = initial.duration
+    param = _time_delay_parameterization(k, scale, max_duration, positive)
+    x = np.concatenate([initial.amplitudes / initial.amplitudes.sum(),
+                        initial.times[1:] / scale])
+    if positive:
+        x[:k] = np.maximum(x[:k], 0.0)
+
+    x, info = solve_minimax(param, plant, x, grid_params, weights,
+                            engine_cls=engine_cls,
+                            zero_at_nominal=zero_at_nominal, tol=tol,
+                            maxiter=maxiter, method=method, refine=refine,
+                            max_refinements=max_refinements)
+    amps, times = param.steps(x)
+    name = "minimax" + (" (zero at nominal)" if zero_at_nominal else "")
+    if not info["success"]:
+        warnings.warn(f"minimax_design did not converge: {info['message']}",
+                      ConvergenceWarning, stacklevel=2)
+    return MinimaxResult(shaper=Shaper(amps, times, name=name),
+                         initial=initial, **info)
+
+
+def solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
+                  zero_at_nominal, tol, maxiter, method, refine,
+                  max_refinements):
+    """The minimax solve with worst-case refinement, for any
+    :class:`StepParameterization`.
+
+    Solves the epigraph problem on `grid_params` from `x`; then, if
+    `refine`, finds the worst case over the whole box with
+    :func:`worst_case` and, if the grid missed a worse point (by more than
+    1e-6 relative), adds it and solves again, up to `max_refinements`
+    times.
+
+    Returns
+    -------
+    x : ndarray
+        The design variables.
+    info : dict
+        ``max_cost``, ``worst_parameters``, ``grid``, ``costs``,
+        ``nominal_cost``, ``success``, ``message``, ``nit``, ``nfev``,
+        ``njev``, ``refinements`` and ``x`` (the fields of
+        :class:`MinimaxResult`).
+    """
+    def weighted_cost(params, xv):
+        eng = ResidualEngine(plant, params)
+        J = param.energy(eng, xv)
+        return weights(params) * np.sqrt(np.maximum(J, 0))
+
+    nit = nfev = njev = 0
+    refinements = 0
+    missed = False
+    while True:
+        res, problem = _solve(param, plant, grid_params, weights, x,
+                              engine_cls=engine_cls,
+                              zero_at_nominal=zero_at_nominal, tol=tol,
+                              maxiter=maxiter, method=method)
+        x = res.x[:-1]
+        nit += int(res.get("nit", 0))
+        nfev += problem.nfev
+        njev += problem.njev
+        costs = weighted_cost(grid_params, x)
+        if not refine:
+            worst_val = float(costs.max())
+            worst_p = grid_params[int(np.argmax(costs))]
+            break
+        worst_val, worst_p = worst_case(plant,
+                                        lambda p: weighted_cost(p, x))
+        missed = worst_val > costs.max() * (1 + 1e-6) + 1e-15
+        if not missed or refinements >= max_refinements:
+            break
+        grid_params = np.vstack([grid_params, worst_p])
+        refinements += 1
+
+    success = bool(res.success)
+    message = str(res.message)
+    if missed:
+        success = False
+        message += ("; the worst-case check still finds points worse than "
+                    "the grid after max_refinements enlargements")
+    nominal = ResidualEngine(plant, None)
+    info = dict(
+        max_cost=worst_val,
+        worst_parameters=dict(zip(plant.names, np.atleast_1d(worst_p)
+                                  .astype(float).tolist())),
+        grid=grid_params, costs=costs,
+        nominal_cost=float(np.sqrt(max(param.energy(nominal, x)[0], 0.0))),
+        success=success, message=message, nit=nit, nfev=nfev, njev=njev,
+        refinements=refinements, x=x)
+    return x, info
