@@ -250,6 +250,23 @@ def worst_case(plant, cost, *, num=None, weights=None):
     return best_val, best_p
 
 
+def _add_point(plant, grid_params, point):
+    """Add `point` to the grid, dropping grid points much closer to it
+    than the grid spacing: nearly equal constraints make SLSQP's
+    subproblems degenerate."""
+    span = plant.upper - plant.lower
+    scaled = (grid_params - plant.lower) / span
+    p = (point - plant.lower) / span
+    if grid_params.shape[0] > 1:
+        gaps = np.abs(scaled[:, np.newaxis, :] - scaled[np.newaxis, :, :])
+        gaps = np.where(gaps > 1e-12, gaps, np.inf).min(axis=(0, 1))
+        spacing = float(np.min(gaps)) if np.isfinite(gaps).any() else 1.0
+    else:
+        spacing = 1.0
+    close = np.max(np.abs(scaled - p), axis=1) < spacing / 4
+    return np.vstack([grid_params[~close], point])
+
+
 class _Problem:
     """The epigraph problem on one grid, with cached evaluations."""
 
@@ -296,6 +313,16 @@ class _Problem:
         jac = (self.zero_chol @ de[0])[self.rows]
         return np.hstack([jac, np.zeros((jac.shape[0], 1))])
 
+    def feasible(self, xz, tol=1e-8):
+        """True if `xz` satisfies every constraint to `tol`."""
+        for con in self.constraints():
+            value = np.atleast_1d(con["fun"](xz))
+            bad = value < -tol if con["type"] == "ineq" else \
+                np.abs(value) > tol
+            if np.any(bad):
+                return False
+        return True
+
     def constraints(self):
         p = self.param
         cons = [{"type": "ineq", "fun": self.cost_ineq,
@@ -340,16 +367,33 @@ def _solve(param, plant, grid_params, weights, x0, *, engine_cls,
     options = {"maxiter": maxiter}
     if method == "SLSQP":
         options["ftol"] = tol
+    constraints = problem.constraints()
     res = minimize(problem.objective, xz0, jac=True, method=method,
-                   bounds=bounds, constraints=problem.constraints(),
-                   options=options)
+                   bounds=bounds, constraints=constraints, options=options)
+    if res.status == 8:
+        # "Positive directional derivative in linesearch": SLSQP reached
+        # the precision floor of `tol`.  Confirm the point with a looser
+        # tolerance from where it stopped rather than report a failure.
+        retry = minimize(problem.objective, res.x, jac=True, method=method,
+                         bounds=bounds, constraints=constraints,
+                         options=dict(options, ftol=tol * 1e3))
+        same = abs(retry.fun - res.fun) <= 1e-6 * max(abs(res.fun), 1e-12)
+        if retry.success or (retry.status == 8 and same
+                             and problem.feasible(retry.x)):
+            note = "" if retry.success else (
+                "stopped at the same feasible point with both tolerances; ")
+            retry.message = (f"{note}{retry.message} (confirmed with ftol="
+                             f"{tol * 1e3:g} after: {res.message})")
+            retry.success = True
+            retry.nit += res.nit
+            res = retry
     return res, problem
 
 
 def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
                    zero_at_nominal=False, positive=False, max_duration=None,
                    weighting=None, engine="closed_form", refine=True,
-                   method="SLSQP", tol=1e-10, maxiter=500, max_refinements=10,
+                   method="SLSQP", tol=1e-8, maxiter=500, max_refinements=10,
                    **kwargs):
     """Minimax robust time-delay filter for an uncertain plant.
 
@@ -397,8 +441,9 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     refine : bool
         Check the worst case on a fine evaluation of the box and re-solve
         with any missed worst point added to the grid (default True).
-    method : {'SLSQP', 'trust-constr'}
-        The ``scipy.optimize.minimize`` method.
+    method : {'SLSQP'}
+        The ``scipy.optimize.minimize`` method.  Only SLSQP is offered:
+        trust-constr's barrier method stalls on this epigraph problem.
     tol : float
         Optimizer tolerance (SLSQP ``ftol`` on the scaled objective).
     maxiter : int
@@ -437,9 +482,10 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     if engine not in ("closed_form", "simulation"):
         raise ValueError(f"engine must be 'closed_form' or 'simulation', got "
                          f"{engine!r}")
-    if method not in ("SLSQP", "trust-constr"):
-        raise ValueError(f"method must be 'SLSQP' or 'trust-constr', got "
-                         f"{method!r}")
+    if method != "SLSQP":
+        # trust-constr was tried: its barrier method stalls far from the
+        # optimum of this epigraph problem (thousands of iterations).
+        raise ValueError(f"method must be 'SLSQP', got {method!r}")
     engine_cls = ResidualEngine if engine == "closed_form" else \
         IntegrationEngine
     weights = _weights_for(plant, weighting)
@@ -552,7 +598,7 @@ def solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
         missed = worst_val > costs.max() * (1 + 1e-6) + 1e-15
         if not missed or refinements >= max_refinements:
             break
-        grid_params = np.vstack([grid_params, worst_p])
+        grid_params = _add_point(plant, grid_params, worst_p)
         refinements += 1
 
     success = bool(res.success)

@@ -322,7 +322,7 @@ def _squeeze(values, plant):
     return values if batched else values[0]
 
 
-def terminal_state(plant, shaper, params=None, *, t_final=None, Q=None):
+def terminal_state(plant, shaper, params=None, *, t_final=None):
     """State of the plant at the final time after a step through `shaper`.
 
     The command is ``u = sum_i A_i H(t - T_i)`` (amplitudes need not sum
@@ -340,9 +340,6 @@ def terminal_state(plant, shaper, params=None, *, t_final=None, Q=None):
         nominal parameters).
     t_final : float, optional
         Final time in seconds (default: the shaper's last impulse time).
-    Q : array_like, optional
-        Unused for the state; accepted for symmetry with
-        :func:`residual_energy`.
 
     Returns
     -------
@@ -358,7 +355,7 @@ def terminal_state(plant, shaper, params=None, *, t_final=None, Q=None):
     array([1., 0.])
     """
     shaper = _shaper(shaper)
-    engine = _engine(plant, params, Q)
+    engine = _engine(plant, params)
     return _squeeze(engine.state(shaper.amplitudes, shaper.times, t_final),
                     plant)
 
