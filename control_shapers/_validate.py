@@ -75,9 +75,16 @@ def count(value, name, minimum=1):
     return int(value)
 
 
+def _real_array(value, name):
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "iuf":
+        raise TypeError(f"{name} must be real numbers, got dtype {arr.dtype}")
+    return arr.astype(float)
+
+
 def frequency_array(wn, name="wn"):
     """A float array of finite frequencies > 0 (any shape)."""
-    arr = np.asarray(wn, dtype=float)
+    arr = _real_array(wn, name)
     if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise ValueError(f"{name} must be finite and > 0")
     return arr
@@ -85,7 +92,7 @@ def frequency_array(wn, name="wn"):
 
 def damping_array(zeta, name="zeta"):
     """A float array of damping ratios in [0, 1) (any shape)."""
-    arr = np.asarray(zeta, dtype=float)
+    arr = _real_array(zeta, name)
     if not np.all(np.isfinite(arr)) or np.any(arr < 0) or np.any(arr >= 1):
         raise ValueError(f"{name} must be in [0, 1)")
     return arr

@@ -104,3 +104,163 @@ PRINTED = {
     "table1": {"closed_form": (1.3071, 687148),
                "simulation": (37.8023, 5665488)},
 }
+
+
+# -- the reproduction ----------------------------------------------------------
+class Check:
+    """One reproduced number: the paper's value, ours and the verdict.
+
+    Attributes
+    ----------
+    label : str
+        What is compared (e.g. ``"Eq. 41 amplitudes"``).
+    printed, ours : ndarray
+        The printed and the computed values.
+    tolerance : float or None
+        Largest accepted absolute difference; None for a comparison that
+        is only reported (a documented misprint or a better optimum).
+    note : str
+        Why a difference is expected, with numbers.
+    """
+
+    def __init__(self, label, printed, ours, tolerance, note=""):
+        self.label = label
+        self.printed = np.atleast_1d(np.asarray(printed, dtype=float))
+        self.ours = np.atleast_1d(np.asarray(ours, dtype=float))
+        self.tolerance = tolerance
+        self.note = note
+
+    @property
+    def deviation(self):
+        """Largest absolute difference between printed and ours."""
+        return float(np.max(np.abs(self.printed - self.ours)))
+
+    @property
+    def ok(self):
+        """True unless a checked value deviates beyond its tolerance."""
+        return self.tolerance is None or self.deviation <= self.tolerance
+
+
+def worst_residual(plant, design):
+    """Worst residual energy of a shaper (or step sequence) over the box."""
+    from .minimax import worst_case
+    from .residual import ResidualEngine
+
+    def cost(params):
+        engine = ResidualEngine(plant, params)
+        return np.sqrt(np.maximum(
+            engine.energy(design.amplitudes, design.times), 0))
+    return worst_case(plant, cost)[0]
+
+
+def example_a(grid=41):
+    """Designs of Example A (Eqs. 39-43) and their checks.
+
+    Parameters
+    ----------
+    grid : int
+        Points of the k grid of the minimax designs.
+
+    Returns
+    -------
+    designs : dict
+        Shapers keyed ``'eq39'``, ``'eq40'``, ``'eq41'``, ``'eq43'``,
+        ``'cascade3'`` (the three-fold cascade, Fig. 4) and the printed
+        filters under ``'printed41'``, ``'printed43'``; and
+        ``'result41'``, ``'result43'``, the :class:`MinimaxResult` objects.
+    checks : list of Check
+    """
+    from .families import TimeDelayFilter
+    from .minimax import minimax_design
+    from .shaper import Shaper
+
+    plant = spring_mass_dashpot()
+    tdf = TimeDelayFilter(1.0, 0.1)
+    designs = {"eq39": tdf.with_name("Eq. 39 time-delay filter"),
+               "eq40": tdf.cascade(2).with_name("Eq. 40 robust filter"),
+               "cascade3": tdf.cascade(3).with_name("three-fold cascade")}
+    r41 = minimax_design(plant, grid=grid)
+    r43 = minimax_design(plant, grid=grid, zero_at_nominal=True)
+    coarse43 = minimax_design(plant, grid=3, zero_at_nominal=True,
+                              refine=False)
+    designs.update(
+        eq41=r41.shaper.with_name("Eq. 41 minimax"),
+        eq43=r43.shaper.with_name("Eq. 43 minimax, zero at k = 1"),
+        printed41=Shaper(*PRINTED["eq41"], name="Eq. 41 as printed"),
+        printed43=Shaper(*PRINTED["eq43"], name="Eq. 43 as printed"),
+        result41=r41, result43=r43)
+    w = {key: worst_residual(plant, designs[key]) for key in
+         ("eq40", "eq41", "eq43", "printed41", "printed43", "cascade3")}
+    p39, p40 = PRINTED["eq39"], PRINTED["eq40"]
+    e40 = designs["eq40"]
+    fixed41 = Shaper(PRINTED["eq41"][0], [0.0, PRINTED["eq41"][1][1],
+                                          r41.shaper.times[2]])
+    checks = [
+        Check("Eq. 39 amplitudes", p39[0], designs["eq39"].amplitudes, 5e-5),
+        Check("Eq. 39 delay [s]", p39[1][1], designs["eq39"].times[1], 5e-5),
+        Check("Eq. 40 A0, A1", p40[0][:2], e40.amplitudes[:2], 5e-5),
+        Check("Eq. 40 A2", p40[0][2], e40.amplitudes[2], None,
+              "misprint: the exact cascade gives 0.1778; the printed "
+              f"amplitudes sum to {sum(p40[0]):.4f}"),
+        Check("Eq. 40 delays [s]", p40[1], e40.times, 5e-5),
+        Check("Eq. 41 amplitudes", PRINTED["eq41"][0],
+              r41.shaper.amplitudes, 5e-4),
+        Check("Eq. 41 T1 [s]", PRINTED["eq41"][1][1], r41.shaper.times[1],
+              2e-3),
+        Check("Eq. 41 T2 [s]", PRINTED["eq41"][1][2], r41.shaper.times[2],
+              None,
+              f"printed 6.2060 gives worst F {w['printed41']:.5f}, ours "
+              f"{w['eq41']:.5f}; with T2 = {r41.shaper.times[2]:.4f} the "
+              f"printed amplitudes give {worst_residual(plant, fixed41):.5f}"
+              ": a misprint of the second delay"),
+        Check("Eq. 41 worst F", w["printed41"], w["eq41"], None,
+              "ours is the minimax optimum (equal peaks at k = 0.7, "
+              f"{r41.worst_parameters['k']:.3f}, 1.3)"),
+        Check("Eq. 43 amplitudes", PRINTED["eq43"][0],
+              r43.shaper.amplitudes, None,
+              "the printed filter matches the 3-point-grid solution "
+              "(zero residual at k = 0.7, 1, 1.3; amplitudes within "
+              f"{np.max(np.abs(coarse43.shaper.amplitudes - PRINTED['eq43'][0])):.1e})"
+              "; refined over the whole box the worst F drops"),
+        Check("Eq. 43 delays [s]", PRINTED["eq43"][1], r43.shaper.times,
+              None, "same cause as the amplitudes"),
+        Check("Eq. 43 worst F", w["printed43"], w["eq43"], None,
+              f"three-fold cascade: {w['cascade3']:.5f}"),
+        Check("Eq. 43 F at k = 1", 0.0, r43.nominal_cost, 1e-9),
+    ]
+    for key in ("eq41", "eq43"):
+        if not w[key] < w["printed" + key[2:]]:
+            checks.append(Check(f"{key} beats the printed filter",
+                                0.0, 1.0, 0.0))
+    return designs, checks
+
+
+def table1(grid=5, simulation=True, repeat=3):
+    """Table 1: the Eq. 41 design with the closed form and with simulation.
+
+    Both use SLSQP from the same initial guess on the same `grid`, without
+    the worst-case refinement, so that only the terminal-state engine
+    differs.
+
+    Returns
+    -------
+    dict
+        ``'closed_form'`` and (if `simulation`) ``'simulation'``: each a
+        dict with the median ``time`` (s), ``result`` and ``engine``.
+    """
+    import time
+
+    from .minimax import minimax_design
+
+    plant = spring_mass_dashpot()
+    rows = {}
+    engines = ["closed_form"] + (["simulation"] if simulation else [])
+    for engine in engines:
+        times = []
+        for _ in range(repeat if engine == "closed_form" else 1):
+            start = time.perf_counter()
+            result = minimax_design(plant, grid=grid, engine=engine,
+                                    refine=False)
+            times.append(time.perf_counter() - start)
+        rows[engine] = {"time": float(np.median(times)), "result": result}
+    return rows
