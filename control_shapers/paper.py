@@ -153,6 +153,16 @@ def worst_residual(plant, design):
     return worst_case(plant, cost)[0]
 
 
+def _peaks(plant, shaper, num=2001):
+    """Parameter values of the local maxima of F over a 1-D box."""
+    from .residual import residual_response
+    resp = residual_response(shaper, plant, num=num)
+    F, k = resp.values[0], resp.params[:, 0]
+    inner = np.flatnonzero((F[1:-1] > F[:-2]) & (F[1:-1] > F[2:])) + 1
+    ends = [i for i, j in ((0, 1), (-1, -2)) if F[i] > F[j]]
+    return np.sort(k[np.concatenate([inner, ends]).astype(int)])
+
+
 def example_a(grid=41):
     """Designs of Example A (Eqs. 39-43) and their checks.
 
@@ -214,8 +224,9 @@ def example_a(grid=41):
               f"printed amplitudes give {worst_residual(plant, fixed41):.5f}"
               ": a misprint of the second delay"),
         Check("Eq. 41 worst F", w["printed41"], w["eq41"], None,
-              "ours is the minimax optimum (equal peaks at k = 0.7, "
-              f"{r41.worst_parameters['k']:.3f}, 1.3)"),
+              "ours levels its peaks at k = "
+              + ", ".join(f"{k:.3f}" for k in _peaks(plant, r41.shaper))
+              + " (a minimax optimum)"),
         Check("Eq. 43 amplitudes", PRINTED["eq43"][0],
               r43.shaper.amplitudes, None,
               "the printed filter matches the 3-point-grid solution "

@@ -27,7 +27,8 @@ import control as ct
 from . import _validate
 from .shaper import Shaper
 
-__all__ = ["impulse_plot", "residual_vibration_plot", "response_plot"]
+__all__ = ["impulse_plot", "residual_vibration_plot", "response_plot",
+           "residual_plot", "profile_plot"]
 
 _OMEGA_LIMITS = (0.25, 2.0)     # default frequency range, times wn
 _OMEGA_NUM = 500                # default number of frequencies
@@ -482,4 +483,197 @@ def response_plot(responses, *fmt, ax=None, label=None, title=None,
                 ([old] if old else []) + [r.title for r in responses])
             if merged:
                 fig.suptitle(merged)
+    return ct.ControlPlot(lines, axs, fig, legend=legends)
+
+
+# -- residual energy against the uncertain parameters ---------------------------
+def residual_plot(data, plant=None, *fmt, params=None, kind="energy",
+                  percent=True, ax=None, label=None, title=None,
+                  legend_loc=None, rcParams=None, **kwargs):
+    """Residual energy (or vibration) against the uncertain parameter.
+
+    The paper's Figs. 3, 4, 6 and 7: one curve per design over the
+    uncertain range for one parameter; for two parameters, one filled
+    contour map per design (the worst value marked).
+
+    Parameters
+    ----------
+    data : ResidualResponse, or design(s)
+        A :func:`~control_shapers.residual_response` result, or designs
+        (shapers, bang-bang profiles, design results) to evaluate on
+        `plant` (computed by :func:`~control_shapers.residual_response`).
+    plant : UncertainPlant, optional
+        Required when `data` holds designs.
+    *fmt : str, optional
+        Matplotlib format string (one parameter only).
+    params : array_like, optional
+        Parameter samples for designs (see ``residual_response``).
+    kind : {'energy', 'vibration'}
+        For designs: residual energy ``F`` or residual vibration ratio.
+    percent : bool
+        Show a residual vibration ratio in percent.
+    ax : matplotlib.axes.Axes or array of Axes, optional
+        Axes to draw into (one per design for two parameters).
+    label : str or list of str, optional
+        Legend labels (default: the design names).
+    title : str or False, optional
+        Figure title; default "Residual energy of <names>".
+    legend_loc : str or int or False, optional
+        Legend location (default 'upper center').
+    rcParams : dict, optional
+        Matplotlib rc parameters.
+    **kwargs
+        Passed to ``Axes.plot`` (one parameter) or ``Axes.contourf``.
+
+    Returns
+    -------
+    control.ControlPlot
+        One parameter: ``lines[0, 0]`` holds one ``Line2D`` per design.
+        Two parameters: one axes per design, ``lines[0, j]`` empty, and the
+        contour sets in ``cplt.contours``.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> from control_shapers import paper
+    >>> plant = paper.spring_mass_dashpot()
+    >>> cplt = cs.residual_plot([cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)], plant)
+    >>> cplt.axes[0, 0].get_xlabel()
+    'k'
+    """
+    from .residual import ResidualResponse, residual_response
+    if not isinstance(data, ResidualResponse):
+        if plant is None:
+            raise ct.ControlArgument("residual_plot of designs needs plant")
+        data = residual_response(data, plant, params, kind=kind)
+    elif plant is not None or params is not None:
+        raise ct.ControlArgument(
+            "plant and params are only for designs, not a ResidualResponse")
+    labels = _labels(label, data.labels)
+    scale = 100.0 if data.kind == "vibration" and percent else 1.0
+    ylabel = ("Residual energy F" if data.kind == "energy" else
+              "Residual vibration" + (" [%]" if percent else " ratio"))
+    nparams = len(data.param_names)
+    rc = _rc(rcParams)
+    with plt.rc_context(rc):
+        if nparams == 1:
+            fig, axs, created = _get_axes(ax, (1, 1))
+            axes = axs[0, 0]
+            lines = _lines_array((1, 1))
+            p = data.params[:, 0]
+            order = np.argsort(p, kind="stable")
+            for values, name in zip(data.values, labels):
+                line, = axes.plot(p[order], scale * values[order], *fmt,
+                                  label=name, **kwargs)
+                lines[0, 0].append(line)
+            axes.set_xlabel(data.param_names[0])
+            axes.set_ylabel(ylabel)
+            axes.grid(True)
+            legends = np.full((1, 1), None, dtype=object)
+            legends[0, 0] = _legend(axes, legend_loc, "upper center")
+            cplt_contours = []
+        elif nparams == 2 and len(data.shape) == 2:
+            ndesigns = len(labels)
+            fig, axs, created = _get_axes(ax, (1, ndesigns))
+            lines = _lines_array((1, ndesigns))
+            n0, n1 = data.shape
+            P0 = data.params[:, 0].reshape(n0, n1)
+            P1 = data.params[:, 1].reshape(n0, n1)
+            cplt_contours = []
+            for j, (values, name) in enumerate(zip(data.values, labels)):
+                axes = axs[0, j]
+                cs_ = axes.contourf(P0, P1, scale * values.reshape(n0, n1),
+                                    **kwargs)
+                fig.colorbar(cs_, ax=axes, label=ylabel)
+                worst = int(np.argmax(values))
+                mark, = axes.plot(data.params[worst, 0],
+                                  data.params[worst, 1], "kx",
+                                  label=f"worst {scale * values[worst]:.3g}")
+                lines[0, j].append(mark)
+                axes.set_title(name)
+                axes.set_xlabel(data.param_names[0])
+                axes.set_ylabel(data.param_names[1])
+                cplt_contours.append(cs_)
+            legends = np.full((1, ndesigns), None, dtype=object)
+        else:
+            raise ValueError("residual_plot draws one parameter, or two on "
+                             "a tensor grid (residual_response with num=)")
+        what = "Residual energy of " if data.kind == "energy" else \
+            "Residual vibration of "
+        _set_title(fig, title, what, labels, "", created, ax)
+    cplt = ct.ControlPlot(lines, axs, fig, legend=legends)
+    cplt.contours = cplt_contours
+    return cplt
+
+
+# -- control profiles ------------------------------------------------------------
+def profile_plot(profiles, *fmt, timepts=None, ax=None, label=None,
+                 title=None, legend_loc=None, rcParams=None, **kwargs):
+    """Control profiles over time, as in the paper's Figs. 5 and 8.
+
+    Each profile is drawn as the staircase ``u(t) = sum_i A_i H(t - T_i)``
+    of its steps: the shaped unit step of a time-delay filter, or a
+    bang-bang profile.
+
+    Parameters
+    ----------
+    profiles : design or list of designs
+        Shapers, bang-bang profiles (anything with ``to_shaper()``) or
+        design results.
+    *fmt : str, optional
+        Matplotlib format string.
+    timepts : array_like, optional
+        Time range to show, seconds (only its first and last values are
+        used); default from 0 to 1.1 times the longest profile.
+    ax, label, title, legend_loc, rcParams
+        As for :func:`impulse_plot`; default title "Control profile of
+        <names>".
+    **kwargs
+        Passed to ``Axes.plot``.
+
+    Returns
+    -------
+    control.ControlPlot
+        ``lines[0, 0]`` holds one ``Line2D`` (steps-post) per profile.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> cplt = cs.profile_plot(cs.ZVD(1.0, 0.1))
+    >>> cplt.axes[0, 0].get_ylabel()
+    'Control u'
+    """
+    from .residual import as_steps
+    items = list(profiles) if isinstance(profiles, (list, tuple)) else \
+        [profiles]
+    if not items:
+        raise ValueError("profiles must not be empty")
+    steps = [as_steps(p) for p in items]
+    labels = _labels(label, [s.name or f"profile[{k}]"
+                             for k, s in enumerate(steps)])
+    if timepts is None:
+        end = 1.1 * max(s.duration for s in steps) or 1.0
+        start = 0.0
+    else:
+        timepts = np.asarray(timepts, dtype=float).reshape(-1)
+        start, end = float(timepts[0]), float(timepts[-1])
+    rc = _rc(rcParams)
+    with plt.rc_context(rc):
+        fig, axs, created = _get_axes(ax, (1, 1))
+        axes = axs[0, 0]
+        lines = _lines_array((1, 1))
+        for s, name in zip(steps, labels):
+            inside = s.times[(s.times > start) & (s.times < end)]
+            level_at = lambda t: s.amplitudes[s.times <= t].sum()  # noqa
+            t = np.concatenate([[start], inside, [end]])
+            u = np.array([level_at(tt) for tt in t])
+            line, = axes.plot(t, u, *fmt, drawstyle="steps-post", label=name,
+                              **kwargs)
+            lines[0, 0].append(line)
+        axes.set_xlabel("Time [s]")
+        axes.set_ylabel("Control u")
+        axes.grid(True)
+        legends = np.full((1, 1), None, dtype=object)
+        legends[0, 0] = _legend(axes, legend_loc, "upper right")
+        _set_title(fig, title, "Control profile of ", labels, "", created, ax)
     return ct.ControlPlot(lines, axs, fig, legend=legends)
