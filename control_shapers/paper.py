@@ -15,7 +15,8 @@ import numpy as np
 
 from .plant import MechanicalSystem, UncertainPlant
 
-__all__ = ["spring_mass_dashpot", "floating_oscillator", "PRINTED"]
+__all__ = ["spring_mass_dashpot", "floating_oscillator", "PRINTED", "Check",
+           "example_a", "example_b", "table1", "worst_residual"]
 
 
 def spring_mass_dashpot(m=1.0, c=0.2, bounds=(0.7, 1.3), nominal=1.0):
@@ -244,6 +245,82 @@ def example_a(grid=41):
             checks.append(Check(f"{key} beats the printed filter",
                                 0.0, 1.0, 0.0))
     return designs, checks
+
+
+def example_b(grid=41):
+    """Designs of Example B (Eqs. 50-53) and their checks.
+
+    Parameters
+    ----------
+    grid : int
+        Points of the k grid of the minimax designs.
+
+    Returns
+    -------
+    designs : dict
+        Bang-bang profiles keyed ``'eq50'`` .. ``'eq53'``, the printed ones
+        under ``'printed50'`` .. ``'printed53'``, and the design results
+        under ``'result50'`` .. ``'result53'``.
+    checks : list of Check
+    """
+    from .bangbang import BangBang, bangbang_design
+
+    plant = floating_oscillator()
+    specs = {
+        "eq50": ("Eq. 50 three switches, F = 0 at k = 1",
+                 dict(num_switches=3, zero_at_nominal=True)),
+        "eq51": ("Eq. 51 three-switch minimax", dict(num_switches=3)),
+        "eq52": ("Eq. 52 five switches, F = 0 at k = 1",
+                 dict(num_switches=5, zero_at_nominal=True,
+                      antisymmetric=False)),
+        "eq53": ("Eq. 53 five-switch minimax", dict(num_switches=5)),
+    }
+    designs = {}
+    for key, (name, kwargs) in specs.items():
+        result = bangbang_design(plant, grid=grid, **kwargs)
+        designs[key] = result.profile.with_name(name)
+        designs["result" + key[2:]] = result
+        printed = PRINTED[key]
+        designs["printed" + key[2:]] = BangBang(
+            printed[:-1], printed[-1], name=f"Eq. {key[2:]} as printed")
+    w = {key: worst_residual(plant, designs[key].to_shaper())
+         for key in designs if not key.startswith("result")}
+
+    def times(key):
+        return np.append(designs[key].switch_times, designs[key].t_final)
+
+    checks = [
+        Check("Eq. 50 times", PRINTED["eq50"], times("eq50"), 1e-4,
+              "the time-optimal profile (exact 4.21787 s); the paper "
+              "rounded T1, T2 and derived T3 = 2 T2 - T1, Tf = 2 T2"),
+        Check("Eq. 50 worst F", w["printed50"], w["eq50"], None,
+              "the printed times leave F(1) = "
+              f"{_nominal_energy(plant, designs['printed50']):.1e} by "
+              "rounding"),
+        Check("Eq. 51 times", PRINTED["eq51"], times("eq51"), 5e-5,
+              "Eq. 16's energy (1/2 on the potential); Eq. 49 as printed "
+              "drops the 1/2, which does not reproduce these times"),
+        Check("Eq. 51 worst F", w["printed51"], w["eq51"], None),
+        Check("Eq. 52 times", PRINTED["eq52"], times("eq52"), 3e-4,
+              "every switch free (not antisymmetric), F = 0 at k = 1; the "
+              "printed profile has F(1) = "
+              f"{_nominal_energy(plant, designs['printed52']):.1e} and a "
+              "worst F slightly above ours: its solve stopped short on a "
+              "flat objective"),
+        Check("Eq. 52 worst F", w["printed52"], w["eq52"], None),
+        Check("Eq. 53 times", PRINTED["eq53"], times("eq53"), 5e-5),
+        Check("Eq. 53 worst F", w["printed53"], w["eq53"], None),
+        Check("Eq. 50 F at k = 1", 0.0,
+              designs["result50"].nominal_cost, 1e-9),
+        Check("Eq. 52 F at k = 1", 0.0,
+              designs["result52"].nominal_cost, 1e-9),
+    ]
+    return designs, checks
+
+
+def _nominal_energy(plant, profile):
+    from .residual import residual_energy
+    return float(residual_energy(plant, profile.to_shaper())[0])
 
 
 def table1(grid=5, simulation=True, repeat=3):

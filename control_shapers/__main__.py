@@ -1,0 +1,226 @@
+"""``python -m control_shapers``: reproduce the paper on its two examples.
+
+Designs every filter and profile of T. Singh, "Minimax Design of Robust
+Controllers for Flexible Systems" (Eqs. 39-43 and 50-53), prints the
+printed value next to ours and the worst-case residual energy of each,
+reproduces Table 1 (closed form against simulation with the same
+optimizer) and writes Figs. 3-8 as PNG files.  Exits with status 1 if a
+value it claims to reproduce deviates beyond the printed tolerance.
+"""
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+
+def _parser():
+    parser = argparse.ArgumentParser(
+        prog="python -m control_shapers",
+        description="Reproduce the paper's examples (Eqs. 39-43, 50-53, "
+                    "Table 1, Figs. 3-8) and the classic shapers of its "
+                    "spring-mass-dashpot, printing tables and writing "
+                    "figures.")
+    parser.add_argument(
+        "--out", default="control_shapers_output", metavar="DIR",
+        help="folder for the PNG figures (created if needed; default "
+             "./control_shapers_output)")
+    parser.add_argument(
+        "--quick", action="store_true",
+        help="skip the simulation side of Table 1 (the slow part)")
+    parser.add_argument(
+        "--no-figures", action="store_true",
+        help="print the tables only, write no figures")
+    parser.add_argument(
+        "--grid", type=int, default=41, metavar="N",
+        help="points of the k grid of the minimax designs (default 41)")
+    parser.add_argument(
+        "--table1-grid", type=int, default=5, metavar="N",
+        help="points of the k grid of the Table 1 comparison (default 5; "
+             "the simulation side takes about 2 s per point)")
+    return parser
+
+
+def _progress(message):
+    print(f"... {message}", file=sys.stderr, flush=True)
+
+
+def _fmt(values):
+    values = np.atleast_1d(values)
+    return ", ".join(f"{v:.4f}" if abs(v) >= 1e-3 or v == 0 else f"{v:.2e}"
+                     for v in values)
+
+
+def _print_checks(title, checks):
+    print(f"\n{title}")
+    print(f"{'':2}{'quantity':<22}{'printed':<46}{'ours':<46}{'check'}")
+    for c in checks:
+        verdict = "reported" if c.tolerance is None else (
+            ("ok" if c.ok else "FAIL")
+            + f" (|diff| {c.deviation:.1e} <= {c.tolerance:.0e})")
+        print(f"{'':2}{c.label:<22}{_fmt(c.printed):<46}{_fmt(c.ours):<46}"
+              f"{verdict}")
+        if c.note:
+            print(f"{'':4}note: {c.note}")
+
+
+def classic_section(out, figures):
+    """The classic shapers of the nominal spring-mass-dashpot."""
+    from . import families
+    wn, zeta, vtol = 1.0, 0.1, 0.05
+    shapers = [families.ZV(wn, zeta), families.ZVD(wn, zeta),
+               families.ZVDD(wn, zeta), families.MZV(wn, zeta),
+               families.EI(wn, zeta, vtol), families.TwoHumpEI(wn, zeta, vtol),
+               families.ThreeHumpEI(wn, zeta, vtol)]
+    print(f"\nClassic shapers of the spring-mass-dashpot (m = 1, c = 0.2, "
+          f"k = 1: undamped natural frequency wn = {wn} rad/s, zeta = "
+          f"{zeta})")
+    print(f"{'':2}{'shaper':<14}{'duration [s]':>13}  {'5 % band [rad/s]':<20}"
+          f"{'width/wn':>9}  amplitudes @ times [s]")
+    for s in shapers:
+        lo, hi = s.insensitivity(wn, zeta, vtol)
+        pairs = " ".join(f"{a:.4f}@{t:.4f}" for a, t in s)
+        print(f"{'':2}{s.name:<14}{s.duration:>13.4f}  "
+              f"[{lo:.4f}, {hi:.4f}]{'':2}{(hi - lo) / wn:>9.4f}  {pairs}")
+    if figures:
+        import matplotlib.pyplot as plt
+        from .plot import residual_vibration_plot
+        fig = plt.figure(figsize=(8, 5))
+        residual_vibration_plot(shapers, wn, zeta, vtol=vtol,
+                                omega_limits=(0.3, 1.8), ax=fig.add_subplot(),
+                                legend_loc="upper right",
+                                title="Classic shapers of the spring-mass-"
+                                      "dashpot (zeta = 0.1)")
+        _save(fig, out, "classic_residual_vibration.png")
+    return []
+
+
+def _save(fig, out, name):
+    path = os.path.join(out, name)
+    fig.savefig(path, dpi=110)
+    import matplotlib.pyplot as plt
+    plt.close(fig)
+    print(f"{'':2}wrote {path}")
+
+
+def example_a_section(out, figures, grid):
+    from . import paper
+    _progress("Example A: minimax designs of Eqs. 41 and 43")
+    designs, checks = paper.example_a(grid=grid)
+    _print_checks("Example A: spring-mass-dashpot, k in [0.7, 1.3] "
+                  "(worst F = worst residual energy over the box)", checks)
+    if figures:
+        import matplotlib.pyplot as plt
+        from .plot import residual_plot
+        plant = paper.spring_mass_dashpot()
+        fig = plt.figure(figsize=(7, 4.5))
+        residual_plot([designs["eq40"], designs["eq41"], designs["printed41"]],
+                      plant, ax=fig.add_subplot(), legend_loc="upper center",
+                      title="Fig. 3: residual energy against k")
+        _style(fig, ["--", ":", "-."])
+        _save(fig, out, "fig3_residual_energy_eq40_eq41.png")
+        fig = plt.figure(figsize=(7, 4.5))
+        residual_plot([designs["cascade3"], designs["eq43"],
+                       designs["printed43"]], plant, ax=fig.add_subplot(),
+                      legend_loc="upper center",
+                      title="Fig. 4: residual energy against k")
+        _style(fig, ["-", "--", "-."])
+        _save(fig, out, "fig4_residual_energy_eq43.png")
+    return checks
+
+
+def _style(fig, styles, loc="upper center"):
+    """The paper's line styles (solid, dashed, dotted) on the curves."""
+    for line, style in zip(fig.axes[0].get_lines(), styles):
+        line.set_linestyle(style)
+    fig.axes[0].legend(loc=loc)
+
+
+def example_b_section(out, figures, grid):
+    from . import paper
+    _progress("Example B: bang-bang designs of Eqs. 50-53")
+    designs, checks = paper.example_b(grid=grid)
+    _print_checks("Example B: floating oscillator, k in [0.7, 1.3], |u| <= 1 "
+                  "(switch times and final time in s)", checks)
+    if figures:
+        import matplotlib.pyplot as plt
+        from .plot import profile_plot, residual_plot
+        plant = paper.floating_oscillator()
+        for number, keys, name in (
+                (5, ("eq50", "eq51"), "fig5_profiles_three_switch.png"),
+                (8, ("eq52", "eq53"), "fig8_profiles_five_switch.png")):
+            fig = plt.figure(figsize=(7, 4.5))
+            profile_plot([designs[k] for k in keys], ax=fig.add_subplot(),
+                         title=f"Fig. {number}: control profiles")
+            _style(fig, ["-", "--"], loc="lower left")
+            _save(fig, out, name)
+        for number, keys, name in (
+                (6, ("eq50", "eq51"), "fig6_residual_energy_three_switch.png"),
+                (7, ("eq52", "eq53"), "fig7_residual_energy_five_switch.png")):
+            fig = plt.figure(figsize=(7, 4.5))
+            residual_plot([designs[k] for k in keys], plant,
+                          ax=fig.add_subplot(),
+                          title=f"Fig. {number}: residual energy against k")
+            _style(fig, ["-", "--"])
+            _save(fig, out, name)
+    return checks
+
+
+def table1_section(quick, grid):
+    from . import paper
+    _progress("Table 1: the Eq. 41 design with the closed form"
+              + ("" if quick else " and with simulation (slow)"))
+    rows = paper.table1(grid=grid, simulation=not quick)
+    printed = paper.PRINTED["table1"]
+    print(f"\nTable 1: performance of the optimizer (Eq. 41 design, SLSQP, "
+          f"{grid}-point k grid, no refinement)")
+    print(f"{'':2}{'optimizer':<24}{'paper time [s]':>15}{'our time [s]':>14}"
+          f"{'iterations':>12}")
+    for key, label in (("closed_form", "proposed (closed form)"),
+                       ("simulation", "numerical integration")):
+        ours = rows.get(key)
+        text = f"{ours['time']:>14.4f}{ours['result'].nit:>12d}" if ours \
+            else f"{'skipped':>14}{'':>12}"
+        print(f"{'':2}{label:<24}{printed[key][0]:>15.4f}{text}")
+    checks = []
+    if "simulation" in rows:
+        ratio = rows["simulation"]["time"] / rows["closed_form"]["time"]
+        print(f"{'':2}ratio: {ratio:.0f} (paper: "
+              f"{printed['simulation'][0] / printed['closed_form'][0]:.0f})")
+        same = rows["simulation"]["result"].shaper.allclose(
+            rows["closed_form"]["result"].shaper, rtol=1e-4, atol=1e-4)
+        print(f"{'':2}both engines give the same filter (1e-4): {same}")
+        from .paper import Check
+        checks.append(Check("Table 1 same design", 1.0, float(same), 0.0))
+    return checks
+
+
+def main(argv=None):
+    """Entry point of ``python -m control_shapers``."""
+    args = _parser().parse_args(argv)
+    if args.grid < 3 or args.table1_grid < 2:
+        _parser().error("--grid must be >= 3 and --table1-grid >= 2")
+    figures = not args.no_figures
+    if figures:
+        import matplotlib
+        if "MPLBACKEND" not in os.environ:
+            matplotlib.use("Agg")
+        os.makedirs(args.out, exist_ok=True)
+    start = time.perf_counter()
+    checks = []
+    checks += classic_section(args.out, figures)
+    checks += example_a_section(args.out, figures, args.grid)
+    checks += example_b_section(args.out, figures, args.grid)
+    checks += table1_section(args.quick, args.table1_grid)
+    failed = [c for c in checks if not c.ok]
+    print(f"\n{len(checks) - len(failed)} of {len(checks)} checks passed in "
+          f"{time.perf_counter() - start:.1f} s"
+          + (f"; FAILED: {', '.join(c.label for c in failed)}" if failed
+             else ""))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,438 @@
+"""Tests of the bang-bang profiles and designs (paper Secs. III, VI.B)."""
+
+import warnings
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import control as ct
+import control_shapers as cs
+from control_shapers import bangbang as bb
+from control_shapers.minimax import _independent_rows
+
+# The paper's printed profiles of Example B: switch times and final time.
+EQ50 = [1.0027, 2.1089, 3.2151, 4.2178]
+EQ51 = [0.9430, 2.0571, 3.1713, 4.1143]
+EQ52 = [0.7181, 1.6715, 2.9526, 4.2370, 5.1851, 5.8944]
+EQ53 = [0.7256, 1.6909, 2.9595, 4.2281, 5.1934, 5.9190]
+
+
+def oscillator(k):
+    """Floating oscillator of Eq. 44 (vectorized), energy of Eq. 16."""
+    k = np.asarray(k, float)
+    K = np.stack([np.stack([k, -k], -1), np.stack([-k, k], -1)], -2)
+    return cs.MechanicalSystem(np.eye(2), np.zeros((2, 2)), K, [1, 0],
+                               target=[1, 1], virtual_spring=[1, 0])
+
+
+def oscillator_eq49(k):
+    """The same plant with Eq. 49's energy as printed: no 1/2 on the
+    potential, i.e. a weight 2 K + diag(1, 0) on the displacement error
+    (virtual spring K + diag(1, 0))."""
+    K = np.array([[k, -k], [-k, k]])
+    return cs.MechanicalSystem(np.eye(2), np.zeros((2, 2)), K, [1, 0],
+                               target=[1, 1],
+                               virtual_spring=K + np.diag([1.0, 0.0]))
+
+
+def chain(k):
+    """Three unit masses joined by two springs k, force on the first:
+    a rigid-body mode and two flexible modes (1 and sqrt(3) rad/s)."""
+    k = np.asarray(k, float)
+    z = np.zeros_like(k)
+    K = np.stack([np.stack([k, -k, z], -1), np.stack([-k, 2 * k, -k], -1),
+                  np.stack([z, -k, k], -1)], -2)
+    return cs.MechanicalSystem(np.eye(3), np.zeros((3, 3)), K, [1, 0, 0],
+                               target=[1, 1, 1], virtual_spring=[1, 0, 0])
+
+
+@pytest.fixture
+def plant():
+    return cs.UncertainPlant(oscillator, {"k": (0.7, 1.3)},
+                             nominal={"k": 1.0}, vectorized=True)
+
+
+@pytest.fixture(autouse=True)
+def _coarse_check():
+    # The worst-case check on 201 points (polished by Brent's method) is
+    # as exact as on 1001 here and keeps the file fast.
+    ct.set_defaults("shapers", check_grid=201)
+
+
+def profile_of(times):
+    return cs.BangBang(times[:-1], times[-1])
+
+
+def worst(plant, profile):
+    shaper = profile.to_shaper()
+    return cs.worst_case(plant, lambda p: cs.residual_energy(plant, shaper,
+                                                             p))[0]
+
+
+def design(plant, *args, **kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", cs.ConvergenceWarning)
+        return cs.bangbang_design(plant, *args, **kwargs)
+
+
+# -- the profile type ---------------------------------------------------------
+
+def test_profile_data_and_steps():
+    p = cs.BangBang([1.0, 2.0, 3.0], 4.0, u_max=2.0, name="bb")
+    assert_allclose(p.levels, [2, -2, 2, -2])
+    assert p.duration == p.t_final == 4.0 and p.num_switches == 3
+    amps, times = p.steps()
+    assert_allclose(amps, [2, -4, 4, -4, 2])
+    assert_allclose(times, [0, 1, 2, 3, 4])
+    shaper = p.to_shaper()
+    assert isinstance(shaper, cs.Shaper) and shaper.name == "bb"
+    assert_allclose(shaper.amplitudes, amps)
+    t = np.array([-1, 0, 0.5, 1, 1.5, 2.5, 3.5, 4, 5])
+    assert_allclose(p.sample(t), [0, 2, 2, -2, -2, 2, -2, 0, 0])
+    # The sampled profile is the shaped unit step.
+    grid = np.arange(0, 5, 0.25)
+    assert_allclose(shaper.shape(grid, 1.0), p.sample(grid), atol=1e-14)
+    assert p.is_antisymmetric()
+    assert "BangBang([1., 2., 3.], 4" in repr(p) and "u_max=2" in repr(p)
+    assert "3 switch(es)" in str(p)
+    assert p == cs.BangBang([1, 2, 3], 4, u_max=2.0)
+    assert p.with_name("x").name == "x"
+
+
+def test_profile_levels_and_antisymmetric():
+    p = cs.BangBang([1.0, 3.0], 4.0, levels=[1.0, 0.0, -1.0])
+    amps, times = p.steps()
+    assert_allclose(amps, [1, -1, -1, 1])
+    assert p.is_antisymmetric()
+    assert not cs.BangBang([1.0, 2.5, 3.0], 4.0).is_antisymmetric()
+    q = cs.BangBang.antisymmetric([0.7256, 1.6909, 2.9595])
+    assert_allclose(np.append(q.switch_times, q.t_final), EQ53, atol=1e-12)
+    assert q.is_antisymmetric()
+    r = cs.BangBang.antisymmetric([1.0, 2.0], levels=[1.0, 0.0])
+    assert_allclose(r.levels, [1, 0, 0, -1])
+
+
+@pytest.mark.parametrize("args, kwargs, match", [
+    (([2.0, 1.0], 3.0), {}, "switch_times must be sorted"),
+    (([1.0, 4.0], 3.0), {}, r"switch_times must lie in \[0, t_final\]"),
+    (([-1.0], 3.0), {}, "switch_times must lie"),
+    (([1.0], 0.0), {}, "t_final must be > 0"),
+    (([1.0], 2.0), {"u_max": -1.0}, "u_max must be > 0"),
+    (([1.0], 2.0), {"levels": [1.0, -1.5]}, r"\|level\| <= u_max"),
+    (([1.0], 2.0), {"levels": [1.0]}, "levels must have"),
+    (([np.nan], 2.0), {}, "switch_times must be finite"),
+    (([[1.0]], 2.0), {}, "one-dimensional"),
+])
+def test_profile_errors(args, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        cs.BangBang(*args, **kwargs)
+
+
+def test_antisymmetric_errors():
+    with pytest.raises(ValueError, match="mid-maneuver"):
+        cs.BangBang.antisymmetric([1.0, 0.0])
+    with pytest.raises(ValueError, match="switch_times must be sorted"):
+        cs.BangBang.antisymmetric([1.5, 1.0])
+    with pytest.raises(TypeError, match="name"):
+        cs.BangBang([1.0], 2.0, name=3)
+
+
+# -- parameterizations and gradients -----------------------------------------
+
+def test_parameterizations_match_profiles():
+    anti = cs.bangbang_parameterization(5, scale=2.0)
+    x = np.array([0.4, 0.8, 1.5])
+    amps, times = anti.steps(x)
+    p = cs.BangBang.antisymmetric(2.0 * x)
+    assert_allclose(amps, p.steps()[0])
+    assert_allclose(times, p.steps()[1])
+    general = cs.bangbang_parameterization(4, antisymmetric=False, u_max=0.5)
+    amps, times = general.steps(np.array([1.0, 2.0, 3.0, 4.0, 5.0]))
+    assert_allclose(amps, [0.5, -1, 1, -1, 1, -0.5])
+    assert_allclose(times, [0, 1, 2, 3, 4, 5])
+    with pytest.raises(ValueError, match="num_switches must be odd"):
+        cs.bangbang_parameterization(4)
+
+
+@pytest.mark.parametrize("antisymmetric, x", [
+    (True, np.array([0.31, 0.72, 1.05])),
+    (False, np.array([0.6, 1.7, 2.9, 4.1, 5.3, 6.0])),
+])
+def test_switch_time_gradients(plant, antisymmetric, x):
+    # Eqs. 30 and 33 through the chain rule, against central differences.
+    param = bb.bangbang_parameterization(5, antisymmetric=antisymmetric,
+                                         scale=3.0 if antisymmetric else 1.0)
+    engine = cs.ResidualEngine(plant, plant.grid(5))
+    J, dJ = param.energy(engine, x, gradient=True)
+    e, de = param.error(engine, x)
+    # 1e-7 relative to the scale of each derivative (the expm-based
+    # engine is accurate to ~1e-15 relative, which a step h amplifies).
+    h = 1e-5
+    for i in range(x.size):
+        dx = np.zeros_like(x)
+        dx[i] = h
+        fd = (param.energy(engine, x + dx) - param.energy(engine, x - dx)) \
+            / (2 * h)
+        assert_allclose(dJ[:, i], fd, rtol=1e-7,
+                        atol=1e-7 * np.abs(dJ[:, i]).max())
+        fde = (param.error(engine, x + dx)[0]
+               - param.error(engine, x - dx)[0]) / (2 * h)
+        assert_allclose(de[..., i], fde, rtol=1e-7,
+                        atol=1e-7 * np.abs(de[..., i]).max())
+
+
+def test_independent_terminal_equations(plant):
+    # Antisymmetric: at a zero of the nominal terminal state only two of
+    # the four state equations are independent (rigid-body velocity is
+    # zero by antisymmetry, the flexible state lies on one line); at a
+    # generic point of the five-switch profile the Jacobian has rank 3.
+    engine = cs.ResidualEngine(plant, None)
+    chol = np.linalg.cholesky(engine.Q[0]).T
+    param = bb.bangbang_parameterization(5)
+    x = np.array([0.77, 1.55, 2.32])
+    _, de = param.error(engine, x)
+    assert de.shape == (1, 4, 3)
+    assert _independent_rows(chol @ de[0]).size == 3
+    zero = bb._project(bb._Equations(param, plant, 0), param, x)[0]
+    assert cs.residual_energy(plant, bb._profile_from(
+        param, zero, True, 1.0, None).to_shaper())[0] < 1e-12
+    _, de = param.error(engine, zero)
+    assert _independent_rows(chol @ de[0]).size == 2
+    # ... and all four with every switch free (3 switches + final time).
+    three = bb.bangbang_parameterization(3)
+    toc = bb._project(bb._Equations(three, plant, 0), three,
+                      np.array([1.0, 2.1]))[0]
+    general = bb.bangbang_parameterization(3, antisymmetric=False)
+    y = np.array([toc[0], toc[1], 2 * toc[1] - toc[0], 2 * toc[1]])
+    _, de = general.error(engine, y)
+    assert _independent_rows(chol @ de[0]).size == 4
+
+
+# -- validation by simulation ---------------------------------------------------
+
+def test_closed_form_equals_forced_response(plant):
+    profile = profile_of(EQ53)
+    sys = plant.plant({"k": 0.8}).to_ss()
+    resp = cs.bangbang_response(sys, profile, samples_per_segment=7,
+                                tail=2.0)
+    assert isinstance(resp, ct.TimeResponseData)
+    x_cf = cs.terminal_state(plant, profile.to_shaper(), {"k": [0.8]})[0]
+    assert np.all(np.diff(resp.time) > 0)
+    end = np.flatnonzero(np.isclose(resp.time, profile.t_final))[0]
+    assert_allclose(resp.states[:, end], x_cf, atol=1e-12)
+    assert_allclose(resp.inputs[0], profile.sample(resp.time))
+    assert_allclose(resp.outputs[:, end], x_cf[:2], atol=1e-12)
+    # With switch times on a uniform grid shaped_response is exact too.
+    grid_profile = cs.BangBang([1.0, 2.25, 3.25], 4.5)
+    t = np.arange(0, 5.0 + 1e-9, 0.05)
+    sim = cs.shaped_response(sys, grid_profile.to_shaper(), t, 1.0,
+                             return_x=True)
+    i = int(round(4.5 / 0.05))
+    x_cf = cs.terminal_state(plant, grid_profile.to_shaper(),
+                             {"k": [0.8]})[0]
+    assert_allclose(sim.states[:, i], x_cf, atol=1e-11)
+    mech = cs.bangbang_response(plant.plant({"k": 0.8}), grid_profile)
+    assert_allclose(mech.states[:, -1], x_cf, atol=1e-12)
+
+
+def test_bangbang_response_errors():
+    mass = ct.ss([[0, 1], [0, 0]], [[0], [1]], [[1, 0]], 0)
+    with pytest.raises(TypeError, match="profile must be"):
+        cs.bangbang_response(mass, cs.Shaper([1.0], [0.0]))
+    with pytest.raises(ValueError, match="tail must be >= 0"):
+        cs.bangbang_response(mass, cs.BangBang([1.0], 2.0), tail=-1.0)
+    with pytest.raises(ValueError, match="continuous-time"):
+        cs.bangbang_response(ct.sample_system(mass, 0.1),
+                             cs.BangBang([1.0], 2.0))
+
+
+# -- Example B of the paper ----------------------------------------------------
+
+def test_eq50_time_optimal(plant):
+    result = design(plant, 3, objective="time", grid=11)
+    p = result.profile
+    assert p.is_antisymmetric() and result.success
+    assert result.equations == 2
+    # The paper prints T_1, T_2 rounded and T_3 = 2 T_2 - T_1, T_f = 2 T_2
+    # from the rounded values; the exact times are 1.00268, 2.10893,
+    # 3.21519, 4.21787, so T_3 and T_f agree to 1e-4, not to rounding.
+    assert_allclose(p.switch_times[:2], EQ50[:2], atol=5e-5)
+    assert_allclose(np.append(p.switch_times, p.t_final), EQ50, atol=1e-4)
+    assert result.nominal_cost < 1e-12
+    assert_allclose(result.max_cost, 0.30723, atol=1e-5)
+    assert result.worst_parameters == {"k": 1.3}
+    # The same profile from the minimax with F = 0 at k = 1 (the two
+    # equations determine it) ...
+    minimax = design(plant, 3, zero_at_nominal=True, grid=11)
+    assert minimax.profile.allclose(p, rtol=0, atol=1e-7)
+    # ... and it brings the simulated plant to rest at y1 = y2 = 1.
+    sys = plant.plant().to_ss()
+    resp = cs.bangbang_response(sys, p, tail=5.0)
+    after = resp.time >= p.t_final
+    assert_allclose(resp.states[:, after].T, [[1, 1, 0, 0]] * after.sum(),
+                    atol=1e-9)
+
+
+def test_eq51_three_switch_minimax(plant):
+    result = design(plant, 3, grid=11)
+    p = result.profile
+    assert_allclose(np.append(p.switch_times, p.t_final), EQ51, atol=5e-5)
+    # Worst case at both ends of the interval, as the paper says.
+    assert_allclose(result.max_cost, 0.289213, rtol=1e-5)
+    printed = worst(plant, profile_of(EQ51))
+    assert result.max_cost <= printed < result.max_cost * (1 + 1e-3)
+    assert_allclose(cs.residual_energy(plant, result.shaper,
+                                       {"k": [0.7, 1.3]}),
+                    result.max_cost, rtol=1e-6)
+    assert result.nominal_cost > 0.08
+
+
+def test_eq53_five_switch_minimax(plant):
+    result = design(plant, 5, grid=11)  # 41 gives the same profile
+    p = result.profile
+    assert p.is_antisymmetric()
+    assert_allclose(np.append(p.switch_times, p.t_final), EQ53, atol=5e-5)
+    assert_allclose(result.max_cost, 0.039124, rtol=1e-5)
+    assert result.max_cost <= worst(plant, profile_of(EQ53))
+    # The default start is the first-order robust time-optimal profile.
+    robust = design(plant, 5, objective="time", robust_order=1, grid=11)
+    assert result.initial.allclose(robust.profile, rtol=0, atol=1e-6)
+
+
+def test_eq52_is_the_general_parameterization(plant):
+    """Eq. 52 is not antisymmetric: it is the minimax with F = 0 at k = 1
+    and every switch free."""
+    printed = profile_of(EQ52)
+    assert not printed.is_antisymmetric(1e-4)
+    general = design(plant, 5, zero_at_nominal=True, antisymmetric=False,
+                     grid=11)
+    anti = design(plant, 5, zero_at_nominal=True, grid=11)
+    g, a = general.profile, anti.profile
+    assert not g.is_antisymmetric(1e-4) and a.is_antisymmetric()
+    # Same final time to 4 decimals, switches within 2e-4 s.
+    assert round(g.t_final, 4) == EQ52[-1]
+    assert_allclose(g.switch_times, EQ52[:-1], atol=2e-4)
+    # Worst-case F: ours 0.076050 (equal at both ends), the printed
+    # profile 0.076063 (F(1) = 1.9e-4 from its 4-decimal rounding), the
+    # antisymmetric design 0.076141: the freedom to break antisymmetry
+    # is what Eq. 52 uses.
+    printed_worst = worst(plant, printed)
+    assert_allclose(general.max_cost, 0.076050, atol=2e-6)
+    assert_allclose(printed_worst, 0.076063, atol=2e-6)
+    assert_allclose(anti.max_cost, 0.076141, atol=2e-6)
+    assert general.max_cost < printed_worst < anti.max_cost
+    assert general.nominal_cost < 1e-10 and anti.nominal_cost < 1e-10
+    assert general.equations == 4 and anti.equations == 2
+
+
+def test_eq49_energy_form(plant):
+    """The 1/2 on the potential (Eq. 16) reproduces Eq. 51; Eq. 49 as
+    printed (no 1/2) gives a different, shorter profile."""
+    plant49 = cs.UncertainPlant(oscillator_eq49, {"k": (0.7, 1.3)},
+                                nominal={"k": 1.0})
+    r49 = design(plant49, 3, grid=5)
+    t49 = np.append(r49.profile.switch_times, r49.profile.t_final)
+    assert_allclose(t49, [0.90075, 1.99852, 3.09629, 3.99704], atol=5e-5)
+    assert np.abs(t49 - EQ51).max() > 0.1
+    r16 = design(plant, 3, grid=5)
+    assert_allclose(np.append(r16.profile.switch_times, r16.profile.t_final),
+                    EQ51, atol=5e-5)
+
+
+def test_robust_time_optimal(plant):
+    toc = design(plant, 3, objective="time", grid=11)
+    robust = design(plant, 5, objective="time", robust_order=1, grid=11)
+    p = robust.profile
+    assert_allclose(np.append(p.switch_times, p.t_final),
+                    [0.71240, 1.65635, 2.93298, 4.20961, 5.15356, 5.86596],
+                    atol=5e-5)
+    assert robust.equations == 3
+    # The terminal state does not change to first order in k.
+    h = 1e-4
+    e = cs.terminal_state(plant, robust.shaper, {"k": [1 - h, 1 + h]})
+    assert np.abs(e[1] - e[0]).max() / (2 * h) < 1e-6
+    assert robust.max_cost < 0.3 * toc.max_cost
+    # Every switch free gives the same profile (it is antisymmetric).
+    free = design(plant, 5, objective="time", robust_order=1,
+                  antisymmetric=False, grid=11)
+    assert free.profile.allclose(p, rtol=0, atol=1e-6)
+    # Second order: seven switches, four equations (determined).
+    second = design(plant, 7, objective="time", robust_order=2, grid=11)
+    assert second.equations == 4
+    assert_allclose(second.profile.t_final, 7.60194, atol=5e-5)
+    assert second.max_cost < 0.3 * robust.max_cost
+
+
+def test_u_max_scales_time(plant):
+    # With |u| <= 4 and stiffness 4 k, time scales by 1/2 (same modes in
+    # scaled time): check the rigid-body move alone.
+    rigid = cs.UncertainPlant(
+        lambda m: cs.MechanicalSystem(m, 0.0, 0.0, 1.0, target=[1.0],
+                                      virtual_spring=1.0),
+        {"m": (0.9, 1.1)}, nominal={"m": 1.0})
+    r1 = design(rigid, 1, objective="time", grid=3)
+    r4 = design(rigid, 1, objective="time", u_max=4.0, grid=3)
+    assert_allclose(r1.profile.t_final, 2.0, rtol=1e-10)
+    assert_allclose(r4.profile.t_final, 1.0, rtol=1e-10)
+    assert_allclose(r4.profile.levels, [4, -4])
+
+
+# -- a second plant: three-mass chain, two flexible modes ----------------------
+
+def test_three_mass_chain():
+    plant = cs.UncertainPlant(chain, {"k": (0.8, 1.2)}, nominal={"k": 1.0},
+                              vectorized=True)
+    toc = design(plant, 5, objective="time", grid=11)
+    p = toc.profile
+    assert p.is_antisymmetric() and toc.equations == 3
+    assert_allclose(np.append(p.switch_times, p.t_final),
+                    [0.9436, 2.0122, 3.2554, 4.4986, 5.5672, 6.5108],
+                    atol=1e-4)
+    resp = cs.bangbang_response(plant.plant(), p, tail=3.0)
+    after = resp.time >= p.t_final
+    assert_allclose(resp.states[:, after].T,
+                    [[1, 1, 1, 0, 0, 0]] * after.sum(), atol=1e-9)
+    minimax = design(plant, 7, grid=11)
+    assert minimax.max_cost < 0.3 * toc.max_cost
+    zero = design(plant, 7, zero_at_nominal=True, grid=11)
+    assert zero.nominal_cost < 1e-10
+    assert minimax.max_cost < zero.max_cost < toc.max_cost
+
+
+# -- arguments and warnings ----------------------------------------------------
+
+def test_design_errors(plant):
+    with pytest.raises(ct.ControlArgument, match="zero_at_nominal=False"):
+        cs.bangbang_design(plant, 3, objective="time", zero_at_nominal=False)
+    with pytest.raises(ct.ControlArgument, match="robust_order"):
+        cs.bangbang_design(plant, 3, robust_order=1)
+    with pytest.raises(ValueError, match="num_switches must be odd"):
+        cs.bangbang_design(plant, 4)
+    with pytest.raises(ValueError, match="objective must be"):
+        cs.bangbang_design(plant, 3, objective="fuel")
+    with pytest.raises(ValueError, match="robust_order must be 0, 1 or 2"):
+        cs.bangbang_design(plant, 3, objective="time", robust_order=3)
+    with pytest.raises(TypeError, match="unrecognized keyword"):
+        cs.bangbang_design(plant, 3, foo=1)
+    with pytest.raises(TypeError, match="UncertainPlant"):
+        cs.bangbang_design(plant.plant(), 3)
+    with pytest.raises(ct.ControlArgument, match="conflicts"):
+        cs.bangbang_design(plant, 5, initial=profile_of(EQ51))
+    with pytest.raises(ValueError, match="antisymmetric"):
+        cs.bangbang_design(plant, 5, initial=profile_of(EQ52))
+    with pytest.raises(ValueError, match="max_duration"):
+        cs.bangbang_design(plant, 3, initial=profile_of(EQ51),
+                           max_duration=3.0)
+
+
+def test_initial_and_infeasible(plant):
+    # A given initial profile is used (here the printed Eq. 51).
+    result = design(plant, 3, initial=profile_of(EQ51), grid=11)
+    assert_allclose(result.profile.t_final, EQ51[-1], atol=5e-5)
+    assert result.initial == profile_of(EQ51)
+    # Three switches cannot also make the state insensitive to k.
+    with pytest.warns(cs.ConvergenceWarning, match="terminal equations"):
+        bad = cs.bangbang_design(plant, 3, objective="time", robust_order=1,
+                                 grid=3)
+    assert not bad.success
