@@ -1,0 +1,108 @@
+"""residual_plot and profile_plot: the returned objects, not images."""
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+
+import control as ct
+import control_shapers as cs
+from control_shapers import paper
+
+
+@pytest.fixture(scope="module")
+def plant():
+    return paper.spring_mass_dashpot()
+
+
+def test_residual_plot_of_designs(plant):
+    zv, zvd = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
+    cplt = cs.residual_plot([zv, zvd], plant)
+    assert isinstance(cplt, ct.ControlPlot)
+    lines = cplt.lines[0, 0]
+    assert [line.get_label() for line in lines] == ["ZV", "ZVD"]
+    k, F = lines[1].get_data()
+    np.testing.assert_allclose(k, np.linspace(0.7, 1.3, 301))
+    np.testing.assert_allclose(F, cs.residual_energy(plant, zvd, k))
+    ax = cplt.axes[0, 0]
+    assert ax.get_xlabel() == "k"
+    assert ax.get_ylabel() == "Residual energy F"
+    assert cplt.figure._suptitle.get_text() == "Residual energy of ZV, ZVD"
+    assert [t.get_text() for t in cplt.legend[0, 0].get_texts()] == \
+        ["ZV", "ZVD"]
+
+
+def test_residual_plot_of_response_and_results(plant):
+    result = cs.minimax_design(plant, grid=11)
+    resp = cs.residual_response([result, result.initial], plant, num=51)
+    cplt = resp.plot(title=False, label=["minimax", "guess"])
+    assert cplt.figure._suptitle is None
+    assert [line.get_label() for line in cplt.lines[0, 0]] == \
+        ["minimax", "guess"]
+    np.testing.assert_allclose(cplt.lines[0, 0][0].get_ydata(),
+                               resp.values[0])
+    with pytest.raises(ct.ControlArgument, match="only for designs"):
+        cs.residual_plot(resp, plant)
+    with pytest.raises(ct.ControlArgument, match="needs plant"):
+        cs.residual_plot(result)
+
+
+def test_residual_vibration_kind_in_percent(plant):
+    zvd = cs.ZVD(1.0, 0.1)
+    cplt = cs.residual_plot(zvd, plant, kind="vibration")
+    k, V = cplt.lines[0, 0][0].get_data()
+    wn = np.sqrt(k)
+    np.testing.assert_allclose(
+        V, 100 * zvd.residual_vibration(wn, 0.2 / (2 * wn)), atol=1e-12)
+    assert cplt.axes[0, 0].get_ylabel() == "Residual vibration [%]"
+
+
+def test_two_parameter_map():
+    plant = cs.UncertainPlant(
+        lambda k, c: cs.MechanicalSystem(1.0, c, k, k),
+        {"k": (0.7, 1.3), "c": (0.1, 0.3)}, vectorized=True)
+    resp = cs.residual_response([cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)], plant,
+                                num=(21, 11))
+    cplt = cs.residual_plot(resp)
+    assert cplt.axes.shape == (1, 2)
+    assert len(cplt.contours) == 2
+    for j, values in enumerate(resp.values):
+        mark = cplt.lines[0, j][0]
+        worst = resp.params[np.argmax(values)]
+        np.testing.assert_allclose(np.ravel(mark.get_data()), worst)
+        assert cplt.axes[0, j].get_xlabel() == "k"
+        assert cplt.axes[0, j].get_ylabel() == "c"
+    scattered = cs.residual_response(cs.ZV(1.0, 0.1), plant,
+                                     plant.samples(16, seed=0))
+    plt.figure()
+    with pytest.raises(ValueError, match="tensor grid"):
+        cs.residual_plot(scattered)
+
+
+def test_profile_plot_staircases():
+    zvd = cs.ZVD(1.0, 0.1)
+    bang = cs.BangBang([1.0027, 2.1089, 3.2151], 4.2178, name="Eq. 50")
+    cplt = cs.profile_plot([zvd, bang])
+    shaped, switched = cplt.lines[0, 0]
+    assert shaped.get_drawstyle() == "steps-post"
+    t, u = shaped.get_data()
+    np.testing.assert_allclose(u, [zvd.amplitudes[:i + 1].sum()
+                                   for i in range(3)] + [1.0])
+    t, u = switched.get_data()
+    np.testing.assert_allclose(u[:-1], [1, -1, 1, -1, 0])
+    np.testing.assert_allclose(t[1:5], [1.0027, 2.1089, 3.2151, 4.2178])
+    assert cplt.axes[0, 0].get_xlabel() == "Time [s]"
+    assert cplt.figure._suptitle.get_text() == \
+        "Control profile of ZVD, Eq. 50"
+    with pytest.raises(ValueError, match="must not be empty"):
+        cs.profile_plot([])
+    with pytest.raises(TypeError, match="a design must be"):
+        cs.profile_plot([1.0])
+
+
+def test_ax_keyword_reuses_axes(plant):
+    fig, ax = plt.subplots()
+    cplt = cs.residual_plot(cs.ZV(1.0, 0.1), plant, ax=ax)
+    assert cplt.axes[0, 0] is ax
+    assert cplt.figure is fig
+    cplt = cs.profile_plot(cs.ZV(1.0, 0.1), ax=ax, title="mine")
+    assert fig._suptitle.get_text() == "mine"
