@@ -10,6 +10,13 @@ hertz with ``Hz=True``) and damping ratio ``zeta``:
 * extra insensitive: :class:`EI`, :class:`TwoHumpEI`,
   :class:`ThreeHumpEI`, defined by exact residual-vibration conditions
   solved numerically (no curve fits).
+* specified insensitivity: :class:`SI`, the shortest positive shaper
+  with ``V <= vtol`` over a whole band (optionally a damping range);
+* unity-magnitude (negative) shapers for on-off actuators: :class:`UMZV`,
+  :class:`UMZVD`;
+* multi-mode time-delay filters cancelling several pole pairs
+  (paper Eqs. 6-7): :func:`from_poles`, returning a
+  :class:`MultiModeFilter`.
 
 :func:`from_plant` (also ``ZV.from_plant`` etc.) designs a shaper for a
 mode of a python-control system found with ``ct.damp``.
@@ -31,7 +38,8 @@ from .exceptions import ConvergenceWarning
 from .shaper import Shaper
 
 __all__ = ["ZV", "ZVD", "ZVDD", "ZVDDD", "ZVDn", "MZV", "TimeDelayFilter",
-           "EI", "TwoHumpEI", "ThreeHumpEI", "from_plant"]
+           "EI", "TwoHumpEI", "ThreeHumpEI", "from_plant", "UMZV", "UMZVD",
+           "SI", "from_poles", "MultiModeFilter"]
 
 
 def _damped_half_period_and_ratio(wn, zeta):
@@ -904,3 +912,816 @@ def from_plant(sys, shaper=ZV, mode=0, **kwargs):
                          f"{len(modes)} underdamped mode(s)), got {mode}")
     wn, zeta = modes[mode]
     return shaper(wn, zeta, **kwargs)
+
+
+# -- unity-magnitude (negative) shapers ---------------------------------------
+
+class _UnityMagnitudeProblem(_EIProblem):
+    """Design equations of a unity-magnitude shaper (wn = 1).
+
+    Amplitudes alternate ``+1, -1, ..., +1`` (fixed); the unknowns are the
+    times but the first (0).  ``derivatives`` zero derivatives of the
+    residual phasor with respect to the frequency are imposed at
+    ``w = 1`` besides the zero itself.  The continuation in ``zeta`` is
+    that of the EI family (:meth:`_EIProblem.solve`).
+    """
+
+    def __init__(self, undamped_periods, derivatives, max_zeta):
+        self.undamped_times = 2 * np.pi * np.asarray(undamped_periods, float)
+        self.impulses = self.undamped_times.size
+        self.amplitudes = (-1.0) ** np.arange(self.impulses)
+        self.derivatives = derivatives
+        self.max_zeta = max_zeta
+
+    def unpack(self, x):
+        return self.amplitudes, np.concatenate(([0.0], x)), np.ones(1)
+
+    def equations(self, x, zeta):
+        _, times, _ = self.unpack(x)
+        value, slope = _vibration_phasor(self.amplitudes, times, 1.0, zeta)
+        out = [value.real, value.imag]
+        if self.derivatives:
+            out += [slope.real, slope.imag]
+        return np.array(out)
+
+    def undamped_start(self):
+        return self.undamped_times[1:].copy()
+
+    def acceptable(self, x, zeta):
+        residual = np.max(np.abs(self.equations(x, zeta)))
+        times = self.unpack(x)[1]
+        return bool(residual < _SOLVE_TOL and np.all(np.diff(times) > 0))
+
+
+# Undamped solutions (times in periods 2 pi / wn).  UMZV: 1 - e^{j pi/3}
+# + e^{j 2 pi/3} = 0.  UMZVD: the shortest solution of V = dV/dw = 0 with
+# amplitudes +1 -1 +1 -1 +1, found by a multistart search and polished
+# to 1e-14 by the solver (it is symmetric: t4 - t3 = t1).
+_UM_KINDS = {
+    # kind: (undamped times in periods, zero derivatives, max zeta)
+    "UMZV": ((0.0, 1 / 6, 1 / 3), False, 0.7),
+    "UMZVD": ((0.0, 0.089513, 0.366234, 0.642955, 0.732468), True, 0.5),
+}
+
+
+@functools.lru_cache(maxsize=256)
+def _solve_unity_magnitude(kind, zeta):
+    """Normalised (wn = 1) times of a unity-magnitude shaper."""
+    periods, derivatives, max_zeta = _UM_KINDS[kind]
+    problem = _UnityMagnitudeProblem(periods, derivatives, max_zeta)
+    x, converged, message = problem.solve(zeta)
+    times = problem.unpack(x)[1]
+    times.setflags(write=False)
+    return times, converged, message
+
+
+class _UnityMagnitude(_ModalShaper):
+    """Common constructor of :class:`UMZV` and :class:`UMZVD`."""
+
+    def __init__(self, wn, zeta, Hz, name):
+        wn = _validate.natural_frequency(wn, Hz)
+        zeta = _validate.real_scalar(zeta, "zeta")
+        kind = type(self)._kind
+        max_zeta = _UM_KINDS[kind][2]
+        if not 0 <= zeta <= max_zeta:
+            raise ValueError(
+                f"zeta must be in [0, {max_zeta:g}] for {kind}, got {zeta}: "
+                f"no usable {kind} design exists beyond (its on/off pulses "
+                "shrink towards zero width and the design equations become "
+                "singular)")
+        times, converged, message = _solve_unity_magnitude(kind, zeta)
+        if not converged:
+            raise ValueError(f"no {kind} design found for zeta={zeta:g}: "
+                             f"{message}")
+        amplitudes = (-1.0) ** np.arange(times.size)
+        super().__init__(amplitudes, times / wn, wn, zeta,
+                         name=kind if name is None else name)
+
+
+_UM_NOTES = """
+    The amplitudes are fixed to alternate ``+1, -1, +1, ...`` (they sum to
+    1), so a step through the shaper is an on-off command for an actuator
+    that has only the levels 0 and 1 (or ``-1, 0, 1`` for a bang-bang
+    move).  The times solve the residual-vibration conditions exactly with
+    :func:`scipy.optimize.root`, continued in ``zeta`` from the undamped
+    solution (the method of the EI family, see :class:`EI`).  The
+    frequencies are undamped natural frequencies; the damping ratio is held
+    at ``zeta`` when the residual vibration is evaluated at other
+    frequencies (:meth:`Shaper.residual_vibration`).
+
+    Designs exist mathematically for larger damping too, but as ``zeta``
+    grows the last on/off pulses shrink towards zero width (the two
+    impulses of a pulse merge) and the equations become singular; the
+    supported range stops before the shortest pulse falls below about
+    0.5 % of the damped period (a pulse an actuator can still produce;
+    the continuation itself reaches about ``zeta = 0.97``).  Negative
+    impulses excite
+    unmodelled high-frequency modes more than positive shapers do.
+"""
+
+
+class UMZV(_UnityMagnitude):
+    """Unity-magnitude zero-vibration shaper (negative ZV): ``+1, -1, +1``.
+
+    Three impulses of amplitudes ``+1, -1, +1`` at times ``0, t1, t2``
+    chosen so that the residual vibration of the mode is exactly zero.
+    Undamped: ``t1 = T/6``, ``t2 = T/3`` with ``T = 2 pi / wn`` (duration
+    a third of the period, against half a damped period for :class:`ZV`).
+
+    Parameters
+    ----------
+    wn : float
+        Undamped natural frequency of the mode in rad/s (hertz if
+        ``Hz=True``), > 0.
+    zeta : float, optional
+        Damping ratio of the mode, in [0, 0.7].  Default 0.
+    Hz : bool, optional
+        If True, `wn` is in hertz.
+    name : str, optional
+        Name for printouts and legends; default ``'UMZV'``.
+
+    Attributes
+    ----------
+    wn, zeta : float
+        Design frequency (rad/s) and damping ratio.
+
+    Raises
+    ------
+    ValueError
+        If `zeta` is outside [0, 0.7] or `wn` is not > 0.
+
+    Notes
+    -----""" + _UM_NOTES + """
+    For UMZV the limit is ``zeta = 0.7``, where the last pulse is 1.1 %
+    of the damped period (0.34 % at 0.8, 0.03 % at 0.9); the duration in
+    damped periods grows from 1/3 (``zeta = 0``) to 0.379 there, always
+    shorter than ZV's 1/2.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import control_shapers as cs
+    >>> um = cs.UMZV(2 * np.pi)
+    >>> um.amplitudes, um.times.round(6)
+    (array([ 1., -1.,  1.]), array([0.      , 0.166667, 0.333333]))
+    >>> bool(cs.UMZV(1.0, 0.2).residual_vibration(1.0, 0.2) < 1e-10)
+    True
+    """
+
+    _kind = "UMZV"
+
+    def __init__(self, wn, zeta=0.0, *, Hz=False, name=None):
+        super().__init__(wn, zeta, Hz, name)
+
+
+class UMZVD(_UnityMagnitude):
+    """Unity-magnitude ZVD shaper: ``+1, -1, +1, -1, +1``, zero slope.
+
+    Five impulses of alternating sign whose times make the residual
+    vibration and its derivative with respect to the frequency exactly
+    zero at the design mode.  Undamped: times ``[0, 0.0895, 0.3662,
+    0.6430, 0.7325] T`` (``T = 2 pi / wn``), shorter than :class:`ZVD`'s
+    ``T``.
+
+    Parameters
+    ----------
+    wn : float
+        Undamped natural frequency of the mode in rad/s (hertz if
+        ``Hz=True``), > 0.
+    zeta : float, optional
+        Damping ratio of the mode, in [0, 0.5].  Default 0.
+    Hz : bool, optional
+        If True, `wn` is in hertz.
+    name : str, optional
+        Name for printouts and legends; default ``'UMZVD'``.
+
+    Attributes
+    ----------
+    wn, zeta : float
+        Design frequency (rad/s) and damping ratio.
+
+    Raises
+    ------
+    ValueError
+        If `zeta` is outside [0, 0.5] or `wn` is not > 0.
+
+    Notes
+    -----""" + _UM_NOTES + """
+    For UMZVD the limit is ``zeta = 0.5``, where the shortest pulse is
+    0.66 % of the damped period (0.24 % at 0.6, 0.006 % at 0.8).  The
+    duration in damped periods grows from 0.7325 to 0.791 at
+    ``zeta = 0.5``, always shorter than ZVD's 1.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> um = cs.UMZVD(1.0, Hz=True)
+    >>> um.times.round(4)
+    array([0.    , 0.0895, 0.3662, 0.643 , 0.7325])
+    >>> bool(um.duration < cs.ZVD(1.0, Hz=True).duration)
+    True
+    """
+
+    _kind = "UMZVD"
+
+    def __init__(self, wn, zeta=0.0, *, Hz=False, name=None):
+        super().__init__(wn, zeta, Hz, name)
+
+
+# -- multi-mode time-delay filters from poles (paper Eqs. 6-7) ----------------
+
+# Starts of the multistart search of from_poles (deterministic).
+_POLE_STARTS = 256
+# |H(s_i)| accepted as a cancellation (relative to sum |A_i|).
+_POLE_TOL = 1e-11
+
+
+def _pole_list(poles):
+    """Upper-half-plane stable complex poles from a list or a system."""
+    if isinstance(poles, (ct.StateSpace, ct.TransferFunction)):
+        sys = _validate.statespace(poles, "poles")
+        wn, zeta, _ = ct.damp(sys, doprint=False)
+        found = ct.poles(sys)
+        if sys.isdtime(strict=True):
+            found = np.log(found.astype(complex)) / sys.dt
+        candidates = found
+    else:
+        try:
+            candidates = np.asarray(poles, dtype=complex).reshape(-1)
+        except (TypeError, ValueError):
+            raise TypeError("poles must be a sequence of complex numbers or "
+                            "a control.StateSpace/TransferFunction")
+        if candidates.size == 0:
+            raise ValueError("poles must not be empty")
+        if not np.all(np.isfinite(candidates)):
+            raise ValueError("poles must be finite")
+    scale = np.maximum(1.0, np.abs(candidates))
+    if np.any(candidates.real > 1e-12 * scale):
+        bad = candidates[candidates.real > 1e-12 * scale]
+        raise ValueError(f"poles must be stable (real part <= 0), got {bad}; "
+                         "a time-delay filter cannot cancel unstable poles")
+    upper = candidates[candidates.imag > 1e-9 * scale]
+    upper = upper[np.argsort(np.abs(upper))]
+    distinct = []
+    for p in upper:
+        if not any(abs(p - q) <= _SAME_MODE_RTOL * abs(p) for q in distinct):
+            distinct.append(complex(p.real if p.real < 0 else 0.0, p.imag))
+    if not distinct:
+        raise ValueError("poles has no complex (oscillatory) pole; real "
+                         "poles need no cancellation")
+    return np.array(distinct)
+
+
+class MultiModeFilter(Shaper):
+    """Time-delay filter cancelling several pole pairs (paper Eqs. 6-7).
+
+    Made by :func:`from_poles`; see there.
+
+    Attributes
+    ----------
+    poles : ndarray of complex
+        The cancelled poles (one of each conjugate pair, Im > 0), rad/s.
+    wn, zeta : ndarray
+        Undamped natural frequencies (rad/s) and damping ratios of the
+        cancelled modes, by increasing frequency (as ``ct.damp`` returns
+        them); :meth:`Shaper.digitize` keeps all of them cancelled.
+    multiplicity : int
+        Multiplicity of each zero of the filter at the poles.
+    """
+
+    def __init__(self, amplitudes, times, poles, multiplicity, *, name=None):
+        super().__init__(amplitudes, times, name=name)
+        self._poles = np.array(poles)
+        self._poles.setflags(write=False)
+        self._multiplicity = multiplicity
+
+    @property
+    def poles(self):
+        """Cancelled poles, one per conjugate pair (Im > 0), rad/s."""
+        return self._poles
+
+    @property
+    def wn(self):
+        """Undamped natural frequencies of the cancelled modes, rad/s."""
+        return np.abs(self._poles)
+
+    @property
+    def zeta(self):
+        """Damping ratios of the cancelled modes."""
+        return -self._poles.real / np.abs(self._poles)
+
+    @property
+    def multiplicity(self):
+        """Multiplicity of the filter's zeros at the poles."""
+        return self._multiplicity
+
+
+def _pole_equations(x, poles, multiplicity, k):
+    """Re/Im of ``d^r H / ds^r (s_i)``, ``r < multiplicity``, every pole."""
+    amplitudes = np.append(x[:k - 1], 1 - x[:k - 1].sum())
+    times = np.concatenate(([0.0], x[k - 1:]))
+    terms = amplitudes * np.exp(-np.multiply.outer(poles, times))
+    out = []
+    for order in range(multiplicity):
+        value = (terms * (-times) ** order).sum(axis=-1)
+        out.append(value.real)
+        out.append(value.imag)
+    return np.concatenate(out)
+
+
+def from_poles(poles, *, multiplicity=1, positive=True, name=None):
+    """Multi-mode time-delay filter whose zeros cancel given poles.
+
+    Solves the nonlinear equations of the paper's Eqs. (6)-(7): the filter
+    ``A_0 + A_1 exp(-s T_1) + ... + A_{k-1} exp(-s T_{k-1})`` with
+    ``sum A_i = 1`` must vanish at every pole pair
+    ``s_i = -zeta_i wn_i +- j wn_i sqrt(1 - zeta_i**2)`` (and, for the
+    robust filter, so must its first ``multiplicity - 1`` derivatives with
+    respect to ``s``).  With ``m`` pole pairs that is ``2 m r`` real
+    equations plus the sum; ``k = m r + 1`` impulses give as many
+    unknowns (``k`` amplitudes, ``k - 1`` free times after ``T_0 = 0``),
+    the fewest for which the system is square.
+
+    Parameters
+    ----------
+    poles : array_like of complex, or control.StateSpace or control.TransferFunction
+        The poles to cancel, in rad/s: a list (conjugates optional, each
+        pair counted once) or a python-control system, whose poles
+        ``ct.poles(sys)`` are used (for a discrete-time system their
+        continuous equivalents ``log(z) / dt``).  Real poles are ignored
+        (they do not oscillate); repeated pairs are counted once.
+    multiplicity : int, optional
+        Multiplicity ``r`` of the filter's zero at each pole, >= 1.
+        ``r = 2`` makes the residual vibration of each mode insensitive
+        to first order to errors in its frequency and damping (the
+        multi-mode analogue of the ZVD shaper / two cascaded time-delay
+        filters).  Default 1.
+    positive : bool, optional
+        Keep only solutions with non-negative amplitudes (default True);
+        False accepts negative amplitudes, which can be shorter.
+    name : str, optional
+        Name of the filter; default ``'TDF(m modes)'`` or
+        ``'TDF^r(m modes)'``.
+
+    Returns
+    -------
+    MultiModeFilter
+        The shortest solution found (a :class:`Shaper` with ``poles``,
+        ``wn``, ``zeta`` and ``multiplicity``).  ``|H(s_i)|`` (and the
+        derivatives) are zero to 1e-11.
+
+    Raises
+    ------
+    ValueError
+        If a pole is unstable (positive real part), no pole is complex,
+        or the search finds no solution (e.g. with ``positive=True``;
+        try ``positive=False`` or cascade single-mode filters).
+    TypeError
+        If `poles` is neither numbers nor a python-control system.
+
+    Notes
+    -----
+    The equations are solved with :func:`scipy.optimize.root` (MINPACK
+    hybrid method) from a deterministic set of 256 starting points (equal
+    spacings and scrambled Sobol points of times up to 1.2 times the
+    duration of the cascade of single-mode time-delay filters, amplitudes
+    equal), keeping solutions with increasing times; of these the
+    shortest is returned.  This is a multistart search: it returns the
+    shortest solution it finds, which is not proven globally shortest.
+    For one pole pair it reproduces :class:`TimeDelayFilter`.
+
+    The filter is usually shorter than the cascade of single-mode
+    filters (``prod_i TimeDelayFilter(wn_i, zeta_i, order=r)``), whose
+    duration is the sum of the single durations, with fewer impulses
+    (``m r + 1`` instead of ``(r + 1)**m``).
+
+    Examples
+    --------
+    Two modes, at 1 and 2.5 rad/s:
+
+    >>> import numpy as np
+    >>> import control_shapers as cs
+    >>> poles = [-0.05 + 1j * np.sqrt(1 - 0.05**2),
+    ...          2.5 * (-0.02 + 1j * np.sqrt(1 - 0.02**2))]
+    >>> tdf = cs.from_poles(poles)
+    >>> len(tdf), round(tdf.duration, 4)
+    (3, 3.5922)
+    >>> cascade = cs.TimeDelayFilter(1, 0.05) * cs.TimeDelayFilter(2.5, 0.02)
+    >>> round(cascade.duration, 4)
+    4.4024
+    >>> bool(np.abs(tdf(np.array(poles))).max() < 1e-10)
+    True
+    """
+    multiplicity = _validate.count(multiplicity, "multiplicity", minimum=1)
+    if not isinstance(positive, (bool, np.bool_)):
+        raise TypeError("positive must be True or False")
+    upper = _pole_list(poles)
+    m, r = upper.size, multiplicity
+    k = m * r + 1
+    # Times in units of 1 / (slowest undamped natural frequency).
+    unit = 1.0 / np.abs(upper[0])
+    scaled = upper * unit
+    cascade = r * np.sum(np.pi / scaled.imag)
+    from scipy.stats import qmc
+    unit_cube = qmc.Sobol(k - 1, scramble=True, seed=12345).random(
+        _POLE_STARTS)
+    starts = [np.linspace(0, c * cascade, k)[1:]
+              for c in np.linspace(0.3, 1.2, 32)]
+    starts += list(np.sort(unit_cube, axis=1) * 1.2 * cascade)
+    best = None
+    for times0 in starts:
+        x0 = np.concatenate([np.full(k - 1, 1.0 / k), times0])
+        with np.errstate(over="ignore", invalid="ignore"):
+            sol = root(_pole_equations, x0, args=(scaled, r, k),
+                       method="hybr", options={"xtol": 1e-14})
+            x = sol.x
+            residual = np.max(np.abs(_pole_equations(x, scaled, r, k)))
+        if not np.isfinite(residual):
+            continue
+        amplitudes = np.append(x[:k - 1], 1 - x[:k - 1].sum())
+        times = np.concatenate(([0.0], x[k - 1:]))
+        if not (residual < _POLE_TOL * np.abs(amplitudes).sum()
+                and np.all(np.diff(times) > 1e-9 * times[-1])):
+            continue
+        if positive and np.any(amplitudes < 0):
+            continue
+        if best is None or times[-1] < best[1][-1] * (1 - 1e-12):
+            best = (amplitudes, times)
+    if best is None:
+        raise ValueError(
+            f"from_poles found no {'positive ' if positive else ''}filter "
+            f"with {k} impulses cancelling the poles {upper} with "
+            f"multiplicity={r}" + ("; try positive=False" if positive
+                                   else ""))
+    default = (f"TDF({m} mode{'s' if m > 1 else ''})" if r == 1 else
+               f"TDF^{r}({m} mode{'s' if m > 1 else ''})")
+    return MultiModeFilter(best[0], best[1] * unit, upper, r,
+                           name=default if name is None else name)
+
+
+# -- specified insensitivity ----------------------------------------------------
+
+# Points of the band (per damping value) in the SLSQP constraints, damping
+# values of a damping range, and the fine check of the result.
+_SI_DESIGN_NUM, _SI_ZETA_NUM = 61, 5
+_SI_CHECK_NUM, _SI_CHECK_ZETA = 20001, 21
+# The result must satisfy V <= vtol (1 + _SI_RTOL) on the fine check;
+# the constraints aim slightly inside.
+_SI_RTOL, _SI_MARGIN = 1e-6, 1e-7
+_SI_MAX_REFINE = 25
+
+
+def _phasor_grid(amplitudes, times, w, zeta):
+    """Residual phasors ``P`` (N,) at frequencies `w` and damping `zeta`
+    (arrays (N,)) and their derivatives with respect to the amplitudes and
+    the times (N, k); see :func:`_vibration_phasor`."""
+    c = np.sqrt(1 - zeta ** 2)
+    sz = (w * zeta)[:, np.newaxis]
+    rate = (w * (zeta + 1j * c))[:, np.newaxis]
+    exponent = -sz * (times[-1] - times) + 1j * (w * c)[:, np.newaxis] * times
+    basis = np.exp(exponent)
+    terms = basis * amplitudes
+    value = terms.sum(axis=1)
+    d_times = rate * terms
+    d_times[:, -1] -= sz[:, 0] * value
+    return value, basis, d_times
+
+
+class _SIProblem:
+    """The SLSQP problem of :class:`SI` for `k` impulses (band centre 1).
+
+    Variables ``x = [A_0..A_{k-1}, t_1..t_{k-1}]`` (times in units of
+    1 / wc, ``t_0 = 0``); minimise ``t_{k-1}`` subject to
+    ``V(w, zeta)**2 <= limit**2`` on the points, ``A_i >= 0``,
+    ``sum A_i = 1`` and increasing times.
+    """
+
+    def __init__(self, k, w, zeta, limit):
+        self.k, self.w, self.zeta, self.limit2 = k, w, zeta, limit ** 2
+
+    def unpack(self, x):
+        return x[:self.k], np.concatenate(([0.0], x[self.k:]))
+
+    def vibration_ineq(self, x):
+        amps, times = self.unpack(x)
+        value = _phasor_grid(amps, times, self.w, self.zeta)[0]
+        return 1 - np.abs(value) ** 2 / self.limit2
+
+    def vibration_jac(self, x):
+        amps, times = self.unpack(x)
+        value, d_amps, d_times = _phasor_grid(amps, times, self.w, self.zeta)
+        conj = np.conj(value)[:, np.newaxis]
+        grad = np.hstack([(conj * d_amps).real, (conj * d_times[:, 1:]).real])
+        return -2 * grad / self.limit2
+
+    def solve(self, x0, tmax, tmin=0.0):
+        k = self.k
+        order = np.zeros((k - 2, 2 * k - 1))
+        for i in range(k - 2):
+            order[i, k + i], order[i, k + i + 1] = -1.0, 1.0
+        sum_row = np.concatenate([np.ones(k), np.zeros(k - 1)])
+        objective_grad = np.zeros(2 * k - 1)
+        objective_grad[-1] = 1.0
+        cons = [{"type": "ineq", "fun": self.vibration_ineq,
+                 "jac": self.vibration_jac},
+                {"type": "eq", "fun": lambda x: sum_row @ x - 1,
+                 "jac": lambda x: sum_row[np.newaxis]}]
+        if k > 2:
+            cons.append({"type": "ineq", "fun": lambda x: order @ x,
+                         "jac": lambda x: order})
+        bounds = [(0.0, 1.0)] * k + [(0.0, tmax)] * (k - 2) + [(tmin, tmax)]
+        from scipy.optimize import minimize
+        return minimize(lambda x: (x[-1], objective_grad), x0, jac=True,
+                        method="SLSQP", bounds=bounds, constraints=cons,
+                        options={"maxiter": 300, "ftol": 1e-11})
+
+
+def _si_check(amplitudes, times, w_band, zetas):
+    """Largest V over the band (fine grid, maxima polished) and the
+    (w, zeta) points where V exceeds its neighbours."""
+    from scipy.optimize import minimize_scalar
+    w_fine = np.linspace(w_band[0], w_band[1], _SI_CHECK_NUM)
+    worst, points = 0.0, []
+    for z in zetas:
+        value = np.abs(_phasor_grid(amplitudes, times, w_fine,
+                                    np.full(w_fine.shape, z))[0])
+        peaks = np.flatnonzero((value[1:-1] >= value[:-2])
+                               & (value[1:-1] >= value[2:])) + 1
+        peaks = np.concatenate(([0, w_fine.size - 1], peaks))
+        for i in peaks:
+            w_peak, v_peak = w_fine[i], value[i]
+            if 0 < i < w_fine.size - 1:
+                res = minimize_scalar(
+                    lambda q: -abs(_vibration_phasor(amplitudes, times, q,
+                                                     z)[0]),
+                    bounds=(w_fine[i - 1], w_fine[i + 1]), method="bounded",
+                    options={"xatol": 1e-12})
+                if -res.fun > v_peak:
+                    w_peak, v_peak = float(res.x), float(-res.fun)
+            points.append((w_peak, z, v_peak))
+            worst = max(worst, v_peak)
+    return worst, points
+
+
+def _si_starts(k, w_band, zeta_mid, vtol):
+    """Starting shapers (wn = 1 units) for `k` impulses."""
+    center = np.sqrt(w_band[0] * w_band[1])
+    starts = [ZVDn(center, zeta_mid, n=k - 2)]
+    family = {3: EI, 4: TwoHumpEI, 5: ThreeHumpEI}.get(k)
+    if family is not None:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ConvergenceWarning)
+                unit = family(1.0, zeta_mid, vtol)
+                lo, hi = unit.insensitivity(1.0, zeta_mid, vtol)
+            # Scale the EI-family shaper so its band is centred on ours.
+            wn = np.sqrt(w_band[0] * w_band[1] / (lo * hi))
+            starts.insert(0, family(wn, zeta_mid, vtol))
+        except ValueError:
+            pass
+    return starts
+
+
+class SI(Shaper):
+    """Specified-insensitivity (SI) shaper: shortest positive shaper with
+    ``V <= vtol`` over a whole frequency band.
+
+    Finds the impulse amplitudes (>= 0, summing to 1) and times that
+    minimise the duration subject to the residual vibration
+    ``V(w, zeta) <= vtol`` for every undamped natural frequency ``w`` in
+    `wn_range` (and every damping ratio in `zeta` if a range is given).
+    The number of impulses is chosen too: from 2 up, until a design is
+    feasible (and then more while that shortens it).
+
+    Parameters
+    ----------
+    wn_range : (float, float)
+        The band ``(low, high)`` of undamped natural frequencies, rad/s
+        (hertz if ``Hz=True``), ``0 < low < high``.
+    zeta : float or (float, float), optional
+        Damping ratio of the mode in [0, 1), or a range ``(low, high)``
+        of damping ratios the tolerance must hold over.  Default 0.
+    vtol : float, optional
+        Tolerable residual vibration ratio, in (0, 1); default
+        ``ct.config.defaults['shapers.vtol']`` (0.05).
+    num_impulses : int, optional
+        Use exactly this many impulses (>= 2) instead of choosing.
+    max_impulses : int, optional
+        Largest number of impulses tried, default 10.
+    Hz : bool, optional
+        If True, `wn_range` is in hertz.
+    name : str, optional
+        Name for printouts and legends; default ``'SI'``.
+
+    Attributes
+    ----------
+    wn_range : tuple of float
+        The band in rad/s.
+    zeta : float or tuple of float
+        The damping ratio or range.
+    vtol : float
+        The tolerance.
+    max_vibration : float
+        Largest residual vibration over the band on the fine check
+        (<= ``vtol * (1 + 1e-6)`` for a successful design).
+    success : bool
+        Whether the tolerance is met.
+
+    Warns
+    -----
+    ConvergenceWarning
+        If no design with at most `max_impulses` impulses meets the
+        tolerance; the least violating design is returned.
+
+    Raises
+    ------
+    ValueError
+        If an argument is out of range.
+
+    Notes
+    -----
+    The residual vibration is that of :meth:`Shaper.residual_vibration`
+    (the damping ratio held fixed while the undamped natural frequency
+    varies), evaluated in closed form.  For each number of impulses ``k``
+    the problem ``min T_{k-1}`` subject to ``V**2 <= vtol**2`` on 61
+    frequencies of the band (times 5 damping ratios for a range) is
+    solved with SLSQP and analytic gradients of ``V**2`` (the derivatives
+    of the residual phasor with respect to ``A_i`` and ``T_i`` are
+    closed-form), from the ZV-D^(k-2) shaper at the band's geometric
+    centre and from the EI-family member with ``k`` impulses scaled to the
+    band.  The result is then checked on 20001 frequencies (times 21
+    damping ratios), every local maximum polished by Brent's method, and
+    the worst points are added to the constraints and the problem solved
+    again until ``max V <= vtol (1 + 1e-6)``.  SLSQP finds a local
+    minimum; the returned design is the shortest over the starts and the
+    numbers of impulses tried, which is never longer than the EI-family
+    member scaled to meet the same band (a start).
+
+    Examples
+    --------
+    A shaper for a mode anywhere between 0.8 and 1.2 Hz:
+
+    >>> import control_shapers as cs
+    >>> si = cs.SI((0.8, 1.2), vtol=0.05, Hz=True)
+    >>> si.success, len(si)
+    (True, 4)
+    >>> bool(si.residual_vibration([0.8, 1.0, 1.2], Hz=True).max() <= 0.05 * (1 + 1e-6))
+    True
+    """
+
+    def __init__(self, wn_range, zeta=0.0, vtol=None, *, num_impulses=None,
+                 max_impulses=10, Hz=False, name=None):
+        try:
+            low, high = (float(v) for v in wn_range)
+        except (TypeError, ValueError):
+            raise ValueError("wn_range must be a pair (low, high) of "
+                             "frequencies")
+        if not (np.isfinite(low) and np.isfinite(high) and 0 < low < high):
+            raise ValueError(f"wn_range must satisfy 0 < low < high, got "
+                             f"{tuple(wn_range)}")
+        if Hz:
+            low, high = 2 * np.pi * low, 2 * np.pi * high
+        if np.ndim(zeta) == 0:
+            zeta_value = _validate.damping_ratio(zeta)
+            zetas = np.array([zeta_value])
+            zetas_fine = zetas
+        else:
+            try:
+                zlo, zhi = (float(v) for v in zeta)
+            except (TypeError, ValueError):
+                raise ValueError("zeta must be a damping ratio or a pair "
+                                 "(low, high)")
+            zlo = _validate.damping_ratio(zlo, "zeta[0]")
+            zhi = _validate.damping_ratio(zhi, "zeta[1]")
+            if zhi < zlo:
+                raise ValueError(f"zeta range must have low <= high, got "
+                                 f"{tuple(zeta)}")
+            zeta_value = (zlo, zhi)
+            zetas = np.linspace(zlo, zhi, _SI_ZETA_NUM)
+            zetas_fine = np.linspace(zlo, zhi, _SI_CHECK_ZETA)
+        vtol = _validate.tolerance(config.get("vtol", vtol))
+        max_impulses = _validate.count(max_impulses, "max_impulses",
+                                       minimum=2)
+        if num_impulses is not None:
+            num_impulses = _validate.count(num_impulses, "num_impulses",
+                                           minimum=2)
+            counts = [num_impulses]
+        else:
+            counts = list(range(2, max_impulses + 1))
+
+        center = np.sqrt(low * high)
+        band = (low / center, high / center)
+        zeta_mid = float(np.mean(zetas))
+        best = None         # (violation, duration, amplitudes, times)
+        feasible_k = None
+        for k in counts:
+            found = None
+            for start in _si_starts(k, band, zeta_mid, vtol):
+                design = self._design(k, start, band, zetas, zetas_fine,
+                                      vtol)
+                if found is None or design[:2] < found[:2]:
+                    found = design
+            if best is None or found[:2] < best[:2]:
+                improved = (best is None or best[0] > 0
+                            or found[1] < best[1] * (1 - 1e-3))
+                best = found
+            else:
+                improved = False
+            if found[0] == 0 and feasible_k is None:
+                feasible_k = k
+            # Stop once feasible and one more impulse no longer helps.
+            if feasible_k is not None and (k > feasible_k and not improved):
+                break
+        violation, duration, amplitudes, times, worst = best
+        super().__init__(amplitudes, times / center,
+                         name="SI" if name is None else name)
+        self._wn_range = (low, high)
+        self._zeta = zeta_value
+        self._vtol = vtol
+        self._max_vibration = worst
+        self._success = violation == 0
+        if not self._success:
+            warnings.warn(
+                f"SI found no shaper with at most {counts[-1]} impulses "
+                f"meeting vtol={vtol:g} over the band (max V = "
+                f"{worst:.4g}); returning the least violating design",
+                ConvergenceWarning, stacklevel=2)
+
+    @staticmethod
+    def _design(k, start, band, zetas, zetas_fine, vtol):
+        """Solve for `k` impulses from `start`, refine, check."""
+        center = np.sqrt(band[0] * band[1])
+        amps0 = np.asarray(start.amplitudes, dtype=float)
+        times0 = np.asarray(start.times, dtype=float)
+        if amps0.size < k:      # a merged start: spread the last impulse
+            extra = k - amps0.size
+            amps0 = np.concatenate([amps0[:-1], np.full(extra + 1,
+                                    amps0[-1] / (extra + 1))])
+            times0 = np.concatenate([times0[:-1], times0[-1] * (
+                1 + 0.01 * np.arange(extra + 1))])
+        x = np.concatenate([amps0 / amps0.sum(), times0[1:] / center])
+        w_grid = np.linspace(band[0], band[1], _SI_DESIGN_NUM)
+        w_pts = np.tile(w_grid, zetas.size)
+        z_pts = np.repeat(zetas, w_grid.size)
+        limit = vtol * (1 - _SI_MARGIN)
+        tmax = 4 * max(x[-1], 2 * np.pi * k)
+        for _ in range(_SI_MAX_REFINE):
+            problem = _SIProblem(k, w_pts, z_pts, limit)
+            # Shorten by at most 25 % per solve (a trust region on the
+            # duration): a long jump from a start far inside the
+            # constraints lands where their linearisation is useless.
+            for _ in range(40):
+                tmin = 0.75 * x[-1]
+                res = problem.solve(x, tmax, tmin)
+                step_ok = np.min(problem.vibration_ineq(res.x)) > -1e-6
+                if not step_ok:
+                    break
+                shrinking = res.x[-1] <= tmin * (1 + 1e-9) + 1e-12
+                x = res.x
+                if not shrinking:
+                    break
+            if not step_ok:
+                x = res.x if np.min(problem.vibration_ineq(x)) < -1e-6 \
+                    else x
+            amps, times = problem.unpack(x)
+            amps = np.maximum(amps, 0.0)
+            amps = amps / amps.sum()
+            worst, points = _si_check(amps, times, band, zetas_fine)
+            if worst <= vtol * (1 + _SI_RTOL):
+                break
+            bad = sorted([(v, w, z) for w, z, v in points if v > limit],
+                         reverse=True)[:8]
+            bad = [(w, z) for _, w, z in bad]
+            w_pts = np.concatenate([w_pts, [w for w, _ in bad]])
+            z_pts = np.concatenate([z_pts, [z for _, z in bad]])
+        keep = amps > 1e-12
+        amps, times = amps[keep] / amps[keep].sum(), times[keep]
+        times = times - times[0]
+        worst = _si_check(amps, times, band, zetas_fine)[0]
+        violation = max(0.0, worst - vtol * (1 + _SI_RTOL))
+        return violation, float(times[-1]), amps, times, worst
+
+    @property
+    def wn_range(self):
+        """The band ``(low, high)`` of undamped natural frequencies, rad/s."""
+        return self._wn_range
+
+    @property
+    def zeta(self):
+        """Damping ratio (float) or damping range (tuple) of the design."""
+        return self._zeta
+
+    @property
+    def vtol(self):
+        """Tolerable residual vibration ratio over the band."""
+        return self._vtol
+
+    @property
+    def max_vibration(self):
+        """Largest residual vibration ratio over the band (fine check)."""
+        return self._max_vibration
+
+    @property
+    def success(self):
+        """True if ``max_vibration <= vtol * (1 + 1e-6)``."""
+        return self._success

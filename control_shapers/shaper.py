@@ -10,6 +10,7 @@ delays); it converts to one with :meth:`Shaper.to_frd` (exact frequency
 response) and :meth:`Shaper.to_tf` (discrete FIR filter).
 """
 
+import numbers
 import warnings
 
 import numpy as np
@@ -107,11 +108,15 @@ class Shaper:
     @staticmethod
     def _as_vector(values, argname):
         try:
-            arr = np.array(values, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            raise TypeError(f"{argname} must be an array of real numbers")
-        if np.asarray(values).ndim > 1:
+            raw = np.asarray(values)
+        except ValueError:
+            raw = np.asarray(values, dtype=object)
+        if raw.dtype.kind not in "iuf":
+            raise TypeError(f"{argname} must be an array of real numbers, "
+                            f"got dtype {raw.dtype}")
+        if raw.ndim > 1:
             raise ValueError(f"{argname} must be one-dimensional")
+        arr = raw.astype(float).reshape(-1)
         if arr.size < 1:
             raise ValueError(f"{argname} must hold at least one impulse")
         if not np.all(np.isfinite(arr)):
@@ -122,12 +127,13 @@ class Shaper:
     @property
     def amplitudes(self):
         """Impulse amplitudes (read-only array)."""
-        return self._amplitudes
+        # A view of a read-only array cannot be made writeable again.
+        return self._amplitudes.view()
 
     @property
     def times(self):
         """Impulse times in seconds (read-only array, increasing)."""
-        return self._times
+        return self._times.view()
 
     @property
     def name(self):
@@ -198,7 +204,8 @@ class Shaper:
             names = [n for n in (self._name, other._name) if n]
             name = "*".join(names) if len(names) == 2 else None
             return Shaper(amps.ravel(), times.ravel(), name=name)
-        if np.isscalar(other) and np.isrealobj(other):
+        if isinstance(other, numbers.Real) and not isinstance(
+                other, (bool, np.bool_)):
             return Shaper(float(other) * self._amplitudes, self._times,
                           name=self._name)
         return NotImplemented
@@ -306,6 +313,146 @@ class Shaper:
         kwargs = {"name": name or self._name} if (name or self._name) else {}
         return ct.tf(num, den, dt, **kwargs)
 
+    def digitize(self, dt, method="split", *, wn=None, zeta=None,
+                 Hz=False, name=None):
+        """Put every impulse on the sample grid ``k dt``.
+
+        Parameters
+        ----------
+        dt : float
+            Sample time in seconds (> 0).
+        method : {'split', 'nearest', 'linear'}, optional
+            How an off-grid impulse ``A`` at ``t = (k + f) dt``
+            (``0 < f < 1``) is moved:
+
+            ``'split'`` (default)
+                Over neighbouring samples so that the filter's value at
+                every design pole is unchanged (after Murphy and
+                Watanabe): for one mode, ``a_lo`` at ``k dt`` and
+                ``a_hi`` at ``(k + 1) dt`` with ``a_lo exp(-s k dt) +
+                a_hi exp(-s (k + 1) dt) = A exp(-s t)`` at ``s = -zeta
+                wn + j wn sqrt(1 - zeta**2)`` (two real equations, two
+                unknowns); for ``m`` modes over ``2 m`` neighbouring
+                samples.  The amplitudes are then scaled by one common
+                factor so that their sum (the DC gain) is unchanged.
+                A zero of the filter at a design pole stays exactly zero:
+                the residual vibration of the design modes is preserved
+                (zero for the ZV family).  The design modes are `wn` and
+                `zeta`, by default the shaper's own ``wn`` and ``zeta``
+                attributes (the designed families have them); without
+                them, ``'split'`` falls back to ``'linear'``.
+            ``'linear'``
+                ``a_lo = A (1 - f)``, ``a_hi = A f``, which keeps the
+                sum and the first moment ``sum_i A_i T_i`` of the
+                amplitudes, but not the zeros.
+            ``'nearest'``
+                To the nearest sample (amplitude unchanged), which leaves
+                residual vibration at the design mode.
+        wn : float or array_like, optional
+            Undamped natural frequencies of the design modes, rad/s (Hz
+            if `Hz`), for ``method='split'``.  Default: ``self.wn``.
+        zeta : float or array_like, optional
+            Damping ratios of the design modes, in [0, 1).  Default:
+            ``self.zeta`` if `wn` is not given, else 0.
+        Hz : bool, optional
+            If True, `wn` is in hertz.
+        name : str, optional
+            Name of the result; default the shaper's name.
+
+        Returns
+        -------
+        Shaper
+            A plain :class:`Shaper` whose impulse times are multiples of
+            `dt` (``result.to_tf(dt)`` needs no rounding).  Impulses
+            already on the grid (to 1e-9 of a sample) keep their time and
+            amplitude; impulses landing on the same sample are merged.
+            The residual vibration left at the design mode is
+            ``result.residual_vibration(wn, zeta)``;
+            :func:`~control_shapers.digitize_residuals` tabulates it for
+            every method.
+
+        Raises
+        ------
+        ValueError
+            For an unknown `method`, a bad `dt`, or a `split` whose
+            linear system is singular (a design frequency at a multiple
+            of the Nyquist frequency ``pi / dt``).
+
+        Examples
+        --------
+        A 45 Hz ZV shaper at 1 kHz: its second impulse is at 11.11 ms.
+
+        >>> import control_shapers as cs
+        >>> zv = cs.ZV(45.0, Hz=True)
+        >>> near = zv.digitize(1e-3, method='nearest')
+        >>> round(float(near.residual_vibration(45.0, Hz=True)), 4)
+        0.0157
+        >>> split = zv.digitize(1e-3)
+        >>> split.times * 1e3
+        array([ 0., 11., 12.])
+        >>> bool(split.residual_vibration(45.0, Hz=True) < 1e-12)
+        True
+        """
+        dt = _validate.positive(dt, "dt")
+        if method not in ("split", "nearest", "linear"):
+            raise ValueError("method must be 'split', 'nearest' or 'linear', "
+                             f"got {method!r}")
+        if Hz and wn is None:
+            raise ct.ControlArgument("Hz=True needs wn")
+        if wn is None and method == "split":
+            wn, zeta = getattr(self, "wn", None), getattr(self, "zeta", None)
+            if wn is None:
+                method = "linear"
+        if method == "split":
+            wn = _validate.frequency_array(wn, "wn").reshape(-1)
+            if Hz:
+                wn = 2 * np.pi * wn
+            zeta = _validate.damping_array(
+                0.0 if zeta is None else zeta, "zeta").reshape(-1)
+            wn, zeta = np.broadcast_arrays(wn, zeta)
+            poles = -zeta * wn + 1j * wn * np.sqrt(1 - zeta ** 2)
+        exact = self._times / dt
+        steps = np.rint(exact)
+        on_grid = np.abs(exact - steps) <= 1e-9 * np.maximum(1.0, exact)
+        amps, times = [], []
+        for amp, pos, ok in zip(self._amplitudes, exact, on_grid):
+            if ok:
+                amps.append([amp])
+                times.append([np.rint(pos) * dt])
+                continue
+            low = np.floor(pos)
+            if method == "nearest":
+                amps.append([amp])
+                times.append([np.rint(pos) * dt])
+            elif method == "linear":
+                frac = pos - low
+                amps.append([amp * (1 - frac), amp * frac])
+                times.append([low * dt, (low + 1) * dt])
+            else:
+                m = poles.size
+                # 2m samples around t, none before 0.
+                first = max(low - (m - 1), 0.0)
+                index = first + np.arange(2 * m)
+                # Re/Im of sum_j a_j exp(-s k_j dt) = A exp(-s t).
+                phasor = np.exp(-np.multiply.outer(poles, index * dt))
+                target = amp * np.exp(-poles * pos * dt)
+                system = np.vstack([phasor.real, phasor.imag])
+                rhs = np.concatenate([target.real, target.imag])
+                if np.linalg.cond(system) > 1e12:
+                    raise ValueError(
+                        f"cannot split the impulse at t={pos * dt:g} s: a "
+                        "design frequency is at a multiple of the Nyquist "
+                        f"frequency pi/dt = {np.pi / dt:g} rad/s")
+                amps.append(np.linalg.solve(system, rhs))
+                times.append(index * dt)
+        amps = np.concatenate(amps)
+        times = np.concatenate(times)
+        total = self._amplitudes.sum()
+        if method == "split" and abs(total) > 1e-12 * np.abs(
+                self._amplitudes).sum():
+            amps = amps * (total / amps.sum())
+        return Shaper(amps, times, name=self._name if name is None else name)
+
     def _sample_indices(self, dt, rounding):
         """Sample index of every impulse, checked or rounded per `rounding`."""
         if rounding not in (None, "nearest"):
@@ -360,7 +507,9 @@ class Shaper:
         if timepts.ndim != 1 or timepts.size < 2:
             raise ValueError("timepts must be a 1-D array of >= 2 points")
         dt = np.diff(timepts)
-        if np.any(dt <= 0) or not np.allclose(dt, dt[0], rtol=1e-9, atol=0):
+        # Relative to the step: grids far from t = 0 carry rounding of
+        # order eps * |t| in every difference.
+        if np.any(dt <= 0) or not np.allclose(dt, dt[0], rtol=1e-6, atol=0):
             raise ValueError("timepts must be uniformly spaced and increasing")
         dt = dt[0]
         inputs = np.asarray(inputs, dtype=float)
@@ -371,20 +520,23 @@ class Shaper:
                 f"inputs has {inputs.shape[-1]} samples along its last axis, "
                 f"timepts has {timepts.size}")
         n = timepts.size
-        padded = np.concatenate(
-            [np.zeros(inputs.shape[:-1] + (1,)), inputs], axis=-1)
         out = np.zeros_like(inputs)
         index = np.arange(n)
         for amp, delay in self:
             shift = delay / dt
             whole = np.floor(shift + 1e-9)
             frac = max(shift - whole, 0.0)
-            # Sample k of the delayed command: u((k - shift) dt), with
-            # padded[0] = 0 standing for the rest before the start.
-            src = index - int(whole) + 1
-            lo = np.clip(src, 0, n)
-            hi = np.clip(src - 1, 0, n)
-            out += amp * ((1 - frac) * padded[..., lo] + frac * padded[..., hi])
+            if frac < 1e-9:
+                frac = 0.0
+            # Sample k of the delayed command is u((k - shift) dt): between
+            # samples k - whole - 1 and k - whole, and zero wherever that
+            # instant is before the start.
+            after = index - int(whole)
+            before = after - 1
+            valid = (before >= 0) if frac > 0 else (after >= 0)
+            lo = inputs[..., np.clip(after, 0, n - 1)]
+            hi = inputs[..., np.clip(before, 0, n - 1)]
+            out += amp * np.where(valid, (1 - frac) * lo + frac * hi, 0.0)
         return out
 
     # -- classic residual vibration ---------------------------------------

@@ -1,0 +1,299 @@
+"""Robustness analysis: Monte Carlo residual energy, digitisation residuals.
+
+:func:`monte_carlo` samples the uncertain parameters of an
+:class:`~control_shapers.UncertainPlant` (uniform over the box, or from its
+Gaussian distribution) and evaluates the residual energy of each shaper in
+closed form with :class:`~control_shapers.ResidualEngine`, in chunks so
+that memory stays bounded, optionally in parallel.  The result holds the
+samples, the costs and a table of percentiles, and plots the distributions
+with :func:`~control_shapers.monte_carlo_plot`.
+
+:func:`digitize_residuals` tabulates the residual vibration each method of
+:meth:`Shaper.digitize <control_shapers.Shaper.digitize>` leaves.
+"""
+
+import time
+import warnings
+
+import numpy as np
+
+import control as ct
+
+from . import _validate
+from .plant import UncertainPlant
+from .residual import ResidualEngine
+from .shaper import Shaper
+
+__all__ = ["monte_carlo", "MonteCarloResult", "digitize_residuals"]
+
+_METHODS = ("sobol", "halton", "random", "gaussian")
+
+
+class MonteCarloResult:
+    """Result of :func:`monte_carlo`.
+
+    Attributes
+    ----------
+    samples : ndarray (n, nparams)
+        The parameter samples.
+    names : list of str
+        Parameter names (columns of `samples`).
+    shapers : list of Shaper
+        The shapers evaluated.
+    labels : list of str
+        One label per shaper (its name, or ``'shaper[i]'``).
+    costs : ndarray (nshapers, n)
+        Residual energy ``F`` of each shaper at each sample (unweighted;
+        units: square root of the plant's energy units).
+    percentiles : ndarray
+        The percentile levels (0-100).
+    table : ndarray (nshapers, len(percentiles))
+        The percentiles of `costs` for each shaper.
+    mean : ndarray (nshapers,)
+        Mean residual energy of each shaper.
+    method : str
+        How the samples were drawn.
+    elapsed : float
+        Wall-clock time of the evaluation in seconds.
+    """
+
+    def __init__(self, samples, names, shapers, labels, costs, percentiles,
+                 method, elapsed):
+        self.samples = samples
+        self.names = list(names)
+        self.shapers = list(shapers)
+        self.labels = list(labels)
+        self.costs = costs
+        self.percentiles = np.asarray(percentiles, dtype=float)
+        self.table = np.percentile(costs, self.percentiles, axis=1).T
+        self.mean = costs.mean(axis=1)
+        self.method = method
+        self.elapsed = elapsed
+
+    @property
+    def nsamples(self):
+        """Number of samples."""
+        return self.samples.shape[0]
+
+    def percentile(self, q, shaper=None):
+        """Percentile `q` (0-100) of the residual energy.
+
+        Parameters
+        ----------
+        q : float or array_like
+            Percentile level(s).
+        shaper : int or str, optional
+            Index or label of one shaper; default all.
+        """
+        costs = self.costs if shaper is None else self.costs[
+            self._index(shaper)]
+        return np.percentile(costs, q, axis=-1)
+
+    def _index(self, shaper):
+        if isinstance(shaper, str):
+            if shaper not in self.labels:
+                raise ValueError(f"shaper must be one of {self.labels}, got "
+                                 f"{shaper!r}")
+            return self.labels.index(shaper)
+        index = _validate.count(shaper, "shaper", minimum=0)
+        if index >= len(self.labels):
+            raise ValueError(f"shaper must be < {len(self.labels)}")
+        return index
+
+    def __str__(self):
+        head = ["shaper".ljust(max(6, *map(len, self.labels)))]
+        head += [f"{'p' + format(q, 'g'):>11}" for q in self.percentiles]
+        head += [f"{'mean':>11}"]
+        lines = [f"Monte Carlo residual energy, {self.nsamples} samples "
+                 f"({self.method})", "  ".join(head)]
+        for label, row, mean in zip(self.labels, self.table, self.mean):
+            cells = [label.ljust(len(head[0]))]
+            cells += [f"{v:11.4e}" for v in row] + [f"{mean:11.4e}"]
+            lines.append("  ".join(cells))
+        return "\n".join(lines)
+
+    def __repr__(self):
+        return (f"MonteCarloResult(nsamples={self.nsamples}, "
+                f"shapers={self.labels!r}, method={self.method!r})")
+
+    def plot(self, *args, **kwargs):
+        """Plot the distributions; see :func:`monte_carlo_plot
+        <control_shapers.monte_carlo_plot>`."""
+        from .plot import monte_carlo_plot
+        return monte_carlo_plot(self, *args, **kwargs)
+
+
+def _chunk_costs(plant, shapers, params):
+    """Residual energy (nshapers, len(params)) on one chunk of samples."""
+    engine = ResidualEngine(plant, params)
+    out = np.array([np.sqrt(np.maximum(
+        engine.energy(s.amplitudes, s.times), 0.0)) for s in shapers])
+    # The plant caches its models per parameter set; a chunk is used once.
+    plant._model_cache.pop(engine.params.tobytes(), None)
+    return out
+
+
+def monte_carlo(plant, shapers, n=10000, *, method="sobol", seed=None,
+                percentiles=(50, 90, 95, 99, 100), chunk_size=20000,
+                executor=None, **kwargs):
+    """Monte Carlo distribution of the residual energy over uncertain
+    parameters.
+
+    Draws `n` samples of the plant's uncertain parameters and evaluates
+    the residual energy ``F`` (Eqs. 15-16, at each shaper's last impulse)
+    of a step through every shaper at every sample, in closed form.
+
+    Parameters
+    ----------
+    plant : UncertainPlant
+        The uncertain plant.  A ``vectorized=True`` plant builds a chunk
+        of systems at once and is much faster.
+    shapers : Shaper or list of Shaper
+        The shapers (time-delay filters) to compare.
+    n : int, optional
+        Number of samples, default 10000.
+    method : {'sobol', 'halton', 'random', 'gaussian'}, optional
+        Uniform samples over the box (scrambled Sobol or Halton
+        sequences, or pseudo-random), or draws from the plant's
+        :class:`~control_shapers.Gaussian` distribution truncated to the
+        box (see :meth:`UncertainPlant.samples`).  Default 'sobol'.
+    seed : int or numpy.random.Generator, optional
+        Seed for reproducible samples.
+    percentiles : sequence of float, optional
+        Percentile levels (0-100) to tabulate; default
+        ``(50, 90, 95, 99, 100)``.
+    chunk_size : int, optional
+        Samples evaluated at once (bounds the memory: about
+        ``chunk_size * n_states**2 * 50`` bytes); default 20000.
+    executor : concurrent.futures.Executor, optional
+        Evaluate the chunks with ``executor.submit`` (e.g. a
+        ``ThreadPoolExecutor``); the numbers are the same as serially.
+
+    Returns
+    -------
+    MonteCarloResult
+        With ``samples``, ``costs`` (nshapers, n), ``table`` of
+        percentiles, ``mean`` and ``plot()``.
+
+    Raises
+    ------
+    TypeError
+        If `plant` is not an UncertainPlant, `shapers` are not shapers,
+        `executor` has no ``submit``, or a keyword is unknown.
+    ValueError
+        For a bad `n`, `method`, `percentiles` or `chunk_size`.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> plant = cs.UncertainPlant(
+    ...     lambda k: cs.MechanicalSystem(1.0, 0.2, k, k), {'k': (0.7, 1.3)},
+    ...     nominal={'k': 1.0}, vectorized=True)
+    >>> mc = cs.monte_carlo(plant, [cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)],
+    ...                     n=1024, seed=0)
+    >>> mc.costs.shape
+    (2, 1024)
+    >>> bool(mc.percentile(95, 'ZVD') < mc.percentile(95, 'ZV'))
+    True
+    """
+    _validate.check_kwargs(kwargs)
+    if not isinstance(plant, UncertainPlant):
+        raise TypeError("plant must be a control_shapers.UncertainPlant, got "
+                        f"{type(plant).__name__}")
+    shaper_list = list(shapers) if isinstance(shapers, (list, tuple)) \
+        else [shapers]
+    if not shaper_list:
+        raise ValueError("shapers must not be empty")
+    for s in shaper_list:
+        if not isinstance(s, Shaper):
+            raise TypeError("shapers must be control_shapers.Shaper objects, "
+                            f"got {type(s).__name__}")
+    n = _validate.count(n, "n", minimum=1)
+    if method not in _METHODS:
+        raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
+    chunk_size = _validate.count(chunk_size, "chunk_size", minimum=1)
+    levels = np.asarray(percentiles, dtype=float).reshape(-1)
+    if levels.size == 0 or not np.all((levels >= 0) & (levels <= 100)):
+        raise ValueError("percentiles must be values in [0, 100]")
+    if executor is not None and not callable(getattr(executor, "submit",
+                                                     None)):
+        raise TypeError("executor must be a concurrent.futures.Executor")
+
+    start = time.perf_counter()
+    with warnings.catch_warnings():
+        # Sobol points of any n are valid samples; only their balance
+        # properties need a power of 2.
+        warnings.filterwarnings("ignore", message=".*balance properties")
+        samples = plant.samples(n, method=method, seed=seed)
+    chunks = [samples[i:i + chunk_size] for i in range(0, n, chunk_size)]
+    if executor is None:
+        parts = [_chunk_costs(plant, shaper_list, c) for c in chunks]
+    else:
+        futures = [executor.submit(_chunk_costs, plant, shaper_list, c)
+                   for c in chunks]
+        parts = [f.result() for f in futures]
+    costs = np.concatenate(parts, axis=1)
+    elapsed = time.perf_counter() - start
+    labels = [s.name or f"shaper[{i}]" for i, s in enumerate(shaper_list)]
+    return MonteCarloResult(samples, plant.names, shaper_list, labels, costs,
+                            levels, method, elapsed)
+
+
+def digitize_residuals(shaper, dt, *, wn=None, zeta=None, Hz=False,
+                       methods=("nearest", "linear", "split")):
+    """Residual vibration each digitisation method leaves at the design mode.
+
+    Parameters
+    ----------
+    shaper : Shaper
+        The continuous-time shaper.
+    dt : float
+        Sample time in seconds (> 0).
+    wn : float, optional
+        Undamped natural frequency of the design mode, rad/s (Hz if
+        `Hz`); default ``shaper.wn``.
+    zeta : float, optional
+        Damping ratio of the mode; default ``shaper.zeta`` (0 if `wn` is
+        given).
+    Hz : bool, optional
+        If True, `wn` is in hertz.
+    methods : sequence of str, optional
+        Methods of :meth:`Shaper.digitize` to compare.
+
+    Returns
+    -------
+    dict
+        ``{method: V}``: the residual vibration ratio of the digitised
+        shaper at the design mode (1.0 = unshaped); also ``'continuous'``
+        for the shaper itself.
+
+    Raises
+    ------
+    ValueError
+        If no design mode is given and the shaper has none, or it has
+        several (give `wn`).
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> report = cs.digitize_residuals(cs.ZV(45.0, Hz=True), 1e-3)
+    >>> round(report['nearest'], 4), bool(report['split'] < 1e-12)
+    (0.0157, True)
+    """
+    if not isinstance(shaper, Shaper):
+        raise TypeError(f"shaper must be a control_shapers.Shaper, got "
+                        f"{type(shaper).__name__}")
+    if wn is None:
+        wn, zeta = getattr(shaper, "wn", None), getattr(shaper, "zeta", None)
+        if wn is None:
+            raise ValueError("wn is required: the shaper has no design mode")
+        if np.ndim(wn) > 0:
+            raise ValueError("the shaper has several modes; give wn")
+        Hz = False
+    zeta = 0.0 if zeta is None else zeta
+    wn_rad = _validate.natural_frequency(wn, Hz)
+    report = {"continuous": float(shaper.residual_vibration(wn_rad, zeta))}
+    for method in methods:
+        digital = shaper.digitize(dt, method, wn=wn_rad, zeta=zeta)
+        report[method] = float(digital.residual_vibration(wn_rad, zeta))
+    return report
