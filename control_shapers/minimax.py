@@ -29,7 +29,7 @@ import control as ct
 
 from . import _validate, config
 from .exceptions import ConvergenceWarning
-from .families import ZV
+from .families import ZV, from_poles
 from .plant import UncertainPlant
 from .residual import IntegrationEngine, ResidualEngine
 from .shaper import Shaper
@@ -150,18 +150,29 @@ def _time_delay_parameterization(num_impulses, scale, max_duration, positive):
                                 (ineq, np.zeros(ineq.shape[0])), eq)
 
 
-def _first_mode(plant):
-    """Undamped natural frequency (rad/s) and damping of the slowest
-    underdamped mode of the nominal plant."""
+def _default_initial(plant, k):
+    """The paper's initial guess with `k` impulses for the nominal plant.
+
+    One underdamped mode (or `k - 1` not a multiple of their number m):
+    the ``(k-1)``-fold cascade of the Singh-Vadali filter (ZV) of the
+    slowest mode.  Several modes with ``k - 1 = r m``: the multi-mode
+    filter whose zeros of multiplicity r cancel every mode (Eq. 7).
+    """
     engine = ResidualEngine(plant.plant())
     poles = np.linalg.eigvals(engine.A[0])
     upper = poles[poles.imag > 1e-9 * np.maximum(1.0, np.abs(poles))]
     if upper.size == 0:
         raise ValueError("the nominal plant has no underdamped mode; give "
                          "an initial shaper")
-    pole = upper[np.argmin(np.abs(upper))]
-    wn = float(np.abs(pole))
-    return wn, float(-pole.real / wn)
+    upper = upper[np.argsort(np.abs(upper))]
+    m = upper.size
+    if m > 1 and (k - 1) % m == 0:
+        order = (k - 1) // m
+        return from_poles(upper, multiplicity=order).with_name(
+            f"multi-mode time-delay filter x{order}")
+    wn = float(np.abs(upper[0]))
+    return (ZV(wn, float(-upper[0].real / wn)) ** (k - 1)).with_name(
+        f"time-delay filter x{k - 1}")
 
 
 def _independent_rows(jac, tol=1e-8):
@@ -412,7 +423,9 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         Initial guess.  Default, as in the paper: the ``(k-1)``-fold
         cascade of the nominal plant's Singh-Vadali time-delay filter
         (ZV shaper) for its slowest underdamped mode, which has ``k``
-        impulses.
+        impulses.  A plant with m > 1 underdamped modes and ``k - 1 = r m``
+        starts instead from :func:`~control_shapers.from_poles` with zeros
+        of multiplicity r at every mode (a second or so to solve).
     num_impulses : int, optional
         Number of impulses ``k`` (>= 2).  Default ``len(initial)``, or 3
         (4 with `zero_at_nominal`) without an initial guess.
@@ -497,9 +510,7 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         k = 4 if zero_at_nominal else 3
         k = _validate.count(num_impulses, "num_impulses", minimum=2) \
             if num_impulses is not None else k
-        wn, zeta = _first_mode(plant)
-        initial = (ZV(wn, zeta) ** (k - 1)).with_name(
-            f"time-delay filter x{k - 1}")
+        initial = _default_initial(plant, k)
     else:
         if not isinstance(initial, Shaper):
             raise TypeError("initial must be a control_shapers.Shaper")

@@ -237,3 +237,15 @@ def test_errors(plant):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             cs.minimax_design(plant, maxiter=1)
+
+
+def test_multimode_default_initial_cancels_every_mode():
+    def build(k):
+        return ct.tf([k], [1, 0.1, k]) * ct.tf([9.0], [1, 0.3, 9.0])
+    plant = cs.UncertainPlant(build, {"k": (0.9, 1.1)}, nominal={"k": 1.0})
+    result = cs.minimax_design(plant, num_impulses=5, grid=7)
+    poles = ct.poles(build(1.0))
+    # Zeros of multiplicity 2 at both modes of the nominal plant.
+    np.testing.assert_allclose(result.initial(poles), 0, atol=1e-9)
+    assert result.success
+    assert result.max_cost < worst(plant, result.initial)
