@@ -456,8 +456,15 @@ _EI_KINDS = {
     # kind: (undamped closed form, features, pinned index, max zeta)
     "EI": (_ei_undamped, "ZHZ", 1, 0.5),
     "TwoHumpEI": (_two_hump_undamped, "ZHZHZ", 2, 0.4),
-    "ThreeHumpEI": (_three_hump_undamped, "ZHZHZHZ", 3, 0.25),
+    "ThreeHumpEI": (_three_hump_undamped, "ZHZHZHZ", 3, 0.3),
 }
+
+# Beyond these dampings the outermost upper zero of a kind stops being
+# imposed: it runs off to high frequency (the last two impulses merge into
+# a pair that cancels there) and has no solution a little further on.  In
+# its place the last impulse spacing ``T_n - T_{n-1}`` is held at its value
+# at the switch, which keeps the system square and the design continuous.
+_EI_SWITCH = {"ThreeHumpEI": 0.25}
 
 # Largest continuation step in zeta and the smallest before giving up.
 _MAX_STEP, _MIN_STEP = 0.05, 1e-4
@@ -472,16 +479,31 @@ class _EIProblem:
     the times but the first (0), then the frequencies of the features
     other than the pinned one.  Times are in units of 1/wn, frequencies
     in units of wn.
+
+    After :meth:`switch` (kinds in ``_EI_SWITCH``, dampings above the
+    switch) the last feature, the outermost upper zero, is dropped with
+    its frequency, and the last equation instead holds the last impulse
+    spacing at ``last_spacing``.
     """
+
+    switch_zeta = None      # no switch (subclasses and kinds without one)
 
     def __init__(self, kind, vtol):
         closed_form, self.features, self.pinned, self.max_zeta = \
             _EI_KINDS[kind]
+        self.switch_zeta = _EI_SWITCH.get(kind)
+        self.last_spacing = None
         self.vtol = vtol
         amplitudes, periods = closed_form(vtol)
         self.undamped_amplitudes = np.array(amplitudes, dtype=float)
         self.undamped_times = 2 * np.pi * np.array(periods, dtype=float)
         self.impulses = self.undamped_amplitudes.size
+
+    def switch(self, x):
+        """Drop the outer upper zero at solution `x`; return the new `x`."""
+        self.last_spacing = x[2 * self.impulses - 3] - x[2 * self.impulses - 4]
+        self.features = self.features[:-1]
+        return x[:-1].copy()
 
     def unpack(self, x):
         k = self.impulses - 1
@@ -501,6 +523,8 @@ class _EIProblem:
                 vibration = abs(value)
                 out += [vibration - self.vtol,
                         (np.conj(value) * slope).real / vibration]
+        if self.last_spacing is not None:
+            out.append(times[-1] - times[-2] - self.last_spacing)
         return np.array(out)
 
     def undamped_start(self):
@@ -537,19 +561,26 @@ class _EIProblem:
     def solve(self, zeta):
         """Continue the undamped closed form to damping `zeta`.
 
-        Returns ``(x, converged, message)``.
+        Returns ``(x, converged, message)``.  With a switch below `zeta`
+        the continuation lands on the switch exactly, switches, and goes
+        on with the new equations.
         """
         x = self.undamped_start()
         x = root(self.equations, x, args=(0.0,), method="hybr",
                  options={"xtol": 1e-14}).x
         reached, step = 0.0, min(_MAX_STEP, zeta)
+        switch = self.switch_zeta if self.switch_zeta is not None and \
+            self.switch_zeta < zeta else None
         while reached < zeta:
-            target = min(zeta, reached + step)
+            end = zeta if switch is None else switch
+            target = min(end, reached + step)
             result = root(self.equations, x, args=(target,), method="hybr",
                           options={"xtol": 1e-14})
             if self.acceptable(result.x, target):
                 x, reached = result.x, target
                 step = min(_MAX_STEP, 2 * step)
+                if switch is not None and reached == switch:
+                    x, switch = self.switch(x), None
             elif step > _MIN_STEP:
                 step /= 2
             else:
@@ -562,13 +593,15 @@ class _EIProblem:
 
 @functools.lru_cache(maxsize=256)
 def _solve_ei(kind, zeta, vtol):
-    """Normalised (wn = 1) amplitudes, times and feature frequencies."""
+    """Normalised (wn = 1) amplitudes, times, feature frequencies and the
+    features they are the frequencies of."""
     problem = _EIProblem(kind, vtol)
     x, converged, message = problem.solve(zeta)
     amplitudes, times, frequencies = problem.unpack(x)
     for array in (amplitudes, times, frequencies):
         array.setflags(write=False)
-    return amplitudes, times, frequencies, converged, message
+    return (amplitudes, times, frequencies, problem.features, converged,
+            message)
 
 
 class _ExtraInsensitive(_ModalShaper):
@@ -584,8 +617,8 @@ class _ExtraInsensitive(_ModalShaper):
             raise ValueError(
                 f"zeta must be in [0, {max_zeta:g}] for {kind} (the range "
                 f"where its exact design is verified), got {zeta}")
-        amplitudes, times, frequencies, converged, message = _solve_ei(
-            kind, zeta, vtol)
+        amplitudes, times, frequencies, features, converged, message = \
+            _solve_ei(kind, zeta, vtol)
         if not converged:
             warnings.warn(f"{kind} design for zeta={zeta:g}, vtol={vtol:g} "
                           f"did not converge: {message}",
@@ -593,7 +626,6 @@ class _ExtraInsensitive(_ModalShaper):
         super().__init__(amplitudes, times / wn, wn, zeta,
                          name=kind if name is None else name)
         self._vtol = vtol
-        features = _EI_KINDS[kind][1]
         self._zeros = tuple(float(w * wn) for f, w in
                             zip(features, frequencies) if f == "Z")
         self._humps = tuple(float(w * wn) for f, w in
@@ -626,7 +658,9 @@ _EI_NOTES = """
     (residual < 1e-11, positive amplitudes, increasing times, humps that
     are local maxima).  Times and amplitudes are all free; every zero of
     ``V`` that the undamped closed form has near ``wn`` is kept exact,
-    which makes the system square and regular down to ``zeta = 0``.
+    which makes the system square and regular down to ``zeta = 0``
+    (:class:`ThreeHumpEI` drops its outer upper zero above
+    ``zeta = 0.25``, see there).
     (Fixing the times to an equal spacing instead leaves the undamped
     system singular: asymmetric amplitude changes do not move ``|V|``
     at first order, and the damped solution does not tend to the
@@ -768,8 +802,8 @@ class ThreeHumpEI(_ExtraInsensitive):
 
     The residual vibration equals `vtol` at the design mode (the middle
     hump, a local maximum) and has two more humps of exactly `vtol`, one
-    on each side; it is exactly zero between adjacent humps and beyond
-    each outer hump.
+    on each side; it is exactly zero between adjacent humps and below the
+    lower hump (and, for ``zeta <= 0.25``, above the upper hump).
 
     Parameters
     ----------
@@ -777,7 +811,7 @@ class ThreeHumpEI(_ExtraInsensitive):
         Undamped natural frequency of the mode in rad/s (hertz if
         ``Hz=True``), > 0.
     zeta : float, optional
-        Damping ratio of the mode, in [0, 0.25].  Default 0.
+        Damping ratio of the mode, in [0, 0.3].  Default 0.
     vtol : float, optional
         Hump height (tolerable residual vibration ratio), in (0, 1);
         default ``ct.config.defaults['shapers.vtol']`` (0.05).
@@ -791,27 +825,51 @@ class ThreeHumpEI(_ExtraInsensitive):
     wn, zeta, vtol : float
         Design frequency (rad/s), damping ratio and tolerance.
     zero_frequencies : tuple of float
-        The four undamped natural frequencies (rad/s) with zero residual
-        vibration.
+        The undamped natural frequencies (rad/s) with zero residual
+        vibration: four for ``zeta <= 0.25``, three (the outer upper
+        zero dropped, see Notes) above.
     hump_frequencies : tuple of float
         The three hump frequencies (rad/s); the middle one is `wn`.
 
     Raises
     ------
     ValueError
-        If `zeta` is above 0.25 or an argument is out of range.
+        If `zeta` is above 0.3 or an argument is out of range.
 
     Notes
     -----
     Undamped: ``A1 = (1 + 3V + 2 sqrt(2V (V + 1))) / 16``,
     ``A2 = (1 - V) / 4``, ``A3 = 1 - 2 (A1 + A2)``, amplitudes
     ``[A1, A2, A3, A2, A1]`` at ``[0, 0.5, 1, 1.5, 2] T``,
-    ``T = 2 pi / wn``.  Unknowns (14): four amplitudes, four times, two
+    ``T = 2 pi / wn``.
+
+    For ``zeta <= 0.25``: unknowns (14): four amplitudes, four times, two
     side-hump and four zero frequencies; equations (14): ``V = vtol`` and
     ``dV/dw = 0`` at the three humps, the phasor zero at the four zeros.
-    Verified for ``zeta`` in [0, 0.25] and ``vtol`` in [0.01, 0.2]; near
-    ``zeta = 0.28`` the outermost upper zero escapes to high frequency
-    and the system has no solution.
+    This system has no solution beyond ``zeta`` of about 0.28 (0.2 for
+    ``vtol = 0.1``): the outermost upper zero escapes to high frequency
+    while the last two impulses close up into a pair that cancels there.
+
+    For ``zeta > 0.25`` the continuation stops at ``zeta = 0.25`` exactly
+    and switches: the outer upper zero and its frequency are dropped and
+    the last impulse spacing ``T_4 - T_3`` is held at its value at
+    ``zeta = 0.25``.  Unknowns (13): four amplitudes, four times, two
+    side-hump and three zero frequencies; equations (13): the hump
+    conditions, the phasor zero at the three remaining zeros and
+    ``T_4 - T_3 = (T_4 - T_3)|_{zeta=0.25}``.  The design is continuous
+    in ``zeta`` (identical to the 14-equation one up to 0.25) and the
+    Jacobian stays regular (condition number about 1e3).  Above the
+    upper hump ``V`` falls to a local minimum, no longer zero, and the
+    band ends where it climbs back to `vtol` (for ``vtol >= 0.05`` it
+    never does: ``V`` tends to the last amplitude, below `vtol`).
+
+    Verified (all three humps exactly `vtol` and local maxima, ``V <=
+    vtol`` over the band on a 20001-point grid) for ``zeta`` in [0, 0.3]
+    and ``vtol`` in [0.01, 0.05].  The 13-equation system degenerates
+    (the fourth amplitude tends to 0) near ``zeta = 0.32`` for
+    ``vtol = 0.05`` and 0.355 for ``vtol = 0.01``.  For larger `vtol` the
+    design stops earlier (about ``zeta = 0.2`` for ``vtol = 0.1``, 0.13
+    for 0.2) with a :class:`ConvergenceWarning`.
     """ + _EI_NOTES + """
     Examples
     --------

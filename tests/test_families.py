@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 from numpy.testing import assert_allclose
+from scipy.optimize import minimize_scalar
 
 import control as ct
 import control_shapers as cs
@@ -161,11 +162,11 @@ def three_hump_undamped(V):
 
 EI_FAMILY = [(cs.EI, ei_undamped, 1), (cs.TwoHumpEI, two_hump_undamped, 2),
              (cs.ThreeHumpEI, three_hump_undamped, 3)]
-DAMPINGS = [0.0, 0.05, 0.1, 0.2, 0.3]
+DAMPINGS = [0.0, 0.05, 0.1, 0.2, 0.25, 0.3]
 
 
 def max_zeta(cls):
-    return {cs.EI: 0.5, cs.TwoHumpEI: 0.4, cs.ThreeHumpEI: 0.25}[cls]
+    return {cs.EI: 0.5, cs.TwoHumpEI: 0.4, cs.ThreeHumpEI: 0.3}[cls]
 
 
 @pytest.mark.parametrize("vtol", [0.01, 0.05, 0.1])
@@ -201,9 +202,15 @@ def check_defining_conditions(shaper, wn, zeta, vtol):
     assert_allclose(grid[peaks], shaper.hump_frequencies, atol=2 * step)
     assert low < min(shaper.zero_frequencies)
     assert high > max(shaper.zero_frequencies)
+    # Polished: no point of the band above vtol between the grid points.
+    for w in grid[peaks]:
+        res = minimize_scalar(lambda q: -shaper.residual_vibration(q, zeta),
+                              bounds=(w - step, w + step), method="bounded",
+                              options={"xatol": 1e-12})
+        assert -res.fun <= vtol * (1 + 1e-9)
 
 
-@pytest.mark.parametrize("zeta", DAMPINGS + [0.4, 0.5])
+@pytest.mark.parametrize("zeta", DAMPINGS + [0.35, 0.4, 0.5])
 @pytest.mark.parametrize("cls, closed_form, humps", EI_FAMILY)
 def test_ei_family_defining_conditions(cls, closed_form, humps, zeta):
     if zeta > max_zeta(cls):
@@ -229,6 +236,33 @@ def test_ei_family_small_vtol_damped(cls, closed_form, humps):
     zeta = min(0.2, max_zeta(cls))
     shaper = cls(1.0, zeta, vtol=0.01)
     check_defining_conditions(shaper, 1.0, zeta, 0.01)
+
+
+@pytest.mark.parametrize("vtol", [0.01, 0.02, 0.05])
+@pytest.mark.parametrize("zeta", [0.26, 0.28, 0.3])
+def test_three_hump_above_switch(zeta, vtol):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", cs.ConvergenceWarning)
+        shaper = cs.ThreeHumpEI(1.0, zeta, vtol)
+    assert np.all(shaper.amplitudes > 0) and np.all(np.diff(shaper.times) > 0)
+    check_defining_conditions(shaper, 1.0, zeta, vtol)
+    # The outer upper zero is dropped; the last spacing is that at 0.25.
+    assert len(shaper.zero_frequencies) == 3
+    at_switch = cs.ThreeHumpEI(1.0, 0.25, vtol)
+    assert len(at_switch.zero_frequencies) == 4
+    assert_allclose(np.diff(shaper.times)[-1], np.diff(at_switch.times)[-1],
+                    rtol=1e-10)
+
+
+def test_three_hump_continuous_at_switch():
+    at_switch = cs.ThreeHumpEI(1.0, 0.25)
+    above = cs.ThreeHumpEI(1.0, 0.25 + 1e-7)
+    assert_allclose(above.amplitudes, at_switch.amplitudes, atol=1e-5)
+    assert_allclose(above.times, at_switch.times, atol=1e-5)
+    assert_allclose(above.hump_frequencies, at_switch.hump_frequencies,
+                    atol=1e-5)
+    assert_allclose(above.zero_frequencies, at_switch.zero_frequencies[:3],
+                    atol=1e-5)
 
 
 def test_ei_design_point_and_symmetry_breaking():
