@@ -55,13 +55,19 @@ def _fmt(values):
 
 def _print_checks(title, checks):
     print(f"\n{title}")
-    print(f"{'':2}{'quantity':<22}{'printed':<46}{'ours':<46}{'check'}")
+    width = max(len(_fmt(v)) for c in checks for v in (c.printed, c.ours)) + 2
+    print(f"{'':2}{'quantity':<22}{'printed':<{width}}{'ours':<{width}}"
+          "check")
     for c in checks:
-        verdict = "reported" if c.tolerance is None else (
-            ("ok" if c.ok else "FAIL")
-            + f" (|diff| {c.deviation:.1e} <= {c.tolerance:.0e})")
-        print(f"{'':2}{c.label:<22}{_fmt(c.printed):<46}{_fmt(c.ours):<46}"
-              f"{verdict}")
+        if c.lower:
+            verdict = ("ok" if c.ok else "FAIL") + " (ours lower)"
+        elif c.tolerance is None:
+            verdict = "reported"
+        else:
+            verdict = (("ok" if c.ok else "FAIL")
+                       + f" (|diff| {c.deviation:.1e} <= {c.tolerance:.0e})")
+        print(f"{'':2}{c.label:<22}{_fmt(c.printed):<{width}}"
+              f"{_fmt(c.ours):<{width}}{verdict}")
         if c.note:
             print(f"{'':4}note: {c.note}")
 
@@ -189,11 +195,14 @@ def table1_section(quick, grid):
         ratio = rows["simulation"]["time"] / rows["closed_form"]["time"]
         print(f"{'':2}ratio: {ratio:.0f} (paper: "
               f"{printed['simulation'][0] / printed['closed_form'][0]:.0f})")
-        same = rows["simulation"]["result"].shaper.allclose(
-            rows["closed_form"]["result"].shaper, rtol=1e-4, atol=1e-4)
-        print(f"{'':2}both engines give the same filter (1e-4): {same}")
         from .paper import Check
-        checks.append(Check("Table 1 same design", 1.0, float(same), 0.0))
+        sim = rows["simulation"]["result"].shaper
+        closed = rows["closed_form"]["result"].shaper
+        checks.append(Check(
+            "Table 1 filters", np.r_[sim.amplitudes, sim.times],
+            np.r_[closed.amplitudes, closed.times], 1e-4,
+            "simulation engine (printed column) against the closed form"))
+        _print_checks("Both engines design the same filter:", checks)
     return checks
 
 

@@ -119,17 +119,22 @@ class Check:
         The printed and the computed values.
     tolerance : float or None
         Largest accepted absolute difference; None for a comparison that
-        is only reported (a documented misprint or a better optimum).
+        is only reported (a documented misprint).
     note : str
         Why a difference is expected, with numbers.
+    lower : bool
+        The claim is that ours is lower than the printed value (a worst
+        case below the printed filter's), not that they agree.
     """
 
-    def __init__(self, label, printed, ours, tolerance, note=""):
+    def __init__(self, label, printed, ours, tolerance, note="", *,
+                 lower=False):
         self.label = label
         self.printed = np.atleast_1d(np.asarray(printed, dtype=float))
         self.ours = np.atleast_1d(np.asarray(ours, dtype=float))
         self.tolerance = tolerance
         self.note = note
+        self.lower = lower
 
     @property
     def deviation(self):
@@ -138,7 +143,10 @@ class Check:
 
     @property
     def ok(self):
-        """True unless a checked value deviates beyond its tolerance."""
+        """True unless the claim (agreement within the tolerance, or ours
+        lower) fails."""
+        if self.lower:
+            return bool(np.all(self.ours < self.printed))
         return self.tolerance is None or self.deviation <= self.tolerance
 
 
@@ -227,7 +235,7 @@ def example_a(grid=41):
         Check("Eq. 41 worst F", w["printed41"], w["eq41"], None,
               "ours levels its peaks at k = "
               + ", ".join(f"{k:.3f}" for k in _peaks(plant, r41.shaper))
-              + " (a minimax optimum)"),
+              + " (a minimax optimum)", lower=True),
         Check("Eq. 43 amplitudes", PRINTED["eq43"][0],
               r43.shaper.amplitudes, None,
               "the printed filter matches the 3-point-grid solution "
@@ -237,13 +245,9 @@ def example_a(grid=41):
         Check("Eq. 43 delays [s]", PRINTED["eq43"][1], r43.shaper.times,
               None, "same cause as the amplitudes"),
         Check("Eq. 43 worst F", w["printed43"], w["eq43"], None,
-              f"three-fold cascade: {w['cascade3']:.5f}"),
+              f"three-fold cascade: {w['cascade3']:.5f}", lower=True),
         Check("Eq. 43 F at k = 1", 0.0, r43.nominal_cost, 1e-9),
     ]
-    for key in ("eq41", "eq43"):
-        if not w[key] < w["printed" + key[2:]]:
-            checks.append(Check(f"{key} beats the printed filter",
-                                0.0, 1.0, 0.0))
     return designs, checks
 
 
@@ -300,16 +304,19 @@ def example_b(grid=41):
         Check("Eq. 51 times", PRINTED["eq51"], times("eq51"), 5e-5,
               "Eq. 16's energy (1/2 on the potential); Eq. 49 as printed "
               "drops the 1/2, which does not reproduce these times"),
-        Check("Eq. 51 worst F", w["printed51"], w["eq51"], None),
+        Check("Eq. 51 worst F", w["printed51"], w["eq51"], None,
+              lower=True),
         Check("Eq. 52 times", PRINTED["eq52"], times("eq52"), 3e-4,
               "every switch free (not antisymmetric), F = 0 at k = 1; the "
               "printed profile has F(1) = "
               f"{_nominal_energy(plant, designs['printed52']):.1e} and a "
               "worst F slightly above ours: its solve stopped short on a "
               "flat objective"),
-        Check("Eq. 52 worst F", w["printed52"], w["eq52"], None),
+        Check("Eq. 52 worst F", w["printed52"], w["eq52"], None,
+              lower=True),
         Check("Eq. 53 times", PRINTED["eq53"], times("eq53"), 5e-5),
-        Check("Eq. 53 worst F", w["printed53"], w["eq53"], None),
+        Check("Eq. 53 worst F", w["printed53"], w["eq53"], None,
+              lower=True),
         Check("Eq. 50 F at k = 1", 0.0,
               designs["result50"].nominal_cost, 1e-9),
         Check("Eq. 52 F at k = 1", 0.0,
