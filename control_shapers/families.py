@@ -674,7 +674,7 @@ _EI_NOTES = """
 
 
 class EI(_ExtraInsensitive):
-    """Extra-insensitive (EI) shaper: three impulses, exact at any damping.
+    __doc__ = """Extra-insensitive (EI) shaper: three impulses, exact at any damping.
 
     The residual vibration equals `vtol` at the design mode, where it is a
     local maximum, and is exactly zero at one frequency on each side,
@@ -736,7 +736,7 @@ class EI(_ExtraInsensitive):
 
 
 class TwoHumpEI(_ExtraInsensitive):
-    """Two-hump extra-insensitive shaper: four impulses, exact at any damping.
+    __doc__ = """Two-hump extra-insensitive shaper: four impulses, exact at any damping.
 
     The residual vibration is zero at the design mode and has two humps
     (local maxima) of exactly `vtol`, one on each side, with an exact
@@ -798,7 +798,7 @@ class TwoHumpEI(_ExtraInsensitive):
 
 
 class ThreeHumpEI(_ExtraInsensitive):
-    """Three-hump extra-insensitive shaper: five impulses, exact with damping.
+    __doc__ = """Three-hump extra-insensitive shaper: five impulses, exact with damping.
 
     The residual vibration equals `vtol` at the design mode (the middle
     hump, a local maximum) and has two more humps of exactly `vtol`, one
@@ -1079,7 +1079,7 @@ _UM_NOTES = """
 
 
 class UMZV(_UnityMagnitude):
-    """Unity-magnitude zero-vibration shaper (negative ZV): ``+1, -1, +1``.
+    __doc__ = """Unity-magnitude zero-vibration shaper (negative ZV): ``+1, -1, +1``.
 
     Three impulses of amplitudes ``+1, -1, +1`` at times ``0, t1, t2``
     chosen so that the residual vibration of the mode is exactly zero.
@@ -1133,7 +1133,7 @@ class UMZV(_UnityMagnitude):
 
 
 class UMZVD(_UnityMagnitude):
-    """Unity-magnitude ZVD shaper: ``+1, -1, +1, -1, +1``, zero slope.
+    __doc__ = """Unity-magnitude ZVD shaper: ``+1, -1, +1, -1, +1``, zero slope.
 
     Five impulses of alternating sign whose times make the residual
     vibration and its derivative with respect to the frequency exactly

@@ -206,7 +206,7 @@ def worst_case(plant, cost, *, num=None, weights=None):
     """Worst value of a cost over the whole uncertain box.
 
     The cost is evaluated on a fine grid of the box (``num`` points per
-    parameter, default ``shapers.check_grid`` = 2001 for one parameter and
+    parameter, default ``shapers.check_grid`` = 1001 for one parameter and
     about as many points in total for several, at least 11 per axis), and
     every local maximum of the grid is refined by a bounded maximisation
     (Brent's method for one parameter, L-BFGS-B from the 5 worst points
