@@ -1,0 +1,149 @@
+"""Sphinx helpers of the control_shapers docs: the paper's tables, computed
+at build time.
+
+Directives
+----------
+``.. paper-checks:: a`` (or ``b``)
+    The table of printed against computed values of Example A (Eqs. 39-43)
+    or B (Eqs. 50-53), from :func:`control_shapers.paper.example_a` /
+    ``example_b``, with the verdicts and notes that ``python -m
+    control_shapers`` prints.
+``.. paper-notes:: a``
+    The notes of those checks (the explanations of the differences, with
+    their numbers) as a bullet list.
+``.. classic-shapers::``
+    The classic shapers of the spring-mass-dashpot: duration, 5 % band,
+    impulses.
+``.. table1::``
+    Table 1 (closed form only: the simulation side takes minutes).
+
+The designs are computed once per build and shared with the plot
+directive's code through :func:`example_a` and :func:`example_b`.
+"""
+
+import functools
+
+from docutils import nodes
+from docutils.statemachine import StringList
+from sphinx.util.docutils import SphinxDirective
+
+
+@functools.lru_cache(maxsize=None)
+def example_a():
+    """``paper.example_a()``, computed once per build."""
+    from control_shapers import paper
+    return paper.example_a()
+
+
+@functools.lru_cache(maxsize=None)
+def example_b():
+    """``paper.example_b()``, computed once per build."""
+    from control_shapers import paper
+    return paper.example_b()
+
+
+def _fmt(values):
+    return ", ".join(f"{v:.4f}" if abs(v) >= 1e-3 or v == 0 else f"{v:.2e}"
+                     for v in values)
+
+
+def _verdict(check):
+    if check.tolerance is None:
+        return "reported"
+    return (("ok" if check.ok else "**FAIL**")
+            + f" (\\|diff\\| {check.deviation:.1e} <= {check.tolerance:.0e})")
+
+
+def _escape(text):
+    return text.replace("*", "\\*").replace("|", "\\|").replace("`", "\\`")
+
+
+class _TableDirective(SphinxDirective):
+    has_content = False
+
+    def render(self, lines):
+        container = nodes.container()
+        self.state.nested_parse(StringList(lines, source="cs_docs"),
+                                self.content_offset, container)
+        return container.children
+
+    @staticmethod
+    def list_table(title, header, rows, widths):
+        lines = [f".. list-table:: {title}", "   :header-rows: 1",
+                 f"   :widths: {' '.join(str(w) for w in widths)}", ""]
+        for row in [header] + rows:
+            first = True
+            for cell in row:
+                lines.append(("   * - " if first else "     - ") + cell)
+                first = False
+        lines.append("")
+        return lines
+
+
+class PaperChecks(_TableDirective):
+    required_arguments = 1
+
+    def checks(self):
+        which = self.arguments[0].lower()
+        if which not in ("a", "b"):
+            raise self.error("paper-checks takes 'a' or 'b'")
+        return (example_a() if which == "a" else example_b())[1]
+
+    def run(self):
+        checks = self.checks()
+        rows = [[_escape(c.label), _fmt(c.printed), _fmt(c.ours), _verdict(c)]
+                for c in checks]
+        return self.render(self.list_table(
+            "", ["quantity", "printed", "ours", "check"], rows,
+            [22, 30, 30, 18]))
+
+
+class PaperNotes(PaperChecks):
+    def run(self):
+        lines = [f"* **{_escape(c.label)}**: {_escape(c.note)}."
+                 for c in self.checks() if c.note]
+        return self.render(lines + [""])
+
+
+class ClassicShapers(_TableDirective):
+    def run(self):
+        from control_shapers import families
+        wn, zeta, vtol = 1.0, 0.1, 0.05
+        shapers = [families.ZV(wn, zeta), families.ZVD(wn, zeta),
+                   families.ZVDD(wn, zeta), families.MZV(wn, zeta),
+                   families.EI(wn, zeta, vtol),
+                   families.TwoHumpEI(wn, zeta, vtol),
+                   families.ThreeHumpEI(wn, zeta, vtol)]
+        rows = []
+        for s in shapers:
+            lo, hi = s.insensitivity(wn, zeta, vtol)
+            rows.append([s.name, f"{s.duration:.4f}", f"[{lo:.4f}, {hi:.4f}]",
+                         f"{(hi - lo) / wn:.4f}",
+                         " ".join(f"{a:.4f} @ {t:.4f}" for a, t in s)])
+        return self.render(self.list_table(
+            "", ["shaper", "duration [s]", "5 % band [rad/s]", "width / wn",
+                 "amplitudes @ times [s]"], rows, [12, 12, 18, 10, 48]))
+
+
+class Table1(_TableDirective):
+    def run(self):
+        from control_shapers import paper
+        rows = paper.table1(grid=5, simulation=False)
+        ours = rows["closed_form"]
+        printed = paper.PRINTED["table1"]
+        table = [["proposed (closed form)", f"{printed['closed_form'][0]:.4f}",
+                  f"{ours['time']:.4f}", str(ours["result"].nit)],
+                 ["numerical integration", f"{printed['simulation'][0]:.4f}",
+                  "not run in the docs build", ""]]
+        return self.render(self.list_table(
+            "", ["optimizer", "paper time [s]", "our time [s]", "iterations"],
+            table, [30, 18, 30, 12]))
+
+
+def setup(app):
+    app.add_directive("paper-checks", PaperChecks)
+    app.add_directive("paper-notes", PaperNotes)
+    app.add_directive("classic-shapers", ClassicShapers)
+    app.add_directive("table1", Table1)
+    return {"parallel_read_safe": True, "parallel_write_safe": True,
+            "version": "0.1"}

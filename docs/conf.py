@@ -1,0 +1,115 @@
+"""Sphinx configuration of the control_shapers documentation.
+
+Build (as CI does, warnings are errors)::
+
+    python -m pip install ".[docs]"
+    python -m sphinx -W --keep-going -b html docs docs/_build/html
+    python -m sphinx -W --keep-going -b doctest docs docs/_build/doctest
+
+Everything shown is computed at build time: the figures by the matplotlib
+plot directive, the paper's tables by the ``paper-checks`` directive of
+``docs/_ext/cs_docs.py``; no image is committed.
+"""
+
+import atexit
+import os
+import shutil
+import sys
+import tempfile
+import zlib
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+sys.path.insert(0, os.path.abspath("_ext"))
+
+import control_shapers  # noqa: E402
+
+project = "control_shapers"
+author = "control_shapers developers"
+copyright = "control_shapers developers"
+release = control_shapers.__version__
+version = release
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.doctest",
+    "sphinx.ext.intersphinx",
+    "sphinx.ext.mathjax",
+    "numpydoc",
+    "matplotlib.sphinxext.plot_directive",
+    "cs_docs",
+]
+
+exclude_patterns = ["_build", "Thumbs.db", ".DS_Store"]
+templates_path = ["_templates"]
+default_role = "obj"
+
+# -- API reference -------------------------------------------------------------
+# Stubs are generated into api/generated/ (gitignored) on every build.
+autosummary_generate = True
+autosummary_imported_members = True
+autodoc_default_options = {"members": False}
+numpydoc_show_class_members = True
+numpydoc_show_inherited_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = False
+numpydoc_attributes_as_param_list = True
+
+# -- intersphinx ------------------------------------------------------------
+# CI has no network except the package registries, so the remote inventories
+# cannot be fetched there.  Sphinx warns (an error under -W) only when *every*
+# location of an inventory fails; each entry therefore falls back to an empty
+# inventory written here, and offline builds simply leave references to
+# python-control, NumPy, SciPy and matplotlib unlinked.  Online, the remote
+# inventory is used.
+_INV_DIR = tempfile.mkdtemp(prefix="cs-docs-")
+atexit.register(shutil.rmtree, _INV_DIR, ignore_errors=True)
+_EMPTY_INV = os.path.join(_INV_DIR, "empty.inv")
+with open(_EMPTY_INV, "wb") as _f:
+    _f.write(b"# Sphinx inventory version 2\n# Project: none\n# Version: 0\n"
+             b"# The remainder of this file is compressed using zlib.\n"
+             + zlib.compress(b""))
+
+intersphinx_mapping = {
+    "control": ("https://python-control.readthedocs.io/en/0.10.2/",
+                (None, _EMPTY_INV)),
+    "python": ("https://docs.python.org/3/", (None, _EMPTY_INV)),
+    "numpy": ("https://numpy.org/doc/stable/", (None, _EMPTY_INV)),
+    "scipy": ("https://docs.scipy.org/doc/scipy/", (None, _EMPTY_INV)),
+    "matplotlib": ("https://matplotlib.org/stable/", (None, _EMPTY_INV)),
+}
+intersphinx_timeout = 10
+# Do not let an unknown target of another project resolve to a "std" label.
+intersphinx_disabled_reftypes = ["std:doc", "std:label"]
+
+# -- doctest -----------------------------------------------------------------
+doctest_global_setup = """
+import numpy as np
+import matplotlib
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt
+import control as ct
+import control_shapers as cs
+"""
+doctest_global_cleanup = "plt.close('all')"
+
+# -- figures -----------------------------------------------------------------
+plot_include_source = True
+plot_html_show_source_link = False
+plot_html_show_formats = False
+plot_formats = [("png", 100)]
+plot_rcparams = {"figure.figsize": (7.0, 4.2)}
+plot_pre_code = """
+import numpy as np
+import matplotlib.pyplot as plt
+import control as ct
+import control_shapers as cs
+"""
+
+# -- HTML --------------------------------------------------------------------
+html_theme = "furo"
+html_title = f"control_shapers {release}"
+html_static_path = []

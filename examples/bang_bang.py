@@ -1,0 +1,47 @@
+"""Bang-bang design for a plant with a rigid-body mode (docs: Bang-bang).
+
+The paper's Example B, the floating oscillator (two unit masses, spring k
+in [0.7, 1.3], |u| <= 1, rest-to-rest move from 0 to 1): the time-optimal
+profile (Eq. 50), the three- and five-switch minimax profiles (Eqs. 51 and
+53) and the general five-switch profile with zero residual at k = 1
+(Eq. 52), simulated exactly.  Writes bangbang_profiles.png,
+bangbang_residual.png and bangbang_response.png.
+"""
+
+import numpy as np
+
+import control_shapers as cs
+
+from _common import output_dir, save
+
+out = output_dir(__doc__)
+
+
+def oscillator(k):
+    K = np.array([[k, -k], [-k, k]])
+    return cs.MechanicalSystem(np.eye(2), np.zeros((2, 2)), K, [1.0, 0.0],
+                               target=[1.0, 1.0], virtual_spring=[1.0, 0.0])
+
+
+plant = cs.UncertainPlant(oscillator, {"k": (0.7, 1.3)}, nominal={"k": 1.0})
+designs = {
+    "time-optimal": cs.bangbang_design(plant, 3, objective="time", grid=11),
+    "3-switch minimax": cs.bangbang_design(plant, 3, grid=11),
+    "5-switch minimax": cs.bangbang_design(plant, 5, grid=11),
+    "5-switch general, F(1) = 0": cs.bangbang_design(
+        plant, 5, zero_at_nominal=True, antisymmetric=False, grid=11),
+}
+profiles = []
+for name, result in designs.items():
+    times = np.append(result.profile.switch_times, result.profile.t_final)
+    print(f"{name:28s} times {np.round(times, 4)}  worst F "
+          f"{result.max_cost:.4f}")
+    profiles.append(result.profile.with_name(name))
+
+save(cs.profile_plot(profiles), out, "bangbang_profiles.png")
+save(cs.residual_plot(profiles, plant), out, "bangbang_residual.png")
+
+response = cs.bangbang_response(oscillator(1.0).to_ss(name="oscillator"),
+                                profiles[0], tail=5.0)
+print("final state at k = 1:", np.round(response.states[:, -1], 9))
+save(response.plot(), out, "bangbang_response.png")

@@ -1,0 +1,42 @@
+"""The classic shaper families and their conventions (docs: Shapers).
+
+Prints the shapers of a 1 rad/s mode with damping 0.1 and their 5 %
+insensitivity bands, plots their residual vibration against frequency,
+their impulses, and the Bode plot of the plant with a ZVD shaper (exact
+frequency response, Shaper.to_frd).  Writes classic_residual_vibration.png,
+classic_impulses.png and classic_bode.png.
+"""
+
+import numpy as np
+
+import control as ct
+import control_shapers as cs
+
+from _common import output_dir, save
+
+out = output_dir(__doc__)
+
+wn, zeta, vtol = 1.0, 0.1, 0.05          # undamped natural frequency in rad/s
+shapers = [cs.ZV(wn, zeta), cs.ZVD(wn, zeta), cs.MZV(wn, zeta),
+           cs.EI(wn, zeta, vtol=vtol), cs.TwoHumpEI(wn, zeta, vtol=vtol),
+           cs.UMZV(wn, zeta)]
+for s in shapers:
+    low, high = s.insensitivity(wn, zeta, vtol)
+    print(f"{s.name:10s} duration {s.duration:7.4f} s, sum A = "
+          f"{s.amplitudes.sum():.3f}, 5 % band [{low:.3f}, {high:.3f}] rad/s")
+
+# Conventions: rad/s or Hz, cascades, conversions.
+assert cs.ZV(0.5, Hz=True) == cs.ZV(np.pi)
+assert cs.ZV(wn, zeta) ** 2 == cs.ZVD(wn, zeta)
+print("FIR filter of ZV(1 rad/s) at dt = pi/4 s:", cs.ZV(1.0).to_tf(np.pi / 4))
+
+save(cs.residual_vibration_plot(shapers, wn, zeta, vtol=vtol,
+                                omega_limits=(0.4, 1.6)),
+     out, "classic_residual_vibration.png")
+save(cs.impulse_plot(shapers[:4]), out, "classic_impulses.png")
+
+plant = ct.tf([wn**2], [1.0, 2 * zeta * wn, wn**2], name="plant")
+omega = np.logspace(-1, 1, 400)
+shaped = ct.frd(cs.ZVD(wn, zeta).to_frd(omega) * ct.frd(plant, omega),
+                name="ZVD * plant")
+save(ct.bode_plot([ct.frd(plant, omega), shaped]), out, "classic_bode.png")

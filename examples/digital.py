@@ -1,0 +1,36 @@
+"""Digital implementation (docs: Digital implementation).
+
+Digitises a ZVD shaper at 10 Hz three ways (nearest, linear, split),
+tabulates the residual vibration each leaves, builds the FIR filter with
+to_tf and simulates a discrete-time plant.  Writes digital_responses.png.
+"""
+
+import numpy as np
+
+import control as ct
+import control_shapers as cs
+
+from _common import output_dir, save
+
+out = output_dir(__doc__)
+
+plant = ct.tf([1.0], [1.0, 0.2, 1.0], name="plant")
+zvd = cs.ZVD.from_plant(plant)
+dt = 0.1
+for method, V in cs.digitize_residuals(zvd, dt).items():
+    print(f"{method:10s} residual vibration {V:.2e}")
+
+digital = zvd.digitize(dt)                 # method='split'
+H = digital.to_tf(dt)                      # FIR filter for the controller
+print(digital)
+discrete = ct.sample_system(plant, dt, "zoh", name="plant")
+shaped = cs.shaped_response(discrete, digital)
+series = ct.step_response(ct.series(H, discrete), shaped.time)
+assert np.allclose(series.outputs, shaped.outputs, atol=1e-12)
+
+responses = [cs.shaped_response(discrete, zvd.digitize(dt, method=m,
+                                                       name=f"ZVD, {m}"))
+             for m in ("nearest", "split")]
+cplt = cs.response_plot(responses)
+cplt.axes[0, 0].set_ylim(0.95, 1.05)
+save(cplt, out, "digital_responses.png")

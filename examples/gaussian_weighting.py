@@ -1,0 +1,29 @@
+"""Gaussian weighting of the uncertain box (docs: Gaussian weighting).
+
+Eq. 17's weight w(p) = exp(-(p - p0)^T Gamma^-1 (p - p0)), as printed (no
+1/2: a normal density of covariance Gamma / 2).  Compares the weighted and
+the uniform minimax filters.  Writes gaussian_residual.png.
+"""
+
+import control_shapers as cs
+from control_shapers.paper import worst_residual
+
+from _common import output_dir, save
+
+out = output_dir(__doc__)
+
+weighted = cs.UncertainPlant(
+    lambda k: cs.MechanicalSystem(1.0, 0.2, k, k), {"k": (0.7, 1.3)},
+    nominal={"k": 1.0}, vectorized=True, distribution=cs.Gaussian(0.05))
+print("weights at k = 0.7, 1, 1.3:", weighted.weights([0.7, 1.0, 1.3]))
+
+gauss = cs.minimax_design(weighted)
+flat = cs.minimax_design(weighted, weighting="uniform")
+for name, r in (("Gaussian", gauss), ("uniform", flat)):
+    print(f"{name:8s}: worst weighted F {r.max_cost:.5f}, worst unweighted F "
+          f"{worst_residual(weighted, r.shaper):.5f}")
+
+save(cs.residual_plot([flat.shaper.with_name("uniform minimax"),
+                       gauss.shaper.with_name("Gaussian-weighted minimax")],
+                      weighted),
+     out, "gaussian_residual.png")
