@@ -82,15 +82,57 @@ def _dof(*matrices):
     return 1
 
 
+def _smallest_eigenvalue(mat):
+    """Smallest eigenvalue of every symmetric matrix of a stack (the lower
+    triangle is used, as by ``eigvalsh``); closed forms for 1 x 1 and
+    2 x 2, which are most of the large batches."""
+    n = mat.shape[-1]
+    if n == 1:
+        return mat[..., 0, 0]
+    if n == 2:
+        p, q, s = mat[..., 0, 0], mat[..., 1, 0], mat[..., 1, 1]
+        return 0.5 * (p + s) - np.hypot(0.5 * (p - s), q)
+    return np.linalg.eigvalsh(mat)[..., 0]
+
+
+def _is_symmetric(mat):
+    """``np.allclose(mat, mat^T)`` for finite stacks, without temporaries
+    for the trivial 1 x 1 case."""
+    if mat.shape[-1] == 1:
+        return True
+    matT = np.swapaxes(mat, -1, -2)
+    return bool(np.all(np.abs(mat - matT) <= 1e-8 + 1e-5 * np.abs(matT)))
+
+
 def _positive_definite(mat, name, hint=""):
     """Raise unless every matrix of the stack is symmetric positive
     definite."""
-    if not np.allclose(mat, np.swapaxes(mat, -1, -2)):
+    if not _is_symmetric(mat):
         raise ValueError(f"{name} must be symmetric{hint}")
     scale = np.abs(mat).max(axis=(-2, -1), initial=0.0)
-    smallest = np.linalg.eigvalsh(mat)[..., 0]
+    smallest = _smallest_eigenvalue(mat)
     if np.any(smallest <= 1e-12 * np.maximum(1.0, scale)):
         raise ValueError(f"{name} must be positive definite{hint}")
+
+
+def _solve_stack(M, rhs):
+    """``M^-1 rhs`` for a matrix (n, n) or a stack (N, n, n) and a stack
+    of right-hand sides (..., n, p); one factorisation when `M` is not
+    stacked."""
+    n = M.shape[-1]
+    if M.ndim == 2 or M.shape[0] == 1:
+        M2 = M.reshape(n, n)
+        if n == 1:
+            return rhs / M2[0, 0]
+        lead = rhs.shape[:-2]
+        p = rhs.shape[-1]
+        flat = np.moveaxis(rhs.reshape((-1, n, p)), 1, 0).reshape(n, -1)
+        sol = np.linalg.solve(M2, flat)
+        return np.moveaxis(sol.reshape(n, -1, p), 0, 1).reshape(
+            lead + (n, p))
+    if n == 1:
+        return rhs / M
+    return np.linalg.solve(M, rhs)
 
 
 class MechanicalSystem:
@@ -176,8 +218,8 @@ class MechanicalSystem:
         self.virtual_spring = R
         if target is None:
             scale = np.abs(self.K).max(axis=(-2, -1))
-            singular = np.linalg.eigvalsh(
-                (self.K + np.swapaxes(self.K, -1, -2)) / 2)[..., 0] \
+            singular = _smallest_eigenvalue(
+                (self.K + np.swapaxes(self.K, -1, -2)) / 2) \
                 <= 1e-12 * np.maximum(1.0, scale)
             if np.any(singular):
                 raise ValueError(
@@ -227,8 +269,7 @@ class MechanicalSystem:
         """``A`` (..., 2n, 2n) and ``B`` (..., 2n) of ``x = [y, y']``."""
         n = self.ndof
         lead = () if self.batch_size is None else (self.batch_size,)
-        M = np.broadcast_to(self.M, lead + (n, n))
-        # One solve for M^-1 [K, C, D].
+        # One solve for M^-1 [K, C, D] (one factorisation of an unstacked M).
         rhs = np.concatenate(np.broadcast_arrays(
             self.K, self.C, self.D[..., np.newaxis]), axis=-1) \
             if self.batch_size is None else np.concatenate([
@@ -236,7 +277,7 @@ class MechanicalSystem:
                 np.broadcast_to(self.C, lead + (n, n)),
                 np.broadcast_to(self.D[..., np.newaxis], lead + (n, 1))],
                 axis=-1)
-        sol = np.linalg.solve(M, rhs)
+        sol = _solve_stack(self.M, rhs)
         A = np.zeros(lead + (2 * n, 2 * n))
         A[..., :n, n:] = np.eye(n)
         A[..., n:, :n] = -sol[..., :n]
@@ -259,9 +300,8 @@ class MechanicalSystem:
         n = self.ndof
         lead = () if self.batch_size is None else (self.batch_size,)
         if self.target is None:
-            K = np.broadcast_to(self.K, lead + (n, n))
             D = np.broadcast_to(self.D, lead + (n,))
-            y_f = np.linalg.solve(K, D[..., np.newaxis])[..., 0]
+            y_f = _solve_stack(self.K, D[..., np.newaxis])[..., 0]
             scaled = True
         else:
             y_f = np.broadcast_to(self.target, lead + (n,))

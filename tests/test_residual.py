@@ -57,10 +57,11 @@ def test_state_matches_matrix_exponential(plant, t_final):
                                atol=1e-10 * np.abs(reference).max())
 
 
-def test_rigid_body_plant_uses_exponential_fallback():
+def test_rigid_body_plant_matches_matrix_exponential():
     plant = paper.floating_oscillator()
     engine = ResidualEngine(plant, plant.grid(5))
-    # A has a defective double eigenvalue at 0 (the rigid-body mode).
+    # A has a defective double eigenvalue at 0 (the rigid-body mode), so
+    # the plain eigendecomposition path cannot serve it.
     assert not engine._modal.any()
     amps, times = [1, -2, 2, -2, 1], [0, 1.0027, 2.1089, 3.2151, 4.2178]
     for s in range(5):
