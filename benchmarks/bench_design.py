@@ -1,0 +1,188 @@
+"""Design latency: the Eq. 41 minimax and the five-switch floating-oscillator
+minimax, and how they grow with the grid and the number of parameters.
+
+* Eq. 41: ``cs.minimax_design(paper.spring_mass_dashpot())`` (three
+  impulses, 41-point k grid, worst-case refinement on), median of
+  ``--repeat`` runs; target < 50 ms.
+* Five-switch bang-bang minimax of the floating oscillator:
+  ``cs.bangbang_design(paper.floating_oscillator(), 5)`` (skipped with a
+  note if :mod:`control_shapers.bangbang` is not importable); target
+  < 200 ms.
+* Growth with the grid size (3 ... 801 points of k) for both.
+* Growth with the number of uncertain parameters of the spring-mass-
+  dashpot: k; k and c; k, c and m (11 and 41 points per axis; 41^3 is
+  skipped, see the printed note).
+
+Every run builds a fresh plant (no model cache carried over); runs of a
+table are interleaved and medians reported.
+
+Usage::
+
+    python benchmarks/bench_design.py [--repeat 11] [--profile]
+"""
+
+import argparse
+import cProfile
+import pstats
+import statistics
+import time
+import warnings
+
+import numpy as np
+
+import control_shapers as cs
+from control_shapers import paper
+
+GRIDS = [3, 5, 11, 21, 41, 101, 201, 401, 801]
+
+
+def smd(nparams):
+    """The spring-mass-dashpot with 1, 2 or 3 uncertain parameters."""
+    bounds = {"k": (0.7, 1.3), "c": (0.15, 0.25), "m": (0.9, 1.1)}
+    nominal = {"k": 1.0, "c": 0.2, "m": 1.0}
+    names = list(bounds)[:nparams]
+
+    def build(k, c=0.2, m=1.0):
+        return cs.MechanicalSystem(m, c, k, k)
+    return cs.UncertainPlant(build, {n: bounds[n] for n in names},
+                             nominal={n: nominal[n] for n in names},
+                             vectorized=True)
+
+
+def bangbang():
+    try:
+        from control_shapers.bangbang import bangbang_design
+    except ImportError as exc:   # another engineer's module
+        print(f"(bang-bang design skipped: {exc})")
+        return None
+    return bangbang_design
+
+
+def timed(fn):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        start = time.perf_counter()
+        result = fn()
+        return time.perf_counter() - start, result
+
+
+def interleaved(runs, repeat):
+    """Median time and last result of each named run, interleaved."""
+    times = {name: [] for name in runs}
+    results = {}
+    for _ in range(repeat):
+        for name, fn in runs.items():
+            t, results[name] = timed(fn)
+            times[name].append(t)
+    return {name: (statistics.median(times[name]), results[name])
+            for name in runs}
+
+
+def headline(args, bb):
+    runs = {"Eq. 41 minimax (41 points, refine)":
+            lambda: cs.minimax_design(paper.spring_mass_dashpot()),
+            "Eq. 41 minimax (41 points, no refine)":
+            lambda: cs.minimax_design(paper.spring_mass_dashpot(),
+                                      refine=False)}
+    if bb is not None:
+        runs["5-switch bang-bang minimax (floating oscillator)"] = \
+            lambda: bb(paper.floating_oscillator(), 5)
+    out = interleaved(runs, args.repeat)
+    print(f"Design latency, median of {args.repeat} interleaved runs")
+    print(f"{'design':<50}{'median [ms]':>12}{'nit':>6}{'nfev':>6}"
+          f"{'max F':>11}{'target':>9}")
+    for name, (t, r) in out.items():
+        target = "< 50" if "Eq. 41" in name else "< 200"
+        print(f"{name:<50}{1e3 * t:>12.1f}{r.nit:>6d}{r.nfev:>6d}"
+              f"{r.max_cost:>11.3e}{target:>9}")
+
+
+def grid_growth(args, bb):
+    print()
+    print("Growth with the grid size (points of k), median "
+          f"of {args.grid_repeat}")
+    designs = {"Eq. 41": lambda g: cs.minimax_design(
+        paper.spring_mass_dashpot(), grid=g)}
+    if bb is not None:
+        designs["5-switch bang-bang"] = lambda g: bb(
+            paper.floating_oscillator(), 5, grid=g)
+    for label, design in designs.items():
+        runs = {g: (lambda g=g: design(g)) for g in GRIDS}
+        out = interleaved(runs, args.grid_repeat)
+        print(f"{label}: {'grid':>6}{'median [ms]':>13}{'x 3 points':>11}"
+              f"{'nit':>6}{'nfev':>6}{'max F':>11}")
+        base = out[GRIDS[0]][0]
+        for g in GRIDS:
+            t, r = out[g]
+            print(f"{'':<{len(label) + 2}}{g:>6}{1e3 * t:>13.1f}"
+                  f"{t / base:>11.2f}{r.nit:>6d}{r.nfev:>6d}"
+                  f"{r.max_cost:>11.3e}")
+
+
+def param_growth(args):
+    print()
+    print("Growth with the number of uncertain parameters (spring-mass-"
+          f"dashpot: k; k, c; k, c, m), median of {args.param_repeat}")
+    runs = {}
+    skipped = []
+    for p in (1, 2, 3):
+        for per_axis in (11, 41):
+            if per_axis ** p > 2000:
+                # minimax._add_point compares every pair of grid points
+                # (an N x N x nparams array: 106 GiB for 41^3 points).
+                skipped.append(f"{p} parameters at {per_axis}/axis "
+                               f"({per_axis ** p} points)")
+                continue
+            runs[(p, f"{per_axis}/axis")] = (
+                lambda p=p, g=per_axis: cs.minimax_design(smd(p), grid=g))
+    out = interleaved(runs, args.param_repeat)
+    print(f"{'params':>7}{'grid':>10}{'points':>8}{'median [ms]':>13}"
+          f"{'nit':>6}{'nfev':>6}{'refinements':>13}{'max F':>11}")
+    for (p, kind), (t, r) in out.items():
+        print(f"{p:>7}{kind:>10}{r.grid.shape[0]:>8d}{1e3 * t:>13.1f}"
+              f"{r.nit:>6d}{r.nfev:>6d}{r.refinements:>13d}"
+              f"{r.max_cost:>11.3e}")
+    for note in skipped:
+        print(f"skipped: {note}: the grid refinement "
+              "(minimax._add_point) needs O(points^2) memory")
+
+
+def profile(bb):
+    def show(label, fn):
+        fn()   # warm up (imports, caches of numpy)
+        prof = cProfile.Profile()
+        prof.enable()
+        for _ in range(5):
+            fn()
+        prof.disable()
+        print(f"--- {label} (5 runs)")
+        stats = pstats.Stats(prof)
+        stats.sort_stats("tottime").print_stats(12)
+        stats.sort_stats("cumulative").print_stats(12)
+    show("Eq. 41 minimax", lambda: cs.minimax_design(
+        paper.spring_mass_dashpot()))
+    if bb is not None:
+        show("5-switch bang-bang minimax", lambda: bb(
+            paper.floating_oscillator(), 5))
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=11)
+    parser.add_argument("--grid-repeat", type=int, default=3)
+    parser.add_argument("--param-repeat", type=int, default=3)
+    parser.add_argument("--profile", action="store_true",
+                        help="print a cProfile summary instead of tables")
+    args = parser.parse_args(argv)
+    bb = bangbang()
+    if args.profile:
+        profile(bb)
+        return
+    np.seterr(all="ignore")
+    headline(args, bb)
+    grid_growth(args, bb)
+    param_growth(args)
+
+
+if __name__ == "__main__":
+    main()
