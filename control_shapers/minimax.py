@@ -268,12 +268,14 @@ def _add_point(plant, grid_params, point):
     span = plant.upper - plant.lower
     scaled = (grid_params - plant.lower) / span
     p = (point - plant.lower) / span
-    if grid_params.shape[0] > 1:
-        gaps = np.abs(scaled[:, np.newaxis, :] - scaled[np.newaxis, :, :])
-        gaps = np.where(gaps > 1e-12, gaps, np.inf).min(axis=(0, 1))
-        spacing = float(np.min(gaps)) if np.isfinite(gaps).any() else 1.0
-    else:
-        spacing = 1.0
+    # The finest spacing of the grid along any axis (sorting, not pairs:
+    # tensor grids have tens of thousands of points).
+    spacing = 1.0
+    for column in scaled.T:
+        gaps = np.diff(np.unique(column))
+        gaps = gaps[gaps > 1e-12]
+        if gaps.size:
+            spacing = min(spacing, float(gaps.min()))
     close = np.max(np.abs(scaled - p), axis=1) < spacing / 4
     return np.vstack([grid_params[~close], point])
 
