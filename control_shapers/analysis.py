@@ -125,12 +125,10 @@ class MonteCarloResult:
 
 def _chunk_costs(plant, shapers, params):
     """Residual energy (nshapers, len(params)) on one chunk of samples."""
-    engine = ResidualEngine(plant, params)
-    out = np.array([np.sqrt(np.maximum(
+    # A chunk is used once: do not keep its models in the plant's cache.
+    engine = ResidualEngine(plant, params, cache=False)
+    return np.array([np.sqrt(np.maximum(
         engine.energy(s.amplitudes, s.times), 0.0)) for s in shapers])
-    # The plant caches its models per parameter set; a chunk is used once.
-    plant._model_cache.pop(engine.params.tobytes(), None)
-    return out
 
 
 def monte_carlo(plant, shapers, n=10000, *, method="sobol", seed=None,

@@ -674,7 +674,8 @@ def _time_optimal(param, equations, x0, tol, maxiter):
 
 
 def bangbang_design(plant, num_switches, *, objective="minimax",
-                    zero_at_nominal=None, antisymmetric=True, robust_order=0,
+                    target=None, zero_at_nominal=None, antisymmetric=True,
+                    robust_order=0,
                     u_max=1.0, grid=None, initial=None, max_duration=None,
                     weighting=None, refine=True, tol=1e-10, maxiter=500,
                     max_refinements=10, **kwargs):
@@ -699,6 +700,11 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
         terminal conditions at the nominal parameters (Eqs. 9-12) and,
         with `robust_order`, to the vanishing of their derivatives with
         respect to the uncertain parameters.
+    target : array_like, optional
+        Rest-to-rest target: the final displacements of a
+        :class:`MechanicalSystem` (e.g. ``[1, 1]`` for the floating
+        oscillator) or the final state of a state-space plant.  Default:
+        the target the plant's builder gives.
     zero_at_nominal : bool, optional
         With 'minimax': also require ``F = 0`` at the nominal parameters
         (Eqs. 50 and 52), imposed as the independent equations of the
@@ -815,6 +821,8 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     _validate.check_kwargs(kwargs)
     if not isinstance(plant, UncertainPlant):
         raise TypeError("plant must be a control_shapers.UncertainPlant")
+    if target is not None:
+        plant = plant.with_target(target)
     k = _validate.count(num_switches, "num_switches", minimum=1)
     if objective not in ("minimax", "time"):
         raise ValueError(f"objective must be 'minimax' or 'time', got "

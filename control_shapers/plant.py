@@ -327,8 +327,11 @@ def residual_model(plant, *, Q=None, target=None):
         output, so that ``F**2`` is half the integrated squared output
         error of the free motion after the move; it needs a stable plant.
     target : array_like, optional
-        Final state for state-space plants.  Default: the equilibrium
-        ``-A^{-1} B`` for a unit input, scaled by the final input level.
+        The fixed target: the final state (n,) of a state-space plant, or
+        the final displacements (ndof,) of a :class:`MechanicalSystem`
+        (overriding its own).  Default: the plant's target, or the
+        equilibrium ``-A^{-1} B`` for a unit input scaled by the final
+        input level.
 
     Returns
     -------
@@ -344,6 +347,12 @@ def residual_model(plant, *, Q=None, target=None):
                 "Q is given by the MechanicalSystem's energy; do not pass Q")
         A, B = plant._state_matrices()
         x_f, scaled = plant._target_state()
+        if target is not None:
+            y_f = _batch_vector(target, "target", plant.ndof)
+            x_f = np.concatenate(np.broadcast_arrays(
+                y_f, np.zeros(plant.ndof)), axis=-1)
+            x_f = np.broadcast_to(x_f, A.shape[:-1])
+            scaled = False
         return A, B, plant.energy_weight(), x_f, scaled
     sys = _validate.statespace(plant, "plant")
     if not sys.isctime():
@@ -438,6 +447,11 @@ class UncertainPlant:
         weighting of Eq. 17.
     Q : array_like, optional
         Residual weight for state-space plants (see :func:`residual_model`).
+    target : array_like, optional
+        Fixed target of every built plant (see :func:`residual_model`):
+        final state of a state-space plant, needed for plants with
+        rigid-body modes, or final displacements of a
+        :class:`MechanicalSystem`.
     vectorized : bool
         If True, `build` is called once with every parameter as an array
         of N samples and must return a :class:`MechanicalSystem` holding
@@ -459,7 +473,7 @@ class UncertainPlant:
     """
 
     def __init__(self, build, bounds, nominal=None, *, distribution=None,
-                 Q=None, vectorized=False):
+                 Q=None, target=None, vectorized=False):
         if not callable(build):
             raise TypeError("build must be callable: build(**params) -> plant")
         if not isinstance(bounds, dict) or not bounds:
@@ -506,6 +520,8 @@ class UncertainPlant:
             raise TypeError("distribution must be None, 'uniform' or a "
                             "control_shapers.Gaussian")
         self.Q = Q
+        self.target = None if target is None else \
+            np.asarray(target, dtype=float)
         self.vectorized = bool(vectorized)
         self._model_cache = {}
 
@@ -635,16 +651,28 @@ class UncertainPlant:
         p = self.nominal if params is None else self._point(params, "params")
         return self.build(**dict(zip(self.names, p.tolist())))
 
-    def residual_models(self, params):
+    def with_target(self, target):
+        """The same uncertain plant with another fixed target (see
+        :func:`residual_model`)."""
+        return UncertainPlant(
+            self.build, dict(zip(self.names, zip(self.lower, self.upper))),
+            dict(zip(self.names, self.nominal)),
+            distribution=self.distribution, Q=self.Q, target=target,
+            vectorized=self.vectorized)
+
+    def residual_models(self, params, *, cache=True):
         """Stacked residual-cost matrices at every sample (see
         :func:`residual_model`): ``A`` (N, n, n), ``B`` (N, n), ``Q``
         (N, n, n), ``x_f`` (N, n) and the `scaled` flag.
 
         The plant does not change between calls, so the last few
         parameter sets are cached: an optimizer and its worst-case checks
-        build each plant once.
+        build each plant once.  ``cache=False`` builds without keeping
+        the result (samples used once, such as Monte Carlo chunks).
         """
         params = self.as_params(params)
+        if not cache:
+            return self._build_models(params)
         key = params.tobytes()
         cached = self._model_cache.get(key)
         if cached is None:
@@ -661,7 +689,7 @@ class UncertainPlant:
             if not isinstance(plant, MechanicalSystem):
                 raise TypeError("a vectorized build must return a "
                                 "MechanicalSystem (with stacked matrices)")
-            A, B, Qm, x_f, scaled = residual_model(plant)
+            A, B, Qm, x_f, scaled = residual_model(plant, target=self.target)
             N = params.shape[0]
             n = A.shape[-1]
             out = (np.broadcast_to(A, (N, n, n)), np.broadcast_to(B, (N, n)),
@@ -669,7 +697,8 @@ class UncertainPlant:
                    np.broadcast_to(x_f, (N, n)))
             return tuple(np.ascontiguousarray(a) for a in out) + (scaled,)
         models = [residual_model(self.build(**dict(zip(self.names, p))),
-                                 Q=self.Q) for p in params.tolist()]
+                                 Q=self.Q, target=self.target)
+                  for p in params.tolist()]
         scaled = {m[4] for m in models}
         if len(scaled) != 1:
             raise ValueError("build must give the same kind of target at "

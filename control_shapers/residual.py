@@ -295,6 +295,12 @@ class ResidualEngine:
     Q : array_like, optional
         Residual weight of a state-space plant (see
         :func:`~control_shapers.plant.residual_model`).
+    target : array_like, optional
+        Fixed target of a plant that is not an :class:`UncertainPlant`
+        (see :func:`~control_shapers.plant.residual_model`).
+    cache : bool
+        Keep the built models in the UncertainPlant's cache (default);
+        False for samples used once.
 
     Notes
     -----
@@ -313,18 +319,21 @@ class ResidualEngine:
     True
     """
 
-    def __init__(self, plant, params=None, *, Q=None):
+    def __init__(self, plant, params=None, *, Q=None, target=None,
+                 cache=True):
         if isinstance(plant, UncertainPlant):
-            if Q is not None:
-                raise ct.ControlArgument("give Q to the UncertainPlant")
+            if Q is not None or target is not None:
+                raise ct.ControlArgument(
+                    "give Q and target to the UncertainPlant")
             self.params = plant.as_params(params)
-            A, B, Qm, xf, scaled = plant.residual_models(self.params)
+            A, B, Qm, xf, scaled = plant.residual_models(self.params,
+                                                         cache=cache)
         else:
             if params is not None:
                 raise ct.ControlArgument(
                     "params are only for an UncertainPlant")
             self.params = None
-            A, B, Qm, xf, scaled = residual_model(plant, Q=Q)
+            A, B, Qm, xf, scaled = residual_model(plant, Q=Q, target=target)
             if A.ndim == 2:
                 A, B, Qm, xf = (a[np.newaxis] for a in (A, B, Qm, xf))
             else:
@@ -334,16 +343,6 @@ class ResidualEngine:
         self.A, self.B, self.Q, self.target = A, B, Qm, xf
         self.scaled_target = scaled
         self._factor()
-
-    @classmethod
-    def _from_models(cls, models, params=None):
-        """An engine on prebuilt residual models ``(A, B, Q, x_f, scaled)``
-        (stacked over samples), bypassing the plant's model cache."""
-        self = cls.__new__(cls)
-        self.params = params
-        self.A, self.B, self.Q, self.target, self.scaled_target = models
-        self._factor()
-        return self
 
     @property
     def nsamples(self):
@@ -640,13 +639,12 @@ def _chunked(plant, params, Q, evaluate):
         N = params.shape[0]
         # The number of states is known after building one sample.
         if N > _CHUNK:
-            n = plant._build_models(params[:1])[0].shape[-1]
+            n = plant.residual_models(params[:1], cache=False)[0].shape[-1]
             size = _chunk_size(n)
             parts = []
             for start in range(0, N, size):
                 chunk = params[start:start + size]
-                engine = ResidualEngine._from_models(
-                    plant._build_models(chunk), chunk)
+                engine = ResidualEngine(plant, chunk, cache=False)
                 parts.append(evaluate(engine))
             if isinstance(parts[0], tuple):
                 return tuple(np.concatenate(p) for p in zip(*parts))

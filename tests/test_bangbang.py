@@ -436,3 +436,32 @@ def test_initial_and_infeasible(plant):
         bad = cs.bangbang_design(plant, 3, objective="time", robust_order=1,
                                  grid=3)
     assert not bad.success
+
+
+def test_target_keyword_scales_the_maneuver():
+    from control_shapers import paper
+    plant = paper.floating_oscillator()
+    unit = cs.bangbang_design(plant, 3, objective="time")
+    # Twice the distance: rest at y1 = y2 = 2.
+    far = cs.bangbang_design(plant, 3, objective="time", target=[2.0, 2.0])
+    assert far.success
+    state = cs.terminal_state(plant.plant(), far.profile.to_shaper())
+    np.testing.assert_allclose(state, [2, 2, 0, 0], atol=1e-8)
+    assert far.profile.t_final > unit.profile.t_final
+
+
+def test_state_space_plant_with_rigid_body_mode_and_target():
+    # A double integrator with a flexible appendage, as a StateSpace: its
+    # target must be given (A is singular) and so must its weight Q.
+    def build(k):
+        A = [[0, 0, 1, 0], [0, 0, 0, 1], [-k, k, 0, 0], [k, -k, 0, 0]]
+        return ct.ss(A, [[0], [0], [1], [0]], np.eye(4), np.zeros((4, 1)))
+    Q = np.diag([2.0, 1.0, 1.0, 1.0])
+    Q[0, 1] = Q[1, 0] = -1.0
+    plant = cs.UncertainPlant(build, {"k": (0.7, 1.3)}, nominal={"k": 1.0},
+                              Q=Q, target=[1, 1, 0, 0])
+    result = cs.bangbang_design(plant, 3, objective="time")
+    assert result.success
+    np.testing.assert_allclose(
+        np.append(result.profile.switch_times, result.profile.t_final),
+        [1.0027, 2.1089, 3.2152, 4.2179], atol=1e-4)
