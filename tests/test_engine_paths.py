@@ -234,17 +234,13 @@ def test_state_space_plant_uses_first_order_paths():
     # A double integrator with the state [y', y]: A is defective, so the
     # matrix exponential fallback.
     rigid = ct.ss([[0, 0], [1, 0]], [[1], [0]], [[0, 1]], [[0]])
-    models = cs.residual_model(rigid, Q=np.eye(2), target=[0, 1])
-    engine = ResidualEngine._from_models(
-        tuple(np.asarray(a)[np.newaxis] for a in models[:4]) + models[4:])
+    engine = ResidualEngine(rigid, Q=np.eye(2), target=[0, 1])
     assert engine._fallback.all()
     check_against_expm(engine, *STEPS)
     check_gradients(engine)
     # In [y, y'] coordinates the same plant is one rigid mode.
     swapped = ct.ss([[0, 1], [0, 0]], [[0], [1]], [[1, 0]], [[0]])
-    models = cs.residual_model(swapped, Q=np.eye(2), target=[1, 0])
-    engine = ResidualEngine._from_models(
-        tuple(np.asarray(a)[np.newaxis] for a in models[:4]) + models[4:])
+    engine = ResidualEngine(swapped, Q=np.eye(2), target=[1, 0])
     assert engine._so.all()
     check_against_expm(engine, *STEPS)
 
