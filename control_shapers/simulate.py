@@ -248,10 +248,11 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
     -----
     RoundingWarning
         With ``method='zoh'`` when an impulse time is not a multiple of the
-        sample time: :meth:`Shaper.shape <control_shapers.Shaper.shape>`
-        then splits that impulse between the two neighbouring samples
-        (linear interpolation of the delayed command), which keeps its
-        amplitude and mean time but is no longer exact.
+        sample time: the simulated shaper is then :meth:`Shaper.digitize
+        <control_shapers.Shaper.digitize>` ``(dt)``, which splits that
+        impulse over neighbouring samples (keeping the zeros at the
+        design mode of the shaper families, else the amplitude and mean
+        time), so the response is that of the digitised shaper.
 
     Notes
     -----
@@ -335,11 +336,17 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
         if method == "zoh":
             warnings.warn(
                 f"impulse times {np.asarray(shaper.times)[off]} s are not "
-                f"multiples of the sample time {dt:.6g} s; those impulses "
-                "are split between neighbouring samples and the ZOH "
-                "response is not exact", RoundingWarning, stacklevel=2)
+                f"multiples of the sample time {dt:.6g} s; the simulated "
+                "shaper is shaper.digitize(dt), which splits those "
+                "impulses over neighbouring samples", RoundingWarning,
+                stacklevel=2)
 
-    shaped = shaper.shape(timepts, command)
+    # A ZOH grid holds the command between samples, so an off-grid impulse
+    # goes onto the grid the way Shaper.digitize does it (keeping the
+    # zeros at the design mode where the shaper knows it).
+    applied = shaper.digitize(dt) if method == "zoh" and not on_grid \
+        else shaper
+    shaped = applied.shape(timepts, command)
 
     if method == "zoh" and not discrete:
         target = ct.sample_system(ss, dt, 'zoh', name=plant_name)

@@ -175,13 +175,26 @@ def test_default_grid_incommensurate_times_warn():
     shaper = cs.Shaper([0.5, 0.3, 0.2], [0.0, 1.0, np.sqrt(2)])
     with pytest.warns(RoundingWarning, match="not multiples of the sample"):
         resp = cs.shaped_response(mode(1.0, 0.1), shaper)
-    np.testing.assert_allclose(resp.inputs, shaper.shape(resp.time, 1.0))
+    dt = resp.time[1] - resp.time[0]
+    np.testing.assert_allclose(resp.inputs,
+                               shaper.digitize(dt).shape(resp.time, 1.0))
+
+
+def test_off_grid_family_shaper_keeps_zero_vibration():
+    # The digitised ZV keeps its zero at the design mode, so the ZOH
+    # simulation on a grid that misses its impulse still comes to rest.
+    wn, zeta = 1.0, 0.1
+    t = np.arange(0, 40, 0.1)
+    with pytest.warns(RoundingWarning, match="shaper.digitize"):
+        resp = cs.shaped_response(mode(wn, zeta), cs.ZV(wn, zeta), t)
+    V = cs.measured_residual_vibration(resp, wn, zeta)
+    assert V < 1e-9
 
 
 def test_user_timepts_off_grid_warn_for_zoh_only():
     shaper = zv(1.0, 0.1)
     t = np.arange(0, 30, 0.1)
-    with pytest.warns(RoundingWarning, match="split between neighbouring"):
+    with pytest.warns(RoundingWarning, match="splits those impulses"):
         cs.shaped_response(mode(1.0, 0.1), shaper, t)
     import warnings
     with warnings.catch_warnings():
