@@ -10,8 +10,8 @@ minimax, and how they grow with the grid and the number of parameters.
   < 200 ms.
 * Growth with the grid size (3 ... 801 points of k) for both.
 * Growth with the number of uncertain parameters of the spring-mass-
-  dashpot: k; k and c; k, c and m (11 and 41 points per axis; 41^3 is
-  skipped, see the printed note).
+  dashpot: k; k and c; k, c and m (11 and 41 points per axis, up to
+  41^3 = 68921 grid points).
 
 Every run builds a fresh plant (no model cache carried over); runs of a
 table are interleaved and medians reported.
@@ -124,15 +124,8 @@ def param_growth(args):
     print("Growth with the number of uncertain parameters (spring-mass-"
           f"dashpot: k; k, c; k, c, m), median of {args.param_repeat}")
     runs = {}
-    skipped = []
     for p in (1, 2, 3):
         for per_axis in (11, 41):
-            if per_axis ** p > 2000:
-                # minimax._add_point compares every pair of grid points
-                # (an N x N x nparams array: 106 GiB for 41^3 points).
-                skipped.append(f"{p} parameters at {per_axis}/axis "
-                               f"({per_axis ** p} points)")
-                continue
             runs[(p, f"{per_axis}/axis")] = (
                 lambda p=p, g=per_axis: cs.minimax_design(smd(p), grid=g))
     out = interleaved(runs, args.param_repeat)
@@ -142,9 +135,6 @@ def param_growth(args):
         print(f"{p:>7}{kind:>10}{r.grid.shape[0]:>8d}{1e3 * t:>13.1f}"
               f"{r.nit:>6d}{r.nfev:>6d}{r.refinements:>13d}"
               f"{r.max_cost:>11.3e}")
-    for note in skipped:
-        print(f"skipped: {note}: the grid refinement "
-              "(minimax._add_point) needs O(points^2) memory")
 
 
 def profile(bb):
