@@ -41,7 +41,8 @@ import control as ct
 from . import _validate
 from .exceptions import ConvergenceWarning
 from .minimax import (MinimaxResult, StepParameterization, _independent_rows,
-                      _weights_for, solve_minimax, worst_case)
+                      _weights_for, energy_root, parameter_grid,
+                      solve_minimax, worst_case)
 from .plant import MechanicalSystem, UncertainPlant
 from .residual import ResidualEngine
 from .shaper import Shaper
@@ -523,7 +524,7 @@ class _Equations:
         self.param = param
         self.engine = ResidualEngine(plant, points)
         nominal = ResidualEngine(plant, None)
-        self.chol = np.linalg.cholesky(nominal.Q[0]).T
+        self.chol = energy_root(nominal.Q[0])
         self.rows = None
         self._key = None
 
@@ -628,15 +629,6 @@ class BangBangResult(MinimaxResult):
     success, message, nit, nfev, njev, refinements, x
         As for :class:`~control_shapers.MinimaxResult`.
     """
-
-
-def _grid(plant, grid):
-    if grid is None or np.ndim(grid) == 0 or (
-            np.ndim(grid) == 1 and len(grid) == plant.nparams
-            and all(float(g).is_integer() for g in grid)
-            and plant.nparams > 1):
-        return plant.grid(grid)
-    return plant.as_params(grid)
 
 
 def _report(param, plant, x, grid_params, weights, refine):
@@ -851,7 +843,7 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     max_refinements = _validate.count(max_refinements, "max_refinements",
                                       minimum=0)
     weights = _weights_for(plant, weighting)
-    grid_params = _grid(plant, grid)
+    grid_params = parameter_grid(plant, grid)
     if max_duration is not None:
         max_duration = _validate.positive(max_duration, "max_duration")
     m = (k + 1) // 2 if antisymmetric else k + 1
@@ -1034,7 +1026,7 @@ def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
         if hi - lo <= 1e-14 * max(1.0, profile.t_final):
             continue
         dt = (hi - lo) / nseg
-        dsys = ct.sample_system(sys, dt, "zoh")
+        dsys = ct.sample_system(sys, dt, "zoh", name=sys.name)
         t = np.arange(nseg + 1) * dt
         resp = ct.forced_response(dsys, t, np.full(t.size, lv), x,
                                   return_x=True, squeeze=False)

@@ -35,6 +35,7 @@ import control as ct
 from . import _validate
 from . import config
 from .exceptions import ConvergenceWarning
+from ._modes import SAME_MODE_RTOL, oscillatory_poles
 from .shaper import Shaper
 
 __all__ = ["ZV", "ZVD", "ZVDD", "ZVDDD", "ZVDn", "MZV", "TimeDelayFilter",
@@ -59,6 +60,8 @@ class _ModalShaper(Shaper):
         super().__init__(amplitudes, times, name=name)
         self._wn = wn
         self._zeta = zeta
+        self._zeros_at = np.array(
+            [complex(-zeta * wn, wn * np.sqrt(1 - zeta ** 2))])
 
     @property
     def wn(self):
@@ -888,7 +891,7 @@ class ThreeHumpEI(_ExtraInsensitive):
 
 # Repeated poles come out of the eigenvalue solver split by about
 # eps**(1/multiplicity); pairs this close (relative) are one mode.
-_SAME_MODE_RTOL = 1e-5
+_SAME_MODE_RTOL = SAME_MODE_RTOL
 
 
 def _underdamped_modes(sys):
@@ -1198,7 +1201,6 @@ def _pole_list(poles):
     """Upper-half-plane stable complex poles from a list or a system."""
     if isinstance(poles, (ct.StateSpace, ct.TransferFunction)):
         sys = _validate.statespace(poles, "poles")
-        wn, zeta, _ = ct.damp(sys, doprint=False)
         found = ct.poles(sys)
         if sys.isdtime(strict=True):
             found = np.log(found.astype(complex)) / sys.dt
@@ -1218,12 +1220,8 @@ def _pole_list(poles):
         bad = candidates[candidates.real > 1e-12 * scale]
         raise ValueError(f"poles must be stable (real part <= 0), got {bad}; "
                          "a time-delay filter cannot cancel unstable poles")
-    upper = candidates[candidates.imag > 1e-9 * scale]
-    upper = upper[np.argsort(np.abs(upper))]
-    distinct = []
-    for p in upper:
-        if not any(abs(p - q) <= _SAME_MODE_RTOL * abs(p) for q in distinct):
-            distinct.append(complex(p.real if p.real < 0 else 0.0, p.imag))
+    distinct = [complex(min(p.real, 0.0), p.imag)
+                for p in oscillatory_poles(candidates)]
     if not distinct:
         raise ValueError("poles has no complex (oscillatory) pole; real "
                          "poles need no cancellation")
@@ -1251,6 +1249,7 @@ class MultiModeFilter(Shaper):
         super().__init__(amplitudes, times, name=name)
         self._poles = np.array(poles)
         self._poles.setflags(write=False)
+        self._zeros_at = self._poles.astype(complex)
         self._multiplicity = multiplicity
 
     @property

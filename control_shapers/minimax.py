@@ -19,6 +19,7 @@ times are affine functions of the design variables is a
 :class:`StepParameterization`.
 """
 
+import numbers
 import warnings
 
 import numpy as np
@@ -28,6 +29,7 @@ from scipy.optimize import OptimizeResult, minimize, minimize_scalar
 import control as ct
 
 from . import _validate, config
+from ._modes import oscillatory_poles
 from .exceptions import ConvergenceWarning
 from .families import ZV, from_poles
 from .plant import UncertainPlant
@@ -35,7 +37,7 @@ from .residual import IntegrationEngine, ResidualEngine
 from .shaper import Shaper
 
 __all__ = ["minimax_design", "MinimaxResult", "StepParameterization",
-           "worst_case", "solve_minimax"]
+           "worst_case", "solve_minimax", "parameter_grid"]
 
 
 class MinimaxResult(OptimizeResult):
@@ -158,13 +160,12 @@ def _default_initial(plant, k):
     slowest mode.  Several modes with ``k - 1 = r m``: the multi-mode
     filter whose zeros of multiplicity r cancel every mode (Eq. 7).
     """
-    engine = ResidualEngine(plant.plant())
-    poles = np.linalg.eigvals(engine.A[0])
-    upper = poles[poles.imag > 1e-9 * np.maximum(1.0, np.abs(poles))]
+    # The plant's own A at the nominal parameters (with its Q and target).
+    A = plant.residual_models(None)[0][0]
+    upper = oscillatory_poles(np.linalg.eigvals(A))
     if upper.size == 0:
         raise ValueError("the nominal plant has no underdamped mode; give "
                          "an initial shaper")
-    upper = upper[np.argsort(np.abs(upper))]
     m = upper.size
     if m > 1 and (k - 1) % m == 0:
         order = (k - 1) // m
@@ -173,6 +174,14 @@ def _default_initial(plant, k):
     wn = float(np.abs(upper[0]))
     return (ZV(wn, float(-upper[0].real / wn)) ** (k - 1)).with_name(
         f"time-delay filter x{k - 1}")
+
+
+def energy_root(Q):
+    """``L^T`` with ``Q = L L^T`` for a symmetric positive semidefinite
+    weight: terminal-state equations ``L^T e = 0`` have the scale of the
+    energy (a symmetric square root, so a singular Q works too)."""
+    w, V = np.linalg.eigh((Q + Q.T) / 2)
+    return (V * np.sqrt(np.maximum(w, 0.0))) @ V.T
 
 
 def _independent_rows(jac, tol=1e-8):
@@ -259,6 +268,32 @@ def worst_case(plant, cost, *, num=None, weights=None):
         if -res.fun > best_val:
             best_val, best_p = float(-res.fun), res.x * span + plant.lower
     return best_val, best_p
+
+
+def parameter_grid(plant, grid):
+    """The (N, nparams) design points that a `grid` argument means.
+
+    None, an integer, or one integer per parameter: a uniform (tensor)
+    grid with that many points per parameter (default ``shapers.grid``).
+    Anything else: explicit points ((N, nparams) array, a dict of arrays,
+    or an (N,) array for one parameter), which must lie in the box.
+    """
+    counts = grid is None or isinstance(grid, numbers.Integral) or (
+        np.ndim(grid) == 1 and len(grid) == plant.nparams
+        and all(isinstance(g, numbers.Integral) for g in grid))
+    if counts:
+        return plant.grid(grid)
+    if isinstance(grid, numbers.Real):
+        raise TypeError(f"grid must be an integer count or parameter "
+                        f"points, got {grid!r}")
+    points = plant.as_params(grid)
+    outside = np.any((points < plant.lower) | (points > plant.upper), axis=1)
+    if np.any(outside):
+        raise ValueError(
+            f"grid points must lie inside the bounds; "
+            f"{np.count_nonzero(outside)} do not, e.g. "
+            f"{dict(zip(plant.names, points[outside][0].tolist()))}")
+    return points
 
 
 def _add_point(plant, grid_params, point):
@@ -370,7 +405,7 @@ def _solve(param, plant, grid_params, weights, x0, *, engine_cls,
         zero_engine = ResidualEngine(plant, None)
         # Equations in energy coordinates, L^T e = 0 with Q = L L^T, so
         # that every row has the scale of the energy.
-        chol = np.linalg.cholesky(zero_engine.Q[0]).T
+        chol = energy_root(zero_engine.Q[0])
         _, de = param.error(zero_engine, x0)
         rows = _independent_rows(chol @ de[0])
     problem = _Problem(param, engine, w2, scale, zero_engine, rows)
@@ -533,13 +568,7 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
             raise ValueError(f"max_duration={max_duration} is shorter than "
                              f"the initial guess ({initial.duration:.6g} s)")
 
-    if grid is None or np.ndim(grid) == 0 or (
-            np.ndim(grid) == 1 and len(grid) == plant.nparams
-            and all(float(g).is_integer() for g in grid)
-            and plant.nparams > 1):
-        grid_params = plant.grid(grid)
-    else:
-        grid_params = plant.as_params(grid)
+    grid_params = parameter_grid(plant, grid)
 
     scale = initial.duration
     param = _time_delay_parameterization(k, scale, max_duration, positive)

@@ -375,6 +375,8 @@ def residual_model(plant, *, Q=None, target=None):
         Q = (Q + Q.T) / 2
     else:
         Q = _square(Q, "Q", n)
+        # The gradients use Q e for d(e^T Q e / 2): Q must be symmetric.
+        _positive_definite(Q, "Q", " (a weight of the state error)")
     if target is None:
         if not stable and np.linalg.matrix_rank(A) < n:
             raise ValueError("A is singular: give the final state as target=")
@@ -514,6 +516,11 @@ class UncertainPlant:
             self._cov_inv = np.linalg.inv(distribution._matrix(len(names)))
             if distribution.mean is not None:
                 self._mean = self._point(distribution.mean, "distribution.mean")
+                outside = (self._mean < self.lower) | (self._mean > self.upper)
+                if np.any(outside):
+                    raise ValueError(
+                        "distribution.mean must lie inside the bounds, got "
+                        f"{dict(zip(self.names, self._mean.tolist()))}")
             else:
                 self._mean = self.nominal
         else:
@@ -625,11 +632,18 @@ class UncertainPlant:
                                  "distribution on the plant")
             cov = np.linalg.inv(self._cov_inv) / 2
             out = np.empty((0, d))
+            drawn = 0
             while out.shape[0] < n:
                 draw = rng.multivariate_normal(self._mean, cov, size=2 * n)
+                drawn += 2 * n
                 inside = np.all((draw >= self.lower) & (draw <= self.upper),
                                 axis=1)
                 out = np.concatenate([out, draw[inside]])
+                if out.shape[0] < n and drawn >= 1000 * n:
+                    raise ValueError(
+                        "the Gaussian distribution puts almost no mass "
+                        f"inside the bounds ({out.shape[0]} of {drawn} "
+                        "draws): widen the bounds or the covariance")
             return out[:n]
         else:
             raise ValueError("method must be 'sobol', 'halton', 'random' or "

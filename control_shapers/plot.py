@@ -305,6 +305,9 @@ def residual_vibration_plot(shapers, wn, zeta=0.0, *fmt, omega=None,
     'Residual vibration [%]'
     """
     shapers = _as_list(shapers, Shaper, "shapers")
+    if isinstance(zeta, str):
+        # residual_vibration_plot(shapers, wn, 'r--'): a format string.
+        fmt, zeta = (zeta,) + fmt, 0.0
     wn = _validate.positive(wn, "wn")
     zeta = _validate.damping_ratio(zeta)
     if omega is not None:
@@ -542,6 +545,9 @@ def residual_plot(data, plant=None, *fmt, params=None, kind="energy",
     'k'
     """
     from .residual import ResidualResponse, residual_response
+    if isinstance(plant, str):
+        # residual_plot(response, 'r--'): a format string, not a plant.
+        fmt, plant = (plant,) + fmt, None
     if not isinstance(data, ResidualResponse):
         if plant is None:
             raise ct.ControlArgument("residual_plot of designs needs plant")

@@ -28,6 +28,7 @@ from scipy.integrate import solve_ivp
 
 import control as ct
 
+from ._modes import oscillatory_poles
 from .plant import UncertainPlant, residual_model
 from .shaper import Shaper
 
@@ -775,8 +776,10 @@ def mode_residual_vibration(plant, shaper, params=None, *, mode=0):
 
     The plant's poles (of ``A``, at each sample) give the undamped natural
     frequency ``wn`` (rad/s) and damping ratio of its underdamped modes,
-    sorted by ``wn``; the residual vibration of `shaper` for mode number
-    `mode` is :meth:`Shaper.residual_vibration` at those values.
+    sorted by ``wn`` (repeated pole pairs count once, as in
+    :func:`~control_shapers.from_plant`); the residual vibration of
+    `shaper` for mode number `mode` is :meth:`Shaper.residual_vibration`
+    at those values.
 
     Returns
     -------
@@ -789,12 +792,14 @@ def mode_residual_vibration(plant, shaper, params=None, *, mode=0):
     lam = np.linalg.eigvals(engine.A)
     wn_all, zeta_all = [], []
     for poles in lam:
-        upper = poles[poles.imag > 1e-12 * np.maximum(1, np.abs(poles))]
-        upper = upper[np.argsort(np.abs(upper))]
+        upper = oscillatory_poles(poles)
         if mode >= upper.size:
             raise ValueError(f"mode must be < {upper.size}, the number of "
                              f"underdamped modes, got {mode}")
         wn = np.abs(upper[mode])
+        if upper[mode].real > 0:
+            raise ValueError(f"mode {mode} of the plant is unstable (pole "
+                             f"{upper[mode]:.4g}): no residual vibration")
         wn_all.append(wn)
         zeta_all.append(-upper[mode].real / wn)
     V = shaper.residual_vibration(np.array(wn_all), np.array(zeta_all))

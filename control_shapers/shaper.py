@@ -31,6 +31,15 @@ _MERGE_RTOL = 1e-12
 _VTOL_SLACK = 1e-9
 
 
+def _distinct_poles(poles):
+    """Distinct poles, relative tolerance 1e-9 (cascades repeat them)."""
+    out = []
+    for p in np.asarray(poles, dtype=complex).reshape(-1):
+        if not any(abs(p - q) <= 1e-9 * max(1.0, abs(p)) for q in out):
+            out.append(p)
+    return np.array(out, dtype=complex)
+
+
 def _merge(amplitudes, times):
     """Sort by time and sum the amplitudes of (nearly) equal times."""
     order = np.argsort(times, kind="stable")
@@ -104,6 +113,10 @@ class Shaper:
         self._amplitudes = amplitudes
         self._times = times
         self._name = name
+        # Poles (Im > 0, rad/s) of the modes the shaper was designed for:
+        # set by the families, kept by renaming, scaling and cascading;
+        # digitize() keeps the filter's value there.
+        self._zeros_at = np.zeros(0, dtype=complex)
 
     @staticmethod
     def _as_vector(values, argname):
@@ -152,9 +165,30 @@ class Shaper:
         """Iterate over ``(amplitude, time)`` pairs."""
         return iter(zip(self._amplitudes.tolist(), self._times.tolist()))
 
+    @property
+    def design_poles(self):
+        """Poles of the modes the shaper was designed for (rad/s).
+
+        One pole ``-zeta wn + j wn sqrt(1 - zeta**2)`` per design mode
+        (undamped natural frequency ``wn``), set by the shaper families and
+        :func:`~control_shapers.from_poles`, kept by :meth:`with_name`,
+        scaling, :meth:`normalized`, ``**`` and cascades (the union of both
+        factors'); empty for a plain impulse sequence.  :meth:`digitize`
+        keeps the filter's value at these poles: zero for the
+        zero-vibration families, the design value ``vtol`` for EI.
+        """
+        return self._zeros_at.copy()
+
+    def _derived(self, amplitudes, times, name, zeros_at=None):
+        """A plain Shaper that keeps this one's known zeros."""
+        out = Shaper(amplitudes, times, name=name)
+        zeros = self._zeros_at if zeros_at is None else zeros_at
+        out._zeros_at = _distinct_poles(zeros)
+        return out
+
     def with_name(self, name):
         """Return the same impulse sequence under another name."""
-        return Shaper(self._amplitudes, self._times, name=name)
+        return self._derived(self._amplitudes, self._times, name)
 
     def __repr__(self):
         amps = np.array2string(self._amplitudes, precision=6, separator=", ")
@@ -203,11 +237,13 @@ class Shaper:
             times = np.add.outer(self._times, other._times)
             names = [n for n in (self._name, other._name) if n]
             name = "*".join(names) if len(names) == 2 else None
-            return Shaper(amps.ravel(), times.ravel(), name=name)
+            return self._derived(
+                amps.ravel(), times.ravel(), name,
+                np.concatenate([self._zeros_at, other._zeros_at]))
         if isinstance(other, numbers.Real) and not isinstance(
                 other, (bool, np.bool_)):
-            return Shaper(float(other) * self._amplitudes, self._times,
-                          name=self._name)
+            return self._derived(float(other) * self._amplitudes,
+                                 self._times, self._name)
         return NotImplemented
 
     def __rmul__(self, other):
@@ -234,7 +270,8 @@ class Shaper:
         total = self._amplitudes.sum()
         if abs(total) <= 1e-15 * np.abs(self._amplitudes).sum():
             raise ValueError("amplitudes sum to zero; cannot normalize")
-        return Shaper(self._amplitudes / total, self._times, name=self._name)
+        return self._derived(self._amplitudes / total, self._times,
+                             self._name)
 
     # -- frequency domain --------------------------------------------------
     def __call__(self, s):
@@ -338,9 +375,10 @@ class Shaper:
                 A zero of the filter at a design pole stays exactly zero:
                 the residual vibration of the design modes is preserved
                 (zero for the ZV family).  The design modes are `wn` and
-                `zeta`, by default the shaper's own ``wn`` and ``zeta``
-                attributes (the designed families have them); without
-                them, ``'split'`` falls back to ``'linear'``.
+                `zeta`, by default the shaper's :attr:`design_poles` (the
+                families set them, and renaming, scaling and cascading
+                keep them); without any, ``'split'`` falls back to
+                ``'linear'``.
             ``'linear'``
                 ``a_lo = A (1 - f)``, ``a_hi = A f``, which keeps the
                 sum and the first moment ``sum_i A_i T_i`` of the
@@ -350,10 +388,12 @@ class Shaper:
                 residual vibration at the design mode.
         wn : float or array_like, optional
             Undamped natural frequencies of the design modes, rad/s (Hz
-            if `Hz`), for ``method='split'``.  Default: ``self.wn``.
+            if `Hz`), for ``method='split'``.  Default: those of
+            :attr:`design_poles`.
         zeta : float or array_like, optional
-            Damping ratios of the design modes, in [0, 1).  Default:
-            ``self.zeta`` if `wn` is not given, else 0.
+            Damping ratios of the design modes, in [0, 1).  Default: those
+            of :attr:`design_poles` if neither `wn` nor `zeta` is given,
+            else 0.
         Hz : bool, optional
             If True, `wn` is in hertz.
         name : str, optional
@@ -364,7 +404,8 @@ class Shaper:
         Shaper
             A plain :class:`Shaper` whose impulse times are multiples of
             `dt` (``result.to_tf(dt)`` needs no rounding).  Impulses
-            already on the grid (to 1e-9 of a sample) keep their time and
+            already on the grid (to 1e-9 of a sample) keep their time and,
+            except for the common DC rescaling of ``'split'``, their
             amplitude; impulses landing on the same sample are merged.
             The residual vibration left at the design mode is
             ``result.residual_vibration(wn, zeta)``;
@@ -399,18 +440,24 @@ class Shaper:
                              f"got {method!r}")
         if Hz and wn is None:
             raise ct.ControlArgument("Hz=True needs wn")
-        if wn is None and method == "split":
-            wn, zeta = getattr(self, "wn", None), getattr(self, "zeta", None)
-            if wn is None:
-                method = "linear"
         if method == "split":
-            wn = _validate.frequency_array(wn, "wn").reshape(-1)
-            if Hz:
-                wn = 2 * np.pi * wn
-            zeta = _validate.damping_array(
-                0.0 if zeta is None else zeta, "zeta").reshape(-1)
-            wn, zeta = np.broadcast_arrays(wn, zeta)
-            poles = -zeta * wn + 1j * wn * np.sqrt(1 - zeta ** 2)
+            if wn is None and zeta is None:
+                poles = self._zeros_at
+            else:
+                if wn is None:
+                    if not self._zeros_at.size:
+                        raise ct.ControlArgument("zeta needs wn for a shaper "
+                                                 "without design modes")
+                    wn = np.abs(self._zeros_at)
+                wn = _validate.frequency_array(wn, "wn").reshape(-1)
+                if Hz:
+                    wn = 2 * np.pi * wn
+                zeta = _validate.damping_array(
+                    0.0 if zeta is None else zeta, "zeta").reshape(-1)
+                wn, zeta = np.broadcast_arrays(wn, zeta)
+                poles = -zeta * wn + 1j * wn * np.sqrt(1 - zeta ** 2)
+            if poles.size == 0:
+                method = "linear"
         exact = self._times / dt
         steps = np.rint(exact)
         on_grid = np.abs(exact - steps) <= 1e-9 * np.maximum(1.0, exact)
@@ -451,7 +498,9 @@ class Shaper:
         if method == "split" and abs(total) > 1e-12 * np.abs(
                 self._amplitudes).sum():
             amps = amps * (total / amps.sum())
-        return Shaper(amps, times, name=self._name if name is None else name)
+        kept = poles if method == "split" else np.zeros(0, dtype=complex)
+        return self._derived(amps, times,
+                             self._name if name is None else name, kept)
 
     def _sample_indices(self, dt, rounding):
         """Sample index of every impulse, checked or rounded per `rounding`."""

@@ -111,3 +111,31 @@ def test_digitize_errors():
         zv.digitize(0.1, Hz=True)
     with pytest.raises(ValueError, match="wn is required"):
         cs.digitize_residuals(cs.Shaper([1.0], [0.0]), 0.1)
+
+
+def test_derived_shapers_keep_their_design_modes():
+    # Renaming, powers and cascades keep the modes, so digitize() still
+    # keeps the zeros instead of falling back to the linear split.
+    zv = cs.ZV(45.0, 0.05, Hz=True)
+    zvd = cs.ZVD(45.0, 0.05, Hz=True)
+    for shaper in (zv.with_name("mine"), zv ** 2, 2.0 * zv, zv * zvd):
+        np.testing.assert_allclose(shaper.design_poles, zv.design_poles)
+        digital = shaper.digitize(1e-3)
+        assert digital.residual_vibration(2 * np.pi * 45.0, 0.05) < 1e-12
+    two = cs.ZV(1.0) * cs.ZV(3.0)
+    assert two.design_poles.size == 2
+    assert cs.Shaper([0.5, 0.5], [0.0, 1.0]).design_poles.size == 0
+
+
+def test_digitize_honours_a_given_zeta():
+    zv = cs.ZV(45.0, Hz=True)
+    wn = 2 * np.pi * 45.0
+    split = zv.digitize(1e-3, zeta=0.2)
+    np.testing.assert_allclose(
+        split.amplitudes, zv.digitize(1e-3, wn=wn, zeta=0.2).amplitudes)
+    damped = cs.ZV(45.0, 0.2, Hz=True)
+    assert damped.digitize(1e-3, zeta=0.2) == damped.digitize(1e-3)
+    assert damped.digitize(1e-3, zeta=0.2).residual_vibration(wn, 0.2) \
+        < 1e-12
+    with pytest.raises(ct.ControlArgument, match="zeta needs wn"):
+        cs.Shaper([0.5, 0.5], [0.0, 0.0111]).digitize(1e-3, zeta=0.1)

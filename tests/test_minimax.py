@@ -249,3 +249,41 @@ def test_multimode_default_initial_cancels_every_mode():
     np.testing.assert_allclose(result.initial(poles), 0, atol=1e-9)
     assert result.success
     assert result.max_cost < worst(plant, result.initial)
+
+
+def test_grid_argument_forms(plant):
+    from control_shapers.minimax import parameter_grid
+    np.testing.assert_allclose(parameter_grid(plant, [5]), plant.grid(5))
+    np.testing.assert_allclose(parameter_grid(plant, 3), plant.grid(3))
+    np.testing.assert_allclose(parameter_grid(plant, [0.7, 1.0, 1.3]),
+                               [[0.7], [1.0], [1.3]])
+    with pytest.raises(ValueError, match="inside the bounds"):
+        cs.minimax_design(plant, grid=[41.0], refine=False)
+    with pytest.raises(TypeError, match="integer count"):
+        cs.minimax_design(plant, grid=41.0)
+
+
+def test_state_space_plant_with_its_own_weight():
+    # An undamped plant has no default weight: the plant's Q must reach
+    # the default initial guess too.
+    plant = cs.UncertainPlant(
+        lambda k: ct.ss([[0, 1], [-k, 0]], [[0], [k]], [[1, 0]], [[0]]),
+        {"k": (0.8, 1.2)}, nominal={"k": 1.0}, Q=np.eye(2))
+    result = cs.minimax_design(plant, grid=9)
+    assert result.success
+    assert result.max_cost < worst(plant, result.initial)
+
+
+def test_repeated_modes_count_once():
+    plant = cs.UncertainPlant(
+        lambda k: cs.MechanicalSystem(np.eye(2), 0.1 * np.eye(2),
+                                      np.diag([k, k]), [1.0, 1.0]),
+        {"k": (0.8, 1.2)}, nominal={"k": 1.0})
+    result = cs.minimax_design(plant, grid=9)
+    assert len(result.initial) == 3 and result.success
+
+
+def test_nonsymmetric_weight_is_rejected():
+    sys = ct.tf([1.0], [1, 0.2, 1.0])
+    with pytest.raises(ValueError, match="Q must be symmetric"):
+        cs.residual_energy(sys, cs.ZV(1.0), Q=[[1, 2], [0, 1]])
