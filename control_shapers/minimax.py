@@ -211,7 +211,7 @@ def _weights_for(plant, weighting):
                      f"'uniform' or 'gaussian', got {weighting!r}")
 
 
-def worst_case(plant, cost, *, num=None, weights=None):
+def worst_case(plant, cost, *, num=None):
     """Worst value of a cost over the whole uncertain box.
 
     The cost is evaluated on a fine grid of the box (``num`` points per
@@ -228,8 +228,6 @@ def worst_case(plant, cost, *, num=None, weights=None):
         ``cost(params)`` for an (N, nparams) array returns N values.
     num : int, optional
         Points per parameter of the fine grid.
-    weights : callable, optional
-        Unused; the cost should include any weighting.
 
     Returns
     -------
@@ -558,6 +556,10 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         k = len(initial)
         if k < 2:
             raise ValueError("initial must have at least 2 impulses")
+        if abs(initial.amplitudes.sum()) <= 1e-12 * np.abs(
+                initial.amplitudes).sum():
+            raise ValueError("initial amplitudes must not sum to zero (the "
+                             "designed filter's amplitudes sum to 1)")
         if initial.times[0] != 0:
             raise ValueError("initial must start at time 0")
     if max_duration is None:

@@ -526,6 +526,10 @@ class UncertainPlant:
         else:
             raise TypeError("distribution must be None, 'uniform' or a "
                             "control_shapers.Gaussian")
+        if vectorized and Q is not None:
+            raise ct.ControlArgument(
+                "Q is for state-space plants; a vectorized build returns "
+                "MechanicalSystems, whose weight is their energy")
         self.Q = Q
         self.target = None if target is None else \
             np.asarray(target, dtype=float)

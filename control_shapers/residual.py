@@ -15,11 +15,14 @@ impulse time, the final-time term ``dx/dT_f = sum_i A_i exp(A (T_f - T_i)) B``
 x_f`` (Eqs. 15-16).
 
 :class:`ResidualEngine` evaluates all of this at once for many parameter
-samples: one eigendecomposition per sample, computed once and reused for
+samples, factoring each sample once and reusing the factorisation for
 every call (the plant does not change inside an optimizer), then NumPy
-broadcasting over samples and impulses.  Samples whose ``A`` is defective
-or nearly so (rigid-body modes, repeated poles) use a batched matrix
-exponential of the augmented matrix instead.
+broadcasting over samples and impulses.  Three paths, chosen per sample:
+second-order plants ``x = [y, y']`` with classical damping split into
+independent scalar modes whose responses have closed forms (rigid-body,
+critically damped and overdamped modes included); other plants use one
+eigendecomposition; samples whose ``A`` is defective or nearly so fall back
+to the matrix exponential of the augmented matrix.
 """
 
 import numpy as np

@@ -18,7 +18,7 @@ from scipy.optimize import brentq
 
 import control as ct
 
-from . import _validate
+from . import _validate, config
 from .exceptions import RoundingWarning
 
 __all__ = ["Shaper"]
@@ -638,7 +638,7 @@ class Shaper:
                          np.sum(decay * np.sin(phase), axis=-1))
         return value[()] if value.ndim == 0 else value
 
-    def insensitivity(self, wn, zeta=0.0, vtol=0.05, *, Hz=False):
+    def insensitivity(self, wn, zeta=0.0, vtol=None, *, Hz=False):
         """Frequency band around `wn` where the residual vibration <= vtol.
 
         The band is the connected interval containing `wn` on which
@@ -652,8 +652,9 @@ class Shaper:
             if `Hz`); the residual vibration at `wn` must be <= `vtol`.
         zeta : float
             Damping ratio of the mode, in [0, 1).
-        vtol : float
-            Tolerable residual vibration ratio, in (0, 1).
+        vtol : float, optional
+            Tolerable residual vibration ratio, in (0, 1); default
+            ``shapers.vtol`` (0.05).
         Hz : bool
             If True, `wn` is given in hertz and the band is returned in
             hertz.
@@ -673,7 +674,7 @@ class Shaper:
         """
         wn = _validate.natural_frequency(wn, Hz)
         zeta = _validate.damping_ratio(zeta)
-        vtol = _validate.tolerance(vtol)
+        vtol = _validate.tolerance(config.get("vtol", vtol))
         limit = vtol * (1 + _VTOL_SLACK)
 
         def excess(w):

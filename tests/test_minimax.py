@@ -287,3 +287,8 @@ def test_nonsymmetric_weight_is_rejected():
     sys = ct.tf([1.0], [1, 0.2, 1.0])
     with pytest.raises(ValueError, match="Q must be symmetric"):
         cs.residual_energy(sys, cs.ZV(1.0), Q=[[1, 2], [0, 1]])
+
+
+def test_initial_summing_to_zero_is_rejected(plant):
+    with pytest.raises(ValueError, match="must not sum to zero"):
+        cs.minimax_design(plant, initial=cs.Shaper([1.0, -1.0], [0.0, 3.0]))

@@ -166,3 +166,13 @@ def test_transfer_function_plants():
     C = sys.C
     np.testing.assert_allclose(sys.A.T @ Q1 + Q1 @ sys.A, -C.T @ C,
                                atol=1e-12)
+
+
+def test_gaussian_mean_must_be_inside_the_box():
+    build = lambda k: cs.MechanicalSystem(1.0, 0.2, k, k)  # noqa: E731
+    with pytest.raises(ValueError, match="mean must lie inside"):
+        cs.UncertainPlant(build, {"k": (0.7, 1.3)},
+                          distribution=cs.Gaussian(1e-4, mean={"k": 5.0}))
+    with pytest.raises(ct.ControlArgument, match="Q is for state-space"):
+        cs.UncertainPlant(build, {"k": (0.7, 1.3)}, Q=np.eye(2),
+                          vectorized=True)
