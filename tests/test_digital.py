@@ -14,7 +14,10 @@ def test_zv_45hz_at_1khz_nearest_vs_split():
     split = zv.digitize(1e-3)                      # the default
     V_near = near.residual_vibration(45.0, Hz=True)
     assert 0.01 < V_near < 0.03                    # "about 2 %"
-    np.testing.assert_allclose(V_near, 0.0157, atol=1e-4)
+    # Undamped ZV: 0.5 + 0.5 exp(-s T) with T rounded to 11 ms leaves
+    # |cos(w T / 2)|.
+    np.testing.assert_allclose(V_near, abs(np.cos(np.pi * 45.0 * 0.011)),
+                               rtol=1e-12)
     assert split.residual_vibration(45.0, Hz=True) < 1e-12
     np.testing.assert_allclose(split.amplitudes.sum(), 1.0, rtol=1e-14)
     np.testing.assert_allclose(split.times, [0, 0.011, 0.012], atol=1e-15)

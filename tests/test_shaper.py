@@ -1024,7 +1024,8 @@ class TestInsensitivity:
 
     def test_default_vtol_and_zeta(self):
         low, high = cs.ZV(1.0).insensitivity(1.0)
-        assert round(high - low, 4) == 0.0637
+        assert high - low == pytest.approx(4 * np.arcsin(0.05) / np.pi,
+                                           rel=1e-6)
         assert (low, high) == cs.ZV(1.0).insensitivity(1.0, 0.0, 0.05)
 
     @pytest.mark.parametrize("vtol", [0.02, 0.05, 0.2])
