@@ -36,7 +36,7 @@ from . import _validate
 from . import config
 from .exceptions import ConvergenceWarning
 from ._modes import SAME_MODE_RTOL, oscillatory_poles
-from .shaper import Shaper
+from .shaper import Shaper, _vibration_phasor
 
 __all__ = ["ZV", "ZVD", "ZVDD", "ZVDDD", "ZVDn", "MZV", "TimeDelayFilter",
            "EI", "TwoHumpEI", "ThreeHumpEI", "from_plant", "UMZV", "UMZVD",
@@ -418,22 +418,6 @@ class MZV(_ModalShaper):
 
 
 # -- extra-insensitive family ------------------------------------------------
-
-def _vibration_phasor(amplitudes, times, w, zeta):
-    """Residual-vibration phasor ``P(w)`` and its derivative ``dP/dw``.
-
-    ``P = sum_i A_i exp(-zeta w (T_n - t_i)) exp(j w sqrt(1-zeta**2) t_i)``
-    is the complex number whose modulus
-    :meth:`Shaper.residual_vibration` returns, with the damping ratio held
-    fixed while the undamped frequency `w` (rad/s) varies.  The design
-    conditions need it complex (a zero is ``Re P = Im P = 0``) and need
-    ``dV/dw = Re(conj(P) dP/dw) / |P|``.
-    """
-    exponent_rate = (-zeta * (times[-1] - times)
-                     + 1j * np.sqrt(1 - zeta ** 2) * times)
-    terms = amplitudes * np.exp(w * exponent_rate)
-    return terms.sum(), (terms * exponent_rate).sum()
-
 
 # The undamped closed forms (times in periods 2 pi / wn) and the pattern of
 # residual-vibration features, by increasing frequency, that define each
@@ -1428,22 +1412,6 @@ _SI_RTOL, _SI_MARGIN = 1e-6, 1e-7
 _SI_MAX_REFINE = 25
 
 
-def _phasor_grid(amplitudes, times, w, zeta):
-    """Residual phasors ``P`` (N,) at frequencies `w` and damping `zeta`
-    (arrays (N,)) and their derivatives with respect to the amplitudes and
-    the times (N, k); see :func:`_vibration_phasor`."""
-    c = np.sqrt(1 - zeta ** 2)
-    sz = (w * zeta)[:, np.newaxis]
-    rate = (w * (zeta + 1j * c))[:, np.newaxis]
-    exponent = -sz * (times[-1] - times) + 1j * (w * c)[:, np.newaxis] * times
-    basis = np.exp(exponent)
-    terms = basis * amplitudes
-    value = terms.sum(axis=1)
-    d_times = rate * terms
-    d_times[:, -1] -= sz[:, 0] * value
-    return value, basis, d_times
-
-
 class _SIProblem:
     """The SLSQP problem of :class:`SI` for `k` impulses (band centre 1).
 
@@ -1461,12 +1429,13 @@ class _SIProblem:
 
     def vibration_ineq(self, x):
         amps, times = self.unpack(x)
-        value = _phasor_grid(amps, times, self.w, self.zeta)[0]
+        value = _vibration_phasor(amps, times, self.w, self.zeta)[0]
         return 1 - np.abs(value) ** 2 / self.limit2
 
     def vibration_jac(self, x):
         amps, times = self.unpack(x)
-        value, d_amps, d_times = _phasor_grid(amps, times, self.w, self.zeta)
+        value, _, d_amps, d_times = _vibration_phasor(
+            amps, times, self.w, self.zeta, parameters=True)
         conj = np.conj(value)[:, np.newaxis]
         grad = np.hstack([(conj * d_amps).real, (conj * d_times[:, 1:]).real])
         return -2 * grad / self.limit2
@@ -1500,8 +1469,7 @@ def _si_check(amplitudes, times, w_band, zetas):
     w_fine = np.linspace(w_band[0], w_band[1], _SI_CHECK_NUM)
     worst, points = 0.0, []
     for z in zetas:
-        value = np.abs(_phasor_grid(amplitudes, times, w_fine,
-                                    np.full(w_fine.shape, z))[0])
+        value = np.abs(_vibration_phasor(amplitudes, times, w_fine, z)[0])
         peaks = np.flatnonzero((value[1:-1] >= value[:-2])
                                & (value[1:-1] >= value[2:])) + 1
         peaks = np.concatenate(([0, w_fine.size - 1], peaks))

@@ -31,6 +31,41 @@ _MERGE_RTOL = 1e-12
 _VTOL_SLACK = 1e-9
 
 
+def _vibration_phasor(amplitudes, times, w, zeta, *, parameters=False):
+    """The residual-vibration phasor and its derivatives (one formula for
+    the residual vibration, the shaper families and SI design).
+
+    ``P = sum_i A_i exp(-zeta w (T_n - t_i)) exp(j w sqrt(1 - zeta**2) t_i)``
+    for undamped natural frequencies `w` (rad/s) and damping ratios `zeta`
+    (broadcast arrays); ``|P|`` is the residual vibration ratio (the
+    exponent stays <= 0: no overflow).
+
+    Returns
+    -------
+    P, dP_dw : ndarray
+        With the shape of ``w`` and ``zeta`` broadcast (damping fixed
+        while ``w`` varies).
+    dP_damplitudes, dP_dtimes : ndarray (..., k)
+        With `parameters`; the last time's derivative includes its role as
+        ``T_n`` in the decay.
+    """
+    w, zeta = np.broadcast_arrays(np.asarray(w, dtype=float),
+                                  np.asarray(zeta, dtype=float))
+    rate = (-zeta[..., np.newaxis] * (times[-1] - times)
+            + 1j * np.sqrt(1 - zeta ** 2)[..., np.newaxis] * times)
+    basis = np.exp(w[..., np.newaxis] * rate)
+    terms = amplitudes * basis
+    value = terms.sum(axis=-1)
+    d_w = (terms * rate).sum(axis=-1)
+    if not parameters:
+        return value, d_w
+    wz = (w * zeta)[..., np.newaxis]
+    d_times = (wz + 1j * (w * np.sqrt(1 - zeta ** 2))[..., np.newaxis]) \
+        * terms
+    d_times[..., -1] -= wz[..., 0] * value
+    return value, d_w, basis, d_times
+
+
 def _distinct_poles(poles):
     """Distinct poles, relative tolerance 1e-9 (cascades repeat them)."""
     out = []
@@ -628,14 +663,8 @@ class Shaper:
         zeta = _validate.damping_array(zeta, "zeta")
         if Hz:
             wn = 2 * np.pi * wn
-        wn, zeta = np.broadcast_arrays(wn, zeta)
-        sigma = (zeta * wn)[..., np.newaxis]
-        wd = (wn * np.sqrt(1 - zeta ** 2))[..., np.newaxis]
-        # exp(-zeta wn (T_n - T_i)) keeps the exponent <= 0 (no overflow).
-        decay = self._amplitudes * np.exp(-sigma * (self.duration - self._times))
-        phase = wd * self._times
-        value = np.hypot(np.sum(decay * np.cos(phase), axis=-1),
-                         np.sum(decay * np.sin(phase), axis=-1))
+        value = np.abs(_vibration_phasor(self._amplitudes, self._times, wn,
+                                         zeta)[0])
         return value[()] if value.ndim == 0 else value
 
     def insensitivity(self, wn, zeta=0.0, vtol=None, *, Hz=False):

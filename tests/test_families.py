@@ -10,7 +10,7 @@ from scipy.optimize import minimize_scalar
 
 import control as ct
 import control_shapers as cs
-from control_shapers.families import _vibration_phasor
+from control_shapers.shaper import _vibration_phasor
 
 SQRT2 = np.sqrt(2)
 wns = st.floats(0.05, 200.0)
