@@ -29,10 +29,29 @@ from .plot import (impulse_plot, residual_vibration_plot, response_plot,
 from .families import (ZV, ZVD, ZVDD, ZVDDD, ZVDn, MZV, TimeDelayFilter, EI,
                        TwoHumpEI, ThreeHumpEI, from_plant)
 from .minimax import (minimax_design, MinimaxResult, StepParameterization,
-                      worst_case)
+                      worst_case, worst_residual)
 from .bangbang import (BangBang, BangBangResult, bangbang_design,
                        bangbang_parameterization, bangbang_response)
 from .sweep import design_sweep, map_chunks
 from .families import SI, UMZV, UMZVD, from_poles, MultiModeFilter
 from .analysis import monte_carlo, MonteCarloResult, digitize_residuals
 from .plot import monte_carlo_plot
+
+__all__ = [
+    "reset_defaults", "ShaperWarning", "RoundingWarning",
+    "ConvergenceWarning", "Shaper", "MechanicalSystem", "UncertainPlant",
+    "Gaussian", "residual_model", "ResidualEngine", "IntegrationEngine",
+    "terminal_state", "residual_energy", "residual_energy_gradient",
+    "mode_residual_vibration", "residual_response", "ResidualResponse",
+    "shaped_response", "measured_residual_vibration", "impulse_plot",
+    "residual_vibration_plot", "response_plot", "residual_plot",
+    "profile_plot", "ZV", "ZVD", "ZVDD", "ZVDDD", "ZVDn", "MZV",
+    "TimeDelayFilter", "EI", "TwoHumpEI", "ThreeHumpEI", "from_plant",
+    "minimax_design", "MinimaxResult", "StepParameterization", "worst_case",
+    "worst_residual",
+    "BangBang", "BangBangResult", "bangbang_design",
+    "bangbang_parameterization", "bangbang_response", "design_sweep",
+    "map_chunks", "SI", "UMZV", "UMZVD", "from_poles", "MultiModeFilter",
+    "monte_carlo", "MonteCarloResult", "digitize_residuals",
+    "monte_carlo_plot"
+]

@@ -17,7 +17,6 @@ import warnings
 
 import numpy as np
 
-import control as ct
 
 from . import _validate
 from .plant import UncertainPlant

@@ -41,8 +41,8 @@ import control as ct
 from . import _validate
 from .exceptions import ConvergenceWarning
 from .minimax import (MinimaxResult, StepParameterization, _independent_rows,
-                      _weights_for, energy_root, parameter_grid,
-                      solve_minimax, worst_case)
+                      _weights_for, design_report, energy_root,
+                      parameter_grid, solve_minimax)
 from .plant import MechanicalSystem, UncertainPlant
 from .residual import ResidualEngine
 from .shaper import Shaper
@@ -631,26 +631,6 @@ class BangBangResult(MinimaxResult):
     """
 
 
-def _report(param, plant, x, grid_params, weights, refine):
-    """Costs on the grid and the worst case over the box."""
-    def cost(params):
-        eng = ResidualEngine(plant, params)
-        return weights(params) * np.sqrt(np.maximum(param.energy(eng, x), 0))
-
-    costs = cost(grid_params)
-    if refine:
-        worst, where = worst_case(plant, cost)
-    else:
-        i = int(np.argmax(costs))
-        worst, where = float(costs[i]), grid_params[i]
-    nominal = float(np.sqrt(max(param.energy(ResidualEngine(plant, None),
-                                             x)[0], 0.0)))
-    return dict(max_cost=float(worst),
-                worst_parameters=dict(zip(plant.names, np.atleast_1d(where)
-                                          .astype(float).tolist())),
-                grid=grid_params, costs=costs, nominal_cost=nominal)
-
-
 def _time_optimal(param, equations, x0, tol, maxiter):
     """Minimise the final time subject to the selected equations."""
     c = param.time_matrix[-1]
@@ -894,7 +874,8 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
             nit, nfev = nit + int(res.nit), nfev + int(res.nfev)
             njev += int(res.get("njev", 0))
             success, message = bool(res.success), str(res.message)
-        info = _report(param, plant, x, grid_params, weights, refine)
+        info = design_report(param, plant, x, grid_params, weights, refine)
+        info.pop("worst_point")
         info.update(refinements=0)
     else:
         if initial is None:

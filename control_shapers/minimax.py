@@ -37,7 +37,8 @@ from .residual import IntegrationEngine, ResidualEngine
 from .shaper import Shaper
 
 __all__ = ["minimax_design", "MinimaxResult", "StepParameterization",
-           "worst_case", "solve_minimax", "parameter_grid"]
+           "worst_case", "solve_minimax", "parameter_grid", "worst_residual",
+           "design_report"]
 
 
 class MinimaxResult(OptimizeResult):
@@ -615,11 +616,6 @@ def solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
         ``njev``, ``refinements`` and ``x`` (the fields of
         :class:`MinimaxResult`).
     """
-    def weighted_cost(params, xv):
-        eng = ResidualEngine(plant, params)
-        J = param.energy(eng, xv)
-        return weights(params) * np.sqrt(np.maximum(J, 0))
-
     nit = nfev = njev = 0
     refinements = 0
     missed = False
@@ -632,14 +628,12 @@ def solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
         nit += int(res.get("nit", 0))
         nfev += problem.nfev
         njev += problem.njev
-        costs = weighted_cost(grid_params, x)
+        report = design_report(param, plant, x, grid_params, weights,
+                               refine)
         if not refine:
-            worst_val = float(costs.max())
-            worst_p = grid_params[int(np.argmax(costs))]
             break
-        worst_val, worst_p = worst_case(plant,
-                                        lambda p: weighted_cost(p, x))
-        missed = worst_val > costs.max() * (1 + 1e-6) + 1e-15
+        worst_val, worst_p = report["max_cost"], report["worst_point"]
+        missed = worst_val > report["costs"].max() * (1 + 1e-6) + 1e-15
         if not missed or refinements >= max_refinements:
             break
         grid_params = _add_point(plant, grid_params, worst_p)
@@ -651,13 +645,73 @@ def solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
         success = False
         message += ("; the worst-case check still finds points worse than "
                     "the grid after max_refinements enlargements")
-    nominal = ResidualEngine(plant, None)
-    info = dict(
-        max_cost=worst_val,
-        worst_parameters=dict(zip(plant.names, np.atleast_1d(worst_p)
-                                  .astype(float).tolist())),
-        grid=grid_params, costs=costs,
-        nominal_cost=float(np.sqrt(max(param.energy(nominal, x)[0], 0.0))),
-        success=success, message=message, nit=nit, nfev=nfev, njev=njev,
-        refinements=refinements, x=x)
+    report.pop("worst_point")
+    info = dict(report, success=success, message=message, nit=nit,
+                nfev=nfev, njev=njev, refinements=refinements, x=x)
     return x, info
+
+
+def weighted_residual(param, plant, weights, x):
+    """``cost(params)``: the weighted residual energy ``w(p) F(p)`` of the
+    design variables `x` at (N, nparams) parameter samples."""
+    def cost(params):
+        engine = ResidualEngine(plant, params)
+        return weights(params) * np.sqrt(np.maximum(param.energy(engine, x),
+                                                    0.0))
+    return cost
+
+
+def design_report(param, plant, x, grid_params, weights, refine):
+    """The reported costs of a design: on the grid, at the nominal point,
+    and the worst case (over the whole box with `refine`, else the grid).
+
+    Returns
+    -------
+    dict
+        ``max_cost``, ``worst_parameters`` (dict), ``worst_point``
+        (array), ``grid``, ``costs`` and ``nominal_cost``.
+    """
+    cost = weighted_residual(param, plant, weights, x)
+    costs = cost(grid_params)
+    if refine:
+        worst, where = worst_case(plant, cost)
+    else:
+        i = int(np.argmax(costs))
+        worst, where = float(costs[i]), grid_params[i]
+    nominal = ResidualEngine(plant, None)
+    return dict(
+        max_cost=float(worst),
+        worst_parameters=dict(zip(plant.names, np.atleast_1d(where)
+                                  .astype(float).tolist())),
+        worst_point=np.atleast_1d(where), grid=grid_params, costs=costs,
+        nominal_cost=float(np.sqrt(max(param.energy(nominal, x)[0], 0.0))))
+
+
+def worst_residual(plant, design):
+    """Worst residual energy of a design (shaper, profile or result) over
+    the whole box of `plant` (:func:`worst_case`, closed form).
+
+    Returns
+    -------
+    value : float
+        The worst residual energy ``F``.
+    params : ndarray (nparams,)
+        Where it is attained.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> from control_shapers import paper
+    >>> value, k = cs.worst_residual(paper.spring_mass_dashpot(),
+    ...                              cs.ZVD(1.0, 0.1))
+    >>> round(value, 4), k
+    (0.0288, array([1.3]))
+    """
+    from .residual import as_steps
+    steps = as_steps(design)
+
+    def cost(params):
+        engine = ResidualEngine(plant, params)
+        return np.sqrt(np.maximum(engine.energy(steps.amplitudes,
+                                                steps.times), 0.0))
+    return worst_case(plant, cost)

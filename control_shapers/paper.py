@@ -151,15 +151,9 @@ class Check:
 
 
 def worst_residual(plant, design):
-    """Worst residual energy of a shaper (or step sequence) over the box."""
-    from .minimax import worst_case
-    from .residual import ResidualEngine
-
-    def cost(params):
-        engine = ResidualEngine(plant, params)
-        return np.sqrt(np.maximum(
-            engine.energy(design.amplitudes, design.times), 0))
-    return worst_case(plant, cost)[0]
+    """Worst residual energy of a design over the box (a number)."""
+    from .minimax import worst_residual as worst
+    return worst(plant, design)[0]
 
 
 def _peaks(plant, shaper, num=2001):
