@@ -59,12 +59,12 @@ numpydoc_xref_param_type = False
 numpydoc_attributes_as_param_list = True
 
 # -- intersphinx ------------------------------------------------------------
-# CI has no network except the package registries, so the remote inventories
-# cannot be fetched there.  Sphinx warns (an error under -W) only when *every*
-# location of an inventory fails; each entry therefore falls back to an empty
-# inventory written here, and offline builds simply leave references to
-# python-control, NumPy, SciPy and matplotlib unlinked.  Online, the remote
-# inventory is used.
+# CI has no network except the package registries, so by default the build
+# asks no remote server: every entry uses an empty inventory written here,
+# and references to python-control, NumPy, SciPy and matplotlib stay
+# unlinked.  CONTROL_SHAPERS_DOCS_ONLINE=1 fetches the real inventories
+# (falling back to the empty one; Sphinx warns only when every location
+# fails).
 _INV_DIR = tempfile.mkdtemp(prefix="cs-docs-")
 atexit.register(shutil.rmtree, _INV_DIR, ignore_errors=True)
 _EMPTY_INV = os.path.join(_INV_DIR, "empty.inv")
@@ -73,13 +73,16 @@ with open(_EMPTY_INV, "wb") as _f:
              b"# The remainder of this file is compressed using zlib.\n"
              + zlib.compress(b""))
 
+_INVENTORIES = ((None, _EMPTY_INV)
+                if os.environ.get("CONTROL_SHAPERS_DOCS_ONLINE") == "1"
+                else (_EMPTY_INV,))
 intersphinx_mapping = {
     "control": ("https://python-control.readthedocs.io/en/0.10.2/",
-                (None, _EMPTY_INV)),
-    "python": ("https://docs.python.org/3/", (None, _EMPTY_INV)),
-    "numpy": ("https://numpy.org/doc/stable/", (None, _EMPTY_INV)),
-    "scipy": ("https://docs.scipy.org/doc/scipy/", (None, _EMPTY_INV)),
-    "matplotlib": ("https://matplotlib.org/stable/", (None, _EMPTY_INV)),
+                _INVENTORIES),
+    "python": ("https://docs.python.org/3/", _INVENTORIES),
+    "numpy": ("https://numpy.org/doc/stable/", _INVENTORIES),
+    "scipy": ("https://docs.scipy.org/doc/scipy/", _INVENTORIES),
+    "matplotlib": ("https://matplotlib.org/stable/", _INVENTORIES),
 }
 intersphinx_timeout = 10
 # Do not let an unknown target of another project resolve to a "std" label.
