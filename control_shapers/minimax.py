@@ -317,13 +317,15 @@ def _add_point(plant, grid_params, point):
 class _Problem:
     """The epigraph problem on one grid, with cached evaluations."""
 
-    def __init__(self, param, engine, weights2, scale, zero_engine, rows):
+    def __init__(self, param, engine, weights2, scale, zero_engine, rows,
+                 zero_root):
         self.param = param
         self.engine = engine
         self.weights2 = weights2
         self.scale = scale
         self.zero_engine = zero_engine
         self.rows = rows
+        self.zero_root = zero_root
         self._key = None
         self.nfev = 0
         self.njev = 0
@@ -353,11 +355,11 @@ class _Problem:
 
     def zero_eq(self, xz):
         e, _ = self.param.error(self.zero_engine, xz[:-1])
-        return (self.zero_chol @ e[0])[self.rows]
+        return (self.zero_root @ e[0])[self.rows]
 
     def zero_eq_jac(self, xz):
         _, de = self.param.error(self.zero_engine, xz[:-1])
-        jac = (self.zero_chol @ de[0])[self.rows]
+        jac = (self.zero_root @ de[0])[self.rows]
         return np.hstack([jac, np.zeros((jac.shape[0], 1))])
 
     def feasible(self, xz, tol=1e-8):
@@ -399,16 +401,15 @@ def _solve(param, plant, grid_params, weights, x0, *, engine_cls,
     scale = float(np.max(w2 * J0))
     if not scale > 0:
         scale = 1.0
-    zero_engine, rows, chol = None, np.zeros(0, dtype=int), None
+    zero_engine, rows, root = None, np.zeros(0, dtype=int), None
     if zero_at_nominal:
         zero_engine = ResidualEngine(plant, None)
         # Equations in energy coordinates, L^T e = 0 with Q = L L^T, so
         # that every row has the scale of the energy.
-        chol = energy_root(zero_engine.Q[0])
+        root = energy_root(zero_engine.Q[0])
         _, de = param.error(zero_engine, x0)
-        rows = _independent_rows(chol @ de[0])
-    problem = _Problem(param, engine, w2, scale, zero_engine, rows)
-    problem.zero_chol = chol
+        rows = _independent_rows(root @ de[0])
+    problem = _Problem(param, engine, w2, scale, zero_engine, rows, root)
     xz0 = np.append(x0, float(np.max(w2 * J0)) / scale)
     bounds = param.bounds + [(0.0, None)]
     options = {"maxiter": maxiter}
