@@ -334,7 +334,8 @@ class Shaper:
         omega : array_like
             Frequencies in rad/s (> 0).
         name : str, optional
-            System name; defaults to the shaper's name.
+            System name; defaults to the shaper's name, else
+            python-control's generic ``sys[k]``.
 
         Returns
         -------
@@ -343,8 +344,12 @@ class Shaper:
         """
         omega = _validate.frequency_array(omega, "omega").reshape(-1)
         response = self(1j * omega)
-        kwargs = {"name": name or self._name} if (name or self._name) else {}
-        return ct.frd(response, omega, **kwargs)
+        name = name or self._name
+        if name is None:
+            # An explicit name: python-control 0.10.1 cannot plot an FRD
+            # built without one; take its generic name.
+            name = ct.frd(response[:1], omega[:1]).name
+        return ct.frd(response, omega, name=name)
 
     def to_tf(self, dt, *, rounding=None, name=None):
         """Discrete FIR transfer function of the shaper at sample time `dt`.

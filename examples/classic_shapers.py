@@ -39,4 +39,6 @@ plant = ct.tf([wn**2], [1.0, 2 * zeta * wn, wn**2], name="plant")
 omega = np.logspace(-1, 1, 400)
 shaped = ct.frd(cs.ZVD(wn, zeta).to_frd(omega) * ct.frd(plant, omega),
                 name="ZVD * plant")
-save(ct.bode_plot([ct.frd(plant, omega), shaped]), out, "classic_bode.png")
+# Name the FRD explicitly: python-control 0.10.1 leaves it unnamed.
+save(ct.bode_plot([ct.frd(plant, omega, name="plant"), shaped]), out,
+     "classic_bode.png")

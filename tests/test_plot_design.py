@@ -106,3 +106,15 @@ def test_ax_keyword_reuses_axes(plant):
     assert cplt.figure is fig
     cplt = cs.profile_plot(cs.ZV(1.0, 0.1), ax=ax, title="mine")
     assert fig._suptitle.get_text() == "mine"
+
+
+def test_frequency_responses_of_shapers_plot_with_bode():
+    # Unnamed shapers too (python-control 0.10.1 cannot plot an unnamed
+    # FRD, so to_frd always names it).
+    omega = np.logspace(-1, 1, 50)
+    unnamed = cs.Shaper([0.5, 0.5], [0.0, np.pi]).to_frd(omega)
+    cplt = ct.bode_plot([unnamed, cs.ZVD(1.0).to_frd(omega)])
+    assert isinstance(cplt, ct.ControlPlot)
+    np.testing.assert_allclose(
+        cplt.lines[0, 0][0].get_ydata(),
+        np.abs(cs.Shaper([0.5, 0.5], [0.0, np.pi])(1j * omega)))
