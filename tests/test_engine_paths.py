@@ -18,20 +18,9 @@ import control_shapers as cs
 from control_shapers import paper, residual
 from control_shapers.plant import _smallest_eigenvalue
 from control_shapers.residual import ResidualEngine, _mode_responses
+from reference import expm_state, fd_gradient
 
 STEPS = ([0.4, -0.3, 0.9, 0.2], [0.0, 1.3, 2.9, 4.1])
-
-
-def expm_state(A, B, amplitudes, times, t_final):
-    """Reference: one Van Loan matrix exponential per step."""
-    n = A.shape[0]
-    x = np.zeros(n)
-    for amp, time in zip(amplitudes, times):
-        P = np.zeros((n + 1, n + 1))
-        P[:n, :n] = A
-        P[:n, n] = B
-        x += amp * scipy.linalg.expm(P * (t_final - time))[:n, n]
-    return x
 
 
 def expm_exp_b(A, B, tau):
@@ -55,20 +44,6 @@ def check_against_expm(engine, amps, times, t_final=None, rtol=1e-10):
             np.testing.assert_allclose(expb[s, j], ref, rtol=rtol,
                                        atol=rtol * max(np.abs(ref).max(),
                                                        1e-300))
-
-
-def fd_gradient(engine, amps, times, t_final, h=1e-6):
-    amps, times = np.array(amps, float), np.array(times, float)
-    da = np.empty((engine.nsamples, amps.size))
-    dt = np.empty_like(da)
-    for i in range(amps.size):
-        e = np.zeros(amps.size)
-        e[i] = h
-        da[:, i] = (engine.energy(amps + e, times, t_final)
-                    - engine.energy(amps - e, times, t_final)) / (2 * h)
-        dt[:, i] = (engine.energy(amps, times + e, t_final)
-                    - engine.energy(amps, times - e, t_final)) / (2 * h)
-    return da, dt
 
 
 def check_gradients(engine, t_final=None):

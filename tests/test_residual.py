@@ -3,7 +3,6 @@ finite differences."""
 
 import numpy as np
 import pytest
-import scipy.linalg
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -11,18 +10,7 @@ import control as ct
 import control_shapers as cs
 from control_shapers import paper
 from control_shapers.residual import IntegrationEngine, ResidualEngine
-
-
-def expm_state(A, B, amplitudes, times, t_final):
-    """Reference: one Van Loan matrix exponential per step."""
-    n = A.shape[0]
-    x = np.zeros(n)
-    for amp, time in zip(amplitudes, times):
-        P = np.zeros((n + 1, n + 1))
-        P[:n, :n] = A
-        P[:n, n] = B
-        x += amp * scipy.linalg.expm(P * (t_final - time))[:n, n]
-    return x
+from reference import expm_state, fd_gradient
 
 
 def chain(num_masses=10, k=1.0, c=0.02):
@@ -106,20 +94,6 @@ def test_general_step_sequence_with_negative_steps():
     np.testing.assert_allclose(
         cs.residual_energy(plant, steps, t_final=3.0),
         np.sqrt(0.5 * e @ Q @ e), rtol=1e-12)
-
-
-def fd_gradient(engine, amps, times, t_final, h=1e-6):
-    amps, times = np.array(amps, float), np.array(times, float)
-    da = np.empty((engine.nsamples, amps.size))
-    dt = np.empty_like(da)
-    for i in range(amps.size):
-        e = np.zeros(amps.size)
-        e[i] = h
-        da[:, i] = (engine.energy(amps + e, times, t_final)
-                    - engine.energy(amps - e, times, t_final)) / (2 * h)
-        dt[:, i] = (engine.energy(amps, times + e, t_final)
-                    - engine.energy(amps, times - e, t_final)) / (2 * h)
-    return da, dt
 
 
 @pytest.mark.parametrize("make", [paper.spring_mass_dashpot,
