@@ -19,19 +19,21 @@ from .config import reset_defaults
 from .exceptions import ShaperWarning, RoundingWarning, ConvergenceWarning
 from .shaper import Shaper
 from .plant import MechanicalSystem, UncertainPlant, Gaussian, residual_model
-from .residual import (ResidualEngine, IntegrationEngine, terminal_state,
-                       residual_energy, residual_energy_gradient,
-                       mode_residual_vibration, residual_response,
-                       ResidualResponse)
-from .simulate import shaped_response, measured_residual_vibration
+from .engine import ResidualEngine, IntegrationEngine, terminal_state
+from .residual import (residual_energy, residual_energy_gradient,
+                       mode_residual_vibration)
+from .response import residual_response, ResidualResponse
+from .simulate import (shaped_response, measured_residual_vibration,
+                       bangbang_response)
 from .plot import (impulse_plot, residual_vibration_plot, response_plot,
                    residual_plot, profile_plot)
 from .families import (ZV, ZVD, ZVDD, ZVDDD, ZVDn, MZV, TimeDelayFilter, EI,
                        TwoHumpEI, ThreeHumpEI, from_plant)
 from .minimax import (minimax_design, MinimaxResult, StepParameterization,
                       worst_case, worst_residual)
-from .bangbang import (BangBang, BangBangResult, bangbang_design,
-                       bangbang_parameterization, bangbang_response)
+from .profile import BangBang
+from .bangbang import (BangBangResult, bangbang_design,
+                       bangbang_parameterization)
 from .sweep import design_sweep, map_chunks
 from .families import SI, UMZV, UMZVD, from_poles, MultiModeFilter
 from .analysis import monte_carlo, MonteCarloResult, digitize_residuals

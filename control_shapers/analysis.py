@@ -20,7 +20,7 @@ import numpy as np
 
 from . import _validate
 from .plant import UncertainPlant
-from .residual import ResidualEngine
+from .engine import ResidualEngine
 from .shaper import Shaper
 
 __all__ = ["monte_carlo", "MonteCarloResult", "digitize_residuals"]

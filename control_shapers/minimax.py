@@ -8,7 +8,7 @@ time-delay filter to
 with ``F`` the residual energy at the last impulse time (Eqs. 15-17) and
 ``w`` the optional Gaussian weight of Eq. 17.  It is solved as the
 epigraph problem ``min z  s.t.  w_k^2 F_k^2 <= z`` on a grid of the box
-with SLSQP and the closed-form gradients of :mod:`control_shapers.residual`
+with SLSQP and the closed-form gradients of :mod:`control_shapers.engine`
 (no simulation in the loop), then the worst case is checked on a much finer
 evaluation of the box and the grid is enlarged with any point the grid
 missed, so that the reported worst case holds over the whole box.
@@ -33,7 +33,7 @@ from ._modes import oscillatory_poles
 from .exceptions import ConvergenceWarning
 from .families import ZV, from_poles
 from .plant import UncertainPlant
-from .residual import IntegrationEngine, ResidualEngine
+from .engine import IntegrationEngine, ResidualEngine
 from .shaper import Shaper
 
 __all__ = ["minimax_design", "MinimaxResult", "StepParameterization",
@@ -708,7 +708,7 @@ def worst_residual(plant, design):
     >>> round(value, 4), k
     (0.0288, array([1.3]))
     """
-    from .residual import as_steps
+    from .engine import _as_steps as as_steps
     steps = as_steps(design)
 
     def cost(params):

@@ -158,7 +158,7 @@ def worst_residual(plant, design):
 
 def _peaks(plant, shaper, num=2001):
     """Parameter values of the local maxima of F over a 1-D box."""
-    from .residual import residual_response
+    from .response import residual_response
     resp = residual_response(shaper, plant, num=num)
     F, k = resp.values[0], resp.params[:, 0]
     inner = np.flatnonzero((F[1:-1] > F[:-2]) & (F[1:-1] > F[2:])) + 1

@@ -544,7 +544,7 @@ def residual_plot(data, plant=None, *fmt, params=None, kind="energy",
     >>> cplt.axes[0, 0].get_xlabel()
     'k'
     """
-    from .residual import ResidualResponse, residual_response
+    from .response import ResidualResponse, residual_response
     if isinstance(plant, str):
         # residual_plot(response, 'r--'): a format string, not a plant.
         fmt, plant = (plant,) + fmt, None
@@ -649,7 +649,7 @@ def profile_plot(profiles, *fmt, timepts=None, ax=None, label=None,
     >>> cplt.axes[0, 0].get_ylabel()
     'Control u'
     """
-    from .residual import as_steps
+    from .engine import _as_steps as as_steps
     items = list(profiles) if isinstance(profiles, (list, tuple)) else \
         [profiles]
     if not items:

@@ -9,7 +9,9 @@ so the samples of the output are the continuous response at those times
 up to rounding.  :func:`measured_residual_vibration` measures the classic
 residual vibration ratio from such a simulation; on a second-order mode it
 reproduces :meth:`Shaper.residual_vibration
-<control_shapers.Shaper.residual_vibration>`.
+<control_shapers.Shaper.residual_vibration>`.  :func:`bangbang_response`
+simulates a :class:`~control_shapers.BangBang` profile exactly, segment by
+segment.
 
 This module computes; drawing lives in :mod:`control_shapers.plot`.
 """
@@ -22,9 +24,12 @@ import control as ct
 
 from . import _validate, config
 from .exceptions import RoundingWarning
+from .plant import MechanicalSystem
+from .profile import BangBang
 from .shaper import Shaper
 
-__all__ = ["shaped_response", "measured_residual_vibration"]
+__all__ = ["shaped_response", "measured_residual_vibration",
+           "bangbang_response"]
 
 # Default time horizon after the last impulse, in periods 2 pi / wn of the
 # slowest mode: at least _TAIL_MIN_PERIODS, else the 2 % settling time
@@ -511,3 +516,103 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
     ratio = (np.hypot(p, q) * np.sqrt(1 - zeta ** 2)
              * np.exp(sigma * (t[first] - t_end)) / abs(final))
     return float(ratio)
+
+
+# -- validation by simulation --------------------------------------------------
+
+def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
+                      initial_state=0, return_x=None, squeeze=None):
+    """Simulate a plant driven by a bang-bang profile, exactly.
+
+    Every constant segment of the profile (and an optional tail at rest
+    input after the final time) is simulated with ``ct.forced_response``
+    of the plant ZOH-discretised (``ct.sample_system(sys, dt, 'zoh')``) at
+    a sample time ``dt`` that divides the segment, so the switch times lie
+    on the grid and the result is exact (to rounding) for any switch
+    times; the segments are joined into one response.
+
+    Parameters
+    ----------
+    sys : control.StateSpace, control.TransferFunction or MechanicalSystem
+        Continuous-time plant with one input (a MechanicalSystem is
+        converted with ``to_ss()``; its outputs are the displacements).
+    profile : BangBang
+        The command.
+    samples_per_segment : int
+        Samples of each constant segment (>= 1).
+    tail : float
+        Seconds simulated after the final time with ``u = 0`` (>= 0).
+    initial_state : float or array_like
+        Initial state (default rest).
+    return_x, squeeze : bool, optional
+        As for ``ct.forced_response``.
+
+    Returns
+    -------
+    control.TimeResponseData
+        Increasing times (uniform within each segment, switch times and
+        the final time included), outputs, states and the input (right-
+        continuous: at a switch time it has the new level, and 0 at the
+        end).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import control as ct
+    >>> import control_shapers as cs
+    >>> mass = ct.ss([[0, 1], [0, 0]], [[0], [1]], [[1, 0]], 0)
+    >>> resp = cs.bangbang_response(mass, cs.BangBang([1.0], 2.0))
+    >>> np.round(resp.states[:, -1], 12) + 0.0
+    array([1., 0.])
+    """
+    if isinstance(sys, MechanicalSystem):
+        sys = sys.to_ss()
+    sys = _validate.statespace(sys, "sys")
+    if not sys.isctime():
+        raise ValueError("sys must be a continuous-time system")
+    if sys.ninputs != 1:
+        raise ct.ControlDimension(f"sys must have one input, got "
+                                  f"{sys.ninputs}")
+    if not isinstance(profile, BangBang):
+        raise TypeError("profile must be a control_shapers.BangBang")
+    nseg = _validate.count(samples_per_segment, "samples_per_segment")
+    tail = _validate.nonnegative(tail, "tail")
+    edges = np.concatenate([[0.0], profile.switch_times, [profile.t_final]])
+    levels = list(profile.levels)
+    if tail > 0:
+        edges = np.append(edges, profile.t_final + tail)
+        levels.append(0.0)
+    x = np.broadcast_to(np.asarray(initial_state, dtype=float),
+                        (sys.nstates,)).copy()
+    times, outs, states, inputs = [], [], [], []
+    for lo, hi, lv in zip(edges[:-1], edges[1:], levels):
+        if hi - lo <= 1e-14 * max(1.0, profile.t_final):
+            continue
+        dt = (hi - lo) / nseg
+        dsys = ct.sample_system(sys, dt, "zoh", name=sys.name)
+        t = np.arange(nseg + 1) * dt
+        resp = ct.forced_response(dsys, t, np.full(t.size, lv), x,
+                                  return_x=True, squeeze=False)
+        # Keep the segment's end point only as the next segment's start
+        # (the same state, with the new level: u is right-continuous).
+        times.append(lo + t[:-1])
+        outs.append(resp.outputs[:, :-1])
+        states.append(resp.states[:, :-1])
+        inputs.append(np.full((1, nseg), lv))
+        x = resp.states[:, -1]
+    # The last point: the end of the simulation, input 0 after T_f.
+    last = np.asarray(dsys.C) @ x
+    times.append([edges[-1]])
+    outs.append(np.asarray(last, dtype=float).reshape(-1, 1))
+    states.append(x.reshape(-1, 1))
+    inputs.append(np.zeros((1, 1)))
+    data = ct.TimeResponseData(
+        np.concatenate(times), np.concatenate(outs, axis=1),
+        np.concatenate(states, axis=1), np.concatenate(inputs, axis=1),
+        sysname=sys.name, title=f"Bang-bang response of {sys.name}"
+        + (f" with {profile.name}" if profile.name else ""),
+        return_x=return_x, squeeze=squeeze, plot_inputs=True,
+        output_labels=sys.output_labels, state_labels=sys.state_labels,
+        input_labels=sys.input_labels)
+    data.profile = profile
+    return data

@@ -15,9 +15,10 @@ import scipy.linalg
 
 import control as ct
 import control_shapers as cs
-from control_shapers import paper, residual
+from control_shapers import engine as engine_module
+from control_shapers import paper
 from control_shapers.plant import _smallest_eigenvalue
-from control_shapers.residual import ResidualEngine, _mode_responses
+from control_shapers.engine import ResidualEngine, _mode_responses
 from reference import expm_state, fd_gradient
 
 STEPS = ([0.4, -0.3, 0.9, 0.2], [0.0, 1.3, 2.9, 4.1])
@@ -232,8 +233,8 @@ def test_chunked_evaluation_equals_one_engine(make, monkeypatch):
     x = engine.state(shaper.amplitudes, shaper.times, 7.0)
     J, dJa, dJt = engine.energy(shaper.amplitudes, shaper.times,
                                 gradient=True)
-    monkeypatch.setattr(residual, "_CHUNK", 100)
-    monkeypatch.setattr(residual, "_CHUNK_ELEMENTS", 100 * 16)
+    monkeypatch.setattr(engine_module, "_CHUNK", 100)
+    monkeypatch.setattr(engine_module, "_CHUNK_ELEMENTS", 100 * 16)
     fresh = make()   # an empty model cache
     np.testing.assert_allclose(cs.residual_energy(fresh, shaper, params), F,
                                rtol=1e-14, atol=1e-16)

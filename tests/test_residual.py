@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 import control as ct
 import control_shapers as cs
 from control_shapers import paper
-from control_shapers.residual import IntegrationEngine, ResidualEngine
+from control_shapers.engine import IntegrationEngine, ResidualEngine
 from reference import expm_state, fd_gradient
 
 

@@ -1,0 +1,727 @@
+"""The closed-form engine: terminal states and residual energy (Sec. V).
+
+For a plant ``x' = A x + B u`` at rest and the step sequence
+``u = sum_i A_i H(t - T_i)`` (a step through a shaper), the state at the
+final time ``T_f`` is, by the Van Loan identity (Eqs. 21-23),
+
+    x(T_f) = sum_i A_i Gamma(T_f - T_i),
+    Gamma(t) = int_0^t exp(A s) ds B
+             = top-right block of expm([[A, B], [0, 0]] t).
+
+The gradients (Eqs. 27-33) are ``dx/dA_i = Gamma(T_f - T_i)``,
+``dx/dT_i = -A_i exp(A (T_f - T_i)) B`` and, when ``T_f`` is the last
+impulse time, the final-time term ``dx/dT_f = sum_i A_i exp(A (T_f - T_i)) B``
+(Eq. 33).  The residual energy is ``F = sqrt(1/2 e^T Q e)``, ``e = x(T_f) -
+x_f`` (Eqs. 15-16).
+
+:class:`ResidualEngine` evaluates all of this at once for many parameter
+samples, factoring each sample once and reusing the factorisation for
+every call (the plant does not change inside an optimizer), then NumPy
+broadcasting over samples and impulses.  Three paths, chosen per sample:
+second-order plants ``x = [y, y']`` with classical damping split into
+independent scalar modes whose responses have closed forms (rigid-body,
+critically damped and overdamped modes included); other plants use one
+eigendecomposition; samples whose ``A`` is defective or nearly so fall back
+to the matrix exponential of the augmented matrix.
+
+:func:`terminal_state` is the engine's function form.  The residual energy
+functions are in :mod:`control_shapers.residual`; this module computes
+numbers only and knows nothing of plots.
+"""
+
+import numpy as np
+import scipy.linalg
+from scipy.integrate import solve_ivp
+
+import control as ct
+
+from .plant import UncertainPlant, residual_model
+from .shaper import Shaper
+
+__all__ = ["ResidualEngine", "IntegrationEngine", "terminal_state"]
+
+# Above this condition number of the eigenvector matrix a sample uses the
+# augmented matrix exponential: eigenvector accuracy degrades like
+# cond(V) * eps.
+_COND_LIMIT = 1e6
+
+# Relative size of the off-diagonal part of the modal damping matrix below
+# which a second-order plant counts as classically damped (its modes are
+# then independent scalar oscillators).
+_CLASSICAL_TOL = 1e-12
+
+# Largest number of samples evaluated at once by the public functions
+# (terminal_state, residual_energy, residual_energy_gradient); larger
+# batches are built, factored and evaluated chunk by chunk so that memory
+# stays bounded.  The chunk also shrinks with the number of states.
+_CHUNK = 1 << 14
+_CHUNK_ELEMENTS = 1 << 16
+
+
+def _chunk_size(nstates):
+    """Samples per chunk for plants with `nstates` states."""
+    return int(max(256, min(_CHUNK, _CHUNK_ELEMENTS // max(nstates, 1) ** 2)))
+
+
+def _phi1_times(lam, tau):
+    """``(exp(lam tau) - 1) / lam``, continuous at ``lam = 0`` (= tau)."""
+    z = lam * tau
+    small = np.abs(z) < 1e-8
+    safe = np.where(small, 1.0, lam)
+    series = tau * (1 + z / 2 + z * z / 6)
+    return np.where(small, series, np.expm1(z) / safe)
+
+
+def _phi1(z):
+    """``(exp(z) - 1) / z`` for real z (1 at 0); relative accuracy."""
+    safe = np.where(z == 0, 1.0, z)
+    return np.where(z == 0, 1.0, np.expm1(z) / safe)
+
+
+def _series_terms(radius):
+    """Terms of the divided-difference series for roots of modulus
+    <= radius (<= 1): the first omitted term is below 1e-17."""
+    n, fact = 1, 1.0          # fact = (n - 1)!
+    # |h_{n-1}| / (n-1)! <= n radius^(n-1) / (n-1)!
+    while n * radius ** (n - 1) / fact >= 1e-17 and n < 40:
+        fact *= n
+        n += 1
+    return n
+
+
+def _mode_responses(w2, c, tau):
+    """Step and impulse responses of ``q'' + c q' + w2 q = u`` from rest.
+
+    Returns ``g(tau)`` (step response), ``h(tau) = g'(tau)`` (impulse
+    response) and ``h'(tau)``, broadcast over the inputs, for any real
+    ``w2`` (0 for a rigid-body mode) and ``c``, with or without repeated
+    roots.  With the scaled roots ``z1, z2 = tau (-c/2 +- sqrt(c^2/4 -
+    w2))``: ``g = tau^2 phi1[z1, z2]``, ``h = tau exp[z1, z2]`` and ``h' =
+    (z exp z)[z1, z2]`` (divided differences).  They are evaluated by one
+    of four formulas, chosen per element so that none cancels:
+
+    * ``max |z| <= 1``: the Taylor series of the divided differences in
+      the symmetric functions ``z1 + z2`` and ``z1 z2`` (complete
+      homogeneous polynomials), valid for coinciding and vanishing roots;
+    * complex roots: ``exp(x) (cos w, sin w / w)`` with ``x = -c tau/2``;
+    * real, well separated roots: the divided differences themselves,
+      with the small root computed as ``z1 z2 / z_big``;
+    * real, close roots (``|z| > 1/2`` for both): the same closed form as
+      for complex roots with ``cosh``/``sinh``, written with ``exp(z_i)``
+      so that it cannot overflow.
+    """
+    w2, c, tau = (np.asarray(a, dtype=float) for a in (w2, c, tau))
+    shape = np.broadcast_shapes(w2.shape, c.shape, tau.shape)
+    # Per-mode constants (small arrays) first, then one broadcast product
+    # per quantity on the full (samples, delays, modes) shape.
+    a = -0.5 * c
+    d = w2 - a * a                   # damped frequency squared (< 0: real)
+    wd = np.sqrt(np.maximum(d, 0.0))
+    # Largest root modulus per unit delay: |z| = rho tau.
+    rho = np.where(d > 0, np.sqrt(np.maximum(w2, 0.0)),
+                   np.abs(a) + np.sqrt(np.maximum(-d, 0.0)))
+    with np.errstate(all="ignore"):
+        # The common case, complex roots (underdamped modes), on every
+        # element; the other cases overwrite their elements below.
+        x = a * tau
+        ex = np.exp(x)
+        om = wd * tau
+        eg = ex * np.cos(om)
+        h = ex * np.sin(om) / wd           # = tau exp(x) sin(om) / om
+        xef = a * h                        # = x exp(x) sin(om) / om
+        hp = eg + xef
+        g = (1.0 - eg + xef) / w2          # = tau^2 phi1[z1, z2]
+        g, h, hp = (np.broadcast_to(v, shape).copy() if v.shape != shape
+                    else v for v in (g, h, hp))
+        small = rho * tau <= 1.0
+        # Real roots with max |z| > 1.
+        if np.any(d <= 0):
+            fix = np.nonzero((d <= 0) & ~small)
+        else:
+            fix = ()
+        if fix and fix[0].size:
+            ts = np.broadcast_to(tau, shape)[fix]
+            xs = np.broadcast_to(a, shape)[fix] * ts
+            w2s = np.broadcast_to(w2, shape)[fix]
+            ps = w2s * ts * ts
+            sq = np.sqrt(-np.broadcast_to(d, shape)[fix]) * ts
+            zb = xs + np.copysign(sq, xs)
+            zs = ps / zb
+            eb, es = np.exp(zb), np.exp(zs)
+            dz = zs - zb
+            sep = 2 * sq >= 0.5 * np.abs(zb)
+            # Well separated: divided differences.
+            ef_s = (es - eb) / dz
+            hp_s = (zs * es - zb * eb) / dz
+            p_s = (_phi1(zs) - _phi1(zb)) / dz
+            # Close roots (both |z| > 1/2): cosh/sinh form.
+            eg_c = 0.5 * (es + eb)
+            shc = np.sinh(sq) / np.where(sq == 0, 1.0, sq)
+            shc = np.where(sq == 0, 1.0, shc)
+            ef_c = np.where(sq < 1.0, np.exp(xs) * shc, ef_s)
+            hp_c = eg_c + xs * ef_c
+            p_c = (1.0 - eg_c + xs * ef_c) / ps
+            h[fix] = ts * np.where(sep, ef_s, ef_c)
+            hp[fix] = np.where(sep, hp_s, hp_c)
+            g[fix] = ts * ts * np.where(sep, p_s, p_c)
+        idx = np.nonzero(small) if small.any() else ()
+        if idx and idx[0].size:
+            ts = np.broadcast_to(tau, shape)[idx]
+            sig = 2 * np.broadcast_to(a, shape)[idx] * ts
+            ps = np.broadcast_to(w2, shape)[idx] * ts * ts
+            radius = float((np.broadcast_to(rho, shape)[idx] * ts).max())
+            terms = _series_terms(min(radius, 1.0))
+            h_prev = np.zeros(ts.size)
+            h_cur = np.ones(ts.size)
+            e1 = np.zeros(ts.size)
+            p1 = np.zeros(ts.size)
+            d1 = np.zeros(ts.size)
+            fact = 1.0   # (n - 1)!
+            for n in range(1, terms + 1):
+                # h_cur = h_{n-1}; the terms of exp, phi1 and z exp z.
+                d1 += h_cur / fact
+                e1 += h_cur / (fact * n)
+                p1 += h_cur / (fact * n * (n + 1))
+                h_prev, h_cur = h_cur, sig * h_cur - ps * h_prev
+                fact *= n
+            h[idx] = ts * e1
+            hp[idx] = d1
+            g[idx] = ts * ts * p1
+    return g, h, hp
+
+
+def _sym2_eigh(S):
+    """Closed-form eigendecomposition of symmetric 2 x 2 stacks (Jacobi
+    rotation; only the lower triangle is used)."""
+    p, q, s = S[:, 0, 0], S[:, 1, 0], S[:, 1, 1]
+    theta = 0.5 * np.arctan2(2 * q, p - s)
+    cs_, sn = np.cos(theta), np.sin(theta)
+    mid, rad = 0.5 * (p + s), np.hypot(0.5 * (p - s), q)
+    lam = np.stack([mid + rad, mid - rad], axis=-1)
+    V = np.empty_like(S)
+    V[:, 0, 0], V[:, 1, 0] = cs_, sn
+    V[:, 0, 1], V[:, 1, 1] = -sn, cs_
+    return lam, V
+
+
+def _second_order_modes(A, B):
+    """Independent scalar modes of classically damped second-order samples.
+
+    A sample qualifies when ``A = [[0, I], [-Kt, -Ct]]`` and ``B = [0,
+    b]`` (the state ``[y, y']`` of a :class:`MechanicalSystem`, ``Kt =
+    M^-1 K``, ``Ct = M^-1 C``), ``Kt = Phi diag(w2) Phi^-1`` with a
+    well-conditioned real ``Phi`` (it is similar to the symmetric ``M^-1/2
+    K M^-1/2``, so rigid-body modes are no defect here) and ``Phi^-1 Ct
+    Phi`` is diagonal (classical damping).
+
+    Returns None if `A` has not the structure, else ``(mask, w2, c, W)``:
+    the qualifying samples, their modal stiffnesses and dampings (S, m),
+    and ``W = Phi diag(Phi^-1 b)`` (S, m, m) mapping modal responses to
+    displacements.
+    """
+    N, n = A.shape[:2]
+    if n % 2 or N == 0:
+        return None
+    m = n // 2
+    if (np.any(A[:, :m, :m]) or np.any(B[:, :m])
+            or np.any(A[:, :m, m:] != np.eye(m))):
+        return None
+    Kt = -A[:, m:, :m]
+    Ct = -A[:, m:, m:]
+    b = B[:, m:]
+    if m == 1:
+        return (np.ones(N, dtype=bool), Kt[:, :, 0], Ct[:, :, 0],
+                b[:, :, np.newaxis])
+    scale_k = np.abs(Kt).max(axis=(1, 2))
+    symmetric = np.all(np.abs(Kt - np.swapaxes(Kt, 1, 2))
+                       <= 1e-14 * scale_k[:, np.newaxis, np.newaxis])
+    if symmetric:
+        if m == 2:
+            w2, Phi = _sym2_eigh(Kt)
+        else:
+            w2, Phi = np.linalg.eigh(Kt)
+        Phinv = np.swapaxes(Phi, 1, 2)
+        ok = np.ones(N, dtype=bool)
+    else:
+        w2, Phi = np.linalg.eig(Kt)
+        ok = np.all(np.abs(w2.imag) <= 1e-12 * np.maximum(
+            scale_k, 1e-300)[:, np.newaxis], axis=1)
+        ok &= np.all(np.abs(Phi.imag) <= 1e-12, axis=(1, 2))
+        w2, Phi = w2.real, Phi.real
+        with np.errstate(all="ignore"):
+            Phinv = np.full_like(Phi, np.nan)
+            good = ok & np.isfinite(Phi).all(axis=(1, 2))
+            if good.any():
+                Phinv[good] = _safe_inv(Phi[good])
+            cond = (np.abs(Phi).sum(axis=1).max(axis=1)
+                    * np.abs(Phinv).sum(axis=1).max(axis=1))
+        ok &= np.isfinite(cond) & (cond < _COND_LIMIT)
+    D = Phinv @ Ct @ Phi
+    c = np.diagonal(D, axis1=1, axis2=2).copy()
+    off = np.abs(D - c[:, :, np.newaxis] * np.eye(m)).max(axis=(1, 2))
+    omega = np.abs(Ct).max(axis=(1, 2)) + np.sqrt(scale_k)
+    ok &= off <= _CLASSICAL_TOL * omega
+    beta = np.einsum("sij,sj->si", Phinv, b)
+    W = Phi * beta[:, np.newaxis, :]
+    return ok, w2[ok], c[ok], W[ok]
+
+
+def _expm_last_column(mats):
+    """Last column of ``expm`` of a stack of matrices (..., p, p)."""
+    return scipy.linalg.expm(mats)[..., -1]
+
+
+def _safe_inv(V):
+    """Inverse of a stack; singular matrices give inf (never raise)."""
+    try:
+        return np.linalg.inv(V)
+    except np.linalg.LinAlgError:
+        out = np.full_like(V, np.inf)
+        regular = np.linalg.det(V) != 0
+        try:
+            out[regular] = np.linalg.inv(V[regular])
+        except np.linalg.LinAlgError:
+            pass
+        return out
+
+
+class ResidualEngine:
+    """Closed-form terminal states and residual energy over many samples.
+
+    Parameters
+    ----------
+    plant : UncertainPlant, MechanicalSystem, control.StateSpace or control.TransferFunction
+        The plant; an :class:`UncertainPlant` is evaluated at `params`.
+    params : array_like or dict, optional
+        Parameter samples of an :class:`UncertainPlant` ((N, nparams)
+        array or dict of arrays; default: its nominal parameters).  Must
+        be None for a fixed plant.
+    Q : array_like, optional
+        Residual weight of a state-space plant (see
+        :func:`~control_shapers.plant.residual_model`).
+    target : array_like, optional
+        Fixed target of a plant that is not an :class:`UncertainPlant`
+        (see :func:`~control_shapers.plant.residual_model`).
+    cache : bool
+        Keep the built models in the UncertainPlant's cache (default);
+        False for samples used once.
+
+    Notes
+    -----
+    Every method takes the step amplitudes ``A_i`` and times ``T_i`` (s)
+    of the command ``u = sum_i A_i H(t - T_i)`` and an optional final time
+    ``t_final`` (default: the last entry of `times`, which then moves with
+    it).  Results have a leading axis of length N, the number of samples.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> plant = cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0)
+    >>> engine = cs.ResidualEngine(plant)
+    >>> zv = cs.ZV(1.0, 0.1)
+    >>> float(engine.energy(zv.amplitudes, zv.times)[0]) < 1e-20
+    True
+    """
+
+    def __init__(self, plant, params=None, *, Q=None, target=None,
+                 cache=True):
+        if isinstance(plant, UncertainPlant):
+            if Q is not None or target is not None:
+                raise ct.ControlArgument(
+                    "give Q and target to the UncertainPlant")
+            self.params = plant.as_params(params)
+            A, B, Qm, xf, scaled = plant.residual_models(self.params,
+                                                         cache=cache)
+        else:
+            if params is not None:
+                raise ct.ControlArgument(
+                    "params are only for an UncertainPlant")
+            self.params = None
+            A, B, Qm, xf, scaled = residual_model(plant, Q=Q, target=target)
+            if A.ndim == 2:
+                A, B, Qm, xf = (a[np.newaxis] for a in (A, B, Qm, xf))
+            else:
+                N = A.shape[0]
+                A, B, Qm, xf = (np.broadcast_to(a, (N,) + a.shape[-(a.ndim - 1):])
+                                for a in (A, B, Qm, xf))
+        self.A, self.B, self.Q, self.target = A, B, Qm, xf
+        self.scaled_target = scaled
+        self._factor()
+
+    @property
+    def nsamples(self):
+        """Number of parameter samples N."""
+        return self.A.shape[0]
+
+    @property
+    def nstates(self):
+        """Number of states n."""
+        return self.A.shape[1]
+
+    def _factor(self):
+        """Factor every sample once (the plant does not change between
+        calls).
+
+        Three disjoint sets of samples: ``_so`` (classically damped
+        second-order plants: independent scalar modes with closed-form
+        responses, rigid-body modes included), ``_modal`` (a
+        well-conditioned eigendecomposition of ``A``) and the rest, which
+        use the matrix exponential of the augmented Van Loan matrix.
+        """
+        N, n = self.A.shape[:2]
+        so = _second_order_modes(self.A, self.B)
+        if so is None:
+            self._so = np.zeros(N, dtype=bool)
+            self._so_w2 = self._so_c = np.zeros((0, max(n // 2, 1)))
+            self._so_W = np.zeros((0, max(n // 2, 1), max(n // 2, 1)))
+        else:
+            self._so, self._so_w2, self._so_c, self._so_W = so
+        rest = ~self._so
+        self._modal = np.zeros(N, dtype=bool)
+        self._lam = np.zeros((0, n), dtype=complex)
+        self._V = np.zeros((0, n, n), dtype=complex)
+        self._c = np.zeros((0, n), dtype=complex)
+        if rest.any():
+            A_rest = self.A[rest]
+            lam, V = np.linalg.eig(A_rest)
+            V = V.astype(complex, copy=False)
+            with np.errstate(all="ignore"):
+                Vinv = _safe_inv(V)
+                # 1-norm condition number (no SVD needed).
+                cond = (np.abs(V).sum(axis=1).max(axis=1)
+                        * np.abs(Vinv).sum(axis=1).max(axis=1))
+            good = np.isfinite(cond) & (cond < _COND_LIMIT)
+            idx = np.flatnonzero(rest)
+            self._modal[idx[good]] = True
+            self._lam = lam[good].astype(complex, copy=False)
+            self._V = V[good]
+            self._c = np.einsum("sij,sj->si", Vinv[good],
+                                self.B[idx[good]].astype(complex))
+        fallback = ~(self._so | self._modal)
+        self._fallback = fallback
+        # Augmented Van Loan matrices of the remaining samples.
+        aug = np.zeros((np.count_nonzero(fallback), n + 1, n + 1))
+        aug[:, :n, :n] = self.A[fallback]
+        aug[:, :n, n] = self.B[fallback]
+        self._aug = aug
+
+    @staticmethod
+    def _put(out, mask, values):
+        """``out[mask] = values`` without a copy when every sample is in."""
+        if mask.all():
+            out[...] = values
+        else:
+            out[mask] = values
+
+    def _gamma(self, tau):
+        """``Gamma(tau_k)`` and ``exp(A tau_k) B`` for delays ``tau`` (k,).
+
+        Returns two real arrays of shape (N, k, n).  Zero delays (the
+        last step of a sequence ending at its final time) are exact:
+        ``Gamma(0) = 0`` and ``exp(0) B = B``.
+        """
+        zero = tau == 0
+        if not zero.any() or zero.all():
+            return self._gamma_all(tau)
+        N, n, k = self.nsamples, self.nstates, tau.size
+        g, e = self._gamma_all(tau[~zero])
+        gamma = np.zeros((N, k, n))
+        expb = np.empty((N, k, n))
+        gamma[:, ~zero] = g
+        expb[:, ~zero] = e
+        expb[:, zero] = self.B[:, np.newaxis, :]
+        return gamma, expb
+
+    def _gamma_all(self, tau):
+        """:meth:`_gamma` on every delay, path by path."""
+        N, n, k = self.nsamples, self.nstates, tau.size
+        gamma = np.empty((N, k, n))
+        expb = np.empty((N, k, n))
+        if self._so.any():
+            m = n // 2
+            w2 = self._so_w2[:, np.newaxis, :]
+            c = self._so_c[:, np.newaxis, :]
+            g, h, hp = _mode_responses(w2, c, tau[np.newaxis, :, np.newaxis])
+            if m == 1:
+                W = self._so_W[:, :, 0][:, np.newaxis, :]   # (S, 1, 1)
+                gy, gv, ev = W * g, W * h, W * hp
+            else:
+                Wt = np.swapaxes(self._so_W, 1, 2)
+                gy, gv, ev = g @ Wt, h @ Wt, hp @ Wt
+            # Gamma = [y, y'] of the step response; exp(A tau) B = its
+            # derivative [y', y''].
+            if self._so.all():
+                gamma[..., :m], gamma[..., m:] = gy, gv
+                expb[..., :m], expb[..., m:] = gv, ev
+            else:
+                gamma[self._so] = np.concatenate([gy, gv], axis=-1)
+                expb[self._so] = np.concatenate([gv, ev], axis=-1)
+        if self._modal.any():
+            lam = self._lam[:, np.newaxis, :]
+            t = tau[np.newaxis, :, np.newaxis]
+            c = self._c[:, np.newaxis, :]
+            gm = _phi1_times(lam, t) * c
+            em = np.exp(lam * t) * c
+            # Back to physical coordinates: V @ (modal vector) for each k.
+            Vt = np.swapaxes(self._V, 1, 2)
+            self._put(gamma, self._modal, (gm @ Vt).real)
+            self._put(expb, self._modal, (em @ Vt).real)
+        if self._aug.shape[0]:
+            mats = self._aug[:, np.newaxis] * tau[np.newaxis, :, np.newaxis,
+                                                  np.newaxis]
+            g = _expm_last_column(mats)[..., :n]
+            self._put(gamma, self._fallback, g)
+            A = self.A[self._fallback]
+            self._put(expb, self._fallback,
+                      g @ np.swapaxes(A, 1, 2)
+                      + self.B[self._fallback][:, np.newaxis, :])
+        return gamma, expb
+
+    @staticmethod
+    def _steps(amplitudes, times, t_final):
+        amplitudes = np.asarray(amplitudes, dtype=float).reshape(-1)
+        times = np.asarray(times, dtype=float).reshape(-1)
+        if amplitudes.shape != times.shape or amplitudes.size == 0:
+            raise ct.ControlDimension("amplitudes and times must have the "
+                                      "same nonzero length")
+        tied = t_final is None
+        tf = times[-1] if tied else float(t_final)
+        if not tied and np.any(times > tf):
+            raise ValueError("t_final must be >= every step time")
+        return amplitudes, times, tf, tied
+
+    def state(self, amplitudes, times, t_final=None, *, jacobian=False):
+        """Terminal state ``x(T_f)`` of the step sequence.
+
+        Parameters
+        ----------
+        amplitudes, times : array_like
+            Step amplitudes and times (s), same length k.
+        t_final : float, optional
+            Final time (s); default ``times[-1]``.
+        jacobian : bool
+            Also return the derivatives.
+
+        Returns
+        -------
+        x : ndarray (N, n)
+            Terminal states.
+        dx_damp, dx_dtimes : ndarray (N, n, k)
+            With `jacobian`: derivatives with respect to every amplitude
+            and time; when `t_final` is None the last time's column
+            includes the final-time term (Eq. 33).
+        """
+        amplitudes, times, tf, tied = self._steps(amplitudes, times, t_final)
+        gamma, expb = self._gamma(tf - times)
+        x = np.einsum("k,ski->si", amplitudes, gamma)
+        if not jacobian:
+            return x
+        dx_damp = np.swapaxes(gamma, 1, 2)
+        dx_dtimes = -amplitudes[np.newaxis, np.newaxis, :] * np.swapaxes(
+            expb, 1, 2)
+        if tied:
+            dx_dtimes[:, :, -1] += np.einsum("k,ski->si", amplitudes, expb)
+        return x, dx_damp, dx_dtimes
+
+    def error(self, amplitudes, times, t_final=None, *, jacobian=False):
+        """State error ``e = x(T_f) - x_f`` (same returns as :meth:`state`).
+
+        ``x_f`` is the plant's target: the unit-input equilibrium scaled by
+        the final input level ``sum_i A_i``, or a fixed target.
+        """
+        out = self.state(amplitudes, times, t_final, jacobian=jacobian)
+        x = out[0] if jacobian else out
+        level = float(np.sum(amplitudes)) if self.scaled_target else 1.0
+        e = x - level * self.target
+        if not jacobian:
+            return e
+        de_damp = out[1]
+        if self.scaled_target:
+            de_damp = de_damp - self.target[:, :, np.newaxis]
+        return e, de_damp, out[2]
+
+    def energy(self, amplitudes, times, t_final=None, *, gradient=False):
+        """Squared residual energy ``F**2 = 1/2 e^T Q e`` at every sample.
+
+        Returns
+        -------
+        J : ndarray (N,)
+            ``F**2``.
+        dJ_damp, dJ_dtimes : ndarray (N, k)
+            With `gradient`: derivatives with respect to the amplitudes
+            and the times (see :meth:`state` for the final-time term).
+        """
+        out = self.error(amplitudes, times, t_final, jacobian=gradient)
+        e = out[0] if gradient else out
+        Qe = np.einsum("sij,sj->si", self.Q, e)
+        J = 0.5 * np.einsum("si,si->s", e, Qe)
+        if not gradient:
+            return J
+        return (J, np.einsum("si,sik->sk", Qe, out[1]),
+                np.einsum("si,sik->sk", Qe, out[2]))
+
+    def residual_energy(self, amplitudes, times, t_final=None):
+        """Residual energy ``F = sqrt(1/2 e^T Q e)`` at every sample (N,)."""
+        return np.sqrt(np.maximum(self.energy(amplitudes, times, t_final), 0))
+
+
+class IntegrationEngine(ResidualEngine):
+    """Terminal states by numerical integration, for comparison only.
+
+    The same interface as :class:`ResidualEngine`, but the state is found
+    by integrating ``x' = A x + B u`` over every constant segment of the
+    command with :func:`scipy.integrate.solve_ivp` (RK45, ``rtol`` and
+    ``atol`` given), one sample at a time, as a conventional optimizer
+    with a simulation in the loop would.  Derivatives are forward finite
+    differences of simulations.  It reproduces the paper's Table 1
+    comparison; do not use it for design.
+
+    Parameters
+    ----------
+    plant, params, Q
+        As for :class:`ResidualEngine`.
+    rtol, atol : float
+        Integration tolerances.
+    """
+
+    def __init__(self, plant, params=None, *, Q=None, rtol=1e-10, atol=1e-12):
+        super().__init__(plant, params, Q=Q)
+        self.rtol, self.atol = rtol, atol
+
+    def _simulate(self, amplitudes, times, tf):
+        order = np.argsort(times, kind="stable")
+        bounds = np.append(times[order], tf)
+        levels = np.cumsum(amplitudes[order])
+        x = np.zeros((self.nsamples, self.nstates))
+        for s in range(self.nsamples):
+            A, B = self.A[s], self.B[s]
+            xs = np.zeros(self.nstates)
+            for level, t0, t1 in zip(levels, bounds[:-1], bounds[1:]):
+                if t1 <= t0:
+                    continue
+                sol = solve_ivp(lambda t, z: A @ z + B * level, (t0, t1), xs,
+                                rtol=self.rtol, atol=self.atol)
+                xs = sol.y[:, -1]
+            x[s] = xs
+        return x
+
+    def state(self, amplitudes, times, t_final=None, *, jacobian=False):
+        amplitudes, times, tf, tied = self._steps(amplitudes, times, t_final)
+        x = self._simulate(amplitudes, times, tf)
+        if not jacobian:
+            return x
+        k = amplitudes.size
+        dx_damp = np.empty(x.shape + (k,))
+        dx_dtimes = np.empty(x.shape + (k,))
+        step = 1e-7
+        for i in range(k):
+            da = amplitudes.copy()
+            da[i] += step
+            dx_damp[..., i] = (self._simulate(da, times, tf) - x) / step
+            dt = times.copy()
+            dt[i] += step
+            tf_i = dt[-1] if tied else tf
+            dx_dtimes[..., i] = (self._simulate(amplitudes, dt, tf_i) - x) / step
+        return x, dx_damp, dx_dtimes
+
+
+def _engine(plant, params, Q=None):
+    return ResidualEngine(plant, params, Q=Q)
+
+
+def _chunked(plant, params, Q, evaluate):
+    """``evaluate(engine)`` over the samples of `plant`, chunk by chunk.
+
+    For an :class:`UncertainPlant` with more samples than one chunk (see
+    :func:`_chunk_size`), each chunk is built, factored and evaluated in
+    turn and the results (arrays with a leading sample axis, or tuples of
+    them) are concatenated, so that memory stays bounded; the plant's
+    model cache is bypassed for such batches.  Otherwise one engine.
+    """
+    if isinstance(plant, UncertainPlant) and Q is None:
+        params = plant.as_params(params)
+        N = params.shape[0]
+        # The number of states is known after building one sample.
+        if N > _CHUNK:
+            n = plant.residual_models(params[:1], cache=False)[0].shape[-1]
+            size = _chunk_size(n)
+            parts = []
+            for start in range(0, N, size):
+                chunk = params[start:start + size]
+                engine = ResidualEngine(plant, chunk, cache=False)
+                parts.append(evaluate(engine))
+            if isinstance(parts[0], tuple):
+                return tuple(np.concatenate(p) for p in zip(*parts))
+            return np.concatenate(parts)
+    return evaluate(_engine(plant, params, Q))
+
+
+def _shaper(shaper):
+    if not isinstance(shaper, Shaper):
+        raise TypeError(f"shaper must be a control_shapers.Shaper, got "
+                        f"{type(shaper).__name__}")
+    return shaper
+
+
+def _squeeze(values, plant):
+    """Drop the sample axis for a single plant."""
+    batched = isinstance(plant, UncertainPlant) or getattr(
+        plant, "batch_size", None) is not None
+    return values if batched else values[0]
+
+
+def terminal_state(plant, shaper, params=None, *, t_final=None):
+    """State of the plant at the final time after a step through `shaper`.
+
+    The command is ``u = sum_i A_i H(t - T_i)`` (amplitudes need not sum
+    to 1; negative steps allowed), from rest; the state is computed in
+    closed form (Van Loan, Eqs. 21-23), without numerical integration.
+
+    Parameters
+    ----------
+    plant : UncertainPlant, MechanicalSystem, control.StateSpace or control.TransferFunction
+        Continuous-time plant with one input.
+    shaper : Shaper
+        The step amplitudes and times (s).
+    params : array_like or dict, optional
+        Parameter samples of an :class:`UncertainPlant` (default: its
+        nominal parameters).
+    t_final : float, optional
+        Final time in seconds (default: the shaper's last impulse time).
+
+    Returns
+    -------
+    ndarray
+        The state (n,) for a fixed plant, (N, n) for an UncertainPlant.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> plant = cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0)
+    >>> x = cs.terminal_state(plant, cs.ZV(1.0, 0.1))
+    >>> x.round(10) + 0.0
+    array([1., 0.])
+    """
+    shaper = _shaper(shaper)
+    state = _chunked(plant, params, None, lambda engine: engine.state(
+        shaper.amplitudes, shaper.times, t_final))
+    return _squeeze(state, plant)
+
+
+def _as_steps(design):
+    """The step sequence (a :class:`Shaper`) of a design.
+
+    Accepts a :class:`Shaper`, anything with a ``to_shaper()`` method (a
+    bang-bang profile) and design results with a ``shaper`` or ``profile``
+    field.
+    """
+    if isinstance(design, Shaper):
+        return design
+    for field in ("shaper", "profile"):
+        inner = design.get(field) if isinstance(design, dict) else None
+        if inner is not None:
+            return _as_steps(inner)
+    if hasattr(design, "to_shaper"):
+        return design.to_shaper()
+    raise TypeError("a design must be a Shaper, a profile with to_shaper() "
+                    f"or a design result, got {type(design).__name__}")
