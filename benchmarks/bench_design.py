@@ -5,8 +5,7 @@ minimax, and how they grow with the grid and the number of parameters.
   impulses, 41-point k grid, worst-case refinement on), median of
   ``--repeat`` runs; target < 50 ms.
 * Five-switch bang-bang minimax of the floating oscillator:
-  ``cs.bangbang_design(paper.floating_oscillator(), 5)`` (skipped with a
-  note if :mod:`control_shapers.bangbang` is not importable); target
+  ``cs.bangbang_design(paper.floating_oscillator(), 5)``; target
   < 200 ms.
 * Growth with the grid size (3 ... 801 points of k) for both.
 * Growth with the number of uncertain parameters of the spring-mass-
@@ -50,12 +49,8 @@ def smd(nparams):
 
 
 def bangbang():
-    try:
-        from control_shapers.bangbang import bangbang_design
-    except ImportError as exc:   # another engineer's module
-        print(f"(bang-bang design skipped: {exc})")
-        return None
-    return bangbang_design
+    """The bang-bang designer (a hook to leave it out of the tables)."""
+    return cs.bangbang_design
 
 
 def timed(fn):

@@ -39,7 +39,7 @@ def main(argv=None):
     parser.add_argument("--points", type=int, default=40)
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args(argv)
-    import distributed
+    import distributed  # noqa: PLC0415 (optional: the dask extra)
     lengths = list(np.linspace(2.0, 20.0, args.points))
     serial = cs.design_sweep(crane_design, lengths)
     clusters = {}

@@ -13,7 +13,13 @@ import os
 import sys
 import time
 
+import matplotlib
+import matplotlib.pyplot as plt
 import numpy as np
+
+from . import families, paper
+from .paper import Check
+from .plot import profile_plot, residual_plot, residual_vibration_plot
 
 
 def _parser():
@@ -74,7 +80,6 @@ def _print_checks(title, checks):
 
 def classic_section(out, figures):
     """The classic shapers of the nominal spring-mass-dashpot."""
-    from . import families
     wn, zeta, vtol = 1.0, 0.1, 0.05
     shapers = [families.ZV(wn, zeta), families.ZVD(wn, zeta),
                families.ZVDD(wn, zeta), families.MZV(wn, zeta),
@@ -91,8 +96,6 @@ def classic_section(out, figures):
         print(f"{'':2}{s.name:<14}{s.duration:>13.4f}  "
               f"[{lo:.4f}, {hi:.4f}]{'':2}{(hi - lo) / wn:>9.4f}  {pairs}")
     if figures:
-        import matplotlib.pyplot as plt
-        from .plot import residual_vibration_plot
         fig = plt.figure(figsize=(8, 5))
         residual_vibration_plot(shapers, wn, zeta, vtol=vtol,
                                 omega_limits=(0.3, 1.8), ax=fig.add_subplot(),
@@ -106,20 +109,16 @@ def classic_section(out, figures):
 def _save(fig, out, name):
     path = os.path.join(out, name)
     fig.savefig(path, dpi=110)
-    import matplotlib.pyplot as plt
     plt.close(fig)
     print(f"{'':2}wrote {path}")
 
 
 def example_a_section(out, figures, grid):
-    from . import paper
     _progress("Example A: minimax designs of Eqs. 41 and 43")
     designs, checks = paper.example_a(grid=grid)
     _print_checks("Example A: spring-mass-dashpot, k in [0.7, 1.3] "
                   "(worst F = worst residual energy over the box)", checks)
     if figures:
-        import matplotlib.pyplot as plt
-        from .plot import residual_plot
         plant = paper.spring_mass_dashpot()
         fig = plt.figure(figsize=(7, 4.5))
         residual_plot([designs["eq40"], designs["eq41"], designs["printed41"]],
@@ -145,14 +144,11 @@ def _style(fig, styles, loc="upper center"):
 
 
 def example_b_section(out, figures, grid):
-    from . import paper
     _progress("Example B: bang-bang designs of Eqs. 50-53")
     designs, checks = paper.example_b(grid=grid)
     _print_checks("Example B: floating oscillator, k in [0.7, 1.3], |u| <= 1 "
                   "(switch times and final time in s)", checks)
     if figures:
-        import matplotlib.pyplot as plt
-        from .plot import profile_plot, residual_plot
         plant = paper.floating_oscillator()
         for number, keys, name in (
                 (5, ("eq50", "eq51"), "fig5_profiles_three_switch.png"),
@@ -175,7 +171,6 @@ def example_b_section(out, figures, grid):
 
 
 def table1_section(quick, grid):
-    from . import paper
     _progress("Table 1: the Eq. 41 design with the closed form"
               + ("" if quick else " and with simulation (slow)"))
     rows = paper.table1(grid=grid, simulation=not quick)
@@ -195,7 +190,6 @@ def table1_section(quick, grid):
         ratio = rows["simulation"]["time"] / rows["closed_form"]["time"]
         print(f"{'':2}ratio: {ratio:.0f} (paper: "
               f"{printed['simulation'][0] / printed['closed_form'][0]:.0f})")
-        from .paper import Check
         sim = rows["simulation"]["result"].shaper
         closed = rows["closed_form"]["result"].shaper
         checks.append(Check(
@@ -213,7 +207,6 @@ def main(argv=None):
         _parser().error("--grid must be >= 3 and --table1-grid >= 2")
     figures = not args.no_figures
     if figures:
-        import matplotlib
         if "MPLBACKEND" not in os.environ:
             matplotlib.use("Agg")
         os.makedirs(args.out, exist_ok=True)

@@ -118,7 +118,7 @@ class MonteCarloResult:
     def plot(self, *args, **kwargs):
         """Plot the distributions; see :func:`monte_carlo_plot
         <control_shapers.monte_carlo_plot>`."""
-        from .plot import monte_carlo_plot
+        from .plot import monte_carlo_plot  # noqa: PLC0415 (plot imports us)
         return monte_carlo_plot(self, *args, **kwargs)
 
 

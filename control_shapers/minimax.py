@@ -33,7 +33,7 @@ from ._modes import oscillatory_poles
 from .exceptions import ConvergenceWarning
 from .families import ZV, from_poles
 from .plant import UncertainPlant
-from .engine import IntegrationEngine, ResidualEngine
+from .engine import IntegrationEngine, ResidualEngine, _as_steps
 from .shaper import Shaper
 
 __all__ = ["minimax_design", "MinimaxResult", "StepParameterization",
@@ -257,13 +257,12 @@ def worst_case(plant, cost, *, num=None):
             if -res.fun > best_val:
                 best_val, best_p = float(-res.fun), np.array([res.x])
         return best_val, best_p
-    from scipy.optimize import minimize as _minimize
     span = plant.upper - plant.lower
     for i in np.argsort(values)[::-1][:5]:
-        res = _minimize(lambda q: -float(cost(q[np.newaxis] * span
-                                              + plant.lower)[0]),
-                        (fine[i] - plant.lower) / span, method="L-BFGS-B",
-                        bounds=[(0.0, 1.0)] * d)
+        res = minimize(lambda q: -float(cost(q[np.newaxis] * span
+                                             + plant.lower)[0]),
+                       (fine[i] - plant.lower) / span, method="L-BFGS-B",
+                       bounds=[(0.0, 1.0)] * d)
         if -res.fun > best_val:
             best_val, best_p = float(-res.fun), res.x * span + plant.lower
     return best_val, best_p
@@ -708,8 +707,7 @@ def worst_residual(plant, design):
     >>> round(value, 4), k
     (0.0288, array([1.3]))
     """
-    from .engine import _as_steps as as_steps
-    steps = as_steps(design)
+    steps = _as_steps(design)
 
     def cost(params):
         engine = ResidualEngine(plant, params)

@@ -11,12 +11,23 @@ This module only holds the plants and the printed values; the reproduction
 itself (``python -m control_shapers``) lives in :mod:`control_shapers.__main__`.
 """
 
+import time
+import warnings
+
 import numpy as np
 
+from .bangbang import bangbang_design
+from .families import TimeDelayFilter
+from .minimax import minimax_design
+from .minimax import worst_residual as _minimax_worst_residual
 from .plant import MechanicalSystem, UncertainPlant
+from .profile import BangBang
+from .residual import residual_energy
+from .response import residual_response
+from .shaper import Shaper
 
 __all__ = ["spring_mass_dashpot", "floating_oscillator", "PRINTED", "Check",
-           "example_a", "example_b", "table1", "worst_residual"]
+           "example_a", "example_b", "table1"]
 
 
 def spring_mass_dashpot(m=1.0, c=0.2, bounds=(0.7, 1.3), nominal=1.0):
@@ -150,15 +161,40 @@ class Check:
         return self.tolerance is None or self.deviation <= self.tolerance
 
 
-def worst_residual(plant, design):
+def _worst_value(plant, design):
     """Worst residual energy of a design over the box (a number)."""
-    from .minimax import worst_residual as worst
-    return worst(plant, design)[0]
+    return _minimax_worst_residual(plant, design)[0]
+
+
+def worst_residual(plant, design):
+    """Worst residual energy ``F`` of a design over the box (a number).
+
+    .. deprecated:: 0.2
+        Use ``control_shapers.worst_residual(plant, design)[0]``; this
+        alias shadowed :func:`control_shapers.worst_residual` (which also
+        returns where the worst case is) and is removed in the next
+        release.
+
+    Parameters
+    ----------
+    plant : UncertainPlant
+        The uncertain plant.
+    design : Shaper, BangBang or design result
+        The design.
+
+    Returns
+    -------
+    float
+        The worst residual energy ``F`` over the box.
+    """
+    warnings.warn("control_shapers.paper.worst_residual is deprecated; use "
+                  "control_shapers.worst_residual(plant, design)[0]",
+                  DeprecationWarning, stacklevel=2)
+    return _worst_value(plant, design)
 
 
 def _peaks(plant, shaper, num=2001):
     """Parameter values of the local maxima of F over a 1-D box."""
-    from .response import residual_response
     resp = residual_response(shaper, plant, num=num)
     F, k = resp.values[0], resp.params[:, 0]
     inner = np.flatnonzero((F[1:-1] > F[:-2]) & (F[1:-1] > F[2:])) + 1
@@ -183,10 +219,6 @@ def example_a(grid=41):
         ``'result41'``, ``'result43'``, the :class:`MinimaxResult` objects.
     checks : list of Check
     """
-    from .families import TimeDelayFilter
-    from .minimax import minimax_design
-    from .shaper import Shaper
-
     plant = spring_mass_dashpot()
     tdf = TimeDelayFilter(1.0, 0.1)
     designs = {"eq39": tdf.with_name("Eq. 39 time-delay filter"),
@@ -202,7 +234,7 @@ def example_a(grid=41):
         printed41=Shaper(*PRINTED["eq41"], name="Eq. 41 as printed"),
         printed43=Shaper(*PRINTED["eq43"], name="Eq. 43 as printed"),
         result41=r41, result43=r43)
-    w = {key: worst_residual(plant, designs[key]) for key in
+    w = {key: _worst_value(plant, designs[key]) for key in
          ("eq40", "eq41", "eq43", "printed41", "printed43", "cascade3")}
     p39, p40 = PRINTED["eq39"], PRINTED["eq40"]
     e40 = designs["eq40"]
@@ -224,7 +256,7 @@ def example_a(grid=41):
               None,
               f"printed 6.2060 gives worst F {w['printed41']:.5f}, ours "
               f"{w['eq41']:.5f}; with T2 = {r41.shaper.times[2]:.4f} the "
-              f"printed amplitudes give {worst_residual(plant, fixed41):.5f}"
+              f"printed amplitudes give {_worst_value(plant, fixed41):.5f}"
               ": a misprint of the second delay"),
         Check("Eq. 41 worst F", w["printed41"], w["eq41"], None,
               "ours levels its peaks at k = "
@@ -261,8 +293,6 @@ def example_b(grid=41):
         under ``'result50'`` .. ``'result53'``.
     checks : list of Check
     """
-    from .bangbang import BangBang, bangbang_design
-
     plant = floating_oscillator()
     specs = {
         "eq50": ("Eq. 50 three switches, F = 0 at k = 1",
@@ -281,7 +311,7 @@ def example_b(grid=41):
         printed = PRINTED[key]
         designs["printed" + key[2:]] = BangBang(
             printed[:-1], printed[-1], name=f"Eq. {key[2:]} as printed")
-    w = {key: worst_residual(plant, designs[key].to_shaper())
+    w = {key: _worst_value(plant, designs[key].to_shaper())
          for key in designs if not key.startswith("result")}
 
     def times(key):
@@ -320,7 +350,6 @@ def example_b(grid=41):
 
 
 def _nominal_energy(plant, profile):
-    from .residual import residual_energy
     return float(residual_energy(plant, profile.to_shaper())[0])
 
 
@@ -337,10 +366,6 @@ def table1(grid=5, simulation=True, repeat=3):
         ``'closed_form'`` and (if `simulation`) ``'simulation'``: each a
         dict with the median ``time`` (s), ``result`` and ``engine``.
     """
-    import time
-
-    from .minimax import minimax_design
-
     plant = spring_mass_dashpot()
     rows = {}
     engines = ["closed_form"] + (["simulation"] if simulation else [])

@@ -22,7 +22,7 @@ from scipy.stats import qmc
 
 import control as ct
 
-from . import _validate
+from . import _validate, config
 
 __all__ = ["MechanicalSystem", "UncertainPlant", "Gaussian", "residual_model"]
 
@@ -593,7 +593,6 @@ class UncertainPlant:
             parameters give the tensor grid.  One point holds that
             parameter at its nominal value.
         """
-        from . import config
         num = config.get("grid", num)
         nums = [num] * self.nparams if isinstance(num, numbers.Integral) \
             else list(num)

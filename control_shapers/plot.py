@@ -25,7 +25,11 @@ import numpy as np
 import control as ct
 
 from . import _validate
+from .analysis import MonteCarloResult
+from .engine import _as_steps
+from .response import ResidualResponse, residual_response
 from .shaper import Shaper
+from .simulate import _channel
 
 __all__ = ["impulse_plot", "residual_vibration_plot", "response_plot",
            "residual_plot", "profile_plot"]
@@ -445,7 +449,6 @@ def response_plot(responses, *fmt, ax=None, label=None, title=None,
             names.append(resp.sysname or f"response[{k}]")
     labels = _labels(label, names)
 
-    from .simulate import _channel
     rc = _rc(rcParams)
     with plt.rc_context(rc):
         fig, axs, created = _get_axes(ax, (2, 1), sharex=True)
@@ -544,7 +547,6 @@ def residual_plot(data, plant=None, *fmt, params=None, kind="energy",
     >>> cplt.axes[0, 0].get_xlabel()
     'k'
     """
-    from .response import ResidualResponse, residual_response
     if isinstance(plant, str):
         # residual_plot(response, 'r--'): a format string, not a plant.
         fmt, plant = (plant,) + fmt, None
@@ -649,12 +651,11 @@ def profile_plot(profiles, *fmt, timepts=None, ax=None, label=None,
     >>> cplt.axes[0, 0].get_ylabel()
     'Control u'
     """
-    from .engine import _as_steps as as_steps
     items = list(profiles) if isinstance(profiles, (list, tuple)) else \
         [profiles]
     if not items:
         raise ValueError("profiles must not be empty")
-    steps = [as_steps(p) for p in items]
+    steps = [_as_steps(p) for p in items]
     labels = _labels(label, [s.name or f"profile[{k}]"
                              for k, s in enumerate(steps)])
     if timepts is None:
@@ -737,7 +738,6 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
     >>> cplt.axes[0, 0].get_ylabel()
     'Cumulative probability'
     """
-    from .analysis import MonteCarloResult
     if not isinstance(result, MonteCarloResult):
         raise TypeError("result must be a MonteCarloResult, got "
                         f"{type(result).__name__}")

@@ -49,7 +49,7 @@ class ResidualResponse:
 
     def plot(self, *args, **kwargs):
         """Draw with :func:`~control_shapers.residual_plot`."""
-        from .plot import residual_plot
+        from .plot import residual_plot  # noqa: PLC0415 (plot imports us)
         return residual_plot(self, *args, **kwargs)
 
     def __repr__(self):

@@ -6,7 +6,6 @@ the uniform minimax filters.  Writes gaussian_residual.png.
 """
 
 import control_shapers as cs
-from control_shapers.paper import worst_residual
 
 from _common import output_dir, save
 
@@ -21,7 +20,7 @@ gauss = cs.minimax_design(weighted)
 flat = cs.minimax_design(weighted, weighting="uniform")
 for name, r in (("Gaussian", gauss), ("uniform", flat)):
     print(f"{name:8s}: worst weighted F {r.max_cost:.5f}, worst unweighted F "
-          f"{worst_residual(weighted, r.shaper):.5f}")
+          f"{cs.worst_residual(weighted, r.shaper)[0]:.5f}")
 
 save(cs.residual_plot([flat.shaper.with_name("uniform minimax"),
                        gauss.shaper.with_name("Gaussian-weighted minimax")],

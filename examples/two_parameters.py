@@ -9,7 +9,6 @@ Writes two_parameters_map.png.
 import matplotlib.pyplot as plt
 
 import control_shapers as cs
-from control_shapers.paper import worst_residual
 
 from _common import output_dir, save
 
@@ -22,7 +21,7 @@ plant = cs.UncertainPlant(
 result = cs.minimax_design(plant, grid=11)
 print(result.shaper)
 print(f"worst F: minimax {result.max_cost:.4f} at {result.worst_parameters}, "
-      f"ZVD {worst_residual(plant, result.initial):.4f}")
+      f"ZVD {cs.worst_residual(plant, result.initial)[0]:.4f}")
 
 fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
 save(cs.residual_plot([result.initial, result.shaper], plant, ax=axes),

@@ -8,6 +8,8 @@ import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 
+import matplotlib.pyplot as plt  # noqa: E402
+
 import pytest  # noqa: E402
 from hypothesis import HealthCheck, settings  # noqa: E402
 
@@ -24,5 +26,4 @@ def _restore_defaults():
     """Every test starts from the package defaults and closes its figures."""
     yield
     cs.reset_defaults()
-    import matplotlib.pyplot as plt
     plt.close("all")

@@ -9,6 +9,7 @@ from numpy.testing import assert_allclose
 import control as ct
 import control_shapers as cs
 from control_shapers import bangbang as bb
+from control_shapers import paper
 from control_shapers.minimax import _independent_rows
 
 # The paper's printed profiles of Example B: switch times and final time.
@@ -450,7 +451,6 @@ def test_initial_and_infeasible(plant):
 
 
 def test_target_keyword_scales_the_maneuver():
-    from control_shapers import paper
     plant = paper.floating_oscillator()
     unit = cs.bangbang_design(plant, 3, objective="time")
     # Twice the distance: rest at y1 = y2 = 2.

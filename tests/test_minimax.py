@@ -8,7 +8,7 @@ import pytest
 import control as ct
 import control_shapers as cs
 from control_shapers import paper
-from control_shapers.minimax import _independent_rows
+from control_shapers.minimax import _independent_rows, parameter_grid
 
 
 @pytest.fixture(scope="module")
@@ -252,7 +252,6 @@ def test_multimode_default_initial_cancels_every_mode():
 
 
 def test_grid_argument_forms(plant):
-    from control_shapers.minimax import parameter_grid
     np.testing.assert_allclose(parameter_grid(plant, [5]), plant.grid(5))
     np.testing.assert_allclose(parameter_grid(plant, 3), plant.grid(3))
     np.testing.assert_allclose(parameter_grid(plant, [0.7, 1.0, 1.3]),

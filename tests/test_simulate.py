@@ -5,6 +5,8 @@ Shapers are built here from their formulas (not from families.py), and
 python-control is called positionally so that the tests run on 0.10.1 too.
 """
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -196,7 +198,6 @@ def test_user_timepts_off_grid_warn_for_zoh_only():
     t = np.arange(0, 30, 0.1)
     with pytest.warns(RoundingWarning, match="splits those impulses"):
         cs.shaped_response(mode(1.0, 0.1), shaper, t)
-    import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         cs.shaped_response(mode(1.0, 0.1), shaper, t, method="continuous")

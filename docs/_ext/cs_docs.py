@@ -27,18 +27,18 @@ from docutils import nodes
 from docutils.statemachine import StringList
 from sphinx.util.docutils import SphinxDirective
 
+from control_shapers import families, paper
+
 
 @functools.lru_cache(maxsize=None)
 def example_a():
     """``paper.example_a()``, computed once per build."""
-    from control_shapers import paper
     return paper.example_a()
 
 
 @functools.lru_cache(maxsize=None)
 def example_b():
     """``paper.example_b()``, computed once per build."""
-    from control_shapers import paper
     return paper.example_b()
 
 
@@ -107,7 +107,6 @@ class PaperNotes(PaperChecks):
 
 class ClassicShapers(_TableDirective):
     def run(self):
-        from control_shapers import families
         wn, zeta, vtol = 1.0, 0.1, 0.05
         shapers = [families.ZV(wn, zeta), families.ZVD(wn, zeta),
                    families.ZVDD(wn, zeta), families.MZV(wn, zeta),
@@ -127,7 +126,6 @@ class ClassicShapers(_TableDirective):
 
 class Table1(_TableDirective):
     def run(self):
-        from control_shapers import paper
         rows = paper.table1(grid=5, simulation=False)
         ours = rows["closed_form"]
         printed = paper.PRINTED["table1"]
