@@ -102,7 +102,7 @@ def grid_growth(args, bb):
         designs["5-switch bang-bang"] = lambda g: bb(
             paper.floating_oscillator(), 5, grid=g)
     for label, design in designs.items():
-        runs = {g: (lambda g=g: design(g)) for g in GRIDS}
+        runs = {g: (lambda g=g, design=design: design(g)) for g in GRIDS}
         out = interleaved(runs, args.grid_repeat)
         print(f"{label}: {'grid':>6}{'median [ms]':>13}{'x 3 points':>11}"
               f"{'nit':>6}{'nfev':>6}{'max F':>11}")

@@ -181,7 +181,7 @@ def table_states(args):
     times = {m: [] for m in masses}
     for _ in range(args.repeat):
         for m in masses:
-            t, _ = engine_run(lambda: chain_plant(m), shaper, params)
+            t, _ = engine_run(lambda m=m: chain_plant(m), shaper, params)
             times[m].append(t / N)
     print(f"{'states':>7}{'us/sample':>11}{'ratio to previous':>19}"
           f"{'local exponent':>16}")

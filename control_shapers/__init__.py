@@ -15,29 +15,51 @@ says otherwise (``Hz=True`` selects hertz where offered).
 
 __version__ = "0.1.0"
 
+from .analysis import MonteCarloResult, digitize_residuals, monte_carlo
+from .bangbang import BangBangResult, bangbang_design, bangbang_parameterization
 from .config import reset_defaults
-from .exceptions import ShaperWarning, RoundingWarning, ConvergenceWarning
-from .shaper import Shaper
-from .plant import MechanicalSystem, UncertainPlant, Gaussian, residual_model
-from .engine import ResidualEngine, IntegrationEngine, terminal_state
-from .residual import (residual_energy, residual_energy_gradient,
-                       mode_residual_vibration)
-from .response import residual_response, ResidualResponse
-from .simulate import (shaped_response, measured_residual_vibration,
-                       bangbang_response)
-from .plot import (impulse_plot, residual_vibration_plot, response_plot,
-                   residual_plot, profile_plot)
-from .families import (ZV, ZVD, ZVDD, ZVDDD, ZVDn, MZV, TimeDelayFilter, EI,
-                       TwoHumpEI, ThreeHumpEI, from_plant)
-from .minimax import (minimax_design, MinimaxResult, StepParameterization,
-                      worst_case, worst_residual)
+from .engine import IntegrationEngine, ResidualEngine, terminal_state
+from .exceptions import ConvergenceWarning, RoundingWarning, ShaperWarning
+from .families import (
+                       EI,
+                       MZV,
+                       SI,
+                       UMZV,
+                       UMZVD,
+                       ZV,
+                       ZVD,
+                       ZVDD,
+                       ZVDDD,
+                       MultiModeFilter,
+                       ThreeHumpEI,
+                       TimeDelayFilter,
+                       TwoHumpEI,
+                       ZVDn,
+                       from_plant,
+                       from_poles,
+)
+from .minimax import (
+                       MinimaxResult,
+                       StepParameterization,
+                       minimax_design,
+                       worst_case,
+                       worst_residual,
+)
+from .plant import Gaussian, MechanicalSystem, UncertainPlant, residual_model
+from .plot import (
+                       impulse_plot,
+                       monte_carlo_plot,
+                       profile_plot,
+                       residual_plot,
+                       residual_vibration_plot,
+                       response_plot,
+)
 from .profile import BangBang
-from .bangbang import (BangBangResult, bangbang_design,
-                       bangbang_parameterization)
+from .residual import mode_residual_vibration, residual_energy, residual_energy_gradient
+from .response import ResidualResponse, residual_response
+from .shaper import Shaper
+from .simulate import bangbang_response, measured_residual_vibration, shaped_response
 from .sweep import design_sweep, map_chunks
-from .families import SI, UMZV, UMZVD, from_poles, MultiModeFilter
-from .analysis import monte_carlo, MonteCarloResult, digitize_residuals
-from .plot import monte_carlo_plot
 
 __all__ = [
     "reset_defaults", "ShaperWarning", "RoundingWarning",

@@ -2,9 +2,8 @@
 
 import numbers
 
-import numpy as np
-
 import control as ct
+import numpy as np
 
 
 def check_kwargs(kwargs):

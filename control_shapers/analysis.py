@@ -17,10 +17,9 @@ import warnings
 
 import numpy as np
 
-
 from . import _validate
-from .plant import UncertainPlant
 from .engine import ResidualEngine
+from .plant import UncertainPlant
 from .shaper import Shaper
 
 __all__ = ["monte_carlo", "MonteCarloResult", "digitize_residuals"]

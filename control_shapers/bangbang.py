@@ -29,18 +29,24 @@ with every switch time and the final time free.
 
 import warnings
 
+import control as ct
 import numpy as np
 from scipy.optimize import least_squares, minimize, minimize_scalar
 
-import control as ct
-
 from . import _validate
-from .exceptions import ConvergenceWarning
-from .minimax import (MinimaxResult, StepParameterization, _independent_rows,
-                      _weights_for, design_report, energy_root,
-                      parameter_grid, solve_minimax)
-from .plant import UncertainPlant
 from .engine import ResidualEngine
+from .exceptions import ConvergenceWarning
+from .minimax import (
+    MinimaxResult,
+    StepParameterization,
+    _independent_rows,
+    _weights_for,
+    design_report,
+    energy_root,
+    parameter_grid,
+    solve_minimax,
+)
+from .plant import UncertainPlant
 from .profile import BangBang, _alternating
 
 __all__ = ["BangBangResult", "bangbang_design", "bangbang_parameterization"]
@@ -123,7 +129,7 @@ def bangbang_parameterization(num_switches, *, antisymmetric=True, u_max=1.0,
 
 def _profile_from(param, x, antisymmetric, u_max, name):
     """The BangBang of design variables `x`."""
-    amps, times = param.steps(x)
+    _amps, times = param.steps(x)
     if antisymmetric:
         m = x.size
         return BangBang.antisymmetric(times[1:m + 1], u_max=u_max, name=name)

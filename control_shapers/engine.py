@@ -29,11 +29,10 @@ functions are in :mod:`control_shapers.residual`; this module computes
 numbers only and knows nothing of plots.
 """
 
+import control as ct
 import numpy as np
 import scipy.linalg
 from scipy.integrate import solve_ivp
-
-import control as ct
 
 from .plant import UncertainPlant, residual_model
 from .shaper import Shaper
@@ -290,7 +289,7 @@ class ResidualEngine:
 
     Parameters
     ----------
-    plant : UncertainPlant, MechanicalSystem, control.StateSpace or control.TransferFunction
+    plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
         The plant; an :class:`UncertainPlant` is evaluated at `params`.
     params : array_like or dict, optional
         Parameter samples of an :class:`UncertainPlant` ((N, nparams)
@@ -599,8 +598,9 @@ class IntegrationEngine(ResidualEngine):
             for level, t0, t1 in zip(levels, bounds[:-1], bounds[1:]):
                 if t1 <= t0:
                     continue
-                sol = solve_ivp(lambda t, z: A @ z + B * level, (t0, t1), xs,
-                                rtol=self.rtol, atol=self.atol)
+                sol = solve_ivp(lambda t, z, A, b: A @ z + b, (t0, t1), xs,
+                                args=(A, B * level), rtol=self.rtol,
+                                atol=self.atol)
                 xs = sol.y[:, -1]
             x[s] = xs
         return x
@@ -679,7 +679,7 @@ def terminal_state(plant, shaper, params=None, *, t_final=None):
 
     Parameters
     ----------
-    plant : UncertainPlant, MechanicalSystem, control.StateSpace or control.TransferFunction
+    plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
         Continuous-time plant with one input.
     shaper : Shaper
         The step amplitudes and times (s).

@@ -22,18 +22,17 @@ times are affine functions of the design variables is a
 import numbers
 import warnings
 
+import control as ct
 import numpy as np
 import scipy.linalg
 from scipy.optimize import OptimizeResult, minimize, minimize_scalar
 
-import control as ct
-
 from . import _validate, config
 from ._modes import oscillatory_poles
+from .engine import IntegrationEngine, ResidualEngine, _as_steps
 from .exceptions import ConvergenceWarning
 from .families import ZV, from_poles
 from .plant import UncertainPlant
-from .engine import IntegrationEngine, ResidualEngine, _as_steps
 from .shaper import Shaper
 
 __all__ = ["minimax_design", "MinimaxResult", "StepParameterization",

@@ -16,11 +16,10 @@ of Eq. 17.
 
 import numbers
 
+import control as ct
 import numpy as np
 import scipy.linalg
 from scipy.stats import qmc
-
-import control as ct
 
 from . import _validate, config
 
@@ -487,7 +486,7 @@ class UncertainPlant:
                 lo, hi = (float(v) for v in pair)
             except (TypeError, ValueError):
                 raise ValueError(f"bounds[{key!r}] must be a pair "
-                                 "(lower, upper) of numbers")
+                                 "(lower, upper) of numbers") from None
             if not (np.isfinite(lo) and np.isfinite(hi)) or lo >= hi:
                 raise ValueError(f"bounds[{key!r}] must be finite with "
                                  f"lower < upper, got ({lo}, {hi})")

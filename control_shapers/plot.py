@@ -19,10 +19,9 @@ to ``matplotlib.axes.Axes.plot``.
 
 from os.path import commonprefix
 
+import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
-
-import control as ct
 
 from . import _validate
 from .analysis import MonteCarloResult
@@ -327,7 +326,8 @@ def residual_vibration_plot(shapers, wn, zeta=0.0, *fmt, omega=None,
                 low, high = (float(x) for x in omega_limits)
             except (TypeError, ValueError):
                 raise ValueError(
-                    "omega_limits must be a pair (low, high) of frequencies")
+                    "omega_limits must be a pair (low, high) of frequencies"
+                ) from None
             if not (0 < low < high < np.inf):
                 raise ValueError(
                     f"omega_limits must satisfy 0 < low < high, got "

@@ -93,7 +93,8 @@ class BangBang:
         try:
             times = np.array(switch_times, dtype=float)
         except (TypeError, ValueError):
-            raise TypeError("switch_times must be an array of real numbers")
+            raise TypeError(
+                "switch_times must be an array of real numbers") from None
         if times.ndim > 1:
             raise ValueError("switch_times must be one-dimensional")
         times = times.reshape(-1)
@@ -116,7 +117,8 @@ class BangBang:
             try:
                 levels = np.array(levels, dtype=float).reshape(-1)
             except (TypeError, ValueError):
-                raise TypeError("levels must be an array of real numbers")
+                raise TypeError(
+                    "levels must be an array of real numbers") from None
             if levels.size != times.size + 1:
                 raise ValueError(f"levels must have len(switch_times) + 1 = "
                                  f"{times.size + 1} entries, got "

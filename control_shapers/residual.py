@@ -30,7 +30,7 @@ def residual_energy(plant, shaper, params=None, *, t_final=None, Q=None):
 
     Parameters
     ----------
-    plant : UncertainPlant, MechanicalSystem, control.StateSpace or control.TransferFunction
+    plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
     shaper : Shaper
     params : array_like or dict, optional
         Parameter samples of an :class:`UncertainPlant`.

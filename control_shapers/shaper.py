@@ -13,10 +13,9 @@ response) and :meth:`Shaper.to_tf` (discrete FIR filter).
 import numbers
 import warnings
 
+import control as ct
 import numpy as np
 from scipy.optimize import brentq
-
-import control as ct
 
 from . import _validate, config
 from .exceptions import RoundingWarning

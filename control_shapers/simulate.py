@@ -18,9 +18,8 @@ This module computes; drawing lives in :mod:`control_shapers.plot`.
 
 import warnings
 
-import numpy as np
-
 import control as ct
+import numpy as np
 
 from . import _validate, config
 from .exceptions import RoundingWarning
@@ -134,7 +133,7 @@ def _uniform(timepts):
     try:
         timepts = np.asarray(timepts, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError("timepts must be an array of real numbers")
+        raise TypeError("timepts must be an array of real numbers") from None
     if timepts.ndim != 1 or timepts.size < 2:
         raise ValueError("timepts must be a 1-D array of at least 2 times")
     if not np.all(np.isfinite(timepts)):
@@ -153,7 +152,8 @@ def _command(inputs, ninputs, ntimes, transpose, given_timepts):
     try:
         inputs = np.asarray(inputs, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError("inputs must be a number or an array of numbers")
+        raise TypeError(
+            "inputs must be a number or an array of numbers") from None
     if inputs.ndim == 0:
         if not np.isfinite(inputs):
             raise ValueError("inputs must be finite")

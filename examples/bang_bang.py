@@ -9,10 +9,9 @@ bangbang_residual.png and bangbang_response.png.
 """
 
 import numpy as np
+from _common import output_dir, save
 
 import control_shapers as cs
-
-from _common import output_dir, save
 
 out = output_dir(__doc__)
 

@@ -7,12 +7,11 @@ frequency response, Shaper.to_frd).  Writes classic_residual_vibration.png,
 classic_impulses.png and classic_bode.png.
 """
 
-import numpy as np
-
 import control as ct
-import control_shapers as cs
-
+import numpy as np
 from _common import output_dir, save
+
+import control_shapers as cs
 
 out = output_dir(__doc__)
 

@@ -9,10 +9,9 @@ from concurrent.futures import ThreadPoolExecutor
 
 import matplotlib.pyplot as plt
 import numpy as np
+from _common import output_dir, save
 
 import control_shapers as cs
-
-from _common import output_dir, save
 
 
 def crane(length, g=9.81, spread=0.1):

@@ -5,12 +5,11 @@ tabulates the residual vibration each leaves, builds the FIR filter with
 to_tf and simulates a discrete-time plant.  Writes digital_responses.png.
 """
 
-import numpy as np
-
 import control as ct
-import control_shapers as cs
-
+import numpy as np
 from _common import output_dir, save
+
+import control_shapers as cs
 
 out = output_dir(__doc__)
 

@@ -5,12 +5,11 @@ shaped step with ct.forced_response and compares it with the unshaped step
 and a ZV shaper.  Writes first_shaper.png and first_shaper_comparison.png.
 """
 
-import numpy as np
-
 import control as ct
-import control_shapers as cs
-
+import numpy as np
 from _common import output_dir, save
+
+import control_shapers as cs
 
 out = output_dir(__doc__)
 

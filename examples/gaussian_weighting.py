@@ -5,9 +5,9 @@ Eq. 17's weight w(p) = exp(-(p - p0)^T Gamma^-1 (p - p0)), as printed (no
 the uniform minimax filters.  Writes gaussian_residual.png.
 """
 
-import control_shapers as cs
-
 from _common import output_dir, save
+
+import control_shapers as cs
 
 out = output_dir(__doc__)
 

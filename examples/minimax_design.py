@@ -9,9 +9,9 @@ minimax_residual.png and minimax_profiles.png.
 """
 
 import control as ct
-import control_shapers as cs
-
 from _common import output_dir, save
+
+import control_shapers as cs
 
 out = output_dir(__doc__)
 

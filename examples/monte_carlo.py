@@ -5,9 +5,9 @@ Distribution of the residual energy of ZVD, EI and the minimax filter over
 monte_carlo_ecdf.png and monte_carlo_hist.png.
 """
 
-import control_shapers as cs
-
 from _common import output_dir, save
+
+import control_shapers as cs
 
 out = output_dir(__doc__)
 

@@ -7,10 +7,9 @@ Writes two_parameters_map.png.
 """
 
 import matplotlib.pyplot as plt
+from _common import output_dir, save
 
 import control_shapers as cs
-
-from _common import output_dir, save
 
 out = output_dir(__doc__)
 

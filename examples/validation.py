@@ -7,9 +7,9 @@ the closed form.  Writes validation_responses.png.
 """
 
 import control as ct
-import control_shapers as cs
-
 from _common import output_dir, save
+
+import control_shapers as cs
 
 out = output_dir(__doc__)
 

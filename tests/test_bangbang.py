@@ -2,11 +2,11 @@
 
 import warnings
 
+import control as ct
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-import control as ct
 import control_shapers as cs
 from control_shapers import bangbang as bb
 from control_shapers import paper
@@ -103,7 +103,7 @@ def test_profile_data_and_steps():
 
 def test_profile_levels_and_antisymmetric():
     p = cs.BangBang([1.0, 3.0], 4.0, levels=[1.0, 0.0, -1.0])
-    amps, times = p.steps()
+    amps, _times = p.steps()
     assert_allclose(amps, [1, -1, -1, 1])
     assert p.is_antisymmetric()
     assert not cs.BangBang([1.0, 2.5, 3.0], 4.0).is_antisymmetric()
@@ -165,8 +165,8 @@ def test_switch_time_gradients(plant, antisymmetric, x):
     param = bb.bangbang_parameterization(5, antisymmetric=antisymmetric,
                                          scale=3.0 if antisymmetric else 1.0)
     engine = cs.ResidualEngine(plant, plant.grid(5))
-    J, dJ = param.energy(engine, x, gradient=True)
-    e, de = param.error(engine, x)
+    _J, dJ = param.energy(engine, x, gradient=True)
+    _e, de = param.error(engine, x)
     # 1e-7 relative to the scale of each derivative (the expm-based
     # engine is accurate to ~1e-15 relative, which a step h amplifies).
     h = 1e-5

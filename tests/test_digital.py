@@ -1,10 +1,11 @@
 """Digital implementation: Shaper.digitize and the discrete FIR filter."""
 
+import control as ct
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-import control as ct
 import control_shapers as cs
 
 

@@ -9,17 +9,17 @@ against ``scipy.linalg.expm`` to 1e-10 relative, its gradients against
 finite differences, and chunked evaluation against one engine.
 """
 
+import control as ct
 import numpy as np
 import pytest
 import scipy.linalg
+from reference import expm_state, fd_gradient
 
-import control as ct
 import control_shapers as cs
 from control_shapers import engine as engine_module
 from control_shapers import paper
-from control_shapers.plant import _smallest_eigenvalue
 from control_shapers.engine import ResidualEngine, _mode_responses
-from reference import expm_state, fd_gradient
+from control_shapers.plant import _smallest_eigenvalue
 
 STEPS = ([0.4, -0.3, 0.9, 0.2], [0.0, 1.3, 2.9, 4.1])
 
@@ -231,7 +231,7 @@ def test_chunked_evaluation_equals_one_engine(make, monkeypatch):
     engine = ResidualEngine(plant, params)
     F = engine.residual_energy(shaper.amplitudes, shaper.times)
     x = engine.state(shaper.amplitudes, shaper.times, 7.0)
-    J, dJa, dJt = engine.energy(shaper.amplitudes, shaper.times,
+    _J, dJa, dJt = engine.energy(shaper.amplitudes, shaper.times,
                                 gradient=True)
     monkeypatch.setattr(engine_module, "_CHUNK", 100)
     monkeypatch.setattr(engine_module, "_CHUNK_ELEMENTS", 100 * 16)

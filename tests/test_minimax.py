@@ -2,10 +2,10 @@
 
 import warnings
 
+import control as ct
 import numpy as np
 import pytest
 
-import control as ct
 import control_shapers as cs
 from control_shapers import paper
 from control_shapers.minimax import _independent_rows, parameter_grid

@@ -1,9 +1,9 @@
 """Plants, their residual weights and the uncertain box."""
 
+import control as ct
 import numpy as np
 import pytest
 
-import control as ct
 import control_shapers as cs
 from control_shapers import paper
 
@@ -27,7 +27,7 @@ def test_energy_is_kinetic_plus_potential_plus_virtual_spring():
     plant = cs.MechanicalSystem(np.eye(2), np.zeros((2, 2)),
                                 [[1, -1], [-1, 1]], [1, 0], target=[1, 1],
                                 virtual_spring=[1, 0])
-    A, B, Q, x_f, scaled = cs.residual_model(plant)
+    _A, _B, Q, x_f, scaled = cs.residual_model(plant)
     assert not scaled
     np.testing.assert_allclose(x_f, [1, 1, 0, 0])
     y, v = np.array([0.2, 0.5]), np.array([0.3, -0.1])
@@ -158,7 +158,7 @@ def test_transfer_function_plants():
     plant = cs.UncertainPlant(
         lambda wn: ct.tf([wn ** 2], [1, 0.2 * wn, wn ** 2]),
         {"wn": (0.8, 1.2)})
-    A, B, Q, x_f, scaled = plant.residual_models(plant.grid(3))
+    A, _B, _Q, _x_f, scaled = plant.residual_models(plant.grid(3))
     assert A.shape == (3, 2, 2) and scaled
     # Observability Gramian: A^T Q + Q A + C^T C = 0.
     sys = ct.ss(ct.tf([1.0], [1, 0.2, 1.0]))

@@ -4,14 +4,13 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import control as ct  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
-import control as ct  # noqa: E402
 import control_shapers as cs  # noqa: E402
-
 
 WN = 2 * np.pi * 0.7
 ZETA = 0.05

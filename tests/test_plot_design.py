@@ -1,10 +1,10 @@
 """residual_plot and profile_plot: the returned objects, not images."""
 
+import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-import control as ct
 import control_shapers as cs
 from control_shapers import paper
 

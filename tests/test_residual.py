@@ -1,16 +1,16 @@
 """The closed-form engine against matrix exponentials, simulation and
 finite differences."""
 
+import control as ct
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from reference import expm_state, fd_gradient
 
-import control as ct
 import control_shapers as cs
 from control_shapers import paper
 from control_shapers.engine import IntegrationEngine, ResidualEngine
-from reference import expm_state, fd_gradient
 
 
 def chain(num_masses=10, k=1.0, c=0.02):
@@ -112,7 +112,7 @@ def test_gradients_match_finite_differences(make, t_final):
 def test_residual_energy_gradient_of_F():
     plant = paper.spring_mass_dashpot()
     shaper = cs.Shaper([0.3, 0.5, 0.2], [0.0, 3.0, 6.2])
-    F, dFa, dFt = cs.residual_energy_gradient(plant, shaper, plant.grid(5))
+    _F, dFa, dFt = cs.residual_energy_gradient(plant, shaper, plant.grid(5))
     h = 1e-6
     for i in range(3):
         up = cs.Shaper(shaper.amplitudes + h * np.eye(3)[i], shaper.times)

@@ -10,16 +10,15 @@ use hypothesis with the deterministic profile of ``tests/conftest.py``.
 import math
 import warnings
 
+import control as ct
 import numpy as np
 import pytest
 import scipy.linalg
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-import control as ct
 import control_shapers as cs
 from control_shapers import Shaper
-
 
 # -- strategies ----------------------------------------------------------------
 

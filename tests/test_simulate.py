@@ -7,10 +7,10 @@ python-control is called positionally so that the tests run on 0.10.1 too.
 
 import warnings
 
+import control as ct
 import numpy as np
 import pytest
 
-import control as ct
 import control_shapers as cs
 from control_shapers.exceptions import RoundingWarning
 

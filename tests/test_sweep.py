@@ -37,10 +37,12 @@ def test_sweep_designs_each_point(serial):
     for length, shaper in zip(LENGTHS, serial):
         plant = crane(length)
         worst = cs.worst_case(
-            plant, lambda p: cs.residual_energy(plant, shaper, p))[0]
+            plant, lambda p, plant=plant, shaper=shaper: cs.residual_energy(
+                plant, shaper, p))[0]
         zvd = cs.ZVD(np.sqrt(9.81 / length))
         worst_zvd = cs.worst_case(
-            plant, lambda p: cs.residual_energy(plant, zvd, p))[0]
+            plant, lambda p, plant=plant, zvd=zvd: cs.residual_energy(
+                plant, zvd, p))[0]
         assert worst < worst_zvd
 
 
