@@ -1,81 +1,89 @@
 """control_shapers: input shapers and minimax robust command shaping.
 
-An extension of python-control (``import control as ct``) with
+An extension of python-control (``import control as ct``) following T.
+Singh, "Minimax Design of Robust Controllers for Flexible Systems":
 
-* :class:`Shaper`, the impulse sequence (time-delay filter)
-  ``sum_i A_i exp(-s T_i)``, and the classic shaper families (ZV, ZVD,
-  ZVDD, MZV, the EI family, Singh-Vadali time-delay filters) and
-  :func:`from_plant`, which designs one for a mode of a plant,
-* validation of shaped commands with ``ct.forced_response``,
-* plotting helpers that return ``ct.ControlPlot`` objects.
+* **Shapers** (:mod:`~control_shapers.shaper`): :class:`Shaper`, the impulse
+  sequence (time-delay filter) ``sum_i A_i exp(-s T_i)``, its frequency
+  response, FIR transfer function, digitization and residual vibration.
+* **Shaper families** (:mod:`~control_shapers.families`): ZV, ZVD, ZVDD,
+  ZVDDD, ZVDn, MZV, Singh-Vadali :class:`TimeDelayFilter` (Eqs. 1-5), the EI
+  family, unity-magnitude UMZV/UMZVD, specified insensitivity :class:`SI`,
+  multi-mode filters (Eqs. 6-7), and :func:`from_plant` /
+  :func:`from_poles`, which design one for the modes of a plant.
+* **Plants** (:mod:`~control_shapers.plant`): :class:`MechanicalSystem`
+  (``M y'' + C y' + K y = D u`` with its energy) and :class:`UncertainPlant`
+  (a box of uncertain parameters, optionally :class:`Gaussian`-weighted).
+* **Residual engine** (:mod:`~control_shapers.engine`,
+  :mod:`~control_shapers.residual`, :mod:`~control_shapers.response`): the
+  closed-form (Van Loan) terminal state and residual energy of Sec. V with
+  analytic gradients, batched over parameter samples
+  (:class:`ResidualEngine`; :class:`IntegrationEngine` integrates instead),
+  and :func:`residual_response` over the uncertain box.
+* **Minimax design** (:mod:`~control_shapers.minimax`): robust time-delay
+  filters minimizing the worst-case residual energy (Sec. VI.A,
+  :func:`minimax_design`, :func:`worst_case`, :func:`worst_residual`).
+* **Bang-bang design** (:mod:`~control_shapers.profile`,
+  :mod:`~control_shapers.bangbang`): the :class:`BangBang` profile and
+  time-optimal, robust time-optimal and minimax switch times (Sec. VI.B,
+  :func:`bangbang_design`).
+* **Simulation** (:mod:`~control_shapers.simulate`): exact validation with
+  ``ct.forced_response`` (:func:`shaped_response`,
+  :func:`bangbang_response`, :func:`measured_residual_vibration`).
+* **Plots** (:mod:`~control_shapers.plot`): ``*_plot`` functions returning
+  ``ct.ControlPlot`` objects.
+* **Analysis and Monte Carlo** (:mod:`~control_shapers.analysis`):
+  :func:`monte_carlo` residual statistics over the parameter distribution,
+  :func:`digitize_residuals`.
+* **Sweeps** (:mod:`~control_shapers.sweep`): :func:`design_sweep` and
+  :func:`map_chunks` on any ``concurrent.futures`` executor (Dask too).
+* **Defaults and warnings** (:mod:`~control_shapers.config`,
+  :mod:`~control_shapers.exceptions`).
 
 Frequencies are undamped natural frequencies in rad/s unless a function
-says otherwise (``Hz=True`` selects hertz where offered).
+says otherwise (``Hz=True`` selects hertz where offered).  The package's
+``__all__`` is the union of its modules' ``__all__`` lists.
 """
 
 __version__ = "0.1.0"
 
-from .analysis import MonteCarloResult, digitize_residuals, monte_carlo
-from .bangbang import BangBangResult, bangbang_design, bangbang_parameterization
-from .config import reset_defaults
-from .engine import IntegrationEngine, ResidualEngine, terminal_state
-from .exceptions import ConvergenceWarning, RoundingWarning, ShaperWarning
-from .families import (
-                       EI,
-                       MZV,
-                       SI,
-                       UMZV,
-                       UMZVD,
-                       ZV,
-                       ZVD,
-                       ZVDD,
-                       ZVDDD,
-                       MultiModeFilter,
-                       ThreeHumpEI,
-                       TimeDelayFilter,
-                       TwoHumpEI,
-                       ZVDn,
-                       from_plant,
-                       from_poles,
+from . import (
+    analysis,
+    bangbang,
+    config,
+    engine,
+    exceptions,
+    families,
+    minimax,
+    plant,
+    plot,
+    profile,
+    residual,
+    response,
+    shaper,
+    simulate,
+    sweep,
 )
-from .minimax import (
-                       MinimaxResult,
-                       StepParameterization,
-                       minimax_design,
-                       worst_case,
-                       worst_residual,
-)
-from .plant import Gaussian, MechanicalSystem, UncertainPlant, residual_model
-from .plot import (
-                       impulse_plot,
-                       monte_carlo_plot,
-                       profile_plot,
-                       residual_plot,
-                       residual_vibration_plot,
-                       response_plot,
-)
-from .profile import BangBang
-from .residual import mode_residual_vibration, residual_energy, residual_energy_gradient
-from .response import ResidualResponse, residual_response
-from .shaper import Shaper
-from .simulate import bangbang_response, measured_residual_vibration, shaped_response
-from .sweep import design_sweep, map_chunks
+from .analysis import *
+from .bangbang import *
+from .config import *
+from .engine import *
+from .exceptions import *
+from .families import *
+from .minimax import *
+from .plant import *
+from .plot import *
+from .profile import *
+from .residual import *
+from .response import *
+from .shaper import *
+from .simulate import *
+from .sweep import *
 
+# One source of truth: each module's __all__ is its public API.
 __all__ = [
-    "reset_defaults", "ShaperWarning", "RoundingWarning",
-    "ConvergenceWarning", "Shaper", "MechanicalSystem", "UncertainPlant",
-    "Gaussian", "residual_model", "ResidualEngine", "IntegrationEngine",
-    "terminal_state", "residual_energy", "residual_energy_gradient",
-    "mode_residual_vibration", "residual_response", "ResidualResponse",
-    "shaped_response", "measured_residual_vibration", "impulse_plot",
-    "residual_vibration_plot", "response_plot", "residual_plot",
-    "profile_plot", "ZV", "ZVD", "ZVDD", "ZVDDD", "ZVDn", "MZV",
-    "TimeDelayFilter", "EI", "TwoHumpEI", "ThreeHumpEI", "from_plant",
-    "minimax_design", "MinimaxResult", "StepParameterization", "worst_case",
-    "worst_residual",
-    "BangBang", "BangBangResult", "bangbang_design",
-    "bangbang_parameterization", "bangbang_response", "design_sweep",
-    "map_chunks", "SI", "UMZV", "UMZVD", "from_poles", "MultiModeFilter",
-    "monte_carlo", "MonteCarloResult", "digitize_residuals",
-    "monte_carlo_plot"
+    *config.__all__, *exceptions.__all__, *shaper.__all__, *families.__all__,
+    *plant.__all__, *engine.__all__, *residual.__all__, *response.__all__,
+    *minimax.__all__, *profile.__all__, *bangbang.__all__, *simulate.__all__,
+    *plot.__all__, *analysis.__all__, *sweep.__all__,
 ]

@@ -39,12 +39,12 @@ from .exceptions import ConvergenceWarning
 from .minimax import (
     MinimaxResult,
     StepParameterization,
+    _design_report,
+    _energy_root,
     _independent_rows,
+    _parameter_grid,
+    _solve_minimax,
     _weights_for,
-    design_report,
-    energy_root,
-    parameter_grid,
-    solve_minimax,
 )
 from .plant import UncertainPlant
 from .profile import BangBang, _alternating
@@ -212,7 +212,7 @@ class _Equations:
         self.param = param
         self.engine = ResidualEngine(plant, points)
         nominal = ResidualEngine(plant, None)
-        self.chol = energy_root(nominal.Q[0])
+        self.chol = _energy_root(nominal.Q[0])
         self.rows = None
         self._key = None
 
@@ -511,7 +511,7 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     max_refinements = _validate.count(max_refinements, "max_refinements",
                                       minimum=0)
     weights = _weights_for(plant, weighting)
-    grid_params = parameter_grid(plant, grid)
+    grid_params = _parameter_grid(plant, grid)
     if max_duration is not None:
         max_duration = _validate.positive(max_duration, "max_duration")
     m = (k + 1) // 2 if antisymmetric else k + 1
@@ -562,7 +562,7 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
             nit, nfev = nit + int(res.nit), nfev + int(res.nfev)
             njev += int(res.get("njev", 0))
             success, message = bool(res.success), str(res.message)
-        info = design_report(param, plant, x, grid_params, weights, refine)
+        info = _design_report(param, plant, x, grid_params, weights, refine)
         info.pop("worst_point")
         info.update(refinements=0)
     else:
@@ -581,7 +581,7 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
         if zero_at_nominal and initial is not None:
             x0, _, n_ls = _project(equations, param, x0)
             nfev += n_ls
-        x, info = solve_minimax(param, plant, x0, grid_params, weights,
+        x, info = _solve_minimax(param, plant, x0, grid_params, weights,
                                 engine_cls=ResidualEngine,
                                 zero_at_nominal=zero_at_nominal, tol=tol,
                                 maxiter=maxiter, method="SLSQP",

@@ -40,9 +40,13 @@ def reset_defaults():
     ct.config.defaults.update(_shapers_defaults)
 
 
-def get(key, value=None):
+def _get(key, value=None):
     """`value` if given, else the default ``shapers.<key>``."""
     return ct.config.defaults["shapers." + key] if value is None else value
 
+
+# families.py still reads defaults through ``config.get``; the families/
+# split replaces those calls (remove this alias after its merge).
+get = _get
 
 reset_defaults()

@@ -36,8 +36,7 @@ from .plant import UncertainPlant
 from .shaper import Shaper
 
 __all__ = ["minimax_design", "MinimaxResult", "StepParameterization",
-           "worst_case", "solve_minimax", "parameter_grid", "worst_residual",
-           "design_report"]
+           "worst_case", "worst_residual"]
 
 
 class MinimaxResult(OptimizeResult):
@@ -176,7 +175,7 @@ def _default_initial(plant, k):
         f"time-delay filter x{k - 1}")
 
 
-def energy_root(Q):
+def _energy_root(Q):
     """``L^T`` with ``Q = L L^T`` for a symmetric positive semidefinite
     weight: terminal-state equations ``L^T e = 0`` have the scale of the
     energy (a symmetric square root, so a singular Q works too)."""
@@ -238,7 +237,7 @@ def worst_case(plant, cost, *, num=None):
     """
     d = plant.nparams
     if num is None:
-        total = config.get("check_grid")
+        total = config._get("check_grid")
         num = max(11, int(round(total ** (1.0 / d)))) if d > 1 else total
     fine = plant.grid(num)
     values = cost(fine)
@@ -267,7 +266,7 @@ def worst_case(plant, cost, *, num=None):
     return best_val, best_p
 
 
-def parameter_grid(plant, grid):
+def _parameter_grid(plant, grid):
     """The (N, nparams) design points that a `grid` argument means.
 
     None, an integer, or one integer per parameter: a uniform (tensor)
@@ -404,7 +403,7 @@ def _solve(param, plant, grid_params, weights, x0, *, engine_cls,
         zero_engine = ResidualEngine(plant, None)
         # Equations in energy coordinates, L^T e = 0 with Q = L L^T, so
         # that every row has the scale of the energy.
-        root = energy_root(zero_engine.Q[0])
+        root = _energy_root(zero_engine.Q[0])
         _, de = param.error(zero_engine, x0)
         rows = _independent_rows(root @ de[0])
     problem = _Problem(param, engine, w2, scale, zero_engine, rows, root)
@@ -563,14 +562,14 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         if initial.times[0] != 0:
             raise ValueError("initial must start at time 0")
     if max_duration is None:
-        max_duration = config.get("duration_factor") * initial.duration
+        max_duration = config._get("duration_factor") * initial.duration
     else:
         max_duration = _validate.positive(max_duration, "max_duration")
         if max_duration < initial.duration:
             raise ValueError(f"max_duration={max_duration} is shorter than "
                              f"the initial guess ({initial.duration:.6g} s)")
 
-    grid_params = parameter_grid(plant, grid)
+    grid_params = _parameter_grid(plant, grid)
 
     scale = initial.duration
     param = _time_delay_parameterization(k, scale, max_duration, positive)
@@ -579,7 +578,7 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     if positive:
         x[:k] = np.maximum(x[:k], 0.0)
 
-    x, info = solve_minimax(param, plant, x, grid_params, weights,
+    x, info = _solve_minimax(param, plant, x, grid_params, weights,
                             engine_cls=engine_cls,
                             zero_at_nominal=zero_at_nominal, tol=tol,
                             maxiter=maxiter, method=method, refine=refine,
@@ -593,7 +592,7 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
                          initial=initial, **info)
 
 
-def solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
+def _solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
                   zero_at_nominal, tol, maxiter, method, refine,
                   max_refinements):
     """The minimax solve with worst-case refinement, for any
@@ -627,7 +626,7 @@ def solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
         nit += int(res.get("nit", 0))
         nfev += problem.nfev
         njev += problem.njev
-        report = design_report(param, plant, x, grid_params, weights,
+        report = _design_report(param, plant, x, grid_params, weights,
                                refine)
         if not refine:
             break
@@ -650,7 +649,7 @@ def solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
     return x, info
 
 
-def weighted_residual(param, plant, weights, x):
+def _weighted_residual(param, plant, weights, x):
     """``cost(params)``: the weighted residual energy ``w(p) F(p)`` of the
     design variables `x` at (N, nparams) parameter samples."""
     def cost(params):
@@ -660,7 +659,7 @@ def weighted_residual(param, plant, weights, x):
     return cost
 
 
-def design_report(param, plant, x, grid_params, weights, refine):
+def _design_report(param, plant, x, grid_params, weights, refine):
     """The reported costs of a design: on the grid, at the nominal point,
     and the worst case (over the whole box with `refine`, else the grid).
 
@@ -670,7 +669,7 @@ def design_report(param, plant, x, grid_params, weights, refine):
         ``max_cost``, ``worst_parameters`` (dict), ``worst_point``
         (array), ``grid``, ``costs`` and ``nominal_cost``.
     """
-    cost = weighted_residual(param, plant, weights, x)
+    cost = _weighted_residual(param, plant, weights, x)
     costs = cost(grid_params)
     if refine:
         worst, where = worst_case(plant, cost)

@@ -592,7 +592,7 @@ class UncertainPlant:
             parameters give the tensor grid.  One point holds that
             parameter at its nominal value.
         """
-        num = config.get("grid", num)
+        num = config._get("grid", num)
         nums = [num] * self.nparams if isinstance(num, numbers.Integral) \
             else list(num)
         if len(nums) != self.nparams:

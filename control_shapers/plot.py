@@ -31,7 +31,7 @@ from .shaper import Shaper
 from .simulate import _channel
 
 __all__ = ["impulse_plot", "residual_vibration_plot", "response_plot",
-           "residual_plot", "profile_plot"]
+           "residual_plot", "profile_plot", "monte_carlo_plot"]
 
 _OMEGA_LIMITS = (0.25, 2.0)     # default frequency range, times wn
 _OMEGA_NUM = 500                # default number of frequencies

@@ -707,7 +707,7 @@ class Shaper:
         """
         wn = _validate.natural_frequency(wn, Hz)
         zeta = _validate.damping_ratio(zeta)
-        vtol = _validate.tolerance(config.get("vtol", vtol))
+        vtol = _validate.tolerance(config._get("vtol", vtol))
         limit = vtol * (1 + _VTOL_SLACK)
 
         def excess(w):

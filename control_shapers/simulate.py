@@ -96,7 +96,7 @@ def _modes(sys):
 def _default_timepts(sys, shaper):
     """Default uniform grid; returns (timepts, on_grid)."""
     wn, sigma = _modes(sys)
-    samples = config.get("samples_per_period")
+    samples = config._get("samples_per_period")
     discrete = sys.isdtime(strict=True)
     if wn.size:
         dt0 = 2 * np.pi / wn.max() / samples

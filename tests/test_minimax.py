@@ -8,7 +8,7 @@ import pytest
 
 import control_shapers as cs
 from control_shapers import paper
-from control_shapers.minimax import _independent_rows, parameter_grid
+from control_shapers.minimax import _independent_rows, _parameter_grid
 
 
 @pytest.fixture(scope="module")
@@ -252,9 +252,9 @@ def test_multimode_default_initial_cancels_every_mode():
 
 
 def test_grid_argument_forms(plant):
-    np.testing.assert_allclose(parameter_grid(plant, [5]), plant.grid(5))
-    np.testing.assert_allclose(parameter_grid(plant, 3), plant.grid(3))
-    np.testing.assert_allclose(parameter_grid(plant, [0.7, 1.0, 1.3]),
+    np.testing.assert_allclose(_parameter_grid(plant, [5]), plant.grid(5))
+    np.testing.assert_allclose(_parameter_grid(plant, 3), plant.grid(3))
+    np.testing.assert_allclose(_parameter_grid(plant, [0.7, 1.0, 1.3]),
                                [[0.7], [1.0], [1.3]])
     with pytest.raises(ValueError, match="inside the bounds"):
         cs.minimax_design(plant, grid=[41.0], refine=False)
