@@ -12,6 +12,7 @@ with :func:`~control_shapers.monte_carlo_plot`.
 :meth:`Shaper.digitize <control_shapers.Shaper.digitize>` leaves.
 """
 
+import concurrent.futures
 import time
 import warnings
 
@@ -21,6 +22,7 @@ from . import _validate
 from .engine import ResidualEngine
 from .plant import UncertainPlant
 from .shaper import Shaper
+from .sweep import map_chunks
 
 __all__ = ["monte_carlo", "MonteCarloResult", "digitize_residuals"]
 
@@ -121,7 +123,7 @@ class MonteCarloResult:
         return monte_carlo_plot(self, *args, **kwargs)
 
 
-def _chunk_costs(plant, shapers, params):
+def _chunk_costs(params, plant, shapers):
     """Residual energy (nshapers, len(params)) on one chunk of samples."""
     # A chunk is used once: do not keep its models in the plant's cache.
     engine = ResidualEngine(plant, params, cache=False)
@@ -129,13 +131,13 @@ def _chunk_costs(plant, shapers, params):
         engine.energy(s.amplitudes, s.times), 0.0)) for s in shapers])
 
 
-def monte_carlo(plant, shapers, n=10000, *, method="sobol", seed=None,
+def monte_carlo(plant, shapers, num=10000, *, method="sobol", seed=None,
                 percentiles=(50, 90, 95, 99, 100), chunk_size=20000,
-                executor=None, **kwargs):
+                executor=None, n=None):
     """Monte Carlo distribution of the residual energy over uncertain
     parameters.
 
-    Draws `n` samples of the plant's uncertain parameters and evaluates
+    Draws `num` samples of the plant's uncertain parameters and evaluates
     the residual energy ``F`` (Eqs. 15-16, at each shaper's last impulse)
     of a step through every shaper at every sample, in closed form.
 
@@ -146,7 +148,7 @@ def monte_carlo(plant, shapers, n=10000, *, method="sobol", seed=None,
         of systems at once and is much faster.
     shapers : Shaper or list of Shaper
         The shapers (time-delay filters) to compare.
-    n : int, optional
+    num : int, optional
         Number of samples, default 10000.
     method : {'sobol', 'halton', 'random', 'gaussian'}, optional
         Uniform samples over the box (scrambled Sobol or Halton
@@ -164,20 +166,26 @@ def monte_carlo(plant, shapers, n=10000, *, method="sobol", seed=None,
     executor : concurrent.futures.Executor, optional
         Evaluate the chunks with ``executor.submit`` (e.g. a
         ``ThreadPoolExecutor``); the numbers are the same as serially.
+    n : int, optional
+        Deprecated name of `num`.
+
+        .. deprecated:: 0.2
+            Use `num` (python-control's name for a number of points);
+            `n` warns and is removed in the next release.
 
     Returns
     -------
     MonteCarloResult
-        With ``samples``, ``costs`` (nshapers, n), ``table`` of
+        With ``samples``, ``costs`` (nshapers, num), ``table`` of
         percentiles, ``mean`` and ``plot()``.
 
     Raises
     ------
     TypeError
         If `plant` is not an UncertainPlant, `shapers` are not shapers,
-        `executor` has no ``submit``, or a keyword is unknown.
+        or `executor` is not a ``concurrent.futures.Executor``.
     ValueError
-        For a bad `n`, `method`, `percentiles` or `chunk_size`.
+        For a bad `num`, `method`, `percentiles` or `chunk_size`.
 
     Examples
     --------
@@ -186,13 +194,16 @@ def monte_carlo(plant, shapers, n=10000, *, method="sobol", seed=None,
     ...     lambda k: cs.MechanicalSystem(1.0, 0.2, k, k), {'k': (0.7, 1.3)},
     ...     nominal={'k': 1.0}, vectorized=True)
     >>> mc = cs.monte_carlo(plant, [cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)],
-    ...                     n=1024, seed=0)
+    ...                     num=1024, seed=0)
     >>> mc.costs.shape
     (2, 1024)
     >>> bool(mc.percentile(95, 'ZVD') < mc.percentile(95, 'ZV'))
     True
     """
-    _validate.check_kwargs(kwargs)
+    if n is not None:
+        warnings.warn("monte_carlo(n=) is deprecated; use num=",
+                      DeprecationWarning, stacklevel=2)
+        num = n
     if not isinstance(plant, UncertainPlant):
         raise TypeError("plant must be a control_shapers.UncertainPlant, got "
                         f"{type(plant).__name__}")
@@ -204,30 +215,28 @@ def monte_carlo(plant, shapers, n=10000, *, method="sobol", seed=None,
         if not isinstance(s, Shaper):
             raise TypeError("shapers must be control_shapers.Shaper objects, "
                             f"got {type(s).__name__}")
-    n = _validate.count(n, "n", minimum=1)
+    num = _validate.count(num, "num", minimum=1)
     if method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
     chunk_size = _validate.count(chunk_size, "chunk_size", minimum=1)
     levels = np.asarray(percentiles, dtype=float).reshape(-1)
     if levels.size == 0 or not np.all((levels >= 0) & (levels <= 100)):
         raise ValueError("percentiles must be values in [0, 100]")
-    if executor is not None and not callable(getattr(executor, "submit",
-                                                     None)):
-        raise TypeError("executor must be a concurrent.futures.Executor")
+    if executor is not None and not isinstance(
+            executor, concurrent.futures.Executor):
+        raise TypeError("executor must be a concurrent.futures.Executor, got "
+                        f"{type(executor).__name__}")
 
     start = time.perf_counter()
     with warnings.catch_warnings():
         # Sobol points of any n are valid samples; only their balance
         # properties need a power of 2.
         warnings.filterwarnings("ignore", message=".*balance properties")
-        samples = plant.samples(n, method=method, seed=seed)
-    chunks = [samples[i:i + chunk_size] for i in range(0, n, chunk_size)]
-    if executor is None:
-        parts = [_chunk_costs(plant, shaper_list, c) for c in chunks]
-    else:
-        futures = [executor.submit(_chunk_costs, plant, shaper_list, c)
-                   for c in chunks]
-        parts = [f.result() for f in futures]
+        samples = plant.samples(num, method=method, seed=seed)
+    chunks = [samples[i:i + chunk_size] for i in range(0, num, chunk_size)]
+    # The chunk-and-submit path of every large study (sweep.map_chunks).
+    parts = map_chunks(_chunk_costs, chunks, executor=executor, plant=plant,
+                       shapers=shaper_list)
     costs = np.concatenate(parts, axis=1)
     elapsed = time.perf_counter() - start
     labels = [s.name or f"shaper[{i}]" for i, s in enumerate(shaper_list)]

@@ -338,7 +338,7 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
                     robust_order=0,
                     u_max=1.0, grid=None, initial=None, max_duration=None,
                     weighting=None, refine=True, tol=1e-10, maxiter=500,
-                    max_refinements=10, **kwargs):
+                    max_refinements=10):
     """Time-optimal, robust time-optimal or minimax bang-bang profile.
 
     Designs the switch times of a bang-bang command ``|u| = u_max`` with
@@ -478,7 +478,6 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     >>> round(result.profile.t_final, 4)
     4.2179
     """
-    _validate.check_kwargs(kwargs)
     if not isinstance(plant, UncertainPlant):
         raise TypeError("plant must be a control_shapers.UncertainPlant")
     if target is not None:

@@ -435,11 +435,25 @@ def _solve(param, plant, grid_params, weights, x0, *, engine_cls,
     return res, problem
 
 
+def _deprecated_method(method):
+    """The optimizer of a deprecated ``method=`` argument: always SLSQP."""
+    if method is None:
+        return "SLSQP"
+    if method != "SLSQP":
+        # trust-constr was tried: its barrier method stalls far from the
+        # optimum of this epigraph problem (thousands of iterations).
+        raise ValueError(f"method must be 'SLSQP' (the only optimizer), got "
+                         f"{method!r}")
+    warnings.warn("minimax_design(method=) is deprecated: SLSQP is the only "
+                  "optimizer; drop the argument", DeprecationWarning,
+                  stacklevel=3)
+    return method
+
+
 def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
                    zero_at_nominal=False, positive=False, max_duration=None,
                    weighting=None, engine="closed_form", refine=True,
-                   method="SLSQP", tol=1e-8, maxiter=500, max_refinements=10,
-                   **kwargs):
+                   tol=1e-8, maxiter=500, max_refinements=10, method=None):
     """Minimax robust time-delay filter for an uncertain plant.
 
     Finds the amplitudes and times of ``A_0 + sum_i A_i exp(-s T_i)`` that
@@ -488,15 +502,19 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     refine : bool
         Check the worst case on a fine evaluation of the box and re-solve
         with any missed worst point added to the grid (default True).
-    method : {'SLSQP'}
-        The ``scipy.optimize.minimize`` method.  Only SLSQP is offered:
-        trust-constr's barrier method stalls on this epigraph problem.
     tol : float
         Optimizer tolerance (SLSQP ``ftol`` on the scaled objective).
     maxiter : int
         Maximum optimizer iterations per solve.
     max_refinements : int
         Maximum number of grid enlargements.
+    method : {'SLSQP'}, optional
+        Deprecated (SLSQP is the only optimizer: trust-constr's barrier
+        method stalls on this epigraph problem).
+
+        .. deprecated:: 0.2
+            Passing ``method='SLSQP'`` warns; any other value raises
+            ``ValueError``.  The argument is removed in the next release.
 
     Returns
     -------
@@ -523,16 +541,12 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     >>> bool(result.max_cost < 0.02)
     True
     """
-    _validate.check_kwargs(kwargs)
+    method = _deprecated_method(method)
     if not isinstance(plant, UncertainPlant):
         raise TypeError("plant must be a control_shapers.UncertainPlant")
     if engine not in ("closed_form", "simulation"):
         raise ValueError(f"engine must be 'closed_form' or 'simulation', got "
                          f"{engine!r}")
-    if method != "SLSQP":
-        # trust-constr was tried: its barrier method stalls far from the
-        # optimum of this epigraph problem (thousands of iterations).
-        raise ValueError(f"method must be 'SLSQP', got {method!r}")
     engine_cls = ResidualEngine if engine == "closed_form" else \
         IntegrationEngine
     weights = _weights_for(plant, weighting)

@@ -733,7 +733,7 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
     >>> plant = cs.UncertainPlant(
     ...     lambda k: cs.MechanicalSystem(1.0, 0.2, k, k), {'k': (0.7, 1.3)},
     ...     vectorized=True)
-    >>> mc = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), n=256, seed=1)
+    >>> mc = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), num=256, seed=1)
     >>> cplt = cs.monte_carlo_plot(mc)
     >>> cplt.axes[0, 0].get_ylabel()
     'Cumulative probability'

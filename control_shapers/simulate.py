@@ -180,7 +180,7 @@ def _command(inputs, ninputs, ntimes, transpose, given_timepts):
 # -- public API --------------------------------------------------------------
 def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
                     initial_state=0, return_x=None, squeeze=None,
-                    transpose=False, **kwargs):
+                    transpose=False):
     """Simulate a plant driven by a shaped command.
 
     The command `inputs` (a step by default) is shaped by discrete
@@ -299,7 +299,6 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
     >>> bool(np.all(np.abs(resp.outputs[resp.time > zv.duration] - 1) < 1e-9))
     True
     """
-    _validate.check_kwargs(kwargs)
     if not isinstance(shaper, Shaper):
         raise TypeError(
             f"shaper must be a Shaper, got {type(shaper).__name__}")

@@ -17,10 +17,10 @@ plant = cs.UncertainPlant(
 minimax = cs.minimax_design(plant, weighting="uniform").shaper
 shapers = [cs.ZVD(1.0, 0.1), cs.EI(1.0, 0.1), minimax]
 
-uniform = cs.monte_carlo(plant, shapers, n=4096, seed=0)
+uniform = cs.monte_carlo(plant, shapers, num=4096, seed=0)
 print("uniform over the box:")
 print(uniform)
-gaussian = cs.monte_carlo(plant, shapers, n=4096, method="gaussian", seed=0)
+gaussian = cs.monte_carlo(plant, shapers, num=4096, method="gaussian", seed=0)
 print("Gaussian:")
 print(gaussian)
 

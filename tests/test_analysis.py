@@ -21,7 +21,7 @@ def plant():
 
 def test_costs_match_closed_form(plant):
     shapers = [cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)]
-    mc = cs.monte_carlo(plant, shapers, n=500, seed=3, method="random")
+    mc = cs.monte_carlo(plant, shapers, num=500, seed=3, method="random")
     assert mc.costs.shape == (2, 500) and mc.samples.shape == (500, 1)
     for row, shaper in zip(mc.costs, shapers):
         np.testing.assert_allclose(
@@ -37,10 +37,10 @@ def test_costs_match_closed_form(plant):
 
 def test_chunks_and_executor_give_same_numbers(plant):
     shapers = [cs.ZV(1.0, 0.1), cs.EI(1.0, 0.1)]
-    serial = cs.monte_carlo(plant, shapers, n=1000, seed=1)
-    chunked = cs.monte_carlo(plant, shapers, n=1000, seed=1, chunk_size=128)
+    serial = cs.monte_carlo(plant, shapers, num=1000, seed=1)
+    chunked = cs.monte_carlo(plant, shapers, num=1000, seed=1, chunk_size=128)
     with ThreadPoolExecutor(4) as pool:
-        threaded = cs.monte_carlo(plant, shapers, n=1000, seed=1,
+        threaded = cs.monte_carlo(plant, shapers, num=1000, seed=1,
                                   chunk_size=128, executor=pool)
     np.testing.assert_allclose(chunked.costs, serial.costs, rtol=1e-12,
                                atol=1e-16)
@@ -49,13 +49,13 @@ def test_chunks_and_executor_give_same_numbers(plant):
 
 
 def test_seed_reproducible_and_sobol_converges(plant):
-    a = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), n=256, seed=5)
-    b = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), n=256, seed=5)
+    a = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), num=256, seed=5)
+    b = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), num=256, seed=5)
     np.testing.assert_array_equal(a.costs, b.costs)
     # The mean over a uniform box approaches the integral.
     grid = np.linspace(0.7, 1.3, 20001)
     exact = cs.residual_energy(plant, cs.ZV(1.0, 0.1), grid).mean()
-    big = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), n=4096, seed=0)
+    big = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), num=4096, seed=0)
     np.testing.assert_allclose(big.mean[0], exact, rtol=2e-3)
 
 
@@ -63,23 +63,23 @@ def test_gaussian_sampling():
     plant = cs.UncertainPlant(build, {"k": (0.7, 1.3)}, nominal={"k": 1.0},
                               distribution=cs.Gaussian(0.01),
                               vectorized=True)
-    mc = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), n=4000, method="gaussian",
+    mc = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), num=4000, method="gaussian",
                         seed=2)
     # Gamma = 0.01 is a normal distribution with variance 0.005.
     np.testing.assert_allclose(mc.samples.std(), np.sqrt(0.005), rtol=0.05)
-    uniform = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), n=4000, seed=2)
+    uniform = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), num=4000, seed=2)
     assert mc.percentile(50) < uniform.percentile(50)
 
 
 def test_non_vectorized_plant():
     plant = cs.UncertainPlant(build, {"k": (0.7, 1.3)})
-    mc = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), n=64, seed=0)
+    mc = cs.monte_carlo(plant, cs.ZV(1.0, 0.1), num=64, seed=0)
     assert mc.costs.shape == (1, 64)
 
 
 @pytest.mark.parametrize("kind", ["ecdf", "hist"])
 def test_plot(plant, kind):
-    mc = cs.monte_carlo(plant, [cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)], n=256,
+    mc = cs.monte_carlo(plant, [cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)], num=256,
                         seed=0)
     cplt = mc.plot(kind=kind)
     assert isinstance(cplt, ct.ControlPlot)
@@ -103,15 +103,15 @@ def test_errors(plant):
         cs.monte_carlo(plant, cs.ZV(1.0), method="lhs")
     with pytest.raises(ValueError, match="percentiles must be"):
         cs.monte_carlo(plant, cs.ZV(1.0), percentiles=(50, 101))
-    with pytest.raises(ValueError, match="n must be >= 1"):
-        cs.monte_carlo(plant, cs.ZV(1.0), n=0)
-    with pytest.raises(TypeError, match="unrecognized keyword"):
+    with pytest.raises(ValueError, match="num must be >= 1"):
+        cs.monte_carlo(plant, cs.ZV(1.0), num=0)
+    with pytest.raises(TypeError, match="unexpected keyword"):
         cs.monte_carlo(plant, cs.ZV(1.0), samples=3)
     with pytest.raises(TypeError, match="executor must be"):
         cs.monte_carlo(plant, cs.ZV(1.0), executor=object())
     with pytest.raises(ValueError, match="needs a Gaussian"):
         cs.monte_carlo(plant, cs.ZV(1.0), method="gaussian")
-    mc = cs.monte_carlo(plant, cs.ZV(1.0), n=16)
+    mc = cs.monte_carlo(plant, cs.ZV(1.0), num=16)
     with pytest.raises(ValueError, match="kind must be"):
         mc.plot(kind="box")
     with pytest.raises(TypeError, match="result must be"):

@@ -425,7 +425,7 @@ def test_design_errors(plant):
         cs.bangbang_design(plant, 3, objective="fuel")
     with pytest.raises(ValueError, match="robust_order must be 0, 1 or 2"):
         cs.bangbang_design(plant, 3, objective="time", robust_order=3)
-    with pytest.raises(TypeError, match="unrecognized keyword"):
+    with pytest.raises(TypeError, match="unexpected keyword"):
         cs.bangbang_design(plant, 3, foo=1)
     with pytest.raises(TypeError, match="UncertainPlant"):
         cs.bangbang_design(plant.plant(), 3)

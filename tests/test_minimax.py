@@ -226,7 +226,7 @@ def test_errors(plant):
         cs.minimax_design(plant, max_duration=1.0)
     with pytest.raises(ValueError, match="num_impulses must be >= 2"):
         cs.minimax_design(plant, num_impulses=1)
-    with pytest.raises(TypeError, match="unrecognized keyword"):
+    with pytest.raises(TypeError, match="unexpected keyword"):
         cs.minimax_design(plant, gird=41)
     with pytest.raises(TypeError, match="initial must be"):
         cs.minimax_design(plant, initial=[1.0])

@@ -305,7 +305,7 @@ def test_errors():
         cs.shaped_response(plant, shaper, [0, 0.1, 0.3, 0.4])
     with pytest.raises(ValueError, match="method must be 'zoh' or"):
         cs.shaped_response(plant, shaper, method="foh")
-    with pytest.raises(TypeError, match="unrecognized keyword.*: bogus"):
+    with pytest.raises(TypeError, match="unexpected keyword.*bogus"):
         cs.shaped_response(plant, shaper, bogus=1)
     with pytest.raises(TypeError, match="shaper must be a Shaper"):
         cs.shaped_response(plant, [0.5, 0.5])
