@@ -128,7 +128,7 @@ def _chunk_costs(params, plant, shapers):
     # A chunk is used once: do not keep its models in the plant's cache.
     engine = ResidualEngine(plant, params, cache=False)
     return np.array([np.sqrt(np.maximum(
-        engine.energy(s.amplitudes, s.times), 0.0)) for s in shapers])
+        engine.energy_squared(s.amplitudes, s.times), 0.0)) for s in shapers])
 
 
 def monte_carlo(plant, shapers, num=10000, *, method="sobol", seed=None,

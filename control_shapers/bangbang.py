@@ -264,7 +264,7 @@ def _template(param, plant, m):
     base = np.arange(1, m + 1, dtype=float) / m      # ends at 1 (T_f or mid)
 
     def cost(log_t):
-        return float(param.energy(engine, base * np.exp(log_t))[0])
+        return float(param.energy_squared(engine, base * np.exp(log_t))[0])
 
     logs = np.log(2.0) * np.arange(-20, 21)
     vals = np.array([cost(v) for v in logs])

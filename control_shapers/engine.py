@@ -29,6 +29,8 @@ functions are in :mod:`control_shapers.residual`; this module computes
 numbers only and knows nothing of plots.
 """
 
+import warnings
+
 import control as ct
 import numpy as np
 import scipy.linalg
@@ -318,7 +320,7 @@ class ResidualEngine:
     >>> plant = cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0)
     >>> engine = cs.ResidualEngine(plant)
     >>> zv = cs.ZV(1.0, 0.1)
-    >>> float(engine.energy(zv.amplitudes, zv.times)[0]) < 1e-20
+    >>> float(engine.energy_squared(zv.amplitudes, zv.times)[0]) < 1e-20
     True
     """
 
@@ -505,7 +507,7 @@ class ResidualEngine:
         -------
         x : ndarray (N, n)
             Terminal states.
-        dx_damp, dx_dtimes : ndarray (N, n, k)
+        dx_damplitudes, dx_dtimes : ndarray (N, n, k)
             With `jacobian`: derivatives with respect to every amplitude
             and time; when `t_final` is None the last time's column
             includes the final-time term (Eq. 33).
@@ -515,12 +517,12 @@ class ResidualEngine:
         x = np.einsum("k,ski->si", amplitudes, gamma)
         if not jacobian:
             return x
-        dx_damp = np.swapaxes(gamma, 1, 2)
+        dx_damplitudes = np.swapaxes(gamma, 1, 2)
         dx_dtimes = -amplitudes[np.newaxis, np.newaxis, :] * np.swapaxes(
             expb, 1, 2)
         if tied:
             dx_dtimes[:, :, -1] += np.einsum("k,ski->si", amplitudes, expb)
-        return x, dx_damp, dx_dtimes
+        return x, dx_damplitudes, dx_dtimes
 
     def error(self, amplitudes, times, t_final=None, *, jacobian=False):
         """State error ``e = x(T_f) - x_f`` (same returns as :meth:`state`).
@@ -534,21 +536,36 @@ class ResidualEngine:
         e = x - level * self.target
         if not jacobian:
             return e
-        de_damp = out[1]
+        de_damplitudes = out[1]
         if self.scaled_target:
-            de_damp = de_damp - self.target[:, :, np.newaxis]
-        return e, de_damp, out[2]
+            de_damplitudes = de_damplitudes - self.target[:, :, np.newaxis]
+        return e, de_damplitudes, out[2]
 
-    def energy(self, amplitudes, times, t_final=None, *, gradient=False):
+    def energy_squared(self, amplitudes, times, t_final=None, *,
+                       gradient=False):
         """Squared residual energy ``F**2 = 1/2 e^T Q e`` at every sample.
+
+        The square of :meth:`residual_energy` (and of
+        :func:`~control_shapers.residual_energy`), which is smooth where
+        ``F = 0``: the objective the designers use.
+
+        Parameters
+        ----------
+        amplitudes, times : array_like
+            Step amplitudes and times (s), same length k.
+        t_final : float, optional
+            Final time (s); default ``times[-1]``.
+        gradient : bool
+            Also return the derivatives.
 
         Returns
         -------
         J : ndarray (N,)
-            ``F**2``.
-        dJ_damp, dJ_dtimes : ndarray (N, k)
+            ``F**2`` (units of the energy).
+        dJ_damplitudes, dJ_dtimes : ndarray (N, k)
             With `gradient`: derivatives with respect to the amplitudes
-            and the times (see :meth:`state` for the final-time term).
+            and the times (per second; see :meth:`state` for the
+            final-time term).
         """
         out = self.error(amplitudes, times, t_final, jacobian=gradient)
         e = out[0] if gradient else out
@@ -559,9 +576,50 @@ class ResidualEngine:
         return (J, np.einsum("si,sik->sk", Qe, out[1]),
                 np.einsum("si,sik->sk", Qe, out[2]))
 
+    def energy(self, amplitudes, times, t_final=None, *, gradient=False):
+        """Squared residual energy: deprecated name of :meth:`energy_squared`.
+
+        .. deprecated:: 0.2
+            ``energy`` returns ``F**2`` while
+            :func:`~control_shapers.residual_energy` returns ``F``; use
+            :meth:`energy_squared`.  Removed in the next release.
+
+        Parameters
+        ----------
+        amplitudes, times : array_like
+            Step amplitudes and times (s), same length k.
+        t_final : float, optional
+            Final time (s); default ``times[-1]``.
+        gradient : bool
+            Also return the derivatives.
+
+        Returns
+        -------
+        tuple or ndarray
+            As :meth:`energy_squared`.
+        """
+        warnings.warn("ResidualEngine.energy is deprecated (it returns F**2); "
+                      "use energy_squared", DeprecationWarning, stacklevel=2)
+        return self.energy_squared(amplitudes, times, t_final,
+                                   gradient=gradient)
+
     def residual_energy(self, amplitudes, times, t_final=None):
-        """Residual energy ``F = sqrt(1/2 e^T Q e)`` at every sample (N,)."""
-        return np.sqrt(np.maximum(self.energy(amplitudes, times, t_final), 0))
+        """Residual energy ``F = sqrt(1/2 e^T Q e)`` at every sample.
+
+        Parameters
+        ----------
+        amplitudes, times : array_like
+            Step amplitudes and times (s), same length k.
+        t_final : float, optional
+            Final time (s); default ``times[-1]``.
+
+        Returns
+        -------
+        F : ndarray (N,)
+            Residual energy (square root of the energy's units).
+        """
+        return np.sqrt(np.maximum(
+            self.energy_squared(amplitudes, times, t_final), 0))
 
 
 class IntegrationEngine(ResidualEngine):
@@ -611,18 +669,18 @@ class IntegrationEngine(ResidualEngine):
         if not jacobian:
             return x
         k = amplitudes.size
-        dx_damp = np.empty(x.shape + (k,))
+        dx_damplitudes = np.empty(x.shape + (k,))
         dx_dtimes = np.empty(x.shape + (k,))
         step = 1e-7
         for i in range(k):
             da = amplitudes.copy()
             da[i] += step
-            dx_damp[..., i] = (self._simulate(da, times, tf) - x) / step
+            dx_damplitudes[..., i] = (self._simulate(da, times, tf) - x) / step
             dt = times.copy()
             dt[i] += step
             tf_i = dt[-1] if tied else tf
             dx_dtimes[..., i] = (self._simulate(amplitudes, dt, tf_i) - x) / step
-        return x, dx_damp, dx_dtimes
+        return x, dx_damplitudes, dx_dtimes
 
 
 def _engine(plant, params, Q=None):

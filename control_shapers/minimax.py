@@ -89,7 +89,9 @@ class StepParameterization:
     bounds : sequence of (lower, upper)
         Bounds on each of the m variables (None for unbounded).
     ineq : tuple (matrix, offset), optional
+        Linear inequalities ``matrix @ x >= offset`` (default none).
     eq : tuple (matrix, offset), optional
+        Linear equalities ``matrix @ x == offset`` (default none).
     """
 
     def __init__(self, amp_matrix, amp_offset, time_matrix, time_offset,
@@ -110,21 +112,89 @@ class StepParameterization:
         return self.amp_matrix.shape[1]
 
     def steps(self, x):
-        """Step amplitudes and times for design variables `x`."""
+        """Step amplitudes and times for design variables `x`.
+
+        Parameters
+        ----------
+        x : ndarray (m,)
+            Design variables.
+
+        Returns
+        -------
+        amplitudes, times : ndarray (k,)
+            The step sequence (times in seconds).
+        """
         return (self.amp_matrix @ x + self.amp_offset,
                 self.time_matrix @ x + self.time_offset)
 
-    def energy(self, engine, x, gradient=False):
-        """Squared residual energy at every sample of `engine` (and its
-        gradient with respect to `x`, shape (N, m))."""
+    def energy_squared(self, engine, x, gradient=False):
+        """Squared residual energy ``F**2`` at every sample of `engine`.
+
+        Parameters
+        ----------
+        engine : ResidualEngine
+            The plant samples.
+        x : ndarray (m,)
+            Design variables.
+        gradient : bool
+            Also return the gradient with respect to `x`.
+
+        Returns
+        -------
+        J : ndarray (N,)
+            ``F**2`` (:meth:`ResidualEngine.energy_squared`).
+        dJ_dx : ndarray (N, m)
+            With `gradient`: its gradient with respect to `x`.
+        """
         amps, times = self.steps(x)
         if not gradient:
-            return engine.energy(amps, times)
-        J, dJa, dJt = engine.energy(amps, times, gradient=True)
+            return engine.energy_squared(amps, times)
+        J, dJa, dJt = engine.energy_squared(amps, times, gradient=True)
         return J, dJa @ self.amp_matrix + dJt @ self.time_matrix
 
+    def energy(self, engine, x, gradient=False):
+        """Squared residual energy: deprecated name of :meth:`energy_squared`.
+
+        .. deprecated:: 0.2
+            It returns ``F**2``; use :meth:`energy_squared`.  Removed in
+            the next release.
+
+        Parameters
+        ----------
+        engine : ResidualEngine
+            The plant samples.
+        x : ndarray (m,)
+            Design variables.
+        gradient : bool
+            Also return the gradient with respect to `x`.
+
+        Returns
+        -------
+        tuple or ndarray
+            As :meth:`energy_squared`.
+        """
+        warnings.warn("StepParameterization.energy is deprecated (it returns "
+                      "F**2); use energy_squared", DeprecationWarning,
+                      stacklevel=2)
+        return self.energy_squared(engine, x, gradient)
+
     def error(self, engine, x):
-        """State error at every sample and its Jacobian (N, n, m)."""
+        """State error at every sample and its Jacobian.
+
+        Parameters
+        ----------
+        engine : ResidualEngine
+            The plant samples.
+        x : ndarray (m,)
+            Design variables.
+
+        Returns
+        -------
+        e : ndarray (N, n)
+            State error ``x(T_f) - x_f``.
+        de_dx : ndarray (N, n, m)
+            Its Jacobian with respect to `x`.
+        """
         amps, times = self.steps(x)
         e, dea, det = engine.error(amps, times, jacobian=True)
         return e, dea @ self.amp_matrix + det @ self.time_matrix
@@ -330,7 +400,7 @@ class _Problem:
     def _evaluate(self, x):
         key = x.tobytes()
         if key != self._key:
-            J, dJ = self.param.energy(self.engine, x, gradient=True)
+            J, dJ = self.param.energy_squared(self.engine, x, gradient=True)
             self._J = self.weights2 * J / self.scale
             self._dJ = self.weights2[:, np.newaxis] * dJ / self.scale
             self._key = key
@@ -394,7 +464,7 @@ def _solve(param, plant, grid_params, weights, x0, *, engine_cls,
     """Solve the epigraph problem on `grid_params` from `x0`."""
     engine = engine_cls(plant, grid_params)
     w2 = weights(grid_params) ** 2
-    J0 = param.energy(engine, x0)
+    J0 = param.energy_squared(engine, x0)
     scale = float(np.max(w2 * J0))
     if not scale > 0:
         scale = 1.0
@@ -668,7 +738,7 @@ def _weighted_residual(param, plant, weights, x):
     design variables `x` at (N, nparams) parameter samples."""
     def cost(params):
         engine = ResidualEngine(plant, params)
-        return weights(params) * np.sqrt(np.maximum(param.energy(engine, x),
+        return weights(params) * np.sqrt(np.maximum(param.energy_squared(engine, x),
                                                     0.0))
     return cost
 
@@ -696,7 +766,7 @@ def _design_report(param, plant, x, grid_params, weights, refine):
         worst_parameters=dict(zip(plant.names, np.atleast_1d(where)
                                   .astype(float).tolist())),
         worst_point=np.atleast_1d(where), grid=grid_params, costs=costs,
-        nominal_cost=float(np.sqrt(max(param.energy(nominal, x)[0], 0.0))))
+        nominal_cost=float(np.sqrt(max(param.energy_squared(nominal, x)[0], 0.0))))
 
 
 def worst_residual(plant, design):
@@ -723,6 +793,6 @@ def worst_residual(plant, design):
 
     def cost(params):
         engine = ResidualEngine(plant, params)
-        return np.sqrt(np.maximum(engine.energy(steps.amplitudes,
+        return np.sqrt(np.maximum(engine.energy_squared(steps.amplitudes,
                                                 steps.times), 0.0))
     return worst_case(plant, cost)

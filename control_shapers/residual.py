@@ -75,7 +75,7 @@ def residual_energy_gradient(plant, shaper, params=None, *, t_final=None,
         the gradient of ``F`` is undefined and returned as 0.
     """
     shaper = _shaper(shaper)
-    J, dJa, dJt = _chunked(plant, params, Q, lambda engine: engine.energy(
+    J, dJa, dJt = _chunked(plant, params, Q, lambda engine: engine.energy_squared(
         shaper.amplitudes, shaper.times, t_final, gradient=True))
     F = np.sqrt(np.maximum(J, 0))
     scale = np.divide(0.5, F, out=np.zeros_like(F), where=F > 0)[:, np.newaxis]

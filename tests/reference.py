@@ -25,8 +25,8 @@ def fd_gradient(engine, amps, times, t_final, h=1e-6):
     for i in range(amps.size):
         e = np.zeros(amps.size)
         e[i] = h
-        da[:, i] = (engine.energy(amps + e, times, t_final)
-                    - engine.energy(amps - e, times, t_final)) / (2 * h)
-        dt[:, i] = (engine.energy(amps, times + e, t_final)
-                    - engine.energy(amps, times - e, t_final)) / (2 * h)
+        da[:, i] = (engine.energy_squared(amps + e, times, t_final)
+                    - engine.energy_squared(amps - e, times, t_final)) / (2 * h)
+        dt[:, i] = (engine.energy_squared(amps, times + e, t_final)
+                    - engine.energy_squared(amps, times - e, t_final)) / (2 * h)
     return da, dt

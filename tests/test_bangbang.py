@@ -165,7 +165,7 @@ def test_switch_time_gradients(plant, antisymmetric, x):
     param = bb.bangbang_parameterization(5, antisymmetric=antisymmetric,
                                          scale=3.0 if antisymmetric else 1.0)
     engine = cs.ResidualEngine(plant, plant.grid(5))
-    _J, dJ = param.energy(engine, x, gradient=True)
+    _J, dJ = param.energy_squared(engine, x, gradient=True)
     _e, de = param.error(engine, x)
     # 1e-7 relative to the scale of each derivative (the expm-based
     # engine is accurate to ~1e-15 relative, which a step h amplifies).
@@ -173,7 +173,7 @@ def test_switch_time_gradients(plant, antisymmetric, x):
     for i in range(x.size):
         dx = np.zeros_like(x)
         dx[i] = h
-        fd = (param.energy(engine, x + dx) - param.energy(engine, x - dx)) \
+        fd = (param.energy_squared(engine, x + dx) - param.energy_squared(engine, x - dx)) \
             / (2 * h)
         assert_allclose(dJ[:, i], fd, rtol=1e-7,
                         atol=1e-7 * np.abs(dJ[:, i]).max())

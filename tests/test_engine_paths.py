@@ -49,7 +49,7 @@ def check_against_expm(engine, amps, times, t_final=None, rtol=1e-10):
 
 def check_gradients(engine, t_final=None):
     amps, times = [0.35, 0.45, 0.2, 0.1], [0.0, 1.9, 3.4, 5.5]
-    _, da, dt = engine.energy(amps, times, t_final, gradient=True)
+    _, da, dt = engine.energy_squared(amps, times, t_final, gradient=True)
     fa, ft = fd_gradient(engine, amps, times, t_final)
     scale = max(np.abs(fa).max(), np.abs(ft).max())
     np.testing.assert_allclose(da, fa, rtol=1e-6, atol=1e-8 * scale)
@@ -231,7 +231,7 @@ def test_chunked_evaluation_equals_one_engine(make, monkeypatch):
     engine = ResidualEngine(plant, params)
     F = engine.residual_energy(shaper.amplitudes, shaper.times)
     x = engine.state(shaper.amplitudes, shaper.times, 7.0)
-    _J, dJa, dJt = engine.energy(shaper.amplitudes, shaper.times,
+    _J, dJa, dJt = engine.energy_squared(shaper.amplitudes, shaper.times,
                                 gradient=True)
     monkeypatch.setattr(engine_module, "_CHUNK", 100)
     monkeypatch.setattr(engine_module, "_CHUNK_ELEMENTS", 100 * 16)

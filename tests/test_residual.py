@@ -103,7 +103,7 @@ def test_gradients_match_finite_differences(make, t_final):
     plant = make()
     engine = ResidualEngine(plant, plant.grid(7))
     amps, times = [0.35, 0.45, 0.2, 0.1], [0.0, 1.9, 3.4, 5.5]
-    _, da, dt = engine.energy(amps, times, t_final, gradient=True)
+    _, da, dt = engine.energy_squared(amps, times, t_final, gradient=True)
     fa, ft = fd_gradient(engine, amps, times, t_final)
     np.testing.assert_allclose(da, fa, rtol=1e-7, atol=1e-10)
     np.testing.assert_allclose(dt, ft, rtol=1e-7, atol=1e-10)
@@ -174,10 +174,10 @@ def test_integration_engine_agrees():
     amps, times = [0.3, 0.5, 0.2], [0.0, 3.0, 6.2]
     closed = ResidualEngine(plant, plant.grid(3))
     simulated = IntegrationEngine(plant, plant.grid(3))
-    np.testing.assert_allclose(simulated.energy(amps, times),
-                               closed.energy(amps, times), rtol=1e-7)
-    _, da, dt = simulated.energy(amps, times, gradient=True)
-    _, ca, ct_ = closed.energy(amps, times, gradient=True)
+    np.testing.assert_allclose(simulated.energy_squared(amps, times),
+                               closed.energy_squared(amps, times), rtol=1e-7)
+    _, da, dt = simulated.energy_squared(amps, times, gradient=True)
+    _, ca, ct_ = closed.energy_squared(amps, times, gradient=True)
     np.testing.assert_allclose(da, ca, rtol=1e-4, atol=1e-8)
     np.testing.assert_allclose(dt, ct_, rtol=1e-4, atol=1e-8)
 
