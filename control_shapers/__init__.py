@@ -73,6 +73,8 @@ from .families import *
 from .minimax import *
 from .plant import *
 from .plot import *
+from .plot import residual_plot as residual_plot  # deprecated, not in __all__
+from .plot import response_plot as response_plot  # deprecated, not in __all__
 from .profile import *
 from .residual import *
 from .response import *

@@ -19,7 +19,7 @@ import numpy as np
 
 from . import families, paper
 from .paper import Check
-from .plot import profile_plot, residual_plot, residual_vibration_plot
+from .plot import profile_plot, residual_response_plot, residual_vibration_plot
 
 
 def _parser():
@@ -121,16 +121,17 @@ def example_a_section(out, figures, grid):
     if figures:
         plant = paper.spring_mass_dashpot()
         fig = plt.figure(figsize=(7, 4.5))
-        residual_plot([designs["eq40"], designs["eq41"], designs["printed41"]],
-                      plant, ax=fig.add_subplot(), legend_loc="upper center",
-                      title="Fig. 3: residual energy against k")
+        residual_response_plot(
+            [designs["eq40"], designs["eq41"], designs["printed41"]], plant,
+            ax=fig.add_subplot(), legend_loc="upper center",
+            title="Fig. 3: residual energy against k")
         _style(fig, ["--", ":", "-."])
         _save(fig, out, "fig3_residual_energy_eq40_eq41.png")
         fig = plt.figure(figsize=(7, 4.5))
-        residual_plot([designs["cascade3"], designs["eq43"],
-                       designs["printed43"]], plant, ax=fig.add_subplot(),
-                      legend_loc="upper center",
-                      title="Fig. 4: residual energy against k")
+        residual_response_plot(
+            [designs["cascade3"], designs["eq43"], designs["printed43"]], plant,
+            ax=fig.add_subplot(), legend_loc="upper center",
+            title="Fig. 4: residual energy against k")
         _style(fig, ["-", "--", "-."])
         _save(fig, out, "fig4_residual_energy_eq43.png")
     return checks
@@ -162,9 +163,9 @@ def example_b_section(out, figures, grid):
                 (6, ("eq50", "eq51"), "fig6_residual_energy_three_switch.png"),
                 (7, ("eq52", "eq53"), "fig7_residual_energy_five_switch.png")):
             fig = plt.figure(figsize=(7, 4.5))
-            residual_plot([designs[k] for k in keys], plant,
-                          ax=fig.add_subplot(),
-                          title=f"Fig. {number}: residual energy against k")
+            residual_response_plot([designs[k] for k in keys], plant,
+                                   ax=fig.add_subplot(),
+                                   title=f"Fig. {number}: residual energy against k")
             _style(fig, ["-", "--"])
             _save(fig, out, name)
     return checks

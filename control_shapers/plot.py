@@ -17,6 +17,7 @@ python-control), into a new figure otherwise.  Extra keyword arguments go
 to ``matplotlib.axes.Axes.plot``.
 """
 
+import warnings
 from os.path import commonprefix
 
 import control as ct
@@ -30,8 +31,8 @@ from .response import ResidualResponse, residual_response
 from .shaper import Shaper
 from .simulate import _channel
 
-__all__ = ["impulse_plot", "residual_vibration_plot", "response_plot",
-           "residual_plot", "profile_plot", "monte_carlo_plot"]
+__all__ = ["impulse_plot", "residual_vibration_plot", "shaped_response_plot",
+           "residual_response_plot", "profile_plot", "monte_carlo_plot"]
 
 _OMEGA_LIMITS = (0.25, 2.0)     # default frequency range, times wn
 _OMEGA_NUM = 500                # default number of frequencies
@@ -386,9 +387,9 @@ def _merge_titles(titles):
     return merged
 
 
-def response_plot(responses, *fmt, ax=None, label=None, title=None,
-                  legend_loc=None, output=0, input=0, rcParams=None,
-                  **kwargs):
+def shaped_response_plot(responses, *fmt, ax=None, label=None, title=None,
+                         legend_loc=None, output=0, input=0, rcParams=None,
+                         **kwargs):
     """Overlay shaped responses: output above, shaped command below.
 
     Parameters
@@ -435,7 +436,7 @@ def response_plot(responses, *fmt, ax=None, label=None, title=None,
     >>> import control_shapers as cs
     >>> plant = ct.tf([1], [1, 0.2, 1], name='P')
     >>> zv = cs.Shaper([0.5, 0.5], [0, np.pi], name='ZV')
-    >>> cplt = cs.response_plot(cs.shaped_response(plant, zv))
+    >>> cplt = cs.shaped_response_plot(cs.shaped_response(plant, zv))
     >>> cplt.lines.shape
     (2, 1)
     """
@@ -493,9 +494,9 @@ def response_plot(responses, *fmt, ax=None, label=None, title=None,
 
 
 # -- residual energy against the uncertain parameters ---------------------------
-def residual_plot(data, plant=None, *fmt, params=None, kind="energy",
-                  percent=True, ax=None, label=None, title=None,
-                  legend_loc=None, rcParams=None, **kwargs):
+def residual_response_plot(data, plant=None, *fmt, params=None, kind="energy",
+                           percent=True, ax=None, label=None, title=None,
+                           legend_loc=None, rcParams=None, **kwargs):
     """Residual energy (or vibration) against the uncertain parameter.
 
     The paper's Figs. 3, 4, 6 and 7: one curve per design over the
@@ -543,16 +544,16 @@ def residual_plot(data, plant=None, *fmt, params=None, kind="energy",
     >>> import control_shapers as cs
     >>> from control_shapers import paper
     >>> plant = paper.spring_mass_dashpot()
-    >>> cplt = cs.residual_plot([cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)], plant)
+    >>> cplt = cs.residual_response_plot([cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)], plant)
     >>> cplt.axes[0, 0].get_xlabel()
     'k'
     """
     if isinstance(plant, str):
-        # residual_plot(response, 'r--'): a format string, not a plant.
+        # residual_response_plot(response, 'r--'): a format string, not a plant.
         fmt, plant = (plant,) + fmt, None
     if not isinstance(data, ResidualResponse):
         if plant is None:
-            raise ct.ControlArgument("residual_plot of designs needs plant")
+            raise ct.ControlArgument("residual_response_plot of designs needs plant")
         data = residual_response(data, plant, params, kind=kind)
     elif plant is not None or params is not None:
         raise ct.ControlArgument(
@@ -604,7 +605,7 @@ def residual_plot(data, plant=None, *fmt, params=None, kind="energy",
                 cplt_contours.append(cs_)
             legends = np.full((1, ndesigns), None, dtype=object)
         else:
-            raise ValueError("residual_plot draws one parameter, or two on "
+            raise ValueError("residual_response_plot draws one parameter, or two on "
                              "a tensor grid (residual_response with num=)")
         what = "Residual energy of " if data.kind == "energy" else \
             "Residual vibration of "
@@ -777,3 +778,49 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
         _set_title(fig, title, "Residual energy distribution of ", labels,
                    f" ({n} samples)", created, ax)
     return ct.ControlPlot(lines, axs, fig, legend=legends)
+
+
+# -- deprecated names ------------------------------------------------------------
+
+def response_plot(*args, **kwargs):
+    """Deprecated name of :func:`shaped_response_plot`.
+
+    .. deprecated:: 0.2
+        Renamed to pair with :func:`~control_shapers.shaped_response`;
+        removed in the next release.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        As for :func:`shaped_response_plot`.
+
+    Returns
+    -------
+    control.ControlPlot
+        As :func:`shaped_response_plot`.
+    """
+    warnings.warn("response_plot is deprecated; use shaped_response_plot",
+                  DeprecationWarning, stacklevel=2)
+    return shaped_response_plot(*args, **kwargs)
+
+
+def residual_plot(*args, **kwargs):
+    """Deprecated name of :func:`residual_response_plot`.
+
+    .. deprecated:: 0.2
+        Renamed to pair with :func:`~control_shapers.residual_response`;
+        removed in the next release.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        As for :func:`residual_response_plot`.
+
+    Returns
+    -------
+    control.ControlPlot
+        As :func:`residual_response_plot`.
+    """
+    warnings.warn("residual_plot is deprecated; use residual_response_plot",
+                  DeprecationWarning, stacklevel=2)
+    return residual_response_plot(*args, **kwargs)

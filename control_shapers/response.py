@@ -4,7 +4,7 @@
 design results) over the parameter samples of an
 :class:`~control_shapers.UncertainPlant` and returns a
 :class:`ResidualResponse`, whose :meth:`~ResidualResponse.plot` draws it
-with :func:`~control_shapers.residual_plot` (the python-control
+with :func:`~control_shapers.residual_response_plot` (the python-control
 response/plot pattern).
 """
 
@@ -21,7 +21,7 @@ class ResidualResponse:
     """Residual energy (or vibration) of several designs over parameters.
 
     Created by :func:`residual_response`; :meth:`plot` draws it with
-    :func:`~control_shapers.residual_plot`.
+    :func:`~control_shapers.residual_response_plot`.
 
     Attributes
     ----------
@@ -48,9 +48,9 @@ class ResidualResponse:
         self.shape = tuple(shape)
 
     def plot(self, *args, **kwargs):
-        """Draw with :func:`~control_shapers.residual_plot`."""
-        from .plot import residual_plot  # noqa: PLC0415 (plot imports us)
-        return residual_plot(self, *args, **kwargs)
+        """Draw with :func:`~control_shapers.residual_response_plot`."""
+        from .plot import residual_response_plot  # noqa: PLC0415 (plot imports us)
+        return residual_response_plot(self, *args, **kwargs)
 
     def __repr__(self):
         return (f"ResidualResponse({self.kind}, {len(self.labels)} design(s), "

@@ -30,6 +30,6 @@ assert np.allclose(series.outputs, shaped.outputs, atol=1e-12)
 responses = [cs.shaped_response(discrete, zvd.digitize(dt, method=m,
                                                        name=f"ZVD, {m}"))
              for m in ("nearest", "split")]
-cplt = cs.response_plot(responses)
+cplt = cs.shaped_response_plot(responses)
 cplt.axes[0, 0].set_ylim(0.95, 1.05)
 save(cplt, out, "digital_responses.png")

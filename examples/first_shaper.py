@@ -24,4 +24,4 @@ zv = cs.ZV.from_plant(plant)
 unshaped = cs.Shaper([1.0], [0.0], name="unshaped")
 timepts = zv.duration / 100 * np.arange(1000)
 responses = [cs.shaped_response(plant, s, timepts) for s in (unshaped, zv, zvd)]
-save(cs.response_plot(responses), out, "first_shaper_comparison.png")
+save(cs.shaped_response_plot(responses), out, "first_shaper_comparison.png")

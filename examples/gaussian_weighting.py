@@ -22,7 +22,6 @@ for name, r in (("Gaussian", gauss), ("uniform", flat)):
     print(f"{name:8s}: worst weighted F {r.max_cost:.5f}, worst unweighted F "
           f"{cs.worst_residual(weighted, r.shaper)[0]:.5f}")
 
-save(cs.residual_plot([flat.shaper.with_name("uniform minimax"),
-                       gauss.shaper.with_name("Gaussian-weighted minimax")],
-                      weighted),
-     out, "gaussian_residual.png")
+designs = [flat.shaper.with_name("uniform minimax"),
+           gauss.shaper.with_name("Gaussian-weighted minimax")]
+save(cs.residual_response_plot(designs, weighted), out, "gaussian_residual.png")

@@ -32,6 +32,6 @@ for shaper in (zv, zvd):
           f"closed form {closed:.6f}")
     assert abs(measured - closed) < 1e-9
 
-save(cs.response_plot([cs.shaped_response(stiffer, zv),
+save(cs.shaped_response_plot([cs.shaped_response(stiffer, zv),
                        cs.shaped_response(stiffer, zvd)]),
      out, "validation_responses.png")

@@ -173,8 +173,8 @@ def test_switch_time_gradients(plant, antisymmetric, x):
     for i in range(x.size):
         dx = np.zeros_like(x)
         dx[i] = h
-        fd = (param.energy_squared(engine, x + dx) - param.energy_squared(engine, x - dx)) \
-            / (2 * h)
+        fd = (param.energy_squared(engine, x + dx)
+              - param.energy_squared(engine, x - dx)) / (2 * h)
         assert_allclose(dJ[:, i], fd, rtol=1e-7,
                         atol=1e-7 * np.abs(dJ[:, i]).max())
         fde = (param.error(engine, x + dx)[0]

@@ -182,12 +182,12 @@ def test_residual_vibration_plot_overlay_same_figure_and_errors():
         cs.residual_vibration_plot(zv(), WN, -0.1)
 
 
-# -- response_plot -------------------------------------------------------------------
+# -- shaped_response_plot ----------------------------------------------------
 def test_response_plot_overlays_shaped_responses():
     plant = ct.tf([WN ** 2], [1, 2 * ZETA * WN, WN ** 2], name="P")
     shapers = [zv(), zvd()]
     responses = [cs.shaped_response(plant, s) for s in shapers]
-    cplt = cs.response_plot(responses)
+    cplt = cs.shaped_response_plot(responses)
     check_lines(cplt, (2, 1))
     assert [len(cplt.lines[i, 0]) for i in range(2)] == [2, 2]
     assert cplt.axes[1, 0].get_xlabel() == "Time [s]"
@@ -203,14 +203,14 @@ def test_response_plot_overlays_shaped_responses():
         assert out.get_color() == cmd.get_color()
 
     fig, axs = plt.subplots(2, 1)
-    again = cs.response_plot(responses[0], "k--", ax=axs, label="only",
-                             title=False)
+    again = cs.shaped_response_plot(responses[0], "k--", ax=axs, label="only",
+                                    title=False)
     assert again.figure is fig and suptitle(fig) is None
     assert again.lines[0, 0][0].get_label() == "only"
     with pytest.raises(ValueError, match="ax must hold 2 axes"):
-        cs.response_plot(responses[0], ax=axs[0])
+        cs.shaped_response_plot(responses[0], ax=axs[0])
     with pytest.raises(TypeError, match="responses must be a"):
-        cs.response_plot(zv())
+        cs.shaped_response_plot(zv())
 
 
 def test_response_plot_mimo_channel():
@@ -219,12 +219,12 @@ def test_response_plot_mimo_channel():
     C = [[1, 0, 0, 0], [0, 0, 1, 0]]
     sys = ct.ss(A, B, C, np.zeros((2, 2)), name="two")
     resp = cs.shaped_response(sys, zv(1.0, 0.1), None, 1.0)
-    cplt = cs.response_plot(resp, output=1, input="u[1]")
+    cplt = cs.shaped_response_plot(resp, output=1, input="u[1]")
     np.testing.assert_array_equal(cplt.lines[0, 0][0].get_ydata(),
                                   resp.outputs[1])
     assert cplt.axes[0, 0].get_ylabel() == "Output y[1]"
     with pytest.raises(ValueError, match="output must be < 2"):
-        cs.response_plot(resp, output=2)
+        cs.shaped_response_plot(resp, output=2)
 
 
 def test_time_response_data_plot_still_works():

@@ -1,4 +1,4 @@
-"""residual_plot and profile_plot: the returned objects, not images."""
+"""residual_response_plot and profile_plot: the returned objects, not images."""
 
 import control as ct
 import matplotlib.pyplot as plt
@@ -16,7 +16,7 @@ def plant():
 
 def test_residual_plot_of_designs(plant):
     zv, zvd = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
-    cplt = cs.residual_plot([zv, zvd], plant)
+    cplt = cs.residual_response_plot([zv, zvd], plant)
     assert isinstance(cplt, ct.ControlPlot)
     lines = cplt.lines[0, 0]
     assert [line.get_label() for line in lines] == ["ZV", "ZVD"]
@@ -41,14 +41,14 @@ def test_residual_plot_of_response_and_results(plant):
     np.testing.assert_allclose(cplt.lines[0, 0][0].get_ydata(),
                                resp.values[0])
     with pytest.raises(ct.ControlArgument, match="only for designs"):
-        cs.residual_plot(resp, plant)
+        cs.residual_response_plot(resp, plant)
     with pytest.raises(ct.ControlArgument, match="needs plant"):
-        cs.residual_plot(result)
+        cs.residual_response_plot(result)
 
 
 def test_residual_vibration_kind_in_percent(plant):
     zvd = cs.ZVD(1.0, 0.1)
-    cplt = cs.residual_plot(zvd, plant, kind="vibration")
+    cplt = cs.residual_response_plot(zvd, plant, kind="vibration")
     k, V = cplt.lines[0, 0][0].get_data()
     wn = np.sqrt(k)
     np.testing.assert_allclose(
@@ -62,7 +62,7 @@ def test_two_parameter_map():
         {"k": (0.7, 1.3), "c": (0.1, 0.3)}, vectorized=True)
     resp = cs.residual_response([cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)], plant,
                                 num=(21, 11))
-    cplt = cs.residual_plot(resp)
+    cplt = cs.residual_response_plot(resp)
     assert cplt.axes.shape == (1, 2)
     assert len(cplt.contours) == 2
     for j, values in enumerate(resp.values):
@@ -75,7 +75,7 @@ def test_two_parameter_map():
                                      plant.samples(16, seed=0))
     plt.figure()
     with pytest.raises(ValueError, match="tensor grid"):
-        cs.residual_plot(scattered)
+        cs.residual_response_plot(scattered)
 
 
 def test_profile_plot_staircases():
@@ -101,7 +101,7 @@ def test_profile_plot_staircases():
 
 def test_ax_keyword_reuses_axes(plant):
     fig, ax = plt.subplots()
-    cplt = cs.residual_plot(cs.ZV(1.0, 0.1), plant, ax=ax)
+    cplt = cs.residual_response_plot(cs.ZV(1.0, 0.1), plant, ax=ax)
     assert cplt.axes[0, 0] is ax
     assert cplt.figure is fig
     cplt = cs.profile_plot(cs.ZV(1.0, 0.1), ax=ax, title="mine")
