@@ -28,7 +28,7 @@ from .profile import BangBang
 from .shaper import Shaper
 
 __all__ = ["shaped_response", "measured_residual_vibration",
-           "bangbang_response"]
+           "bangbang_response", "ShapedResponse"]
 
 # Default time horizon after the last impulse, in periods 2 pi / wn of the
 # slowest mode: at least _TAIL_MIN_PERIODS, else the 2 % settling time
@@ -177,6 +177,38 @@ def _command(inputs, ninputs, ntimes, transpose, given_timepts):
     return inputs
 
 
+class ShapedResponse(ct.TimeResponseData):
+    """A ``ct.TimeResponseData`` that remembers the shaped command.
+
+    Returned by :func:`shaped_response` and :func:`bangbang_response`;
+    everything of ``ct.TimeResponseData`` (``time``, ``outputs``,
+    ``states``, ``inputs``, ``sysname``, ``title``, ``.plot()``) works as
+    usual.  It adds two documented attributes instead of setting
+    undocumented ones on python-control's class.
+
+    Attributes
+    ----------
+    shaper : Shaper or None
+        The shaper of :func:`shaped_response` (None for a bang-bang
+        response).
+    profile : BangBang or None
+        The bang-bang profile of :func:`bangbang_response` (None for a
+        shaped response).
+    """
+
+    shaper = None
+    profile = None
+
+    @classmethod
+    def _from(cls, response, *, shaper=None, profile=None):
+        # python-control builds the response; adopt its state as is.
+        new = cls.__new__(cls)
+        new.__dict__.update(response.__dict__)
+        new.shaper = shaper
+        new.profile = profile
+        return new
+
+
 # -- public API --------------------------------------------------------------
 def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
                     initial_state=0, return_x=None, squeeze=None,
@@ -226,19 +258,19 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
 
     Returns
     -------
-    control.TimeResponseData
-        The forced response; its ``inputs`` hold the shaped command (equal
-        to ``shaper.shape(timepts, command)``).  ``sysname`` is
-        ``'<plant name>, <shaper name>'`` (the plant name alone for an
-        unnamed shaper), so that overlaid ``.plot()`` calls get legends
-        that tell the shapers apart, ``title`` reads "Shaped response of
-        <plant> with <shaper>", and the extra attribute ``shaper`` holds
-        the shaper.
+    ShapedResponse
+        The forced response (a ``ct.TimeResponseData``); its ``inputs``
+        hold the shaped command (equal to ``shaper.shape(timepts,
+        command)``).  ``sysname`` is ``'<plant name>, <shaper name>'`` (the
+        plant name alone for an unnamed shaper), so that overlaid
+        ``.plot()`` calls get legends that tell the shapers apart,
+        ``title`` reads "Shaped response of <plant> with <shaper>", and
+        ``shaper`` holds the shaper.
 
     Raises
     ------
     TypeError
-        For an unknown keyword or a `sys` of the wrong type.
+        For a `sys` of the wrong type.
     ValueError
         For non-uniform `timepts`, an unknown `method`, impulse times off
         the sample grid of a discrete-time plant.
@@ -370,8 +402,7 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
     else:
         response.sysname = plant_name
         response.title = f"Shaped response of {plant_name}"
-    response.shaper = shaper
-    return response
+    return ShapedResponse._from(response, shaper=shaper)
 
 
 def _channel(index, labels, what):
@@ -548,11 +579,11 @@ def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
 
     Returns
     -------
-    control.TimeResponseData
-        Increasing times (uniform within each segment, switch times and
-        the final time included), outputs, states and the input (right-
-        continuous: at a switch time it has the new level, and 0 at the
-        end).
+    ShapedResponse
+        A ``ct.TimeResponseData`` with increasing times (uniform within
+        each segment, switch times and the final time included), outputs,
+        states and the input (right-continuous: at a switch time it has
+        the new level, and 0 at the end); ``profile`` holds the profile.
 
     Examples
     --------
@@ -613,5 +644,4 @@ def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
         return_x=return_x, squeeze=squeeze, plot_inputs=True,
         output_labels=sys.output_labels, state_labels=sys.state_labels,
         input_labels=sys.input_labels)
-    data.profile = profile
-    return data
+    return ShapedResponse._from(data, profile=profile)

@@ -315,3 +315,20 @@ def test_errors():
         cs.shaped_response(plant, shaper, None, np.ones(10))
     with pytest.raises(ct.ControlDimension, match="inputs must have shape"):
         cs.shaped_response(plant, shaper, np.arange(10.0), np.ones(9))
+
+
+def test_responses_are_documented_subclass():
+    plant = ct.tf([1], [1, 0.2, 1], name="mode")
+    shaper = zv(1.0, 0.1)
+    resp = cs.shaped_response(plant, shaper)
+    assert isinstance(resp, cs.ShapedResponse)
+    assert isinstance(resp, ct.TimeResponseData)
+    assert resp.shaper is shaper and resp.profile is None
+    assert resp.sysname == "mode, ZV"
+    assert isinstance(resp.plot(), ct.ControlPlot)
+    mass = ct.ss([[0, 1], [0, 0]], [[0], [1]], [[1, 0]], 0)
+    profile = cs.BangBang([1.0], 2.0)
+    bang = cs.bangbang_response(mass, profile)
+    assert isinstance(bang, cs.ShapedResponse)
+    assert bang.profile is profile and bang.shaper is None
+    np.testing.assert_allclose(bang.states[:, -1], [1.0, 0.0], atol=1e-12)
