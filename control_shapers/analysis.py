@@ -32,7 +32,10 @@ _METHODS = ("sobol", "halton", "random", "gaussian")
 class MonteCarloResult:
     """Result of :func:`monte_carlo`.
 
-    Attributes
+    Created by :func:`monte_carlo`; each parameter is kept as the
+    attribute of the same name.
+
+    Parameters
     ----------
     samples : ndarray (n, nparams)
         The parameter samples.
@@ -47,14 +50,17 @@ class MonteCarloResult:
         units: square root of the plant's energy units).
     percentiles : ndarray
         The percentile levels (0-100).
-    table : ndarray (nshapers, len(percentiles))
-        The percentiles of `costs` for each shaper.
-    mean : ndarray (nshapers,)
-        Mean residual energy of each shaper.
     method : str
         How the samples were drawn.
     elapsed : float
         Wall-clock time of the evaluation in seconds.
+
+    Attributes
+    ----------
+    table : ndarray (nshapers, len(percentiles))
+        The percentiles of `costs` for each shaper.
+    mean : ndarray (nshapers,)
+        Mean residual energy of each shaper.
     """
 
     def __init__(self, samples, names, shapers, labels, costs, percentiles,
@@ -84,6 +90,12 @@ class MonteCarloResult:
             Percentile level(s).
         shaper : int or str, optional
             Index or label of one shaper; default all.
+
+        Returns
+        -------
+        float or ndarray
+            The residual energy ``F`` at that level: shape of `q` for one
+            shaper, with a leading shaper axis for all.
         """
         costs = self.costs if shaper is None else self.costs[
             self._index(shaper)]
@@ -117,8 +129,19 @@ class MonteCarloResult:
                 f"shapers={self.labels!r}, method={self.method!r})")
 
     def plot(self, *args, **kwargs):
-        """Plot the distributions; see :func:`monte_carlo_plot
-        <control_shapers.monte_carlo_plot>`."""
+        """Plot the distributions with :func:`monte_carlo_plot
+        <control_shapers.monte_carlo_plot>`.
+
+        Parameters
+        ----------
+        *args, **kwargs
+            Passed to :func:`~control_shapers.monte_carlo_plot`.
+
+        Returns
+        -------
+        control.ControlPlot
+            The plot.
+        """
         from .plot import monte_carlo_plot  # noqa: PLC0415 (plot imports us)
         return monte_carlo_plot(self, *args, **kwargs)
 

@@ -525,10 +525,27 @@ class ResidualEngine:
         return x, dx_damplitudes, dx_dtimes
 
     def error(self, amplitudes, times, t_final=None, *, jacobian=False):
-        """State error ``e = x(T_f) - x_f`` (same returns as :meth:`state`).
+        """State error ``e = x(T_f) - x_f``.
 
         ``x_f`` is the plant's target: the unit-input equilibrium scaled by
         the final input level ``sum_i A_i``, or a fixed target.
+
+        Parameters
+        ----------
+        amplitudes, times : array_like
+            Step amplitudes and times (s), same length k.
+        t_final : float, optional
+            Final time (s); default ``times[-1]``.
+        jacobian : bool
+            Also return the derivatives.
+
+        Returns
+        -------
+        e : ndarray (N, n)
+            State errors.
+        de_damplitudes, de_dtimes : ndarray (N, n, k)
+            With `jacobian`: derivatives as for :meth:`state` (the scaled
+            target depends on the amplitudes too).
         """
         out = self.state(amplitudes, times, t_final, jacobian=jacobian)
         x = out[0] if jacobian else out
@@ -664,6 +681,24 @@ class IntegrationEngine(ResidualEngine):
         return x
 
     def state(self, amplitudes, times, t_final=None, *, jacobian=False):
+        """Terminal state ``x(T_f)`` by ``scipy.integrate.solve_ivp``.
+
+        Parameters
+        ----------
+        amplitudes, times : array_like
+            Step amplitudes and times (s), same length k.
+        t_final : float, optional
+            Final time (s); default ``times[-1]``.
+        jacobian : bool
+            Also return the derivatives.
+
+        Returns
+        -------
+        x : ndarray (N, n)
+            Terminal states.
+        dx_damplitudes, dx_dtimes : ndarray (N, n, k)
+            With `jacobian`: forward finite differences (step 1e-7).
+        """
         amplitudes, times, tf, tied = self._steps(amplitudes, times, t_final)
         x = self._simulate(amplitudes, times, tf)
         if not jacobian:

@@ -293,6 +293,7 @@ def worst_case(plant, cost, *, num=None):
     Parameters
     ----------
     plant : UncertainPlant
+        The uncertain plant (its box).
     cost : callable
         ``cost(params)`` for an (N, nparams) array returns N values.
     num : int, optional
@@ -772,6 +773,14 @@ def _design_report(param, plant, x, grid_params, weights, refine):
 def worst_residual(plant, design):
     """Worst residual energy of a design (shaper, profile or result) over
     the whole box of `plant` (:func:`worst_case`, closed form).
+
+    Parameters
+    ----------
+    plant : UncertainPlant
+        The uncertain plant.
+    design : Shaper, BangBang or design result
+        A shaper, anything with ``to_shaper()`` (a bang-bang profile) or a
+        result with a ``shaper`` or ``profile`` field.
 
     Returns
     -------

@@ -241,9 +241,15 @@ class MechanicalSystem:
     def to_ss(self, *, name=None):
         """State-space model with state ``[y, y']`` and outputs ``y``.
 
+        Parameters
+        ----------
+        name : str, optional
+            System name (default the MechanicalSystem's name).
+
         Returns
         -------
         control.StateSpace
+            ``x' = A x + B u``, ``y = [I 0] x`` with one input.
 
         Raises
         ------
@@ -286,7 +292,14 @@ class MechanicalSystem:
         return A, B
 
     def energy_weight(self):
-        """The weight ``Q = blockdiag(K + R, M)`` of the residual energy."""
+        """The weight ``Q = blockdiag(K + R, M)`` of the residual energy.
+
+        Returns
+        -------
+        ndarray (2n, 2n) or (N, 2n, 2n)
+            ``1/2 x^T Q x`` is the kinetic plus potential energy (with
+            the virtual spring ``R``) of the state ``x = [y, y']``.
+        """
         n = self.ndof
         lead = () if self.batch_size is None else (self.batch_size,)
         Q = np.zeros(lead + (2 * n, 2 * n))
@@ -556,9 +569,17 @@ class UncertainPlant:
     def as_params(self, params):
         """Parameter samples as an (N, nparams) array.
 
-        `params` is an (N, nparams) or (N,) array (one parameter), a dict
-        of equal-length arrays keyed by parameter name, or None for the
-        nominal parameters.
+        Parameters
+        ----------
+        params : array_like, dict or None
+            An (N, nparams) or (N,) array (one parameter), a dict of
+            equal-length arrays keyed by parameter name, or None for the
+            nominal parameters.
+
+        Returns
+        -------
+        ndarray (N, nparams)
+            The samples, one row each, columns in the order of ``names``.
         """
         if params is None:
             return self.nominal[np.newaxis, :]
@@ -591,6 +612,11 @@ class UncertainPlant:
             Points per parameter (default ``shapers.grid``, 41); several
             parameters give the tensor grid.  One point holds that
             parameter at its nominal value.
+
+        Returns
+        -------
+        ndarray (N, nparams)
+            The grid points, the last parameter varying fastest.
         """
         num = config._get("grid", num)
         nums = [num] * self.nparams if isinstance(num, numbers.Integral) \
@@ -618,6 +644,11 @@ class UncertainPlant:
             ``Gamma / 2``, see :class:`Gaussian`) truncated to the box.
         seed : int or numpy.random.Generator, optional
             Seed for reproducible samples.
+
+        Returns
+        -------
+        ndarray (n, nparams)
+            The samples, inside the box.
         """
         n = _validate.count(n, "n", minimum=1)
         rng = np.random.default_rng(seed)
@@ -653,7 +684,18 @@ class UncertainPlant:
         return qmc.scale(unit, self.lower, self.upper)
 
     def weights(self, params):
-        """Weight of each sample: 1 (uniform) or Eq. 17's Gaussian weight."""
+        """Weight of each sample: 1 (uniform) or Eq. 17's Gaussian weight.
+
+        Parameters
+        ----------
+        params : array_like or dict
+            Parameter samples (see :meth:`as_params`).
+
+        Returns
+        -------
+        ndarray (N,)
+            ``w(p) = exp(-(p - p0)^T Gamma^-1 (p - p0))``, or ones.
+        """
         params = self.as_params(params)
         if self.distribution is None:
             return np.ones(params.shape[0])
@@ -662,14 +704,36 @@ class UncertainPlant:
 
     # -- plants ------------------------------------------------------------
     def plant(self, params=None):
-        """The plant at one parameter point (dict or sequence; default the
-        nominal)."""
+        """The plant at one parameter point.
+
+        Parameters
+        ----------
+        params : dict or sequence of float, optional
+            The point (default the nominal parameters).
+
+        Returns
+        -------
+        MechanicalSystem or control.StateSpace
+            What `build` returns there.
+        """
         p = self.nominal if params is None else self._point(params, "params")
         return self.build(**dict(zip(self.names, p.tolist())))
 
     def with_target(self, target):
-        """The same uncertain plant with another fixed target (see
-        :func:`residual_model`)."""
+        """The same uncertain plant with another fixed target.
+
+        Parameters
+        ----------
+        target : array_like or None
+            The fixed terminal state or displacements (see
+            :func:`residual_model`); None restores the unit-input
+            equilibrium.
+
+        Returns
+        -------
+        UncertainPlant
+            Same builder, box, nominal, distribution and weight.
+        """
         return UncertainPlant(
             self.build, dict(zip(self.names, zip(self.lower, self.upper))),
             dict(zip(self.names, self.nominal)),
@@ -683,8 +747,21 @@ class UncertainPlant:
 
         The plant does not change between calls, so the last few
         parameter sets are cached: an optimizer and its worst-case checks
-        build each plant once.  ``cache=False`` builds without keeping
-        the result (samples used once, such as Monte Carlo chunks).
+        build each plant once.
+
+        Parameters
+        ----------
+        params : array_like or dict
+            Parameter samples (see :meth:`as_params`).
+        cache : bool
+            Keep the result for the next call with the same samples;
+            False builds without keeping it (samples used once, such as
+            Monte Carlo chunks).
+
+        Returns
+        -------
+        tuple
+            ``(A, B, Q, x_f, scaled)``.
         """
         params = self.as_params(params)
         if not cache:

@@ -159,6 +159,7 @@ class BangBang:
             -u_max, ...``); the second half is their negated mirror
             image, ``u(T_f - t) = -u(t)``.
         name : str, optional
+            Name of the profile.
 
         Returns
         -------
@@ -236,7 +237,18 @@ class BangBang:
         return self._switch_times.size
 
     def is_antisymmetric(self, rtol=1e-9):
-        """True if ``u(T_f - t) = -u(t)`` (within `rtol` of `t_final`)."""
+        """True if ``u(T_f - t) = -u(t)`` (within `rtol` of `t_final`).
+
+        Parameters
+        ----------
+        rtol : float
+            Tolerance relative to `t_final` (times) and `u_max` (levels).
+
+        Returns
+        -------
+        bool
+            Whether the profile is antisymmetric about ``T_f / 2``.
+        """
         tol = rtol * self._t_final
         return bool(np.allclose(self._switch_times,
                                 self._t_final - self._switch_times[::-1],
@@ -245,7 +257,18 @@ class BangBang:
                                     rtol=0, atol=rtol * self._u_max))
 
     def with_name(self, name):
-        """The same profile under another name."""
+        """The same profile under another name.
+
+        Parameters
+        ----------
+        name : str or None
+            The new name.
+
+        Returns
+        -------
+        BangBang
+            Same switch times, final time and levels.
+        """
         return BangBang(self._switch_times, self._t_final, u_max=self._u_max,
                         levels=self._levels, name=name)
 
@@ -272,6 +295,16 @@ class BangBang:
         A unit step through the returned shaper is this profile, so
         ``shaped_response(sys, profile.to_shaper(), inputs=1.0)`` and the
         residual engine take it.  Coinciding times are merged.
+
+        Parameters
+        ----------
+        name : str, optional
+            Name of the shaper (default the profile's name).
+
+        Returns
+        -------
+        Shaper
+            The steps of :meth:`steps` as impulses.
         """
         amplitudes, times = self.steps()
         return Shaper(amplitudes, times, name=name or self._name)
@@ -281,6 +314,11 @@ class BangBang:
 
         The command is right-continuous: at a switch time it has the new
         level, and it is 0 before 0 and from `t_final` on.
+
+        Parameters
+        ----------
+        timepts : array_like
+            Times in seconds.
 
         Returns
         -------
@@ -295,8 +333,21 @@ class BangBang:
 
     # -- printing and comparison ---------------------------------------------
     def allclose(self, other, rtol=1e-9, atol=1e-12):
-        """True if `other` has the same switch times, final time and
-        levels within tolerance (seconds and units of `u_max`)."""
+        """True if `other` has the same switch times, final time and levels.
+
+        Parameters
+        ----------
+        other : BangBang
+            The profile to compare with.
+        rtol, atol : float
+            Tolerances of :func:`numpy.allclose` on the times (seconds)
+            and the levels (units of `u_max`).
+
+        Returns
+        -------
+        bool
+            False for a non-profile or another number of switches.
+        """
         return (isinstance(other, BangBang)
                 and other.num_switches == self.num_switches
                 and np.allclose(self._switch_times, other._switch_times,

@@ -31,7 +31,9 @@ def residual_energy(plant, shaper, params=None, *, t_final=None, Q=None):
     Parameters
     ----------
     plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
+        Continuous-time plant with one input.
     shaper : Shaper
+        The step amplitudes and times (s).
     params : array_like or dict, optional
         Parameter samples of an :class:`UncertainPlant`.
     t_final : float, optional
@@ -64,6 +66,19 @@ def residual_energy_gradient(plant, shaper, params=None, *, t_final=None,
                              Q=None):
     """Residual energy and its analytic gradient (Eqs. 25-33).
 
+    Parameters
+    ----------
+    plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
+        Continuous-time plant with one input.
+    shaper : Shaper
+        The step amplitudes and times (s).
+    params : array_like or dict, optional
+        Parameter samples of an :class:`UncertainPlant`.
+    t_final : float, optional
+        Final time in seconds (default the last impulse time).
+    Q : array_like, optional
+        Residual weight of a state-space plant.
+
     Returns
     -------
     F : float or ndarray
@@ -92,6 +107,17 @@ def mode_residual_vibration(plant, shaper, params=None, *, mode=0):
     :func:`~control_shapers.from_plant`); the residual vibration of
     `shaper` for mode number `mode` is :meth:`Shaper.residual_vibration`
     at those values.
+
+    Parameters
+    ----------
+    plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
+        Continuous-time plant with one input.
+    shaper : Shaper
+        The shaper.
+    params : array_like or dict, optional
+        Parameter samples of an :class:`UncertainPlant`.
+    mode : int
+        Mode number, sorted by undamped natural frequency (0 = slowest).
 
     Returns
     -------

@@ -21,9 +21,10 @@ class ResidualResponse:
     """Residual energy (or vibration) of several designs over parameters.
 
     Created by :func:`residual_response`; :meth:`plot` draws it with
-    :func:`~control_shapers.residual_response_plot`.
+    :func:`~control_shapers.residual_response_plot`.  Each parameter is
+    kept as the attribute of the same name.
 
-    Attributes
+    Parameters
     ----------
     params : ndarray (N, nparams)
         The parameter samples.
@@ -35,6 +36,7 @@ class ResidualResponse:
     labels : list of str
         Name of each design.
     kind : {'energy', 'vibration'}
+        What `values` holds.
     shape : tuple
         Grid shape of `params` (points per parameter) for a tensor grid.
     """
@@ -48,7 +50,18 @@ class ResidualResponse:
         self.shape = tuple(shape)
 
     def plot(self, *args, **kwargs):
-        """Draw with :func:`~control_shapers.residual_response_plot`."""
+        """Draw with :func:`~control_shapers.residual_response_plot`.
+
+        Parameters
+        ----------
+        *args, **kwargs
+            Passed to :func:`~control_shapers.residual_response_plot`.
+
+        Returns
+        -------
+        control.ControlPlot
+            The plot.
+        """
         from .plot import residual_response_plot  # noqa: PLC0415 (plot imports us)
         return residual_response_plot(self, *args, **kwargs)
 
@@ -83,6 +96,7 @@ def residual_response(designs, plant, params=None, *, kind="energy", mode=0,
     Returns
     -------
     ResidualResponse
+        The values of every design at every sample, with ``.plot()``.
 
     Examples
     --------

@@ -221,7 +221,18 @@ class Shaper:
         return out
 
     def with_name(self, name):
-        """Return the same impulse sequence under another name."""
+        """Return the same impulse sequence under another name.
+
+        Parameters
+        ----------
+        name : str or None
+            The new name.
+
+        Returns
+        -------
+        Shaper
+            Same amplitudes and times (and design modes), new name.
+        """
         return self._derived(self._amplitudes, self._times, name)
 
     def __repr__(self):
@@ -246,9 +257,15 @@ class Shaper:
         Parameters
         ----------
         other : Shaper
+            The shaper to compare with.
         rtol, atol : float
             Relative and absolute tolerances of :func:`numpy.allclose`,
             applied to amplitudes and to times (seconds).
+
+        Returns
+        -------
+        bool
+            False for a non-shaper or a different number of impulses.
         """
         if not isinstance(other, Shaper):
             return False
@@ -295,6 +312,11 @@ class Shaper:
 
     def normalized(self):
         """Return the shaper with amplitudes scaled to sum to 1.
+
+        Returns
+        -------
+        Shaper
+            Same times and name, amplitudes divided by their sum.
 
         Raises
         ------
