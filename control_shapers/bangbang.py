@@ -483,6 +483,62 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     if target is not None:
         plant = plant.with_target(target)
     k = _validate.count(num_switches, "num_switches", minimum=1)
+    zero_at_nominal, robust_order = _check_objective(
+        objective, zero_at_nominal, robust_order)
+    if antisymmetric and k % 2 != 1:
+        raise ValueError(f"num_switches must be odd for an antisymmetric "
+                         f"profile (2 n + 1 switches, Eq. 47), got {k}")
+    u_max = _validate.positive(u_max, "u_max")
+    maxiter = _validate.count(maxiter, "maxiter")
+    max_refinements = _validate.count(max_refinements, "max_refinements",
+                                      minimum=0)
+    weights = _weights_for(plant, weighting)
+    grid_params = _parameter_grid(plant, grid)
+    if max_duration is not None:
+        max_duration = _validate.positive(max_duration, "max_duration")
+    if initial is not None:
+        _check_initial(initial, k, u_max, max_duration)
+    param, x0 = _start(plant, k, antisymmetric, u_max, max_duration, initial)
+
+    # Dispatch on the objective; each returns the solution and its report.
+    counts = {"nit": 0, "nfev": 0, "njev": 0}
+    if objective == "time":
+        x, x0, equations, info = _design_time_optimal(
+            param, plant, x0, robust_order, initial is None, grid_params,
+            weights, refine, tol, maxiter, counts)
+    else:
+        x, x0, equations, info = _design_minimax(
+            param, plant, x0, zero_at_nominal, initial is None, grid_params,
+            weights, refine, tol, maxiter, max_refinements, counts)
+    success, message = info.pop("success"), info.pop("message")
+    count, violation = 0, 0.0
+    if zero_at_nominal:
+        count, violation = _terminal_violation(equations, x)
+        if violation > 1e-7:
+            success = False
+            message += f"; the terminal equations are not met " \
+                       f"(residual {violation:.3g})"
+
+    name = _profile_name(objective, robust_order, zero_at_nominal)
+    profile = _profile_from(param, x, antisymmetric, u_max, name)
+    initial_profile = initial if initial is not None else \
+        _profile_from(param, x0, antisymmetric, u_max, "initial")
+    if not success:
+        warnings.warn(f"bangbang_design did not converge: {message}",
+                      ConvergenceWarning, stacklevel=2)
+    return BangBangResult(profile=profile, shaper=profile.to_shaper(),
+                          t_final=profile.t_final, initial=initial_profile,
+                          objective=objective, robust_order=robust_order,
+                          equations=count, constraint_violation=violation,
+                          success=success, message=message, x=x,
+                          **counts, **info)
+
+
+# -- the steps of bangbang_design ------------------------------------------------
+
+def _check_objective(objective, zero_at_nominal, robust_order):
+    """Validate the objective's options; return (zero_at_nominal,
+    robust_order) with the defaults of the objective applied."""
     if objective not in ("minimax", "time"):
         raise ValueError(f"objective must be 'minimax' or 'time', got "
                          f"{objective!r}")
@@ -495,129 +551,119 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
             raise ct.ControlArgument(
                 "objective='time' imposes the terminal conditions at the "
                 "nominal parameters; zero_at_nominal=False conflicts")
-        zero_at_nominal = True
-    else:
-        zero_at_nominal = bool(zero_at_nominal)
-        if robust_order:
-            raise ct.ControlArgument(
-                "robust_order applies to objective='time'; a minimax design "
-                "is robust by its objective")
-    if antisymmetric and k % 2 != 1:
-        raise ValueError(f"num_switches must be odd for an antisymmetric "
-                         f"profile (2 n + 1 switches, Eq. 47), got {k}")
-    u_max = _validate.positive(u_max, "u_max")
-    maxiter = _validate.count(maxiter, "maxiter")
-    max_refinements = _validate.count(max_refinements, "max_refinements",
-                                      minimum=0)
-    weights = _weights_for(plant, weighting)
-    grid_params = _parameter_grid(plant, grid)
-    if max_duration is not None:
-        max_duration = _validate.positive(max_duration, "max_duration")
-    m = (k + 1) // 2 if antisymmetric else k + 1
+        return True, robust_order
+    if robust_order:
+        raise ct.ControlArgument(
+            "robust_order applies to objective='time'; a minimax design "
+            "is robust by its objective")
+    return bool(zero_at_nominal), robust_order
 
+
+def _check_initial(initial, k, u_max, max_duration):
+    """Validate a user's initial profile against the design's options."""
+    if not isinstance(initial, BangBang):
+        raise TypeError("initial must be a control_shapers.BangBang")
+    if initial.num_switches != k:
+        raise ct.ControlArgument(
+            f"num_switches={k} conflicts with the "
+            f"{initial.num_switches} switches of initial")
+    if not np.allclose(initial.levels, _alternating(k + 1, u_max)):
+        raise ValueError(f"initial must be bang-bang with levels "
+                         f"+-u_max = +-{u_max:g}, starting at +u_max")
+    if max_duration is not None and initial.t_final > max_duration:
+        raise ValueError(f"max_duration={max_duration:g} is shorter "
+                         f"than the initial guess "
+                         f"({initial.t_final:.6g} s)")
+
+
+def _start(plant, k, antisymmetric, u_max, max_duration, initial):
+    """The parameterization (time scale from the start) and the start."""
     if initial is not None:
-        if not isinstance(initial, BangBang):
-            raise TypeError("initial must be a control_shapers.BangBang")
-        if initial.num_switches != k:
-            raise ct.ControlArgument(
-                f"num_switches={k} conflicts with the "
-                f"{initial.num_switches} switches of initial")
-        if not np.allclose(initial.levels, _alternating(k + 1, u_max)):
-            raise ValueError(f"initial must be bang-bang with levels "
-                             f"+-u_max = +-{u_max:g}, starting at +u_max")
-        if max_duration is not None and initial.t_final > max_duration:
-            raise ValueError(f"max_duration={max_duration:g} is shorter "
-                             f"than the initial guess "
-                             f"({initial.t_final:.6g} s)")
         scale = initial.t_final
-        param = bangbang_parameterization(k, antisymmetric=antisymmetric,
-                                          u_max=u_max, scale=scale,
-                                          max_duration=max_duration)
-        x0 = _variables_of(initial, antisymmetric, scale)
     else:
         unit = bangbang_parameterization(k, antisymmetric=antisymmetric,
                                          u_max=u_max)
+        m = (k + 1) // 2 if antisymmetric else k + 1
         y = _template(unit, plant, m)
         scale = float(unit.steps(y)[1][-1])
-        param = bangbang_parameterization(k, antisymmetric=antisymmetric,
-                                          u_max=u_max, scale=scale,
-                                          max_duration=max_duration)
-        x0 = y / scale
-    nit = nfev = njev = 0
+    param = bangbang_parameterization(k, antisymmetric=antisymmetric,
+                                      u_max=u_max, scale=scale,
+                                      max_duration=max_duration)
+    x0 = _variables_of(initial, antisymmetric, scale) if initial is not None \
+        else y / scale
+    return param, x0
 
-    if objective == "time":
-        equations = _Equations(param, plant, robust_order)
-        if initial is None:
-            x0, _, n_ls = _project(equations, param, x0)
-            nfev += n_ls
-        if equations.select(x0) >= m:
-            # The equations determine the switch times: nothing is left
-            # to minimise (e.g. the 3-switch time-optimal profile).
-            x, success, message = x0, True, "the terminal equations " \
-                "determine the switch times"
-        else:
-            res = _time_optimal(param, equations, x0, tol, maxiter)
-            x = res.x
-            nit, nfev = nit + int(res.nit), nfev + int(res.nfev)
-            njev += int(res.get("njev", 0))
-            success, message = bool(res.success), str(res.message)
-        info = _design_report(param, plant, x, grid_params, weights, refine)
-        info.pop("worst_point")
-        info.update(refinements=0)
+
+def _design_time_optimal(param, plant, x0, robust_order, project, grid_params,
+                         weights, refine, tol, maxiter, counts):
+    """Robust time-optimal switch times (Eqs. 9-12); `counts` accumulates
+    the optimizer counters."""
+    equations = _Equations(param, plant, robust_order)
+    if project:
+        x0, _, n_ls = _project(equations, param, x0)
+        counts["nfev"] += n_ls
+    if equations.select(x0) >= param.nvars:
+        # The equations determine the switch times: nothing is left
+        # to minimise (e.g. the 3-switch time-optimal profile).
+        x, success, message = x0, True, "the terminal equations " \
+            "determine the switch times"
     else:
-        if initial is None:
-            # Start from the robust time-optimal profile of the highest
-            # order that the switches determine, else from a zero of the
-            # nominal terminal equations near the template.
-            for order in (2, 1, 0):
-                eqs = _Equations(param, plant, order)
-                xs, norm, n_ls = _project(eqs, param, x0)
-                nfev += n_ls
-                if norm < 1e-8 and (order == 0 or eqs.select(xs) >= m):
-                    x0 = xs
-                    break
-        equations = _Equations(param, plant, 0)
-        if zero_at_nominal and initial is not None:
-            x0, _, n_ls = _project(equations, param, x0)
-            nfev += n_ls
-        x, info = _solve_minimax(param, plant, x0, grid_params, weights,
-                                engine_cls=ResidualEngine,
-                                zero_at_nominal=zero_at_nominal, tol=tol,
-                                maxiter=maxiter, method="SLSQP",
-                                refine=refine,
-                                max_refinements=max_refinements)
-        nit += info.pop("nit")
-        nfev += info.pop("nfev")
-        njev += info.pop("njev")
-        success, message = info.pop("success"), info.pop("message")
-        info.pop("x")
-        if zero_at_nominal:
-            equations.select(x)
-    violation = 0.0
-    count = 0
-    if zero_at_nominal:
-        if equations.rows is None:
-            equations.select(x)
-        count = int(equations.rows.size)
-        violation = float(np.linalg.norm(equations.all(x)[0]))
-        if violation > 1e-7:
-            success = False
-            message += f"; the terminal equations are not met " \
-                       f"(residual {violation:.3g})"
+        res = _time_optimal(param, equations, x0, tol, maxiter)
+        x = res.x
+        counts["nit"] += int(res.nit)
+        counts["nfev"] += int(res.nfev)
+        counts["njev"] += int(res.get("njev", 0))
+        success, message = bool(res.success), str(res.message)
+    info = _design_report(param, plant, x, grid_params, weights, refine)
+    info.pop("worst_point")
+    info.update(refinements=0, success=success, message=message)
+    return x, x0, equations, info
 
-    name = {"time": "time-optimal" if robust_order == 0 else
-            f"robust time-optimal (order {robust_order})",
-            "minimax": "minimax" + (" (zero at nominal)"
-                                    if zero_at_nominal else "")}[objective]
-    profile = _profile_from(param, x, antisymmetric, u_max, name)
-    initial_profile = initial if initial is not None else \
-        _profile_from(param, x0, antisymmetric, u_max, "initial")
-    if not success:
-        warnings.warn(f"bangbang_design did not converge: {message}",
-                      ConvergenceWarning, stacklevel=2)
-    return BangBangResult(profile=profile, shaper=profile.to_shaper(),
-                          t_final=profile.t_final, initial=initial_profile,
-                          objective=objective, robust_order=robust_order,
-                          equations=count, constraint_violation=violation,
-                          success=success, message=message, nit=nit,
-                          nfev=nfev, njev=njev, x=x, **info)
+
+def _design_minimax(param, plant, x0, zero_at_nominal, from_template,
+                    grid_params, weights, refine, tol, maxiter,
+                    max_refinements, counts):
+    """Minimax switch times (Sec. VI.B, Eqs. 47-53); `counts` accumulates
+    the optimizer counters."""
+    if from_template:
+        # Start from the robust time-optimal profile of the highest
+        # order that the switches determine, else from a zero of the
+        # nominal terminal equations near the template.
+        for order in (2, 1, 0):
+            eqs = _Equations(param, plant, order)
+            xs, norm, n_ls = _project(eqs, param, x0)
+            counts["nfev"] += n_ls
+            if norm < 1e-8 and (order == 0 or eqs.select(xs) >= param.nvars):
+                x0 = xs
+                break
+    equations = _Equations(param, plant, 0)
+    if zero_at_nominal and not from_template:
+        x0, _, n_ls = _project(equations, param, x0)
+        counts["nfev"] += n_ls
+    x, info = _solve_minimax(param, plant, x0, grid_params, weights,
+                             engine_cls=ResidualEngine,
+                             zero_at_nominal=zero_at_nominal, tol=tol,
+                             maxiter=maxiter, method="SLSQP", refine=refine,
+                             max_refinements=max_refinements)
+    for key in counts:
+        counts[key] += info.pop(key)
+    info.pop("x")
+    if zero_at_nominal:
+        equations.select(x)
+    return x, x0, equations, info
+
+
+def _terminal_violation(equations, x):
+    """Number of independent terminal equations imposed and the norm of
+    all of them at `x`."""
+    if equations.rows is None:
+        equations.select(x)
+    return (int(equations.rows.size),
+            float(np.linalg.norm(equations.all(x)[0])))
+
+
+def _profile_name(objective, robust_order, zero_at_nominal):
+    if objective == "time":
+        return "time-optimal" if robust_order == 0 else \
+            f"robust time-optimal (order {robust_order})"
+    return "minimax" + (" (zero at nominal)" if zero_at_nominal else "")
