@@ -88,6 +88,29 @@ def _merge(amplitudes, times):
     return amplitudes, times
 
 
+def _split_impulse(amp, pos, dt, poles):
+    """Split the impulse `amp` at ``pos * dt`` over ``2 m`` samples so that
+    the filter keeps its value at the m design `poles`.
+
+    Returns the sample indices and their amplitudes.
+    """
+    m = poles.size
+    # 2m samples around t, none before 0.
+    first = max(np.floor(pos) - (m - 1), 0.0)
+    index = first + np.arange(2 * m)
+    # Re/Im of sum_j a_j exp(-s k_j dt) = A exp(-s t).
+    phasor = np.exp(-np.multiply.outer(poles, index * dt))
+    target = amp * np.exp(-poles * pos * dt)
+    system = np.vstack([phasor.real, phasor.imag])
+    rhs = np.concatenate([target.real, target.imag])
+    if np.linalg.cond(system) > 1e12:
+        raise ValueError(
+            f"cannot split the impulse at t={pos * dt:g} s: a "
+            "design frequency is at a multiple of the Nyquist "
+            f"frequency pi/dt = {np.pi / dt:g} rad/s")
+    return index, np.linalg.solve(system, rhs)
+
+
 class Shaper:
     """Impulse sequence (time-delay filter) ``sum_i A_i exp(-s T_i)``.
 
@@ -501,22 +524,9 @@ class Shaper:
                              f"got {method!r}")
         if Hz and wn is None:
             raise ct.ControlArgument("Hz=True needs wn")
+        poles = np.zeros(0, dtype=complex)
         if method == "split":
-            if wn is None and zeta is None:
-                poles = self._zeros_at
-            else:
-                if wn is None:
-                    if not self._zeros_at.size:
-                        raise ct.ControlArgument("zeta needs wn for a shaper "
-                                                 "without design modes")
-                    wn = np.abs(self._zeros_at)
-                wn = _validate.frequency_array(wn, "wn").reshape(-1)
-                if Hz:
-                    wn = 2 * np.pi * wn
-                zeta = _validate.damping_array(
-                    0.0 if zeta is None else zeta, "zeta").reshape(-1)
-                wn, zeta = np.broadcast_arrays(wn, zeta)
-                poles = -zeta * wn + 1j * wn * np.sqrt(1 - zeta ** 2)
+            poles = self._split_poles(wn, zeta, Hz)
             if poles.size == 0:
                 method = "linear"
         exact = self._times / dt
@@ -524,34 +534,17 @@ class Shaper:
         on_grid = np.abs(exact - steps) <= 1e-9 * np.maximum(1.0, exact)
         amps, times = [], []
         for amp, pos, ok in zip(self._amplitudes, exact, on_grid):
-            if ok:
-                amps.append([amp])
-                times.append([np.rint(pos) * dt])
-                continue
-            low = np.floor(pos)
-            if method == "nearest":
+            if ok or method == "nearest":
                 amps.append([amp])
                 times.append([np.rint(pos) * dt])
             elif method == "linear":
+                low = np.floor(pos)
                 frac = pos - low
                 amps.append([amp * (1 - frac), amp * frac])
                 times.append([low * dt, (low + 1) * dt])
             else:
-                m = poles.size
-                # 2m samples around t, none before 0.
-                first = max(low - (m - 1), 0.0)
-                index = first + np.arange(2 * m)
-                # Re/Im of sum_j a_j exp(-s k_j dt) = A exp(-s t).
-                phasor = np.exp(-np.multiply.outer(poles, index * dt))
-                target = amp * np.exp(-poles * pos * dt)
-                system = np.vstack([phasor.real, phasor.imag])
-                rhs = np.concatenate([target.real, target.imag])
-                if np.linalg.cond(system) > 1e12:
-                    raise ValueError(
-                        f"cannot split the impulse at t={pos * dt:g} s: a "
-                        "design frequency is at a multiple of the Nyquist "
-                        f"frequency pi/dt = {np.pi / dt:g} rad/s")
-                amps.append(np.linalg.solve(system, rhs))
+                index, split = _split_impulse(amp, pos, dt, poles)
+                amps.append(split)
                 times.append(index * dt)
         amps = np.concatenate(amps)
         times = np.concatenate(times)
@@ -562,6 +555,23 @@ class Shaper:
         kept = poles if method == "split" else np.zeros(0, dtype=complex)
         return self._derived(amps, times,
                              self._name if name is None else name, kept)
+
+    def _split_poles(self, wn, zeta, Hz):
+        """The design poles that ``digitize(method='split')`` keeps."""
+        if wn is None and zeta is None:
+            return self._zeros_at
+        if wn is None:
+            if not self._zeros_at.size:
+                raise ct.ControlArgument("zeta needs wn for a shaper "
+                                         "without design modes")
+            wn = np.abs(self._zeros_at)
+        wn = _validate.frequency_array(wn, "wn").reshape(-1)
+        if Hz:
+            wn = 2 * np.pi * wn
+        zeta = _validate.damping_array(
+            0.0 if zeta is None else zeta, "zeta").reshape(-1)
+        wn, zeta = np.broadcast_arrays(wn, zeta)
+        return -zeta * wn + 1j * wn * np.sqrt(1 - zeta ** 2)
 
     def _sample_indices(self, dt, rounding):
         """Sample index of every impulse, checked or rounded per `rounding`."""
