@@ -38,6 +38,7 @@ def test_every_example_is_listed():
     assert sorted(EXPECTED) == [p.name for p in SCRIPTS]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.name)
 def test_example_runs(script, tmp_path):
     env = dict(os.environ, MPLBACKEND="Agg")
@@ -57,6 +58,7 @@ def test_example_runs(script, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["figures"]
 
 
+@pytest.mark.slow
 def test_default_output_is_cwd(tmp_path):
     """Without --out (and without the variable) figures go to the cwd."""
     env = dict(os.environ, MPLBACKEND="Agg")

@@ -35,12 +35,14 @@ def test_a_deviation_fails_the_run(tmp_path, monkeypatch, capsys):
     assert "FAIL" in out and "FAILED: Eq. 39 amplitudes" in out
 
 
+@pytest.mark.slow
 def test_table1_simulation_side(capsys):
     checks = main_module.table1_section(quick=False, grid=2)
     assert [c.ok for c in checks] == [True]
     assert "ratio:" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_help_documents_every_option():
     result = subprocess.run([sys.executable, "-m", "control_shapers",
                              "--help"], capture_output=True, text=True,

@@ -133,6 +133,7 @@ def test_eq43_printed_matches_three_point_grid(plant, eq43):
     assert refined.shaper.allclose(eq43.shaper, rtol=1e-5, atol=1e-5)
 
 
+@pytest.mark.slow
 def test_simulation_engine_gives_same_design(plant):
     closed = cs.minimax_design(plant, grid=3, refine=False)
     simulated = cs.minimax_design(plant, grid=3, refine=False,
@@ -239,6 +240,7 @@ def test_errors(plant):
             cs.minimax_design(plant, maxiter=1)
 
 
+@pytest.mark.slow
 def test_multimode_default_initial_cancels_every_mode():
     def build(k):
         return ct.tf([k], [1, 0.1, k]) * ct.tf([9.0], [1, 0.3, 9.0])

@@ -59,6 +59,7 @@ def test_executors_give_serial_numbers(serial, kind, chunksize):
         np.testing.assert_array_equal(a.times, b.times)
 
 
+@pytest.mark.slow
 def test_dask_cluster_on_loopback(serial):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1,
