@@ -1,0 +1,128 @@
+"""One contract for every ``*_plot`` function (as python-control's
+ctrlplot_test.py): a ``ct.ControlPlot`` result, and the keywords ``ax=``,
+``title=`` / ``title=False``, ``label=`` and ``legend_loc=`` honoured, and
+labelled axes with units where the quantity has one."""
+
+import inspect
+
+import control as ct
+import matplotlib.pyplot as plt
+import pytest
+from matplotlib.lines import Line2D
+
+import control_shapers as cs
+from control_shapers import paper
+from control_shapers import plot as plot_module
+from control_shapers.plot import _suptitle_text
+
+ZV, ZVD = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
+
+
+def _shaped_responses():
+    sys = cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0).to_ss(name="mode")
+    return [cs.shaped_response(sys, ZV), cs.shaped_response(sys, ZVD)]
+
+
+def _monte_carlo():
+    return cs.monte_carlo(paper.spring_mass_dashpot(), [ZV, ZVD], num=64,
+                          seed=0)
+
+
+# name -> (draw(**keywords) with two traces, axes shape, {axis: unit}):
+# the unit each axis label must show (the residual energy, the parameter
+# and the probability axes have no unit the package could know).
+CASES = {
+    "impulse_plot": (lambda **kw: cs.impulse_plot([ZV, ZVD], **kw),
+                     (1, 1), {"x": "[s]"}),
+    "residual_vibration_plot": (
+        lambda **kw: cs.residual_vibration_plot([ZV, ZVD], 1.0, 0.1, **kw),
+        (1, 1), {"x": "[rad/s]", "y": "[%]"}),
+    "shaped_response_plot": (
+        lambda **kw: cs.shaped_response_plot(_shaped_responses(), **kw),
+        (2, 1), {"x": "[s]"}),
+    "residual_response_plot": (
+        lambda **kw: cs.residual_response_plot(
+            [ZV, ZVD], paper.spring_mass_dashpot(), **kw), (1, 1), {}),
+    "profile_plot": (
+        lambda **kw: cs.profile_plot([cs.BangBang([1.0], 2.0),
+                                      cs.BangBang([1.2], 2.4)], **kw),
+        (1, 1), {"x": "[s]"}),
+    "monte_carlo_plot": (
+        lambda **kw: cs.monte_carlo_plot(_monte_carlo(), **kw), (1, 1), {}),
+}
+
+
+def test_every_plot_function_is_covered():
+    plots = {name for name in plot_module.__all__ if name.endswith("_plot")}
+    assert plots == set(CASES)
+    for name in plots:
+        params = inspect.signature(getattr(cs, name)).parameters
+        assert {"ax", "label", "title", "legend_loc"} <= set(params), name
+
+
+@pytest.fixture(params=sorted(CASES))
+def case(request):
+    plt.close("all")
+    yield CASES[request.param]
+    plt.close("all")
+
+
+def test_returns_control_plot_with_labelled_axes(case):
+    draw, shape, units = case
+    cplt = draw()
+    assert isinstance(cplt, ct.ControlPlot)
+    assert cplt.axes.shape == shape and cplt.lines.shape == shape
+    assert cplt.figure is cplt.axes.flat[0].figure
+    assert all(len(cplt.lines[i, j]) > 0 for i in range(shape[0])
+               for j in range(shape[1]))
+    for ax in cplt.axes.flat:
+        assert ax.get_ylabel()
+    bottom = cplt.axes[-1, 0]
+    assert bottom.get_xlabel()
+    if "x" in units:
+        assert units["x"] in bottom.get_xlabel()
+    if "y" in units:
+        assert units["y"] in cplt.axes[0, 0].get_ylabel()
+
+
+def test_honours_ax(case):
+    draw, shape, _ = case
+    fig, axs = plt.subplots(*shape, squeeze=False)
+    cplt = draw(ax=axs)
+    assert cplt.figure is fig
+    assert all(a is b for a, b in zip(cplt.axes.flat, axs.flat))
+    assert cplt.lines.flat[0][0].axes is axs.flat[0]
+    # With ax= no default title is set.
+    assert _suptitle_text(fig) == ""
+
+
+def test_title_and_title_false(case):
+    draw, _, _ = case
+    default = draw()
+    assert _suptitle_text(default.figure)      # a default suptitle
+    plt.close("all")
+    cplt = draw(title="A given title")
+    assert _suptitle_text(cplt.figure) == "A given title"
+    plt.close("all")
+    cplt = draw(title=False)
+    assert _suptitle_text(cplt.figure) == ""
+
+
+def test_label_and_legend_loc(case):
+    draw, _, _ = case
+    cplt = draw(label=["first", "second"], legend_loc="lower left")
+    legend = cplt.axes.flat[0].get_legend()
+    assert legend is not None
+    assert [t.get_text() for t in legend.get_texts()] == ["first", "second"]
+    assert legend._loc == 3                    # matplotlib's 'lower left'
+    plt.close("all")
+    cplt = draw(legend_loc=False)
+    assert all(ax.get_legend() is None for ax in cplt.axes.flat)
+
+
+def test_lines_array_holds_line2d(case):
+    draw, _, _ = case
+    cplt = draw()
+    for lines, ax in zip(cplt.lines.flat, cplt.axes.flat):
+        assert lines and all(isinstance(line, Line2D) for line in lines)
+        assert all(line.axes is ax for line in lines)
