@@ -34,14 +34,13 @@ import numpy as np
 from scipy.optimize import least_squares, minimize, minimize_scalar
 
 from . import _validate
+from ._matrices import _energy_root, _independent_rows
 from .engine import ResidualEngine
 from .exceptions import ConvergenceWarning
 from .minimax import (
     MinimaxResult,
     StepParameterization,
     _design_report,
-    _energy_root,
-    _independent_rows,
     _parameter_grid,
     _solve_minimax,
     _weights_for,

@@ -603,12 +603,8 @@ class ResidualEngine:
 
         Parameters
         ----------
-        amplitudes, times : array_like
-            Step amplitudes and times (s), same length k.
-        t_final : float, optional
-            Final time (s); default ``times[-1]``.
-        gradient : bool
-            Also return the derivatives.
+        amplitudes, times, t_final, gradient
+            As for :meth:`energy_squared`.
 
         Returns
         -------
@@ -799,22 +795,3 @@ def terminal_state(plant, shaper, params=None, *, t_final=None):
     state = _chunked(plant, params, None, lambda engine: engine.state(
         shaper.amplitudes, shaper.times, t_final))
     return _squeeze(state, plant)
-
-
-def _as_steps(design):
-    """The step sequence (a :class:`Shaper`) of a design.
-
-    Accepts a :class:`Shaper`, anything with a ``to_shaper()`` method (a
-    bang-bang profile) and design results with a ``shaper`` or ``profile``
-    field.
-    """
-    if isinstance(design, Shaper):
-        return design
-    for field in ("shaper", "profile"):
-        inner = design.get(field) if isinstance(design, dict) else None
-        if inner is not None:
-            return _as_steps(inner)
-    if hasattr(design, "to_shaper"):
-        return design.to_shaper()
-    raise TypeError("a design must be a Shaper, a profile with to_shaper() "
-                    f"or a design result, got {type(design).__name__}")

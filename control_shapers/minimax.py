@@ -24,15 +24,16 @@ import warnings
 
 import control as ct
 import numpy as np
-import scipy.linalg
 from scipy.optimize import OptimizeResult, minimize, minimize_scalar
 
 from . import _validate, config
+from ._matrices import _energy_root, _independent_rows
 from ._modes import oscillatory_poles
-from .engine import IntegrationEngine, ResidualEngine, _as_steps
+from .engine import IntegrationEngine, ResidualEngine
 from .exceptions import ConvergenceWarning
 from .families import ZV, from_poles
 from .plant import UncertainPlant
+from .response import _as_steps
 from .shaper import Shaper
 
 __all__ = ["minimax_design", "MinimaxResult", "StepParameterization",
@@ -161,12 +162,8 @@ class StepParameterization:
 
         Parameters
         ----------
-        engine : ResidualEngine
-            The plant samples.
-        x : ndarray (m,)
-            Design variables.
-        gradient : bool
-            Also return the gradient with respect to `x`.
+        engine, x, gradient
+            As for :meth:`energy_squared`.
 
         Returns
         -------
@@ -243,26 +240,6 @@ def _default_initial(plant, k):
     wn = float(np.abs(upper[0]))
     return (ZV(wn, float(-upper[0].real / wn)) ** (k - 1)).with_name(
         f"time-delay filter x{k - 1}")
-
-
-def _energy_root(Q):
-    """``L^T`` with ``Q = L L^T`` for a symmetric positive semidefinite
-    weight: terminal-state equations ``L^T e = 0`` have the scale of the
-    energy (a symmetric square root, so a singular Q works too)."""
-    w, V = np.linalg.eigh((Q + Q.T) / 2)
-    return (V * np.sqrt(np.maximum(w, 0.0))) @ V.T
-
-
-def _independent_rows(jac, tol=1e-8):
-    """Indices of a maximal set of linearly independent rows of `jac`."""
-    if jac.size == 0:
-        return np.zeros(0, dtype=int)
-    _, R, piv = scipy.linalg.qr(jac.T, mode="economic", pivoting=True)
-    diag = np.abs(np.diag(R))
-    if diag.size == 0 or diag[0] == 0:
-        return np.zeros(0, dtype=int)
-    rank = int(np.count_nonzero(diag > tol * diag[0]))
-    return np.sort(piv[:rank])
 
 
 def _weights_for(plant, weighting):

@@ -13,7 +13,7 @@ from matplotlib.lines import Line2D
 import control_shapers as cs
 from control_shapers import paper
 from control_shapers import plot as plot_module
-from control_shapers.plot import _suptitle_text
+from control_shapers._plotting import _suptitle_text
 
 ZV, ZVD = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
 

@@ -1,0 +1,136 @@
+"""Private matrix helpers: validated (stacks of) square matrices and
+vectors, definiteness checks and stacked solves (for
+:mod:`control_shapers.plant`), energy square roots and independent rows
+(for the designers)."""
+
+import control as ct
+import numpy as np
+import scipy.linalg
+
+
+def _square(value, name, n=None):
+    """A finite (n, n) matrix (scalars are 1 x 1)."""
+    arr = np.atleast_2d(np.asarray(value, dtype=float))
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1]:
+        raise ct.ControlDimension(f"{name} must be a square matrix, got shape "
+                                  f"{np.shape(value)}")
+    if n is not None and arr.shape[0] != n:
+        raise ct.ControlDimension(f"{name} must be {n}x{n}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def _batch_matrix(value, name, n):
+    """A finite (n, n) or (N, n, n) matrix; for n == 1 a 1-D array is a
+    batch of scalars (a 1-D array cannot be a square matrix)."""
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim <= 1 and n == 1:
+        arr = arr.reshape(arr.shape + (1, 1)) if arr.ndim else \
+            arr.reshape(1, 1)
+    if arr.ndim not in (2, 3) or arr.shape[-2:] != (n, n):
+        raise ct.ControlDimension(
+            f"{name} must be {n}x{n} (or a stack of N such matrices), got "
+            f"shape {np.shape(value)}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def _batch_vector(value, name, n):
+    """A finite (n,) or (N, n) vector; for n == 1 a 1-D array is a batch."""
+    arr = np.asarray(value, dtype=float)
+    if n == 1 and arr.ndim <= 1:
+        arr = arr.reshape(-1, 1) if arr.ndim and arr.size > 1 else \
+            arr.reshape(1)
+    elif arr.ndim == 2 and arr.shape[-1] == 1 and n > 1 and arr.shape[0] == n:
+        arr = arr[:, 0]
+    if arr.ndim not in (1, 2) or arr.shape[-1] != n:
+        raise ct.ControlDimension(
+            f"{name} must have {n} entries (or be a stack of N such "
+            f"vectors), got shape {np.shape(value)}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def _dof(*matrices):
+    """Degrees of freedom from the first argument that is a matrix."""
+    for value in matrices:
+        shape = np.shape(value)
+        if len(shape) >= 2:
+            return shape[-1]
+    return 1
+
+
+def _smallest_eigenvalue(mat):
+    """Smallest eigenvalue of every symmetric matrix of a stack (the lower
+    triangle is used, as by ``eigvalsh``); closed forms for 1 x 1 and
+    2 x 2, which are most of the large batches."""
+    n = mat.shape[-1]
+    if n == 1:
+        return mat[..., 0, 0]
+    if n == 2:
+        p, q, s = mat[..., 0, 0], mat[..., 1, 0], mat[..., 1, 1]
+        return 0.5 * (p + s) - np.hypot(0.5 * (p - s), q)
+    return np.linalg.eigvalsh(mat)[..., 0]
+
+
+def _is_symmetric(mat):
+    """``np.allclose(mat, mat^T)`` for finite stacks, without temporaries
+    for the trivial 1 x 1 case."""
+    if mat.shape[-1] == 1:
+        return True
+    matT = np.swapaxes(mat, -1, -2)
+    return bool(np.all(np.abs(mat - matT) <= 1e-8 + 1e-5 * np.abs(matT)))
+
+
+def _positive_definite(mat, name, hint=""):
+    """Raise unless every matrix of the stack is symmetric positive
+    definite."""
+    if not _is_symmetric(mat):
+        raise ValueError(f"{name} must be symmetric{hint}")
+    scale = np.abs(mat).max(axis=(-2, -1), initial=0.0)
+    smallest = _smallest_eigenvalue(mat)
+    if np.any(smallest <= 1e-12 * np.maximum(1.0, scale)):
+        raise ValueError(f"{name} must be positive definite{hint}")
+
+
+def _solve_stack(M, rhs):
+    """``M^-1 rhs`` for a matrix (n, n) or a stack (N, n, n) and a stack
+    of right-hand sides (..., n, p); one factorisation when `M` is not
+    stacked."""
+    n = M.shape[-1]
+    if M.ndim == 2 or M.shape[0] == 1:
+        M2 = M.reshape(n, n)
+        if n == 1:
+            return rhs / M2[0, 0]
+        lead = rhs.shape[:-2]
+        p = rhs.shape[-1]
+        flat = np.moveaxis(rhs.reshape((-1, n, p)), 1, 0).reshape(n, -1)
+        sol = np.linalg.solve(M2, flat)
+        return np.moveaxis(sol.reshape(n, -1, p), 0, 1).reshape(
+            lead + (n, p))
+    if n == 1:
+        return rhs / M
+    return np.linalg.solve(M, rhs)
+
+
+def _energy_root(Q):
+    """``L^T`` with ``Q = L L^T`` for a symmetric positive semidefinite
+    weight: terminal-state equations ``L^T e = 0`` have the scale of the
+    energy (a symmetric square root, so a singular Q works too)."""
+    w, V = np.linalg.eigh((Q + Q.T) / 2)
+    return (V * np.sqrt(np.maximum(w, 0.0))) @ V.T
+
+
+def _independent_rows(jac, tol=1e-8):
+    """Indices of a maximal set of linearly independent rows of `jac`."""
+    if jac.size == 0:
+        return np.zeros(0, dtype=int)
+    _, R, piv = scipy.linalg.qr(jac.T, mode="economic", pivoting=True)
+    diag = np.abs(np.diag(R))
+    if diag.size == 0 or diag[0] == 0:
+        return np.zeros(0, dtype=int)
+    rank = int(np.count_nonzero(diag > tol * diag[0]))
+    return np.sort(piv[:rank])
