@@ -628,11 +628,16 @@ def _design_minimax(param, plant, x0, zero_at_nominal, from_template,
         # Start from the robust time-optimal profile of the highest
         # order that the switches determine, else from a zero of the
         # nominal terminal equations near the template.
+        G, h = param.ineq
         for order in (2, 1, 0):
             eqs = _Equations(param, plant, order)
             xs, norm, n_ls = _project(eqs, param, x0)
             counts["nfev"] += n_ls
-            if norm < 1e-8 and (order == 0 or eqs.select(xs) >= param.nvars):
+            # The projection keeps the bounds only: a zero with the switch
+            # times out of order is no profile (keep the template then).
+            ordered = bool(np.all(G @ xs - h >= -1e-9))
+            if norm < 1e-8 and ordered and (
+                    order == 0 or eqs.select(xs) >= param.nvars):
                 x0 = xs
                 break
     equations = _Equations(param, plant, 0)

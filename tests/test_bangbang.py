@@ -476,3 +476,15 @@ def test_state_space_plant_with_rigid_body_mode_and_target():
     np.testing.assert_allclose(
         np.append(result.profile.switch_times, result.profile.t_final),
         [1.0027, 2.1089, 3.2152, 4.2179], atol=1e-4)
+
+
+def test_general_minimax_start_keeps_switch_times_ordered():
+    # The template's zero of the nominal equations has unordered switch
+    # times here; the design must start from an ordered profile instead
+    # of failing to build it.
+    plant = paper.floating_oscillator()
+    result = cs.bangbang_design(plant, 4, antisymmetric=False, grid=5)
+    for profile in (result.profile, result.initial):
+        edges = np.append(profile.switch_times, profile.t_final)
+        assert np.all(np.diff(edges) >= 0)
+    assert result.max_cost < cs.worst_residual(plant, result.initial)[0]
