@@ -1,21 +1,132 @@
-"""Underdamped modes from poles: one rule for every module."""
+"""Underdamped modes from poles: one rule for every module.
 
+The rule, used by :func:`~control_shapers.from_plant`,
+:func:`~control_shapers.from_poles`, the residual engine and the minimax
+designer:
+
+* **Which poles.** Continuous-time poles ``s`` (rad/s).  A discrete-time
+  system's poles ``z`` map to ``s = log(z) / dt``, as ``ct.damp`` maps
+  them; a real ``z`` (negative ones included: they have no conjugate
+  partner) maps to a real ``s``.  A pole is oscillatory if
+  ``Im s > 1e-9 max(1, |s|)``: one pole of each conjugate pair, and real
+  poles are excluded even with a rounding-size imaginary part.
+* **Modes.** Each oscillatory pole is a mode with undamped natural
+  frequency ``wn = |s|`` (rad/s) and damping ratio
+  ``zeta = -Re s / |s|``.  A real part up to ``1e-12 max(1, |s|)`` above
+  zero is rounding of a marginally stable pole (``zeta = 0``); a larger
+  one is an unstable mode (``zeta < 0``).
+* **Order.** By increasing ``wn``, ties by increasing ``zeta``.
+* **Near-duplicates.** A pole within ``1e-5 |s|`` (complex distance) of
+  one already kept is the same mode and is dropped: repeated pairs
+  (symmetric structures) come out of the eigenvalue solver split by about
+  ``eps**(1/multiplicity)``.  The first pole of such a cluster in the
+  order above is kept, unchanged.
+"""
+
+import control as ct
 import numpy as np
+
+# A private module: these helpers are internal, not the package's API.
+__all__ = []
 
 # Pole pairs closer than this (relative) are one mode: repeated modes
 # (symmetric structures) and rounding in eigenvalues.
 SAME_MODE_RTOL = 1e-5
+# An imaginary part below this (relative to max(1, |s|)) is rounding of a
+# real pole.
+REAL_POLE_RTOL = 1e-9
+# A positive real part below this (relative to max(1, |s|)) is rounding of
+# a marginally stable pole.
+STABLE_RTOL = 1e-12
+
+
+def _scale(poles):
+    return np.maximum(1.0, np.abs(poles))
+
+
+def continuous_poles(sys):
+    """All poles of `sys` in the continuous-time plane, rad/s.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or control.TransferFunction
+        The system (already checked by the caller).
+
+    Returns
+    -------
+    ndarray of complex
+        ``ct.poles(sys)``; for a discrete-time system ``log(z) / dt``,
+        with real ``z`` (negative ones too) mapped to the real
+        ``log(|z|) / dt``, so that they are not taken for modes.
+    """
+    poles = np.asarray(ct.poles(sys), dtype=complex)
+    if not sys.isdtime(strict=True):
+        return poles
+    real = np.abs(poles.imag) <= REAL_POLE_RTOL * _scale(poles)
+    splane = np.empty_like(poles)
+    with np.errstate(divide="ignore"):     # z = 0 (a delay): s = -inf
+        splane[real] = np.log(np.abs(poles[real])) / sys.dt
+    splane[~real] = np.log(poles[~real]) / sys.dt
+    return splane
+
+
+def _oscillatory_index(poles):
+    """Indices into the 1-D `poles` of :func:`oscillatory_poles`, in order."""
+    index = np.flatnonzero(poles.imag > REAL_POLE_RTOL * _scale(poles))
+    wn = np.abs(poles[index])
+    index = index[np.lexsort((-poles[index].real / wn, wn))]
+    kept = []
+    for i in index:
+        p = poles[i]
+        if not any(abs(p - poles[j]) <= SAME_MODE_RTOL * abs(p) for j in kept):
+            kept.append(i)
+    return np.array(kept, dtype=int)
 
 
 def oscillatory_poles(poles):
-    """Distinct poles with positive imaginary part, one per underdamped
-    mode, sorted by magnitude (the undamped natural frequency, rad/s)."""
+    """Distinct oscillatory poles, one per underdamped mode.
+
+    Parameters
+    ----------
+    poles : array_like of complex
+        Continuous-time poles, rad/s (any shape; conjugates optional).
+
+    Returns
+    -------
+    ndarray of complex
+        The poles with ``Im s > 1e-9 max(1, |s|)``, near-duplicates
+        (within ``1e-5 |s|``) dropped, sorted by undamped natural
+        frequency ``|s|`` and then damping ratio (see the module notes).
+        Unstable poles are kept; the caller decides.
+    """
     poles = np.asarray(poles, dtype=complex).reshape(-1)
-    scale = np.maximum(1.0, np.abs(poles))
-    upper = poles[poles.imag > 1e-9 * scale]
-    upper = upper[np.argsort(np.abs(upper), kind="stable")]
-    distinct = []
-    for p in upper:
-        if not any(abs(p - q) <= SAME_MODE_RTOL * abs(p) for q in distinct):
-            distinct.append(p)
-    return np.array(distinct, dtype=complex)
+    return poles[_oscillatory_index(poles)]
+
+
+def underdamped_modes(sys):
+    """The ``(wn, zeta)`` of every underdamped mode of `sys`.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or control.TransferFunction
+        The system; discrete-time poles are mapped to ``log(z) / dt``.
+
+    Returns
+    -------
+    list of (float, float)
+        Undamped natural frequency (rad/s) and damping ratio of each mode
+        of :func:`oscillatory_poles`, in its order.  ``zeta`` is 0 for a
+        marginally stable pole (within rounding) and negative for an
+        unstable one.
+    """
+    poles = continuous_poles(sys)
+    # wn and zeta over the whole array, as ct.damp computes them (the
+    # vectorised |s| can differ from the scalar one in the last bit).
+    wn = np.abs(poles)
+    real = poles.real
+    rounding = (real > 0) & (real <= STABLE_RTOL * np.maximum(1.0, wn))
+    # Poles at s = 0 (integrators) or -inf (discrete delays) are no modes.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        zeta = -np.where(rounding, 0.0, real) / wn + 0.0   # no -0.0
+    return [(float(wn[i]), float(zeta[i]))
+            for i in _oscillatory_index(poles)]

@@ -1,15 +1,24 @@
 """Tests of the shaper families against closed forms and their definitions."""
 
+import ast
+import pathlib
 import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
-from numpy.testing import assert_allclose
+from hypothesis import assume, given, settings, strategies as st
+from numpy.testing import assert_allclose, assert_array_equal
 from scipy.optimize import minimize_scalar
 
 import control as ct
 import control_shapers as cs
+from control_shapers import _modes, families
+from control_shapers.families import ei as ei_module
+from control_shapers.families import insensitive as insensitive_module
+from control_shapers.families import multimode as multimode_module
+from control_shapers.families import plant_modes as plant_modes_module
+from control_shapers.families import unity as unity_module
+from control_shapers.families import zv as zv_module
 from control_shapers.shaper import _vibration_phasor
 
 SQRT2 = np.sqrt(2)
@@ -396,3 +405,172 @@ def test_from_plant_errors():
     mimo = ct.tf([[[1], [1]]], [[[1, 0.2, 1], [1, 0.1, 4]]])
     with pytest.raises(ct.ControlMIMONotImplemented, match="StateSpace"):
         cs.from_plant(mimo)
+
+
+# -- one rule for the modes (control_shapers._modes) -------------------------
+
+def modal_system(modes):
+    """A block-diagonal StateSpace with one 2x2 block per (wn, zeta)."""
+    blocks = [np.array([[0.0, 1.0], [-wn ** 2, -2 * zeta * wn]])
+              for wn, zeta in modes]
+    n = 2 * len(blocks)
+    A = np.zeros((n, n))
+    for i, block in enumerate(blocks):
+        A[2 * i:2 * i + 2, 2 * i:2 * i + 2] = block
+    return ct.ss(A, np.ones((n, 1)), np.ones((1, n)), 0)
+
+
+@settings(deadline=None, max_examples=30)
+@given(st.lists(st.tuples(st.floats(0.1, 50.0), st.floats(0.0, 0.9)),
+                min_size=1, max_size=4),
+       st.randoms(use_true_random=False))
+def test_modes_of_a_system_are_its_blocks(modes, rng):
+    # Modes at least 1 % apart in wn: distinct, never merged.
+    assume(np.all(np.diff(np.log(sorted(wn for wn, _ in modes))) > 0.01))
+    sys = modal_system(modes)
+    found = _modes.underdamped_modes(sys)
+    assert_allclose(found, sorted(modes), rtol=1e-8, atol=1e-10)
+    # The same modes from the poles alone, in any order.
+    poles = list(ct.poles(sys))
+    rng.shuffle(poles)
+    upper = _modes.oscillatory_poles(poles)
+    assert_allclose([(abs(p), -p.real / abs(p)) for p in upper], found,
+                    rtol=1e-12, atol=1e-14)
+    for i, (wn, zeta) in enumerate(found):
+        zv = cs.from_plant(sys, mode=i)
+        assert (zv.wn, zv.zeta) == (wn, zeta)
+
+
+def test_modes_equal_frequency_ordered_by_damping():
+    # |-3 + 4j| = |-4 + 3j| = 5 exactly: the tie is broken by zeta (0.6
+    # before 0.8) whatever the order of the poles.
+    for poles in ([-4 + 3j, -3 + 4j], [-3 + 4j, -4 + 3j, -4 - 3j]):
+        assert_array_equal(_modes.oscillatory_poles(poles), [-3 + 4j, -4 + 3j])
+
+
+def test_modes_near_duplicates_keep_first():
+    p = -0.1 + 1j
+    near = p * (1 + 5e-6)          # within 1e-5 |s|: the same mode
+    far = p * (1 + 5e-5)
+    assert_array_equal(_modes.oscillatory_poles([near, p]), [p])
+    assert _modes.oscillatory_poles([p, far]).size == 2
+    # Rounding-size imaginary parts are real poles.
+    assert _modes.oscillatory_poles([-2 + 1e-10j, -2 - 1e-10j]).size == 0
+
+
+def test_from_plant_unstable_mode_raises():
+    # Before the single rule from_plant clipped zeta to 0 and designed a ZV
+    # for an undamped mode of a plant that has none.
+    unstable = ct.tf([1], [1, -0.2, 1])
+    (wn, zeta), = _modes.underdamped_modes(unstable)
+    assert wn == pytest.approx(1.0) and zeta == pytest.approx(-0.1)
+    with pytest.raises(ValueError, match="mode 0 of sys is unstable"):
+        cs.from_plant(unstable)
+
+
+def test_from_plant_marginal_rounding_is_undamped():
+    # Eigenvalues 1e-15 +- 1j: rounding of an undamped mode, zeta = +0.0.
+    sys = ct.ss([[1e-15, 1.0], [-1.0, 1e-15]], [[0.0], [1.0]], [[1.0, 0.0]],
+                0)
+    (wn, zeta), = _modes.underdamped_modes(sys)
+    assert zeta == 0.0 and np.copysign(1.0, zeta) == 1.0
+    assert cs.from_plant(sys) == cs.ZV(wn)
+
+
+def test_from_plant_integrator_no_warning():
+    # ct.damp divides 0 by 0 for a pole at s = 0 (a RuntimeWarning before).
+    plant = ct.tf([1], [1, 0.2, 1]) * ct.tf([1], [1, 0, 0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        zv = cs.from_plant(plant)
+    assert_allclose([zv.wn, zv.zeta], [1.0, 0.1], rtol=1e-9)
+
+
+def test_discrete_negative_real_pole_is_not_a_mode():
+    # z = -0.5 maps to log(0.5)/dt + j pi/dt but has no conjugate partner:
+    # no mode for from_plant (as before) nor for from_poles (which took it
+    # for a mode at the Nyquist frequency before and found no filter).
+    plant = ct.c2d(ct.tf([1], [1, 0.2, 1]), 0.1) * ct.tf([1], [1, 0.5], 0.1)
+    (wn, zeta), = _modes.underdamped_modes(plant)
+    assert_allclose([wn, zeta], [1.0, 0.1], rtol=1e-9)
+    assert cs.from_plant(plant) == cs.ZV(wn, zeta)
+    tdf = cs.from_poles(plant)
+    assert_allclose(tdf.wn, [wn], rtol=1e-12)
+    assert_allclose(tdf.zeta, [zeta], rtol=1e-12)
+
+
+# -- the package layout -------------------------------------------------------
+
+FAMILY_MODULES = [zv_module, ei_module, plant_modes_module, unity_module,
+                  insensitive_module, multimode_module]
+PACKAGE_DIR = pathlib.Path(families.__file__).parent
+
+
+def test_families_all_is_built_from_its_modules():
+    names = [n for m in FAMILY_MODULES for n in m.__all__]
+    assert families.__all__ == names and len(set(names)) == len(names)
+    assert set(names) <= set(cs.__all__)
+    for module in FAMILY_MODULES:
+        for name in module.__all__:
+            obj = getattr(module, name)
+            assert obj.__module__ == module.__name__, name
+            assert getattr(families, name) is obj is getattr(cs, name)
+    # Every public top-level definition of a module is in its __all__.
+    for module in FAMILY_MODULES:
+        defined = {n for n, v in vars(module).items() if not n.startswith("_")
+                   and getattr(v, "__module__", None) == module.__name__}
+        assert defined == set(module.__all__), module.__name__
+
+
+def module_imports(path):
+    """The module-level imports of `path` and whether any is in a function."""
+    tree = ast.parse(path.read_text())
+    top = [node for node in tree.body
+           if isinstance(node, (ast.Import, ast.ImportFrom))]
+    nested = [node for node in ast.walk(tree)
+              if isinstance(node, (ast.Import, ast.ImportFrom))
+              and node not in top]
+    return top, nested
+
+
+def test_families_imports_flow_one_way():
+    allowed_parents = {"shaper", "_validate", "_modes", "config",
+                       "exceptions"}
+    siblings = {}
+    paths = sorted(PACKAGE_DIR.glob("*.py")) + [PACKAGE_DIR.parent
+                                                / "_modes.py"]
+    for path in paths:
+        assert len(path.read_text().splitlines()) < 600, path.name
+        top, nested = module_imports(path)
+        assert not nested, f"function-level import in {path.name}"
+        if path.parent != PACKAGE_DIR:
+            assert all(node.level == 0 for node in top
+                       if isinstance(node, ast.ImportFrom)), path.name
+            continue
+        deps = set()
+        for node in top:
+            if not isinstance(node, ast.ImportFrom) or node.level == 0:
+                continue
+            targets = ({node.module} if node.module else
+                       {alias.name for alias in node.names})
+            if node.level == 2:
+                assert targets <= allowed_parents, (path.name, targets)
+            else:
+                deps |= targets
+        siblings[path.stem] = deps
+    # No cycle among the siblings (__init__ imports them all, none it).
+    done = set()
+    while len(done) < len(siblings):
+        ready = [m for m, deps in siblings.items()
+                 if m not in done and deps <= done]
+        assert ready, f"import cycle among {set(siblings) - done}"
+        done |= set(ready)
+    assert all("__init__" not in deps for deps in siblings.values())
+
+
+def test_old_import_paths():
+    from control_shapers.families import (  # noqa: F401
+        EI, MZV, SI, UMZV, UMZVD, ZV, ZVD, ZVDD, ZVDDD, MultiModeFilter,
+        ThreeHumpEI, TimeDelayFilter, TwoHumpEI, ZVDn, _underdamped_modes,
+        from_plant, from_poles)
+    assert _underdamped_modes is _modes.underdamped_modes

@@ -8,10 +8,8 @@ of a plant are those of :func:`control_shapers._modes.underdamped_modes`.
 
 import numpy as np
 
-import control as ct
-
 from .. import _validate
-from .._modes import SAME_MODE_RTOL
+from .._modes import underdamped_modes
 from ..shaper import Shaper
 
 __all__ = []
@@ -58,25 +56,9 @@ class _ModalShaper(Shaper):
         return cls(wn, zeta, **kwargs)
 
 
-# Repeated poles come out of the eigenvalue solver split by about
-# eps**(1/multiplicity); pairs this close (relative) are one mode.
-_SAME_MODE_RTOL = SAME_MODE_RTOL
-
-
-def _underdamped_modes(sys):
-    """Distinct ``(wn, zeta)`` of the oscillatory pole pairs, by wn."""
-    wn, zeta, poles = ct.damp(sys, doprint=False)
-    # One pole of each conjugate pair (positive imaginary part); for a
-    # discrete system ct.damp maps the poles to the continuous plane, so
-    # the sign of the imaginary part of the z-plane pole still pairs them.
-    keep = (np.imag(poles) > 0) & (zeta < 1) & (wn > 0)
-    modes = []
-    for w, z in sorted(zip(wn[keep], np.maximum(zeta[keep], 0.0))):
-        if (modes and w - modes[-1][0] <= _SAME_MODE_RTOL * w
-                and abs(z - modes[-1][1]) <= _SAME_MODE_RTOL):
-            continue
-        modes.append((float(w), float(z)))
-    return modes
+# The mode rule of the package (documented in _modes); kept under its old
+# name for the tests and users that reached it here.
+_underdamped_modes = underdamped_modes
 
 
 def _plant_mode(sys, mode, kwargs):
@@ -90,11 +72,17 @@ def _plant_mode(sys, mode, kwargs):
                         "plant's frequencies in rad/s)")
     sys = _validate.statespace(sys)
     mode = _validate.count(mode, "mode", minimum=0)
-    modes = _underdamped_modes(sys)
+    modes = underdamped_modes(sys)
     if not modes:
         raise ValueError("sys has no underdamped mode (no complex pole pair "
                          "with damping ratio in [0, 1))")
     if mode >= len(modes):
         raise ValueError(f"mode must be in [0, {len(modes) - 1}] (sys has "
                          f"{len(modes)} underdamped mode(s)), got {mode}")
-    return modes[mode]
+    wn, zeta = modes[mode]
+    if zeta < 0:
+        # A shaper designed for it would silently assume another plant.
+        raise ValueError(f"mode {mode} of sys is unstable (wn={wn:.4g} "
+                         f"rad/s, damping ratio {zeta:.4g} < 0): no shaper "
+                         "can be designed for it")
+    return wn, zeta

@@ -5,14 +5,13 @@ shortest filter whose zeros cancel the given poles (with a chosen
 multiplicity) and returns a :class:`MultiModeFilter`.
 """
 
+import control as ct
 import numpy as np
 from scipy.optimize import root
 from scipy.stats import qmc
 
-import control as ct
-
 from .. import _validate
-from .._modes import oscillatory_poles
+from .._modes import STABLE_RTOL, continuous_poles, oscillatory_poles
 from ..shaper import Shaper
 
 __all__ = ["from_poles", "MultiModeFilter"]
@@ -27,24 +26,21 @@ _POLE_TOL = 1e-11
 def _pole_list(poles):
     """Upper-half-plane stable complex poles from a list or a system."""
     if isinstance(poles, (ct.StateSpace, ct.TransferFunction)):
-        sys = _validate.statespace(poles, "poles")
-        found = ct.poles(sys)
-        if sys.isdtime(strict=True):
-            found = np.log(found.astype(complex)) / sys.dt
-        candidates = found
+        candidates = continuous_poles(_validate.statespace(poles, "poles"))
     else:
         try:
             candidates = np.asarray(poles, dtype=complex).reshape(-1)
         except (TypeError, ValueError):
             raise TypeError("poles must be a sequence of complex numbers or "
-                            "a control.StateSpace/TransferFunction")
+                            "a control.StateSpace/TransferFunction") from None
         if candidates.size == 0:
             raise ValueError("poles must not be empty")
         if not np.all(np.isfinite(candidates)):
             raise ValueError("poles must be finite")
     scale = np.maximum(1.0, np.abs(candidates))
-    if np.any(candidates.real > 1e-12 * scale):
-        bad = candidates[candidates.real > 1e-12 * scale]
+    unstable = candidates.real > STABLE_RTOL * scale
+    if np.any(unstable):
+        bad = candidates[unstable]
         raise ValueError(f"poles must be stable (real part <= 0), got {bad}; "
                          "a time-delay filter cannot cancel unstable poles")
     distinct = [complex(min(p.real, 0.0), p.imag)
