@@ -110,3 +110,30 @@ def statespace(sys, name="sys"):
         return ct.ss(sys)
     raise TypeError(f"{name} must be a control.StateSpace or "
                     f"control.TransferFunction, got {type(sys).__name__}")
+
+
+def interval(value, name, *, positive=False, closed=False):
+    """A range ``(low, high)`` of two finite floats, else raise naming `name`.
+
+    ``low < high`` is required (``low <= high`` if `closed`), and
+    ``low > 0`` if `positive`.  Returns the pair as a tuple of floats.
+    Not a pair: ``ValueError``; an element not a real number:
+    ``TypeError`` (named ``name[0]`` or ``name[1]``).
+    """
+    # "wn_range must ...", but "zeta range must ..." for a plain name.
+    label = name if name.endswith("range") else f"{name} range"
+    try:
+        pair = tuple(value)
+    except TypeError:
+        raise ValueError(f"{label} must be a pair (low, high), got "
+                         f"{value!r}") from None
+    if len(pair) != 2:
+        raise ValueError(f"{label} must be a pair (low, high), got {value!r}")
+    low = real_scalar(pair[0], f"{name}[0]")
+    high = real_scalar(pair[1], f"{name}[1]")
+    condition = ("0 < " if positive else "") + (
+        "low <= high" if closed else "low < high")
+    if (positive and low <= 0) or (high < low if closed else high <= low):
+        raise ValueError(f"{label} must satisfy {condition}, got "
+                         f"{(low, high)}")
+    return low, high

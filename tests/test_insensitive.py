@@ -5,7 +5,9 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import control_shapers as cs
+from control_shapers import _validate
 from control_shapers.exceptions import ConvergenceWarning
+from control_shapers.families import insensitive
 
 
 def fine_max(shaper, band, zetas=(0.0,)):
@@ -139,3 +141,58 @@ def test_unity_magnitude_damping_limit(cls, limit):
         cls(1.0, -0.1)
     with pytest.raises(ValueError, match="wn must be > 0"):
         cls(-1.0)
+
+
+# -- the SI search and the interval helper -------------------------------------
+def test_si_constructor_is_the_module_search():
+    # SI.__init__ validates and calls _shortest_insensitive on the band
+    # normalised to its geometric centre.
+    si = cs.SI((0.9, 1.1), vtol=0.05)
+    center = np.sqrt(0.9 * 1.1)
+    violation, amplitudes, times, worst = insensitive._shortest_insensitive(
+        (0.9 / center, 1.1 / center), np.array([0.0]), np.array([0.0]),
+        0.05, list(range(2, 11)))
+    assert violation == 0 and worst == si.max_vibration
+    # (The Shaper merges impulses that coincide.)
+    assert si == cs.Shaper(amplitudes, times / center)
+
+
+def test_si_dampings():
+    assert insensitive._si_dampings(0.1)[0] == 0.1
+    # A damping range may be a single value (closed interval).
+    value, zetas, fine = insensitive._si_dampings((0.1, 0.1))
+    assert value == (0.1, 0.1)
+    np.testing.assert_array_equal(zetas, np.full(5, 0.1))
+    assert fine.size == 21
+    with pytest.raises(ValueError, match=r"zeta\[1\] must be in \[0, 1\)"):
+        insensitive._si_dampings((0.1, 1.0))
+    with pytest.raises(ValueError, match="zeta range must be a pair"):
+        insensitive._si_dampings((0.1, 0.2, 0.3))
+
+
+@pytest.mark.parametrize("value, kwargs, error, match", [
+    ((1.0, 0.5), {}, ValueError, r"x range must satisfy low < high, got "
+                                 r"\(1.0, 0.5\)"),
+    ((1.0, 1.0), {}, ValueError, "x range must satisfy low < high"),
+    ((0.0, 1.0), dict(positive=True), ValueError,
+     "x range must satisfy 0 < low < high"),
+    ((2.0, 1.0), dict(closed=True), ValueError, "low <= high"),
+    (3.0, {}, ValueError, r"x range must be a pair \(low, high\), got 3.0"),
+    ((1.0, 2.0, 3.0), {}, ValueError, "x range must be a pair"),
+    (("a", 1.0), {}, TypeError, r"x\[0\] must be a real number"),
+    ((0.0, np.inf), {}, ValueError, r"x\[1\] must be finite"),
+    ((True, 2.0), {}, TypeError, r"x\[0\] must be a real number"),
+])
+def test_interval_errors(value, kwargs, error, match):
+    with pytest.raises(error, match=match):
+        _validate.interval(value, "x", **kwargs)
+
+
+def test_interval_values():
+    assert _validate.interval([1, np.float32(2.5)], "x") == (1.0, 2.5)
+    assert _validate.interval(np.array([-1.0, -1.0]), "x", closed=True) == \
+        (-1.0, -1.0)
+    low, high = _validate.interval((0.5, 1.0), "wn_range", positive=True)
+    assert type(low) is float and type(high) is float
+    with pytest.raises(ValueError, match="wn_range must satisfy"):
+        _validate.interval((-1.0, 1.0), "wn_range", positive=True)

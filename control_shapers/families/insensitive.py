@@ -75,6 +75,11 @@ class _SIProblem:
                         options={"maxiter": 300, "ftol": 1e-11})
 
 
+def _negative_vibration(w, amplitudes, times, zeta):
+    """``-V(w, zeta)``, the objective that polishes a maximum of V."""
+    return -abs(_vibration_phasor(amplitudes, times, w, zeta)[0])
+
+
 def _si_check(amplitudes, times, w_band, zetas):
     """Largest V over the band (fine grid, maxima polished) and the
     (w, zeta) points where V exceeds its neighbours."""
@@ -89,8 +94,7 @@ def _si_check(amplitudes, times, w_band, zetas):
             w_peak, v_peak = w_fine[i], value[i]
             if 0 < i < w_fine.size - 1:
                 res = minimize_scalar(
-                    lambda q: -abs(_vibration_phasor(amplitudes, times, q,
-                                                     z)[0]),
+                    _negative_vibration, args=(amplitudes, times, z),
                     bounds=(w_fine[i - 1], w_fine[i + 1]), method="bounded",
                     options={"xatol": 1e-12})
                 if -res.fun > v_peak:
@@ -117,6 +121,109 @@ def _si_starts(k, w_band, zeta_mid, vtol):
         except ValueError:
             pass
     return starts
+
+
+def _si_design(k, start, band, zetas, zetas_fine, vtol):
+    """Solve for `k` impulses from `start`, refine, check."""
+    center = np.sqrt(band[0] * band[1])
+    amps0 = np.asarray(start.amplitudes, dtype=float)
+    times0 = np.asarray(start.times, dtype=float)
+    if amps0.size < k:      # a merged start: spread the last impulse
+        extra = k - amps0.size
+        amps0 = np.concatenate([amps0[:-1], np.full(extra + 1,
+                                amps0[-1] / (extra + 1))])
+        times0 = np.concatenate([times0[:-1], times0[-1] * (
+            1 + 0.01 * np.arange(extra + 1))])
+    x = np.concatenate([amps0 / amps0.sum(), times0[1:] / center])
+    w_grid = np.linspace(band[0], band[1], _SI_DESIGN_NUM)
+    w_pts = np.tile(w_grid, zetas.size)
+    z_pts = np.repeat(zetas, w_grid.size)
+    limit = vtol * (1 - _SI_MARGIN)
+    tmax = 4 * max(x[-1], 2 * np.pi * k)
+    for _ in range(_SI_MAX_REFINE):
+        problem = _SIProblem(k, w_pts, z_pts, limit)
+        # Shorten by at most 25 % per solve (a trust region on the
+        # duration): a long jump from a start far inside the
+        # constraints lands where their linearisation is useless.
+        for _ in range(40):
+            tmin = 0.75 * x[-1]
+            res = problem.solve(x, tmax, tmin)
+            step_ok = np.min(problem.vibration_ineq(res.x)) > -1e-6
+            if not step_ok:
+                break
+            shrinking = res.x[-1] <= tmin * (1 + 1e-9) + 1e-12
+            x = res.x
+            if not shrinking:
+                break
+        if not step_ok:
+            x = res.x if np.min(problem.vibration_ineq(x)) < -1e-6 \
+                else x
+        amps, times = problem.unpack(x)
+        amps = np.maximum(amps, 0.0)
+        amps = amps / amps.sum()
+        worst, points = _si_check(amps, times, band, zetas_fine)
+        if worst <= vtol * (1 + _SI_RTOL):
+            break
+        bad = sorted([(v, w, z) for w, z, v in points if v > limit],
+                     reverse=True)[:8]
+        bad = [(w, z) for _, w, z in bad]
+        w_pts = np.concatenate([w_pts, [w for w, _ in bad]])
+        z_pts = np.concatenate([z_pts, [z for _, z in bad]])
+    keep = amps > 1e-12
+    amps, times = amps[keep] / amps[keep].sum(), times[keep]
+    times = times - times[0]
+    worst = _si_check(amps, times, band, zetas_fine)[0]
+    violation = max(0.0, worst - vtol * (1 + _SI_RTOL))
+    return violation, float(times[-1]), amps, times, worst
+
+
+def _si_dampings(zeta):
+    """The damping of an SI design: the value kept (float or pair), the
+    damping ratios of the constraints and those of the fine check."""
+    if np.ndim(zeta) == 0:
+        zeta_value = _validate.damping_ratio(zeta)
+        zetas = np.array([zeta_value])
+        return zeta_value, zetas, zetas
+    zlo, zhi = _validate.interval(zeta, "zeta", closed=True)
+    zeta_value = (_validate.damping_ratio(zlo, "zeta[0]"),
+                  _validate.damping_ratio(zhi, "zeta[1]"))
+    return (zeta_value, np.linspace(zlo, zhi, _SI_ZETA_NUM),
+            np.linspace(zlo, zhi, _SI_CHECK_ZETA))
+
+
+def _shortest_insensitive(band, zetas, zetas_fine, vtol, counts):
+    """The search of :class:`SI` over the numbers of impulses `counts`.
+
+    `band` is normalised to its geometric centre 1 (times come back in
+    units of 1 / centre).  For each ``k`` in `counts` the best design over
+    the starts of :func:`_si_starts` is kept; the search stops once a
+    design is feasible and one more impulse no longer shortens it by
+    0.1 %.  Returns ``(violation, amplitudes, times, worst)`` of the best
+    design: ``violation`` 0 when ``max V <= vtol (1 + 1e-6)``, ``worst``
+    the largest ``V`` of the fine check.
+    """
+    zeta_mid = float(np.mean(zetas))
+    best = None         # (violation, duration, amplitudes, times, worst)
+    feasible_k = None
+    for k in counts:
+        found = None
+        for start in _si_starts(k, band, zeta_mid, vtol):
+            design = _si_design(k, start, band, zetas, zetas_fine, vtol)
+            if found is None or design[:2] < found[:2]:
+                found = design
+        if best is None or found[:2] < best[:2]:
+            improved = (best is None or best[0] > 0
+                        or found[1] < best[1] * (1 - 1e-3))
+            best = found
+        else:
+            improved = False
+        if found[0] == 0 and feasible_k is None:
+            feasible_k = k
+        # Stop once feasible and one more impulse no longer helps.
+        if feasible_k is not None and (k > feasible_k and not improved):
+            break
+    violation, _, amplitudes, times, worst = best
+    return violation, amplitudes, times, worst
 
 
 class SI(Shaper):
@@ -208,34 +315,10 @@ class SI(Shaper):
 
     def __init__(self, wn_range, zeta=0.0, vtol=None, *, num_impulses=None,
                  max_impulses=10, Hz=False, name=None):
-        try:
-            low, high = (float(v) for v in wn_range)
-        except (TypeError, ValueError):
-            raise ValueError("wn_range must be a pair (low, high) of "
-                             "frequencies")
-        if not (np.isfinite(low) and np.isfinite(high) and 0 < low < high):
-            raise ValueError(f"wn_range must satisfy 0 < low < high, got "
-                             f"{tuple(wn_range)}")
+        low, high = _validate.interval(wn_range, "wn_range", positive=True)
         if Hz:
             low, high = 2 * np.pi * low, 2 * np.pi * high
-        if np.ndim(zeta) == 0:
-            zeta_value = _validate.damping_ratio(zeta)
-            zetas = np.array([zeta_value])
-            zetas_fine = zetas
-        else:
-            try:
-                zlo, zhi = (float(v) for v in zeta)
-            except (TypeError, ValueError):
-                raise ValueError("zeta must be a damping ratio or a pair "
-                                 "(low, high)")
-            zlo = _validate.damping_ratio(zlo, "zeta[0]")
-            zhi = _validate.damping_ratio(zhi, "zeta[1]")
-            if zhi < zlo:
-                raise ValueError(f"zeta range must have low <= high, got "
-                                 f"{tuple(zeta)}")
-            zeta_value = (zlo, zhi)
-            zetas = np.linspace(zlo, zhi, _SI_ZETA_NUM)
-            zetas_fine = np.linspace(zlo, zhi, _SI_CHECK_ZETA)
+        zeta_value, zetas, zetas_fine = _si_dampings(zeta)
         vtol = _validate.tolerance(config.get("vtol", vtol))
         max_impulses = _validate.count(max_impulses, "max_impulses",
                                        minimum=2)
@@ -245,31 +328,9 @@ class SI(Shaper):
             counts = [num_impulses]
         else:
             counts = list(range(2, max_impulses + 1))
-
         center = np.sqrt(low * high)
-        band = (low / center, high / center)
-        zeta_mid = float(np.mean(zetas))
-        best = None         # (violation, duration, amplitudes, times)
-        feasible_k = None
-        for k in counts:
-            found = None
-            for start in _si_starts(k, band, zeta_mid, vtol):
-                design = self._design(k, start, band, zetas, zetas_fine,
-                                      vtol)
-                if found is None or design[:2] < found[:2]:
-                    found = design
-            if best is None or found[:2] < best[:2]:
-                improved = (best is None or best[0] > 0
-                            or found[1] < best[1] * (1 - 1e-3))
-                best = found
-            else:
-                improved = False
-            if found[0] == 0 and feasible_k is None:
-                feasible_k = k
-            # Stop once feasible and one more impulse no longer helps.
-            if feasible_k is not None and (k > feasible_k and not improved):
-                break
-        violation, duration, amplitudes, times, worst = best
+        violation, amplitudes, times, worst = _shortest_insensitive(
+            (low / center, high / center), zetas, zetas_fine, vtol, counts)
         super().__init__(amplitudes, times / center,
                          name="SI" if name is None else name)
         self._wn_range = (low, high)
@@ -283,60 +344,6 @@ class SI(Shaper):
                 f"meeting vtol={vtol:g} over the band (max V = "
                 f"{worst:.4g}); returning the least violating design",
                 ConvergenceWarning, stacklevel=2)
-
-    @staticmethod
-    def _design(k, start, band, zetas, zetas_fine, vtol):
-        """Solve for `k` impulses from `start`, refine, check."""
-        center = np.sqrt(band[0] * band[1])
-        amps0 = np.asarray(start.amplitudes, dtype=float)
-        times0 = np.asarray(start.times, dtype=float)
-        if amps0.size < k:      # a merged start: spread the last impulse
-            extra = k - amps0.size
-            amps0 = np.concatenate([amps0[:-1], np.full(extra + 1,
-                                    amps0[-1] / (extra + 1))])
-            times0 = np.concatenate([times0[:-1], times0[-1] * (
-                1 + 0.01 * np.arange(extra + 1))])
-        x = np.concatenate([amps0 / amps0.sum(), times0[1:] / center])
-        w_grid = np.linspace(band[0], band[1], _SI_DESIGN_NUM)
-        w_pts = np.tile(w_grid, zetas.size)
-        z_pts = np.repeat(zetas, w_grid.size)
-        limit = vtol * (1 - _SI_MARGIN)
-        tmax = 4 * max(x[-1], 2 * np.pi * k)
-        for _ in range(_SI_MAX_REFINE):
-            problem = _SIProblem(k, w_pts, z_pts, limit)
-            # Shorten by at most 25 % per solve (a trust region on the
-            # duration): a long jump from a start far inside the
-            # constraints lands where their linearisation is useless.
-            for _ in range(40):
-                tmin = 0.75 * x[-1]
-                res = problem.solve(x, tmax, tmin)
-                step_ok = np.min(problem.vibration_ineq(res.x)) > -1e-6
-                if not step_ok:
-                    break
-                shrinking = res.x[-1] <= tmin * (1 + 1e-9) + 1e-12
-                x = res.x
-                if not shrinking:
-                    break
-            if not step_ok:
-                x = res.x if np.min(problem.vibration_ineq(x)) < -1e-6 \
-                    else x
-            amps, times = problem.unpack(x)
-            amps = np.maximum(amps, 0.0)
-            amps = amps / amps.sum()
-            worst, points = _si_check(amps, times, band, zetas_fine)
-            if worst <= vtol * (1 + _SI_RTOL):
-                break
-            bad = sorted([(v, w, z) for w, z, v in points if v > limit],
-                         reverse=True)[:8]
-            bad = [(w, z) for _, w, z in bad]
-            w_pts = np.concatenate([w_pts, [w for w, _ in bad]])
-            z_pts = np.concatenate([z_pts, [z for _, z in bad]])
-        keep = amps > 1e-12
-        amps, times = amps[keep] / amps[keep].sum(), times[keep]
-        times = times - times[0]
-        worst = _si_check(amps, times, band, zetas_fine)[0]
-        violation = max(0.0, worst - vtol * (1 + _SI_RTOL))
-        return violation, float(times[-1]), amps, times, worst
 
     @property
     def wn_range(self):
