@@ -27,14 +27,15 @@ All shapers have amplitudes summing to 1 and their first impulse at 0 s.
 """
 
 from . import ei, insensitive, multimode, plant_modes, unity, zv
-# Private names the tests reach through the package (explicit re-export).
-from ._modal import _underdamped_modes as _underdamped_modes
-from .ei import EI, ThreeHumpEI, TwoHumpEI
-from .insensitive import SI
-from .multimode import MultiModeFilter, from_poles
-from .plant_modes import from_plant
-from .unity import UMZV, UMZVD
-from .zv import MZV, ZV, ZVD, ZVDD, ZVDDD, TimeDelayFilter, ZVDn
+from ._modal import _underdamped_modes  # noqa: F401 (used by the tests)
+
+# The public names, re-exported; __all__ below is built from the modules'.
+from .ei import EI, ThreeHumpEI, TwoHumpEI  # noqa: F401
+from .insensitive import SI  # noqa: F401
+from .multimode import MultiModeFilter, from_poles  # noqa: F401
+from .plant_modes import from_plant  # noqa: F401
+from .unity import UMZV, UMZVD  # noqa: F401
+from .zv import MZV, ZV, ZVD, ZVDD, ZVDDD, TimeDelayFilter, ZVDn  # noqa: F401
 
 __all__ = [name for module in (zv, ei, plant_modes, unity, insensitive,
                                multimode)

@@ -104,7 +104,7 @@ class _EIProblem:
     def equations(self, x, zeta):
         amplitudes, times, frequencies = self.unpack(x)
         out = []
-        for feature, w in zip(self.features, frequencies):
+        for feature, w in zip(self.features, frequencies, strict=True):
             value, slope = _vibration_phasor(amplitudes, times, w, zeta)
             if feature == "Z":
                 out += [value.real, value.imag]
@@ -138,7 +138,7 @@ class _EIProblem:
                 and frequencies[0] > 0):
             return False
         # Humps must be local maxima, not minima or inflections.
-        for feature, w in zip(self.features, frequencies):
+        for feature, w in zip(self.features, frequencies, strict=True):
             if feature == "H":
                 side = [abs(_vibration_phasor(amplitudes, times, w * f,
                                               zeta)[0])
@@ -215,10 +215,9 @@ class _ExtraInsensitive(_ModalShaper):
         super().__init__(amplitudes, times / wn, wn, zeta,
                          name=kind if name is None else name)
         self._vtol = vtol
-        self._zeros = tuple(float(w * wn) for f, w in
-                            zip(features, frequencies) if f == "Z")
-        self._humps = tuple(float(w * wn) for f, w in
-                            zip(features, frequencies) if f == "H")
+        located = list(zip(features, frequencies, strict=True))
+        self._zeros = tuple(float(w * wn) for f, w in located if f == "Z")
+        self._humps = tuple(float(w * wn) for f, w in located if f == "H")
 
     @property
     def vtol(self):
