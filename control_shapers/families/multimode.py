@@ -128,8 +128,11 @@ def from_poles(poles, *, multiplicity=1, positive=True, name=None):
         The poles to cancel, in rad/s: a list (conjugates optional, each
         pair counted once) or a python-control system, whose poles
         ``ct.poles(sys)`` are used (for a discrete-time system their
-        continuous equivalents ``log(z) / dt``).  Real poles are ignored
-        (they do not oscillate); repeated pairs are counted once.
+        continuous equivalents ``log(z) / dt``; a real ``z``, a negative
+        one too, is a real pole).  Real poles (``Im s <= 1e-9 max(1,
+        |s|)``) are ignored (they do not oscillate); repeated pairs
+        (within ``1e-5 |s|``) are counted once, the same rule as
+        :func:`from_plant`.
     multiplicity : int, optional
         Multiplicity ``r`` of the filter's zero at each pole, >= 1.
         ``r = 2`` makes the residual vibration of each mode insensitive

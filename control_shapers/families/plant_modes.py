@@ -9,16 +9,21 @@ __all__ = ["from_plant"]
 def from_plant(sys, shaper=ZV, mode=0, **kwargs):
     """Design a shaper for an underdamped mode of a python-control system.
 
-    The modes come from ``ct.damp(sys)``: every complex pole pair with
-    damping ratio in [0, 1) (undamped oscillatory poles included),
-    repeated pairs counted once, sorted by undamped natural frequency.
+    The modes are the complex pole pairs of `sys`, as ``ct.damp(sys)``
+    reports them: a pole ``s`` with ``Im s > 1e-9 max(1, |s|)`` (one of
+    each conjugate pair) is a mode of undamped natural frequency
+    ``|s|`` (rad/s) and damping ratio ``-Re s / |s|`` (undamped poles
+    included), repeated pairs (within ``1e-5 |s|``) counted once, sorted
+    by undamped natural frequency and then damping ratio.  The same rule
+    selects the poles of :func:`from_poles`.
 
     Parameters
     ----------
     sys : control.StateSpace or control.TransferFunction
         The plant; transfer functions must be SISO.  For a discrete-time
         system the modes are the continuous-time equivalents ``ct.damp``
-        returns (``s = log(z) / dt``).
+        returns (``s = log(z) / dt``); a real ``z`` (a negative one too)
+        is no mode.
     shaper : type, optional
         The shaper class, called as ``shaper(wn, zeta, **kwargs)``;
         default :class:`ZV`.
@@ -42,7 +47,8 @@ def from_plant(sys, shaper=ZV, mode=0, **kwargs):
     control.ControlMIMONotImplemented
         If `sys` is a MIMO transfer function (pass a StateSpace).
     ValueError
-        If `sys` has no underdamped mode or `mode` is out of range.
+        If `sys` has no underdamped mode, `mode` is out of range, or the
+        chosen mode is unstable (damping ratio < 0).
 
     Examples
     --------
