@@ -569,8 +569,12 @@ def test_families_imports_flow_one_way():
 
 
 def test_old_import_paths():
-    from control_shapers.families import (  # noqa: F401
-        EI, MZV, SI, UMZV, UMZVD, ZV, ZVD, ZVDD, ZVDDD, MultiModeFilter,
-        ThreeHumpEI, TimeDelayFilter, TwoHumpEI, ZVDn, _underdamped_modes,
-        from_plant, from_poles)
-    assert _underdamped_modes is _modes.underdamped_modes
+    # ``from control_shapers.families import X`` for every name of the
+    # former module, the private one the tests use included.
+    names = ["ZV", "ZVD", "ZVDD", "ZVDDD", "ZVDn", "MZV", "TimeDelayFilter",
+             "EI", "TwoHumpEI", "ThreeHumpEI", "from_plant", "UMZV", "UMZVD",
+             "SI", "from_poles", "MultiModeFilter"]
+    assert sorted(families.__all__) == sorted(names)
+    for name in names:
+        assert getattr(families, name) is getattr(cs, name)
+    assert families._underdamped_modes is _modes.underdamped_modes
