@@ -1,0 +1,65 @@
+"""Shapers designed for a mode of a python-control system: from_plant."""
+
+from ._modal import _plant_mode
+from .zv import ZV
+
+__all__ = ["from_plant"]
+
+
+def from_plant(sys, shaper=ZV, mode=0, **kwargs):
+    """Design a shaper for an underdamped mode of a python-control system.
+
+    The modes are the complex pole pairs of `sys`, as ``ct.damp(sys)``
+    reports them: a pole ``s`` with ``Im s > 1e-9 max(1, |s|)`` (one of
+    each conjugate pair) is a mode of undamped natural frequency
+    ``|s|`` (rad/s) and damping ratio ``-Re s / |s|`` (undamped poles
+    included), repeated pairs (within ``1e-5 |s|``) counted once, sorted
+    by undamped natural frequency and then damping ratio.  The same rule
+    selects the poles of :func:`from_poles`.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or control.TransferFunction
+        The plant; transfer functions must be SISO.  For a discrete-time
+        system the modes are the continuous-time equivalents ``ct.damp``
+        returns (``s = log(z) / dt``); a real ``z`` (a negative one too)
+        is no mode.
+    shaper : type, optional
+        The shaper class, called as ``shaper(wn, zeta, **kwargs)``;
+        default :class:`ZV`.
+    mode : int, optional
+        Index of the mode in order of increasing undamped natural
+        frequency; default 0 (the slowest).
+    **kwargs
+        Further arguments of the shaper class (``vtol``, ``n``, ``name``,
+        ...).
+
+    Returns
+    -------
+    Shaper
+        ``shaper(wn, zeta, **kwargs)`` for the chosen mode (`wn` in rad/s).
+
+    Raises
+    ------
+    TypeError
+        If `sys` is not a StateSpace or TransferFunction, or `mode` is not
+        an integer.
+    control.ControlMIMONotImplemented
+        If `sys` is a MIMO transfer function (pass a StateSpace).
+    ValueError
+        If `sys` has no underdamped mode, `mode` is out of range, or the
+        chosen mode is unstable (damping ratio < 0).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> import control_shapers as cs
+    >>> plant = ct.tf([1], [1, 0.2, 1])
+    >>> zv = cs.from_plant(plant)
+    >>> zv.wn, round(zv.zeta, 12)
+    (1.0, 0.1)
+    >>> cs.ZVD.from_plant(plant).name
+    'ZVD'
+    """
+    wn, zeta = _plant_mode(sys, mode, kwargs)
+    return shaper(wn, zeta, **kwargs)
