@@ -45,8 +45,4 @@ def _get(key, value=None):
     return ct.config.defaults["shapers." + key] if value is None else value
 
 
-# families.py still reads defaults through ``config.get``; the families/
-# split replaces those calls (remove this alias after its merge).
-get = _get
-
 reset_defaults()

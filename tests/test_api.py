@@ -29,7 +29,6 @@ NOT_IN_PACKAGE = {"paper", "__main__"}
 DEPRECATED = {
     "plot": {"response_plot", "residual_plot"},
     "paper": {"worst_residual"},
-    "config": {"get"},      # families.py still calls it (families/ split)
 }
 
 # The numpydoc checks enforced:
@@ -42,11 +41,7 @@ DEPRECATED = {
 CHECKS = {"GL08", "PR01", "PR02", "PR07", "RT01", "RT03"}
 
 # Known failures, to be cleared: each with the reason.
-XFAIL = {
-    # families/ split in progress
-    "control_shapers.MultiModeFilter":
-        "families/ split in progress (constructor parameters)",
-}
+XFAIL = {}
 # Not checked: the constructor is python-control's.
 SKIP = {
     "control_shapers.ShapedResponse":

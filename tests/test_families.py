@@ -4,13 +4,14 @@ import ast
 import pathlib
 import warnings
 
+import control as ct
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings, strategies as st
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from numpy.testing import assert_allclose, assert_array_equal
 from scipy.optimize import minimize_scalar
 
-import control as ct
 import control_shapers as cs
 from control_shapers import _modes, families
 from control_shapers.families import ei as ei_module

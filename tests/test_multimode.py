@@ -1,10 +1,10 @@
 """Multi-mode time-delay filters from poles (paper Eqs. 6-7) and the
 minimax designer on a plant with two flexible modes."""
 
+import control as ct
 import numpy as np
 import pytest
 
-import control as ct
 import control_shapers as cs
 
 

@@ -199,7 +199,7 @@ class _ExtraInsensitive(_ModalShaper):
     def __init__(self, wn, zeta, vtol, Hz, name):
         wn = _validate.natural_frequency(wn, Hz)
         zeta = _validate.damping_ratio(zeta)
-        vtol = _validate.tolerance(config.get("vtol", vtol))
+        vtol = _validate.tolerance(config._get("vtol", vtol))
         kind = type(self)._kind
         max_zeta = _EI_KINDS[kind][3]
         if zeta > max_zeta:

@@ -319,7 +319,7 @@ class SI(Shaper):
         if Hz:
             low, high = 2 * np.pi * low, 2 * np.pi * high
         zeta_value, zetas, zetas_fine = _si_dampings(zeta)
-        vtol = _validate.tolerance(config.get("vtol", vtol))
+        vtol = _validate.tolerance(config._get("vtol", vtol))
         max_impulses = _validate.count(max_impulses, "max_impulses",
                                        minimum=2)
         if num_impulses is not None:

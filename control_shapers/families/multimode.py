@@ -56,6 +56,17 @@ class MultiModeFilter(Shaper):
 
     Made by :func:`from_poles`; see there.
 
+    Parameters
+    ----------
+    amplitudes, times : array_like
+        The impulse amplitudes and times (s), as for :class:`Shaper`.
+    poles : array_like of complex
+        The cancelled poles (one of each conjugate pair, Im > 0), rad/s.
+    multiplicity : int
+        Multiplicity of each zero of the filter at the poles.
+    name : str, optional
+        Name of the filter.
+
     Attributes
     ----------
     poles : ndarray of complex
