@@ -1,0 +1,470 @@
+"""From design to hardware: a streaming shaper, JSON and C99 export.
+
+A shaper whose impulse times are on the sample grid, ``T_i = n_i dt``, is
+the FIR filter ``y[k] = sum_i A_i u[k - n_i]``.  This module runs that
+filter sample by sample or block by block (:class:`StreamingShaper`), and
+writes a shaper as a JSON document or as a self-contained C99 header
+(the functions behind :meth:`Shaper.to_json <control_shapers.Shaper.to_json>`,
+:meth:`Shaper.from_json <control_shapers.Shaper.from_json>` and
+:meth:`Shaper.to_c <control_shapers.Shaper.to_c>`).
+
+The module works on plain arrays and on any object with ``amplitudes``
+and ``times``; it does not import :mod:`control_shapers.shaper`, which
+imports it (no import cycle).
+"""
+
+import json
+import numbers
+import re
+
+import numpy as np
+
+from . import _validate
+
+__all__ = ["StreamingShaper"]
+
+# An impulse time is on the grid if it is within this fraction of a
+# sample of n dt (the rounding of n * dt itself is allowed on top).
+_GRID_TOL = 1e-9
+_ROUNDING_SLACK = 16 * np.finfo(float).eps
+# Ring buffers index with a C long (at least 32 bits).
+_MAX_DELAY = 2 ** 31 - 1
+
+JSON_FORMAT = "control_shapers.Shaper"
+JSON_VERSION = 1
+_JSON_KEYS = ("format", "version", "name", "amplitudes", "times",
+              "design_poles")
+
+_C_KEYWORDS = frozenset((
+    "auto", "break", "case", "char", "const", "continue", "default", "do",
+    "double", "else", "enum", "extern", "float", "for", "goto", "if",
+    "inline", "int", "long", "register", "restrict", "return", "short",
+    "signed", "sizeof", "static", "struct", "switch", "typedef", "union",
+    "unsigned", "void", "volatile", "while", "_Bool", "_Complex",
+    "_Imaginary"))
+_C_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+# -- the sample grid ---------------------------------------------------------
+def _impulse_data(shaper, argname="shaper"):
+    """Amplitudes and times (seconds) of a shaper-like object, checked."""
+    try:
+        amplitudes = shaper.amplitudes
+        times = shaper.times
+    except AttributeError:
+        raise TypeError(f"{argname} must have 'amplitudes' and 'times' "
+                        "(a control_shapers.Shaper), got "
+                        f"{type(shaper).__name__}") from None
+    amplitudes = _real_vector(amplitudes, f"{argname}.amplitudes")
+    times = _real_vector(times, f"{argname}.times")
+    if amplitudes.size != times.size or amplitudes.size == 0:
+        raise ValueError(f"{argname}.amplitudes and {argname}.times must "
+                         "have the same non-zero length, got "
+                         f"{amplitudes.size} and {times.size}")
+    if np.any(times < 0):
+        raise ValueError(f"{argname}.times must be >= 0")
+    return amplitudes, times
+
+
+def _real_vector(values, argname):
+    arr = np.asarray(values)
+    if arr.dtype.kind not in "iuf" or arr.ndim != 1:
+        raise TypeError(f"{argname} must be a 1-D array of real numbers, "
+                        f"got dtype {arr.dtype} and shape {arr.shape}")
+    arr = arr.astype(float)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{argname} must be finite")
+    return arr
+
+
+def _sample_taps(amplitudes, times, dt):
+    """Integer delays and coefficients of the FIR filter at sample time `dt`.
+
+    Every time must be ``n dt`` to ``1e-9`` of a sample (plus the rounding
+    of ``n * dt``), else ``ValueError``.  Taps are sorted by delay;
+    impulses on one sample are summed.
+    """
+    exact = times / dt
+    steps = np.rint(exact)
+    off = np.abs(exact - steps) > _GRID_TOL + _ROUNDING_SLACK * steps
+    if np.any(off):
+        i = int(np.flatnonzero(off)[0])
+        raise ValueError(
+            f"impulse {i} at t={times[i]!r} s is not on the sample grid of "
+            f"dt={dt!r} s (t/dt = {exact[i]!r}); put the shaper on the grid "
+            f"first with Shaper.digitize(dt)")
+    if steps.max() >= _MAX_DELAY:
+        raise ValueError(
+            f"the longest delay, {steps.max():.0f} samples, is too long for "
+            f"a ring buffer (limit {_MAX_DELAY - 1}); use a larger dt than "
+            f"{dt!r} s")
+    order = np.argsort(steps, kind="stable")
+    steps = steps[order].astype(np.int64)
+    coefficients = amplitudes[order]
+    starts = np.flatnonzero(np.concatenate(([True], np.diff(steps) > 0)))
+    return steps[starts], np.add.reduceat(coefficients, starts)
+
+
+# -- streaming -------------------------------------------------------------
+class StreamingShaper:
+    """Real-time FIR filter of a shaper sampled at `dt`.
+
+    ``y[k] = sum_j c_j u[k - d_j]``, with coefficients ``c_j`` the
+    shaper's amplitudes and integer delays ``d_j = T_j / dt``; the input
+    before the first sample is taken as zero, as in
+    :meth:`Shaper.shape <control_shapers.Shaper.shape>`, which gives the
+    same output (a zero-order-hold staircase on the same grid).
+
+    Parameters
+    ----------
+    shaper : Shaper
+        The shaper (any object with 1-D ``amplitudes`` and ``times`` in
+        seconds).  Every impulse time must be a multiple of `dt` (to 1e-9
+        of a sample); put it on the grid with
+        :meth:`Shaper.digitize(dt) <control_shapers.Shaper.digitize>`.
+    dt : float
+        Sample time in seconds (finite, > 0).
+
+    Attributes
+    ----------
+    delays : ndarray of int
+        Sample delays ``d_j``, increasing.
+    coefficients : ndarray
+        Tap coefficients ``c_j`` (dimensionless), in the order of `delays`.
+    dt : float
+        Sample time in seconds.
+    buffer_size : int
+        Length of the ring buffer of past inputs, ``max(delays) + 1``.
+
+    Raises
+    ------
+    ValueError
+        If `dt` is not finite and > 0 or an impulse time is off the grid.
+    TypeError
+        If `shaper` has no ``amplitudes`` and ``times``.
+
+    Notes
+    -----
+    The state is a ring buffer of the last ``max(delays) + 1`` inputs:
+    memory is O(taps + max delay), whatever the length of the stream.
+    :meth:`step` and :meth:`process` add the taps in the same order
+    (increasing delay) with the same floating-point operations, so any
+    split of an input into blocks and single steps gives bit-identical
+    output.  The C header of :meth:`Shaper.to_c
+    <control_shapers.Shaper.to_c>` sums in the same order.
+
+    Examples
+    --------
+    A 45 Hz ZVD shaper, put on a 1 kHz grid, fed a unit step in blocks:
+
+    >>> import numpy as np
+    >>> import control_shapers as cs
+    >>> from control_shapers.deploy import StreamingShaper
+    >>> shaper = cs.ZVD(45.0, Hz=True).digitize(1e-3)
+    >>> stream = StreamingShaper(shaper, 1e-3)
+    >>> stream.delays
+    array([ 0, 11, 12, 22, 23])
+    >>> y = np.concatenate([stream.process(np.ones(10)),
+    ...                     stream.process(np.ones(20))])
+    >>> t = np.arange(30) * 1e-3
+    >>> bool(np.all(y == shaper.shape(t, 1.0)))
+    True
+    >>> round(stream.step(1.0), 12)
+    1.0
+    """
+
+    def __init__(self, shaper, dt):
+        self._dt = _validate.positive(dt, "dt")
+        amplitudes, times = _impulse_data(shaper)
+        delays, coefficients = _sample_taps(amplitudes, times, self._dt)
+        delays.setflags(write=False)
+        coefficients.setflags(write=False)
+        self._delays = delays
+        self._coefficients = coefficients
+        # Plain Python copies for step(): the same IEEE operations as the
+        # vectorised path, without per-sample array overhead.
+        self._taps = list(zip(coefficients.tolist(), delays.tolist()))
+        self._ring = np.zeros(int(delays[-1]) + 1)
+        self._head = 0
+
+    @property
+    def delays(self):
+        """Integer sample delays ``d_j`` (read-only array, increasing)."""
+        return self._delays.view()
+
+    @property
+    def coefficients(self):
+        """Tap coefficients ``c_j`` (read-only array, order of `delays`)."""
+        return self._coefficients.view()
+
+    @property
+    def dt(self):
+        """Sample time in seconds."""
+        return self._dt
+
+    @property
+    def buffer_size(self):
+        """Length of the ring buffer, ``max(delays) + 1`` samples."""
+        return self._ring.size
+
+    def __repr__(self):
+        return (f"StreamingShaper({self._delays.size} taps, max delay "
+                f"{self._ring.size - 1} samples, dt={self._dt!r})")
+
+    def reset(self):
+        """Forget the past inputs (the state after construction)."""
+        self._ring[:] = 0.0
+        self._head = 0
+
+    def step(self, u):
+        """Filter one input sample.
+
+        Parameters
+        ----------
+        u : float
+            The input at the current sample (finite real number).
+
+        Returns
+        -------
+        float
+            ``y[k] = sum_j c_j u[k - d_j]``.
+        """
+        u = _validate.real_scalar(u, "u")
+        ring = self._ring
+        size = ring.size
+        head = (self._head + 1) % size
+        ring[head] = u
+        self._head = head
+        acc = 0.0
+        for coefficient, delay in self._taps:
+            acc += coefficient * float(ring[(head - delay) % size])
+        return acc
+
+    def process(self, u_block):
+        """Filter a block of input samples (vectorised over the block).
+
+        Parameters
+        ----------
+        u_block : array_like
+            1-D array of finite real input samples, oldest first (may be
+            empty).
+
+        Returns
+        -------
+        ndarray
+            The outputs, same length as `u_block`; the state moves on by
+            ``len(u_block)`` samples.
+        """
+        block = np.asarray(u_block)
+        if block.dtype.kind not in "iuf":
+            raise TypeError("u_block must be an array of real numbers, got "
+                            f"dtype {block.dtype}")
+        if block.ndim != 1:
+            raise ValueError("u_block must be one-dimensional (use step() "
+                             f"for one sample), got shape {block.shape}")
+        block = block.astype(float)
+        if not np.all(np.isfinite(block)):
+            raise ValueError("u_block must be finite")
+        n = block.size
+        if n == 0:
+            return np.zeros(0)
+        ring = self._ring
+        size = ring.size
+        # The last size - 1 inputs, oldest first, then the block:
+        # sample k of the block is history[size - 1 + k].
+        past = ring[(self._head + 1 + np.arange(1, size)) % size]
+        history = np.concatenate([past, block])
+        out = np.zeros(n)
+        for coefficient, delay in self._taps:
+            start = size - 1 - delay
+            out += coefficient * history[start:start + n]
+        ring[:] = history[-size:]
+        self._head = size - 1
+        return out
+
+
+# -- JSON ------------------------------------------------------------------
+def _to_json(amplitudes, times, name, design_poles, indent=None):
+    """The JSON document of a shaper (floats printed by ``repr``: exact)."""
+    poles = np.asarray(design_poles, dtype=complex).reshape(-1)
+    document = {
+        "format": JSON_FORMAT,
+        "version": JSON_VERSION,
+        "name": name,
+        "amplitudes": np.asarray(amplitudes, dtype=float).tolist(),
+        "times": np.asarray(times, dtype=float).tolist(),
+        "design_poles": [[p.real, p.imag] for p in poles.tolist()],
+    }
+    # Python's float repr is the shortest string that reads back to the
+    # same double, so json.loads restores every bit.
+    return json.dumps(document, indent=indent, allow_nan=False)
+
+
+def _reject_constant(token):
+    raise ValueError(f"text: {token} is not a finite number")
+
+
+def _number_list(document, key):
+    values = document[key]
+    if not isinstance(values, list) or not all(
+            isinstance(v, numbers.Real) and not isinstance(v, bool)
+            for v in values):
+        raise ValueError(f"{key!r} must be a list of numbers")
+    return np.array(values, dtype=float)
+
+
+def _from_json(text):
+    """Parse and check a shaper's JSON document.
+
+    Returns
+    -------
+    amplitudes, times : ndarray
+    name : str or None
+    design_poles : ndarray of complex
+    """
+    if isinstance(text, (bytes, bytearray)):
+        text = text.decode("utf-8")
+    if not isinstance(text, str):
+        raise TypeError(f"text must be a str, got {type(text).__name__}")
+    try:
+        document = json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"text is not valid JSON: {err}") from None
+    if not isinstance(document, dict):
+        # A malformed document, like every other content error.
+        raise ValueError(  # noqa: TRY004
+            f"text must hold a JSON object, got {type(document).__name__}")
+    missing = [key for key in _JSON_KEYS if key not in document]
+    if missing:
+        raise ValueError(f"missing key(s) {', '.join(map(repr, missing))} "
+                         "in the shaper document")
+    unknown = sorted(set(document) - set(_JSON_KEYS))
+    if unknown:
+        raise ValueError(f"unknown key(s) {', '.join(map(repr, unknown))} "
+                         "in the shaper document")
+    if document["format"] != JSON_FORMAT:
+        raise ValueError(f"'format' must be {JSON_FORMAT!r}, got "
+                         f"{document['format']!r}")
+    version = document["version"]
+    if isinstance(version, bool) or version != JSON_VERSION:
+        raise ValueError(f"'version' must be {JSON_VERSION} (the only "
+                         f"version this release reads), got {version!r}")
+    name = document["name"]
+    if name is not None and not isinstance(name, str):
+        raise ValueError(f"'name' must be a string or null, got "
+                         f"{type(name).__name__}")
+    amplitudes = _number_list(document, "amplitudes")
+    times = _number_list(document, "times")
+    if amplitudes.size != times.size or amplitudes.size == 0:
+        raise ValueError("'amplitudes' and 'times' must have the same "
+                         f"non-zero length, got {amplitudes.size} and "
+                         f"{times.size}")
+    poles = document["design_poles"]
+    if not isinstance(poles, list) or not all(
+            isinstance(p, list) and len(p) == 2 and all(
+                isinstance(v, numbers.Real) and not isinstance(v, bool)
+                for v in p) for p in poles):
+        raise ValueError("'design_poles' must be a list of [real, imag] "
+                         "pairs of numbers (rad/s)")
+    poles = np.array([complex(re_, im_) for re_, im_ in poles],
+                     dtype=complex)
+    return amplitudes, times, name, poles
+
+
+# -- C99 -------------------------------------------------------------------
+def _check_c_name(name):
+    if not isinstance(name, str):
+        raise TypeError(f"name must be a str, got {type(name).__name__}")
+    if (not _C_IDENTIFIER.match(name) or name in _C_KEYWORDS
+            or name.startswith("__") or re.match(r"_[A-Z]", name)):
+        raise ValueError(
+            f"name must be a valid C identifier (letters, digits and '_', "
+            f"not starting with a digit, not a keyword or reserved), got "
+            f"{name!r}")
+    return name
+
+
+def _c_double(value):
+    """A C double literal that reads back to exactly `value`."""
+    text = format(float(value), ".17g")
+    return text if any(c in text for c in ".en") else text + ".0"
+
+
+def _to_c(amplitudes, times, dt, name="shaper", title=None):
+    """A self-contained C99 header implementing the FIR filter."""
+    dt = _validate.positive(dt, "dt")
+    name = _check_c_name(name)
+    delays, coefficients = _sample_taps(
+        np.asarray(amplitudes, dtype=float), np.asarray(times, dtype=float),
+        dt)
+    macro = name.upper()
+    guard = f"CONTROL_SHAPERS_{macro}_H"
+    ntaps = delays.size
+    size = int(delays[-1]) + 1
+    # Only harmless characters of the name go into the comment (no "*/",
+    # no trigraphs).
+    described = (" " + re.sub(r"[^A-Za-z0-9 _.,+*()^=:-]", "_", title)
+                 if title else "")
+    coefficient_lines = ",\n".join(
+        f"        {_c_double(c)}" for c in coefficients)
+    delay_lines = ", ".join(f"{int(d)}L" for d in delays)
+    return f"""\
+/* {name}.h: input shaper{described} as a real-time FIR filter (C99).
+ *
+ * Generated by control_shapers.  y[k] = sum_j c[j] u[k - d[j]] with
+ * {ntaps} tap(s), sample time {_c_double(dt)} s, impulse times d[j] * dt.
+ * The taps are summed in increasing delay, as StreamingShaper does: with
+ * floating-point contraction off (the default of gcc -std=c99; clang
+ * honours the pragma below) the output is bit-identical to Python's.
+ *
+ *     {name}_state state;
+ *     {name}_init(&state);
+ *     y = {name}_step(&state, u);   once per sample
+ */
+#ifndef {guard}
+#define {guard}
+
+#define {macro}_NTAPS {ntaps}
+#define {macro}_BUFFER_SIZE {size}L
+#define {macro}_DT {_c_double(dt)}
+
+typedef struct {{
+    double buffer[{macro}_BUFFER_SIZE];  /* last inputs, a ring */
+    long head;                          /* index of the newest input */
+}} {name}_state;
+
+static inline void {name}_init({name}_state *state)
+{{
+    long i;
+    for (i = 0; i < {macro}_BUFFER_SIZE; ++i) {{
+        state->buffer[i] = 0.0;
+    }}
+    state->head = 0;
+}}
+
+static inline double {name}_step({name}_state *state, double u)
+{{
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+    static const double coefficients[{macro}_NTAPS] = {{
+{coefficient_lines}
+    }};
+    static const long delays[{macro}_NTAPS] = {{{delay_lines}}};
+    double y = 0.0;
+    long index;
+    int j;
+    state->head = (state->head + 1) % {macro}_BUFFER_SIZE;
+    state->buffer[state->head] = u;
+    for (j = 0; j < {macro}_NTAPS; ++j) {{
+        index = state->head - delays[j];
+        if (index < 0) {{
+            index += {macro}_BUFFER_SIZE;
+        }}
+        y += coefficients[j] * state->buffer[index];
+    }}
+    return y;
+}}
+
+#endif /* {guard} */
+"""
