@@ -90,9 +90,9 @@ def _sample_taps(amplitudes, times, dt):
     if np.any(off):
         i = int(np.flatnonzero(off)[0])
         raise ValueError(
-            f"impulse {i} at t={times[i]!r} s is not on the sample grid of "
-            f"dt={dt!r} s (t/dt = {exact[i]!r}); put the shaper on the grid "
-            f"first with Shaper.digitize(dt)")
+            f"impulse {i} at t={float(times[i])!r} s is not on the sample "
+            f"grid of dt={dt!r} s (t/dt = {float(exact[i])!r}); put the "
+            f"shaper on the grid first with Shaper.digitize(dt)")
     if steps.max() >= _MAX_DELAY:
         raise ValueError(
             f"the longest delay, {steps.max():.0f} samples, is too long for "
