@@ -139,8 +139,8 @@ def test_empty_block_leaves_the_state():
 
 def test_integer_input_and_duck_typing():
     class Taps:
-        amplitudes = [0.5, 0.5]
-        times = [0.002, 0.0]                  # unsorted on purpose
+        amplitudes = (0.5, 0.5)
+        times = (0.002, 0.0)                  # unsorted on purpose
     stream = StreamingShaper(Taps(), DT)
     np.testing.assert_array_equal(stream.delays, [0, 2])
     np.testing.assert_array_equal(stream.process(np.array([2, 2, 2])),
@@ -183,8 +183,8 @@ def test_bad_shaper():
         StreamingShaper([0.5, 0.5], DT)
 
     class Mismatch:
-        amplitudes = [1.0, 2.0]
-        times = [0.0]
+        amplitudes = (1.0, 2.0)
+        times = (0.0,)
     with pytest.raises(ValueError, match="same non-zero length"):
         StreamingShaper(Mismatch(), DT)
 
@@ -429,11 +429,12 @@ def _run_c(shaper, dt, u, tmp_path, name):
     source.write_text(DRIVER.format(name=name))
     exe = tmp_path / "driver"
     build = subprocess.run([CC, *CFLAGS, str(source), "-o", str(exe)],
-                           capture_output=True, text=True, timeout=60)
+                           capture_output=True, text=True, timeout=60,
+                           check=False)
     assert build.returncode == 0, build.stderr
     stdin = "\n".join(f"{x:.17g}" for x in u) + "\n"
     run = subprocess.run([str(exe)], input=stdin, capture_output=True,
-                         text=True, timeout=60)
+                         text=True, timeout=60, check=False)
     assert run.returncode == 0, run.stderr
     return np.array([float(line) for line in run.stdout.split()])
 
