@@ -428,9 +428,10 @@ def _to_c(amplitudes, times, dt, name="shaper", title=None):
 #define {macro}_BUFFER_SIZE {size}L
 #define {macro}_DT {_c_double(dt)}
 
+/* The last {macro}_BUFFER_SIZE inputs, a ring; head is the newest. */
 typedef struct {{
-    double buffer[{macro}_BUFFER_SIZE];  /* last inputs, a ring */
-    long head;                          /* index of the newest input */
+    double buffer[{macro}_BUFFER_SIZE];
+    long head;
 }} {name}_state;
 
 static inline void {name}_init({name}_state *state)
