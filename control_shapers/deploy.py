@@ -147,6 +147,8 @@ class StreamingShaper:
     -----
     The state is a ring buffer of the last ``max(delays) + 1`` inputs:
     memory is O(taps + max delay), whatever the length of the stream.
+    :meth:`step` costs O(taps); :meth:`process` of ``n`` samples costs
+    O(max delay + n taps) and holds one block-sized work array.
     :meth:`step` and :meth:`process` add the taps in the same order
     (increasing delay) with the same floating-point operations, so any
     split of an input into blocks and single steps gives bit-identical

@@ -826,7 +826,8 @@ class Shaper:
         """
         amplitudes, times, name, poles = _from_json(text)
         out = Shaper(amplitudes, times, name=name)
-        out._zeros_at = _distinct_poles(poles)
+        # As written, not re-merged: the round trip is exact.
+        out._zeros_at = poles
         return out
 
     def to_c(self, dt, name="shaper"):

@@ -252,6 +252,8 @@ def _assert_identical(back, shaper):
     np.testing.assert_array_equal(back.design_poles, shaper.design_poles)
     assert back.amplitudes.tobytes() == shaper.amplitudes.tobytes()
     assert back.times.tobytes() == shaper.times.tobytes()
+    # Bit for bit, signed zeros included.
+    assert back.design_poles.tobytes() == shaper.design_poles.tobytes()
 
 
 @pytest.mark.parametrize("shaper", [
@@ -263,8 +265,10 @@ def _assert_identical(back, shaper):
     cs.ZV(45.0, Hz=True).digitize(1e-3, method="nearest"),
     cs.Shaper([1.0 / 3.0, 2.0 / 3.0], [0.0, 0.1 + 0.2], name="x*/y\n\"z\""),
     cs.Shaper([0.1], [0.0]),
+    cs.from_poles([-0.1 + 1.0j, -0.3 + 3.1j]),
+    cs.ZVD(45.0, 0.05, Hz=True).digitize(1e-3) * cs.ZV(7.0),
 ], ids=["ZV", "ZVD", "EI", "cascade", "digitized", "nearest", "plain",
-        "single"])
+        "single", "two_modes", "digitized_cascade"])
 def test_json_round_trip(shaper):
     text = shaper.to_json()
     back = cs.Shaper.from_json(text)
