@@ -89,12 +89,15 @@ def test_step_equals_process_bitwise():
 
 @settings(deadline=None, max_examples=50)
 @given(seed=st.integers(0, 2 ** 32 - 1), n=st.integers(0, 120),
-       which=st.sampled_from(["zvd", "ei", "cascade", "single", "negative"]))
+       which=st.sampled_from(["zvd", "ei", "cascade", "grid_sum", "single",
+                              "negative"]))
 def test_any_block_split_is_bit_identical(seed, n, which):
     shaper = {
         "zvd": _zvd45(),
         "ei": cs.EI(30.0, Hz=True).digitize(DT),
         "cascade": (cs.ZV(45.0, Hz=True) * cs.ZV(80.0, Hz=True)).digitize(DT),
+        # Times that are sums of grid times, with their rounding.
+        "grid_sum": _zvd45() * cs.EI(9.0, Hz=True).digitize(DT),
         "single": cs.Shaper([2.0], [0.0]),
         "negative": cs.Shaper([1.3, -0.6, 0.3], [0.0, 0.004, 0.009]),
     }[which]
