@@ -804,23 +804,7 @@ class Shaper:
         Examples
         --------
         >>> import control_shapers as cs
-        >>> shaper = cs.Shaper([0.5, 0.5], [0.0, 1.0], name='ZV')
-        >>> print(shaper.to_json(indent=1))
-        {
-         "format": "control_shapers.Shaper",
-         "version": 1,
-         "name": "ZV",
-         "amplitudes": [
-          0.5,
-          0.5
-         ],
-         "times": [
-          0.0,
-          1.0
-         ],
-         "design_poles": []
-        }
-        >>> text = shaper.to_json()
+        >>> text = cs.Shaper([0.5, 0.5], [0.0, 1.0], name='ZV').to_json()
         >>> cs.Shaper.from_json(text)
         Shaper([0.5, 0.5], [0., 1.], name='ZV')
         """
