@@ -1,0 +1,578 @@
+"""The choice between shapers: worst residual vibration, duration and
+smoothing over estimated modes, with a recommendation and a calibration
+chart.
+
+:func:`compare_shapers` evaluates candidate shapers on the intervals of
+estimated modes (see :mod:`control_shapers.from_modes`) or of an uncertain
+plant; :func:`compare_shapers_plot` draws the result.  Frequencies are
+undamped natural frequencies in rad/s throughout.
+"""
+
+import textwrap
+from typing import NamedTuple
+
+import control as ct
+import numpy as np
+
+from . import _validate, config
+from ._modes import oscillatory_poles
+from .families import EI, MZV, ZV, ZVD, TwoHumpEI
+from .from_modes import (
+    _VTOL_RTOL,
+    ModeBand,
+    _as_modes,
+    _band_points,
+    _phasor,
+    _worst_vibration,
+    si_from_modes,
+    uncertain_plant_from_modes,
+)
+from .minimax import minimax_design
+from .plant import UncertainPlant
+from .shaper import Shaper
+
+__all__ = ["ComparisonRow", "ShaperComparison", "compare_shapers",
+           "compare_shapers_plot"]
+
+# Durations this close (relative) are a tie in the recommendation.
+_TIE_RTOL = 1e-6
+
+
+# -- comparison -------------------------------------------------------------------
+_DEFAULT_CANDIDATES = ("ZV", "MZV", "ZVD", "EI", "2-hump EI", "SI", "minimax")
+_FAMILIES = {"zv": ("ZV", ZV), "mzv": ("MZV", MZV), "zvd": ("ZVD", ZVD),
+             "ei": ("EI", EI), "twohumpei": ("2-hump EI", TwoHumpEI),
+             "2humpei": ("2-hump EI", TwoHumpEI), "si": ("SI", None),
+             "minimax": ("minimax", None)}
+_RULE = ("recommended: the shortest candidate (smallest duration) whose worst "
+         "residual vibration over the uncertainty is <= vtol (to 1e-6 "
+         "relative); durations within 1e-6 relative of the shortest are a "
+         "tie, broken by "
+         "the smaller lag sum(A_i t_i), then the smaller peak jerk "
+         "max|A_i|; if no candidate meets vtol, the one with the smallest "
+         "worst residual vibration")
+
+
+class ComparisonRow(NamedTuple):
+    """One candidate of a :class:`ShaperComparison`.
+
+    Attributes
+    ----------
+    name : str
+        The candidate's name.
+    shaper : Shaper
+        The candidate (for several modes, a classic family is the cascade
+        of its per-mode shapers).
+    worst_vibration : float
+        Largest residual vibration ratio ``V`` over the uncertainty (1.0 =
+        100 %).
+    worst_wn, worst_zeta : float
+        Undamped natural frequency (rad/s) and damping ratio where it is
+        attained.
+    worst_mode : int
+        Index of that mode (modes sorted by frequency).
+    duration : float
+        Time of the last impulse, s.
+    lag : float
+        The smoothing's delay: the time centroid ``sum A_i t_i / sum A_i``,
+        s.
+    peak_jerk : float
+        The smoothing's jerk: ``max|A_i| / |sum A_i|``.
+    meets_vtol : bool
+        ``worst_vibration <= vtol (1 + 1e-6)``.
+    """
+
+    name: str
+    shaper: Shaper
+    worst_vibration: float
+    worst_wn: float
+    worst_zeta: float
+    worst_mode: int
+    duration: float
+    lag: float
+    peak_jerk: float
+    meets_vtol: bool
+
+
+_COLUMNS = ("name", "worst_vibration", "worst_wn", "worst_zeta", "worst_mode",
+            "duration", "lag", "peak_jerk", "meets_vtol")
+
+
+class ShaperComparison:
+    """Result of :func:`compare_shapers`: one row per candidate.
+
+    Iterating gives the :class:`ComparisonRow` objects; ``result[i]`` or
+    ``result['EI']`` selects one; ``print(result)`` shows the table.
+
+    Attributes
+    ----------
+    rows : tuple of ComparisonRow
+        The candidates, in the order given.
+    recommended : ComparisonRow
+        The row chosen by `rule`.
+    rule : str
+        The text of the recommendation rule.
+    vtol : float
+        The tolerance.
+    modes : tuple of ModeBand
+        The modes and bands the comparison holds over.
+    omega : ndarray
+        Undamped natural frequencies (rad/s) of the curves.
+    curve_zeta : ndarray
+        The damping ratio used at each frequency of `omega`: in a mode's
+        band that mode's damping, between bands interpolated linearly in
+        log frequency, beyond the outer bands that of the outer mode.
+    curves : ndarray (ncandidates, len(omega))
+        Residual vibration ratio of every candidate on `omega`.
+    """
+
+    def __init__(self, rows, recommended, vtol, modes, omega, curve_zeta,
+                 curves):
+        self.rows = tuple(rows)
+        self.recommended = recommended
+        self.rule = _RULE
+        self.vtol = vtol
+        self.modes = modes
+        self.omega = omega
+        self.curve_zeta = curve_zeta
+        self.curves = curves
+
+    def __iter__(self):
+        return iter(self.rows)
+
+    def __len__(self):
+        return len(self.rows)
+
+    def __getitem__(self, key):
+        if isinstance(key, str):
+            for row in self.rows:
+                if row.name == key:
+                    return row
+            raise KeyError(f"no candidate named {key!r}; candidates: "
+                           f"{[r.name for r in self.rows]}")
+        return self.rows[key]
+
+    def to_dict(self):
+        """Columns as a dict of lists (``pandas.DataFrame(result.to_dict())``
+        builds a frame); the shapers are under ``'shaper'``."""
+        out = {key: [getattr(r, key) for r in self.rows] for key in _COLUMNS}
+        out["shaper"] = [r.shaper for r in self.rows]
+        return out
+
+    def as_records(self):
+        """One dict per candidate (the fields of :class:`ComparisonRow`)."""
+        return [row._asdict() for row in self.rows]
+
+    def __str__(self):
+        head = ["", "shaper", "impulses", "duration [s]", "worst V [%]",
+                "at wn [rad/s]", "lag [s]", "peak jerk [%]", "meets vtol"]
+        body = [["*" if r is self.recommended else "", r.name,
+                 str(len(r.shaper)), f"{r.duration:.4f}",
+                 f"{100 * r.worst_vibration:.2f}", f"{r.worst_wn:.4g}",
+                 f"{r.lag:.4f}", f"{100 * r.peak_jerk:.1f}",
+                 "yes" if r.meets_vtol else "no"] for r in self.rows]
+        widths = [max(len(line[i]) for line in [head] + body)
+                  for i in range(len(head))]
+        lines = [f"Shaper comparison, vtol = {100 * self.vtol:g} %"]
+        for line in [head] + body:
+            lines.append("  ".join(
+                cell.ljust(w) if i < 2 else cell.rjust(w)
+                for i, (cell, w) in enumerate(zip(line, widths))).rstrip())
+        lines.extend(textwrap.wrap(f"* {self.rule}", 79))
+        return "\n".join(lines)
+
+    def __repr__(self):
+        return (f"ShaperComparison({[r.name for r in self.rows]}, "
+                f"recommended={self.recommended.name!r})")
+
+    def plot(self, **kwargs):
+        """Draw the calibration chart; see :func:`compare_shapers_plot`."""
+        return compare_shapers_plot(self, **kwargs)
+
+
+def _modes_from_plant(plant, num):
+    """Bands of the underdamped modes of an uncertain plant, and the
+    (wn, zeta, mode) of each mode at every point of a grid of the box."""
+    d = plant.nparams
+    grid = plant.grid(max(3, round(num ** (1.0 / d))) if d > 1
+                      else num)
+    A = plant.residual_models(grid)[0]
+    poles = [oscillatory_poles(p) for p in np.linalg.eigvals(A)]
+    count = {p.size for p in poles}
+    if count == {0}:
+        raise ValueError("the plant has no underdamped mode")
+    if len(count) != 1:
+        raise ValueError("the number of underdamped modes of the plant "
+                         f"changes over its box ({sorted(count)})")
+    poles = np.array(poles)
+    wn = np.abs(poles)
+    zeta = -poles.real / wn
+    nominal = oscillatory_poles(plant.residual_models(None)[0][0])
+    modes = tuple(
+        ModeBand(float(abs(p)), float(-p.real / abs(p)),
+                 (float(wn[:, i].min()), float(wn[:, i].max())),
+                 (float(zeta[:, i].min()), float(zeta[:, i].max())),
+                 1.0 / nominal.size)
+        for i, p in enumerate(nominal))
+    index = np.tile(np.arange(nominal.size), grid.shape[0])
+    return modes, (wn.ravel(), zeta.ravel(), index)
+
+
+def _candidate(item, i, modes, vtol, plant, minimax_options):
+    """(name, shaper) for a candidate given as a name, family or Shaper."""
+    if isinstance(item, Shaper):
+        return item.name or f"shaper {i}", item
+    if isinstance(item, type) and issubclass(item, Shaper):
+        key = item.__name__.lower()
+    elif isinstance(item, str):
+        key = item.lower().replace(" ", "").replace("-", "").replace("_", "")
+    else:
+        raise TypeError(f"candidates[{i}] must be a Shaper, a shaper family "
+                        f"or a name, got {type(item).__name__}")
+    if key not in _FAMILIES:
+        raise ValueError(f"candidates[{i}]={item!r} is not one of "
+                         f"{list(_DEFAULT_CANDIDATES)} (or a Shaper)")
+    name, family = _FAMILIES[key]
+    if name == "SI":
+        return name, si_from_modes(modes, vtol=vtol)
+    if name == "minimax":
+        options = {"num_impulses": 2 * len(modes) + 1, "grid": 7}
+        options.update(minimax_options or {})
+        return name, minimax_design(plant, **options).shaper.with_name(name)
+    shapers = [family(m.wn, m.zeta, vtol) if family in (EI, TwoHumpEI)
+               else family(m.wn, m.zeta) for m in modes]
+    shaper = shapers[0]
+    for part in shapers[1:]:
+        shaper = shaper * part
+    return name, shaper.with_name(name)
+
+
+def compare_shapers(modes_or_plant, candidates=None, vtol=None, *, widen=1.0,
+                    zeta_uncertain=False, num=2001, minimax_options=None,
+                    omega=None):
+    """Compare shapers on the worst residual vibration over the uncertainty.
+
+    Parameters
+    ----------
+    modes_or_plant : sequence of mode estimates or UncertainPlant
+        Estimated modes (as for :func:`uncertain_plant_from_modes`:
+        ``wn_interval`` in rad/s, ``zeta`` or ``zeta_interval``), or an
+        uncertain plant whose underdamped modes (the same number over the
+        whole box) are found on a grid of its box.
+    candidates : sequence, optional
+        Names (``'ZV'``, ``'MZV'``, ``'ZVD'``, ``'EI'``, ``'2-hump EI'``,
+        ``'SI'``, ``'minimax'``, case-insensitive), the families
+        (``cs.ZV``, ..., ``cs.TwoHumpEI``) or :class:`Shaper` instances.
+        Default all seven names.  A family is designed at every mode's
+        estimate (undamped natural frequency, damping) and cascaded over
+        the modes; ``'SI'`` is :func:`si_from_modes`; ``'minimax'`` is
+        :func:`minimax_design` on :func:`uncertain_plant_from_modes` (or
+        on the given plant).
+    vtol : float, optional
+        Tolerable residual vibration ratio in (0, 1); default
+        ``shapers.vtol`` (0.05).  EI-family candidates are designed for it.
+    widen : float, optional
+        Widening factor >= 1 of the modes' intervals.
+    zeta_uncertain : bool, optional
+        Evaluate (and design SI and minimax) over the damping intervals
+        too.
+    num : int, optional
+        Frequencies per band of the worst-case evaluation (default 2001);
+        for a plant, points of the grid of its box.
+    minimax_options : dict, optional
+        Keywords of :func:`minimax_design`; default ``num_impulses = 2 m +
+        1`` for ``m`` modes and ``grid=7`` (fast).
+    omega : array_like, optional
+        Undamped natural frequencies (rad/s) of the stored curves; default
+        600 points from half the lowest band edge to 1.5 times the
+        highest.
+
+    Returns
+    -------
+    ShaperComparison
+        Rows with, per candidate, the worst residual vibration ratio,
+        the duration and the smoothing (lag and peak jerk), the
+        recommended row and the rule used.
+
+    Notes
+    -----
+    The residual vibration is the classic percentage vibration of
+    Singh and Seering (:meth:`Shaper.residual_vibration`): the amplitude
+    of the vibration a mode is left with after the last impulse, relative
+    to that of an unshaped step, ``V = exp(-zeta wn T) |sum_i A_i
+    exp(zeta wn t_i) exp(j wd t_i)|``, ``wd = wn sqrt(1 - zeta**2)``.
+    Its worst value is taken over `num` undamped natural frequencies of
+    every mode's band, at that mode's damping (or, with
+    `zeta_uncertain`, over 5 damping values of its interval).
+
+    Smoothing is what the shaper does to a command that is already
+    smooth: its *lag* is the time centroid ``sum A_i t_i / sum A_i``
+    (s), the delay of a shaped ramp behind the unshaped one (the
+    command's extra lag); its *peak jerk* is ``max|A_i| / |sum A_i|``, the
+    peak jerk of a shaped acceleration step relative to the unshaped one
+    (a ZV shaper for an undamped mode has 0.5, the unshaped command 1).
+
+    Examples
+    --------
+    >>> from control_shapers.compare import compare_shapers
+    >>> modes = [((1.6, 2.4), 0.02), ((5.6, 8.4), 0.05)]
+    >>> result = compare_shapers(modes, ['ZV', 'ZVD', 'EI', 'SI'], vtol=0.05)
+    >>> result.recommended.name
+    'SI'
+    >>> [row.meets_vtol for row in result]
+    [False, False, True, True]
+    """
+    vtol = _validate.tolerance(config.get("vtol", vtol))
+    num = _validate.count(num, "num", minimum=3)
+    if minimax_options is not None and not isinstance(minimax_options, dict):
+        raise TypeError("minimax_options must be a dict of minimax_design "
+                        "keywords")
+    if isinstance(modes_or_plant, UncertainPlant):
+        plant = modes_or_plant
+        modes, points = _modes_from_plant(plant, num)
+    else:
+        modes = _as_modes(modes_or_plant, widen)
+        if not zeta_uncertain:
+            modes = tuple(m._replace(zeta_interval=(m.zeta, m.zeta))
+                          for m in modes)
+        plant = None
+        points = _band_points(modes, num, 5)
+    candidates = _DEFAULT_CANDIDATES if candidates is None else candidates
+    if isinstance(candidates, (str, Shaper, type)):
+        candidates = [candidates]
+    candidates = list(candidates)
+    if not candidates:
+        raise ValueError("candidates must not be empty")
+    if plant is None and any(
+            isinstance(c, str) and c.lower() == "minimax" for c in candidates):
+        plant = uncertain_plant_from_modes(modes, widen=1.0,
+                                           zeta_uncertain=zeta_uncertain,
+                                           participation=[
+                                               m.participation for m in modes])
+    named = [_candidate(c, i, modes, vtol, plant, minimax_options)
+             for i, c in enumerate(candidates)]
+    w, zeta, index = points
+    rows, seen = [], set()
+    for name, shaper in named:
+        base, n = name, 2
+        while name in seen:
+            name, n = f"{base} ({n})", n + 1
+        seen.add(name)
+        amps = np.asarray(shaper.amplitudes)
+        total = abs(amps.sum())
+        if total <= 1e-12 * np.abs(amps).sum():
+            raise ValueError(f"candidate {name!r} has amplitudes summing to "
+                             "zero (no static gain)")
+        worst, k = _worst_vibration(shaper, w, zeta)
+        rows.append(ComparisonRow(
+            name, shaper, worst, float(w[k]), float(zeta[k]), int(index[k]),
+            shaper.duration, float(amps @ shaper.times / amps.sum()),
+            float(np.abs(amps).max() / total),
+            worst <= vtol * (1 + _VTOL_RTOL)))
+    good = [r for r in rows if r.meets_vtol]
+    if good:
+        shortest = min(r.duration for r in good)
+        ties = [r for r in good if r.duration <= shortest * (1 + _TIE_RTOL)]
+        recommended = min(ties, key=lambda r: (r.lag, r.peak_jerk))
+    else:
+        recommended = min(rows, key=lambda r: r.worst_vibration)
+    if omega is None:
+        omega = np.geomspace(0.5 * modes[0].wn_interval[0],
+                             1.5 * modes[-1].wn_interval[1], 600)
+    omega = _validate.frequency_array(omega, "omega").reshape(-1)
+    # Each band at its mode's damping, log-linear in between (continuous).
+    edges = np.log([e for m in modes for e in m.wn_interval])
+    curve_zeta = np.interp(np.log(omega), edges,
+                           np.repeat([m.zeta for m in modes], 2))
+    curves = np.array([np.abs(_phasor(np.asarray(r.shaper.amplitudes),
+                                      np.asarray(r.shaper.times), omega,
+                                      curve_zeta)) for r in rows])
+    return ShaperComparison(rows, recommended, vtol, modes, omega,
+                            curve_zeta, curves)
+
+
+# -- the calibration chart --------------------------------------------------------
+_STYLES = ["--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (8, 2)),
+           (0, (1, 1)), (0, (3, 1, 1, 1))]
+_MARKERS = ["o", "s", "^", "v", "D", "x", "P", "*"]
+_GREYS = ["0.45", "0.6", "0.3", "0.55", "0.4", "0.65", "0.35"]
+
+
+def _mantissa(value):
+    return round(value / 10 ** np.floor(np.log10(value) + 1e-9))
+
+
+def _tick_label(value, pos=None):
+    return f"{value:g}" if value > 0 else ""
+
+
+def _measured(data):
+    """(omega, magnitude, ylabel, yscale) of `data` for the top axes."""
+    if isinstance(data, ct.FrequencyResponseData):
+        if data.ninputs != 1 or data.noutputs != 1:
+            raise ct.ControlMIMONotImplemented(
+                "data must be a SISO FrequencyResponseData")
+        return (np.asarray(data.omega, dtype=float),
+                np.abs(data(1j * np.asarray(data.omega, dtype=float))),
+                "Magnitude", "log")
+    try:
+        omega, psd = data
+    except (TypeError, ValueError):
+        raise TypeError("data must be a control.FrequencyResponseData or a "
+                        "pair (omega, psd)") from None
+    omega = _validate.frequency_array(omega, "data[0] (omega)").reshape(-1)
+    psd = _validate._real_array(psd, "data[1] (psd)").reshape(-1)
+    if psd.size != omega.size:
+        raise ct.ControlDimension(f"data: omega has {omega.size} points, psd "
+                                  f"{psd.size}")
+    return omega, psd, "Power spectral density", "log"
+
+
+def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, title=None,
+                         legend_loc=None, rcParams=None):
+    """Calibration chart of a shaper comparison.
+
+    With `data`, the top axes show the measured frequency response or
+    spectrum; every axes shades the modes' bands (the estimate as a
+    dotted line).  The bottom (or only) axes show each candidate's
+    residual vibration in percent against the undamped natural frequency,
+    the tolerance band ``V <= vtol`` and the recommended candidate as a
+    thick black line; the others are grey with distinct line styles and
+    markers.
+
+    Parameters
+    ----------
+    result : ShaperComparison
+        From :func:`compare_shapers`.
+    data : control.FrequencyResponseData or (omega, psd), optional
+        The measurement: a SISO frequency response (its magnitude is
+        drawn) or a power spectrum at frequencies `omega` (rad/s).
+    ax : matplotlib axes or array of axes, optional
+        Two axes with `data`, one without.  Default: a new figure.
+    Hz : bool, optional
+        Label the frequency axis in hertz (the inputs stay in rad/s).
+    title : str or False, optional
+        Figure title; default ``'Shaper comparison'``; False for none.
+    legend_loc : str, int or False, optional
+        Default (None or ``'outside'``): a legend right of the axes; a
+        matplotlib location puts it inside; False: no legend.
+    rcParams : dict, optional
+        Matplotlib parameters; default
+        ``ct.config.defaults['ctrlplot.rcParams']``.
+
+    Returns
+    -------
+    control.ControlPlot
+        ``lines[-1, 0]`` holds one line per candidate (in the result's
+        order), ``lines[0, 0]`` the measured line with `data`.
+
+    Examples
+    --------
+    >>> from control_shapers.compare import compare_shapers
+    >>> result = compare_shapers([((1.6, 2.4), 0.02)], ['ZV', 'EI'])
+    >>> cplt = result.plot()
+    >>> cplt.axes[-1, 0].get_ylabel()
+    'Residual vibration [%]'
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter
+
+    if not isinstance(result, ShaperComparison):
+        raise TypeError("result must be a ShaperComparison (from "
+                        "compare_shapers)")
+    measured = None if data is None else _measured(data)
+    nrows = 1 if measured is None else 2
+    scale = 1 / (2 * np.pi) if Hz else 1.0
+    unit = "Hz" if Hz else "rad/s"
+    rc = ct.config.defaults["ctrlplot.rcParams"] if rcParams is None \
+        else rcParams
+    with plt.rc_context(rc):
+        if ax is None:
+            fig = plt.figure(figsize=(9.0, 3.2 + 2.3 * nrows))
+            axs = fig.subplots(nrows, 1, sharex=True, squeeze=False)
+            fig.set_layout_engine("constrained")
+        else:
+            axs = np.atleast_1d(np.asarray(ax, dtype=object))
+            if axs.size != nrows:
+                raise ValueError(f"ax must hold {nrows} axes, got {axs.size}")
+            axs = axs.reshape(nrows, 1)
+            fig = axs[0, 0].figure
+        lines = np.empty((nrows, 1), dtype=object)
+        for index in np.ndindex(lines.shape):
+            lines[index] = []
+        for a in axs[:, 0]:
+            for i, mode in enumerate(result.modes):
+                a.axvspan(mode.wn_interval[0] * scale,
+                          mode.wn_interval[1] * scale, color="tab:blue",
+                          alpha=0.12, lw=0,
+                          label="mode bands" if i == 0 else "_nolegend_")
+                a.axvline(mode.wn * scale, color="tab:blue", lw=0.8,
+                          ls=":", label="_nolegend_")
+            a.set_xscale("log")
+            # Plain numbers on the log axis, minor labels at 2 and 5 times
+            # a power of ten (less than two decades are common here).
+            a.xaxis.set_major_formatter(FuncFormatter(_tick_label))
+            a.xaxis.set_minor_formatter(FuncFormatter(
+                lambda v, _: _tick_label(v) if _mantissa(v) in (2, 5)
+                else ""))
+            a.grid(True, which="both", alpha=0.3)
+        if measured is not None:
+            w, y, ylabel, yscale = measured
+            top = axs[0, 0]
+            lines[0, 0] = top.plot(w * scale, y, color="0.2", lw=1.0,
+                                   label="measured")
+            top.set_yscale(yscale)
+            top.set_ylabel(ylabel)
+            for i, mode in enumerate(result.modes):
+                top.annotate(f"mode {i + 1}\n{mode.wn * scale:.3g} {unit}",
+                             (mode.wn_interval[1] * scale, 1.0),
+                             xycoords=("data", "axes fraction"),
+                             xytext=(3, -4), textcoords="offset points",
+                             ha="left", va="top", fontsize="small")
+        bottom = axs[-1, 0]
+        pct = 100 * result.vtol
+        bottom.axhspan(0, pct, color="tab:green", alpha=0.15, lw=0,
+                       label="_nolegend_")
+        bottom.axhline(pct, color="tab:green", lw=1.0, label="_nolegend_")
+        bottom.annotate(f"vtol = {pct:g} %", (0.005, pct),
+                        xycoords=("axes fraction", "data"), xytext=(2, 2),
+                        textcoords="offset points", color="tab:green",
+                        fontsize="small", va="bottom")
+        x = result.omega * scale
+        other = 0
+        for row, curve in zip(result.rows, result.curves):
+            tag = (f"{row.name}: {row.duration:.3g} s, "
+                   f"worst {100 * row.worst_vibration:.3g} %")
+            if row is result.recommended:
+                style = {"color": "black", "lw": 2.6, "ls": "-", "zorder": 5,
+                         "label": tag + " (recommended)"}
+            else:
+                style = {"color": _GREYS[other % len(_GREYS)], "lw": 1.3,
+                         "ls": _STYLES[other % len(_STYLES)],
+                         "marker": _MARKERS[other % len(_MARKERS)],
+                         "markersize": 4, "markevery": (other * 7, 60),
+                         "label": tag}
+                other += 1
+            lines[-1, 0].extend(bottom.plot(x, 100 * curve, **style))
+        # Zoom on the region that decides (a few times vtol); curves above
+        # are clipped.
+        peak = 100 * float(np.max(result.curves, initial=0.0))
+        bottom.set_ylim(0, min(peak * 1.05, max(6 * pct, 25.0), 105.0))
+        bottom.set_xlim(x[0], x[-1])
+        bottom.set_ylabel("Residual vibration [%]")
+        bottom.set_xlabel(f"Frequency [{unit}]")
+        legend = None
+        if legend_loc is not False:
+            handles, labels = bottom.get_legend_handles_labels()
+            if legend_loc in (None, "outside"):
+                legend = bottom.legend(handles, labels, loc="upper left",
+                                       bbox_to_anchor=(1.01, 1.0),
+                                       fontsize="small", frameon=False)
+            else:
+                legend = bottom.legend(handles, labels, loc=legend_loc,
+                                       fontsize="small")
+        legends = np.full((nrows, 1), None, dtype=object)
+        legends[-1, 0] = legend
+        if title is not False:
+            fig.suptitle("Shaper comparison" if title is None else str(title))
+    return ct.ControlPlot(lines, axs, fig, legend=legends)
