@@ -207,7 +207,8 @@ def _modes_from_plant(plant, num):
     poles = np.array(poles)
     wn = np.abs(poles)
     zeta = -poles.real / wn
-    nominal = oscillatory_poles(plant.residual_models(None)[0][0])
+    nominal = oscillatory_poles(
+        np.linalg.eigvals(plant.residual_models(None)[0][0]))
     modes = tuple(
         ModeBand(float(abs(p)), float(-p.real / abs(p)),
                  (float(wn[:, i].min()), float(wn[:, i].max())),
@@ -218,7 +219,8 @@ def _modes_from_plant(plant, num):
     return modes, (wn.ravel(), zeta.ravel(), index)
 
 
-def _candidate(item, i, modes, vtol, plant, minimax_options):
+def _candidate(item, i, modes, vtol, plant, minimax_options,
+               zeta_uncertain):
     """(name, shaper) for a candidate given as a name, family or Shaper."""
     if isinstance(item, Shaper):
         return item.name or f"shaper {i}", item
@@ -234,7 +236,8 @@ def _candidate(item, i, modes, vtol, plant, minimax_options):
                          f"{list(_DEFAULT_CANDIDATES)} (or a Shaper)")
     name, family = _FAMILIES[key]
     if name == "SI":
-        return name, si_from_modes(modes, vtol=vtol)
+        return name, si_from_modes(modes, vtol=vtol,
+                                   zeta_uncertain=zeta_uncertain)
     if name == "minimax":
         options = {"num_impulses": 2 * len(modes) + 1, "grid": 7}
         options.update(minimax_options or {})
@@ -330,6 +333,8 @@ def compare_shapers(modes_or_plant, candidates=None, vtol=None, *, widen=1.0,
     if isinstance(modes_or_plant, UncertainPlant):
         plant = modes_or_plant
         modes, points = _modes_from_plant(plant, num)
+        # The damping of a plant's mode varies over its box.
+        zeta_uncertain = True
     else:
         modes = _as_modes(modes_or_plant, widen)
         if not zeta_uncertain:
@@ -349,8 +354,8 @@ def compare_shapers(modes_or_plant, candidates=None, vtol=None, *, widen=1.0,
                                            zeta_uncertain=zeta_uncertain,
                                            participation=[
                                                m.participation for m in modes])
-    named = [_candidate(c, i, modes, vtol, plant, minimax_options)
-             for i, c in enumerate(candidates)]
+    named = [_candidate(c, i, modes, vtol, plant, minimax_options,
+                        zeta_uncertain) for i, c in enumerate(candidates)]
     w, zeta, index = points
     rows, seen = [], set()
     for name, shaper in named:

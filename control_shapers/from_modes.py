@@ -83,10 +83,13 @@ def _is_single_mode(value):
     """A mode object, a dict, or a ``(wn_interval, zeta)`` pair."""
     if isinstance(value, dict) or hasattr(value, "wn_interval"):
         return True
+    # A pair's first item is a pair of scalars (of any type, so that a bad
+    # one gets a precise error); a list of pairs has pairs there.
     return (isinstance(value, (tuple, list)) and len(value) == 2
-            and _is_number_pair(value[0])
-            and (isinstance(value[1], numbers.Real)
-                 or _is_number_pair(value[1])))
+            and isinstance(value[0], (tuple, list, np.ndarray))
+            and len(value[0]) == 2
+            and all(np.ndim(v) == 0 for v in value[0])
+            and np.ndim(value[1]) in (0, 1))
 
 
 def _fields(mode, name):
@@ -115,8 +118,9 @@ def _fields(mode, name):
 
 
 def _widen(estimate, low, high, widen):
-    return estimate - widen * (estimate - low), estimate + widen * (
-        high - estimate)
+    # Written so that widen = 1 returns the interval bit for bit.
+    return (low - (widen - 1) * (estimate - low),
+            high + (widen - 1) * (high - estimate))
 
 
 def _as_modes(modes, widen=1.0, participation=None):

@@ -1,0 +1,484 @@
+"""From estimated modes to a shaper: the modal plant, multi-mode SI and the
+shaper comparison (issue 14, items 2-3).
+
+Residual vibrations are checked against the closed form written out here
+with numpy (``V = exp(-zeta w T) sqrt(C**2 + S**2)``), not through the
+functions under test.
+"""
+
+import dataclasses
+import math
+
+import control as ct
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import control_shapers as cs
+from control_shapers.compare import (
+    ComparisonRow,
+    ShaperComparison,
+    compare_shapers,
+    compare_shapers_plot,
+)
+from control_shapers.from_modes import (
+    ModeBand,
+    MultiModeSI,
+    si_from_modes,
+    uncertain_plant_from_modes,
+)
+
+VTOL = 0.05
+
+
+@dataclasses.dataclass(frozen=True)
+class FakeEstimate:
+    """Stand-in for identify.ModeEstimate (the attributes we rely on)."""
+
+    wn: float
+    zeta: float
+    wn_interval: tuple
+    zeta_interval: tuple
+    residue: complex = None
+    amplitude: float = None
+    confidence: float = 0.95
+
+
+def two_modes():
+    """wn 2 and 7 rad/s +-20 %, zeta 0.02 / 0.05 (the brief's example)."""
+    return [FakeEstimate(2.0, 0.02, (1.6, 2.4), (0.015, 0.025),
+                         residue=-0.5j),
+            FakeEstimate(7.0, 0.05, (5.6, 8.4), (0.04, 0.06),
+                         residue=-1.0j)]
+
+
+def vibration(amplitudes, times, w, zeta):
+    """Classic residual vibration, written out (Singh-Seering)."""
+    a = np.asarray(amplitudes, dtype=float)[:, None]
+    t = np.asarray(times, dtype=float)[:, None]
+    w = np.atleast_1d(np.asarray(w, dtype=float))[None, :]
+    wd = w * math.sqrt(1 - zeta ** 2)
+    c = np.sum(a * np.exp(zeta * w * t) * np.cos(wd * t), axis=0)
+    s = np.sum(a * np.exp(zeta * w * t) * np.sin(wd * t), axis=0)
+    return np.exp(-zeta * w[0] * t[-1, 0]) * np.hypot(c, s)
+
+
+def worst_on_bands(shaper, modes, num=20001):
+    """Largest V over a dense grid of every band at each mode's damping."""
+    return max(vibration(shaper.amplitudes, shaper.times,
+                         np.linspace(*m.wn_interval, num), m.zeta).max()
+               for m in modes)
+
+
+# -- the uncertain modal plant -----------------------------------------------------
+def test_plant_box_and_nominal():
+    plant = uncertain_plant_from_modes(two_modes())
+    assert plant.names == ("wn0", "wn1")
+    np.testing.assert_allclose(plant.lower, [1.6, 5.6])
+    np.testing.assert_allclose(plant.upper, [2.4, 8.4])
+    np.testing.assert_allclose(plant.nominal, [2.0, 7.0])
+    assert plant.vectorized
+
+
+def test_widen_multiplies_half_widths_about_the_estimate():
+    mode = FakeEstimate(2.0, 0.02, (1.8, 2.6), (0.005, 0.04))
+    plant = uncertain_plant_from_modes([mode], widen=1.5,
+                                       zeta_uncertain=True)
+    # The damping interval is clipped at 0.
+    np.testing.assert_allclose(plant.lower, [2.0 - 1.5 * 0.2, 0.0])
+    np.testing.assert_allclose(plant.upper, [2.0 + 1.5 * 0.6,
+                                             0.02 + 1.5 * 0.02])
+    assert plant.names == ("wn0", "zeta0")
+    np.testing.assert_allclose(plant.nominal, [2.0, 0.02])
+
+
+def test_modal_plant_poles_and_static_deflections():
+    modes = two_modes()
+    plant = uncertain_plant_from_modes(modes)
+    sys = plant.plant({"wn0": 2.2, "wn1": 6.0}).to_ss()
+    expected = [-z * w + s * 1j * w * math.sqrt(1 - z ** 2)
+                for w, z in ((2.2, 0.02), (6.0, 0.05)) for s in (1, -1)]
+    np.testing.assert_allclose(np.sort_complex(sys.poles()),
+                               np.sort_complex(expected), rtol=1e-12)
+    # Participation 2|r|/wn, normalised: 0.5 / 2 and 2 / 7.
+    p = np.array([0.5, 2 / 7])
+    np.testing.assert_allclose(ct.dcgain(sys).ravel(), p / p.sum(),
+                               rtol=1e-12)
+    np.testing.assert_allclose([m.participation for m in plant.modes],
+                               p / p.sum())
+
+
+def test_equal_participation_without_residues_and_override():
+    modes = [((1.6, 2.4), 0.02), ((5.6, 8.4), 0.05)]
+    sys = uncertain_plant_from_modes(modes).plant().to_ss()
+    np.testing.assert_allclose(ct.dcgain(sys).ravel(), [0.5, 0.5],
+                               rtol=1e-12)
+    sys = uncertain_plant_from_modes(modes, participation=[3, 1]).plant() \
+        .to_ss()
+    np.testing.assert_allclose(ct.dcgain(sys).ravel(), [0.75, 0.25],
+                               rtol=1e-12)
+
+
+def test_vectorized_build_matches_one_at_a_time():
+    modes = two_modes()
+    fast = uncertain_plant_from_modes(modes, zeta_uncertain=True)
+    slow = uncertain_plant_from_modes(modes, zeta_uncertain=True,
+                                      vectorized=False)
+    params = fast.samples(32, seed=3)
+    shaper = cs.ZVD(2.0, 0.02) * cs.ZV(7.0, 0.05)
+    np.testing.assert_allclose(cs.residual_energy(fast, shaper, params),
+                               cs.residual_energy(slow, shaper, params),
+                               rtol=1e-10)
+
+
+def test_undamped_energy_is_sum_of_modal_vibrations():
+    """F**2 = sum_i (wn_i p_i V_i)**2 / 2 for undamped modes."""
+    modes = [((1.6, 2.4), 0.0), ((5.6, 8.4), 0.0)]
+    plant = uncertain_plant_from_modes(modes, participation=[0.7, 0.3])
+    shaper = cs.Shaper([0.3, 0.45, 0.25], [0.0, 0.7, 1.9])
+    params = plant.grid(5)
+    energy = cs.residual_energy(plant, shaper, params)
+    expected = np.zeros(len(params))
+    for i, p in enumerate((0.7, 0.3)):
+        v = vibration(shaper.amplitudes, shaper.times, params[:, i], 0.0)
+        expected += (params[:, i] * p * v) ** 2 / 2
+    np.testing.assert_allclose(energy, np.sqrt(expected), rtol=1e-9)
+
+
+def test_minimax_accepts_the_modal_plant():
+    plant = uncertain_plant_from_modes([((1.6, 2.4), 0.02)])
+    result = cs.minimax_design(plant, num_impulses=3, grid=7)
+    assert result.success
+    ref = cs.worst_residual(plant, cs.ZV(2.0, 0.02) ** 2)[0]
+    assert result.max_cost < ref
+
+
+def test_mode_forms_are_equivalent():
+    as_object = FakeEstimate(2.0, 0.02, (1.6, 2.4), (0.01, 0.03))
+    as_dict = {"wn": 2.0, "zeta": 0.02, "wn_interval": (1.6, 2.4),
+               "zeta_interval": (0.01, 0.03)}
+    as_pair = ((1.6, 2.4), (0.01, 0.03))
+    plants = [uncertain_plant_from_modes(m, zeta_uncertain=True)
+              for m in (as_object, [as_dict], [as_pair])]
+    for plant in plants:
+        np.testing.assert_allclose(plant.lower, [1.6, 0.01])
+        np.testing.assert_allclose(plant.upper, [2.4, 0.03])
+    # Without wn, the estimate is the interval's midpoint.
+    np.testing.assert_allclose(plants[2].nominal, [2.0, 0.02])
+
+
+# -- bad input -------------------------------------------------------------------------
+@pytest.mark.parametrize("modes, kwargs, exc, match", [
+    ([], {}, ValueError, "at least one mode"),
+    ([((1.6, 2.4), 0.02)], {"widen": 0.5}, ValueError, "widen must be >= 1"),
+    ([((1.6, 2.4), 0.02)], {"widen": "2"}, TypeError, "widen"),
+    ([((1.6, 2.4), 0.02)], {"widen": 9.0}, ValueError, "<= 0 rad/s"),
+    ([((2.4, 1.6), 0.02)], {}, ValueError, "0 < low < high"),
+    ([((np.nan, 2.4), 0.02)], {}, ValueError, "finite"),
+    ([((1.6, 2.4), np.nan)], {}, ValueError, "zeta"),
+    ([((1.6, 2.4), 1.2)], {}, ValueError, r"zeta must be in \[0, 1\)"),
+    ([FakeEstimate(3.0, 0.02, (1.6, 2.4), (0.01, 0.03))], {}, ValueError,
+     "must contain the estimate wn=3"),
+    ([FakeEstimate(2.0, 0.05, (1.6, 2.4), (0.01, 0.03))], {}, ValueError,
+     "must contain the estimate zeta=0.05"),
+    ([{"zeta": 0.02}], {}, ValueError, "no wn_interval"),
+    ([{"wn_interval": (1.6, 2.4)}], {}, ValueError, "zeta or zeta_interval"),
+    ("modes", {}, TypeError, "sequence of mode estimates"),
+    (3.0, {}, TypeError, "sequence of mode estimates"),
+    ([object()], {}, TypeError, r"modes\[0\] must be a mode estimate"),
+    ([(("a", 2.4), 0.02)], {}, TypeError, "real number"),
+    ([((1.6, 2.4), 0.02)], {"participation": [1, 2]}, ct.ControlDimension,
+     "participation"),
+])
+def test_bad_modes(modes, kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        uncertain_plant_from_modes(modes, **kwargs)
+
+
+finite = st.floats(0.1, 100.0)
+bad_number = st.one_of(st.just(float("nan")), st.just(float("inf")),
+                       st.just(-float("inf")))
+
+
+@settings(deadline=None, max_examples=50)
+@given(lo=st.one_of(finite, bad_number), hi=st.one_of(finite, bad_number),
+       zeta=st.one_of(st.floats(0, 0.9), bad_number))
+def test_random_nonfinite_intervals_raise_value_error(lo, hi, zeta):
+    values = (lo, hi, zeta)
+    if all(np.isfinite(values)):
+        lo, hi = min(lo, hi), max(lo, hi) + 1.0
+        plant = uncertain_plant_from_modes([((lo, hi), zeta)])
+        assert plant.lower[0] == lo and plant.upper[0] == hi
+        return
+    with pytest.raises(ValueError):
+        uncertain_plant_from_modes([((lo, hi), zeta)])
+
+
+@settings(deadline=None, max_examples=50)
+@given(widen=st.floats(-1e3, 1.0, exclude_max=True))
+def test_random_widen_below_one_raises(widen):
+    with pytest.raises(ValueError, match="widen"):
+        uncertain_plant_from_modes([((1.6, 2.4), 0.02)], widen=widen)
+
+
+@settings(deadline=None, max_examples=50)
+@given(bad=st.one_of(st.text(max_size=3), st.none(), st.booleans(),
+                     st.lists(st.text(max_size=2), min_size=2, max_size=2),
+                     st.builds(object)))
+def test_random_wrong_types_raise_type_error(bad):
+    for modes in ([(bad, 0.02)], [((1.6, 2.4), bad)], [bad]):
+        with pytest.raises((TypeError, ValueError)) as info:
+            uncertain_plant_from_modes(modes)
+        # A wrong type is never a numpy internal error.
+        assert "modes" in str(info.value) or "wn" in str(info.value) \
+            or "zeta" in str(info.value)
+    with pytest.raises(TypeError):
+        uncertain_plant_from_modes([((1.6, 2.4), 0.02)], widen=bad)
+
+
+# -- SI over several modes -----------------------------------------------------------
+def test_single_mode_is_the_si_shaper():
+    si = si_from_modes([FakeEstimate(2.0, 0.02, (1.6, 2.4), (0.01, 0.03))],
+                       vtol=VTOL)
+    ref = cs.SI((1.6, 2.4), 0.02, VTOL)
+    assert isinstance(si, MultiModeSI) and si.method == "single"
+    assert si.allclose(ref) and si.success
+
+
+def test_cascade_holds_on_every_band():
+    """V_total = prod V_i <= vtol on each band (each factor <= 1)."""
+    modes = two_modes()
+    si = si_from_modes(modes, vtol=VTOL, shorten=False)
+    assert si.method == "cascade" and si.allclose(si.cascade)
+    assert np.all(si.amplitudes >= 0)
+    for mode in modes:
+        w = np.linspace(*mode.wn_interval, 20001)
+        v = vibration(si.amplitudes, si.times, w, mode.zeta)
+        assert v.max() <= VTOL * (1 + 1e-6)
+        # The factors: each per-mode SI <= 1 everywhere, <= vtol on its band.
+        for other in modes:
+            part = cs.SI(other.wn_interval, other.zeta, VTOL)
+            vp = vibration(part.amplitudes, part.times, w, mode.zeta)
+            assert vp.max() <= (VTOL * (1 + 1e-6) if other is mode else 1.0)
+
+
+def test_direct_search_is_shorter_and_verified():
+    modes = two_modes()
+    si = si_from_modes(modes, vtol=VTOL)
+    assert si.method == "direct" and si.success
+    # 2-mode example: direct 3.43 s against the 4.00 s cascade.
+    assert si.duration < 0.9 * si.cascade.duration
+    assert worst_on_bands(si, modes) <= VTOL * (1 + 1e-6)
+    assert np.all(si.amplitudes >= 0)
+    np.testing.assert_allclose(si.amplitudes.sum(), 1.0, rtol=1e-12)
+    np.testing.assert_allclose(si.max_vibration,
+                               [VTOL, VTOL], rtol=1e-5)
+
+
+def test_si_widen_and_errors():
+    narrow = si_from_modes([((1.8, 2.2), 0.02)])
+    wide = si_from_modes([((1.8, 2.2), 0.02)], widen=2.0)
+    assert wide.modes[0].wn_interval == pytest.approx((1.6, 2.4))
+    assert wide.duration > narrow.duration
+    with pytest.raises(ValueError, match="vtol"):
+        si_from_modes([((1.8, 2.2), 0.02)], vtol=1.5)
+    with pytest.raises(ValueError, match="at least one mode"):
+        si_from_modes([])
+
+
+# -- comparison -------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def comparison():
+    return compare_shapers(two_modes(), ["ZV", "ZVD", cs.EI, "SI"],
+                           vtol=VTOL)
+
+
+def test_table_contents(comparison):
+    modes = two_modes()
+    assert [r.name for r in comparison] == ["ZV", "ZVD", "EI", "SI"]
+    assert comparison["ZV"].shaper.allclose(cs.ZV(2.0, 0.02)
+                                            * cs.ZV(7.0, 0.05))
+    assert comparison["EI"].shaper.allclose(cs.EI(2.0, 0.02, VTOL)
+                                            * cs.EI(7.0, 0.05, VTOL))
+    for row in comparison:
+        assert isinstance(row, ComparisonRow)
+        a, t = row.shaper.amplitudes, row.shaper.times
+        # Same 2001-point grids: equal; a 20001-point grid: barely more.
+        grid = max(vibration(a, t, np.linspace(*m.wn_interval, 2001),
+                             m.zeta).max() for m in modes)
+        np.testing.assert_allclose(row.worst_vibration, grid, rtol=1e-10)
+        assert worst_on_bands(row.shaper, modes) <= \
+            row.worst_vibration * (1 + 1e-5)
+        mode = modes[row.worst_mode]
+        assert mode.wn_interval[0] <= row.worst_wn <= mode.wn_interval[1]
+        assert row.worst_zeta == mode.zeta
+        assert row.duration == t[-1]
+        np.testing.assert_allclose(row.lag, np.dot(a, t) / a.sum())
+        np.testing.assert_allclose(row.peak_jerk, a.max() / a.sum())
+        assert row.meets_vtol == (row.worst_vibration <= VTOL * (1 + 1e-6))
+    # The classic numbers of the 2-mode example.
+    assert comparison["ZV"].worst_vibration == pytest.approx(0.2799,
+                                                             abs=1e-3)
+    assert [r.meets_vtol for r in comparison] == [False, False, True, True]
+
+
+def test_recommended_is_shortest_meeting_vtol(comparison):
+    assert comparison.recommended is comparison["SI"]
+    assert comparison["SI"].duration < comparison["EI"].duration
+    assert "shortest" in comparison.rule and "smallest worst" in \
+        comparison.rule
+
+
+def test_ties_are_broken_by_lag():
+    zv = cs.ZV(1.0)
+    # Same times (a tie on duration), less weight late: smaller lag.
+    early = cs.Shaper([0.6, 0.4], zv.times, name="early")
+    late = cs.Shaper([0.4, 0.6], zv.times, name="late")
+    result = compare_shapers([((0.999, 1.001), 0.0)], [late, early, zv],
+                             vtol=0.3)
+    assert all(r.meets_vtol for r in result)
+    assert result.recommended.name == "early"
+
+
+def test_no_candidate_meets_vtol():
+    result = compare_shapers([((1.0, 3.0), 0.02)], ["ZV", "MZV", "ZVD"],
+                             vtol=0.01)
+    assert not any(r.meets_vtol for r in result)
+    assert result.recommended is min(result, key=lambda r:
+                                     r.worst_vibration)
+
+
+def test_str_and_records(comparison):
+    text = str(comparison)
+    lines = text.splitlines()
+    assert lines[0] == "Shaper comparison, vtol = 5 %"
+    header = lines[1]
+    assert "duration [s]" in header and "worst V [%]" in header
+    rows = lines[2:6]
+    # Aligned: every column ends at the same place in every row.
+    assert len({len(line) for line in rows}) == 1
+    assert rows[3].startswith("*") and "SI" in rows[3]
+    assert " 27.99 " in rows[0]
+    assert text.endswith("residual vibration")
+    records = comparison.as_records()
+    assert records[0]["name"] == "ZV" and set(records[0]) == set(
+        ComparisonRow._fields)
+    columns = comparison.to_dict()
+    assert columns["duration"] == [r.duration for r in comparison]
+    assert len(comparison) == 4 and comparison[1].name == "ZVD"
+    with pytest.raises(KeyError, match="no candidate"):
+        comparison["ZVDD"]
+
+
+def test_default_candidates_single_mode():
+    result = compare_shapers([FakeEstimate(2.0, 0.02, (1.6, 2.4),
+                                           (0.01, 0.03))])
+    assert [r.name for r in result] == ["ZV", "MZV", "ZVD", "EI",
+                                        "2-hump EI", "SI", "minimax"]
+    assert result.recommended.name == "SI"
+    assert result["minimax"].shaper.name == "minimax"
+
+
+def test_uncertain_plant_input():
+    plant = cs.UncertainPlant(
+        lambda k: cs.MechanicalSystem(1.0, 0.2, k, k), {"k": (0.7, 1.3)},
+        nominal={"k": 1.0}, vectorized=True)
+    result = compare_shapers(plant, ["ZV", "ZVD", "minimax"])
+    mode = result.modes[0]
+    np.testing.assert_allclose(mode.wn_interval, np.sqrt([0.7, 1.3]))
+    np.testing.assert_allclose(mode.zeta_interval,
+                               0.1 / np.sqrt([1.3, 0.7]))
+    k = np.linspace(0.7, 1.3, 2001)
+    for row in result:
+        wn, zeta = np.sqrt(k), 0.1 / np.sqrt(k)
+        v = [vibration(row.shaper.amplitudes, row.shaper.times, w, z)[0]
+             for w, z in zip(wn, zeta)]
+        np.testing.assert_allclose(row.worst_vibration, max(v), rtol=1e-9)
+    assert result["minimax"].meets_vtol and not result["ZV"].meets_vtol
+
+
+def test_bad_candidates():
+    modes = [((1.6, 2.4), 0.02)]
+    with pytest.raises(ValueError, match="not one of"):
+        compare_shapers(modes, ["ZVQ"])
+    with pytest.raises(TypeError, match=r"candidates\[0\]"):
+        compare_shapers(modes, [3.0])
+    with pytest.raises(ValueError, match="must not be empty"):
+        compare_shapers(modes, [])
+    with pytest.raises(ValueError, match="summing to zero"):
+        compare_shapers(modes, [cs.Shaper([1.0, -1.0], [0.0, 1.0])])
+    with pytest.raises(TypeError, match="minimax_options"):
+        compare_shapers(modes, ["ZV"], minimax_options=3)
+    with pytest.raises(ValueError, match="vtol"):
+        compare_shapers(modes, ["ZV"], vtol=0.0)
+
+
+# -- the chart -----------------------------------------------------------------------------
+def test_plot_without_data(comparison):
+    cplt = comparison.plot()
+    assert isinstance(cplt, ct.ControlPlot)
+    assert cplt.axes.shape == (1, 1)
+    ax = cplt.axes[0, 0]
+    assert ax.get_xlabel() == "Frequency [rad/s]"
+    assert ax.get_ylabel() == "Residual vibration [%]"
+    lines = cplt.lines[0, 0]
+    assert len(lines) == len(comparison)
+    widths = [line.get_linewidth() for line in lines]
+    assert widths.index(max(widths)) == 3         # SI, the recommended
+    assert "recommended" in lines[3].get_label()
+    styles = {(line.get_linestyle(), line.get_marker()) for line in lines}
+    assert len(styles) == len(lines)
+    np.testing.assert_allclose(lines[0].get_xdata(), comparison.omega)
+    np.testing.assert_allclose(lines[0].get_ydata(),
+                               100 * comparison.curves[0])
+    texts = [t.get_text() for t in ax.texts]
+    assert "vtol = 5 %" in texts
+    # The legend is right of the axes, outside the data.
+    legend = cplt.legend[0, 0]
+    assert legend is not None
+    assert legend.get_bbox_to_anchor().x0 > ax.get_window_extent().x1
+    assert cplt.figure._suptitle.get_text() == "Shaper comparison"
+
+
+def test_plot_with_frd_and_hz(comparison):
+    sys = ct.tf([4.0], [1, 0.08, 4]) + ct.tf([24.5], [1, 0.7, 49])
+    omega = np.geomspace(0.5, 20, 300)
+    cplt = compare_shapers_plot(comparison, data=ct.frd(sys, omega,
+                                                        name="meas"),
+                                Hz=True, title=False, legend_loc=False)
+    assert cplt.axes.shape == (2, 1)
+    top, bottom = cplt.axes[:, 0]
+    assert bottom.get_xlabel() == "Frequency [Hz]"
+    assert top.get_ylabel() == "Magnitude"
+    # Hz only relabels: the curves are the same numbers divided by 2 pi.
+    np.testing.assert_allclose(cplt.lines[1, 0][0].get_xdata(),
+                               comparison.omega / (2 * np.pi))
+    np.testing.assert_allclose(cplt.lines[0, 0][0].get_ydata(),
+                               np.abs(sys(1j * omega)), rtol=1e-12)
+    assert cplt.legend[1, 0] is None
+    assert cplt.figure._suptitle is None
+
+
+def test_plot_with_psd_and_given_axes(comparison):
+    fig, axs = plt.subplots(2, 1)
+    omega = np.linspace(0.5, 20, 200)
+    cplt = comparison.plot(data=(omega, 1 / (1 + omega ** 2)), ax=axs,
+                           legend_loc="upper right")
+    assert cplt.figure is fig
+    assert axs[0].get_ylabel() == "Power spectral density"
+    with pytest.raises(ValueError, match="ax must hold 1 axes"):
+        comparison.plot(ax=axs)
+    with pytest.raises(TypeError, match="FrequencyResponseData or a pair"):
+        comparison.plot(data=3.0)
+    with pytest.raises(ct.ControlDimension, match="psd"):
+        comparison.plot(data=(omega, omega[:-1]))
+    with pytest.raises(TypeError, match="ShaperComparison"):
+        compare_shapers_plot("result")
+
+
+def test_result_types(comparison):
+    assert isinstance(comparison, ShaperComparison)
+    assert all(isinstance(m, ModeBand) for m in comparison.modes)
+    assert "recommended='SI'" in repr(comparison)
