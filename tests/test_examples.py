@@ -21,6 +21,7 @@ SCRIPTS = sorted(p for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
 EXPECTED = {
     "bang_bang.py": ["bangbang_profiles.png", "bangbang_residual.png",
                      "bangbang_response.png"],
+    "compare_shapers.py": ["compare_shapers.png"],
     "classic_shapers.py": ["classic_residual_vibration.png",
                            "classic_impulses.png", "classic_bode.png"],
     "design_sweep.py": ["design_sweep.png"],
