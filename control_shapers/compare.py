@@ -275,10 +275,12 @@ def compare_shapers(modes_or_plant, candidates=None, vtol=None, *, widen=1.0,
         Tolerable residual vibration ratio in (0, 1); default
         ``shapers.vtol`` (0.05).  EI-family candidates are designed for it.
     widen : float, optional
-        Widening factor >= 1 of the modes' intervals.
+        Widening factor >= 1 of the modes' intervals (mode estimates
+        only).
     zeta_uncertain : bool, optional
         Evaluate (and design SI and minimax) over the damping intervals
-        too.
+        too.  Always the case for a plant, whose damping varies over its
+        box.
     num : int, optional
         Frequencies per band of the worst-case evaluation (default 2001);
         for a plant, points of the grid of its box.
@@ -331,6 +333,9 @@ def compare_shapers(modes_or_plant, candidates=None, vtol=None, *, widen=1.0,
         raise TypeError("minimax_options must be a dict of minimax_design "
                         "keywords")
     if isinstance(modes_or_plant, UncertainPlant):
+        if widen != 1.0:
+            raise ct.ControlArgument("widen is for mode estimates; an "
+                                     "UncertainPlant has its own box")
         plant = modes_or_plant
         modes, points = _modes_from_plant(plant, num)
         # The damping of a plant's mode varies over its box.

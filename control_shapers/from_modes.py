@@ -319,7 +319,9 @@ def _phasor(amps, times, w, zeta, gradient=False):
     rate = (-zeta[:, None] * (times[-1] - times)
             + 1j * np.sqrt(1 - zeta ** 2)[:, None] * times)
     basis = np.exp(w[:, None] * rate)
-    value = basis @ amps
+    # A plain sum, not BLAS: threaded gemv on these small products is
+    # many times slower on a loaded machine.
+    value = (basis * amps).sum(axis=-1)
     if not gradient:
         return value
     pole = (w * zeta)[:, None] + 1j * (w * np.sqrt(1 - zeta ** 2))[:, None]
@@ -391,6 +393,8 @@ def _direct_si(cascade, modes, vtol):
                        method="SLSQP", constraints=cons,
                        bounds=[(0.0, 1.0)] * k + [(0.0, 1.0)] * (k - 1),
                        options={"maxiter": 300, "ftol": 1e-12})
+        if not np.all(np.isfinite(res.x)) or res.x[:k].max() <= 0:
+            return None
         amps, times = unpack(res.x)
         amps = np.maximum(amps, 0.0)
         amps = amps / amps.sum()

@@ -399,6 +399,26 @@ def test_uncertain_plant_input():
     assert result["minimax"].meets_vtol and not result["ZV"].meets_vtol
 
 
+def test_damping_intervals_in_the_worst_case():
+    modes = two_modes()
+    fixed = compare_shapers(modes, ["ZV", "ZVD"])
+    result = compare_shapers(modes, ["ZV", "ZVD"], zeta_uncertain=True)
+    for row, ref in zip(result, fixed):
+        a, t = row.shaper.amplitudes, row.shaper.times
+        grid = max(vibration(a, t, np.linspace(*m.wn_interval, 2001), z).max()
+                   for m in modes
+                   for z in np.linspace(*m.zeta_interval, 5))
+        np.testing.assert_allclose(row.worst_vibration, grid, rtol=1e-10)
+        assert row.worst_vibration >= ref.worst_vibration
+    assert result.modes[1].zeta_interval == (0.04, 0.06)
+
+
+def test_widen_conflicts_with_a_plant():
+    plant = uncertain_plant_from_modes([((1.6, 2.4), 0.02)])
+    with pytest.raises(ct.ControlArgument, match="widen"):
+        compare_shapers(plant, ["ZV"], widen=2.0)
+
+
 def test_bad_candidates():
     modes = [((1.6, 2.4), 0.02)]
     with pytest.raises(ValueError, match="not one of"):
