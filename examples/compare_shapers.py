@@ -11,14 +11,13 @@ checked on the "true" machine with ct.forced_response.
 Writes compare_shapers.png.
 """
 
-import numpy as np
-
 import control as ct
+import numpy as np
+from _common import output_dir, save
+
 import control_shapers as cs
 from control_shapers.compare import compare_shapers
 from control_shapers.from_modes import si_from_modes
-
-from _common import output_dir, save
 
 out = output_dir(__doc__)
 
@@ -53,7 +52,7 @@ save(result.plot(data=measured), out, "compare_shapers.png")
 best = result.recommended.shaper
 dt = 1e-3
 digital = best.digitize(dt, method="linear")
-timepts = dt * np.arange(int(round((best.duration + 10.0) / dt)))
+timepts = dt * np.arange(round((best.duration + 10.0) / dt))
 for w, z in true_modes:
     mode = ct.tf([w ** 2], [1, 2 * z * w, w ** 2], name="mode")
     sim = cs.shaped_response(mode, digital, timepts)
