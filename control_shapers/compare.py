@@ -121,7 +121,8 @@ class ShaperComparison:
     curve_zeta : ndarray
         The damping ratio used at each frequency of `omega`: in a mode's
         band that mode's damping, between bands interpolated linearly in
-        log frequency, beyond the outer bands that of the outer mode.
+        log frequency, beyond the outer bands that of the outer mode
+        (for overlapping bands, that of the nearest estimate).
     curves : ndarray (ncandidates, len(omega))
         Residual vibration ratio of every candidate on `omega`.
     """
@@ -392,8 +393,14 @@ def compare_shapers(modes_or_plant, candidates=None, vtol=None, *, widen=1.0,
     omega = _validate.frequency_array(omega, "omega").reshape(-1)
     # Each band at its mode's damping, log-linear in between (continuous).
     edges = np.log([e for m in modes for e in m.wn_interval])
-    curve_zeta = np.interp(np.log(omega), edges,
-                           np.repeat([m.zeta for m in modes], 2))
+    zetas = np.array([m.zeta for m in modes])
+    if np.all(np.diff(edges) > 0):
+        curve_zeta = np.interp(np.log(omega), edges, np.repeat(zetas, 2))
+    else:
+        # Overlapping bands: the damping of the nearest estimate.
+        centres = np.log([m.wn for m in modes])
+        curve_zeta = zetas[np.argmin(np.abs(np.log(omega)[:, None]
+                                            - centres), axis=1)]
     curves = np.array([np.abs(_phasor(np.asarray(r.shaper.amplitudes),
                                       np.asarray(r.shaper.times), omega,
                                       curve_zeta)) for r in rows])

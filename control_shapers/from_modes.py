@@ -169,9 +169,9 @@ def _as_modes(modes, widen=1.0, participation=None):
         if low <= 0:
             raise ValueError(f"widen={widen:g} takes the lower end of "
                              f"{name}.wn_interval to {low:g} <= 0 rad/s")
-        # Damping stays physical: clipped to [0, 0.99].
+        # Damping stays physical: clipped to [0, 0.99] (or the estimate).
         zlo, zhi = _widen(zeta, zlo, zhi, widen)
-        zlo, zhi = max(zlo, 0.0), min(zhi, 0.99)
+        zlo, zhi = max(zlo, 0.0), min(zhi, max(0.99, zeta))
         # |2 r / p| = 2 |r| / wn: the size of the mode's static gain
         # ``r / (0 - p) + conj``, whatever the residue's phase.
         part = np.nan
@@ -227,8 +227,8 @@ def uncertain_plant_from_modes(modes, *, widen=1.0, zeta_uncertain=False,
         Make the damping ratios uncertain parameters too (default: held
         at the estimates).
     participation : array_like, optional
-        Static deflection of each mode (relative; normalised to sum to
-        1).  Default ``2 |residue| / wn`` of each mode, the size of its
+        Static deflection of each mode, in the order of `modes` (> 0,
+        relative; normalised to sum to 1).  Default ``2 |residue| / wn`` of each mode, the size of its
         static gain, or equal participations if a residue is missing.
     vectorized : bool, optional
         Build stacks of plants in one call (default True).

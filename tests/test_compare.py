@@ -413,6 +413,23 @@ def test_damping_intervals_in_the_worst_case():
     assert result.modes[1].zeta_interval == (0.04, 0.06)
 
 
+def test_curve_damping():
+    result = compare_shapers(two_modes(), ["ZV"])
+    w, z = result.omega, result.curve_zeta
+    for mode in two_modes():
+        inside = (w >= mode.wn_interval[0]) & (w <= mode.wn_interval[1])
+        assert np.all(z[inside] == mode.zeta)
+    zv = result["ZV"].shaper
+    expected = [vibration(zv.amplitudes, zv.times, wk, zk)[0]
+                for wk, zk in zip(w, z)]
+    np.testing.assert_allclose(result.curves[0], expected, rtol=1e-10)
+    assert np.all(np.diff(z[(w > 2.4) & (w < 5.6)]) >= 0)
+    # Overlapping bands: the nearest estimate's damping.
+    overlap = compare_shapers([((1.0, 2.5), 0.01), ((2.0, 4.0), 0.1)],
+                              ["ZV"], omega=[1.5, 2.2, 3.5])
+    np.testing.assert_allclose(overlap.curve_zeta, [0.01, 0.01, 0.1])
+
+
 def test_widen_conflicts_with_a_plant():
     plant = uncertain_plant_from_modes([((1.6, 2.4), 0.02)])
     with pytest.raises(ct.ControlArgument, match="widen"):
