@@ -37,6 +37,13 @@ Singh, "Minimax Design of Robust Controllers for Flexible Systems":
   :func:`digitize_residuals`.
 * **Sweeps** (:mod:`~control_shapers.sweep`): :func:`design_sweep` and
   :func:`map_chunks` on any ``concurrent.futures`` executor (Dask too).
+* **Deployment** (:mod:`~control_shapers.deploy`): :class:`StreamingShaper`
+  (a real-time FIR with a ring buffer) and :meth:`Shaper.to_json` /
+  :meth:`Shaper.to_c` for controllers on hardware.
+* **From estimated modes to a shaper** (:mod:`~control_shapers.from_modes`,
+  :mod:`~control_shapers.compare`): the uncertain modal plant and the
+  shortest shaper over the modes' intervals, and :func:`compare_shapers`,
+  which ranks the classic, SI and minimax candidates.
 * **Defaults and warnings** (:mod:`~control_shapers.config`,
   :mod:`~control_shapers.exceptions`).
 
@@ -50,10 +57,13 @@ __version__ = "0.1.0"
 from . import (
     analysis,
     bangbang,
+    compare,
     config,
+    deploy,
     engine,
     exceptions,
     families,
+    from_modes,
     minimax,
     plant,
     plot,
@@ -66,10 +76,13 @@ from . import (
 )
 from .analysis import *
 from .bangbang import *
+from .compare import *
 from .config import *
+from .deploy import *
 from .engine import *
 from .exceptions import *
 from .families import *
+from .from_modes import *
 from .minimax import *
 from .plant import *
 from .plot import *
@@ -87,5 +100,6 @@ __all__ = [
     *config.__all__, *exceptions.__all__, *shaper.__all__, *families.__all__,
     *plant.__all__, *engine.__all__, *residual.__all__, *response.__all__,
     *minimax.__all__, *profile.__all__, *bangbang.__all__, *simulate.__all__,
-    *plot.__all__, *analysis.__all__, *sweep.__all__,
+    *plot.__all__, *analysis.__all__, *sweep.__all__, *deploy.__all__,
+    *from_modes.__all__, *compare.__all__,
 ]

@@ -14,11 +14,10 @@ import subprocess
 import tempfile
 
 import numpy as np
+from _common import output_dir
 
 import control_shapers as cs
 from control_shapers.deploy import StreamingShaper
-
-from _common import output_dir
 
 output_dir(__doc__)            # --out is accepted; this script draws nothing
 

@@ -22,7 +22,8 @@ import control_shapers as cs
 # CLI; private modules start with an underscore.
 API_MODULES = ["config", "exceptions", "shaper", "families", "plant",
                "engine", "residual", "response", "minimax", "profile",
-               "bangbang", "simulate", "plot", "analysis", "sweep"]
+               "bangbang", "simulate", "plot", "analysis", "sweep", "deploy",
+               "from_modes", "compare"]
 NOT_IN_PACKAGE = {"paper", "__main__"}
 
 # Public names a module defines outside its __all__ on purpose.

@@ -4,11 +4,12 @@ import json
 import shutil
 import subprocess
 
+import control as ct
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-import control as ct
 import control_shapers as cs
 from control_shapers.deploy import StreamingShaper
 

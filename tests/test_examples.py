@@ -24,6 +24,7 @@ EXPECTED = {
     "compare_shapers.py": ["compare_shapers.png"],
     "classic_shapers.py": ["classic_residual_vibration.png",
                            "classic_impulses.png", "classic_bode.png"],
+    "deploy_shaper.py": [],
     "design_sweep.py": ["design_sweep.png"],
     "digital.py": ["digital_responses.png"],
     "first_shaper.py": ["first_shaper.png", "first_shaper_comparison.png"],
