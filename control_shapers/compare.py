@@ -56,7 +56,7 @@ _RULE = ("recommended: the shortest candidate (smallest duration) whose worst "
 class ComparisonRow(NamedTuple):
     """One candidate of a :class:`ShaperComparison`.
 
-    Attributes
+    Parameters
     ----------
     name : str
         The candidate's name.
@@ -102,16 +102,16 @@ class ShaperComparison:
     """Result of :func:`compare_shapers`: one row per candidate.
 
     Iterating gives the :class:`ComparisonRow` objects; ``result[i]`` or
-    ``result['EI']`` selects one; ``print(result)`` shows the table.
+    ``result['EI']`` selects one; ``print(result)`` shows the table.  Each
+    parameter is kept as the attribute of the same name, and ``rule`` holds
+    the text of the recommendation rule.
 
-    Attributes
+    Parameters
     ----------
     rows : tuple of ComparisonRow
         The candidates, in the order given.
     recommended : ComparisonRow
-        The row chosen by `rule`.
-    rule : str
-        The text of the recommendation rule.
+        The row chosen by the rule (see :func:`compare_shapers`).
     vtol : float
         The tolerance.
     modes : tuple of ModeBand
@@ -154,14 +154,28 @@ class ShaperComparison:
         return self.rows[key]
 
     def to_dict(self):
-        """Columns as a dict of lists (``pandas.DataFrame(result.to_dict())``
-        builds a frame); the shapers are under ``'shaper'``."""
+        """The table as columns.
+
+        Returns
+        -------
+        dict of list
+            One list per column of :class:`ComparisonRow`, the shapers
+            under ``'shaper'`` (``pandas.DataFrame(result.to_dict())``
+            builds a frame).
+        """
         out = {key: [getattr(r, key) for r in self.rows] for key in _COLUMNS}
         out["shaper"] = [r.shaper for r in self.rows]
         return out
 
     def as_records(self):
-        """One dict per candidate (the fields of :class:`ComparisonRow`)."""
+        """The table as records.
+
+        Returns
+        -------
+        list of dict
+            One dict per candidate, keyed by the fields of
+            :class:`ComparisonRow`.
+        """
         return [row._asdict() for row in self.rows]
 
     def __str__(self):
@@ -187,7 +201,18 @@ class ShaperComparison:
                 f"recommended={self.recommended.name!r})")
 
     def plot(self, **kwargs):
-        """Draw the calibration chart; see :func:`compare_shapers_plot`."""
+        """Draw the calibration chart.
+
+        Parameters
+        ----------
+        **kwargs
+            Passed to :func:`compare_shapers_plot`.
+
+        Returns
+        -------
+        control.ControlPlot
+            The chart's lines, axes and figure.
+        """
         return compare_shapers_plot(self, **kwargs)
 
 

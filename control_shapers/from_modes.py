@@ -40,7 +40,7 @@ _MAX_REFINE = 10
 class ModeBand(NamedTuple):
     """One estimated mode, as the design functions use it.
 
-    Attributes
+    Parameters
     ----------
     wn : float
         Estimated undamped natural frequency, rad/s.
@@ -123,6 +123,51 @@ def _widen(estimate, low, high, widen):
             high + (widen - 1) * (high - estimate))
 
 
+def _one_mode(mode, name, widen):
+    """Validate one mode estimate: ``[wn, zeta, band, zeta_band,
+    participation]`` with the intervals widened (participation NaN
+    without a residue)."""
+    wn, band, zeta, zband, residue = _fields(mode, name)
+    low, high = _pair(band, f"{name}.wn_interval")
+    if not 0 < low < high:
+        raise ValueError(f"{name}.wn_interval must satisfy 0 < low < "
+                         f"high (rad/s), got ({low}, {high})")
+    wn = 0.5 * (low + high) if wn is None else \
+        _validate.positive(wn, f"{name}.wn")
+    if not low <= wn <= high:
+        raise ValueError(f"{name}.wn_interval ({low:g}, {high:g}) must "
+                         f"contain the estimate wn={wn:g} rad/s")
+    if zband is not None:
+        zlo, zhi = _pair(zband, f"{name}.zeta_interval")
+        if not 0 <= zlo <= zhi < 1:
+            raise ValueError(f"{name}.zeta_interval must satisfy 0 <= "
+                             f"low <= high < 1, got ({zlo}, {zhi})")
+    zeta = 0.5 * (zlo + zhi) if zeta is None else \
+        _validate.damping_ratio(zeta, f"{name}.zeta")
+    if zband is None:
+        zlo = zhi = zeta
+    elif not zlo <= zeta <= zhi:
+        raise ValueError(f"{name}.zeta_interval ({zlo:g}, {zhi:g}) must "
+                         f"contain the estimate zeta={zeta:g}")
+    low, high = _widen(wn, low, high, widen)
+    if low <= 0:
+        raise ValueError(f"widen={widen:g} takes the lower end of "
+                         f"{name}.wn_interval to {low:g} <= 0 rad/s")
+    # Damping stays physical: clipped to [0, 0.99] (or the estimate).
+    zlo, zhi = _widen(zeta, zlo, zhi, widen)
+    zlo, zhi = max(zlo, 0.0), min(zhi, max(0.99, zeta))
+    # |2 r / p| = 2 |r| / wn: the size of the mode's static gain
+    # ``r / (0 - p) + conj``, whatever the residue's phase.
+    part = np.nan
+    if residue is not None:
+        try:
+            part = 2 * abs(complex(residue)) / wn
+        except (TypeError, ValueError):
+            raise TypeError(f"{name}.residue must be a number, got "
+                            f"{type(residue).__name__}") from None
+    return [wn, zeta, (low, high), (zlo, zhi), part]
+
+
 def _as_modes(modes, widen=1.0, participation=None):
     """Validate `modes` and return a tuple of :class:`ModeBand`."""
     widen = _validate.real_scalar(widen, "widen")
@@ -140,48 +185,8 @@ def _as_modes(modes, widen=1.0, participation=None):
                         f"{type(modes).__name__}") from None
     if not modes:
         raise ValueError("modes must hold at least one mode")
-    out = []
-    for i, mode in enumerate(modes):
-        name = f"modes[{i}]"
-        wn, band, zeta, zband, residue = _fields(mode, name)
-        low, high = _pair(band, f"{name}.wn_interval")
-        if not 0 < low < high:
-            raise ValueError(f"{name}.wn_interval must satisfy 0 < low < "
-                             f"high (rad/s), got ({low}, {high})")
-        wn = 0.5 * (low + high) if wn is None else \
-            _validate.positive(wn, f"{name}.wn")
-        if not low <= wn <= high:
-            raise ValueError(f"{name}.wn_interval ({low:g}, {high:g}) must "
-                             f"contain the estimate wn={wn:g} rad/s")
-        if zband is not None:
-            zlo, zhi = _pair(zband, f"{name}.zeta_interval")
-            if not 0 <= zlo <= zhi < 1:
-                raise ValueError(f"{name}.zeta_interval must satisfy 0 <= "
-                                 f"low <= high < 1, got ({zlo}, {zhi})")
-        zeta = 0.5 * (zlo + zhi) if zeta is None else \
-            _validate.damping_ratio(zeta, f"{name}.zeta")
-        if zband is None:
-            zlo = zhi = zeta
-        elif not zlo <= zeta <= zhi:
-            raise ValueError(f"{name}.zeta_interval ({zlo:g}, {zhi:g}) must "
-                             f"contain the estimate zeta={zeta:g}")
-        low, high = _widen(wn, low, high, widen)
-        if low <= 0:
-            raise ValueError(f"widen={widen:g} takes the lower end of "
-                             f"{name}.wn_interval to {low:g} <= 0 rad/s")
-        # Damping stays physical: clipped to [0, 0.99] (or the estimate).
-        zlo, zhi = _widen(zeta, zlo, zhi, widen)
-        zlo, zhi = max(zlo, 0.0), min(zhi, max(0.99, zeta))
-        # |2 r / p| = 2 |r| / wn: the size of the mode's static gain
-        # ``r / (0 - p) + conj``, whatever the residue's phase.
-        part = np.nan
-        if residue is not None:
-            try:
-                part = 2 * abs(complex(residue)) / wn
-            except (TypeError, ValueError):
-                raise TypeError(f"{name}.residue must be a number, got "
-                                f"{type(residue).__name__}") from None
-        out.append([wn, zeta, (low, high), (zlo, zhi), part])
+    out = [_one_mode(mode, f"modes[{i}]", widen)
+           for i, mode in enumerate(modes)]
     parts = np.array([m[4] for m in out])
     if participation is not None:
         parts = _validate.frequency_array(participation, "participation") \
@@ -228,8 +233,9 @@ def uncertain_plant_from_modes(modes, *, widen=1.0, zeta_uncertain=False,
         at the estimates).
     participation : array_like, optional
         Static deflection of each mode, in the order of `modes` (> 0,
-        relative; normalised to sum to 1).  Default ``2 |residue| / wn`` of each mode, the size of its
-        static gain, or equal participations if a residue is missing.
+        relative; normalised to sum to 1).  Default ``2 |residue| / wn``
+        of each mode, the size of its static gain, or equal
+        participations if a residue is missing.
     vectorized : bool, optional
         Build stacks of plants in one call (default True).
 
@@ -417,21 +423,28 @@ class MultiModeSI(Shaper):
     """Shortest positive shaper found with ``V <= vtol`` over every band.
 
     Returned by :func:`si_from_modes`; a :class:`Shaper` with the design
-    data below.
+    data below.  Each parameter is kept as the attribute of the same name.
 
-    Attributes
+    Parameters
     ----------
+    amplitudes, times : array_like
+        The impulse amplitudes and times (s), as for :class:`Shaper`.
     modes : tuple of ModeBand
         The modes and the (widened) bands the design holds over.
     vtol : float
         The tolerance.
-    max_vibration : tuple of float
-        Largest residual vibration ratio over each band (dense check with
-        each mode's damping).
     cascade : Shaper
         The cascade of the per-mode :class:`SI` shapers.
     method : {'single', 'cascade', 'direct'}
         Which design was kept.
+    name : str, optional
+        Name of the shaper.
+
+    Attributes
+    ----------
+    max_vibration : tuple of float
+        Largest residual vibration ratio over each band (dense check with
+        each mode's damping).
     success : bool
         True if every ``max_vibration <= vtol (1 + 1e-6)``.
     """

@@ -288,7 +288,7 @@ def test_si_widen_and_errors():
         si_from_modes([])
 
 
-# -- comparison -------------------------------------------------------------------------
+# -- comparison ---------------------------------------------------------
 @pytest.fixture(scope="module")
 def comparison():
     return compare_shapers(two_modes(), ["ZV", "ZVD", cs.EI, "SI"],
@@ -452,7 +452,7 @@ def test_bad_candidates():
         compare_shapers(modes, ["ZV"], vtol=0.0)
 
 
-# -- the chart -----------------------------------------------------------------------------
+# -- the chart ----------------------------------------------------------
 def test_plot_without_data(comparison):
     cplt = comparison.plot()
     assert isinstance(cplt, ct.ControlPlot)
