@@ -353,7 +353,7 @@ def compare_shapers(modes_or_plant, candidates=None, vtol=None, *, widen=1.0,
     >>> [row.meets_vtol for row in result]
     [False, False, True, True]
     """
-    vtol = _validate.tolerance(config.get("vtol", vtol))
+    vtol = _validate.tolerance(config._get("vtol", vtol))
     num = _validate.count(num, "num", minimum=3)
     if minimax_options is not None and not isinstance(minimax_options, dict):
         raise TypeError("minimax_options must be a dict of minimax_design "

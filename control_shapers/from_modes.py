@@ -519,7 +519,7 @@ def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=False,
     True
     """
     modes = _as_modes(modes, widen)
-    vtol = _validate.tolerance(config.get("vtol", vtol))
+    vtol = _validate.tolerance(config._get("vtol", vtol))
     name = "SI" if name is None else name
     parts = []
     for mode in modes:
