@@ -1,0 +1,381 @@
+"""Numerical core of :func:`control_shapers.estimate_modes`.
+
+Three modal models, each with a start-value generator and an analytic (or
+finite-difference) Jacobian for ``scipy.optimize.least_squares``:
+
+* time: ``y(tau) = c0 + sum_k exp(-sigma_k tau) (a_k cos(wd_k tau) +
+  b_k sin(wd_k tau))``, started from an ERA realisation of the record;
+* frequency: ``H(s) = d + sum_k r_k/(s - p_k) + conj(r_k)/(s - conj(p_k))``,
+  started from vector fitting;
+* PSD: ``P(w) = b + sum_k h_k g_k(w)`` with the unit-peak resonance shape
+  ``g_k = (2 zeta_k wn_k**2)**2 / ((wn_k**2 - w**2)**2 + (2 zeta_k wn_k
+  w)**2)``, started from half-power estimates of the peaks.
+
+The nonlinear parameters are ``(wn_k, zeta_k)`` per mode, the undamped
+natural frequency in rad/s and the damping ratio, so the covariance of the
+fit is the covariance of what is reported.
+"""
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+import scipy.signal
+
+__all__ = []
+
+# Damping is kept strictly inside (0, 1) in the fits (the logit interval
+# of the public module needs 0 < zeta < 1).
+ZETA_BOUNDS = (1e-7, 0.999)
+
+
+def _sqrt1m(zeta):
+    return np.sqrt(1.0 - zeta ** 2)
+
+
+def continuous_poles(z, dt):
+    """Continuous poles ``log(z)/dt`` (principal branch) of discrete poles."""
+    z = np.asarray(z, dtype=complex)
+    with np.errstate(divide="ignore"):
+        return np.log(z) / dt
+
+
+def pole_params(p):
+    """(wn, zeta) of continuous poles with positive imaginary part."""
+    wn = np.abs(p)
+    return wn, -p.real / wn
+
+
+# -- ERA (eigensystem realisation) on a response record ------------------
+def era_poles(y, order, rows=None):
+    """Discrete poles of an ERA realisation of order `order` of `y`.
+
+    `y` is read as the Markov parameters (impulse or free response) of a
+    system: the shift-invariance of its Hankel matrix gives the poles.
+    A step response is the free response of the plant augmented with a
+    pole at z = 1, so it works there too.  Returns the poles and the
+    singular values of the Hankel matrix.
+    """
+    n = y.size
+    if rows is None:
+        rows = min(n // 3, 300)
+    rows = max(rows, order + 1)
+    cols = n - rows
+    # Hankel matrix without copying: a strided view, then one shift.
+    hank = np.lib.stride_tricks.sliding_window_view(y, cols)
+    h0, h1 = hank[:rows], hank[1:rows + 1]
+    # The left singular vectors from the small Gram matrix (rows x rows):
+    # much cheaper than an SVD of the full (rows x cols) matrix.
+    gram = h0 @ h0.T
+    evals, evecs = scipy.linalg.eigh(gram)
+    idx = np.argsort(evals)[::-1]
+    sv = np.sqrt(np.maximum(evals[idx], 0.0))
+    u = evecs[:, idx[:order]]
+    s = sv[:order]
+    keep = s > s[0] * 1e-13
+    u, s = u[:, keep], s[keep]
+    # h0 = U S V^T  =>  V = h0^T U / S; A = S^-1/2 U^T h1 V S^-1/2.
+    v = (h0.T @ u) / s
+    a = (u.T @ (h1 @ v)) / np.sqrt(s)[:, None] / np.sqrt(s)[None, :]
+    return np.linalg.eigvals(a), sv
+
+
+def damped_basis(tau, wn, zeta):
+    """Columns exp(-sigma tau) cos(wd tau), ... sin(wd tau) per mode."""
+    sigma = zeta * wn
+    wd = wn * _sqrt1m(zeta)
+    env = np.exp(-np.outer(tau, sigma))
+    arg = np.outer(tau, wd)
+    return env * np.cos(arg), env * np.sin(arg)
+
+
+def time_linear_coefficients(tau, y, wn, zeta, offset=True):
+    """Linear least squares of the amplitudes for fixed modes."""
+    cos_, sin_ = damped_basis(tau, wn, zeta)
+    cols = [cos_, sin_] + ([np.ones((tau.size, 1))] if offset else [])
+    basis = np.hstack(cols)
+    coef, *_ = np.linalg.lstsq(basis, y, rcond=None)
+    m = wn.size
+    a, b = coef[:m], coef[m:2 * m]
+    c0 = coef[2 * m] if offset else 0.0
+    return a, b, c0, y - basis @ coef
+
+
+class TimeModel:
+    """Sum of damped sinusoids plus a constant, x = [wn, zeta, a, b]*m + c0."""
+
+    def __init__(self, tau, y, m):
+        self.tau, self.y, self.m = tau, y, m
+
+    def pack(self, wn, zeta, a, b, c0):
+        return np.concatenate([np.column_stack([wn, zeta, a, b]).ravel(),
+                               [c0]])
+
+    def unpack(self, x):
+        q = x[:-1].reshape(self.m, 4)
+        return q[:, 0], q[:, 1], q[:, 2], q[:, 3], x[-1]
+
+    def bounds(self, wn_max):
+        lo = np.tile([1e-12, ZETA_BOUNDS[0], -np.inf, -np.inf], self.m)
+        hi = np.tile([wn_max, ZETA_BOUNDS[1], np.inf, np.inf], self.m)
+        return np.append(lo, -np.inf), np.append(hi, np.inf)
+
+    def _parts(self, x):
+        wn, zeta, a, b, c0 = self.unpack(x)
+        cos_, sin_ = damped_basis(self.tau, wn, zeta)
+        return wn, zeta, a, b, c0, cos_, sin_
+
+    def residuals(self, x):
+        _, _, a, b, c0, cos_, sin_ = self._parts(x)
+        return cos_ @ a + sin_ @ b + c0 - self.y
+
+    def jacobian(self, x):
+        wn, zeta, a, b, _, cos_, sin_ = self._parts(x)
+        tau = self.tau[:, None]
+        f = cos_ * a + sin_ * b                 # each mode's contribution
+        df_dsigma = -tau * f
+        df_dwd = tau * (-sin_ * a + cos_ * b)
+        rt = _sqrt1m(zeta)
+        jac = np.empty((self.tau.size, 4 * self.m + 1))
+        jac[:, 0:-1:4] = df_dsigma * zeta + df_dwd * rt
+        jac[:, 1:-1:4] = df_dsigma * wn - df_dwd * wn * zeta / rt
+        jac[:, 2:-1:4] = cos_
+        jac[:, 3:-1:4] = sin_
+        jac[:, -1] = 1.0
+        return jac
+
+
+# -- frequency response ---------------------------------------------------
+def upper_pole(wn, zeta):
+    return wn * (-zeta + 1j * _sqrt1m(zeta))
+
+
+def vector_fit(s, h, weight, num_pairs, iterations=12):
+    """Poles of a rational fit of `h` at `s` by vector fitting.
+
+    Real-valued formulation with complex-conjugate starting poles
+    log-spaced over the band, a constant term, and stable-pole flipping.
+    Returns the complex poles with positive imaginary part.
+    """
+    w = np.abs(s)
+    beta = np.geomspace(w.min(), w.max(), num_pairs)
+    poles = -0.01 * beta + 1j * beta
+    for _ in range(iterations):
+        phi = _pair_basis(s, poles)                        # (N, 2n)
+        lhs = np.hstack([phi, np.ones((s.size, 1)), -h[:, None] * phi])
+        lhs = lhs * weight[:, None]
+        rhs = h * weight
+        a_ = np.vstack([lhs.real, lhs.imag])
+        b_ = np.concatenate([rhs.real, rhs.imag])
+        scale = np.linalg.norm(a_, axis=0)
+        scale[scale == 0] = 1.0
+        sol, *_ = np.linalg.lstsq(a_ / scale, b_, rcond=None)
+        sol = sol / scale
+        ctil = sol[2 * num_pairs + 1:]
+        # New poles: zeros of sigma(s) = 1 + sum ctil phi, the eigenvalues
+        # of A - b ctil^T in the real block form.
+        blocks = [np.array([[p.real, p.imag], [-p.imag, p.real]])
+                  for p in poles]
+        amat = scipy.linalg.block_diag(*blocks)
+        bvec = np.tile([2.0, 0.0], num_pairs)
+        eig = np.linalg.eigvals(amat - np.outer(bvec, ctil))
+        eig = np.where(eig.real > 0, -eig.conj(), eig)     # flip unstable
+        upper = eig[eig.imag > 0]
+        if upper.size == 0:
+            break
+        poles = upper
+        num_pairs = poles.size
+    return poles
+
+
+def _pair_basis(s, poles):
+    """Real basis 1/(s-p) + 1/(s-conj p), j/(s-p) - j/(s-conj p)."""
+    g1 = 1.0 / (s[:, None] - poles[None, :])
+    g2 = 1.0 / (s[:, None] - poles.conj()[None, :])
+    out = np.empty((s.size, 2 * poles.size), dtype=complex)
+    out[:, 0::2] = g1 + g2
+    out[:, 1::2] = 1j * (g1 - g2)
+    return out
+
+
+def frequency_residues(s, h, weight, poles):
+    """Residues and constant term of the modal fit for fixed poles."""
+    phi = np.hstack([_pair_basis(s, poles), np.ones((s.size, 1))])
+    a_ = phi * weight[:, None]
+    b_ = h * weight
+    sol, *_ = np.linalg.lstsq(np.vstack([a_.real, a_.imag]),
+                              np.concatenate([b_.real, b_.imag]), rcond=None)
+    r = sol[0:-1:2] + 1j * sol[1:-1:2]
+    return r, sol[-1]
+
+
+class FrequencyModel:
+    """Modal sum plus a constant, x = [wn, zeta, Re r, Im r]*m + d."""
+
+    def __init__(self, s, h, weight, m):
+        self.s, self.h, self.weight, self.m = s, h, weight, m
+
+    def pack(self, wn, zeta, r, d):
+        return np.concatenate([np.column_stack(
+            [wn, zeta, r.real, r.imag]).ravel(), [d]])
+
+    def unpack(self, x):
+        q = x[:-1].reshape(self.m, 4)
+        return q[:, 0], q[:, 1], q[:, 2] + 1j * q[:, 3], x[-1]
+
+    def bounds(self, wn_max):
+        lo = np.tile([1e-12, ZETA_BOUNDS[0], -np.inf, -np.inf], self.m)
+        hi = np.tile([wn_max, ZETA_BOUNDS[1], np.inf, np.inf], self.m)
+        return np.append(lo, -np.inf), np.append(hi, np.inf)
+
+    def evaluate(self, x, s=None):
+        s = self.s if s is None else s
+        wn, zeta, r, d = self.unpack(x)
+        p = upper_pole(wn, zeta)
+        g1 = 1.0 / (s[:, None] - p)
+        g2 = 1.0 / (s[:, None] - p.conj())
+        return (g1 @ r + g2 @ r.conj()) + d
+
+    def residuals(self, x):
+        err = (self.evaluate(x) - self.h) * self.weight
+        return np.concatenate([err.real, err.imag])
+
+    def jacobian(self, x):
+        wn, zeta, r, _ = self.unpack(x)
+        s = self.s[:, None]
+        p = upper_pole(wn, zeta)
+        g1 = 1.0 / (s - p)
+        g2 = 1.0 / (s - p.conj())
+        dp_dwn = p / wn
+        dp_dzeta = wn * (-1.0 - 1j * zeta / _sqrt1m(zeta))
+        dh_dp = r * g1 ** 2
+        dh_dpc = r.conj() * g2 ** 2
+        jac = np.empty((self.s.size, 4 * self.m + 1), dtype=complex)
+        jac[:, 0:-1:4] = dh_dp * dp_dwn + dh_dpc * dp_dwn.conj()
+        jac[:, 1:-1:4] = dh_dp * dp_dzeta + dh_dpc * dp_dzeta.conj()
+        jac[:, 2:-1:4] = g1 + g2
+        jac[:, 3:-1:4] = 1j * (g1 - g2)
+        jac[:, -1] = 1.0
+        jac *= self.weight[:, None]
+        return np.vstack([jac.real, jac.imag])
+
+
+# -- power spectrum -------------------------------------------------------
+def resonance_shape(w, wn, zeta):
+    """Unit-peak |second-order resonance|**2 shapes, one column per mode."""
+    w = w[:, None]
+    num = (2.0 * zeta * wn ** 2) ** 2
+    return num / ((wn ** 2 - w ** 2) ** 2 + (2.0 * zeta * wn * w) ** 2)
+
+
+def half_power_peaks(w, psd, max_peaks):
+    """Start values (wn, zeta, height) of the most prominent peaks.
+
+    The damping is the half-power estimate ``zeta = (w2 - w1) / (2 wp)``
+    where ``w1 < wp < w2`` are the frequencies (linearly interpolated)
+    at which the spectrum falls to half its peak value ``P(wp)``.
+    """
+    logp = np.log(psd)
+    peaks, props = scipy.signal.find_peaks(logp, prominence=np.log(2.0))
+    order = np.argsort(props["prominences"])[::-1][:max_peaks]
+    out = []
+    for k in peaks[order]:
+        half = psd[k] / 2.0
+        lo = k
+        while lo > 0 and psd[lo] > half:
+            lo -= 1
+        hi = k
+        while hi < psd.size - 1 and psd[hi] > half:
+            hi += 1
+        if psd[lo] > half or psd[hi] > half:
+            continue                    # the half-power band is cut off
+        w1 = np.interp(half, [psd[lo], psd[lo + 1]], [w[lo], w[lo + 1]])
+        w2 = np.interp(half, [psd[hi], psd[hi - 1]], [w[hi], w[hi - 1]])
+        zeta = max((w2 - w1) / (2.0 * w[k]), 1e-4)
+        out.append((w[k], min(zeta, 0.5), psd[k]))
+    return out
+
+
+class PSDModel:
+    """log of floor + sum h_k g_k, x = [wn, zeta, log h]*m + log b."""
+
+    def __init__(self, w, psd, m):
+        self.w, self.logp, self.m = w, np.log(psd), m
+
+    def pack(self, wn, zeta, height, floor):
+        return np.concatenate([np.column_stack(
+            [wn, zeta, np.log(height)]).ravel(), [np.log(floor)]])
+
+    def unpack(self, x):
+        q = x[:-1].reshape(self.m, 3)
+        return q[:, 0], q[:, 1], np.exp(q[:, 2]), np.exp(x[-1])
+
+    def bounds(self, wn_max):
+        lo = np.tile([1e-12, ZETA_BOUNDS[0], -np.inf], self.m)
+        hi = np.tile([wn_max, ZETA_BOUNDS[1], np.inf], self.m)
+        return np.append(lo, -np.inf), np.append(hi, np.inf)
+
+    def evaluate(self, x, w=None):
+        w = self.w if w is None else w
+        wn, zeta, height, floor = self.unpack(x)
+        return resonance_shape(w, wn, zeta) @ height + floor
+
+    def residuals(self, x):
+        return np.log(self.evaluate(x)) - self.logp
+
+    def jacobian(self, x):
+        wn, zeta, height, floor = self.unpack(x)
+        w = self.w[:, None]
+        den = (wn ** 2 - w ** 2) ** 2 + (2.0 * zeta * wn * w) ** 2
+        num = (2.0 * zeta * wn ** 2) ** 2
+        g = num / den
+        dnum_dwn = 4.0 * num / wn
+        dnum_dz = 2.0 * num / zeta
+        dden_dwn = 4.0 * wn * (wn ** 2 - w ** 2) + 8.0 * zeta ** 2 * wn * w ** 2
+        dden_dz = 8.0 * zeta * wn ** 2 * w ** 2
+        dg_dwn = (dnum_dwn - g * dden_dwn) / den
+        dg_dz = (dnum_dz - g * dden_dz) / den
+        model = g @ height + floor
+        jac = np.empty((self.w.size, 3 * self.m + 1))
+        jac[:, 0:-1:3] = height * dg_dwn
+        jac[:, 1:-1:3] = height * dg_dz
+        jac[:, 2:-1:3] = height * g
+        jac[:, -1] = floor
+        return jac / model[:, None]
+
+
+# -- fitting and statistics -----------------------------------------------
+def solve(model, x0, wn_max):
+    """Bounded nonlinear least squares of `model` from `x0`."""
+    lo, hi = model.bounds(wn_max)
+    # Strictly inside the bounds (trf's requirement); inf bounds stay inf.
+    with np.errstate(invalid="ignore"):
+        inner_lo = np.where(np.isfinite(lo), lo + 1e-9 * np.abs(lo), lo)
+        inner_hi = np.where(np.isfinite(hi), hi - 1e-9 * np.abs(hi), hi)
+    x0 = np.clip(x0, inner_lo, inner_hi)
+    return scipy.optimize.least_squares(
+        model.residuals, x0, jac=model.jacobian, bounds=(lo, hi),
+        method="trf", x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12,
+        max_nfev=200)
+
+
+def covariance(result):
+    """``s**2 (J^T J)^-1`` at the solution, and the reciprocal condition."""
+    jac = result.jac
+    n, k = jac.shape
+    dof = max(n - k, 1)
+    s2 = 2.0 * result.cost / dof
+    # Column scaling makes the condition number meaningful.
+    scale = np.linalg.norm(jac, axis=0)
+    scale[scale == 0] = 1.0
+    js = jac / scale
+    _, sv, vt = np.linalg.svd(js, full_matrices=False)
+    rcond = sv[-1] / sv[0] if sv[0] > 0 else 0.0
+    inv = (vt.T / np.maximum(sv, sv[0] * 1e-15) ** 2) @ vt
+    return s2 * inv / np.outer(scale, scale), rcond
+
+
+def mdl(result, num_params):
+    """Rissanen's MDL (= BIC/2) of a Gaussian least-squares fit."""
+    n = result.fun.size
+    rss = max(2.0 * result.cost, np.finfo(float).tiny)
+    return 0.5 * n * np.log(rss / n) + 0.5 * num_params * np.log(n)
