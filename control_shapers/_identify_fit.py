@@ -7,7 +7,7 @@ finite-difference) Jacobian for ``scipy.optimize.least_squares``:
   b_k sin(wd_k tau))``, started from an ERA realisation of the record;
 * frequency: ``H(s) = d + sum_k r_k/(s - p_k) + conj(r_k)/(s - conj(p_k))``,
   started from vector fitting;
-* PSD: ``P(w) = b + sum_k h_k g_k(w)`` with the unit-peak resonance shape
+* PSD: ``P(w) = b + sum_k h_k g_k(w)`` (b per mode's band) with the unit-peak resonance shape
   ``g_k = (2 zeta_k wn_k**2)**2 / ((wn_k**2 - w**2)**2 + (2 zeta_k wn_k
   w)**2)``, started from half-power estimates of the peaks.
 
@@ -267,57 +267,90 @@ def resonance_shape(w, wn, zeta):
     return num / ((wn ** 2 - w ** 2) ** 2 + (2.0 * zeta * wn * w) ** 2)
 
 
-def half_power_peaks(w, psd, max_peaks):
+def _smooth(x, width):
+    kernel = np.ones(width) / width
+    pad = np.pad(x, width // 2, mode="edge")
+    return np.convolve(pad, kernel, mode="valid")[:x.size]
+
+
+def half_power_peaks(w, psd, max_peaks, smooth=5):
     """Start values (wn, zeta, height) of the most prominent peaks.
 
-    The damping is the half-power estimate ``zeta = (w2 - w1) / (2 wp)``
-    where ``w1 < wp < w2`` are the frequencies (linearly interpolated)
-    at which the spectrum falls to half its peak value ``P(wp)``.
+    Peaks of the spectrum smoothed over `smooth` bins (a moving average of
+    its logarithm, which tames the scatter of a Welch estimate) that rise
+    above their surroundings by a factor of 2 and by 6 times the scatter
+    of the smoothed log-spectrum.  The damping is the
+    half-power estimate ``zeta = (w2 - w1) / (2 wp)`` where ``w1 < wp <
+    w2`` are the frequencies (linearly interpolated) at which the smoothed
+    spectrum falls to half its peak value ``P(wp)``.
     """
-    logp = np.log(psd)
-    peaks, props = scipy.signal.find_peaks(logp, prominence=np.log(2.0))
+    log_sm = _smooth(np.log(psd), smooth)
+    sm = np.exp(log_sm)
+    # Scatter of the smoothed log-spectrum from differences `smooth` bins
+    # apart (nearly independent); a peak must stand 6 of them above it.
+    diff = log_sm[smooth:] - log_sm[:-smooth]
+    scatter = 1.4826 * np.median(np.abs(diff - np.median(diff))) / np.sqrt(2)
+    peaks, props = scipy.signal.find_peaks(
+        log_sm, prominence=max(np.log(2.0), 6.0 * scatter))
     order = np.argsort(props["prominences"])[::-1][:max_peaks]
     out = []
     for k in peaks[order]:
-        half = psd[k] / 2.0
-        lo = k
-        while lo > 0 and psd[lo] > half:
-            lo -= 1
-        hi = k
-        while hi < psd.size - 1 and psd[hi] > half:
-            hi += 1
-        if psd[lo] > half or psd[hi] > half:
+        half = sm[k] / 2.0
+        below = np.flatnonzero(sm[:k] <= half)
+        above = np.flatnonzero(sm[k:] <= half)
+        if below.size == 0 or above.size == 0:
             continue                    # the half-power band is cut off
-        w1 = np.interp(half, [psd[lo], psd[lo + 1]], [w[lo], w[lo + 1]])
-        w2 = np.interp(half, [psd[hi], psd[hi - 1]], [w[hi], w[hi - 1]])
+        lo, hi = below[-1], k + above[0]
+        w1 = np.interp(half, [sm[lo], sm[lo + 1]], [w[lo], w[lo + 1]])
+        w2 = np.interp(half, [sm[hi], sm[hi - 1]], [w[hi], w[hi - 1]])
         zeta = max((w2 - w1) / (2.0 * w[k]), 1e-4)
-        out.append((w[k], min(zeta, 0.5), psd[k]))
+        out.append((w[k], min(zeta, 0.5), sm[k]))
     return out
 
 
-class PSDModel:
-    """log of floor + sum h_k g_k, x = [wn, zeta, log h]*m + log b."""
+def psd_bands(w, wn, zeta):
+    """Index of the nearest mode's band for each bin, -1 outside all.
 
-    def __init__(self, w, psd, m):
-        self.w, self.logp, self.m = w, np.log(psd), m
+    Each mode is fitted on ``|w - wn| <= max(10 zeta wn, 20 bins)``, at
+    most ``0.3 wn``: the peak and its flanks, where the resonance shape
+    dominates (far tails are shaped by the other modes and the sensor).
+    """
+    step = np.median(np.diff(w))
+    half = np.minimum(np.maximum(10.0 * zeta * wn, 20.0 * step), 0.3 * wn)
+    dist = np.abs(w[:, None] - wn[None, :])
+    inside = dist <= half[None, :]
+    nearest = np.argmin(np.where(inside, dist, np.inf), axis=1)
+    return np.where(inside.any(axis=1), nearest, -1)
+
+
+class PSDModel:
+    """log of sum_k h_k g_k + b_band, x = [wn, zeta, log h, log b]*m.
+
+    Each mode's band (see :func:`psd_bands`) has its own background level
+    ``b_band``, the other modes' tails and sensor noise there.
+    """
+
+    def __init__(self, w, psd, band, m):
+        keep = band >= 0
+        self.w, self.logp, self.band, self.m = (w[keep], np.log(psd[keep]),
+                                                band[keep], m)
 
     def pack(self, wn, zeta, height, floor):
-        return np.concatenate([np.column_stack(
-            [wn, zeta, np.log(height)]).ravel(), [np.log(floor)]])
+        return np.column_stack([wn, zeta, np.log(height),
+                                np.log(floor)]).ravel()
 
     def unpack(self, x):
-        q = x[:-1].reshape(self.m, 3)
-        return q[:, 0], q[:, 1], np.exp(q[:, 2]), np.exp(x[-1])
+        q = x.reshape(self.m, 4)
+        return q[:, 0], q[:, 1], np.exp(q[:, 2]), np.exp(q[:, 3])
 
     def bounds(self, wn_max):
-        lo = np.tile([1e-12, ZETA_BOUNDS[0], -np.inf], self.m)
-        hi = np.tile([wn_max, ZETA_BOUNDS[1], np.inf], self.m)
-        return np.append(lo, -np.inf), np.append(hi, np.inf)
+        lo = np.tile([1e-12, ZETA_BOUNDS[0], -np.inf, -np.inf], self.m)
+        hi = np.tile([wn_max, ZETA_BOUNDS[1], np.inf, np.inf], self.m)
+        return lo, hi
 
-    def evaluate(self, x, w=None):
-        w = self.w if w is None else w
+    def evaluate(self, x):
         wn, zeta, height, floor = self.unpack(x)
-        return resonance_shape(w, wn, zeta) @ height + floor
+        return resonance_shape(self.w, wn, zeta) @ height + floor[self.band]
 
     def residuals(self, x):
         return np.log(self.evaluate(x)) - self.logp
@@ -334,12 +367,12 @@ class PSDModel:
         dden_dz = 8.0 * zeta * wn ** 2 * w ** 2
         dg_dwn = (dnum_dwn - g * dden_dwn) / den
         dg_dz = (dnum_dz - g * dden_dz) / den
-        model = g @ height + floor
-        jac = np.empty((self.w.size, 3 * self.m + 1))
-        jac[:, 0:-1:3] = height * dg_dwn
-        jac[:, 1:-1:3] = height * dg_dz
-        jac[:, 2:-1:3] = height * g
-        jac[:, -1] = floor
+        model = g @ height + floor[self.band]
+        jac = np.empty((self.w.size, 4 * self.m))
+        jac[:, 0::4] = height * dg_dwn
+        jac[:, 1::4] = height * dg_dz
+        jac[:, 2::4] = height * g
+        jac[:, 3::4] = (self.band[:, None] == np.arange(self.m)) * floor
         return jac / model[:, None]
 
 
@@ -358,12 +391,28 @@ def solve(model, x0, wn_max):
         max_nfev=200)
 
 
-def covariance(result):
-    """``s**2 (J^T J)^-1`` at the solution, and the reciprocal condition."""
+def covariance(result, correlated=False):
+    """``s**2 (J^T J)^-1`` at the solution, and the reciprocal condition.
+
+    With `correlated`, ``s**2`` is inflated by ``1 + 2 sum_k rho_k`` over
+    the positive lag-k autocorrelations of the residuals (up to the first
+    non-positive one): neighbouring bins of a windowed spectrum estimate
+    are correlated, which white-noise formulas ignore.
+    """
     jac = result.jac
     n, k = jac.shape
     dof = max(n - k, 1)
     s2 = 2.0 * result.cost / dof
+    if correlated:
+        r = result.fun - result.fun.mean()
+        denom = r @ r
+        factor = 1.0
+        for lag in range(1, min(20, n // 4)):
+            rho = (r[:-lag] @ r[lag:]) / denom if denom > 0 else 0.0
+            if rho <= 0:
+                break
+            factor += 2.0 * rho
+        s2 *= factor
     # Column scaling makes the condition number meaningful.
     scale = np.linalg.norm(jac, axis=0)
     scale[scale == 0] = 1.0

@@ -347,6 +347,12 @@ def _infer_kind(data, kind):
 
 def _real_vector(value, name):
     arr = np.asarray(value)
+    if arr.dtype.kind == "O":
+        # ct.impulse_response records its (zero) input as objects.
+        try:
+            arr = arr.astype(float)
+        except (TypeError, ValueError):
+            pass
     if arr.dtype.kind not in "iuf":
         raise TypeError(f"{name} must be real numbers, got dtype {arr.dtype}")
     arr = np.squeeze(arr.astype(float))
@@ -621,34 +627,46 @@ def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
 
 
 def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
+    del max_order                     # no realisation for a spectrum
     starts = fit.half_power_peaks(w, psd, _MAX_CANDIDATES)
     starts = [s_ for s_ in starts if s_[1] <= zeta_max]
-    floor = float(np.percentile(psd, 10))
-    cand = np.array(starts, dtype=float).reshape(-1, 3)
-
-    def build(idx):
-        model = fit.PSDModel(w, psd, len(idx))
-        heights = np.maximum(cand[idx, 2] - floor, 1e-12 * cand[idx, 2])
-        return model, model.pack(cand[idx, 0], cand[idx, 1], heights, floor)
-
-    res, model, criteria = _select(build, cand.shape[0], num_modes,
-                                   10 * w[-1])
-    mwn, mzeta, heights, floor = model.unpack(res.x)
+    if not starts:
+        raise ValueError("data: no resonance peak found in the spectrum "
+                         "(none rising by a factor 2 with a half-power "
+                         "band inside the data and zeta <= zeta_max)")
+    if num_modes is not None:
+        if num_modes > len(starts):
+            raise ValueError(f"num_modes={num_modes} but only {len(starts)} "
+                             "resonance peak(s) found")
+        starts = starts[:num_modes]
+    cand = np.array(starts, dtype=float)
+    wn0, zeta0, height0 = cand.T
+    band = fit.psd_bands(w, wn0, zeta0)
+    model = fit.PSDModel(w, psd, band, wn0.size)
+    floor0 = np.array([np.percentile(model.logp[model.band == k], 10)
+                       for k in range(model.m)])
+    floor0 = np.minimum(np.exp(floor0), 0.5 * height0)
+    x0 = model.pack(wn0, zeta0, height0 - floor0, floor0)
+    res = fit.solve(model, x0, 10 * w[-1])
+    if not res.success:
+        warnings.warn(f"estimate_modes: the fit did not converge "
+                      f"({res.message})", ConvergenceWarning, stacklevel=3)
+    mwn, mzeta, heights, floors = model.unpack(res.x)
     spacing = np.interp(mwn, w[1:], np.diff(w))
     if np.any(2 * mzeta * mwn < spacing):
         raise ValueError("data: the frequency resolution of the spectrum is "
-                         "coarser than a mode's half-power band; use a "
-                         "longer record (finer resolution)")
-    cov, rcond = fit.covariance(res)
-    index = [(3 * k, 3 * k + 1) for k in range(model.m)]
+                         "coarser than a mode's half-power band 2 zeta wn; "
+                         "use longer segments (finer resolution)")
+    cov, rcond = fit.covariance(res, correlated=True)
+    index = [(4 * k, 4 * k + 1) for k in range(model.m)]
     residues = np.full(model.m, np.nan + 1j * np.nan)
     # Each mode as 2 zeta wn**2 sqrt(h) / (s**2 + 2 zeta wn s + wn**2),
     # whose squared magnitude is h g(w).
-    num = 2 * mzeta * mwn ** 2 * np.sqrt(heights)
+    gains = 2 * mzeta * mwn ** 2 * np.sqrt(heights)
     return _package(res, mwn, mzeta, residues, heights, cov, rcond, index,
                     0.0, confidence, data_kind="psd",
-                    method="half-power + NLS", offset=floor,
-                    criteria=criteria, psd_gains=num)
+                    method="half-power + NLS", offset=float(np.min(floors)),
+                    criteria={}, criterion="prominence", psd_gains=gains)
 
 
 # -- shared steps -------------------------------------------------------------
@@ -691,7 +709,7 @@ def _peak_gain(residues, poles):
 
 def _package(res, wn, zeta, residues, amplitude, cov, rcond, index, d,
              confidence, *, data_kind, method, offset, criteria,
-             psd_gains=None):
+             criterion="MDL", psd_gains=None):
     zq = scipy.stats.norm.ppf(0.5 + confidence / 2)
     if rcond < 1e-12:
         warnings.warn("estimate_modes: the fit's covariance is singular "
@@ -720,7 +738,7 @@ def _package(res, wn, zeta, residues, amplitude, cov, rcond, index, d,
                                   gains=psd_gains[order])
     dof = max(res.fun.size - res.x.size, 1)
     return ModeEstimates(
-        modes, method=method, order=2 * len(modes), criterion="MDL",
+        modes, method=method, order=2 * len(modes), criterion=criterion,
         data_kind=data_kind, model=model, confidence=confidence,
         offset=float(offset), residual_std=float(np.sqrt(2 * res.cost / dof)),
         criterion_values=criteria)
