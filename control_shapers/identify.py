@@ -147,8 +147,6 @@ class ModeEstimates(tuple):
         lines += ["  " + repr(m) for m in self]
         return "\n".join(lines)
 
-    def __getnewargs_ex__(self):
-        return (tuple(self),), dict(vars(self))
 
 
 def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
@@ -542,13 +540,26 @@ def _estimate_time(t, y, u, *, num_modes, max_order, zeta_max, confidence):
         model = fit.TimeModel(tau, ys, len(idx))
         return model, model.pack(w_, z_, a_, b_, c0_)
 
-    res, model, criteria = _select(build, cand_wn.size, num_modes, nyquist)
+    def check(model, x):
+        mwn, mzeta, ma, mb, _ = model.unpack(x)
+        mwd = mwn * np.sqrt(1 - mzeta ** 2)
+        cos_, sin_ = fit.damped_basis(tau, mwn, mzeta)
+        loud = np.sum((cos_ * ma + sin_ * mb) ** 2, axis=0) > 0.01 * total
+        near = mwd > _NYQUIST_FRACTION * nyquist
+        if np.any(near):
+            k = np.flatnonzero(near)[0]
+            return ((f"data: a mode at {mwd[k]:.4g} rad/s (damped) is near the "
+                    f"Nyquist frequency {nyquist:.4g} rad/s (aliasing); "
+                    "sample faster"), bool(loud[k]))
+        if np.any(mzeta > zeta_max):
+            return ((f"data: a fitted mode has zeta = {mzeta.max():.3g} > "
+                    f"zeta_max = {zeta_max:g}"), False)
+        return None
+
+    res, model, criteria = _select(build, check, cand_wn.size, num_modes,
+                                   nyquist)
     mwn, mzeta, ma, mb, c0 = model.unpack(res.x)
     mwd = mwn * np.sqrt(1 - mzeta ** 2)
-    if np.any(mwd > _NYQUIST_FRACTION * nyquist):
-        raise ValueError(
-            f"data: a mode at {mwd.max():.4g} rad/s (damped) is near the "
-            f"Nyquist frequency {nyquist:.4g} rad/s (aliasing); sample faster")
     record = tau[-1]
     if record < 2 * 2 * np.pi / mwd.min():
         raise ValueError(
@@ -605,18 +616,32 @@ def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
         model = fit.FrequencyModel(s, h, weight, len(idx))
         return model, model.pack(w_, z_, r_, d_)
 
-    res, model, criteria = _select(build, cand_wn.size, num_modes,
+    def check(model, x):
+        mwn, mzeta, mr, _ = model.unpack(x)
+        p_ = fit.upper_pole(mwn, mzeta)
+        part = mr / (s[:, None] - p_) + mr.conj() / (s[:, None] - p_.conj())
+        loud = np.sum(np.abs(part * weight[:, None]) ** 2, axis=0) > \
+            0.01 * total
+        # No measured frequency in the half-power band wn (1 +- zeta): the
+        # peak itself is not observed.
+        count = (np.searchsorted(omega, mwn * (1 + mzeta))
+                 - np.searchsorted(omega, mwn * (1 - mzeta)))
+        if np.any(count == 0):
+            k = np.flatnonzero(count == 0)[0]
+            spacing = np.interp(mwn[k], omega[1:], np.diff(omega))
+            return ((f"data: no frequency of the grid (spacing {spacing:.3g} "
+                    f"rad/s near {mwn[k]:.4g} rad/s) lies in the mode's "
+                    f"half-power band wn (1 +- zeta) = [{mwn[k] * (1 - mzeta[k]):.4g}, "
+                    f"{mwn[k] * (1 + mzeta[k]):.4g}] rad/s; measure more "
+                    "frequencies around the resonance"), bool(loud[k]))
+        if np.any(mzeta > zeta_max):
+            return ((f"data: a fitted mode has zeta = {mzeta.max():.3g} > "
+                    f"zeta_max = {zeta_max:g}"), False)
+        return None
+
+    res, model, criteria = _select(build, check, cand_wn.size, num_modes,
                                    10 * omega[-1])
     mwn, mzeta, residues, d = model.unpack(res.x)
-    spacing = np.interp(mwn, omega[1:], np.diff(omega))
-    coarse = 2 * mzeta * mwn < spacing
-    if np.any(coarse):
-        k = np.flatnonzero(coarse)[0]
-        raise ValueError(
-            f"data: the frequency grid (spacing {spacing[k]:.3g} rad/s near "
-            f"{mwn[k]:.4g} rad/s) is coarser than the mode's half-power "
-            f"band 2 zeta wn = {2 * mzeta[k] * mwn[k]:.3g} rad/s; measure "
-            "more frequencies around the resonance")
     poles = fit.upper_pole(mwn, mzeta)
     cov, rcond = fit.covariance(res)
     index = [(4 * k, 4 * k + 1) for k in range(model.m)]
@@ -670,8 +695,15 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
 
 
 # -- shared steps -------------------------------------------------------------
-def _select(build, num_candidates, num_modes, wn_max):
-    """Fit 1, 2, ... candidates; keep the fewest-MDL fit (or num_modes)."""
+def _select(build, check, num_candidates, num_modes, wn_max):
+    """Fit 1, 2, ... candidates; keep the admissible fit of least MDL.
+
+    `check(model, x)` returns ``(reason, fatal)`` if a fitted set of
+    modes is not admissible (a mode over-damped, near Nyquist or with no
+    data in its half-power band), else None.  A quiet such mode is noise
+    the fit drifted to, and the next number of modes is tried; a loud one
+    (`fatal`) means the data cannot resolve it, and raises.
+    """
     if num_candidates == 0:
         raise ValueError("data: no lightly damped mode found (none with "
                          "0 < zeta <= zeta_max and enough energy)")
@@ -682,18 +714,27 @@ def _select(build, num_candidates, num_modes, wn_max):
         tries = [num_modes]
     else:
         tries = range(1, num_candidates + 1)
-    best, criteria, worse = None, {}, 0
+    best, criteria, worse, reasons = None, {}, 0, []
     for m in tries:
         model, x0 = build(np.arange(m))
         res = fit.solve(model, x0, wn_max)
-        value = fit.mdl(res, x0.size)
-        criteria[m] = value
-        if best is None or value < best[0]:
-            best, worse = (value, res, model), 0
-        else:
+        verdict = check(model, res.x)
+        if verdict is not None:
+            if verdict[1]:
+                raise ValueError(verdict[0])
+            reasons.append(verdict[0])
             worse += 1
-            if worse == 2:          # two more modes that do not pay: stop
-                break
+        else:
+            value = fit.mdl(res, x0.size)
+            criteria[m] = value
+            if best is None or value < best[0]:
+                best, worse = (value, res, model), 0
+            else:
+                worse += 1
+        if best is not None and worse == 2:   # two more modes do not pay
+            break
+    if best is None:
+        raise ValueError(reasons[0])
     _, res, model = best
     if not res.success:
         warnings.warn(f"estimate_modes: the fit did not converge "
