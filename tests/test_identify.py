@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import control_shapers as cs
-from control_shapers import _identify_fit as fit
+from control_shapers.identify import _fit as fit
 from control_shapers.exceptions import ConvergenceWarning
 from control_shapers.identify import ModeEstimate, ModeEstimates, estimate_modes
 

@@ -1,0 +1,197 @@
+"""Modal parameters with confidence intervals from measured responses.
+
+:func:`estimate_modes` fits the lightly damped modes of a measured step,
+impulse or free-decay record, of a measured complex frequency response or
+of a power spectrum, and returns a :class:`ModeEstimates` sequence of
+:class:`ModeEstimate` objects: undamped natural frequency ``wn`` (rad/s),
+damping ratio ``zeta``, residue, amplitude and confidence intervals from the
+covariance of a nonlinear least-squares fit.
+
+The numerical core is in ``_fit`` (models, ERA, vector fitting,
+covariance), the data checks in ``_data``, the steps for each kind of data
+in ``_estimators`` and the result types in ``_results``.
+"""
+
+import control as ct
+
+from .. import _validate
+from ._data import _frequency_arrays, _infer_kind, _psd_arrays, _time_arrays
+from ._estimators import _estimate_frequency, _estimate_psd, _estimate_time
+from ._results import ModeEstimate, ModeEstimates
+
+__all__ = ["ModeEstimate", "ModeEstimates", "estimate_modes"]
+
+_KINDS = ("time", "frequency", "psd")
+
+
+def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
+                   num_modes=None, max_order=None, zeta_max=0.2,
+                   confidence=0.95, method=None, weighting="relative",
+                   frequency_unit="rad/s", psd_damping="half_power"):
+    """Estimate the lightly damped modes of a measured response.
+
+    A modal fit, not peak picking: a realisation (time data), a rational
+    fit (frequency data) or half-power estimates (spectrum) give starting
+    modes; spurious ones are rejected; the number of modes is chosen by
+    Rissanen's minimum description length (MDL); and a nonlinear
+    least-squares fit of a continuous modal model to the data refines
+    them and gives their covariance.
+
+    Parameters
+    ----------
+    data : control.TimeResponseData, control.FrequencyResponseData, tuple
+        The measurement (single input, single output):
+
+        * ``ct.TimeResponseData`` of a step, impulse or free-decay test
+          (the input in ``data.inputs``; zero or absent for a free decay
+          or ``ct.impulse_response``);
+        * ``(t, y)`` or ``(t, y, u)`` arrays: time in s on a uniform grid,
+          output, optional input;
+        * ``ct.FrequencyResponseData``: complex frequency response at
+          ``omega`` in rad/s;
+        * ``(w, psd)`` with ``kind='psd'``: a power spectrum (e.g. of an
+          accelerometer) at frequencies `w` in `frequency_unit`.
+    inputs : array_like, optional
+        Input samples for ``(t, y)`` data (instead of a third element).
+    timepts : array_like, optional
+        Sample times in s, if `data` is the output array alone.
+    kind : {'time', 'frequency', 'psd'}, optional
+        Data kind; inferred from the type of `data` except for a spectrum,
+        which needs ``kind='psd'``.
+    num_modes : int, optional
+        Number of modes to fit (the most energetic candidates); default:
+        chosen by MDL among up to 8 candidates.
+    max_order : int, optional
+        Order of the over-fitted starting realisation (time data, default
+        30) or twice the number of vector-fitting pole pairs (frequency
+        data, default 24).  Larger values find weak modes among noise.
+    zeta_max : float, optional
+        Modes more damped than this are rejected as spurious; in (0, 1),
+        default 0.2.
+    confidence : float, optional
+        Confidence level of the intervals, in (0, 1), default 0.95.
+    method : str, optional
+        ``'era'`` (time), ``'vector_fitting'`` (frequency) or
+        ``'half_power'`` (psd); default and only choice for each kind.
+    weighting : {'relative', 'uniform'}, optional
+        Frequency data: weight each point by ``1/|H|`` (relative errors,
+        the default, as for a measured transfer function whose error is a
+        fraction of its magnitude) or uniformly (additive noise).
+    frequency_unit : {'rad/s', 'Hz'}, optional
+        Unit of the frequencies of a spectrum (``kind='psd'``); the
+        results are always in rad/s.
+    psd_damping : {'half_power'}, optional
+        Spectrum: the damping starts from the half-power bandwidth,
+        ``zeta = (w2 - w1) / (2 wp)`` with ``P(w1) = P(w2) = P(wp)/2``,
+        and is refined by the fit of the resonance shapes.
+
+    Returns
+    -------
+    ModeEstimates
+        The modes sorted by ``wn``, with ``.model``: a ``ct.StateSpace``
+        ``sum_k (r_k/(s-p_k) + conj) + D``.  For a step test its step
+        response (times the step height) fits the record; for a free
+        decay its impulse response does (plus ``.offset``); for
+        frequency data it is the fitted frequency response; for a
+        spectrum ``|model(j w)|**2`` gives each mode's fitted resonance
+        (cross terms between modes, not fitted, are not excluded).
+
+    Raises
+    ------
+    ValueError
+        NaN or inf in the data; a non-uniform or non-increasing time
+        grid; a record shorter than 2 periods of its lowest mode; a mode
+        within 80 % of the Nyquist frequency or a frequency grid too
+        coarse to resolve a mode's half-power band; clipping (repeated
+        samples at the record's maximum or minimum); no mode found; an
+        argument out of range.
+    control.ControlDimension
+        If arrays of different lengths are given.
+    control.ControlMIMONotImplemented
+        For MIMO data.
+    TypeError
+        For data of an unsupported type.
+
+    Warns
+    -----
+    ConvergenceWarning
+        If the fit does not converge or its covariance is singular (the
+        intervals are then ``nan``).
+
+    Notes
+    -----
+    Time data (a uniform grid is required): the record from the step (the
+    first sample at the final input level) on is the free response of the
+    plant plus a constant, ``y = c0 + sum_k exp(-zeta_k wn_k tau)(a_k
+    cos(wd_k tau) + b_k sin(wd_k tau))``.  The eigensystem realisation
+    algorithm (ERA) on the record's Hankel matrix gives discrete poles
+    ``z``, converted by ``log(z)/dt``.  Frequency data: vector fitting
+    with relocated poles.  Candidates with ``zeta <= 0`` or ``zeta >
+    zeta_max``, outside the band (frequency data), near the Nyquist
+    frequency or with negligible energy are rejected.  For 1, 2, ...
+    candidates (by energy) the modal model is fitted by
+    ``scipy.optimize.least_squares`` with an analytic Jacobian, and the
+    number with the smallest ``MDL = n/2 log(RSS/n) + k/2 log(n)`` (n
+    residuals, k parameters) is kept.  Standard errors are from
+    ``s**2 (J^T J)^-1`` with ``s**2 = RSS/(n - k)``, which assumes white
+    residuals.  The interval of ``wn`` is ``wn +- z std`` with ``z =
+    norm.ppf((1 + confidence)/2)``; that of ``zeta`` is the same interval
+    on ``log(zeta/(1 - zeta))`` mapped back, so it stays inside (0, 1).
+    Real (non-oscillatory) poles and rigid-body modes are not modelled.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import control as ct
+    >>> from control_shapers.identify import estimate_modes
+    >>> plant = ct.tf([4.0], [1.0, 0.08, 4.0])       # wn = 2 rad/s, zeta = 0.02
+    >>> t = np.linspace(0, 30, 1501)
+    >>> y = ct.step_response(plant, t).outputs
+    >>> y = y + 0.01 * np.std(y) * np.random.default_rng(0).standard_normal(t.size)
+    >>> modes = estimate_modes((t, y, np.ones_like(t)))
+    >>> len(modes), round(modes[0].wn, 2), round(modes[0].zeta, 3)
+    (1, 2.0, 0.02)
+    >>> lo, hi = modes[0].wn_interval
+    >>> bool(lo < 2.0 < hi)
+    True
+    """
+    zeta_max = _validate.real_scalar(zeta_max, "zeta_max")
+    if not 0 < zeta_max < 1:
+        raise ValueError(f"zeta_max must be in (0, 1), got {zeta_max}")
+    confidence = _validate.real_scalar(confidence, "confidence")
+    if not 0 < confidence < 1:
+        raise ValueError(f"confidence must be in (0, 1), got {confidence}")
+    if num_modes is not None:
+        num_modes = _validate.count(num_modes, "num_modes")
+    if max_order is not None:
+        max_order = _validate.count(max_order, "max_order", minimum=2)
+    if weighting not in ("relative", "uniform"):
+        raise ValueError("weighting must be 'relative' or 'uniform', "
+                         f"got {weighting!r}")
+    if frequency_unit not in ("rad/s", "Hz"):
+        raise ValueError("frequency_unit must be 'rad/s' or 'Hz', "
+                         f"got {frequency_unit!r}")
+    if psd_damping != "half_power":
+        raise ValueError(f"psd_damping must be 'half_power', got {psd_damping!r}")
+    if kind is not None and kind not in _KINDS:
+        raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}")
+
+    kind = _infer_kind(data, kind)
+    default_method = {"time": "era", "frequency": "vector_fitting",
+                      "psd": "half_power"}[kind]
+    if method is not None and method != default_method:
+        raise ValueError(f"method for {kind} data must be "
+                         f"{default_method!r}, got {method!r}")
+    opts = {"num_modes": num_modes, "max_order": max_order,
+            "zeta_max": zeta_max, "confidence": confidence}
+    if kind == "time":
+        t, y, u = _time_arrays(data, inputs, timepts)
+        return _estimate_time(t, y, u, **opts)
+    if inputs is not None or timepts is not None:
+        raise ct.ControlArgument(
+            f"inputs and timepts apply to time data, not to {kind} data")
+    if kind == "frequency":
+        omega, h = _frequency_arrays(data)
+        return _estimate_frequency(omega, h, weighting, **opts)
+    w, psd = _psd_arrays(data, frequency_unit)
+    return _estimate_psd(w, psd, **opts)

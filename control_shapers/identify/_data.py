@@ -1,0 +1,178 @@
+"""Parsing and checks of the measured data given to estimate_modes."""
+
+import control as ct
+import numpy as np
+
+__all__ = []
+
+def _infer_kind(data, kind):
+    if isinstance(data, ct.TimeResponseData):
+        found = "time"
+    elif isinstance(data, ct.FrequencyResponseData):
+        found = "frequency"
+    elif isinstance(data, (tuple, list, np.ndarray)):
+        found = kind or "time"
+        if found == "frequency":
+            raise TypeError("frequency data must be a "
+                            "control.FrequencyResponseData")
+    else:
+        raise TypeError("data must be a control.TimeResponseData, a "
+                        "control.FrequencyResponseData or a tuple of "
+                        f"arrays, got {type(data).__name__}")
+    if kind is not None and kind != found:
+        raise ct.ControlArgument(f"kind={kind!r} does not match data of "
+                                 f"type {type(data).__name__}")
+    return found
+
+
+def _real_vector(value, name):
+    arr = np.asarray(value)
+    if arr.dtype.kind == "O":
+        # ct.impulse_response records its (zero) input as objects.
+        try:
+            arr = arr.astype(float)
+        except (TypeError, ValueError):
+            pass
+    if arr.dtype.kind not in "iuf":
+        raise TypeError(f"{name} must be real numbers, got dtype {arr.dtype}")
+    arr = np.squeeze(arr.astype(float))
+    if arr.ndim != 1:
+        raise ct.ControlMIMONotImplemented(
+            f"{name} must be a 1-D signal (single input, single output), "
+            f"got shape {np.shape(value)}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} contains NaN or inf")
+    return arr
+
+
+def _time_arrays(data, inputs, timepts):
+    if isinstance(data, ct.TimeResponseData):
+        if data.ninputs > 1 or data.noutputs > 1 or data.ntraces > 1:
+            raise ct.ControlMIMONotImplemented(
+                "data: only single-input single-output responses (one "
+                f"trace) are supported, got {data.ninputs} input(s), "
+                f"{data.noutputs} output(s), {data.ntraces} trace(s)")
+        if inputs is not None or timepts is not None:
+            raise ct.ControlArgument("inputs and timepts are taken from the "
+                                     "TimeResponseData; do not pass them")
+        t, y, u = data.time, data.outputs, data.inputs
+    elif isinstance(data, np.ndarray) and data.dtype.kind != "O":
+        if timepts is None:
+            raise ct.ControlArgument("timepts is needed when data is an "
+                                     "array of outputs")
+        t, y, u = timepts, data, inputs
+    else:
+        if len(data) not in (2, 3):
+            raise ValueError("data must be (t, y) or (t, y, u), got a "
+                             f"sequence of length {len(data)}")
+        t, y = data[0], data[1]
+        u = data[2] if len(data) == 3 else None
+        if u is not None and inputs is not None:
+            raise ct.ControlArgument("inputs given twice (in data and as "
+                                     "inputs=)")
+        u = inputs if u is None else u
+        if timepts is not None:
+            raise ct.ControlArgument("timepts given twice (in data and as "
+                                     "timepts=)")
+    t = _real_vector(t, "timepts")
+    y = _real_vector(y, "outputs")
+    if u is not None:
+        u = _real_vector(u, "inputs")
+    for name, arr in (("outputs", y), ("inputs", u)):
+        if arr is not None and arr.size != t.size:
+            raise ct.ControlDimension(
+                f"{name} has {arr.size} samples but timepts has {t.size}")
+    if t.size < 20:
+        raise ValueError(f"data: at least 20 samples are needed, got {t.size}")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        raise ValueError("timepts must be strictly increasing")
+    if np.ptp(dt) > 1e-6 * np.mean(dt):
+        raise ValueError("timepts must be a uniform grid (spread of the "
+                         f"steps {np.ptp(dt):.3g} s for a mean step "
+                         f"{np.mean(dt):.3g} s); resample the record")
+    _check_clipping(y)
+    return t, y, u
+
+
+def _check_clipping(y):
+    """Raise if the record sits repeatedly on its maximum or minimum.
+
+    A saturated sensor or amplifier flattens every peak beyond its range:
+    runs of >= 3 equal samples at the extreme value, at two or more places
+    (a run at the record's start, rest before a test, does not count), or
+    one run longer than 2 % of the record.
+    """
+    for extreme, label in ((y.max(), "maximum"), (y.min(), "minimum")):
+        at = np.concatenate([[False], y == extreme, [False]])
+        edges = np.flatnonzero(np.diff(at.astype(np.int8)))
+        starts, ends = edges[0::2], edges[1::2]
+        lengths = ends - starts
+        runs = (lengths >= 3) & (starts > 0)
+        if runs.sum() >= 2 or np.any(lengths[runs] > 0.02 * y.size):
+            raise ValueError(
+                f"outputs look clipped: {int(lengths[runs].sum())} samples "
+                f"sit at the {label} {extreme:.6g} in {int(runs.sum())} "
+                "flat run(s); fit an unsaturated record")
+
+
+def _frequency_arrays(data):
+    if data.ninputs > 1 or data.noutputs > 1:
+        raise ct.ControlMIMONotImplemented(
+            "data: only single-input single-output frequency responses "
+            f"are supported, got {data.ninputs} input(s), {data.noutputs} "
+            "output(s)")
+    omega = np.asarray(data.omega, dtype=float)
+    h = np.asarray(data.frdata, dtype=complex).reshape(-1)
+    if not np.all(np.isfinite(h)):
+        raise ValueError("data: the frequency response contains NaN or inf")
+    if not np.all(np.isfinite(omega)) or np.any(omega <= 0):
+        raise ValueError("data: omega must be finite and > 0 rad/s")
+    if omega.size < 10:
+        raise ValueError("data: at least 10 frequencies are needed, got "
+                         f"{omega.size}")
+    return omega, h
+
+
+def _psd_arrays(data, frequency_unit):
+    if isinstance(data, np.ndarray) or len(data) != 2:
+        raise ValueError("data must be a pair (w, psd) for kind='psd'")
+    w = _real_vector(data[0], "data[0] (frequencies)")
+    psd = _real_vector(data[1], "data[1] (psd)")
+    if w.size != psd.size:
+        raise ct.ControlDimension(f"psd has {psd.size} values but the "
+                                  f"frequencies have {w.size}")
+    if np.any(psd <= 0):
+        raise ValueError("data[1] (psd) must be > 0")
+    if np.any(w < 0) or np.any(np.diff(w) <= 0):
+        raise ValueError("data[0] (frequencies) must be >= 0 and strictly "
+                         "increasing")
+    if w.size < 10:
+        raise ValueError(f"data: at least 10 frequencies are needed, got "
+                         f"{w.size}")
+    keep = w > 0
+    w, psd = w[keep], psd[keep]
+    if frequency_unit == "Hz":
+        w = 2 * np.pi * w
+    return w, psd
+
+
+def _input_step(u, t):
+    """(index of the step, step height) of a step input; None if zero."""
+    if u is None or not np.any(u):
+        return 0, None
+    final = u[-1]
+    # The first sample at the final level after the last one away from it.
+    away = np.flatnonzero(np.abs(u - final) > 1e-9 * max(1.0, abs(final)))
+    k0 = away[-1] + 1 if away.size else 0
+    before = u[0] if k0 > 0 else 0.0
+    if k0 > 0 and np.any(np.abs(u[:k0 - 1] - before) >
+                         1e-9 * max(1.0, abs(before))):
+        raise ValueError(
+            "inputs must be zero (free decay or impulse response) or a step "
+            "(constant before and after one change); general inputs are not "
+            "supported: fit the free response after the input ends")
+    height = final - before
+    if height == 0:
+        return 0, None
+    return k0, height

@@ -1,0 +1,265 @@
+"""estimate_modes for each kind of data: starts, order selection, fit."""
+
+import warnings
+
+import numpy as np
+
+from ..exceptions import ConvergenceWarning
+from . import _fit as fit
+from ._data import _input_step
+from ._results import _package, _peak_gain
+
+__all__ = []
+
+# A mode's damped frequency above this fraction of the Nyquist frequency
+# is too close to it to be told from an alias.
+_NYQUIST_FRACTION = 0.8
+# Candidates with less energy than this fraction of the record's are noise.
+_MIN_ENERGY = 1e-8
+# Most modes tried by the order selection.
+_MAX_CANDIDATES = 8
+
+
+def _estimate_time(t, y, u, *, num_modes, max_order, zeta_max, confidence):
+    dt = float(np.mean(np.diff(t)))
+    k0, height = _input_step(u, t)
+    tau = t[k0:] - t[k0]
+    ys = y[k0:]
+    n = ys.size
+    if n < 20:
+        raise ValueError("data: fewer than 20 samples after the step")
+    nyquist = np.pi / dt
+    order = max_order or 30
+    z, _ = fit.era_poles(ys, min(order, n // 3 - 1))
+    p = fit.continuous_poles(z[np.abs(z) > 0], dt)
+    p = p[p.imag > 0]
+    wn, zeta = fit.pole_params(p)
+    # Growing poles overflow the basis; they are spurious anyway.
+    ok = (np.abs(zeta) < 1) & (zeta * wn * tau[-1] > -30)
+    wn, zeta = wn[ok], zeta[ok]
+    a, b, _, _ = fit.time_linear_coefficients(tau, ys, wn, zeta)
+    cos_, sin_ = fit.damped_basis(tau, wn, zeta)
+    energy = np.sum((cos_ * a + sin_ * b) ** 2, axis=0)
+    total = np.sum((ys - ys.mean()) ** 2)
+    wd = wn * np.sqrt(1 - zeta ** 2)
+    loud = energy > 0.01 * total
+    near = wd > _NYQUIST_FRACTION * nyquist
+    if np.any(loud & near):
+        raise ValueError(
+            f"data: a mode at {wd[loud & near].max():.4g} rad/s (damped) is "
+            f"within {100 * (1 - _NYQUIST_FRACTION):.0f} % of the Nyquist "
+            f"frequency {nyquist:.4g} rad/s: the sample rate is too low "
+            "(aliasing); sample at least 2.5 times faster than the "
+            "highest mode")
+    good = (zeta > 0) & (zeta <= zeta_max) & ~near & \
+        (energy > _MIN_ENERGY * total)
+    order_idx = np.flatnonzero(good)[np.argsort(energy[good])[::-1]]
+    cand_wn = wn[order_idx][:_MAX_CANDIDATES]
+    cand_zeta = zeta[order_idx][:_MAX_CANDIDATES]
+
+    def build(idx):
+        w_, z_ = cand_wn[idx], cand_zeta[idx]
+        a_, b_, c0_, _ = fit.time_linear_coefficients(tau, ys, w_, z_)
+        model = fit.TimeModel(tau, ys, len(idx))
+        return model, model.pack(w_, z_, a_, b_, c0_)
+
+    def check(model, x):
+        mwn, mzeta, ma, mb, _ = model.unpack(x)
+        mwd = mwn * np.sqrt(1 - mzeta ** 2)
+        cos_, sin_ = fit.damped_basis(tau, mwn, mzeta)
+        loud = np.sum((cos_ * ma + sin_ * mb) ** 2, axis=0) > 0.01 * total
+        near = mwd > _NYQUIST_FRACTION * nyquist
+        if np.any(near):
+            k = np.flatnonzero(near)[0]
+            return ((f"data: a mode at {mwd[k]:.4g} rad/s (damped) is near the "
+                    f"Nyquist frequency {nyquist:.4g} rad/s (aliasing); "
+                    "sample faster"), bool(loud[k]))
+        if np.any(mzeta > zeta_max):
+            return ((f"data: a fitted mode has zeta = {mzeta.max():.3g} > "
+                    f"zeta_max = {zeta_max:g}"), False)
+        return None
+
+    res, model, criteria = _select(build, check, cand_wn.size, num_modes,
+                                   nyquist)
+    mwn, mzeta, ma, mb, c0 = model.unpack(res.x)
+    mwd = mwn * np.sqrt(1 - mzeta ** 2)
+    record = tau[-1]
+    if record < 2 * 2 * np.pi / mwd.min():
+        raise ValueError(
+            f"data: the record after the step ({record:.4g} s) is shorter "
+            f"than 2 periods of its lowest mode (damped period "
+            f"{2 * np.pi / mwd.min():.4g} s); record at least "
+            f"{4 * np.pi / mwd.min():.4g} s")
+    c = (ma - 1j * mb) / 2.0
+    poles = fit.upper_pole(mwn, mzeta)
+    if height is None:
+        residues, feedthrough = c, 0.0
+    else:
+        residues = c * poles / height
+        feedthrough = c0 / height + np.sum(2 * (residues / poles).real)
+    cov, rcond = fit.covariance(res)
+    index = [(4 * k, 4 * k + 1) for k in range(model.m)]
+    return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
+                    cov, rcond, index, feedthrough, confidence,
+                    data_kind="time", method="ERA + NLS", offset=c0,
+                    criteria=criteria)
+
+
+def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
+                        zeta_max, confidence):
+    order = np.argsort(omega)
+    omega, h = omega[order], h[order]
+    if np.any(np.diff(omega) <= 0):
+        raise ValueError("data: omega has repeated frequencies")
+    s = 1j * omega
+    mag = np.abs(h)
+    if weighting == "relative":
+        if np.any(mag == 0):
+            raise ValueError("data: relative weighting needs a nonzero "
+                             "frequency response; use weighting='uniform'")
+        weight = 1.0 / mag
+    else:
+        weight = np.full(omega.size, 1.0 / np.sqrt(np.mean(mag ** 2)))
+    pairs = max(1, min((max_order or 24) // 2, omega.size // 6))
+    poles = fit.vector_fit(s, h, weight, pairs)
+    wn, zeta = fit.pole_params(poles)
+    r, _ = fit.frequency_residues(s, h, weight, poles)
+    contrib = (r / (s[:, None] - poles) + r.conj() / (s[:, None] - poles.conj()))
+    energy = np.sum(np.abs(contrib * weight[:, None]) ** 2, axis=0)
+    total = np.sum(np.abs(h * weight) ** 2)
+    good = (zeta > 0) & (zeta <= zeta_max) & (wn >= omega[0]) & \
+        (wn <= omega[-1]) & (energy > _MIN_ENERGY * total)
+    order_idx = np.flatnonzero(good)[np.argsort(energy[good])[::-1]]
+    cand_wn = wn[order_idx][:_MAX_CANDIDATES]
+    cand_zeta = zeta[order_idx][:_MAX_CANDIDATES]
+
+    def build(idx):
+        w_, z_ = cand_wn[idx], cand_zeta[idx]
+        r_, d_ = fit.frequency_residues(s, h, weight, fit.upper_pole(w_, z_))
+        model = fit.FrequencyModel(s, h, weight, len(idx))
+        return model, model.pack(w_, z_, r_, d_)
+
+    def check(model, x):
+        mwn, mzeta, mr, _ = model.unpack(x)
+        p_ = fit.upper_pole(mwn, mzeta)
+        part = mr / (s[:, None] - p_) + mr.conj() / (s[:, None] - p_.conj())
+        loud = np.sum(np.abs(part * weight[:, None]) ** 2, axis=0) > \
+            0.01 * total
+        # No measured frequency in the half-power band wn (1 +- zeta): the
+        # peak itself is not observed.
+        count = (np.searchsorted(omega, mwn * (1 + mzeta))
+                 - np.searchsorted(omega, mwn * (1 - mzeta)))
+        if np.any(count == 0):
+            k = np.flatnonzero(count == 0)[0]
+            spacing = np.interp(mwn[k], omega[1:], np.diff(omega))
+            return ((f"data: no frequency of the grid (spacing {spacing:.3g} "
+                    f"rad/s near {mwn[k]:.4g} rad/s) lies in the mode's "
+                    f"half-power band wn (1 +- zeta) = [{mwn[k] * (1 - mzeta[k]):.4g}, "
+                    f"{mwn[k] * (1 + mzeta[k]):.4g}] rad/s; measure more "
+                    "frequencies around the resonance"), bool(loud[k]))
+        if np.any(mzeta > zeta_max):
+            return ((f"data: a fitted mode has zeta = {mzeta.max():.3g} > "
+                    f"zeta_max = {zeta_max:g}"), False)
+        return None
+
+    res, model, criteria = _select(build, check, cand_wn.size, num_modes,
+                                   10 * omega[-1])
+    mwn, mzeta, residues, d = model.unpack(res.x)
+    poles = fit.upper_pole(mwn, mzeta)
+    cov, rcond = fit.covariance(res)
+    index = [(4 * k, 4 * k + 1) for k in range(model.m)]
+    return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
+                    cov, rcond, index, d, confidence,
+                    data_kind="frequency", method="vector fitting + NLS",
+                    offset=d, criteria=criteria)
+
+
+def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
+    del max_order                     # no realisation for a spectrum
+    starts = fit.half_power_peaks(w, psd, _MAX_CANDIDATES)
+    starts = [s_ for s_ in starts if s_[1] <= zeta_max]
+    if not starts:
+        raise ValueError("data: no resonance peak found in the spectrum "
+                         "(none rising by a factor 2 with a half-power "
+                         "band inside the data and zeta <= zeta_max)")
+    if num_modes is not None:
+        if num_modes > len(starts):
+            raise ValueError(f"num_modes={num_modes} but only {len(starts)} "
+                             "resonance peak(s) found")
+        starts = starts[:num_modes]
+    cand = np.array(starts, dtype=float)
+    wn0, zeta0, height0 = cand.T
+    band = fit.psd_bands(w, wn0, zeta0)
+    model = fit.PSDModel(w, psd, band, wn0.size)
+    floor0 = np.array([np.percentile(model.logp[model.band == k], 10)
+                       for k in range(model.m)])
+    floor0 = np.minimum(np.exp(floor0), 0.5 * height0)
+    x0 = model.pack(wn0, zeta0, height0 - floor0, floor0)
+    res = fit.solve(model, x0, 10 * w[-1])
+    if not res.success:
+        warnings.warn(f"estimate_modes: the fit did not converge "
+                      f"({res.message})", ConvergenceWarning, stacklevel=3)
+    mwn, mzeta, heights, floors = model.unpack(res.x)
+    spacing = np.interp(mwn, w[1:], np.diff(w))
+    if np.any(2 * mzeta * mwn < spacing):
+        raise ValueError("data: the frequency resolution of the spectrum is "
+                         "coarser than a mode's half-power band 2 zeta wn; "
+                         "use longer segments (finer resolution)")
+    cov, rcond = fit.covariance(res, correlated=True)
+    index = [(4 * k, 4 * k + 1) for k in range(model.m)]
+    residues = np.full(model.m, np.nan + 1j * np.nan)
+    # Each mode as 2 zeta wn**2 sqrt(h) / (s**2 + 2 zeta wn s + wn**2),
+    # whose squared magnitude is h g(w).
+    gains = 2 * mzeta * mwn ** 2 * np.sqrt(heights)
+    return _package(res, mwn, mzeta, residues, heights, cov, rcond, index,
+                    0.0, confidence, data_kind="psd",
+                    method="half-power + NLS", offset=float(np.min(floors)),
+                    criteria={}, criterion="prominence", psd_gains=gains)
+
+
+# -- shared steps -------------------------------------------------------------
+def _select(build, check, num_candidates, num_modes, wn_max):
+    """Fit 1, 2, ... candidates; keep the admissible fit of least MDL.
+
+    `check(model, x)` returns ``(reason, fatal)`` if a fitted set of
+    modes is not admissible (a mode over-damped, near Nyquist or with no
+    data in its half-power band), else None.  A quiet such mode is noise
+    the fit drifted to, and the next number of modes is tried; a loud one
+    (`fatal`) means the data cannot resolve it, and raises.
+    """
+    if num_candidates == 0:
+        raise ValueError("data: no lightly damped mode found (none with "
+                         "0 < zeta <= zeta_max and enough energy)")
+    if num_modes is not None:
+        if num_modes > num_candidates:
+            raise ValueError(f"num_modes={num_modes} but only "
+                             f"{num_candidates} candidate mode(s) found")
+        tries = [num_modes]
+    else:
+        tries = range(1, num_candidates + 1)
+    best, criteria, worse, reasons = None, {}, 0, []
+    for m in tries:
+        model, x0 = build(np.arange(m))
+        res = fit.solve(model, x0, wn_max)
+        verdict = check(model, res.x)
+        if verdict is not None:
+            if verdict[1]:
+                raise ValueError(verdict[0])
+            reasons.append(verdict[0])
+            worse += 1
+        else:
+            value = fit.mdl(res, x0.size)
+            criteria[m] = value
+            if best is None or value < best[0]:
+                best, worse = (value, res, model), 0
+            else:
+                worse += 1
+        if best is not None and worse == 2:   # two more modes do not pay
+            break
+    if best is None:
+        raise ValueError(reasons[0])
+    _, res, model = best
+    if not res.success:
+        warnings.warn(f"estimate_modes: the fit did not converge "
+                      f"({res.message})", ConvergenceWarning, stacklevel=3)
+    return res, model, criteria
