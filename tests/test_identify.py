@@ -350,11 +350,54 @@ def test_no_mode_found():
         estimate_modes(noisy_frd(0), num_modes=50)
 
 
-def test_general_input_is_refused():
+def random_steps(seed, t):
+    """A staircase of random levels held 0.2 s (8 samples of 25 ms)."""
+    levels = np.random.default_rng(seed).standard_normal(t.size // 8 + 1)
+    return np.repeat(levels, 8)[:t.size]
+
+
+def test_general_input_arx():
+    t = np.arange(0.0, 30.0, 0.025)
+    u = random_steps(0, t)
+    y = ct.forced_response(PLANT, t, u).outputs
+    y = y + 0.01 * np.std(y) * np.random.default_rng(1).standard_normal(t.size)
+    modes = estimate_modes((t, y, u))
+    assert modes.method == "ARX + NLS"
+    check_accuracy(modes)
+    # Within 4 standard errors (a single trial; coverage is tested for
+    # the step and frequency paths).
+    for m, w in zip(modes, WN):
+        assert abs(m.wn - w) < 4 * m.wn_std
+    assert_allclose([m.residue for m in modes], RESIDUES, rtol=0.01)
+    # The model driven by the input reproduces the noise-free record.
+    fitted = ct.forced_response(modes.model, t, u).outputs
+    clean = ct.forced_response(PLANT, t, u).outputs
+    assert np.std(fitted - clean) < 0.005 * np.std(clean)
+
+
+def test_general_input_hold():
+    """A held (DAC) input: exact with input_hold='zoh', biased without."""
+    t = np.arange(0.0, 30.0, 0.025)
+    u = random_steps(2, t)
+    y = ct.forced_response(ct.sample_system(PLANT, 0.025, "zoh"), t,
+                           u).outputs
+    held = estimate_modes((t, y, u), input_hold="zoh")
+    assert_allclose(held.wn, WN, rtol=1e-9)
+    assert_allclose(held.zeta, ZETA, rtol=1e-7)
+    assert_allclose([m.residue for m in held], RESIDUES, rtol=1e-7)
+    linear = estimate_modes((t, y, u))
+    assert np.max(np.abs(linear.wn / WN - 1)) > 1e-6
+
+
+def test_method_choice_for_time_data():
     t, y = noisy_step(0)
-    u = np.sin(t)
-    with pytest.raises(ValueError, match="inputs must be zero .* or a step"):
-        estimate_modes((t, y, u))
+    step = estimate_modes((t, y, np.ones_like(t)), method="arx")
+    check_accuracy(step)
+    assert step.method == "ARX + NLS"
+    with pytest.raises(ValueError, match="method='era' needs a zero input"):
+        estimate_modes((t, y, np.sin(t)), method="era")
+    with pytest.raises(ValueError, match="method='arx' needs a nonzero"):
+        estimate_modes((t, y), method="arx")
 
 
 @pytest.mark.parametrize("kwargs, exc, match", [
@@ -368,6 +411,7 @@ def test_general_input_is_refused():
     ({"weighting": "log"}, ValueError, "weighting must be"),
     ({"frequency_unit": "rpm"}, ValueError, "frequency_unit must be"),
     ({"psd_damping": "peak"}, ValueError, "psd_damping must be"),
+    ({"input_hold": "foh"}, ValueError, "input_hold must be"),
     ({"timepts": np.arange(5)}, ct.ControlArgument, "timepts given twice"),
 ])
 def test_bad_arguments(kwargs, exc, match):

@@ -27,7 +27,8 @@ _KINDS = ("time", "frequency", "psd")
 def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
                    num_modes=None, max_order=None, zeta_max=0.2,
                    confidence=0.95, method=None, weighting="relative",
-                   frequency_unit="rad/s", psd_damping="half_power"):
+                   frequency_unit="rad/s", psd_damping="half_power",
+                   input_hold="linear"):
     """Estimate the lightly damped modes of a measured response.
 
     A modal fit, not peak picking: a realisation (time data), a rational
@@ -44,7 +45,8 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
 
         * ``ct.TimeResponseData`` of a step, impulse or free-decay test
           (the input in ``data.inputs``; zero or absent for a free decay
-          or ``ct.impulse_response``);
+          or ``ct.impulse_response``), or of any other input, the plant
+          at rest at the first sample;
         * ``(t, y)`` or ``(t, y, u)`` arrays: time in s on a uniform grid,
           output, optional input;
         * ``ct.FrequencyResponseData``: complex frequency response at
@@ -71,8 +73,9 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     confidence : float, optional
         Confidence level of the intervals, in (0, 1), default 0.95.
     method : str, optional
-        ``'era'`` (time), ``'vector_fitting'`` (frequency) or
-        ``'half_power'`` (psd); default and only choice for each kind.
+        Time data: ``'era'`` (default for a zero or step input) or
+        ``'arx'`` (default for any other input; also works for a step).
+        Frequency data: ``'vector_fitting'``; spectrum: ``'half_power'``.
     weighting : {'relative', 'uniform'}, optional
         Frequency data: weight each point by ``1/|H|`` (relative errors,
         the default, as for a measured transfer function whose error is a
@@ -80,6 +83,11 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     frequency_unit : {'rad/s', 'Hz'}, optional
         Unit of the frequencies of a spectrum (``kind='psd'``); the
         results are always in rad/s.
+    input_hold : {'linear', 'zoh'}, optional
+        How a general input (``method='arx'``) behaves between samples:
+        ``'linear'`` interpolation (default, as ``ct.forced_response``
+        simulates a continuous system) or held (``'zoh'``, a DAC or
+        ``ct.sample_system(sys, dt, 'zoh')``).
     psd_damping : {'half_power'}, optional
         Spectrum: the damping starts from the half-power bandwidth,
         ``zeta = (w2 - w1) / (2 wp)`` with ``P(w1) = P(w2) = P(wp)/2``,
@@ -125,7 +133,10 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     plant plus a constant, ``y = c0 + sum_k exp(-zeta_k wn_k tau)(a_k
     cos(wd_k tau) + b_k sin(wd_k tau))``.  The eigensystem realisation
     algorithm (ERA) on the record's Hankel matrix gives discrete poles
-    ``z``, converted by ``log(z)/dt``.  Frequency data: vector fitting
+    ``z``, converted by ``log(z)/dt``.  A general input: a least-squares
+    ARX model gives the starting poles and the modal model is simulated
+    with the measured input (exact recursions for the input hold).
+    Frequency data: vector fitting
     with relocated poles.  Candidates with ``zeta <= 0`` or ``zeta >
     zeta_max``, outside the band (frequency data), near the Nyquist
     frequency or with negligible energy are rejected.  For 1, 2, ...
@@ -171,22 +182,26 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     if frequency_unit not in ("rad/s", "Hz"):
         raise ValueError("frequency_unit must be 'rad/s' or 'Hz', "
                          f"got {frequency_unit!r}")
+    if input_hold not in ("linear", "zoh"):
+        raise ValueError("input_hold must be 'linear' or 'zoh', "
+                         f"got {input_hold!r}")
     if psd_damping != "half_power":
         raise ValueError(f"psd_damping must be 'half_power', got {psd_damping!r}")
     if kind is not None and kind not in _KINDS:
         raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}")
 
     kind = _infer_kind(data, kind)
-    default_method = {"time": "era", "frequency": "vector_fitting",
-                      "psd": "half_power"}[kind]
-    if method is not None and method != default_method:
-        raise ValueError(f"method for {kind} data must be "
-                         f"{default_method!r}, got {method!r}")
+    methods = {"time": ("era", "arx"), "frequency": ("vector_fitting",),
+               "psd": ("half_power",)}[kind]
+    if method is not None and method not in methods:
+        raise ValueError(f"method for {kind} data must be one of "
+                         f"{methods}, got {method!r}")
     opts = {"num_modes": num_modes, "max_order": max_order,
             "zeta_max": zeta_max, "confidence": confidence}
     if kind == "time":
         t, y, u = _time_arrays(data, inputs, timepts)
-        return _estimate_time(t, y, u, **opts)
+        return _estimate_time(t, y, u, method=method, input_hold=input_hold,
+                              **opts)
     if inputs is not None or timepts is not None:
         raise ct.ControlArgument(
             f"inputs and timepts apply to time data, not to {kind} data")

@@ -158,7 +158,11 @@ def _psd_arrays(data, frequency_unit):
 
 
 def _input_step(u, t):
-    """(index of the step, step height) of a step input; None if zero."""
+    """(index of the step, step height) of a step input.
+
+    ``(0, None)`` for a zero or absent input, ``(None, None)`` for an
+    input that is neither zero nor a step (a general input).
+    """
     if u is None or not np.any(u):
         return 0, None
     final = u[-1]
@@ -168,10 +172,7 @@ def _input_step(u, t):
     before = u[0] if k0 > 0 else 0.0
     if k0 > 0 and np.any(np.abs(u[:k0 - 1] - before) >
                          1e-9 * max(1.0, abs(before))):
-        raise ValueError(
-            "inputs must be zero (free decay or impulse response) or a step "
-            "(constant before and after one change); general inputs are not "
-            "supported: fit the free response after the input ends")
+        return None, None             # a general input
     height = final - before
     if height == 0:
         return 0, None

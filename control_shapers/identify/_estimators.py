@@ -20,31 +20,15 @@ _MIN_ENERGY = 1e-8
 _MAX_CANDIDATES = 8
 
 
-def _estimate_time(t, y, u, *, num_modes, max_order, zeta_max, confidence):
-    dt = float(np.mean(np.diff(t)))
-    k0, height = _input_step(u, t)
-    tau = t[k0:] - t[k0]
-    ys = y[k0:]
-    n = ys.size
-    if n < 20:
-        raise ValueError("data: fewer than 20 samples after the step")
-    nyquist = np.pi / dt
-    order = max_order or 30
-    z, _ = fit.era_poles(ys, min(order, n // 3 - 1))
-    p = fit.continuous_poles(z[np.abs(z) > 0], dt)
-    p = p[p.imag > 0]
-    wn, zeta = fit.pole_params(p)
-    # Growing poles overflow the basis; they are spurious anyway.
-    ok = (np.abs(zeta) < 1) & (zeta * wn * tau[-1] > -30)
-    wn, zeta = wn[ok], zeta[ok]
-    a, b, _, _ = fit.time_linear_coefficients(tau, ys, wn, zeta)
-    cos_, sin_ = fit.damped_basis(tau, wn, zeta)
-    energy = np.sum((cos_ * a + sin_ * b) ** 2, axis=0)
-    total = np.sum((ys - ys.mean()) ** 2)
+def _candidates(wn, zeta, energy, total, nyquist, zeta_max, alias=True):
+    """Starting modes: physical, resolvable and not negligible, loudest
+    first.  Raises if a loud one sits near the Nyquist frequency (if
+    `alias`: the energies of an ARX start, fitted with all its nearly
+    collinear poles at once, are too unreliable for that)."""
     wd = wn * np.sqrt(1 - zeta ** 2)
     loud = energy > 0.01 * total
     near = wd > _NYQUIST_FRACTION * nyquist
-    if np.any(loud & near):
+    if alias and np.any(loud & near):
         raise ValueError(
             f"data: a mode at {wd[loud & near].max():.4g} rad/s (damped) is "
             f"within {100 * (1 - _NYQUIST_FRACTION):.0f} % of the Nyquist "
@@ -53,9 +37,73 @@ def _estimate_time(t, y, u, *, num_modes, max_order, zeta_max, confidence):
             "highest mode")
     good = (zeta > 0) & (zeta <= zeta_max) & ~near & \
         (energy > _MIN_ENERGY * total)
-    order_idx = np.flatnonzero(good)[np.argsort(energy[good])[::-1]]
-    cand_wn = wn[order_idx][:_MAX_CANDIDATES]
-    cand_zeta = zeta[order_idx][:_MAX_CANDIDATES]
+    idx = np.flatnonzero(good)[np.argsort(energy[good])[::-1]]
+    return wn[idx][:_MAX_CANDIDATES], zeta[idx][:_MAX_CANDIDATES]
+
+
+def _time_check(contributions, total, nyquist, zeta_max):
+    """Admissibility of fitted time-domain modes (see `_select`)."""
+    def check(model, x):
+        mwn, mzeta = model.unpack(x)[:2]
+        mwd = mwn * np.sqrt(1 - mzeta ** 2)
+        near = mwd > _NYQUIST_FRACTION * nyquist
+        if np.any(near):
+            k = np.flatnonzero(near)[0]
+            loud = np.sum(contributions(model, x)[:, k] ** 2) > 0.01 * total
+            return ((f"data: a mode at {mwd[k]:.4g} rad/s (damped) is near "
+                     f"the Nyquist frequency {nyquist:.4g} rad/s (aliasing); "
+                     "sample faster"), bool(loud))
+        if np.any(mzeta > zeta_max):
+            return ((f"data: a fitted mode has zeta = {mzeta.max():.3g} > "
+                     f"zeta_max = {zeta_max:g}"), False)
+        return None
+    return check
+
+
+def _check_record(record, mwn, mzeta, what):
+    mwd = mwn * np.sqrt(1 - mzeta ** 2)
+    period = 2 * np.pi / mwd.min()
+    if record < 2 * period:
+        raise ValueError(
+            f"data: the record {what}({record:.4g} s) is shorter than 2 "
+            f"periods of its lowest mode (damped period {period:.4g} s); "
+            f"record at least {2 * period:.4g} s")
+
+
+def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
+                   zeta_max, confidence):
+    dt = float(np.mean(np.diff(t)))
+    k0, height = _input_step(u, t)
+    if method is None:
+        method = "arx" if k0 is None else "era"
+    if method == "era" and k0 is None:
+        raise ValueError("method='era' needs a zero input (free decay or "
+                         "impulse response) or a step; use method='arx' "
+                         "for a general input")
+    if method == "arx":
+        if u is None or not np.any(u):
+            raise ValueError("method='arx' needs a nonzero input (inputs)")
+        return _estimate_input(t, y, u, dt, input_hold, num_modes=num_modes,
+                               max_order=max_order, zeta_max=zeta_max,
+                               confidence=confidence)
+    tau = t[k0:] - t[k0]
+    ys = y[k0:]
+    n = ys.size
+    if n < 20:
+        raise ValueError("data: fewer than 20 samples after the step")
+    nyquist = np.pi / dt
+    z, _ = fit.era_poles(ys, min(max_order or 30, n // 3 - 1))
+    p = fit.continuous_poles(z[np.abs(z) > 0], dt)
+    wn, zeta = fit.pole_params(p[p.imag > 0])
+    # Growing poles overflow the basis; they are spurious anyway.
+    ok = (np.abs(zeta) < 1) & (zeta * wn * tau[-1] > -30)
+    wn, zeta = wn[ok], zeta[ok]
+    a, b, _, _ = fit.time_linear_coefficients(tau, ys, wn, zeta)
+    cos_, sin_ = fit.damped_basis(tau, wn, zeta)
+    energy = np.sum((cos_ * a + sin_ * b) ** 2, axis=0)
+    total = np.sum((ys - ys.mean()) ** 2)
+    cand_wn, cand_zeta = _candidates(wn, zeta, energy, total, nyquist,
+                                     zeta_max)
 
     def build(idx):
         w_, z_ = cand_wn[idx], cand_zeta[idx]
@@ -63,33 +111,16 @@ def _estimate_time(t, y, u, *, num_modes, max_order, zeta_max, confidence):
         model = fit.TimeModel(tau, ys, len(idx))
         return model, model.pack(w_, z_, a_, b_, c0_)
 
-    def check(model, x):
+    def contributions(model, x):
         mwn, mzeta, ma, mb, _ = model.unpack(x)
-        mwd = mwn * np.sqrt(1 - mzeta ** 2)
-        cos_, sin_ = fit.damped_basis(tau, mwn, mzeta)
-        loud = np.sum((cos_ * ma + sin_ * mb) ** 2, axis=0) > 0.01 * total
-        near = mwd > _NYQUIST_FRACTION * nyquist
-        if np.any(near):
-            k = np.flatnonzero(near)[0]
-            return ((f"data: a mode at {mwd[k]:.4g} rad/s (damped) is near the "
-                    f"Nyquist frequency {nyquist:.4g} rad/s (aliasing); "
-                    "sample faster"), bool(loud[k]))
-        if np.any(mzeta > zeta_max):
-            return ((f"data: a fitted mode has zeta = {mzeta.max():.3g} > "
-                    f"zeta_max = {zeta_max:g}"), False)
-        return None
+        c_, s_ = fit.damped_basis(tau, mwn, mzeta)
+        return c_ * ma + s_ * mb
 
-    res, model, criteria = _select(build, check, cand_wn.size, num_modes,
-                                   nyquist)
+    res, model, criteria = _select(
+        build, _time_check(contributions, total, nyquist, zeta_max),
+        cand_wn.size, num_modes, nyquist)
     mwn, mzeta, ma, mb, c0 = model.unpack(res.x)
-    mwd = mwn * np.sqrt(1 - mzeta ** 2)
-    record = tau[-1]
-    if record < 2 * 2 * np.pi / mwd.min():
-        raise ValueError(
-            f"data: the record after the step ({record:.4g} s) is shorter "
-            f"than 2 periods of its lowest mode (damped period "
-            f"{2 * np.pi / mwd.min():.4g} s); record at least "
-            f"{4 * np.pi / mwd.min():.4g} s")
+    _check_record(tau[-1], mwn, mzeta, "after the step " if k0 else "")
     c = (ma - 1j * mb) / 2.0
     poles = fit.upper_pole(mwn, mzeta)
     if height is None:
@@ -103,6 +134,46 @@ def _estimate_time(t, y, u, *, num_modes, max_order, zeta_max, confidence):
                     cov, rcond, index, feedthrough, confidence,
                     data_kind="time", method="ERA + NLS", offset=c0,
                     criteria=criteria)
+
+
+def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
+                    confidence):
+    """A general input, the plant at rest at the first sample: ARX start,
+    fit of the modal model simulated with the measured input."""
+    n = y.size
+    nyquist = np.pi / dt
+    order = min(max_order or 20, n // 4)
+    p = fit.continuous_poles(fit.arx_poles(y, u, order), dt)
+    wn, zeta = fit.pole_params(p[p.imag > 0])
+    ok = (np.abs(zeta) < 1) & (zeta * wn * (t[-1] - t[0]) > -30)
+    wn, zeta = wn[ok], zeta[ok]
+    total = np.sum((y - y.mean()) ** 2)
+    r, d, c0, _ = fit.input_linear_coefficients(u, y, dt, wn, zeta, hold)
+    parts = 2 * (fit.first_order_responses(u, dt, fit.upper_pole(wn, zeta),
+                                           hold) * r).real
+    energy = np.sum(parts ** 2, axis=0)
+    cand_wn, cand_zeta = _candidates(wn, zeta, energy, total, nyquist,
+                                     zeta_max, alias=False)
+
+    def build(idx):
+        w_, z_ = cand_wn[idx], cand_zeta[idx]
+        r_, d_, c0_, _ = fit.input_linear_coefficients(u, y, dt, w_, z_,
+                                                       hold)
+        model = fit.InputModel(u, y, dt, len(idx), hold)
+        return model, model.pack(w_, z_, r_, d_, c0_)
+
+    res, model, criteria = _select(
+        build, _time_check(lambda m_, x_: m_.modes(x_), total, nyquist,
+                           zeta_max),
+        cand_wn.size, num_modes, nyquist)
+    mwn, mzeta, residues, d, c0 = model.unpack(res.x)
+    _check_record(t[-1] - t[0], mwn, mzeta, "")
+    poles = fit.upper_pole(mwn, mzeta)
+    cov, rcond = fit.covariance(res)
+    index = [(4 * k, 4 * k + 1) for k in range(model.m)]
+    return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
+                    cov, rcond, index, d, confidence, data_kind="time",
+                    method="ARX + NLS", offset=c0, criteria=criteria)
 
 
 def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,

@@ -428,3 +428,121 @@ def mdl(result, num_params):
     n = result.fun.size
     rss = max(2.0 * result.cost, np.finfo(float).tiny)
     return 0.5 * n * np.log(rss / n) + 0.5 * num_params * np.log(n)
+
+
+# -- general input: ARX start, simulated modal model ----------------------
+def arx_poles(y, u, order):
+    """Discrete poles of a least-squares ARX model of order `order`.
+
+    ``y[k] + a_1 y[k-1] + ... + a_n y[k-n] = b_0 u[k] + ... + b_n u[k-n]``
+    (equation error, biased by output noise: only a start for the fit).
+    """
+    past_y = np.lib.stride_tricks.sliding_window_view(y[:-1], order)[:, ::-1]
+    past_u = np.lib.stride_tricks.sliding_window_view(u, order + 1)[:, ::-1]
+    phi = np.hstack([-past_y, past_u])
+    coef, *_ = np.linalg.lstsq(phi, y[order:], rcond=None)
+    return np.roots(np.concatenate([[1.0], coef[:order]]))
+
+
+def first_order_responses(u, dt, poles, hold="linear"):
+    """Responses of ``1/(s - p)`` from rest at the first sample to `u`, one
+    column per pole.
+
+    ``hold='linear'``: the input is interpolated linearly between samples,
+    as ``ct.forced_response`` does for a continuous system; the exact
+    recursion is ``x[k+1] = E x[k] + g0 u[k] + g1 u[k+1]`` with ``E =
+    exp(p dt)``, ``g1 = (E - 1 - p dt)/(p**2 dt)``, ``g0 = (E - 1)/p - g1``.
+    ``hold='zoh'``: the input is held over each sample (a DAC),
+    ``x[k+1] = E x[k] + (E - 1)/p u[k]``.
+    """
+    out = np.empty((u.size, poles.size), dtype=complex)
+    for k, p in enumerate(poles):     # one C-level filter per mode
+        e = np.exp(p * dt)
+        if hold == "zoh":
+            out[:, k] = scipy.signal.lfilter([0.0, (e - 1.0) / p],
+                                             [1.0, -e], u)
+            continue
+        g1 = (e - 1.0 - p * dt) / (p ** 2 * dt)
+        g0 = (e - 1.0) / p - g1
+        # x[k] = E x[k-1] + g0 u[k-1] + g1 u[k], and x[0] = 0: the
+        # initial filter state cancels the g1 u[0] term.
+        out[:, k] = scipy.signal.lfilter([g1, g0], [1.0, -e], u,
+                                         zi=[-g1 * u[0]])[0]
+    return out
+
+
+def input_linear_coefficients(u, y, dt, wn, zeta, hold):
+    """Residues, feedthrough and offset by linear least squares for fixed
+    modes, and the fit residual.  A constant input cannot tell the
+    feedthrough from a sensor offset: the offset is then 0."""
+    x = first_order_responses(u, dt, upper_pole(wn, zeta), hold)
+    # 2 Re(r x) = 2 Re r Re x - 2 Im r Im x
+    cols = [2 * x.real, -2 * x.imag, u[:, None]]
+    if np.ptp(u) > 0:
+        cols.append(np.ones((u.size, 1)))
+    basis = np.hstack(cols)
+    coef, *_ = np.linalg.lstsq(basis, y, rcond=None)
+    m = wn.size
+    c0 = coef[2 * m + 1] if np.ptp(u) > 0 else 0.0
+    return (coef[:m] + 1j * coef[m:2 * m], coef[2 * m], c0,
+            y - basis @ coef)
+
+
+class InputModel:
+    """Modal model driven by the measured input, from rest, plus a sensor
+    offset: x = [wn, zeta, Re r, Im r]*m + [d, c0]."""
+
+    def __init__(self, u, y, dt, m, hold):
+        self.u, self.y, self.dt, self.m, self.hold = u, y, dt, m, hold
+        # A constant input: no separate offset (see input_linear_coefficients).
+        self.extra = 2 if np.ptp(u) > 0 else 1
+
+    def pack(self, wn, zeta, r, d, c0):
+        return np.concatenate([np.column_stack(
+            [wn, zeta, r.real, r.imag]).ravel(), [d, c0][:self.extra]])
+
+    def unpack(self, x):
+        q = x[:4 * self.m].reshape(self.m, 4)
+        c0 = x[4 * self.m + 1] if self.extra == 2 else 0.0
+        return q[:, 0], q[:, 1], q[:, 2] + 1j * q[:, 3], x[4 * self.m], c0
+
+    def bounds(self, wn_max):
+        lo = np.tile([1e-12, ZETA_BOUNDS[0], -np.inf, -np.inf], self.m)
+        hi = np.tile([wn_max, ZETA_BOUNDS[1], np.inf, np.inf], self.m)
+        return (np.append(lo, [-np.inf] * self.extra),
+                np.append(hi, [np.inf] * self.extra))
+
+    def modes(self, x):
+        """Each mode's contribution (columns)."""
+        wn, zeta, r, _, _ = self.unpack(x)
+        return 2 * (first_order_responses(
+            self.u, self.dt, upper_pole(wn, zeta), self.hold) * r).real
+
+    def residuals(self, x):
+        *_, d, c0 = self.unpack(x)
+        return self.modes(x).sum(axis=1) + d * self.u + c0 - self.y
+
+    def jacobian(self, x):
+        # Linear parameters exactly; (wn, zeta) by central differences
+        # (each costs one filter pass of the record per mode).
+        wn, zeta, r, _, _ = self.unpack(x)
+        xs = first_order_responses(self.u, self.dt, upper_pole(wn, zeta),
+                                   self.hold)
+        m4 = 4 * self.m
+        jac = np.empty((self.u.size, m4 + self.extra))
+        jac[:, 2:m4:4] = 2 * xs.real
+        jac[:, 3:m4:4] = -2 * xs.imag
+        jac[:, m4] = self.u
+        if self.extra == 2:
+            jac[:, m4 + 1] = 1.0
+        for which, base in ((0, wn), (1, zeta)):
+            step = 1e-6 * np.maximum(np.abs(base), 1e-3)
+            shift = np.array([step, 0 * step]) if which == 0 else \
+                np.array([0 * step, step])
+            f_up, f_down = (2 * (first_order_responses(
+                self.u, self.dt, upper_pole(wn + sign * shift[0],
+                                            zeta + sign * shift[1]),
+                self.hold) * r).real
+                for sign in (1.0, -1.0))
+            jac[:, which:m4:4] = (f_up - f_down) / (2 * step)
+        return jac
