@@ -16,9 +16,9 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import control_shapers as cs
-from control_shapers.identify import _fit as fit
 from control_shapers.exceptions import ConvergenceWarning
 from control_shapers.identify import ModeEstimate, ModeEstimates, estimate_modes
+from control_shapers.identify import _fit as fit
 
 WN = np.array([2.0, 7.0])
 ZETA = np.array([0.02, 0.05])
