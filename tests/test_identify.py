@@ -385,7 +385,7 @@ def test_general_input_hold():
     assert_allclose(held.wn, WN, rtol=1e-9)
     assert_allclose(held.zeta, ZETA, rtol=1e-7)
     assert_allclose([m.residue for m in held], RESIDUES, rtol=1e-7)
-    linear = estimate_modes((t, y, u))
+    linear = estimate_modes((t, y, u), num_modes=2)
     assert np.max(np.abs(linear.wn / WN - 1)) > 1e-6
 
 
@@ -440,8 +440,8 @@ def test_non_convergence_warns(monkeypatch):
     """A fit stopped by its evaluation budget warns and still returns."""
     solve = fit.solve
 
-    def stopped(model, x0, wn_max):
-        res = solve(model, x0, wn_max)
+    def stopped(model, x0, wn_max, **kwargs):
+        res = solve(model, x0, wn_max, **kwargs)
         res.success, res.message = False, "budget exhausted"
         return res
 

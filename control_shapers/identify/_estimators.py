@@ -118,7 +118,7 @@ def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
 
     res, model, criteria = _select(
         build, _time_check(contributions, total, nyquist, zeta_max),
-        cand_wn.size, num_modes, nyquist)
+        cand_wn.size, num_modes, nyquist, total)
     mwn, mzeta, ma, mb, c0 = model.unpack(res.x)
     _check_record(tau[-1], mwn, mzeta, "after the step " if k0 else "")
     c = (ma - 1j * mb) / 2.0
@@ -140,10 +140,14 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
                     confidence):
     """A general input, the plant at rest at the first sample: ARX start,
     fit of the modal model simulated with the measured input."""
-    n = y.size
     nyquist = np.pi / dt
-    order = min(max_order or 20, n // 4)
-    p = fit.continuous_poles(fit.arx_poles(y, u, order), dt)
+    # An ARX model of a finely sampled record puts its poles near z = 1,
+    # badly conditioned: fit it on block averages, at a rate that keeps
+    # the output's band (see fit.decimation).
+    q = fit.decimation(y, dt)
+    yq, uq = fit.block_average(y, q), fit.block_average(u, q)
+    order = min(max_order or 20, yq.size // 4)
+    p = fit.continuous_poles(fit.arx_poles(yq, uq, order), q * dt)
     wn, zeta = fit.pole_params(p[p.imag > 0])
     ok = (np.abs(zeta) < 1) & (zeta * wn * (t[-1] - t[0]) > -30)
     wn, zeta = wn[ok], zeta[ok]
@@ -154,6 +158,8 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
     energy = np.sum(parts ** 2, axis=0)
     cand_wn, cand_zeta = _candidates(wn, zeta, energy, total, nyquist,
                                      zeta_max, alias=False)
+    order_ = fit.forward_selection(u, y, dt, cand_wn, cand_zeta, hold)
+    cand_wn, cand_zeta = cand_wn[order_], cand_zeta[order_]
 
     def build(idx):
         w_, z_ = cand_wn[idx], cand_zeta[idx]
@@ -165,7 +171,7 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
     res, model, criteria = _select(
         build, _time_check(lambda m_, x_: m_.modes(x_), total, nyquist,
                            zeta_max),
-        cand_wn.size, num_modes, nyquist)
+        cand_wn.size, num_modes, nyquist, total)
     mwn, mzeta, residues, d, c0 = model.unpack(res.x)
     _check_record(t[-1] - t[0], mwn, mzeta, "")
     poles = fit.upper_pole(mwn, mzeta)
@@ -234,7 +240,7 @@ def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
         return None
 
     res, model, criteria = _select(build, check, cand_wn.size, num_modes,
-                                   10 * omega[-1])
+                                   10 * omega[-1], total)
     mwn, mzeta, residues, d = model.unpack(res.x)
     poles = fit.upper_pole(mwn, mzeta)
     cov, rcond = fit.covariance(res)
@@ -289,7 +295,7 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
 
 
 # -- shared steps -------------------------------------------------------------
-def _select(build, check, num_candidates, num_modes, wn_max):
+def _select(build, check, num_candidates, num_modes, wn_max, total):
     """Fit 1, 2, ... candidates; keep the admissible fit of least MDL.
 
     `check(model, x)` returns ``(reason, fatal)`` if a fitted set of
@@ -311,7 +317,9 @@ def _select(build, check, num_candidates, num_modes, wn_max):
     best, criteria, worse, reasons = None, {}, 0, []
     for m in tries:
         model, x0 = build(np.arange(m))
-        res = fit.solve(model, x0, wn_max)
+        # A short budget: a set with a noise mode often wanders; the
+        # chosen fit is finished below.
+        res = fit.solve(model, x0, wn_max, max_nfev=40)
         verdict = check(model, res.x)
         if verdict is not None:
             if verdict[1]:
@@ -319,7 +327,8 @@ def _select(build, check, num_candidates, num_modes, wn_max):
             reasons.append(verdict[0])
             worse += 1
         else:
-            value = fit.mdl(res, x0.size)
+            # Residuals below 1e-7 of the data's rms are rounding.
+            value = fit.mdl(res, x0.size, 1e-14 * total)
             criteria[m] = value
             if best is None or value < best[0]:
                 best, worse = (value, res, model), 0
@@ -330,6 +339,8 @@ def _select(build, check, num_candidates, num_modes, wn_max):
     if best is None:
         raise ValueError(reasons[0])
     _, res, model = best
+    if res.status == 0:                       # budget exhausted: finish it
+        res = fit.solve(model, res.x, wn_max, max_nfev=400)
     if not res.success:
         warnings.warn(f"estimate_modes: the fit did not converge "
                       f"({res.message})", ConvergenceWarning, stacklevel=3)

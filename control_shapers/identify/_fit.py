@@ -377,7 +377,7 @@ class PSDModel:
 
 
 # -- fitting and statistics -----------------------------------------------
-def solve(model, x0, wn_max):
+def solve(model, x0, wn_max, max_nfev=200):
     """Bounded nonlinear least squares of `model` from `x0`."""
     lo, hi = model.bounds(wn_max)
     # Strictly inside the bounds (trf's requirement); inf bounds stay inf.
@@ -387,8 +387,8 @@ def solve(model, x0, wn_max):
     x0 = np.clip(x0, inner_lo, inner_hi)
     return scipy.optimize.least_squares(
         model.residuals, x0, jac=model.jacobian, bounds=(lo, hi),
-        method="trf", x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12,
-        max_nfev=200)
+        method="trf", x_scale="jac", xtol=1e-8, ftol=1e-8, gtol=1e-8,
+        max_nfev=max_nfev)
 
 
 def covariance(result, correlated=False):
@@ -423,10 +423,14 @@ def covariance(result, correlated=False):
     return s2 * inv / np.outer(scale, scale), rcond
 
 
-def mdl(result, num_params):
-    """Rissanen's MDL (= BIC/2) of a Gaussian least-squares fit."""
+def mdl(result, num_params, rss_floor=0.0):
+    """Rissanen's MDL (= BIC/2) of a Gaussian least-squares fit.
+
+    The residual sum of squares is floored at `rss_floor`: on noise-free
+    data the rounding errors would otherwise pay for any extra mode.
+    """
     n = result.fun.size
-    rss = max(2.0 * result.cost, np.finfo(float).tiny)
+    rss = max(2.0 * result.cost, rss_floor, np.finfo(float).tiny)
     return 0.5 * n * np.log(rss / n) + 0.5 * num_params * np.log(n)
 
 
@@ -442,6 +446,30 @@ def arx_poles(y, u, order):
     phi = np.hstack([-past_y, past_u])
     coef, *_ = np.linalg.lstsq(phi, y[order:], rcond=None)
     return np.roots(np.concatenate([[1.0], coef[:order]]))
+
+
+def decimation(y, dt, margin=4.0, fraction=0.99):
+    """Block length q for a start fit on averages of q samples.
+
+    The band of the output is taken as the frequency below which
+    `fraction` of the power of its (mean-removed) periodogram lies; the
+    averaged record's Nyquist frequency is kept `margin` times above it,
+    and at least 200 averages remain.
+    """
+    spec = np.abs(np.fft.rfft(y - y.mean())) ** 2
+    cum = np.cumsum(spec)
+    if cum[-1] <= 0:
+        return 1
+    w = np.fft.rfftfreq(y.size, dt) * 2 * np.pi
+    band = w[np.searchsorted(cum, fraction * cum[-1])]
+    q = int(np.pi / (margin * max(band, 1e-300) * dt))
+    return max(1, min(q, y.size // 200))
+
+
+def block_average(x, q):
+    """Means of consecutive blocks of q samples (the tail dropped)."""
+    n = x.size // q * q
+    return x[:n].reshape(-1, q).mean(axis=1)
 
 
 def first_order_responses(u, dt, poles, hold="linear"):
@@ -486,6 +514,28 @@ def input_linear_coefficients(u, y, dt, wn, zeta, hold):
     c0 = coef[2 * m + 1] if np.ptp(u) > 0 else 0.0
     return (coef[:m] + 1j * coef[m:2 * m], coef[2 * m], c0,
             y - basis @ coef)
+
+
+def forward_selection(u, y, dt, wn, zeta, hold):
+    """Order of the candidate modes by greedy forward selection.
+
+    Each step adds the mode whose linear fit (residues, feedthrough and
+    offset, with the modes already chosen) leaves the smallest residual:
+    the energies of a fit with all the ARX poles at once are unreliable,
+    their responses being nearly collinear.
+    """
+    x = first_order_responses(u, dt, upper_pole(wn, zeta), hold)
+    extra = [u[:, None]] + ([np.ones((u.size, 1))] if np.ptp(u) > 0 else [])
+    chosen, left = [], list(range(wn.size))
+    while left:
+        rss = []
+        for k in left:
+            cols = chosen + [k]
+            basis = np.hstack([x[:, cols].real, x[:, cols].imag] + extra)
+            coef, *_ = np.linalg.lstsq(basis, y, rcond=None)
+            rss.append(np.sum((y - basis @ coef) ** 2))
+        chosen.append(left.pop(int(np.argmin(rss))))
+    return np.array(chosen, dtype=int)
 
 
 class InputModel:
