@@ -105,6 +105,7 @@ class TimeModel:
 
     def __init__(self, tau, y, m):
         self.tau, self.y, self.m = tau, y, m
+        self._cache = (None, None)
 
     def pack(self, wn, zeta, a, b, c0):
         return np.concatenate([np.column_stack([wn, zeta, a, b]).ravel(),
@@ -121,7 +122,12 @@ class TimeModel:
 
     def _parts(self, x):
         wn, zeta, a, b, c0 = self.unpack(x)
-        cos_, sin_ = damped_basis(self.tau, wn, zeta)
+        # least_squares evaluates the Jacobian at the point whose residuals
+        # it just computed: keep the basis of the last (wn, zeta).
+        key = x[:-1].reshape(self.m, 4)[:, :2].tobytes()
+        if self._cache[0] != key:
+            self._cache = (key, damped_basis(self.tau, wn, zeta))
+        cos_, sin_ = self._cache[1]
         return wn, zeta, a, b, c0, cos_, sin_
 
     def residuals(self, x):
