@@ -134,20 +134,30 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     cos(wd_k tau) + b_k sin(wd_k tau))``.  The eigensystem realisation
     algorithm (ERA) on the record's Hankel matrix gives discrete poles
     ``z``, converted by ``log(z)/dt``.  A general input: a least-squares
-    ARX model gives the starting poles and the modal model is simulated
-    with the measured input (exact recursions for the input hold).
-    Frequency data: vector fitting
-    with relocated poles.  Candidates with ``zeta <= 0`` or ``zeta >
-    zeta_max``, outside the band (frequency data), near the Nyquist
-    frequency or with negligible energy are rejected.  For 1, 2, ...
-    candidates (by energy) the modal model is fitted by
-    ``scipy.optimize.least_squares`` with an analytic Jacobian, and the
+    ARX model of block averages of the record gives the starting poles,
+    and the modal model is simulated with the measured input (exact
+    recursions for the input hold).  Frequency data: vector fitting with
+    relocated poles.  Spectrum: half-power estimates of the peaks.
+
+    Candidates with ``zeta <= 0`` or ``zeta > zeta_max``, outside the band
+    (frequency data), near the Nyquist frequency or with negligible energy
+    are rejected.  For 1, 2, ... candidates (loudest first) the modal model
+    is fitted by ``scipy.optimize.least_squares`` (analytic Jacobian;
+    central differences in ``wn``, ``zeta`` for a general input), and the
     number with the smallest ``MDL = n/2 log(RSS/n) + k/2 log(n)`` (n
-    residuals, k parameters) is kept.  Standard errors are from
-    ``s**2 (J^T J)^-1`` with ``s**2 = RSS/(n - k)``, which assumes white
-    residuals.  The interval of ``wn`` is ``wn +- z std`` with ``z =
-    norm.ppf((1 + confidence)/2)``; that of ``zeta`` is the same interval
+    residuals, k parameters; for time data each mode's frequency counts 3
+    times, as it is resolved to ``n**-1.5``) is kept.  A spectrum's modes
+    are its peaks that rise by a factor 2 and by 6 scatters of the
+    smoothed log-spectrum (``criterion='prominence'``).
+
+    Standard errors are from ``s**2 (J^T J)^-1`` with ``s**2 = RSS/(n -
+    k)``, which assumes white residuals (for a spectrum, whose neighbouring
+    bins are correlated, ``s**2`` is inflated by the residuals'
+    autocorrelation).  The interval of ``wn`` is ``wn +- z std`` with ``z
+    = norm.ppf((1 + confidence)/2)``; that of ``zeta`` is the same interval
     on ``log(zeta/(1 - zeta))`` mapped back, so it stays inside (0, 1).
+    A mode above the Nyquist frequency folds to an alias the samples cannot
+    tell from a real mode.
     Real (non-oscillatory) poles and rigid-body modes are not modelled.
 
     Examples

@@ -118,7 +118,7 @@ def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
 
     res, model, criteria = _select(
         build, _time_check(contributions, total, nyquist, zeta_max),
-        cand_wn.size, num_modes, nyquist, total)
+        cand_wn.size, num_modes, nyquist, total, frequency_weight=3)
     mwn, mzeta, ma, mb, c0 = model.unpack(res.x)
     _check_record(tau[-1], mwn, mzeta, "after the step " if k0 else "")
     c = (ma - 1j * mb) / 2.0
@@ -171,7 +171,7 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
     res, model, criteria = _select(
         build, _time_check(lambda m_, x_: m_.modes(x_), total, nyquist,
                            zeta_max),
-        cand_wn.size, num_modes, nyquist, total)
+        cand_wn.size, num_modes, nyquist, total, frequency_weight=3)
     mwn, mzeta, residues, d, c0 = model.unpack(res.x)
     _check_record(t[-1] - t[0], mwn, mzeta, "")
     poles = fit.upper_pole(mwn, mzeta)
@@ -295,7 +295,8 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
 
 
 # -- shared steps -------------------------------------------------------------
-def _select(build, check, num_candidates, num_modes, wn_max, total):
+def _select(build, check, num_candidates, num_modes, wn_max, total,
+            frequency_weight=1):
     """Fit 1, 2, ... candidates; keep the admissible fit of least MDL.
 
     `check(model, x)` returns ``(reason, fatal)`` if a fitted set of
@@ -328,7 +329,11 @@ def _select(build, check, num_candidates, num_modes, wn_max, total):
             worse += 1
         else:
             # Residuals below 1e-7 of the data's rms are rounding.
-            value = fit.mdl(res, x0.size, 1e-14 * total)
+            # A frequency fitted to a record of n samples is known to
+            # n**-1.5, not n**-0.5: it costs `frequency_weight` (3 for time
+            # series) parameters in the code length (Rissanen, Hannan).
+            value = fit.mdl(res, x0.size + (frequency_weight - 1) * m,
+                            1e-14 * total)
             criteria[m] = value
             if best is None or value < best[0]:
                 best, worse = (value, res, model), 0
