@@ -265,23 +265,46 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
                              "resonance peak(s) found")
         starts = starts[:num_modes]
     cand = np.array(starts, dtype=float)
-    wn0, zeta0, height0 = cand.T
-    band = fit.psd_bands(w, wn0, zeta0)
-    model = fit.PSDModel(w, psd, band, wn0.size)
-    floor0 = np.array([np.percentile(model.logp[model.band == k], 10)
-                       for k in range(model.m)])
-    floor0 = np.minimum(np.exp(floor0), 0.5 * height0)
-    x0 = model.pack(wn0, zeta0, height0 - floor0, floor0)
-    res = fit.solve(model, x0, 10 * w[-1])
+    spacing = np.median(np.diff(w))
+    loud_level = 1e-2 * cand[:, 2].max()
+
+    def resolved(wn_, zeta_, height_):
+        """Keep peaks wider than the resolution; a narrower one is a
+        noise peak (as wide as the spectral window) if quiet, and an
+        unresolved resonance, which raises, if loud (>= 1 % of the
+        highest peak)."""
+        narrow = 2 * zeta_ * wn_ < 2 * spacing
+        if np.any(narrow & (height_ >= loud_level)):
+            k = np.flatnonzero(narrow & (height_ >= loud_level))[0]
+            raise ValueError(
+                f"data: the frequency resolution of the spectrum "
+                f"({spacing:.3g} rad/s) is too coarse for the peak at "
+                f"{wn_[k]:.4g} rad/s (half-power band 2 zeta wn = "
+                f"{2 * zeta_[k] * wn_[k]:.3g} rad/s, under 2 bins); use "
+                "longer segments (finer resolution)")
+        return ~narrow
+
+    cand = cand[resolved(*cand.T)]
+    while True:
+        wn0, zeta0, height0 = cand.T
+        band = fit.psd_bands(w, wn0, zeta0)
+        model = fit.PSDModel(w, psd, band, wn0.size)
+        floor0 = np.array([np.percentile(model.logp[model.band == k], 10)
+                           for k in range(model.m)])
+        floor0 = np.minimum(np.exp(floor0), 0.5 * height0)
+        x0 = model.pack(wn0, zeta0, height0 - floor0, floor0)
+        res = fit.solve(model, x0, 10 * w[-1])
+        mwn, mzeta, heights, floors = model.unpack(res.x)
+        keep = resolved(mwn, mzeta, heights) & (mzeta <= zeta_max)
+        if keep.all():
+            break
+        if not keep.any():
+            raise ValueError("data: no resolved resonance peak in the "
+                             "spectrum")
+        cand = cand[keep]
     if not res.success:
         warnings.warn(f"estimate_modes: the fit did not converge "
                       f"({res.message})", ConvergenceWarning, stacklevel=3)
-    mwn, mzeta, heights, floors = model.unpack(res.x)
-    spacing = np.interp(mwn, w[1:], np.diff(w))
-    if np.any(2 * mzeta * mwn < spacing):
-        raise ValueError("data: the frequency resolution of the spectrum is "
-                         "coarser than a mode's half-power band 2 zeta wn; "
-                         "use longer segments (finer resolution)")
     cov, rcond = fit.covariance(res, correlated=True)
     index = [(4 * k, 4 * k + 1) for k in range(model.m)]
     residues = np.full(model.m, np.nan + 1j * np.nan)
