@@ -150,6 +150,7 @@ def test_uniform_weighting_and_num_modes():
 
 
 # -- acceptance: coverage of the 95 % intervals -----------------------------
+@pytest.mark.slow
 def test_coverage_step():
     hits = np.array([covered(estimate_modes((t, y, np.ones_like(t)),
                                             num_modes=2))
@@ -159,6 +160,7 @@ def test_coverage_step():
     assert np.all(hits.sum(axis=0) >= 90), hits.sum(axis=0)
 
 
+@pytest.mark.slow
 def test_coverage_frequency_response():
     omega = np.linspace(0.5, 12.0, 200)
     hits = np.array([covered(estimate_modes(noisy_frd(200 + s, omega),
@@ -189,6 +191,19 @@ def test_psd_half_power_and_fit():
     in_rad = estimate_modes((2 * np.pi * f, psd / (2 * np.pi)), kind="psd")
     assert_allclose(in_rad.wn, modes.wn, rtol=1e-6)
     assert_allclose(in_rad.zeta, modes.zeta, rtol=1e-5)
+
+
+@pytest.mark.slow
+def test_psd_coverage():
+    """Welch spectra: the 95 % intervals of wn hold the truth in >= 80 %
+    of 30 trials (the covariance of a log-spectrum fit is approximate)."""
+    hits = []
+    for seed in range(100, 130):
+        f, psd = welch_psd(seed)
+        modes = estimate_modes((f, psd), kind="psd", frequency_unit="Hz",
+                               num_modes=2)
+        hits.append(covered(modes)[:, 0] if len(modes) == 2 else [False] * 2)
+    assert np.all(np.sum(hits, axis=0) >= 24), np.sum(hits, axis=0)
 
 
 # -- result objects ------------------------------------------------------------

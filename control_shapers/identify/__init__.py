@@ -91,7 +91,7 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     psd_damping : {'half_power'}, optional
         Spectrum: the damping starts from the half-power bandwidth,
         ``zeta = (w2 - w1) / (2 wp)`` with ``P(w1) = P(w2) = P(wp)/2``,
-        and is refined by the fit of the resonance shapes.
+        and is refined by the fit of the modal spectrum (see Notes).
 
     Returns
     -------
@@ -101,8 +101,9 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
         response (times the step height) fits the record; for a free
         decay its impulse response does (plus ``.offset``); for
         frequency data it is the fitted frequency response; for a
-        spectrum ``|model(j w)|**2`` gives each mode's fitted resonance
-        (cross terms between modes, not fitted, are not excluded).
+        spectrum ``|model(j w)|**2`` is the fitted spectrum less its
+        background (up to the signs of the modal gains, which a spectrum
+        does not show).
 
     Raises
     ------
@@ -148,7 +149,12 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     residuals, k parameters; for time data each mode's frequency counts 3
     times, as it is resolved to ``n**-1.5``) is kept.  A spectrum's modes
     are its peaks that rise by a factor 2 and by 6 scatters of the
-    smoothed log-spectrum (``criterion='prominence'``).
+    smoothed log-spectrum (``criterion='prominence'``); the log of
+    ``|sum_k c_k H_k(w)|**2 + b`` with ``H_k = 2 zeta_k wn_k**2 / (wn_k**2
+    - w**2 + 2j zeta_k wn_k w)`` (unit peak; real signed gains ``c_k``, each
+    sign pattern tried for up to 4 modes) is fitted around the peaks, and
+    quiet peaks that are unresolved, under 2 times their background or
+    with their damping undetermined (+-50 %) are dropped as noise.
 
     Standard errors are from ``s**2 (J^T J)^-1`` with ``s**2 = RSS/(n -
     k)``, which assumes white residuals (for a spectrum, whose neighbouring

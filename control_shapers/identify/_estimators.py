@@ -273,7 +273,8 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
         noise peak (as wide as the spectral window) if quiet, and an
         unresolved resonance, which raises, if loud (>= 1 % of the
         highest peak)."""
-        narrow = 2 * zeta_ * wn_ < 2 * spacing
+        # 1.01: a fit resting on its lower damping bound (2 bins) counts.
+        narrow = 2 * zeta_ * wn_ < 2.02 * spacing
         if np.any(narrow & (height_ >= loud_level)):
             k = np.flatnonzero(narrow & (height_ >= loud_level))[0]
             raise ValueError(
@@ -292,25 +293,45 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
         floor0 = np.array([np.percentile(model.logp[model.band == k], 10)
                            for k in range(model.m)])
         floor0 = np.minimum(np.exp(floor0), 0.5 * height0)
-        x0 = model.pack(wn0, zeta0, height0 - floor0, floor0)
-        res = fit.solve(model, x0, 10 * w[-1])
+        # The relative signs of the modal gains are not in a spectrum's
+        # magnitude: try each pattern (first gain positive) for up to 4
+        # modes, keep the best fit.
+        signs = [np.ones(model.m)]
+        if 1 < model.m <= 4:
+            signs = [np.array([1.0] + [1.0 - 2.0 * ((k >> j) & 1)
+                                       for j in range(model.m - 1)])
+                     for k in range(2 ** (model.m - 1))]
+        # Damping bounded below by a 2-bin half-power band: the fit may not
+        # collapse into a noise spike.
+        model.zeta_min = spacing / wn0
+        res = min((fit.solve(model, model.pack(
+            wn0, zeta0, sign * np.sqrt(height0 - floor0), floor0),
+            10 * w[-1]) for sign in signs), key=lambda r: r.cost)
         mwn, mzeta, heights, floors = model.unpack(res.x)
-        keep = resolved(mwn, mzeta, heights) & (mzeta <= zeta_max)
+        # A quiet peak must rise at least 2 times above its background
+        # (else the half-power points are the background's) and have its
+        # damping determined to better than +-50 % (one standard error),
+        # else it is noise; a loud one stays, with its intervals.
+        cov, rcond = fit.covariance(res, correlated=True)
+        zstd = np.sqrt(np.abs(np.diag(cov)[1::4]))
+        keep = resolved(mwn, mzeta, heights) & (mzeta <= zeta_max) & (
+            (heights >= loud_level)
+            | ((heights >= 2 * floors) & (zstd <= 0.5 * mzeta)))
         if keep.all():
             break
         if not keep.any():
             raise ValueError("data: no resolved resonance peak in the "
-                             "spectrum")
+                             "spectrum (none 2 times above its background "
+                             "with its damping determined to +-50 %)")
         cand = cand[keep]
     if not res.success:
         warnings.warn(f"estimate_modes: the fit did not converge "
                       f"({res.message})", ConvergenceWarning, stacklevel=3)
-    cov, rcond = fit.covariance(res, correlated=True)
     index = [(4 * k, 4 * k + 1) for k in range(model.m)]
     residues = np.full(model.m, np.nan + 1j * np.nan)
-    # Each mode as 2 zeta wn**2 sqrt(h) / (s**2 + 2 zeta wn s + wn**2),
-    # whose squared magnitude is h g(w).
-    gains = 2 * mzeta * mwn ** 2 * np.sqrt(heights)
+    # Each mode as 2 zeta wn**2 c / (s**2 + 2 zeta wn s + wn**2): the
+    # model's squared magnitude is the fitted spectrum less the background.
+    gains = 2 * mzeta * mwn ** 2 * model.gains(res.x)
     return _package(res, mwn, mzeta, residues, heights, cov, rcond, index,
                     0.0, confidence, data_kind="psd",
                     method="half-power + NLS", offset=float(np.min(floors)),

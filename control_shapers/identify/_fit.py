@@ -7,9 +7,10 @@ finite-difference) Jacobian for ``scipy.optimize.least_squares``:
   b_k sin(wd_k tau))``, started from an ERA realisation of the record;
 * frequency: ``H(s) = d + sum_k r_k/(s - p_k) + conj(r_k)/(s - conj(p_k))``,
   started from vector fitting;
-* PSD: ``P(w) = b + sum_k h_k g_k(w)`` (b per mode's band) with the unit-peak resonance shape
-  ``g_k = (2 zeta_k wn_k**2)**2 / ((wn_k**2 - w**2)**2 + (2 zeta_k wn_k
-  w)**2)``, started from half-power estimates of the peaks.
+* PSD: ``P(w) = b + |sum_k c_k H_k(w)|**2`` (b per mode's band) with the
+  unit-peak resonance ``H_k = 2 zeta_k wn_k**2 / (wn_k**2 - w**2 + 2j
+  zeta_k wn_k w)`` and real signed gains, started from half-power
+  estimates of the peaks.
 
 The nonlinear parameters are ``(wn_k, zeta_k)`` per mode, the undamped
 natural frequency in rad/s and the damping ratio, so the covariance of the
@@ -266,13 +267,6 @@ class FrequencyModel:
 
 
 # -- power spectrum -------------------------------------------------------
-def resonance_shape(w, wn, zeta):
-    """Unit-peak |second-order resonance|**2 shapes, one column per mode."""
-    w = w[:, None]
-    num = (2.0 * zeta * wn ** 2) ** 2
-    return num / ((wn ** 2 - w ** 2) ** 2 + (2.0 * zeta * wn * w) ** 2)
-
-
 def _smooth(x, width):
     kernel = np.ones(width) / width
     pad = np.pad(x, width // 2, mode="edge")
@@ -330,54 +324,68 @@ def psd_bands(w, wn, zeta):
 
 
 class PSDModel:
-    """log of sum_k h_k g_k + b_band, x = [wn, zeta, log h, log b]*m.
+    """log of |sum_k c_k H_k|**2 + b_band, x = [wn, zeta, c, log b]*m.
 
-    Each mode's band (see :func:`psd_bands`) has its own background level
-    ``b_band``, the other modes' tails and sensor noise there.
+    ``H_k = 2 zeta_k wn_k**2 / (wn_k**2 - w**2 + 2j zeta_k wn_k w)`` has
+    unit peak magnitude, so ``c_k**2`` is the mode's peak height.  The
+    modes add coherently with real signed gains ``c_k`` (real modal
+    residues, as for proportional damping): near one peak the others'
+    tails add to or subtract from it, which shifts the apparent peak.
+    Each mode's band (see :func:`psd_bands`) has its own background
+    level ``b_band`` (sensor noise).
     """
 
     def __init__(self, w, psd, band, m):
         keep = band >= 0
         self.w, self.logp, self.band, self.m = (w[keep], np.log(psd[keep]),
                                                 band[keep], m)
+        self.zeta_min = np.full(m, ZETA_BOUNDS[0])
 
-    def pack(self, wn, zeta, height, floor):
-        return np.column_stack([wn, zeta, np.log(height),
-                                np.log(floor)]).ravel()
+    def pack(self, wn, zeta, gain, floor):
+        return np.column_stack([wn, zeta, gain, np.log(floor)]).ravel()
 
     def unpack(self, x):
+        """(wn, zeta, peak height c**2, background b) per mode."""
         q = x.reshape(self.m, 4)
-        return q[:, 0], q[:, 1], np.exp(q[:, 2]), np.exp(q[:, 3])
+        return q[:, 0], q[:, 1], q[:, 2] ** 2, np.exp(q[:, 3])
+
+    def gains(self, x):
+        return x.reshape(self.m, 4)[:, 2].copy()
 
     def bounds(self, wn_max):
         lo = np.tile([1e-12, ZETA_BOUNDS[0], -np.inf, -np.inf], self.m)
+        lo[1::4] = np.maximum(self.zeta_min, ZETA_BOUNDS[0])
         hi = np.tile([wn_max, ZETA_BOUNDS[1], np.inf, np.inf], self.m)
         return lo, hi
 
+    def _parts(self, x):
+        wn, zeta, _, floor = self.unpack(x)
+        w = self.w[:, None]
+        den = wn ** 2 - w ** 2 + 2j * zeta * wn * w
+        h = 2 * zeta * wn ** 2 / den
+        c = self.gains(x)
+        total = h @ c
+        return wn, zeta, c, floor, w, den, h, total
+
     def evaluate(self, x):
-        wn, zeta, height, floor = self.unpack(x)
-        return resonance_shape(self.w, wn, zeta) @ height + floor[self.band]
+        *_, floor, _, _, _, total = self._parts(x)
+        return np.abs(total) ** 2 + floor[self.band]
 
     def residuals(self, x):
         return np.log(self.evaluate(x)) - self.logp
 
     def jacobian(self, x):
-        wn, zeta, height, floor = self.unpack(x)
-        w = self.w[:, None]
-        den = (wn ** 2 - w ** 2) ** 2 + (2.0 * zeta * wn * w) ** 2
-        num = (2.0 * zeta * wn ** 2) ** 2
-        g = num / den
-        dnum_dwn = 4.0 * num / wn
-        dnum_dz = 2.0 * num / zeta
-        dden_dwn = 4.0 * wn * (wn ** 2 - w ** 2) + 8.0 * zeta ** 2 * wn * w ** 2
-        dden_dz = 8.0 * zeta * wn ** 2 * w ** 2
-        dg_dwn = (dnum_dwn - g * dden_dwn) / den
-        dg_dz = (dnum_dz - g * dden_dz) / den
-        model = g @ height + floor[self.band]
+        wn, zeta, c, floor, w, den, h, total = self._parts(x)
+        model = np.abs(total) ** 2 + floor[self.band]
+        dh_dwn = (4 * zeta * wn * den
+                  - 2 * zeta * wn ** 2 * (2 * wn + 2j * zeta * w)) / den ** 2
+        dh_dz = (2 * wn ** 2 * den
+                 - 2 * zeta * wn ** 2 * (2j * wn * w)) / den ** 2
+        conj = 2 * total.conj()[:, None]
         jac = np.empty((self.w.size, 4 * self.m))
-        jac[:, 0::4] = height * dg_dwn
-        jac[:, 1::4] = height * dg_dz
-        jac[:, 2::4] = height * g
+        jac[:, 0::4] = (conj * c * dh_dwn).real
+        jac[:, 1::4] = (conj * c * dh_dz).real
+        jac[:, 2::4] = (conj * h).real
         jac[:, 3::4] = (self.band[:, None] == np.arange(self.m)) * floor
         return jac / model[:, None]
 
@@ -391,10 +399,13 @@ def solve(model, x0, wn_max, max_nfev=200):
         inner_lo = np.where(np.isfinite(lo), lo + 1e-9 * np.abs(lo), lo)
         inner_hi = np.where(np.isfinite(hi), hi - 1e-9 * np.abs(hi), hi)
     x0 = np.clip(x0, inner_lo, inner_hi)
-    return scipy.optimize.least_squares(
-        model.residuals, x0, jac=model.jacobian, bounds=(lo, hi),
-        method="trf", x_scale="jac", xtol=1e-8, ftol=1e-8, gtol=1e-8,
-        max_nfev=max_nfev)
+    # trf's trust-region step divides by zero on exactly flat directions
+    # (harmless: the step is then taken along the others).
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return scipy.optimize.least_squares(
+            model.residuals, x0, jac=model.jacobian, bounds=(lo, hi),
+            method="trf", x_scale="jac", xtol=1e-10, ftol=1e-10,
+            gtol=1e-10, max_nfev=max_nfev)
 
 
 def covariance(result, correlated=False):
