@@ -1,0 +1,396 @@
+"""estimate_modes for each kind of data: starts, order selection, fit."""
+
+import warnings
+
+import numpy as np
+
+from ..exceptions import ConvergenceWarning
+from . import _fit as fit
+from ._data import _input_step
+from ._results import _package, _peak_gain
+
+__all__ = []
+
+# A mode's damped frequency above this fraction of the Nyquist frequency
+# is too close to it to be told from an alias.
+_NYQUIST_FRACTION = 0.8
+# Candidates with less energy than this fraction of the record's are noise.
+_MIN_ENERGY = 1e-8
+# Most modes tried by the order selection.
+_MAX_CANDIDATES = 8
+
+
+def _candidates(wn, zeta, energy, total, nyquist, zeta_max, alias=True):
+    """Starting modes: physical, resolvable and not negligible, loudest
+    first.  Raises if a loud one sits near the Nyquist frequency (if
+    `alias`: the energies of an ARX start, fitted with all its nearly
+    collinear poles at once, are too unreliable for that)."""
+    wd = wn * np.sqrt(1 - zeta ** 2)
+    loud = energy > 0.01 * total
+    near = wd > _NYQUIST_FRACTION * nyquist
+    if alias and np.any(loud & near):
+        raise ValueError(
+            f"data: a mode at {wd[loud & near].max():.4g} rad/s (damped) is "
+            f"within {100 * (1 - _NYQUIST_FRACTION):.0f} % of the Nyquist "
+            f"frequency {nyquist:.4g} rad/s: the sample rate is too low "
+            "(aliasing); sample at least 2.5 times faster than the "
+            "highest mode")
+    good = (zeta > 0) & (zeta <= zeta_max) & ~near & \
+        (energy > _MIN_ENERGY * total)
+    idx = np.flatnonzero(good)[np.argsort(energy[good])[::-1]]
+    return wn[idx][:_MAX_CANDIDATES], zeta[idx][:_MAX_CANDIDATES]
+
+
+def _time_check(contributions, total, nyquist, zeta_max):
+    """Admissibility of fitted time-domain modes (see `_select`)."""
+    def check(model, x):
+        mwn, mzeta = model.unpack(x)[:2]
+        mwd = mwn * np.sqrt(1 - mzeta ** 2)
+        near = mwd > _NYQUIST_FRACTION * nyquist
+        if np.any(near):
+            k = np.flatnonzero(near)[0]
+            loud = np.sum(contributions(model, x)[:, k] ** 2) > 0.01 * total
+            return ((f"data: a mode at {mwd[k]:.4g} rad/s (damped) is near "
+                     f"the Nyquist frequency {nyquist:.4g} rad/s (aliasing); "
+                     "sample faster"), bool(loud))
+        if np.any(mzeta > zeta_max):
+            return ((f"data: a fitted mode has zeta = {mzeta.max():.3g} > "
+                     f"zeta_max = {zeta_max:g}"), False)
+        return None
+    return check
+
+
+def _check_record(record, mwn, mzeta, what):
+    mwd = mwn * np.sqrt(1 - mzeta ** 2)
+    period = 2 * np.pi / mwd.min()
+    if record < 2 * period:
+        raise ValueError(
+            f"data: the record {what}({record:.4g} s) is shorter than 2 "
+            f"periods of its lowest mode (damped period {period:.4g} s); "
+            f"record at least {2 * period:.4g} s")
+
+
+def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
+                   zeta_max, confidence):
+    dt = float(np.mean(np.diff(t)))
+    k0, height = _input_step(u, t)
+    if method is None:
+        method = "arx" if k0 is None else "era"
+    if method == "era" and k0 is None:
+        raise ValueError("method='era' needs a zero input (free decay or "
+                         "impulse response) or a step; use method='arx' "
+                         "for a general input")
+    if method == "arx":
+        if u is None or not np.any(u):
+            raise ValueError("method='arx' needs a nonzero input (inputs)")
+        return _estimate_input(t, y, u, dt, input_hold, num_modes=num_modes,
+                               max_order=max_order, zeta_max=zeta_max,
+                               confidence=confidence)
+    tau = t[k0:] - t[k0]
+    ys = y[k0:]
+    n = ys.size
+    if n < 20:
+        raise ValueError("data: fewer than 20 samples after the step")
+    nyquist = np.pi / dt
+    z, _ = fit.era_poles(ys, min(max_order or 30, n // 3 - 1))
+    p = fit.continuous_poles(z[np.abs(z) > 0], dt)
+    wn, zeta = fit.pole_params(p[p.imag > 0])
+    # Growing poles overflow the basis; they are spurious anyway.
+    ok = (np.abs(zeta) < 1) & (zeta * wn * tau[-1] > -30)
+    wn, zeta = wn[ok], zeta[ok]
+    a, b, _, _ = fit.time_linear_coefficients(tau, ys, wn, zeta)
+    cos_, sin_ = fit.damped_basis(tau, wn, zeta)
+    energy = np.sum((cos_ * a + sin_ * b) ** 2, axis=0)
+    total = np.sum((ys - ys.mean()) ** 2)
+    cand_wn, cand_zeta = _candidates(wn, zeta, energy, total, nyquist,
+                                     zeta_max)
+
+    def build(idx):
+        w_, z_ = cand_wn[idx], cand_zeta[idx]
+        a_, b_, c0_, _ = fit.time_linear_coefficients(tau, ys, w_, z_)
+        model = fit.TimeModel(tau, ys, len(idx))
+        return model, model.pack(w_, z_, a_, b_, c0_)
+
+    def contributions(model, x):
+        mwn, mzeta, ma, mb, _ = model.unpack(x)
+        c_, s_ = fit.damped_basis(tau, mwn, mzeta)
+        return c_ * ma + s_ * mb
+
+    res, model, criteria = _select(
+        build, _time_check(contributions, total, nyquist, zeta_max),
+        cand_wn.size, num_modes, nyquist, total, frequency_weight=3)
+    mwn, mzeta, ma, mb, c0 = model.unpack(res.x)
+    _check_record(tau[-1], mwn, mzeta, "after the step " if k0 else "")
+    c = (ma - 1j * mb) / 2.0
+    poles = fit.upper_pole(mwn, mzeta)
+    if height is None:
+        residues, feedthrough = c, 0.0
+    else:
+        residues = c * poles / height
+        feedthrough = c0 / height + np.sum(2 * (residues / poles).real)
+    cov, rcond = fit.covariance(res)
+    index = [(4 * k, 4 * k + 1) for k in range(model.m)]
+    return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
+                    cov, rcond, index, feedthrough, confidence,
+                    data_kind="time", method="ERA + NLS", offset=c0,
+                    criteria=criteria)
+
+
+def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
+                    confidence):
+    """A general input, the plant at rest at the first sample: ARX start,
+    fit of the modal model simulated with the measured input."""
+    nyquist = np.pi / dt
+    # An ARX model of a finely sampled record puts its poles near z = 1,
+    # badly conditioned: fit it on block averages, at a rate that keeps
+    # the output's band (see fit.decimation).
+    q = fit.decimation(y, dt)
+    yq, uq = fit.block_average(y, q), fit.block_average(u, q)
+    order = min(max_order or 20, yq.size // 4)
+    p = fit.continuous_poles(fit.arx_poles(yq, uq, order), q * dt)
+    wn, zeta = fit.pole_params(p[p.imag > 0])
+    ok = (np.abs(zeta) < 1) & (zeta * wn * (t[-1] - t[0]) > -30)
+    wn, zeta = wn[ok], zeta[ok]
+    total = np.sum((y - y.mean()) ** 2)
+    r, d, c0, _ = fit.input_linear_coefficients(u, y, dt, wn, zeta, hold)
+    parts = 2 * (fit.first_order_responses(u, dt, fit.upper_pole(wn, zeta),
+                                           hold) * r).real
+    energy = np.sum(parts ** 2, axis=0)
+    cand_wn, cand_zeta = _candidates(wn, zeta, energy, total, nyquist,
+                                     zeta_max, alias=False)
+    order_ = fit.forward_selection(u, y, dt, cand_wn, cand_zeta, hold)
+    cand_wn, cand_zeta = cand_wn[order_], cand_zeta[order_]
+
+    def build(idx):
+        w_, z_ = cand_wn[idx], cand_zeta[idx]
+        r_, d_, c0_, _ = fit.input_linear_coefficients(u, y, dt, w_, z_,
+                                                       hold)
+        model = fit.InputModel(u, y, dt, len(idx), hold)
+        return model, model.pack(w_, z_, r_, d_, c0_)
+
+    res, model, criteria = _select(
+        build, _time_check(lambda m_, x_: m_.modes(x_), total, nyquist,
+                           zeta_max),
+        cand_wn.size, num_modes, nyquist, total, frequency_weight=3)
+    mwn, mzeta, residues, d, c0 = model.unpack(res.x)
+    _check_record(t[-1] - t[0], mwn, mzeta, "")
+    poles = fit.upper_pole(mwn, mzeta)
+    cov, rcond = fit.covariance(res)
+    index = [(4 * k, 4 * k + 1) for k in range(model.m)]
+    return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
+                    cov, rcond, index, d, confidence, data_kind="time",
+                    method="ARX + NLS", offset=c0, criteria=criteria)
+
+
+def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
+                        zeta_max, confidence):
+    order = np.argsort(omega)
+    omega, h = omega[order], h[order]
+    if np.any(np.diff(omega) <= 0):
+        raise ValueError("data: omega has repeated frequencies")
+    s = 1j * omega
+    mag = np.abs(h)
+    if weighting == "relative":
+        if np.any(mag == 0):
+            raise ValueError("data: relative weighting needs a nonzero "
+                             "frequency response; use weighting='uniform'")
+        weight = 1.0 / mag
+    else:
+        weight = np.full(omega.size, 1.0 / np.sqrt(np.mean(mag ** 2)))
+    pairs = max(1, min((max_order or 24) // 2, omega.size // 6))
+    poles = fit.vector_fit(s, h, weight, pairs)
+    wn, zeta = fit.pole_params(poles)
+    r, _ = fit.frequency_residues(s, h, weight, poles)
+    contrib = (r / (s[:, None] - poles) + r.conj() / (s[:, None] - poles.conj()))
+    energy = np.sum(np.abs(contrib * weight[:, None]) ** 2, axis=0)
+    total = np.sum(np.abs(h * weight) ** 2)
+    good = (zeta > 0) & (zeta <= zeta_max) & (wn >= omega[0]) & \
+        (wn <= omega[-1]) & (energy > _MIN_ENERGY * total)
+    order_idx = np.flatnonzero(good)[np.argsort(energy[good])[::-1]]
+    cand_wn = wn[order_idx][:_MAX_CANDIDATES]
+    cand_zeta = zeta[order_idx][:_MAX_CANDIDATES]
+
+    def build(idx):
+        w_, z_ = cand_wn[idx], cand_zeta[idx]
+        r_, d_ = fit.frequency_residues(s, h, weight, fit.upper_pole(w_, z_))
+        model = fit.FrequencyModel(s, h, weight, len(idx))
+        return model, model.pack(w_, z_, r_, d_)
+
+    def check(model, x):
+        mwn, mzeta, mr, _ = model.unpack(x)
+        p_ = fit.upper_pole(mwn, mzeta)
+        part = mr / (s[:, None] - p_) + mr.conj() / (s[:, None] - p_.conj())
+        loud = np.sum(np.abs(part * weight[:, None]) ** 2, axis=0) > \
+            0.01 * total
+        # No measured frequency in the half-power band wn (1 +- zeta): the
+        # peak itself is not observed.
+        count = (np.searchsorted(omega, mwn * (1 + mzeta))
+                 - np.searchsorted(omega, mwn * (1 - mzeta)))
+        if np.any(count == 0):
+            k = np.flatnonzero(count == 0)[0]
+            spacing = np.interp(mwn[k], omega[1:], np.diff(omega))
+            return ((f"data: no frequency of the grid (spacing {spacing:.3g} "
+                    f"rad/s near {mwn[k]:.4g} rad/s) lies in the mode's "
+                    f"half-power band wn (1 +- zeta) = [{mwn[k] * (1 - mzeta[k]):.4g}, "
+                    f"{mwn[k] * (1 + mzeta[k]):.4g}] rad/s; measure more "
+                    "frequencies around the resonance"), bool(loud[k]))
+        if np.any(mzeta > zeta_max):
+            return ((f"data: a fitted mode has zeta = {mzeta.max():.3g} > "
+                    f"zeta_max = {zeta_max:g}"), False)
+        return None
+
+    res, model, criteria = _select(build, check, cand_wn.size, num_modes,
+                                   10 * omega[-1], total)
+    mwn, mzeta, residues, d = model.unpack(res.x)
+    poles = fit.upper_pole(mwn, mzeta)
+    cov, rcond = fit.covariance(res)
+    index = [(4 * k, 4 * k + 1) for k in range(model.m)]
+    return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
+                    cov, rcond, index, d, confidence,
+                    data_kind="frequency", method="vector fitting + NLS",
+                    offset=d, criteria=criteria)
+
+
+def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
+    del max_order                     # no realisation for a spectrum
+    starts = fit.half_power_peaks(w, psd, _MAX_CANDIDATES)
+    starts = [s_ for s_ in starts if s_[1] <= zeta_max]
+    if not starts:
+        raise ValueError("data: no resonance peak found in the spectrum "
+                         "(none rising by a factor 2 with a half-power "
+                         "band inside the data and zeta <= zeta_max)")
+    if num_modes is not None:
+        if num_modes > len(starts):
+            raise ValueError(f"num_modes={num_modes} but only {len(starts)} "
+                             "resonance peak(s) found")
+        starts = starts[:num_modes]
+    cand = np.array(starts, dtype=float)
+    spacing = np.median(np.diff(w))
+    loud_level = 1e-2 * cand[:, 2].max()
+
+    def resolved(wn_, zeta_, height_):
+        """Keep peaks wider than the resolution; a narrower one is a
+        noise peak (as wide as the spectral window) if quiet, and an
+        unresolved resonance, which raises, if loud (>= 1 % of the
+        highest peak)."""
+        # 1.01: a fit resting on its lower damping bound (2 bins) counts.
+        narrow = 2 * zeta_ * wn_ < 2.02 * spacing
+        if np.any(narrow & (height_ >= loud_level)):
+            k = np.flatnonzero(narrow & (height_ >= loud_level))[0]
+            raise ValueError(
+                f"data: the frequency resolution of the spectrum "
+                f"({spacing:.3g} rad/s) is too coarse for the peak at "
+                f"{wn_[k]:.4g} rad/s (half-power band 2 zeta wn = "
+                f"{2 * zeta_[k] * wn_[k]:.3g} rad/s, under 2 bins); use "
+                "longer segments (finer resolution)")
+        return ~narrow
+
+    cand = cand[resolved(*cand.T)]
+    while True:
+        wn0, zeta0, height0 = cand.T
+        band = fit.psd_bands(w, wn0, zeta0)
+        model = fit.PSDModel(w, psd, band, wn0.size)
+        floor0 = np.array([np.percentile(model.logp[model.band == k], 10)
+                           for k in range(model.m)])
+        floor0 = np.minimum(np.exp(floor0), 0.5 * height0)
+        # The relative signs of the modal gains are not in a spectrum's
+        # magnitude: try each pattern (first gain positive) for up to 4
+        # modes, keep the best fit.
+        signs = [np.ones(model.m)]
+        if 1 < model.m <= 4:
+            signs = [np.array([1.0] + [1.0 - 2.0 * ((k >> j) & 1)
+                                       for j in range(model.m - 1)])
+                     for k in range(2 ** (model.m - 1))]
+        # Damping bounded below by a 2-bin half-power band: the fit may not
+        # collapse into a noise spike.
+        model.zeta_min = spacing / wn0
+        res = min((fit.solve(model, model.pack(
+            wn0, zeta0, sign * np.sqrt(height0 - floor0), floor0),
+            10 * w[-1]) for sign in signs), key=lambda r: r.cost)
+        mwn, mzeta, heights, floors = model.unpack(res.x)
+        # A quiet peak must rise at least 2 times above its background
+        # (else the half-power points are the background's) and have its
+        # damping determined to better than +-50 % (one standard error),
+        # else it is noise; a loud one stays, with its intervals.
+        cov, rcond = fit.covariance(res, correlated=True)
+        zstd = np.sqrt(np.abs(np.diag(cov)[1::4]))
+        keep = resolved(mwn, mzeta, heights) & (mzeta <= zeta_max) & (
+            (heights >= loud_level)
+            | ((heights >= 2 * floors) & (zstd <= 0.5 * mzeta)))
+        if keep.all():
+            break
+        if not keep.any():
+            raise ValueError("data: no resolved resonance peak in the "
+                             "spectrum (none 2 times above its background "
+                             "with its damping determined to +-50 %)")
+        cand = cand[keep]
+    if not res.success:
+        warnings.warn(f"estimate_modes: the fit did not converge "
+                      f"({res.message})", ConvergenceWarning, stacklevel=3)
+    index = [(4 * k, 4 * k + 1) for k in range(model.m)]
+    residues = np.full(model.m, np.nan + 1j * np.nan)
+    # Each mode as 2 zeta wn**2 c / (s**2 + 2 zeta wn s + wn**2): the
+    # model's squared magnitude is the fitted spectrum less the background.
+    gains = 2 * mzeta * mwn ** 2 * model.gains(res.x)
+    return _package(res, mwn, mzeta, residues, heights, cov, rcond, index,
+                    0.0, confidence, data_kind="psd",
+                    method="half-power + NLS", offset=float(np.min(floors)),
+                    criteria={}, criterion="prominence", psd_gains=gains)
+
+
+# -- shared steps -------------------------------------------------------------
+def _select(build, check, num_candidates, num_modes, wn_max, total,
+            frequency_weight=1):
+    """Fit 1, 2, ... candidates; keep the admissible fit of least MDL.
+
+    `check(model, x)` returns ``(reason, fatal)`` if a fitted set of
+    modes is not admissible (a mode over-damped, near Nyquist or with no
+    data in its half-power band), else None.  A quiet such mode is noise
+    the fit drifted to, and the next number of modes is tried; a loud one
+    (`fatal`) means the data cannot resolve it, and raises.
+    """
+    if num_candidates == 0:
+        raise ValueError("data: no lightly damped mode found (none with "
+                         "0 < zeta <= zeta_max and enough energy)")
+    if num_modes is not None:
+        if num_modes > num_candidates:
+            raise ValueError(f"num_modes={num_modes} but only "
+                             f"{num_candidates} candidate mode(s) found")
+        tries = [num_modes]
+    else:
+        tries = range(1, num_candidates + 1)
+    best, criteria, worse, reasons = None, {}, 0, []
+    for m in tries:
+        model, x0 = build(np.arange(m))
+        # A short budget: a set with a noise mode often wanders; the
+        # chosen fit is finished below.
+        res = fit.solve(model, x0, wn_max, max_nfev=40)
+        verdict = check(model, res.x)
+        if verdict is not None:
+            if verdict[1]:
+                raise ValueError(verdict[0])
+            reasons.append(verdict[0])
+            worse += 1
+        else:
+            # Residuals below 1e-7 of the data's rms are rounding.
+            # A frequency fitted to a record of n samples is known to
+            # n**-1.5, not n**-0.5: it costs `frequency_weight` (3 for time
+            # series) parameters in the code length (Rissanen, Hannan).
+            value = fit.mdl(res, x0.size + (frequency_weight - 1) * m,
+                            1e-14 * total)
+            criteria[m] = value
+            if best is None or value < best[0]:
+                best, worse = (value, res, model), 0
+            else:
+                worse += 1
+        if best is not None and worse == 2:   # two more modes do not pay
+            break
+    if best is None:
+        raise ValueError(reasons[0])
+    _, res, model = best
+    if res.status == 0:                       # budget exhausted: finish it
+        res = fit.solve(model, res.x, wn_max, max_nfev=400)
+    if not res.success:
+        warnings.warn(f"estimate_modes: the fit did not converge "
+                      f"({res.message})", ConvergenceWarning, stacklevel=3)
+    return res, model, criteria
