@@ -40,6 +40,9 @@ Singh, "Minimax Design of Robust Controllers for Flexible Systems":
 * **Deployment** (:mod:`~control_shapers.deploy`): :class:`StreamingShaper`
   (a real-time FIR with a ring buffer) and :meth:`Shaper.to_json` /
   :meth:`Shaper.to_c` for controllers on hardware.
+* **Modes from measurements** (:mod:`~control_shapers.identify`):
+  :func:`estimate_modes` fits the lightly damped modes of a measured time
+  or frequency response (or a power spectrum), with confidence intervals.
 * **From estimated modes to a shaper** (:mod:`~control_shapers.from_modes`,
   :mod:`~control_shapers.compare`): the uncertain modal plant and the
   shortest shaper over the modes' intervals, and :func:`compare_shapers`,
@@ -64,6 +67,7 @@ from . import (
     exceptions,
     families,
     from_modes,
+    identify,
     minimax,
     plant,
     plot,
@@ -83,6 +87,7 @@ from .engine import *
 from .exceptions import *
 from .families import *
 from .from_modes import *
+from .identify import *
 from .minimax import *
 from .plant import *
 from .plot import *
@@ -101,5 +106,5 @@ __all__ = [
     *plant.__all__, *engine.__all__, *residual.__all__, *response.__all__,
     *minimax.__all__, *profile.__all__, *bangbang.__all__, *simulate.__all__,
     *plot.__all__, *analysis.__all__, *sweep.__all__, *deploy.__all__,
-    *from_modes.__all__, *compare.__all__,
+    *identify.__all__, *from_modes.__all__, *compare.__all__,
 ]

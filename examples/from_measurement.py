@@ -13,11 +13,10 @@ plant).
 import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
+from _common import output_dir, save
 
 import control_shapers as cs
 from control_shapers.identify import estimate_modes
-
-from _common import output_dir, save
 
 out = output_dir(__doc__)
 

@@ -23,7 +23,7 @@ import control_shapers as cs
 API_MODULES = ["config", "exceptions", "shaper", "families", "plant",
                "engine", "residual", "response", "minimax", "profile",
                "bangbang", "simulate", "plot", "analysis", "sweep", "deploy",
-               "from_modes", "compare"]
+               "identify", "from_modes", "compare"]
 NOT_IN_PACKAGE = {"paper", "__main__"}
 
 # Public names a module defines outside its __all__ on purpose.

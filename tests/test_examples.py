@@ -27,6 +27,8 @@ EXPECTED = {
     "deploy_shaper.py": [],
     "design_sweep.py": ["design_sweep.png"],
     "digital.py": ["digital_responses.png"],
+    "from_measurement.py": ["from_measurement_fit.png",
+                            "from_measurement_responses.png"],
     "first_shaper.py": ["first_shaper.png", "first_shaper_comparison.png"],
     "gaussian_weighting.py": ["gaussian_residual.png"],
     "minimax_design.py": ["minimax_residual.png", "minimax_profiles.png"],

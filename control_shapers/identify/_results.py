@@ -19,7 +19,10 @@ __all__ = ["ModeEstimate", "ModeEstimates"]
 class ModeEstimate:
     """One estimated mode: ``wn``, ``zeta`` and their confidence intervals.
 
-    Attributes
+    Made by :func:`estimate_modes`; immutable.  Each parameter is kept as
+    the attribute of the same name.
+
+    Parameters
     ----------
     wn : float
         Undamped natural frequency, rad/s.
@@ -78,6 +81,18 @@ class ModeEstimate:
 
 class ModeEstimates(tuple):
     """Estimated modes, a tuple of :class:`ModeEstimate` sorted by ``wn``.
+
+    Made by :func:`estimate_modes`.  Each keyword is kept as the attribute
+    of the same name.
+
+    Parameters
+    ----------
+    modes : iterable of ModeEstimate
+        The estimated modes (sorted by ``wn`` here).
+    **info
+        The fit's description, each keyword optional: `method`, `order`,
+        `criterion`, `data_kind`, `model`, `confidence`, `offset`,
+        `residual_std` and `criterion_values`, as listed below.
 
     Attributes
     ----------
