@@ -8,7 +8,8 @@ Build (as CI does, warnings are errors)::
 
 Everything shown is computed at build time: the figures by the matplotlib
 plot directive, the paper's tables by the ``paper-checks`` directive of
-``docs/_ext/cs_docs.py``; no image is committed.
+``docs/_ext/cs_docs.py``, the formulas as MathML by ``docs/_ext/cs_mathml.py``
+(the pages load nothing from the network); no image is committed.
 """
 
 import atexit
@@ -37,11 +38,18 @@ extensions = [
     "sphinx.ext.autosummary",
     "sphinx.ext.doctest",
     "sphinx.ext.intersphinx",
-    "sphinx.ext.mathjax",
     "numpydoc",
     "matplotlib.sphinxext.plot_directive",
     "cs_docs",
+    "cs_mathml",
+    "cs_summaries",
 ]
+
+# -- math ----------------------------------------------------------------------
+# LaTeX is converted to MathML while the pages are written (docs/_ext/
+# cs_mathml.py): the pages need no script and no network to show formulas
+# (Sphinx's default, MathJax, loads from a CDN).
+html_math_renderer = "mathml"
 
 exclude_patterns = ["_build", "Thumbs.db", ".DS_Store"]
 templates_path = ["_templates"]
