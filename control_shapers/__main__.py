@@ -22,9 +22,16 @@ from .paper import Check
 from .plot import profile_plot, residual_response_plot, residual_vibration_plot
 
 
+def _prog():
+    # Installed, the console script runs as "control-shapers"; under
+    # "python -m" sys.argv[0] is the path of this file.
+    name = os.path.splitext(os.path.basename(sys.argv[0]))[0]
+    return name if name == "control-shapers" else "python -m control_shapers"
+
+
 def _parser():
     parser = argparse.ArgumentParser(
-        prog="python -m control_shapers",
+        prog=_prog(),
         description="Reproduce the paper's examples (Eqs. 39-43, 50-53, "
                     "Table 1, Figs. 3-8) and the classic shapers of its "
                     "spring-mass-dashpot, printing tables and writing "
