@@ -12,7 +12,9 @@ not know (it would pass ``\\foo`` through as text), is a build warning, so
 ``sphinx -W`` fails instead of publishing a wrong formula.
 """
 
+import os
 import re
+import xml.etree.ElementTree as ET
 
 import sphinx
 from docutils import nodes
@@ -36,6 +38,24 @@ _NAMED_RE = re.compile(r'"((?:negative)?(?:very)*(?:thin|medium|thick)mathspace)
 # command kept as a token (<mi>\foo</mi>), an alignment "&" outside a
 # supported environment.
 _UNKNOWN_RE = re.compile(r"<m[ion]>(\\[A-Za-z]+|&)</m[ion]>")
+_NS = "http://www.w3.org/1998/Math/MathML"
+ET.register_namespace("", _NS)
+# Operators whose limits TeX sets under them in display style; latex2mathml
+# writes them as subscripts.  <munder> with movablelimits does what TeX
+# does: under in display style, beside in text style.
+_LIMIT_OPERATORS = {"min", "max", "lim", "sup", "inf", "argmin", "argmax"}
+
+
+def _limits_under(mathml):
+    root = ET.fromstring(mathml)
+    for node in root.iter():
+        if node.tag in (f"{{{_NS}}}msub", f"{{{_NS}}}msubsup"):
+            base = node[0]
+            if base.tag == f"{{{_NS}}}mo" and base.text in _LIMIT_OPERATORS:
+                node.tag = node.tag.replace("msubsup", "munderover").replace(
+                    "msub", "munder")
+                base.set("movablelimits", "true")
+    return ET.tostring(root, encoding="unicode")
 
 
 def latex_to_mathml(latex, display):
@@ -53,7 +73,8 @@ def latex_to_mathml(latex, display):
     if unknown:
         raise ValueError(f"latex2mathml does not support {unknown.group(1)!r} "
                          f"in {latex!r}")
-    return _NAMED_RE.sub(lambda m: f'"{_NAMED_SPACES[m.group(1)]}"', mathml)
+    mathml = _NAMED_RE.sub(lambda m: f'"{_NAMED_SPACES[m.group(1)]}"', mathml)
+    return _limits_under(mathml)
 
 
 def _render(self, node, latex, display):
@@ -97,8 +118,15 @@ def html_visit_displaymath(self, node):
     raise nodes.SkipNode
 
 
+def _add_static(app, config):
+    config.html_static_path.append(
+        os.path.join(os.path.dirname(__file__), "cs_mathml_static"))
+
+
 def setup(app):
-    """Register the ``mathml`` HTML math renderer."""
+    """Register the ``mathml`` HTML math renderer and its style sheet."""
+    app.connect("config-inited", _add_static)
+    app.add_css_file("cs_mathml.css")
     app.add_html_math_renderer(
         "mathml",
         inline_renderers=(html_visit_math, None),

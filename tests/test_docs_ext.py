@@ -1,0 +1,80 @@
+"""The docs' own Sphinx extensions: offline math and uncut API summaries.
+
+These need the docs extra (``pip install ".[docs]"``); without it they are
+skipped.  The docs build (``sphinx -W``, CI) exercises them on every page.
+"""
+
+import pathlib
+import sys
+
+import pytest
+
+pytest.importorskip("latex2mathml", reason="needs the docs extra")
+pytest.importorskip("sphinx", reason="needs the docs extra")
+
+from docutils.frontend import get_default_settings  # noqa: E402
+from docutils.parsers.rst import Parser  # noqa: E402
+from sphinx.ext import autosummary  # noqa: E402
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]
+                       / "docs" / "_ext"))
+import cs_mathml  # noqa: E402
+import cs_summaries  # noqa: E402
+
+MATHML = 'xmlns="http://www.w3.org/1998/Math/MathML"'
+
+
+def test_mathml_of_a_formula():
+    out = cs_mathml.latex_to_mathml(r"H(s) = \sum_i A_i e^{-s T_i}", "block")
+    assert out.startswith("<math ") and MATHML in out
+    assert 'display="block"' in out
+    assert "<munder><mo>\u2211</mo><mi>i</mi></munder>" in out
+    assert "<msub><mi>A</mi><mi>i</mi></msub>" in out
+
+
+def test_limits_under_min_and_max():
+    out = cs_mathml.latex_to_mathml(r"\min_{x} \max_{p} F", "block")
+    assert out.count('<munder><mo movablelimits="true">') == 2
+    assert "<msub>" not in out
+
+
+def test_named_spaces_become_lengths():
+    # MathML Core has no named spaces; \! must become a negative length.
+    out = cs_mathml.latex_to_mathml(r"\exp\!\left(x\right)", "inline")
+    assert "mathspace" not in out
+    assert 'width="-0.1667em"' in out
+
+
+@pytest.mark.parametrize("latex, match", [
+    (r"\notacommand x", "does not support"),
+    (r"\frac{1}{", "cannot parse"),
+    (r"\left( x", "cannot parse"),
+    (r"a &= b", "does not support"),
+])
+def test_unrenderable_math_is_an_error(latex, match):
+    with pytest.raises(ValueError, match=match):
+        cs_mathml.latex_to_mathml(latex, "inline")
+
+
+class _App:
+    def __init__(self):
+        self.events = []
+
+    def connect(self, event, handler):
+        self.events.append(event)
+
+
+def test_summaries_not_cut_at_the_papers_abbreviations(monkeypatch):
+    settings = get_default_settings(Parser)
+    doc = ["Residual energy after a step (Eqs. 15-16).  More text."]
+    monkeypatch.setattr(autosummary, "WELL_KNOWN_ABBREVIATIONS",
+                        ("et al.", "e.g.", "i.e."))
+    assert autosummary.extract_summary(doc, settings).endswith("(Eqs.")
+    app = _App()
+    cs_summaries.setup(app)
+    assert app.events == ["doctree-resolved"]
+    assert (autosummary.extract_summary(doc, settings)
+            == "Residual energy after a step (Eqs. 15-16).")
+    # A real sentence end still ends the summary.
+    doc = ["Model of Eq. 13. Second sentence."]
+    assert autosummary.extract_summary(doc, settings) == "Model of Eq. 13."
