@@ -37,10 +37,15 @@ Ratios (goal in brackets):
    with 2 workers (Dask if ``distributed`` is installed, else processes)
    over the serial sweep [<= 1, or a warning].
 
+Times are CPU times of the benchmark process by default (``--clock
+wall`` for wall time): on a shared machine the wall time of a run depends
+on the other jobs.  The sweep is timed by the wall clock (its work runs in
+other processes).
+
 Usage::
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/bench_ratios.py [--repeat 7]
-        [--quick] [--no-sweep]
+        [--quick] [--no-sweep] [--clock {cpu,wall}]
 """
 
 import argparse
@@ -162,22 +167,30 @@ def crane_design(length):
 
 
 # -- measuring --------------------------------------------------------------------
-def timed(fn, quiet=True):
+# The clock of the single-process ratios: CPU time of this process by
+# default (the machine is shared: wall time there depends on the other
+# jobs), wall time with --clock wall.  The sweep always uses wall time.
+CLOCK = {"cpu": time.process_time, "wall": time.perf_counter}
+clock = CLOCK["cpu"]
+
+
+def timed(fn, quiet=True, wall=False):
+    tick = time.perf_counter if wall else clock
     with warnings.catch_warnings():
         if quiet:
             warnings.simplefilter("ignore")
-        start = time.perf_counter()
+        start = tick()
         out = fn()
-        return time.perf_counter() - start, out
+        return tick() - start, out
 
 
-def paired(a, b, repeat, quiet=True):
+def paired(a, b, repeat, quiet=True, wall=False):
     """Interleaved runs of `a` and `b`: the median time of each and the
     median, lowest and highest of the paired ratios ``a / b``."""
     ta, tb = [], []
     for _ in range(repeat):
-        ta.append(timed(a, quiet)[0])
-        tb.append(timed(b, quiet)[0])
+        ta.append(timed(a, quiet, wall)[0])
+        tb.append(timed(b, quiet, wall)[0])
     ratios = [x / y for x, y in zip(ta, tb)]
     return (statistics.median(ta), statistics.median(tb),
             statistics.median(ratios), min(ratios), max(ratios))
@@ -211,33 +224,20 @@ def energy_call(engine):
     return method
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=7)
-    parser.add_argument("--quick", action="store_true",
-                        help="N = 1e4 and 3 repeats (a smoke run)")
-    parser.add_argument("--no-sweep", action="store_true")
-    args = parser.parse_args(argv)
-    repeat = 3 if args.quick else args.repeat
-    N = 10 ** 4 if args.quick else 10 ** 5
-    print(machine())
-    print(f"median of {repeat} interleaved pairs; times in ms; ratio = "
-          "A / B with [lowest, highest] paired ratio")
-    print(f"{'ratio':<18}{'A / B':<44}{'A ms':>10}{'B ms':>10}{'ratio':>9}"
-          "  spread        goal")
-    k = np.linspace(0.7, 1.3, N)
-    eq41 = cs.Shaper(*paper.PRINTED["eq41"], name="Eq. 41")
-    bang = cs.Shaper([1.0, -2.0, 2.0, -2.0, 1.0], [0.0] + EQ50)
-
-    # 1-2. States and floors (fresh plants: building included).
+def states(k, eq41, bang, repeat):
+    """Ratios 1-2: states and floors (fresh plants: building included)."""
     F4 = cs.residual_energy(paper.floating_oscillator(), bang, k)
     assert np.allclose(F4, floating_oscillator_floor(k, bang), rtol=1e-9,
                        atol=1e-12)
     F2 = cs.residual_energy(paper.spring_mass_dashpot(), eq41, k)
     assert np.allclose(F2, smd_floor(k, eq41), rtol=1e-9, atol=1e-12)
-    four = (lambda: cs.residual_energy(paper.floating_oscillator(), bang, k))
-    two = (lambda: cs.residual_energy(paper.spring_mass_dashpot(), eq41, k))
-    row("states", f"4-state / 2-state engine, N = {N:.0e}",
+
+    def four():
+        return cs.residual_energy(paper.floating_oscillator(), bang, k)
+
+    def two():
+        return cs.residual_energy(paper.spring_mass_dashpot(), eq41, k)
+    row("states", f"4-state / 2-state engine, N = {k.size:.0e}",
         *paired(four, two, repeat), "<= 3")
     row("floor4", "4-state engine / modal NumPy closed form",
         *paired(four, lambda: floating_oscillator_floor(k, bang), repeat),
@@ -245,10 +245,12 @@ def main(argv=None):
     row("floor2", "2-state engine / textbook step response",
         *paired(two, lambda: smd_floor(k, eq41), repeat), "<= 3")
 
-    # 3. 64 states against the expm loop, per sample.
+
+def expm64(quick, repeat):
+    """Ratio 3: 64 states against the expm loop, per sample."""
     chain = chain_plant(32)
     filt = cs.Shaper([0.3, 0.45, 0.25], [0.0, 2.0, 4.1])
-    kc = np.linspace(0.7, 1.3, 64 if args.quick else 256)[:, np.newaxis]
+    kc = np.linspace(0.7, 1.3, 64 if quick else 256)[:, np.newaxis]
     kl = kc[::8]
     assert np.allclose(cs.residual_energy(chain, filt, kl),
                        expm_loop(chain, filt, kl), rtol=1e-8)
@@ -260,7 +262,9 @@ def main(argv=None):
         tl / kl.shape[0], te / kc.shape[0], r * scale, lo * scale,
         hi * scale, ">= 5")
 
-    # 4. Residual vibration at N frequencies.
+
+def vibration(N, repeat):
+    """Ratio 4: residual vibration at N frequencies."""
     wn = np.linspace(0.1, 20.0, N) * 2 * np.pi
     for shaper, zeta in ((cs.ZVD(2 * np.pi * 5, 0.05), 0.05),
                          (cs.EI(2 * np.pi * 5, 0.0), 0.0)):
@@ -272,7 +276,9 @@ def main(argv=None):
                     lambda s=shaper, z=zeta: vibration_floor(s, wn, z),
                     repeat), "<= 1.25")
 
-    # 5. One-sample evaluations (microseconds, median of 200 calls).
+
+def one_sample(eq41, bang):
+    """Ratio 5: one-sample evaluations (median of 200 calls, us)."""
     for name, make, steps in (("2-state", paper.spring_mass_dashpot, eq41),
                               ("4-state", paper.floating_oscillator, bang)):
         engine = cs.ResidualEngine(make(), [[1.0]])
@@ -287,7 +293,9 @@ def main(argv=None):
               f"{us / 1e3:>10.3f}{'':>10}{'':>9}  [{q1:.0f}, {q3:.0f}] us"
               "  < 100 us")
 
-    # 6. Bang-bang design time against the grid.
+
+def bangbang_grid(repeat):
+    """Ratio 6: bang-bang design time against the grid."""
     grids = (21, 41, 101)
     times = {g: [] for g in grids}
     for _ in range(max(3, repeat // 2)):
@@ -301,14 +309,16 @@ def main(argv=None):
             statistics.median(times[g]), base, statistics.median(ratios),
             min(ratios), max(ratios), "~1 (flat)")
 
-    # 7. Plain against vectorized builders.
+
+def plain_builders(k, eq41, repeat):
+    """Ratio 7: plain against vectorized builders."""
     def energy_plain():
         return cs.residual_energy(smd_plant(False), eq41, k)
 
     def energy_vec():
         return cs.residual_energy(smd_plant(True), eq41, k)
     assert np.array_equal(energy_plain(), energy_vec())
-    row("plain/vectorized", f"residual_energy N = {N:.0e}, plain / vect.",
+    row("plain/vectorized", f"residual_energy N = {k.size:.0e}, plain / vect.",
         *paired(energy_plain, energy_vec, repeat), "<= 3")
     calls = {}
 
@@ -322,10 +332,10 @@ def main(argv=None):
     print(f"{'':<18}builder calls per design: plain {calls[False]}, "
           f"vectorized {calls[True]}")
 
-    # 8. design_sweep on an executor against serial.
-    if args.no_sweep:
-        return
-    points = list(np.linspace(2.0, 12.0, 8 if args.quick else 24))
+
+def sweep(quick, repeat):
+    """Ratio 8: design_sweep on an executor against serial (wall time)."""
+    points = list(np.linspace(2.0, 12.0, 8 if quick else 24))
     try:
         import distributed  # noqa: PLC0415 (optional; only this benchmark)
     except ImportError:
@@ -347,7 +357,7 @@ def main(argv=None):
                 lambda: cs.design_sweep(crane_design, points,
                                         executor=executor),
                 lambda: cs.design_sweep(crane_design, points),
-                max(3, repeat // 2), quiet=False)
+                max(3, repeat // 2), quiet=False, wall=True)
         row("sweep", f"{len(points)} crane designs, {kind} / serial",
             *result, "<= 1 (or a warning)")
         slow = [w for w in caught if "executor took" in str(w.message)]
@@ -357,6 +367,38 @@ def main(argv=None):
         if distributed is not None:
             client.close()
             cluster.close()
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--quick", action="store_true",
+                        help="N = 1e4 and 3 repeats (a smoke run)")
+    parser.add_argument("--no-sweep", action="store_true")
+    parser.add_argument("--clock", choices=sorted(CLOCK), default="cpu",
+                        help="clock of the single-process ratios")
+    args = parser.parse_args(argv)
+    global clock
+    clock = CLOCK[args.clock]
+    repeat = 3 if args.quick else args.repeat
+    N = 10 ** 4 if args.quick else 10 ** 5
+    print(machine())
+    print(f"median of {repeat} interleaved pairs; {args.clock} time in ms "
+          "(the sweep: wall time); ratio = A / B with [lowest, highest] "
+          "paired ratio")
+    print(f"{'ratio':<18}{'A / B':<44}{'A ms':>10}{'B ms':>10}{'ratio':>9}"
+          "  spread        goal")
+    k = np.linspace(0.7, 1.3, N)
+    eq41 = cs.Shaper(*paper.PRINTED["eq41"], name="Eq. 41")
+    bang = cs.Shaper([1.0, -2.0, 2.0, -2.0, 1.0], [0.0] + EQ50)
+    states(k, eq41, bang, repeat)
+    expm64(args.quick, repeat)
+    vibration(N, repeat)
+    one_sample(eq41, bang)
+    bangbang_grid(repeat)
+    plain_builders(k, eq41, repeat)
+    if not args.no_sweep:
+        sweep(args.quick, repeat)
 
 
 if __name__ == "__main__":

@@ -17,9 +17,8 @@ about as fast as a vectorized one:
 * a count of the builder calls (:attr:`calls`).
 """
 
-import numpy as np
-
 import control as ct
+import numpy as np
 
 __all__ = []
 

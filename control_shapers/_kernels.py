@@ -57,6 +57,30 @@ def sym2_eigh(S):
     return lam, V
 
 
+def absmax(mat):
+    """``max |mat|`` of each matrix of a stack (..., n, n).  Small
+    matrices are reduced entry by entry: NumPy's reduction over short
+    trailing axes costs several times more."""
+    n = mat.shape[-1] * mat.shape[-2]
+    if n > 9:
+        return np.abs(mat).max(axis=(-2, -1), initial=0.0)
+    flat = np.abs(mat.reshape(mat.shape[:-2] + (n,)))
+    out = flat[..., 0].copy()
+    for j in range(1, n):
+        np.maximum(out, flat[..., j], out=out)
+    return out
+
+
+def exactly_symmetric(mat):
+    """Whether every matrix of a stack equals its transpose exactly (the
+    strictly upper triangle against the lower one)."""
+    n = mat.shape[-1]
+    if n == 1:
+        return True
+    i, j = np.triu_indices(n, 1)
+    return bool(np.array_equal(mat[..., i, j], mat[..., j, i]))
+
+
 def _gathered(arrays, shape, idx):
     """The elements `idx` (a tuple from ``np.nonzero``) of each array
     broadcast to `shape`."""
