@@ -108,6 +108,8 @@ class ModelBuilder:
 
     def _check_finite(self, out, params):
         """Refuse non-finite matrices, naming the first bad point."""
+        if all(np.isfinite(arr).all() for arr in out[:4]):
+            return
         bad = np.zeros(params.shape[0], dtype=bool)
         for arr in out[:4]:
             arr = np.asarray(arr)

@@ -188,11 +188,15 @@ def mode_responses(w2, c, tau):
             # constants are done on the small arrays.
             inv_wd = 1.0 / np.where(under, wd, 1.0)
             inv_w2 = 1.0 / np.where(w2 == 0, 1.0, w2)
-            x = a * tau
-            ex = np.exp(x)
             om = wd * tau
-            eg = ex * np.cos(om)
-            h = ex * np.sin(om)
+            if np.any(a):
+                ex = np.exp(a * tau)
+                eg = ex * np.cos(om)
+                h = ex * np.sin(om)
+            else:
+                # Undamped modes: no decay to compute.
+                eg = np.cos(om)
+                h = np.sin(om)
             h *= inv_wd                        # = tau exp(x) sin(om) / om
             xef = a * h                        # = x exp(x) sin(om) / om
             hp = eg + xef
