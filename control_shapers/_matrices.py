@@ -7,6 +7,8 @@ import control as ct
 import numpy as np
 import scipy.linalg
 
+from ._kernels import absmax, exactly_symmetric
+
 
 def _square(value, name, n=None):
     """A finite (n, n) matrix (scalars are 1 x 1)."""
@@ -77,12 +79,37 @@ def _smallest_eigenvalue(mat):
 
 
 def _is_symmetric(mat):
-    """``np.allclose(mat, mat^T)`` for finite stacks, without temporaries
-    for the trivial 1 x 1 case."""
+    """``np.allclose(mat, mat^T)`` for finite stacks; exact symmetry (the
+    common case) is one comparison of the triangles, without
+    temporaries."""
     if mat.shape[-1] == 1:
+        return True
+    if exactly_symmetric(mat):
         return True
     matT = np.swapaxes(mat, -1, -2)
     return bool(np.all(np.abs(mat - matT) <= 1e-8 + 1e-5 * np.abs(matT)))
+
+
+def _exceeds(mat, floor):
+    """Whether the smallest eigenvalue of every symmetric matrix of a
+    stack (lower triangle) exceeds `floor` (per matrix).
+
+    From three rows on, one Cholesky factorisation of ``mat - floor I``
+    answers "yes" at a fraction of the cost of ``eigvalsh``; only a
+    failure computes the eigenvalues (for the exact decision).
+    """
+    n = mat.shape[-1]
+    if n >= 3:
+        floor = np.asarray(floor, dtype=float)
+        shifted = np.array(mat, dtype=float)
+        diagonal = np.einsum("...ii->...i", shifted)   # a writable view
+        diagonal -= floor[..., np.newaxis]
+        try:
+            np.linalg.cholesky(shifted)
+            return True
+        except np.linalg.LinAlgError:
+            pass
+    return not np.any(_smallest_eigenvalue(mat) <= floor)
 
 
 def _positive_definite(mat, name, hint=""):
@@ -90,27 +117,31 @@ def _positive_definite(mat, name, hint=""):
     definite."""
     if not _is_symmetric(mat):
         raise ValueError(f"{name} must be symmetric{hint}")
-    scale = np.abs(mat).max(axis=(-2, -1), initial=0.0)
-    smallest = _smallest_eigenvalue(mat)
-    if np.any(smallest <= 1e-12 * np.maximum(1.0, scale)):
+    if not _exceeds(mat, 1e-12 * np.maximum(1.0, absmax(mat))):
         raise ValueError(f"{name} must be positive definite{hint}")
+
+
+def _solve_shared(M, rhs):
+    """``M^-1 rhs`` for one matrix (n, n) and a stack (..., n, p):
+    elementwise for a diagonal `M` (masses; exact), else one inverse (a
+    mass matrix is symmetric positive definite, so the inverse is as
+    accurate as a solve) applied by one broadcast product."""
+    n = M.shape[-1]
+    d = np.diagonal(M)
+    if n == 1 or not np.any(M - np.diag(d)):
+        if np.all(d == 1.0):
+            return rhs
+        return rhs / d[:, np.newaxis]
+    return np.matmul(np.linalg.inv(M), rhs)
 
 
 def _solve_stack(M, rhs):
     """``M^-1 rhs`` for a matrix (n, n) or a stack (N, n, n) and a stack
-    of right-hand sides (..., n, p); one factorisation when `M` is not
-    stacked."""
+    of right-hand sides (..., n, p); :func:`_solve_shared` when `M` is
+    not stacked."""
     n = M.shape[-1]
     if M.ndim == 2 or M.shape[0] == 1:
-        M2 = M.reshape(n, n)
-        if n == 1:
-            return rhs / M2[0, 0]
-        lead = rhs.shape[:-2]
-        p = rhs.shape[-1]
-        flat = np.moveaxis(rhs.reshape((-1, n, p)), 1, 0).reshape(n, -1)
-        sol = np.linalg.solve(M2, flat)
-        return np.moveaxis(sol.reshape(n, -1, p), 0, 1).reshape(
-            lead + (n, p))
+        return _solve_shared(M.reshape(n, n), rhs)
     if n == 1:
         return rhs / M
     return np.linalg.solve(M, rhs)

@@ -36,6 +36,12 @@ import numpy as np
 import scipy.linalg
 from scipy.integrate import solve_ivp
 
+from . import _validate
+from ._kernels import absmax as _absmax
+from ._kernels import exactly_symmetric as _exactly_symmetric
+from ._kernels import mode_responses as _mode_responses
+from ._kernels import phi1_times as _phi1_times
+from ._kernels import sym2_eigh as _sym2_eigh
 from .plant import UncertainPlant, residual_model
 from .shaper import Shaper
 
@@ -64,147 +70,6 @@ def _chunk_size(nstates):
     return int(max(256, min(_CHUNK, _CHUNK_ELEMENTS // max(nstates, 1) ** 2)))
 
 
-def _phi1_times(lam, tau):
-    """``(exp(lam tau) - 1) / lam``, continuous at ``lam = 0`` (= tau)."""
-    z = lam * tau
-    small = np.abs(z) < 1e-8
-    safe = np.where(small, 1.0, lam)
-    series = tau * (1 + z / 2 + z * z / 6)
-    return np.where(small, series, np.expm1(z) / safe)
-
-
-def _phi1(z):
-    """``(exp(z) - 1) / z`` for real z (1 at 0); relative accuracy."""
-    safe = np.where(z == 0, 1.0, z)
-    return np.where(z == 0, 1.0, np.expm1(z) / safe)
-
-
-def _series_terms(radius):
-    """Terms of the divided-difference series for roots of modulus
-    <= radius (<= 1): the first omitted term is below 1e-17."""
-    n, fact = 1, 1.0          # fact = (n - 1)!
-    # |h_{n-1}| / (n-1)! <= n radius^(n-1) / (n-1)!
-    while n * radius ** (n - 1) / fact >= 1e-17 and n < 40:
-        fact *= n
-        n += 1
-    return n
-
-
-def _mode_responses(w2, c, tau):
-    """Step and impulse responses of ``q'' + c q' + w2 q = u`` from rest.
-
-    Returns ``g(tau)`` (step response), ``h(tau) = g'(tau)`` (impulse
-    response) and ``h'(tau)``, broadcast over the inputs, for any real
-    ``w2`` (0 for a rigid-body mode) and ``c``, with or without repeated
-    roots.  With the scaled roots ``z1, z2 = tau (-c/2 +- sqrt(c^2/4 -
-    w2))``: ``g = tau^2 phi1[z1, z2]``, ``h = tau exp[z1, z2]`` and ``h' =
-    (z exp z)[z1, z2]`` (divided differences).  They are evaluated by one
-    of four formulas, chosen per element so that none cancels:
-
-    * ``max |z| <= 1``: the Taylor series of the divided differences in
-      the symmetric functions ``z1 + z2`` and ``z1 z2`` (complete
-      homogeneous polynomials), valid for coinciding and vanishing roots;
-    * complex roots: ``exp(x) (cos w, sin w / w)`` with ``x = -c tau/2``;
-    * real, well separated roots: the divided differences themselves,
-      with the small root computed as ``z1 z2 / z_big``;
-    * real, close roots (``|z| > 1/2`` for both): the same closed form as
-      for complex roots with ``cosh``/``sinh``, written with ``exp(z_i)``
-      so that it cannot overflow.
-    """
-    w2, c, tau = (np.asarray(a, dtype=float) for a in (w2, c, tau))
-    shape = np.broadcast_shapes(w2.shape, c.shape, tau.shape)
-    # Per-mode constants (small arrays) first, then one broadcast product
-    # per quantity on the full (samples, delays, modes) shape.
-    a = -0.5 * c
-    d = w2 - a * a                   # damped frequency squared (< 0: real)
-    wd = np.sqrt(np.maximum(d, 0.0))
-    # Largest root modulus per unit delay: |z| = rho tau.
-    rho = np.where(d > 0, np.sqrt(np.maximum(w2, 0.0)),
-                   np.abs(a) + np.sqrt(np.maximum(-d, 0.0)))
-    with np.errstate(all="ignore"):
-        # The common case, complex roots (underdamped modes), on every
-        # element; the other cases overwrite their elements below.
-        x = a * tau
-        ex = np.exp(x)
-        om = wd * tau
-        eg = ex * np.cos(om)
-        h = ex * np.sin(om) / wd           # = tau exp(x) sin(om) / om
-        xef = a * h                        # = x exp(x) sin(om) / om
-        hp = eg + xef
-        g = (1.0 - eg + xef) / w2          # = tau^2 phi1[z1, z2]
-        g, h, hp = (np.broadcast_to(v, shape).copy() if v.shape != shape
-                    else v for v in (g, h, hp))
-        small = rho * tau <= 1.0
-        # Real roots with max |z| > 1.
-        if np.any(d <= 0):
-            fix = np.nonzero((d <= 0) & ~small)
-        else:
-            fix = ()
-        if fix and fix[0].size:
-            ts = np.broadcast_to(tau, shape)[fix]
-            xs = np.broadcast_to(a, shape)[fix] * ts
-            w2s = np.broadcast_to(w2, shape)[fix]
-            ps = w2s * ts * ts
-            sq = np.sqrt(-np.broadcast_to(d, shape)[fix]) * ts
-            zb = xs + np.copysign(sq, xs)
-            zs = ps / zb
-            eb, es = np.exp(zb), np.exp(zs)
-            dz = zs - zb
-            sep = 2 * sq >= 0.5 * np.abs(zb)
-            # Well separated: divided differences.
-            ef_s = (es - eb) / dz
-            hp_s = (zs * es - zb * eb) / dz
-            p_s = (_phi1(zs) - _phi1(zb)) / dz
-            # Close roots (both |z| > 1/2): cosh/sinh form.
-            eg_c = 0.5 * (es + eb)
-            shc = np.sinh(sq) / np.where(sq == 0, 1.0, sq)
-            shc = np.where(sq == 0, 1.0, shc)
-            ef_c = np.where(sq < 1.0, np.exp(xs) * shc, ef_s)
-            hp_c = eg_c + xs * ef_c
-            p_c = (1.0 - eg_c + xs * ef_c) / ps
-            h[fix] = ts * np.where(sep, ef_s, ef_c)
-            hp[fix] = np.where(sep, hp_s, hp_c)
-            g[fix] = ts * ts * np.where(sep, p_s, p_c)
-        idx = np.nonzero(small) if small.any() else ()
-        if idx and idx[0].size:
-            ts = np.broadcast_to(tau, shape)[idx]
-            sig = 2 * np.broadcast_to(a, shape)[idx] * ts
-            ps = np.broadcast_to(w2, shape)[idx] * ts * ts
-            radius = float((np.broadcast_to(rho, shape)[idx] * ts).max())
-            terms = _series_terms(min(radius, 1.0))
-            h_prev = np.zeros(ts.size)
-            h_cur = np.ones(ts.size)
-            e1 = np.zeros(ts.size)
-            p1 = np.zeros(ts.size)
-            d1 = np.zeros(ts.size)
-            fact = 1.0   # (n - 1)!
-            for n in range(1, terms + 1):
-                # h_cur = h_{n-1}; the terms of exp, phi1 and z exp z.
-                d1 += h_cur / fact
-                e1 += h_cur / (fact * n)
-                p1 += h_cur / (fact * n * (n + 1))
-                h_prev, h_cur = h_cur, sig * h_cur - ps * h_prev
-                fact *= n
-            h[idx] = ts * e1
-            hp[idx] = d1
-            g[idx] = ts * ts * p1
-    return g, h, hp
-
-
-def _sym2_eigh(S):
-    """Closed-form eigendecomposition of symmetric 2 x 2 stacks (Jacobi
-    rotation; only the lower triangle is used)."""
-    p, q, s = S[:, 0, 0], S[:, 1, 0], S[:, 1, 1]
-    theta = 0.5 * np.arctan2(2 * q, p - s)
-    cs_, sn = np.cos(theta), np.sin(theta)
-    mid, rad = 0.5 * (p + s), np.hypot(0.5 * (p - s), q)
-    lam = np.stack([mid + rad, mid - rad], axis=-1)
-    V = np.empty_like(S)
-    V[:, 0, 0], V[:, 1, 0] = cs_, sn
-    V[:, 0, 1], V[:, 1, 1] = -sn, cs_
-    return lam, V
-
-
 def _second_order_modes(A, B):
     """Independent scalar modes of classically damped second-order samples.
 
@@ -227,21 +92,24 @@ def _second_order_modes(A, B):
     if (np.any(A[:, :m, :m]) or np.any(B[:, :m])
             or np.any(A[:, :m, m:] != np.eye(m))):
         return None
-    Kt = -A[:, m:, :m]
-    Ct = -A[:, m:, m:]
+    # Contiguous copies: stacked matmul only uses BLAS on contiguous
+    # operands.
+    Kt = np.ascontiguousarray(-A[:, m:, :m])
+    Ct = np.ascontiguousarray(-A[:, m:, m:])
     b = B[:, m:]
     if m == 1:
         return (np.ones(N, dtype=bool), Kt[:, :, 0], Ct[:, :, 0],
                 b[:, :, np.newaxis])
-    scale_k = np.abs(Kt).max(axis=(1, 2))
-    symmetric = np.all(np.abs(Kt - np.swapaxes(Kt, 1, 2))
-                       <= 1e-14 * scale_k[:, np.newaxis, np.newaxis])
+    scale_k = _absmax(Kt)
+    KtT = np.swapaxes(Kt, 1, 2)
+    symmetric = _exactly_symmetric(Kt) or np.all(
+        np.abs(Kt - KtT) <= 1e-14 * scale_k[:, np.newaxis, np.newaxis])
     if symmetric:
         if m == 2:
             w2, Phi = _sym2_eigh(Kt)
         else:
             w2, Phi = np.linalg.eigh(Kt)
-        Phinv = np.swapaxes(Phi, 1, 2)
+        Phinv = np.ascontiguousarray(np.swapaxes(Phi, 1, 2))
         ok = np.ones(N, dtype=bool)
     else:
         w2, Phi = np.linalg.eig(Kt)
@@ -257,13 +125,19 @@ def _second_order_modes(A, B):
             cond = (np.abs(Phi).sum(axis=1).max(axis=1)
                     * np.abs(Phinv).sum(axis=1).max(axis=1))
         ok &= np.isfinite(cond) & (cond < _COND_LIMIT)
-    D = Phinv @ Ct @ Phi
-    c = np.diagonal(D, axis1=1, axis2=2).copy()
-    off = np.abs(D - c[:, :, np.newaxis] * np.eye(m)).max(axis=(1, 2))
-    omega = np.abs(Ct).max(axis=(1, 2)) + np.sqrt(scale_k)
-    ok &= off <= _CLASSICAL_TOL * omega
-    beta = np.einsum("sij,sj->si", Phinv, b)
+    if Ct.any():
+        D = Phinv @ Ct @ Phi
+        c = np.diagonal(D, axis1=1, axis2=2).copy()
+        off = np.abs(D - c[:, :, np.newaxis] * np.eye(m)).max(axis=(1, 2))
+        omega = _absmax(Ct) + np.sqrt(scale_k)
+        ok &= off <= _CLASSICAL_TOL * omega
+    else:
+        # Undamped: the modal damping is exactly zero.
+        c = np.zeros((N, m))
+    beta = np.matmul(Phinv, b[..., np.newaxis])[..., 0]
     W = Phi * beta[:, np.newaxis, :]
+    if ok.all():
+        return ok, w2, c, W
     return ok, w2[ok], c[ok], W[ok]
 
 
@@ -377,6 +251,12 @@ class ResidualEngine:
             self._so_W = np.zeros((0, max(n // 2, 1), max(n // 2, 1)))
         else:
             self._so, self._so_w2, self._so_c, self._so_W = so
+        # Modes that are free rigid bodies at every sample (w2 = c = 0,
+        # e.g. a floating oscillator's) have the exact responses
+        # (tau^2/2, tau, 1): the kernel runs on the other modes only.
+        self._so_rigid = np.all((self._so_w2 == 0) & (self._so_c == 0),
+                                axis=0) if self._so_w2.shape[0] else \
+            np.zeros(self._so_w2.shape[1], dtype=bool)
         rest = ~self._so
         self._modal = np.zeros(N, dtype=bool)
         self._lam = np.zeros((0, n), dtype=complex)
@@ -419,19 +299,66 @@ class ResidualEngine:
 
         Returns two real arrays of shape (N, k, n).  Zero delays (the
         last step of a sequence ending at its final time) are exact:
-        ``Gamma(0) = 0`` and ``exp(0) B = B``.
+        every path gives ``Gamma(0) = 0`` exactly, and ``exp(0) B = B`` is
+        set (the paths give it to rounding).
         """
+        gamma, expb = self._gamma_all(tau)
         zero = tau == 0
-        if not zero.any() or zero.all():
-            return self._gamma_all(tau)
-        N, n, k = self.nsamples, self.nstates, tau.size
-        g, e = self._gamma_all(tau[~zero])
-        gamma = np.zeros((N, k, n))
-        expb = np.empty((N, k, n))
-        gamma[:, ~zero] = g
-        expb[:, ~zero] = e
-        expb[:, zero] = self.B[:, np.newaxis, :]
+        if zero.any():
+            expb[:, zero] = self.B[:, np.newaxis, :]
         return gamma, expb
+
+    def _so_modal(self, tau):
+        """Modal step and impulse responses (S, k, m) of the second-order
+        samples, and the map ``W`` to displacements."""
+        t = tau[np.newaxis, :, np.newaxis]
+        rigid = self._so_rigid
+        if not rigid.any() or rigid.all():
+            return _mode_responses(self._so_w2[:, np.newaxis, :],
+                                   self._so_c[:, np.newaxis, :], t)
+        S, m, k = self._so_w2.shape[0], rigid.size, tau.size
+        g, h, hp = (np.empty((S, k, m)) for _ in range(3))
+        flex = ~rigid
+        g[..., flex], h[..., flex], hp[..., flex] = _mode_responses(
+            self._so_w2[:, np.newaxis, flex], self._so_c[:, np.newaxis, flex],
+            t)
+        g[..., rigid] = 0.5 * t * t
+        h[..., rigid] = t
+        hp[..., rigid] = 1.0
+        return g, h, hp
+
+    def _terminal(self, amplitudes, tau):
+        """``x(T_f) = sum_k A_k Gamma(tau_k)`` (N, n), contracted over the
+        steps in modal coordinates before mapping back (no (N, k, n)
+        arrays on the closed-form paths)."""
+        N, n = self.nsamples, self.nstates
+        x = np.empty((N, n))
+        if self._so.any():
+            m = n // 2
+            g, h, _ = self._so_modal(tau)
+            # (S, m) sums over the steps, then displacements W @ q.
+            gq = np.matmul(amplitudes, g)
+            hq = np.matmul(amplitudes, h)
+            if m == 1:
+                W = self._so_W[:, :, 0]
+                gy, gv = W * gq, W * hq
+            else:
+                gy = np.matmul(self._so_W, gq[..., np.newaxis])[..., 0]
+                gv = np.matmul(self._so_W, hq[..., np.newaxis])[..., 0]
+            self._put(x, self._so, np.concatenate([gy, gv], axis=-1))
+        if self._modal.any():
+            lam = self._lam[:, np.newaxis, :]
+            t = tau[np.newaxis, :, np.newaxis]
+            q = np.matmul(amplitudes.astype(complex),
+                          _phi1_times(lam, t)) * self._c
+            self._put(x, self._modal,
+                      np.matmul(self._V, q[..., np.newaxis])[..., 0].real)
+        if self._aug.shape[0]:
+            mats = self._aug[:, np.newaxis] * tau[np.newaxis, :, np.newaxis,
+                                                  np.newaxis]
+            g = _expm_last_column(mats)[..., :n]
+            self._put(x, self._fallback, np.matmul(amplitudes, g))
+        return x
 
     def _gamma_all(self, tau):
         """:meth:`_gamma` on every delay, path by path."""
@@ -440,9 +367,7 @@ class ResidualEngine:
         expb = np.empty((N, k, n))
         if self._so.any():
             m = n // 2
-            w2 = self._so_w2[:, np.newaxis, :]
-            c = self._so_c[:, np.newaxis, :]
-            g, h, hp = _mode_responses(w2, c, tau[np.newaxis, :, np.newaxis])
+            g, h, hp = self._so_modal(tau)
             if m == 1:
                 W = self._so_W[:, :, 0][:, np.newaxis, :]   # (S, 1, 1)
                 gy, gv, ev = W * g, W * h, W * hp
@@ -480,15 +405,32 @@ class ResidualEngine:
 
     @staticmethod
     def _steps(amplitudes, times, t_final):
-        amplitudes = np.asarray(amplitudes, dtype=float).reshape(-1)
-        times = np.asarray(times, dtype=float).reshape(-1)
+        amplitudes = _validate._real_array(amplitudes, "amplitudes").reshape(-1)
+        times = _validate._real_array(times, "times").reshape(-1)
         if amplitudes.shape != times.shape or amplitudes.size == 0:
             raise ct.ControlDimension("amplitudes and times must have the "
                                       "same nonzero length")
+        if not np.all(np.isfinite(amplitudes)):
+            raise ValueError("amplitudes must be finite")
+        if not np.all(np.isfinite(times)):
+            raise ValueError("times must be finite")
         tied = t_final is None
-        tf = times[-1] if tied else float(t_final)
-        if not tied and np.any(times > tf):
-            raise ValueError("t_final must be >= every step time")
+        if tied:
+            # The default final time is the last step; an earlier step
+            # after it would be a step in the future.  Rounding (an
+            # optimizer's ordering constraint) is tolerated.
+            tf = times[-1]
+            tol = 1e-9 * max(1.0, float(np.abs(times).max()))
+            if np.any(times > tf + tol):
+                raise ValueError(
+                    "times must end with their largest entry when t_final "
+                    f"is not given (last {tf:g} s, largest "
+                    f"{times.max():g} s): sort them or pass t_final")
+        else:
+            tf = _validate.real_scalar(t_final, "t_final")
+            if np.any(times > tf):
+                raise ValueError(f"t_final must be >= every step time "
+                                 f"({times.max():g} s), got {tf:g}")
         return amplitudes, times, tf, tied
 
     def state(self, amplitudes, times, t_final=None, *, jacobian=False):
@@ -513,10 +455,10 @@ class ResidualEngine:
             includes the final-time term (Eq. 33).
         """
         amplitudes, times, tf, tied = self._steps(amplitudes, times, t_final)
+        if not jacobian:
+            return self._terminal(amplitudes, tf - times)
         gamma, expb = self._gamma(tf - times)
         x = np.einsum("k,ski->si", amplitudes, gamma)
-        if not jacobian:
-            return x
         dx_damplitudes = np.swapaxes(gamma, 1, 2)
         dx_dtimes = -amplitudes[np.newaxis, np.newaxis, :] * np.swapaxes(
             expb, 1, 2)
@@ -586,12 +528,14 @@ class ResidualEngine:
         """
         out = self.error(amplitudes, times, t_final, jacobian=gradient)
         e = out[0] if gradient else out
-        Qe = np.einsum("sij,sj->si", self.Q, e)
-        J = 0.5 * np.einsum("si,si->s", e, Qe)
+        # Stacked matrix-vector products (matmul is faster than einsum on
+        # small stacked dimensions).
+        Qe = np.matmul(self.Q, e[..., np.newaxis])[..., 0]
+        J = 0.5 * np.matmul(e[:, np.newaxis, :], Qe[..., np.newaxis])[:, 0, 0]
         if not gradient:
             return J
-        return (J, np.einsum("si,sik->sk", Qe, out[1]),
-                np.einsum("si,sik->sk", Qe, out[2]))
+        Qr = Qe[:, np.newaxis, :]
+        return (J, np.matmul(Qr, out[1])[:, 0], np.matmul(Qr, out[2])[:, 0])
 
     def energy(self, amplitudes, times, t_final=None, *, gradient=False):
         """Squared residual energy: deprecated name of :meth:`energy_squared`.

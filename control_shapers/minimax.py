@@ -262,7 +262,8 @@ def worst_case(plant, cost, *, num=None):
 
     The cost is evaluated on a fine grid of the box (``num`` points per
     parameter, default ``shapers.check_grid`` = 1001 for one parameter and
-    about as many points in total for several, at least 11 per axis), and
+    about as many points in total for several, at least 11 per axis up to
+    four parameters and at most about 64 times as many points beyond), and
     every local maximum of the grid is refined by a bounded maximisation
     (Brent's method for one parameter, L-BFGS-B from the 5 worst points
     for several).
@@ -286,7 +287,11 @@ def worst_case(plant, cost, *, num=None):
     d = plant.nparams
     if num is None:
         total = config._get("check_grid")
-        num = max(11, int(round(total ** (1.0 / d)))) if d > 1 else total
+        # At least 11 per axis while that stays within 64x the total
+        # (up to four parameters); then about 64x the total (memory).
+        num = total if d == 1 else max(
+            int(round(total ** (1.0 / d))),
+            min(11, int((64 * total) ** (1.0 / d) + 1e-9)), 2)
     fine = plant.grid(num)
     values = cost(fine)
     best_i = int(np.argmax(values))

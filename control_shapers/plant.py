@@ -22,17 +22,39 @@ import scipy.linalg
 from scipy.stats import qmc
 
 from . import _validate, config
+from ._building import ModelBuilder
+from ._kernels import absmax, exactly_symmetric
 from ._matrices import (
     _batch_matrix,
     _batch_vector,
     _dof,
+    _exceeds,
     _positive_definite,
     _smallest_eigenvalue,
+    _solve_shared,
     _solve_stack,
     _square,
 )
 
 __all__ = ["MechanicalSystem", "UncertainPlant", "Gaussian", "residual_model"]
+
+
+def _frozen(values):
+    """A read-only float copy."""
+    arr = np.array(values, dtype=float)
+    arr.flags.writeable = False
+    return arr
+
+
+def _frozen_matrix(value, name):
+    """A read-only float copy of a matrix or vector argument."""
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an array of real numbers, got "
+                        f"{type(value).__name__}") from None
+    arr.flags.writeable = False
+    return arr
 
 
 class MechanicalSystem:
@@ -116,23 +138,33 @@ class MechanicalSystem:
             R = np.diag(np.broadcast_to(R, (n,))) if R.ndim <= 1 else \
                 _square(R, "virtual_spring", n)
         self.virtual_spring = R
+        checked = False      # K + R known to be positive definite
         if target is None:
-            scale = np.abs(self.K).max(axis=(-2, -1))
-            singular = _smallest_eigenvalue(
-                (self.K + np.swapaxes(self.K, -1, -2)) / 2) \
-                <= 1e-12 * np.maximum(1.0, scale)
-            if np.any(singular):
+            scale = absmax(self.K)
+            floor = 1e-12 * np.maximum(1.0, scale)
+            symmetric = exactly_symmetric(self.K)
+            Ksym = self.K if symmetric else \
+                (self.K + np.swapaxes(self.K, -1, -2)) / 2
+            if not _exceeds(Ksym, floor):
+                if not np.any(np.abs(_smallest_eigenvalue(Ksym)) <= floor):
+                    raise ValueError(
+                        "K must be positive semidefinite (a stiffness "
+                        "matrix); it has a negative eigenvalue")
                 raise ValueError(
                     "K is singular (the system has rigid-body modes): give "
                     "the final displacements as target= and a "
                     "virtual_spring= on the rigid coordinates (Eq. 16)")
             self.target = None
+            # Without a virtual spring, K + R = K has just passed the same
+            # test (one factorisation less per sample).
+            checked = symmetric and not R.any()
         else:
             self.target = _batch_vector(target, "target", n)
-        _positive_definite(
-            self.K + R, "K + virtual_spring",
-            " so that the residual energy vanishes only at the target; add "
-            "a virtual_spring on the rigid-body coordinates")
+        if not checked:
+            _positive_definite(
+                self.K + R if R.any() else self.K, "K + virtual_spring",
+                " so that the residual energy vanishes only at the target; "
+                "add a virtual_spring on the rigid-body coordinates")
 
     @property
     def ndof(self):
@@ -175,20 +207,25 @@ class MechanicalSystem:
         """``A`` (..., 2n, 2n) and ``B`` (..., 2n) of ``x = [y, y']``."""
         n = self.ndof
         lead = () if self.batch_size is None else (self.batch_size,)
-        # One solve for M^-1 [K, C, D] (one factorisation of an unstacked M).
-        rhs = np.concatenate(np.broadcast_arrays(
-            self.K, self.C, self.D[..., np.newaxis]), axis=-1) \
-            if self.batch_size is None else np.concatenate([
-                np.broadcast_to(self.K, lead + (n, n)),
-                np.broadcast_to(self.C, lead + (n, n)),
-                np.broadcast_to(self.D[..., np.newaxis], lead + (n, 1))],
-                axis=-1)
-        sol = _solve_stack(self.M, rhs)
         A = np.zeros(lead + (2 * n, 2 * n))
         A[..., :n, n:] = np.eye(n)
-        A[..., n:, :n] = -sol[..., :n]
-        A[..., n:, n:] = -sol[..., n:2 * n]
         B = np.zeros(lead + (2 * n,))
+        if self.M.ndim == 2 or self.M.shape[0] == 1:
+            # A shared M: each of K, C, D solved on its own, so that the
+            # unstacked ones are solved once and broadcast on assignment.
+            M = self.M.reshape(n, n)
+            np.negative(_solve_shared(M, self.K), out=A[..., n:, :n])
+            np.negative(_solve_shared(M, self.C), out=A[..., n:, n:])
+            B[..., n:] = _solve_shared(M, self.D[..., np.newaxis])[..., 0]
+            return A, B
+        # One solve for M^-1 [K, C, D] per stacked M.
+        rhs = np.concatenate([
+            np.broadcast_to(self.K, lead + (n, n)),
+            np.broadcast_to(self.C, lead + (n, n)),
+            np.broadcast_to(self.D[..., np.newaxis], lead + (n, 1))],
+            axis=-1)
+        sol = _solve_stack(self.M, rhs)
+        np.negative(sol[..., :2 * n], out=A[..., n:, :])
         B[..., n:] = sol[..., 2 * n]
         return A, B
 
@@ -343,6 +380,13 @@ class Gaussian:
         return f"Gaussian(covariance={self.covariance.tolist()!r})"
 
 
+# Default design grids of many parameters are capped near this many points
+# (41 per axis up to three parameters); any grid above _GRID_MAX points is
+# refused before it is allocated.
+_DEFAULT_GRID_TOTAL = 1e5
+_GRID_MAX = 1 << 24
+
+
 class UncertainPlant:
     """A plant whose parameters lie in a box (paper Eq. 14).
 
@@ -407,47 +451,135 @@ class UncertainPlant:
             names.append(str(key))
             lower.append(lo)
             upper.append(hi)
-        self.build = build
-        self.names = tuple(names)
-        self.lower = np.array(lower)
-        self.upper = np.array(upper)
+        self._build = build
+        self._names = tuple(names)
+        self._lower = _frozen(lower)
+        self._upper = _frozen(upper)
         if nominal is None:
-            self.nominal = (self.lower + self.upper) / 2
+            self._nominal = _frozen((self._lower + self._upper) / 2)
         else:
             if set(nominal) != set(names):
                 raise ValueError(f"nominal must give exactly the parameters "
                                  f"{names}, got {sorted(nominal)}")
-            self.nominal = np.array([float(nominal[k]) for k in names])
-            for k, v, lo, hi in zip(names, self.nominal, lower, upper):
+            try:
+                self._nominal = _frozen([float(nominal[k]) for k in names])
+            except (TypeError, ValueError):
+                raise TypeError("nominal must map each parameter to a "
+                                "number") from None
+            for k, v, lo, hi in zip(names, self._nominal, lower, upper):
                 if not lo <= v <= hi:
                     raise ValueError(f"nominal[{k!r}]={v} is outside its "
                                      f"bounds [{lo}, {hi}]")
-        if distribution in (None, "uniform"):
-            self.distribution = None
-        elif isinstance(distribution, Gaussian):
-            self.distribution = distribution
-            self._cov_inv = np.linalg.inv(distribution._matrix(len(names)))
-            if distribution.mean is not None:
-                self._mean = self._point(distribution.mean, "distribution.mean")
-                outside = (self._mean < self.lower) | (self._mean > self.upper)
-                if np.any(outside):
-                    raise ValueError(
-                        "distribution.mean must lie inside the bounds, got "
-                        f"{dict(zip(self.names, self._mean.tolist()))}")
-            else:
-                self._mean = self.nominal
-        else:
-            raise TypeError("distribution must be None, 'uniform' or a "
-                            "control_shapers.Gaussian")
+        self._set_distribution(distribution)
         if vectorized and Q is not None:
             raise ct.ControlArgument(
                 "Q is for state-space plants; a vectorized build returns "
                 "MechanicalSystems, whose weight is their energy")
-        self.Q = Q
-        self.target = None if target is None else \
-            np.asarray(target, dtype=float)
-        self.vectorized = bool(vectorized)
+        self._Q = None if Q is None else _frozen_matrix(Q, "Q")
+        self._target = None if target is None else \
+            _frozen_matrix(target, "target")
+        self._vectorized = bool(vectorized)
         self._model_cache = {}
+        self._builder = ModelBuilder(build, self._names, self._model,
+                                     MechanicalSystem, self._vectorized)
+
+    def _set_distribution(self, distribution):
+        """Validate and keep the weighting of the box (Eq. 17)."""
+        if distribution is None or (isinstance(distribution, str)
+                                    and distribution == "uniform"):
+            self._distribution = None
+            return
+        if not isinstance(distribution, Gaussian):
+            raise TypeError("distribution must be None, 'uniform' or a "
+                            "control_shapers.Gaussian")
+        self._distribution = distribution
+        self._cov_inv = np.linalg.inv(distribution._matrix(self.nparams))
+        if distribution.mean is None:
+            self._mean = self._nominal
+            return
+        self._mean = self._point(distribution.mean, "distribution.mean")
+        outside = (self._mean < self._lower) | (self._mean > self._upper)
+        if np.any(outside):
+            raise ValueError(
+                "distribution.mean must lie inside the bounds, got "
+                f"{dict(zip(self._names, self._mean.tolist()))}")
+
+    def __setattr__(self, name, value):
+        # Immutable: the built models are cached, so a changed attribute
+        # would silently keep the old plants.
+        if not name.startswith("_"):
+            raise AttributeError(
+                f"UncertainPlant is immutable (its built models are cached); "
+                f"make a changed copy with the with_* methods (with_target, "
+                f"with_Q, with_nominal, with_bounds, with_distribution) "
+                f"instead of setting {name!r}")
+        object.__setattr__(self, name, value)
+
+    # -- read-only attributes ------------------------------------------------
+    @property
+    def build(self):
+        """The builder ``build(**params) -> plant`` (read-only)."""
+        return self._build
+
+    @property
+    def names(self):
+        """Names of the uncertain parameters (tuple of str)."""
+        return self._names
+
+    @property
+    def lower(self):
+        """Lower bound of each parameter (read-only array)."""
+        return self._lower
+
+    @property
+    def upper(self):
+        """Upper bound of each parameter (read-only array)."""
+        return self._upper
+
+    @property
+    def nominal(self):
+        """Nominal parameters (read-only array)."""
+        return self._nominal
+
+    @property
+    def distribution(self):
+        """None (uniform weighting) or the Gaussian of Eq. 17."""
+        return self._distribution
+
+    @property
+    def Q(self):
+        """Residual weight of state-space plants, or None (read-only)."""
+        return self._Q
+
+    @property
+    def target(self):
+        """Fixed target of every built plant, or None (read-only)."""
+        return self._target
+
+    @property
+    def vectorized(self):
+        """Whether `build` is declared to take arrays."""
+        return self._vectorized
+
+    @property
+    def build_calls(self):
+        """Number of calls of `build` so far (a batch call counts once).
+
+        A plain builder that also accepts arrays is called once per batch
+        after a probe; one that does not is called once per new parameter
+        point (points are cached per plant).
+        """
+        return self._builder.calls
+
+    @property
+    def batch_build(self):
+        """Whether batches are built by one call of `build`: True for a
+        vectorized builder or a plain one that passed the probe, False if
+        the probe failed, None before the first batch."""
+        return self._builder.batch
+
+    def _model(self, plant):
+        return residual_model(plant, Q=self._Q, target=self._target)
 
     # -- parameters --------------------------------------------------------
     @property
@@ -488,10 +620,14 @@ class UncertainPlant:
             if set(params) != set(self.names):
                 raise ValueError(f"params must give the parameters "
                                  f"{list(self.names)}, got {sorted(params)}")
-            cols = np.broadcast_arrays(
-                *[np.asarray(params[k], dtype=float).reshape(-1)
-                  for k in self.names])
-            arr = np.stack(cols, axis=-1)
+            cols = [np.asarray(params[k], dtype=float).reshape(-1)
+                    for k in self.names]
+            sizes = {k: c.size for k, c in zip(self.names, cols)}
+            if len(set(sizes.values()) - {1}) > 1:
+                raise ct.ControlDimension(
+                    f"params must give arrays of one length (or single "
+                    f"values), got lengths {sizes}")
+            arr = np.stack(np.broadcast_arrays(*cols), axis=-1)
         else:
             arr = np.asarray(params, dtype=float)
             if arr.ndim <= 1:
@@ -510,22 +646,52 @@ class UncertainPlant:
         Parameters
         ----------
         num : int or sequence of int, optional
-            Points per parameter (default ``shapers.grid``, 41); several
-            parameters give the tensor grid.  One point holds that
-            parameter at its nominal value.
+            Points per parameter; several parameters give the tensor
+            grid.  One point holds that parameter at its nominal value.
+            Default ``shapers.grid`` (41) per parameter, reduced for four
+            or more parameters so that the grid has at most about 10^5
+            points (17 per axis for four parameters, 10 for five, 6 for
+            six).
 
         Returns
         -------
         ndarray (N, nparams)
             The grid points, the last parameter varying fastest.
+
+        Raises
+        ------
+        ValueError
+            For a grid of more than 2^24 (about 1.7e7) points, before
+            allocating it: use fewer points per parameter, or
+            :meth:`samples` (Sobol points cover many parameters better).
         """
+        default = num is None
         num = config._get("grid", num)
-        nums = [num] * self.nparams if isinstance(num, numbers.Integral) \
-            else list(num)
+        if isinstance(num, numbers.Integral) and not isinstance(num, bool):
+            nums = [num] * self.nparams
+        elif np.ndim(num) == 1 and not isinstance(num, (str, bytes)):
+            nums = list(num)
+        else:
+            raise TypeError(f"num must be an integer count of points per "
+                            f"parameter, or one count per parameter, got "
+                            f"{num!r}")
         if len(nums) != self.nparams:
-            raise ValueError(f"num must give {self.nparams} counts")
+            raise ValueError(f"num must give {self.nparams} counts, got "
+                             f"{len(nums)}")
         # One point on an axis means that parameter is held at its nominal.
         nums = [_validate.count(n, "num", minimum=1) for n in nums]
+        if default and self.nparams > 1:
+            cap = int(np.floor(_DEFAULT_GRID_TOTAL ** (1.0 / self.nparams)
+                               + 1e-9))
+            nums = [min(n, max(cap, 2)) for n in nums]
+        total = int(np.prod([float(n) for n in nums]))
+        if total > _GRID_MAX:
+            raise ValueError(
+                f"a grid of {' x '.join(map(str, nums))} = {total:.3g} points "
+                f"would need about {total * self.nparams * 8 / 2**30:.2g} GB "
+                f"for the points alone (limit {_GRID_MAX:.3g} points): give "
+                "fewer points per parameter (num=...), or use Sobol samples "
+                "(plant.samples(n)) for many parameters")
         axes = [np.linspace(lo, hi, n) if n > 1 else np.array([nom])
                 for lo, hi, n, nom in zip(self.lower, self.upper, nums,
                                           self.nominal)]
@@ -618,7 +784,21 @@ class UncertainPlant:
             What `build` returns there.
         """
         p = self.nominal if params is None else self._point(params, "params")
-        return self.build(**dict(zip(self.names, p.tolist())))
+        return self._builder._call(dict(zip(self.names, p.tolist())))
+
+    def _replace(self, *, share_models, **changes):
+        args = dict(bounds=dict(zip(self._names, zip(self._lower.tolist(),
+                                                     self._upper.tolist()))),
+                    nominal=dict(zip(self._names, self._nominal.tolist())),
+                    distribution=self._distribution, Q=self._Q,
+                    target=self._target, vectorized=self._vectorized)
+        args.update(changes)
+        new = UncertainPlant(self._build, args.pop("bounds"),
+                             args.pop("nominal"), **args)
+        if share_models and new._names == self._names:
+            # The built models depend on build, Q and target only.
+            new._builder = self._builder
+        return new
 
     def with_target(self, target):
         """The same uncertain plant with another fixed target.
@@ -635,20 +815,84 @@ class UncertainPlant:
         UncertainPlant
             Same builder, box, nominal, distribution and weight.
         """
-        return UncertainPlant(
-            self.build, dict(zip(self.names, zip(self.lower, self.upper))),
-            dict(zip(self.names, self.nominal)),
-            distribution=self.distribution, Q=self.Q, target=target,
-            vectorized=self.vectorized)
+        return self._replace(share_models=False, target=target)
+
+    def with_Q(self, Q):
+        """The same uncertain plant with another residual weight.
+
+        Parameters
+        ----------
+        Q : array_like or None
+            Residual weight of state-space plants (see
+            :func:`residual_model`).
+
+        Returns
+        -------
+        UncertainPlant
+            Same builder, box, nominal, distribution and target.
+        """
+        return self._replace(share_models=False, Q=Q)
+
+    def with_nominal(self, nominal):
+        """The same uncertain plant with other nominal parameters.
+
+        Parameters
+        ----------
+        nominal : dict
+            Nominal value of each parameter, inside the bounds.
+
+        Returns
+        -------
+        UncertainPlant
+            Same builder and box; the built models are shared.
+        """
+        return self._replace(share_models=True, nominal=nominal)
+
+    def with_bounds(self, bounds, nominal=None):
+        """The same builder on another box.
+
+        Parameters
+        ----------
+        bounds : dict
+            Maps each parameter name to ``(lower, upper)``.
+        nominal : dict, optional
+            Nominal parameters (default: the middle of the new box).
+
+        Returns
+        -------
+        UncertainPlant
+            Same builder, distribution, weight and target; the built
+            models are shared when the parameter names agree.
+        """
+        return self._replace(share_models=True, bounds=bounds,
+                             nominal=nominal)
+
+    def with_distribution(self, distribution):
+        """The same uncertain plant with another weighting.
+
+        Parameters
+        ----------
+        distribution : None, 'uniform' or Gaussian
+            Weighting of the uncertain box.
+
+        Returns
+        -------
+        UncertainPlant
+            Same builder and box; the built models are shared.
+        """
+        return self._replace(share_models=True, distribution=distribution)
 
     def residual_models(self, params, *, cache=True):
         """Stacked residual-cost matrices at every sample (see
         :func:`residual_model`): ``A`` (N, n, n), ``B`` (N, n), ``Q``
-        (N, n, n), ``x_f`` (N, n) and the `scaled` flag.
+        (N, n, n), ``x_f`` (N, n) and the `scaled` flag (read-only
+        arrays).
 
-        The plant does not change between calls, so the last few
-        parameter sets are cached: an optimizer and its worst-case checks
-        build each plant once.
+        The plant does not change between calls, so built models are
+        cached: the last few parameter sets, and each parameter point of
+        batches up to a few thousand samples, so that an optimizer, its
+        refinement points and its worst-case checks build every point
+        once.
 
         Parameters
         ----------
@@ -665,42 +909,24 @@ class UncertainPlant:
         """
         params = self.as_params(params)
         if not cache:
-            return self._build_models(params)
+            return self._build_models(params, cache=False)
         key = params.tobytes()
         cached = self._model_cache.get(key)
         if cached is None:
             cached = self._build_models(params)
-            if len(self._model_cache) >= 8:
-                self._model_cache.pop(next(iter(self._model_cache)))
-            self._model_cache[key] = cached
+            # Single points (a 1-D search) go to the per-point cache only,
+            # so that they do not push the design grids out.
+            if params.shape[0] > 1:
+                if len(self._model_cache) >= 8:
+                    self._model_cache.pop(next(iter(self._model_cache)))
+                self._model_cache[key] = cached
         return cached
 
-    def _build_models(self, params):
-        if self.vectorized:
-            columns = {k: params[:, i].copy() for i, k in enumerate(self.names)}
-            plant = self.build(**columns)
-            if not isinstance(plant, MechanicalSystem):
-                raise TypeError("a vectorized build must return a "
-                                "MechanicalSystem (with stacked matrices)")
-            A, B, Qm, x_f, scaled = residual_model(plant, target=self.target)
-            N = params.shape[0]
-            n = A.shape[-1]
-            out = (np.broadcast_to(A, (N, n, n)), np.broadcast_to(B, (N, n)),
-                   np.broadcast_to(Qm, (N, n, n)),
-                   np.broadcast_to(x_f, (N, n)))
-            return tuple(np.ascontiguousarray(a) for a in out) + (scaled,)
-        models = [residual_model(self.build(**dict(zip(self.names, p))),
-                                 Q=self.Q, target=self.target)
-                  for p in params.tolist()]
-        scaled = {m[4] for m in models}
-        if len(scaled) != 1:
-            raise ValueError("build must give the same kind of target at "
-                             "every parameter value")
-        shapes = {m[0].shape for m in models}
-        if len(shapes) != 1:
-            raise ct.ControlDimension("build must give plants of one size")
-        return tuple(np.stack([m[i] for m in models]) for i in range(4)) + (
-            scaled.pop(),)
+    def _build_models(self, params, cache=True):
+        out = self._builder.models(params, cache=cache)
+        for arr in out[:4]:
+            arr.flags.writeable = False
+        return out
 
     def __repr__(self):
         box = ", ".join(f"{k} in [{lo:g}, {hi:g}]"

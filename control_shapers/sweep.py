@@ -9,18 +9,55 @@ the order of the points, equal to the serial run.
 """
 
 import concurrent.futures
+import math
 import numbers
+import os
+import time
+import warnings
 
 from . import _validate
+from .exceptions import ShaperWarning
 
 __all__ = ["design_sweep", "map_chunks"]
+
+# Automatic chunking: below this much estimated serial work (s) the items
+# run serially (task overhead would dominate); every chunk carries at
+# least _MIN_CHUNK_TIME of work, and there are about _CHUNKS_PER_WORKER
+# chunks per worker for load balance.
+_MIN_PARALLEL_TIME = 0.05
+_MIN_CHUNK_TIME = 0.05
+_CHUNKS_PER_WORKER = 2
+# Warn when the executor took this much longer than the serial estimate.
+_SLOWER_FACTOR = 1.2
 
 
 def _run_chunk(function, chunk, kwargs):
     return [function(item, **kwargs) for item in chunk]
 
 
-def map_chunks(function, items, *, executor=None, chunksize=1, **kwargs):
+def _workers(executor):
+    """Number of parallel workers of an executor (best effort)."""
+    count = getattr(executor, "_max_workers", None)
+    if isinstance(count, numbers.Integral) and count > 0:
+        return int(count)
+    client = getattr(executor, "_client", None)     # distributed's executor
+    try:
+        return max(1, int(sum(client.nthreads().values())))
+    except Exception:   # not a Dask client, or no scheduler: a guess
+        return os.cpu_count() or 1
+
+
+def _submit(executor, function, items, chunksize, kwargs):
+    chunks = [items[i:i + chunksize] for i in range(0, len(items), chunksize)]
+    futures = [executor.submit(_run_chunk, function, chunk, kwargs)
+               for chunk in chunks]
+    results = []
+    for future in futures:
+        results.extend(future.result())
+    return results
+
+
+def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
     """``[function(item, **kwargs) for item in items]``, optionally in
     parallel.
 
@@ -36,9 +73,16 @@ def map_chunks(function, items, *, executor=None, chunksize=1, **kwargs):
         Where the chunks run (``ThreadPoolExecutor``,
         ``ProcessPoolExecutor``, ``distributed.Client.get_executor()``,
         ...); default: serially in this process.
-    chunksize : int
-        Items per submitted task (>= 1): larger chunks amortise the task
-        overhead.
+    chunksize : int, optional
+        Items per submitted task (>= 1).  Default: chosen from the task
+        size.  The first item then runs in this process and is timed;
+        if all the work is estimated under 0.05 s the rest runs serially
+        too (task overhead would dominate), else the rest is split into
+        about two chunks per worker of at least 0.05 s each.  A
+        :class:`~control_shapers.exceptions.ShaperWarning` says so when
+        the executor then took longer than the serial estimate (a loaded
+        machine or a slow network): run serially or give a larger
+        `chunksize`.
     **kwargs
         Passed to every call.
 
@@ -46,24 +90,48 @@ def map_chunks(function, items, *, executor=None, chunksize=1, **kwargs):
     -------
     list
         The results, in the order of `items`.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> cs.map_chunks(abs, [-1, 2, -3])
+    [1, 2, 3]
     """
     items = list(items)
-    chunksize = _validate.count(chunksize, "chunksize")
+    if chunksize is not None:
+        chunksize = _validate.count(chunksize, "chunksize")
     if executor is None:
         return _run_chunk(function, items, kwargs)
     if not isinstance(executor, concurrent.futures.Executor):
         raise TypeError("executor must be a concurrent.futures.Executor, got "
                         f"{type(executor).__name__}")
-    chunks = [items[i:i + chunksize] for i in range(0, len(items), chunksize)]
-    futures = [executor.submit(_run_chunk, function, chunk, kwargs)
-               for chunk in chunks]
-    results = []
-    for future in futures:
-        results.extend(future.result())
-    return results
+    if chunksize is not None or not items:
+        return _submit(executor, function, items, chunksize or 1, kwargs)
+    start = time.perf_counter()
+    first = function(items[0], **kwargs)
+    each = time.perf_counter() - start
+    rest = items[1:]
+    estimate = each * len(rest)
+    if not rest or estimate < _MIN_PARALLEL_TIME:
+        return [first] + _run_chunk(function, rest, kwargs)
+    workers = _workers(executor)
+    size = max(math.ceil(len(rest) / (_CHUNKS_PER_WORKER * workers)),
+               math.ceil(_MIN_CHUNK_TIME / max(each, 1e-9)))
+    start = time.perf_counter()
+    results = _submit(executor, function, rest, size, kwargs)
+    elapsed = time.perf_counter() - start
+    if elapsed > _SLOWER_FACTOR * estimate + _MIN_PARALLEL_TIME:
+        warnings.warn(
+            f"the executor took {elapsed:.3g} s for {len(rest)} items in "
+            f"chunks of {size} on {workers} worker(s), against about "
+            f"{estimate:.3g} s serially (from the first item): run "
+            "serially (executor=None) or pass a larger chunksize",
+            ShaperWarning, stacklevel=2)
+    return [first] + results
 
 
-def design_sweep(design, points, *, executor=None, chunksize=1, **kwargs):
+def design_sweep(design, points, *, executor=None, chunksize=None,
+                 **kwargs):
     """Run one design per operating point.
 
     Parameters
@@ -84,8 +152,10 @@ def design_sweep(design, points, *, executor=None, chunksize=1, **kwargs):
         the serial run; workers with other BLAS threading (Dask limits it)
         can change the floating-point summation order, and with it an
         optimizer's answer within its tolerance.
-    chunksize : int
-        Designs per submitted task (>= 1).
+    chunksize : int, optional
+        Designs per submitted task (>= 1); default chosen from the time
+        of the first design, which runs in this process (see
+        :func:`map_chunks`): never many tiny tasks.
     **kwargs
         Passed to every `design` call.
 

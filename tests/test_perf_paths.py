@@ -16,12 +16,12 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
-from control_shapers.engine import ResidualEngine
 from reference import expm_state
 
 import control_shapers as cs
 from control_shapers import _kernels, paper, sweep
 from control_shapers import shaper as shaper_module
+from control_shapers.engine import ResidualEngine
 
 STEPS = ([0.4, -0.3, 0.9, 0.2], [0.0, 1.3, 2.9, 4.1])
 
