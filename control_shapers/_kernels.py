@@ -225,3 +225,44 @@ def mode_responses(w2, c, tau):
                 if fix[0].size:
                     _real_roots(g, h, hp, fix, a, w2, d, tau, shape)
     return g, h, hp
+
+
+# Elements (frequencies x impulses) per block of vibration_ratio: memory
+# stays bounded (a few MB) for any number of frequencies and impulses.
+RATIO_BLOCK = 1 << 17
+
+
+def vibration_ratio(amplitudes, times, w, zeta):
+    """Residual vibration ratio ``|P|`` (the phasor of
+    ``shaper._vibration_phasor`` without its derivatives) at undamped
+    natural frequencies `w` (rad/s) and damping ratios `zeta`, in real
+    arithmetic, block by block over frequencies and impulses."""
+    w, zeta = np.broadcast_arrays(np.asarray(w, dtype=float),
+                                  np.asarray(zeta, dtype=float))
+    shape = w.shape
+    wf, zf = w.reshape(-1), zeta.reshape(-1)
+    k = times.size
+    rows = max(1, RATIO_BLOCK // k)
+    cols = min(k, RATIO_BLOCK)
+    decay = times[-1] - times
+    undamped = not np.any(zf)
+    out = np.empty(wf.size)
+    for r0 in range(0, wf.size, rows):
+        ws = wf[r0:r0 + rows, np.newaxis]
+        zs = zf[r0:r0 + rows, np.newaxis]
+        wd = ws if undamped else ws * np.sqrt(1 - zs * zs)
+        c = np.zeros(ws.shape[0])
+        s = np.zeros(ws.shape[0])
+        for c0 in range(0, k, cols):
+            amps = amplitudes[c0:c0 + cols]
+            phase = wd * times[c0:c0 + cols]
+            if undamped:
+                c += np.cos(phase) @ amps
+                s += np.sin(phase) @ amps
+            else:
+                # The exponent stays <= 0: no overflow.
+                weight = amps * np.exp(-(zs * ws) * decay[c0:c0 + cols])
+                c += np.einsum("ij,ij->i", weight, np.cos(phase))
+                s += np.einsum("ij,ij->i", weight, np.sin(phase))
+        out[r0:r0 + rows] = np.hypot(c, s)
+    return out.reshape(shape)

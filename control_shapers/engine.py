@@ -404,7 +404,13 @@ class ResidualEngine:
         return gamma, expb
 
     @staticmethod
-    def _steps(amplitudes, times, t_final):
+    def _steps(amplitudes, times, t_final, ordered=True):
+        """Validated ``(amplitudes, times, t_final, tied)``.
+
+        With `ordered` False, steps after a default final time are
+        allowed (negative delays, the analytic continuation that the
+        designers' root finders step through); public calls refuse them.
+        """
         amplitudes = _validate._real_array(amplitudes, "amplitudes").reshape(-1)
         times = _validate._real_array(times, "times").reshape(-1)
         if amplitudes.shape != times.shape or amplitudes.size == 0:
@@ -421,7 +427,7 @@ class ResidualEngine:
             # optimizer's ordering constraint) is tolerated.
             tf = times[-1]
             tol = 1e-9 * max(1.0, float(np.abs(times).max()))
-            if np.any(times > tf + tol):
+            if ordered and np.any(times > tf + tol):
                 raise ValueError(
                     "times must end with their largest entry when t_final "
                     f"is not given (last {tf:g} s, largest "
@@ -453,8 +459,19 @@ class ResidualEngine:
             With `jacobian`: derivatives with respect to every amplitude
             and time; when `t_final` is None the last time's column
             includes the final-time term (Eq. 33).
+
+        Raises
+        ------
+        ValueError
+            For non-finite amplitudes or times, a `t_final` before a step,
+            or (without `t_final`) a step after the last one: the steps
+            need not be sorted, but the final time must follow them all.
         """
-        amplitudes, times, tf, tied = self._steps(amplitudes, times, t_final)
+        return self._state(self._steps(amplitudes, times, t_final), jacobian)
+
+    def _state(self, steps, jacobian):
+        """:meth:`state` of validated steps (see :meth:`_steps`)."""
+        amplitudes, times, tf, tied = steps
         if not jacobian:
             return self._terminal(amplitudes, tf - times)
         gamma, expb = self._gamma(tf - times)
@@ -489,9 +506,13 @@ class ResidualEngine:
             With `jacobian`: derivatives as for :meth:`state` (the scaled
             target depends on the amplitudes too).
         """
-        out = self.state(amplitudes, times, t_final, jacobian=jacobian)
+        return self._error(self._steps(amplitudes, times, t_final), jacobian)
+
+    def _error(self, steps, jacobian):
+        """:meth:`error` of validated steps (see :meth:`_steps`)."""
+        out = self._state(steps, jacobian)
         x = out[0] if jacobian else out
-        level = float(np.sum(amplitudes)) if self.scaled_target else 1.0
+        level = float(np.sum(steps[0])) if self.scaled_target else 1.0
         e = x - level * self.target
         if not jacobian:
             return e
@@ -526,7 +547,12 @@ class ResidualEngine:
             and the times (per second; see :meth:`state` for the
             final-time term).
         """
-        out = self.error(amplitudes, times, t_final, jacobian=gradient)
+        return self._energy_squared(self._steps(amplitudes, times, t_final),
+                                    gradient)
+
+    def _energy_squared(self, steps, gradient):
+        """:meth:`energy_squared` of validated steps (see :meth:`_steps`)."""
+        out = self._error(steps, gradient)
         e = out[0] if gradient else out
         # Stacked matrix-vector products (matmul is faster than einsum on
         # small stacked dimensions).
@@ -639,7 +665,11 @@ class IntegrationEngine(ResidualEngine):
         dx_damplitudes, dx_dtimes : ndarray (N, n, k)
             With `jacobian`: forward finite differences (step 1e-7).
         """
-        amplitudes, times, tf, tied = self._steps(amplitudes, times, t_final)
+        return self._state(self._steps(amplitudes, times, t_final), jacobian)
+
+    def _state(self, steps, jacobian):
+        """:meth:`state` of validated steps, by integration."""
+        amplitudes, times, tf, tied = steps
         x = self._simulate(amplitudes, times, tf)
         if not jacobian:
             return x

@@ -148,9 +148,12 @@ class StepParameterization:
             With `gradient`: its gradient with respect to `x`.
         """
         amps, times = self.steps(x)
+        # Iterates may have unordered times (negative delays): the
+        # engine's unchecked entry, smooth through them.
+        steps = engine._steps(amps, times, None, ordered=False)
         if not gradient:
-            return engine.energy_squared(amps, times)
-        J, dJa, dJt = engine.energy_squared(amps, times, gradient=True)
+            return engine._energy_squared(steps, False)
+        J, dJa, dJt = engine._energy_squared(steps, True)
         return J, dJa @ self.amp_matrix + dJt @ self.time_matrix
 
     def energy(self, engine, x, gradient=False):
@@ -193,7 +196,8 @@ class StepParameterization:
             Its Jacobian with respect to `x`.
         """
         amps, times = self.steps(x)
-        e, dea, det = engine.error(amps, times, jacobian=True)
+        e, dea, det = engine._error(
+            engine._steps(amps, times, None, ordered=False), True)
         return e, dea @ self.amp_matrix + det @ self.time_matrix
 
 

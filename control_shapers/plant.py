@@ -415,7 +415,20 @@ class UncertainPlant:
         If True, `build` is called once with every parameter as an array
         of N samples and must return a :class:`MechanicalSystem` holding
         the N systems as stacked matrices (for one degree of freedom, 1-D
-        arrays of N values); this is much faster for large samples.
+        arrays of N values).  Without it, a builder that happens to
+        accept arrays is used the same way after a probe: one call with
+        arrays, checked against per-sample calls at a few samples (see
+        :attr:`batch_build`); a builder that needs scalars is called once
+        per new parameter point.
+
+    Notes
+    -----
+    The plant is immutable: its built models are cached (per parameter
+    point, and for the last few parameter sets), so an attribute change
+    would silently keep the old plants.  Make changed copies with
+    :meth:`with_target`, :meth:`with_Q`, :meth:`with_nominal`,
+    :meth:`with_bounds` and :meth:`with_distribution`.
+    :attr:`build_calls` counts the calls of `build`.
 
     Examples
     --------
@@ -506,8 +519,9 @@ class UncertainPlant:
 
     def __setattr__(self, name, value):
         # Immutable: the built models are cached, so a changed attribute
-        # would silently keep the old plants.
-        if not name.startswith("_"):
+        # would silently keep the old plants.  (Other attributes, such as
+        # annotations of the modes a plant was made from, may be added.)
+        if isinstance(getattr(type(self), name, None), property):
             raise AttributeError(
                 f"UncertainPlant is immutable (its built models are cached); "
                 f"make a changed copy with the with_* methods (with_target, "

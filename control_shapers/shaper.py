@@ -17,7 +17,7 @@ import control as ct
 import numpy as np
 from scipy.optimize import brentq
 
-from . import _validate, config
+from . import _kernels, _validate, config
 from .deploy import _from_json, _to_c, _to_json
 from .exceptions import RoundingWarning
 
@@ -64,45 +64,6 @@ def _vibration_phasor(amplitudes, times, w, zeta, *, parameters=False):
         * terms
     d_times[..., -1] -= wz[..., 0] * value
     return value, d_w, basis, d_times
-
-
-# Elements (frequencies x impulses) per block of _vibration_ratio: memory
-# stays bounded (a few MB) for any number of frequencies and impulses.
-_RATIO_BLOCK = 1 << 17
-
-
-def _vibration_ratio(amplitudes, times, w, zeta):
-    """``|P|`` of :func:`_vibration_phasor` (no derivatives), in real
-    arithmetic, block by block over frequencies and impulses."""
-    w, zeta = np.broadcast_arrays(np.asarray(w, dtype=float),
-                                  np.asarray(zeta, dtype=float))
-    shape = w.shape
-    wf, zf = w.reshape(-1), zeta.reshape(-1)
-    k = times.size
-    rows = max(1, _RATIO_BLOCK // k)
-    cols = min(k, _RATIO_BLOCK)
-    decay = times[-1] - times
-    undamped = not np.any(zf)
-    out = np.empty(wf.size)
-    for r0 in range(0, wf.size, rows):
-        ws = wf[r0:r0 + rows, np.newaxis]
-        zs = zf[r0:r0 + rows, np.newaxis]
-        wd = ws if undamped else ws * np.sqrt(1 - zs * zs)
-        c = np.zeros(ws.shape[0])
-        s = np.zeros(ws.shape[0])
-        for c0 in range(0, k, cols):
-            amps = amplitudes[c0:c0 + cols]
-            phase = wd * times[c0:c0 + cols]
-            if undamped:
-                c += np.cos(phase) @ amps
-                s += np.sin(phase) @ amps
-            else:
-                # The exponent stays <= 0: no overflow.
-                weight = amps * np.exp(-(zs * ws) * decay[c0:c0 + cols])
-                c += np.einsum("ij,ij->i", weight, np.cos(phase))
-                s += np.einsum("ij,ij->i", weight, np.sin(phase))
-        out[r0:r0 + rows] = np.hypot(c, s)
-    return out.reshape(shape)
 
 
 def _distinct_poles(poles):
@@ -739,7 +700,8 @@ class Shaper:
         zeta = _validate.damping_array(zeta, "zeta")
         if Hz:
             wn = 2 * np.pi * wn
-        value = _vibration_ratio(self._amplitudes, self._times, wn, zeta)
+        value = _kernels.vibration_ratio(self._amplitudes, self._times, wn,
+                                         zeta)
         return value[()] if value.ndim == 0 else value
 
     def insensitivity(self, wn, zeta=0.0, vtol=None, *, Hz=False):

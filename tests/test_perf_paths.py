@@ -281,7 +281,7 @@ def test_blocked_residual_vibration_equals_the_phasor(monkeypatch):
     for zeta in (0.0, 0.07):
         ref = np.abs(shaper_module._vibration_phasor(
             shaper.amplitudes, shaper.times, wn, zeta)[0])
-        monkeypatch.setattr(shaper_module, "_RATIO_BLOCK", 64)
+        monkeypatch.setattr(_kernels, "RATIO_BLOCK", 64)
         np.testing.assert_allclose(shaper.residual_vibration(wn, zeta), ref,
                                    rtol=1e-12, atol=1e-14)
         monkeypatch.undo()
