@@ -31,8 +31,10 @@ _PROBE_RTOL = 1e-12
 # Batches up to this size go through the per-point cache (larger batches
 # are Monte Carlo chunks or fine grids used once).
 _POINT_BATCH = 4096
-# Points kept in the per-point cache (the oldest are dropped first).
+# Points kept in the per-point cache, and their memory (the oldest are
+# dropped first): 64 MB holds about 1000 points of a 64-state plant.
 _POINT_MAX = 1 << 15
+_POINT_BYTES = 64 << 20
 
 
 def _point_text(names, row):
@@ -80,6 +82,7 @@ class ModelBuilder:
         self.batch = True if vectorized else None
         self.calls = 0
         self._points = {}
+        self._bytes = 0
 
     # -- one call of the builder ---------------------------------------------
     def _call(self, values):
@@ -206,15 +209,24 @@ class ModelBuilder:
         for i, key in enumerate(keys):
             if key not in self._points and key not in missing:
                 missing[key] = i
-        if missing:
-            idx = np.fromiter(missing.values(), dtype=np.intp,
-                              count=len(missing))
-            built = self.fresh(params[idx])
-            for j, key in enumerate(missing):
-                self._points[key] = tuple(a[j] for a in built[:4]) + (
-                    built[4],)
-            while len(self._points) > _POINT_MAX:
+        if not missing:
+            return _stack([self._points[key] for key in keys])
+        idx = np.fromiter(missing.values(), dtype=np.intp, count=len(missing))
+        built = self.fresh(params[idx])
+        # Copies: a view would keep the whole batch alive.
+        new = {key: tuple(a[j].copy() for a in built[:4]) + (built[4],)
+               for j, key in enumerate(missing)}
+        if len(missing) == N and np.array_equal(idx, np.arange(N)):
+            out = built
+        else:
+            out = _stack([new[key] if key in new else self._points[key]
+                          for key in keys])
+        size = sum(a[0].nbytes for a in built[:4])
+        if size * len(new) <= _POINT_BYTES:
+            self._points.update(new)
+            self._bytes += size * len(new)
+            while len(self._points) > _POINT_MAX or \
+                    self._bytes > _POINT_BYTES:
                 self._points.pop(next(iter(self._points)))
-            if len(missing) == N and list(missing.values()) == list(range(N)):
-                return built
-        return _stack([self._points[key] for key in keys])
+                self._bytes -= size
+        return out

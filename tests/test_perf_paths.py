@@ -337,3 +337,20 @@ def test_a_slower_executor_warns(monkeypatch):
     with CountingExecutor() as pool, pytest.warns(
             cs.exceptions.ShaperWarning, match="executor took 10 s"):
         cs.design_sweep(abs, list(range(41)), executor=pool)
+
+
+def test_worst_case_check_grid_stays_bounded_for_many_parameters():
+    names = "abcdef"
+    plant = cs.UncertainPlant(
+        lambda a, b, c, d, e, f: cs.MechanicalSystem(1.0, 0.2, a, a),
+        {k: (0.8, 1.2) for k in names}, vectorized=True)
+    sizes = []
+
+    def cost(params):
+        sizes.append(params.shape[0])
+        return cs.residual_energy(plant, cs.ZV(1.0, 0.1), params)
+    value, where = cs.worst_case(plant, cost)
+    # 6 points per axis (46656), not 11 (1.8 million).
+    assert sizes[0] == 6 ** 6
+    assert where[0] == pytest.approx(0.8) or where[0] == pytest.approx(1.2)
+    assert value == pytest.approx(float(cost(where[np.newaxis])[0]))
