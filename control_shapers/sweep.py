@@ -57,6 +57,30 @@ def _submit(executor, function, items, chunksize, kwargs):
     return results
 
 
+def _share(executor, function, items, size, kwargs):
+    """`items` in chunks on the executor, while this process works through
+    the chunks from the last one: a chunk the executor has not finished
+    when this process reaches it is computed here (its task is cancelled
+    if it has not started, else its result is not waited for), so the
+    executor can only shorten the run.  Returns the results and the
+    number of chunks computed here."""
+    chunks = [items[i:i + size] for i in range(0, len(items), size)]
+    futures = [executor.submit(_run_chunk, function, chunk, kwargs)
+               for chunk in chunks]
+    results = [None] * len(chunks)
+    local = 0
+    for j in range(len(chunks) - 1, -1, -1):
+        if futures[j].done():
+            continue
+        futures[j].cancel()
+        results[j] = _run_chunk(function, chunks[j], kwargs)
+        local += 1
+    for j, future in enumerate(futures):
+        if results[j] is None:
+            results[j] = future.result()
+    return [r for chunk in results for r in chunk], local
+
+
 def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
     """``[function(item, **kwargs) for item in items]``, optionally in
     parallel.
@@ -78,11 +102,15 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
         size.  The first item then runs in this process and is timed;
         if all the work is estimated under 0.05 s the rest runs serially
         too (task overhead would dominate), else the rest is split into
-        about two chunks per worker of at least 0.05 s each.  A
-        :class:`~control_shapers.exceptions.ShaperWarning` says so when
-        the executor then took longer than the serial estimate (a loaded
-        machine or a slow network): run serially or give a larger
-        `chunksize`.
+        about two chunks per worker (this process counting as one) of
+        at least 0.05 s each.  While the executor works, this process
+        computes the chunks from the last one, and any chunk the
+        executor has not finished when it gets there (a cancelled task,
+        or a result not waited for), so that a slow or loaded executor
+        cannot make the run much slower than the serial one.  A
+        :class:`~control_shapers.exceptions.ShaperWarning` says so if it
+        still took longer than the serial estimate: run serially or give
+        a larger `chunksize`.
     **kwargs
         Passed to every call.
 
@@ -114,16 +142,18 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
     estimate = each * len(rest)
     if not rest or estimate < _MIN_PARALLEL_TIME:
         return [first] + _run_chunk(function, rest, kwargs)
-    workers = _workers(executor)
+    # This process works too (see _share): one more worker.
+    workers = _workers(executor) + 1
     size = max(math.ceil(len(rest) / (_CHUNKS_PER_WORKER * workers)),
                math.ceil(_MIN_CHUNK_TIME / max(each, 1e-9)))
     start = time.perf_counter()
-    results = _submit(executor, function, rest, size, kwargs)
+    results, _ = _share(executor, function, rest, size, kwargs)
     elapsed = time.perf_counter() - start
     if elapsed > _SLOWER_FACTOR * estimate + _MIN_PARALLEL_TIME:
         warnings.warn(
             f"the executor took {elapsed:.3g} s for {len(rest)} items in "
-            f"chunks of {size} on {workers} worker(s), against about "
+            f"chunks of {size} on {workers - 1} worker(s) and this "
+            f"process, against about "
             f"{estimate:.3g} s serially (from the first item): run "
             "serially (executor=None) or pass a larger chunksize",
             ShaperWarning, stacklevel=2)

@@ -319,16 +319,34 @@ def test_automatic_chunks_from_the_first_task(monkeypatch):
     with CountingExecutor() as pool:
         assert cs.map_chunks(abs, items, executor=pool) == items
     assert pool.chunks == []
-    # Slow tasks (0.1 s each): two chunks per worker, results in order.
+    # Slow tasks (0.1 s each): two chunks per worker (this process is
+    # the third), results in order.
     monkeypatch.setattr(sweep, "time", FakeClock([0.0, 0.1, 0.0, 0.1]))
     with CountingExecutor() as pool:
         assert cs.map_chunks(abs, items, executor=pool) == items
-    assert pool.chunks == [10, 10, 10, 10]
+    assert pool.chunks == [7, 7, 7, 7, 7, 5]
     # An explicit chunksize is kept.
     with CountingExecutor() as pool:
         assert cs.map_chunks(abs, items[:5], executor=pool,
                              chunksize=2) == items[:5]
     assert pool.chunks == [2, 2, 1]
+
+
+class StalledExecutor(concurrent.futures.Executor):
+    """Accepts tasks and never runs them (a stalled cluster)."""
+
+    def submit(self, fn, *args, **kwargs):
+        return concurrent.futures.Future()
+
+
+def test_this_process_finishes_what_the_executor_does_not():
+    items = list(range(-20, 20))
+    results, local = sweep._share(StalledExecutor(), abs, items, 7, {})
+    assert results == [abs(i) for i in items]
+    assert local == 6                 # every chunk, none waited for
+    with CountingExecutor() as pool:  # a working pool: all in order
+        results, local = sweep._share(pool, abs, items, 7, {})
+    assert results == [abs(i) for i in items] and 0 <= local <= 6
 
 
 def test_a_slower_executor_warns(monkeypatch):
