@@ -24,7 +24,10 @@ critically damped and overdamped modes included); other plants use one
 eigendecomposition; samples whose ``A`` is defective or nearly so fall back
 to the matrix exponential of the augmented matrix.
 
-:func:`terminal_state` is the engine's function form.  The residual energy
+The scalar-mode closed forms are in :mod:`control_shapers._kernels`;
+without a Jacobian, the terminal state is summed over the steps in modal
+coordinates before it is mapped back (no samples x steps x states
+arrays).  :func:`terminal_state` is the engine's function form.  The residual energy
 functions are in :mod:`control_shapers.residual`; this module computes
 numbers only and knows nothing of plots.
 """
