@@ -12,6 +12,8 @@ their exact polynomial form, and only the few elements that need another
 formula (short delays, real roots) are gathered and rewritten.
 """
 
+import functools
+
 import numpy as np
 
 __all__ = []
@@ -77,8 +79,14 @@ def exactly_symmetric(mat):
     n = mat.shape[-1]
     if n == 1:
         return True
-    i, j = np.triu_indices(n, 1)
+    i, j = _upper(n)
     return bool(np.array_equal(mat[..., i, j], mat[..., j, i]))
+
+
+@functools.lru_cache(maxsize=64)
+def _upper(n):
+    """Indices of the strictly upper triangle of an n x n matrix."""
+    return np.triu_indices(n, 1)
 
 
 def _gathered(arrays, shape, idx):

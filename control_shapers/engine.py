@@ -330,6 +330,33 @@ class ResidualEngine:
         hp[..., rigid] = 1.0
         return g, h, hp
 
+    def _so_sums(self, amplitudes, tau):
+        """``sum_k A_k g(tau_k)`` and ``sum_k A_k h(tau_k)`` (S, m) of the
+        second-order samples' modes: the kernel runs with the delays on
+        the last axis, so that the sums are one matrix-vector product,
+        and free rigid-body modes are the exact sums of ``tau^2/2`` and
+        ``tau``."""
+        rigid = self._so_rigid
+        w2, c = self._so_w2, self._so_c
+        S, m, k = w2.shape[0], rigid.size, tau.size
+        if rigid.all():
+            return (np.full((S, m), 0.5 * (amplitudes @ (tau * tau))),
+                    np.full((S, m), amplitudes @ tau))
+        mixed = rigid.any()
+        if mixed:
+            w2, c = w2[:, ~rigid], c[:, ~rigid]
+        g, h, _ = _mode_responses(w2[..., np.newaxis], c[..., np.newaxis],
+                                  tau)
+        gq = (g.reshape(-1, k) @ amplitudes).reshape(S, -1)
+        hq = (h.reshape(-1, k) @ amplitudes).reshape(S, -1)
+        if not mixed:
+            return gq, hq
+        G, H = np.empty((S, m)), np.empty((S, m))
+        G[:, ~rigid], H[:, ~rigid] = gq, hq
+        G[:, rigid] = 0.5 * (amplitudes @ (tau * tau))
+        H[:, rigid] = amplitudes @ tau
+        return G, H
+
     def _terminal(self, amplitudes, tau):
         """``x(T_f) = sum_k A_k Gamma(tau_k)`` (N, n), contracted over the
         steps in modal coordinates before mapping back (no (N, k, n)
@@ -338,10 +365,8 @@ class ResidualEngine:
         x = np.empty((N, n))
         if self._so.any():
             m = n // 2
-            g, h, _ = self._so_modal(tau)
             # (S, m) sums over the steps, then displacements W @ q.
-            gq = np.matmul(amplitudes, g)
-            hq = np.matmul(amplitudes, h)
+            gq, hq = self._so_sums(amplitudes, tau)
             if m == 1:
                 W = self._so_W[:, :, 0]
                 gy, gv = W * gq, W * hq
