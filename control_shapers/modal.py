@@ -26,10 +26,9 @@ output Gramian on a time-normalised problem, so that plants from 1e-6 to
 import numbers
 import warnings
 
+import control as ct
 import numpy as np
 import scipy.linalg
-
-import control as ct
 
 from . import _validate, config
 from ._modes import SAME_MODE_RTOL, oscillatory_poles

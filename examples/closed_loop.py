@@ -12,10 +12,10 @@ comparison, and ``cs.shaped_response`` (a ``ct.forced_response``) checks
 the closed-form residual.
 """
 
+import control as ct
 import numpy as np
 from _common import output_dir, save
 
-import control as ct
 import control_shapers as cs
 
 out = output_dir(__doc__)

@@ -7,10 +7,10 @@ dense grid of the box, and the classic residual vibration formula
 written out here.
 """
 
+import control as ct
 import numpy as np
 import pytest
 
-import control as ct
 import control_shapers as cs
 
 Jm, Jl, c = 0.05, 0.01, 0.002

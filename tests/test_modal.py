@@ -9,6 +9,7 @@ classic residual vibration formula written out here, simulation with
 
 import warnings
 
+import control as ct
 import numpy as np
 import pytest
 import scipy.integrate
@@ -16,9 +17,9 @@ import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import control as ct
 import control_shapers as cs
 from control_shapers import paper
+from control_shapers.minimax import _default_initial
 from control_shapers.modal import _refuse_rigid_body, _rigid_body
 
 
@@ -386,7 +387,6 @@ def test_default_initial_cancels_the_ringing_mode():
     out = cs.UncertainPlant(lambda k: mode(2.0, 0.6) * mode(k, 0.02),
                             {"k": (18.0, 22.0)}, nominal={"k": 20.0},
                             Q="output")
-    from control_shapers.minimax import _default_initial
     np.testing.assert_allclose(_default_initial(out, 3).times,
                                (zv ** 2).times, rtol=1e-9)
 
