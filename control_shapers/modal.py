@@ -262,31 +262,35 @@ def _output_gramian(A, C):
     return Qb / np.outer(t, t)
 
 
+def _seen(Qb, vr):
+    """``v_k^H Q v_k`` of every unit eigenvector (columns of `vr`), in
+    the balanced coordinates of both, relative to the largest eigenvalue
+    of ``Q``."""
+    v = vr / np.linalg.norm(vr, axis=0)
+    top = np.abs(Qb).max(initial=0.0) * Qb.shape[0]
+    return np.einsum("ik,ij,jk->k", v.conj(), Qb, v).real / max(top, 1e-300)
+
+
 def _check_user_weight(Q, A, name="Q"):
     """Refuse a weight that is not symmetric PSD, or that sees none of the
     plant's oscillatory modes (``v_k^H Q v_k ~ 0`` for all of them)."""
-    n = A.shape[0]
-    scale = np.abs(Q).max(initial=0.0)
     if np.any(np.abs(Q - Q.T) > 1e-8 + 1e-5 * np.abs(Q.T)):
         raise ValueError(f"{name} must be symmetric (it weights the state "
                          "error as 1/2 e^T Q e)")
-    if n == 0:
+    if A.shape[0] == 0:
         return
-    eig = np.linalg.eigvalsh((Q + Q.T) / 2)
-    if scale == 0 or eig[0] < -_PSD_RTOL * max(eig[-1], 1e-300) \
-            and eig[0] < -1e-12 * scale:
+    # Both checks in the balanced coordinates x = T x_b: Q_b = T Q T.
+    Ab, t = _balance(A)
+    Qb = (Q + Q.T) / 2 * np.outer(t, t)
+    eig = np.linalg.eigvalsh(Qb)
+    if eig[-1] <= 0 or eig[0] < -_PSD_RTOL * eig[-1]:
         raise ValueError(
             f"{name} must be positive semidefinite and nonzero, got "
-            f"eigenvalues in [{eig[0]:.3g}, {eig[-1]:.3g}]")
-    Ab, t = _balance(A)
+            f"eigenvalues in [{eig[0]:.3g}, {eig[-1]:.3g}] (balanced "
+            "coordinates)")
     lam, vr, _ = _eig(Ab)
     osc = lam.imag > 1e-9 * np.maximum(1.0, np.abs(lam))
-    if not osc.any():
-        return
-    v = vr[:, osc] * t[:, np.newaxis]
-    v = v / np.linalg.norm(v, axis=0)
-    seen = np.einsum("ik,ij,jk->k", v.conj(), Q, v).real
-    if np.all(seen <= _RANK_RTOL * eig[-1]):
+    if osc.any() and np.all(_seen(Qb, vr[:, osc]) <= _RANK_RTOL):
         raise ValueError(
             f"{name} sees none of the plant's oscillatory modes (v_k^H Q v_k "
             "~ 0 for every mode): the residual would not measure any "
@@ -347,16 +351,10 @@ def _nominal_ringing_poles(A, Q, zeta_max=None):
     upper = oscillatory_poles(lam)
     if upper.size == 0:
         return upper
-    qscale = np.abs(Q).max(initial=0.0)
-    seen = []
-    for p in upper:
-        j = int(np.argmin(np.abs(lam - p)))
-        v = vr[:, j] * t
-        v = v / np.linalg.norm(v)
-        seen.append((v.conj() @ Q @ v).real > _RANK_RTOL * qscale)
-    upper = upper[np.array(seen)]
-    wn = np.abs(upper)
-    light = -upper.real <= zeta_max * wn
+    index = [int(np.argmin(np.abs(lam - p))) for p in upper]
+    seen = _seen((Q + Q.T) / 2 * np.outer(t, t), vr[:, index]) > _RANK_RTOL
+    upper = upper[seen]
+    light = -upper.real <= zeta_max * np.abs(upper)
     return upper[light] if light.any() else upper
 
 

@@ -70,7 +70,7 @@ for shaper in (zvd, result.shaper):
 
 # Check the closed form by simulation (ZOH on a grid holding every impulse
 # time): the state at the end of the shaped move matches terminal_state.
-k_worst = {"k": float(result.worst_parameters[0])}
+k_worst = result.worst_parameters
 worst = plant.plant(k_worst)
 dt = result.shaper.duration / 400
 shaper = result.shaper.digitize(dt)

@@ -112,7 +112,7 @@ def test_closed_form_residual_matches_forced_response(design):
     np.testing.assert_allclose(x_sim, cs.terminal_state(worst, shaper),
                                rtol=1e-8, atol=1e-10)
     # The flexible mode's amplitude: F sqrt(2) = a_unshaped V.
-    wn, zeta = flexible_mode(float(result.worst_parameters[0]))
+    wn, zeta = flexible_mode(result.worst_parameters["k"])
     F_step = cs.residual_energy(worst, cs.Shaper([1.0], [0.0]))
     np.testing.assert_allclose(cs.residual_energy(worst, shaper),
                                F_step * vibration(shaper, wn, zeta),
