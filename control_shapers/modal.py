@@ -85,12 +85,13 @@ def _selection_args(modes, zeta_max, omega_band):
             raise ValueError(f"omega_band must be (low, high) with 0 <= low "
                              f"< high (rad/s), got {omega_band!r}")
         omega_band = (low, high)
-    elif zeta_max is None:
-        zeta_max = config.get("ring_zeta")
+    name = "zeta_max"
+    if zeta_max is None and omega_band is None:
+        zeta_max, name = config.get("ring_zeta"), "shapers.ring_zeta"
     if zeta_max is not None:
-        zeta_max = _validate.real_scalar(zeta_max, "zeta_max")
+        zeta_max = _validate.real_scalar(zeta_max, name)
         if not 0 <= zeta_max <= 1:
-            raise ValueError(f"zeta_max must be in [0, 1], got {zeta_max}")
+            raise ValueError(f"{name} must be in [0, 1], got {zeta_max}")
     return None, zeta_max, omega_band
 
 
@@ -345,7 +346,8 @@ def _nominal_ringing_poles(A, Q, zeta_max=None):
     sees, restricted to the lightly damped ones (zeta <= `zeta_max`,
     default ``shapers.ring_zeta``) when there are any: the modes an
     initial guess must cancel."""
-    zeta_max = config.get("ring_zeta", zeta_max)
+    if zeta_max is None:
+        zeta_max = _selection_args(None, None, None)[1]
     Ab, t = _balance(A)
     lam, vr, _ = _eig(Ab)
     upper = oscillatory_poles(lam)

@@ -52,13 +52,20 @@ def step_ring_amplitudes(G):
 
 
 def similar(sys, seed):
-    """The same plant in random (well-conditioned) state coordinates."""
+    """The same plant in random orthogonal state coordinates."""
     sys = ct.ss(sys)
     rng = np.random.default_rng(seed)
-    n = sys.nstates
-    T = np.eye(n) + 0.3 * rng.standard_normal((n, n))
-    Ti = np.linalg.inv(T)
-    return ct.ss(Ti @ sys.A @ T, Ti @ sys.B, sys.C @ T, sys.D)
+    T, _ = np.linalg.qr(rng.standard_normal((sys.nstates, sys.nstates)))
+    return ct.ss(T.T @ sys.A @ T, T.T @ sys.B, sys.C @ T, sys.D)
+
+
+def series(*factors):
+    """A well-conditioned realisation: the factors' realisations in
+    series (a companion form of the product loses digits)."""
+    sys = ct.ss(factors[0])
+    for f in factors[1:]:
+        sys = ct.series(sys, ct.ss(f))
+    return sys
 
 
 SERVO_FLEX = mode(2.0, 0.6) * mode(20.0, 0.02)
@@ -76,9 +83,11 @@ def test_shaped_amplitude_is_unshaped_times_vibration_ratio(seed):
     nmodes = int(rng.integers(1, 4))
     wn = np.sort(rng.uniform(0.5, 20.0, nmodes))
     zeta = rng.uniform(0.0, 0.25, nmodes)
-    G = ct.tf([1.0], [1.0, rng.uniform(0.5, 5.0)])   # a real pole too
-    for w, z in zip(wn, zeta):
-        G = G * mode(w, z)
+    factors = [ct.tf([1.0], [1.0, rng.uniform(0.5, 5.0)])]   # a real pole
+    factors += [mode(w, z) for w, z in zip(wn, zeta)]
+    G = factors[0]
+    for f in factors[1:]:
+        G = G * f
     k = int(rng.integers(1, 6))
     amps = rng.uniform(-0.5, 1.0, k)
     amps /= amps.sum()
@@ -91,7 +100,7 @@ def test_shaped_amplitude_is_unshaped_times_vibration_ratio(seed):
         V, shaper.residual_vibration(np.abs(poles), -poles.real /
                                      np.abs(poles)), rtol=1e-9, atol=1e-12)
     expected = np.sqrt(np.sum((a0 * V) ** 2) / 2)
-    F = cs.residual_energy(similar(G, seed), shaper)
+    F = cs.residual_energy(similar(series(*factors), seed), shaper)
     np.testing.assert_allclose(F, expected, rtol=1e-7, atol=1e-12)
 
 
@@ -123,7 +132,9 @@ def test_default_weight_ignores_the_servo_pair():
     np.testing.assert_allclose(F, a0[1] / np.sqrt(2), rtol=1e-9)
     # A ZV on the flexible mode leaves nothing, whatever the servo does.
     zv = cs.ZV(20.0, 0.02)
-    assert cs.residual_energy(SERVO_FLEX, zv) < 1e-9 * F
+    # (to the sqrt(eps) floor of a quadratic form whose weight annihilates
+    # the servo pair's large share of the error)
+    assert cs.residual_energy(SERVO_FLEX, zv) < 1e-7 * F
     # Selecting both modes counts both.
     both = cs.modal_weight(SERVO_FLEX, modes=[0, 1])
     F2 = cs.residual_energy(SERVO_FLEX, cs.Shaper([1.0], [0.0]), Q=both)
@@ -185,6 +196,12 @@ def test_selection_by_damping_index_and_band():
                                [1.0, 5.0, 30.0])
     ct.set_defaults("shapers", ring_zeta=0.02)
     np.testing.assert_allclose(cs.ringing_modes(G)[0], [1.0])
+    ct.set_defaults("shapers", ring_zeta=-0.1)
+    with pytest.raises(ValueError, match=r"shapers.ring_zeta must be in"):
+        cs.ringing_modes(G)
+    ct.set_defaults("shapers", ring_zeta="0.3")
+    with pytest.raises(TypeError, match="shapers.ring_zeta must be a real"):
+        cs.residual_energy(G, cs.ZV(1.0, 0.01))
 
 
 def test_selection_reaches_residual_model_and_uncertain_plant():
@@ -283,8 +300,13 @@ def output_energy_reference(wn, zeta):
 @pytest.mark.parametrize("realise", ["tf", "ss-similar"])
 def test_extreme_frequencies_to_1e6_relative(wn, realise):
     zeta = 0.1
-    G = mode(wn, zeta)
-    sys = G if realise == "tf" else similar(G, 7)
+    if realise == "tf":
+        sys = mode(wn, zeta)
+    else:
+        # Well-scaled states (y, y'/wn), rotated: the tf realisation's
+        # states differ in scale by wn**2, which a rotation would mix.
+        sys = similar(ct.ss(wn * np.array([[0, 1], [-1, -2 * zeta]]),
+                            [[0], [wn]], [[1, 0]], 0), 7)
     step = cs.Shaper([1.0], [0.0])
     with warnings.catch_warnings():
         warnings.simplefilter("error")
