@@ -323,15 +323,26 @@ def _rigid_body(A, B, Q):
 
 
 def _refuse_rigid_body(plant, caller):
-    """Raise ValueError if the nominal plant of an UncertainPlant has a
-    rigid-body mode on the input-to-residual path.
+    """Raise ValueError if a plant has a rigid-body mode on the
+    input-to-residual path.
 
     A filter whose amplitudes sum to 1 ends at a nonzero command level: a
     pole at the origin driven by it keeps moving (force on a free mass)
     and the plant is at rest only at the final time.  Used by
     ``minimax_design`` and the tolerance design.
+
+    Parameters
+    ----------
+    plant : UncertainPlant or tuple
+        An uncertain plant (its nominal model is checked) or the arrays
+        ``(A, B, Q)`` of one model (see ``residual_model``).
+    caller : str
+        Name of the refusing function, for the message.
     """
-    A, B, Q = (a[0] for a in plant.residual_models(None)[:3])
+    if hasattr(plant, "residual_models"):
+        A, B, Q = (a[0] for a in plant.residual_models(None)[:3])
+    else:
+        A, B, Q = (np.asarray(a, dtype=float) for a in plant[:3])
     if _rigid_body(A, B, Q):
         raise ValueError(
             f"{caller}: the plant has a rigid-body mode (a pole at the "
