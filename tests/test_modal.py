@@ -332,10 +332,31 @@ def test_issue11_example_and_design_are_not_zero():
     np.testing.assert_allclose(F, 0.00114017542509914, rtol=1e-6)
     plant = cs.UncertainPlant(lambda w: mode(w, 0.1), {"w": (0.8e6, 1.2e6)},
                               Q="output")
+    ct.set_defaults("shapers", check_grid=201)
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
         result = cs.minimax_design(plant, grid=9)
     assert result.max_cost > 1e-6
+
+
+@pytest.mark.parametrize("Q", [None, "output"])
+def test_minimax_design_is_scale_invariant(Q):
+    """The same design, in units of 1/w0, from 1e-6 to 1e6 rad/s; the
+    output-weight energy scales as 1/sqrt(w0)."""
+    ct.set_defaults("shapers", check_grid=201)   # (restored after the test)
+    designs = []
+    for w0 in (1e-6, 1.0, 1e6):
+        plant = cs.UncertainPlant(lambda w: mode(w, 0.1),
+                                  {"w": (0.8 * w0, 1.2 * w0)}, Q=Q)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            result = cs.minimax_design(plant, grid=9)
+        assert result.success
+        scale = np.sqrt(w0) if Q == "output" else 1.0
+        designs.append((result.shaper.times * w0, result.max_cost * scale))
+    for times, cost in designs[::2]:
+        np.testing.assert_allclose(times, designs[1][0], rtol=1e-6)
+        np.testing.assert_allclose(cost, designs[1][1], rtol=1e-6)
 
 
 def test_near_marginal_gramian_raises_not_zero():
@@ -402,18 +423,25 @@ def test_rigid_body_detection():
 # -- the initial guess ------------------------------------------------------------
 
 def test_default_initial_cancels_the_ringing_mode():
-    plant = cs.UncertainPlant(lambda k: mode(2.0, 0.6) * mode(k, 0.02),
-                              {"k": (18.0, 22.0)}, nominal={"k": 20.0})
-    result = cs.minimax_design(plant, num_impulses=3, grid=9)
+    def build(k):
+        return mode(2.0, 0.6) * mode(k, 0.02)
     zv = cs.ZV(20.0, 0.02)
+    for Q in (None, "output"):
+        plant = cs.UncertainPlant(build, {"k": (18.0, 22.0)},
+                                  nominal={"k": 20.0}, Q=Q)
+        np.testing.assert_allclose(_default_initial(plant, 3).times,
+                                   (zv ** 2).times, rtol=1e-9)
+    # Two ringing modes and k - 1 = 2 m: the multi-mode filter of both.
+    two = cs.UncertainPlant(lambda k: mode(2.0, 0.05) * mode(k, 0.02),
+                            {"k": (18.0, 22.0)}, nominal={"k": 20.0})
+    guess = _default_initial(two, 5)
+    for wn, zeta in [(2.0, 0.05), (20.0, 0.02)]:
+        assert classic_v(guess.amplitudes, guess.times, wn, zeta) < 1e-9
+    # The design starts there.
+    ct.set_defaults("shapers", check_grid=101)
+    result = cs.minimax_design(plant, num_impulses=3, grid=5)
     np.testing.assert_allclose(result.initial.times, (zv ** 2).times,
                                rtol=1e-9)
-    # ... and so does the output-weight design's guess.
-    out = cs.UncertainPlant(lambda k: mode(2.0, 0.6) * mode(k, 0.02),
-                            {"k": (18.0, 22.0)}, nominal={"k": 20.0},
-                            Q="output")
-    np.testing.assert_allclose(_default_initial(out, 3).times,
-                               (zv ** 2).times, rtol=1e-9)
 
 
 # -- from_plant -------------------------------------------------------------------
