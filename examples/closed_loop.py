@@ -53,7 +53,9 @@ def closed_loop(k):
 plant = cs.UncertainPlant(closed_loop, {"k": (0.7 * K_NOM, 1.3 * K_NOM)},
                           nominal={"k": K_NOM})
 nominal = plant.plant()
-print(ct.damp(nominal, doprint=False)[:2])
+for w, z in sorted(set(zip(*(a.round(4) for a in
+                             ct.damp(nominal, doprint=False)[:2])))):
+    print(f"closed-loop pole: wn {w:8.3f} rad/s, zeta {z:.3f}")
 wn, zeta = cs.ringing_modes(nominal)          # the flexible mode only
 print(f"ringing mode: wn {wn[0]:.2f} rad/s, zeta {zeta[0]:.3f}")
 
@@ -69,9 +71,10 @@ for shaper in (zvd, result.shaper):
           f"{100 * V.max():.2f} % (k = {box[np.argmax(V), 0]:.2f} N m/rad)")
 
 # Check the closed form by simulation (ZOH on a grid holding every impulse
-# time): the state at the end of the shaped move matches terminal_state.
-k_worst = result.worst_parameters
-worst = plant.plant(k_worst)
+# time) at the softest shaft, where ZVD is worst: the state at the end of
+# the shaped move matches terminal_state.
+k_soft = {"k": 0.7 * K_NOM}
+worst = plant.plant(k_soft)
 dt = result.shaper.duration / 400
 shaper = result.shaper.digitize(dt)
 timepts = np.arange(0, 1.5, dt)
@@ -86,7 +89,9 @@ responses = [cs.shaped_response(worst, sh.digitize(dt), timepts)
              for sh in (cs.Shaper([1.0], [0.0], name="unshaped"), zvd,
                         result.shaper)]
 save(cs.shaped_response_plot(responses, title="Load angle at k = "
-                             f"{k_worst['k']:.1f} N m/rad"),
+                             f"{k_soft['k']:.1f} N m/rad"),
      out, "closed_loop_response.png")
-save(cs.residual_response_plot([zvd, result.shaper], plant, kind="vibration",
-                               mode=1), out, "closed_loop_residual.png")
+# The flexible mode's residual vibration over the box (mode 1 by frequency).
+residual = cs.residual_response([zvd, result.shaper], plant, kind="vibration",
+                                mode=1)
+save(residual.plot(), out, "closed_loop_residual.png")
