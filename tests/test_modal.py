@@ -178,6 +178,24 @@ def test_mechanical_system_keeps_its_energy():
     np.testing.assert_allclose(Q, plant.energy_weight())
     with pytest.raises(ct.ControlArgument, match="MechanicalSystem"):
         cs.residual_model(plant, modes=[0])
+    # A plain builder of MechanicalSystems: the energy, also after
+    # with_target; an explicit mode selection is refused.
+    uncertain = cs.UncertainPlant(
+        lambda k: cs.MechanicalSystem(1.0, 0.2, k, k), {"k": (0.7, 1.3)})
+    for p in (uncertain, uncertain.with_target([1.0])):
+        np.testing.assert_allclose(p.residual_models([[1.0]])[2][0],
+                                   plant.energy_weight())
+    selected = cs.UncertainPlant(
+        lambda k: cs.MechanicalSystem(1.0, 0.2, k, k), {"k": (0.7, 1.3)},
+        modes=[0])
+    with pytest.raises(ct.ControlArgument, match="MechanicalSystem"):
+        selected.residual_models([[1.0]])
+    with pytest.raises(ct.ControlArgument, match="vectorized"):
+        cs.UncertainPlant(lambda k: cs.MechanicalSystem(1.0, 0.2, k, k),
+                          {"k": (0.7, 1.3)}, vectorized=True, zeta_max=0.1)
+    with pytest.raises(ct.ControlArgument, match="do not combine"):
+        cs.UncertainPlant(lambda k: SERVO_FLEX, {"k": (0.7, 1.3)},
+                          Q="output", modes=[1])
 
 
 # -- selection -----------------------------------------------------------------
