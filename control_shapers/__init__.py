@@ -69,6 +69,7 @@ from . import (
     from_modes,
     identify,
     minimax,
+    modal,
     plant,
     plot,
     profile,
@@ -89,6 +90,7 @@ from .families import *
 from .from_modes import *
 from .identify import *
 from .minimax import *
+from .modal import *
 from .plant import *
 from .plot import *
 from .plot import residual_plot as residual_plot  # deprecated, not in __all__
@@ -103,8 +105,8 @@ from .sweep import *
 # One source of truth: each module's __all__ is its public API.
 __all__ = [
     *config.__all__, *exceptions.__all__, *shaper.__all__, *families.__all__,
-    *plant.__all__, *engine.__all__, *residual.__all__, *response.__all__,
-    *minimax.__all__, *profile.__all__, *bangbang.__all__, *simulate.__all__,
-    *plot.__all__, *analysis.__all__, *sweep.__all__, *deploy.__all__,
-    *identify.__all__, *from_modes.__all__, *compare.__all__,
+    *plant.__all__, *modal.__all__, *engine.__all__, *residual.__all__,
+    *response.__all__, *minimax.__all__, *profile.__all__, *bangbang.__all__,
+    *simulate.__all__, *plot.__all__, *analysis.__all__, *sweep.__all__,
+    *deploy.__all__, *identify.__all__, *from_modes.__all__, *compare.__all__,
 ]

@@ -130,3 +130,60 @@ def underdamped_modes(sys):
         zeta = -np.where(rounding, 0.0, real) / wn + 0.0   # no -0.0
     return [(float(wn[i]), float(zeta[i]))
             for i in _oscillatory_index(poles)]
+
+
+def resonance(sys, wn, zeta):
+    """Peak gain of each mode relative to the DC gain: ``|H(j wd)| /
+    |H(0)|`` with ``wd`` the damped natural frequency (rad/s); for a plant
+    with integrators (p poles at the origin) ``s^p H(s)`` replaces ``H``.
+    Several inputs or outputs use the largest singular value.  A
+    discrete-time system is evaluated at ``z = exp(s dt)``, its
+    integrators are its poles at ``z = 1`` and ``((z - 1) / dt)^p``
+    replaces ``s^p``."""
+    A = np.asarray(sys.A, float)
+    discrete = sys.isdtime(strict=True)
+    origin = np.linalg.eigvals(A) - (1.0 if discrete else 0.0)
+    scale = max(np.abs(np.linalg.eigvals(A)).max(initial=0.0), 1e-300)
+    p = int(np.count_nonzero(np.abs(origin) <= 1e-9 * scale))
+
+    def gain(s):
+        if discrete:
+            z = np.exp(s * sys.dt)
+            H = np.atleast_2d(sys(z)) * ((z - 1) / sys.dt) ** p
+        else:
+            H = np.atleast_2d(sys(s)) * s ** p
+        return np.linalg.norm(H, 2)
+
+    # s^p H(s) at s = j eps, far below every nonzero pole; a zero at the
+    # origin shows as a gain growing with eps.
+    eps = 1e-7 * np.abs(wn).min()
+    with np.errstate(all="ignore"):
+        dc, dc10 = gain(1j * eps), gain(10j * eps)
+    if not (np.isfinite(dc) and dc > 0 and dc10 < 3 * dc):
+        raise ValueError(
+            "mode='most_resonant' compares each mode's peak gain to the DC "
+            "gain, and sys has none (a zero at the origin): give the mode "
+            "index instead")
+    return np.array([gain(1j * w * np.sqrt(1 - z ** 2))
+                     for w, z in zip(wn, zeta)]) / dc
+
+
+def choose_mode(sys, mode, modes):
+    """Index into `modes` (the ``(wn, zeta)`` pairs of
+    :func:`underdamped_modes`) of the mode named by `mode`: an index,
+    'least_damped' (smallest damping ratio) or 'most_resonant' (largest
+    :func:`resonance`)."""
+    if isinstance(mode, str):
+        wn = np.array([m[0] for m in modes])
+        zeta = np.array([m[1] for m in modes])
+        if mode == "least_damped":
+            return int(np.argmin(zeta))
+        if mode == "most_resonant":
+            return int(np.argmax(resonance(sys, wn, zeta)))
+        raise ValueError("mode must be an index, 'least_damped' or "
+                         f"'most_resonant', got {mode!r}")
+    # An index, checked by the caller to be an integer >= 0.
+    if mode >= len(modes):
+        raise ValueError(f"mode must be in [0, {len(modes) - 1}] (sys has "
+                         f"{len(modes)} underdamped mode(s)), got {mode}")
+    return mode

@@ -22,6 +22,12 @@ _shapers_defaults = {
     "shapers.check_grid": 1001,
     # Samples per shortest period in shaped_response's default time grid.
     "shapers.samples_per_period": 50,
+    # Largest damping ratio of a mode that "rings" and counts in the
+    # default residual of a state-space plant.  At zeta = 0.3 a mode loses
+    # 86 % of its amplitude per period: above that it is part of the
+    # transient (servo pairs are designed with zeta >= 0.4), below it is
+    # residual vibration (structural modes have zeta of a few percent).
+    "shapers.ring_zeta": 0.3,
 }
 
 

@@ -26,9 +26,8 @@ import control as ct
 import numpy as np
 from scipy.optimize import OptimizeResult, minimize, minimize_scalar
 
-from . import _validate, config
+from . import _validate, config, modal
 from ._matrices import _energy_root, _independent_rows
-from ._modes import oscillatory_poles
 from .engine import IntegrationEngine, ResidualEngine
 from .exceptions import ConvergenceWarning
 from .families import ZV, from_poles
@@ -219,19 +218,26 @@ def _time_delay_parameterization(num_impulses, scale, max_duration, positive):
 
 
 def _default_initial(plant, k):
-    """The paper's initial guess with `k` impulses for the nominal plant.
+    """The paper's initial guess with `k` impulses for the nominal plant,
+    built on the modes that ring.
 
-    One underdamped mode (or `k - 1` not a multiple of their number m):
-    the ``(k-1)``-fold cascade of the Singh-Vadali filter (ZV) of the
-    slowest mode.  Several modes with ``k - 1 = r m``: the multi-mode
-    filter whose zeros of multiplicity r cancel every mode (Eq. 7).
+    The modes are the oscillatory modes the residual weight sees (for the
+    default modal weight of a state-space plant, its selected modes),
+    restricted to the lightly damped ones (``zeta <= shapers.ring_zeta``)
+    when there are any, so that a closed loop's well-damped servo pair is
+    not what the guess cancels.  One such mode (or `k - 1` not a multiple
+    of their number m): the ``(k-1)``-fold cascade of the Singh-Vadali
+    filter (ZV) of the slowest of them.  Several modes with ``k - 1 = r
+    m``: the multi-mode filter whose zeros of multiplicity r cancel every
+    one (Eq. 7).
     """
-    # The plant's own A at the nominal parameters (with its Q and target).
-    A = plant.residual_models(None)[0][0]
-    upper = oscillatory_poles(np.linalg.eigvals(A))
+    # The plant's own A and weight at the nominal parameters.
+    A, _, Q = (a[0] for a in plant.residual_models(None)[:3])
+    upper = modal._nominal_ringing_poles(A, Q, getattr(plant, "zeta_max",
+                                                       None))
     if upper.size == 0:
-        raise ValueError("the nominal plant has no underdamped mode; give "
-                         "an initial shaper")
+        raise ValueError("the nominal plant has no underdamped mode that "
+                         "the residual weight sees; give an initial shaper")
     m = upper.size
     if m > 1 and (k - 1) % m == 0:
         order = (k - 1) // m
@@ -592,6 +598,7 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     method = _deprecated_method(method)
     if not isinstance(plant, UncertainPlant):
         raise TypeError("plant must be a control_shapers.UncertainPlant")
+    modal._refuse_rigid_body(plant, "minimax_design")
     if engine not in ("closed_form", "simulation"):
         raise ValueError(f"engine must be 'closed_form' or 'simulation', got "
                          f"{engine!r}")

@@ -87,7 +87,7 @@ def _selection_args(modes, zeta_max, omega_band):
         omega_band = (low, high)
     name = "zeta_max"
     if zeta_max is None and omega_band is None:
-        zeta_max, name = config.get("ring_zeta"), "shapers.ring_zeta"
+        zeta_max, name = config._get("ring_zeta"), "shapers.ring_zeta"
     if zeta_max is not None:
         zeta_max = _validate.real_scalar(zeta_max, name)
         if not 0 <= zeta_max <= 1:
@@ -474,48 +474,3 @@ def modal_weight(sys, *, modes=None, zeta_max=None, omega_band=None):
         ("modes", "zeta_max", "omega_band"),
         _selection_args(modes, zeta_max, omega_band))))[0]
 
-
-def _resonance(sys, wn, zeta):
-    """Peak gain of each mode relative to the DC gain: ``|H(j wd)| /
-    |H(0)|`` with ``wd`` the damped natural frequency (rad/s); for a plant
-    with integrators (p poles at the origin) ``s^p H(s)`` replaces ``H``.
-    Several inputs or outputs use the largest singular value."""
-    A = np.asarray(sys.A, float)
-    scale = max(np.abs(np.linalg.eigvals(A)).max(initial=0.0), 1e-300)
-    p = int(np.count_nonzero(np.abs(np.linalg.eigvals(A)) <= 1e-9 * scale))
-
-    def gain(s):
-        H = np.atleast_2d(sys(s)) * s ** p
-        return np.linalg.norm(H, 2)
-
-    # s^p H(s) at s = j eps, far below every nonzero pole.
-    eps = 1e-7 * np.abs(wn).min()
-    with np.errstate(all="ignore"):
-        dc = gain(1j * eps)
-    if not np.isfinite(dc) or dc <= 1e-12 * max(
-            gain(1j * w * np.sqrt(1 - z ** 2)) for w, z in zip(wn, zeta)):
-        raise ValueError(
-            "mode='most_resonant' compares each mode's peak gain to the DC "
-            "gain, and sys has none (a zero at the origin): give the mode "
-            "index instead")
-    return np.array([gain(1j * w * np.sqrt(1 - z ** 2))
-                     for w, z in zip(wn, zeta)]) / dc
-
-
-def _choose_mode(sys, mode, modes):
-    """Index into `modes` ((wn, zeta) pairs sorted by wn) of the mode named
-    by `mode`: an index, 'least_damped' or 'most_resonant'."""
-    if isinstance(mode, str):
-        wn = np.array([m[0] for m in modes])
-        zeta = np.array([m[1] for m in modes])
-        if mode == "least_damped":
-            return int(np.argmin(zeta))
-        if mode == "most_resonant":
-            return int(np.argmax(_resonance(sys, wn, zeta)))
-        raise ValueError("mode must be an index, 'least_damped' or "
-                         f"'most_resonant', got {mode!r}")
-    mode = _validate.count(mode, "mode", minimum=0)
-    if mode >= len(modes):
-        raise ValueError(f"mode must be in [0, {len(modes) - 1}] (sys has "
-                         f"{len(modes)} underdamped mode(s)), got {mode}")
-    return mode

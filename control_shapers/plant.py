@@ -7,7 +7,8 @@ Two kinds of plant feed the residual engine:
   energy about the target, plus a virtual spring for rigid-body modes;
 * any python-control ``StateSpace`` or SISO ``TransferFunction``, whose
   residual cost is a quadratic form of the state error with a weight ``Q``
-  (by default the observability Gramian of the output).
+  (by default the modal weight of its lightly damped modes, see
+  :mod:`~control_shapers.modal`).
 
 :class:`UncertainPlant` maps uncertain parameters (in a box, Eq. 14) to
 plants, provides grids and samples of the box, and the Gaussian weighting
@@ -18,10 +19,9 @@ import numbers
 
 import control as ct
 import numpy as np
-import scipy.linalg
 from scipy.stats import qmc
 
-from . import _validate, config
+from . import _validate, config, modal
 from ._matrices import (
     _batch_matrix,
     _batch_vector,
@@ -227,24 +227,62 @@ class MechanicalSystem:
                 + (f", name={self.name!r}" if self.name else "") + ")")
 
 
-def residual_model(plant, *, Q=None, target=None):
+def residual_model(plant, *, Q=None, target=None, modes=None, zeta_max=None,
+                   omega_band=None):
     """Matrices of the residual cost of a plant.
+
+    The residual cost of a move is ``F = sqrt(1/2 e^T Q e)``, ``e =
+    x(T_f) - x_f`` the state error about the target at the final time.
+
+    * A :class:`MechanicalSystem` weighs ``e`` by its mechanical energy
+      (kinetic + potential + virtual spring, the paper's Eqs. 15-16).
+    * A state-space plant weighs, by default, the **modes that ring**:
+      with ``A = V diag(lam) V^-1`` and ``w_k^H`` the rows of ``V^-1``
+      (``w_k^H v_k = 1``), the error rings in the output as
+      ``sum_k 2 Re(C v_k z_k exp(lam_k t))`` with ``z_k = w_k^H e``, of
+      amplitude ``a_k = 2 ||C v_k|| |z_k|`` (the 2-norm over the
+      outputs).  ``Q = sum_k Q_k`` over the selected modes, each ``Q_k``
+      real symmetric positive semidefinite (rank 2 per output) with
+      ``1/2 e^T Q_k e = a_k**2 / 2``, so ``F = sqrt(sum_k a_k**2 / 2)``
+      (see :func:`~control_shapers.modal_weight`).  For a step through a
+      shaper ``sum_i A_i exp(-s t_i)`` ending at its last impulse
+      ``t_n``, ``z_k = (c_k / lam_k) sum_i A_i exp(lam_k (t_n - t_i))``
+      with ``c = V^-1 B``: ``a_k`` is the unshaped step's amplitude times
+      the classic residual vibration ratio ``V_k`` of the mode
+      (:meth:`~control_shapers.Shaper.residual_vibration`).  The
+      well-damped dynamics of a closed loop (its servo pair), which are
+      the intended motion, do not count.
 
     Parameters
     ----------
     plant : MechanicalSystem, control.StateSpace or control.TransferFunction
         Continuous-time plant with one input.
-    Q : array_like, optional
-        Weight of the state error (n x n, symmetric positive definite)
-        for state-space plants.  Default: the observability Gramian of the
-        output, so that ``F**2`` is half the integrated squared output
-        error of the free motion after the move; it needs a stable plant.
+    Q : None, 'output' or array_like, optional
+        Weight of the state error for state-space plants.  None (default):
+        the modal weight of the selected modes (above).  ``'output'``: the
+        observability Gramian of the output, so that ``F**2`` is half the
+        integrated squared output error of the free motion after the move
+        (every mode counts; needs a stable plant).  An array: an n x n
+        symmetric positive semidefinite weight that sees at least one
+        oscillatory mode (``v_k^H Q v_k > 0``), if the plant has any.
     target : array_like, optional
         The fixed target: the final state (n,) of a state-space plant, or
         the final displacements (ndof,) of a :class:`MechanicalSystem`
         (overriding its own).  Default: the plant's target, or the
         equilibrium ``-A^{-1} B`` for a unit input scaled by the final
         input level.
+    modes : int or sequence of int, optional
+        Modal weight only: select the modes by index, in order of
+        increasing undamped natural frequency (0 = the slowest), among
+        all oscillatory pole pairs.  Excludes `zeta_max` and `omega_band`.
+    zeta_max : float, optional
+        Modal weight only: select the oscillatory modes with damping ratio
+        ``<= zeta_max`` (in [0, 1]).  Default ``shapers.ring_zeta`` (0.3)
+        when neither `modes` nor `omega_band` is given.
+    omega_band : (float, float), optional
+        Modal weight only: select the modes whose undamped natural
+        frequency (rad/s) lies in ``[low, high]`` (with `zeta_max` too if
+        given).
 
     Returns
     -------
@@ -253,11 +291,41 @@ def residual_model(plant, *, Q=None, target=None):
     scaled : bool
         True if ``x_f`` is the unit-input equilibrium (to be scaled by the
         final input level), False if it is a fixed target.
+
+    Raises
+    ------
+    ValueError
+        If no mode is selected (the message says how to pass ``Q=`` or
+        choose modes), a selected mode is unstable, or a weight is not
+        symmetric positive semidefinite or sees no oscillatory mode.
+    control.ControlArgument
+        For mode-selection keywords with a :class:`MechanicalSystem` or an
+        explicit `Q`.
+
+    Examples
+    --------
+    A servo pair (wn 2 rad/s, zeta 0.6) and a flexible mode (wn 20 rad/s,
+    zeta 0.02): the default weight measures the flexible mode only, so a
+    ZV on it leaves no residual.
+
+    >>> import control as ct
+    >>> import control_shapers as cs
+    >>> sys = ct.tf([4], [1, 2.4, 4]) * ct.tf([400], [1, 0.8, 400])
+    >>> A, B, Q, x_f, scaled = cs.residual_model(sys)
+    >>> Q.shape, scaled
+    ((4, 4), True)
+    >>> bool(cs.residual_energy(sys, cs.ZV(20.0, 0.02)) < 1e-8)
+    True
+    >>> bool(cs.residual_energy(sys, cs.ZV(20.0, 0.02), Q='output') > 0.1)
+    True
     """
+    selection = (modes, zeta_max, omega_band)
     if isinstance(plant, MechanicalSystem):
-        if Q is not None:
+        if Q is not None or any(s is not None for s in selection):
             raise ct.ControlArgument(
-                "Q is given by the MechanicalSystem's energy; do not pass Q")
+                "Q and the mode selection (modes=, zeta_max=, omega_band=) "
+                "are for state-space plants; a MechanicalSystem's weight is "
+                "its energy")
         A, B = plant._state_matrices()
         x_f, scaled = plant._target_state()
         if target is not None:
@@ -277,22 +345,15 @@ def residual_model(plant, *, Q=None, target=None):
     A = np.asarray(sys.A, dtype=float)
     B = np.asarray(sys.B, dtype=float)[:, 0]
     n = A.shape[0]
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+        raise ValueError("plant must have finite A and B")
     stable = np.all(np.linalg.eigvals(A).real < 0) if n else True
-    if Q is None:
-        if not stable:
-            raise ValueError(
-                "the default residual weight (observability Gramian) needs a "
-                "stable plant; pass Q= (an n x n positive definite weight)")
-        Cout = np.asarray(sys.C, dtype=float)
-        Q = scipy.linalg.solve_continuous_lyapunov(A.T, -Cout.T @ Cout)
-        Q = (Q + Q.T) / 2
-    else:
-        Q = _square(Q, "Q", n)
-        # The gradients use Q e for d(e^T Q e / 2): Q must be symmetric.
-        _positive_definite(Q, "Q", " (a weight of the state error)")
+    Cout = np.asarray(sys.C, dtype=float)
+    Q = _residual_weight(A, Cout, Q, stable, selection)
     if target is None:
         if not stable and np.linalg.matrix_rank(A) < n:
-            raise ValueError("A is singular: give the final state as target=")
+            raise ValueError("A is singular (a pole at the origin): give the "
+                             "final state as target=")
         x_f = np.linalg.solve(A, -B)
         scaled = True
     else:
@@ -301,6 +362,53 @@ def residual_model(plant, *, Q=None, target=None):
             raise ct.ControlDimension(f"target must have {n} entries")
         scaled = False
     return A, B, Q, x_f, scaled
+
+
+def _residual_weight(A, C, Q, stable, selection):
+    """The weight ``Q`` of a state-space plant (see :func:`residual_model`)."""
+    explicit = Q is not None
+    if explicit and any(s is not None for s in selection):
+        raise ct.ControlArgument(
+            "modes=, zeta_max= and omega_band= select the modes of the "
+            "default modal weight: do not combine them with Q=")
+    if Q is None:
+        return modal._modal_weight(A, C, **dict(zip(
+            ("modes", "zeta_max", "omega_band"),
+            modal._selection_args(*selection))))[0]
+    if isinstance(Q, str):
+        if Q != "output":
+            raise ValueError(f"Q must be None, 'output' or an n x n array, "
+                             f"got {Q!r}")
+        if not stable:
+            raise ValueError(
+                "the output weight (observability Gramian) needs a stable "
+                "plant; pass Q= (an n x n positive semidefinite weight) or "
+                "use the default modal weight")
+        return modal._output_gramian(A, C)
+    Q = _square(Q, "Q", A.shape[0])
+    # The gradients use Q e for d(e^T Q e / 2): Q must be symmetric.
+    modal._check_user_weight(Q, A)
+    return (Q + Q.T) / 2
+
+
+def _weight_options(Q, vectorized, modes, zeta_max, omega_band):
+    """Check an UncertainPlant's weight keywords; returns whether modes
+    were selected explicitly and the selection, with the default
+    ``zeta_max`` read once (every sample of a design uses one rule)."""
+    selected = any(v is not None for v in (modes, zeta_max, omega_band))
+    if vectorized and (Q is not None or selected):
+        raise ct.ControlArgument(
+            "Q is for state-space plants (and so is the mode selection); a "
+            "vectorized build returns MechanicalSystems, whose weight is "
+            "their energy")
+    if Q is not None and selected:
+        raise ct.ControlArgument(
+            "modes=, zeta_max= and omega_band= select the modes of the "
+            "default modal weight: do not combine them with Q=")
+    if Q is None and not vectorized:
+        modes, zeta_max, omega_band = modal._selection_args(
+            modes, zeta_max, omega_band)
+    return selected, (modes, zeta_max, omega_band)
 
 
 class Gaussian:
@@ -360,8 +468,9 @@ class UncertainPlant:
     distribution : None, 'uniform' or Gaussian, optional
         Weighting of the uncertain box: uniform (default) or the Gaussian
         weighting of Eq. 17.
-    Q : array_like, optional
-        Residual weight for state-space plants (see :func:`residual_model`).
+    Q : None, 'output' or array_like, optional
+        Residual weight for state-space plants (see :func:`residual_model`):
+        by default the modal weight of the modes that ring.
     target : array_like, optional
         Fixed target of every built plant (see :func:`residual_model`):
         final state of a state-space plant, needed for plants with
@@ -372,6 +481,11 @@ class UncertainPlant:
         of N samples and must return a :class:`MechanicalSystem` holding
         the N systems as stacked matrices (for one degree of freedom, 1-D
         arrays of N values); this is much faster for large samples.
+    modes, zeta_max, omega_band : optional
+        Which modes the default residual of a state-space plant measures:
+        by index, by damping ratio at most `zeta_max` (default
+        ``shapers.ring_zeta``, read when the plant is made) or by band of
+        undamped natural frequency (rad/s); see :func:`residual_model`.
 
     Examples
     --------
@@ -388,7 +502,8 @@ class UncertainPlant:
     """
 
     def __init__(self, build, bounds, nominal=None, *, distribution=None,
-                 Q=None, target=None, vectorized=False):
+                 Q=None, target=None, vectorized=False, modes=None,
+                 zeta_max=None, omega_band=None):
         if not callable(build):
             raise TypeError("build must be callable: build(**params) -> plant")
         if not isinstance(bounds, dict) or not bounds:
@@ -439,10 +554,11 @@ class UncertainPlant:
         else:
             raise TypeError("distribution must be None, 'uniform' or a "
                             "control_shapers.Gaussian")
-        if vectorized and Q is not None:
-            raise ct.ControlArgument(
-                "Q is for state-space plants; a vectorized build returns "
-                "MechanicalSystems, whose weight is their energy")
+        # As given (with_target passes them on), then checked and resolved.
+        self._user_selection = {"modes": modes, "zeta_max": zeta_max,
+                                "omega_band": omega_band}
+        selection = _weight_options(Q, vectorized, modes, zeta_max, omega_band)
+        self._selected, (self.modes, self.zeta_max, self.omega_band) = selection
         self.Q = Q
         self.target = None if target is None else \
             np.asarray(target, dtype=float)
@@ -639,7 +755,7 @@ class UncertainPlant:
             self.build, dict(zip(self.names, zip(self.lower, self.upper))),
             dict(zip(self.names, self.nominal)),
             distribution=self.distribution, Q=self.Q, target=target,
-            vectorized=self.vectorized)
+            vectorized=self.vectorized, **self._user_selection)
 
     def residual_models(self, params, *, cache=True):
         """Stacked residual-cost matrices at every sample (see
@@ -675,6 +791,16 @@ class UncertainPlant:
             self._model_cache[key] = cached
         return cached
 
+    def _residual_model(self, plant):
+        """:func:`residual_model` of one built plant with this plant's
+        weight, target and mode selection (the default selection applies
+        to state-space plants only)."""
+        if isinstance(plant, MechanicalSystem) and not self._selected:
+            return residual_model(plant, Q=self.Q, target=self.target)
+        return residual_model(plant, Q=self.Q, target=self.target,
+                              modes=self.modes, zeta_max=self.zeta_max,
+                              omega_band=self.omega_band)
+
     def _build_models(self, params):
         if self.vectorized:
             columns = {k: params[:, i].copy() for i, k in enumerate(self.names)}
@@ -689,8 +815,7 @@ class UncertainPlant:
                    np.broadcast_to(Qm, (N, n, n)),
                    np.broadcast_to(x_f, (N, n)))
             return tuple(np.ascontiguousarray(a) for a in out) + (scaled,)
-        models = [residual_model(self.build(**dict(zip(self.names, p))),
-                                 Q=self.Q, target=self.target)
+        models = [self._residual_model(self.build(**dict(zip(self.names, p))))
                   for p in params.tolist()]
         scaled = {m[4] for m in models}
         if len(scaled) != 1:

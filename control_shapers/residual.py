@@ -23,9 +23,13 @@ def residual_energy(plant, shaper, params=None, *, t_final=None, Q=None):
     ``F = sqrt(1/2 e^T Q e)`` with ``e`` the state error about the target
     at the final time (default: the last impulse time).  For a
     :class:`MechanicalSystem`, ``Q`` is its energy (kinetic + potential +
-    virtual spring); for a state-space plant, the observability Gramian by
-    default.  With a Gaussian-weighted :class:`UncertainPlant` the energy
-    is not weighted here (the weight belongs to the design objective, see
+    virtual spring); for a state-space plant, by default the modal weight
+    of its lightly damped modes, ``F = sqrt(sum_k a_k**2 / 2)`` with
+    ``a_k`` the amplitude with which mode k rings in the output
+    (``Q='output'``: the observability Gramian; see
+    :func:`~control_shapers.residual_model`).  With a Gaussian-weighted
+    :class:`UncertainPlant` the energy is not weighted here (the weight
+    belongs to the design objective, see
     :func:`~control_shapers.minimax_design`).
 
     Parameters

@@ -27,8 +27,8 @@ for r in (result, exact):
           f"{r.nominal_cost:.2e}, success {r.success}, {r.nit} iterations, "
           f"{r.refinements} refinement(s), grid of {len(r.grid)} points")
 
-# Your own python-control plant: the residual energy is then half the
-# integrated squared output error (observability Gramian weight).
+# Your own python-control plant: the residual is then the ringing of its
+# lightly damped modes (modal weight; see examples/closed_loop.py).
 mine = cs.UncertainPlant(lambda k: ct.tf([k], [1.0, 0.2, k]),
                          {"k": (0.7, 1.3)}, nominal={"k": 1.0})
 print("transfer-function plant:", cs.minimax_design(mine).shaper)

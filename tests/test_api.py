@@ -21,7 +21,7 @@ import control_shapers as cs
 # paper's examples (``from control_shapers import paper``) and __main__ the
 # CLI; private modules start with an underscore.
 API_MODULES = ["config", "exceptions", "shaper", "families", "plant",
-               "engine", "residual", "response", "minimax", "profile",
+               "modal", "engine", "residual", "response", "minimax", "profile",
                "bangbang", "simulate", "plot", "analysis", "sweep", "deploy",
                "identify", "from_modes", "compare"]
 NOT_IN_PACKAGE = {"paper", "__main__"}

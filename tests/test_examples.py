@@ -22,6 +22,8 @@ EXPECTED = {
     "bang_bang.py": ["bangbang_profiles.png", "bangbang_residual.png",
                      "bangbang_response.png"],
     "compare_shapers.py": ["compare_shapers.png"],
+    "closed_loop.py": ["closed_loop_response.png",
+                       "closed_loop_residual.png"],
     "classic_shapers.py": ["classic_residual_vibration.png",
                            "classic_impulses.png", "classic_bode.png"],
     "deploy_shaper.py": [],

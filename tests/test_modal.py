@@ -479,5 +479,13 @@ def test_from_plant_least_damped_and_most_resonant():
     most = cs.from_plant(G, mode="most_resonant")
     expected = [(1.0, 0.2), (5.0, 0.05)][int(np.argmax(peaks))]
     np.testing.assert_allclose([most.wn, most.zeta], expected)
+    # The same choice for the ZOH-sampled plant and with an integrator.
+    for sys in (ct.sample_system(ct.ss(G), 0.01, "zoh"),
+                ct.tf([1], [1, 0]) * G):
+        np.testing.assert_allclose(
+            cs.ZV.from_plant(sys, mode="most_resonant").wn, expected[0],
+            rtol=1e-6)
     with pytest.raises(ValueError, match="mode must be"):
         cs.from_plant(G, mode="loudest")
+    with pytest.raises(ValueError, match="DC gain"):
+        cs.from_plant(ct.tf([1, 0], [1]) * G, mode="most_resonant")

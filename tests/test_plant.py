@@ -162,7 +162,7 @@ def test_transfer_function_plants():
     assert A.shape == (3, 2, 2) and scaled
     # Observability Gramian: A^T Q + Q A + C^T C = 0.
     sys = ct.ss(ct.tf([1.0], [1, 0.2, 1.0]))
-    Q1 = cs.residual_model(sys)[2]
+    Q1 = cs.residual_model(sys, Q="output")[2]
     C = sys.C
     np.testing.assert_allclose(sys.A.T @ Q1 + Q1 @ sys.A, -C.T @ C,
                                atol=1e-12)

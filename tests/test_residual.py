@@ -151,7 +151,7 @@ def test_state_space_default_weight_is_output_error_integral():
     # F^2 = 1/2 int (y - y_f)^2 dt of the free motion after the move.
     sys = ct.tf([4.0], [1, 0.4, 4.0])
     shaper = cs.Shaper([0.6, 0.4], [0.0, 1.0])
-    F = cs.residual_energy(sys, shaper)
+    F = cs.residual_energy(sys, shaper, Q="output")
     dt = 1e-3
     timepts = np.arange(0, 80, dt)
     resp = cs.shaped_response(sys, shaper, timepts)
@@ -164,6 +164,8 @@ def test_state_space_default_weight_is_output_error_integral():
 def test_state_space_needs_weight_when_unstable():
     sys = ct.ss([[0, 1], [0, 0]], [[0], [1]], [[1, 0]], [[0]])
     with pytest.raises(ValueError, match="stable plant; pass Q="):
+        cs.residual_energy(sys, cs.Shaper([1.0], [0.0]), Q="output")
+    with pytest.raises(ValueError, match="no lightly damped mode.*pass Q="):
         cs.residual_energy(sys, cs.Shaper([1.0], [0.0]))
     with pytest.raises(ValueError, match="target="):
         cs.residual_energy(sys, cs.Shaper([1.0], [0.0]), Q=np.eye(2))

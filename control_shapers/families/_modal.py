@@ -9,7 +9,7 @@ of a plant are those of :func:`control_shapers._modes.underdamped_modes`.
 import numpy as np
 
 from .. import _validate
-from .._modes import underdamped_modes
+from .._modes import choose_mode, underdamped_modes
 from ..shaper import Shaper
 
 __all__ = []
@@ -71,14 +71,14 @@ def _plant_mode(sys, mode, kwargs):
         raise TypeError("unrecognized keyword(s): Hz (from_plant uses the "
                         "plant's frequencies in rad/s)")
     sys = _validate.statespace(sys)
-    mode = _validate.count(mode, "mode", minimum=0)
+    if not isinstance(mode, str):
+        mode = _validate.count(mode, "mode", minimum=0)
     modes = underdamped_modes(sys)
     if not modes:
         raise ValueError("sys has no underdamped mode (no complex pole pair "
                          "with damping ratio in [0, 1))")
-    if mode >= len(modes):
-        raise ValueError(f"mode must be in [0, {len(modes) - 1}] (sys has "
-                         f"{len(modes)} underdamped mode(s)), got {mode}")
+    # An index, 'least_damped' or 'most_resonant' (see from_plant).
+    mode = choose_mode(sys, mode, modes)
     wn, zeta = modes[mode]
     if zeta < 0:
         # A shaper designed for it would silently assume another plant.

@@ -27,9 +27,14 @@ def from_plant(sys, shaper=ZV, mode=0, **kwargs):
     shaper : type, optional
         The shaper class, called as ``shaper(wn, zeta, **kwargs)``;
         default :class:`ZV`.
-    mode : int, optional
+    mode : int or {'least_damped', 'most_resonant'}, optional
         Index of the mode in order of increasing undamped natural
-        frequency; default 0 (the slowest).
+        frequency (default 0, the slowest); 'least_damped': the mode of
+        smallest damping ratio; 'most_resonant': the mode of largest
+        resonance peak relative to the DC gain, ``|H(j wd)| / |H(0)|`` at
+        its damped natural frequency ``wd`` (rad/s), with the integrators
+        of a plant with poles at the origin removed (``s^p H(s)``) and the
+        largest singular value for several inputs or outputs.
     **kwargs
         Further arguments of the shaper class (``vtol``, ``n``, ``name``,
         ...).
