@@ -190,7 +190,7 @@ def test_gaussian_weighting(plant):
 
 def test_multimode_state_space_plant():
     # A StateSpace plant with two flexible modes: its cost is the default
-    # observability-Gramian weight.
+    # modal weight of its lightly damped modes.
     def build(k):
         return ct.tf([k], [1, 0.1, k]) * ct.tf([9.0], [1, 0.3, 9.0])
     plant = cs.UncertainPlant(build, {"k": (0.8, 1.2)}, nominal={"k": 1.0})
