@@ -298,6 +298,70 @@ def _check_user_weight(Q, A, name="Q"):
             "vibration")
 
 
+def _square_weight(Q, n):
+    """A user weight as a finite real (n, n) array."""
+    try:
+        Q = np.asarray(Q, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("Q must be None, 'output' or an n x n array of real "
+                        "numbers") from None
+    Q = np.atleast_2d(Q)
+    if Q.shape != (n, n):
+        raise ct.ControlDimension(f"Q must be {n}x{n}, got shape {Q.shape}")
+    if not np.all(np.isfinite(Q)):
+        raise ValueError("Q must be finite")
+    return Q
+
+
+def _state_space_weight(A, C, Q, stable, selection):
+    """The weight ``Q`` of a state-space plant (see ``residual_model``):
+    `Q` None (modal), 'output' or an array; `selection` the keywords
+    ``(modes, zeta_max, omega_band)``."""
+    explicit = Q is not None
+    if explicit and any(s is not None for s in selection):
+        raise ct.ControlArgument(
+            "modes=, zeta_max= and omega_band= select the modes of the "
+            "default modal weight: do not combine them with Q=")
+    if Q is None:
+        return _modal_weight(A, C, **dict(zip(
+            ("modes", "zeta_max", "omega_band"),
+            _selection_args(*selection))))[0]
+    if isinstance(Q, str):
+        if Q != "output":
+            raise ValueError(f"Q must be None, 'output' or an n x n array, "
+                             f"got {Q!r}")
+        if not stable:
+            raise ValueError(
+                "the output weight (observability Gramian) needs a stable "
+                "plant; pass Q= (an n x n positive semidefinite weight) or "
+                "use the default modal weight")
+        return _output_gramian(A, C)
+    Q = _square_weight(Q, A.shape[0])
+    # The gradients use Q e for d(e^T Q e / 2): Q must be symmetric.
+    _check_user_weight(Q, A)
+    return (Q + Q.T) / 2
+
+
+def _weight_options(Q, vectorized, modes, zeta_max, omega_band):
+    """Check an UncertainPlant's weight keywords; returns whether modes
+    were selected explicitly and the selection, with the default
+    ``zeta_max`` read once (every sample of a design uses one rule)."""
+    selected = any(v is not None for v in (modes, zeta_max, omega_band))
+    if vectorized and (Q is not None or selected):
+        raise ct.ControlArgument(
+            "Q is for state-space plants (and so is the mode selection); a "
+            "vectorized build returns MechanicalSystems, whose weight is "
+            "their energy")
+    if Q is not None and selected:
+        raise ct.ControlArgument(
+            "modes=, zeta_max= and omega_band= select the modes of the "
+            "default modal weight: do not combine them with Q=")
+    if Q is None and not vectorized:
+        modes, zeta_max, omega_band = _selection_args(
+            modes, zeta_max, omega_band)
+    return selected, (modes, zeta_max, omega_band)
+
+
 def _rigid_body(A, B, Q):
     """True if `A` has a pole at the origin that `B` excites and `Q` sees
     (PBH rank tests at s = 0, on the balanced, normalised matrices)."""

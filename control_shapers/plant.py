@@ -349,7 +349,7 @@ def residual_model(plant, *, Q=None, target=None, modes=None, zeta_max=None,
         raise ValueError("plant must have finite A and B")
     stable = np.all(np.linalg.eigvals(A).real < 0) if n else True
     Cout = np.asarray(sys.C, dtype=float)
-    Q = _residual_weight(A, Cout, Q, stable, selection)
+    Q = modal._state_space_weight(A, Cout, Q, stable, selection)
     if target is None:
         if not stable and np.linalg.matrix_rank(A) < n:
             raise ValueError("A is singular (a pole at the origin): give the "
@@ -362,53 +362,6 @@ def residual_model(plant, *, Q=None, target=None, modes=None, zeta_max=None,
             raise ct.ControlDimension(f"target must have {n} entries")
         scaled = False
     return A, B, Q, x_f, scaled
-
-
-def _residual_weight(A, C, Q, stable, selection):
-    """The weight ``Q`` of a state-space plant (see :func:`residual_model`)."""
-    explicit = Q is not None
-    if explicit and any(s is not None for s in selection):
-        raise ct.ControlArgument(
-            "modes=, zeta_max= and omega_band= select the modes of the "
-            "default modal weight: do not combine them with Q=")
-    if Q is None:
-        return modal._modal_weight(A, C, **dict(zip(
-            ("modes", "zeta_max", "omega_band"),
-            modal._selection_args(*selection))))[0]
-    if isinstance(Q, str):
-        if Q != "output":
-            raise ValueError(f"Q must be None, 'output' or an n x n array, "
-                             f"got {Q!r}")
-        if not stable:
-            raise ValueError(
-                "the output weight (observability Gramian) needs a stable "
-                "plant; pass Q= (an n x n positive semidefinite weight) or "
-                "use the default modal weight")
-        return modal._output_gramian(A, C)
-    Q = _square(Q, "Q", A.shape[0])
-    # The gradients use Q e for d(e^T Q e / 2): Q must be symmetric.
-    modal._check_user_weight(Q, A)
-    return (Q + Q.T) / 2
-
-
-def _weight_options(Q, vectorized, modes, zeta_max, omega_band):
-    """Check an UncertainPlant's weight keywords; returns whether modes
-    were selected explicitly and the selection, with the default
-    ``zeta_max`` read once (every sample of a design uses one rule)."""
-    selected = any(v is not None for v in (modes, zeta_max, omega_band))
-    if vectorized and (Q is not None or selected):
-        raise ct.ControlArgument(
-            "Q is for state-space plants (and so is the mode selection); a "
-            "vectorized build returns MechanicalSystems, whose weight is "
-            "their energy")
-    if Q is not None and selected:
-        raise ct.ControlArgument(
-            "modes=, zeta_max= and omega_band= select the modes of the "
-            "default modal weight: do not combine them with Q=")
-    if Q is None and not vectorized:
-        modes, zeta_max, omega_band = modal._selection_args(
-            modes, zeta_max, omega_band)
-    return selected, (modes, zeta_max, omega_band)
 
 
 class Gaussian:
@@ -557,7 +510,8 @@ class UncertainPlant:
         # As given (with_target passes them on), then checked and resolved.
         self._user_selection = {"modes": modes, "zeta_max": zeta_max,
                                 "omega_band": omega_band}
-        selection = _weight_options(Q, vectorized, modes, zeta_max, omega_band)
+        selection = modal._weight_options(Q, vectorized, modes, zeta_max,
+                                          omega_band)
         self._selected, (self.modes, self.zeta_max, self.omega_band) = selection
         self.Q = Q
         self.target = None if target is None else \

@@ -296,6 +296,12 @@ def test_bad_user_weights_are_refused():
         cs.residual_model(ct.ss(A, [[1], [0], [1]], [[0, 1, 1]], 0), Q=blind)
     with pytest.raises(ValueError, match="Q must be"):
         cs.residual_model(sys, Q="gramian")
+    with pytest.raises(ct.ControlDimension, match="Q must be 4x4"):
+        cs.residual_model(sys, Q=np.eye(3))
+    with pytest.raises(TypeError, match="Q must be"):
+        cs.residual_model(sys, Q=[[1j, 0], [0, 1]])
+    with pytest.raises(ValueError, match="Q must be finite"):
+        cs.residual_model(sys, Q=np.full((n, n), np.nan))
 
 
 # -- very fast and very slow modes (issue 11) ----------------------------------
