@@ -23,9 +23,15 @@ from .exceptions import RoundingWarning
 
 __all__ = ["Shaper"]
 
-# Impulses closer than this (relative to the duration, or absolute below
-# one second) are one impulse: cascades produce equal times up to rounding.
+# Impulses closer than this (relative to the duration) are one impulse:
+# cascades produce equal times up to rounding.
 _MERGE_RTOL = 1e-12
+# Largest FIR filter to_tf builds (taps): beyond it the dense numerator
+# would take gigabytes, and python-control could not use it anyway.
+_MAX_TAPS = 10 ** 7
+# Frequencies evaluated at once by residual_vibration: the phasor works on
+# a (frequencies x impulses) array, kept to about this many elements.
+_CHUNK_ELEMENTS = 2 ** 20
 # Slack on ``V <= vtol`` so that shapers defined by ``V(wn) = vtol`` (EI)
 # count their design point as inside their band.
 _VTOL_SLACK = 1e-9
@@ -76,17 +82,39 @@ def _distinct_poles(poles):
 
 
 def _merge(amplitudes, times):
-    """Sort by time and sum the amplitudes of (nearly) equal times."""
+    """Sort by time and sum the amplitudes of (nearly) equal times.
+
+    Times within ``_MERGE_RTOL * max(times)`` of the FIRST time of a cluster
+    are one impulse (cascades produce equal times up to rounding).  The
+    rule is relative, so it holds at any time scale (a 1e13 rad/s mode
+    has a 3e-13 s shaper), and it cannot chain: impulses spaced just
+    under the tolerance are not swallowed one after another.
+    """
     order = np.argsort(times, kind="stable")
     times = times[order]
     amplitudes = amplitudes[order]
-    if times.size > 1:
-        tol = _MERGE_RTOL * max(1.0, times[-1])
-        new_group = np.concatenate(([True], np.diff(times) > tol))
-        starts = np.flatnonzero(new_group)
-        amplitudes = np.add.reduceat(amplitudes, starts)
-        times = times[starts]
-    return amplitudes, times
+    if times.size < 2:
+        return amplitudes, times
+    tol = _MERGE_RTOL * times[-1]
+    close = np.diff(times) <= tol
+    if not np.any(close):
+        return amplitudes, times
+    # Runs of close neighbours; a run whose span is within the tolerance
+    # is one impulse (the common case), a longer run is cut greedily from
+    # its first time (rare: only impulses spaced about the tolerance).
+    starts = np.flatnonzero(np.concatenate(([True], ~close)))
+    ends = np.append(starts[1:], times.size)
+    keep = np.zeros(times.size, dtype=bool)
+    keep[starts] = True
+    for first, stop in zip(starts[times[ends - 1] - times[starts] > tol],
+                           ends[times[ends - 1] - times[starts] > tol]):
+        anchor = first
+        while anchor < stop:
+            keep[anchor] = True
+            anchor = first + np.searchsorted(
+                times[first:stop], times[anchor] + tol, side="right")
+    starts = np.flatnonzero(keep)
+    return np.add.reduceat(amplitudes, starts), times[starts]
 
 
 def _split_impulse(amp, pos, dt, poles):
@@ -106,10 +134,22 @@ def _split_impulse(amp, pos, dt, poles):
     rhs = np.concatenate([target.real, target.imag])
     if np.linalg.cond(system) > 1e12:
         raise ValueError(
-            f"cannot split the impulse at t={pos * dt:g} s: a "
-            "design frequency is at a multiple of the Nyquist "
-            f"frequency pi/dt = {np.pi / dt:g} rad/s")
+            f"cannot split the impulse at t={pos * dt:g} s over the samples "
+            f"of dt={dt:g} s: two design modes alias onto each other at "
+            "this sample time; use a smaller dt")
     return index, np.linalg.solve(system, rhs)
+
+
+def _check_nyquist(poles, dt):
+    """Refuse a sample time at which a design mode aliases (split)."""
+    wd = float(np.max(poles.imag))
+    if wd * dt >= np.pi * (1 - 1e-9):
+        raise ValueError(
+            f"dt={dt:g} s is too coarse for method='split': the design mode "
+            f"with damped frequency wd={wd:.4g} rad/s is above the Nyquist "
+            f"frequency pi/dt={np.pi / dt:.4g} rad/s; use dt < pi/wd = "
+            f"{np.pi / wd:.4g} s (half the shortest damped design period), "
+            "or method='nearest' or 'linear'")
 
 
 class Shaper:
@@ -232,8 +272,9 @@ class Shaper:
         :func:`~control_shapers.from_poles`, kept by :meth:`with_name`,
         scaling, :meth:`normalized`, ``**`` and cascades (the union of both
         factors'); empty for a plain impulse sequence.  :meth:`digitize`
-        keeps the filter's value at these poles: zero for the
-        zero-vibration families, the design value ``vtol`` for EI.
+        keeps a zero of the filter at these poles exactly (the
+        zero-vibration families); a nonzero value (the hump ``vtol`` of
+        :class:`EI`) only approximately (see there).
         """
         return self._zeros_at.copy()
 
@@ -457,20 +498,33 @@ class Shaper:
                 unknowns); for ``m`` modes over ``2 m`` neighbouring
                 samples.  The amplitudes are then scaled by one common
                 factor so that their sum (the DC gain) is unchanged.
-                A zero of the filter at a design pole stays exactly zero:
-                the residual vibration of the design modes is preserved
-                (zero for the ZV family).  The design modes are `wn` and
-                `zeta`, by default the shaper's :attr:`design_poles` (the
-                families set them, and renaming, scaling and cascading
-                keep them); without any, ``'split'`` falls back to
-                ``'linear'``.
+                Exactly kept: the DC gain, and a zero of the filter at a
+                design pole (the zero-vibration families keep zero
+                residual vibration).  Not kept exactly: a nonzero value
+                there, such as the hump ``vtol`` an :class:`EI` has at
+                ``wn``; it is scaled by the common factor and, for a
+                damped mode, by ``exp(-zeta wn dT)`` where ``dT`` is the
+                shift of the last impulse (the residual vibration is
+                measured from it): ``EI.from_hz(45, 0.05)`` at 1 kHz
+                goes from 0.05 to 0.0493.  Check
+                ``result.residual_vibration(wn, zeta)``.  The design
+                modes are `wn` and `zeta`, by default the shaper's
+                :attr:`design_poles` (the families set them, and
+                renaming, scaling and cascading keep them); without any,
+                ``'split'`` falls back to ``'linear'``.  Every design mode
+                must lie below the Nyquist frequency: ``dt < pi / wd``,
+                half the shortest damped period ``2 pi / wd`` (``wd = wn
+                sqrt(1 - zeta**2)``), else ``ValueError``: a coarser grid
+                aliases the mode (the split can cancel an impulse).
+                Below it, one undamped mode gets positive amplitudes.
             ``'linear'``
                 ``a_lo = A (1 - f)``, ``a_hi = A f``, which keeps the
-                sum and the first moment ``sum_i A_i T_i`` of the
-                amplitudes, but not the zeros.
+                sum (DC gain) and the first moment ``sum_i A_i T_i`` of
+                the amplitudes, but not the zeros.
             ``'nearest'``
-                To the nearest sample (amplitude unchanged), which leaves
-                residual vibration at the design mode.
+                To the nearest sample (amplitude unchanged, so the DC
+                gain is kept), which leaves residual vibration at the
+                design mode.
         wn : float or array_like, optional
             Undamped natural frequencies of the design modes, rad/s (Hz
             if `Hz`), for ``method='split'``.  Default: those of
@@ -488,10 +542,10 @@ class Shaper:
         -------
         Shaper
             A plain :class:`Shaper` whose impulse times are multiples of
-            `dt` (``result.to_tf(dt)`` needs no rounding).  Impulses
-            already on the grid (to 1e-9 of a sample) keep their time and,
-            except for the common DC rescaling of ``'split'``, their
-            amplitude; impulses landing on the same sample are merged.
+            `dt` (``result.to_tf(dt)`` needs no rounding), with the same
+            DC gain (every method).  Impulses already on the grid (to
+            1e-9 of a sample) keep their time and amplitude; impulses
+            landing on the same sample are merged.
             The residual vibration left at the design mode is
             ``result.residual_vibration(wn, zeta)``;
             :func:`~control_shapers.digitize_residuals` tabulates it for
@@ -500,9 +554,9 @@ class Shaper:
         Raises
         ------
         ValueError
-            For an unknown `method`, a bad `dt`, or a `split` whose
-            linear system is singular (a design frequency at a multiple
-            of the Nyquist frequency ``pi / dt``).
+            For an unknown `method`, a bad `dt`, or a ``'split'`` with
+            a design mode at or above the Nyquist frequency ``pi / dt``
+            (the message gives the largest `dt` that works).
 
         Examples
         --------
@@ -518,6 +572,15 @@ class Shaper:
         array([ 0., 11., 12.])
         >>> bool(split.residual_vibration(45.0, Hz=True) < 1e-12)
         True
+        >>> float(split.amplitudes.sum())
+        1.0
+
+        A grid too coarse for the mode is refused:
+
+        >>> cs.ZV(1.0, 0.1).digitize(5.0)
+        Traceback (most recent call last):
+        ...
+        ValueError: dt=5 s is too coarse for method='split': the design mode with damped frequency wd=0.995 rad/s is above the Nyquist frequency pi/dt=0.6283 rad/s; use dt < pi/wd = 3.157 s (half the shortest damped design period), or method='nearest' or 'linear'
         """
         dt = _validate.positive(dt, "dt")
         if method not in ("split", "nearest", "linear"):
@@ -530,6 +593,8 @@ class Shaper:
             poles = self._split_poles(wn, zeta, Hz)
             if poles.size == 0:
                 method = "linear"
+        if poles.size:
+            _check_nyquist(poles, dt)
         exact = self._times / dt
         steps = np.rint(exact)
         on_grid = np.abs(exact - steps) <= 1e-9 * np.maximum(1.0, exact)
@@ -548,13 +613,22 @@ class Shaper:
                 amps.append(split)
                 times.append(index * dt)
         amps = np.concatenate(amps)
-        times = np.concatenate(times)
         total = self._amplitudes.sum()
         if method == "split" and abs(total) > 1e-12 * np.abs(
                 self._amplitudes).sum():
-            amps = amps * (total / amps.sum())
+            # One common factor keeps the zeros and restores the DC gain;
+            # below the Nyquist frequency the split sums stay well away
+            # from zero (checked, never divided by rounding).
+            split_sum = amps.sum()
+            if not split_sum * total > 0 or abs(split_sum) < 1e-6 * np.abs(
+                    amps).sum():
+                raise ValueError(
+                    f"cannot keep the DC gain with method='split' at "
+                    f"dt={dt:g} s: the split impulses sum to {split_sum:.3g} "
+                    f"instead of about {total:.3g}; use a smaller dt")
+            amps = amps * (total / split_sum)
         kept = poles if method == "split" else np.zeros(0, dtype=complex)
-        return self._derived(amps, times,
+        return self._derived(amps, np.concatenate(times),
                              self._name if name is None else name, kept)
 
     def _split_poles(self, wn, zeta, Hz):
