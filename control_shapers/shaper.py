@@ -15,144 +15,31 @@ import warnings
 
 import control as ct
 import numpy as np
-from scipy.optimize import brentq
 
 from . import _validate, config
+from ._impulses import (  # noqa: F401 (_vibration_phasor: for the families)
+    _CHUNK_ELEMENTS,
+    _MAX_TAPS,
+    _band_edges,
+    _check_nyquist,
+    _delay_sum,
+    _distinct_poles,
+    _merge,
+    _place_on_grid,
+    _vibration_phasor,
+)
+from ._lti import _LTIProtocol
 from .deploy import _from_json, _to_c, _to_json
 from .exceptions import RoundingWarning
 
 __all__ = ["Shaper"]
 
-# Impulses closer than this (relative to the duration) are one impulse:
-# cascades produce equal times up to rounding.
-_MERGE_RTOL = 1e-12
-# Largest FIR filter to_tf builds (taps): beyond it the dense numerator
-# would take gigabytes, and python-control could not use it anyway.
-_MAX_TAPS = 10 ** 7
-# Frequencies evaluated at once by residual_vibration: the phasor works on
-# a (frequencies x impulses) array, kept to about this many elements.
-_CHUNK_ELEMENTS = 2 ** 20
 # Slack on ``V <= vtol`` so that shapers defined by ``V(wn) = vtol`` (EI)
 # count their design point as inside their band.
 _VTOL_SLACK = 1e-9
 
 
-def _vibration_phasor(amplitudes, times, w, zeta, *, parameters=False):
-    """The residual-vibration phasor and its derivatives (one formula for
-    the residual vibration, the shaper families and SI design).
-
-    ``P = sum_i A_i exp(-zeta w (T_n - t_i)) exp(j w sqrt(1 - zeta**2) t_i)``
-    for undamped natural frequencies `w` (rad/s) and damping ratios `zeta`
-    (broadcast arrays); ``|P|`` is the residual vibration ratio (the
-    exponent stays <= 0: no overflow).
-
-    Returns
-    -------
-    P, dP_dw : ndarray
-        With the shape of ``w`` and ``zeta`` broadcast (damping fixed
-        while ``w`` varies).
-    dP_damplitudes, dP_dtimes : ndarray (..., k)
-        With `parameters`; the last time's derivative includes its role as
-        ``T_n`` in the decay.
-    """
-    w, zeta = np.broadcast_arrays(np.asarray(w, dtype=float),
-                                  np.asarray(zeta, dtype=float))
-    rate = (-zeta[..., np.newaxis] * (times[-1] - times)
-            + 1j * np.sqrt(1 - zeta ** 2)[..., np.newaxis] * times)
-    basis = np.exp(w[..., np.newaxis] * rate)
-    terms = amplitudes * basis
-    value = terms.sum(axis=-1)
-    d_w = (terms * rate).sum(axis=-1)
-    if not parameters:
-        return value, d_w
-    wz = (w * zeta)[..., np.newaxis]
-    d_times = (wz + 1j * (w * np.sqrt(1 - zeta ** 2))[..., np.newaxis]) \
-        * terms
-    d_times[..., -1] -= wz[..., 0] * value
-    return value, d_w, basis, d_times
-
-
-def _distinct_poles(poles):
-    """Distinct poles, relative tolerance 1e-9 (cascades repeat them)."""
-    out = []
-    for p in np.asarray(poles, dtype=complex).reshape(-1):
-        if not any(abs(p - q) <= 1e-9 * max(1.0, abs(p)) for q in out):
-            out.append(p)
-    return np.array(out, dtype=complex)
-
-
-def _merge(amplitudes, times):
-    """Sort by time and sum the amplitudes of (nearly) equal times.
-
-    Times within ``_MERGE_RTOL * max(times)`` of the FIRST time of a cluster
-    are one impulse (cascades produce equal times up to rounding).  The
-    rule is relative, so it holds at any time scale (a 1e13 rad/s mode
-    has a 3e-13 s shaper), and it cannot chain: impulses spaced just
-    under the tolerance are not swallowed one after another.
-    """
-    order = np.argsort(times, kind="stable")
-    times = times[order]
-    amplitudes = amplitudes[order]
-    if times.size < 2:
-        return amplitudes, times
-    tol = _MERGE_RTOL * times[-1]
-    close = np.diff(times) <= tol
-    if not np.any(close):
-        return amplitudes, times
-    # Runs of close neighbours; a run whose span is within the tolerance
-    # is one impulse (the common case), a longer run is cut greedily from
-    # its first time (rare: only impulses spaced about the tolerance).
-    starts = np.flatnonzero(np.concatenate(([True], ~close)))
-    ends = np.append(starts[1:], times.size)
-    keep = np.zeros(times.size, dtype=bool)
-    keep[starts] = True
-    for first, stop in zip(starts[times[ends - 1] - times[starts] > tol],
-                           ends[times[ends - 1] - times[starts] > tol]):
-        anchor = first
-        while anchor < stop:
-            keep[anchor] = True
-            anchor = first + np.searchsorted(
-                times[first:stop], times[anchor] + tol, side="right")
-    starts = np.flatnonzero(keep)
-    return np.add.reduceat(amplitudes, starts), times[starts]
-
-
-def _split_impulse(amp, pos, dt, poles):
-    """Split the impulse `amp` at ``pos * dt`` over ``2 m`` samples so that
-    the filter keeps its value at the m design `poles`.
-
-    Returns the sample indices and their amplitudes.
-    """
-    m = poles.size
-    # 2m samples around t, none before 0.
-    first = max(np.floor(pos) - (m - 1), 0.0)
-    index = first + np.arange(2 * m)
-    # Re/Im of sum_j a_j exp(-s k_j dt) = A exp(-s t).
-    phasor = np.exp(-np.multiply.outer(poles, index * dt))
-    target = amp * np.exp(-poles * pos * dt)
-    system = np.vstack([phasor.real, phasor.imag])
-    rhs = np.concatenate([target.real, target.imag])
-    if np.linalg.cond(system) > 1e12:
-        raise ValueError(
-            f"cannot split the impulse at t={pos * dt:g} s over the samples "
-            f"of dt={dt:g} s: two design modes alias onto each other at "
-            "this sample time; use a smaller dt")
-    return index, np.linalg.solve(system, rhs)
-
-
-def _check_nyquist(poles, dt):
-    """Refuse a sample time at which a design mode aliases (split)."""
-    wd = float(np.max(poles.imag))
-    if wd * dt >= np.pi * (1 - 1e-9):
-        raise ValueError(
-            f"dt={dt:g} s is too coarse for method='split': the design mode "
-            f"with damped frequency wd={wd:.4g} rad/s is above the Nyquist "
-            f"frequency pi/dt={np.pi / dt:.4g} rad/s; use dt < pi/wd = "
-            f"{np.pi / wd:.4g} s (half the shortest damped design period), "
-            "or method='nearest' or 'linear'")
-
-
-class Shaper:
+class Shaper(_LTIProtocol):
     """Impulse sequence (time-delay filter) ``sum_i A_i exp(-s T_i)``.
 
     Parameters
@@ -216,12 +103,26 @@ class Shaper:
         # digitize() keeps the filter's value there.
         self._zeros_at = np.zeros(0, dtype=complex)
 
+    def __setstate__(self, state):
+        # Pickle and copy restore the arrays writeable: make them read-only
+        # again (subclasses too: their arrays are in the same __dict__).
+        for value in state.values():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+        self.__dict__.update(state)
+
     @staticmethod
     def _as_vector(values, argname):
         try:
             raw = np.asarray(values)
         except ValueError:
             raw = np.asarray(values, dtype=object)
+        # numpy turns [True, 1] into integers: look at the elements.
+        if raw.dtype.kind == "b" or (
+                not isinstance(values, np.ndarray) and raw.dtype.kind in "iu"
+                and any(isinstance(v, (bool, np.bool_))
+                        for v in np.asarray(values, dtype=object).reshape(-1))):
+            raise TypeError(f"{argname} must be real numbers, not booleans")
         if raw.dtype.kind not in "iuf":
             raise TypeError(f"{argname} must be an array of real numbers, "
                             f"got dtype {raw.dtype}")
@@ -348,6 +249,8 @@ class Shaper:
     __hash__ = None
 
     def __mul__(self, other):
+        if isinstance(other, ct.InputOutputSystem):
+            return self._series(other, shaper_first=False)
         if isinstance(other, Shaper):
             amps = np.multiply.outer(self._amplitudes, other._amplitudes)
             times = np.add.outer(self._times, other._times)
@@ -363,7 +266,9 @@ class Shaper:
         return NotImplemented
 
     def __rmul__(self, other):
-        # Cascades commute, so only scaling by a number lands here.
+        # Cascades commute: scaling by a number or ``sys * shaper``.
+        if isinstance(other, ct.InputOutputSystem):
+            return self._series(other, shaper_first=True)
         return self.__mul__(other)
 
     def __pow__(self, n):
@@ -395,21 +300,47 @@ class Shaper:
                              self._name)
 
     # -- frequency domain --------------------------------------------------
-    def __call__(self, s):
+    def __call__(self, s, squeeze=None, warn_infinite=True):
         """Evaluate ``H(s) = sum_i A_i exp(-s T_i)`` at complex `s`.
 
         Parameters
         ----------
         s : complex or array_like
             Laplace variable in rad/s (any shape).
+        squeeze : bool, optional
+            As for a python-control system: False gives the shape
+            ``(1, 1) + s.shape`` (outputs, inputs, points); None or True
+            the shape of `s`.
+        warn_infinite : bool, optional
+            Ignored (``H`` is finite everywhere); python-control's
+            signature.
 
         Returns
         -------
         complex or ndarray
             ``H(s)`` with the shape of `s`.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> complex(cs.Shaper([0.5, 0.5], [0.0, 1.0])(0.0))
+        (1+0j)
         """
-        s = np.asarray(s, dtype=complex)
-        value = np.exp(-s[..., np.newaxis] * self._times) @ self._amplitudes
+        try:
+            s = np.asarray(s, dtype=complex)
+        except (TypeError, ValueError):
+            raise TypeError(f"s must be complex numbers, got "
+                            f"{type(s).__name__}") from None
+        value = np.empty(s.shape, dtype=complex)
+        flat, out = s.reshape(-1), value.reshape(-1)
+        # Chunks of points: a (points x impulses) array, bounded.
+        step = max(1, _CHUNK_ELEMENTS // len(self))
+        for start in range(0, flat.size, step):
+            part = slice(start, start + step)
+            out[part] = np.exp(-flat[part, np.newaxis] * self._times) \
+                @ self._amplitudes
+        if squeeze is False:
+            return value.reshape((1, 1) + s.shape)
         return value[()] if value.ndim == 0 else value
 
     def to_frd(self, omega, *, name=None):
@@ -437,7 +368,8 @@ class Shaper:
             name = ct.frd(response[:1], omega[:1]).name
         return ct.frd(response, omega, name=name)
 
-    def to_tf(self, dt, *, rounding=None, name=None):
+    def to_tf(self, dt, *, rounding=None, name=None, inputs=None,
+              outputs=None):
         """Discrete FIR transfer function of the shaper at sample time `dt`.
 
         ``H(z) = sum_i A_i z^{-k_i}`` with ``k_i = T_i / dt``.
@@ -454,26 +386,64 @@ class Shaper:
             :meth:`digitize` for a rounding that keeps zero vibration.
         name : str, optional
             System name; defaults to the shaper's name.
+        inputs, outputs : str or list of str, optional
+            Signal names of the filter's input and output, as in
+            :func:`control.tf` (default python-control's ``u[0]`` and
+            ``y[0]``), so that it connects by name in
+            :func:`control.interconnect`.
 
         Returns
         -------
         control.TransferFunction
             Discrete-time SISO FIR filter with sample time `dt`.
 
+        Raises
+        ------
+        ValueError
+            If `dt` is not > 0, an impulse time is off the grid (without
+            `rounding`), or the filter would have more than 10**7 taps
+            (``duration / dt``; the message gives the estimate).
+
         Examples
         --------
+        >>> import control as ct
         >>> import control_shapers as cs
         >>> H = cs.Shaper([0.5, 0.5], [0.0, 0.3]).to_tf(0.1)
         >>> H.dt
         0.1
+
+        The FIR filter in front of a discrete plant, connected by names:
+
+        >>> plant = ct.tf([0.1], [1, -0.9], 0.1, inputs='v', outputs='y')
+        >>> fir = cs.Shaper([0.5, 0.5], [0.0, 0.3]).to_tf(
+        ...     0.1, inputs='r', outputs='v', name='fir')
+        >>> loop = ct.interconnect([fir, plant], inputs='r', outputs='y')
+        >>> round(float(loop.dcgain()), 12)
+        1.0
         """
         dt = _validate.positive(dt, "dt")
+        # Before any allocation: the dense numerator has duration/dt taps.
+        taps = self.duration / dt + 1
+        if not taps <= _MAX_TAPS:
+            raise ValueError(
+                f"dt={dt:g} s gives an FIR filter of about {taps:.3g} taps "
+                f"(duration {self.duration:g} s / dt), more than "
+                f"{_MAX_TAPS:.0e}; use a larger dt")
         steps = self._sample_indices(dt, rounding)
         num = np.zeros(steps[-1] + 1)
         np.add.at(num, steps, self._amplitudes)
         den = np.zeros(steps[-1] + 1)
         den[0] = 1.0
         kwargs = {"name": name or self._name} if (name or self._name) else {}
+        for key, value in (("inputs", inputs), ("outputs", outputs)):
+            if value is not None:
+                if isinstance(value, str):
+                    value = [value]
+                if not (isinstance(value, (list, tuple)) and len(value) == 1
+                        and isinstance(value[0], str)):
+                    raise TypeError(f"{key} must be a string or a list of "
+                                    f"one string, got {value!r}")
+                kwargs[key] = list(value)
         return ct.tf(num, den, dt, **kwargs)
 
     def digitize(self, dt, method="split", *, wn=None, zeta=None,
@@ -577,10 +547,10 @@ class Shaper:
 
         A grid too coarse for the mode is refused:
 
-        >>> cs.ZV(1.0, 0.1).digitize(5.0)
+        >>> cs.ZV(1.0, 0.1).digitize(5.0)  # doctest: +ELLIPSIS
         Traceback (most recent call last):
         ...
-        ValueError: dt=5 s is too coarse for method='split': the design mode with damped frequency wd=0.995 rad/s is above the Nyquist frequency pi/dt=0.6283 rad/s; use dt < pi/wd = 3.157 s (half the shortest damped design period), or method='nearest' or 'linear'
+        ValueError: dt=5 s is too coarse ... use dt < pi/wd = 3.157 s ...
         """
         dt = _validate.positive(dt, "dt")
         if method not in ("split", "nearest", "linear"):
@@ -595,40 +565,10 @@ class Shaper:
                 method = "linear"
         if poles.size:
             _check_nyquist(poles, dt)
-        exact = self._times / dt
-        steps = np.rint(exact)
-        on_grid = np.abs(exact - steps) <= 1e-9 * np.maximum(1.0, exact)
-        amps, times = [], []
-        for amp, pos, ok in zip(self._amplitudes, exact, on_grid):
-            if ok or method == "nearest":
-                amps.append([amp])
-                times.append([np.rint(pos) * dt])
-            elif method == "linear":
-                low = np.floor(pos)
-                frac = pos - low
-                amps.append([amp * (1 - frac), amp * frac])
-                times.append([low * dt, (low + 1) * dt])
-            else:
-                index, split = _split_impulse(amp, pos, dt, poles)
-                amps.append(split)
-                times.append(index * dt)
-        amps = np.concatenate(amps)
-        total = self._amplitudes.sum()
-        if method == "split" and abs(total) > 1e-12 * np.abs(
-                self._amplitudes).sum():
-            # One common factor keeps the zeros and restores the DC gain;
-            # below the Nyquist frequency the split sums stay well away
-            # from zero (checked, never divided by rounding).
-            split_sum = amps.sum()
-            if not split_sum * total > 0 or abs(split_sum) < 1e-6 * np.abs(
-                    amps).sum():
-                raise ValueError(
-                    f"cannot keep the DC gain with method='split' at "
-                    f"dt={dt:g} s: the split impulses sum to {split_sum:.3g} "
-                    f"instead of about {total:.3g}; use a smaller dt")
-            amps = amps * (total / split_sum)
+        amps, times = _place_on_grid(self._amplitudes, self._times, dt,
+                                     method, poles)
         kept = poles if method == "split" else np.zeros(0, dtype=complex)
-        return self._derived(amps, np.concatenate(times),
+        return self._derived(amps, times,
                              self._name if name is None else name, kept)
 
     def _split_poles(self, wn, zeta, Hz):
@@ -714,25 +654,7 @@ class Shaper:
             raise ct.ControlDimension(
                 f"inputs has {inputs.shape[-1]} samples along its last axis, "
                 f"timepts has {timepts.size}")
-        n = timepts.size
-        out = np.zeros_like(inputs)
-        index = np.arange(n)
-        for amp, delay in self:
-            shift = delay / dt
-            whole = np.floor(shift + 1e-9)
-            frac = max(shift - whole, 0.0)
-            if frac < 1e-9:
-                frac = 0.0
-            # Sample k of the delayed command is u((k - shift) dt): between
-            # samples k - whole - 1 and k - whole, and zero wherever that
-            # instant is before the start.
-            after = index - int(whole)
-            before = after - 1
-            valid = (before >= 0) if frac > 0 else (after >= 0)
-            lo = inputs[..., np.clip(after, 0, n - 1)]
-            hi = inputs[..., np.clip(before, 0, n - 1)]
-            out += amp * np.where(valid, (1 - frac) * lo + frac * hi, 0.0)
-        return out
+        return _delay_sum(self._amplitudes, self._times, inputs, dt)
 
     # -- classic residual vibration ---------------------------------------
     def residual_vibration(self, wn, zeta=0.0, *, Hz=False):
@@ -772,10 +694,22 @@ class Shaper:
         """
         wn = _validate.frequency_array(wn, "wn")
         zeta = _validate.damping_array(zeta, "zeta")
+        if not isinstance(Hz, (bool, np.bool_)):
+            raise TypeError(f"Hz must be True or False, got {Hz!r}")
         if Hz:
             wn = 2 * np.pi * wn
-        value = np.abs(_vibration_phasor(self._amplitudes, self._times, wn,
-                                         zeta)[0])
+        wn, zeta = np.broadcast_arrays(wn, zeta)
+        shape = wn.shape
+        wn, zeta = wn.reshape(-1), zeta.reshape(-1)
+        # Chunks of frequencies: the phasor is a (frequencies x impulses)
+        # array, bounded here whatever the number of impulses.
+        step = max(1, _CHUNK_ELEMENTS // len(self))
+        value = np.empty(wn.size)
+        for start in range(0, wn.size, step):
+            part = slice(start, start + step)
+            value[part] = np.abs(_vibration_phasor(
+                self._amplitudes, self._times, wn[part], zeta[part])[0])
+        value = value.reshape(shape)
         return value[()] if value.ndim == 0 else value
 
     def insensitivity(self, wn, zeta=0.0, vtol=None, *, Hz=False):
@@ -824,19 +758,7 @@ class Shaper:
             raise ValueError(
                 f"the residual vibration at wn={wn:g} rad/s is "
                 f"{self.residual_vibration(wn, zeta):.4g} > vtol={vtol:g}")
-        edges = []
-        for end in (wn * 1e-3, wn * 100.0):
-            # A geometric scan fine enough not to step over a hump.
-            grid = np.geomspace(wn, end, 4001)
-            values = excess(grid)
-            above = np.flatnonzero(values > 0)
-            if above.size == 0:
-                edges.append(np.inf if end > wn else 0.0)
-                continue
-            k = above[0]
-            edges.append(brentq(excess, grid[k - 1], grid[k],
-                                xtol=1e-14 * wn, rtol=1e-12))
-        low, high = edges
+        low, high = _band_edges(excess, wn)
         scale = 1 / (2 * np.pi) if Hz else 1.0
         return low * scale, high * scale
 

@@ -1,0 +1,271 @@
+"""The part of python-control's LTI interface a Shaper implements (private).
+
+A shaper ``H(s) = sum_i A_i exp(-s T_i)`` is not a python-control system
+(python-control has no exact delays), but it has an exact frequency
+response.  :class:`_LTIProtocol` gives :class:`~control_shapers.Shaper`
+what python-control's frequency analysis calls on a system:
+``ct.frequency_response(shaper, omega)`` (``frequency_response``,
+``isdtime``, ``isctime``, ``ninputs``, ``noutputs``, ``__call__``),
+``ct.bode_plot([shaper, plant])`` (the same, plus ``poles``/``zeros`` for
+the default frequency range) and ``ct.bode_plot(shaper)``, which reads a
+lone non-StateSpace/TransferFunction argument as response data
+(``frdata``, ``magnitude``, ``phase``, ``omega``, ``plot_phase``,
+``sysname``, ...): the shaper then offers its exact response on its
+default grid.  Checked on python-control 0.10.1 and 0.10.2.
+
+Series connections with python-control systems are refused with an error
+that names :meth:`~control_shapers.Shaper.to_frd` and
+:meth:`~control_shapers.Shaper.to_tf` (an exact delay has no state-space
+form); ``shaper * frd`` is the exact product.  (``frd * shaper`` and
+``ct.series(shaper, frd)`` go through python-control's FRD conversion,
+which only takes its own systems: use ``shaper.to_frd(frd.omega)``.)
+"""
+
+import control as ct
+import numpy as np
+
+__all__ = []
+
+# Decades of frequency shown beyond the shaper's features (as
+# python-control's freqplot.feature_periphery_decades).
+_PERIPHERY_DECADES = 1
+
+
+def _series_error(other):
+    return TypeError(
+        f"a Shaper (exact time delays) cannot be connected in series with a "
+        f"{type(other).__name__}: python-control has no exact delays; use "
+        "shaper.to_frd(omega) * sys for the exact frequency response, or "
+        "shaper.to_tf(dt) for a discrete FIR filter")
+
+
+class _LTIProtocol:
+    """python-control's frequency-analysis interface (a SISO, continuous-time
+    element); see the module notes."""
+
+    # Not attributes of a TimeResponse: a continuous-time SISO element.
+    dt = 0
+    ninputs = 1
+    noutputs = 1
+    # bode_plot reads these from response data.
+    plot_phase = None
+    squeeze = None
+    title = None
+
+    @property
+    def input_labels(self):
+        """Input signal name, as python-control labels it (``['u[0]']``)."""
+        return ["u[0]"]
+
+    @property
+    def output_labels(self):
+        """Output signal name, as python-control labels it (``['y[0]']``)."""
+        return ["y[0]"]
+
+    @property
+    def sysname(self):
+        """Name shown in python-control's plot legends (the shaper's name,
+        else its class name)."""
+        return self.name or type(self).__name__
+
+    def isctime(self, strict=False):
+        """True: a shaper is a continuous-time element.
+
+        Parameters
+        ----------
+        strict : bool, optional
+            Ignored (python-control's signature).
+
+        Returns
+        -------
+        bool
+            Always True.
+        """
+        return True
+
+    def isdtime(self, strict=False):
+        """False: a shaper is a continuous-time element.
+
+        Parameters
+        ----------
+        strict : bool, optional
+            Ignored (python-control's signature).
+
+        Returns
+        -------
+        bool
+            Always False.
+        """
+        return False
+
+    def issiso(self):
+        """True: a shaper has one input and one output.
+
+        Returns
+        -------
+        bool
+            Always True.
+        """
+        return True
+
+    def _isstatic(self):
+        # A single impulse at t = 0 is a pure gain.
+        return len(self) == 1 and self.duration == 0
+
+    def poles(self):
+        """Poles of ``H(s)``: none (an entire function of `s`).
+
+        Returns
+        -------
+        ndarray
+            An empty complex array.
+        """
+        return np.zeros(0, dtype=complex)
+
+    def zeros(self):
+        """Not available: ``H(s)`` has infinitely many zeros.
+
+        Returns
+        -------
+        ndarray
+            Never returns.
+
+        Raises
+        ------
+        NotImplementedError
+            Always; python-control's default frequency range skips a
+            system that raises it.
+        """
+        raise NotImplementedError(
+            "a shaper has infinitely many zeros; see residual_vibration "
+            "and design_poles")
+
+    def dcgain(self):
+        """DC gain ``H(0) = sum_i A_i``.
+
+        Returns
+        -------
+        float
+            The sum of the amplitudes.
+        """
+        return float(self._amplitudes.sum())
+
+    def default_omega(self, omega_num=None):
+        """Default frequency grid of the shaper's Bode plot, rad/s.
+
+        Logarithmic, from a decade below ``pi / duration`` (the lowest
+        frequency the impulse spacing acts on: a ZV shaper's damped design
+        frequency) to a decade above ``pi / dmin`` (``dmin`` the shortest
+        impulse spacing), both rounded to whole decades as python-control
+        rounds its default range; 0.1 to 10 rad/s for a single impulse
+        at 0.
+
+        Parameters
+        ----------
+        omega_num : int, optional
+            Number of points; default
+            ``ct.config.defaults['freqplot.number_of_samples']``.
+
+        Returns
+        -------
+        ndarray
+            Increasing frequencies in rad/s.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> w = cs.ZV(1.0).default_omega()
+        >>> float(w[0]), float(w[-1])
+        (0.1, 10.0)
+        """
+        if omega_num is None:
+            omega_num = ct.config.defaults["freqplot.number_of_samples"]
+        if isinstance(omega_num, (bool, np.bool_)) or not isinstance(
+                omega_num, (int, np.integer)) or omega_num < 2:
+            raise ValueError(f"omega_num must be an integer >= 2, got "
+                             f"{omega_num!r}")
+        times = self._times
+        if self.duration == 0:
+            features = np.array([1.0])
+        else:
+            spacing = np.diff(times)
+            spacing = spacing[spacing > 0]
+            shortest = spacing.min() if spacing.size else self.duration
+            features = np.pi / np.array([self.duration, shortest])
+        low = np.rint(np.log10(features.min()) - _PERIPHERY_DECADES)
+        high = np.rint(np.log10(features.max()) + _PERIPHERY_DECADES)
+        return np.logspace(low, high, int(omega_num))
+
+    def frequency_response(self, omega=None, squeeze=None):
+        """Exact frequency response, as python-control systems return it.
+
+        Parameters
+        ----------
+        omega : array_like, optional
+            Frequencies in rad/s (> 0), sorted before evaluation; default
+            :meth:`default_omega`.
+        squeeze : bool, optional
+            As in :func:`control.frequency_response`.
+
+        Returns
+        -------
+        control.FrequencyResponseData
+            ``H(j omega) = sum_i A_i exp(-j omega T_i)`` (no
+            approximation of the delays).
+
+        Examples
+        --------
+        >>> import control as ct
+        >>> import control_shapers as cs
+        >>> resp = ct.frequency_response(cs.ZV(1.0), [1.0, 2.0, 3.0])
+        >>> resp.magnitude.round(12)
+        array([0., 1., 0.])
+        """
+        if omega is None:
+            omega = self.default_omega()
+        omega = np.sort(self._omega_vector(omega))
+        return ct.FrequencyResponseData(
+            self(1j * omega).reshape(1, 1, -1), omega, squeeze=squeeze,
+            sysname=self.sysname, plot_type="bode")
+
+    def _omega_vector(self, omega):
+        # The validation of to_frd; one message for both.
+        arr = np.asarray(omega)
+        if arr.dtype.kind not in "iuf":
+            raise TypeError(f"omega must be real numbers, got dtype "
+                            f"{arr.dtype}")
+        arr = np.atleast_1d(arr.astype(float))
+        if arr.ndim != 1 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+            raise ValueError("omega must be a 1-D array of finite "
+                             "frequencies > 0 (rad/s)")
+        return arr
+
+    # ct.bode_plot(shaper) reads a lone argument as response data.
+    @property
+    def omega(self):
+        """The frequencies of :attr:`frdata`: :meth:`default_omega` (rad/s)."""
+        return self.default_omega()
+
+    @property
+    def frdata(self):
+        """Exact response ``H(j omega)`` on :attr:`omega`, shape (1, 1, n)."""
+        return self(1j * self.default_omega()).reshape(1, 1, -1)
+
+    @property
+    def magnitude(self):
+        """``|H(j omega)|`` on :attr:`omega`, shape (1, 1, n)."""
+        return np.abs(self.frdata)
+
+    @property
+    def phase(self):
+        """Phase of ``H(j omega)`` on :attr:`omega` (rad), shape (1, 1, n)."""
+        return np.angle(self.frdata)
+
+    # -- series connections ------------------------------------------------
+    def _series(self, other, shaper_first):
+        if isinstance(other, ct.FrequencyResponseData):
+            mine = self.to_frd(other.omega)
+            return other * mine if shaper_first else mine * other
+        if isinstance(other, ct.InputOutputSystem):
+            raise _series_error(other)
+        return NotImplemented
