@@ -51,7 +51,9 @@ Singh, "Minimax Design of Robust Controllers for Flexible Systems":
   :mod:`~control_shapers.exceptions`).
 
 Frequencies are undamped natural frequencies in rad/s unless a function
-says otherwise (``Hz=True`` selects hertz where offered).  The package's
+says otherwise: the shaper constructors take hertz only through their
+``from_hz`` classmethods (``cs.ZV.from_hz(45.0)``), and in plots
+``Hz=True`` changes only the axis.  The package's
 ``__all__`` is the union of its modules' ``__all__`` lists.
 """
 

@@ -226,7 +226,7 @@ class _LTIProtocol:
         omega = np.sort(self._omega_vector(omega))
         return ct.FrequencyResponseData(
             self(1j * omega).reshape(1, 1, -1), omega, squeeze=squeeze,
-            sysname=self.sysname, plot_type="bode")
+            name=self.sysname, plot_type="bode")
 
     def _omega_vector(self, omega):
         # The validation of to_frd; one message for both.

@@ -304,7 +304,7 @@ def digitize_residuals(shaper, dt, *, wn=None, zeta=None, Hz=False,
     Examples
     --------
     >>> import control_shapers as cs
-    >>> report = cs.digitize_residuals(cs.ZV(45.0, Hz=True), 1e-3)
+    >>> report = cs.digitize_residuals(cs.ZV.from_hz(45.0), 1e-3)
     >>> round(report['nearest'], 4), bool(report['split'] < 1e-12)
     (0.0157, True)
     """

@@ -162,7 +162,7 @@ class StreamingShaper:
     >>> import numpy as np
     >>> import control_shapers as cs
     >>> from control_shapers.deploy import StreamingShaper
-    >>> shaper = cs.ZVD(45.0, Hz=True).digitize(1e-3)
+    >>> shaper = cs.ZVD.from_hz(45.0).digitize(1e-3)
     >>> stream = StreamingShaper(shaper, 1e-3)
     >>> stream.delays
     array([ 0, 11, 12, 22, 23])

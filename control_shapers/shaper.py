@@ -533,7 +533,7 @@ class Shaper(_LTIProtocol):
         A 45 Hz ZV shaper at 1 kHz: its second impulse is at 11.11 ms.
 
         >>> import control_shapers as cs
-        >>> zv = cs.ZV(45.0, Hz=True)
+        >>> zv = cs.ZV.from_hz(45.0)
         >>> near = zv.digitize(1e-3, method='nearest')
         >>> round(float(near.residual_vibration(45.0, Hz=True)), 4)
         0.0157
@@ -878,7 +878,7 @@ class Shaper(_LTIProtocol):
         Examples
         --------
         >>> import control_shapers as cs
-        >>> header = cs.ZV(45.0, Hz=True).digitize(1e-3).to_c(1e-3, name="zv")
+        >>> header = cs.ZV.from_hz(45.0).digitize(1e-3).to_c(1e-3, name="zv")
         >>> print(header[header.index("#define ZV_NTAPS"):].splitlines()[0])
         #define ZV_NTAPS 3
         """

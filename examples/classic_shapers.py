@@ -25,7 +25,7 @@ for s in shapers:
           f"{s.amplitudes.sum():.3f}, 5 % band [{low:.3f}, {high:.3f}] rad/s")
 
 # Conventions: rad/s or Hz, cascades, conversions.
-assert cs.ZV(0.5, Hz=True) == cs.ZV(np.pi)
+assert cs.ZV.from_hz(0.5) == cs.ZV(np.pi)
 assert cs.ZV(wn, zeta) ** 2 == cs.ZVD(wn, zeta)
 print("FIR filter of ZV(1 rad/s) at dt = pi/4 s:", cs.ZV(1.0).to_tf(np.pi / 4))
 

@@ -22,7 +22,7 @@ from control_shapers.deploy import StreamingShaper
 output_dir(__doc__)            # --out is accepted; this script draws nothing
 
 dt = 1e-3                                      # 1 kHz controller
-zvd = cs.ZVD(45.0, 0.02, Hz=True)              # wn = 45 Hz, zeta = 0.02
+zvd = cs.ZVD.from_hz(45.0, 0.02)              # wn = 45 Hz, zeta = 0.02
 digital = zvd.digitize(dt)                     # keeps the zero at the mode
 print(digital)
 print(f"residual vibration at the design mode: "

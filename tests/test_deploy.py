@@ -17,7 +17,7 @@ DT = 1e-3
 
 
 def _zvd45():
-    return cs.ZVD(45.0, 0.05, Hz=True).digitize(DT)
+    return cs.ZVD.from_hz(45.0, 0.05).digitize(DT)
 
 
 def _command(n, seed=0):
@@ -95,10 +95,10 @@ def test_step_equals_process_bitwise():
 def test_any_block_split_is_bit_identical(seed, n, which):
     shaper = {
         "zvd": _zvd45(),
-        "ei": cs.EI(30.0, Hz=True).digitize(DT),
-        "cascade": (cs.ZV(45.0, Hz=True) * cs.ZV(80.0, Hz=True)).digitize(DT),
+        "ei": cs.EI.from_hz(30.0).digitize(DT),
+        "cascade": (cs.ZV.from_hz(45.0) * cs.ZV.from_hz(80.0)).digitize(DT),
         # Times that are sums of grid times, with their rounding.
-        "grid_sum": _zvd45() * cs.EI(9.0, Hz=True).digitize(DT),
+        "grid_sum": _zvd45() * cs.EI.from_hz(9.0).digitize(DT),
         "single": cs.Shaper([2.0], [0.0]),
         "negative": cs.Shaper([1.3, -0.6, 0.3], [0.0, 0.004, 0.009]),
     }[which]
@@ -152,7 +152,7 @@ def test_integer_input_and_duck_typing():
 
 
 def test_off_grid_error_points_to_digitize():
-    zvd = cs.ZVD(45.0, Hz=True)               # impulses at 11.1 and 22.2 ms
+    zvd = cs.ZVD.from_hz(45.0)               # impulses at 11.1 and 22.2 ms
     with pytest.raises(ValueError, match=r"impulse 1 at t=0\.0111.*dt=0\.001"
                                          r".*Shaper\.digitize\(dt\)"):
         StreamingShaper(zvd, DT)
@@ -261,16 +261,16 @@ def _assert_identical(back, shaper):
 
 
 @pytest.mark.parametrize("shaper", [
-    cs.ZV(45.0, Hz=True),
+    cs.ZV.from_hz(45.0),
     cs.ZVD(1.3, 0.07),
     cs.EI(2.0, 0.02, vtol=0.03),
     cs.ZV(1.0) * cs.ZVD(3.7, 0.1),
-    cs.ZVD(45.0, 0.05, Hz=True).digitize(1e-3),
-    cs.ZV(45.0, Hz=True).digitize(1e-3, method="nearest"),
+    cs.ZVD.from_hz(45.0, 0.05).digitize(1e-3),
+    cs.ZV.from_hz(45.0).digitize(1e-3, method="nearest"),
     cs.Shaper([1.0 / 3.0, 2.0 / 3.0], [0.0, 0.1 + 0.2], name="x*/y\n\"z\""),
     cs.Shaper([0.1], [0.0]),
     cs.from_poles([-0.1 + 1.0j, -0.3 + 3.1j]),
-    cs.ZVD(45.0, 0.05, Hz=True).digitize(1e-3) * cs.ZV(7.0),
+    cs.ZVD.from_hz(45.0, 0.05).digitize(1e-3) * cs.ZV(7.0),
 ], ids=["ZV", "ZVD", "EI", "cascade", "digitized", "nearest", "plain",
         "single", "two_modes", "digitized_cascade"])
 def test_json_round_trip(shaper):
@@ -428,7 +428,7 @@ def test_c_bad_name(name, error):
 def test_c_off_grid():
     with pytest.raises(ValueError, match=r"impulse 1 .* not on the sample "
                                          r"grid .*Shaper\.digitize\(dt\)"):
-        cs.ZVD(45.0, Hz=True).to_c(DT)
+        cs.ZVD.from_hz(45.0).to_c(DT)
 
 
 def _run_c(shaper, dt, u, tmp_path, name):
@@ -452,7 +452,7 @@ def _run_c(shaper, dt, u, tmp_path, name):
 def test_c_header_compiles_and_matches_streaming(which, tmp_path):
     shaper = {
         "zvd": _zvd45(),
-        "ei_cascade": (cs.EI(30.0, Hz=True) * cs.ZV(70.0, Hz=True)).digitize(
+        "ei_cascade": (cs.EI.from_hz(30.0) * cs.ZV.from_hz(70.0)).digitize(
             5e-4),
         "single": cs.Shaper([0.75], [0.0]),
     }[which]

@@ -10,7 +10,7 @@ import control_shapers as cs
 
 
 def test_zv_45hz_at_1khz_nearest_vs_split():
-    zv = cs.ZV(45.0, Hz=True)
+    zv = cs.ZV.from_hz(45.0)
     near = zv.digitize(1e-3, method="nearest")
     split = zv.digitize(1e-3)                      # the default
     V_near = near.residual_vibration(45.0, Hz=True)
@@ -38,7 +38,7 @@ def test_linear_split_keeps_sum_and_first_moment():
 
 
 def test_on_grid_impulses_unchanged():
-    zv = cs.ZV(1.0, Hz=True)             # impulses at 0 and 0.5 s
+    zv = cs.ZV.from_hz(1.0)             # impulses at 0 and 0.5 s
     for method in ("split", "nearest", "linear"):
         out = zv.digitize(0.01, method)
         assert len(out) == 2 and np.all(np.isfinite(out.amplitudes))
@@ -120,8 +120,8 @@ def test_digitize_errors():
 def test_derived_shapers_keep_their_design_modes():
     # Renaming, powers and cascades keep the modes, so digitize() still
     # keeps the zeros instead of falling back to the linear split.
-    zv = cs.ZV(45.0, 0.05, Hz=True)
-    zvd = cs.ZVD(45.0, 0.05, Hz=True)
+    zv = cs.ZV.from_hz(45.0, 0.05)
+    zvd = cs.ZVD.from_hz(45.0, 0.05)
     for shaper in (zv.with_name("mine"), zv ** 2, 2.0 * zv, zv * zvd):
         np.testing.assert_allclose(shaper.design_poles, zv.design_poles)
         digital = shaper.digitize(1e-3)
@@ -132,12 +132,12 @@ def test_derived_shapers_keep_their_design_modes():
 
 
 def test_digitize_honours_a_given_zeta():
-    zv = cs.ZV(45.0, Hz=True)
+    zv = cs.ZV.from_hz(45.0)
     wn = 2 * np.pi * 45.0
     split = zv.digitize(1e-3, zeta=0.2)
     np.testing.assert_allclose(
         split.amplitudes, zv.digitize(1e-3, wn=wn, zeta=0.2).amplitudes)
-    damped = cs.ZV(45.0, 0.2, Hz=True)
+    damped = cs.ZV.from_hz(45.0, 0.2)
     assert damped.digitize(1e-3, zeta=0.2) == damped.digitize(1e-3)
     assert damped.digitize(1e-3, zeta=0.2).residual_vibration(wn, 0.2) \
         < 1e-12

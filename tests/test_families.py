@@ -51,8 +51,8 @@ def test_zv_paper_eq39():
 
 
 def test_hz_and_read_only():
-    assert cs.ZV(1.0, Hz=True) == cs.ZV(2 * np.pi)
-    assert cs.ZV(1.0, Hz=True).wn == 2 * np.pi
+    assert cs.ZV.from_hz(1.0) == cs.ZV(2 * np.pi)
+    assert cs.ZV.from_hz(1.0).wn == 2 * np.pi
     with pytest.raises(AttributeError):
         cs.ZV(1.0).wn = 2.0
     with pytest.raises(AttributeError):
@@ -294,10 +294,54 @@ def test_vtol_default_from_config():
     assert cs.EI(1.0).vtol == 0.05
 
 
-def test_ei_nonconvergence_warns():
-    # vtol = 0.2 at zeta = 0.2 is outside the verified range of ThreeHumpEI.
-    with pytest.warns(cs.ConvergenceWarning, match="did not converge"):
-        cs.ThreeHumpEI(1.0, 0.2, vtol=0.2)
+@pytest.mark.parametrize("cls, zeta, vtol", [
+    (cs.ThreeHumpEI, 0.2, 0.2),      # outside its verified range
+    (cs.EI, 0.5, 0.2),               # issue 11: stalled at zeta 0.4601
+    (cs.TwoHumpEI, 0.3, 0.1),        # issue 11: stalled at zeta 0.29
+    (cs.TwoHumpEI, 0.25, 0.15),
+])
+def test_ei_nonconvergence_raises(cls, zeta, vtol):
+    # Never an unconverged shaper: a ValueError naming zeta and vtol.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match=rf"no {cls.__name__} exists "
+                           rf"for zeta={zeta:g} with vtol={vtol:g}"):
+            cls(1.0, zeta, vtol=vtol)
+
+
+@pytest.mark.parametrize("vtol", [1e-8, 1e-4, 0.5, 0.9])
+@pytest.mark.parametrize("cls", [cs.EI, cs.TwoHumpEI, cs.ThreeHumpEI])
+def test_ei_vtol_range(cls, vtol):
+    # EI(1, 0, 1e-8) was an fsolve shape mismatch.
+    with pytest.raises(ValueError, match=r"vtol must be in \[0.001, 0.3\]"):
+        cls(1.0, 0.0, vtol)
+
+
+# The verified ranges the docstrings state: (zeta_max, vtol values).
+VERIFIED = {
+    cs.EI: [(0.5, [0.01, 0.05, 0.1, 0.15]), (0.45, [0.2])],
+    cs.TwoHumpEI: [(0.4, [0.01, 0.05]), (0.25, [0.1]), (0.2, [0.15, 0.2])],
+    cs.ThreeHumpEI: [(0.3, [0.01, 0.05]), (0.2, [0.1]), (0.13, [0.2])],
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("cls", list(VERIFIED))
+def test_ei_family_verified_range_grid(cls):
+    # Every point of the documented range on a grid: converged (no
+    # warning, no error), humps equal to vtol, zeros zero.
+    for zeta_max, vtols in VERIFIED[cls]:
+        for vtol in vtols:
+            for zeta in np.linspace(0.0, zeta_max, 6):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("error")
+                    shaper = cls(1.0, zeta, vtol)
+                assert np.all(shaper.amplitudes > 0)
+                assert_allclose(shaper.residual_vibration(
+                    np.array(shaper.hump_frequencies), zeta), vtol,
+                    rtol=1e-9)
+                assert max(shaper.residual_vibration(
+                    np.array(shaper.zero_frequencies), zeta)) < 1e-9
 
 
 # -- bad input ---------------------------------------------------------------
@@ -310,8 +354,8 @@ ALL_CLASSES = [cs.ZV, cs.ZVD, cs.ZVDD, cs.ZVDDD, cs.ZVDn, cs.MZV,
 def test_bad_wn_and_zeta(cls):
     with pytest.raises(ValueError, match="wn must be > 0"):
         cls(0.0)
-    with pytest.raises(ValueError, match="wn must be > 0"):
-        cls(-1.0, Hz=True)
+    with pytest.raises(ValueError, match="fn must be > 0"):
+        cls.from_hz(-1.0)
     with pytest.raises(ValueError, match="wn must be finite"):
         cls(np.nan)
     with pytest.raises(TypeError, match="wn must be a real number"):

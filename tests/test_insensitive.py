@@ -52,8 +52,8 @@ def test_si_no_longer_than_ei_family_for_same_band(family):
 
 
 def test_si_chooses_number_of_impulses_and_hz():
-    narrow = cs.SI((0.97, 1.03), vtol=0.05, Hz=True)
-    wide = cs.SI((0.85, 1.15), vtol=0.05, Hz=True)
+    narrow = cs.SI.from_hz((0.97, 1.03), vtol=0.05)
+    wide = cs.SI.from_hz((0.85, 1.15), vtol=0.05)
     assert len(narrow) == 2 and len(wide) == 3
     np.testing.assert_allclose(wide.wn_range, (2 * np.pi * 0.85,
                                                2 * np.pi * 1.15))
@@ -88,11 +88,11 @@ def test_si_errors(kwargs, match):
 
 # -- unity-magnitude shapers ---------------------------------------------------
 def test_umzv_undamped_closed_form():
-    um = cs.UMZV(1.0, Hz=True)
+    um = cs.UMZV.from_hz(1.0)
     np.testing.assert_array_equal(um.amplitudes, [1, -1, 1])
     np.testing.assert_allclose(um.times, [0, 1 / 6, 1 / 3], atol=1e-12)
     assert um.residual_vibration(1.0, Hz=True) < 1e-12
-    assert um.duration < cs.ZV(1.0, Hz=True).duration
+    assert um.duration < cs.ZV.from_hz(1.0).duration
 
 
 @settings(max_examples=25)
@@ -119,7 +119,7 @@ def test_umzvd_zero_vibration_and_slope(zeta):
 
 
 def test_umzvd_undamped_times():
-    um = cs.UMZVD(1.0, Hz=True)
+    um = cs.UMZVD.from_hz(1.0)
     np.testing.assert_allclose(
         um.times, [0, 0.089513, 0.366234, 0.642955, 0.732468], atol=2e-6)
     # Symmetric undamped solution.

@@ -984,7 +984,7 @@ class TestResidualVibration:
         np.testing.assert_allclose(s.residual_vibration(f, 0.05, Hz=True),
                                    s.residual_vibration(2 * np.pi * f, 0.05),
                                    rtol=1e-14)
-        zv = cs.ZV(1.5, 0.1, Hz=True)
+        zv = cs.ZV.from_hz(1.5, 0.1)
         assert zv == cs.ZV(2 * np.pi * 1.5, 0.1)
         np.testing.assert_allclose(zv.residual_vibration(1.5, 0.1, Hz=True),
                                    0.0, atol=1e-14)
@@ -1074,7 +1074,7 @@ class TestInsensitivity:
         assert Shaper([0.01], [0.0]).insensitivity(1.0) == (0.0, np.inf)
 
     def test_hz(self):
-        zv = cs.ZV(0.8, Hz=True)
+        zv = cs.ZV.from_hz(0.8)
         low_hz, high_hz = zv.insensitivity(0.8, Hz=True)
         low, high = zv.insensitivity(2 * np.pi * 0.8)
         np.testing.assert_allclose([low_hz, high_hz],

@@ -1,8 +1,9 @@
 """The classic input-shaper families, designed for one vibration mode.
 
 Every class here is a :class:`~control_shapers.Shaper` whose constructor
-designs it for a mode with undamped natural frequency ``wn`` (rad/s, or
-hertz with ``Hz=True``) and damping ratio ``zeta``:
+designs it for a mode with undamped natural frequency ``wn`` (rad/s; a
+frequency in hertz through the classmethod ``from_hz``, e.g.
+``ZV.from_hz(45.0)``) and damping ratio ``zeta``:
 
 * pole cancellation (:mod:`.zv`): :class:`ZV`, :class:`ZVD`,
   :class:`ZVDD`, :class:`ZVDDD`, the general :class:`ZVDn`, the

@@ -6,6 +6,11 @@ for a mode of a python-control system (``ZV.from_plant(sys)``).  The modes
 of a plant are those of :func:`control_shapers._modes.underdamped_modes`.
 """
 
+import os
+import sys as _sys
+import warnings
+
+import control as ct
 import numpy as np
 
 from .. import _validate
@@ -13,6 +18,49 @@ from .._modes import choose_mode, underdamped_modes
 from ..shaper import Shaper
 
 __all__ = []
+
+# Undamped natural frequencies the constructors accept (rad/s): far beyond
+# any structure, and inside it the impulse times (about pi / wn) and
+# wn**2 stay well within the floating-point range.
+_WN_RANGE = (1e-100, 1e100)
+# A zero of the plant this close (relative) to a mode's pole cancels it.
+_CANCEL_RTOL = 1e-6
+_PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _caller_stacklevel():
+    """Stack level of the first frame outside the package (for warnings)."""
+    frame, level = _sys._getframe(1), 1
+    while frame is not None and os.path.abspath(
+            frame.f_code.co_filename).startswith(_PACKAGE_DIR):
+        frame, level = frame.f_back, level + 1
+    return level
+
+
+def _design_frequency(wn, Hz, kind, name="wn"):
+    """The design mode's undamped natural frequency in rad/s, checked.
+
+    ``Hz=True`` (deprecated) reads `wn` in hertz, with a
+    DeprecationWarning that points to ``kind.from_hz``.
+    """
+    if not isinstance(Hz, (bool, np.bool_)):
+        raise TypeError(f"Hz must be True or False, got {Hz!r}")
+    if Hz:
+        warnings.warn(
+            f"{kind}(..., Hz=True) is deprecated: pass {name} in rad/s, or "
+            f"use {kind}.from_hz(fn, ...) for a natural frequency in hertz",
+            DeprecationWarning, stacklevel=_caller_stacklevel())
+    wn = _validate.natural_frequency(wn, bool(Hz), name)
+    low, high = _WN_RANGE
+    if not low <= wn <= high:
+        raise ValueError(f"{name} must be in [{low:g}, {high:g}] rad/s, got "
+                         f"{wn:g} rad/s")
+    return wn
+
+
+def _hz_to_rad(fn, name="fn"):
+    """A natural frequency in hertz, checked, in rad/s."""
+    return 2 * np.pi * _validate.positive(fn, name)
 
 
 def _damped_half_period_and_ratio(wn, zeta):
@@ -44,6 +92,38 @@ class _ModalShaper(Shaper):
     def zeta(self):
         """Damping ratio of the design mode."""
         return self._zeta
+
+    @classmethod
+    def from_hz(cls, fn, *args, **kwargs):
+        """Design the shaper for a mode whose natural frequency is in hertz.
+
+        ``cls.from_hz(fn, ...)`` is ``cls(2 pi fn, ...)``: the
+        constructors take the undamped natural frequency `wn` in rad/s.
+
+        Parameters
+        ----------
+        fn : float
+            Undamped natural frequency of the mode in hertz, > 0.
+        *args, **kwargs
+            The constructor's other arguments (``zeta``, ``vtol``, ``n``,
+            ``name``, ...), not ``Hz``.
+
+        Returns
+        -------
+        Shaper
+            The shaper of this class; its ``wn`` is in rad/s.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> zv = cs.ZV.from_hz(45.0)
+        >>> round(zv.wn, 4), round(zv.duration * 1e3, 4)
+        (282.7433, 11.1111)
+        """
+        if "Hz" in kwargs:
+            raise TypeError("unrecognized keyword(s): Hz (from_hz takes the "
+                            "frequency in hertz)")
+        return cls(_hz_to_rad(fn), *args, **kwargs)
 
     @classmethod
     def from_plant(cls, sys, mode=0, **kwargs):
@@ -85,4 +165,23 @@ def _plant_mode(sys, mode, kwargs):
         raise ValueError(f"mode {mode} of sys is unstable (wn={wn:.4g} "
                          f"rad/s, damping ratio {zeta:.4g} < 0): no shaper "
                          "can be designed for it")
+    _check_not_cancelled(sys, mode, wn, zeta)
     return wn, zeta
+
+
+def _check_not_cancelled(sys, mode, wn, zeta):
+    """Refuse a SISO mode cancelled by a zero (it does not vibrate)."""
+    if sys.ninputs != 1 or sys.noutputs != 1:
+        return
+    pole = complex(-zeta * wn, wn * np.sqrt(1 - zeta ** 2))
+    zeros = np.asarray(ct.zeros(sys), dtype=complex)
+    if sys.isdtime(strict=True) and zeros.size:
+        # The mapping of the poles (s = log(z) / dt), applied to the zeros.
+        zeros = np.log(zeros[zeros != 0]) / sys.dt
+    near = np.abs(zeros - pole) <= _CANCEL_RTOL * abs(pole)
+    if np.any(near):
+        raise ValueError(
+            f"mode {mode} of sys (wn={wn:.4g} rad/s, zeta={zeta:.4g}) is "
+            f"cancelled by a zero at {zeros[near][0]:.6g}: it does not "
+            "appear in the output; remove it (ct.minreal) or choose another "
+            "mode")

@@ -8,15 +8,13 @@ unity-magnitude shapers.
 """
 
 import functools
-import warnings
 
 import numpy as np
 from scipy.optimize import root
 
 from .. import _validate, config
-from ..exceptions import ConvergenceWarning
 from ..shaper import _vibration_phasor
-from ._modal import _ModalShaper
+from ._modal import _design_frequency, _ModalShaper
 
 __all__ = ["EI", "TwoHumpEI", "ThreeHumpEI"]
 
@@ -59,6 +57,9 @@ _EI_SWITCH = {"ThreeHumpEI": 0.25}
 _MAX_STEP, _MIN_STEP = 0.05, 1e-4
 # Residual of the design equations accepted as a solution.
 _SOLVE_TOL = 1e-11
+# The hump heights the constructors accept: the undamped closed forms
+# and their continuation are checked on this range (tests/test_families).
+_VTOL_RANGE = (1e-3, 0.3)
 
 
 class _EIProblem:
@@ -123,6 +124,11 @@ class _EIProblem:
         vibration = np.abs(np.exp(np.multiply.outer(grid, 1j * times))
                            @ amplitudes)
         turning = np.flatnonzero(np.diff(np.sign(np.diff(vibration)))) + 1
+        if turning.size < len(self.features):
+            raise ValueError(
+                f"vtol={self.vtol:g} is too small to locate the design's "
+                f"features; vtol must be in [{_VTOL_RANGE[0]:g}, "
+                f"{_VTOL_RANGE[1]:g}]")
         nearest = np.sort(grid[turning[np.argsort(
             np.abs(grid[turning] - 1))[:len(self.features)]]])
         free = np.delete(nearest, self.pinned)
@@ -197,10 +203,14 @@ class _ExtraInsensitive(_ModalShaper):
     """Common constructor of the EI family (see :class:`EI`)."""
 
     def __init__(self, wn, zeta, vtol, Hz, name):
-        wn = _validate.natural_frequency(wn, Hz)
+        wn = _design_frequency(wn, Hz, type(self).__name__)
         zeta = _validate.damping_ratio(zeta)
         vtol = _validate.tolerance(config._get("vtol", vtol))
         kind = type(self)._kind
+        if not _VTOL_RANGE[0] <= vtol <= _VTOL_RANGE[1]:
+            raise ValueError(
+                f"vtol must be in [{_VTOL_RANGE[0]:g}, {_VTOL_RANGE[1]:g}] "
+                f"for {kind}, got {vtol}")
         max_zeta = _EI_KINDS[kind][3]
         if zeta > max_zeta:
             raise ValueError(
@@ -209,9 +219,13 @@ class _ExtraInsensitive(_ModalShaper):
         amplitudes, times, frequencies, features, converged, message = \
             _solve_ei(kind, zeta, vtol)
         if not converged:
-            warnings.warn(f"{kind} design for zeta={zeta:g}, vtol={vtol:g} "
-                          f"did not converge: {message}",
-                          ConvergenceWarning, stacklevel=3)
+            # Never an unconverged shaper: past the end of the solution
+            # branch the outer upper zero escapes to high frequency.
+            raise ValueError(
+                f"no {kind} exists for zeta={zeta:g} with vtol={vtol:g}: "
+                f"{message}; the upper zero escapes to high frequency there "
+                f"(see the verified ranges in the {kind} docstring: use a "
+                "smaller zeta or vtol)")
         super().__init__(amplitudes, times / wn, wn, zeta,
                          name=kind if name is None else name)
         self._vtol = vtol
@@ -255,14 +269,18 @@ _EI_NOTES = """
     closed form.)  A zero is two real equations (``Re P = Im P = 0`` for
     the phasor ``P`` whose modulus is ``V``) and a hump two
     (``V = vtol``, ``dV/dw = 0``); each feature off ``wn`` adds its
-    frequency as an unknown.  Non-convergence issues a
-    :class:`ConvergenceWarning`; the (unconverged) shaper is still
-    returned.
+    frequency as an unknown.  Non-convergence raises
+    ``ValueError`` naming the damping where the continuation stopped:
+    no unconverged shaper is ever returned.  `vtol` must be in
+    [0.001, 0.3].
 """
 
 
 class EI(_ExtraInsensitive):
     __doc__ = """Extra-insensitive (EI) shaper: three impulses, exact at any damping.
+
+    The mode is given by its undamped natural frequency `wn` in rad/s;
+    for one in hertz use ``EI.from_hz(fn, ...)``.
 
     The residual vibration equals `vtol` at the design mode, where it is a
     local maximum, and is exactly zero at one frequency on each side,
@@ -271,15 +289,16 @@ class EI(_ExtraInsensitive):
     Parameters
     ----------
     wn : float
-        Undamped natural frequency of the mode in rad/s (hertz if
-        ``Hz=True``), > 0.
+        Undamped natural frequency of the mode in rad/s, > 0 (for one in
+        hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 0.5].  Default 0.
     vtol : float, optional
         Tolerable residual vibration ratio, in (0, 1); default
         ``ct.config.defaults['shapers.vtol']`` (0.05).
     Hz : bool, optional
-        If True, `wn` is in hertz.
+        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
+        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'EI'``.
 
@@ -296,7 +315,9 @@ class EI(_ExtraInsensitive):
     Raises
     ------
     ValueError
-        If `zeta` is above 0.5 or an argument is out of range.
+        If `zeta` is above 0.5, `vtol` outside [0.001, 0.3], another
+        argument is out of range, or no design exists for this `zeta` and
+        `vtol` (see Notes).
 
     Notes
     -----
@@ -304,8 +325,12 @@ class EI(_ExtraInsensitive):
     ``[0, T/2, T]``, ``T = 2 pi / wn``.  Unknowns (6): two amplitudes, two
     times, the two zero frequencies; equations (6): ``V(wn) = vtol``,
     ``dV/dw(wn) = 0``, real and imaginary parts of the phasor at each
-    zero.  Verified for ``zeta`` in [0, 0.5] and ``vtol`` in [0.01, 0.2];
-    the solve continues to about 0.6.
+    zero.  Verified (humps equal to `vtol`, zeros exact, on a grid; see
+    ``tests/test_families.py``) for ``zeta`` in [0, 0.5] with ``vtol`` in
+    [0.01, 0.15], and ``zeta`` in [0, 0.45] with ``vtol`` up to 0.2.
+    Beyond (``zeta`` about 0.46 for ``vtol = 0.2``) the upper zero
+    escapes to high frequency as the last two impulses merge, the system
+    has no solution and the constructor raises ``ValueError``.
     """ + _EI_NOTES + """
     Examples
     --------
@@ -326,6 +351,9 @@ class EI(_ExtraInsensitive):
 class TwoHumpEI(_ExtraInsensitive):
     __doc__ = """Two-hump extra-insensitive shaper: four impulses, exact at any damping.
 
+    The mode is given by its undamped natural frequency `wn` in rad/s;
+    for one in hertz use ``TwoHumpEI.from_hz(fn, ...)``.
+
     The residual vibration is zero at the design mode and has two humps
     (local maxima) of exactly `vtol`, one on each side, with an exact
     zero beyond each hump.
@@ -333,15 +361,16 @@ class TwoHumpEI(_ExtraInsensitive):
     Parameters
     ----------
     wn : float
-        Undamped natural frequency of the mode in rad/s (hertz if
-        ``Hz=True``), > 0.
+        Undamped natural frequency of the mode in rad/s, > 0 (for one in
+        hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 0.4].  Default 0.
     vtol : float, optional
         Hump height (tolerable residual vibration ratio), in (0, 1);
         default ``ct.config.defaults['shapers.vtol']`` (0.05).
     Hz : bool, optional
-        If True, `wn` is in hertz.
+        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
+        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'TwoHumpEI'``.
 
@@ -358,7 +387,9 @@ class TwoHumpEI(_ExtraInsensitive):
     Raises
     ------
     ValueError
-        If `zeta` is above 0.4 or an argument is out of range.
+        If `zeta` is above 0.4, `vtol` outside [0.001, 0.3], another
+        argument is out of range, or no design exists for this `zeta` and
+        `vtol` (see Notes).
 
     Notes
     -----
@@ -368,9 +399,14 @@ class TwoHumpEI(_ExtraInsensitive):
     ``T = 2 pi / wn``.  Unknowns (10): three amplitudes, three times, two
     hump and two outer-zero frequencies; equations (10): phasor zero at
     ``wn`` and at the two outer zeros (2 each), ``V = vtol`` and
-    ``dV/dw = 0`` at each hump.  Verified for ``zeta`` in [0, 0.4] and
-    ``vtol`` in [0.01, 0.2]; beyond about 0.45 the upper outer zero
-    escapes to high frequency and the system has no solution.
+    ``dV/dw = 0`` at each hump.  Verified (humps equal to `vtol`, zeros
+    exact, on a grid; see ``tests/test_families.py``) for ``zeta`` in
+    [0, 0.4] with ``vtol`` in [0.01, 0.05], ``zeta`` in [0, 0.25] with
+    ``vtol`` up to 0.1, and ``zeta`` in [0, 0.2] with ``vtol`` up to 0.2.
+    Beyond (``zeta`` about 0.29 for ``vtol = 0.1``, 0.24 for 0.15, 0.2
+    for 0.2) the upper outer zero escapes to high frequency as the last
+    two impulses merge, the system has no solution and the constructor
+    raises ``ValueError``.
     """ + _EI_NOTES + """
     Examples
     --------
@@ -388,6 +424,9 @@ class TwoHumpEI(_ExtraInsensitive):
 class ThreeHumpEI(_ExtraInsensitive):
     __doc__ = """Three-hump extra-insensitive shaper: five impulses, exact with damping.
 
+    The mode is given by its undamped natural frequency `wn` in rad/s;
+    for one in hertz use ``ThreeHumpEI.from_hz(fn, ...)``.
+
     The residual vibration equals `vtol` at the design mode (the middle
     hump, a local maximum) and has two more humps of exactly `vtol`, one
     on each side; it is exactly zero between adjacent humps and below the
@@ -396,15 +435,16 @@ class ThreeHumpEI(_ExtraInsensitive):
     Parameters
     ----------
     wn : float
-        Undamped natural frequency of the mode in rad/s (hertz if
-        ``Hz=True``), > 0.
+        Undamped natural frequency of the mode in rad/s, > 0 (for one in
+        hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 0.3].  Default 0.
     vtol : float, optional
         Hump height (tolerable residual vibration ratio), in (0, 1);
         default ``ct.config.defaults['shapers.vtol']`` (0.05).
     Hz : bool, optional
-        If True, `wn` is in hertz.
+        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
+        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'ThreeHumpEI'``.
 
@@ -422,7 +462,9 @@ class ThreeHumpEI(_ExtraInsensitive):
     Raises
     ------
     ValueError
-        If `zeta` is above 0.3 or an argument is out of range.
+        If `zeta` is above 0.3, `vtol` outside [0.001, 0.3], another
+        argument is out of range, or no design exists for this `zeta` and
+        `vtol` (see Notes).
 
     Notes
     -----
@@ -457,7 +499,7 @@ class ThreeHumpEI(_ExtraInsensitive):
     (the fourth amplitude tends to 0) near ``zeta = 0.32`` for
     ``vtol = 0.05`` and 0.355 for ``vtol = 0.01``.  For larger `vtol` the
     design stops earlier (about ``zeta = 0.2`` for ``vtol = 0.1``, 0.13
-    for 0.2) with a :class:`ConvergenceWarning`.
+    for 0.2) and the constructor raises ``ValueError``.
     """ + _EI_NOTES + """
     Examples
     --------

@@ -10,6 +10,7 @@ from scipy.optimize import minimize, minimize_scalar
 from .. import _validate, config
 from ..exceptions import ConvergenceWarning
 from ..shaper import Shaper, _vibration_phasor
+from ._modal import _WN_RANGE, _caller_stacklevel, _hz_to_rad
 from .ei import EI, ThreeHumpEI, TwoHumpEI
 from .zv import ZVDn
 
@@ -230,6 +231,9 @@ class SI(Shaper):
     """Specified-insensitivity (SI) shaper: shortest positive shaper with
     ``V <= vtol`` over a whole frequency band.
 
+    The band is in rad/s (undamped natural frequencies); for a band in
+    hertz use ``SI.from_hz((f_low, f_high), ...)``.
+
     Finds the impulse amplitudes (>= 0, summing to 1) and times that
     minimise the duration subject to the residual vibration
     ``V(w, zeta) <= vtol`` for every undamped natural frequency ``w`` in
@@ -241,7 +245,7 @@ class SI(Shaper):
     ----------
     wn_range : (float, float)
         The band ``(low, high)`` of undamped natural frequencies, rad/s
-        (hertz if ``Hz=True``), ``0 < low < high``.
+        ``0 < low < high`` (for a band in hertz, use :meth:`from_hz`).
     zeta : float or (float, float), optional
         Damping ratio of the mode in [0, 1), or a range ``(low, high)``
         of damping ratios the tolerance must hold over.  Default 0.
@@ -253,7 +257,8 @@ class SI(Shaper):
     max_impulses : int, optional
         Largest number of impulses tried, default 10.
     Hz : bool, optional
-        If True, `wn_range` is in hertz.
+        Deprecated: True reads `wn_range` in hertz (with a
+        DeprecationWarning); use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'SI'``.
 
@@ -306,7 +311,7 @@ class SI(Shaper):
     A shaper for a mode anywhere between 0.8 and 1.2 Hz:
 
     >>> import control_shapers as cs
-    >>> si = cs.SI((0.8, 1.2), vtol=0.05, Hz=True)
+    >>> si = cs.SI.from_hz((0.8, 1.2), vtol=0.05)
     >>> si.success, len(si)
     (True, 4)
     >>> bool(si.residual_vibration([0.8, 1.0, 1.2], Hz=True).max() <= 0.05 * (1 + 1e-6))
@@ -316,8 +321,18 @@ class SI(Shaper):
     def __init__(self, wn_range, zeta=0.0, vtol=None, *, num_impulses=None,
                  max_impulses=10, Hz=False, name=None):
         low, high = _validate.interval(wn_range, "wn_range", positive=True)
+        if not isinstance(Hz, (bool, np.bool_)):
+            raise TypeError(f"Hz must be True or False, got {Hz!r}")
         if Hz:
+            warnings.warn(
+                "SI(..., Hz=True) is deprecated: pass wn_range in rad/s, or "
+                "use SI.from_hz(fn_range, ...) for a band in hertz",
+                DeprecationWarning, stacklevel=_caller_stacklevel())
             low, high = 2 * np.pi * low, 2 * np.pi * high
+        if not (_WN_RANGE[0] <= low and high <= _WN_RANGE[1]):
+            raise ValueError(
+                f"wn_range must lie in [{_WN_RANGE[0]:g}, {_WN_RANGE[1]:g}] "
+                f"rad/s, got {(low, high)}")
         zeta_value, zetas, zetas_fine = _si_dampings(zeta)
         vtol = _validate.tolerance(config._get("vtol", vtol))
         max_impulses = _validate.count(max_impulses, "max_impulses",
@@ -344,6 +359,41 @@ class SI(Shaper):
                 f"meeting vtol={vtol:g} over the band (max V = "
                 f"{worst:.4g}); returning the least violating design",
                 ConvergenceWarning, stacklevel=2)
+
+    @classmethod
+    def from_hz(cls, fn_range, *args, **kwargs):
+        """Design an SI shaper for a band of natural frequencies in hertz.
+
+        ``SI.from_hz((f_low, f_high), ...)`` is ``SI((2 pi f_low, 2 pi
+        f_high), ...)``: the constructor takes the band in rad/s.
+
+        Parameters
+        ----------
+        fn_range : (float, float)
+            The band ``(low, high)`` of undamped natural frequencies in
+            hertz, ``0 < low < high``.
+        *args, **kwargs
+            The constructor's other arguments (``zeta``, ``vtol``,
+            ``num_impulses``, ``name``, ...), not ``Hz``.
+
+        Returns
+        -------
+        SI
+            The shaper; its :attr:`wn_range` is in rad/s.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> si = cs.SI.from_hz((0.8, 1.2))
+        >>> [round(w, 4) for w in si.wn_range]
+        [5.0265, 7.5398]
+        """
+        if "Hz" in kwargs:
+            raise TypeError("unrecognized keyword(s): Hz (from_hz takes the "
+                            "band in hertz)")
+        low, high = _validate.interval(fn_range, "fn_range", positive=True)
+        return cls((_hz_to_rad(low, "fn_range[0]"),
+                    _hz_to_rad(high, "fn_range[1]")), *args, **kwargs)
 
     @property
     def wn_range(self):

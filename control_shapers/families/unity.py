@@ -11,7 +11,7 @@ import numpy as np
 
 from .. import _validate
 from ..shaper import _vibration_phasor
-from ._modal import _ModalShaper
+from ._modal import _design_frequency, _ModalShaper
 from .ei import _SOLVE_TOL, _EIProblem
 
 __all__ = ["UMZV", "UMZVD"]
@@ -80,7 +80,7 @@ class _UnityMagnitude(_ModalShaper):
     """Common constructor of :class:`UMZV` and :class:`UMZVD`."""
 
     def __init__(self, wn, zeta, Hz, name):
-        wn = _validate.natural_frequency(wn, Hz)
+        wn = _design_frequency(wn, Hz, type(self).__name__)
         zeta = _validate.real_scalar(zeta, "zeta")
         kind = type(self)._kind
         max_zeta = _UM_KINDS[kind][2]
@@ -124,6 +124,9 @@ _UM_NOTES = """
 class UMZV(_UnityMagnitude):
     __doc__ = """Unity-magnitude zero-vibration shaper (negative ZV): ``+1, -1, +1``.
 
+    The mode is given by its undamped natural frequency `wn` in rad/s;
+    for one in hertz use ``UMZV.from_hz(fn, ...)``.
+
     Three impulses of amplitudes ``+1, -1, +1`` at times ``0, t1, t2``
     chosen so that the residual vibration of the mode is exactly zero.
     Undamped: ``t1 = T/6``, ``t2 = T/3`` with ``T = 2 pi / wn`` (duration
@@ -132,12 +135,13 @@ class UMZV(_UnityMagnitude):
     Parameters
     ----------
     wn : float
-        Undamped natural frequency of the mode in rad/s (hertz if
-        ``Hz=True``), > 0.
+        Undamped natural frequency of the mode in rad/s, > 0 (for one in
+        hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 0.7].  Default 0.
     Hz : bool, optional
-        If True, `wn` is in hertz.
+        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
+        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'UMZV'``.
 
@@ -178,6 +182,9 @@ class UMZV(_UnityMagnitude):
 class UMZVD(_UnityMagnitude):
     __doc__ = """Unity-magnitude ZVD shaper: ``+1, -1, +1, -1, +1``, zero slope.
 
+    The mode is given by its undamped natural frequency `wn` in rad/s;
+    for one in hertz use ``UMZVD.from_hz(fn, ...)``.
+
     Five impulses of alternating sign whose times make the residual
     vibration and its derivative with respect to the frequency exactly
     zero at the design mode.  Undamped: times ``[0, 0.0895, 0.3662,
@@ -187,12 +194,13 @@ class UMZVD(_UnityMagnitude):
     Parameters
     ----------
     wn : float
-        Undamped natural frequency of the mode in rad/s (hertz if
-        ``Hz=True``), > 0.
+        Undamped natural frequency of the mode in rad/s, > 0 (for one in
+        hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 0.5].  Default 0.
     Hz : bool, optional
-        If True, `wn` is in hertz.
+        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
+        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'UMZVD'``.
 
@@ -216,10 +224,10 @@ class UMZVD(_UnityMagnitude):
     Examples
     --------
     >>> import control_shapers as cs
-    >>> um = cs.UMZVD(1.0, Hz=True)
+    >>> um = cs.UMZVD.from_hz(1.0)
     >>> um.times.round(4)
     array([0.    , 0.0895, 0.3662, 0.643 , 0.7325])
-    >>> bool(um.duration < cs.ZVD(1.0, Hz=True).duration)
+    >>> bool(um.duration < cs.ZVD.from_hz(1.0).duration)
     True
     """
 

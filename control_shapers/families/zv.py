@@ -8,13 +8,20 @@ Eqs. (1)-(5), all closed forms in the mode's undamped natural frequency
 import numpy as np
 
 from .. import _validate
-from ._modal import _damped_half_period_and_ratio, _ModalShaper
+from ._modal import (
+    _damped_half_period_and_ratio,
+    _design_frequency,
+    _ModalShaper,
+)
 
 __all__ = ["ZV", "ZVD", "ZVDD", "ZVDDD", "ZVDn", "MZV", "TimeDelayFilter"]
 
 
 class ZVDn(_ModalShaper):
     """Zero-vibration shaper with `n` zero derivatives (ZV-D^n).
+
+    The mode is given by its undamped natural frequency `wn` in rad/s;
+    for one in hertz use ``ZVDn.from_hz(fn, ...)``.
 
     The ``n + 1``-fold cascade of :class:`ZV`: residual vibration and its
     first `n` derivatives with respect to the frequency vanish at the
@@ -25,14 +32,15 @@ class ZVDn(_ModalShaper):
     Parameters
     ----------
     wn : float
-        Undamped natural frequency of the mode in rad/s (hertz if
-        ``Hz=True``), > 0.
+        Undamped natural frequency of the mode in rad/s, > 0 (for one in
+        hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
     n : int, optional
         Number of zero derivatives, >= 0 (0 gives :class:`ZV`).  Default 1.
     Hz : bool, optional
-        If True, `wn` is in hertz.
+        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
+        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'ZVD^n'``-style.
 
@@ -61,7 +69,7 @@ class ZVDn(_ModalShaper):
     """
 
     def __init__(self, wn, zeta=0.0, n=1, *, Hz=False, name=None):
-        wn = _validate.natural_frequency(wn, Hz)
+        wn = _design_frequency(wn, Hz, type(self).__name__)
         zeta = _validate.damping_ratio(zeta)
         n = _validate.count(n, "n", minimum=0)
         half_period, ratio = _damped_half_period_and_ratio(wn, zeta)
@@ -85,6 +93,9 @@ class ZVDn(_ModalShaper):
 class ZV(ZVDn):
     """Zero-vibration (ZV) shaper: two impulses half a damped period apart.
 
+    The mode is given by its undamped natural frequency `wn` in rad/s;
+    for one in hertz use ``ZV.from_hz(fn, ...)``.
+
     Amplitudes ``[1, K] / (1 + K)`` with
     ``K = exp(-zeta pi / sqrt(1 - zeta**2))`` at times ``[0, Td / 2]``,
     ``Td = 2 pi / wd`` the damped period, ``wd = wn sqrt(1 - zeta**2)``.
@@ -93,12 +104,13 @@ class ZV(ZVDn):
     Parameters
     ----------
     wn : float
-        Undamped natural frequency of the mode in rad/s (hertz if
-        ``Hz=True``), > 0.
+        Undamped natural frequency of the mode in rad/s, > 0 (for one in
+        hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
     Hz : bool, optional
-        If True, `wn` is in hertz.
+        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
+        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'ZV'``.
 
@@ -125,6 +137,9 @@ class ZV(ZVDn):
 class ZVD(ZVDn):
     """ZVD shaper: three impulses, zero vibration and zero slope.
 
+    The mode is given by its undamped natural frequency `wn` in rad/s;
+    for one in hertz use ``ZVD.from_hz(fn, ...)``.
+
     Equal to ``ZV(wn, zeta) ** 2``: amplitudes ``[1, 2K, K**2]``
     normalised, at times ``[0, Td/2, Td]`` (``Td`` damped period); see
     :class:`ZVDn`.
@@ -132,12 +147,13 @@ class ZVD(ZVDn):
     Parameters
     ----------
     wn : float
-        Undamped natural frequency of the mode in rad/s (hertz if
-        ``Hz=True``), > 0.
+        Undamped natural frequency of the mode in rad/s, > 0 (for one in
+        hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
     Hz : bool, optional
-        If True, `wn` is in hertz.
+        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
+        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'ZVD'``.
 
@@ -155,22 +171,26 @@ class ZVD(ZVDn):
 class ZVDD(ZVDn):
     """ZVDD shaper: four impulses, ``ZV(wn, zeta) ** 3``; see :class:`ZVDn`.
 
+    The mode is given by its undamped natural frequency `wn` in rad/s;
+    for one in hertz use ``ZVDD.from_hz(fn, ...)``.
+
     Parameters
     ----------
     wn : float
-        Undamped natural frequency of the mode in rad/s (hertz if
-        ``Hz=True``), > 0.
+        Undamped natural frequency of the mode in rad/s, > 0 (for one in
+        hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
     Hz : bool, optional
-        If True, `wn` is in hertz.
+        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
+        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'ZVDD'``.
 
     Examples
     --------
     >>> import control_shapers as cs
-    >>> cs.ZVDD(1.0, Hz=True).duration
+    >>> cs.ZVDD.from_hz(1.0).duration
     1.5
     """
 
@@ -181,15 +201,19 @@ class ZVDD(ZVDn):
 class ZVDDD(ZVDn):
     """ZVDDD shaper: five impulses, ``ZV(wn, zeta) ** 4``; see :class:`ZVDn`.
 
+    The mode is given by its undamped natural frequency `wn` in rad/s;
+    for one in hertz use ``ZVDDD.from_hz(fn, ...)``.
+
     Parameters
     ----------
     wn : float
-        Undamped natural frequency of the mode in rad/s (hertz if
-        ``Hz=True``), > 0.
+        Undamped natural frequency of the mode in rad/s, > 0 (for one in
+        hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
     Hz : bool, optional
-        If True, `wn` is in hertz.
+        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
+        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'ZVDDD'``.
 
@@ -207,6 +231,9 @@ class ZVDDD(ZVDn):
 class TimeDelayFilter(ZVDn):
     """Singh-Vadali time-delay filter and its `order`-fold cascade.
 
+    The mode is given by its undamped natural frequency `wn` in rad/s;
+    for one in hertz use ``TimeDelayFilter.from_hz(fn, ...)``.
+
     The single filter (paper Eqs. 1-5) cancels the mode's poles
     ``s = -zeta wn +- j wn sqrt(1 - zeta**2)``:
 
@@ -220,14 +247,15 @@ class TimeDelayFilter(ZVDn):
     Parameters
     ----------
     wn : float
-        Undamped natural frequency of the mode in rad/s (hertz if
-        ``Hz=True``), > 0.
+        Undamped natural frequency of the mode in rad/s, > 0 (for one in
+        hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
     order : int, optional
         Number of cascaded single filters, >= 1.  Default 1.
     Hz : bool, optional
-        If True, `wn` is in hertz.
+        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
+        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'TDF'`` or
         ``'TDF^order'``.
@@ -298,6 +326,9 @@ class TimeDelayFilter(ZVDn):
 class MZV(_ModalShaper):
     """Modified zero-vibration (MZV) shaper: impulses 3/8 damped period apart.
 
+    The mode is given by its undamped natural frequency `wn` in rad/s;
+    for one in hertz use ``MZV.from_hz(fn, ...)``.
+
     Three impulses at times ``[0, 3 Td / 8, 3 Td / 4]`` (``Td = 2 pi / wd``
     damped period, ``wd = wn sqrt(1 - zeta**2)``), shorter than ZVD's
     ``Td``.  Amplitudes ``[1 - 1/sqrt2, sqrt2 - 1, 1 - 1/sqrt2]`` weighted
@@ -308,12 +339,13 @@ class MZV(_ModalShaper):
     Parameters
     ----------
     wn : float
-        Undamped natural frequency of the mode in rad/s (hertz if
-        ``Hz=True``), > 0.
+        Undamped natural frequency of the mode in rad/s, > 0 (for one in
+        hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
     Hz : bool, optional
-        If True, `wn` is in hertz.
+        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
+        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'MZV'``.
 
@@ -333,7 +365,7 @@ class MZV(_ModalShaper):
     """
 
     def __init__(self, wn, zeta=0.0, *, Hz=False, name=None):
-        wn = _validate.natural_frequency(wn, Hz)
+        wn = _design_frequency(wn, Hz, type(self).__name__)
         zeta = _validate.damping_ratio(zeta)
         half_period, _ = _damped_half_period_and_ratio(wn, zeta)
         ratio = np.exp(-0.75 * zeta * np.pi / np.sqrt(1 - zeta ** 2))
