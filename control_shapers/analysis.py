@@ -279,14 +279,18 @@ def digitize_residuals(shaper, dt, *, wn=None, zeta=None, Hz=False,
         Sample time in seconds (> 0).
     wn : float, optional
         Undamped natural frequency of the design mode, rad/s (Hz if
-        `Hz`); default ``shaper.wn``.
+        `Hz`); default that of the shaper's one design mode
+        (:attr:`Shaper.design_poles`; a cascade of copies of one shaper,
+        such as ``ZV * ZV``, has one).
     zeta : float, optional
-        Damping ratio of the mode; default ``shaper.zeta`` (0 if `wn` is
-        given).
+        Damping ratio of the mode; default that of the design mode (0 if
+        `wn` is given).
     Hz : bool, optional
         If True, `wn` is in hertz.
-    methods : sequence of str, optional
-        Methods of :meth:`Shaper.digitize` to compare.
+    methods : str or sequence of str, optional
+        Method(s) of :meth:`Shaper.digitize` to compare, among
+        ``'nearest'``, ``'linear'`` and ``'split'`` (a single string is
+        one method).
 
     Returns
     -------
@@ -299,7 +303,7 @@ def digitize_residuals(shaper, dt, *, wn=None, zeta=None, Hz=False,
     ------
     ValueError
         If no design mode is given and the shaper has none, or it has
-        several (give `wn`).
+        several (give `wn`), or a method is unknown.
 
     Examples
     --------
@@ -311,15 +315,36 @@ def digitize_residuals(shaper, dt, *, wn=None, zeta=None, Hz=False,
     if not isinstance(shaper, Shaper):
         raise TypeError(f"shaper must be a control_shapers.Shaper, got "
                         f"{type(shaper).__name__}")
+    if isinstance(methods, str):
+        methods = (methods,)       # one method, not its letters
+    try:
+        methods = tuple(methods)
+    except TypeError:
+        raise TypeError(f"methods must be a method name or a sequence of "
+                        f"them, got {methods!r}") from None
+    for method in methods:
+        if method not in ("nearest", "linear", "split"):
+            raise ValueError(f"methods must be among 'nearest', 'linear' "
+                             f"and 'split', got {method!r}")
+    if not isinstance(Hz, (bool, np.bool_)):
+        raise TypeError(f"Hz must be True or False, got {Hz!r}")
     if wn is None:
-        wn, zeta = getattr(shaper, "wn", None), getattr(shaper, "zeta", None)
-        if wn is None:
-            raise ValueError("wn is required: the shaper has no design mode")
-        if np.ndim(wn) > 0:
-            raise ValueError("the shaper has several modes; give wn")
+        poles = shaper.design_poles
+        if poles.size > 1:
+            raise ValueError(
+                f"the shaper has {poles.size} design modes (wn = "
+                f"{', '.join(f'{abs(p):.4g}' for p in poles)} rad/s); give "
+                "wn (and zeta) to choose the one to report")
+        if poles.size == 0:
+            raise ValueError("wn is required: the shaper has no design "
+                             "mode (a plain impulse sequence)")
+        wn = float(abs(poles[0]))
+        if zeta is None:
+            zeta = float(-poles[0].real / abs(poles[0]))
         Hz = False
     zeta = 0.0 if zeta is None else zeta
     wn_rad = _validate.natural_frequency(wn, Hz)
+    zeta = _validate.damping_ratio(zeta)
     report = {"continuous": float(shaper.residual_vibration(wn_rad, zeta))}
     for method in methods:
         digital = shaper.digitize(dt, method, wn=wn_rad, zeta=zeta)
