@@ -119,7 +119,7 @@ class Shaper(_LTIProtocol):
             raw = np.asarray(values, dtype=object)
         # numpy turns [True, 1] into integers: look at the elements.
         if raw.dtype.kind == "b" or (
-                not isinstance(values, np.ndarray) and raw.dtype.kind in "iu"
+                not isinstance(values, np.ndarray) and raw.dtype.kind in "iuf"
                 and any(isinstance(v, (bool, np.bool_))
                         for v in np.asarray(values, dtype=object).reshape(-1))):
             raise TypeError(f"{argname} must be real numbers, not booleans")
