@@ -3,8 +3,10 @@ internal error (digitize, merging, pickling, argument checks, from_plant,
 residual_vibration's memory)."""
 
 import copy
+import multiprocessing
 import pickle
 import warnings
+from concurrent.futures import ProcessPoolExecutor
 
 import control as ct
 import numpy as np
@@ -119,6 +121,19 @@ def test_copies_are_read_only(shaper):
                 array[0] = 5.0
     # The original is untouched by its copies.
     assert shaper.amplitudes[0] != 5.0
+
+
+def test_shapers_from_a_process_pool_are_read_only():
+    # The same through a process pool (pickled both ways).
+    # fork where available: a spawned worker re-imports everything (5 s).
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context(
+        "fork" if "fork" in methods else "spawn")
+    with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
+        back = pool.submit(cs.ZV, 1.0, 0.1).result()
+    assert back == cs.ZV(1.0, 0.1) and back.wn == 1.0
+    with pytest.raises(ValueError, match="read-only"):
+        back.amplitudes[0] = 5.0
 
 
 # -- item 10: inputs that must be refused -----------------------------------
