@@ -7,7 +7,10 @@ what python-control's frequency analysis calls on a system:
 ``ct.frequency_response(shaper, omega)`` (``frequency_response``,
 ``isdtime``, ``isctime``, ``ninputs``, ``noutputs``, ``__call__``),
 ``ct.bode_plot([shaper, plant])`` (the same, plus ``poles``/``zeros`` for
-the default frequency range) and ``ct.bode_plot(shaper)``, which reads a
+the default frequency range: a shaper has no finite set of poles and
+zeros, so python-control takes the range from the other systems of the
+list; pass ``omega`` or ``omega_limits`` to choose it) and
+``ct.bode_plot(shaper)``, which reads a
 lone non-StateSpace/TransferFunction argument as response data
 (``frdata``, ``magnitude``, ``phase``, ``omega``, ``plot_phase``,
 ``sysname``, ...): the shaper then offers its exact response on its

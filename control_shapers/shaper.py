@@ -7,7 +7,10 @@ A shaper (time-delay filter) is the transfer function
 an impulse sequence with amplitudes ``A_i`` and times ``T_i`` in seconds.
 It is not a python-control LTI system (python-control has no exact
 delays); it converts to one with :meth:`Shaper.to_frd` (exact frequency
-response) and :meth:`Shaper.to_tf` (discrete FIR filter).
+response) and :meth:`Shaper.to_tf` (discrete FIR filter), and it offers
+the part of python-control's system interface that frequency analysis
+uses (``ct.frequency_response(shaper, omega)``, ``ct.bode_plot(shaper)``;
+see the private module ``control_shapers._lti``).
 """
 
 import numbers
@@ -39,6 +42,12 @@ __all__ = ["Shaper"]
 _VTOL_SLACK = 1e-9
 
 
+def _check_hz(Hz):
+    """`Hz` is a flag: a string such as "no" is not False."""
+    if not isinstance(Hz, (bool, np.bool_)):
+        raise TypeError(f"Hz must be True or False, got {Hz!r}")
+
+
 class Shaper(_LTIProtocol):
     """Impulse sequence (time-delay filter) ``sum_i A_i exp(-s T_i)``.
 
@@ -67,7 +76,12 @@ class Shaper(_LTIProtocol):
     A step through the shaper is the staircase command
     ``u(t) = sum_i A_i H(t - T_i)``.  Shapers are immutable; ``a * b``
     cascades two shapers (convolution of the impulse sequences) and
-    ``c * a`` scales the amplitudes by a number ``c``.  Equality
+    ``c * a`` scales the amplitudes by a number ``c``.
+    ``ct.frequency_response(shaper, omega)`` and ``ct.bode_plot(shaper)``
+    (alone or in a list with python-control systems) give the exact
+    frequency response; a series connection with a python-control system
+    raises a ``TypeError`` pointing to :meth:`to_frd` and :meth:`to_tf`.
+    Equality
     (``==``) compares amplitudes and times within the tolerances of
     :meth:`allclose`.
 
@@ -556,6 +570,7 @@ class Shaper(_LTIProtocol):
         if method not in ("split", "nearest", "linear"):
             raise ValueError("method must be 'split', 'nearest' or 'linear', "
                              f"got {method!r}")
+        _check_hz(Hz)
         if Hz and wn is None:
             raise ct.ControlArgument("Hz=True needs wn")
         poles = np.zeros(0, dtype=complex)
@@ -694,8 +709,7 @@ class Shaper(_LTIProtocol):
         """
         wn = _validate.frequency_array(wn, "wn")
         zeta = _validate.damping_array(zeta, "zeta")
-        if not isinstance(Hz, (bool, np.bool_)):
-            raise TypeError(f"Hz must be True or False, got {Hz!r}")
+        _check_hz(Hz)
         if Hz:
             wn = 2 * np.pi * wn
         wn, zeta = np.broadcast_arrays(wn, zeta)
@@ -746,6 +760,7 @@ class Shaper(_LTIProtocol):
         >>> round(high - low, 4)
         0.0637
         """
+        _check_hz(Hz)
         wn = _validate.natural_frequency(wn, Hz)
         zeta = _validate.damping_ratio(zeta)
         vtol = _validate.tolerance(config._get("vtol", vtol))

@@ -242,6 +242,12 @@ def test_residual_vibration_is_chunked(monkeypatch):
                     rtol=1e-12)
     with pytest.raises(TypeError, match="Hz must be True or False"):
         shaper.residual_vibration(1.0, Hz="yes")
+    with pytest.raises(TypeError, match="Hz must be True or False"):
+        cs.ZV(1.0).insensitivity(1.0, Hz="no")
+    with pytest.raises(TypeError, match="Hz must be True or False"):
+        cs.ZV(1.0).digitize(0.1, wn=1.0, Hz="no")
+    with pytest.raises(TypeError, match="Hz must be True or False"):
+        cs.digitize_residuals(cs.ZV(1.0), 0.1, wn=1.0, Hz="no")
 
 
 # -- digitize_residuals' messages --------------------------------------------
