@@ -51,7 +51,9 @@ Singh, "Minimax Design of Robust Controllers for Flexible Systems":
   :mod:`~control_shapers.exceptions`).
 
 Frequencies are undamped natural frequencies in rad/s unless a function
-says otherwise (``Hz=True`` selects hertz where offered).  The package's
+says otherwise: the shaper constructors take hertz only through their
+``from_hz`` classmethods (``cs.ZV.from_hz(45.0)``), and in plots
+``Hz=True`` changes only the axis.  The package's
 ``__all__`` is the union of its modules' ``__all__`` lists.
 """
 
@@ -69,6 +71,7 @@ from . import (
     from_modes,
     identify,
     minimax,
+    modal,
     plant,
     plot,
     profile,
@@ -89,6 +92,7 @@ from .families import *
 from .from_modes import *
 from .identify import *
 from .minimax import *
+from .modal import *
 from .plant import *
 from .plot import *
 from .plot import residual_plot as residual_plot  # deprecated, not in __all__
@@ -103,8 +107,8 @@ from .sweep import *
 # One source of truth: each module's __all__ is its public API.
 __all__ = [
     *config.__all__, *exceptions.__all__, *shaper.__all__, *families.__all__,
-    *plant.__all__, *engine.__all__, *residual.__all__, *response.__all__,
-    *minimax.__all__, *profile.__all__, *bangbang.__all__, *simulate.__all__,
-    *plot.__all__, *analysis.__all__, *sweep.__all__, *deploy.__all__,
-    *identify.__all__, *from_modes.__all__, *compare.__all__,
+    *plant.__all__, *modal.__all__, *engine.__all__, *residual.__all__,
+    *response.__all__, *minimax.__all__, *profile.__all__, *bangbang.__all__,
+    *simulate.__all__, *plot.__all__, *analysis.__all__, *sweep.__all__,
+    *deploy.__all__, *identify.__all__, *from_modes.__all__, *compare.__all__,
 ]

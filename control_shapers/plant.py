@@ -7,7 +7,8 @@ Two kinds of plant feed the residual engine:
   energy about the target, plus a virtual spring for rigid-body modes;
 * any python-control ``StateSpace`` or SISO ``TransferFunction``, whose
   residual cost is a quadratic form of the state error with a weight ``Q``
-  (by default the observability Gramian of the output).
+  (by default the modal weight of its lightly damped modes, see
+  :mod:`~control_shapers.modal`).
 
 :class:`UncertainPlant` maps uncertain parameters (in a box, Eq. 14) to
 plants, provides grids and samples of the box, and the Gaussian weighting
@@ -18,10 +19,9 @@ import numbers
 
 import control as ct
 import numpy as np
-import scipy.linalg
 from scipy.stats import qmc
 
-from . import _validate, config
+from . import _validate, config, modal
 from ._building import ModelBuilder
 from ._kernels import absmax, exactly_symmetric
 from ._matrices import (
@@ -264,24 +264,62 @@ class MechanicalSystem:
                 + (f", name={self.name!r}" if self.name else "") + ")")
 
 
-def residual_model(plant, *, Q=None, target=None):
+def residual_model(plant, *, Q=None, target=None, modes=None, zeta_max=None,
+                   omega_band=None):
     """Matrices of the residual cost of a plant.
+
+    The residual cost of a move is ``F = sqrt(1/2 e^T Q e)``, ``e =
+    x(T_f) - x_f`` the state error about the target at the final time.
+
+    * A :class:`MechanicalSystem` weighs ``e`` by its mechanical energy
+      (kinetic + potential + virtual spring, the paper's Eqs. 15-16).
+    * A state-space plant weighs, by default, the **modes that ring**:
+      with ``A = V diag(lam) V^-1`` and ``w_k^H`` the rows of ``V^-1``
+      (``w_k^H v_k = 1``), the error rings in the output as
+      ``sum_k 2 Re(C v_k z_k exp(lam_k t))`` with ``z_k = w_k^H e``, of
+      amplitude ``a_k = 2 ||C v_k|| |z_k|`` (the 2-norm over the
+      outputs).  ``Q = sum_k Q_k`` over the selected modes, each ``Q_k``
+      real symmetric positive semidefinite (rank 2 per output) with
+      ``1/2 e^T Q_k e = a_k**2 / 2``, so ``F = sqrt(sum_k a_k**2 / 2)``
+      (see :func:`~control_shapers.modal_weight`).  For a step through a
+      shaper ``sum_i A_i exp(-s t_i)`` ending at its last impulse
+      ``t_n``, ``z_k = (c_k / lam_k) sum_i A_i exp(lam_k (t_n - t_i))``
+      with ``c = V^-1 B``: ``a_k`` is the unshaped step's amplitude times
+      the classic residual vibration ratio ``V_k`` of the mode
+      (:meth:`~control_shapers.Shaper.residual_vibration`).  The
+      well-damped dynamics of a closed loop (its servo pair), which are
+      the intended motion, do not count.
 
     Parameters
     ----------
     plant : MechanicalSystem, control.StateSpace or control.TransferFunction
         Continuous-time plant with one input.
-    Q : array_like, optional
-        Weight of the state error (n x n, symmetric positive definite)
-        for state-space plants.  Default: the observability Gramian of the
-        output, so that ``F**2`` is half the integrated squared output
-        error of the free motion after the move; it needs a stable plant.
+    Q : None, 'output' or array_like, optional
+        Weight of the state error for state-space plants.  None (default):
+        the modal weight of the selected modes (above).  ``'output'``: the
+        observability Gramian of the output, so that ``F**2`` is half the
+        integrated squared output error of the free motion after the move
+        (every mode counts; needs a stable plant).  An array: an n x n
+        symmetric positive semidefinite weight that sees at least one
+        oscillatory mode (``v_k^H Q v_k > 0``), if the plant has any.
     target : array_like, optional
         The fixed target: the final state (n,) of a state-space plant, or
         the final displacements (ndof,) of a :class:`MechanicalSystem`
         (overriding its own).  Default: the plant's target, or the
         equilibrium ``-A^{-1} B`` for a unit input scaled by the final
         input level.
+    modes : int or sequence of int, optional
+        Modal weight only: select the modes by index, in order of
+        increasing undamped natural frequency (0 = the slowest), among
+        all oscillatory pole pairs.  Excludes `zeta_max` and `omega_band`.
+    zeta_max : float, optional
+        Modal weight only: select the oscillatory modes with damping ratio
+        ``<= zeta_max`` (in [0, 1]).  Default ``shapers.ring_zeta`` (0.3)
+        when neither `modes` nor `omega_band` is given.
+    omega_band : (float, float), optional
+        Modal weight only: select the modes whose undamped natural
+        frequency (rad/s) lies in ``[low, high]`` (with `zeta_max` too if
+        given).
 
     Returns
     -------
@@ -290,11 +328,41 @@ def residual_model(plant, *, Q=None, target=None):
     scaled : bool
         True if ``x_f`` is the unit-input equilibrium (to be scaled by the
         final input level), False if it is a fixed target.
+
+    Raises
+    ------
+    ValueError
+        If no mode is selected (the message says how to pass ``Q=`` or
+        choose modes), a selected mode is unstable, or a weight is not
+        symmetric positive semidefinite or sees no oscillatory mode.
+    control.ControlArgument
+        For mode-selection keywords with a :class:`MechanicalSystem` or an
+        explicit `Q`.
+
+    Examples
+    --------
+    A servo pair (wn 2 rad/s, zeta 0.6) and a flexible mode (wn 20 rad/s,
+    zeta 0.02): the default weight measures the flexible mode only, so a
+    ZV on it leaves no residual.
+
+    >>> import control as ct
+    >>> import control_shapers as cs
+    >>> sys = ct.tf([4], [1, 2.4, 4]) * ct.tf([400], [1, 0.8, 400])
+    >>> A, B, Q, x_f, scaled = cs.residual_model(sys)
+    >>> Q.shape, scaled
+    ((4, 4), True)
+    >>> bool(cs.residual_energy(sys, cs.ZV(20.0, 0.02)) < 1e-8)
+    True
+    >>> bool(cs.residual_energy(sys, cs.ZV(20.0, 0.02), Q='output') > 0.1)
+    True
     """
+    selection = (modes, zeta_max, omega_band)
     if isinstance(plant, MechanicalSystem):
-        if Q is not None:
+        if Q is not None or any(s is not None for s in selection):
             raise ct.ControlArgument(
-                "Q is given by the MechanicalSystem's energy; do not pass Q")
+                "Q and the mode selection (modes=, zeta_max=, omega_band=) "
+                "are for state-space plants; a MechanicalSystem's weight is "
+                "its energy")
         A, B = plant._state_matrices()
         x_f, scaled = plant._target_state()
         if target is not None:
@@ -314,22 +382,15 @@ def residual_model(plant, *, Q=None, target=None):
     A = np.asarray(sys.A, dtype=float)
     B = np.asarray(sys.B, dtype=float)[:, 0]
     n = A.shape[0]
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+        raise ValueError("plant must have finite A and B")
     stable = np.all(np.linalg.eigvals(A).real < 0) if n else True
-    if Q is None:
-        if not stable:
-            raise ValueError(
-                "the default residual weight (observability Gramian) needs a "
-                "stable plant; pass Q= (an n x n positive definite weight)")
-        Cout = np.asarray(sys.C, dtype=float)
-        Q = scipy.linalg.solve_continuous_lyapunov(A.T, -Cout.T @ Cout)
-        Q = (Q + Q.T) / 2
-    else:
-        Q = _square(Q, "Q", n)
-        # The gradients use Q e for d(e^T Q e / 2): Q must be symmetric.
-        _positive_definite(Q, "Q", " (a weight of the state error)")
+    Cout = np.asarray(sys.C, dtype=float)
+    Q = modal._state_space_weight(A, Cout, Q, stable, selection)
     if target is None:
         if not stable and np.linalg.matrix_rank(A) < n:
-            raise ValueError("A is singular: give the final state as target=")
+            raise ValueError("A is singular (a pole at the origin): give the "
+                             "final state as target=")
         x_f = np.linalg.solve(A, -B)
         scaled = True
     else:
@@ -404,8 +465,9 @@ class UncertainPlant:
     distribution : None, 'uniform' or Gaussian, optional
         Weighting of the uncertain box: uniform (default) or the Gaussian
         weighting of Eq. 17.
-    Q : array_like, optional
-        Residual weight for state-space plants (see :func:`residual_model`).
+    Q : None, 'output' or array_like, optional
+        Residual weight for state-space plants (see :func:`residual_model`):
+        by default the modal weight of the modes that ring.
     target : array_like, optional
         Fixed target of every built plant (see :func:`residual_model`):
         final state of a state-space plant, needed for plants with
@@ -420,6 +482,11 @@ class UncertainPlant:
         arrays, checked against per-sample calls at a few samples (see
         :attr:`batch_build`); a builder that needs scalars is called once
         per new parameter point.
+    modes, zeta_max, omega_band : optional
+        Which modes the default residual of a state-space plant measures:
+        by index, by damping ratio at most `zeta_max` (default
+        ``shapers.ring_zeta``, read when the plant is made) or by band of
+        undamped natural frequency (rad/s); see :func:`residual_model`.
 
     Notes
     -----
@@ -445,7 +512,8 @@ class UncertainPlant:
     """
 
     def __init__(self, build, bounds, nominal=None, *, distribution=None,
-                 Q=None, target=None, vectorized=False):
+                 Q=None, target=None, vectorized=False, modes=None,
+                 zeta_max=None, omega_band=None):
         if not callable(build):
             raise TypeError("build must be callable: build(**params) -> plant")
         if not isinstance(bounds, dict) or not bounds:
@@ -484,11 +552,16 @@ class UncertainPlant:
                     raise ValueError(f"nominal[{k!r}]={v} is outside its "
                                      f"bounds [{lo}, {hi}]")
         self._set_distribution(distribution)
-        if vectorized and Q is not None:
-            raise ct.ControlArgument(
-                "Q is for state-space plants; a vectorized build returns "
-                "MechanicalSystems, whose weight is their energy")
-        self._Q = None if Q is None else _frozen_matrix(Q, "Q")
+        # As given (with_target passes them on), then checked and resolved.
+        self._user_selection = {"modes": modes, "zeta_max": zeta_max,
+                                "omega_band": omega_band}
+        selection = modal._weight_options(Q, vectorized, modes, zeta_max,
+                                          omega_band)
+        self._selected, (self._modes, self._zeta_max, self._omega_band) = \
+            selection
+        # 'output' (a name) or a weight matrix.
+        self._Q = Q if Q is None or isinstance(Q, str) else \
+            _frozen_matrix(Q, "Q")
         self._target = None if target is None else \
             _frozen_matrix(target, "target")
         self._vectorized = bool(vectorized)
@@ -576,6 +649,22 @@ class UncertainPlant:
         return self._vectorized
 
     @property
+    def modes(self):
+        """Mode indices the default modal weight measures, or None."""
+        return self._modes
+
+    @property
+    def zeta_max(self):
+        """Largest damping ratio of the measured modes, or None."""
+        return self._zeta_max
+
+    @property
+    def omega_band(self):
+        """Band (rad/s) of the measured modes' natural frequencies, or
+        None."""
+        return self._omega_band
+
+    @property
     def build_calls(self):
         """Number of calls of `build` so far (a batch call counts once).
 
@@ -593,7 +682,14 @@ class UncertainPlant:
         return self._builder.batch
 
     def _model(self, plant):
-        return residual_model(plant, Q=self._Q, target=self._target)
+        """:func:`residual_model` of one built plant with this plant's
+        weight, target and mode selection (the default selection applies
+        to state-space plants only)."""
+        if isinstance(plant, MechanicalSystem) and not self._selected:
+            return residual_model(plant, Q=self._Q, target=self._target)
+        return residual_model(plant, Q=self._Q, target=self._target,
+                              modes=self._modes, zeta_max=self._zeta_max,
+                              omega_band=self._omega_band)
 
     # -- parameters --------------------------------------------------------
     @property
@@ -805,12 +901,16 @@ class UncertainPlant:
                                                      self._upper.tolist()))),
                     nominal=dict(zip(self._names, self._nominal.tolist())),
                     distribution=self._distribution, Q=self._Q,
-                    target=self._target, vectorized=self._vectorized)
+                    target=self._target, vectorized=self._vectorized,
+                    **self._user_selection)
+        if "Q" in changes:
+            # A new weight replaces the mode selection of the old one.
+            args.update(modes=None, zeta_max=None, omega_band=None)
         args.update(changes)
         new = UncertainPlant(self._build, args.pop("bounds"),
                              args.pop("nominal"), **args)
         if share_models and new._names == self._names:
-            # The built models depend on build, Q and target only.
+            # The built models depend on build, Q, target and the selection.
             new._builder = self._builder
         return new
 
@@ -836,7 +936,7 @@ class UncertainPlant:
 
         Parameters
         ----------
-        Q : array_like or None
+        Q : None, 'output' or array_like
             Residual weight of state-space plants (see
             :func:`residual_model`).
 

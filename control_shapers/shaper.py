@@ -7,7 +7,10 @@ A shaper (time-delay filter) is the transfer function
 an impulse sequence with amplitudes ``A_i`` and times ``T_i`` in seconds.
 It is not a python-control LTI system (python-control has no exact
 delays); it converts to one with :meth:`Shaper.to_frd` (exact frequency
-response) and :meth:`Shaper.to_tf` (discrete FIR filter).
+response) and :meth:`Shaper.to_tf` (discrete FIR filter), and it offers
+the part of python-control's system interface that frequency analysis
+uses (``ct.frequency_response(shaper, omega)``, ``ct.bode_plot(shaper)``;
+see the private module ``control_shapers._lti``).
 """
 
 import numbers
@@ -15,104 +18,37 @@ import warnings
 
 import control as ct
 import numpy as np
-from scipy.optimize import brentq
 
 from . import _kernels, _validate, config
+from ._impulses import (  # noqa: F401 (_vibration_phasor: for the families)
+    _CHUNK_ELEMENTS,
+    _MAX_TAPS,
+    _band_edges,
+    _check_nyquist,
+    _delay_sum,
+    _distinct_poles,
+    _merge,
+    _place_on_grid,
+    _vibration_phasor,
+)
+from ._lti import _LTIProtocol
 from .deploy import _from_json, _to_c, _to_json
 from .exceptions import RoundingWarning
 
 __all__ = ["Shaper"]
 
-# Impulses closer than this (relative to the duration, or absolute below
-# one second) are one impulse: cascades produce equal times up to rounding.
-_MERGE_RTOL = 1e-12
 # Slack on ``V <= vtol`` so that shapers defined by ``V(wn) = vtol`` (EI)
 # count their design point as inside their band.
 _VTOL_SLACK = 1e-9
 
 
-def _vibration_phasor(amplitudes, times, w, zeta, *, parameters=False):
-    """The residual-vibration phasor and its derivatives (one formula for
-    the residual vibration, the shaper families and SI design).
-
-    ``P = sum_i A_i exp(-zeta w (T_n - t_i)) exp(j w sqrt(1 - zeta**2) t_i)``
-    for undamped natural frequencies `w` (rad/s) and damping ratios `zeta`
-    (broadcast arrays); ``|P|`` is the residual vibration ratio (the
-    exponent stays <= 0: no overflow).
-
-    Returns
-    -------
-    P, dP_dw : ndarray
-        With the shape of ``w`` and ``zeta`` broadcast (damping fixed
-        while ``w`` varies).
-    dP_damplitudes, dP_dtimes : ndarray (..., k)
-        With `parameters`; the last time's derivative includes its role as
-        ``T_n`` in the decay.
-    """
-    w, zeta = np.broadcast_arrays(np.asarray(w, dtype=float),
-                                  np.asarray(zeta, dtype=float))
-    rate = (-zeta[..., np.newaxis] * (times[-1] - times)
-            + 1j * np.sqrt(1 - zeta ** 2)[..., np.newaxis] * times)
-    basis = np.exp(w[..., np.newaxis] * rate)
-    terms = amplitudes * basis
-    value = terms.sum(axis=-1)
-    d_w = (terms * rate).sum(axis=-1)
-    if not parameters:
-        return value, d_w
-    wz = (w * zeta)[..., np.newaxis]
-    d_times = (wz + 1j * (w * np.sqrt(1 - zeta ** 2))[..., np.newaxis]) \
-        * terms
-    d_times[..., -1] -= wz[..., 0] * value
-    return value, d_w, basis, d_times
+def _check_hz(Hz):
+    """`Hz` is a flag: a string such as "no" is not False."""
+    if not isinstance(Hz, (bool, np.bool_)):
+        raise TypeError(f"Hz must be True or False, got {Hz!r}")
 
 
-def _distinct_poles(poles):
-    """Distinct poles, relative tolerance 1e-9 (cascades repeat them)."""
-    out = []
-    for p in np.asarray(poles, dtype=complex).reshape(-1):
-        if not any(abs(p - q) <= 1e-9 * max(1.0, abs(p)) for q in out):
-            out.append(p)
-    return np.array(out, dtype=complex)
-
-
-def _merge(amplitudes, times):
-    """Sort by time and sum the amplitudes of (nearly) equal times."""
-    order = np.argsort(times, kind="stable")
-    times = times[order]
-    amplitudes = amplitudes[order]
-    if times.size > 1:
-        tol = _MERGE_RTOL * max(1.0, times[-1])
-        new_group = np.concatenate(([True], np.diff(times) > tol))
-        starts = np.flatnonzero(new_group)
-        amplitudes = np.add.reduceat(amplitudes, starts)
-        times = times[starts]
-    return amplitudes, times
-
-
-def _split_impulse(amp, pos, dt, poles):
-    """Split the impulse `amp` at ``pos * dt`` over ``2 m`` samples so that
-    the filter keeps its value at the m design `poles`.
-
-    Returns the sample indices and their amplitudes.
-    """
-    m = poles.size
-    # 2m samples around t, none before 0.
-    first = max(np.floor(pos) - (m - 1), 0.0)
-    index = first + np.arange(2 * m)
-    # Re/Im of sum_j a_j exp(-s k_j dt) = A exp(-s t).
-    phasor = np.exp(-np.multiply.outer(poles, index * dt))
-    target = amp * np.exp(-poles * pos * dt)
-    system = np.vstack([phasor.real, phasor.imag])
-    rhs = np.concatenate([target.real, target.imag])
-    if np.linalg.cond(system) > 1e12:
-        raise ValueError(
-            f"cannot split the impulse at t={pos * dt:g} s: a "
-            "design frequency is at a multiple of the Nyquist "
-            f"frequency pi/dt = {np.pi / dt:g} rad/s")
-    return index, np.linalg.solve(system, rhs)
-
-
-class Shaper:
+class Shaper(_LTIProtocol):
     """Impulse sequence (time-delay filter) ``sum_i A_i exp(-s T_i)``.
 
     Parameters
@@ -140,7 +76,12 @@ class Shaper:
     A step through the shaper is the staircase command
     ``u(t) = sum_i A_i H(t - T_i)``.  Shapers are immutable; ``a * b``
     cascades two shapers (convolution of the impulse sequences) and
-    ``c * a`` scales the amplitudes by a number ``c``.  Equality
+    ``c * a`` scales the amplitudes by a number ``c``.
+    ``ct.frequency_response(shaper, omega)`` and ``ct.bode_plot(shaper)``
+    (alone or in a list with python-control systems) give the exact
+    frequency response; a series connection with a python-control system
+    raises a ``TypeError`` pointing to :meth:`to_frd` and :meth:`to_tf`.
+    Equality
     (``==``) compares amplitudes and times within the tolerances of
     :meth:`allclose`.
 
@@ -176,12 +117,26 @@ class Shaper:
         # digitize() keeps the filter's value there.
         self._zeros_at = np.zeros(0, dtype=complex)
 
+    def __setstate__(self, state):
+        # Pickle and copy restore the arrays writeable: make them read-only
+        # again (subclasses too: their arrays are in the same __dict__).
+        for value in state.values():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+        self.__dict__.update(state)
+
     @staticmethod
     def _as_vector(values, argname):
         try:
             raw = np.asarray(values)
         except ValueError:
             raw = np.asarray(values, dtype=object)
+        # numpy turns [True, 1] into integers: look at the elements.
+        if raw.dtype.kind == "b" or (
+                not isinstance(values, np.ndarray) and raw.dtype.kind in "iuf"
+                and any(isinstance(v, (bool, np.bool_))
+                        for v in np.asarray(values, dtype=object).reshape(-1))):
+            raise TypeError(f"{argname} must be real numbers, not booleans")
         if raw.dtype.kind not in "iuf":
             raise TypeError(f"{argname} must be an array of real numbers, "
                             f"got dtype {raw.dtype}")
@@ -232,8 +187,9 @@ class Shaper:
         :func:`~control_shapers.from_poles`, kept by :meth:`with_name`,
         scaling, :meth:`normalized`, ``**`` and cascades (the union of both
         factors'); empty for a plain impulse sequence.  :meth:`digitize`
-        keeps the filter's value at these poles: zero for the
-        zero-vibration families, the design value ``vtol`` for EI.
+        keeps a zero of the filter at these poles exactly (the
+        zero-vibration families); a nonzero value (the hump ``vtol`` of
+        :class:`EI`) only approximately (see there).
         """
         return self._zeros_at.copy()
 
@@ -307,6 +263,8 @@ class Shaper:
     __hash__ = None
 
     def __mul__(self, other):
+        if isinstance(other, ct.InputOutputSystem):
+            return self._series(other, shaper_first=False)
         if isinstance(other, Shaper):
             amps = np.multiply.outer(self._amplitudes, other._amplitudes)
             times = np.add.outer(self._times, other._times)
@@ -322,7 +280,9 @@ class Shaper:
         return NotImplemented
 
     def __rmul__(self, other):
-        # Cascades commute, so only scaling by a number lands here.
+        # Cascades commute: scaling by a number or ``sys * shaper``.
+        if isinstance(other, ct.InputOutputSystem):
+            return self._series(other, shaper_first=True)
         return self.__mul__(other)
 
     def __pow__(self, n):
@@ -354,21 +314,47 @@ class Shaper:
                              self._name)
 
     # -- frequency domain --------------------------------------------------
-    def __call__(self, s):
+    def __call__(self, s, squeeze=None, warn_infinite=True):
         """Evaluate ``H(s) = sum_i A_i exp(-s T_i)`` at complex `s`.
 
         Parameters
         ----------
         s : complex or array_like
             Laplace variable in rad/s (any shape).
+        squeeze : bool, optional
+            As for a python-control system: False gives the shape
+            ``(1, 1) + s.shape`` (outputs, inputs, points); None or True
+            the shape of `s`.
+        warn_infinite : bool, optional
+            Ignored (``H`` is finite everywhere); python-control's
+            signature.
 
         Returns
         -------
         complex or ndarray
             ``H(s)`` with the shape of `s`.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> complex(cs.Shaper([0.5, 0.5], [0.0, 1.0])(0.0))
+        (1+0j)
         """
-        s = np.asarray(s, dtype=complex)
-        value = np.exp(-s[..., np.newaxis] * self._times) @ self._amplitudes
+        try:
+            s = np.asarray(s, dtype=complex)
+        except (TypeError, ValueError):
+            raise TypeError(f"s must be complex numbers, got "
+                            f"{type(s).__name__}") from None
+        value = np.empty(s.shape, dtype=complex)
+        flat, out = s.reshape(-1), value.reshape(-1)
+        # Chunks of points: a (points x impulses) array, bounded.
+        step = max(1, _CHUNK_ELEMENTS // len(self))
+        for start in range(0, flat.size, step):
+            part = slice(start, start + step)
+            out[part] = np.exp(-flat[part, np.newaxis] * self._times) \
+                @ self._amplitudes
+        if squeeze is False:
+            return value.reshape((1, 1) + s.shape)
         return value[()] if value.ndim == 0 else value
 
     def to_frd(self, omega, *, name=None):
@@ -396,7 +382,8 @@ class Shaper:
             name = ct.frd(response[:1], omega[:1]).name
         return ct.frd(response, omega, name=name)
 
-    def to_tf(self, dt, *, rounding=None, name=None):
+    def to_tf(self, dt, *, rounding=None, name=None, inputs=None,
+              outputs=None):
         """Discrete FIR transfer function of the shaper at sample time `dt`.
 
         ``H(z) = sum_i A_i z^{-k_i}`` with ``k_i = T_i / dt``.
@@ -413,26 +400,64 @@ class Shaper:
             :meth:`digitize` for a rounding that keeps zero vibration.
         name : str, optional
             System name; defaults to the shaper's name.
+        inputs, outputs : str or list of str, optional
+            Signal names of the filter's input and output, as in
+            :func:`control.tf` (default python-control's ``u[0]`` and
+            ``y[0]``), so that it connects by name in
+            :func:`control.interconnect`.
 
         Returns
         -------
         control.TransferFunction
             Discrete-time SISO FIR filter with sample time `dt`.
 
+        Raises
+        ------
+        ValueError
+            If `dt` is not > 0, an impulse time is off the grid (without
+            `rounding`), or the filter would have more than 10**7 taps
+            (``duration / dt``; the message gives the estimate).
+
         Examples
         --------
+        >>> import control as ct
         >>> import control_shapers as cs
         >>> H = cs.Shaper([0.5, 0.5], [0.0, 0.3]).to_tf(0.1)
         >>> H.dt
         0.1
+
+        The FIR filter in front of a discrete plant, connected by names:
+
+        >>> plant = ct.tf([0.1], [1, -0.9], 0.1, inputs='v', outputs='y')
+        >>> fir = cs.Shaper([0.5, 0.5], [0.0, 0.3]).to_tf(
+        ...     0.1, inputs='r', outputs='v', name='fir')
+        >>> loop = ct.interconnect([fir, plant], inputs='r', outputs='y')
+        >>> round(float(loop.dcgain()), 12)
+        1.0
         """
         dt = _validate.positive(dt, "dt")
+        # Before any allocation: the dense numerator has duration/dt taps.
+        taps = self.duration / dt + 1
+        if not taps <= _MAX_TAPS:
+            raise ValueError(
+                f"dt={dt:g} s gives an FIR filter of about {taps:.3g} taps "
+                f"(duration {self.duration:g} s / dt), more than "
+                f"{_MAX_TAPS:.0e}; use a larger dt")
         steps = self._sample_indices(dt, rounding)
         num = np.zeros(steps[-1] + 1)
         np.add.at(num, steps, self._amplitudes)
         den = np.zeros(steps[-1] + 1)
         den[0] = 1.0
         kwargs = {"name": name or self._name} if (name or self._name) else {}
+        for key, value in (("inputs", inputs), ("outputs", outputs)):
+            if value is not None:
+                if isinstance(value, str):
+                    value = [value]
+                if not (isinstance(value, (list, tuple)) and len(value) == 1
+                        and isinstance(value[0], str)):
+                    raise TypeError(f"{key} must be a string or a list of "
+                                    f"one string, got {value!r}")
+                kwargs[key] = list(value)
         return ct.tf(num, den, dt, **kwargs)
 
     def digitize(self, dt, method="split", *, wn=None, zeta=None,
@@ -457,20 +482,33 @@ class Shaper:
                 unknowns); for ``m`` modes over ``2 m`` neighbouring
                 samples.  The amplitudes are then scaled by one common
                 factor so that their sum (the DC gain) is unchanged.
-                A zero of the filter at a design pole stays exactly zero:
-                the residual vibration of the design modes is preserved
-                (zero for the ZV family).  The design modes are `wn` and
-                `zeta`, by default the shaper's :attr:`design_poles` (the
-                families set them, and renaming, scaling and cascading
-                keep them); without any, ``'split'`` falls back to
-                ``'linear'``.
+                Exactly kept: the DC gain, and a zero of the filter at a
+                design pole (the zero-vibration families keep zero
+                residual vibration).  Not kept exactly: a nonzero value
+                there, such as the hump ``vtol`` an :class:`EI` has at
+                ``wn``; it is scaled by the common factor and, for a
+                damped mode, by ``exp(-zeta wn dT)`` where ``dT`` is the
+                shift of the last impulse (the residual vibration is
+                measured from it): ``EI.from_hz(45, 0.05)`` at 1 kHz
+                goes from 0.05 to 0.0493.  Check
+                ``result.residual_vibration(wn, zeta)``.  The design
+                modes are `wn` and `zeta`, by default the shaper's
+                :attr:`design_poles` (the families set them, and
+                renaming, scaling and cascading keep them); without any,
+                ``'split'`` falls back to ``'linear'``.  Every design mode
+                must lie below the Nyquist frequency: ``dt < pi / wd``,
+                half the shortest damped period ``2 pi / wd`` (``wd = wn
+                sqrt(1 - zeta**2)``), else ``ValueError``: a coarser grid
+                aliases the mode (the split can cancel an impulse).
+                Below it, one undamped mode gets positive amplitudes.
             ``'linear'``
                 ``a_lo = A (1 - f)``, ``a_hi = A f``, which keeps the
-                sum and the first moment ``sum_i A_i T_i`` of the
-                amplitudes, but not the zeros.
+                sum (DC gain) and the first moment ``sum_i A_i T_i`` of
+                the amplitudes, but not the zeros.
             ``'nearest'``
-                To the nearest sample (amplitude unchanged), which leaves
-                residual vibration at the design mode.
+                To the nearest sample (amplitude unchanged, so the DC
+                gain is kept), which leaves residual vibration at the
+                design mode.
         wn : float or array_like, optional
             Undamped natural frequencies of the design modes, rad/s (Hz
             if `Hz`), for ``method='split'``.  Default: those of
@@ -488,10 +526,10 @@ class Shaper:
         -------
         Shaper
             A plain :class:`Shaper` whose impulse times are multiples of
-            `dt` (``result.to_tf(dt)`` needs no rounding).  Impulses
-            already on the grid (to 1e-9 of a sample) keep their time and,
-            except for the common DC rescaling of ``'split'``, their
-            amplitude; impulses landing on the same sample are merged.
+            `dt` (``result.to_tf(dt)`` needs no rounding), with the same
+            DC gain (every method).  Impulses already on the grid (to
+            1e-9 of a sample) keep their time and amplitude; impulses
+            landing on the same sample are merged.
             The residual vibration left at the design mode is
             ``result.residual_vibration(wn, zeta)``;
             :func:`~control_shapers.digitize_residuals` tabulates it for
@@ -500,16 +538,16 @@ class Shaper:
         Raises
         ------
         ValueError
-            For an unknown `method`, a bad `dt`, or a `split` whose
-            linear system is singular (a design frequency at a multiple
-            of the Nyquist frequency ``pi / dt``).
+            For an unknown `method`, a bad `dt`, or a ``'split'`` with
+            a design mode at or above the Nyquist frequency ``pi / dt``
+            (the message gives the largest `dt` that works).
 
         Examples
         --------
         A 45 Hz ZV shaper at 1 kHz: its second impulse is at 11.11 ms.
 
         >>> import control_shapers as cs
-        >>> zv = cs.ZV(45.0, Hz=True)
+        >>> zv = cs.ZV.from_hz(45.0)
         >>> near = zv.digitize(1e-3, method='nearest')
         >>> round(float(near.residual_vibration(45.0, Hz=True)), 4)
         0.0157
@@ -518,11 +556,21 @@ class Shaper:
         array([ 0., 11., 12.])
         >>> bool(split.residual_vibration(45.0, Hz=True) < 1e-12)
         True
+        >>> float(split.amplitudes.sum())
+        1.0
+
+        A grid too coarse for the mode is refused:
+
+        >>> cs.ZV(1.0, 0.1).digitize(5.0)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: dt=5 s is too coarse ... use dt < pi/wd = 3.157 s ...
         """
         dt = _validate.positive(dt, "dt")
         if method not in ("split", "nearest", "linear"):
             raise ValueError("method must be 'split', 'nearest' or 'linear', "
                              f"got {method!r}")
+        _check_hz(Hz)
         if Hz and wn is None:
             raise ct.ControlArgument("Hz=True needs wn")
         poles = np.zeros(0, dtype=complex)
@@ -530,29 +578,10 @@ class Shaper:
             poles = self._split_poles(wn, zeta, Hz)
             if poles.size == 0:
                 method = "linear"
-        exact = self._times / dt
-        steps = np.rint(exact)
-        on_grid = np.abs(exact - steps) <= 1e-9 * np.maximum(1.0, exact)
-        amps, times = [], []
-        for amp, pos, ok in zip(self._amplitudes, exact, on_grid):
-            if ok or method == "nearest":
-                amps.append([amp])
-                times.append([np.rint(pos) * dt])
-            elif method == "linear":
-                low = np.floor(pos)
-                frac = pos - low
-                amps.append([amp * (1 - frac), amp * frac])
-                times.append([low * dt, (low + 1) * dt])
-            else:
-                index, split = _split_impulse(amp, pos, dt, poles)
-                amps.append(split)
-                times.append(index * dt)
-        amps = np.concatenate(amps)
-        times = np.concatenate(times)
-        total = self._amplitudes.sum()
-        if method == "split" and abs(total) > 1e-12 * np.abs(
-                self._amplitudes).sum():
-            amps = amps * (total / amps.sum())
+        if poles.size:
+            _check_nyquist(poles, dt)
+        amps, times = _place_on_grid(self._amplitudes, self._times, dt,
+                                     method, poles)
         kept = poles if method == "split" else np.zeros(0, dtype=complex)
         return self._derived(amps, times,
                              self._name if name is None else name, kept)
@@ -640,25 +669,7 @@ class Shaper:
             raise ct.ControlDimension(
                 f"inputs has {inputs.shape[-1]} samples along its last axis, "
                 f"timepts has {timepts.size}")
-        n = timepts.size
-        out = np.zeros_like(inputs)
-        index = np.arange(n)
-        for amp, delay in self:
-            shift = delay / dt
-            whole = np.floor(shift + 1e-9)
-            frac = max(shift - whole, 0.0)
-            if frac < 1e-9:
-                frac = 0.0
-            # Sample k of the delayed command is u((k - shift) dt): between
-            # samples k - whole - 1 and k - whole, and zero wherever that
-            # instant is before the start.
-            after = index - int(whole)
-            before = after - 1
-            valid = (before >= 0) if frac > 0 else (after >= 0)
-            lo = inputs[..., np.clip(after, 0, n - 1)]
-            hi = inputs[..., np.clip(before, 0, n - 1)]
-            out += amp * np.where(valid, (1 - frac) * lo + frac * hi, 0.0)
-        return out
+        return _delay_sum(self._amplitudes, self._times, inputs, dt)
 
     # -- classic residual vibration ---------------------------------------
     def residual_vibration(self, wn, zeta=0.0, *, Hz=False):
@@ -698,8 +709,11 @@ class Shaper:
         """
         wn = _validate.frequency_array(wn, "wn")
         zeta = _validate.damping_array(zeta, "zeta")
+        _check_hz(Hz)
         if Hz:
             wn = 2 * np.pi * wn
+        # Blocks of frequencies and impulses (bounded memory), without
+        # the d/domega term of the phasor.
         value = _kernels.vibration_ratio(self._amplitudes, self._times, wn,
                                          zeta)
         return value[()] if value.ndim == 0 else value
@@ -738,6 +752,7 @@ class Shaper:
         >>> round(high - low, 4)
         0.0637
         """
+        _check_hz(Hz)
         wn = _validate.natural_frequency(wn, Hz)
         zeta = _validate.damping_ratio(zeta)
         vtol = _validate.tolerance(config._get("vtol", vtol))
@@ -750,19 +765,7 @@ class Shaper:
             raise ValueError(
                 f"the residual vibration at wn={wn:g} rad/s is "
                 f"{self.residual_vibration(wn, zeta):.4g} > vtol={vtol:g}")
-        edges = []
-        for end in (wn * 1e-3, wn * 100.0):
-            # A geometric scan fine enough not to step over a hump.
-            grid = np.geomspace(wn, end, 4001)
-            values = excess(grid)
-            above = np.flatnonzero(values > 0)
-            if above.size == 0:
-                edges.append(np.inf if end > wn else 0.0)
-                continue
-            k = above[0]
-            edges.append(brentq(excess, grid[k - 1], grid[k],
-                                xtol=1e-14 * wn, rtol=1e-12))
-        low, high = edges
+        low, high = _band_edges(excess, wn)
         scale = 1 / (2 * np.pi) if Hz else 1.0
         return low * scale, high * scale
 
@@ -882,7 +885,7 @@ class Shaper:
         Examples
         --------
         >>> import control_shapers as cs
-        >>> header = cs.ZV(45.0, Hz=True).digitize(1e-3).to_c(1e-3, name="zv")
+        >>> header = cs.ZV.from_hz(45.0).digitize(1e-3).to_c(1e-3, name="zv")
         >>> print(header[header.index("#define ZV_NTAPS"):].splitlines()[0])
         #define ZV_NTAPS 3
         """

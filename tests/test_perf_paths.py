@@ -50,6 +50,10 @@ def engine_of(make):
     plant = make()
     if isinstance(plant, cs.UncertainPlant):
         return ResidualEngine(plant, plant.grid(5))
+    if isinstance(plant, ct.LTI):
+        # The output energy: every mode counts (the default weight needs
+        # a lightly damped mode).
+        return ResidualEngine(plant, Q="output")
     return ResidualEngine(plant)
 
 
