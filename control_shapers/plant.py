@@ -649,20 +649,12 @@ class UncertainPlant:
         return self._vectorized
 
     @property
-    def modes(self):
-        """Mode indices the default modal weight measures, or None."""
-        return self._modes
-
-    @property
-    def zeta_max(self):
-        """Largest damping ratio of the measured modes, or None."""
-        return self._zeta_max
-
-    @property
-    def omega_band(self):
-        """Band (rad/s) of the measured modes' natural frequencies, or
-        None."""
-        return self._omega_band
+    def mode_selection(self):
+        """The modes the default modal weight of state-space plants
+        measures: a dict of the resolved ``modes``, ``zeta_max`` and
+        ``omega_band`` (see :func:`residual_model`; read-only)."""
+        return {"modes": self._modes, "zeta_max": self._zeta_max,
+                "omega_band": self._omega_band}
 
     @property
     def build_calls(self):
