@@ -45,6 +45,19 @@ _GRID_RTOL = 1e-9
 _UNIFORM_RTOL = 1e-9
 
 _METHODS = ("zoh", "continuous")
+# Largest default time grid: beyond it (a stiff plant) shaped_response
+# refuses with the estimate instead of allocating (8 bytes x samples x
+# (inputs + outputs + states) and the forced response's own copies).
+_MAX_DEFAULT_SAMPLES = 2_000_000
+# python-control 0.10's keyword aliases of forced_response (``T``, ``U``,
+# ``X0``, ``return_x``: accepted silently) and legacy names (``u``, ``x0``:
+# PendingDeprecationWarning), mirrored here: {name: (aliases, legacy)}.
+_ALIASES = {"timepts": (("T",), ()), "inputs": (("U",), ("u",)),
+            "initial_state": (("X0",), ("x0",)),
+            "return_states": (("return_x",), ())}
+# Largest share of the signal after the command that the fitted mode may
+# leave unexplained in measured_residual_vibration (relative rms).
+_FIT_TOL = 1e-2
 
 
 # -- grid helpers ------------------------------------------------------------
@@ -93,10 +106,21 @@ def _modes(sys):
     return wn[keep], -poles.real[keep]
 
 
-def _default_timepts(sys, shaper):
-    """Default uniform grid; returns (timepts, on_grid)."""
-    wn, sigma = _modes(sys)
+def _samples_per_period():
+    """The ``shapers.samples_per_period`` default, validated when used."""
     samples = config._get("samples_per_period")
+    if isinstance(samples, (bool, np.bool_)) or not isinstance(
+            samples, (int, np.integer)) or samples < 2:
+        raise ValueError(
+            "ct.config.defaults['shapers.samples_per_period'] must be an "
+            f"integer >= 2 (samples per shortest period), got {samples!r}")
+    return int(samples)
+
+
+def _default_timepts(sys, times, duration, samples):
+    """Default uniform grid for impulse `times` ending at `duration` (s);
+    returns (timepts, on_grid)."""
+    wn, sigma = _modes(sys)
     discrete = sys.isdtime(strict=True)
     if wn.size:
         dt0 = 2 * np.pi / wn.max() / samples
@@ -104,9 +128,9 @@ def _default_timepts(sys, shaper):
         settle = 4.0 / sigma.min() if sigma.min() > 0 else np.inf
         tail = min(max(_TAIL_MIN_PERIODS * period, settle),
                    _TAIL_MAX_PERIODS * period)
-    elif shaper.duration > 0:
-        dt0 = shaper.duration / samples
-        tail = shaper.duration
+    elif duration > 0:
+        dt0 = duration / samples
+        tail = duration
     else:
         raise ValueError(
             "cannot choose a default time grid: the plant has no non-zero "
@@ -117,15 +141,34 @@ def _default_timepts(sys, shaper):
                 "the plant has an unspecified sample time (dt=True); "
                 "pass timepts")
         dt = float(sys.dt)
-        on_grid = _on_grid(shaper.times, dt)
+        on_grid = _on_grid(times, dt)
     else:
-        dt = _common_sample_time(np.asarray(shaper.times), dt0)
+        # Estimate first: the common-grid search is bounded, the arange
+        # of a stiff plant is not.
+        _check_size((duration + tail) / dt0, wn, samples)
+        dt = _common_sample_time(times, dt0)
         on_grid = dt is not None
         if dt is None:
             dt = dt0
-    t_end = shaper.duration + tail
-    num = int(np.ceil(t_end / dt * (1 - 1e-12))) + 1
+    t_end = duration + tail
+    num = _check_size(t_end / dt, wn, samples)
     return np.arange(num) * dt, on_grid
+
+
+def _check_size(steps, wn, samples):
+    """Number of samples of a default grid of `steps` sample times; refuse
+    above _MAX_DEFAULT_SAMPLES with the estimate and the fixes."""
+    steps = float(steps)
+    if not steps < _MAX_DEFAULT_SAMPLES:
+        ratio = (f" (the plant's modes span {wn.min():.3g} to "
+                 f"{wn.max():.3g} rad/s)" if wn.size else "")
+        raise ValueError(
+            f"the default time grid would need about {steps:.3g} samples"
+            f"{ratio}, more than {_MAX_DEFAULT_SAMPLES:,}; pass timepts= "
+            "(a uniform grid of the span you need), or lower "
+            "ct.config.defaults['shapers.samples_per_period'] (now "
+            f"{samples})")
+    return int(np.ceil(steps * (1 - 1e-12))) + 1
 
 
 def _uniform(timepts):
@@ -188,9 +231,9 @@ class ShapedResponse(ct.TimeResponseData):
 
     Attributes
     ----------
-    shaper : Shaper or None
-        The shaper of :func:`shaped_response` (None for a bang-bang
-        response).
+    shaper : Shaper, list of Shaper or None
+        The `shaper` argument of :func:`shaped_response` (one Shaper, or
+        one per input); None for a bang-bang response.
     profile : BangBang or None
         The bang-bang profile of :func:`bangbang_response` (None for a
         shaped response).
@@ -210,23 +253,105 @@ class ShapedResponse(ct.TimeResponseData):
 
 
 # -- public API --------------------------------------------------------------
+def _legacy_keywords(kwargs, values, defaults):
+    """Apply python-control 0.10's aliases and legacy keyword names.
+
+    `values` maps each name of _ALIASES to the value given under that name;
+    an alias or legacy name in `kwargs` replaces it (a legacy name with
+    python-control's PendingDeprecationWarning), unless the name was given
+    too (TypeError, as python-control).  Unknown keywords: TypeError.
+    """
+    for name, (aliases, legacy) in _ALIASES.items():
+        for kw in legacy + aliases:
+            if kw not in kwargs:
+                continue
+            if kw in legacy:
+                warnings.warn(f"alias `{kw}` is legacy name; use `{name}` "
+                              "instead", PendingDeprecationWarning,
+                              stacklevel=3)
+            value, default = values[name], defaults[name]
+            if value is not None and not (np.ndim(value) == 0
+                                          and value == default):
+                raise TypeError(
+                    f"multiple values for parameter `{name}` (via {kw})")
+            values[name] = kwargs.pop(kw)
+    _validate.check_kwargs(kwargs)
+    return values
+
+
+def _shapers(shaper, ninputs):
+    """(list of one shaper per input, per_input) from the `shaper` argument."""
+    if isinstance(shaper, Shaper):
+        return [shaper] * ninputs, False
+    if isinstance(shaper, (list, tuple)) and shaper and all(
+            isinstance(s, Shaper) for s in shaper):
+        if len(shaper) != ninputs:
+            raise ct.ControlDimension(
+                f"shaper must be one Shaper or a list of one Shaper per "
+                f"input ({ninputs}), got a list of {len(shaper)}")
+        return list(shaper), True
+    raise TypeError("shaper must be a Shaper or a list of Shapers (one per "
+                    f"input), got {type(shaper).__name__}")
+
+
+def _off_grid(shapers, dt, discrete, method):
+    """Check the impulse times of `shapers` against the sample time `dt`:
+    raise (discrete plant) or warn (ZOH); return the per-shaper flags."""
+    flags = []
+    for s in shapers:
+        times = np.asarray(s.times)
+        on = _on_grid(times, dt)
+        flags.append(not on)
+        if on:
+            continue
+        off = times[~np.isclose(times / dt, np.rint(times / dt),
+                                rtol=_GRID_RTOL, atol=_GRID_RTOL)]
+        if discrete:
+            raise ValueError(
+                f"impulse times {off} s are not multiples of the plant's "
+                f"sample time {dt}; use shaper.digitize(dt)")
+        if method == "zoh":
+            warnings.warn(
+                f"impulse times {off} s are not multiples of the sample "
+                f"time {dt:.6g} s; the simulated shaper is "
+                "shaper.digitize(dt), which splits those impulses over "
+                "neighbouring samples", RoundingWarning, stacklevel=3)
+    return flags
+
+
+def _names(plant_name, shapers, per_input):
+    """(sysname, title) of a shaped response."""
+    names = [s.name for s in (shapers if per_input else shapers[:1])]
+    if per_input and any(names):
+        names = [n or f"shaper[{j}]" for j, n in enumerate(names)]
+        joined = ", ".join(f"{n} (input {j})" for j, n in enumerate(names))
+        return (f"{plant_name}, {', '.join(names)}",
+                f"Shaped response of {plant_name} with {joined}")
+    if names[0]:
+        return (f"{plant_name}, {names[0]}",
+                f"Shaped response of {plant_name} with {names[0]}")
+    return plant_name, f"Shaped response of {plant_name}"
+
+
 def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
-                    initial_state=0, return_x=None, squeeze=None,
-                    transpose=False):
+                    initial_state=0, return_states=None, squeeze=None,
+                    transpose=False, **kwargs):
     """Simulate a plant driven by a shaped command.
 
     The command `inputs` (a step by default) is shaped by discrete
     convolution with the impulse sequence (:meth:`Shaper.shape
     <control_shapers.Shaper.shape>`) and fed to ``ct.forced_response``.
-    Every input of a MIMO plant is shaped by the same shaper.
+    One shaper shapes every input of a MIMO plant; a list of shapers
+    shapes input ``j`` with ``shaper[j]`` (per-axis shaping).
 
     Parameters
     ----------
     sys : control.StateSpace or control.TransferFunction
         The plant, continuous or discrete time.  A transfer function must
         be SISO (it is converted with ``ct.ss``).
-    shaper : Shaper
-        The shaper (impulse times in seconds).
+    shaper : Shaper or list of Shaper
+        The shaper (impulse times in seconds), or one shaper per input of
+        the plant.
     timepts : array_like, optional
         Uniform, increasing time grid in seconds.  The command starts at
         ``timepts[0]``.  Default: chosen from the plant and the shaper, see
@@ -248,38 +373,50 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
     initial_state : float or array_like
         Initial state of the plant (default rest).  ZOH discretisation
         keeps the state coordinates.
-    return_x : bool, optional
+    return_states : bool, optional
         Passed to ``ct.forced_response``: return the states as well.
     squeeze : bool, optional
         Passed to ``ct.forced_response``.
     transpose : bool
         Passed to ``ct.forced_response``; an `inputs` array is then given
         as ``(ntimes, ninputs)``.
+    **kwargs
+        python-control 0.10's other names of the keywords, with its
+        behaviour: ``T``, ``U``, ``X0`` and ``return_x`` (aliases of
+        `timepts`, `inputs`, `initial_state` and `return_states`), and the
+        legacy ``u`` and ``x0`` (which warn with
+        ``PendingDeprecationWarning``).  A name given twice raises
+        ``TypeError``, as does any other keyword.
 
     Returns
     -------
     ShapedResponse
         The forced response (a ``ct.TimeResponseData``); its ``inputs``
         hold the shaped command (equal to ``shaper.shape(timepts,
-        command)``).  ``sysname`` is ``'<plant name>, <shaper name>'`` (the
-        plant name alone for an unnamed shaper), so that overlaid
-        ``.plot()`` calls get legends that tell the shapers apart,
-        ``title`` reads "Shaped response of <plant> with <shaper>", and
-        ``shaper`` holds the shaper.
+        command)``, row ``j`` to ``shaper[j].shape(timepts, command[j])``
+        for a list).  ``sysname`` is ``'<plant name>, <shaper name>'`` (the
+        plant name alone for an unnamed shaper; the names joined by
+        commas for a list), so that overlaid ``.plot()`` calls get legends
+        that tell the shapers apart, ``title`` reads "Shaped response of
+        <plant> with <shaper>", and ``shaper`` holds the `shaper` argument
+        (a Shaper or the list).
 
     Raises
     ------
     TypeError
-        For a `sys` of the wrong type.
+        For a `sys` or `shaper` of the wrong type, or an unknown keyword.
     ValueError
         For non-uniform `timepts`, an unknown `method`, impulse times off
-        the sample grid of a discrete-time plant.
+        the sample grid of a discrete-time plant, a default grid of more
+        than 2,000,000 samples (a stiff plant: pass `timepts`), or a bad
+        ``shapers.samples_per_period`` default.
     control.ControlMIMONotImplemented
         For a MIMO transfer function (pass a ``StateSpace``).
     control.ControlArgument
         For an `inputs` array without `timepts`.
     control.ControlDimension
-        For an `inputs` array of the wrong shape.
+        For an `inputs` array of the wrong shape, or a list of shapers
+        whose length is not the number of inputs.
 
     Warns
     -----
@@ -300,20 +437,23 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
 
     * resolution ``dt0 = (2 pi / max wn) / samples_per_period``, the
       shortest undamped period divided by
-      ``ct.config.defaults['shapers.samples_per_period']`` (50);
+      ``ct.config.defaults['shapers.samples_per_period']`` (50, an
+      integer >= 2, read once per call);
     * sample time: the largest ``dt <= dt0``, at most ten times finer,
-      of which every impulse time is an integer multiple (e.g. ``dt =
-      T_1 / n`` for the smallest positive impulse time ``T_1``); if there
-      is none, ``dt0`` (and the RoundingWarning above).  A discrete plant
-      uses its own sample time.
-    * end: the shaper's duration plus a tail of at least 5 periods
-      ``2 pi / min wn`` of the slowest mode, or the 2 % settling time
-      ``4 / min sigma`` of the least damped mode if longer, capped at 10
-      such periods.
+      of which every impulse time (of every shaper) is an integer
+      multiple (e.g. ``dt = T_1 / n`` for the smallest positive impulse
+      time ``T_1``); if there is none, ``dt0`` (and the RoundingWarning
+      above).  A discrete plant uses its own sample time.
+    * end: the (longest) shaper's duration plus a tail of at least 5
+      periods ``2 pi / min wn`` of the slowest mode, or the 2 % settling
+      time ``4 / min sigma`` of the least damped mode if longer, capped at
+      10 such periods.
 
     A plant with only poles at the origin uses the shaper's duration as
     time scale.  The number of samples grows as the ratio of the fastest
-    to the slowest mode frequency; pass `timepts` for stiff plants.
+    to the slowest mode frequency: it is estimated before anything is
+    allocated, and above 2,000,000 samples (a stiff plant) the call is
+    refused with the estimate; pass `timepts` for such plants.
 
     Examples
     --------
@@ -330,16 +470,31 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
     'mode, ZV'
     >>> bool(np.all(np.abs(resp.outputs[resp.time > zv.duration] - 1) < 1e-9))
     True
+
+    Per-input shaping of a two-axis plant (input ``j`` drives axis ``j``):
+
+    >>> axes = ct.append(ct.ss(plant), ct.ss(ct.tf([4], [1, 0.4, 4])))
+    >>> zv2 = cs.Shaper(zv.amplitudes, np.asarray(zv.times) / 2, name='ZV2')
+    >>> resp = cs.shaped_response(axes, [zv, zv2])
+    >>> resp.inputs.shape[0], resp.shaper[1].name
+    (2, 'ZV2')
     """
-    if not isinstance(shaper, Shaper):
-        raise TypeError(
-            f"shaper must be a Shaper, got {type(shaper).__name__}")
+    values = _legacy_keywords(
+        kwargs, {"timepts": timepts, "inputs": inputs,
+                 "initial_state": initial_state,
+                 "return_states": return_states},
+        {"timepts": None, "inputs": 1.0, "initial_state": 0,
+         "return_states": None})
+    timepts, inputs = values["timepts"], values["inputs"]
+    initial_state, return_states = (values["initial_state"],
+                                    values["return_states"])
     if method not in _METHODS:
         raise ValueError(
             f"method must be 'zoh' or 'continuous', got {method!r}")
     plant_name = getattr(sys, "name", None)
     ss = _validate.statespace(sys)
     plant_name = plant_name or ss.name
+    shapers, per_input = _shapers(shaper, ss.ninputs)
     discrete = ss.isdtime(strict=True)
     if discrete and method == "continuous":
         raise ValueError(
@@ -348,8 +503,10 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
 
     user_grid = timepts is not None
     if not user_grid:
-        timepts, on_grid = _default_timepts(ss, shaper)
-        dt = timepts[1] - timepts[0]
+        distinct = list({id(s): s for s in shapers}.values())
+        timepts, _ = _default_timepts(
+            ss, np.concatenate([np.asarray(s.times) for s in distinct]),
+            max(s.duration for s in distinct), _samples_per_period())
     else:
         timepts, dt = _uniform(timepts)
         if discrete and sys.dt is not True and not np.isclose(
@@ -357,32 +514,26 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
             raise ValueError(
                 f"timepts must have the plant's sample time {ss.dt}, "
                 f"got spacing {dt}")
-        on_grid = _on_grid(shaper.times, dt)
+    dt = timepts[1] - timepts[0]
     command = _command(inputs, ss.ninputs, timepts.size, transpose,
                        given_timepts=user_grid)
-    if not on_grid:
-        off = ~np.isclose(np.asarray(shaper.times) / dt,
-                          np.rint(np.asarray(shaper.times) / dt),
-                          rtol=_GRID_RTOL, atol=_GRID_RTOL)
-        if discrete:
-            raise ValueError(
-                f"impulse times {np.asarray(shaper.times)[off]} s are not "
-                f"multiples of the plant's sample time {dt}; use "
-                "shaper.digitize(dt)")
-        if method == "zoh":
-            warnings.warn(
-                f"impulse times {np.asarray(shaper.times)[off]} s are not "
-                f"multiples of the sample time {dt:.6g} s; the simulated "
-                "shaper is shaper.digitize(dt), which splits those "
-                "impulses over neighbouring samples", RoundingWarning,
-                stacklevel=2)
+    off = _off_grid(shapers if per_input else shapers[:1], dt, discrete,
+                    method)
+    if not per_input:
+        off = off * ss.ninputs
 
     # A ZOH grid holds the command between samples, so an off-grid impulse
     # goes onto the grid the way Shaper.digitize does it (keeping the
     # zeros at the design mode where the shaper knows it).
-    applied = shaper.digitize(dt) if method == "zoh" and not on_grid \
-        else shaper
-    shaped = applied.shape(timepts, command)
+    applied = [s.digitize(dt) if method == "zoh" and o else s
+               for s, o in zip(shapers, off)]
+    if per_input:
+        rows = command.reshape(ss.ninputs, -1)
+        shaped = np.stack([s.shape(timepts, row)
+                           for s, row in zip(applied, rows)])
+        shaped = shaped.reshape(command.shape)
+    else:
+        shaped = applied[0].shape(timepts, command)
 
     if method == "zoh" and not discrete:
         target = ct.sample_system(ss, dt, 'zoh', name=plant_name)
@@ -390,18 +541,14 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
         target = ss
     u = shaped.T if (transpose and shaped.ndim == 2) else shaped
     options = {"transpose": transpose, "squeeze": squeeze}
-    if return_x is not None:
-        options["return_x"] = return_x
+    if return_states is not None:
+        # return_x: the name python-control 0.10.1 and 0.10.2 both accept.
+        options["return_x"] = return_states
     # Positional time, inputs and initial state: the keyword names changed
     # between python-control 0.10.1 and 0.10.2.
     response = ct.forced_response(target, timepts, u, initial_state,
                                   **options)
-    if shaper.name:
-        response.sysname = f"{plant_name}, {shaper.name}"
-        response.title = f"Shaped response of {plant_name} with {shaper.name}"
-    else:
-        response.sysname = plant_name
-        response.title = f"Shaped response of {plant_name}"
+    response.sysname, response.title = _names(plant_name, shapers, per_input)
     return ShapedResponse._from(response, shaper=shaper)
 
 
@@ -419,7 +566,7 @@ def _channel(index, labels, what):
 
 
 def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
-                                output=0, Hz=False):
+                                output=0, Hz=False, fit_tol=_FIT_TOL):
     """Residual vibration ratio measured from a simulated step response.
 
     For the response of a second-order mode ``g wn**2 / (s**2 + 2 zeta wn
@@ -471,6 +618,12 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
         The output (index or label) to measure.
     Hz : bool
         If True, `wn` is in hertz.
+    fit_tol : float
+        Largest accepted misfit, in (0, inf]: the rms of what the fitted
+        mode leaves unexplained, relative to the rms of the signal's
+        deviation from its final value (default 0.01).  A misfit below
+        ``1e-9 |y_f|`` (rounding) is always accepted.  ``np.inf`` accepts
+        any fit.
 
     Returns
     -------
@@ -481,7 +634,17 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
     ------
     ValueError
         If `after` is before the end of the command, fewer than 4 samples
-        remain, or the output settles at zero.
+        remain, the output settles at zero, or the fit is poor (misfit
+        above `fit_tol`): the output then shows dynamics other than the
+        mode ``(wn, zeta)`` (other poles of the plant or of a closed loop,
+        or a wrong `wn` or `zeta`), and ``V`` would be a wrong number.
+
+    Notes
+    -----
+    On a closed loop, the mode seen at the output is a closed-loop pole,
+    not the open-loop plant's mode: pass the frequency and damping ratio
+    of that pole (``ct.damp``), and an output in which the other poles
+    have decayed (a later `after`), or the fit is refused.
 
     Examples
     --------
@@ -500,6 +663,12 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
                         f"{type(response).__name__}")
     wn = _validate.natural_frequency(wn, Hz)
     zeta = _validate.damping_ratio(zeta)
+    if not (isinstance(fit_tol, (int, float, np.floating, np.integer))
+            and not isinstance(fit_tol, (bool, np.bool_))):
+        raise TypeError("fit_tol must be a real number, got "
+                        f"{type(fit_tol).__name__}")
+    if not fit_tol > 0:
+        raise ValueError(f"fit_tol must be in (0, inf], got {fit_tol}")
     t = np.asarray(response.t, dtype=float)
     if response.ntraces > 1:
         raise ValueError("response must hold a single trace")
@@ -514,7 +683,10 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
         if changed.size:
             start = changed[-1] + 1
     shaper = getattr(response, "shaper", None)
-    if isinstance(shaper, Shaper):
+    if isinstance(shaper, (list, tuple)) and shaper and all(
+            isinstance(s, Shaper) for s in shaper):
+        t_end = t[0] + max(s.duration for s in shaper)
+    elif isinstance(shaper, Shaper):
         t_end = t[0] + shaper.duration
     else:
         t_end = t[start]
@@ -543,9 +715,28 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
     if abs(final) <= 1e-12 * max(np.abs(y).max(), 1e-300):
         raise ValueError("the output settles at zero; the residual "
                          "vibration ratio needs a step command")
+    _check_fit(y[first:], basis @ coef, final, wn, zeta, fit_tol)
     ratio = (np.hypot(p, q) * np.sqrt(1 - zeta ** 2)
              * np.exp(sigma * (t[first] - t_end)) / abs(final))
     return float(ratio)
+
+
+def _check_fit(y, fitted, final, wn, zeta, fit_tol):
+    """Refuse a fit that leaves more than `fit_tol` of the signal's
+    deviation from its final value unexplained (rms)."""
+    misfit = np.sqrt(np.mean((y - fitted) ** 2))
+    if misfit <= 1e-9 * abs(final):
+        return
+    signal = np.sqrt(np.mean((y - final) ** 2))
+    if misfit > fit_tol * signal:
+        raise ValueError(
+            f"poor fit: the mode wn = {wn:.6g} rad/s, zeta = {zeta:.4g} "
+            f"leaves {100 * misfit / signal:.3g} % (rms) of the output's "
+            f"deviation from its final value unexplained (fit_tol = "
+            f"{fit_tol:g}); the output shows other dynamics (other poles, "
+            "e.g. of a closed loop, or a wrong wn or zeta), so the ratio "
+            "would be wrong: pass the pole that shows (ct.damp), a later "
+            "after=, or fit_tol=np.inf to accept the fit")
 
 
 # -- validation by simulation --------------------------------------------------

@@ -5,6 +5,7 @@ Shapers are built here from their formulas (not from families.py), and
 python-control is called positionally so that the tests run on 0.10.1 too.
 """
 
+import re
 import warnings
 
 import control as ct
@@ -305,7 +306,7 @@ def test_errors():
         cs.shaped_response(plant, shaper, [0, 0.1, 0.3, 0.4])
     with pytest.raises(ValueError, match="method must be 'zoh' or"):
         cs.shaped_response(plant, shaper, method="foh")
-    with pytest.raises(TypeError, match="unexpected keyword.*bogus"):
+    with pytest.raises(TypeError, match="unrecognized keyword.*bogus"):
         cs.shaped_response(plant, shaper, bogus=1)
     with pytest.raises(TypeError, match="shaper must be a Shaper"):
         cs.shaped_response(plant, [0.5, 0.5])
@@ -332,3 +333,157 @@ def test_responses_are_documented_subclass():
     assert isinstance(bang, cs.ShapedResponse)
     assert bang.profile is profile and bang.shaper is None
     np.testing.assert_allclose(bang.states[:, -1], [1.0, 0.0], atol=1e-12)
+
+
+# -- per-input shaping (issue 12, item 3) ------------------------------------------
+def two_axes():
+    """Two decoupled modes, input j drives output j."""
+    return ct.append(ct.ss(mode(1.0, 0.1)), ct.ss(mode(2.0, 0.1)))
+
+
+def test_per_input_shaping_matches_forced_response():
+    sys = two_axes()
+    s0, s1 = zv(1.0, 0.1), zvd(2.0, 0.1)
+    dt = 0.01
+    t = np.arange(0, 40, dt)
+    u = np.vstack([np.ones_like(t), -0.5 * np.ones_like(t)])
+    with pytest.warns(RoundingWarning):          # pi/wd is off the grid
+        resp = cs.shaped_response(sys, [s0, s1], t, u)
+    # Independent: shape each row by its (digitised) shaper, then
+    # python-control's forced response of the ZOH-sampled plant.
+    shaped = np.vstack([s0.digitize(dt).shape(t, u[0]),
+                        s1.digitize(dt).shape(t, u[1])])
+    ref = ct.forced_response(ct.sample_system(sys, dt, "zoh"), t, shaped)
+    np.testing.assert_allclose(resp.inputs, shaped, atol=1e-14)
+    np.testing.assert_allclose(resp.outputs, ref.outputs, atol=1e-12)
+    assert resp.shaper == [s0, s1]
+    assert resp.sysname.endswith("ZV, ZVD")
+    # The rows differ: input 1 is not shaped by s0.
+    assert np.max(np.abs(resp.inputs[1] + 0.5 * s0.shape(t, 1.0))) > 0.1
+
+
+def test_per_input_default_grid_is_exact_for_both_axes():
+    sys = two_axes()
+    # delays pi/wd and pi/(2 wd): one grid holds both
+    s0, s1 = zv(1.0, 0.1), zv(2.0, 0.1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        resp = cs.shaped_response(sys, [s0, s1])
+    assert resp.time[-1] > max(s0.duration, s1.duration)
+    # Each axis is at rest after its shaper's last impulse (exact ZOH).
+    for j, s in enumerate((s0, s1)):
+        after = resp.time >= s.duration
+        np.testing.assert_allclose(resp.outputs[j, after], 1.0, atol=1e-9)
+        V = cs.measured_residual_vibration(resp, [1.0, 2.0][j], 0.1,
+                                           output=j)
+        assert V < 1e-8
+
+
+def test_per_input_errors():
+    sys = two_axes()
+    with pytest.raises(ct.ControlDimension, match="one Shaper per input"):
+        cs.shaped_response(sys, [zv(1.0, 0.1)])
+    with pytest.raises(TypeError, match="list of Shapers"):
+        cs.shaped_response(sys, [zv(1.0, 0.1), "ZV"])
+    with pytest.raises(TypeError, match="list of Shapers"):
+        cs.shaped_response(sys, [])
+
+
+# -- python-control's keyword aliases (issue 12, item 3) ---------------------------
+def test_legacy_keyword_aliases_mirror_python_control():
+    sys = ct.ss(mode(1.0, 0.1))
+    shaper = zv(1.0, 0.1)
+    t = np.arange(0, 30, 0.05)
+    x0 = [0.2, -0.1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")           # aliases: no warning
+        ref = cs.shaped_response(sys, shaper, timepts=t, inputs=2.0,
+                                 initial_state=x0, return_states=True,
+                                 method="continuous")
+        alias = cs.shaped_response(sys, shaper, T=t, U=2.0, X0=x0,
+                                   return_x=True, method="continuous")
+        # python-control itself takes the same aliases silently
+        ct.forced_response(sys, T=t, U=np.ones_like(t), X0=x0)
+    np.testing.assert_array_equal(alias.outputs, ref.outputs)
+    np.testing.assert_array_equal(alias.states, ref.states)
+    # legacy names: python-control's PendingDeprecationWarning
+    with pytest.warns(PendingDeprecationWarning, match="`u` is legacy"):
+        ct.forced_response(sys, t, u=np.ones_like(t))
+    with pytest.warns(PendingDeprecationWarning, match="`u` is legacy"):
+        legacy = cs.shaped_response(sys, shaper, t, u=2.0, X0=x0,
+                                    method="continuous")
+    np.testing.assert_array_equal(legacy.outputs, ref.outputs)
+    with pytest.warns(PendingDeprecationWarning, match="`x0` is legacy"):
+        cs.shaped_response(sys, shaper, t, x0=x0, method="continuous")
+    with pytest.raises(TypeError, match="multiple values.*timepts.*via T"):
+        cs.shaped_response(sys, shaper, t, T=t)
+    with pytest.raises(TypeError, match="multiple values.*inputs.*via U"):
+        cs.shaped_response(sys, shaper, t, 2.0, U=3.0)
+
+
+# -- memory guard and validated defaults (issue 11) ---------------------------------
+def test_stiff_plant_refused_before_allocating():
+    # Modes at 1e-3 and 1e4 rad/s (zeta 0.1): a tail of 4 / (0.1 * 1e-3) s
+    # at 50 samples per 2 pi / 1e4 s: 3.18e9 samples (25 GB a signal).
+    stiff = ct.ss(ct.tf([1e-6], [1, 2e-4, 1e-6]) * ct.tf([1e8],
+                                                         [1, 2e3, 1e8]))
+    expected = 4 / 1e-4 / (2 * np.pi / 1e4 / 50)
+    with pytest.raises(ValueError, match=re.escape(f"about {expected:.3g} samples") + ".*"
+                       r"pass timepts=.*samples_per_period"):
+        cs.shaped_response(stiff, cs.Shaper([1.0], [0.0]))
+    # the fix works: a grid of the span one needs
+    t = np.linspace(0, 0.01, 1001)
+    assert cs.shaped_response(stiff, cs.Shaper([1.0], [0.0]), t).time.size \
+        == 1001
+
+
+@pytest.mark.parametrize("bad", [0, 1, -5, 2.5, np.nan, "50", True])
+def test_samples_per_period_default_validated(bad):
+    try:
+        ct.set_defaults("shapers", samples_per_period=bad)
+        with pytest.raises(ValueError, match="samples_per_period.*integer"):
+            cs.shaped_response(mode(1.0, 0.1), zv(1.0, 0.1))
+    finally:
+        cs.reset_defaults()
+
+
+# -- fit quality of the measured residual vibration (issue 11) -----------------------
+def closed_loop():
+    plant = mode(1.0, 0.1)
+    return ct.feedback(plant * ct.tf([5, 1], [1, 0]), 1)
+
+
+def test_measured_refuses_a_poor_fit_on_a_closed_loop():
+    loop = closed_loop()
+    resp = cs.shaped_response(loop, zv(1.0, 0.1))
+    # The open-loop mode (1 rad/s) is not what shows at the output.
+    with pytest.raises(ValueError, match="poor fit.*ct.damp"):
+        cs.measured_residual_vibration(resp, 1.0, 0.1)
+    assert np.isfinite(cs.measured_residual_vibration(resp, 1.0, 0.1,
+                                                      fit_tol=np.inf))
+    # The closed-loop oscillatory pole, once the real pole has decayed.
+    wn, zeta, _ = ct.damp(loop, doprint=False)
+    k = int(np.argmax(zeta < 1))
+    with pytest.warns(RoundingWarning):
+        resp = cs.shaped_response(loop, zv(wn[k], zeta[k]),
+                                  np.arange(0, 400, 0.01))
+    V = cs.measured_residual_vibration(resp, wn[k], zeta[k], after=150.0)
+    assert V < 0.05
+
+
+def test_measured_fit_tol_validated_and_exact_fits_pass():
+    shaper = zv(1.0, 0.1)
+    resp = cs.shaped_response(mode(1.0, 0.1), shaper)
+    # V = 0 exactly: the misfit is rounding, always accepted.
+    assert cs.measured_residual_vibration(resp, 1.0, 0.1, fit_tol=1e-12) \
+        < 1e-9
+    for bad, err in ((0.0, ValueError), (-1.0, ValueError),
+                     (np.nan, ValueError), ("0.1", TypeError)):
+        with pytest.raises(err, match="fit_tol"):
+            cs.measured_residual_vibration(resp, 1.0, 0.1, fit_tol=bad)
+    # A mode with a second one in the same output: refused.
+    two = ct.ss(mode(1.0, 0.1)) + ct.ss(mode(3.1, 0.01))
+    with pytest.warns(RoundingWarning):
+        resp = cs.shaped_response(two, shaper, np.arange(0, 60, 0.01))
+    with pytest.raises(ValueError, match="poor fit"):
+        cs.measured_residual_vibration(resp, 1.0, 0.1)
