@@ -428,8 +428,9 @@ def test_stiff_plant_refused_before_allocating():
     stiff = ct.ss(ct.tf([1e-6], [1, 2e-4, 1e-6]) * ct.tf([1e8],
                                                          [1, 2e3, 1e8]))
     expected = 4 / 1e-4 / (2 * np.pi / 1e4 / 50)
-    with pytest.raises(ValueError, match=re.escape(f"about {expected:.3g} samples") + ".*"
-                       r"pass timepts=.*samples_per_period"):
+    pattern = (re.escape(f"about {expected:.3g} samples")
+               + r".*pass timepts=.*samples_per_period")
+    with pytest.raises(ValueError, match=pattern):
         cs.shaped_response(stiff, cs.Shaper([1.0], [0.0]))
     # the fix works: a grid of the span one needs
     t = np.linspace(0, 0.01, 1001)
