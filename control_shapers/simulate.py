@@ -261,7 +261,8 @@ def _legacy_keywords(kwargs, values, defaults):
     python-control's PendingDeprecationWarning), unless the name was given
     too (TypeError, as python-control).  Unknown keywords: TypeError.
     """
-    for name, (aliases, legacy) in _ALIASES.items():
+    for name in values:
+        aliases, legacy = _ALIASES[name]
         for kw in legacy + aliases:
             if kw not in kwargs:
                 continue
@@ -742,7 +743,8 @@ def _check_fit(y, fitted, final, wn, zeta, fit_tol):
 # -- validation by simulation --------------------------------------------------
 
 def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
-                      initial_state=0, return_x=None, squeeze=None):
+                      initial_state=0, return_states=None, squeeze=None,
+                      **kwargs):
     """Simulate a plant driven by a bang-bang profile, exactly.
 
     Every constant segment of the profile (and an optional tail at rest
@@ -765,8 +767,13 @@ def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
         Seconds simulated after the final time with ``u = 0`` (>= 0).
     initial_state : float or array_like
         Initial state (default rest).
-    return_x, squeeze : bool, optional
+    return_states, squeeze : bool, optional
         As for ``ct.forced_response``.
+    **kwargs
+        python-control 0.10's other names: ``X0`` and ``return_x``
+        (aliases of `initial_state` and `return_states`) and the legacy
+        ``x0`` (``PendingDeprecationWarning``), as in
+        :func:`shaped_response`.
 
     Returns
     -------
@@ -786,6 +793,12 @@ def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
     >>> np.round(resp.states[:, -1], 12) + 0.0
     array([1., 0.])
     """
+    values = _legacy_keywords(
+        kwargs, {"initial_state": initial_state,
+                 "return_states": return_states},
+        {"initial_state": 0, "return_states": None})
+    initial_state, return_states = (values["initial_state"],
+                                    values["return_states"])
     if isinstance(sys, MechanicalSystem):
         sys = sys.to_ss()
     sys = _validate.statespace(sys, "sys")
@@ -803,8 +816,14 @@ def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
     if tail > 0:
         edges = np.append(edges, profile.t_final + tail)
         levels.append(0.0)
-    x = np.broadcast_to(np.asarray(initial_state, dtype=float),
-                        (sys.nstates,)).copy()
+    try:
+        x = np.broadcast_to(np.asarray(initial_state, dtype=float),
+                            (sys.nstates,)).copy()
+    except (TypeError, ValueError):
+        raise ValueError(f"initial_state must be a number or {sys.nstates} "
+                         "numbers (one per state)") from None
+    if not np.all(np.isfinite(x)):
+        raise ValueError("initial_state must be finite")
     times, outs, states, inputs = [], [], [], []
     for lo, hi, lv in zip(edges[:-1], edges[1:], levels):
         if hi - lo <= 1e-14 * max(1.0, profile.t_final):
@@ -832,7 +851,7 @@ def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
         np.concatenate(states, axis=1), np.concatenate(inputs, axis=1),
         sysname=sys.name, title=f"Bang-bang response of {sys.name}"
         + (f" with {profile.name}" if profile.name else ""),
-        return_x=return_x, squeeze=squeeze, plot_inputs=True,
+        return_x=return_states, squeeze=squeeze, plot_inputs=True,
         output_labels=sys.output_labels, state_labels=sys.state_labels,
         input_labels=sys.input_labels)
     return ShapedResponse._from(data, profile=profile)

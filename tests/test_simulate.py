@@ -488,3 +488,23 @@ def test_measured_fit_tol_validated_and_exact_fits_pass():
         resp = cs.shaped_response(two, shaper, np.arange(0, 60, 0.01))
     with pytest.raises(ValueError, match="poor fit"):
         cs.measured_residual_vibration(resp, 1.0, 0.1)
+
+
+def test_bangbang_response_keyword_aliases():
+    mass = ct.ss([[0, 1], [0, 0]], [[0], [1]], [[1, 0]], 0)
+    profile = cs.BangBang([1.0], 2.0)
+    ref = cs.bangbang_response(mass, profile, initial_state=[0.5, 0.0],
+                               return_states=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        alias = cs.bangbang_response(mass, profile, X0=[0.5, 0.0],
+                                     return_x=True)
+    np.testing.assert_array_equal(alias.states, ref.states)
+    np.testing.assert_allclose(ref.states[:, -1], [1.5, 0.0], atol=1e-12)
+    with pytest.warns(PendingDeprecationWarning, match="`x0` is legacy"):
+        cs.bangbang_response(mass, profile, x0=[0.5, 0.0])
+    with pytest.raises(TypeError, match="unrecognized keyword"):
+        cs.bangbang_response(mass, profile, U=1.0)
+    for bad in ([1.0, 2.0, 3.0], [np.nan, 0.0], "x"):
+        with pytest.raises(ValueError, match="initial_state"):
+            cs.bangbang_response(mass, profile, initial_state=bad)
