@@ -1,9 +1,24 @@
 """Private helpers of :mod:`control_shapers.plot`: axes, labels, legends and
 titles, with public python-control and matplotlib API only."""
 
+import textwrap
+
 import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
+
+# Line styles cycled with the colours so that curves stay distinguishable
+# in greyscale print; past four curves a sparse marker is added too.
+_LINESTYLES = ("-", "--", "-.", ":")
+_MARKERS = ("o", "s", "^", "D", "v", "P")
+# Keywords (of Axes.plot) that set a style: then the cycle stays off.
+_STYLE_KEYS = {"linestyle", "ls", "dashes", "marker"}
+# Candidate legend corners, tried in this order; if every one covers data
+# the legend goes outside the axes, to the right.
+_CORNERS = ("upper right", "upper left", "lower left", "lower right",
+            "center right", "center left", "upper center", "lower center")
+_LEGEND_PAD = 4.0               # pixels around a legend kept free of data
 
 
 def _rc(rcParams):
@@ -24,12 +39,21 @@ def _get_axes(ax, shape, sharex=False):
         axs = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False)
         fig.set_layout_engine("tight")
         return fig, np.asarray(axs, dtype=object), True
-    axs = np.atleast_1d(np.asarray(ax, dtype=object))
+    axs = _check_ax(ax)
     if axs.size != nrows * ncols:
         raise ValueError(
             f"ax must hold {nrows * ncols} axes (shape {shape}), got "
             f"{axs.size}")
     return axs.flat[0].figure, axs.reshape(shape), False
+
+
+def _check_ax(ax):
+    """`ax` (one Axes or an array of them) as an object array, else raise."""
+    axs = np.atleast_1d(np.asarray(ax, dtype=object))
+    if axs.size == 0 or not all(isinstance(a, Axes) for a in axs.flat):
+        raise TypeError("ax must be a matplotlib.axes.Axes or an array of "
+                        f"them, got {ax!r:.60}")
+    return axs
 
 
 def _as_list(objects, cls, argname):
@@ -49,16 +73,103 @@ def _labels(label, defaults):
         return list(defaults)
     if isinstance(label, str):
         label = [label]
+    if not isinstance(label, (list, tuple, np.ndarray)) or not all(
+            isinstance(item, str) for item in label):
+        raise TypeError("label must be a str or a list of str (one per "
+                        f"trace), got {label!r:.60}")
     label = list(label)
     if len(label) != len(defaults):
         raise ValueError(f"label must give {len(defaults)} label(s), got "
                          f"{len(label)}")
-    return [str(item) for item in label]
+    return label
 
 
-def _legend(ax, legend_loc, default_loc):
+def _cycle(ax, fmt, kwargs):
+    """Style keywords for the next curve of `ax`: a line style (and past
+    four curves a sparse marker) cycled with the colours, unless `fmt` or
+    `kwargs` set a style."""
+    if fmt or _STYLE_KEYS & set(kwargs):
+        return {}
+    index = sum(1 for line in ax.get_lines()
+                if not line.get_label().startswith("_")
+                and line.get_gid() != "vtol")
+    style = {"linestyle": _LINESTYLES[index % len(_LINESTYLES)]}
+    if index >= len(_LINESTYLES):
+        style.update(marker=_MARKERS[(index // len(_LINESTYLES) - 1)
+                                     % len(_MARKERS)],
+                     markevery=0.1, markersize=4)
+    return style
+
+
+def _as_drawn(line):
+    """Display coordinates (n, 2) of a line as drawn (steps expanded)."""
+    x = np.asarray(line.get_xdata(orig=False), dtype=float).ravel()
+    y = np.asarray(line.get_ydata(orig=False), dtype=float).ravel()
+    style = line.get_drawstyle()
+    if style.startswith("steps") and x.size > 1:
+        xs, ys = np.repeat(x, 2)[1:], np.repeat(y, 2)[:-1]
+        if style in ("steps", "steps-pre"):
+            xs, ys = np.repeat(x, 2)[:-1], np.repeat(y, 2)[1:]
+        x, y = xs, ys
+    return line.get_transform().transform(np.column_stack([x, y]))
+
+
+def _densify(xy, step=2.0):
+    """Points every `step` pixels along the segments of a polyline (NaN
+    breaks it), so that a long straight segment counts as data too."""
+    p0, p1 = xy[:-1], xy[1:]
+    keep = np.all(np.isfinite(p0), axis=1) & np.all(np.isfinite(p1), axis=1)
+    p0, p1 = p0[keep], p1[keep]
+    finite = xy[np.all(np.isfinite(xy), axis=1)]
+    if p0.size == 0:
+        return finite
+    n = np.clip(np.ceil(np.hypot(*(p1 - p0).T) / step), 1, 5000).astype(int)
+    index = np.repeat(np.arange(n.size), n)
+    frac = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) \
+        / np.repeat(n, n)
+    return np.vstack([p0[index] + frac[:, None] * (p1 - p0)[index], finite])
+
+
+def _data_points(ax):
+    """Display coordinates of everything drawn in `ax` (lines, patches)."""
+    parts = [_densify(_as_drawn(line)) for line in ax.get_lines()
+             if line.get_visible()]
+    for patch in ax.patches:
+        verts = patch.get_transform().transform(
+            patch.get_path().vertices)
+        parts.append(_densify(verts))
+    return np.vstack(parts) if parts else np.empty((0, 2))
+
+
+def _place_legend(ax, handles, names):
+    """A legend in the corner of `ax` that covers no data (the first such
+    of _CORNERS), else outside the axes on the right."""
+    fig = ax.figure
+    get_renderer = getattr(fig.canvas, "get_renderer", None)
+    if get_renderer is None:                # a backend without one
+        return ax.legend(handles, names, loc="best")
+    renderer = get_renderer()
+    ax.autoscale_view()
+    points = _data_points(ax)
+    for loc in _CORNERS:
+        legend = ax.legend(handles, names, loc=loc)
+        box = legend.get_window_extent(renderer).padded(_LEGEND_PAD)
+        inside = ((points[:, 0] >= box.x0) & (points[:, 0] <= box.x1)
+                  & (points[:, 1] >= box.y0) & (points[:, 1] <= box.y1))
+        if not inside.any():
+            return legend
+    return ax.legend(handles, names, loc="upper left",
+                     bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+
+
+def _legend(ax, legend_loc, default_loc=None):
     """Legend of the labelled lines of `ax` (shown if more than one, or if
-    `legend_loc` is given; never if it is False)."""
+    `legend_loc` is given; never if it is False).
+
+    By default (None or 'auto') it goes to the first corner that covers
+    no data, else outside the axes on the right ('outside'); any other
+    `legend_loc` is matplotlib's ``loc``.
+    """
     if legend_loc is False:
         return None
     handles, names = [], []
@@ -70,8 +181,12 @@ def _legend(ax, legend_loc, default_loc):
         names.append(name)
     if not handles or (legend_loc is None and len(handles) < 2):
         return None
-    return ax.legend(handles, names,
-                     loc=default_loc if legend_loc is None else legend_loc)
+    if legend_loc is None or legend_loc == "auto":
+        return _place_legend(ax, handles, names)
+    if legend_loc == "outside":
+        return ax.legend(handles, names, loc="upper left",
+                         bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    return ax.legend(handles, names, loc=legend_loc)
 
 
 def _set_title(fig, title, prefix, names, suffix, created, ax):
@@ -81,7 +196,7 @@ def _set_title(fig, title, prefix, names, suffix, created, ax):
     if title is False:
         return
     if title is not None:
-        fig.suptitle(str(title))
+        _fit_suptitle(fig, str(title))
         return
     if ax is not None:
         return
@@ -91,16 +206,31 @@ def _set_title(fig, title, prefix, names, suffix, created, ax):
             old[len(prefix):]
         merged = [n for n in middle.split(", ") if n]
         names = merged + [n for n in names if n not in merged]
-    fig.suptitle(prefix + ", ".join(names) + suffix)
+    _fit_suptitle(fig, prefix + ", ".join(names) + suffix)
+
+
+def _fit_suptitle(fig, text):
+    """Set the suptitle, wrapped onto lines that fit the figure's width."""
+    title = fig.suptitle(text)
+    get_renderer = getattr(fig.canvas, "get_renderer", None)
+    if get_renderer is None:
+        return title
+    width = title.get_window_extent(get_renderer()).width
+    available = 0.95 * fig.bbox.width
+    if width > available:
+        chars = max(20, int(len(text) * available / width))
+        title.set_text("\n".join(textwrap.wrap(text, chars)))
+    return title
 
 
 def _suptitle_text(fig):
     """Text of the figure's suptitle ('' if none)."""
+    # Unwrapped: _fit_suptitle breaks long titles at spaces.
     getter = getattr(fig, "get_suptitle", None)     # matplotlib >= 3.8
     if getter is not None:
-        return getter()
+        return getter().replace("\n", " ")
     text = getattr(fig, "_suptitle", None)
-    return text.get_text() if text is not None else ""
+    return text.get_text().replace("\n", " ") if text is not None else ""
 
 
 def _lines_array(shape):

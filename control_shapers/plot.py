@@ -15,6 +15,14 @@ Without `ax`, a function draws into the current figure if it has the
 number of axes it needs (so that successive calls overlay, as in
 python-control), into a new figure otherwise.  Extra keyword arguments go
 to ``matplotlib.axes.Axes.plot``.
+
+Frequencies are always given in rad/s; ``Hz=True`` only changes the axis
+(values divided by 2 pi, label in Hz), as in python-control.  Curves cycle
+line styles with the colours (and add sparse markers past four curves),
+unless a format string or a style keyword is given, so that they stay
+distinguishable in greyscale.  The default legend (``legend_loc=None``)
+goes to the first corner of the axes that covers no drawn data, else
+outside the axes on the right (``legend_loc='outside'``).
 """
 
 import warnings
@@ -26,7 +34,13 @@ import numpy as np
 
 from . import _validate
 from ._plotting import (
+    _LINESTYLES,
+    _MARKERS,
+    _STYLE_KEYS,
     _as_list,
+    _check_ax,
+    _cycle,
+    _fit_suptitle,
     _get_axes,
     _labels,
     _legend,
@@ -36,6 +50,7 @@ from ._plotting import (
     _suptitle_text,
 )
 from .analysis import MonteCarloResult
+from .plant import UncertainPlant
 from .response import ResidualResponse, _as_steps, residual_response
 from .shaper import Shaper
 from .simulate import _channel
@@ -72,8 +87,9 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
         Figure title; default "Impulse sequence of <names>" (only when `ax`
         is not given); False for none.
     legend_loc : str or int or False, optional
-        Legend location (matplotlib ``loc``).  Default 'upper right', with
-        a legend only for more than one shaper; False suppresses it.
+        Legend location (matplotlib ``loc``, or 'outside').  Default: the
+        first corner that covers no data, with a legend only for more
+        than one shaper; False suppresses it.
     rcParams : dict, optional
         Matplotlib rc parameters; default
         ``ct.config.defaults['ctrlplot.rcParams']``.
@@ -114,11 +130,18 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
                 [times, times, np.full_like(times, np.nan)]).ravel()
             ys = np.column_stack(
                 [np.zeros_like(amps), amps, np.full_like(amps, np.nan)]).ravel()
-            stem, = axes.plot(xs, ys, *fmt, label="_nolegend_", **kwargs)
-            # Markers in the stems' color, with the marker of fmt/kwargs.
+            style = _cycle(axes, fmt, kwargs)
+            index = sum(1 for line in axes.get_lines()
+                        if not line.get_label().startswith("_"))
+            stem, = axes.plot(xs, ys, *fmt, label="_nolegend_",
+                              **{key: value for key, value in style.items()
+                                 if key == "linestyle"}, **kwargs)
+            # Markers in the stems' color, with the marker of fmt/kwargs
+            # (else one marker shape per shaper).
             marker = stem.get_marker()
             if marker in ("None", "none", "", " ", None):
-                marker = "o"
+                shapes = ("o",) + _MARKERS
+                marker = "o" if fmt else shapes[index % len(shapes)]
             stem.set_marker("")
             marks, = axes.plot(
                 times, amps, linestyle="none", marker=marker,
@@ -130,7 +153,7 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
         axes.set_ylabel("Amplitude")
         axes.grid(True)
         legends = np.full((1, 1), None, dtype=object)
-        legends[0, 0] = _legend(axes, legend_loc, "upper right")
+        legends[0, 0] = _legend(axes, legend_loc)
         _set_title(fig, title, "Impulse sequence of ", labels, "", created,
                    ax)
     return ct.ControlPlot(lines, axs, fig, legend=legends)
@@ -154,17 +177,16 @@ def residual_vibration_plot(shapers, wn, zeta=0.0, *fmt, omega=None,
     shapers : Shaper or list of Shaper
         The shapers; one line each.
     wn : float
-        Nominal (modelled) undamped natural frequency in rad/s (Hz if
-        `Hz`); it sets the default range and the scale of the normalized
-        axis.
+        Nominal (modelled) undamped natural frequency in rad/s; it sets
+        the default range and the scale of the normalized axis.
     zeta : float
         Damping ratio of the mode, in [0, 1), for every frequency.
     *fmt : str, optional
         Matplotlib format string.
     omega : array_like, optional
-        Undamped natural frequencies to evaluate, rad/s (Hz if `Hz`).
+        Undamped natural frequencies to evaluate, rad/s.
     omega_limits : (float, float), optional
-        Range of undamped natural frequencies, rad/s (Hz if `Hz`), default
+        Range of undamped natural frequencies, rad/s, default
         ``(0.25 wn, 2 wn)``; sampled linearly.
     omega_num : int, optional
         Number of frequencies in `omega_limits`, default 500.
@@ -173,11 +195,16 @@ def residual_vibration_plot(shapers, wn, zeta=0.0, *fmt, omega=None,
     percent : bool
         If True (default), plot ``100 V`` in percent; else the ratio.
     vtol : float, optional
-        Tolerable vibration ratio in (0, 1); drawn as a dashed horizontal
-        line (not in the legend or in ``lines``).
+        Tolerable vibration ratio in (0, 1); drawn as a dashed black
+        horizontal line labelled "tolerance 5 %" (or the ratio) in the
+        legend; not in ``lines``.
     Hz : bool
-        If True, `wn`, `omega` and `omega_limits` are in hertz and so is
-        the x axis.
+        Display only, as in python-control: if True the x axis shows
+        ``w / (2 pi)`` labelled "Undamped natural frequency [Hz]".  `wn`,
+        `omega` and `omega_limits` are rad/s either way.
+
+        .. versionchanged:: 0.2
+            `Hz` no longer reinterprets the inputs as hertz.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into (see :func:`impulse_plot`).
     label : str or list of str, optional
@@ -187,7 +214,8 @@ def residual_vibration_plot(shapers, wn, zeta=0.0, *fmt, omega=None,
         damping ratio if > 0 (only when `ax` is not given); False for
         none.
     legend_loc : str or int or False, optional
-        Legend location; default 'best', shown for more than one shaper.
+        Legend location (matplotlib ``loc``, or 'outside'); default the
+        first corner that covers no data, shown for more than one entry.
     rcParams : dict, optional
         Matplotlib rc parameters; default
         ``ct.config.defaults['ctrlplot.rcParams']``.
@@ -211,6 +239,9 @@ def residual_vibration_plot(shapers, wn, zeta=0.0, *fmt, omega=None,
     >>> cplt = cs.residual_vibration_plot(zv, 1.0, vtol=0.05)
     >>> cplt.axes[0, 0].get_ylabel()
     'Residual vibration [%]'
+    >>> hz = cs.residual_vibration_plot(zv, 1.0, Hz=True)   # wn in rad/s
+    >>> hz.axes[0, 0].get_xlabel()
+    'Undamped natural frequency [Hz]'
     """
     shapers = _as_list(shapers, Shaper, "shapers")
     if isinstance(zeta, str):
@@ -218,6 +249,8 @@ def residual_vibration_plot(shapers, wn, zeta=0.0, *fmt, omega=None,
         fmt, zeta = (zeta,) + fmt, 0.0
     wn = _validate.positive(wn, "wn")
     zeta = _validate.damping_ratio(zeta)
+    if not isinstance(Hz, (bool, np.bool_)):
+        raise TypeError(f"Hz must be True or False, got {Hz!r}")
     if omega is not None:
         if omega_limits is not None or omega_num is not None:
             raise ct.ControlArgument(
@@ -245,7 +278,8 @@ def residual_vibration_plot(shapers, wn, zeta=0.0, *fmt, omega=None,
     names = [s.name or f"shaper[{k}]" for k, s in enumerate(shapers)]
     labels = _labels(label, names)
     scale = 100.0 if percent else 1.0
-    x = omega / wn if normalized else omega
+    # Hz is display only: omega stays rad/s for the computation.
+    x = omega / wn if normalized else omega / (2 * np.pi) if Hz else omega
     unit = "Hz" if Hz else "rad/s"
 
     rc = _rc(rcParams)
@@ -254,11 +288,15 @@ def residual_vibration_plot(shapers, wn, zeta=0.0, *fmt, omega=None,
         axes = axs[0, 0]
         lines = _lines_array((1, 1))
         for shaper, name in zip(shapers, labels):
-            values = scale * shaper.residual_vibration(omega, zeta, Hz=Hz)
-            lines[0, 0] += axes.plot(x, values, *fmt, label=name, **kwargs)
-        if vtol is not None:
-            axes.axhline(scale * vtol, color="k", linestyle="--",
-                         linewidth=0.8, label="_nolegend_", gid="vtol")
+            values = scale * shaper.residual_vibration(omega, zeta)
+            lines[0, 0] += axes.plot(x, values, *fmt, label=name,
+                                     **_cycle(axes, fmt, kwargs), **kwargs)
+        if vtol is not None and not any(
+                line.get_gid() == "vtol" for line in axes.get_lines()):
+            axes.axhline(scale * vtol, color="k", linestyle=(0, (6, 3)),
+                         linewidth=0.9, gid="vtol",
+                         label=(f"tolerance {100 * vtol:g} %" if percent
+                                else f"tolerance {vtol:g}"))
         axes.set_xlabel(r"Normalized frequency $\omega/\omega_n$"
                         if normalized else
                         f"Undamped natural frequency [{unit}]")
@@ -266,7 +304,7 @@ def residual_vibration_plot(shapers, wn, zeta=0.0, *fmt, omega=None,
                         else "Residual vibration ratio")
         axes.grid(True)
         legends = np.full((1, 1), None, dtype=object)
-        legends[0, 0] = _legend(axes, legend_loc, "best")
+        legends[0, 0] = _legend(axes, legend_loc)
         suffix = f" (zeta = {zeta:g})" if zeta > 0 else ""
         _set_title(fig, title, "Residual vibration of ", labels, suffix,
                    created, ax)
@@ -291,9 +329,40 @@ def _merge_titles(titles):
     return merged
 
 
+def _response_names(responses):
+    """Default legend label of each response: its shaper's name(s), else
+    its ``sysname``."""
+    names = []
+    for k, resp in enumerate(responses):
+        shaper = getattr(resp, "shaper", None)
+        shapers = shaper if isinstance(shaper, (list, tuple)) else [shaper]
+        named = [s.name for s in shapers if isinstance(s, Shaper) and s.name]
+        if named and len(named) == len(shapers):
+            names.append(" / ".join(dict.fromkeys(named)))
+        else:
+            names.append(resp.sysname or f"response[{k}]")
+    return names
+
+
+def _response_axes(ax, plot_inputs):
+    """(figure, axes array, created, plot_inputs) of shaped_response_plot."""
+    if ax is not None:
+        axs = _check_ax(ax)
+        if axs.size == 1:
+            if plot_inputs:
+                raise ValueError("plot_inputs=True needs two axes (output "
+                                 "and command); ax is one Axes")
+            return axs.flat[0].figure, axs.reshape(1, 1), False, False
+        fig, axs, created = _get_axes(axs, (2, 1))
+        return fig, axs, created, True
+    shape = (2, 1) if plot_inputs is not False else (1, 1)
+    fig, axs, created = _get_axes(None, shape, sharex=True)
+    return fig, axs, created, shape == (2, 1)
+
+
 def shaped_response_plot(responses, *fmt, ax=None, label=None, title=None,
-                         legend_loc=None, output=0, input=0, rcParams=None,
-                         **kwargs):
+                         legend_loc=None, output=0, input=0,
+                         plot_inputs=None, rcParams=None, **kwargs):
     """Overlay shaped responses: output above, shaped command below.
 
     Parameters
@@ -303,22 +372,27 @@ def shaped_response_plot(responses, *fmt, ax=None, label=None, title=None,
         for one plant and several shapers.
     *fmt : str, optional
         Matplotlib format string for every trace.
-    ax : array of 2 matplotlib.axes.Axes, optional
-        Axes for the output and the command.  Default: the current figure
-        if it has two axes, else a new figure.
+    ax : matplotlib.axes.Axes or array of 2 Axes, optional
+        One Axes: the outputs only, overlaid there.  Two Axes: the outputs
+        and the commands.  Default: the current figure if it has the
+        number of axes needed, else a new figure.
     label : str or list of str, optional
         Legend labels, one per response.  Default: the shaper's name
-        (attribute ``shaper`` set by ``shaped_response``), else the
-        response's ``sysname``.
+        (attribute ``shaper`` set by ``shaped_response``; the names joined
+        by " / " for per-input shapers), else the response's ``sysname``.
     title : str or False, optional
         Figure title; default from the responses' titles (e.g. "Shaped
-        response of P with ZV, ZVD"), only when `ax` is not given; False
-        for none.
+        response of P with ZV, ZVD"), wrapped to the figure's width, only
+        when `ax` is not given; False for none.
     legend_loc : str or int or False, optional
-        Legend location in the output axes; default 'lower right', shown
+        Legend location in the output axes (matplotlib ``loc``, or
+        'outside'); default the first corner that covers no data, shown
         for more than one response.
     output, input : int or str
         Output and input (index or label) to draw.
+    plot_inputs : bool, optional
+        Draw the shaped command in a second axes.  Default: True, unless
+        `ax` is a single Axes.
     rcParams : dict, optional
         Matplotlib rc parameters; default
         ``ct.config.defaults['ctrlplot.rcParams']``.
@@ -330,77 +404,82 @@ def shaped_response_plot(responses, *fmt, ax=None, label=None, title=None,
     control.ControlPlot
         ``lines`` has shape (2, 1): ``lines[0, 0]`` the outputs,
         ``lines[1, 0]`` the commands (drawn as staircases, held from each
-        sample to the next), one ``Line2D`` per response.  Time in seconds
-        on the shared x axis.
+        sample to the next), one ``Line2D`` per response; shape (1, 1)
+        (outputs only) for a single Axes or ``plot_inputs=False``.  Time
+        in seconds on the shared x axis.
 
     Examples
     --------
     >>> import numpy as np
     >>> import control as ct
+    >>> import matplotlib.pyplot as plt
     >>> import control_shapers as cs
     >>> plant = ct.tf([1], [1, 0.2, 1], name='P')
     >>> zv = cs.Shaper([0.5, 0.5], [0, np.pi], name='ZV')
     >>> cplt = cs.shaped_response_plot(cs.shaped_response(plant, zv))
     >>> cplt.lines.shape
     (2, 1)
+    >>> fig, ax = plt.subplots()
+    >>> one = cs.shaped_response_plot(cs.shaped_response(plant, zv), ax=ax)
+    >>> one.lines.shape
+    (1, 1)
     """
     responses = _as_list(responses, ct.TimeResponseData, "responses")
-    names = []
-    for k, resp in enumerate(responses):
-        shaper = getattr(resp, "shaper", None)
-        if isinstance(shaper, Shaper) and shaper.name:
-            names.append(shaper.name)
-        else:
-            names.append(resp.sysname or f"response[{k}]")
-    labels = _labels(label, names)
+    for resp in responses:
+        if resp.ntraces > 1:
+            raise ValueError("responses must hold a single trace each")
+        if resp.u is None:
+            raise ValueError("responses must record their inputs")
+    labels = _labels(label, _response_names(responses))
 
     rc = _rc(rcParams)
     with plt.rc_context(rc):
-        fig, axs, created = _get_axes(ax, (2, 1), sharex=True)
-        lines = _lines_array((2, 1))
+        fig, axs, created, with_inputs = _response_axes(ax, plot_inputs)
+        lines = _lines_array(axs.shape)
         ylabels = [None, None]
         for resp, name in zip(responses, labels):
-            if resp.ntraces > 1:
-                raise ValueError("responses must hold a single trace each")
-            if resp.u is None:
-                raise ValueError("responses must record their inputs")
             i = _channel(output, resp.output_labels, "output")
             j = _channel(input, resp.input_labels, "input")
             t = np.asarray(resp.t)
             y = np.asarray(resp.y).reshape(resp.noutputs, -1)[i]
+            style = _cycle(axs[0, 0], fmt, kwargs)
+            out, = axs[0, 0].plot(t, y, *fmt, label=name, **style, **kwargs)
+            lines[0, 0].append(out)
+            ylabels = [resp.output_labels[i], resp.input_labels[j]]
+            if not with_inputs:
+                continue
             u = np.asarray(resp.u).reshape(resp.ninputs, -1)[j]
-            out, = axs[0, 0].plot(t, y, *fmt, label=name, **kwargs)
-            cmd, = axs[1, 0].plot(t, u, *fmt, label=name, **kwargs)
+            cmd, = axs[1, 0].plot(t, u, *fmt, label=name, **style, **kwargs)
             cmd.set_color(out.get_color())
             if "drawstyle" not in kwargs and "ds" not in kwargs:
                 cmd.set_drawstyle("steps-post")
-            lines[0, 0].append(out)
             lines[1, 0].append(cmd)
-            ylabels = [resp.output_labels[i], resp.input_labels[j]]
         axs[0, 0].set_ylabel(f"Output {ylabels[0]}")
-        axs[1, 0].set_ylabel(f"Shaped command {ylabels[1]}")
-        axs[1, 0].set_xlabel("Time [s]")
+        if with_inputs:
+            axs[1, 0].set_ylabel(f"Shaped command {ylabels[1]}")
+        axs[-1, 0].set_xlabel("Time [s]")
         for axes in axs[:, 0]:
             axes.grid(True)
-        legends = np.full((2, 1), None, dtype=object)
-        legends[0, 0] = _legend(axs[0, 0], legend_loc, "lower right")
+        legends = np.full(axs.shape, None, dtype=object)
+        legends[0, 0] = _legend(axs[0, 0], legend_loc)
         if title is False:
             pass
         elif title is not None:
-            fig.suptitle(str(title))
+            _fit_suptitle(fig, str(title))
         elif ax is None:
             old = None if created else _suptitle_text(fig)
             merged = _merge_titles(
                 ([old] if old else []) + [r.title for r in responses])
             if merged:
-                fig.suptitle(merged)
+                _fit_suptitle(fig, merged)
     return ct.ControlPlot(lines, axs, fig, legend=legends)
 
 
 # -- residual energy against the uncertain parameters ---------------------------
 def residual_response_plot(data, plant=None, *fmt, params=None, kind="energy",
-                           percent=True, ax=None, label=None, title=None,
-                           legend_loc=None, rcParams=None, **kwargs):
+                           percent=True, param_labels=None, ax=None,
+                           label=None, title=None, legend_loc=None,
+                           rcParams=None, **kwargs):
     """Residual energy (or vibration) against the uncertain parameter.
 
     The paper's Figs. 3, 4, 6 and 7: one curve per design over the
@@ -423,6 +502,10 @@ def residual_response_plot(data, plant=None, *fmt, params=None, kind="energy",
         For designs: residual energy ``F`` or residual vibration ratio.
     percent : bool
         Show a residual vibration ratio in percent.
+    param_labels : dict or sequence of str, optional
+        Axis labels of the parameters, with units, e.g. ``{'k': 'stiffness
+        k [N/m]'}`` (a dict keyed by parameter name, missing names keep
+        the name) or one label per parameter.  Default: the names.
     ax : matplotlib.axes.Axes or array of Axes, optional
         Axes to draw into (one per design for two parameters).
     label : str or list of str, optional
@@ -430,7 +513,8 @@ def residual_response_plot(data, plant=None, *fmt, params=None, kind="energy",
     title : str or False, optional
         Figure title; default "Residual energy of <names>".
     legend_loc : str or int or False, optional
-        Legend location (default 'upper center').
+        Legend location (matplotlib ``loc``, or 'outside'); default the
+        first corner that covers no data.
     rcParams : dict, optional
         Matplotlib rc parameters.
     **kwargs
@@ -443,14 +527,22 @@ def residual_response_plot(data, plant=None, *fmt, params=None, kind="energy",
         Two parameters: one axes per design, ``lines[0, j]`` empty, and the
         contour sets in ``cplt.contours``.
 
+    Raises
+    ------
+    ValueError
+        For a plant or data of more than two parameters (checked before
+        anything is computed), or two parameters not on a tensor grid.
+
     Examples
     --------
     >>> import control_shapers as cs
     >>> from control_shapers import paper
     >>> plant = paper.spring_mass_dashpot()
-    >>> cplt = cs.residual_response_plot([cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)], plant)
+    >>> cplt = cs.residual_response_plot(
+    ...     [cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)], plant,
+    ...     param_labels={'k': 'stiffness k [N/m]'})
     >>> cplt.axes[0, 0].get_xlabel()
-    'k'
+    'stiffness k [N/m]'
     """
     if isinstance(plant, str):
         # residual_response_plot(response, 'r--'): a format string, not a plant.
@@ -458,6 +550,14 @@ def residual_response_plot(data, plant=None, *fmt, params=None, kind="energy",
     if not isinstance(data, ResidualResponse):
         if plant is None:
             raise ct.ControlArgument("residual_response_plot of designs needs plant")
+        # Refuse what cannot be drawn before computing it (61**4 points
+        # for a four-parameter plant).
+        if isinstance(plant, UncertainPlant) and plant.nparams > 2:
+            raise ValueError(
+                "residual_response_plot draws one or two parameters; the "
+                f"plant has {plant.nparams} ({', '.join(plant.names)}): "
+                "fix the others in the plant's builder, or plot "
+                "residual_response(...).values yourself")
         data = residual_response(data, plant, params, kind=kind)
     elif plant is not None or params is not None:
         raise ct.ControlArgument(
@@ -467,6 +567,11 @@ def residual_response_plot(data, plant=None, *fmt, params=None, kind="energy",
     ylabel = ("Residual energy F" if data.kind == "energy" else
               "Residual vibration" + (" [%]" if percent else " ratio"))
     nparams = len(data.param_names)
+    if nparams > 2:
+        raise ValueError(
+            "residual_response_plot draws one or two parameters; the data "
+            f"has {nparams} ({', '.join(data.param_names)})")
+    xlabels = _param_labels(param_labels, data.param_names)
     rc = _rc(rcParams)
     with plt.rc_context(rc):
         if nparams == 1:
@@ -477,13 +582,14 @@ def residual_response_plot(data, plant=None, *fmt, params=None, kind="energy",
             order = np.argsort(p, kind="stable")
             for values, name in zip(data.values, labels):
                 line, = axes.plot(p[order], scale * values[order], *fmt,
-                                  label=name, **kwargs)
+                                  label=name, **_cycle(axes, fmt, kwargs),
+                                  **kwargs)
                 lines[0, 0].append(line)
-            axes.set_xlabel(data.param_names[0])
+            axes.set_xlabel(xlabels[0])
             axes.set_ylabel(ylabel)
             axes.grid(True)
             legends = np.full((1, 1), None, dtype=object)
-            legends[0, 0] = _legend(axes, legend_loc, "upper center")
+            legends[0, 0] = _legend(axes, legend_loc)
             cplt_contours = []
         elif nparams == 2 and len(data.shape) == 2:
             ndesigns = len(labels)
@@ -504,8 +610,8 @@ def residual_response_plot(data, plant=None, *fmt, params=None, kind="energy",
                                   label=f"worst {scale * values[worst]:.3g}")
                 lines[0, j].append(mark)
                 axes.set_title(name)
-                axes.set_xlabel(data.param_names[0])
-                axes.set_ylabel(data.param_names[1])
+                axes.set_xlabel(xlabels[0])
+                axes.set_ylabel(xlabels[1])
                 cplt_contours.append(cs_)
             legends = np.full((1, ndesigns), None, dtype=object)
         else:
@@ -517,6 +623,45 @@ def residual_response_plot(data, plant=None, *fmt, params=None, kind="energy",
     cplt = ct.ControlPlot(lines, axs, fig, legend=legends)
     cplt.contours = cplt_contours
     return cplt
+
+
+def _param_labels(param_labels, names):
+    """Axis label of each parameter from `param_labels` (dict, sequence or
+    None)."""
+    if param_labels is None:
+        return list(names)
+    if isinstance(param_labels, dict):
+        unknown = set(param_labels) - set(names)
+        if unknown:
+            raise ValueError(f"param_labels names unknown parameters "
+                             f"{sorted(unknown)}; the parameters are "
+                             f"{list(names)}")
+        labels = [param_labels.get(n, n) for n in names]
+    elif isinstance(param_labels, (list, tuple)):
+        if len(param_labels) != len(names):
+            raise ValueError(f"param_labels must give {len(names)} "
+                             f"label(s), got {len(param_labels)}")
+        labels = list(param_labels)
+    else:
+        raise TypeError("param_labels must be a dict {name: label} or a "
+                        f"list of str, got {type(param_labels).__name__}")
+    if not all(isinstance(label, str) for label in labels):
+        raise TypeError("param_labels must hold str labels")
+    return labels
+
+
+def _time_range(timepts):
+    """(start, end) of a `timepts` argument: finite, increasing."""
+    try:
+        times = np.asarray(timepts, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise TypeError("timepts must be an array of times in seconds, got "
+                        f"{timepts!r:.60}") from None
+    if times.size < 2 or not np.all(np.isfinite(times)) \
+            or not times[-1] > times[0]:
+        raise ValueError("timepts must hold at least two finite times, the "
+                         f"last after the first, got {timepts!r:.60}")
+    return float(times[0]), float(times[-1])
 
 
 # -- control profiles ------------------------------------------------------------
@@ -537,7 +682,8 @@ def profile_plot(profiles, *fmt, timepts=None, ax=None, label=None,
         Matplotlib format string.
     timepts : array_like, optional
         Time range to show, seconds (only its first and last values are
-        used); default from 0 to 1.1 times the longest profile.
+        used, increasing and finite); default from 0 to 1.1 times the
+        longest profile.
     ax, label, title, legend_loc, rcParams
         As for :func:`impulse_plot`; default title "Control profile of
         <names>".
@@ -567,26 +713,28 @@ def profile_plot(profiles, *fmt, timepts=None, ax=None, label=None,
         end = 1.1 * max(s.duration for s in steps) or 1.0
         start = 0.0
     else:
-        timepts = np.asarray(timepts, dtype=float).reshape(-1)
-        start, end = float(timepts[0]), float(timepts[-1])
+        start, end = _time_range(timepts)
     rc = _rc(rcParams)
     with plt.rc_context(rc):
         fig, axs, created = _get_axes(ax, (1, 1))
         axes = axs[0, 0]
         lines = _lines_array((1, 1))
         for s, name in zip(steps, labels):
-            inside = s.times[(s.times > start) & (s.times < end)]
-            level_at = lambda t: s.amplitudes[s.times <= t].sum()  # noqa
+            times = np.asarray(s.times)
+            inside = times[(times > start) & (times < end)]
             t = np.concatenate([[start], inside, [end]])
-            u = np.array([level_at(tt) for tt in t])
+            # u(t) = sum of the amplitudes of the steps at or before t
+            # (times sorted: a cumulative sum read at searchsorted).
+            levels = np.concatenate([[0.0], np.cumsum(s.amplitudes)])
+            u = levels[np.searchsorted(times, t, side="right")]
             line, = axes.plot(t, u, *fmt, drawstyle="steps-post", label=name,
-                              **kwargs)
+                              **_cycle(axes, fmt, kwargs), **kwargs)
             lines[0, 0].append(line)
         axes.set_xlabel("Time [s]")
         axes.set_ylabel("Control u")
         axes.grid(True)
         legends = np.full((1, 1), None, dtype=object)
-        legends[0, 0] = _legend(axes, legend_loc, "upper right")
+        legends[0, 0] = _legend(axes, legend_loc)
         _set_title(fig, title, "Control profile of ", labels, "", created, ax)
     return ct.ControlPlot(lines, axs, fig, legend=legends)
 
@@ -615,8 +763,9 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
         Figure title; default "Residual energy distribution of <labels>"
         (only when `ax` is not given); False for none.
     legend_loc : str or int or False, optional
-        Legend location; default 'lower right' (ECDF) or 'upper right'
-        (histogram), shown for more than one shaper.
+        Legend location; default the first corner that covers no data
+        (ECDF) or 'upper right' (histogram), shown for more than one
+        shaper.
     rcParams : dict, optional
         Matplotlib rc parameters; default
         ``ct.config.defaults['ctrlplot.rcParams']``.
@@ -661,12 +810,16 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
                 x = np.sort(costs)
                 y = np.arange(1, n + 1) / n
                 line, = axes.plot(x, y, *fmt, drawstyle="steps-post",
-                                  label=name, **kwargs)
+                                  label=name, **_cycle(axes, fmt, kwargs),
+                                  **kwargs)
                 lines[0, 0].append(line)
             else:
-                _, _, patches = axes.hist(costs, bins=bins, density=True,
-                                          histtype="step", label=name,
-                                          **kwargs)
+                style = {} if _STYLE_KEYS & set(kwargs) else {
+                    "linestyle": _LINESTYLES[len(axes.patches)
+                                             % len(_LINESTYLES)]}
+                _, _, patches = axes.hist(
+                    costs, bins=bins, density=True, histtype="step",
+                    label=name, **style, **kwargs)
                 lines[0, 0].append(patches[0])
         axes.set_xlabel("Residual energy F")
         axes.set_ylabel("Cumulative probability" if kind == "ecdf"
@@ -674,7 +827,7 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
         axes.grid(True)
         legends = np.full((1, 1), None, dtype=object)
         if kind == "ecdf":
-            legends[0, 0] = _legend(axes, legend_loc, "lower right")
+            legends[0, 0] = _legend(axes, legend_loc)
         elif legend_loc is not False and (legend_loc is not None
                                           or len(labels) > 1):
             legends[0, 0] = axes.legend(

@@ -123,7 +123,8 @@ def test_residual_vibration_plot_default():
     ax = cplt.axes[0, 0]
     assert ax.get_xlabel() == "Undamped natural frequency [rad/s]"
     assert ax.get_ylabel() == "Residual vibration [%]"
-    assert legend_texts(cplt.legend[0, 0]) == ["ZV", "ZVD"]
+    # the threshold is labelled in the legend
+    assert legend_texts(cplt.legend[0, 0]) == ["ZV", "ZVD", "tolerance 5 %"]
     assert suptitle(cplt.figure) == \
         "Residual vibration of ZV, ZVD (zeta = 0.05)"
     for line, shaper in zip(lines, shapers):
@@ -139,17 +140,41 @@ def test_residual_vibration_plot_default():
 
 def test_residual_vibration_plot_hz_normalized_ratio():
     shaper = zv()
-    fhz = WN / (2 * np.pi)
-    cplt = cs.residual_vibration_plot(shaper, fhz, ZETA, Hz=True,
-                                      omega_limits=(0.5, 1.0), omega_num=11,
-                                      percent=False, title=False)
+    # Hz is display only (python-control's meaning): inputs in rad/s.
+    omega_limits = (2 * np.pi * 0.5, 2 * np.pi * 1.0)
+    cplt = cs.residual_vibration_plot(shaper, WN, ZETA, Hz=True,
+                                      omega_limits=omega_limits,
+                                      omega_num=11, percent=False,
+                                      title=False)
     line, = cplt.lines[0, 0]
+    rad = cs.residual_vibration_plot(shaper, WN, ZETA,
+                                     omega_limits=omega_limits, omega_num=11,
+                                     percent=False, ax=plt.figure().add_subplot())
+    ref, = rad.lines[0, 0]
     np.testing.assert_allclose(line.get_xdata(), np.linspace(0.5, 1.0, 11))
+    np.testing.assert_allclose(line.get_xdata(),
+                               ref.get_xdata() / (2 * np.pi))
+    np.testing.assert_array_equal(line.get_ydata(), ref.get_ydata())
     np.testing.assert_allclose(
         line.get_ydata(),
         shaper.residual_vibration(2 * np.pi * np.linspace(0.5, 1.0, 11),
                                   ZETA))
     assert cplt.axes[0, 0].get_xlabel() == "Undamped natural frequency [Hz]"
+    # omega= in rad/s too; the normalized axis ignores Hz
+    plt.figure()
+    pts = cs.residual_vibration_plot(shaper, WN, ZETA, Hz=True,
+                                     omega=[WN, 2 * WN])
+    np.testing.assert_allclose(pts.lines[0, 0][0].get_xdata(),
+                               np.array([WN, 2 * WN]) / (2 * np.pi))
+    np.testing.assert_allclose(pts.lines[0, 0][0].get_ydata()[0], 0.0,
+                               atol=1e-9)          # the design mode
+    with pytest.raises(TypeError, match="Hz must be True or False"):
+        cs.residual_vibration_plot(shaper, WN, Hz="no")
+    plt.figure()
+    cplt = cs.residual_vibration_plot(shaper, WN, ZETA, Hz=True,
+                                      omega_limits=omega_limits,
+                                      omega_num=11, percent=False,
+                                      title=False)
     assert cplt.axes[0, 0].get_ylabel() == "Residual vibration ratio"
     assert suptitle(cplt.figure) is None
     assert cplt.legend[0, 0] is None
@@ -207,8 +232,21 @@ def test_response_plot_overlays_shaped_responses():
                                     title=False)
     assert again.figure is fig and suptitle(fig) is None
     assert again.lines[0, 0][0].get_label() == "only"
+    # one Axes: the outputs only, overlaid, with a legend
+    fig, single = plt.subplots()
+    one = cs.shaped_response_plot(responses, ax=single)
+    assert one.lines.shape == (1, 1) and len(one.lines[0, 0]) == 2
+    assert single.get_xlabel() == "Time [s]"
+    assert legend_texts(one.legend[0, 0]) == ["ZV", "ZVD"]
+    with pytest.raises(ValueError, match="plot_inputs=True needs two axes"):
+        cs.shaped_response_plot(responses[0], ax=single, plot_inputs=True)
+    plt.figure()
+    no_inputs = cs.shaped_response_plot(responses, plot_inputs=False)
+    assert no_inputs.lines.shape == (1, 1)
+    assert suptitle(no_inputs.figure) == "Shaped response of P with ZV, ZVD"
+    _, three = plt.subplots(3, 1)
     with pytest.raises(ValueError, match="ax must hold 2 axes"):
-        cs.shaped_response_plot(responses[0], ax=axs[0])
+        cs.shaped_response_plot(responses[0], ax=three)
     with pytest.raises(TypeError, match="responses must be a"):
         cs.shaped_response_plot(zv())
 
