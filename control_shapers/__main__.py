@@ -5,12 +5,15 @@ Controllers for Flexible Systems" (Eqs. 39-43 and 50-53), prints the
 printed value next to ours and the worst-case residual energy of each,
 reproduces Table 1 (closed form against simulation with the same
 optimizer) and writes Figs. 3-8 as PNG files.  Exits with status 1 if a
-value it claims to reproduce deviates beyond the printed tolerance.
+value it claims to reproduce deviates beyond the printed tolerance, and
+with status 2 (a one-line error, no traceback) if the figures cannot be
+written to ``--out``.
 """
 
 import argparse
 import os
 import sys
+import tempfile
 import time
 
 import matplotlib
@@ -18,8 +21,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from . import families, paper
-from .paper import Check
+from ._plotting import _legend
+from .paper import PARAM_LABELS, Check
 from .plot import profile_plot, residual_response_plot, residual_vibration_plot
+
+# Units of the plotted quantities of the paper's examples: F is the square
+# root of an energy (Eqs. 38 and 16, lengths in m, forces in N).
+_F_LABEL = r"Residual energy F [$\sqrt{\mathrm{J}}$]"
+_FIGSIZE = (7, 4.5)
 
 
 def _prog():
@@ -103,14 +112,18 @@ def classic_section(out, figures):
         print(f"{'':2}{s.name:<14}{s.duration:>13.4f}  "
               f"[{lo:.4f}, {hi:.4f}]{'':2}{(hi - lo) / wn:>9.4f}  {pairs}")
     if figures:
-        fig = plt.figure(figsize=(8, 5))
+        fig = _figure(figsize=(8, 5))
         residual_vibration_plot(shapers, wn, zeta, vtol=vtol,
                                 omega_limits=(0.3, 1.8), ax=fig.add_subplot(),
-                                legend_loc="upper right",
                                 title="Classic shapers of the spring-mass-"
                                       "dashpot (zeta = 0.1)")
         _save(fig, out, "classic_residual_vibration.png")
     return []
+
+
+def _figure(figsize=_FIGSIZE):
+    """A figure whose layout keeps the suptitle close and the legends in."""
+    return plt.figure(figsize=figsize, layout="constrained")
 
 
 def _save(fig, out, name):
@@ -127,28 +140,29 @@ def example_a_section(out, figures, grid):
                   "(worst F = worst residual energy over the box)", checks)
     if figures:
         plant = paper.spring_mass_dashpot()
-        fig = plt.figure(figsize=(7, 4.5))
-        residual_response_plot(
-            [designs["eq40"], designs["eq41"], designs["printed41"]], plant,
-            ax=fig.add_subplot(), legend_loc="upper center",
-            title="Fig. 3: residual energy against k")
-        _style(fig, ["--", ":", "-."])
-        _save(fig, out, "fig3_residual_energy_eq40_eq41.png")
-        fig = plt.figure(figsize=(7, 4.5))
-        residual_response_plot(
-            [designs["cascade3"], designs["eq43"], designs["printed43"]], plant,
-            ax=fig.add_subplot(), legend_loc="upper center",
-            title="Fig. 4: residual energy against k")
-        _style(fig, ["-", "--", "-."])
-        _save(fig, out, "fig4_residual_energy_eq43.png")
+        for keys, styles, number, name in (
+                (("eq40", "eq41", "printed41"), ["--", ":", "-."], 3,
+                 "fig3_residual_energy_eq40_eq41.png"),
+                (("cascade3", "eq43", "printed43"), ["-", "--", "-."], 4,
+                 "fig4_residual_energy_eq43.png")):
+            fig = _figure()
+            residual_response_plot(
+                [designs[k] for k in keys], plant, ax=fig.add_subplot(),
+                param_labels=PARAM_LABELS,
+                title=f"Fig. {number}: residual energy against stiffness k")
+            fig.axes[0].set_ylabel(_F_LABEL)
+            _style(fig, styles)
+            _save(fig, out, name)
     return checks
 
 
-def _style(fig, styles, loc="upper center"):
-    """The paper's line styles (solid, dashed, dotted) on the curves."""
+def _style(fig, styles):
+    """The paper's line styles (solid, dashed, dotted) on the curves, and
+    the legend again (it copies the styles) where it covers no data."""
     for line, style in zip(fig.axes[0].get_lines(), styles):
         line.set_linestyle(style)
-    fig.axes[0].legend(loc=loc)
+        line.set_linewidth(1.6)
+    _legend(fig.axes[0], None)
 
 
 def example_b_section(out, figures, grid):
@@ -161,18 +175,21 @@ def example_b_section(out, figures, grid):
         for number, keys, name in (
                 (5, ("eq50", "eq51"), "fig5_profiles_three_switch.png"),
                 (8, ("eq52", "eq53"), "fig8_profiles_five_switch.png")):
-            fig = plt.figure(figsize=(7, 4.5))
+            fig = _figure()
             profile_plot([designs[k] for k in keys], ax=fig.add_subplot(),
                          title=f"Fig. {number}: control profiles")
-            _style(fig, ["-", "--"], loc="lower left")
+            fig.axes[0].set_ylabel("Force u on mass 1 [N]")
+            _style(fig, ["-", "--"])
             _save(fig, out, name)
         for number, keys, name in (
                 (6, ("eq50", "eq51"), "fig6_residual_energy_three_switch.png"),
                 (7, ("eq52", "eq53"), "fig7_residual_energy_five_switch.png")):
-            fig = plt.figure(figsize=(7, 4.5))
-            residual_response_plot([designs[k] for k in keys], plant,
-                                   ax=fig.add_subplot(),
-                                   title=f"Fig. {number}: residual energy against k")
+            fig = _figure()
+            residual_response_plot(
+                [designs[k] for k in keys], plant, ax=fig.add_subplot(),
+                param_labels=PARAM_LABELS,
+                title=f"Fig. {number}: residual energy against stiffness k")
+            fig.axes[0].set_ylabel(_F_LABEL)
             _style(fig, ["-", "--"])
             _save(fig, out, name)
     return checks
@@ -208,6 +225,19 @@ def table1_section(quick, grid):
     return checks
 
 
+def _unwritable(out):
+    """Why the folder `out` cannot take the figures ('' if it can): made
+    if needed, then probed with a temporary file (permissions, read-only
+    file systems, a file in the way)."""
+    try:
+        os.makedirs(out, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as error:
+        return error.strerror or str(error)
+    return ""
+
+
 def main(argv=None):
     """Entry point of ``python -m control_shapers``."""
     args = _parser().parse_args(argv)
@@ -217,7 +247,12 @@ def main(argv=None):
     if figures:
         if "MPLBACKEND" not in os.environ:
             matplotlib.use("Agg")
-        os.makedirs(args.out, exist_ok=True)
+        problem = _unwritable(args.out)
+        if problem:
+            print(f"python -m control_shapers: error: cannot write the "
+                  f"figures to --out {args.out!r}: {problem} (pass a "
+                  "writable folder, or --no-figures)", file=sys.stderr)
+            return 2
     start = time.perf_counter()
     checks = []
     checks += classic_section(args.out, figures)

@@ -158,8 +158,35 @@ def _place_legend(ax, handles, names):
                   & (points[:, 1] >= box.y0) & (points[:, 1] <= box.y1))
         if not inside.any():
             return legend
-    return ax.legend(handles, names, loc="upper left",
-                     bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    return _outside_legend(ax, handles, names, renderer)
+
+
+def _outside_legend(ax, handles, names, renderer=None):
+    """A legend outside `ax`: on the right if it is narrow (at most a
+    third of the axes' width), else (bottom-row axes) under the x label,
+    in as many columns as fit."""
+    legend = ax.legend(handles, names, loc="upper left",
+                       bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    if renderer is None:
+        get_renderer = getattr(ax.figure.canvas, "get_renderer", None)
+        if get_renderer is None:
+            return legend
+        renderer = get_renderer()
+    spec = ax.get_subplotspec()
+    if legend.get_window_extent(renderer).width <= ax.bbox.width / 3 or (
+            spec is not None and not spec.is_last_row()):
+        return legend
+    legend.remove()
+    # Below the tick labels and the x label (in axes fractions).
+    below = ax.get_tightbbox(renderer)
+    y = (below.y0 - ax.bbox.y0) / ax.bbox.height - 0.02
+    for ncol in range(len(handles), 0, -1):
+        legend = ax.legend(handles, names, loc="upper center", ncol=ncol,
+                           bbox_to_anchor=(0.5, y), borderaxespad=0.0)
+        if ncol == 1 or legend.get_window_extent(renderer).width \
+                <= ax.bbox.width:
+            return legend
+    return legend
 
 
 def _legend(ax, legend_loc, default_loc=None):
@@ -184,8 +211,7 @@ def _legend(ax, legend_loc, default_loc=None):
     if legend_loc is None or legend_loc == "auto":
         return _place_legend(ax, handles, names)
     if legend_loc == "outside":
-        return ax.legend(handles, names, loc="upper left",
-                         bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+        return _outside_legend(ax, handles, names)
     return ax.legend(handles, names, loc=legend_loc)
 
 

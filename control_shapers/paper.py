@@ -26,8 +26,12 @@ from .residual import residual_energy
 from .response import residual_response
 from .shaper import Shaper
 
-__all__ = ["spring_mass_dashpot", "floating_oscillator", "PRINTED", "Check",
-           "example_a", "example_b", "table1"]
+__all__ = ["spring_mass_dashpot", "floating_oscillator", "PRINTED",
+           "PARAM_LABELS", "Check", "example_a", "example_b", "table1"]
+
+#: Axis labels, with units, of the uncertain parameters of both examples
+#: (``residual_response_plot(..., param_labels=PARAM_LABELS)``).
+PARAM_LABELS = {"k": "stiffness k [N/m]"}
 
 
 def spring_mass_dashpot(m=1.0, c=0.2, bounds=(0.7, 1.3), nominal=1.0):
@@ -264,12 +268,16 @@ def example_a(grid=41):
               + " (a minimax optimum)", lower=True),
         Check("Eq. 43 amplitudes", PRINTED["eq43"][0],
               r43.shaper.amplitudes, None,
-              "the printed filter matches the 3-point-grid solution "
-              "(zero residual at k = 0.7, 1, 1.3; amplitudes within "
+              "the printed amplitudes are those of the 3-point-grid "
+              "solution (zero residual at k = 0.7, 1, 1.3; within "
               f"{np.max(np.abs(coarse43.shaper.amplitudes - PRINTED['eq43'][0])):.1e})"
               "; refined over the whole box the worst F drops"),
         Check("Eq. 43 delays [s]", PRINTED["eq43"][1], r43.shaper.times,
-              None, "same cause as the amplitudes"),
+              None, "the printed delays are 1:2:3 multiples of "
+              f"{PRINTED['eq43'][1][1]:.4f} s; they match neither the "
+              "3-point-grid solution ("
+              + ", ".join(f"{t:.4f}" for t in coarse43.shaper.times[1:])
+              + " s) nor ours; only the amplitudes are explained"),
         Check("Eq. 43 worst F", w["printed43"], w["eq43"], None,
               f"three-fold cascade: {w['cascade3']:.5f}", lower=True),
         Check("Eq. 43 F at k = 1", 0.0, r43.nominal_cost, 1e-9),
