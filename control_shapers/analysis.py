@@ -27,6 +27,10 @@ from .sweep import map_chunks
 __all__ = ["monte_carlo", "MonteCarloResult", "digitize_residuals"]
 
 _METHODS = ("sobol", "halton", "random", "gaussian")
+# Largest memory (bytes) of the samples and costs that monte_carlo keeps:
+# beyond it the call is refused with the estimate (chunks bound only the
+# working memory of the evaluation).
+_MAX_RESULT_BYTES = 2 * 1024 ** 3
 
 
 class MonteCarloResult:
@@ -146,6 +150,32 @@ class MonteCarloResult:
         return monte_carlo_plot(self, *args, **kwargs)
 
 
+def _check_seed(seed):
+    """Refuse a seed numpy would reject deep inside the sampler."""
+    if seed is None or isinstance(seed, np.random.Generator):
+        return
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(
+            seed, (int, np.integer)):
+        raise TypeError("seed must be None, an integer >= 0 or a "
+                        f"numpy.random.Generator, got {type(seed).__name__}")
+    if seed < 0:
+        raise ValueError(f"seed must be >= 0, got {seed}")
+
+
+def _levels(percentiles):
+    """The percentile levels as a 1-D float array in [0, 100]."""
+    try:
+        levels = np.asarray(percentiles, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise TypeError("percentiles must be numbers in [0, 100], got "
+                        f"{percentiles!r:.60}") from None
+    if isinstance(percentiles, str) or levels.size == 0 or not np.all(
+            (levels >= 0) & (levels <= 100)):
+        raise ValueError("percentiles must be values in [0, 100], got "
+                         f"{percentiles!r:.60}")
+    return levels
+
+
 def _chunk_costs(params, plant, shapers):
     """Residual energy (nshapers, len(params)) on one chunk of samples."""
     # A chunk is used once: do not keep its models in the plant's cache.
@@ -206,9 +236,12 @@ def monte_carlo(plant, shapers, num=10000, *, method="sobol", seed=None,
     ------
     TypeError
         If `plant` is not an UncertainPlant, `shapers` are not shapers,
-        or `executor` is not a ``concurrent.futures.Executor``.
+        `seed` is not an integer or Generator, `percentiles` are not
+        numbers, or `executor` is not a ``concurrent.futures.Executor``.
     ValueError
-        For a bad `num`, `method`, `percentiles` or `chunk_size`.
+        For a bad `num`, `method`, `seed`, `percentiles` or `chunk_size`,
+        or a `num` whose samples and costs would exceed 2 GiB (estimated
+        before anything is drawn).
 
     Examples
     --------
@@ -239,12 +272,18 @@ def monte_carlo(plant, shapers, num=10000, *, method="sobol", seed=None,
             raise TypeError("shapers must be control_shapers.Shaper objects, "
                             f"got {type(s).__name__}")
     num = _validate.count(num, "num", minimum=1)
-    if method not in _METHODS:
+    if not isinstance(method, str) or method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
+    _check_seed(seed)
     chunk_size = _validate.count(chunk_size, "chunk_size", minimum=1)
-    levels = np.asarray(percentiles, dtype=float).reshape(-1)
-    if levels.size == 0 or not np.all((levels >= 0) & (levels <= 100)):
-        raise ValueError("percentiles must be values in [0, 100]")
+    levels = _levels(percentiles)
+    size = 8.0 * num * (plant.nparams + len(shaper_list))
+    if size > _MAX_RESULT_BYTES:
+        raise ValueError(
+            f"num={num} samples would keep about {size / 1024 ** 3:.3g} GiB "
+            f"of samples and costs (limit {_MAX_RESULT_BYTES / 1024 ** 3:g} "
+            "GiB); pass a smaller num (the percentiles converge as "
+            "1/sqrt(num)), or run several seeds and combine them")
     if executor is not None and not isinstance(
             executor, concurrent.futures.Executor):
         raise TypeError("executor must be a concurrent.futures.Executor, got "

@@ -140,8 +140,7 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
             # (else one marker shape per shaper).
             marker = stem.get_marker()
             if marker in ("None", "none", "", " ", None):
-                shapes = ("o",) + _MARKERS
-                marker = "o" if fmt else shapes[index % len(shapes)]
+                marker = "o" if fmt else _MARKERS[index % len(_MARKERS)]
             stem.set_marker("")
             marks, = axes.plot(
                 times, amps, linestyle="none", marker=marker,

@@ -324,8 +324,22 @@ class BangBang:
         -------
         ndarray
             ``u`` (units of `u_max`), same shape as `timepts`.
+
+        Raises
+        ------
+        TypeError
+            If `timepts` are not real numbers.
+        ValueError
+            If a time is NaN (infinite times are before or after the
+            profile: 0).
         """
-        t = np.asarray(timepts, dtype=float)
+        try:
+            t = np.asarray(timepts, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError("timepts must be real numbers (seconds), got "
+                            f"{timepts!r:.60}") from None
+        if np.isnan(t).any():
+            raise ValueError("timepts must not be NaN")
         edges = np.concatenate([[0.0], self._switch_times])
         index = np.searchsorted(edges, t, side="right") - 1
         values = self._levels[np.clip(index, 0, self._levels.size - 1)]

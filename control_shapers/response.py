@@ -10,12 +10,18 @@ response/plot pattern).
 
 import numpy as np
 
+from . import _validate
 from .engine import ResidualEngine
 from .plant import UncertainPlant
 from .residual import mode_residual_vibration
 from .shaper import Shaper
 
 __all__ = ["residual_response", "ResidualResponse"]
+
+# Largest default grid evaluated at once (points): a larger one (e.g. 61**4
+# for four parameters) is refused with the estimate before anything is
+# built.  Explicit params are the caller's choice.
+_MAX_GRID_POINTS = 2_000_000
 
 
 def _as_steps(design):
@@ -90,6 +96,25 @@ class ResidualResponse:
                 f"{self.params.shape[0]} samples of {self.param_names})")
 
 
+def _grid_shape(num, plant):
+    """Points per parameter of the default grid; refuse a grid too large
+    to build, with its size and the fixes."""
+    nums = [num] * plant.nparams if np.ndim(num) == 0 else list(
+        np.asarray(num, dtype=object).reshape(-1))
+    if len(nums) != plant.nparams:
+        raise ValueError(f"num must be one count or {plant.nparams} counts "
+                         f"(one per parameter), got {len(nums)}")
+    shape = tuple(_validate.count(n, "num") for n in nums)
+    total = float(np.prod(shape, dtype=float))
+    if total > _MAX_GRID_POINTS:
+        raise ValueError(
+            f"the default grid of {plant.nparams} parameters would hold "
+            f"{' x '.join(map(str, shape))} = {total:.3g} points, more than "
+            f"{_MAX_GRID_POINTS:,}; pass a smaller num= (points per "
+            "parameter) or params= (e.g. plant.samples(4096))")
+    return shape
+
+
 def residual_response(designs, plant, params=None, *, kind="energy", mode=0,
                       num=None):
     """Residual energy or vibration of designs across the uncertain box.
@@ -111,12 +136,22 @@ def residual_response(designs, plant, params=None, *, kind="energy", mode=0,
     mode : int
         Mode index for ``kind='vibration'`` (sorted by natural frequency).
     num : int or sequence of int, optional
-        Points per parameter of the default grid.
+        Points per parameter of the default grid (each >= 1).
 
     Returns
     -------
     ResidualResponse
         The values of every design at every sample, with ``.plot()``.
+
+    Raises
+    ------
+    TypeError
+        If `plant` is not an UncertainPlant or a design is not a design.
+    ValueError
+        For an unknown `kind`, no designs, a bad `num`, or a default grid
+        of more than 2,000,000 points (estimated before it is built:
+        pass a smaller `num` or explicit `params`, e.g. Sobol samples from
+        ``plant.samples``).
 
     Examples
     --------
@@ -139,9 +174,8 @@ def residual_response(designs, plant, params=None, *, kind="energy", mode=0,
     if params is None:
         if num is None:
             num = 301 if plant.nparams == 1 else 61
+        shape = _grid_shape(num, plant)
         params = plant.grid(num)
-        nums = [num] * plant.nparams if np.ndim(num) == 0 else list(num)
-        shape = tuple(int(n) for n in nums)
     else:
         params = plant.as_params(params)
         shape = (params.shape[0],)

@@ -118,3 +118,31 @@ def test_errors(plant):
         cs.monte_carlo_plot(object())
     with pytest.raises(ValueError, match="shaper must be one of"):
         mc.percentile(50, "nope")
+
+
+@pytest.mark.parametrize("kwargs, err, match", [
+    (dict(seed="x"), TypeError, "seed must be None, an integer"),
+    (dict(seed=-1), ValueError, "seed must be >= 0"),
+    (dict(seed=1.5), TypeError, "seed must be"),
+    (dict(seed=True), TypeError, "seed must be"),
+    (dict(percentiles="ab"), TypeError, "percentiles must be numbers"),
+    (dict(percentiles=[np.nan]), ValueError, "percentiles must be values"),
+    (dict(percentiles=[]), ValueError, "percentiles must be values"),
+    (dict(percentiles=[[50, "a"]]), TypeError, "percentiles must be"),
+    (dict(method=["sobol"]), ValueError, "method must be one of"),
+    (dict(chunk_size=2.5), TypeError, "chunk_size must be an integer"),
+    (dict(chunk_size=0), ValueError, "chunk_size must be >= 1"),
+    (dict(num=2.0), TypeError, "num must be an integer"),
+    (dict(num=10 ** 12), ValueError, r"num=1000000000000 .* GiB"),
+])
+def test_bad_inputs_name_the_argument(plant, kwargs, err, match):
+    kwargs = {"num": 8, **kwargs}
+    with pytest.raises(err, match=match):
+        cs.monte_carlo(plant, cs.ZV(1.0), **kwargs)
+
+
+def test_seed_forms_accepted(plant):
+    a = cs.monte_carlo(plant, cs.ZV(1.0), num=8, seed=np.int64(3))
+    b = cs.monte_carlo(plant, cs.ZV(1.0), num=8,
+                       seed=np.random.default_rng(3))
+    np.testing.assert_array_equal(a.samples, b.samples)

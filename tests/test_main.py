@@ -5,6 +5,7 @@ import sys
 
 import pytest
 
+import control_shapers as cs
 from control_shapers import __main__ as main_module
 from control_shapers import paper
 
@@ -55,3 +56,45 @@ def test_help_documents_every_option():
 def test_bad_option_values():
     with pytest.raises(SystemExit):
         main_module.main(["--grid", "2"])
+
+
+def test_unwritable_out_is_a_clean_error(tmp_path, capsys):
+    # A file where the folder should be (root ignores permission bits).
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    for out in (blocker, blocker / "sub"):
+        assert main_module.main(["--quick", "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert "error: cannot write the figures to --out" in err
+        assert str(out) in err and "Traceback" not in err
+
+
+@pytest.mark.slow
+def test_unwritable_out_exit_status_from_the_shell(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    result = subprocess.run([sys.executable, "-m", "control_shapers",
+                             "--quick", "--out", str(blocker / "sub")],
+                            capture_output=True, text=True)
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    assert result.stderr.strip().count("\n") == 0     # one line
+
+
+def test_eq43_notes_explain_the_amplitudes_only():
+    _, checks = paper.example_a(grid=11)
+    notes = {c.label: c.note for c in checks}
+    assert "amplitudes are those of the 3-point-grid solution" in \
+        notes["Eq. 43 amplitudes"]
+    delays = notes["Eq. 43 delays [s]"]
+    printed = paper.PRINTED["eq43"][1]
+    # the printed delays are 1:2:3 multiples of the first...
+    assert printed[2] == pytest.approx(2 * printed[1], abs=1e-12)
+    assert printed[3] == pytest.approx(3 * printed[1], abs=1e-12)
+    assert "1:2:3 multiples of 3.1652 s" in delays
+    # ... which the 3-point solution's are not (its delays are shown)
+    coarse = cs.minimax_design(paper.spring_mass_dashpot(), grid=3,
+                               zero_at_nominal=True, refine=False).shaper
+    assert abs(coarse.times[1] - printed[1]) > 0.01
+    assert ", ".join(f"{t:.4f}" for t in coarse.times[1:]) in delays
+    assert "only the amplitudes are explained" in delays
