@@ -133,25 +133,62 @@ def _save(fig, out, name):
     print(f"{'':2}wrote {path}")
 
 
+def figures_a(designs):
+    """Figs. 3 and 4 of the designs of ``paper.example_a()``, as a list of
+    (file name, figure)."""
+    plant = paper.spring_mass_dashpot()
+    made = []
+    for keys, styles, number, name in (
+            (("eq40", "eq41", "printed41"), ["--", ":", "-."], 3,
+             "fig3_residual_energy_eq40_eq41.png"),
+            (("cascade3", "eq43", "printed43"), ["-", "--", "-."], 4,
+             "fig4_residual_energy_eq43.png")):
+        fig = _figure()
+        residual_response_plot(
+            [designs[k] for k in keys], plant, ax=fig.add_subplot(),
+            param_labels=PARAM_LABELS,
+            title=f"Fig. {number}: residual energy against stiffness k")
+        fig.axes[0].set_ylabel(_F_LABEL)
+        _style(fig, styles)
+        made.append((name, fig))
+    return made
+
+
+def figures_b(designs):
+    """Figs. 5-8 of the designs of ``paper.example_b()``, as a list of
+    (file name, figure), in the order 5, 8, 6, 7."""
+    plant = paper.floating_oscillator()
+    made = []
+    for number, keys, name in (
+            (5, ("eq50", "eq51"), "fig5_profiles_three_switch.png"),
+            (8, ("eq52", "eq53"), "fig8_profiles_five_switch.png")):
+        fig = _figure()
+        profile_plot([designs[k] for k in keys], ax=fig.add_subplot(),
+                     title=f"Fig. {number}: control profiles")
+        fig.axes[0].set_ylabel("Force u on mass 1 [N]")
+        _style(fig, ["-", "--"])
+        made.append((name, fig))
+    for number, keys, name in (
+            (6, ("eq50", "eq51"), "fig6_residual_energy_three_switch.png"),
+            (7, ("eq52", "eq53"), "fig7_residual_energy_five_switch.png")):
+        fig = _figure()
+        residual_response_plot(
+            [designs[k] for k in keys], plant, ax=fig.add_subplot(),
+            param_labels=PARAM_LABELS,
+            title=f"Fig. {number}: residual energy against stiffness k")
+        fig.axes[0].set_ylabel(_F_LABEL)
+        _style(fig, ["-", "--"])
+        made.append((name, fig))
+    return made
+
+
 def example_a_section(out, figures, grid):
     _progress("Example A: minimax designs of Eqs. 41 and 43")
     designs, checks = paper.example_a(grid=grid)
     _print_checks("Example A: spring-mass-dashpot, k in [0.7, 1.3] "
                   "(worst F = worst residual energy over the box)", checks)
     if figures:
-        plant = paper.spring_mass_dashpot()
-        for keys, styles, number, name in (
-                (("eq40", "eq41", "printed41"), ["--", ":", "-."], 3,
-                 "fig3_residual_energy_eq40_eq41.png"),
-                (("cascade3", "eq43", "printed43"), ["-", "--", "-."], 4,
-                 "fig4_residual_energy_eq43.png")):
-            fig = _figure()
-            residual_response_plot(
-                [designs[k] for k in keys], plant, ax=fig.add_subplot(),
-                param_labels=PARAM_LABELS,
-                title=f"Fig. {number}: residual energy against stiffness k")
-            fig.axes[0].set_ylabel(_F_LABEL)
-            _style(fig, styles)
+        for name, fig in figures_a(designs):
             _save(fig, out, name)
     return checks
 
@@ -171,26 +208,7 @@ def example_b_section(out, figures, grid):
     _print_checks("Example B: floating oscillator, k in [0.7, 1.3], |u| <= 1 "
                   "(switch times and final time in s)", checks)
     if figures:
-        plant = paper.floating_oscillator()
-        for number, keys, name in (
-                (5, ("eq50", "eq51"), "fig5_profiles_three_switch.png"),
-                (8, ("eq52", "eq53"), "fig8_profiles_five_switch.png")):
-            fig = _figure()
-            profile_plot([designs[k] for k in keys], ax=fig.add_subplot(),
-                         title=f"Fig. {number}: control profiles")
-            fig.axes[0].set_ylabel("Force u on mass 1 [N]")
-            _style(fig, ["-", "--"])
-            _save(fig, out, name)
-        for number, keys, name in (
-                (6, ("eq50", "eq51"), "fig6_residual_energy_three_switch.png"),
-                (7, ("eq52", "eq53"), "fig7_residual_energy_five_switch.png")):
-            fig = _figure()
-            residual_response_plot(
-                [designs[k] for k in keys], plant, ax=fig.add_subplot(),
-                param_labels=PARAM_LABELS,
-                title=f"Fig. {number}: residual energy against stiffness k")
-            fig.axes[0].set_ylabel(_F_LABEL)
-            _style(fig, ["-", "--"])
+        for name, fig in figures_b(designs):
             _save(fig, out, name)
     return checks
 
