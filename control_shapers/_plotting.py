@@ -37,7 +37,8 @@ def _get_axes(ax, shape, sharex=False):
         if existing:
             fig = plt.figure()
         axs = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False)
-        fig.set_layout_engine("tight")
+        # Constrained: a close suptitle, room for legends outside the axes.
+        fig.set_layout_engine("constrained")
         return fig, np.asarray(axs, dtype=object), True
     axs = _check_ax(ax)
     if axs.size != nrows * ncols:
@@ -189,9 +190,9 @@ def _outside_legend(ax, handles, names, renderer=None):
     return legend
 
 
-def _legend(ax, legend_loc, default_loc=None):
-    """Legend of the labelled lines of `ax` (shown if more than one, or if
-    `legend_loc` is given; never if it is False).
+def _legend(ax, legend_loc):
+    """Legend of the labelled lines and patches of `ax` (shown if more
+    than one, or if `legend_loc` is given; never if it is False).
 
     By default (None or 'auto') it goes to the first corner that covers
     no data, else outside the axes on the right ('outside'); any other
@@ -200,11 +201,11 @@ def _legend(ax, legend_loc, default_loc=None):
     if legend_loc is False:
         return None
     handles, names = [], []
-    for line in ax.get_lines():
-        name = line.get_label()
+    for artist in list(ax.get_lines()) + list(ax.patches):
+        name = artist.get_label()
         if name.startswith("_") or name in names:
             continue
-        handles.append(line)
+        handles.append(artist)
         names.append(name)
     if not handles or (legend_loc is None and len(handles) < 2):
         return None

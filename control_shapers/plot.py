@@ -130,12 +130,11 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
                 [times, times, np.full_like(times, np.nan)]).ravel()
             ys = np.column_stack(
                 [np.zeros_like(amps), amps, np.full_like(amps, np.nan)]).ravel()
-            style = _cycle(axes, fmt, kwargs)
+            # Solid stems (coincident dashed stems look broken); the
+            # markers tell the shapers apart without colour.
             index = sum(1 for line in axes.get_lines()
                         if not line.get_label().startswith("_"))
-            stem, = axes.plot(xs, ys, *fmt, label="_nolegend_",
-                              **{key: value for key, value in style.items()
-                                 if key == "linestyle"}, **kwargs)
+            stem, = axes.plot(xs, ys, *fmt, label="_nolegend_", **kwargs)
             # Markers in the stems' color, with the marker of fmt/kwargs
             # (else one marker shape per shaper).
             marker = stem.get_marker()
@@ -762,8 +761,8 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
         Figure title; default "Residual energy distribution of <labels>"
         (only when `ax` is not given); False for none.
     legend_loc : str or int or False, optional
-        Legend location; default the first corner that covers no data
-        (ECDF) or 'upper right' (histogram), shown for more than one
+        Legend location (matplotlib ``loc``, or 'outside'); default the
+        first corner that covers no data, shown for more than one
         shaper.
     rcParams : dict, optional
         Matplotlib rc parameters; default
@@ -825,12 +824,7 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
                         else "Probability density")
         axes.grid(True)
         legends = np.full((1, 1), None, dtype=object)
-        if kind == "ecdf":
-            legends[0, 0] = _legend(axes, legend_loc)
-        elif legend_loc is not False and (legend_loc is not None
-                                          or len(labels) > 1):
-            legends[0, 0] = axes.legend(
-                loc="upper right" if legend_loc is None else legend_loc)
+        legends[0, 0] = _legend(axes, legend_loc)
         _set_title(fig, title, "Residual energy distribution of ", labels,
                    f" ({n} samples)", created, ax)
     return ct.ControlPlot(lines, axs, fig, legend=legends)
