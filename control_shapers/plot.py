@@ -26,7 +26,6 @@ outside the axes on the right (``legend_loc='outside'``).
 """
 
 import warnings
-from os.path import commonprefix
 
 import control as ct
 import matplotlib.pyplot as plt
@@ -38,16 +37,20 @@ from ._plotting import (
     _MARKERS,
     _STYLE_KEYS,
     _as_list,
-    _check_ax,
     _cycle,
     _fit_suptitle,
     _get_axes,
     _labels,
     _legend,
     _lines_array,
+    _merge_titles,
+    _param_labels,
     _rc,
+    _response_axes,
+    _response_names,
     _set_title,
     _suptitle_text,
+    _time_range,
 )
 from .analysis import MonteCarloResult
 from .plant import UncertainPlant
@@ -310,54 +313,6 @@ def residual_vibration_plot(shapers, wn, zeta=0.0, *fmt, omega=None,
 
 
 # -- responses ---------------------------------------------------------------
-def _merge_titles(titles):
-    """python-control's rule: common prefix up to a space, then the
-    distinct remainders joined by commas."""
-    titles = [t for t in titles if t]
-    if not titles:
-        return None
-    merged = titles[0]
-    for title in titles[1:]:
-        common = commonprefix([merged, title])
-        cut = common.rfind(" ")
-        common = common[:cut] if cut > 0 else ""
-        rest = title[len(common):]
-        if rest and not merged.endswith(rest):
-            merged += ("," if common else ";") + rest
-    return merged
-
-
-def _response_names(responses):
-    """Default legend label of each response: its shaper's name(s), else
-    its ``sysname``."""
-    names = []
-    for k, resp in enumerate(responses):
-        shaper = getattr(resp, "shaper", None)
-        shapers = shaper if isinstance(shaper, (list, tuple)) else [shaper]
-        named = [s.name for s in shapers if isinstance(s, Shaper) and s.name]
-        if named and len(named) == len(shapers):
-            names.append(" / ".join(dict.fromkeys(named)))
-        else:
-            names.append(resp.sysname or f"response[{k}]")
-    return names
-
-
-def _response_axes(ax, plot_inputs):
-    """(figure, axes array, created, plot_inputs) of shaped_response_plot."""
-    if ax is not None:
-        axs = _check_ax(ax)
-        if axs.size == 1:
-            if plot_inputs:
-                raise ValueError("plot_inputs=True needs two axes (output "
-                                 "and command); ax is one Axes")
-            return axs.flat[0].figure, axs.reshape(1, 1), False, False
-        fig, axs, created = _get_axes(axs, (2, 1))
-        return fig, axs, created, True
-    shape = (2, 1) if plot_inputs is not False else (1, 1)
-    fig, axs, created = _get_axes(None, shape, sharex=True)
-    return fig, axs, created, shape == (2, 1)
-
-
 def shaped_response_plot(responses, *fmt, ax=None, label=None, title=None,
                          legend_loc=None, output=0, input=0,
                          plot_inputs=None, rcParams=None, **kwargs):
@@ -621,45 +576,6 @@ def residual_response_plot(data, plant=None, *fmt, params=None, kind="energy",
     cplt = ct.ControlPlot(lines, axs, fig, legend=legends)
     cplt.contours = cplt_contours
     return cplt
-
-
-def _param_labels(param_labels, names):
-    """Axis label of each parameter from `param_labels` (dict, sequence or
-    None)."""
-    if param_labels is None:
-        return list(names)
-    if isinstance(param_labels, dict):
-        unknown = set(param_labels) - set(names)
-        if unknown:
-            raise ValueError(f"param_labels names unknown parameters "
-                             f"{sorted(unknown)}; the parameters are "
-                             f"{list(names)}")
-        labels = [param_labels.get(n, n) for n in names]
-    elif isinstance(param_labels, (list, tuple)):
-        if len(param_labels) != len(names):
-            raise ValueError(f"param_labels must give {len(names)} "
-                             f"label(s), got {len(param_labels)}")
-        labels = list(param_labels)
-    else:
-        raise TypeError("param_labels must be a dict {name: label} or a "
-                        f"list of str, got {type(param_labels).__name__}")
-    if not all(isinstance(label, str) for label in labels):
-        raise TypeError("param_labels must hold str labels")
-    return labels
-
-
-def _time_range(timepts):
-    """(start, end) of a `timepts` argument: finite, increasing."""
-    try:
-        times = np.asarray(timepts, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise TypeError("timepts must be an array of times in seconds, got "
-                        f"{timepts!r:.60}") from None
-    if times.size < 2 or not np.all(np.isfinite(times)) \
-            or not times[-1] > times[0]:
-        raise ValueError("timepts must hold at least two finite times, the "
-                         f"last after the first, got {timepts!r:.60}")
-    return float(times[0]), float(times[-1])
 
 
 # -- control profiles ------------------------------------------------------------
