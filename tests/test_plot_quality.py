@@ -7,10 +7,12 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import control_shapers as cs
 from control_shapers import paper
-from control_shapers._plotting import _data_points
+from control_shapers._plotting import _data_points, _legend
 
 ZV, ZVD = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
 
@@ -256,3 +258,39 @@ def test_profile_plot_timepts_validated():
                 for tt in t]
     np.testing.assert_allclose(line.get_ydata(), expected)
     assert t[[0, -1]].tolist() == [0.0, 10.0]
+
+
+@settings(deadline=None, max_examples=20)
+@given(st.lists(st.floats(0.05, 0.95), min_size=2, max_size=6),
+       st.integers(1, 4))
+def test_legend_never_covers_data(fractions, ncurves):
+    """For random staircases and curves, the default legend covers no
+    drawn point (inside a free corner, or outside the axes)."""
+    fig = plt.figure(figsize=(6, 4))
+    ax = fig.add_subplot()
+    t = np.linspace(0, 10, 200)
+    for j in range(ncurves):
+        level = np.interp(t, np.linspace(0, 10, len(fractions)),
+                          np.roll(fractions, j))
+        ax.plot(t, level, drawstyle="steps-post", label=f"curve number {j}")
+    legend = _legend(ax, None)
+    if ncurves < 2:
+        assert legend is None
+    else:
+        assert covered(legend) == 0
+    plt.close(fig)
+
+
+@settings(deadline=None, max_examples=20)
+@given(st.floats(0.1, 100.0), st.floats(0.0, 0.5))
+def test_hz_axis_is_rad_per_s_over_two_pi(wn, zeta):
+    shaper = cs.ZV(wn, zeta)
+    rad = cs.residual_vibration_plot(shaper, wn, zeta, omega_num=7,
+                                     ax=plt.figure().add_subplot())
+    hz = cs.residual_vibration_plot(shaper, wn, zeta, omega_num=7, Hz=True,
+                                    ax=plt.figure().add_subplot())
+    x_rad, x_hz = rad.lines[0, 0][0].get_xdata(), hz.lines[0, 0][0].get_xdata()
+    np.testing.assert_allclose(x_hz * 2 * np.pi, x_rad, rtol=1e-14)
+    np.testing.assert_array_equal(hz.lines[0, 0][0].get_ydata(),
+                                  rad.lines[0, 0][0].get_ydata())
+    plt.close("all")

@@ -11,6 +11,8 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import control_shapers as cs
 from control_shapers.exceptions import RoundingWarning
@@ -508,3 +510,32 @@ def test_bangbang_response_keyword_aliases():
     for bad in ([1.0, 2.0, 3.0], [np.nan, 0.0], "x"):
         with pytest.raises(ValueError, match="initial_state"):
             cs.bangbang_response(mass, profile, initial_state=bad)
+
+
+@settings(deadline=None, max_examples=25)
+@given(st.lists(st.tuples(st.floats(0.1, 1.0), st.integers(0, 80)),
+                min_size=1, max_size=4),
+       st.lists(st.tuples(st.floats(0.1, 1.0), st.integers(0, 80)),
+                min_size=1, max_size=4),
+       st.floats(-2.0, 2.0), st.floats(-2.0, 2.0))
+def test_per_input_shaping_law(imp0, imp1, u0, u1):
+    """Input j is shaped by shaper j alone: the response is that of
+    python-control to the two shaped commands (impulse times on the grid,
+    so without rounding)."""
+    dt = 0.05
+    t = np.arange(0, 12, dt)
+    shapers = [cs.Shaper([a for a, _ in imp], [n * dt for _, n in imp])
+               for imp in (imp0, imp1)]
+    # a coupled plant: each input reaches both outputs
+    sys = ct.ss([[0, 1, 0, 0], [-1, -0.2, 0.3, 0], [0, 0, 0, 1],
+                 [0.3, 0, -4, -0.4]], [[0, 0], [1, 0], [0, 0], [0, 1]],
+                [[1, 0, 0, 0], [0, 0, 1, 0]], 0)
+    u = np.vstack([np.full_like(t, u0), np.full_like(t, u1)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        resp = cs.shaped_response(sys, shapers, t, u)
+    shaped = np.vstack([s.shape(t, row) for s, row in zip(shapers, u)])
+    ref = ct.forced_response(ct.sample_system(sys, dt, "zoh"), t, shaped)
+    np.testing.assert_allclose(resp.inputs, shaped, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(resp.outputs, ref.outputs, rtol=0,
+                               atol=1e-11)
