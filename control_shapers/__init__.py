@@ -63,6 +63,7 @@ from . import (
     analysis,
     bangbang,
     compare,
+    compare_plot,
     config,
     deploy,
     engine,
@@ -84,6 +85,7 @@ from . import (
 from .analysis import *
 from .bangbang import *
 from .compare import *
+from .compare_plot import *
 from .config import *
 from .deploy import *
 from .engine import *
@@ -111,4 +113,5 @@ __all__ = [
     *response.__all__, *minimax.__all__, *profile.__all__, *bangbang.__all__,
     *simulate.__all__, *plot.__all__, *analysis.__all__, *sweep.__all__,
     *deploy.__all__, *identify.__all__, *from_modes.__all__, *compare.__all__,
+    *compare_plot.__all__,
 ]

@@ -21,8 +21,8 @@ from control_shapers.compare import (
     ComparisonRow,
     ShaperComparison,
     compare_shapers,
-    compare_shapers_plot,
 )
+from control_shapers.compare_plot import compare_shapers_plot
 from control_shapers.from_modes import (
     ModeBand,
     MultiModeSI,

@@ -11,7 +11,7 @@ import pytest
 from matplotlib.lines import Line2D
 
 import control_shapers as cs
-from control_shapers import paper
+from control_shapers import compare_plot, paper
 from control_shapers import plot as plot_module
 from control_shapers._plotting import _suptitle_text
 
@@ -21,6 +21,10 @@ ZV, ZVD = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
 def _shaped_responses():
     sys = cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0).to_ss(name="mode")
     return [cs.shaped_response(sys, ZV), cs.shaped_response(sys, ZVD)]
+
+
+def _comparison():
+    return cs.compare_shapers([((0.8, 1.2), 0.1)], ["ZV", "ZVD"])
 
 
 def _monte_carlo():
@@ -49,11 +53,15 @@ CASES = {
         (1, 1), {"x": "[s]"}),
     "monte_carlo_plot": (
         lambda **kw: cs.monte_carlo_plot(_monte_carlo(), **kw), (1, 1), {}),
+    "compare_shapers_plot": (
+        lambda **kw: cs.compare_shapers_plot(_comparison(), **kw), (1, 1),
+        {"x": "[rad/s]", "y": "[%]"}),
 }
 
 
 def test_every_plot_function_is_covered():
-    plots = {name for name in plot_module.__all__ if name.endswith("_plot")}
+    plots = {name for module in (plot_module, compare_plot)
+             for name in module.__all__ if name.endswith("_plot")}
     assert plots == set(CASES)
     for name in plots:
         params = inspect.signature(getattr(cs, name)).parameters
