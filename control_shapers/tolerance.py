@@ -33,6 +33,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from . import _validate, config
+from . import families as _families
 from .exceptions import ConvergenceWarning
 from .minimax import parameter_grid, worst_case
 from .plant import MechanicalSystem, UncertainPlant, residual_model
@@ -47,7 +48,7 @@ _RTOL, _MARGIN = 1e-6, 1e-7
 # Most constraint points per mode in one SLSQP solve (the check still
 # looks at every point), refinement rounds, points added per round.
 _DESIGN_MAX, _MAX_REFINE, _ADD_MAX = 400, 25, 24
-# Default largest number of impulses tried from one start.
+# Default largest number of impulses.
 _MAX_IMPULSES = 16
 # A pole this close to the origin (relative to the largest) is a rigid
 # body: no filter brings such a plant to rest by itself.
@@ -140,8 +141,9 @@ def _mode_points(wn_points, zeta_points):
 
     wn = as_modes(wn_points, "wn_points")
     zeta = as_modes(zeta_points, "zeta_points")
-    if len(zeta) == 1 and len(wn) > 1 and zeta[0].size == 1:
-        zeta = zeta * len(wn)
+    if len(wn) > 1 and len(zeta) == 1 and zeta[0].size in (1, len(wn)):
+        # One damping ratio for every mode, or one per mode.
+        zeta = list(np.broadcast_to(zeta[0], (len(wn),))[:, np.newaxis])
     if len(zeta) != len(wn):
         raise ValueError(f"zeta_points must give one array per mode of "
                          f"wn_points ({len(wn)}), got {len(zeta)}")
@@ -291,15 +293,28 @@ def _vibration(amps, times, w, z):
 
 def _zv_start(points, k):
     """``ZV**(k - 1)`` at the geometric centre of the points' band (the
-    ZV-D^(k-2) shaper, whose zeros of multiplicity k - 1 widen its
-    notch), from the closed form."""
+    ZV-D^(k-2) shaper), from the closed form."""
     w, z = points
     centre = float(np.sqrt(w.min() * w.max()))
     zeta = float(np.mean(z))
-    wd = centre * np.sqrt(1 - zeta ** 2)
     K = np.exp(-zeta * np.pi / np.sqrt(1 - zeta ** 2))
-    zv = Shaper([1 / (1 + K), K / (1 + K)], [0.0, np.pi / wd])
+    zv = Shaper([1 / (1 + K), K / (1 + K)],
+                [0.0, np.pi / (centre * np.sqrt(1 - zeta ** 2))])
     return zv ** (k - 1) if k > 2 else zv
+
+
+def _si_start(points, vtol):
+    """The SI shaper of one mode's band at its mean damping ratio: the
+    one-mode shortest filter, a start for the points' own problem."""
+    w, z = points
+    low, high = float(w.min()), float(w.max())
+    if high <= low * (1 + 1e-9):          # one frequency (a fixed plant)
+        low, high = low * (1 - 1e-6), high * (1 + 1e-6)
+    with warnings.catch_warnings():
+        # An SI that misses its band is still a start.
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        si = _families.SI((low, high), float(np.mean(z)), vtol)
+    return Shaper(si.amplitudes, si.times)
 
 
 class _PointSolver:
@@ -319,7 +334,7 @@ class _PointSolver:
         amps, times = _spread(np.asarray(start.amplitudes, dtype=float),
                               np.asarray(start.times, dtype=float), k)
         rounds = 0
-        for rounds in range(_MAX_REFINE):
+        for _ in range(_MAX_REFINE):
             amps, times, excess = _solve_k(amps, times, w, z, self.limit,
                                            self.maxiter)
             if excess > 1e-3:
@@ -329,6 +344,7 @@ class _PointSolver:
             if worst <= self.vtol * (1 + _RTOL) or w_new.size == 0:
                 break
             w, z = np.concatenate([w, w_new]), np.concatenate([z, z_new])
+            rounds += 1
         amps_c, times_c = _clean(amps, times)
         worst = check(amps_c, times_c)[0]
         violation = max(0.0, worst - self.vtol * (1 + _RTOL))
@@ -371,26 +387,18 @@ def _points_check(modes_pts, vtol):
     return check
 
 
-def _one_mode_starts(pts):
-    """Starts with k impulses for one mode: ZV-D^(k-2) at the band's
-    centre, and the best design so far with its last impulse split."""
+def _starts_from(first, points):
+    """Starts of k impulses: `first` with its own count, then the best
+    design so far with its last impulse split."""
     def starts(k, best):
-        out = [_zv_start(pts, k)]
-        if best is not None and best[2].size < k:
-            out.append(Shaper(*_spread(best[2], best[3], k)))
-        return out
+        if k < len(first):
+            # Fewer impulses than the start: the ZV-D^(k-2) shaper of
+            # the slowest mode.
+            return [_zv_start(points, k)]
+        if best is None or k == len(first):
+            return [first]
+        return [Shaper(*_spread(best[2], best[3], k))]
     return starts
-
-
-def _per_mode_filters(modes_pts, solver, max_impulses):
-    """The shortest one-mode filter of each mode, on its points."""
-    shapers = []
-    for pts in modes_pts:
-        found = solver.best(range(2, max_impulses + 1), _one_mode_starts(pts),
-                            _subsample(*pts, _DESIGN_MAX),
-                            _points_check([pts], solver.vtol))
-        shapers.append(Shaper(found[2], found[3]))
-    return shapers
 
 
 def _read_defaults(vtol):
@@ -404,22 +412,14 @@ def _design_points(modes_pts, solver, num_impulses, max_impulses, check,
     2, 3, ... impulses; for several the cascade of per-mode filters with
     its impulse count and up to two more."""
     cap = _MAX_IMPULSES if max_impulses is None else max_impulses
-    if len(modes_pts) == 1:
-        counts = range(2, cap + 1)
-        starts = _one_mode_starts(modes_pts[0])
-    else:
-        cascade = _per_mode_filters(modes_pts, solver, min(cap, 8))
-        out = cascade[0]
-        for f in cascade[1:]:
-            out = out * f
-        counts = range(len(out), max(len(out) + 1, cap) + 1)
-
-        def starts(k, best):
-            # The cascade, then the best design with one more impulse.
-            if best is None or k <= len(out):
-                return [Shaper(*_spread(np.asarray(out.amplitudes),
-                                        np.asarray(out.times), k))]
-            return [Shaper(*_spread(best[2], best[3], k))]
+    # One mode: the SI shaper of its band; several: the cascade of the
+    # modes' SI shapers (feasible at the mean damping: V of a cascade is
+    # the product of its factors', each <= 1).
+    first = _si_start(modes_pts[0], solver.vtol)
+    for pts in modes_pts[1:]:
+        first = first * _si_start(pts, solver.vtol)
+    starts = _starts_from(first, modes_pts[0])
+    counts = range(min(len(first), cap), min(len(first) + 1, cap) + 1)
     if num_impulses is not None:
         counts = [num_impulses]
     return solver.best(counts, starts, design_pts, check)
@@ -556,10 +556,12 @@ def _oscillatory(A, where):
             f"{where}: no filter brings it to rest by itself; shape the "
             "reference of a closed loop, or use bangbang_design for an "
             "open-loop move")
-    if np.any(lam.real >= 0):
+    # Undamped modes (real part zero up to rounding) are allowed.
+    if np.any(lam.real > 1e-12 * scale):
         raise ValueError(
-            f"the plant is unstable at {where} (a pole with real part >= 0):"
-            " the residual vibration ratio is defined for stable modes only")
+            f"the plant is unstable at {where} (a pole with positive real "
+            "part): the residual vibration ratio is defined for stable "
+            "and undamped modes only")
     upper = lam.imag > 1e-9 * np.maximum(1.0, mag)
     counts = upper.sum(axis=-1)
     if counts.min() == 0:
@@ -602,7 +604,7 @@ def plant_modes(plant, params=None, modes=None):
 
     Parameters
     ----------
-    plant : UncertainPlant, MechanicalSystem, control.StateSpace or control.TransferFunction
+    plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
         The plant (continuous time, one input).
     params : array_like, optional
         (N, nparams) samples of an uncertain plant (default its nominal
@@ -635,9 +637,13 @@ def plant_modes(plant, params=None, modes=None):
         A = _state_matrices(plant, params)
         where = "some parameter values"
     else:
-        if not isinstance(plant, MechanicalSystem):
-            plant = _validate.statespace(plant, "plant")
-        A = np.asarray(residual_model(plant)[0], dtype=float)
+        if isinstance(plant, MechanicalSystem):
+            A = np.asarray(residual_model(plant)[0], dtype=float)
+        else:
+            sys = _validate.statespace(plant, "plant")
+            if not sys.isctime():
+                raise ValueError("plant must be a continuous-time system")
+            A = np.asarray(sys.A, dtype=float)
         A = A.reshape((-1,) + A.shape[-2:])
         where = "the plant"
     wn, zeta = _oscillatory(A, where)
@@ -709,7 +715,7 @@ def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
 
     Parameters
     ----------
-    plant : UncertainPlant, MechanicalSystem, control.StateSpace or control.TransferFunction
+    plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
         The plant (continuous time, one input, stable, no pole at the
         origin).  A fixed plant gives the shortest filter with
         ``V <= vtol`` at its exact modes.

@@ -1,0 +1,240 @@
+"""The shortest filter within a tolerance: judged independently of the
+designer (poles of every plant sample by ``numpy.linalg.eigvals`` of
+``to_ss()``, the residual vibration ratio by its own formula here)."""
+
+import control as ct
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import control_shapers as cs
+from control_shapers import tolerance
+from control_shapers.exceptions import ConvergenceWarning
+
+W = np.array([2.0, 7.0])
+Z = np.array([0.02, 0.05])
+VTOL = 0.05
+
+
+def two_modes(p):
+    """Modal form of tf(2 rad/s, 0.02) * tf(7 rad/s, 0.05)'s modes, both
+    scaled by p; unit-DC modes, so that the energy of each mode is half
+    its squared residual amplitude."""
+    w = W * p
+    return cs.MechanicalSystem(np.diag(1 / w ** 2), np.diag(2 * Z / w),
+                               np.eye(2), [1, 1])
+
+
+def independent_v(shaper, wn, zeta):
+    """V = exp(-zeta wn T_n) |sum A_i exp(zeta wn t_i + j wd t_i)|, written
+    out here (not the package's phasor)."""
+    a = np.asarray(shaper.amplitudes)
+    t = np.asarray(shaper.times)
+    wn = np.asarray(wn, dtype=float)[..., None]
+    zeta = np.asarray(zeta, dtype=float)[..., None]
+    wd = wn * np.sqrt(1 - zeta ** 2)
+    c = np.sum(a * np.exp(zeta * wn * (t - t[-1])) * np.cos(wd * t), axis=-1)
+    s = np.sum(a * np.exp(zeta * wn * (t - t[-1])) * np.sin(wd * t), axis=-1)
+    return np.hypot(c, s)
+
+
+def sample_modes(build, ps):
+    """(wn, zeta) of the upper-half-plane poles of each sample, by wn."""
+    wn, zeta = [], []
+    for p in ps:
+        lam = np.linalg.eigvals(build(p).to_ss().A)
+        lam = lam[lam.imag > 0]
+        lam = lam[np.argsort(np.abs(lam))]
+        wn.append(np.abs(lam))
+        zeta.append(-lam.real / np.abs(lam))
+    return np.array(wn), np.array(zeta)
+
+
+@pytest.fixture(scope="module")
+def two_mode_plant():
+    return cs.UncertainPlant(two_modes, {"p": (0.8, 1.2)}, nominal={"p": 1.0})
+
+
+@pytest.fixture(scope="module")
+def two_mode_design(two_mode_plant):
+    return cs.tolerance_design(two_mode_plant, vtol=VTOL)
+
+
+def test_two_mode_design_meets_the_acceptance(two_mode_design):
+    f = two_mode_design
+    assert f.success
+    assert f.duration <= 3.5
+    assert np.all(f.amplitudes >= 0)
+    assert f.amplitudes.sum() == pytest.approx(1.0, abs=1e-12)
+    ps = np.linspace(0.8, 1.2, 4001)
+    wn, zeta = sample_modes(two_modes, ps)
+    v = independent_v(f, wn, zeta)                       # (N, 2)
+    assert v.max(axis=0) == pytest.approx(f.mode_vibration, rel=1e-5)
+    assert np.all(v <= VTOL * (1 + 1e-6))
+    # The tolerance is active on both modes (a shortest filter).
+    assert np.all(v.max(axis=0) >= VTOL * (1 - 1e-3))
+
+
+def test_two_mode_design_is_shorter_than_the_si_cascade(two_mode_design):
+    cascade = cs.SI((1.6, 2.4), 0.02, VTOL) * cs.SI((5.6, 8.4), 0.05, VTOL)
+    assert two_mode_design.duration < 0.9 * cascade.duration
+
+
+def test_si_from_plant_is_tolerance_design(two_mode_plant, two_mode_design):
+    si = cs.SI.from_plant(two_mode_plant, vtol=VTOL)
+    assert si.allclose(two_mode_design, rtol=1e-9, atol=1e-12)
+    assert si.worst_parameters.keys() == {"p"}
+
+
+@pytest.mark.parametrize("zeta", [0.02, 0.05])
+def test_one_mode_band_agrees_with_si(zeta):
+    def build(p):
+        # wn = p exactly, zeta fixed.
+        return cs.MechanicalSystem(1 / p ** 2, 2 * zeta / p, 1.0, 1.0)
+    plant = cs.UncertainPlant(build, {"p": (0.8, 1.2)}, nominal={"p": 1.0})
+    f = cs.SI.from_plant(plant, vtol=VTOL)
+    si = cs.SI((0.8, 1.2), zeta, VTOL)
+    assert f.success and si.success
+    assert f.duration == pytest.approx(si.duration, rel=1e-6)
+
+
+def test_shortest_filter_on_points_of_one_mode_is_si():
+    f = cs.shortest_filter(np.linspace(0.8, 1.2, 81), 0.05, VTOL)
+    si = cs.SI((0.8, 1.2), 0.05, VTOL)
+    # The points constrain less than SI's whole band: a little shorter.
+    assert si.duration * (1 - 1e-4) <= f.duration <= si.duration * (1 + 1e-6)
+    assert independent_v(f, np.linspace(0.8, 1.2, 81), 0.05).max() <= \
+        VTOL * (1 + 1e-6)
+
+
+def test_shortest_filter_on_points_of_two_modes():
+    wn = [np.linspace(1.6, 2.4, 41), np.linspace(5.6, 8.4, 41)]
+    f = cs.shortest_filter(wn, [0.02, 0.05], VTOL)
+    assert f.success
+    assert f.mode_vibration.shape == (2,)
+    for w, z in zip(wn, Z):
+        assert independent_v(f, w, z).max() <= VTOL * (1 + 1e-6)
+
+
+def test_fixed_plant_is_shorter_than_zv_at_its_mode():
+    sys = ct.tf([4.0], [1, 0.4, 4.0])
+    f = cs.tolerance_design(sys, vtol=VTOL)
+    zv = cs.ZV(2.0, 0.1)
+    assert f.success
+    assert f.duration < zv.duration
+    assert independent_v(f, 2.0, 0.1) <= VTOL * (1 + 1e-6)
+    assert f.worst_parameters is None
+
+
+def test_plant_modes_from_poles():
+    wn, zeta = cs.plant_modes(ct.tf([4.0], [1, 0.4, 4.0]) * ct.tf(
+        [49.0], [1, 0.7, 49.0]))
+    np.testing.assert_allclose(wn, [[2.0, 7.0]], rtol=1e-12)
+    np.testing.assert_allclose(zeta, [[0.1, 0.05]], rtol=1e-10)
+    plant = cs.UncertainPlant(two_modes, {"p": (0.8, 1.2)})
+    wn, zeta = cs.plant_modes(plant, [[0.8], [1.2]], modes=[1])
+    np.testing.assert_allclose(wn, [[5.6], [8.4]], rtol=1e-12)
+    np.testing.assert_allclose(zeta, [[0.05], [0.05]], rtol=1e-10)
+
+
+def test_selected_mode_only():
+    plant = cs.UncertainPlant(two_modes, {"p": (0.8, 1.2)})
+    f = cs.tolerance_design(plant, VTOL, modes=1)
+    assert f.modes == (1,)
+    ps = np.linspace(0.8, 1.2, 1001)
+    wn, zeta = sample_modes(two_modes, ps)
+    assert independent_v(f, wn[:, 1], zeta[:, 1]).max() <= VTOL * (1 + 1e-6)
+    # Shorter than needed for mode 0, which it does not meet.
+    assert independent_v(f, wn[:, 0], zeta[:, 0]).max() > VTOL
+
+
+def test_default_vtol_read_from_config():
+    ct.set_defaults("shapers", vtol=0.1)
+    f = cs.shortest_filter(np.linspace(0.9, 1.1, 21))
+    assert f.vtol == 0.1
+    ct.set_defaults("shapers", vtol=2.0)
+    with pytest.raises(ValueError, match="vtol"):
+        cs.shortest_filter(np.linspace(0.9, 1.1, 21))
+
+
+def floating(k):
+    K = np.array([[k, -k], [-k, k]])
+    return cs.MechanicalSystem(np.eye(2), np.zeros((2, 2)), K, [1, 0],
+                               target=[1, 1], virtual_spring=[1, 0])
+
+
+@pytest.mark.parametrize("plant, match", [
+    (cs.UncertainPlant(floating, {"k": (0.7, 1.3)}), "bangbang_design"),
+    (ct.tf([1], [1, 0]) * ct.tf([1], [1, 0.1, 1]), "rigid-body"),
+    (ct.tf([1], [1, -0.2, 1]), "unstable"),
+    (ct.tf([1], [1, 3, 2]), "no underdamped mode"),
+])
+def test_plants_refused(plant, match):
+    with pytest.raises(ValueError, match=match):
+        cs.tolerance_design(plant, VTOL)
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    (dict(vtol=0.0), ValueError, "vtol"),
+    (dict(vtol=float("nan")), ValueError, "vtol"),
+    (dict(vtol="0.1"), TypeError, "vtol"),
+    (dict(modes=2), ValueError, "modes"),
+    (dict(modes=[]), ValueError, "modes"),
+    (dict(modes="a"), TypeError, "modes"),
+    (dict(num_impulses=1), ValueError, "num_impulses"),
+    (dict(max_impulses=2.5), TypeError, "max_impulses"),
+    (dict(name=3), TypeError, "name"),
+])
+def test_bad_arguments(kwargs, error, match):
+    sys = ct.tf([4.0], [1, 0.4, 4.0])
+    with pytest.raises(error, match=match):
+        cs.tolerance_design(sys, **kwargs)
+
+
+@pytest.mark.parametrize("wn, zeta, match", [
+    ([1.0, -1.0], 0.0, "wn_points"),
+    ([1.0, np.nan], 0.0, "wn_points"),
+    ([1.0, 2.0], [0.1, 0.2, 0.3], "zeta_points"),
+    ([1.0, 2.0], 1.0, "zeta_points"),
+    ([[1.0, 2.0], [3.0, 4.0]], [[0.1, 0.1, 0.1]], "zeta_points"),
+    ([], 0.0, "wn_points"),
+])
+def test_bad_points(wn, zeta, match):
+    with pytest.raises(ValueError, match=match):
+        cs.shortest_filter(wn, zeta, VTOL)
+
+
+def test_bad_plant_type():
+    with pytest.raises(TypeError, match="plant"):
+        cs.tolerance_design("plant", VTOL)
+
+
+def test_infeasible_count_warns():
+    with pytest.warns(ConvergenceWarning, match="vtol"):
+        f = cs.shortest_filter(np.linspace(0.8, 1.2, 41), 0.05, 0.01,
+                               num_impulses=2)
+    assert not f.success
+    assert f.max_vibration > 0.01
+
+
+@settings(deadline=None, max_examples=15)
+@given(low=st.floats(0.3, 3.0), width=st.floats(0.02, 0.4),
+       zeta=st.floats(0.0, 0.3), vtol=st.floats(0.02, 0.2))
+def test_shortest_filter_law(low, width, zeta, vtol):
+    """For every band: positive amplitudes summing to 1 and V <= vtol on
+    a denser grid than the points (independent formula)."""
+    wn = np.linspace(low, low * (1 + width), 31)
+    f = cs.shortest_filter(wn, zeta, vtol)
+    assert f.success
+    assert np.all(f.amplitudes >= 0)
+    assert f.amplitudes.sum() == pytest.approx(1.0, abs=1e-12)
+    dense = np.linspace(wn[0], wn[-1], 301)
+    # Between the points V may rise a little above the tolerance.
+    assert independent_v(f, wn, zeta).max() <= vtol * (1 + 1e-6)
+    assert independent_v(f, dense, zeta).max() <= vtol * 1.05
+
+
+def test_tolerance_module_all():
+    assert set(tolerance.__all__) == {"shortest_filter", "tolerance_design",
+                                      "ToleranceShaper", "plant_modes"}
