@@ -23,6 +23,10 @@ Singh, "Minimax Design of Robust Controllers for Flexible Systems":
 * **Minimax design** (:mod:`~control_shapers.minimax`): robust time-delay
   filters minimizing the worst-case residual energy (Sec. VI.A,
   :func:`minimax_design`, :func:`worst_case`, :func:`worst_residual`).
+* **Tolerance design** (:mod:`~control_shapers.tolerance`): the shortest
+  positive filter whose residual vibration stays within a tolerance on
+  every mode over the uncertain box (:func:`tolerance_design`, also
+  ``SI.from_plant``, and :func:`shortest_filter` on mode points).
 * **Bang-bang design** (:mod:`~control_shapers.profile`,
   :mod:`~control_shapers.bangbang`): the :class:`BangBang` profile and
   time-optimal, robust time-optimal and minimax switch times (Sec. VI.B,
@@ -80,6 +84,7 @@ from . import (
     shaper,
     simulate,
     sweep,
+    tolerance,
 )
 from .analysis import *
 from .bangbang import *
@@ -103,6 +108,7 @@ from .response import *
 from .shaper import *
 from .simulate import *
 from .sweep import *
+from .tolerance import *
 
 # One source of truth: each module's __all__ is its public API.
 __all__ = [
@@ -111,4 +117,5 @@ __all__ = [
     *response.__all__, *minimax.__all__, *profile.__all__, *bangbang.__all__,
     *simulate.__all__, *plot.__all__, *analysis.__all__, *sweep.__all__,
     *deploy.__all__, *identify.__all__, *from_modes.__all__, *compare.__all__,
+    *tolerance.__all__,
 ]

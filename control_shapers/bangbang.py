@@ -34,17 +34,12 @@ import numpy as np
 from scipy.optimize import least_squares, minimize, minimize_scalar
 
 from . import _validate
+from ._box import _check_num, _parameter_grid, _read_defaults
+from ._epigraph import _design_report, _solve_minimax
 from ._matrices import _energy_root, _independent_rows
 from .engine import ResidualEngine
 from .exceptions import ConvergenceWarning
-from .minimax import (
-    MinimaxResult,
-    StepParameterization,
-    _design_report,
-    _parameter_grid,
-    _solve_minimax,
-    _weights_for,
-)
+from .minimax import MinimaxResult, StepParameterization, _weights_for
 from .plant import UncertainPlant
 from .profile import BangBang, _alternating
 
@@ -488,11 +483,17 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
         raise ValueError(f"num_switches must be odd for an antisymmetric "
                          f"profile (2 n + 1 switches, Eq. 47), got {k}")
     u_max = _validate.positive(u_max, "u_max")
+    tol = _validate.positive(tol, "tol")
     maxiter = _validate.count(maxiter, "maxiter")
     max_refinements = _validate.count(max_refinements, "max_refinements",
                                       minimum=0)
+    if not isinstance(refine, (bool, np.bool_)):
+        raise TypeError(f"refine must be True or False, got {refine!r}")
+    _check_fixed_target(plant, target)
     weights = _weights_for(plant, weighting)
-    grid_params = _parameter_grid(plant, grid)
+    defaults = _read_defaults()
+    grid_params = _parameter_grid(plant, grid, default=defaults.grid)
+    check_num = _check_num(plant, defaults.check_grid)
     if max_duration is not None:
         max_duration = _validate.positive(max_duration, "max_duration")
     if initial is not None:
@@ -504,17 +505,20 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     if objective == "time":
         x, x0, equations, info = _design_time_optimal(
             param, plant, x0, robust_order, initial is None, grid_params,
-            weights, refine, tol, maxiter, counts)
+            weights, check_num, tol, maxiter, counts)
     else:
         x, x0, equations, info = _design_minimax(
             param, plant, x0, zero_at_nominal, initial is None, grid_params,
-            weights, refine, tol, maxiter, max_refinements, counts)
+            weights, (refine, check_num), tol, maxiter, max_refinements,
+            counts)
     success, message = info.pop("success"), info.pop("message")
     count, violation = 0, 0.0
     if zero_at_nominal:
         count, violation = _terminal_violation(equations, x)
         if violation > 1e-7:
             success = False
+            info["limited_by"] = info.get("limited_by") or \
+                "infeasible zero constraint"
             message += f"; the terminal equations are not met " \
                        f"(residual {violation:.3g})"
 
@@ -558,6 +562,21 @@ def _check_objective(objective, zero_at_nominal, robust_order):
     return bool(zero_at_nominal), robust_order
 
 
+def _check_fixed_target(plant, target):
+    """Refuse a plant whose target scales with the final command level: a
+    bang-bang command ends at zero, so its "target" would be the start
+    (a zero-length move).  Building the nominal plant also checks the
+    length of a given `target`."""
+    scaled = plant.residual_models(None)[4]
+    if scaled:
+        raise ValueError(
+            "bangbang_design needs a fixed rest-to-rest target: the plant's "
+            "target scales with the final command level, which is zero for "
+            "a bang-bang command; pass target= (the final displacements of "
+            "a MechanicalSystem, or the final state) or build the plant "
+            "with one" + ("" if target is None else f" (got {target!r})"))
+
+
 def _check_initial(initial, k, u_max, max_duration):
     """Validate a user's initial profile against the design's options."""
     if not isinstance(initial, BangBang):
@@ -594,7 +613,7 @@ def _start(plant, k, antisymmetric, u_max, max_duration, initial):
 
 
 def _design_time_optimal(param, plant, x0, robust_order, project, grid_params,
-                         weights, refine, tol, maxiter, counts):
+                         weights, check_num, tol, maxiter, counts):
     """Robust time-optimal switch times (Eqs. 9-12); `counts` accumulates
     the optimizer counters."""
     equations = _Equations(param, plant, robust_order)
@@ -613,17 +632,20 @@ def _design_time_optimal(param, plant, x0, robust_order, project, grid_params,
         counts["nfev"] += int(res.nfev)
         counts["njev"] += int(res.get("njev", 0))
         success, message = bool(res.success), str(res.message)
-    info = _design_report(param, plant, x, grid_params, weights, refine)
-    info.pop("worst_point")
-    info.update(refinements=0, success=success, message=message)
+    info = _design_report(param, plant, x, grid_params, weights, check_num)
+    info.update(refinements=0, success=success, message=message,
+                limited_by=None if success else "iteration limit"
+                if "teration" in message else "line-search precision")
     return x, x0, equations, info
 
 
 def _design_minimax(param, plant, x0, zero_at_nominal, from_template,
-                    grid_params, weights, refine, tol, maxiter,
+                    grid_params, weights, check, tol, maxiter,
                     max_refinements, counts):
-    """Minimax switch times (Sec. VI.B, Eqs. 47-53); `counts` accumulates
-    the optimizer counters."""
+    """Minimax switch times (Sec. VI.B, Eqs. 47-53); `check` is (refine,
+    points per parameter of the fine check); `counts` accumulates the
+    optimizer counters."""
+    refine, check_num = check
     if from_template:
         # Start from the robust time-optimal profile of the highest
         # order that the switches determine, else from a zero of the
@@ -647,8 +669,9 @@ def _design_minimax(param, plant, x0, zero_at_nominal, from_template,
     x, info = _solve_minimax(param, plant, x0, grid_params, weights,
                              engine_cls=ResidualEngine,
                              zero_at_nominal=zero_at_nominal, tol=tol,
-                             maxiter=maxiter, method="SLSQP", refine=refine,
-                             max_refinements=max_refinements)
+                             maxiter=maxiter, refine=refine,
+                             max_refinements=max_refinements,
+                             check_num=check_num)
     for key in counts:
         counts[key] += info.pop(key)
     info.pop("x")

@@ -19,19 +19,19 @@ times are affine functions of the design variables is a
 :class:`StepParameterization`.
 """
 
-import numbers
 import warnings
 
 import control as ct
 import numpy as np
-from scipy.optimize import OptimizeResult, minimize, minimize_scalar
+from scipy.optimize import OptimizeResult
 
 from . import _validate, config, modal
-from ._matrices import _energy_root, _independent_rows
+from ._box import _check_num, _parameter_grid, _read_defaults, _worst_case
+from ._epigraph import _solve_minimax
 from .engine import IntegrationEngine, ResidualEngine
 from .exceptions import ConvergenceWarning
 from .families import ZV, from_poles
-from .plant import UncertainPlant
+from .plant import MechanicalSystem, UncertainPlant
 from .response import _as_steps
 from .shaper import Shaper
 
@@ -47,8 +47,12 @@ class MinimaxResult(OptimizeResult):
     shaper : Shaper
         The designed time-delay filter.
     max_cost : float
-        Worst (weighted) residual energy over the whole box, found by the
-        fine check after the solve (to about 1e-6 relative).
+        Worst (weighted) residual energy over the whole box, certified by
+        the fine check after the solve (``shapers.check_grid`` points,
+        every local maximum polished), with or without `refine`.
+    grid_max_cost : float
+        Largest (weighted) residual energy on the design grid; below
+        `max_cost` by at most 1e-5 relative when the refinement converged.
     worst_parameters : dict
         Parameter values where `max_cost` is attained.
     grid : ndarray (N, nparams)
@@ -61,9 +65,15 @@ class MinimaxResult(OptimizeResult):
     initial : Shaper
         The initial guess.
     success : bool
-        Whether the optimizer converged.
+        Whether the design converged: the optimizer converged on the final
+        grid and (with `refine`) the grid represents the whole box.
+    limited_by : str or None
+        None when converged, else what limited the design: ``'iteration
+        limit'``, ``'line-search precision'``, ``'infeasible zero
+        constraint'``, ``'incompatible constraints'``, ``'singular
+        subproblem'`` or ``'refinement budget'``.
     message : str
-        The optimizer's message.
+        What the optimizer and the refinement reported.
     nit, nfev, njev : int
         Iterations, cost evaluations and gradient evaluations, summed over
         the solves.
@@ -72,6 +82,60 @@ class MinimaxResult(OptimizeResult):
     x : ndarray
         Design variables of the final solve.
     """
+
+
+def _matrix(value, name, shape=None):
+    """A finite 2-D float array (of `shape`, if given)."""
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim != 2:
+        raise ct.ControlDimension(f"{name} must be a 2-D array (steps x "
+                                  f"variables), got shape {arr.shape}")
+    if shape is not None and arr.shape != shape:
+        raise ct.ControlDimension(f"{name} must have shape {shape} (as "
+                                  f"amp_matrix), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def _vector(value, name, n):
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.size != n:
+        raise ct.ControlDimension(f"{name} must have {n} entries (one per "
+                                  f"step), got {arr.size}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def _bounds(bounds, m):
+    try:
+        pairs = [tuple(b) for b in bounds]
+    except TypeError:
+        raise TypeError("bounds must be a sequence of (lower, upper) "
+                        "pairs") from None
+    if len(pairs) != m or any(len(b) != 2 for b in pairs):
+        raise ct.ControlDimension(f"bounds must give one (lower, upper) "
+                                  f"pair per variable ({m}), got "
+                                  f"{len(pairs)}")
+    return pairs
+
+
+def _linear(pair, name, m):
+    """Linear constraints ``(matrix (r, m), offset (r,))``."""
+    if pair is None:
+        return np.zeros((0, m)), np.zeros(0)
+    try:
+        matrix, offset = pair
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a pair (matrix, offset)") from None
+    matrix = np.asarray(matrix, dtype=float).reshape(-1, m) if np.size(
+        matrix) % m == 0 and np.ndim(matrix) == 2 else None
+    if matrix is None:
+        raise ct.ControlDimension(f"{name} matrix must have {m} columns "
+                                  f"(one per variable)")
+    offset = _vector(offset, f"{name} offset", matrix.shape[0])
+    return matrix, offset
 
 
 class StepParameterization:
@@ -85,7 +149,8 @@ class StepParameterization:
     Parameters
     ----------
     amp_matrix, amp_offset, time_matrix, time_offset : array_like
-        The affine maps (k x m and k,).
+        The affine maps (k x m and k,); shapes that do not match raise
+        ``control.ControlDimension``.
     bounds : sequence of (lower, upper)
         Bounds on each of the m variables (None for unbounded).
     ineq : tuple (matrix, offset), optional
@@ -96,15 +161,14 @@ class StepParameterization:
 
     def __init__(self, amp_matrix, amp_offset, time_matrix, time_offset,
                  bounds, ineq=None, eq=None):
-        self.amp_matrix = np.atleast_2d(np.asarray(amp_matrix, dtype=float))
-        self.amp_offset = np.asarray(amp_offset, dtype=float).reshape(-1)
-        self.time_matrix = np.atleast_2d(np.asarray(time_matrix, dtype=float))
-        self.time_offset = np.asarray(time_offset, dtype=float).reshape(-1)
-        self.bounds = list(bounds)
-        m = self.amp_matrix.shape[1]
-        self.ineq = ineq if ineq is not None else (np.zeros((0, m)),
-                                                   np.zeros(0))
-        self.eq = eq if eq is not None else (np.zeros((0, m)), np.zeros(0))
+        self.amp_matrix = _matrix(amp_matrix, "amp_matrix")
+        k, m = self.amp_matrix.shape
+        self.amp_offset = _vector(amp_offset, "amp_offset", k)
+        self.time_matrix = _matrix(time_matrix, "time_matrix", (k, m))
+        self.time_offset = _vector(time_offset, "time_offset", k)
+        self.bounds = _bounds(bounds, m)
+        self.ineq = _linear(ineq, "ineq", m)
+        self.eq = _linear(eq, "eq", m)
 
     @property
     def nvars(self):
@@ -289,204 +353,28 @@ def worst_case(plant, cost, *, num=None):
     params : ndarray (nparams,)
         Where it is attained.
     """
-    d = plant.nparams
+    if not isinstance(plant, UncertainPlant):
+        raise TypeError("plant must be a control_shapers.UncertainPlant")
+    if not callable(cost):
+        raise TypeError("cost must be callable: cost(params) -> N values")
     if num is None:
-        total = config._get("check_grid")
-        num = max(11, int(round(total ** (1.0 / d)))) if d > 1 else total
-    fine = plant.grid(num)
-    values = cost(fine)
-    best_i = int(np.argmax(values))
-    best_val, best_p = float(values[best_i]), fine[best_i]
-    if d == 1:
-        p = fine[:, 0]
-        interior = np.flatnonzero((values[1:-1] >= values[:-2])
-                                  & (values[1:-1] >= values[2:])) + 1
-        for i in interior:
-            res = minimize_scalar(
-                lambda q: -float(cost(np.array([[q]]))[0]),
-                bounds=(p[i - 1], p[i + 1]), method="bounded",
-                options={"xatol": 1e-12 * max(1.0, abs(p[i]))})
-            if -res.fun > best_val:
-                best_val, best_p = float(-res.fun), np.array([res.x])
-        return best_val, best_p
-    span = plant.upper - plant.lower
-    for i in np.argsort(values)[::-1][:5]:
-        res = minimize(lambda q: -float(cost(q[np.newaxis] * span
-                                             + plant.lower)[0]),
-                       (fine[i] - plant.lower) / span, method="L-BFGS-B",
-                       bounds=[(0.0, 1.0)] * d)
-        if -res.fun > best_val:
-            best_val, best_p = float(-res.fun), res.x * span + plant.lower
-    return best_val, best_p
+        num = _check_num(plant, _validate.count(
+            config._get("check_grid"), "shapers.check_grid", minimum=3))
+    else:
+        num = _validate.count(num, "num", minimum=3)
+    return _worst_case(plant, cost, num)
 
 
-def _parameter_grid(plant, grid):
-    """The (N, nparams) design points that a `grid` argument means.
-
-    None, an integer, or one integer per parameter: a uniform (tensor)
-    grid with that many points per parameter (default ``shapers.grid``).
-    Anything else: explicit points ((N, nparams) array, a dict of arrays,
-    or an (N,) array for one parameter), which must lie in the box.
-    """
-    counts = grid is None or isinstance(grid, numbers.Integral) or (
-        np.ndim(grid) == 1 and len(grid) == plant.nparams
-        and all(isinstance(g, numbers.Integral) for g in grid))
-    if counts:
-        return plant.grid(grid)
-    if isinstance(grid, numbers.Real):
-        raise TypeError(f"grid must be an integer count or parameter "
-                        f"points, got {grid!r}")
-    points = plant.as_params(grid)
-    outside = np.any((points < plant.lower) | (points > plant.upper), axis=1)
-    if np.any(outside):
-        raise ValueError(
-            f"grid points must lie inside the bounds; "
-            f"{np.count_nonzero(outside)} do not, e.g. "
-            f"{dict(zip(plant.names, points[outside][0].tolist()))}")
-    return points
-
-
-def _add_point(plant, grid_params, point):
-    """Add `point` to the grid, dropping grid points much closer to it
-    than the grid spacing: nearly equal constraints make SLSQP's
-    subproblems degenerate."""
-    span = plant.upper - plant.lower
-    scaled = (grid_params - plant.lower) / span
-    p = (point - plant.lower) / span
-    # The finest spacing of the grid along any axis (sorting, not pairs:
-    # tensor grids have tens of thousands of points).
-    spacing = 1.0
-    for column in scaled.T:
-        gaps = np.diff(np.unique(column))
-        gaps = gaps[gaps > 1e-12]
-        if gaps.size:
-            spacing = min(spacing, float(gaps.min()))
-    close = np.max(np.abs(scaled - p), axis=1) < spacing / 4
-    return np.vstack([grid_params[~close], point])
-
-
-class _Problem:
-    """The epigraph problem on one grid, with cached evaluations."""
-
-    def __init__(self, param, engine, weights2, scale, zero_engine, rows,
-                 zero_root):
-        self.param = param
-        self.engine = engine
-        self.weights2 = weights2
-        self.scale = scale
-        self.zero_engine = zero_engine
-        self.rows = rows
-        self.zero_root = zero_root
-        self._key = None
-        self.nfev = 0
-        self.njev = 0
-
-    def _evaluate(self, x):
-        key = x.tobytes()
-        if key != self._key:
-            J, dJ = self.param.energy_squared(self.engine, x, gradient=True)
-            self._J = self.weights2 * J / self.scale
-            self._dJ = self.weights2[:, np.newaxis] * dJ / self.scale
-            self._key = key
-            self.nfev += 1
-
-    def objective(self, xz):
-        grad = np.zeros_like(xz)
-        grad[-1] = 1.0
-        return xz[-1], grad
-
-    def cost_ineq(self, xz):
-        self._evaluate(xz[:-1])
-        return xz[-1] - self._J
-
-    def cost_ineq_jac(self, xz):
-        self._evaluate(xz[:-1])
-        self.njev += 1
-        return np.hstack([-self._dJ, np.ones((self._dJ.shape[0], 1))])
-
-    def zero_eq(self, xz):
-        e, _ = self.param.error(self.zero_engine, xz[:-1])
-        return (self.zero_root @ e[0])[self.rows]
-
-    def zero_eq_jac(self, xz):
-        _, de = self.param.error(self.zero_engine, xz[:-1])
-        jac = (self.zero_root @ de[0])[self.rows]
-        return np.hstack([jac, np.zeros((jac.shape[0], 1))])
-
-    def feasible(self, xz, tol=1e-8):
-        """True if `xz` satisfies every constraint to `tol`."""
-        for con in self.constraints():
-            value = np.atleast_1d(con["fun"](xz))
-            bad = value < -tol if con["type"] == "ineq" else \
-                np.abs(value) > tol
-            if np.any(bad):
-                return False
-        return True
-
-    def constraints(self):
-        p = self.param
-        cons = [{"type": "ineq", "fun": self.cost_ineq,
-                 "jac": self.cost_ineq_jac}]
-        G, h = p.ineq
-        if G.shape[0]:
-            Gz = np.hstack([G, np.zeros((G.shape[0], 1))])
-            cons.append({"type": "ineq", "fun": lambda xz: Gz @ xz - h,
-                         "jac": lambda xz: Gz})
-        E, f = p.eq
-        if E.shape[0]:
-            Ez = np.hstack([E, np.zeros((E.shape[0], 1))])
-            cons.append({"type": "eq", "fun": lambda xz: Ez @ xz - f,
-                         "jac": lambda xz: Ez})
-        if self.zero_engine is not None and len(self.rows):
-            cons.append({"type": "eq", "fun": self.zero_eq,
-                         "jac": self.zero_eq_jac})
-        return cons
-
-
-def _solve(param, plant, grid_params, weights, x0, *, engine_cls,
-           zero_at_nominal, tol, maxiter, method):
-    """Solve the epigraph problem on `grid_params` from `x0`."""
-    engine = engine_cls(plant, grid_params)
-    w2 = weights(grid_params) ** 2
-    J0 = param.energy_squared(engine, x0)
-    scale = float(np.max(w2 * J0))
-    if not scale > 0:
-        scale = 1.0
-    zero_engine, rows, root = None, np.zeros(0, dtype=int), None
-    if zero_at_nominal:
-        zero_engine = ResidualEngine(plant, None)
-        # Equations in energy coordinates, L^T e = 0 with Q = L L^T, so
-        # that every row has the scale of the energy.
-        root = _energy_root(zero_engine.Q[0])
-        _, de = param.error(zero_engine, x0)
-        rows = _independent_rows(root @ de[0])
-    problem = _Problem(param, engine, w2, scale, zero_engine, rows, root)
-    xz0 = np.append(x0, float(np.max(w2 * J0)) / scale)
-    bounds = param.bounds + [(0.0, None)]
-    options = {"maxiter": maxiter}
-    if method == "SLSQP":
-        options["ftol"] = tol
-    constraints = problem.constraints()
-    res = minimize(problem.objective, xz0, jac=True, method=method,
-                   bounds=bounds, constraints=constraints, options=options)
-    if res.status == 8:
-        # "Positive directional derivative in linesearch": SLSQP reached
-        # the precision floor of `tol`.  Confirm the point with a looser
-        # tolerance from where it stopped rather than report a failure.
-        retry = minimize(problem.objective, res.x, jac=True, method=method,
-                         bounds=bounds, constraints=constraints,
-                         options=dict(options, ftol=tol * 1e3))
-        same = abs(retry.fun - res.fun) <= 1e-6 * max(abs(res.fun), 1e-12)
-        if retry.success or (retry.status == 8 and same
-                             and problem.feasible(retry.x)):
-            note = "" if retry.success else (
-                "stopped at the same feasible point with both tolerances; ")
-            retry.message = (f"{note}{retry.message} (confirmed with ftol="
-                             f"{tol * 1e3:g} after: {res.message})")
-            retry.success = True
-            retry.nit += res.nit
-            res = retry
-    return res, problem
+def _solver_options(tol, maxiter, max_refinements, refine):
+    """Validated (tol, maxiter or None, max_refinements)."""
+    tol = _validate.positive(tol, "tol")
+    if maxiter is not None:
+        maxiter = _validate.count(maxiter, "maxiter")
+    max_refinements = _validate.count(max_refinements, "max_refinements",
+                                      minimum=0)
+    if not isinstance(refine, (bool, np.bool_)):
+        raise TypeError(f"refine must be True or False, got {refine!r}")
+    return tol, maxiter, max_refinements
 
 
 def _deprecated_method(method):
@@ -507,7 +395,7 @@ def _deprecated_method(method):
 def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
                    zero_at_nominal=False, positive=False, max_duration=None,
                    weighting=None, engine="closed_form", refine=True,
-                   tol=1e-8, maxiter=500, max_refinements=10, method=None):
+                   tol=1e-8, maxiter=None, max_refinements=10, method=None):
     """Minimax robust time-delay filter for an uncertain plant.
 
     Finds the amplitudes and times of ``A_0 + sum_i A_i exp(-s T_i)`` that
@@ -554,14 +442,18 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         finite-difference gradients (slow; for the paper's Table 1).
         The worst-case check always uses the closed form.
     refine : bool
-        Check the worst case on a fine evaluation of the box and re-solve
-        with any missed worst point added to the grid (default True).
+        Re-solve with the local maxima of the fine check that the grid
+        misses added to it, until the grid's maximum is within 1e-5
+        (relative) of the box's (default True).  Either way `max_cost` is
+        certified over the whole box and `grid_max_cost` is the grid's.
     tol : float
-        Optimizer tolerance (SLSQP ``ftol`` on the scaled objective).
-    maxiter : int
-        Maximum optimizer iterations per solve.
+        Optimizer tolerance (SLSQP ``ftol`` on the objective normalised
+        by the current worst cost), finite and > 0.
+    maxiter : int, optional
+        Maximum iterations of each SLSQP run; default ``100 + 20 m`` for
+        m design variables (``2 k - 1``).
     max_refinements : int
-        Maximum number of grid enlargements.
+        Maximum number of grid enlargements (>= 0).
     method : {'SLSQP'}, optional
         Deprecated (SLSQP is the only optimizer: trust-constr's barrier
         method stalls on this epigraph problem).
@@ -573,13 +465,36 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     Returns
     -------
     MinimaxResult
-        With ``shaper``, ``max_cost``, ``worst_parameters``, ``grid``,
-        ``costs``, ``success``, ``message``, ``nit``, ``nfev``.
+        With ``shaper``, ``max_cost``, ``grid_max_cost``,
+        ``worst_parameters``, ``grid``, ``costs``, ``success``,
+        ``limited_by``, ``message``, ``nit``, ``nfev``.
+
+    Raises
+    ------
+    ValueError
+        For an option out of range (`tol`, `maxiter`, `max_refinements`,
+        `grid`, `max_duration`) or a ``shapers.*`` default out of range
+        (``grid`` >= 1, ``check_grid`` >= 3, ``duration_factor`` >= 1).
+    TypeError
+        For an option of the wrong type.
 
     Warns
     -----
     ConvergenceWarning
-        If the optimizer does not converge (``success`` is then False).
+        If the design does not converge (``success`` is then False and
+        ``limited_by`` says why).
+
+    Notes
+    -----
+    The epigraph problem ``min z  s.t.  w_k^2 F_k^2 / s <= z`` is solved
+    on the grid by SLSQP runs confined to a trust region around the
+    current point, each restarted from the best admissible iterate of
+    the last with the energies re-normalised by the current worst ``s``
+    (times are in units of the initial guess's duration): the design
+    converges when a run converges inside its trust region, or when no
+    run improves the worst cost by more than 1e-6 relative (the precision
+    floor, said in ``message``).  The ``shapers.*`` defaults are read once,
+    when the call starts.
 
     Examples
     --------
@@ -605,9 +520,10 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     engine_cls = ResidualEngine if engine == "closed_form" else \
         IntegrationEngine
     weights = _weights_for(plant, weighting)
-    maxiter = _validate.count(maxiter, "maxiter")
-    max_refinements = _validate.count(max_refinements, "max_refinements",
-                                      minimum=0)
+    tol, maxiter, max_refinements = _solver_options(
+        tol, maxiter, max_refinements, refine)
+    defaults = _read_defaults()
+    grid_params = _parameter_grid(plant, grid, default=defaults.grid)
 
     if initial is None:
         k = 4 if zero_at_nominal else 3
@@ -631,14 +547,12 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         if initial.times[0] != 0:
             raise ValueError("initial must start at time 0")
     if max_duration is None:
-        max_duration = config._get("duration_factor") * initial.duration
+        max_duration = defaults.duration_factor * initial.duration
     else:
         max_duration = _validate.positive(max_duration, "max_duration")
         if max_duration < initial.duration:
             raise ValueError(f"max_duration={max_duration} is shorter than "
                              f"the initial guess ({initial.duration:.6g} s)")
-
-    grid_params = _parameter_grid(plant, grid)
 
     scale = initial.duration
     param = _time_delay_parameterization(k, scale, max_duration, positive)
@@ -647,11 +561,16 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     if positive:
         x[:k] = np.maximum(x[:k], 0.0)
 
+    if maxiter is None:
+        # More variables need more iterations.
+        maxiter = 100 + 20 * param.nvars
     x, info = _solve_minimax(param, plant, x, grid_params, weights,
-                            engine_cls=engine_cls,
-                            zero_at_nominal=zero_at_nominal, tol=tol,
-                            maxiter=maxiter, method=method, refine=refine,
-                            max_refinements=max_refinements)
+                             engine_cls=engine_cls,
+                             zero_at_nominal=zero_at_nominal, tol=tol,
+                             maxiter=maxiter, refine=refine,
+                             max_refinements=max_refinements,
+                             check_num=_check_num(plant,
+                                                  defaults.check_grid))
     amps, times = param.steps(x)
     name = "minimax" + (" (zero at nominal)" if zero_at_nominal else "")
     if not info["success"]:
@@ -661,107 +580,15 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
                          initial=initial, **info)
 
 
-def _solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
-                  zero_at_nominal, tol, maxiter, method, refine,
-                  max_refinements):
-    """The minimax solve with worst-case refinement, for any
-    :class:`StepParameterization`.
-
-    Solves the epigraph problem on `grid_params` from `x`; then, if
-    `refine`, finds the worst case over the whole box with
-    :func:`worst_case` and, if the grid missed a worse point (by more than
-    1e-6 relative), adds it and solves again, up to `max_refinements`
-    times.
-
-    Returns
-    -------
-    x : ndarray
-        The design variables.
-    info : dict
-        ``max_cost``, ``worst_parameters``, ``grid``, ``costs``,
-        ``nominal_cost``, ``success``, ``message``, ``nit``, ``nfev``,
-        ``njev``, ``refinements`` and ``x`` (the fields of
-        :class:`MinimaxResult`).
-    """
-    nit = nfev = njev = 0
-    refinements = 0
-    missed = False
-    while True:
-        res, problem = _solve(param, plant, grid_params, weights, x,
-                              engine_cls=engine_cls,
-                              zero_at_nominal=zero_at_nominal, tol=tol,
-                              maxiter=maxiter, method=method)
-        x = res.x[:-1]
-        nit += int(res.get("nit", 0))
-        nfev += problem.nfev
-        njev += problem.njev
-        report = _design_report(param, plant, x, grid_params, weights,
-                               refine)
-        if not refine:
-            break
-        worst_val, worst_p = report["max_cost"], report["worst_point"]
-        missed = worst_val > report["costs"].max() * (1 + 1e-6) + 1e-15
-        if not missed or refinements >= max_refinements:
-            break
-        grid_params = _add_point(plant, grid_params, worst_p)
-        refinements += 1
-
-    success = bool(res.success)
-    message = str(res.message)
-    if missed:
-        success = False
-        message += ("; the worst-case check still finds points worse than "
-                    "the grid after max_refinements enlargements")
-    report.pop("worst_point")
-    info = dict(report, success=success, message=message, nit=nit,
-                nfev=nfev, njev=njev, refinements=refinements, x=x)
-    return x, info
-
-
-def _weighted_residual(param, plant, weights, x):
-    """``cost(params)``: the weighted residual energy ``w(p) F(p)`` of the
-    design variables `x` at (N, nparams) parameter samples."""
-    def cost(params):
-        engine = ResidualEngine(plant, params)
-        return weights(params) * np.sqrt(np.maximum(param.energy_squared(engine, x),
-                                                    0.0))
-    return cost
-
-
-def _design_report(param, plant, x, grid_params, weights, refine):
-    """The reported costs of a design: on the grid, at the nominal point,
-    and the worst case (over the whole box with `refine`, else the grid).
-
-    Returns
-    -------
-    dict
-        ``max_cost``, ``worst_parameters`` (dict), ``worst_point``
-        (array), ``grid``, ``costs`` and ``nominal_cost``.
-    """
-    cost = _weighted_residual(param, plant, weights, x)
-    costs = cost(grid_params)
-    if refine:
-        worst, where = worst_case(plant, cost)
-    else:
-        i = int(np.argmax(costs))
-        worst, where = float(costs[i]), grid_params[i]
-    nominal = ResidualEngine(plant, None)
-    return dict(
-        max_cost=float(worst),
-        worst_parameters=dict(zip(plant.names, np.atleast_1d(where)
-                                  .astype(float).tolist())),
-        worst_point=np.atleast_1d(where), grid=grid_params, costs=costs,
-        nominal_cost=float(np.sqrt(max(param.energy_squared(nominal, x)[0], 0.0))))
-
-
 def worst_residual(plant, design):
     """Worst residual energy of a design (shaper, profile or result) over
     the whole box of `plant` (:func:`worst_case`, closed form).
 
     Parameters
     ----------
-    plant : UncertainPlant
-        The uncertain plant.
+    plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
+        The uncertain plant; a fixed plant has one residual energy, its
+        "worst" (returned with an empty parameter array).
     design : Shaper, BangBang or design result
         A shaper, anything with ``to_shaper()`` (a bang-bang profile) or a
         result with a ``shaper`` or ``profile`` field.
@@ -783,6 +610,16 @@ def worst_residual(plant, design):
     (0.0288, array([1.3]))
     """
     steps = _as_steps(design)
+    if not isinstance(plant, UncertainPlant):
+        if not isinstance(plant, (MechanicalSystem, ct.StateSpace,
+                                  ct.TransferFunction)):
+            raise TypeError(
+                "plant must be an UncertainPlant, a MechanicalSystem or a "
+                f"python-control StateSpace/TransferFunction, got "
+                f"{type(plant).__name__}")
+        energy = ResidualEngine(plant).energy_squared(steps.amplitudes,
+                                                      steps.times)
+        return float(np.sqrt(max(float(energy[0]), 0.0))), np.zeros(0)
 
     def cost(params):
         engine = ResidualEngine(plant, params)

@@ -34,13 +34,13 @@ from scipy.optimize import minimize
 
 from . import _validate, config
 from . import families as _families
+from ._box import _check_num, _parameter_grid, _worst_case
 from .exceptions import ConvergenceWarning
-from .minimax import parameter_grid, worst_case
 from .plant import MechanicalSystem, UncertainPlant, residual_model
 from .shaper import Shaper, _vibration_phasor
 
 __all__ = ["shortest_filter", "tolerance_design", "ToleranceShaper",
-           "plant_modes"]
+           "mode_samples"]
 
 # A design succeeds if max V <= vtol (1 + _RTOL) on the check; the
 # constraints aim slightly inside so that rounding does not spoil it.
@@ -403,7 +403,7 @@ def _starts_from(first, points):
 
 def _read_defaults(vtol):
     """The tolerance, read once from ``shapers.vtol`` if not given."""
-    return _validate.tolerance(config.get("vtol", vtol), "vtol")
+    return _validate.tolerance(config._get("vtol", vtol), "vtol")
 
 
 def _design_points(modes_pts, solver, num_impulses, max_impulses, check,
@@ -598,7 +598,7 @@ def _select(modes, available):
     return tuple(sorted(set(picked)))
 
 
-def plant_modes(plant, params=None, modes=None):
+def mode_samples(plant, params=None, modes=None):
     """Undamped natural frequencies and damping ratios of a plant's modes
     at parameter samples (one vectorised eigenvalue call).
 
@@ -628,7 +628,7 @@ def plant_modes(plant, params=None, modes=None):
     --------
     >>> import control as ct
     >>> import control_shapers as cs
-    >>> wn, zeta = cs.plant_modes(ct.tf([4], [1, 0.4, 4]))
+    >>> wn, zeta = cs.mode_samples(ct.tf([4], [1, 0.4, 4]))
     >>> float(wn[0, 0]), round(float(zeta[0, 0]), 12)
     (2.0, 0.1)
     """
@@ -657,12 +657,11 @@ def _box_check(plant, modes, vtol, design_params):
     """A check over the whole box: every mode on the fine grid of
     :func:`worst_case` (its local maxima polished); returns the worst V
     and the (wn, zeta) points of the worst violating samples."""
-    d = plant.nparams
-    total = _validate.count(config.get("check_grid"), "shapers.check_grid",
+    total = _validate.count(config._get("check_grid"), "shapers.check_grid",
                             minimum=3)
-    num = max(11, int(round(total ** (1.0 / d)))) if d > 1 else total
+    num = _check_num(plant, total)
     fine = plant.grid(num)
-    wn_f, z_f = plant_modes(plant, fine, modes)
+    wn_f, z_f = mode_samples(plant, fine, modes)
     state = {}
 
     def modes_at(params):
@@ -681,7 +680,7 @@ def _box_check(plant, modes, vtol, design_params):
             w, z = modes_at(params)
             return _vibration(amps, times, w, z).max(axis=-1)
 
-        worst, where = worst_case(plant, cost, num=num)
+        worst, where = _worst_case(plant, cost, num)
         state.update(worst=worst, where=where,
                      per_mode=np.maximum(v.max(axis=0), 0.0))
         flat = v.ravel()
@@ -787,8 +786,8 @@ def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
                                        minimum=2)
     name = "SI" if name is None else name
     if not isinstance(plant, UncertainPlant):
-        wn, zeta = plant_modes(plant, None, modes)
-        picked = _select(modes, plant_modes(plant)[0].shape[1])
+        wn, zeta = mode_samples(plant, None, modes)
+        picked = _select(modes, mode_samples(plant)[0].shape[1])
         f = shortest_filter(list(wn.T), list(zeta.T), vtol,
                             num_impulses=num_impulses,
                             max_impulses=max_impulses, name=name)
@@ -797,9 +796,9 @@ def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
             modes=picked, success=f.success,
             message=f.message.replace("points", "plant's modes"), name=name)
     # Mode indices are checked against the nominal plant.
-    picked = _select(modes, plant_modes(plant)[0].shape[1])
-    design_params = parameter_grid(plant, grid)
-    wn_d, z_d = plant_modes(plant, design_params, picked)
+    picked = _select(modes, mode_samples(plant)[0].shape[1])
+    design_params = _parameter_grid(plant, grid)
+    wn_d, z_d = mode_samples(plant, design_params, picked)
     modes_pts = [(wn_d[:, j], z_d[:, j]) for j in range(wn_d.shape[1])]
     solver = _PointSolver(vtol)
     design_pts = tuple(np.concatenate(a) for a in zip(
@@ -812,7 +811,7 @@ def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
     per_mode = np.maximum(state["per_mode"], 0.0)
     # The polished worst case may exceed the fine grid's: it belongs to
     # the mode that attains it.
-    w_p, z_p = plant_modes(plant, np.atleast_2d(state["where"]), picked)
+    w_p, z_p = mode_samples(plant, np.atleast_2d(state["where"]), picked)
     v_p = _vibration(amps, times, w_p, z_p)[0]
     per_mode = np.maximum(per_mode, v_p)
     violation = max(0.0, float(per_mode.max()) - vtol * (1 + _RTOL))

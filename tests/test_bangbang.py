@@ -10,7 +10,7 @@ from numpy.testing import assert_allclose
 import control_shapers as cs
 from control_shapers import bangbang as bb
 from control_shapers import paper
-from control_shapers.minimax import _independent_rows
+from control_shapers._matrices import _independent_rows
 
 # The paper's printed profiles of Example B: switch times and final time.
 EQ50 = [1.0027, 2.1089, 3.2151, 4.2178]

@@ -8,7 +8,8 @@ import pytest
 
 import control_shapers as cs
 from control_shapers import paper
-from control_shapers.minimax import _independent_rows, _parameter_grid
+from control_shapers._matrices import _independent_rows
+from control_shapers.minimax import _parameter_grid
 
 
 @pytest.fixture(scope="module")
@@ -123,7 +124,10 @@ def test_eq43_printed_matches_three_point_grid(plant, eq43):
     # over the box is then 60 % above the refined design's.
     coarse = cs.minimax_design(plant, zero_at_nominal=True, grid=3,
                                refine=False)
-    assert coarse.max_cost < 1e-6
+    assert coarse.grid_max_cost < 1e-6
+    # Without refinement max_cost is still the certified worst of the box.
+    assert coarse.max_cost == pytest.approx(worst(plant, coarse.shaper),
+                                            rel=1e-9)
     printed = cs.Shaper(*paper.PRINTED["eq43"])
     np.testing.assert_allclose(coarse.shaper.amplitudes, printed.amplitudes,
                                atol=6e-4)
@@ -201,8 +205,10 @@ def test_multimode_state_space_plant():
 
 def test_non_convergence_warns(plant):
     with pytest.warns(cs.ConvergenceWarning, match="did not converge"):
-        result = cs.minimax_design(plant, maxiter=2)
+        # One iteration per SLSQP run: the restarts cannot finish.
+        result = cs.minimax_design(plant, num_impulses=5, maxiter=1)
     assert not result.success
+    assert result.limited_by == "iteration limit"
     assert "Iteration limit" in result.message
 
 

@@ -7,10 +7,10 @@ Worst cases are judged independently of the designer's own check: by
 
 import warnings
 
+import control as ct
 import numpy as np
 import pytest
 
-import control as ct
 import control_shapers as cs
 from control_shapers import paper
 from control_shapers.exceptions import ConvergenceWarning
@@ -204,7 +204,7 @@ def test_worst_residual_of_a_fixed_plant():
     plant = cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0)
     zvd = cs.ZVD(1.0, 0.1)
     value, params = cs.worst_residual(plant, zvd)
-    assert value == pytest.approx(float(cs.residual_energy(plant, zvd)[0]),
+    assert value == pytest.approx(float(cs.residual_energy(plant, zvd)),
                                   rel=1e-12, abs=1e-15)
     assert params.size == 0
 

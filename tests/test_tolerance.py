@@ -127,13 +127,13 @@ def test_fixed_plant_is_shorter_than_zv_at_its_mode():
     assert f.worst_parameters is None
 
 
-def test_plant_modes_from_poles():
-    wn, zeta = cs.plant_modes(ct.tf([4.0], [1, 0.4, 4.0]) * ct.tf(
+def test_mode_samples_from_poles():
+    wn, zeta = cs.mode_samples(ct.tf([4.0], [1, 0.4, 4.0]) * ct.tf(
         [49.0], [1, 0.7, 49.0]))
     np.testing.assert_allclose(wn, [[2.0, 7.0]], rtol=1e-12)
     np.testing.assert_allclose(zeta, [[0.1, 0.05]], rtol=1e-10)
     plant = cs.UncertainPlant(two_modes, {"p": (0.8, 1.2)})
-    wn, zeta = cs.plant_modes(plant, [[0.8], [1.2]], modes=[1])
+    wn, zeta = cs.mode_samples(plant, [[0.8], [1.2]], modes=[1])
     np.testing.assert_allclose(wn, [[5.6], [8.4]], rtol=1e-12)
     np.testing.assert_allclose(zeta, [[0.05], [0.05]], rtol=1e-10)
 
@@ -237,4 +237,4 @@ def test_shortest_filter_law(low, width, zeta, vtol):
 
 def test_tolerance_module_all():
     assert set(tolerance.__all__) == {"shortest_filter", "tolerance_design",
-                                      "ToleranceShaper", "plant_modes"}
+                                      "ToleranceShaper", "mode_samples"}

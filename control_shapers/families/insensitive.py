@@ -8,6 +8,7 @@ import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 
 from .. import _validate, config
+from .. import tolerance as _tolerance
 from ..exceptions import ConvergenceWarning
 from ..shaper import Shaper, _vibration_phasor
 from ._modal import _WN_RANGE, _caller_stacklevel, _hz_to_rad
@@ -419,3 +420,42 @@ class SI(Shaper):
     def success(self):
         """True if ``max_vibration <= vtol * (1 + 1e-6)``."""
         return self._success
+
+    @classmethod
+    def from_plant(cls, plant, vtol=None, modes=None, **kwargs):
+        """The shortest positive filter with ``V <= vtol`` on every
+        selected mode of a plant over its whole uncertain box.
+
+        The modes' undamped natural frequencies and damping ratios come
+        from the poles of every plant sample; see
+        :func:`~control_shapers.tolerance_design`, which this calls.
+
+        Parameters
+        ----------
+        plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
+            The plant (stable, no pole at the origin).
+        vtol : float, optional
+            Tolerable residual vibration ratio in (0, 1); default
+            ``shapers.vtol``.
+        modes : int or sequence of int, optional
+            Indices of the oscillatory modes (by increasing undamped
+            natural frequency); default every one.
+        **kwargs
+            ``grid``, ``num_impulses``, ``max_impulses``, ``name`` of
+            :func:`~control_shapers.tolerance_design`.
+
+        Returns
+        -------
+        ToleranceShaper
+            The filter, with ``max_vibration``, ``mode_vibration``,
+            ``worst_parameters`` and ``success``.
+
+        Examples
+        --------
+        >>> import control as ct
+        >>> import control_shapers as cs
+        >>> f = cs.SI.from_plant(ct.tf([4], [1, 0.4, 4]), vtol=0.05)
+        >>> f.success, bool(f.residual_vibration(2.0, 0.1) <= 0.05 * (1 + 1e-6))
+        (True, True)
+        """
+        return _tolerance.tolerance_design(plant, vtol, modes, **kwargs)
