@@ -122,8 +122,18 @@ def bangbang_parameterization(num_switches, *, antisymmetric=True, u_max=1.0,
 
 
 def _profile_from(param, x, antisymmetric, u_max, name):
-    """The BangBang of design variables `x`."""
+    """The BangBang of design variables `x` (switch times out of order by
+    rounding, as SLSQP and least squares leave them, are put in order)."""
     _amps, times = param.steps(x)
+    scale = max(float(np.max(np.abs(times))), 1e-300)
+    ordered = np.maximum.accumulate(times)
+    if np.max(ordered - times) > 1e-8 * scale:
+        raise ValueError(
+            f"the switch times of the {name} profile are out of order "
+            f"({times.round(6).tolist()}): no bang-bang profile with "
+            f"{len(times) - 2} switches meets this design; try another "
+            "num_switches or target")
+    times = ordered
     if antisymmetric:
         m = x.size
         return BangBang.antisymmetric(times[1:m + 1], u_max=u_max, name=name)
@@ -475,6 +485,9 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     if not isinstance(plant, UncertainPlant):
         raise TypeError("plant must be a control_shapers.UncertainPlant")
     if target is not None:
+        target = _validate._real_array(target, "target")
+        if not np.all(np.isfinite(target)):
+            raise ValueError("target must be finite")
         plant = plant.with_target(target)
     k = _validate.count(num_switches, "num_switches", minimum=1)
     zero_at_nominal, robust_order = _check_objective(
@@ -618,13 +631,21 @@ def _design_time_optimal(param, plant, x0, robust_order, project, grid_params,
     the optimizer counters."""
     equations = _Equations(param, plant, robust_order)
     if project:
-        x0, _, n_ls = _project(equations, param, x0)
+        xs, _, n_ls = _project(equations, param, x0)
         counts["nfev"] += n_ls
+        # The projection keeps the bounds only: switch times out of order
+        # are no profile (keep the template then).
+        G, h = param.ineq
+        if np.all(G @ xs - h >= -1e-9):
+            x0 = xs
     if equations.select(x0) >= param.nvars:
         # The equations determine the switch times: nothing is left
         # to minimise (e.g. the 3-switch time-optimal profile).
         x, success, message = x0, True, "the terminal equations " \
             "determine the switch times"
+        if np.linalg.norm(equations.all(x0)[0]) > 1e-7:
+            message = (f"no {param.nvars}-variable switch-time solution of "
+                       "the terminal equations was found from the template")
     else:
         res = _time_optimal(param, equations, x0, tol, maxiter)
         x = res.x

@@ -488,3 +488,85 @@ def test_general_minimax_start_keeps_switch_times_ordered():
         edges = np.append(profile.switch_times, profile.t_final)
         assert np.all(np.diff(edges) >= 0)
     assert result.max_cost < cs.worst_residual(plant, result.initial)[0]
+
+
+# -- issue 11: refused inputs and what a failed design says ----------------------
+
+def test_target_scaling_with_the_command_is_refused():
+    """A plant whose target is the static equilibrium of the final command
+    level: a bang-bang command ends at zero, so the move would be none."""
+    plant = cs.UncertainPlant(lambda k: cs.MechanicalSystem(1.0, 0.2, k, k),
+                              {"k": (0.7, 1.3)})
+    with pytest.raises(ValueError, match="target="):
+        cs.bangbang_design(plant, 3)
+
+
+@pytest.mark.parametrize("target, error, match", [
+    ([1.0, 1.0, 1.0], ct.ControlDimension, "target"),
+    ("far", TypeError, "target"),
+    ([np.nan, 1.0], ValueError, "target"),
+])
+def test_bad_targets_are_refused_first(plant, target, error, match):
+    with pytest.raises(error, match=match):
+        cs.bangbang_design(plant, 3, target=target)
+
+
+@pytest.mark.parametrize("objective", ["minimax", "time"])
+def test_short_move_gives_a_profile_or_says_why(plant, objective):
+    """target=[0.1, 0.1] used to raise "switch_times must be sorted" from
+    inside; now a design whose switch times are in order, or a clear
+    failure of the terminal equations."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", cs.ConvergenceWarning)
+        result = cs.bangbang_design(plant, 3, target=[0.1, 0.1], grid=11,
+                                    objective=objective)
+    assert np.all(np.diff(result.profile.switch_times) >= 0)
+    if not result.success:
+        assert result.limited_by == "infeasible zero constraint"
+        assert "terminal equations are not met" in result.message
+
+
+@pytest.mark.parametrize("kwargs, error", [
+    (dict(tol=-1.0), ValueError), (dict(tol=float("inf")), ValueError),
+    (dict(maxiter=0), ValueError), (dict(max_refinements=-2), ValueError),
+    (dict(grid=0), ValueError), (dict(refine="yes"), TypeError),
+])
+def test_bad_options_are_refused(plant, kwargs, error):
+    name = next(iter(kwargs))
+    with pytest.raises(error, match=name):
+        cs.bangbang_design(plant, 3, **kwargs)
+
+
+def test_tol_negative_no_longer_succeeds_at_the_start(plant):
+    """tol=-1 reported success at the initial guess."""
+    with pytest.raises(ValueError, match="tol must be > 0"):
+        cs.bangbang_design(plant, 3, objective="time", tol=-1)
+
+
+def test_refine_false_max_cost_is_certified(plant):
+    result = cs.bangbang_design(plant, 3, grid=5, refine=False)
+    assert result.grid_max_cost == pytest.approx(result.costs.max())
+    ks = np.linspace(0.7, 1.3, 2001)[:, None]
+    dense = cs.residual_energy(plant, result.shaper, ks).max()
+    assert dense <= result.max_cost * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("args, match", [
+    ((np.eye(2), [0, 0, 0], np.eye(2), [0, 0], [(0, 1)] * 2), "amp_offset"),
+    ((np.eye(2), [0, 0], np.eye(3), [0, 0], [(0, 1)] * 2), "time_matrix"),
+    ((np.eye(2), [0, 0], np.eye(2), [0, 0, 1], [(0, 1)] * 2), "time_offset"),
+    ((np.eye(2), [0, 0], np.eye(2), [0, 0], [(0, 1)] * 3), "bounds"),
+    ((np.ones(2), [0, 0], np.eye(2), [0, 0], [(0, 1)] * 2), "amp_matrix"),
+])
+def test_step_parameterization_shapes(args, match):
+    with pytest.raises(ct.ControlDimension, match=match):
+        cs.StepParameterization(*args)
+
+
+def test_step_parameterization_linear_constraint_shapes():
+    with pytest.raises(ct.ControlDimension, match="ineq"):
+        cs.StepParameterization(np.eye(2), [0, 0], np.eye(2), [0, 0],
+                                [(0, 1)] * 2, ineq=(np.ones((1, 3)), [0]))
+    with pytest.raises(ct.ControlDimension, match="eq offset"):
+        cs.StepParameterization(np.eye(2), [0, 0], np.eye(2), [0, 0],
+                                [(0, 1)] * 2, eq=(np.ones((1, 2)), [0, 1]))
