@@ -235,6 +235,32 @@ def test_shortest_filter_law(low, width, zeta, vtol):
     assert independent_v(f, dense, zeta).max() <= vtol * 1.05
 
 
+@pytest.mark.parametrize("k, counts", [(4, "ZV-D^0 x ZV-D^0"),
+                                       (7, "ZV-D^1 x ZV-D^0"),
+                                       (9, "ZV-D^1 x ZV-D^1")])
+def test_robust_cascade_fits_the_impulse_count(two_mode_plant, k, counts):
+    init = tolerance._robust_cascade(two_mode_plant, k)
+    assert len(init) == k
+    assert counts in init.name
+    assert np.all(init.amplitudes > 0)
+    assert init.amplitudes.sum() == pytest.approx(1.0, abs=1e-12)
+    # ZV at the band centres: V vanishes at the centre of each band.
+    centre = np.sqrt(0.8 * 1.2)
+    assert independent_v(init, W * centre, Z).max() < 1e-9
+
+
+def test_robust_cascade_is_a_converging_minimax_start(two_mode_plant):
+    init = tolerance._robust_cascade(two_mode_plant, 7)
+    result = cs.minimax_design(two_mode_plant, initial=init, grid=21)
+    assert result.success
+    assert cs.worst_residual(two_mode_plant, result.shaper)[0] < \
+        cs.worst_residual(two_mode_plant, init)[0]
+
+
+def test_robust_cascade_needs_one_zv_per_mode(two_mode_plant):
+    assert tolerance._robust_cascade(two_mode_plant, 3) is None
+
+
 def test_tolerance_module_all():
     assert set(tolerance.__all__) == {"shortest_filter", "tolerance_design",
                                       "ToleranceShaper", "mode_samples"}
