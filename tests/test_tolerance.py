@@ -235,18 +235,21 @@ def test_shortest_filter_law(low, width, zeta, vtol):
     assert independent_v(f, dense, zeta).max() <= vtol * 1.05
 
 
-@pytest.mark.parametrize("k, counts", [(4, "ZV-D^0 x ZV-D^0"),
-                                       (7, "ZV-D^1 x ZV-D^0"),
-                                       (9, "ZV-D^1 x ZV-D^1")])
-def test_robust_cascade_fits_the_impulse_count(two_mode_plant, k, counts):
+@pytest.mark.parametrize("k, counts, exact", [(4, "ZV-D^0 x ZV-D^0", True),
+                                              (7, "ZV-D^1 x ZV-D^0", False),
+                                              (9, "ZV-D^1 x ZV-D^1", True)])
+def test_robust_cascade_fits_the_impulse_count(two_mode_plant, k, counts,
+                                               exact):
     init = tolerance._robust_cascade(two_mode_plant, k)
     assert len(init) == k
     assert counts in init.name
     assert np.all(init.amplitudes > 0)
     assert init.amplitudes.sum() == pytest.approx(1.0, abs=1e-12)
-    # ZV at the band centres: V vanishes at the centre of each band.
+    # ZV at the band centres: V vanishes at the centre of each band
+    # (nearly, when the last impulse was split to reach k).
     centre = np.sqrt(0.8 * 1.2)
-    assert independent_v(init, W * centre, Z).max() < 1e-9
+    assert independent_v(init, W * centre, Z).max() < (1e-9 if exact
+                                                       else 0.05)
 
 
 def test_robust_cascade_is_a_converging_minimax_start(two_mode_plant):
