@@ -67,6 +67,27 @@ class ToleranceShaper(Shaper):
     :func:`shortest_filter`: the shortest positive filter found with
     ``V <= vtol`` on every selected mode.
 
+    Parameters
+    ----------
+    amplitudes, times : array_like
+        The impulses (times in seconds), as for :class:`Shaper`.
+    vtol : float
+        The tolerance.
+    mode_vibration : array_like
+        Largest residual vibration ratio of each selected mode.
+    worst_parameters : dict, optional
+        Where the worst case is attained.
+    modes : sequence of int
+        Indices of the selected modes.
+    success : bool
+        Whether the tolerance holds.
+    message : str
+        What was done, or what limited the design.
+    refinements : int
+        Worst-case rounds that added points.
+    name : str, optional
+        Name of the shaper.
+
     Attributes
     ----------
     vtol : float
@@ -104,26 +125,46 @@ class ToleranceShaper(Shaper):
         self._message = str(message)
         self._refinements = int(refinements)
 
-    vtol = property(lambda self: self._vtol,
-                    doc="Tolerance on the residual vibration ratio.")
-    mode_vibration = property(
-        lambda self: self._mode_vibration.view(),
-        doc="Largest residual vibration ratio of each selected mode.")
-    max_vibration = property(
-        lambda self: float(self._mode_vibration.max()),
-        doc="Largest residual vibration ratio over every selected mode.")
-    worst_parameters = property(
-        lambda self: None if self._worst_parameters is None
-        else dict(self._worst_parameters),
-        doc="Parameters where the worst residual vibration is attained.")
-    modes = property(lambda self: self._modes,
-                     doc="Indices of the selected modes.")
-    success = property(lambda self: self._success,
-                       doc="True if the tolerance holds on the check.")
-    message = property(lambda self: self._message,
-                       doc="What was done, or what limited the design.")
-    refinements = property(lambda self: self._refinements,
-                           doc="Worst-case rounds that added points.")
+    @property
+    def vtol(self):
+        """Tolerance on the residual vibration ratio."""
+        return self._vtol
+
+    @property
+    def mode_vibration(self):
+        """Largest residual vibration ratio of each selected mode."""
+        return self._mode_vibration.view()
+
+    @property
+    def max_vibration(self):
+        """Largest residual vibration ratio over every selected mode."""
+        return float(self._mode_vibration.max())
+
+    @property
+    def worst_parameters(self):
+        """Parameters where the worst residual vibration is attained."""
+        return None if self._worst_parameters is None \
+            else dict(self._worst_parameters)
+
+    @property
+    def modes(self):
+        """Indices of the selected modes."""
+        return self._modes
+
+    @property
+    def success(self):
+        """True if the tolerance holds on the check."""
+        return self._success
+
+    @property
+    def message(self):
+        """What was done, or what limited the design."""
+        return self._message
+
+    @property
+    def refinements(self):
+        """Worst-case rounds that added points."""
+        return self._refinements
 
 
 # -- points ------------------------------------------------------------------

@@ -23,7 +23,7 @@ import control_shapers as cs
 API_MODULES = ["config", "exceptions", "shaper", "families", "plant",
                "modal", "engine", "residual", "response", "minimax", "profile",
                "bangbang", "simulate", "plot", "analysis", "sweep", "deploy",
-               "identify", "from_modes", "compare"]
+               "identify", "from_modes", "compare", "tolerance"]
 NOT_IN_PACKAGE = {"paper", "__main__"}
 
 # Public names a module defines outside its __all__ on purpose.
