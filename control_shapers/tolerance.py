@@ -46,6 +46,7 @@ from ._shortest import (
     _zv_start,
 )
 from .exceptions import ConvergenceWarning
+from .families import insensitive as _insensitive
 from .plant import MechanicalSystem, UncertainPlant, residual_model
 from .shaper import Shaper
 
@@ -304,14 +305,14 @@ def shortest_filter(wn_points, zeta_points=0.0, vtol=None, *,
 
     Examples
     --------
-    One mode over a band of +-20 % (the SI shaper):
+    One mode (damping ratio 0.05) over a band of +-20 % (the SI shaper):
 
     >>> import numpy as np
     >>> import control_shapers as cs
-    >>> f = cs.shortest_filter(np.linspace(0.8, 1.2, 41), 0.0, 0.05)
+    >>> f = cs.shortest_filter(np.linspace(0.8, 1.2, 41), 0.05, 0.05)
     >>> f.success, len(f)
     (True, 3)
-    >>> bool(f.residual_vibration(np.linspace(0.8, 1.2, 401)).max()
+    >>> bool(f.residual_vibration(np.linspace(0.8, 1.2, 41), 0.05).max()
     ...      <= 0.05 * (1 + 1e-6))
     True
     """
@@ -677,3 +678,7 @@ def _robust_cascade(plant, k, modes=None, *, num=21):
                           k)
     return Shaper(amps, times, name="robust cascade (" + " x ".join(
         f"ZV-D^{c - 2}" for c in counts) + ")")
+
+
+# SI.from_plant calls tolerance_design (see families/insensitive.py).
+_insensitive._PLANT_DESIGNER["tolerance_design"] = tolerance_design

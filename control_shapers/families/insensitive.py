@@ -8,12 +8,16 @@ import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 
 from .. import _validate, config
-from .. import tolerance as _tolerance
 from ..exceptions import ConvergenceWarning
 from ..shaper import Shaper, _vibration_phasor
 from ._modal import _WN_RANGE, _caller_stacklevel, _hz_to_rad
 from .ei import EI, ThreeHumpEI, TwoHumpEI
 from .zv import ZVDn
+
+# SI.from_plant is control_shapers.tolerance.tolerance_design, a module
+# above the families (it imports them, so they cannot import it): it
+# registers itself here when the package is imported.
+_PLANT_DESIGNER = {}
 
 __all__ = ["SI"]
 
@@ -458,4 +462,5 @@ class SI(Shaper):
         >>> f.success, bool(f.residual_vibration(2.0, 0.1) <= 0.05 * (1 + 1e-6))
         (True, True)
         """
-        return _tolerance.tolerance_design(plant, vtol, modes, **kwargs)
+        return _PLANT_DESIGNER["tolerance_design"](plant, vtol, modes,
+                                                   **kwargs)
