@@ -266,23 +266,30 @@ def _solve(param, plant, grid_params, weights, x0, *, engine_cls,
                    message=message, nit=nit, nfev=nfev, njev=njev, runs=runs)
 
 
-def _add_point(plant, grid_params, point):
-    """Add `point` to the grid, dropping grid points much closer to it
-    than the grid spacing: nearly equal constraints make SLSQP's
-    subproblems degenerate."""
+def _add_point(plant, grid_params, point, original):
+    """Add `point` to the grid; return the grid and how many of its first
+    rows are points of the original grid.  Original points much closer to
+    the new one than the grid spacing are dropped (nearly equal
+    constraints make SLSQP's subproblems degenerate); points added before
+    are dropped only when nearly equal to it, so that refinement cannot
+    cycle by swapping two neighbouring maxima in and out."""
     span = plant.upper - plant.lower
     scaled = (grid_params - plant.lower) / span
     p = (point - plant.lower) / span
-    # The finest spacing of the grid along any axis (sorting, not pairs:
-    # tensor grids have tens of thousands of points).
+    # The finest spacing of the original grid along any axis (sorting, not
+    # pairs: tensor grids have tens of thousands of points).
     spacing = 1.0
-    for column in scaled.T:
+    for column in scaled[:original].T:
         gaps = np.diff(np.unique(column))
         gaps = gaps[gaps > 1e-12]
         if gaps.size:
             spacing = min(spacing, float(gaps.min()))
-    close = np.max(np.abs(scaled - p), axis=1) < spacing / 4
-    return np.vstack([grid_params[~close], point])
+    distance = np.max(np.abs(scaled - p), axis=1)
+    limit = np.where(np.arange(len(grid_params)) < original, spacing / 4,
+                     spacing * 1e-3)
+    keep = distance >= limit
+    return (np.vstack([grid_params[keep], point]),
+            int(np.count_nonzero(keep[:original])))
 
 
 def _weighted_residual(param, plant, weights, x):
@@ -348,6 +355,7 @@ def _solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
     """
     nit = nfev = njev = 0
     refinements = 0
+    original = len(grid_params)
     while True:
         x, sol = _solve(param, plant, grid_params, weights, x,
                         engine_cls=engine_cls,
@@ -364,7 +372,8 @@ def _solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
         if not refine or not missing or refinements >= max_refinements:
             break
         for point in missing:
-            grid_params = _add_point(plant, grid_params, np.atleast_1d(point))
+            grid_params, original = _add_point(plant, grid_params,
+                                               np.atleast_1d(point), original)
         refinements += 1
     report = _design_report(param, plant, x, grid_params, weights,
                             check_num, maxima)
