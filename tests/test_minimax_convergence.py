@@ -70,6 +70,7 @@ def test_more_impulses_give_smaller_worst_residual(example_a):
     assert costs[0] > costs[1] > costs[2]
 
 
+@pytest.mark.slow
 def test_two_modes_seven_impulses_converge(two_mode_plant):
     result = design_quietly(two_mode_plant, num_impulses=7)
     assert result.success and result.limited_by is None
@@ -80,6 +81,7 @@ def test_two_modes_seven_impulses_converge(two_mode_plant):
                                                result.initial)
 
 
+@pytest.mark.slow
 def test_two_modes_beat_the_ei_cascade(two_mode_plant):
     cascade = cs.EI(2.0, 0.02) * cs.EI(7.0, 0.05)
     result = design_quietly(two_mode_plant, num_impulses=7,
@@ -90,6 +92,7 @@ def test_two_modes_beat_the_ei_cascade(two_mode_plant):
         dense_worst(two_mode_plant, cascade)
 
 
+@pytest.mark.slow
 def test_two_modes_from_a_transfer_function_builder_converge():
     def build(p):
         w = W * p

@@ -61,6 +61,7 @@ def two_mode_design(two_mode_plant):
     return cs.tolerance_design(two_mode_plant, vtol=VTOL)
 
 
+@pytest.mark.slow
 def test_two_mode_design_meets_the_acceptance(two_mode_design):
     f = two_mode_design
     assert f.success
@@ -218,6 +219,7 @@ def test_infeasible_count_warns():
     assert f.max_vibration > 0.01
 
 
+@pytest.mark.slow
 @settings(deadline=None, max_examples=15)
 @given(low=st.floats(0.3, 3.0), width=st.floats(0.02, 0.4),
        zeta=st.floats(0.0, 0.3), vtol=st.floats(0.02, 0.2))
