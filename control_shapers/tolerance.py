@@ -32,6 +32,7 @@ import warnings
 import numpy as np
 
 from . import _validate, config
+from . import modal as _modal
 from ._box import _check_num, _parameter_grid, _worst_case
 from ._shortest import (
     _ADD_MAX,
@@ -419,6 +420,17 @@ def _select(modes, available):
     return tuple(sorted(set(picked)))
 
 
+def _default_modes(plant, modes):
+    """The selected mode indices: `modes`, or the modes of the nominal
+    plant with damping ratio <= ``shapers.ring_zeta`` (all if none)."""
+    _, zeta = mode_samples(plant)
+    if modes is not None:
+        return _select(modes, zeta.shape[1])
+    ring = _validate.real_scalar(config._get("ring_zeta"), "shapers.ring_zeta")
+    light = tuple(int(j) for j in np.flatnonzero(zeta[0] <= ring))
+    return light or tuple(range(zeta.shape[1]))
+
+
 def mode_samples(plant, params=None, modes=None):
     """Undamped natural frequencies and damping ratios of a plant's modes
     at parameter samples (one vectorised eigenvalue call).
@@ -545,7 +557,9 @@ def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
     modes : int or sequence of int, optional
         Indices of the oscillatory modes (in order of increasing undamped
         natural frequency at each sample) that must meet the tolerance;
-        default every oscillatory mode.
+        default the modes that ring: damping ratio at the nominal
+        parameters <= ``shapers.ring_zeta`` (0.3), or every oscillatory
+        mode if none is that lightly damped.
     grid : int, sequence of int or array_like, optional
         Parameter points of the constraints (points per parameter,
         default ``shapers.grid`` = 41, or an (N, nparams) array); the fine
@@ -606,9 +620,13 @@ def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
         num_impulses = _validate.count(num_impulses, "num_impulses",
                                        minimum=2)
     name = "SI" if name is None else name
+    if isinstance(plant, UncertainPlant):
+        _modal._refuse_rigid_body(plant, "SI.from_plant")
+    # Mode indices are checked against the nominal plant; by default the
+    # modes that ring (damping ratio <= shapers.ring_zeta, else all).
+    picked = _default_modes(plant, modes)
     if not isinstance(plant, UncertainPlant):
-        wn, zeta = mode_samples(plant, None, modes)
-        picked = _select(modes, mode_samples(plant)[0].shape[1])
+        wn, zeta = mode_samples(plant, None, picked)
         f = shortest_filter(list(wn.T), list(zeta.T), vtol,
                             num_impulses=num_impulses,
                             max_impulses=max_impulses, name=name)
@@ -616,8 +634,6 @@ def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
             f.amplitudes, f.times, vtol=vtol, mode_vibration=f.mode_vibration,
             modes=picked, success=f.success,
             message=f.message.replace("points", "plant's modes"), name=name)
-    # Mode indices are checked against the nominal plant.
-    picked = _select(modes, mode_samples(plant)[0].shape[1])
     design_params = _parameter_grid(plant, grid)
     wn_d, z_d = mode_samples(plant, design_params, picked)
     modes_pts = [(wn_d[:, j], z_d[:, j]) for j in range(wn_d.shape[1])]

@@ -269,3 +269,14 @@ def test_robust_cascade_needs_one_zv_per_mode(two_mode_plant):
 def test_tolerance_module_all():
     assert set(tolerance.__all__) == {"shortest_filter", "tolerance_design",
                                       "ToleranceShaper", "mode_samples"}
+
+
+def test_default_modes_are_the_ringing_ones():
+    """A servo pair (zeta 0.6) is left out by default (shapers.ring_zeta)."""
+    sys = ct.tf([4.0], [1, 2.4, 4.0]) * ct.tf([49.0], [1, 0.7, 49.0])
+    f = cs.tolerance_design(sys, VTOL)
+    assert f.modes == (1,)
+    assert independent_v(f, 7.0, 0.05) <= VTOL * (1 + 1e-6)
+    both = cs.tolerance_design(sys, VTOL, modes=[0, 1])
+    assert both.modes == (0, 1)
+    assert both.duration > f.duration

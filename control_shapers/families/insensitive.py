@@ -443,7 +443,8 @@ class SI(Shaper):
             ``shapers.vtol``.
         modes : int or sequence of int, optional
             Indices of the oscillatory modes (by increasing undamped
-            natural frequency); default every one.
+            natural frequency); default those with damping ratio <=
+            ``shapers.ring_zeta``.
         **kwargs
             ``grid``, ``num_impulses``, ``max_impulses``, ``name`` of
             :func:`~control_shapers.tolerance_design`.
