@@ -23,7 +23,6 @@ from .from_modes import (
     ModeBand,
     _as_modes,
     _band_points,
-    _phasor,
     _worst_vibration,
     si_from_modes,
     uncertain_plant_from_modes,
@@ -428,8 +427,7 @@ def compare_shapers(modes_or_plant, candidates=None, vtol=None, *, widen=1.0,
         centres = np.log([m.wn for m in modes])
         curve_zeta = zetas[np.argmin(np.abs(np.log(omega)[:, None]
                                             - centres), axis=1)]
-    curves = np.array([np.abs(_phasor(np.asarray(r.shaper.amplitudes),
-                                      np.asarray(r.shaper.times), omega,
-                                      curve_zeta)) for r in rows])
+    curves = np.array([r.shaper.residual_vibration(omega, curve_zeta)
+                       for r in rows])
     return ShaperComparison(rows, recommended, vtol, modes, omega,
                             curve_zeta, curves)

@@ -14,16 +14,18 @@ Frequencies are undamped natural frequencies in rad/s throughout.
 """
 
 import numbers
+import warnings
 from typing import NamedTuple
 
 import control as ct
 import numpy as np
-from scipy.optimize import minimize
 
 from . import _validate, config
+from .exceptions import ConvergenceWarning
 from .families import SI
 from .plant import MechanicalSystem, UncertainPlant
-from .shaper import Shaper
+from .shaper import Shaper, _vibration_phasor
+from .tolerance import shortest_filter
 
 __all__ = ["ModeBand", "MultiModeSI", "si_from_modes",
            "uncertain_plant_from_modes"]
@@ -31,10 +33,8 @@ __all__ = ["ModeBand", "MultiModeSI", "si_from_modes",
 # Slack on V <= vtol: the tolerance SI itself reports success with.
 _VTOL_RTOL = 1e-6
 # Dense check of a multi-mode SI design (points per band, damping values
-# of a damping range) and its SLSQP constraint grid.
+# of a damping range).
 _CHECK_NUM, _CHECK_ZETA = 20001, 21
-_DESIGN_NUM, _DESIGN_ZETA = 61, 5
-_MAX_REFINE = 10
 
 
 class ModeBand(NamedTuple):
@@ -318,24 +318,6 @@ def uncertain_plant_from_modes(modes, *, widen=1.0, zeta_uncertain=False,
 
 
 # -- specified insensitivity over several modes ----------------------------------
-def _phasor(amps, times, w, zeta, gradient=False):
-    """Residual phasor ``sum A_i exp(-zeta w (T - t_i) + j wd t_i)`` (whose
-    modulus is V) at points `w`, `zeta`, and its derivatives with respect
-    to the amplitudes and to ``t_1 .. t_{k-1}``."""
-    rate = (-zeta[:, None] * (times[-1] - times)
-            + 1j * np.sqrt(1 - zeta ** 2)[:, None] * times)
-    basis = np.exp(w[:, None] * rate)
-    # A plain sum, not BLAS: threaded gemv on these small products is
-    # many times slower on a loaded machine.
-    value = (basis * amps).sum(axis=-1)
-    if not gradient:
-        return value
-    pole = (w * zeta)[:, None] + 1j * (w * np.sqrt(1 - zeta ** 2))[:, None]
-    d_times = pole * basis * amps
-    d_times[:, -1] -= w * zeta * value
-    return value, basis, d_times[:, 1:]
-
-
 def _band_points(modes, num, znum):
     """(w, zeta) of a grid of every band: `num` frequencies times `znum`
     damping values of the mode's damping interval (1 if fixed)."""
@@ -354,69 +336,27 @@ def _band_points(modes, num, znum):
 
 def _worst_vibration(shaper, w, zeta):
     """Largest V of `shaper` over points and where (index)."""
-    value = np.abs(_phasor(np.asarray(shaper.amplitudes),
-                           np.asarray(shaper.times), w, zeta))
+    value = np.abs(_vibration_phasor(np.asarray(shaper.amplitudes),
+                                     np.asarray(shaper.times), w, zeta)[0])
     k = int(np.argmax(value))
     return float(value[k]), k
 
 
 def _direct_si(cascade, modes, vtol):
-    """Shorten the cascade by SLSQP over all bands at once; None unless a
-    shorter design passes the dense check."""
-    k = len(cascade)
-    scale = cascade.duration
-    x = np.concatenate([cascade.amplitudes, cascade.times[1:] / scale])
-    w, z, _ = _band_points(modes, _DESIGN_NUM, _DESIGN_ZETA)
-    w_check, z_check, _ = _band_points(modes, _CHECK_NUM, _CHECK_ZETA)
-    limit2 = (vtol * (1 - 1e-7)) ** 2
-    order = np.zeros((k - 2, 2 * k - 1))
-    for i in range(k - 2):
-        order[i, k + i], order[i, k + i + 1] = -1.0, 1.0
-    sum_row = np.concatenate([np.ones(k), np.zeros(k - 1)])
-    grad_obj = np.zeros(2 * k - 1)
-    grad_obj[-1] = 1.0
-
-    def unpack(x):
-        return x[:k], np.concatenate(([0.0], x[k:] * scale))
-
-    for _ in range(_MAX_REFINE):
-        def ineq(x, w=w, z=z):
-            return 1 - np.abs(_phasor(*unpack(x), w, z)) ** 2 / limit2
-
-        def ineq_jac(x, w=w, z=z):
-            value, d_amps, d_times = _phasor(*unpack(x), w, z, True)
-            conj = np.conj(value)[:, None]
-            return -2 / limit2 * np.hstack([(conj * d_amps).real,
-                                            (conj * d_times).real * scale])
-
-        cons = [{"type": "ineq", "fun": ineq, "jac": ineq_jac},
-                {"type": "eq", "fun": lambda x: sum_row @ x - 1,
-                 "jac": lambda x: sum_row[None]}]
-        if k > 2:
-            cons.append({"type": "ineq", "fun": lambda x: order @ x,
-                         "jac": lambda x: order})
-        res = minimize(lambda x: (x[-1], grad_obj), x, jac=True,
-                       method="SLSQP", constraints=cons,
-                       bounds=[(0.0, 1.0)] * k + [(0.0, 1.0)] * (k - 1),
-                       options={"maxiter": 300, "ftol": 1e-12})
-        if not np.all(np.isfinite(res.x)) or res.x[:k].max() <= 0:
-            return None
-        amps, times = unpack(res.x)
-        amps = np.maximum(amps, 0.0)
-        amps = amps / amps.sum()
-        value = np.abs(_phasor(amps, times, w_check, z_check))
-        if value.max() <= vtol * (1 + _VTOL_RTOL):
-            break
-        # Add the worst missed points to the constraints and solve again.
-        bad = np.argsort(value)[::-1][:8]
-        w, z = np.append(w, w_check[bad]), np.append(z, z_check[bad])
-        x = res.x
-    else:
+    """The shortest filter over every band at once (the dense check
+    points of each band), or None unless it is shorter than the cascade
+    and holds the tolerance."""
+    w, z, index = _band_points(modes, _CHECK_NUM, _CHECK_ZETA)
+    with warnings.catch_warnings():
+        # A failure is reported by keeping the cascade.
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        direct = shortest_filter([w[index == i] for i in range(len(modes))],
+                                 [z[index == i] for i in range(len(modes))],
+                                 vtol)
+    if not direct.success or \
+            direct.duration >= cascade.duration * (1 - 1e-6):
         return None
-    if times[-1] >= cascade.duration * (1 - 1e-6):
-        return None
-    keep = amps > 1e-12
-    return amps[keep] / amps[keep].sum(), times[keep]
+    return np.asarray(direct.amplitudes), np.asarray(direct.times)
 
 
 class MultiModeSI(Shaper):
@@ -500,13 +440,10 @@ def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=False,
 
     Notes
     -----
-    The direct search minimises the last impulse time over amplitudes
-    ``A_i >= 0`` summing to 1 and increasing times, subject to
-    ``V(w, zeta_j)**2 <= vtol**2`` on 61 frequencies of every band
-    (times 5 damping values of a damping interval), with SLSQP and
-    analytic gradients, from the cascade; points the dense check finds
-    above `vtol` are added to the constraints and the problem solved
-    again (at most 10 times).
+    The direct search is :func:`~control_shapers.shortest_filter` on the
+    points of the dense check (20001 frequencies of every band, times 21
+    damping values of a damping interval): the shortest positive filter
+    with ``V <= vtol`` at every point.
 
     Examples
     --------
