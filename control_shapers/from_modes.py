@@ -23,6 +23,7 @@ import numpy as np
 from . import _validate, config
 from .exceptions import ConvergenceWarning
 from .families import SI
+from .families import insensitive as _insensitive
 from .plant import MechanicalSystem, UncertainPlant
 from .shaper import Shaper, _vibration_phasor
 from .tolerance import shortest_filter
@@ -479,3 +480,7 @@ def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=False,
             (amps, times), method = direct, "direct"
     return MultiModeSI(amps, times, modes=modes, vtol=vtol, cascade=cascade,
                        method=method, name=name)
+
+
+# SI.from_modes calls si_from_modes (see families/insensitive.py).
+_insensitive._PLANT_DESIGNER["si_from_modes"] = si_from_modes

@@ -14,9 +14,10 @@ from ._modal import _WN_RANGE, _caller_stacklevel, _hz_to_rad
 from .ei import EI, ThreeHumpEI, TwoHumpEI
 from .zv import ZVDn
 
-# SI.from_plant is control_shapers.tolerance.tolerance_design, a module
-# above the families (it imports them, so they cannot import it): it
-# registers itself here when the package is imported.
+# SI.from_plant is control_shapers.tolerance.tolerance_design and
+# SI.from_modes control_shapers.from_modes.si_from_modes, modules above the
+# families (they import them, so they cannot import those): each registers
+# itself here when the package is imported.
 _PLANT_DESIGNER = {}
 
 __all__ = ["SI"]
@@ -465,3 +466,41 @@ class SI(Shaper):
         """
         return _PLANT_DESIGNER["tolerance_design"](plant, vtol, modes,
                                                    **kwargs)
+
+    @classmethod
+    def from_modes(cls, modes, vtol=None, **kwargs):
+        """The shortest shaper with ``V <= vtol`` over the intervals of
+        estimated modes.
+
+        The modes' undamped natural frequency intervals (rad/s) and
+        damping ratios come from a modal estimate such as
+        :func:`~control_shapers.estimate_modes`; see
+        :func:`~control_shapers.si_from_modes`, which this calls.
+
+        Parameters
+        ----------
+        modes : sequence of mode estimates
+            Objects with ``wn_interval`` (rad/s) and ``zeta`` or
+            ``zeta_interval``, dicts with these keys, or pairs
+            ``(wn_interval, zeta)``.
+        vtol : float, optional
+            Tolerable residual vibration ratio in (0, 1); default
+            ``shapers.vtol``.
+        **kwargs
+            ``widen``, ``zeta_uncertain``, ``shorten`` and ``name`` of
+            :func:`~control_shapers.si_from_modes`.
+
+        Returns
+        -------
+        MultiModeSI
+            The shaper, with ``max_vibration`` on every band and
+            ``success``.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> si = cs.SI.from_modes([((1.8, 2.2), 0.02)], vtol=0.05)
+        >>> si.success
+        True
+        """
+        return _PLANT_DESIGNER["si_from_modes"](modes, vtol=vtol, **kwargs)
