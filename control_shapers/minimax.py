@@ -34,6 +34,7 @@ from .families import ZV, from_poles
 from .plant import MechanicalSystem, UncertainPlant
 from .response import _as_steps
 from .shaper import Shaper
+from .tolerance import _robust_cascade
 
 __all__ = ["minimax_design", "MinimaxResult", "StepParameterization",
            "worst_case", "worst_residual"]
@@ -293,7 +294,8 @@ def _default_initial(plant, k):
     of their number m): the ``(k-1)``-fold cascade of the Singh-Vadali
     filter (ZV) of the slowest of them.  Several modes with ``k - 1 = r
     m``: the multi-mode filter whose zeros of multiplicity r cancel every
-    one (Eq. 7).
+    one (Eq. 7); where no positive such filter exists, the robust cascade
+    of one ZV-D^n shaper per mode over the box.
     """
     # The plant's own A and weight at the nominal parameters.
     A, _, Q = (a[0] for a in plant.residual_models(None)[:3])
@@ -305,8 +307,13 @@ def _default_initial(plant, k):
     m = upper.size
     if m > 1 and (k - 1) % m == 0:
         order = (k - 1) // m
-        return from_poles(upper, multiplicity=order).with_name(
-            f"multi-mode time-delay filter x{order}")
+        try:
+            return from_poles(upper, multiplicity=order).with_name(
+                f"multi-mode time-delay filter x{order}")
+        except ValueError:
+            cascade = _robust_cascade(plant, k)
+            if cascade is not None:
+                return cascade.with_name(f"robust cascade of {m} modes")
     wn = float(np.abs(upper[0]))
     return (ZV(wn, float(-upper[0].real / wn)) ** (k - 1)).with_name(
         f"time-delay filter x{k - 1}")

@@ -82,6 +82,19 @@ def test_two_modes_seven_impulses_converge(two_mode_plant):
 
 
 @pytest.mark.slow
+def test_two_modes_nine_impulses_start_from_the_robust_cascade(
+        two_mode_plant):
+    # k - 1 = 8 = 2 modes x multiplicity 4, but no positive multi-mode
+    # filter with 9 impulses exists: the guess is the per-mode cascade.
+    result = design_quietly(two_mode_plant, num_impulses=9)
+    assert result.success
+    assert len(result.initial) == 9
+    assert np.all(result.initial.amplitudes >= 0)
+    assert result.max_cost < 0.5 * dense_worst(two_mode_plant,
+                                               result.initial)
+
+
+@pytest.mark.slow
 def test_two_modes_beat_the_ei_cascade(two_mode_plant):
     cascade = cs.EI(2.0, 0.02) * cs.EI(7.0, 0.05)
     result = design_quietly(two_mode_plant, num_impulses=7,
