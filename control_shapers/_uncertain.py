@@ -420,10 +420,10 @@ class UncertainPlant:
                              f"{len(nums)}")
         # One point on an axis means that parameter is held at its nominal.
         nums = [_validate.count(n, "num", minimum=1) for n in nums]
-        if default and self.nparams > 1:
-            cap = int(np.floor(_DEFAULT_GRID_TOTAL ** (1.0 / self.nparams)
-                               + 1e-9))
-            nums = [min(n, max(cap, 2)) for n in nums]
+        if default:
+            nums = [min(n, c) for n, c in zip(
+                nums, self._default_counts(max(nums)))] \
+                if self.nparams > 1 else nums
         total = int(np.prod([float(n) for n in nums]))
         if total > _GRID_MAX:
             raise ValueError(
@@ -437,6 +437,16 @@ class UncertainPlant:
                                           self.nominal)]
         mesh = np.meshgrid(*axes, indexing="ij")
         return np.stack([m.ravel() for m in mesh], axis=-1)
+
+    def _default_counts(self, num):
+        """Points per parameter of a default grid of `num` per axis: at
+        most about ``_DEFAULT_GRID_TOTAL`` points in all."""
+        if isinstance(num, (bool, np.bool_)) or not isinstance(
+                num, numbers.Integral) or self.nparams == 1:
+            return num        # validated by the caller
+        cap = int(np.floor(_DEFAULT_GRID_TOTAL ** (1.0 / self.nparams)
+                           + 1e-9))
+        return [min(int(num), max(cap, 2))] * self.nparams
 
     def samples(self, n, *, method="sobol", seed=None):
         """Samples of the box, shape (n, nparams).

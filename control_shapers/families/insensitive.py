@@ -14,6 +14,12 @@ from ._modal import _WN_RANGE, _caller_stacklevel, _hz_to_rad
 from .ei import EI, ThreeHumpEI, TwoHumpEI
 from .zv import ZVDn
 
+# SI.from_plant is control_shapers.tolerance.tolerance_design and
+# SI.from_modes control_shapers.from_modes.si_from_modes, modules above the
+# families (they import them, so they cannot import those): each registers
+# itself here when the package is imported.
+_PLANT_DESIGNER = {}
+
 __all__ = ["SI"]
 
 
@@ -419,3 +425,82 @@ class SI(Shaper):
     def success(self):
         """True if ``max_vibration <= vtol * (1 + 1e-6)``."""
         return self._success
+
+    @classmethod
+    def from_plant(cls, plant, vtol=None, modes=None, **kwargs):
+        """The shortest positive filter with ``V <= vtol`` on every
+        selected mode of a plant over its whole uncertain box.
+
+        The modes' undamped natural frequencies and damping ratios come
+        from the poles of every plant sample; see
+        :func:`~control_shapers.tolerance_design`, which this calls.
+
+        Parameters
+        ----------
+        plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
+            The plant (stable, no pole at the origin).
+        vtol : float, optional
+            Tolerable residual vibration ratio in (0, 1); default
+            ``shapers.vtol``.
+        modes : int or sequence of int, optional
+            Indices of the oscillatory modes (by increasing undamped
+            natural frequency); default those with damping ratio <=
+            ``shapers.ring_zeta``.
+        **kwargs
+            ``grid``, ``num_impulses``, ``max_impulses``, ``name`` of
+            :func:`~control_shapers.tolerance_design`.
+
+        Returns
+        -------
+        ToleranceShaper
+            The filter, with ``max_vibration``, ``mode_vibration``,
+            ``worst_parameters`` and ``success``.
+
+        Examples
+        --------
+        >>> import control as ct
+        >>> import control_shapers as cs
+        >>> f = cs.SI.from_plant(ct.tf([4], [1, 0.4, 4]), vtol=0.05)
+        >>> f.success, bool(f.residual_vibration(2.0, 0.1) <= 0.05 * (1 + 1e-6))
+        (True, True)
+        """
+        return _PLANT_DESIGNER["tolerance_design"](plant, vtol, modes,
+                                                   **kwargs)
+
+    @classmethod
+    def from_modes(cls, modes, vtol=None, **kwargs):
+        """The shortest shaper with ``V <= vtol`` over the intervals of
+        estimated modes.
+
+        The modes' undamped natural frequency intervals (rad/s) and
+        damping ratios come from a modal estimate such as
+        :func:`~control_shapers.estimate_modes`; see
+        :func:`~control_shapers.si_from_modes`, which this calls.
+
+        Parameters
+        ----------
+        modes : sequence of mode estimates
+            Objects with ``wn_interval`` (rad/s) and ``zeta`` or
+            ``zeta_interval``, dicts with these keys, or pairs
+            ``(wn_interval, zeta)``.
+        vtol : float, optional
+            Tolerable residual vibration ratio in (0, 1); default
+            ``shapers.vtol``.
+        **kwargs
+            ``widen``, ``zeta_uncertain``, ``shorten`` and ``name`` of
+            :func:`~control_shapers.si_from_modes`.
+
+        Returns
+        -------
+        MultiModeSI
+            The shaper, with ``max_vibration`` on every band and
+            ``success``.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> si = cs.SI.from_modes([((1.8, 2.2), 0.02)], vtol=0.05)
+        >>> si.success
+        True
+        """
+        return _PLANT_DESIGNER["si_from_modes"](modes, vtol=vtol, **kwargs)
