@@ -19,7 +19,7 @@ import pytest
 from reference import expm_state
 
 import control_shapers as cs
-from control_shapers import _kernels, paper, sweep
+from control_shapers import _box, _kernels, paper, sweep
 from control_shapers import shaper as shaper_module
 from control_shapers.engine import ResidualEngine
 
@@ -376,3 +376,10 @@ def test_worst_case_check_grid_stays_bounded_for_many_parameters():
     assert sizes[0] == 6 ** 6
     assert where[0] == pytest.approx(0.8) or where[0] == pytest.approx(1.2)
     assert value == pytest.approx(float(cost(where[np.newaxis])[0]))
+
+
+def test_design_grid_default_shrinks_with_the_number_of_parameters():
+    plant = four_parameters()
+    assert _box._parameter_grid(plant, None).shape == (17 ** 4, 4)
+    assert _box._parameter_grid(plant, 5).shape == (5 ** 4, 4)
+    assert _box._parameter_grid(smd(), None).shape == (41, 1)
