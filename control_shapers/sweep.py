@@ -28,7 +28,7 @@ _MIN_PARALLEL_TIME = 0.05
 _MIN_CHUNK_TIME = 0.05
 _CHUNKS_PER_WORKER = 2
 # Warn when the executor took this much longer than the serial estimate.
-_SLOWER_FACTOR = 1.2
+_SLOWER_FACTOR = 1.1
 
 
 def _run_chunk(function, chunk, kwargs):
@@ -62,23 +62,27 @@ def _share(executor, function, items, size, kwargs):
     the chunks from the last one: a chunk the executor has not finished
     when this process reaches it is computed here (its task is cancelled
     if it has not started, else its result is not waited for), so the
-    executor can only shorten the run.  Returns the results and the
-    number of chunks computed here."""
+    executor can only shorten the run.  Returns the results, the number
+    of chunks computed here and their time per item (None if none)."""
     chunks = [items[i:i + size] for i in range(0, len(items), size)]
     futures = [executor.submit(_run_chunk, function, chunk, kwargs)
                for chunk in chunks]
     results = [None] * len(chunks)
-    local = 0
+    local, local_items, local_time = 0, 0, 0.0
     for j in range(len(chunks) - 1, -1, -1):
         if futures[j].done():
             continue
         futures[j].cancel()
+        start = time.perf_counter()
         results[j] = _run_chunk(function, chunks[j], kwargs)
+        local_time += time.perf_counter() - start
         local += 1
+        local_items += len(chunks[j])
     for j, future in enumerate(futures):
         if results[j] is None:
             results[j] = future.result()
-    return [r for chunk in results for r in chunk], local
+    per_item = local_time / local_items if local_items else None
+    return [r for chunk in results for r in chunk], local, per_item
 
 
 def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
@@ -147,8 +151,12 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
     size = max(math.ceil(len(rest) / (_CHUNKS_PER_WORKER * workers)),
                math.ceil(_MIN_CHUNK_TIME / max(each, 1e-9)))
     start = time.perf_counter()
-    results, _ = _share(executor, function, rest, size, kwargs)
+    results, _, per_item = _share(executor, function, rest, size, kwargs)
     elapsed = time.perf_counter() - start
+    # The serial estimate from the fastest measured item time (the first
+    # item, or this process's chunks).
+    if per_item is not None:
+        estimate = min(each, per_item) * len(rest)
     if elapsed > _SLOWER_FACTOR * estimate + _MIN_PARALLEL_TIME:
         warnings.warn(
             f"the executor took {elapsed:.3g} s for {len(rest)} items in "

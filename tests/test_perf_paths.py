@@ -345,11 +345,11 @@ class StalledExecutor(concurrent.futures.Executor):
 
 def test_this_process_finishes_what_the_executor_does_not():
     items = list(range(-20, 20))
-    results, local = sweep._share(StalledExecutor(), abs, items, 7, {})
+    results, local, _ = sweep._share(StalledExecutor(), abs, items, 7, {})
     assert results == [abs(i) for i in items]
     assert local == 6                 # every chunk, none waited for
     with CountingExecutor() as pool:  # a working pool: all in order
-        results, local = sweep._share(pool, abs, items, 7, {})
+        results, local, _ = sweep._share(pool, abs, items, 7, {})
     assert results == [abs(i) for i in items] and 0 <= local <= 6
 
 
