@@ -20,7 +20,7 @@ from typing import NamedTuple
 import control as ct
 import numpy as np
 
-from . import _validate, config
+from . import _uncertain, _validate, config
 from .exceptions import ConvergenceWarning
 from .families import SI
 from .families import insensitive as _insensitive
@@ -482,5 +482,8 @@ def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=False,
                        method=method, name=name)
 
 
-# SI.from_modes calls si_from_modes (see families/insensitive.py).
+# SI.from_modes calls si_from_modes (see families/insensitive.py), and
+# UncertainPlant.from_modes uncertain_plant_from_modes (see _uncertain.py).
 _insensitive._PLANT_DESIGNER["si_from_modes"] = si_from_modes
+_uncertain._MODAL_BUILDERS["uncertain_plant_from_modes"] = \
+    uncertain_plant_from_modes
