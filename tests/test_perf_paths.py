@@ -326,7 +326,10 @@ def test_automatic_chunks_from_the_first_task(monkeypatch):
     # Slow tasks (0.1 s each): two chunks per worker (this process is
     # the third), results in order.
     monkeypatch.setattr(sweep, "time", FakeClock([0.0, 0.1, 0.0, 0.1]))
-    with CountingExecutor() as pool:
+    with CountingExecutor() as pool, warnings.catch_warnings():
+        # The fake clock makes the run look slower than serial; that
+        # warning has its own test.
+        warnings.simplefilter("ignore", cs.ShaperWarning)
         assert cs.map_chunks(abs, items, executor=pool) == items
     assert pool.chunks == [7, 7, 7, 7, 7, 5]
     # An explicit chunksize is kept.
