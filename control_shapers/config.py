@@ -3,6 +3,12 @@
 They are registered when control_shapers is imported, so that
 ``ct.set_defaults('shapers', grid=81)`` works as for python-control's own
 modules; :func:`reset_defaults` restores them.
+
+Defaults are process-wide, as python-control's are: a
+``ct.set_defaults`` call changes them for every thread.  Each designer and
+simulation reads the defaults it uses once, when the call starts, and
+checks them then; a change made while a call runs (from another thread)
+takes effect at the next call.
 """
 
 import control as ct
