@@ -244,7 +244,13 @@ def _design_points(modes_pts, solver, num_impulses, max_impulses, check,
     counts = range(min(len(first), cap), min(len(first) + 1, cap) + 1)
     if num_impulses is not None:
         counts = [num_impulses]
-    return solver.best(counts, starts, design_pts, check)
+    if num_impulses is None and max_impulses is None and len(first) > cap:
+        # The cascade has more impulses than the search may add (three
+        # modes: 27): optimise it with all of them free (the design drops
+        # the impulses it does not need), so the result is never longer.
+        counts = [len(first)]
+    best = solver.best(counts, starts, design_pts, check)
+    return best
 
 
 def shortest_filter(wn_points, zeta_points=0.0, vtol=None, *,

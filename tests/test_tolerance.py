@@ -280,3 +280,26 @@ def test_default_modes_are_the_ringing_ones():
     both = cs.tolerance_design(sys, VTOL, modes=[0, 1])
     assert both.modes == (0, 1)
     assert both.duration > f.duration
+
+
+def three_modes(p):
+    """Modes at 1.5, 4 and 11 rad/s (zeta 0.01, 0.03, 0.05), all scaled by
+    p: the SI cascade has 3**3 = 27 impulses, more than the search adds."""
+    w = np.array([1.5, 4.0, 11.0]) * p
+    zeta = np.array([0.01, 0.03, 0.05])
+    return cs.MechanicalSystem(np.diag(1 / w ** 2), np.diag(2 * zeta / w),
+                               np.eye(3), [1, 1, 1])
+
+
+@pytest.mark.slow
+def test_three_modes_shorter_than_the_si_cascade():
+    plant = cs.UncertainPlant(three_modes, {"p": (0.85, 1.15)})
+    design = cs.SI.from_plant(plant, vtol=VTOL)
+    cascade = (cs.SI((1.275, 1.725), 0.01, VTOL)
+               * cs.SI((3.4, 4.6), 0.03, VTOL)
+               * cs.SI((9.35, 12.65), 0.05, VTOL))
+    assert design.success
+    assert design.duration < 0.9 * cascade.duration
+    ps = np.linspace(0.85, 1.15, 301)
+    wn, zeta = sample_modes(three_modes, ps)
+    assert independent_v(design, wn, zeta).max() <= VTOL * (1 + 1e-6)
