@@ -10,6 +10,7 @@ vibration ratio of one mode of any plant.
 
 import numpy as np
 
+from . import _validate
 from ._modes import oscillatory_poles
 from .engine import _chunked, _engine, _shaper, _squeeze
 
@@ -120,8 +121,11 @@ def mode_residual_vibration(plant, shaper, params=None, *, mode=0):
         The shaper.
     params : array_like or dict, optional
         Parameter samples of an :class:`UncertainPlant`.
-    mode : int
-        Mode number, sorted by undamped natural frequency (0 = slowest).
+    mode : int or 'least_damped'
+        Mode number, sorted by undamped natural frequency (0 = slowest),
+        or ``'least_damped'``: at each sample the mode of smallest damping
+        ratio (the one that rings longest; on a closed loop, the flexible
+        mode rather than the servo pair).
 
     Returns
     -------
@@ -130,19 +134,29 @@ def mode_residual_vibration(plant, shaper, params=None, *, mode=0):
         UncertainPlant.
     """
     shaper = _shaper(shaper)
+    if mode != "least_damped":
+        if isinstance(mode, str):
+            raise ValueError("mode must be a mode number >= 0 or "
+                             f"'least_damped', got {mode!r}")
+        mode = _validate.count(mode, "mode", minimum=0)
     engine = _engine(plant, params)
     lam = np.linalg.eigvals(engine.A)
     wn_all, zeta_all = [], []
     for poles in lam:
         upper = oscillatory_poles(poles)
-        if mode >= upper.size:
+        if upper.size == 0:
+            raise ValueError("the plant has no underdamped mode (no complex "
+                             "pole pair): no residual vibration")
+        index = int(np.argmin(-upper.real / np.abs(upper))) \
+            if mode == "least_damped" else mode
+        if index >= upper.size:
             raise ValueError(f"mode must be < {upper.size}, the number of "
                              f"underdamped modes, got {mode}")
-        wn = np.abs(upper[mode])
-        if upper[mode].real > 0:
-            raise ValueError(f"mode {mode} of the plant is unstable (pole "
-                             f"{upper[mode]:.4g}): no residual vibration")
+        wn = np.abs(upper[index])
+        if upper[index].real > 0:
+            raise ValueError(f"mode {index} of the plant is unstable (pole "
+                             f"{upper[index]:.4g}): no residual vibration")
         wn_all.append(wn)
-        zeta_all.append(-upper[mode].real / wn)
+        zeta_all.append(-upper[index].real / wn)
     V = shaper.residual_vibration(np.array(wn_all), np.array(zeta_all))
     return _squeeze(np.atleast_1d(V), plant)

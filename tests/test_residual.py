@@ -228,3 +228,21 @@ def test_errors():
     two_inputs = ct.rss(2, 1, 2, strictly_proper=True)
     with pytest.raises(ct.ControlDimension, match="one input"):
         cs.residual_energy(two_inputs, cs.ZV(1.0))
+
+
+def test_mode_residual_vibration_least_damped():
+    # A well-damped slow pair (a servo) and a lightly damped fast mode.
+    G = ct.tf([4], [1, 3.2, 4]) * ct.tf([49], [1, 0.28, 49])
+    zv = cs.ZV(7.0, 0.02)
+    least = cs.mode_residual_vibration(G, zv, mode="least_damped")
+    assert least == cs.mode_residual_vibration(G, zv, mode=1)
+    assert least < 1e-12
+    wn, zeta = 2.0, 0.8
+    assert cs.mode_residual_vibration(G, zv) == pytest.approx(
+        float(zv.residual_vibration(wn, zeta)), rel=1e-9)
+    with pytest.raises(ValueError, match="mode"):
+        cs.mode_residual_vibration(G, zv, mode="slowest")
+    with pytest.raises(ValueError, match="mode"):
+        cs.mode_residual_vibration(G, zv, mode=-1)
+    with pytest.raises(TypeError, match="mode"):
+        cs.mode_residual_vibration(G, zv, mode=True)

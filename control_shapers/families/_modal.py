@@ -13,8 +13,9 @@ import warnings
 import control as ct
 import numpy as np
 
-from .. import _validate
+from .. import _validate, config
 from .._modes import choose_mode, underdamped_modes
+from ..exceptions import ShaperWarning
 from ..shaper import Shaper
 
 __all__ = []
@@ -126,7 +127,7 @@ class _ModalShaper(Shaper):
         return cls(_hz_to_rad(fn), *args, **kwargs)
 
     @classmethod
-    def from_plant(cls, sys, mode=0, **kwargs):
+    def from_plant(cls, sys, mode=None, **kwargs):
         """Design this shaper for an underdamped mode of `sys`.
 
         Same as ``from_plant(sys, shaper=cls, mode=mode, **kwargs)``; see
@@ -151,6 +152,10 @@ def _plant_mode(sys, mode, kwargs):
         raise TypeError("unrecognized keyword(s): Hz (from_plant uses the "
                         "plant's frequencies in rad/s)")
     sys = _validate.statespace(sys)
+    # The default is the slowest mode, checked below for a closed loop's
+    # well-damped servo pair.
+    by_default = mode is None
+    mode = 0 if by_default else mode
     if not isinstance(mode, str):
         mode = _validate.count(mode, "mode", minimum=0)
     modes = underdamped_modes(sys)
@@ -160,6 +165,18 @@ def _plant_mode(sys, mode, kwargs):
     # An index, 'least_damped' or 'most_resonant' (see from_plant).
     mode = choose_mode(sys, mode, modes)
     wn, zeta = modes[mode]
+    ring = config._get("ring_zeta")
+    lighter = [k for k, (_, z) in enumerate(modes) if z <= ring]
+    if by_default and zeta > ring and lighter:
+        # A closed loop's servo pair is the slowest mode; the flexible
+        # mode that rings is another.
+        warnings.warn(
+            f"mode {mode} of sys is well damped (zeta={zeta:.3g} > "
+            f"shapers.ring_zeta={ring:g}) while mode {lighter[0]} "
+            f"(wn={modes[lighter[0]][0]:.4g} rad/s, zeta="
+            f"{modes[lighter[0]][1]:.3g}) rings; pass mode='least_damped' "
+            "or mode=<index> to design for the mode that rings",
+            ShaperWarning, stacklevel=4)
     if zeta < 0:
         # A shaper designed for it would silently assume another plant.
         raise ValueError(f"mode {mode} of sys is unstable (wn={wn:.4g} "

@@ -6,7 +6,7 @@ from .zv import ZV
 __all__ = ["from_plant"]
 
 
-def from_plant(sys, shaper=ZV, mode=0, **kwargs):
+def from_plant(sys, shaper=ZV, mode=None, **kwargs):
     """Design a shaper for an underdamped mode of a python-control system.
 
     The modes are the complex pole pairs of `sys`, as ``ct.damp(sys)``
@@ -29,7 +29,9 @@ def from_plant(sys, shaper=ZV, mode=0, **kwargs):
         default :class:`ZV`.
     mode : int or {'least_damped', 'most_resonant'}, optional
         Index of the mode in order of increasing undamped natural
-        frequency (default 0, the slowest); 'least_damped': the mode of
+        frequency (default 0, the slowest, with a ``ShaperWarning`` if it
+        is well damped, ``zeta > shapers.ring_zeta``, while another mode
+        rings); 'least_damped': the mode of
         smallest damping ratio; 'most_resonant': the mode of largest
         resonance peak relative to the DC gain, ``|H(j wd)| / |H(0)|`` at
         its damped natural frequency ``wd`` (rad/s), with the integrators
