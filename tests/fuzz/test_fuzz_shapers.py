@@ -181,7 +181,7 @@ def test_solved_families(name, data):
         reason="fuzz finding: families Hz=1 accepted", strict=False)),
     pytest.param("ZV", (1e13, 0.0, False, None), marks=pytest.mark.xfail(
         reason="fuzz finding: shaper fast mode collapses", strict=False)),
-    pytest.param("ZVDn", (1e10, 0.1, False, 2), marks=pytest.mark.xfail(
+    pytest.param("ZVDn", (1e13, 0.1, False, 2), marks=pytest.mark.xfail(
         reason="fuzz finding: shaper fast mode collapses", strict=False)),
     pytest.param("TwoHumpEI", (1e13, 0.0, False, None),
                  marks=pytest.mark.xfail(reason="fuzz finding: families "
