@@ -288,6 +288,10 @@ class StreamingShaper:
 # -- JSON ------------------------------------------------------------------
 def _to_json(amplitudes, times, name, design_poles, indent=None):
     """The JSON document of a shaper (floats printed by ``repr``: exact)."""
+    # json.dumps takes any string as the indent and then writes invalid
+    # JSON (indent='x'); only None or a count of spaces is a document.
+    if indent is not None:
+        indent = _validate.count(indent, "indent", minimum=0)
     poles = np.asarray(design_poles, dtype=complex).reshape(-1)
     document = {
         "format": JSON_FORMAT,
