@@ -188,3 +188,23 @@ def assert_finite(*values):
     for value in values:
         arr = np.asarray(value)
         assert np.all(np.isfinite(arr)), f"non-finite result {value!r}"
+
+
+def exotic(value):
+    """True for a value whose elements are not plain reals (str, complex,
+    bool, None, objects), or that is ragged or empty: the inputs whose
+    conversion to a float array fails inside numpy unless checked first."""
+    if value is None:
+        return False
+    try:
+        arr = np.asarray(value)
+    except ValueError:
+        return True
+    if arr.size == 0:
+        return True
+    if arr.dtype.kind in "iuf":
+        return False
+    if arr.dtype.kind == "O":
+        return any(not isinstance(v, (int, float, np.integer, np.floating))
+                   or isinstance(v, (bool, np.bool_)) for v in arr.ravel())
+    return True
