@@ -129,7 +129,13 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
     >>> cs.map_chunks(abs, [-1, 2, -3])
     [1, 2, 3]
     """
-    items = list(items)
+    if not callable(function):
+        raise TypeError("function must be callable: function(item, **kwargs)")
+    try:
+        items = list(items)
+    except TypeError:
+        raise TypeError("items must be an iterable of arguments, got "
+                        f"{type(items).__name__}") from None
     if chunksize is not None:
         chunksize = _validate.count(chunksize, "chunksize")
     if executor is None:
@@ -217,7 +223,8 @@ def design_sweep(design, points, *, executor=None, chunksize=None,
     """
     if not callable(design):
         raise TypeError("design must be callable: design(point, **kwargs)")
-    if isinstance(points, (str, bytes)) or isinstance(points, numbers.Number):
-        raise TypeError("points must be an iterable of operating points")
+    if isinstance(points, (str, bytes)) or not hasattr(points, "__iter__"):
+        raise TypeError("points must be an iterable of operating points, got "
+                        f"{type(points).__name__}")
     return map_chunks(design, points, executor=executor,
                       chunksize=chunksize, **kwargs)

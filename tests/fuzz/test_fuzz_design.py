@@ -22,7 +22,7 @@ from fuzzlib import (
     fuzz_settings,
     scalars,
 )
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 import control_shapers as cs
@@ -69,6 +69,10 @@ DESIGN_NAMES = ("plant", "initial", "num_impulses", "grid", "max_duration",
 
 
 @fuzz_settings(15)
+@example(num_impulses=None, grid=9, tol=1e-8, maxiter=30, max_duration=None,
+         initial=None, weighting=None)
+@example(num_impulses=4, grid=7, tol=1e-8, maxiter=40, max_duration=8.0,
+         initial="ZVD", weighting="uniform")
 @given(num_impulses=st.one_of(st.none(), st.integers(-1, 5), bad_scalars()),
        grid=st.one_of(st.none(), st.integers(-1, 9), bad_scalars()),
        tol=st.one_of(st.just(1e-8), scalars(1e-10, 1e-4)),
@@ -116,6 +120,8 @@ def test_designer_bad_tol(designer, tol):
 
 
 @fuzz_settings(25)
+@example(kind="ok", num=None)
+@example(kind="negative", num=101)
 @given(kind=st.sampled_from(["ok", "nan", "inf", "negative", "shape",
                              "string", "raises"]),
        num=st.one_of(st.none(), st.integers(-1, 301), bad_scalars()))
@@ -274,6 +280,8 @@ def test_bangbang_sample_refuses(timepts):
 
 
 @fuzz_settings(10)
+@example(num=3, objective="minimax", target=None, u_max=1.0)
+@example(num=3, objective="time", target=[1.0, 1.0], u_max=1.0)
 @given(num=st.one_of(st.integers(-1, 5), bad_scalars()),
        objective=st.sampled_from(["minimax", "time", "x", None]),
        target=st.one_of(st.none(), st.just([1.0, 1.0]), bad_vectors(2)),
@@ -307,6 +315,7 @@ def test_bangbang_target_types(target):
 
 
 @fuzz_settings(25)
+@example(num=3, antisymmetric=True, u_max=1.0, x=[1.0, 2.0])
 @given(num=st.one_of(st.integers(-1, 7), bad_scalars()),
        antisymmetric=st.sampled_from([True, False, "yes", None]),
        u_max=scalars(0.5, 2), x=bad_vectors(4))

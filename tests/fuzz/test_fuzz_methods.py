@@ -24,7 +24,7 @@ from fuzzlib import (
     scalars,
     vibration,
 )
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 import control_shapers as cs
@@ -225,6 +225,8 @@ def test_digitize_ei_hump():
 
 
 @fuzz_settings(25)
+@example(shaper=SHAPERS["ZV"], dt=0.1, wn=None, zeta=None,
+         methods=("nearest", "linear", "split"))
 @given(shaper=shapers, dt=dts,
        wn=st.one_of(st.none(), scalars(0.1, 10)),
        zeta=st.one_of(st.none(), scalars(0, 0.5)),
@@ -321,6 +323,8 @@ def test_residual_vibration_hz_string():
 
 
 @fuzz_settings(25)
+@example(shaper=SHAPERS["ZV"], wn=1.0, zeta=0.1, vtol=None)
+@example(shaper=SHAPERS["EI"], wn=1.0, zeta=0.05, vtol=0.06)
 @given(shaper=shapers, wn=st.one_of(st.floats(0.5, 5), bad_scalars()),
        zeta=scalars(0, 0.3), vtol=st.one_of(st.none(), scalars(0.01, 0.5)))
 def test_insensitivity(shaper, wn, zeta, vtol):
@@ -463,6 +467,7 @@ def test_json(shaper, indent, how):
 
 
 @fuzz_settings(30)
+@example(shaper=SHAPERS["ZV45Hz"], dt=1e-3, digitize=True, name="zv")
 @given(shaper=shapers, dt=dts, digitize=st.booleans(),
        name=st.sampled_from(["shaper", "zv_1", "1abc", "", "a b", None, 5]))
 def test_to_c(shaper, dt, digitize, name):

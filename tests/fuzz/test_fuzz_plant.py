@@ -23,7 +23,7 @@ from fuzzlib import (
     scalars,
     vibration,
 )
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 from reference import expm_state
 
@@ -90,6 +90,9 @@ def test_mechanical_array_types(args):
 
 
 @fuzz_settings(25)
+@example(M=np.eye(2), K="ok", D=[1.0, 0.0], target=None, spring=None)
+@example(M=np.eye(2), K="singular", D=[1.0, 0.0], target=[1.0, 1.0],
+         spring=[1.0, 0.0])
 @given(M=st.one_of(bad_vectors(2), st.just(np.eye(2)), st.just(np.eye(3)),
                    st.just(-np.eye(2)), st.just([[1.0, 2.0], [0.0, 1.0]])),
        K=st.sampled_from(["ok", "singular", "nonsym", "nan", "shape"]),
@@ -168,6 +171,10 @@ PLANTS = {
 
 
 @fuzz_settings(40)
+@example(kind="ok", Q=None, t_final=None, func="energy")
+@example(kind="ok", Q=np.eye(2), t_final=5.0, func="gradient")
+@example(kind="ok", Q=None, t_final=5.0, func="state")
+@example(kind="ok", Q=None, t_final=None, func="vibration")
 @given(kind=st.sampled_from(sorted(PLANTS)),
        Q=st.one_of(st.none(), st.just(np.eye(2)), st.just(-np.eye(2)),
                    st.just(np.eye(3)), bad_vectors(2)),
@@ -338,6 +345,8 @@ BUILDS = {
 
 
 @fuzz_settings(40)
+@example(build="ok", low=0.7, high=1.3, nominal=1.0, bounds_kind="dict")
+@example(build="tf", low=0.7, high=1.3, nominal=None, bounds_kind="dict")
 @given(build=st.sampled_from(sorted(BUILDS)),
        low=scalars(0.5, 0.9), high=scalars(1.1, 1.5),
        nominal=st.one_of(st.none(), scalars(0.9, 1.1)),

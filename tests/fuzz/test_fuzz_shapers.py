@@ -22,7 +22,7 @@ from fuzzlib import (
     scalars,
     vibration,
 )
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 import control_shapers as cs
@@ -249,6 +249,8 @@ def test_bool_amplitudes_refused():
 
 # -- multi-mode filters --------------------------------------------------------
 @fuzz_settings(15)
+@example(wn=[1.0], zeta=0.05, multiplicity=1, positive=True)
+@example(wn=[1.0, 4.0], zeta=0.1, multiplicity=2, positive=False)
 @given(wn=st.lists(st.one_of(st.floats(0.5, 5), bad_scalars()), min_size=1,
                    max_size=2),
        zeta=st.one_of(st.floats(0, 0.3), bad_scalars()),
@@ -290,6 +292,7 @@ SYSTEMS = {
 
 
 @fuzz_settings(30)
+@example(system="two modes", shaper=cs.ZVD, mode=1)
 @given(system=st.sampled_from(sorted(SYSTEMS)),
        shaper=st.sampled_from([cs.ZV, cs.ZVD, cs.EI, "ZV", None]),
        mode=st.one_of(st.integers(-2, 3), bad_scalars()))
