@@ -29,9 +29,7 @@ import control_shapers as cs
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"designer-tol", "worst-case-nan", "worst-residual-type",
-        "bangbang-target-type", "worst-case-num",
-        "worst-case-cost-type"}
+OPEN = {"bangbang-target-ragged", "worst-case-cost-type"}
 DENSE = np.linspace(0.7, 1.3, 1201)
 
 
@@ -108,8 +106,6 @@ def test_minimax_design(num_impulses, grid, tol, maxiter, max_duration,
 
 @pytest.mark.parametrize("designer", ["minimax", "bangbang"])
 @pytest.mark.parametrize("tol", [-1.0, 0.0, math.nan])
-@pytest.mark.xfail(reason="fuzz finding: minimax/bangbang tol unchecked",
-                   strict=False)
 def test_designer_bad_tol(designer, tol):
     if designer == "minimax":
         out = call(cs.minimax_design, PLANT, grid=9, tol=tol, names=("tol",))
@@ -165,9 +161,9 @@ def test_worst_case(kind, num):
     assert value == pytest.approx(float(cost(np.atleast_2d(where))[0]))
 
 
-@pytest.mark.parametrize("bad", [np.nan, np.inf, "string"])
-@pytest.mark.xfail(reason="fuzz finding: minimax worst_case NaN cost",
-                   strict=False)
+@pytest.mark.parametrize("bad", [np.nan, np.inf, pytest.param(
+    "string", marks=pytest.mark.xfail(
+        reason="fuzz finding: minimax worst_case cost type", strict=False))])
 def test_worst_case_bad_cost(bad):
     def cost(p):
         k = np.asarray(p, float)[:, 0]
@@ -179,7 +175,6 @@ def test_worst_case_bad_cost(bad):
 
 
 @pytest.mark.parametrize("num", [1, math.nan, 1.5])
-@pytest.mark.xfail(reason="fuzz finding: minimax worst_case num", strict=False)
 def test_worst_case_bad_num(num):
     # num=1 reports the nominal 0.01 as the worst case of a cost whose
     # maximum over the box is 0.16.
@@ -205,10 +200,16 @@ def test_worst_residual(design, plant):
     out = call(cs.worst_residual, p, d, names=("plant", "design"))
     if not out.ok:
         return
-    assert plant == "uncertain" and design not in ("string", "none")
+    assert plant != "string" and design not in ("string", "none")
     value, where = out.value
     shaper = (d.shaper if design == "result" else
               d.to_shaper() if design == "profile" else d)
+    if plant != "uncertain":
+        # A fixed plant: its one residual energy, at no parameters.
+        assert where.size == 0
+        assert value == pytest.approx(float(cs.residual_energy(p, shaper)),
+                                      rel=1e-12, abs=1e-300)
+        return
     F = cs.residual_energy(PLANT, shaper, DENSE)
     assert value >= F.max() * (1 - 1e-9)
     assert value == pytest.approx(
@@ -218,8 +219,6 @@ def test_worst_residual(design, plant):
 
 @pytest.mark.parametrize("plant", [cs.MechanicalSystem(1, .2, 1, 1),
                                    ct.tf([1], [1, 0.2, 1]), "plant"])
-@pytest.mark.xfail(reason="fuzz finding: minimax worst_residual plant type",
-                   strict=False)
 def test_worst_residual_fixed_plant(plant):
     call(cs.worst_residual, plant, cs.ZV(1.0, 0.1), names=("plant",))
 
@@ -287,8 +286,12 @@ def test_bangbang_sample_refuses(timepts):
        target=st.one_of(st.none(), st.just([1.0, 1.0]), bad_vectors(2)),
        u_max=st.one_of(st.just(1.0), scalars(0.5, 2)))
 def test_bangbang_design(num, objective, target, u_max):
-    if "bangbang-target-type" in OPEN and exotic(target):
-        return
+    if "bangbang-target-ragged" in OPEN and exotic(target) and not isinstance(
+            target, str):
+        try:
+            np.asarray(target)
+        except ValueError:
+            return
     out = call(cs.bangbang_design, FLOATING, num, objective=objective,
                target=target, u_max=u_max, grid=9, maxiter=40,
                names=("num_switches", "objective", "target", "u_max", "grid",
@@ -307,8 +310,9 @@ def test_bangbang_design(num, objective, target, u_max):
         assert F.max() <= r.max_cost * (1 + 1e-5) + 1e-12
 
 
-@pytest.mark.parametrize("target", [["a", "b"], [1 + 1j, 1.0], [[1.0], [1.0, 2]]])
-@pytest.mark.xfail(reason="fuzz finding: bangbang target types", strict=False)
+@pytest.mark.parametrize("target", [["a", "b"], [1 + 1j, 1.0], pytest.param(
+    [[1.0], [1.0, 2]], marks=pytest.mark.xfail(
+        reason="fuzz finding: bangbang ragged target", strict=False))])
 def test_bangbang_target_types(target):
     call(cs.bangbang_design, FLOATING, 3, target=target, grid=9, maxiter=40,
          names=("target",))

@@ -53,7 +53,7 @@ HZ = [False, True]
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"digitize-coarse-dt", "ragged-arrays", "shape-bad-inputs",
+OPEN = {"ragged-arrays", "shape-bad-inputs",
         "allclose-tolerances", "call-overflow", "rv-broadcast",
         "ndarray-times-shaper"}
 
@@ -151,8 +151,6 @@ def test_to_tf(shaper, dt, rounding):
 
 @pytest.mark.parametrize("dt, rounding", [(1e-15, None), (1e-15, "nearest"),
                                           (1e-300, "nearest")])
-@pytest.mark.xfail(reason="fuzz finding: shaper to_tf huge/negative size",
-                   strict=False)
 def test_to_tf_tiny_dt(dt, rounding):
     out = call(cs.ZV(1.0, 0.1).to_tf, dt, rounding=rounding,
                names=("dt", "rounding"))
@@ -208,8 +206,6 @@ def test_digitize(shaper, dt, method):
 
 @pytest.mark.parametrize("name, dt", [("ZV", 10.0), ("ZV", 5.0),
                                       ("ZVD", 10.0), ("ZV45Hz", 0.02)])
-@pytest.mark.xfail(reason="fuzz finding: shaper digitize coarse dt",
-                   strict=False)
 def test_digitize_coarse(name, dt):
     shaper = SHAPERS[name]
     out = call(shaper.digitize, dt, names=("dt",))
@@ -315,8 +311,6 @@ def test_residual_vibration(shaper, wn, zeta, Hz):
     assert np.allclose(out.value, expect, rtol=1e-9, atol=1e-12)
 
 
-@pytest.mark.xfail(reason="fuzz finding: shaper residual_vibration Hz='no'",
-                   strict=False)
 def test_residual_vibration_hz_string():
     out = call(cs.ZV(1.0).residual_vibration, 1.0, Hz="no", names=("Hz",))
     assert not out.ok
@@ -474,10 +468,12 @@ def test_to_c(shaper, dt, digitize, name):
     if digitize and not isinstance(dt, float):
         return
     if digitize:
-        if digitize_region(shaper, dt) in DIGITIZE_OPEN or not (
-                0 < dt < math.inf):
+        if not 0 < dt < math.inf:
             return
-        shaper = shaper.digitize(dt)
+        digital = call(shaper.digitize, dt, names=("dt",))
+        if not digital.ok:
+            return
+        shaper = digital.value
     out = call(shaper.to_c, dt, name=name, names=("dt", "name", "impulse"))
     if not out.ok:
         return
@@ -494,9 +490,10 @@ def test_to_c(shaper, dt, digitize, name):
                        bad_scalars()))
 def test_streaming_shaper(shaper, dt, block):
     if isinstance(dt, float) and 0 < dt < math.inf:
-        if digitize_region(shaper, dt) in DIGITIZE_OPEN:
+        digital = call(shaper.digitize, dt, names=("dt",))
+        if not digital.ok:
             return
-        shaper = shaper.digitize(dt)
+        shaper = digital.value
     out = call(StreamingShaper, shaper, dt, names=("dt", "shaper"))
     if not out.ok:
         return
@@ -525,11 +522,14 @@ def test_streaming_shaper(shaper, dt, block):
     assert not bad.ok
 
 
+RAGGED = pytest.mark.xfail(reason="fuzz finding: shaper/_validate ragged "
+                           "arrays", strict=False)
+
+
 @pytest.mark.parametrize("method, arg", [
-    ("to_frd", [[1.0], [2.0, 3.0]]), ("residual_vibration", [[1.0], [2.0, 3.]]),
+    pytest.param("to_frd", [[1.0], [2.0, 3.0]], marks=RAGGED),
+    pytest.param("residual_vibration", [[1.0], [2.0, 3.]], marks=RAGGED),
     ("__call__", [[1j], [2j, 3j]])])
-@pytest.mark.xfail(reason="fuzz finding: shaper/_validate ragged arrays",
-                   strict=False)
 def test_ragged_arrays(method, arg):
     out = call(getattr(cs.ZV(1.0), method), arg, names=("omega", "wn", "s"))
     assert not out.ok

@@ -31,7 +31,7 @@ import control_shapers as cs
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"fast-slow-weight", "engine-bad-times", "plant-array-types",
+OPEN = {"engine-bad-times", "plant-array-types",
         "grid-num-type", "samples-seed", "gaussian-mean-type",
         "gaussian-cov-shape", "integration-tolerances"}
 PLANT_NAMES = ("M", "C", "K", "D", "target", "virtual_spring", "name", "m",
@@ -137,21 +137,18 @@ def ise_energy(w, zeta):
 @given(logw=st.floats(-6, 6), zeta=st.floats(0.01, 0.9))
 def test_default_weight_closed_form(logw, zeta):
     w = 10.0 ** logw
-    if "fast-slow-weight" in OPEN and not 1e-4 <= w <= 1e4:
-        return
     sys = ct.tf([w * w], [1, 2 * zeta * w, w * w])
-    out = call(cs.residual_energy, sys, cs.Shaper([1.0], [0.0]),
+    out = call(cs.residual_energy, sys, cs.Shaper([1.0], [0.0]), Q="output",
                names=("plant", "sys", "Q"))
     assert out.ok, out.error
     assert out.value == pytest.approx(ise_energy(w, zeta), rel=1e-6)
 
 
 @pytest.mark.parametrize("w", [1e6, 1e-6, 3e5, 3e-6])
-@pytest.mark.xfail(reason="fuzz finding: residual_model fast/slow weight",
-                   strict=False)
-def test_default_weight_extreme_frequencies(w):
+def test_output_weight_extreme_frequencies(w):
+    # issue 11 item 2: 0.0 instead of 0.00114 at 1e6 rad/s.
     sys = ct.tf([w * w], [1, 0.2 * w, w * w])
-    out = call(cs.residual_energy, sys, cs.Shaper([1.0], [0.0]),
+    out = call(cs.residual_energy, sys, cs.Shaper([1.0], [0.0]), Q="output",
                names=("plant",))
     assert out.ok and out.value == pytest.approx(ise_energy(w, 0.1), rel=1e-6)
 
@@ -454,7 +451,7 @@ def test_as_params_bool():
     assert not out.ok
 
 
-@pytest.mark.parametrize("case", ["Q strings", "grid nan", "grid 1.5",
+@pytest.mark.parametrize("case", ["grid nan", "grid 1.5",
                                   "seed x", "mean list",
                                   "mean string", "cov empty",
                                   "cov shape", "F overflow"])

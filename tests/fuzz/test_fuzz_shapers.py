@@ -136,9 +136,7 @@ def open_finding(name, wn, zeta, Hz, extra):
 
 # Findings still open in the owners' modules: the main fuzz tests skip
 # their regions, the xfail tests below cover them.  Empty it as fixes land.
-OPEN = {"hz-not-bool", "fast-mode-collapse", "subnormal-wn",
-        "ei-unconverged", "bool-amplitudes", "from-plant-shaper-type",
-        "from-plant-cancelled"}
+OPEN = {"ei-unconverged", "from-plant-shaper-type"}
 
 
 def run_family(name, args, skip_open=True):
@@ -175,23 +173,13 @@ def test_solved_families(name, data):
 
 
 @pytest.mark.parametrize("name, args", [
-    pytest.param("ZV", (1.0, 0.0, "no", None), marks=pytest.mark.xfail(
-        reason="fuzz finding: families Hz='no' accepted", strict=False)),
-    pytest.param("EI", (1.0, 0.1, 1, 0.05), marks=pytest.mark.xfail(
-        reason="fuzz finding: families Hz=1 accepted", strict=False)),
-    pytest.param("ZV", (1e13, 0.0, False, None), marks=pytest.mark.xfail(
-        reason="fuzz finding: shaper fast mode collapses", strict=False)),
-    pytest.param("ZVDn", (1e13, 0.1, False, 2), marks=pytest.mark.xfail(
-        reason="fuzz finding: shaper fast mode collapses", strict=False)),
-    pytest.param("TwoHumpEI", (1e13, 0.0, False, None),
-                 marks=pytest.mark.xfail(reason="fuzz finding: families "
-                                         "fast mode collapses", strict=False)),
-    pytest.param("ZV", (5e-324, 0.0, False, None), marks=pytest.mark.xfail(
-        reason="fuzz finding: families subnormal wn overflows",
-        strict=False)),
-    pytest.param("UMZV", (5e-324, 0.0, False, None), marks=pytest.mark.xfail(
-        reason="fuzz finding: families subnormal wn overflows",
-        strict=False)),
+    pytest.param("ZV", (1.0, 0.0, "no", None)),
+    pytest.param("EI", (1.0, 0.1, 1, 0.05)),
+    pytest.param("ZV", (1e13, 0.0, False, None)),
+    pytest.param("ZVDn", (1e13, 0.1, False, 2)),
+    pytest.param("TwoHumpEI", (1e13, 0.0, False, None)),
+    pytest.param("ZV", (5e-324, 0.0, False, None)),
+    pytest.param("UMZV", (5e-324, 0.0, False, None)),
     pytest.param("EI", (1.0, 0.5, False, 0.2), marks=pytest.mark.xfail(
         reason="fuzz finding: families EI unconverged", strict=False)),
     pytest.param("TwoHumpEI", (1.0, 0.3, False, 0.1), marks=pytest.mark.xfail(
@@ -200,8 +188,7 @@ def test_solved_families(name, data):
                  marks=pytest.mark.xfail(reason="fuzz finding: families "
                                          "ThreeHumpEI unconverged",
                                          strict=False)),
-    pytest.param("EI", (1.0, 0.1, False, 0.9), marks=pytest.mark.xfail(
-        reason="fuzz finding: families EI unconverged", strict=False)),
+    pytest.param("EI", (1.0, 0.1, False, 0.9)),
 ])
 def test_family_findings(name, args):
     run_family(name, args, skip_open=False)
@@ -241,7 +228,6 @@ def test_shaper_constructor(amplitudes, times, name):
                        frd_closed_form(a0, t0, omega), rtol=1e-9, atol=1e-9)
 
 
-@pytest.mark.xfail(reason="fuzz finding: shaper bool amplitudes", strict=False)
 def test_bool_amplitudes_refused():
     out = call(cs.Shaper, [True, 1.0], [0.0, 1.0], names=("amplitudes",))
     assert not out.ok
@@ -324,8 +310,6 @@ def test_from_plant_shaper_not_a_class():
     assert not out.ok
 
 
-@pytest.mark.xfail(reason="fuzz finding: families from_plant cancelled mode",
-                   strict=False)
 def test_from_plant_cancelled_mode():
     out = call(cs.from_plant, SYSTEMS["cancelled"](), names=("sys", "mode"))
     assert not out.ok

@@ -34,7 +34,7 @@ matplotlib.use("Agg")
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"plot-ax-label", "response-num-mode"}
+OPEN = {"response-mode"}
 W, Z = 1.0, 0.1
 MODE = ct.tf([W * W], [1, 2 * Z * W, W * W], name="mode")
 ZV = cs.ZV(W, Z)
@@ -120,8 +120,6 @@ def test_measured_residual_vibration(shaper, wn, zeta, after, output):
             vibration(s.amplitudes, s.times, W, Z), abs=1e-6)
 
 
-@pytest.mark.xfail(reason="fuzz finding: simulate measured_residual_vibration"
-                   " poor fit", strict=False)
 def test_measured_residual_vibration_poor_fit():
     # A closed loop whose other poles spoil the fit (issue 11 item 11).
     sys = ct.feedback(MODE * ct.tf([5], [1, 0.5]), 1)
@@ -184,9 +182,6 @@ def draw(name, ax, label, title):
        ax=st.sampled_from(AX_VALUES), label=st.sampled_from(LABELS),
        title=st.sampled_from(TITLES))
 def test_plots(name, ax, label, title):
-    if "plot-ax-label" in OPEN and (ax is not None or not (
-            label is None or isinstance(label, str))):
-        return
     out = draw(name, ax, label, title)
     if not out.ok:
         return
@@ -202,15 +197,16 @@ def test_plots(name, ax, label, title):
 @pytest.mark.parametrize("name, ax, label", [
     ("impulse", "x", None), ("vibration", 5, None), ("impulse", None, 5),
     ("profile", None, 5)])
-@pytest.mark.xfail(reason="fuzz finding: plot ax/label types", strict=False)
 def test_plot_bad_ax_label(name, ax, label):
     assert not draw(name, ax, label, None).ok
 
 
 @pytest.mark.parametrize("kwargs", [{"num": math.nan}, {"num": 1.5},
-                                    {"kind": "vibration", "mode": math.nan}])
-@pytest.mark.xfail(reason="fuzz finding: response residual_response num/mode",
-                   strict=False)
+                                    pytest.param({"kind": "vibration",
+                                                  "mode": math.nan},
+                                                 marks=pytest.mark.xfail(
+        reason="fuzz finding: response residual_response mode",
+        strict=False))])
 def test_residual_response_bad_num_mode(kwargs):
     out = call(cs.residual_response, [ZV], PLANT, names=("num", "mode"),
                **kwargs)
@@ -253,8 +249,7 @@ def test_monte_carlo(num, method, percentiles, chunk, shapers):
        num=st.one_of(st.none(), st.integers(-1, 30), bad_scalars()),
        designs=st.sampled_from(["list", "one", "profile", "string", "empty"]))
 def test_residual_response(kind, mode, num, designs):
-    if "response-num-mode" in OPEN and not (
-            (num is None or isinstance(num, int)) and isinstance(mode, int)):
+    if "response-mode" in OPEN and not isinstance(mode, int):
         return
     d = {"list": [ZV, SHAPERS["EI"]], "one": ZV,
          "profile": cs.BangBang([1.0, 2.0], 3.0), "string": "ZV",
