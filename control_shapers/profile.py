@@ -31,13 +31,13 @@ def _real_values(values, argname):
     try:
         arr = np.asarray(values)
     except ValueError:  # a ragged nested sequence
-        raise ValueError(f"{argname} must be an array of real numbers, got "
-                         "a ragged sequence") from None
+        raise ValueError(f"{argname} must be real numbers in a rectangular "
+                         "array, got a ragged sequence") from None
     if arr.dtype.kind not in "iuf" or (
             not isinstance(values, np.ndarray) and arr.dtype.kind == "f"
             and any(isinstance(v, (bool, np.bool_))
                     for v in np.asarray(values, dtype=object).ravel())):
-        raise TypeError(f"{argname} must be an array of real numbers, got "
+        raise TypeError(f"{argname} must be real numbers, got "
                         f"{'booleans' if arr.dtype.kind in 'bf' else arr.dtype}")
     return arr.astype(float)
 

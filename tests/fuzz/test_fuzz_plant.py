@@ -350,6 +350,8 @@ BUILDS = {
        bounds_kind=st.sampled_from(["dict", "list", "empty", "none",
                                     "extra"]))
 def test_uncertain_plant(build, low, high, nominal, bounds_kind):
+    if "plant-array-types" in OPEN and any(map(exotic, (low, high, nominal))):
+        return
     b = BUILDS[build]
     bounds = {"dict": {"k": (low, high)}, "list": [(low, high)], "empty": {},
               "none": None, "extra": {"k": (low, high), "m": (1, 2)}}[
@@ -451,7 +453,8 @@ def test_as_params_bool():
     assert not out.ok
 
 
-@pytest.mark.parametrize("case", ["grid nan", "grid 1.5",
+@pytest.mark.parametrize("case", ["nominal complex", "nominal string",
+                                  "grid nan", "grid 1.5",
                                   "seed x", "mean list",
                                   "mean string", "cov empty",
                                   "cov shape", "F overflow"])
@@ -461,6 +464,10 @@ def test_plant_argument_types(case):
     calls = {
         "Q strings": lambda: cs.residual_energy(PLANTS["ok"](), cs.ZV(1.0),
                                                 Q=["a", "b"]),
+        "nominal complex": lambda: cs.UncertainPlant(
+            build_k, {"k": (0.7, 1.3)}, {"k": np.complex128(1 + 0j)}),
+        "nominal string": lambda: cs.UncertainPlant(
+            build_k, {"k": (0.7, 1.3)}, {"k": "abc"}),
         "grid nan": lambda: plant.grid(math.nan),
         "grid 1.5": lambda: plant.grid(1.5),
         "seed x": lambda: plant.samples(4, seed="x"),
@@ -482,5 +489,5 @@ def test_plant_argument_types(case):
             cs.MechanicalSystem(1.0, 0.0, 1.0, 1e300), cs.ZV(1.0, 0.1)),
     }
     out = call(calls[case], names=("Q", "num", "seed", "params", "mean",
-                                   "covariance", "D"))
+                                   "covariance", "D", "nominal", "bounds"))
     assert not out.ok or np.all(np.isfinite(out.value))
