@@ -46,14 +46,15 @@ shapers = st.sampled_from(NAMES).map(SHAPERS.get)
 # Sample times: valid ones and bad ones, but no tiny positive dt, whose
 # filters are too long to build (to_tf(1e-15) is its own finding below).
 dts = st.one_of(st.floats(1e-3, 20.0), st.sampled_from(
-    [math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e300, "0.1", None,
+    [math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e300, 1e-12, 1e-300,
+     5e-324, "0.1", None,
      True, 1j, [0.1], np.array([0.1, 0.2])]))
 HZ = [False, True]
 
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"ragged-arrays", "shape-bad-inputs",
+OPEN = {"ragged-arrays", "digitize-ei-hump", "shape-bad-inputs",
         "allclose-tolerances", "call-overflow", "rv-broadcast",
         "ndarray-times-shaper"}
 
@@ -183,6 +184,8 @@ def check_digitized(shaper, digital, dt, method):
         shaper.amplitudes.sum(), rel=1e-9, abs=1e-12)
     assert np.all(np.isfinite(digital.amplitudes))
     if method == "split":
+        if "digitize-ei-hump" in OPEN and isinstance(shaper, cs.EI):
+            return  # the DC rescale moves EI's hump: test_digitize_ei_hump
         for p in design_poles(shaper):
             before = np.sum(shaper.amplitudes * np.exp(-p * shaper.times))
             after = np.sum(digital.amplitudes * np.exp(-p * digital.times))
@@ -216,8 +219,14 @@ def test_digitize_coarse(name, dt):
 @pytest.mark.xfail(reason="fuzz finding: shaper digitize EI hump moves",
                    strict=False)
 def test_digitize_ei_hump():
-    ei = cs.EI(45.0, 0.05, Hz=True)
-    check_digitized(ei, ei.digitize(1e-3), 1e-3, "split")
+    # design_poles promises H(p) is kept ("the design value vtol for EI");
+    # the common DC rescale of 'split' scales it too (V 0.0685 -> 0.0643).
+    for ei, dt in [(cs.EI(45.0, 0.05, Hz=True), 1e-3), (cs.EI(1.0, 0.05), 1.0)]:
+        digital = ei.digitize(dt)
+        for p in design_poles(ei):
+            before = np.sum(ei.amplitudes * np.exp(-p * ei.times))
+            after = np.sum(digital.amplitudes * np.exp(-p * digital.times))
+            assert abs(after - before) <= 1e-7 * max(1.0, abs(before))
 
 
 @fuzz_settings(25)
