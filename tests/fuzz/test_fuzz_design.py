@@ -9,6 +9,7 @@ the call that uses it, with a message naming the default.
 """
 
 import math
+import numbers
 
 import control as ct
 import numpy as np
@@ -354,8 +355,6 @@ DEFAULT_USERS = {
        value=st.one_of(bad_scalars(), st.integers(-2, 3),
                        st.floats(-1, 2)))
 def test_config_defaults(key, value):
-    if key == "grid" and not isinstance(value, int):
-        return  # UncertainPlant.grid(nan): finding grid-num-type (plant)
     # The fixture resets once per test, not per example.
     cs.reset_defaults()
     ct.set_defaults("shapers", check_grid=201)
@@ -363,15 +362,14 @@ def test_config_defaults(key, value):
     out = call(DEFAULT_USERS[key], names=(key, "num"))
     if not out.ok:
         return
+    integer = isinstance(value, numbers.Integral) and not isinstance(
+        value, (bool, np.bool_))
     ok = {
         "vtol": real(value) and 0 < value < 1,
-        "grid": isinstance(value, int) and not isinstance(value, bool)
-        and value >= 1,
+        "grid": integer and value >= 1,
         "duration_factor": real(value) and value > 0,
-        "check_grid": isinstance(value, int) and not isinstance(value, bool)
-        and value >= 3,
-        "samples_per_period": isinstance(value, int)
-        and not isinstance(value, bool) and value >= 2,
+        "check_grid": integer and value >= 3,
+        "samples_per_period": integer and value >= 2,
     }[key]
     assert ok, f"shapers.{key}={value!r} was used"
     if key == "check_grid":

@@ -31,8 +31,7 @@ import control_shapers as cs
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"engine-bad-times", "plant-array-types",
-        "grid-num-type", "samples-seed", "gaussian-mean-type",
+OPEN = {"plant-array-types", "samples-seed", "engine-ragged", "gaussian-mean-type",
         "gaussian-cov-shape", "integration-tolerances"}
 PLANT_NAMES = ("M", "C", "K", "D", "target", "virtual_spring", "name", "m",
                "mass", "stiffness", "damping")
@@ -227,6 +226,10 @@ B_REF = np.array([0.0, 1.5])
        gradient=st.booleans())
 def test_engine(amplitudes, times, t_final, gradient):
     engine = cs.ResidualEngine(ENGINE_PLANT)
+    if "engine-ragged" in OPEN and any(
+            isinstance(v, list) and any(isinstance(e, list) for e in v)
+            for v in (amplitudes, times)):
+        return
     if "engine-bad-times" in OPEN:
         try:
             t = np.asarray(times, float)
@@ -248,8 +251,9 @@ def test_engine(amplitudes, times, t_final, gradient):
                names=("amplitudes", "times", "t_final", "gradient"))
     if not out.ok:
         return
-    a = np.asarray(amplitudes, float)
-    t = np.asarray(times, float)
+    # A scalar with one time is one step: accepted as a 1-vector.
+    a = np.atleast_1d(np.asarray(amplitudes, float))
+    t = np.atleast_1d(np.asarray(times, float))
     assert a.shape == t.shape and a.ndim == 1 and a.size >= 1
     assert np.all(np.isfinite(a)) and np.all(np.isfinite(t)) and np.all(t >= 0)
     tf = float(t_final) if t_final is not None else float(t.max())
@@ -275,8 +279,6 @@ def test_engine(amplitudes, times, t_final, gradient):
     ([0.5, 0.5], [0.0, math.nan], None), ([math.nan, 0.5], [0.0, 1.0], None),
     ([0.5, 0.5], [0.0, 1.0], math.nan), ([0.5, 0.5], [0.0, 1.0], math.inf),
     ([0.5, 0.5], [0.0, 1.0], "5")])
-@pytest.mark.xfail(reason="fuzz finding: engine unsorted/negative/NaN times",
-                   strict=False)
 def test_engine_bad_times(amplitudes, times, t_final):
     engine = cs.ResidualEngine(ENGINE_PLANT)
     out = call(engine.energy_squared, amplitudes, times, t_final,
@@ -287,6 +289,13 @@ def test_engine_bad_times(amplitudes, times, t_final):
         a = np.asarray(amplitudes, float)[order]
         e = expm_state(A_REF, B_REF, a, t, t[-1]) - [a.sum(), 0]
         assert out.value[0] == pytest.approx(0.5 * e @ np.diag([1.5, 1]) @ e)
+
+
+@pytest.mark.xfail(reason="fuzz finding: engine ragged times", strict=False)
+def test_engine_ragged_times():
+    engine = cs.ResidualEngine(ENGINE_PLANT)
+    call(engine.energy_squared, [0.5, 0.5], [[1.0], [2.0, 3.0]],
+         names=("amplitudes", "times"))
 
 
 @fuzz_settings(8)
@@ -453,12 +462,15 @@ def test_as_params_bool():
     assert not out.ok
 
 
-@pytest.mark.parametrize("case", ["nominal complex", "nominal string",
-                                  "grid nan", "grid 1.5",
-                                  "seed x", "mean list",
-                                  "mean string", "cov empty",
-                                  "cov shape", "F overflow"])
-@pytest.mark.xfail(reason="fuzz finding: plant argument types", strict=False)
+OPEN_TYPES = pytest.mark.xfail(reason="fuzz finding: plant argument types",
+                               strict=False)
+
+
+@pytest.mark.parametrize("case", [
+    "nominal string", "grid nan", "grid 1.5",
+    *(pytest.param(case, marks=OPEN_TYPES) for case in (
+        "nominal complex", "seed x", "mean list", "mean string", "cov empty",
+        "cov shape", "F overflow"))])
 def test_plant_argument_types(case):
     plant = cs.UncertainPlant(build_k, {"k": (0.7, 1.3)})
     calls = {
