@@ -213,10 +213,15 @@ class ModelBuilder:
             return _stack([self._points[key] for key in keys])
         idx = np.fromiter(missing.values(), dtype=np.intp, count=len(missing))
         built = self.fresh(params[idx])
-        # Copies: a view would keep the whole batch alive.
-        new = {key: tuple(a[j].copy() for a in built[:4]) + (built[4],)
+        whole = len(missing) == N and np.array_equal(idx, np.arange(N))
+        # A batch of new points only: views of it (the caller gets it
+        # read-only, the entries hold exactly its memory, and FIFO
+        # eviction frees it as a whole); else copies, so that a view does
+        # not keep a batch alive for a few of its points.
+        take = (lambda a, j: a[j]) if whole else (lambda a, j: a[j].copy())
+        new = {key: tuple(take(a, j) for a in built[:4]) + (built[4],)
                for j, key in enumerate(missing)}
-        if len(missing) == N and np.array_equal(idx, np.arange(N)):
+        if whole:
             out = built
         else:
             out = _stack([new[key] if key in new else self._points[key]
