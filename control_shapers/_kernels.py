@@ -73,6 +73,15 @@ def absmax(mat):
     return out
 
 
+def matvec(mat, vec):
+    """``mat @ vec`` for stacks (S, n, p) and (S, p): einsum for small
+    matrices (stacked ``matmul`` costs about twice as much there), BLAS
+    matmul from 8 columns on."""
+    if mat.shape[-1] < 8:
+        return np.einsum("sij,sj->si", mat, vec)
+    return np.matmul(mat, vec[..., np.newaxis])[..., 0]
+
+
 def exactly_symmetric(mat):
     """Whether every matrix of a stack equals its transpose exactly (the
     strictly upper triangle against the lower one)."""
@@ -197,7 +206,8 @@ def mode_responses(w2, c, tau):
             inv_wd = 1.0 / np.where(under, wd, 1.0)
             inv_w2 = 1.0 / np.where(w2 == 0, 1.0, w2)
             om = wd * tau
-            if np.any(a):
+            damped = np.any(a)
+            if damped:
                 ex = np.exp(a * tau)
                 eg = ex * np.cos(om)
                 h = ex * np.sin(om)
@@ -206,10 +216,14 @@ def mode_responses(w2, c, tau):
                 eg = np.cos(om)
                 h = np.sin(om)
             h *= inv_wd                        # = tau exp(x) sin(om) / om
-            xef = a * h                        # = x exp(x) sin(om) / om
-            hp = eg + xef
             g = 1.0 - eg
-            g += xef
+            if damped:
+                xef = a * h                    # = x exp(x) sin(om) / om
+                hp = eg + xef
+                g += xef
+            else:
+                # x = 0: adding the signed zero a * h changes nothing.
+                hp = eg
             g *= inv_w2                        # = tau^2 phi1[z1, z2]
             g, h, hp = (np.broadcast_to(v, shape).copy() if v.shape != shape
                         else v for v in (g, h, hp))

@@ -42,6 +42,7 @@ from scipy.integrate import solve_ivp
 from . import _validate
 from ._kernels import absmax as _absmax
 from ._kernels import exactly_symmetric as _exactly_symmetric
+from ._kernels import matvec as _matvec
 from ._kernels import mode_responses as _mode_responses
 from ._kernels import phi1_times as _phi1_times
 from ._kernels import sym2_eigh as _sym2_eigh
@@ -92,8 +93,9 @@ def _second_order_modes(A, B):
     if n % 2 or N == 0:
         return None
     m = n // 2
-    if (np.any(A[:, :m, :m]) or np.any(B[:, :m])
-            or np.any(A[:, :m, m:] != np.eye(m))):
+    # The top rows must be [0, I] (one comparison over both blocks).
+    top = np.concatenate([np.zeros((m, m)), np.eye(m)], axis=1)
+    if np.any(B[:, :m]) or not (A[:, :m, :] == top).all():
         return None
     # Contiguous copies: stacked matmul only uses BLAS on contiguous
     # operands.
@@ -137,7 +139,7 @@ def _second_order_modes(A, B):
     else:
         # Undamped: the modal damping is exactly zero.
         c = np.zeros((N, m))
-    beta = np.matmul(Phinv, b[..., np.newaxis])[..., 0]
+    beta = _matvec(Phinv, b)
     W = Phi * beta[:, np.newaxis, :]
     if ok.all():
         return ok, w2, c, W
@@ -371,8 +373,8 @@ class ResidualEngine:
                 W = self._so_W[:, :, 0]
                 gy, gv = W * gq, W * hq
             else:
-                gy = np.matmul(self._so_W, gq[..., np.newaxis])[..., 0]
-                gv = np.matmul(self._so_W, hq[..., np.newaxis])[..., 0]
+                gy = _matvec(self._so_W, gq)
+                gv = _matvec(self._so_W, hq)
             self._put(x, self._so, np.concatenate([gy, gv], axis=-1))
         if self._modal.any():
             lam = self._lam[:, np.newaxis, :]
@@ -582,10 +584,9 @@ class ResidualEngine:
         """:meth:`energy_squared` of validated steps (see :meth:`_steps`)."""
         out = self._error(steps, gradient)
         e = out[0] if gradient else out
-        # Stacked matrix-vector products (matmul is faster than einsum on
-        # small stacked dimensions).
-        Qe = np.matmul(self.Q, e[..., np.newaxis])[..., 0]
-        J = 0.5 * np.matmul(e[:, np.newaxis, :], Qe[..., np.newaxis])[:, 0, 0]
+        # Stacked matrix-vector products (see _matvec).
+        Qe = _matvec(self.Q, e)
+        J = 0.5 * np.einsum("si,si->s", e, Qe)
         if not gradient:
             return J
         Qr = Qe[:, np.newaxis, :]
