@@ -194,7 +194,10 @@ class MechanicalSystem:
             # unstacked ones are solved once and broadcast on assignment.
             M = self.M.reshape(n, n)
             np.negative(_solve_shared(M, self.K), out=A[..., n:, :n])
-            np.negative(_solve_shared(M, self.C), out=A[..., n:, n:])
+            # Undamped: A is zero there already (broadcasting a zero C
+            # into the stack costs more than the stiffness block).
+            if self.C.any():
+                np.negative(_solve_shared(M, self.C), out=A[..., n:, n:])
             B[..., n:] = _solve_shared(M, self.D[..., np.newaxis])[..., 0]
             return A, B
         # One solve for M^-1 [K, C, D] per stacked M.
