@@ -75,7 +75,12 @@ def count(value, name, minimum=1):
 
 
 def _real_array(value, name):
-    arr = np.asarray(value)
+    try:
+        arr = np.asarray(value)
+    except ValueError:
+        # A ragged nested sequence: numpy's message names no argument.
+        raise ValueError(f"{name} must be a rectangular array of real "
+                         "numbers (got a ragged sequence)") from None
     if arr.dtype.kind not in "iuf":
         raise TypeError(f"{name} must be real numbers, got dtype {arr.dtype}")
     return arr.astype(float)

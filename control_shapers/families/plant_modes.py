@@ -49,8 +49,8 @@ def from_plant(sys, shaper=ZV, mode=None, **kwargs):
     Raises
     ------
     TypeError
-        If `sys` is not a StateSpace or TransferFunction, or `mode` is not
-        an integer.
+        If `sys` is not a StateSpace or TransferFunction, `shaper` is not
+        callable, or `mode` is not an integer.
     control.ControlMIMONotImplemented
         If `sys` is a MIMO transfer function (pass a StateSpace).
     ValueError
@@ -68,5 +68,8 @@ def from_plant(sys, shaper=ZV, mode=None, **kwargs):
     >>> cs.ZVD.from_plant(plant).name
     'ZVD'
     """
+    if not callable(shaper):
+        raise TypeError("shaper must be a shaper class (callable), got "
+                        f"{type(shaper).__name__}")
     wn, zeta = _plant_mode(sys, mode, kwargs)
     return shaper(wn, zeta, **kwargs)

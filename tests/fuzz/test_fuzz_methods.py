@@ -54,7 +54,7 @@ HZ = [False, True]
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"ragged-arrays", "digitize-ei-hump", "shape-bad-inputs",
+OPEN = {"digitize-ei-hump", "shape-bad-inputs",
         "allclose-tolerances", "call-overflow", "rv-broadcast",
         "ndarray-times-shaper"}
 
@@ -531,13 +531,9 @@ def test_streaming_shaper(shaper, dt, block):
     assert not bad.ok
 
 
-RAGGED = pytest.mark.xfail(reason="fuzz finding: shaper/_validate ragged "
-                           "arrays", strict=False)
-
-
 @pytest.mark.parametrize("method, arg", [
-    pytest.param("to_frd", [[1.0], [2.0, 3.0]], marks=RAGGED),
-    pytest.param("residual_vibration", [[1.0], [2.0, 3.]], marks=RAGGED),
+    ("to_frd", [[1.0], [2.0, 3.0]]),
+    ("residual_vibration", [[1.0], [2.0, 3.]]),
     ("__call__", [[1j], [2j, 3j]])])
 def test_ragged_arrays(method, arg):
     out = call(getattr(cs.ZV(1.0), method), arg, names=("omega", "wn", "s"))

@@ -136,7 +136,7 @@ def open_finding(name, wn, zeta, Hz, extra):
 
 # Findings still open in the owners' modules: the main fuzz tests skip
 # their regions, the xfail tests below cover them.  Empty it as fixes land.
-OPEN = {"ei-unconverged", "from-plant-shaper-type"}
+OPEN = {"ei-unconverged"}
 
 
 def run_family(name, args, skip_open=True):
@@ -303,8 +303,6 @@ def test_from_plant(system, shaper, mode):
     assert vibration(s.amplitudes, s.times, w, z) < 1e-6 or shaper is cs.EI
 
 
-@pytest.mark.xfail(reason="fuzz finding: families from_plant shaper='ZV'",
-                   strict=False)
 def test_from_plant_shaper_not_a_class():
     out = call(cs.from_plant, SYSTEMS["stable"](), "ZV", names=("shaper",))
     assert not out.ok
