@@ -240,13 +240,21 @@ class Shaper(_LTIProtocol):
             The shaper to compare with.
         rtol, atol : float
             Relative and absolute tolerances of :func:`numpy.allclose`,
-            applied to amplitudes and to times (seconds).
+            applied to amplitudes and to times (seconds); finite and
+            >= 0.
 
         Returns
         -------
         bool
             False for a non-shaper or a different number of impulses.
+
+        Raises
+        ------
+        TypeError, ValueError
+            If `rtol` or `atol` is not a finite real number >= 0.
         """
+        rtol = _validate.nonnegative(rtol, "rtol")
+        atol = _validate.nonnegative(atol, "atol")
         if not isinstance(other, Shaper):
             return False
         return (len(self) == len(other)
@@ -261,6 +269,9 @@ class Shaper(_LTIProtocol):
         return self.allclose(other)
 
     __hash__ = None
+    # numpy defers to __mul__/__rmul__ instead of broadcasting over the
+    # shaper (an object array of shapers).
+    __array_ufunc__ = None
 
     def __mul__(self, other):
         if isinstance(other, ct.InputOutputSystem):
@@ -277,6 +288,9 @@ class Shaper(_LTIProtocol):
                 other, (bool, np.bool_)):
             return self._derived(float(other) * self._amplitudes,
                                  self._times, self._name)
+        if isinstance(other, np.ndarray):
+            raise TypeError("other must be a real number, a Shaper or a "
+                            "python-control system, got ndarray")
         return NotImplemented
 
     def __rmul__(self, other):
@@ -320,7 +334,7 @@ class Shaper(_LTIProtocol):
         Parameters
         ----------
         s : complex or array_like
-            Laplace variable in rad/s (any shape).
+            Laplace variable in rad/s (any shape), finite.
         squeeze : bool, optional
             As for a python-control system: False gives the shape
             ``(1, 1) + s.shape`` (outputs, inputs, points); None or True
@@ -332,7 +346,17 @@ class Shaper(_LTIProtocol):
         Returns
         -------
         complex or ndarray
-            ``H(s)`` with the shape of `s`.
+            ``H(s)`` with the shape of `s`.  Where ``|H(s)|`` exceeds the
+            float range (``Re s`` very negative: ``exp(-s T_i)`` grows
+            without bound) the entry is a complex infinity (inf or nan
+            parts), without a warning.
+
+        Raises
+        ------
+        TypeError
+            If `s` is not numeric.
+        ValueError
+            If `s` is not finite.
 
         Examples
         --------
@@ -345,14 +369,19 @@ class Shaper(_LTIProtocol):
         except (TypeError, ValueError):
             raise TypeError(f"s must be complex numbers, got "
                             f"{type(s).__name__}") from None
+        if not np.all(np.isfinite(s)):
+            raise ValueError("s must be finite")
         value = np.empty(s.shape, dtype=complex)
         flat, out = s.reshape(-1), value.reshape(-1)
         # Chunks of points: a (points x impulses) array, bounded.
         step = max(1, _CHUNK_ELEMENTS // len(self))
-        for start in range(0, flat.size, step):
-            part = slice(start, start + step)
-            out[part] = np.exp(-flat[part, np.newaxis] * self._times) \
-                @ self._amplitudes
+        # H is entire but grows like exp(-Re(s) T): an overflow is the
+        # true value (documented), not an error.
+        with np.errstate(over="ignore", invalid="ignore"):
+            for start in range(0, flat.size, step):
+                part = slice(start, start + step)
+                out[part] = np.exp(-flat[part, np.newaxis] * self._times) \
+                    @ self._amplitudes
         if squeeze is False:
             return value.reshape((1, 1) + s.shape)
         return value[()] if value.ndim == 0 else value
@@ -653,7 +682,7 @@ class Shaper(_LTIProtocol):
         >>> cs.Shaper([0.5, 0.5], [0.0, 1.0]).shape(t, 1.0)
         array([0.5, 0.5, 1. , 1. , 1. ])
         """
-        timepts = np.asarray(timepts, dtype=float)
+        timepts = _validate._real_array(timepts, "timepts")
         if timepts.ndim != 1 or timepts.size < 2:
             raise ValueError("timepts must be a 1-D array of >= 2 points")
         dt = np.diff(timepts)
@@ -662,7 +691,9 @@ class Shaper(_LTIProtocol):
         if np.any(dt <= 0) or not np.allclose(dt, dt[0], rtol=1e-6, atol=0):
             raise ValueError("timepts must be uniformly spaced and increasing")
         dt = dt[0]
-        inputs = np.asarray(inputs, dtype=float)
+        inputs = _validate._real_array(inputs, "inputs")
+        if not np.all(np.isfinite(inputs)):
+            raise ValueError("inputs must be finite")
         if inputs.ndim == 0:
             inputs = np.full(timepts.shape, float(inputs))
         if inputs.shape[-1] != timepts.size:
@@ -709,6 +740,12 @@ class Shaper(_LTIProtocol):
         """
         wn = _validate.frequency_array(wn, "wn")
         zeta = _validate.damping_array(zeta, "zeta")
+        try:
+            np.broadcast_shapes(wn.shape, zeta.shape)
+        except ValueError:
+            raise ct.ControlDimension(
+                f"wn (shape {wn.shape}) and zeta (shape {zeta.shape}) must "
+                "broadcast together") from None
         _check_hz(Hz)
         if Hz:
             wn = 2 * np.pi * wn

@@ -54,9 +54,7 @@ HZ = [False, True]
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"digitize-ei-hump", "shape-bad-inputs",
-        "allclose-tolerances", "call-overflow", "rv-broadcast",
-        "ndarray-times-shaper"}
+OPEN = {"digitize-ei-hump"}
 
 
 def broadcastable(*values):
@@ -543,8 +541,6 @@ def test_ragged_arrays(method, arg):
 @pytest.mark.parametrize("timepts, inputs", [
     (["a", "b", "c"], 1.0), (np.arange(3.0), np.nan),
     (np.arange(3.0), [1.0, np.inf, 0.0]), (np.arange(3.0), 1j)])
-@pytest.mark.xfail(reason="fuzz finding: shaper shape bad inputs",
-                   strict=False)
 def test_shape_bad_inputs(timepts, inputs):
     out = call(GRID_SHAPER.shape, timepts, inputs,
                names=("timepts", "inputs"))
@@ -552,30 +548,26 @@ def test_shape_bad_inputs(timepts, inputs):
 
 
 @pytest.mark.parametrize("rtol", [math.nan, "1", 1j, -1.0])
-@pytest.mark.xfail(reason="fuzz finding: shaper allclose tolerances",
-                   strict=False)
 def test_allclose_tolerances(rtol):
     zv = cs.ZV(1.0)
     out = call(zv.allclose, zv, rtol=rtol, names=("rtol",))
     assert not out.ok
 
 
-@pytest.mark.xfail(reason="fuzz finding: shaper __call__ overflow warning",
-                   strict=False)
 def test_call_overflow():
-    # H(-114) = sum A exp(114 t) overflows: a RuntimeWarning escapes.
-    call(cs.EI(1.0, 0.05), -114.0, names=("s",))
+    # H(-114) = sum A exp(114 t) overflows: a complex infinity (documented),
+    # no RuntimeWarning; a non-finite s is refused naming s.
+    out = call(cs.EI(1.0, 0.05), -114.0, names=("s",))
+    assert out.ok and not np.isfinite(out.value)
+    assert not call(cs.ZV(1.0), [np.inf], names=("s",)).ok
 
 
-@pytest.mark.xfail(reason="fuzz finding: shaper residual_vibration shapes",
-                   strict=False)
 def test_residual_vibration_shape_mismatch():
     out = call(cs.ZV(1.0).residual_vibration, [1.0, 2.0], [0.1, 0.2, 0.3],
                names=("wn", "zeta"))
     assert not out.ok
 
 
-@pytest.mark.xfail(reason="fuzz finding: shaper ndarray * shaper", strict=False)
 def test_ndarray_times_shaper():
     # numpy broadcasts over the shaper and returns an object array.
     out = call(lambda: np.array([2.0]) * cs.ZV(1.0), names=("other",))
