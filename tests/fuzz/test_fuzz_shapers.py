@@ -61,12 +61,26 @@ FAMILIES = {
     "ThreeHumpEI": (cs.ThreeHumpEI, 0.3, True, "vtol", ("vtol", 0.01, 0.2)),
 }
 
+# The EI family's verified (documented) ranges are boxes of (largest
+# zeta, inclusive; vtol range), as their docstrings state them; outside
+# them the constructor may raise ValueError (no design exists).
+EI_VERIFIED = {
+    "EI": [(0.5, 0.01, 0.15), (0.45, 0.01, 0.2)],
+    "TwoHumpEI": [(0.4, 0.01, 0.05), (0.25, 0.01, 0.1), (0.2, 0.01, 0.2)],
+    "ThreeHumpEI": [(0.3, 0.01, 0.05)],
+}
+
 
 def documented(wn, zeta, Hz, extra, spec):
     """True if the arguments are inside the documented (verified) range."""
     cls, zmax, inclusive, law, extra_spec = spec
     if not (real(wn) and 1e-6 <= wn <= 1e6 and real(zeta) and is_bool(Hz)):
         return False
+    boxes = EI_VERIFIED.get(cls.__name__)
+    if boxes is not None:
+        vtol = cs.config._get("vtol") if extra is None else extra
+        return real(vtol) and any(0 <= zeta <= z and low <= vtol <= high
+                                  for z, low, high in boxes)
     if not (0 <= zeta < zmax or (inclusive and zeta == zmax)):
         return False
     if extra_spec is None:
@@ -128,15 +142,12 @@ def open_finding(name, wn, zeta, Hz, extra):
             return "fast-mode-collapse"
         if 0 < w < 1e-300:
             return "subnormal-wn"
-    if (name in ("EI", "TwoHumpEI", "ThreeHumpEI") and real(zeta)
-            and real(extra) and zeta >= 0.1 and extra >= 0.1):
-        return "ei-unconverged"
     return None
 
 
 # Findings still open in the owners' modules: the main fuzz tests skip
 # their regions, the xfail tests below cover them.  Empty it as fixes land.
-OPEN = {"ei-unconverged"}
+OPEN = set()
 
 
 def run_family(name, args, skip_open=True):
@@ -180,14 +191,11 @@ def test_solved_families(name, data):
     pytest.param("TwoHumpEI", (1e13, 0.0, False, None)),
     pytest.param("ZV", (5e-324, 0.0, False, None)),
     pytest.param("UMZV", (5e-324, 0.0, False, None)),
-    pytest.param("EI", (1.0, 0.5, False, 0.2), marks=pytest.mark.xfail(
-        reason="fuzz finding: families EI unconverged", strict=False)),
-    pytest.param("TwoHumpEI", (1.0, 0.3, False, 0.1), marks=pytest.mark.xfail(
-        reason="fuzz finding: families TwoHumpEI unconverged", strict=False)),
-    pytest.param("ThreeHumpEI", (1.0, 0.2, False, 0.15),
-                 marks=pytest.mark.xfail(reason="fuzz finding: families "
-                                         "ThreeHumpEI unconverged",
-                                         strict=False)),
+    # Past the verified ranges: a ValueError naming zeta and vtol, never
+    # an unconverged shaper (V at the design mode not vtol).
+    pytest.param("EI", (1.0, 0.5, False, 0.2)),
+    pytest.param("TwoHumpEI", (1.0, 0.3, False, 0.1)),
+    pytest.param("ThreeHumpEI", (1.0, 0.2, False, 0.15)),
     pytest.param("EI", (1.0, 0.1, False, 0.9)),
 ])
 def test_family_findings(name, args):
