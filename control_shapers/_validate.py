@@ -83,6 +83,12 @@ def _real_array(value, name):
                          "numbers (got a ragged sequence)") from None
     if arr.dtype.kind not in "iuf":
         raise TypeError(f"{name} must be real numbers, got dtype {arr.dtype}")
+    # numpy reads [True, 1.0] as floats: a bool among numbers is refused
+    # too (only sequences can mix them; an ndarray has one dtype).
+    if not isinstance(value, np.ndarray) and arr.size and any(
+            isinstance(v, (bool, np.bool_))
+            for v in np.asarray(value, dtype=object).reshape(-1)):
+        raise TypeError(f"{name} must be real numbers, got a bool")
     return arr.astype(float)
 
 
