@@ -318,6 +318,13 @@ def test_residual_vibration(shaper, wn, zeta, Hz):
     assert np.allclose(out.value, expect, rtol=1e-9, atol=1e-12)
 
 
+@pytest.mark.parametrize("wn", [[True, 1.0], [1.0, np.bool_(False)]])
+def test_residual_vibration_bool_wn(wn):
+    # numpy reads [True, 1.0] as floats; a bool is not a frequency.
+    out = call(cs.ZV(1.0).residual_vibration, wn, names=("wn",))
+    assert not out.ok
+
+
 def test_residual_vibration_hz_string():
     out = call(cs.ZV(1.0).residual_vibration, 1.0, Hz="no", names=("Hz",))
     assert not out.ok
