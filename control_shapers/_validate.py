@@ -75,9 +75,20 @@ def count(value, name, minimum=1):
 
 
 def _real_array(value, name):
-    arr = np.asarray(value)
+    try:
+        arr = np.asarray(value)
+    except ValueError:
+        # A ragged nested sequence: numpy's message names no argument.
+        raise ValueError(f"{name} must be a rectangular array of real "
+                         "numbers (got a ragged sequence)") from None
     if arr.dtype.kind not in "iuf":
         raise TypeError(f"{name} must be real numbers, got dtype {arr.dtype}")
+    # numpy reads [True, 1.0] as floats: a bool among numbers is refused
+    # too (only sequences can mix them; an ndarray has one dtype).
+    if not isinstance(value, np.ndarray) and arr.size and any(
+            isinstance(v, (bool, np.bool_))
+            for v in np.asarray(value, dtype=object).reshape(-1)):
+        raise TypeError(f"{name} must be real numbers, got a bool")
     return arr.astype(float)
 
 
