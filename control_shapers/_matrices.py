@@ -10,9 +10,24 @@ import scipy.linalg
 from ._kernels import absmax, exactly_symmetric
 
 
+def _floats(value, name):
+    """`value` as a float array; strings, booleans, complex numbers and
+    ragged nestings are refused naming `name` (``np.asarray(x, float)``
+    would read ``"1"`` as 1.0 or fail inside numpy)."""
+    try:
+        arr = np.asarray(value)
+    except ValueError:
+        raise ValueError(f"{name} must be a (non-ragged) array of real "
+                         "numbers") from None
+    if arr.dtype.kind not in "iuf":
+        raise TypeError(f"{name} must be real numbers, got dtype "
+                        f"{arr.dtype}")
+    return arr.astype(float)
+
+
 def _square(value, name, n=None):
     """A finite (n, n) matrix (scalars are 1 x 1)."""
-    arr = np.atleast_2d(np.asarray(value, dtype=float))
+    arr = np.atleast_2d(_floats(value, name))
     if arr.ndim != 2 or arr.shape[0] != arr.shape[1]:
         raise ct.ControlDimension(f"{name} must be a square matrix, got shape "
                                   f"{np.shape(value)}")
@@ -26,7 +41,7 @@ def _square(value, name, n=None):
 def _batch_matrix(value, name, n):
     """A finite (n, n) or (N, n, n) matrix; for n == 1 a 1-D array is a
     batch of scalars (a 1-D array cannot be a square matrix)."""
-    arr = np.asarray(value, dtype=float)
+    arr = _floats(value, name)
     if arr.ndim <= 1 and n == 1:
         arr = arr.reshape(arr.shape + (1, 1)) if arr.ndim else \
             arr.reshape(1, 1)
@@ -41,7 +56,7 @@ def _batch_matrix(value, name, n):
 
 def _batch_vector(value, name, n):
     """A finite (n,) or (N, n) vector; for n == 1 a 1-D array is a batch."""
-    arr = np.asarray(value, dtype=float)
+    arr = _floats(value, name)
     if n == 1 and arr.ndim <= 1:
         arr = arr.reshape(-1, 1) if arr.ndim and arr.size > 1 else \
             arr.reshape(1)
@@ -59,7 +74,10 @@ def _batch_vector(value, name, n):
 def _dof(*matrices):
     """Degrees of freedom from the first argument that is a matrix."""
     for value in matrices:
-        shape = np.shape(value)
+        try:
+            shape = np.shape(value)
+        except ValueError:      # ragged: refused by _floats, naming it
+            continue
         if len(shape) >= 2:
             return shape[-1]
     return 1

@@ -16,6 +16,7 @@ from scipy.stats import qmc
 
 from . import _validate, config, modal
 from ._building import ModelBuilder
+from ._matrices import _floats
 from .plant import MechanicalSystem, residual_model
 
 __all__ = ["UncertainPlant", "Gaussian"]
@@ -58,15 +59,25 @@ class Gaussian:
     """
 
     def __init__(self, covariance, mean=None):
-        cov = np.asarray(covariance, dtype=float)
+        cov = _floats(covariance, "covariance")
+        if cov.size == 0:
+            raise ValueError("covariance must not be empty")
         if not np.all(np.isfinite(cov)):
             raise ValueError("covariance must be finite")
+        if mean is not None and not isinstance(mean, dict):
+            raise TypeError("mean must be None or a dict keyed by parameter "
+                            f"name, got {type(mean).__name__}")
         self.covariance = cov
         self.mean = mean
 
     def _matrix(self, nparams):
         cov = self.covariance
         if cov.ndim <= 1:
+            if cov.size not in (1, nparams):
+                raise ct.ControlDimension(
+                    f"covariance must be one variance, {nparams} variances "
+                    f"or a {nparams}x{nparams} matrix, got shape "
+                    f"{cov.shape}")
             cov = np.diag(np.broadcast_to(cov, (nparams,)).astype(float))
         if cov.shape != (nparams, nparams):
             raise ct.ControlDimension(
@@ -166,10 +177,17 @@ class UncertainPlant:
         names, lower, upper = [], [], []
         for key, pair in bounds.items():
             try:
-                lo, hi = (float(v) for v in pair)
+                lo, hi = pair
             except (TypeError, ValueError):
                 raise ValueError(f"bounds[{key!r}] must be a pair "
                                  "(lower, upper) of numbers") from None
+            # Types here (numpy reads True as 1.0); finiteness and order
+            # below.
+            lo, hi = (_floats(v, f"bounds[{key!r}]") for v in (lo, hi))
+            if lo.ndim or hi.ndim:
+                raise ValueError(f"bounds[{key!r}] must be a pair (lower, "
+                                 "upper) of numbers")
+            lo, hi = float(lo), float(hi)
             if not (np.isfinite(lo) and np.isfinite(hi)) or lo >= hi:
                 raise ValueError(f"bounds[{key!r}] must be finite with "
                                  f"lower < upper, got ({lo}, {hi})")
@@ -183,14 +201,15 @@ class UncertainPlant:
         if nominal is None:
             self._nominal = _frozen((self._lower + self._upper) / 2)
         else:
+            if not isinstance(nominal, dict):
+                raise TypeError("nominal must be None or a dict keyed by "
+                                f"parameter name, got {type(nominal).__name__}")
             if set(nominal) != set(names):
                 raise ValueError(f"nominal must give exactly the parameters "
                                  f"{names}, got {sorted(nominal)}")
-            try:
-                self._nominal = _frozen([float(nominal[k]) for k in names])
-            except (TypeError, ValueError):
-                raise TypeError("nominal must map each parameter to a "
-                                "number") from None
+            self._nominal = _frozen([
+                _validate.real_scalar(nominal[k], f"nominal[{k!r}]")
+                for k in names])
             for k, v, lo, hi in zip(names, self._nominal, lower, upper):
                 if not lo <= v <= hi:
                     raise ValueError(f"nominal[{k!r}]={v} is outside its "
@@ -338,8 +357,10 @@ class UncertainPlant:
             if set(values) != set(self.names):
                 raise ValueError(f"{argname} must give the parameters "
                                  f"{list(self.names)}")
-            return np.array([float(values[k]) for k in self.names])
-        arr = np.asarray(values, dtype=float).reshape(-1)
+            return np.array([_validate.real_scalar(values[k],
+                                                   f"{argname}[{k!r}]")
+                             for k in self.names])
+        arr = _floats(values, argname).reshape(-1)
         if arr.size != self.nparams:
             raise ct.ControlDimension(f"{argname} must have {self.nparams} "
                                       "entries")
@@ -362,11 +383,14 @@ class UncertainPlant:
         """
         if params is None:
             return self.nominal[np.newaxis, :]
+        if isinstance(params, (bool, np.bool_)):
+            raise TypeError("params must be an array of real numbers or a "
+                            "dict, got bool")
         if isinstance(params, dict):
             if set(params) != set(self.names):
                 raise ValueError(f"params must give the parameters "
                                  f"{list(self.names)}, got {sorted(params)}")
-            cols = [np.asarray(params[k], dtype=float).reshape(-1)
+            cols = [_floats(params[k], f"params[{k!r}]").reshape(-1)
                     for k in self.names]
             sizes = {k: c.size for k, c in zip(self.names, cols)}
             if len(set(sizes.values()) - {1}) > 1:
@@ -375,7 +399,7 @@ class UncertainPlant:
                     f"values), got lengths {sizes}")
             arr = np.stack(np.broadcast_arrays(*cols), axis=-1)
         else:
-            arr = np.asarray(params, dtype=float)
+            arr = _floats(params, "params")
             if arr.ndim <= 1:
                 arr = arr.reshape(-1, 1) if self.nparams == 1 else \
                     arr.reshape(1, -1)
@@ -474,6 +498,9 @@ class UncertainPlant:
             The samples, inside the box.
         """
         n = _validate.count(n, "n", minimum=1)
+        if seed is not None and not isinstance(
+                seed, (np.random.Generator, np.random.SeedSequence)):
+            seed = _validate.count(seed, "seed", minimum=0)
         rng = np.random.default_rng(seed)
         d = self.nparams
         if method == "sobol":

@@ -26,6 +26,7 @@ from ._matrices import (
     _batch_vector,
     _dof,
     _exceeds,
+    _floats,
     _positive_definite,
     _smallest_eigenvalue,
     _solve_shared,
@@ -113,7 +114,7 @@ class MechanicalSystem:
         if virtual_spring is None:
             R = np.zeros((n, n))
         else:
-            R = np.asarray(virtual_spring, dtype=float)
+            R = _floats(virtual_spring, "virtual_spring")
             R = np.diag(np.broadcast_to(R, (n,))) if R.ndim <= 1 else \
                 _square(R, "virtual_spring", n)
         self.virtual_spring = R

@@ -31,8 +31,7 @@ import control_shapers as cs
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"plant-array-types", "samples-seed", "engine-ragged", "gaussian-mean-type",
-        "gaussian-cov-shape", "integration-tolerances"}
+OPEN = {"engine-ragged", "integration-tolerances"}
 PLANT_NAMES = ("M", "C", "K", "D", "target", "virtual_spring", "name", "m",
                "mass", "stiffness", "damping")
 
@@ -81,8 +80,6 @@ def test_mechanical_system(m, c, k, d):
     (1 + 1j, 0.1, 1.0, 1.0), (np.array([[1 + 0j]]), 0.1, 1.0, 1.0),
     ("1", 0.1, 1.0, 1.0), (1.0, 0.1, 1.0, "abc"), (1.0, 0.0, 1.0, 1 + 0j),
     (np.eye(2), np.zeros((2, 2)), np.eye(2), ["a", "b"])])
-@pytest.mark.xfail(reason="fuzz finding: plant MechanicalSystem array types",
-                   strict=False)
 def test_mechanical_array_types(args):
     out = call(cs.MechanicalSystem, *args, names=("M", "C", "K", "D"))
     assert not out.ok
@@ -455,7 +452,6 @@ def test_gaussian(cov, mean):
     assert np.allclose(w, np.exp(-(k - m) ** 2 / c), rtol=1e-12)
 
 
-@pytest.mark.xfail(reason="fuzz finding: plant as_params(True)", strict=False)
 def test_as_params_bool():
     plant = cs.UncertainPlant(build_k, {"k": (0.7, 1.3)})
     out = call(plant.as_params, True, names=("params",))
@@ -467,10 +463,9 @@ OPEN_TYPES = pytest.mark.xfail(reason="fuzz finding: plant argument types",
 
 
 @pytest.mark.parametrize("case", [
-    "nominal string", "grid nan", "grid 1.5",
-    *(pytest.param(case, marks=OPEN_TYPES) for case in (
-        "nominal complex", "seed x", "mean list", "mean string", "cov empty",
-        "cov shape", "F overflow"))])
+    "nominal string", "grid nan", "grid 1.5", "nominal complex", "seed x",
+    "mean list", "mean string", "cov empty", "cov shape",
+    *(pytest.param(case, marks=OPEN_TYPES) for case in ("F overflow",))])
 def test_plant_argument_types(case):
     plant = cs.UncertainPlant(build_k, {"k": (0.7, 1.3)})
     calls = {
