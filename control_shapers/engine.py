@@ -45,6 +45,7 @@ from ._kernels import exactly_symmetric as _exactly_symmetric
 from ._kernels import mode_responses as _mode_responses
 from ._kernels import phi1_times as _phi1_times
 from ._kernels import sym2_eigh as _sym2_eigh
+from ._matrices import _floats
 from .plant import UncertainPlant, residual_model
 from .shaper import Shaper
 
@@ -439,8 +440,13 @@ class ResidualEngine:
         allowed (negative delays, the analytic continuation that the
         designers' root finders step through); public calls refuse them.
         """
-        amplitudes = _validate._real_array(amplitudes, "amplitudes").reshape(-1)
-        times = _validate._real_array(times, "times").reshape(-1)
+        amplitudes = _floats(amplitudes, "amplitudes")
+        times = _floats(times, "times")
+        for arr, name in ((amplitudes, "amplitudes"), (times, "times")):
+            if arr.ndim > 1:
+                raise ct.ControlDimension(f"{name} must be 1-D, got shape "
+                                          f"{arr.shape}")
+        amplitudes, times = amplitudes.reshape(-1), times.reshape(-1)
         if amplitudes.shape != times.shape or amplitudes.size == 0:
             raise ct.ControlDimension("amplitudes and times must have the "
                                       "same nonzero length")
@@ -649,10 +655,19 @@ class IntegrationEngine(ResidualEngine):
     plant, params, Q
         As for :class:`ResidualEngine`.
     rtol, atol : float
-        Integration tolerances.
+        Integration tolerances: `rtol` in [1e-13, 1e-3] (solve_ivp loops
+        for ever on NaN and is meaningless above), `atol` finite and > 0.
     """
 
     def __init__(self, plant, params=None, *, Q=None, rtol=1e-10, atol=1e-12):
+        rtol = _validate.real_scalar(rtol, "rtol")
+        if not 1e-13 <= rtol <= 1e-3:
+            raise ValueError(f"rtol must be in [1e-13, 1e-3], got {rtol}")
+        atol = _validate.real_scalar(atol, "atol")
+        # A subnormal atol overflows solve_ivp's error norm.
+        if not np.finfo(float).tiny <= atol <= 1e-3:
+            raise ValueError(f"atol must be in [{np.finfo(float).tiny:g}, "
+                             f"1e-3], got {atol}")
         super().__init__(plant, params, Q=Q)
         self.rtol, self.atol = rtol, atol
 

@@ -31,7 +31,7 @@ import control_shapers as cs
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"engine-ragged", "integration-tolerances"}
+OPEN = set()
 PLANT_NAMES = ("M", "C", "K", "D", "target", "virtual_spring", "name", "m",
                "mass", "stiffness", "damping")
 
@@ -288,7 +288,6 @@ def test_engine_bad_times(amplitudes, times, t_final):
         assert out.value[0] == pytest.approx(0.5 * e @ np.diag([1.5, 1]) @ e)
 
 
-@pytest.mark.xfail(reason="fuzz finding: engine ragged times", strict=False)
 def test_engine_ragged_times():
     engine = cs.ResidualEngine(ENGINE_PLANT)
     call(engine.energy_squared, [0.5, 0.5], [[1.0], [2.0, 3.0]],
@@ -319,8 +318,6 @@ def test_integration_engine(rtol, atol):
                                         (1e300, 1e-12), (math.inf, 1e-12),
                                         (1e-10, 0.0), (1e-10, 5e-324),
                                         (-1.0, 1e-12), ("1e-6", 1e-12)])
-@pytest.mark.xfail(reason="fuzz finding: engine IntegrationEngine tolerances",
-                   strict=False)
 def test_integration_tolerances(rtol, atol):
     # Only the constructor: with rtol=nan, state() never returns.
     out = call(cs.IntegrationEngine, ENGINE_PLANT, rtol=rtol, atol=atol,
