@@ -36,7 +36,7 @@ from scipy.optimize import least_squares, minimize, minimize_scalar
 from . import _validate
 from ._box import _check_num, _parameter_grid, _read_defaults
 from ._epigraph import _design_report, _solve_minimax
-from ._matrices import _energy_root, _independent_rows
+from ._matrices import _energy_root, _floats, _independent_rows
 from .engine import ResidualEngine
 from .exceptions import ConvergenceWarning
 from .minimax import MinimaxResult, StepParameterization, _weights_for
@@ -485,7 +485,7 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     if not isinstance(plant, UncertainPlant):
         raise TypeError("plant must be a control_shapers.UncertainPlant")
     if target is not None:
-        target = _validate._real_array(target, "target")
+        target = _floats(target, "target")
         if not np.all(np.isfinite(target)):
             raise ValueError("target must be finite")
         plant = plant.with_target(target)

@@ -30,7 +30,7 @@ import control_shapers as cs
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"bangbang-target-ragged", "worst-case-cost-type"}
+OPEN = set()
 DENSE = np.linspace(0.7, 1.3, 1201)
 
 
@@ -162,9 +162,7 @@ def test_worst_case(kind, num):
     assert value == pytest.approx(float(cost(np.atleast_2d(where))[0]))
 
 
-@pytest.mark.parametrize("bad", [np.nan, np.inf, pytest.param(
-    "string", marks=pytest.mark.xfail(
-        reason="fuzz finding: minimax worst_case cost type", strict=False))])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, "string"])
 def test_worst_case_bad_cost(bad):
     def cost(p):
         k = np.asarray(p, float)[:, 0]
@@ -311,9 +309,8 @@ def test_bangbang_design(num, objective, target, u_max):
         assert F.max() <= r.max_cost * (1 + 1e-5) + 1e-12
 
 
-@pytest.mark.parametrize("target", [["a", "b"], [1 + 1j, 1.0], pytest.param(
-    [[1.0], [1.0, 2]], marks=pytest.mark.xfail(
-        reason="fuzz finding: bangbang ragged target", strict=False))])
+@pytest.mark.parametrize("target", [["a", "b"], [1 + 1j, 1.0],
+                                    [[1.0], [1.0, 2]]])
 def test_bangbang_target_types(target):
     call(cs.bangbang_design, FLOATING, 3, target=target, grid=9, maxiter=40,
          names=("target",))
