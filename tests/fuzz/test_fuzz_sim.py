@@ -34,7 +34,7 @@ matplotlib.use("Agg")
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"response-mode"}
+OPEN = set()
 W, Z = 1.0, 0.1
 MODE = ct.tf([W * W], [1, 2 * Z * W, W * W], name="mode")
 ZV = cs.ZV(W, Z)
@@ -202,11 +202,7 @@ def test_plot_bad_ax_label(name, ax, label):
 
 
 @pytest.mark.parametrize("kwargs", [{"num": math.nan}, {"num": 1.5},
-                                    pytest.param({"kind": "vibration",
-                                                  "mode": math.nan},
-                                                 marks=pytest.mark.xfail(
-        reason="fuzz finding: response residual_response mode",
-        strict=False))])
+                                    {"kind": "vibration", "mode": math.nan}])
 def test_residual_response_bad_num_mode(kwargs):
     out = call(cs.residual_response, [ZV], PLANT, names=("num", "mode"),
                **kwargs)
