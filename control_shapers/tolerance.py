@@ -446,8 +446,8 @@ def mode_samples(plant, params=None, modes=None):
     plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
         The plant (continuous time, one input).
     params : array_like, optional
-        (N, nparams) samples of an uncertain plant (default its nominal
-        parameters); ignored for a fixed plant.
+        (N, nparams) samples of an uncertain plant, inside its bounds
+        (default its nominal parameters); ignored for a fixed plant.
     modes : int or sequence of int, optional
         Indices of the oscillatory modes in order of increasing undamped
         natural frequency (at each sample); default every one.
@@ -473,6 +473,18 @@ def mode_samples(plant, params=None, modes=None):
     """
     if isinstance(plant, UncertainPlant):
         params = plant.as_params(params)
+        if params.shape[0] == 0:
+            raise ValueError("params must hold at least one sample")
+        # The modes of the box only: outside it the builder may not give a
+        # valid plant (and its error would not name params).
+        span = plant.upper - plant.lower
+        outside = np.any((params < plant.lower - 1e-12 * span)
+                         | (params > plant.upper + 1e-12 * span), axis=1)
+        if np.any(outside):
+            box = dict(zip(plant.names, zip(plant.lower.tolist(),
+                                            plant.upper.tolist())))
+            raise ValueError(f"params must lie inside the bounds {box}, got "
+                             f"{params[outside][0].tolist()}")
         A = _state_matrices(plant, params)
         where = "some parameter values"
     else:

@@ -28,7 +28,7 @@ from hypothesis import strategies as st
 import control_shapers as cs
 
 # Open findings (fuzz_findings.md): skipped here, covered by the xfails.
-OPEN = {"shortest-filter-ragged", "mode-samples-params"}
+OPEN = set()
 SI_NAMES = ("wn_range", "zeta", "vtol", "num_impulses", "max_impulses", "Hz",
             "wn_points", "zeta_points", "name")
 
@@ -61,8 +61,9 @@ def test_si(low, high, zeta, vtol):
        zeta=st.one_of(st.just(0.0), scalars(0, 0.2)),
        vtol=st.one_of(st.none(), scalars(0.02, 0.15)))
 def test_shortest_filter(points, zeta, vtol):
-    if "shortest-filter-ragged" in OPEN and isinstance(points, list) and any(
-            isinstance(p, list) for p in points):
+    # Nested lists are one list of points per mode (documented), checked
+    # by test_shortest_filter_nested_points.
+    if isinstance(points, list) and any(isinstance(p, list) for p in points):
         return
     out = call(cs.shortest_filter, points, zeta, vtol, names=SI_NAMES)
     if not out.ok:
@@ -190,16 +191,19 @@ def test_compare_shapers_plot():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="fuzz finding: tolerance shortest_filter ragged",
-                   strict=False)
-def test_shortest_filter_ragged_points():
+def test_shortest_filter_nested_points():
+    # Not a finding: "a sequence of 1-D arrays (one per mode, any
+    # lengths)" is documented; [[1], [2, 3]] is one mode at 1 rad/s and
+    # one sampled at 2 and 3 rad/s, each held to vtol.
     out = call(cs.shortest_filter, [[1.0], [2.0, 3.0]], names=("wn_points",))
-    assert not out.ok
+    assert out.ok
+    s = out.value
+    assert s.success and s.mode_vibration.shape == (2,)
+    for w in (1.0, 2.0, 3.0):
+        assert vibration(s.amplitudes, s.times, w, 0.0) <= 0.05 * (1 + 1e-5)
 
 
 @pytest.mark.parametrize("params", [[-1e300], ["a", "b"], [], [5.0]])
-@pytest.mark.xfail(reason="fuzz finding: modal mode_samples params",
-                   strict=False)
 def test_mode_samples_bad_params(params):
     out = call(cs.mode_samples, PLANT, params, names=("params",))
     assert not out.ok
