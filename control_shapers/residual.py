@@ -62,8 +62,14 @@ def residual_energy(plant, shaper, params=None, *, t_final=None, Q=None):
     array([0.1334, 0.    ])
     """
     shaper = _shaper(shaper)
-    F = _chunked(plant, params, Q, lambda engine: engine.residual_energy(
-        shaper.amplitudes, shaper.times, t_final))
+    # F is the root of the energy: a finite F above ~1e154 (a huge D or
+    # Q) would silently come out inf.  Refused, naming the scale.
+    with np.errstate(over="ignore", invalid="ignore"):
+        F = _chunked(plant, params, Q, lambda engine: engine.residual_energy(
+            shaper.amplitudes, shaper.times, t_final))
+    if not np.all(np.isfinite(F)):
+        raise ValueError("the residual energy overflows (F**2 > 1.8e308): "
+                         "rescale the plant's input gain D or the weight Q")
     return _squeeze(F, plant)
 
 

@@ -455,14 +455,9 @@ def test_as_params_bool():
     assert not out.ok
 
 
-OPEN_TYPES = pytest.mark.xfail(reason="fuzz finding: plant argument types",
-                               strict=False)
-
-
 @pytest.mark.parametrize("case", [
     "nominal string", "grid nan", "grid 1.5", "nominal complex", "seed x",
-    "mean list", "mean string", "cov empty", "cov shape",
-    *(pytest.param(case, marks=OPEN_TYPES) for case in ("F overflow",))])
+    "mean list", "mean string", "cov empty", "cov shape", "F overflow"])
 def test_plant_argument_types(case):
     plant = cs.UncertainPlant(build_k, {"k": (0.7, 1.3)})
     calls = {
