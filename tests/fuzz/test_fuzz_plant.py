@@ -31,8 +31,7 @@ import control_shapers as cs
 
 # Open findings (fuzz_findings.md): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = {"plant-array-types", "samples-seed", "engine-ragged", "gaussian-mean-type",
-        "gaussian-cov-shape", "integration-tolerances"}
+OPEN = set()
 PLANT_NAMES = ("M", "C", "K", "D", "target", "virtual_spring", "name", "m",
                "mass", "stiffness", "damping")
 
@@ -81,8 +80,6 @@ def test_mechanical_system(m, c, k, d):
     (1 + 1j, 0.1, 1.0, 1.0), (np.array([[1 + 0j]]), 0.1, 1.0, 1.0),
     ("1", 0.1, 1.0, 1.0), (1.0, 0.1, 1.0, "abc"), (1.0, 0.0, 1.0, 1 + 0j),
     (np.eye(2), np.zeros((2, 2)), np.eye(2), ["a", "b"])])
-@pytest.mark.xfail(reason="fuzz finding: plant MechanicalSystem array types",
-                   strict=False)
 def test_mechanical_array_types(args):
     out = call(cs.MechanicalSystem, *args, names=("M", "C", "K", "D"))
     assert not out.ok
@@ -291,7 +288,6 @@ def test_engine_bad_times(amplitudes, times, t_final):
         assert out.value[0] == pytest.approx(0.5 * e @ np.diag([1.5, 1]) @ e)
 
 
-@pytest.mark.xfail(reason="fuzz finding: engine ragged times", strict=False)
 def test_engine_ragged_times():
     engine = cs.ResidualEngine(ENGINE_PLANT)
     call(engine.energy_squared, [0.5, 0.5], [[1.0], [2.0, 3.0]],
@@ -322,8 +318,6 @@ def test_integration_engine(rtol, atol):
                                         (1e300, 1e-12), (math.inf, 1e-12),
                                         (1e-10, 0.0), (1e-10, 5e-324),
                                         (-1.0, 1e-12), ("1e-6", 1e-12)])
-@pytest.mark.xfail(reason="fuzz finding: engine IntegrationEngine tolerances",
-                   strict=False)
 def test_integration_tolerances(rtol, atol):
     # Only the constructor: with rtol=nan, state() never returns.
     out = call(cs.IntegrationEngine, ENGINE_PLANT, rtol=rtol, atol=atol,
@@ -455,22 +449,15 @@ def test_gaussian(cov, mean):
     assert np.allclose(w, np.exp(-(k - m) ** 2 / c), rtol=1e-12)
 
 
-@pytest.mark.xfail(reason="fuzz finding: plant as_params(True)", strict=False)
 def test_as_params_bool():
     plant = cs.UncertainPlant(build_k, {"k": (0.7, 1.3)})
     out = call(plant.as_params, True, names=("params",))
     assert not out.ok
 
 
-OPEN_TYPES = pytest.mark.xfail(reason="fuzz finding: plant argument types",
-                               strict=False)
-
-
 @pytest.mark.parametrize("case", [
-    "nominal string", "grid nan", "grid 1.5",
-    *(pytest.param(case, marks=OPEN_TYPES) for case in (
-        "nominal complex", "seed x", "mean list", "mean string", "cov empty",
-        "cov shape", "F overflow"))])
+    "nominal string", "grid nan", "grid 1.5", "nominal complex", "seed x",
+    "mean list", "mean string", "cov empty", "cov shape", "F overflow"])
 def test_plant_argument_types(case):
     plant = cs.UncertainPlant(build_k, {"k": (0.7, 1.3)})
     calls = {
