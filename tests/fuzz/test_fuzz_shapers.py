@@ -133,7 +133,7 @@ def family_strategy(name):
 
 
 def open_finding(name, wn, zeta, Hz, extra):
-    """The open fuzz finding (listed in fuzz_findings.md) `args` fall in."""
+    """The open fuzz finding (each has an xfail test) `args` fall in."""
     if not is_bool(Hz):
         return "hz-not-bool"
     if real(wn):
