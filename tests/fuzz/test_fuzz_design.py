@@ -28,7 +28,7 @@ from hypothesis import strategies as st
 
 import control_shapers as cs
 
-# Open findings (each with an xfail test naming it): the main tests skip these regions and
+# Open findings (each has an xfail test): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
 OPEN = set()
 DENSE = np.linspace(0.7, 1.3, 1201)

@@ -52,7 +52,7 @@ dts = st.one_of(st.floats(1e-3, 20.0), st.sampled_from(
 HZ = [False, True]
 
 
-# Open findings (each with an xfail test naming it): the main tests skip these regions and
+# Open findings (each has an xfail test): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
 OPEN = set()
 

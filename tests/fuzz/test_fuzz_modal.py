@@ -27,7 +27,7 @@ from hypothesis import strategies as st
 
 import control_shapers as cs
 
-# Open findings (each with an xfail test naming it): skipped here, covered by the xfails.
+# Open findings (each has an xfail test): skipped here, covered by the xfails.
 OPEN = set()
 SI_NAMES = ("wn_range", "zeta", "vtol", "num_impulses", "max_impulses", "Hz",
             "wn_points", "zeta_points", "name")

@@ -29,7 +29,7 @@ from reference import expm_state
 
 import control_shapers as cs
 
-# Open findings (each with an xfail test naming it): the main tests skip these regions and
+# Open findings (each has an xfail test): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
 OPEN = set()
 PLANT_NAMES = ("M", "C", "K", "D", "target", "virtual_spring", "name", "m",

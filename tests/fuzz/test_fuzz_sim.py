@@ -32,7 +32,7 @@ import control_shapers as cs
 
 matplotlib.use("Agg")
 
-# Open findings (each with an xfail test naming it): the main tests skip these regions and
+# Open findings (each has an xfail test): the main tests skip these regions and
 # the xfail tests cover them.  Remove a key when its fix lands.
 OPEN = set()
 W, Z = 1.0, 0.1
