@@ -7,10 +7,10 @@ check that may hold more points than the constraints."""
 import warnings
 
 import numpy as np
-from scipy.optimize import minimize
 
 from . import families as _families
 from .exceptions import ConvergenceWarning
+from .families.insensitive import _SIProblem
 from .shaper import Shaper, _vibration_phasor
 
 __all__ = []
@@ -20,56 +20,6 @@ __all__ = []
 _RTOL, _MARGIN = 1e-6, 1e-7
 # Refinement rounds, and points added per round.
 _MAX_REFINE, _ADD_MAX = 25, 24
-
-
-# -- the SLSQP problem ---------------------------------------------------------
-
-class _Problem:
-    """``min t_{k-1}`` subject to ``V(w, zeta)**2 <= limit**2`` at the
-    points, ``A_i >= 0``, ``sum A_i = 1`` and increasing times.
-
-    Variables ``x = [A_0..A_{k-1}, t_1..t_{k-1}]`` with times in units of
-    `tscale` seconds (so that they are of order 1); `w` in rad/s.
-    """
-
-    def __init__(self, k, w, zeta, limit, tscale):
-        self.k, self.w, self.zeta = k, w * tscale, zeta
-        self.limit2, self.tscale = limit ** 2, tscale
-
-    def unpack(self, x):
-        return x[:self.k], np.concatenate(([0.0], x[self.k:]))
-
-    def ineq(self, x):
-        amps, times = self.unpack(x)
-        value = _vibration_phasor(amps, times, self.w, self.zeta)[0]
-        return 1 - np.abs(value) ** 2 / self.limit2
-
-    def ineq_jac(self, x):
-        amps, times = self.unpack(x)
-        value, _, d_amps, d_times = _vibration_phasor(
-            amps, times, self.w, self.zeta, parameters=True)
-        conj = np.conj(value)[:, np.newaxis]
-        grad = np.hstack([(conj * d_amps).real, (conj * d_times[:, 1:]).real])
-        return -2 * grad / self.limit2
-
-    def solve(self, x0, tmin, tmax, maxiter):
-        k = self.k
-        order = np.zeros((max(k - 2, 0), 2 * k - 1))
-        for i in range(k - 2):
-            order[i, k + i], order[i, k + i + 1] = -1.0, 1.0
-        sum_row = np.concatenate([np.ones(k), np.zeros(k - 1)])
-        grad = np.zeros(2 * k - 1)
-        grad[-1] = 1.0
-        cons = [{"type": "ineq", "fun": self.ineq, "jac": self.ineq_jac},
-                {"type": "eq", "fun": lambda x: sum_row @ x - 1,
-                 "jac": lambda x: sum_row[np.newaxis]}]
-        if k > 2:
-            cons.append({"type": "ineq", "fun": lambda x: order @ x,
-                         "jac": lambda x: order})
-        bounds = [(0.0, 1.0)] * k + [(0.0, tmax)] * (k - 2) + [(tmin, tmax)]
-        return minimize(lambda x: (x[-1], grad), x0, jac=True,
-                        method="SLSQP", bounds=bounds, constraints=cons,
-                        options={"maxiter": maxiter, "ftol": 1e-12})
 
 
 def _spread(amps, times, k):
@@ -91,17 +41,19 @@ def _solve_k(amps0, times0, w, z, limit, maxiter):
     if not (np.isfinite(tscale) and tscale > 0 and amps0.sum() > 0):
         return amps0, times0, np.inf
     x = np.concatenate([amps0 / amps0.sum(), times0[1:] / tscale])
-    problem = _Problem(k, w, z, limit, tscale)
+    # SI's problem (one SLSQP formulation for both), frequencies scaled
+    # so that the times are of order 1.
+    problem = _SIProblem(k, w * tscale, z, limit)
     tmax = 4.0 * x[-1]
-    feasible = np.min(problem.ineq(x)) > -1e-6
+    feasible = np.min(problem.vibration_ineq(x)) > -1e-6
     restarts = 0
     # Shorten by at most 25 % per solve (a trust region on the duration):
     # far inside the constraints their linearisation is useless, and a
     # long jump lands on a worse local minimum.
     for _ in range(60):
-        res = problem.solve(x, 0.75 * x[-1] if feasible else 0.0, tmax,
-                            maxiter)
-        ok = np.min(problem.ineq(res.x)) > -1e-6
+        res = problem.solve(x, tmax, 0.75 * x[-1] if feasible else 0.0,
+                            maxiter=maxiter, ftol=1e-12)
+        ok = np.min(problem.vibration_ineq(res.x)) > -1e-6
         if not ok:
             if feasible:
                 break
@@ -120,7 +72,7 @@ def _solve_k(amps0, times0, w, z, limit, maxiter):
     if not (np.all(np.isfinite(x)) and amps.sum() > 0):
         return amps0, times0, np.inf
     # How far the points are violated (in 1 - V**2 / limit**2).
-    excess = max(0.0, -float(np.min(problem.ineq(x))))
+    excess = max(0.0, -float(np.min(problem.vibration_ineq(x))))
     return amps / amps.sum(), times * tscale, excess
 
 

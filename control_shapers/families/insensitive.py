@@ -61,9 +61,9 @@ class _SIProblem:
         grad = np.hstack([(conj * d_amps).real, (conj * d_times[:, 1:]).real])
         return -2 * grad / self.limit2
 
-    def solve(self, x0, tmax, tmin=0.0):
+    def solve(self, x0, tmax, tmin=0.0, *, maxiter=300, ftol=1e-11):
         k = self.k
-        order = np.zeros((k - 2, 2 * k - 1))
+        order = np.zeros((max(k - 2, 0), 2 * k - 1))
         for i in range(k - 2):
             order[i, k + i], order[i, k + i + 1] = -1.0, 1.0
         sum_row = np.concatenate([np.ones(k), np.zeros(k - 1)])
@@ -79,7 +79,7 @@ class _SIProblem:
         bounds = [(0.0, 1.0)] * k + [(0.0, tmax)] * (k - 2) + [(tmin, tmax)]
         return minimize(lambda x: (x[-1], objective_grad), x0, jac=True,
                         method="SLSQP", bounds=bounds, constraints=cons,
-                        options={"maxiter": 300, "ftol": 1e-11})
+                        options={"maxiter": maxiter, "ftol": ftol})
 
 
 def _negative_vibration(w, amplitudes, times, zeta):
