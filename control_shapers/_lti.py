@@ -218,10 +218,11 @@ class _LTIProtocol:
 
         Examples
         --------
+        >>> import numpy as np
         >>> import control as ct
         >>> import control_shapers as cs
         >>> resp = ct.frequency_response(cs.ZV(1.0), [1.0, 2.0, 3.0])
-        >>> resp.magnitude.round(12)
+        >>> np.squeeze(resp.magnitude).round(12)
         array([0., 1., 0.])
         """
         if omega is None:

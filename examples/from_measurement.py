@@ -51,7 +51,7 @@ print(f"shaper duration {shaper.duration:.3f} s")
 
 # -- the same from a measured frequency response -------------------------
 omega = np.linspace(0.5, 12.0, 300)
-h = ct.frequency_response(plant, omega).complex
+h = plant(1j * omega)                 # the complex frequency response
 noise = (rng.standard_normal(omega.size)
          + 1j * rng.standard_normal(omega.size)) / np.sqrt(2)
 fmodes = estimate_modes(ct.frd(h * (1 + 0.01 * noise), omega,
@@ -85,5 +85,5 @@ timepts = np.arange(0.0, 15.0 + dt / 2, dt)
 unshaped = cs.shaped_response(plant, cs.Shaper([1.0], [0.0], name="unshaped"),
                               timepts)
 shaped = cs.shaped_response(plant, digital, timepts)
-save(cs.response_plot([unshaped, shaped]), out,
+save(cs.shaped_response_plot([unshaped, shaped]), out,
      "from_measurement_responses.png")

@@ -20,6 +20,12 @@ from control_shapers.exceptions import ConvergenceWarning
 from control_shapers.identify import ModeEstimate, ModeEstimates, estimate_modes
 from control_shapers.identify import _fit as fit
 
+
+def cplx(resp):
+    """The complex response (``.complex`` is python-control 0.10.2+)."""
+    return np.squeeze(resp.magnitude * np.exp(1j * resp.phase))
+
+
 WN = np.array([2.0, 7.0])
 ZETA = np.array([0.02, 0.05])
 GAINS = np.array([1.0, 0.5])          # static gains of the two modes
@@ -48,7 +54,7 @@ def noisy_frd(seed, omega=None, noise=0.01, additive=False):
     """Measured response with complex noise, `noise` relative to |H| at
     each frequency (or to the rms of |H| if `additive`)."""
     omega = np.linspace(0.5, 12.0, 300) if omega is None else omega
-    h = ct.frequency_response(PLANT, omega).complex
+    h = cplx(ct.frequency_response(PLANT, omega))
     rng = np.random.default_rng(seed)
     e = (rng.standard_normal(omega.size)
          + 1j * rng.standard_normal(omega.size)) / np.sqrt(2)
@@ -126,8 +132,8 @@ def test_impulse_and_free_decay():
 def test_model_frequency_response_matches_plant():
     modes = estimate_modes(noisy_frd(1, noise=1e-6))
     omega = np.linspace(0.5, 12, 50)
-    assert_allclose(ct.frequency_response(modes.model, omega).complex,
-                    ct.frequency_response(PLANT, omega).complex, rtol=1e-4)
+    assert_allclose(cplx(ct.frequency_response(modes.model, omega)),
+                    cplx(ct.frequency_response(PLANT, omega)), rtol=1e-4)
 
 
 def test_quantised_noisy_step():
@@ -278,7 +284,7 @@ def test_nan_and_inf():
     with pytest.raises(ValueError, match="inputs contains NaN or inf"):
         estimate_modes((t, y, np.full_like(t, np.inf)))
     data = noisy_frd(0)
-    h = data.complex.copy()
+    h = cplx(data).copy()
     h[3] = np.nan
     with pytest.raises(ValueError, match="frequency response contains NaN"):
         estimate_modes(ct.frd(h, data.omega))

@@ -408,7 +408,10 @@ def test_legacy_keyword_aliases_mirror_python_control():
         ct.forced_response(sys, T=t, U=np.ones_like(t), X0=x0)
     np.testing.assert_array_equal(alias.outputs, ref.outputs)
     np.testing.assert_array_equal(alias.states, ref.states)
-    # legacy names: python-control's PendingDeprecationWarning
+    # legacy names: python-control's PendingDeprecationWarning (0.10.2+;
+    # 0.10.1 takes them silently)
+    if tuple(int(v) for v in ct.__version__.split(".")[:3]) < (0, 10, 2):
+        return
     with pytest.warns(PendingDeprecationWarning, match="`u` is legacy"):
         ct.forced_response(sys, t, u=np.ones_like(t))
     with pytest.warns(PendingDeprecationWarning, match="`u` is legacy"):

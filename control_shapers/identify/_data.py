@@ -123,7 +123,10 @@ def _frequency_arrays(data):
             f"are supported, got {data.ninputs} input(s), {data.noutputs} "
             "output(s)")
     omega = np.asarray(data.omega, dtype=float)
-    h = np.asarray(data.frdata, dtype=complex).reshape(-1)
+    # frdata since python-control 0.10.2 (where fresp is deprecated).
+    frdata = getattr(data, "frdata", None)
+    h = np.asarray(data.fresp if frdata is None else frdata,
+                   dtype=complex).reshape(-1)
     if not np.all(np.isfinite(h)):
         raise ValueError("data: the frequency response contains NaN or inf")
     if not np.all(np.isfinite(omega)) or np.any(omega <= 0):
