@@ -20,6 +20,8 @@ about as fast as a vectorized one:
 import control as ct
 import numpy as np
 
+from ._models import ResidualModels
+
 __all__ = []
 
 # Samples of a batch build compared with per-sample builds: the first
@@ -42,15 +44,27 @@ def _point_text(names, row):
 
 
 def _stack(models):
-    """Stack per-sample ``residual_model`` tuples."""
-    scaled = {m[4] for m in models}
-    if len(scaled) != 1:
-        raise ValueError("build must give the same kind of target at "
-                         "every parameter value")
-    if len({m[0].shape for m in models}) != 1:
-        raise ct.ControlDimension("build must give plants of one size")
-    return tuple(np.stack([m[i] for m in models]) for i in range(4)) + (
-        scaled.pop(),)
+    """Stack per-sample models (see ResidualModels.concat)."""
+    return ResidualModels.concat(models)
+
+
+def _gather(entries):
+    """The models of per-point cache entries ``(models, sample)``, in
+    order: one indexing per batch they come from."""
+    groups = {}
+    for pos, (models, j) in enumerate(entries):
+        group = groups.setdefault(id(models), (models, [], []))
+        group[1].append(j)
+        group[2].append(pos)
+    if len(groups) == 1:
+        models, js, _ = groups.popitem()[1]
+        return models.take(np.asarray(js, dtype=np.intp))
+    parts = [models.take(np.asarray(js, dtype=np.intp))
+             for models, js, _ in groups.values()]
+    where = np.concatenate([pos for _, _, pos in groups.values()])
+    order = np.empty_like(where)
+    order[where] = np.arange(where.size)
+    return _stack(parts).take(order)
 
 
 class ModelBuilder:
@@ -63,7 +77,8 @@ class ModelBuilder:
     names : tuple of str
         Parameter names, in column order.
     model : callable
-        ``model(plant)`` -> ``(A, B, Q, x_f, scaled)`` (the plant's
+        ``model(plant)`` -> the plant's
+        :class:`~control_shapers._models.ResidualModels` (its
         :func:`~control_shapers.plant.residual_model` with its options).
     mechanical : type
         The :class:`~control_shapers.MechanicalSystem` class (a batch
@@ -110,16 +125,14 @@ class ModelBuilder:
         return out
 
     def _check_finite(self, out, params):
-        """Refuse non-finite matrices, naming the first bad point."""
-        if all(np.isfinite(arr).all() for arr in out[:4]):
+        """Refuse non-finite matrices, naming the first bad point (the
+        blocks of a MechanicalSystem were checked by its constructor)."""
+        if out.mechanical or all(np.isfinite(arr).all()
+                                 for arr in out.blocks):
             return
-        bad = np.zeros(params.shape[0], dtype=bool)
-        for arr in out[:4]:
-            arr = np.asarray(arr)
-            if arr.ndim and arr.shape[0] == params.shape[0] and arr.ndim > 1:
-                bad |= ~np.isfinite(arr.reshape(arr.shape[0], -1)).all(axis=1)
-            elif not np.all(np.isfinite(arr)):
-                bad[:] = True
+        bad = ~out.finite_rows()
+        if bad.size != params.shape[0]:
+            bad = np.broadcast_to(bad.all(), params.shape[:1])
         if bad.any():
             row = params[int(np.argmax(bad))]
             raise ValueError(f"build returned a plant with non-finite "
@@ -152,15 +165,12 @@ class ModelBuilder:
                     plant.batch_size != N:
                 return None
         try:
-            A, B, Qm, x_f, scaled = self.model(plant)
+            models = self.model(plant)
         except (ValueError, np.linalg.LinAlgError):
             if self.vectorized:
                 raise
             return None
-        n = A.shape[-1]
-        out = (np.broadcast_to(A, (N, n, n)), np.broadcast_to(B, (N, n)),
-               np.broadcast_to(Qm, (N, n, n)), np.broadcast_to(x_f, (N, n)))
-        return tuple(np.ascontiguousarray(a) for a in out) + (scaled,)
+        return models.broadcast(N)
 
     def _agrees(self, out, params):
         """Compare a batch with per-sample builds at a few samples."""
@@ -169,14 +179,12 @@ class ModelBuilder:
         picks = sorted({0, N - 1, N // 2}) if count >= 3 else sorted({0, N - 1})
         for i in picks:
             ref = self._one(params[i])
-            if ref[4] != out[4]:
+            if ref.scaled != out.scaled or not out.same_shapes(ref):
                 return False
-            for a, b in zip(out[:4], ref[:4]):
-                b = np.asarray(b)
-                if a[i].shape != b.shape:
-                    return False
+            for j in range(len(out.blocks)):
+                a, b = out.row(j, i), ref.row(j, 0)
                 scale = max(float(np.abs(b).max(initial=0.0)), 1e-300)
-                if not np.allclose(a[i], b, rtol=_PROBE_RTOL,
+                if not np.allclose(a, b, rtol=_PROBE_RTOL,
                                    atol=_PROBE_RTOL * scale):
                     return False
         return True
@@ -210,23 +218,19 @@ class ModelBuilder:
             if key not in self._points and key not in missing:
                 missing[key] = i
         if not missing:
-            return _stack([self._points[key] for key in keys])
+            return _gather([self._points[key] for key in keys])
         idx = np.fromiter(missing.values(), dtype=np.intp, count=len(missing))
-        built = self.fresh(params[idx])
-        whole = len(missing) == N and np.array_equal(idx, np.arange(N))
-        # A batch of new points only: views of it (the caller gets it
-        # read-only, the entries hold exactly its memory, and FIFO
-        # eviction frees it as a whole); else copies, so that a view does
-        # not keep a batch alive for a few of its points.
-        take = (lambda a, j: a[j]) if whole else (lambda a, j: a[j].copy())
-        new = {key: tuple(take(a, j) for a in built[:4]) + (built[4],)
-               for j, key in enumerate(missing)}
-        if whole:
+        built = self.fresh(params[idx]).freeze()
+        # Entries are (models, sample) pairs referring to the batch of new
+        # points (read-only; the caller gets it as is when it is all new),
+        # which FIFO eviction frees when its last entry goes.
+        new = {key: (built, j) for j, key in enumerate(missing)}
+        if len(missing) == N and np.array_equal(idx, np.arange(N)):
             out = built
         else:
-            out = _stack([new[key] if key in new else self._points[key]
-                          for key in keys])
-        size = sum(a[0].nbytes for a in built[:4])
+            out = _gather([new[key] if key in new else self._points[key]
+                           for key in keys])
+        size = built.point_nbytes()
         if size * len(new) <= _POINT_BYTES:
             self._points.update(new)
             self._bytes += size * len(new)

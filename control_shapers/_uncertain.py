@@ -17,7 +17,7 @@ from scipy.stats import qmc
 from . import _validate, config, modal
 from ._building import ModelBuilder
 from ._matrices import _floats
-from .plant import MechanicalSystem, residual_model
+from .plant import MechanicalSystem, _residual_blocks
 
 __all__ = ["UncertainPlant", "Gaussian"]
 
@@ -341,10 +341,10 @@ class UncertainPlant:
         weight, target and mode selection (the default selection applies
         to state-space plants only)."""
         if isinstance(plant, MechanicalSystem) and not self._selected:
-            return residual_model(plant, Q=self._Q, target=self._target)
-        return residual_model(plant, Q=self._Q, target=self._target,
-                              modes=self._modes, zeta_max=self._zeta_max,
-                              omega_band=self._omega_band)
+            return _residual_blocks(plant, Q=self._Q, target=self._target)
+        return _residual_blocks(plant, Q=self._Q, target=self._target,
+                                modes=self._modes, zeta_max=self._zeta_max,
+                                omega_band=self._omega_band)
 
     # -- parameters --------------------------------------------------------
     @property
@@ -712,6 +712,11 @@ class UncertainPlant:
         (N, n, n), ``x_f`` (N, n) and the `scaled` flag (read-only
         arrays).
 
+        The result reads as that tuple (unpacking, indexing).  For a
+        builder of :class:`MechanicalSystem` it holds the blocks ``M, C,
+        K, D`` and forms ``A`` and ``Q`` only when they are read: the
+        residual engine works from the blocks.
+
         The plant does not change between calls, so built models are
         cached: the last few parameter sets, and each parameter point of
         batches up to a few thousand samples, so that an optimizer, its
@@ -728,8 +733,8 @@ class UncertainPlant:
 
         Returns
         -------
-        tuple
-            ``(A, B, Q, x_f, scaled)``.
+        sequence
+            ``(A, B, Q, x_f, scaled)``, read as a tuple.
         """
         params = self.as_params(params)
         if not cache:
@@ -747,10 +752,7 @@ class UncertainPlant:
         return cached
 
     def _build_models(self, params, cache=True):
-        out = self._builder.models(params, cache=cache)
-        for arr in out[:4]:
-            arr.flags.writeable = False
-        return out
+        return self._builder.models(params, cache=cache).freeze()
 
     def __repr__(self):
         box = ", ".join(f"{k} in [{lo:g}, {hi:g}]"

@@ -22,7 +22,11 @@ second-order plants ``x = [y, y']`` with classical damping split into
 independent scalar modes whose responses have closed forms (rigid-body,
 critically damped and overdamped modes included); other plants use one
 eigendecomposition; samples whose ``A`` is defective or nearly so fall back
-to the matrix exponential of the augmented matrix.
+to the matrix exponential of the augmented matrix.  A
+:class:`~control_shapers.MechanicalSystem` is factored from its blocks
+``M, C, K`` (:mod:`control_shapers._so_modes`) and its energy weighed
+block by block, so that its 2n x 2n ``A`` and ``Q`` are formed only for
+samples that need the other paths (or when the attributes are read).
 
 The scalar-mode closed forms are in :mod:`control_shapers._kernels`;
 without a Jacobian, the terminal state is summed over the steps in modal
@@ -40,34 +44,25 @@ import scipy.linalg
 from scipy.integrate import solve_ivp
 
 from . import _validate
-from ._kernels import absmax as _absmax
-from ._kernels import exactly_symmetric as _exactly_symmetric
 from ._kernels import matvec as _matvec
 from ._kernels import mode_responses as _mode_responses
 from ._kernels import phi1_times as _phi1_times
-from ._kernels import sym2_eigh as _sym2_eigh
 from ._matrices import _floats
-from .plant import UncertainPlant, residual_model
+from ._so_modes import COND_LIMIT as _COND_LIMIT
+from ._so_modes import mechanical_modes as _mechanical_modes
+from ._so_modes import safe_inv as _safe_inv
+from ._so_modes import second_order_modes as _second_order_modes
+from .plant import UncertainPlant, _residual_blocks
 from .shaper import Shaper
 
 __all__ = ["ResidualEngine", "IntegrationEngine", "terminal_state"]
-
-# Above this condition number of the eigenvector matrix a sample uses the
-# augmented matrix exponential: eigenvector accuracy degrades like
-# cond(V) * eps.
-_COND_LIMIT = 1e6
-
-# Relative size of the off-diagonal part of the modal damping matrix below
-# which a second-order plant counts as classically damped (its modes are
-# then independent scalar oscillators).
-_CLASSICAL_TOL = 1e-12
 
 # Largest number of samples evaluated at once by the public functions
 # (terminal_state, residual_energy, residual_energy_gradient); larger
 # batches are built, factored and evaluated chunk by chunk so that memory
 # stays bounded.  The chunk also shrinks with the number of states.
 _CHUNK = 1 << 14
-_CHUNK_ELEMENTS = 1 << 16
+_CHUNK_ELEMENTS = 1 << 18
 
 
 def _chunk_size(nstates):
@@ -75,95 +70,9 @@ def _chunk_size(nstates):
     return int(max(256, min(_CHUNK, _CHUNK_ELEMENTS // max(nstates, 1) ** 2)))
 
 
-def _second_order_modes(A, B):
-    """Independent scalar modes of classically damped second-order samples.
-
-    A sample qualifies when ``A = [[0, I], [-Kt, -Ct]]`` and ``B = [0,
-    b]`` (the state ``[y, y']`` of a :class:`MechanicalSystem`, ``Kt =
-    M^-1 K``, ``Ct = M^-1 C``), ``Kt = Phi diag(w2) Phi^-1`` with a
-    well-conditioned real ``Phi`` (it is similar to the symmetric ``M^-1/2
-    K M^-1/2``, so rigid-body modes are no defect here) and ``Phi^-1 Ct
-    Phi`` is diagonal (classical damping).
-
-    Returns None if `A` has not the structure, else ``(mask, w2, c, W)``:
-    the qualifying samples, their modal stiffnesses and dampings (S, m),
-    and ``W = Phi diag(Phi^-1 b)`` (S, m, m) mapping modal responses to
-    displacements.
-    """
-    N, n = A.shape[:2]
-    if n % 2 or N == 0:
-        return None
-    m = n // 2
-    # The top rows must be [0, I] (one comparison over both blocks).
-    top = np.concatenate([np.zeros((m, m)), np.eye(m)], axis=1)
-    if np.any(B[:, :m]) or not (A[:, :m, :] == top).all():
-        return None
-    # Contiguous copies: stacked matmul only uses BLAS on contiguous
-    # operands.
-    Kt = np.ascontiguousarray(-A[:, m:, :m])
-    Ct = np.ascontiguousarray(-A[:, m:, m:])
-    b = B[:, m:]
-    if m == 1:
-        return (np.ones(N, dtype=bool), Kt[:, :, 0], Ct[:, :, 0],
-                b[:, :, np.newaxis])
-    scale_k = _absmax(Kt)
-    KtT = np.swapaxes(Kt, 1, 2)
-    symmetric = _exactly_symmetric(Kt) or np.all(
-        np.abs(Kt - KtT) <= 1e-14 * scale_k[:, np.newaxis, np.newaxis])
-    if symmetric:
-        if m == 2:
-            w2, Phi = _sym2_eigh(Kt)
-        else:
-            w2, Phi = np.linalg.eigh(Kt)
-        Phinv = np.ascontiguousarray(np.swapaxes(Phi, 1, 2))
-        ok = np.ones(N, dtype=bool)
-    else:
-        w2, Phi = np.linalg.eig(Kt)
-        ok = np.all(np.abs(w2.imag) <= 1e-12 * np.maximum(
-            scale_k, 1e-300)[:, np.newaxis], axis=1)
-        ok &= np.all(np.abs(Phi.imag) <= 1e-12, axis=(1, 2))
-        w2, Phi = w2.real, Phi.real
-        with np.errstate(all="ignore"):
-            Phinv = np.full_like(Phi, np.nan)
-            good = ok & np.isfinite(Phi).all(axis=(1, 2))
-            if good.any():
-                Phinv[good] = _safe_inv(Phi[good])
-            cond = (np.abs(Phi).sum(axis=1).max(axis=1)
-                    * np.abs(Phinv).sum(axis=1).max(axis=1))
-        ok &= np.isfinite(cond) & (cond < _COND_LIMIT)
-    if Ct.any():
-        D = Phinv @ Ct @ Phi
-        c = np.diagonal(D, axis1=1, axis2=2).copy()
-        off = np.abs(D - c[:, :, np.newaxis] * np.eye(m)).max(axis=(1, 2))
-        omega = _absmax(Ct) + np.sqrt(scale_k)
-        ok &= off <= _CLASSICAL_TOL * omega
-    else:
-        # Undamped: the modal damping is exactly zero.
-        c = np.zeros((N, m))
-    beta = _matvec(Phinv, b)
-    W = Phi * beta[:, np.newaxis, :]
-    if ok.all():
-        return ok, w2, c, W
-    return ok, w2[ok], c[ok], W[ok]
-
-
 def _expm_last_column(mats):
     """Last column of ``expm`` of a stack of matrices (..., p, p)."""
     return scipy.linalg.expm(mats)[..., -1]
-
-
-def _safe_inv(V):
-    """Inverse of a stack; singular matrices give inf (never raise)."""
-    try:
-        return np.linalg.inv(V)
-    except np.linalg.LinAlgError:
-        out = np.full_like(V, np.inf)
-        regular = np.linalg.det(V) != 0
-        try:
-            out[regular] = np.linalg.inv(V[regular])
-        except np.linalg.LinAlgError:
-            pass
-        return out
 
 
 class ResidualEngine:
@@ -211,33 +120,54 @@ class ResidualEngine:
                 raise ct.ControlArgument(
                     "give Q and target to the UncertainPlant")
             self.params = plant.as_params(params)
-            A, B, Qm, xf, scaled = plant.residual_models(self.params,
-                                                         cache=cache)
+            models = plant.residual_models(self.params, cache=cache)
         else:
             if params is not None:
                 raise ct.ControlArgument(
                     "params are only for an UncertainPlant")
             self.params = None
-            A, B, Qm, xf, scaled = residual_model(plant, Q=Q, target=target)
-            if A.ndim == 2:
-                A, B, Qm, xf = (a[np.newaxis] for a in (A, B, Qm, xf))
-            else:
-                N = A.shape[0]
-                A, B, Qm, xf = (np.broadcast_to(a, (N,) + a.shape[-(a.ndim - 1):])
-                                for a in (A, B, Qm, xf))
-        self.A, self.B, self.Q, self.target = A, B, Qm, xf
-        self.scaled_target = scaled
+            models = _residual_blocks(plant, Q=Q, target=target)
+        self._models = models
+        self.scaled_target = models.scaled
+        self._B = models.input_vector()
+        # The energy weight block by block for a mechanical system
+        # (Q = blockdiag(K + R, M) is never formed).
+        if models.mechanical:
+            M, K, R = models.blocks[0], models.blocks[2], models.blocks[4]
+            self._weights = (K + R if R.any() else K, M)
+        else:
+            self._weights = None
         self._factor()
+        if not models.has_target() and self._so.all():
+            models.set_target(self._equilibrium())
+        self.target = models.target
 
     @property
     def nsamples(self):
         """Number of parameter samples N."""
-        return self.A.shape[0]
+        return self._models.N
 
     @property
     def nstates(self):
         """Number of states n."""
-        return self.A.shape[1]
+        return self._models.nstates
+
+    @property
+    def A(self):
+        """State matrices (N, n, n) of the samples (read-only; formed on
+        first access for a mechanical system)."""
+        return self._models.as_tuple()[0]
+
+    @property
+    def B(self):
+        """Input vectors (N, n) of the samples (read-only)."""
+        return self._B
+
+    @property
+    def Q(self):
+        """Residual weights (N, n, n) of the samples (read-only; formed on
+        first access for a mechanical system)."""
+        return self._models.as_tuple()[2]
 
     def _factor(self):
         """Factor every sample once (the plant does not change between
@@ -249,8 +179,11 @@ class ResidualEngine:
         well-conditioned eigendecomposition of ``A``) and the rest, which
         use the matrix exponential of the augmented Van Loan matrix.
         """
-        N, n = self.A.shape[:2]
-        so = _second_order_modes(self.A, self.B)
+        N, n = self.nsamples, self.nstates
+        models = self._models
+        so = _mechanical_modes(models) if models.mechanical else None
+        if so is None:
+            so = _second_order_modes(*models.as_tuple()[:2])
         if so is None:
             self._so = np.zeros(N, dtype=bool)
             self._so_w2 = self._so_c = np.zeros((0, max(n // 2, 1)))
@@ -268,8 +201,10 @@ class ResidualEngine:
         self._lam = np.zeros((0, n), dtype=complex)
         self._V = np.zeros((0, n, n), dtype=complex)
         self._c = np.zeros((0, n), dtype=complex)
+        A_fall, B_fall = np.zeros((0, n, n)), np.zeros((0, n))
         if rest.any():
-            A_rest = self.A[rest]
+            # Only these samples' state matrices are formed.
+            A_rest, B_rest = models.state_space(rest)
             lam, V = np.linalg.eig(A_rest)
             V = V.astype(complex, copy=False)
             with np.errstate(all="ignore"):
@@ -283,14 +218,25 @@ class ResidualEngine:
             self._lam = lam[good].astype(complex, copy=False)
             self._V = V[good]
             self._c = np.einsum("sij,sj->si", Vinv[good],
-                                self.B[idx[good]].astype(complex))
+                                B_rest[good].astype(complex))
+            A_fall, B_fall = A_rest[~good], B_rest[~good]
         fallback = ~(self._so | self._modal)
         self._fallback = fallback
         # Augmented Van Loan matrices of the remaining samples.
-        aug = np.zeros((np.count_nonzero(fallback), n + 1, n + 1))
-        aug[:, :n, :n] = self.A[fallback]
-        aug[:, :n, n] = self.B[fallback]
+        aug = np.zeros((A_fall.shape[0], n + 1, n + 1))
+        aug[:, :n, :n] = A_fall
+        aug[:, :n, n] = B_fall
         self._aug = aug
+
+    def _equilibrium(self):
+        """``x_f = [K^-1 D, 0]`` from the modes: each modal coordinate
+        rests at ``1 / w2`` (no rigid-body mode when the target is the
+        equilibrium)."""
+        if self._so_W.shape[1] == 1:
+            y_f = self._so_W[:, :, 0] / self._so_w2
+        else:
+            y_f = _matvec(self._so_W, 1.0 / self._so_w2)
+        return np.concatenate([y_f, np.zeros_like(y_f)], axis=1)
 
     @staticmethod
     def _put(out, mask, values):
@@ -428,10 +374,9 @@ class ResidualEngine:
                                                   np.newaxis]
             g = _expm_last_column(mats)[..., :n]
             self._put(gamma, self._fallback, g)
-            A = self.A[self._fallback]
+            A, B = self._aug[:, :n, :n], self._aug[:, :n, n]
             self._put(expb, self._fallback,
-                      g @ np.swapaxes(A, 1, 2)
-                      + self.B[self._fallback][:, np.newaxis, :])
+                      g @ np.swapaxes(A, 1, 2) + B[:, np.newaxis, :])
         return gamma, expb
 
     @staticmethod
@@ -591,12 +536,22 @@ class ResidualEngine:
         out = self._error(steps, gradient)
         e = out[0] if gradient else out
         # Stacked matrix-vector products (see _matvec).
-        Qe = _matvec(self.Q, e)
+        Qe = self._weigh(e)
         J = 0.5 * np.einsum("si,si->s", e, Qe)
         if not gradient:
             return J
         Qr = Qe[:, np.newaxis, :]
         return (J, np.matmul(Qr, out[1])[:, 0], np.matmul(Qr, out[2])[:, 0])
+
+    def _weigh(self, e):
+        """``Q e`` (N, n): for a mechanical system ``[(K + R) e_y, M
+        e_v]``, a shared block applied once to every sample."""
+        if self._weights is None:
+            return _matvec(self.Q, e)
+        m = e.shape[1] // 2
+        return np.concatenate([_apply(w, part) for w, part in
+                               zip(self._weights, (e[:, :m], e[:, m:]))],
+                              axis=1)
 
     def energy(self, amplitudes, times, t_final=None, *, gradient=False):
         """Squared residual energy: deprecated name of :meth:`energy_squared`.
@@ -732,6 +687,13 @@ class IntegrationEngine(ResidualEngine):
         return x, dx_damplitudes, dx_dtimes
 
 
+def _apply(mat, vec):
+    """``mat @ vec`` per sample for a shared (m, m) or stacked matrix."""
+    if mat.ndim == 2:
+        return vec @ mat.T
+    return _matvec(mat, vec)
+
+
 def _engine(plant, params, Q=None):
     return ResidualEngine(plant, params, Q=Q)
 
@@ -750,7 +712,7 @@ def _chunked(plant, params, Q, evaluate):
         N = params.shape[0]
         # The number of states is known after building one sample.
         if N > _CHUNK:
-            n = plant.residual_models(params[:1], cache=False)[0].shape[-1]
+            n = plant.residual_models(params[:1], cache=False).nstates
             size = _chunk_size(n)
             parts = []
             for start in range(0, N, size):

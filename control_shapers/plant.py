@@ -29,9 +29,14 @@ from ._matrices import (
     _floats,
     _positive_definite,
     _smallest_eigenvalue,
-    _solve_shared,
     _solve_stack,
     _square,
+)
+from ._models import (
+    energy_weight,
+    mechanical_models,
+    state_matrices,
+    state_models,
 )
 
 __all__ = ["MechanicalSystem", "UncertainPlant", "Gaussian", "residual_model"]
@@ -118,6 +123,7 @@ class MechanicalSystem:
             R = np.diag(np.broadcast_to(R, (n,))) if R.ndim <= 1 else \
                 _square(R, "virtual_spring", n)
         self.virtual_spring = R
+        self._exact_k = False    # K known to be exactly symmetric
         checked = False      # K + R known to be positive definite
         if target is None:
             scale = absmax(self.K)
@@ -138,6 +144,7 @@ class MechanicalSystem:
             # Without a virtual spring, K + R = K has just passed the same
             # test (one factorisation less per sample).
             checked = symmetric and not R.any()
+            self._exact_k = symmetric
         else:
             self.target = _batch_vector(target, "target", n)
         if not checked:
@@ -185,32 +192,8 @@ class MechanicalSystem:
 
     def _state_matrices(self):
         """``A`` (..., 2n, 2n) and ``B`` (..., 2n) of ``x = [y, y']``."""
-        n = self.ndof
         lead = () if self.batch_size is None else (self.batch_size,)
-        A = np.zeros(lead + (2 * n, 2 * n))
-        A[..., :n, n:] = np.eye(n)
-        B = np.zeros(lead + (2 * n,))
-        if self.M.ndim == 2 or self.M.shape[0] == 1:
-            # A shared M: each of K, C, D solved on its own, so that the
-            # unstacked ones are solved once and broadcast on assignment.
-            M = self.M.reshape(n, n)
-            np.negative(_solve_shared(M, self.K), out=A[..., n:, :n])
-            # Undamped: A is zero there already (broadcasting a zero C
-            # into the stack costs more than the stiffness block).
-            if self.C.any():
-                np.negative(_solve_shared(M, self.C), out=A[..., n:, n:])
-            B[..., n:] = _solve_shared(M, self.D[..., np.newaxis])[..., 0]
-            return A, B
-        # One solve for M^-1 [K, C, D] per stacked M.
-        rhs = np.concatenate([
-            np.broadcast_to(self.K, lead + (n, n)),
-            np.broadcast_to(self.C, lead + (n, n)),
-            np.broadcast_to(self.D[..., np.newaxis], lead + (n, 1))],
-            axis=-1)
-        sol = _solve_stack(self.M, rhs)
-        np.negative(sol[..., :2 * n], out=A[..., n:, :])
-        B[..., n:] = sol[..., 2 * n]
-        return A, B
+        return state_matrices(self.M, self.C, self.K, self.D, lead)
 
     def energy_weight(self):
         """The weight ``Q = blockdiag(K + R, M)`` of the residual energy.
@@ -221,25 +204,30 @@ class MechanicalSystem:
             ``1/2 x^T Q x`` is the kinetic plus potential energy (with
             the virtual spring ``R``) of the state ``x = [y, y']``.
         """
-        n = self.ndof
         lead = () if self.batch_size is None else (self.batch_size,)
-        Q = np.zeros(lead + (2 * n, 2 * n))
-        Q[..., :n, :n] = self.K + self.virtual_spring
-        Q[..., n:, n:] = self.M
-        return Q
+        return energy_weight(self.M, self.K, self.virtual_spring, lead)
 
     def _target_state(self):
         """``x_f`` (..., 2n) and whether it scales with the final input."""
-        n = self.ndof
+        y_f, scaled = self._target_displacements()
         lead = () if self.batch_size is None else (self.batch_size,)
-        if self.target is None:
-            D = np.broadcast_to(self.D, lead + (n,))
-            y_f = _solve_stack(self.K, D[..., np.newaxis])[..., 0]
-            scaled = True
-        else:
-            y_f = np.broadcast_to(self.target, lead + (n,))
-            scaled = False
-        return np.concatenate([y_f, np.zeros(lead + (n,))], axis=-1), scaled
+        y_f = np.broadcast_to(y_f, lead + (self.ndof,))
+        return np.concatenate([y_f, np.zeros_like(y_f)], axis=-1), scaled
+
+    def _target_displacements(self, target=None):
+        """``y_f`` ((n,) or (N, n)) and whether it scales with the final
+        input: `target` if given, else the plant's own or the unit-input
+        equilibrium ``K^-1 D``."""
+        n = self.ndof
+        if target is not None:
+            return _batch_vector(target, "target", n), False
+        if self.target is not None:
+            return self.target, False
+        if self.K.ndim == 2 and self.D.ndim == 1:
+            return _solve_stack(self.K, self.D[:, np.newaxis])[:, 0], True
+        lead = (self._stack(),)
+        D = np.broadcast_to(self.D, lead + (n,))
+        return _solve_stack(self.K, D[..., np.newaxis])[..., 0], True
 
     def __repr__(self):
         stack = f", stack of {self.batch_size}" if self.batch_size else ""
@@ -341,19 +329,11 @@ def residual_model(plant, *, Q=None, target=None, modes=None, zeta_max=None,
     """
     selection = (modes, zeta_max, omega_band)
     if isinstance(plant, MechanicalSystem):
-        if Q is not None or any(s is not None for s in selection):
-            raise ct.ControlArgument(
-                "Q and the mode selection (modes=, zeta_max=, omega_band=) "
-                "are for state-space plants; a MechanicalSystem's weight is "
-                "its energy")
+        _mechanical_options(Q, selection)
         A, B = plant._state_matrices()
-        x_f, scaled = plant._target_state()
-        if target is not None:
-            y_f = _batch_vector(target, "target", plant.ndof)
-            x_f = np.concatenate(np.broadcast_arrays(
-                y_f, np.zeros(plant.ndof)), axis=-1)
-            x_f = np.broadcast_to(x_f, A.shape[:-1])
-            scaled = False
+        y_f, scaled = plant._target_displacements(target)
+        y_f = np.broadcast_to(y_f, A.shape[:-2] + (plant.ndof,))
+        x_f = np.concatenate([y_f, np.zeros_like(y_f)], axis=-1)
         return A, B, plant.energy_weight(), x_f, scaled
     sys = _validate.statespace(plant, "plant")
     if not sys.isctime():
@@ -382,6 +362,34 @@ def residual_model(plant, *, Q=None, target=None, modes=None, zeta_max=None,
             raise ct.ControlDimension(f"target must have {n} entries")
         scaled = False
     return A, B, Q, x_f, scaled
+
+
+def _residual_blocks(plant, *, Q=None, target=None, modes=None,
+                     zeta_max=None, omega_band=None):
+    """:func:`residual_model` as :class:`~control_shapers._models.ResidualModels`
+    with a sample axis: a :class:`MechanicalSystem` keeps its blocks (its
+    ``A`` and ``Q`` are formed only if asked for)."""
+    if not isinstance(plant, MechanicalSystem):
+        return state_models(*residual_model(
+            plant, Q=Q, target=target, modes=modes, zeta_max=zeta_max,
+            omega_band=omega_band))
+    _mechanical_options(Q, (modes, zeta_max, omega_band))
+    if target is None and plant.target is None:
+        # The equilibrium K^-1 D follows later (from the engine's modes).
+        y_f, scaled = None, True
+    else:
+        y_f, scaled = plant._target_displacements(target)
+    return mechanical_models(plant.M, plant.C, plant.K, plant.D,
+                             plant.virtual_spring, y_f, scaled,
+                             plant.batch_size, exact=plant._exact_k)
+
+
+def _mechanical_options(Q, selection):
+    if Q is not None or any(s is not None for s in selection):
+        raise ct.ControlArgument(
+            "Q and the mode selection (modes=, zeta_max=, omega_band=) "
+            "are for state-space plants; a MechanicalSystem's weight is "
+            "its energy")
 
 
 # The uncertain plant needs MechanicalSystem and residual_model above; it

@@ -1,0 +1,142 @@
+"""The engine's mechanical-block path (issue 15).
+
+A :class:`MechanicalSystem` reaches the engine as its blocks ``(M, C, K,
+D, R, y_f)``: the modes come from ``M^-1/2 K M^-1/2`` and the energy is
+weighed block by block, without the 2n x 2n ``A`` and ``Q``.  Every case
+is checked against the public ``residual_model`` tuple (formed the other
+way) and the matrix exponential, for shared unit, diagonal and full mass
+matrices and stacked ones.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from reference import expm_state
+
+import control_shapers as cs
+from control_shapers.engine import ResidualEngine
+
+STEPS = ([0.4, -0.3, 0.9, 0.2], [0.0, 1.3, 2.9, 4.1])
+
+
+def reference_energy(plant, amps, times):
+    """F**2 per sample from residual_model's A, B, Q, x_f and expm."""
+    A, B, Q, x_f, scaled = cs.residual_model(plant)
+    if A.ndim == 2:
+        A, B, Q, x_f = (a[np.newaxis] for a in (A, B, Q, x_f))
+    level = np.sum(amps) if scaled else 1.0
+    out = []
+    for s in range(A.shape[0]):
+        e = expm_state(A[s], B[s], amps, times, times[-1]) - level * x_f[s]
+        out.append(0.5 * e @ Q[s] @ e)
+    return np.array(out)
+
+
+def spd(rng, n, scale=1.0):
+    X = rng.standard_normal((n, n))
+    return scale * (X @ X.T + n * np.eye(n))
+
+
+def chain_blocks(n, k):
+    K = np.diag(np.full(n, 2.0)) - np.diag(np.ones(n - 1), 1) \
+        - np.diag(np.ones(n - 1), -1)
+    K[-1, -1] = 1.0
+    return np.asarray(k, float)[..., None, None] * K
+
+
+@pytest.mark.parametrize("mass", ["unit", "diagonal", "full", "stacked"])
+def test_mass_matrices_agree_with_state_space_route(mass):
+    rng = np.random.default_rng(3)
+    n, N = 6, 5
+    K = chain_blocks(n, np.linspace(0.8, 1.2, N))
+    M = {"unit": np.eye(n), "diagonal": np.diag(rng.uniform(0.5, 2.0, n)),
+         "full": spd(rng, n, 0.2),
+         "stacked": np.stack([spd(rng, n, 0.2) for _ in range(N)])}[mass]
+    C = 0.05 * M + 0.02 * K              # Rayleigh: classical
+    D = rng.standard_normal(n)
+    plant = cs.MechanicalSystem(M, C, K, D)
+    engine = ResidualEngine(plant)
+    assert engine._so.all()
+    J = engine.energy_squared(*STEPS)
+    np.testing.assert_allclose(J, reference_energy(plant, *STEPS),
+                               rtol=1e-9, atol=1e-14)
+    # The 2n x 2n matrices were not formed for the evaluation.
+    assert engine._models._tuple is None
+
+
+def test_non_classical_and_non_symmetric_samples():
+    rng = np.random.default_rng(4)
+    n = 4
+    K = chain_blocks(n, [1.0, 1.1])
+    C = np.zeros((2, n, n))
+    C[:, 0, 0] = 0.3                      # a damper on the first mass only
+    plant = cs.MechanicalSystem(np.diag([1.0, 2, 1, 3]), C, K, np.eye(n)[0])
+    engine = ResidualEngine(plant)
+    assert not engine._so.any() and engine._modal.all()
+    np.testing.assert_allclose(engine.energy_squared(*STEPS),
+                               reference_energy(plant, *STEPS), rtol=1e-9)
+    # A stiffness symmetric only to 1e-9 (accepted by MechanicalSystem)
+    # takes the state-space route.
+    Kn = spd(rng, n) + np.triu(np.ones((n, n)), 1) * 1e-9
+    plant = cs.MechanicalSystem(np.eye(n), 0.01 * np.eye(n), Kn,
+                                np.eye(n)[1])
+    engine = ResidualEngine(plant)
+    np.testing.assert_allclose(engine.energy_squared(*STEPS),
+                               reference_energy(plant, *STEPS), rtol=1e-9)
+
+
+def test_residual_models_read_as_the_tuple():
+    def build(k):
+        return cs.MechanicalSystem(np.eye(3), 0.02 * np.eye(3),
+                                   chain_blocks(3, k), [1.0, 0, 0])
+    plant = cs.UncertainPlant(build, {"k": (0.5, 2.0)}, vectorized=True)
+    grid = plant.grid(4)
+    A, B, Q, x_f, scaled = plant.residual_models(grid)
+    assert scaled and A.shape == (4, 6, 6) and Q.shape == (4, 6, 6)
+    for s, (k,) in enumerate(grid):
+        ref = cs.residual_model(build(k))
+        for got, want in zip((A[s], B[s], Q[s], x_f[s]), ref[:4]):
+            np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-15)
+    assert not A.flags.writeable and not Q.flags.writeable
+
+
+def test_plain_builder_and_cache_mixes_agree_with_vectorized():
+    def build(k):
+        return cs.MechanicalSystem(np.diag([1.0, 2.0]), [[0.1, 0], [0, 0.2]],
+                                   chain_blocks(2, k), [1.0, 0])
+    vec = cs.UncertainPlant(build, {"k": (0.5, 2.0)}, vectorized=True)
+    plain = cs.UncertainPlant(lambda k: build(float(k)), {"k": (0.5, 2.0)})
+    zvd = cs.ZVD(1.0, 0.05)
+    grid = vec.grid(7)
+    ref = cs.residual_energy(vec, zvd, grid)
+    np.testing.assert_allclose(cs.residual_energy(plain, zvd, grid), ref,
+                               rtol=1e-12)
+    # Half the points cached, half new, out of order.
+    mixed = np.concatenate([grid[::2], vec.grid(5), grid[1::2]])[::-1]
+    for p in (vec, plain):
+        got = cs.residual_energy(p, zvd, mixed)
+        want = np.concatenate([cs.residual_energy(vec, zvd, mixed[i:i + 1])
+                               for i in range(mixed.shape[0])])
+        np.testing.assert_allclose(got, want, rtol=1e-12)
+
+
+@settings(deadline=None, max_examples=30)
+@given(n=st.integers(1, 5), seed=st.integers(0, 2 ** 16),
+       alpha=st.floats(0.0, 0.5), beta=st.floats(0.0, 0.1),
+       log_scale=st.floats(-3.0, 3.0), stacked_mass=st.booleans())
+def test_random_classical_systems_agree(n, seed, alpha, beta, log_scale,
+                                        stacked_mass):
+    """Random SPD masses and stiffnesses over six decades of stiffness,
+    Rayleigh damping: the block path equals the state-space route."""
+    rng = np.random.default_rng(seed)
+    N = 3
+    K = np.stack([spd(rng, n, 10.0 ** log_scale) for _ in range(N)])
+    M = np.stack([spd(rng, n, 0.1) for _ in range(N)]) if stacked_mass \
+        else spd(rng, n, 0.1)
+    plant = cs.MechanicalSystem(M, alpha * M + beta * K, K,
+                                rng.standard_normal(n))
+    amps, times = [0.5, 0.3, 0.2], [0.0, 0.37, 0.81]
+    J = ResidualEngine(plant).energy_squared(amps, times)
+    ref = reference_energy(plant, amps, times)
+    np.testing.assert_allclose(J, ref, rtol=1e-7, atol=1e-10 * ref.max())
