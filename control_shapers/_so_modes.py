@@ -114,10 +114,28 @@ def second_order_modes(A, B):
         c = np.zeros((N, m))
     beta = _matvec(Phinv, b)
     W = Phi * beta[:, np.newaxis, :]
+    _finite(c, W)
     if ok.all():
         return ok, w2, c, W
     return ok, w2[ok], c[ok], W[ok]
 
+
+
+class NonFinite(ValueError):
+    """Raised when a sample's modal data overflow (`sample`: its index)."""
+
+    def __init__(self, sample):
+        super().__init__(f"sample {sample} overflows")
+        self.sample = int(sample)
+
+
+def _finite(*arrays):
+    """Raise :class:`NonFinite` for the first sample with a non-finite
+    entry in any of the (N, ...) arrays."""
+    for arr in arrays:
+        ok = np.isfinite(arr.reshape(arr.shape[0], -1)).all(axis=1)
+        if not ok.all():
+            raise NonFinite(np.argmin(ok))
 
 
 def _column(values, N):
@@ -172,14 +190,17 @@ def mechanical_modes(models):
     N, m = models.N, M.shape[-1]
     if m == 1:
         mass = M[..., 0, 0]
-        return (np.ones(N, dtype=bool), _column(K[..., 0, 0] / mass, N),
-                _column(C[..., 0, 0] / mass, N),
-                _column(D[..., 0] / mass, N)[:, :, np.newaxis])
+        with np.errstate(over="ignore"):
+            w2, c = (_column(X[..., 0, 0] / mass, N) for X in (K, C))
+            W = _column(D[..., 0] / mass, N)[:, :, np.newaxis]
+        _finite(w2, c, W)
+        return np.ones(N, dtype=bool), w2, c, W
     if not (models.exact or _symmetric(K)):
         return None
     apply, S = _mass_transform(models)
     S = np.ascontiguousarray(S if S.ndim == 3 else
                              np.broadcast_to(S, (N, m, m)))
+    _finite(S)
     w2, U = _sym2_eigh(S) if m == 2 else np.linalg.eigh(S)
     Phi = apply(U)
     PhiT = np.swapaxes(Phi, 1, 2)
@@ -199,6 +220,7 @@ def mechanical_modes(models):
     # beta = Phi^T D per sample.
     beta = D @ Phi if D.ndim == 1 else _matvec(np.ascontiguousarray(PhiT), D)
     W = Phi * beta[:, np.newaxis, :]
+    _finite(c, W)
     if ok.all():
         return ok, w2, c, W
     return ok, w2[ok], c[ok], W[ok]

@@ -44,11 +44,13 @@ import scipy.linalg
 from scipy.integrate import solve_ivp
 
 from . import _validate
+from ._building import _point_text
 from ._kernels import matvec as _matvec
 from ._kernels import mode_responses as _mode_responses
 from ._kernels import phi1_times as _phi1_times
 from ._matrices import _floats
 from ._so_modes import COND_LIMIT as _COND_LIMIT
+from ._so_modes import NonFinite as _NonFinite
 from ._so_modes import mechanical_modes as _mechanical_modes
 from ._so_modes import safe_inv as _safe_inv
 from ._so_modes import second_order_modes as _second_order_modes
@@ -120,6 +122,7 @@ class ResidualEngine:
                 raise ct.ControlArgument(
                     "give Q and target to the UncertainPlant")
             self.params = plant.as_params(params)
+            self._names = plant.names
             models = plant.residual_models(self.params, cache=cache)
         else:
             if params is not None:
@@ -181,7 +184,16 @@ class ResidualEngine:
         """
         N, n = self.nsamples, self.nstates
         models = self._models
-        so = _mechanical_modes(models) if models.mechanical else None
+        try:
+            so = _mechanical_modes(models) if models.mechanical else None
+        except _NonFinite as exc:
+            where = "" if self.params is None else " at " + _point_text(
+                self._names, self.params[exc.sample])
+            raise ValueError(
+                f"the plant{where} overflows: M^-1 K, M^-1 C or M^-1 D (the "
+                "squared natural frequencies, in (rad/s)^2, the dampings "
+                "and the input gains) are not finite in floating point; "
+                "rescale its units") from None
         if so is None:
             so = _second_order_modes(*models.as_tuple()[:2])
         if so is None:

@@ -140,3 +140,15 @@ def test_random_classical_systems_agree(n, seed, alpha, beta, log_scale,
     J = ResidualEngine(plant).energy_squared(amps, times)
     ref = reference_energy(plant, amps, times)
     np.testing.assert_allclose(J, ref, rtol=1e-7, atol=1e-10 * ref.max())
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_overflowing_modal_data_is_an_error_naming_the_point(n):
+    # M = 1e-10 passes the mass check, K = 1e300: M^-1 K overflows.
+    K1 = chain_blocks(n, 1.0)
+    plant = cs.UncertainPlant(
+        lambda k: cs.MechanicalSystem(1e-10 * np.eye(n), np.zeros((n, n)),
+                                      1e300 * k * K1, np.eye(n)[0]),
+        {"k": (0.5, 2.0)})
+    with pytest.raises(ValueError, match=r"\{'k': 0.5\} overflows"):
+        cs.residual_energy(plant, cs.ZV(1.0, 0.0), plant.grid(3))
