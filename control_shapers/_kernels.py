@@ -64,6 +64,10 @@ def absmax(mat):
     matrices are reduced entry by entry: NumPy's reduction over short
     trailing axes costs several times more."""
     n = mat.shape[-1] * mat.shape[-2]
+    if n >= 256:
+        # Large matrices: two reductions, no |mat| temporary.
+        return np.maximum(mat.max(axis=(-2, -1), initial=0.0),
+                          -mat.min(axis=(-2, -1), initial=0.0))
     if n > 9:
         return np.abs(mat).max(axis=(-2, -1), initial=0.0)
     flat = np.abs(mat.reshape(mat.shape[:-2] + (n,)))
@@ -83,11 +87,15 @@ def matvec(mat, vec):
 
 
 def exactly_symmetric(mat):
-    """Whether every matrix of a stack equals its transpose exactly (the
-    strictly upper triangle against the lower one)."""
+    """Whether every matrix of a stack equals its transpose exactly (NaN
+    entries never do)."""
     n = mat.shape[-1]
     if n == 1:
         return True
+    if n > 2:
+        # One comparison with the transposed view (gathering the
+        # triangles costs more from three rows on).
+        return bool(np.array_equal(mat, np.swapaxes(mat, -1, -2)))
     i, j = _upper(n)
     return bool(np.array_equal(mat[..., i, j], mat[..., j, i]))
 

@@ -113,7 +113,8 @@ def second_order_modes(A, B):
         # Undamped: the modal damping is exactly zero.
         c = np.zeros((N, m))
     beta = _matvec(Phinv, b)
-    W = Phi * beta[:, np.newaxis, :]
+    # Phi is this function's own array (an eigh output or a product).
+    W = np.multiply(Phi, beta[:, np.newaxis, :], out=Phi)
     _finite(c, W)
     if ok.all():
         return ok, w2, c, W
@@ -211,7 +212,7 @@ def mechanical_modes(models):
         flat = (PhiT @ C @ Phi).reshape(N, m * m)
         c = flat[:, ::m + 1].copy()
         flat[:, ::m + 1] = 0.0
-        off = np.abs(flat).max(axis=1)
+        off = np.maximum(flat.max(axis=1), -flat.min(axis=1))
         omega = np.maximum(off, np.abs(c).max(axis=1)) + np.sqrt(
             np.abs(w2).max(axis=1))
         ok &= off <= CLASSICAL_TOL * omega
@@ -219,7 +220,8 @@ def mechanical_modes(models):
         c = np.zeros((N, m))
     # beta = Phi^T D per sample.
     beta = D @ Phi if D.ndim == 1 else _matvec(np.ascontiguousarray(PhiT), D)
-    W = Phi * beta[:, np.newaxis, :]
+    # Phi is this function's own array (an eigh output or a product).
+    W = np.multiply(Phi, beta[:, np.newaxis, :], out=Phi)
     _finite(c, W)
     if ok.all():
         return ok, w2, c, W
