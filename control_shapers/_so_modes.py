@@ -162,7 +162,10 @@ def _mass_transform(models):
     ``T U`` and ``S = T^T K T`` (N, m, m).  Unit masses leave ``K`` as is;
     diagonal masses scale it; otherwise a Cholesky factor of ``M``."""
     M, K = models.blocks[0], models.blocks[2]
-    if not models.stacked(0):
+    if models.stacked(0) and np.array_equal(M, np.broadcast_to(M[0], M.shape)):
+        # One mass matrix stacked per sample (a per-sample builder).
+        M = M[0]
+    if M.ndim == 2:
         d = np.diagonal(M)
         if not np.any(M - np.diag(d)):
             if np.all(d == 1.0):
