@@ -36,6 +36,7 @@ from scipy.optimize import least_squares, minimize, minimize_scalar
 from . import _validate
 from ._box import _check_num, _parameter_grid, _read_defaults
 from ._epigraph import _design_report, _solve_minimax
+from ._exchange import _exchange_minimax
 from ._matrices import _energy_root, _floats, _independent_rows
 from .engine import ResidualEngine
 from .exceptions import ConvergenceWarning
@@ -266,21 +267,31 @@ def _template(param, plant, m):
     minimise the nominal residual energy."""
     engine = ResidualEngine(plant, None)
     base = np.arange(1, m + 1, dtype=float) / m      # ends at 1 (T_f or mid)
+    amps, times = param.steps(base)
+    tau = times[-1] - times              # the delays scale with the time
+    level = amps.sum() if engine.scaled_target else 1.0
 
     def cost(log_t):
         return float(param.energy_squared(engine, base * np.exp(log_t))[0])
 
+    def costs(log_ts):
+        # cost() at every scale in one evaluation of the step responses
+        # (the scans are most of the template's work).
+        taus = np.exp(log_ts)[:, np.newaxis] * tau
+        gamma = engine._gamma(taus.reshape(-1))[0][0]
+        e = np.einsum("k,jkn->jn", amps, gamma.reshape(*taus.shape, -1)) \
+            - level * engine.target[0]
+        return 0.5 * np.einsum("jn,nm,jm->j", e, engine.Q[0], e)
+
     logs = np.log(2.0) * np.arange(-20, 21)
-    vals = np.array([cost(v) for v in logs])
-    i = int(np.argmin(vals))
+    i = int(np.argmin(costs(logs)))
     res = minimize_scalar(cost, bounds=(logs[max(i - 1, 0)],
                                         logs[min(i + 1, logs.size - 1)]),
                           method="bounded", options={"xatol": 1e-10})
     # Finer scan around the optimum scale: the flexible modes make the
     # cost oscillate, so take the best of a local scan.
     scan = res.x + np.linspace(-0.3, 0.3, 121)
-    vals = np.array([cost(v) for v in scan])
-    j = int(np.argmin(vals))
+    j = int(np.argmin(costs(scan)))
     res = minimize_scalar(cost, bounds=(scan[max(j - 1, 0)],
                                         scan[min(j + 1, scan.size - 1)]),
                           method="bounded", options={"xatol": 1e-12})
@@ -687,12 +698,21 @@ def _design_minimax(param, plant, x0, zero_at_nominal, from_template,
     if zero_at_nominal and not from_template:
         x0, _, n_ls = _project(equations, param, x0)
         counts["nfev"] += n_ls
-    x, info = _solve_minimax(param, plant, x0, grid_params, weights,
-                             engine_cls=ResidualEngine,
-                             zero_at_nominal=zero_at_nominal, tol=tol,
-                             maxiter=maxiter, refine=refine,
-                             max_refinements=max_refinements,
-                             check_num=check_num)
+    if refine and max_refinements:
+        # The grid and the fine check by exchange: the work hardly
+        # depends on the size of the grid (see _exchange).
+        x, info = _exchange_minimax(param, plant, x0, grid_params, weights,
+                                    zero_at_nominal=zero_at_nominal, tol=tol,
+                                    maxiter=maxiter,
+                                    max_refinements=max_refinements,
+                                    check_num=check_num)
+    else:
+        x, info = _solve_minimax(param, plant, x0, grid_params, weights,
+                                 engine_cls=ResidualEngine,
+                                 zero_at_nominal=zero_at_nominal, tol=tol,
+                                 maxiter=maxiter, refine=refine,
+                                 max_refinements=max_refinements,
+                                 check_num=check_num)
     for key in counts:
         counts[key] += info.pop(key)
     info.pop("x")
