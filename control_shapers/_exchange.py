@@ -9,7 +9,7 @@ parameter points instead of the whole design grid:
   peaks of the fine check at the start;
 * after each solve the user's grid and the fine check (every local
   maximum, polished) are evaluated; the points that exceed the working
-  set's worst by more than 1e-5 relative join it, and the solve restarts
+  set's worst by more than 1e-7 relative join it, and the solve restarts
   from the last point; it ends when no point of the grid or of the fine
   check does;
 * each solve is in variables re-centred on the current point and scaled
@@ -20,8 +20,8 @@ parameter points instead of the whole design grid:
   learning that scale, differently for every grid.
 
 So the work hardly depends on the size of the user's grid, while the
-result is the minimax over the user's grid and the fine check, to the
-relative tolerance of the refinement.  Used by the bang-bang designer.
+result is the minimax over the user's grid and the fine check (to 1e-5
+relative at worst, the tolerance of the refinement).  Used by the bang-bang designer.
 """
 
 import numpy as np
@@ -34,8 +34,14 @@ from .minimax import StepParameterization
 __all__ = []
 
 # A unit step of the scaled variables changes the worst energy by about
-# this many times itself.
-_STEP_GAIN = 3.0
+# this many times itself (3 and 30 do about as well on the floating
+# oscillator and the three-mass chain with 3 to 9 switches; 100 or no
+# scaling brings back the erratic iteration counts).
+_STEP_GAIN = 10.0
+# A point joins the working set when it exceeds the set's worst by more
+# than this (relative): tighter than the refinement's tolerance, which
+# the result must meet, at hardly any cost (the exchange converges fast).
+_JOIN_RTOL = 1e-7
 
 
 def _recentred(param, centre, step):
@@ -158,10 +164,12 @@ def _exchange_minimax(param, plant, x, grid_params, weights, *,
         for key in counts:
             counts[key] += sol[key]
         cost = _weighted_residual(param, plant, weights, x)
-        above = float(np.max(cost(working))) * (1 + _REFINE_RTOL) + 1e-300
+        top = float(np.max(cost(working)))
+        above = top * (1 + _JOIN_RTOL) + 1e-300
         maxima = _local_maxima(plant, cost, check_num)
+        values = cost(grid_params)
         new = [np.atleast_1d(p) for v, p in maxima if v > above]
-        new.extend(_peaks(plant, grid_params, cost(grid_params), above,
+        new.extend(_peaks(plant, grid_params, values, above,
                           2 * (param.nvars + 1), shape))
         if not new or refinements >= max_refinements:
             break
@@ -175,7 +183,8 @@ def _exchange_minimax(param, plant, x, grid_params, weights, *,
                             maxima)
     success, limited_by = sol["success"], sol["limited_by"]
     message = sol["message"]
-    if new:
+    missed = max(maxima[0][0], float(np.max(values)))
+    if missed > top * (1 + _REFINE_RTOL) + 1e-300:
         success = False
         limited_by = limited_by or "refinement budget"
         message += (f"; refinement budget: after {refinements} working-set "
