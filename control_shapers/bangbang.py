@@ -315,7 +315,9 @@ class BangBangResult(MinimaxResult):
         Where `max_cost` is attained.
     grid : ndarray (N, nparams)
         Parameter points of the minimax (or of the cost report of a
-        time-optimal design).
+        time-optimal design): the design grid; with refinement, followed
+        by the points of the box the exchange added to it (see Notes of
+        :func:`bangbang_design`).
     costs : ndarray (N,)
         Residual energy at every grid point.
     nominal_cost : float
@@ -329,7 +331,10 @@ class BangBangResult(MinimaxResult):
         The initial guess.
     objective : str
     robust_order : int
-    success, message, nit, nfev, njev, refinements, x
+    refinements : int
+        How many times the worst-case check enlarged the grid (with
+        refinement: the working set of the exchange).
+    success, message, nit, nfev, njev, x
         As for :class:`~control_shapers.MinimaxResult`.
     """
 
@@ -401,8 +406,10 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
         Control bound (> 0), in the plant's input units.
     grid : int, sequence of int or array_like, optional
         Parameter points of the minimax (points per parameter, default
-        ``shapers.grid`` = 41, or an (N, nparams) array).  For 'time' the
-        grid is used only for the reported costs.
+        ``shapers.grid`` = 41, or an (N, nparams) array): the design's
+        worst case over them is minimised (with `refine`, over them and
+        the fine check).  For 'time' the grid is used only for the
+        reported costs.
     initial : BangBang, optional
         Initial guess with `num_switches` switches (antisymmetric for
         `antisymmetric`).  Default, see Notes.
@@ -414,13 +421,16 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
         :func:`~control_shapers.minimax_design`).
     refine : bool
         Check the worst case on a fine evaluation of the box and, for
-        'minimax', re-solve with any missed worst point added to the grid.
+        'minimax', minimise the worst case over the grid and every local
+        maximum of that check (by exchange, see Notes); False: over the
+        grid alone (``max_cost`` is certified by the check either way).
     tol : float
         SLSQP ``ftol``.
     maxiter : int
         Maximum optimizer iterations per solve.
     max_refinements : int
-        Maximum number of grid enlargements (minimax).
+        Maximum number of grid enlargements (minimax; 0 solves on the
+        grid alone and reports whether the check finds worse points).
 
     Returns
     -------
@@ -458,6 +468,21 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     switches determine, as the paper starts its minimax filters from the
     robust time-delay filter; failing that, the zero of the nominal
     equations nearest the template.
+
+    With `refine` (and `max_refinements` > 0) the minimax is solved by
+    exchange, so that its work hardly depends on the size of the grid:
+    SLSQP minimises the worst case over a small working set (a coarse
+    grid of the box, ``2 m + 1`` points for m variables and one
+    parameter, and the peaks of the fine check at the start), in
+    variables re-centred on the current point and scaled to the local
+    sensitivity of the worst energy; then every point of the
+    grid and every polished local maximum of the fine check that exceeds
+    the working set's worst by more than 1e-7 relative joins it and the
+    solve restarts from there, until none does.  The result's worst case
+    over the grid and the check is then that of the working set, to
+    1e-5 relative at worst (else ``success`` is False, ``limited_by``
+    ``'refinement budget'``); ``grid`` reports the design grid and the
+    points the exchange added, ``costs`` the energy at all of them.
 
     The terminal equations are ``L^T d^j e / dp^j = 0`` at the nominal
     parameters, with ``e`` the terminal state error and ``Q = L L^T`` the

@@ -5,9 +5,12 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import control_shapers as cs
+from control_shapers import _exchange as exchange
 from control_shapers import bangbang as bb
 from control_shapers import paper
 from control_shapers._matrices import _independent_rows
@@ -570,3 +573,117 @@ def test_step_parameterization_linear_constraint_shapes():
     with pytest.raises(ct.ControlDimension, match="eq offset"):
         cs.StepParameterization(np.eye(2), [0, 0], np.eye(2), [0, 0],
                                 [(0, 1)] * 2, eq=(np.ones((1, 2)), [0, 1]))
+
+
+# -- issue 15: the minimax by exchange, the same design on every grid ----------
+
+@pytest.mark.parametrize("num_switches", [5, 7])
+def test_design_does_not_depend_on_the_grid_size(plant, num_switches):
+    """The 5- and 7-switch minimax at grids 21, 41 and 101 (the fine check
+    at its default 1001 points): the same switch times and worst case, a
+    worst case no larger than the printed Eq. 53 profile's, and the user's
+    grid kept as given at the head of the reported grid."""
+    ct.set_defaults("shapers", check_grid=1001)
+    results = {g: design(plant, num_switches, grid=g) for g in (21, 41, 101)}
+    edges = {g: np.append(r.profile.switch_times, r.profile.t_final)
+             for g, r in results.items()}
+    for g, r in results.items():
+        assert r.success and r.limited_by is None
+        assert_allclose(edges[g], edges[41], atol=1e-6)
+        assert_allclose(r.max_cost, results[41].max_cost, rtol=1e-8)
+        user = plant.grid(g)
+        assert_allclose(r.grid[:g], user, rtol=0, atol=0)
+        assert r.costs.size == r.grid.shape[0] > g - 1
+        # max_cost is the worst over the user's grid and the box.
+        user_costs = cs.residual_energy(plant, r.shaper, user)
+        assert_allclose(r.costs[:g], user_costs, rtol=1e-9)
+        dense = cs.residual_energy(plant, r.shaper,
+                                   np.linspace(0.7, 1.3, 4001))
+        assert r.max_cost >= max(user_costs.max(), dense.max()) * (1 - 1e-12)
+        assert r.grid_max_cost >= r.max_cost * (1 - 1e-5)
+    if num_switches == 5:
+        assert_allclose(edges[41], EQ53, atol=5e-5)
+        assert results[41].max_cost <= worst(plant, profile_of(EQ53))
+
+
+def test_explicit_grid_gives_the_tensor_grid_design(plant):
+    """Scattered points (no tensor grid) go through the same exchange."""
+    points = np.random.default_rng(1).uniform(0.7, 1.3, 37)
+    scattered = design(plant, 5, grid=points)
+    tensor = design(plant, 5, grid=41)
+    assert scattered.profile.allclose(tensor.profile, rtol=0, atol=1e-6)
+    assert_allclose(scattered.grid[:37, 0], points, rtol=0, atol=0)
+
+
+def test_exchange_and_full_grid_agree_without_refinement(plant):
+    """refine=False minimises over the grid alone (no exchange); on a
+    fine grid it gives the refined design to the grid's resolution."""
+    refined = design(plant, 5, grid=11)
+    alone = cs.bangbang_design(plant, 5, grid=201, refine=False)
+    assert alone.grid.shape == (201, 1) and alone.refinements == 0
+    assert alone.grid_max_cost <= refined.max_cost * (1 + 1e-9)
+    assert_allclose(alone.max_cost, refined.max_cost, rtol=1e-4)
+
+
+def test_exchange_budget_is_reported(plant):
+    """Nine switches need two working-set enlargements: with one allowed
+    the design says so, and max_cost is still certified."""
+    with pytest.warns(cs.ConvergenceWarning, match="refinement budget"):
+        short = cs.bangbang_design(plant, 9, max_refinements=1)
+    assert not short.success and short.limited_by == "refinement budget"
+    assert short.refinements == 1
+    dense = cs.residual_energy(plant, short.shaper,
+                               np.linspace(0.7, 1.3, 4001))
+    assert short.max_cost >= dense.max() * (1 - 1e-12)
+    full = design(plant, 9)
+    assert full.refinements == 2 and full.max_cost < short.max_cost
+
+
+@settings(deadline=None, max_examples=30)
+@given(centre=st.lists(st.floats(0.05, 2.0), min_size=3, max_size=3),
+       y=st.lists(st.floats(-5.0, 5.0), min_size=3, max_size=3),
+       step=st.floats(1e-4, 1.0))
+def test_recentred_parameterization_is_the_same_command(centre, y, step):
+    """x = centre + step * y gives the same steps, energy and (scaled)
+    gradient, and the same constraints."""
+    param = cs.bangbang_parameterization(5, scale=6.0, max_duration=20.0)
+    centre, y = np.sort(centre), np.array(y)
+    moved = exchange._recentred(param, centre, step)
+    x = centre + step * y
+    for a, b in zip(param.steps(x), moved.steps(y)):
+        assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+    engine = cs.ResidualEngine(paper.floating_oscillator(), [[0.8], [1.2]])
+    J, dJ = param.energy_squared(engine, x, gradient=True)
+    Jy, dJy = moved.energy_squared(engine, y, gradient=True)
+    assert_allclose(Jy, J, rtol=1e-10)
+    assert_allclose(dJy, step * dJ, rtol=1e-9, atol=1e-12 * np.abs(dJ).max())
+    G, h = param.ineq
+    Gy, hy = moved.ineq
+    assert_allclose(Gy @ y - hy, G @ x - h, atol=1e-12)
+    lo, hi = zip(*moved.bounds)
+    assert_allclose(np.array(lo) * step + centre, 0.0, atol=1e-12)
+    assert_allclose(np.array(hi) * step + centre, 20.0 / 2 / 6.0, rtol=1e-12)
+
+
+def test_tensor_grid_helpers():
+    plant = cs.UncertainPlant(lambda a, b: cs.MechanicalSystem(1.0, 0.1, a),
+                              {"a": (1.0, 2.0), "b": (0.0, 1.0)})
+    points = plant.grid([5, 4])
+    assert exchange._tensor_shape(points) == (5, 4)
+    assert exchange._tensor_shape(points[::-1]) is None
+    assert exchange._tensor_shape(points[:-1]) is None
+    # Two peaks of a smooth function, one at a corner.
+    a, b = points.T
+    values = np.exp(-((a - 1.5) ** 2 + (b - 0.33) ** 2) * 20) \
+        + 0.5 * np.exp(-((a - 2.0) ** 2 + (b - 1.0) ** 2) * 20)
+    peaks = exchange._tensor_peaks(values, (5, 4))
+    assert_allclose(points[peaks], [[1.5, 1 / 3], [2.0, 1.0]])
+    top = exchange._peaks(plant, points, values, 0.4, 5, (5, 4))
+    assert_allclose(top, [[1.5, 1 / 3], [2.0, 1.0]])
+    assert exchange._peaks(plant, points, values, 0.9, 5, (5, 4)).shape \
+        == (1, 2)
+    # Scattered points: one per peak, 2% of the box apart.
+    line = np.linspace(1.0, 2.0, 101)[:, np.newaxis] * [1, 0] + [0, 0.5]
+    bump = np.cos(4 * np.pi * (line[:, 0] - 1.0))
+    taken = exchange._peaks(plant, line, bump, 0.99, 10, None)
+    assert_allclose(taken[:, 0], [1.0, 1.5, 2.0])
