@@ -13,15 +13,19 @@ parameter points instead of the whole design grid:
   from the last point; it ends when no point of the grid or of the fine
   check does;
 * each solve is in variables re-centred on the current point and scaled
-  so that a unit step changes the worst energy by a few times itself:
-  near the optimum the relative curvature of ``F**2`` is large (``F``
-  is small), and SLSQP, whose quasi-Newton matrix starts at the
+  so that a unit step changes the worst energy by about ten times
+  itself: near the optimum the relative curvature of ``F**2`` is large
+  (``F`` is small), and SLSQP, whose quasi-Newton matrix starts at the
   identity, otherwise spends tens of iterations and line searches
-  learning that scale, differently for every grid.
+  learning that scale, differently for every grid;
+* each SLSQP run is capped (``50 + 10 m`` iterations): near the optimum
+  a run can stall in failed line searches at the same worst cost, and
+  the solve restarts from the run's best point instead.
 
 So the work hardly depends on the size of the user's grid, while the
 result is the minimax over the user's grid and the fine check (to 1e-5
-relative at worst, the tolerance of the refinement).  Used by the bang-bang designer.
+relative at worst, the tolerance of the refinement).  Used by the
+bang-bang designer.
 """
 
 import numpy as np
@@ -34,14 +38,18 @@ from .minimax import StepParameterization
 __all__ = []
 
 # A unit step of the scaled variables changes the worst energy by about
-# this many times itself (3 and 30 do about as well on the floating
-# oscillator and the three-mass chain with 3 to 9 switches; 100 or no
-# scaling brings back the erratic iteration counts).
+# this many times itself (measured on the floating oscillator, 3 to 11
+# switches, and the three-mass chain: 30 does about as well, 3 is slow
+# with 9 switches, 100 or no scaling brings back erratic iteration
+# counts).
 _STEP_GAIN = 10.0
 # A point joins the working set when it exceeds the set's worst by more
 # than this (relative): tighter than the refinement's tolerance, which
 # the result must meet, at hardly any cost (the exchange converges fast).
 _JOIN_RTOL = 1e-7
+# Iterations of one SLSQP run at most: this many plus 10 per variable
+# (and the caller's maxiter); see the module notes.
+_RUN_ITERATIONS = 50
 
 
 def _recentred(param, centre, step):
@@ -71,6 +79,17 @@ def _step_scale(param, plant, points, weights, x):
     return _STEP_GAIN * worst / slope
 
 
+def _solve_round(param, plant, working, weights, x, **options):
+    """One epigraph solve on the working set, in re-centred scaled
+    variables; returns the new point and the solve's report."""
+    step = _step_scale(param, plant, working, weights, x)
+    options["maxiter"] = min(options["maxiter"],
+                             _RUN_ITERATIONS + 10 * param.nvars)
+    y, sol = _solve(_recentred(param, x, step), plant, working, weights,
+                    np.zeros(param.nvars), **options)
+    return x + step * y, sol
+
+
 def _tensor_shape(points):
     """Shape of `points` as a tensor grid (last parameter fastest, as
     ``UncertainPlant.grid`` orders it), or None."""
@@ -96,13 +115,13 @@ def _tensor_peaks(values, shape):
 
 
 def _peaks(plant, points, values, above, cap, shape):
-    """Up to `cap` points of `points` with values above `above`, worst
-    first, one per peak: the discrete local maxima of a tensor grid
+    """Indices of up to `cap` of `points` with values above `above`,
+    worst first, one per peak: the discrete local maxima of a tensor grid
     (`shape`), else points at least 2% of the box apart (max norm)."""
     if shape is not None:
         index = np.flatnonzero(_tensor_peaks(values, shape)
                                & (values > above))
-        return points[index[np.argsort(-values[index], kind="stable")][:cap]]
+        return index[np.argsort(-values[index], kind="stable")][:cap]
     scaled = (points - plant.lower) / (plant.upper - plant.lower)
     left = values > above
     taken = []
@@ -110,7 +129,7 @@ def _peaks(plant, points, values, above, cap, shape):
         i = int(np.argmax(np.where(left, values, -np.inf)))
         taken.append(i)
         left &= np.max(np.abs(scaled - scaled[i]), axis=1) > 0.02
-    return points[taken]
+    return np.array(taken, dtype=int)
 
 
 def _merge(plant, working, new):
@@ -132,7 +151,7 @@ def _seed(param, plant, x, weights, check_num):
     values = _weighted_residual(param, plant, weights, x)(fine)
     top = _peaks(plant, fine, values, -np.inf, param.nvars + 1,
                  _tensor_shape(fine))
-    return _merge(plant, plant.grid(per_axis), top)
+    return _merge(plant, plant.grid(per_axis), fine[top])
 
 
 def _exchange_minimax(param, plant, x, grid_params, weights, *,
@@ -155,12 +174,10 @@ def _exchange_minimax(param, plant, x, grid_params, weights, *,
     counts = dict(nit=0, nfev=0, njev=0)
     refinements = 0
     while True:
-        step = _step_scale(param, plant, working, weights, x)
-        y, sol = _solve(_recentred(param, x, step), plant, working, weights,
-                        np.zeros(param.nvars), engine_cls=ResidualEngine,
-                        zero_at_nominal=zero_at_nominal, tol=tol,
-                        maxiter=maxiter)
-        x = x + step * y
+        x, sol = _solve_round(param, plant, working, weights, x,
+                              engine_cls=ResidualEngine,
+                              zero_at_nominal=zero_at_nominal, tol=tol,
+                              maxiter=maxiter)
         for key in counts:
             counts[key] += sol[key]
         cost = _weighted_residual(param, plant, weights, x)
@@ -168,12 +185,12 @@ def _exchange_minimax(param, plant, x, grid_params, weights, *,
         above = top * (1 + _JOIN_RTOL) + 1e-300
         maxima = _local_maxima(plant, cost, check_num)
         values = cost(grid_params)
-        new = [np.atleast_1d(p) for v, p in maxima if v > above]
-        new.extend(_peaks(plant, grid_params, values, above,
-                          2 * (param.nvars + 1), shape))
+        new = [(v, np.atleast_1d(p)) for v, p in maxima if v > above]
+        new.extend((values[i], grid_params[i]) for i in _peaks(
+            plant, grid_params, values, above, 2 * (param.nvars + 1), shape))
         if not new or refinements >= max_refinements:
             break
-        working = _merge(plant, working, new)
+        working = _merge(plant, working, [p for _, p in new])
         refinements += 1
     span = plant.upper - plant.lower
     extra = [p for p in working if np.min(np.max(

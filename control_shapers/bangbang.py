@@ -475,7 +475,9 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     grid of the box, ``2 m + 1`` points for m variables and one
     parameter, and the peaks of the fine check at the start), in
     variables re-centred on the current point and scaled to the local
-    sensitivity of the worst energy; then every point of the
+    sensitivity of the worst energy (each run at most ``min(maxiter, 50
+    + 10 m)`` iterations, restarted from its best point); then every
+    point of the
     grid and every polished local maximum of the fine check that exceeds
     the working set's worst by more than 1e-7 relative joins it and the
     solve restarts from there, until none does.  The result's worst case

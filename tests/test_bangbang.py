@@ -679,11 +679,10 @@ def test_tensor_grid_helpers():
     peaks = exchange._tensor_peaks(values, (5, 4))
     assert_allclose(points[peaks], [[1.5, 1 / 3], [2.0, 1.0]])
     top = exchange._peaks(plant, points, values, 0.4, 5, (5, 4))
-    assert_allclose(top, [[1.5, 1 / 3], [2.0, 1.0]])
-    assert exchange._peaks(plant, points, values, 0.9, 5, (5, 4)).shape \
-        == (1, 2)
+    assert_allclose(points[top], [[1.5, 1 / 3], [2.0, 1.0]])
+    assert exchange._peaks(plant, points, values, 0.9, 5, (5, 4)).size == 1
     # Scattered points: one per peak, 2% of the box apart.
     line = np.linspace(1.0, 2.0, 101)[:, np.newaxis] * [1, 0] + [0, 0.5]
     bump = np.cos(4 * np.pi * (line[:, 0] - 1.0))
     taken = exchange._peaks(plant, line, bump, 0.99, 10, None)
-    assert_allclose(taken[:, 0], [1.0, 1.5, 2.0])
+    assert_allclose(line[taken, 0], [1.0, 1.5, 2.0])
