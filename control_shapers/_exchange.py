@@ -17,7 +17,8 @@ parameter points instead of the whole design grid:
   itself: near the optimum the relative curvature of ``F**2`` is large
   (``F`` is small), and SLSQP, whose quasi-Newton matrix starts at the
   identity, otherwise spends tens of iterations and line searches
-  learning that scale, differently for every grid;
+  learning that scale, differently for every grid (the scale is at
+  least a tenth of the last solve's move, in case it was too fine);
 * each SLSQP run is capped (``50 + 10 m`` iterations): near the optimum
   a run can stall in failed line searches at the same worst cost, and
   the solve restarts from the run's best point instead.
@@ -50,6 +51,11 @@ _JOIN_RTOL = 1e-7
 # Iterations of one SLSQP run at most: this many plus 10 per variable
 # (and the caller's maxiter); see the module notes.
 _RUN_ITERATIONS = 50
+# The variable scale of a solve is at least this fraction of the last
+# solve's move (max norm): a solve that had to go far, through many
+# trust-region restarts of the scaled variables, was scaled too finely
+# (11 switches: 3 s instead of 0.9 s).
+_MOVE_FRACTION = 0.1
 
 
 def _recentred(param, centre, step):
@@ -79,10 +85,12 @@ def _step_scale(param, plant, points, weights, x):
     return _STEP_GAIN * worst / slope
 
 
-def _solve_round(param, plant, working, weights, x, **options):
-    """One epigraph solve on the working set, in re-centred scaled
-    variables; returns the new point and the solve's report."""
-    step = _step_scale(param, plant, working, weights, x)
+def _solve_round(param, plant, working, weights, x, floor, **options):
+    """One epigraph solve on the working set, in re-centred variables
+    scaled by at least `floor`; returns the new point and the solve's
+    report."""
+    step = min(1.0, max(floor, _step_scale(param, plant, working, weights,
+                                           x)))
     options["maxiter"] = min(options["maxiter"],
                              _RUN_ITERATIONS + 10 * param.nvars)
     y, sol = _solve(_recentred(param, x, step), plant, working, weights,
@@ -173,13 +181,16 @@ def _exchange_minimax(param, plant, x, grid_params, weights, *,
     shape = _tensor_shape(grid_params)
     counts = dict(nit=0, nfev=0, njev=0)
     refinements = 0
+    floor = 0.0
     while True:
-        x, sol = _solve_round(param, plant, working, weights, x,
+        x_prev = x
+        x, sol = _solve_round(param, plant, working, weights, x, floor,
                               engine_cls=ResidualEngine,
                               zero_at_nominal=zero_at_nominal, tol=tol,
                               maxiter=maxiter)
         for key in counts:
             counts[key] += sol[key]
+        floor = _MOVE_FRACTION * float(np.max(np.abs(x - x_prev)))
         cost = _weighted_residual(param, plant, weights, x)
         top = float(np.max(cost(working)))
         above = top * (1 + _JOIN_RTOL) + 1e-300
