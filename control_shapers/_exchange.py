@@ -179,6 +179,9 @@ def _exchange_minimax(param, plant, x, grid_params, weights, *,
     x = np.asarray(x, dtype=float)
     working = _seed(param, plant, x, weights, check_num)
     shape = _tensor_shape(grid_params)
+    # The user's grid is evaluated every round: build its plants once.
+    grid_engine = ResidualEngine(plant, grid_params)
+    grid_weights = weights(grid_params)
     counts = dict(nit=0, nfev=0, njev=0)
     refinements = 0
     floor = 0.0
@@ -195,7 +198,8 @@ def _exchange_minimax(param, plant, x, grid_params, weights, *,
         top = float(np.max(cost(working)))
         above = top * (1 + _JOIN_RTOL) + 1e-300
         maxima = _local_maxima(plant, cost, check_num)
-        values = cost(grid_params)
+        values = grid_weights * np.sqrt(np.maximum(
+            param.energy_squared(grid_engine, x), 0.0))
         new = [(v, np.atleast_1d(p)) for v, p in maxima if v > above]
         new.extend((values[i], grid_params[i]) for i in _peaks(
             plant, grid_params, values, above, 2 * (param.nvars + 1), shape))
