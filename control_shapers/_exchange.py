@@ -9,7 +9,7 @@ parameter points instead of the whole design grid:
   peaks of the fine check at the start;
 * after each solve the user's grid and the fine check (every local
   maximum, polished) are evaluated; the points that exceed the working
-  set's worst by more than 1e-7 relative join it, and the solve restarts
+  set's worst by more than 1e-8 relative join it, and the solve restarts
   from the last point; it ends when no point of the grid or of the fine
   check does;
 * each solve is in variables re-centred on the current point and scaled
@@ -47,7 +47,7 @@ _STEP_GAIN = 10.0
 # A point joins the working set when it exceeds the set's worst by more
 # than this (relative): tighter than the refinement's tolerance, which
 # the result must meet, at hardly any cost (the exchange converges fast).
-_JOIN_RTOL = 1e-7
+_JOIN_RTOL = 1e-8
 # Iterations of one SLSQP run at most: this many plus 10 per variable
 # (and the caller's maxiter); see the module notes.
 _RUN_ITERATIONS = 50

@@ -477,10 +477,9 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     variables re-centred on the current point and scaled to the local
     sensitivity of the worst energy (each run at most ``min(maxiter, 50
     + 10 m)`` iterations, restarted from its best point); then every
-    point of the
-    grid and every polished local maximum of the fine check that exceeds
-    the working set's worst by more than 1e-7 relative joins it and the
-    solve restarts from there, until none does.  The result's worst case
+    point of the grid and every polished local maximum of the fine check
+    that exceeds the working set's worst by more than 1e-8 relative
+    joins it and the solve restarts from there, until none does.  The result's worst case
     over the grid and the check is then that of the working set, to
     1e-5 relative at worst (else ``success`` is False, ``limited_by``
     ``'refinement budget'``); ``grid`` reports the design grid and the
