@@ -481,9 +481,10 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     that exceeds the working set's worst by more than 1e-8 relative
     joins it and the solve restarts from there, until none does.  The
     result's worst case over the grid and the check is then that of the
-    working set, to 1e-5 relative at worst (else ``success`` is False, ``limited_by``
-    ``'refinement budget'``); ``grid`` reports the design grid and the
-    points the exchange added, ``costs`` the energy at all of them.
+    working set, to 1e-5 relative at worst (else ``success`` is False,
+    ``limited_by`` ``'refinement budget'``); ``grid`` reports the design
+    grid and the points the exchange added, ``costs`` the energy at all
+    of them.
 
     The terminal equations are ``L^T d^j e / dp^j = 0`` at the nominal
     parameters, with ``e`` the terminal state error and ``Q = L L^T`` the
