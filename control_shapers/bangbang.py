@@ -36,6 +36,7 @@ from scipy.optimize import least_squares, minimize, minimize_scalar
 from . import _validate
 from ._box import _check_num, _parameter_grid, _read_defaults
 from ._epigraph import _design_report, _solve_minimax
+from ._exchange import _exchange_minimax
 from ._matrices import _energy_root, _floats, _independent_rows
 from .engine import ResidualEngine
 from .exceptions import ConvergenceWarning
@@ -266,21 +267,31 @@ def _template(param, plant, m):
     minimise the nominal residual energy."""
     engine = ResidualEngine(plant, None)
     base = np.arange(1, m + 1, dtype=float) / m      # ends at 1 (T_f or mid)
+    amps, times = param.steps(base)
+    tau = times[-1] - times              # the delays scale with the time
+    level = amps.sum() if engine.scaled_target else 1.0
 
     def cost(log_t):
         return float(param.energy_squared(engine, base * np.exp(log_t))[0])
 
+    def costs(log_ts):
+        # cost() at every scale in one evaluation of the step responses
+        # (the scans are most of the template's work).
+        taus = np.exp(log_ts)[:, np.newaxis] * tau
+        gamma = engine._gamma(taus.reshape(-1))[0][0]
+        e = np.einsum("k,jkn->jn", amps, gamma.reshape(*taus.shape, -1)) \
+            - level * engine.target[0]
+        return 0.5 * np.einsum("jn,nm,jm->j", e, engine.Q[0], e)
+
     logs = np.log(2.0) * np.arange(-20, 21)
-    vals = np.array([cost(v) for v in logs])
-    i = int(np.argmin(vals))
+    i = int(np.argmin(costs(logs)))
     res = minimize_scalar(cost, bounds=(logs[max(i - 1, 0)],
                                         logs[min(i + 1, logs.size - 1)]),
                           method="bounded", options={"xatol": 1e-10})
     # Finer scan around the optimum scale: the flexible modes make the
     # cost oscillate, so take the best of a local scan.
     scan = res.x + np.linspace(-0.3, 0.3, 121)
-    vals = np.array([cost(v) for v in scan])
-    j = int(np.argmin(vals))
+    j = int(np.argmin(costs(scan)))
     res = minimize_scalar(cost, bounds=(scan[max(j - 1, 0)],
                                         scan[min(j + 1, scan.size - 1)]),
                           method="bounded", options={"xatol": 1e-12})
@@ -304,7 +315,9 @@ class BangBangResult(MinimaxResult):
         Where `max_cost` is attained.
     grid : ndarray (N, nparams)
         Parameter points of the minimax (or of the cost report of a
-        time-optimal design).
+        time-optimal design): the design grid; with refinement, followed
+        by the points of the box the exchange added to it (see Notes of
+        :func:`bangbang_design`).
     costs : ndarray (N,)
         Residual energy at every grid point.
     nominal_cost : float
@@ -318,7 +331,10 @@ class BangBangResult(MinimaxResult):
         The initial guess.
     objective : str
     robust_order : int
-    success, message, nit, nfev, njev, refinements, x
+    refinements : int
+        How many times the worst-case check enlarged the grid (with
+        refinement: the working set of the exchange).
+    success, message, nit, nfev, njev, x
         As for :class:`~control_shapers.MinimaxResult`.
     """
 
@@ -390,8 +406,10 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
         Control bound (> 0), in the plant's input units.
     grid : int, sequence of int or array_like, optional
         Parameter points of the minimax (points per parameter, default
-        ``shapers.grid`` = 41, or an (N, nparams) array).  For 'time' the
-        grid is used only for the reported costs.
+        ``shapers.grid`` = 41, or an (N, nparams) array): the design's
+        worst case over them is minimised (with `refine`, over them and
+        the fine check).  For 'time' the grid is used only for the
+        reported costs.
     initial : BangBang, optional
         Initial guess with `num_switches` switches (antisymmetric for
         `antisymmetric`).  Default, see Notes.
@@ -403,13 +421,16 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
         :func:`~control_shapers.minimax_design`).
     refine : bool
         Check the worst case on a fine evaluation of the box and, for
-        'minimax', re-solve with any missed worst point added to the grid.
+        'minimax', minimise the worst case over the grid and every local
+        maximum of that check (by exchange, see Notes); False: over the
+        grid alone (``max_cost`` is certified by the check either way).
     tol : float
         SLSQP ``ftol``.
     maxiter : int
         Maximum optimizer iterations per solve.
     max_refinements : int
-        Maximum number of grid enlargements (minimax).
+        Maximum number of grid enlargements (minimax; 0 solves on the
+        grid alone and reports whether the check finds worse points).
 
     Returns
     -------
@@ -447,6 +468,23 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     switches determine, as the paper starts its minimax filters from the
     robust time-delay filter; failing that, the zero of the nominal
     equations nearest the template.
+
+    With `refine` (and `max_refinements` > 0) the minimax is solved by
+    exchange, so that its work hardly depends on the size of the grid:
+    SLSQP minimises the worst case over a small working set (a coarse
+    grid of the box, ``2 m + 1`` points for m variables and one
+    parameter, and the peaks of the fine check at the start), in
+    variables re-centred on the current point and scaled to the local
+    sensitivity of the worst energy (each run at most ``min(maxiter, 50
+    + 10 m)`` iterations, restarted from its best point); then every
+    point of the grid and every polished local maximum of the fine check
+    that exceeds the working set's worst by more than 1e-8 relative
+    joins it and the solve restarts from there, until none does.  The
+    result's worst case over the grid and the check is then that of the
+    working set, to 1e-5 relative at worst (else ``success`` is False,
+    ``limited_by`` ``'refinement budget'``); ``grid`` reports the design
+    grid and the points the exchange added, ``costs`` the energy at all
+    of them.
 
     The terminal equations are ``L^T d^j e / dp^j = 0`` at the nominal
     parameters, with ``e`` the terminal state error and ``Q = L L^T`` the
@@ -687,12 +725,21 @@ def _design_minimax(param, plant, x0, zero_at_nominal, from_template,
     if zero_at_nominal and not from_template:
         x0, _, n_ls = _project(equations, param, x0)
         counts["nfev"] += n_ls
-    x, info = _solve_minimax(param, plant, x0, grid_params, weights,
-                             engine_cls=ResidualEngine,
-                             zero_at_nominal=zero_at_nominal, tol=tol,
-                             maxiter=maxiter, refine=refine,
-                             max_refinements=max_refinements,
-                             check_num=check_num)
+    if refine and max_refinements:
+        # The grid and the fine check by exchange: the work hardly
+        # depends on the size of the grid (see _exchange).
+        x, info = _exchange_minimax(param, plant, x0, grid_params, weights,
+                                    zero_at_nominal=zero_at_nominal, tol=tol,
+                                    maxiter=maxiter,
+                                    max_refinements=max_refinements,
+                                    check_num=check_num)
+    else:
+        x, info = _solve_minimax(param, plant, x0, grid_params, weights,
+                                 engine_cls=ResidualEngine,
+                                 zero_at_nominal=zero_at_nominal, tol=tol,
+                                 maxiter=maxiter, refine=refine,
+                                 max_refinements=max_refinements,
+                                 check_num=check_num)
     for key in counts:
         counts[key] += info.pop(key)
     info.pop("x")
