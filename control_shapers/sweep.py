@@ -9,9 +9,11 @@ the order of the points, equal to the serial run.
 """
 
 import concurrent.futures
+import ipaddress
 import math
 import numbers
 import os
+import socket
 import time
 import warnings
 
@@ -27,12 +29,22 @@ __all__ = ["design_sweep", "map_chunks"]
 _MIN_PARALLEL_TIME = 0.05
 _MIN_CHUNK_TIME = 0.05
 _CHUNKS_PER_WORKER = 2
-# Warn when the executor took this much longer than the serial estimate.
+# Warn when the executor took this much longer than the serial estimate
+# (plus _MIN_PARALLEL_TIME of task overhead).
 _SLOWER_FACTOR = 1.1
 
 
 def _run_chunk(function, chunk, kwargs):
     return [function(item, **kwargs) for item in chunk]
+
+
+def _timed_chunk(function, chunk, kwargs):
+    """The chunk's results and the CPU time (s) of the thread that ran it:
+    what the chunk would cost a serial run, whatever else the worker's
+    machine was doing."""
+    start = time.thread_time()
+    results = [function(item, **kwargs) for item in chunk]
+    return results, time.thread_time() - start
 
 
 def _workers(executor):
@@ -47,6 +59,29 @@ def _workers(executor):
         return os.cpu_count() or 1
 
 
+def _is_local_host(host):
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return host in ("localhost", socket.gethostname())
+
+
+def _is_local(executor):
+    """True if all the executor's workers are known to run on this
+    machine: thread and process pools, and a Dask client whose workers
+    are on loopback or this host name.  False if unknown."""
+    if isinstance(executor, (concurrent.futures.ThreadPoolExecutor,
+                             concurrent.futures.ProcessPoolExecutor)):
+        return True
+    client = getattr(executor, "_client", None)
+    try:
+        hosts = [w["host"] for w in
+                 client.scheduler_info()["workers"].values()]
+    except Exception:   # not a Dask client, or no scheduler
+        return False
+    return bool(hosts) and all(_is_local_host(h) for h in hosts)
+
+
 def _submit(executor, function, items, chunksize, kwargs):
     chunks = [items[i:i + chunksize] for i in range(0, len(items), chunksize)]
     futures = [executor.submit(_run_chunk, function, chunk, kwargs)
@@ -57,32 +92,52 @@ def _submit(executor, function, items, chunksize, kwargs):
     return results
 
 
-def _share(executor, function, items, size, kwargs):
-    """`items` in chunks on the executor, while this process works through
-    the chunks from the last one: a chunk the executor has not finished
-    when this process reaches it is computed here (its task is cancelled
-    if it has not started, else its result is not waited for), so the
-    executor can only shorten the run.  Returns the results, the number
-    of chunks computed here and their time per item (None if none)."""
-    chunks = [items[i:i + size] for i in range(0, len(items), size)]
-    futures = [executor.submit(_run_chunk, function, chunk, kwargs)
+def _share(executor, function, chunks, kwargs, pace=None, workers=1):
+    """Run `chunks` on the executor while this process works through them
+    from the last one: a chunk the executor has not finished when this
+    process reaches it is computed here (its task is cancelled if it has
+    not started, else its result is not waited for), so the executor can
+    only shorten the run.
+
+    With `pace` (s per item) this process stands by instead (the
+    executor's `workers` fill the local cores) and takes the next chunk
+    only while the executor is behind that pace by more than a chunk per
+    worker (tasks in flight, and their start-up): with ``done`` items
+    finished, from ``_SLOWER_FACTOR * pace * (done + workers * size) +
+    _MIN_PARALLEL_TIME`` seconds after the submission on.
+
+    Returns the results, the CPU time (s) of all the chunks (measured by
+    the thread that ran each one) and the number computed here."""
+    start = time.perf_counter()
+    futures = [executor.submit(_timed_chunk, function, chunk, kwargs)
                for chunk in chunks]
     results = [None] * len(chunks)
-    local, local_items, local_time = 0, 0, 0.0
+    cpu, local, local_items = 0.0, 0, 0
     for j in range(len(chunks) - 1, -1, -1):
+        while pace is not None and not futures[j].done():
+            done = local_items + sum(
+                len(c) for c, f, r in zip(chunks, futures, results)
+                if r is None and f.done())
+            ahead = done + workers * len(chunks[0])
+            wait = (start + _SLOWER_FACTOR * pace * ahead
+                    + _MIN_PARALLEL_TIME - time.perf_counter())
+            if wait <= 0:
+                break
+            pending = [f for f in futures[:j + 1] if not f.done()]
+            concurrent.futures.wait(pending, timeout=wait,
+                                    return_when="FIRST_COMPLETED")
         if futures[j].done():
             continue
         futures[j].cancel()
-        start = time.perf_counter()
-        results[j] = _run_chunk(function, chunks[j], kwargs)
-        local_time += time.perf_counter() - start
+        results[j], seconds = _timed_chunk(function, chunks[j], kwargs)
+        cpu += seconds
         local += 1
         local_items += len(chunks[j])
     for j, future in enumerate(futures):
         if results[j] is None:
-            results[j] = future.result()
-    per_item = local_time / local_items if local_items else None
-    return [r for chunk in results for r in chunk], local, per_item
+            results[j], seconds = future.result()
+            cpu += seconds
+    return [r for chunk in results for r in chunk], cpu, local
 
 
 def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
@@ -102,19 +157,8 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
         ``ProcessPoolExecutor``, ``distributed.Client.get_executor()``,
         ...); default: serially in this process.
     chunksize : int, optional
-        Items per submitted task (>= 1).  Default: chosen from the task
-        size.  The first item then runs in this process and is timed;
-        if all the work is estimated under 0.05 s the rest runs serially
-        too (task overhead would dominate), else the rest is split into
-        about two chunks per worker (this process counting as one) of
-        at least 0.05 s each.  While the executor works, this process
-        computes the chunks from the last one, and any chunk the
-        executor has not finished when it gets there (a cancelled task,
-        or a result not waited for), so that a slow or loaded executor
-        cannot make the run much slower than the serial one.  A
-        :class:`~control_shapers.exceptions.ShaperWarning` says so if it
-        still took longer than the serial estimate: run serially or give
-        a larger `chunksize`.
+        Items per submitted task (>= 1), all computed by the executor.
+        Default: chosen from the task size, see Notes.
     **kwargs
         Passed to every call.
 
@@ -122,6 +166,43 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
     -------
     list
         The results, in the order of `items`.
+
+    Warns
+    -----
+    ShaperWarning
+        With the default `chunksize`, if the parallel run took longer
+        than 1.1 times the serial estimate plus 0.05 s: run serially or
+        give a larger `chunksize`.
+
+    Notes
+    -----
+    With the default `chunksize` the first item runs in this process,
+    alone, and is timed by the wall clock (``w0``) and by the CPU clock
+    of this thread (``c0``, :func:`time.thread_time`).  If the rest is
+    estimated under 0.05 s (``w0`` per item) it runs serially too, as
+    task overhead would dominate.  Else it is split into about two
+    chunks per worker of at least 0.05 s each, and:
+
+    * if the executor's workers run on this machine (thread or process
+      pools, a Dask cluster on loopback or this host) and already fill
+      its cores (workers >= ``os.cpu_count()``), this process stands by:
+      it takes a chunk from the end only while the executor is behind
+      the serial pace ``w0`` per item (with a factor 1.1 and 0.05 s of
+      slack), so a stalled executor cannot stall the run;
+    * else this process counts as one more worker and computes the
+      chunks from the last one at once; a chunk the executor has not
+      finished when this process gets there is computed here (a
+      cancelled task, or a result not waited for).
+
+    The serial estimate is ``(w0 / c0) * C``, where ``C`` is the CPU time
+    of the rest (the items' thread CPU times, measured where each chunk
+    ran, added up): the work of the rest, at the wall-per-CPU ratio of a
+    lone process on this machine just before the parallel run.  Neither
+    the wall clock during the parallel run (inflated by the contention
+    of the run itself) nor the first item's time alone (one sample, and
+    the first design is often not a typical one) is a fair serial time.
+    It assumes the items' CPU time is the same in the workers and here;
+    a function that waits (I/O, a remote service) scales by ``w0 / c0``.
 
     Examples
     --------
@@ -145,31 +226,35 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
                         f"{type(executor).__name__}")
     if chunksize is not None or not items:
         return _submit(executor, function, items, chunksize or 1, kwargs)
-    start = time.perf_counter()
+    wall, cpu = time.perf_counter(), time.thread_time()
     first = function(items[0], **kwargs)
-    each = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - wall, time.thread_time() - cpu
     rest = items[1:]
-    estimate = each * len(rest)
-    if not rest or estimate < _MIN_PARALLEL_TIME:
+    if not rest or wall * len(rest) < _MIN_PARALLEL_TIME:
         return [first] + _run_chunk(function, rest, kwargs)
-    # This process works too (see _share): one more worker.
-    workers = _workers(executor) + 1
-    size = max(math.ceil(len(rest) / (_CHUNKS_PER_WORKER * workers)),
-               math.ceil(_MIN_CHUNK_TIME / max(each, 1e-9)))
+    workers = _workers(executor)
+    standby = _is_local(executor) and workers >= (os.cpu_count() or 1)
+    shares = workers if standby else workers + 1
+    size = max(math.ceil(len(rest) / (_CHUNKS_PER_WORKER * shares)),
+               math.ceil(_MIN_CHUNK_TIME / max(wall, 1e-9)))
+    chunks = [rest[i:i + size] for i in range(0, len(rest), size)]
     start = time.perf_counter()
-    results, _, per_item = _share(executor, function, rest, size, kwargs)
+    results, work, local = _share(executor, function, chunks, kwargs,
+                                  pace=wall if standby else None,
+                                  workers=workers)
     elapsed = time.perf_counter() - start
-    # The serial estimate from the fastest measured item time (the first
-    # item, or this process's chunks).
-    if per_item is not None:
-        estimate = min(each, per_item) * len(rest)
+    # A CPU clock too coarse for the first item (c0 = 0): wall = CPU.
+    estimate = work * (wall / cpu if cpu > 0 else 1.0)
     if elapsed > _SLOWER_FACTOR * estimate + _MIN_PARALLEL_TIME:
+        where = ("this process standing by" if standby else
+                 "this process computing from the end")
         warnings.warn(
             f"the executor took {elapsed:.3g} s for {len(rest)} items in "
-            f"chunks of {size} on {workers - 1} worker(s) and this "
-            f"process, against about "
-            f"{estimate:.3g} s serially (from the first item): run "
-            "serially (executor=None) or pass a larger chunksize",
+            f"{len(chunks)} chunks of {size} on {workers} worker(s) "
+            f"({where}; {local} chunk(s) computed here), against about "
+            f"{estimate:.3g} s serially ({work:.3g} s CPU at the "
+            "wall/CPU ratio of the first item): run serially "
+            "(executor=None) or pass a larger chunksize",
             ShaperWarning, stacklevel=2)
     return [first] + results
 

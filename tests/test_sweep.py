@@ -1,6 +1,10 @@
 """Design sweeps and Monte Carlo studies on executors, Dask included."""
 
 import concurrent.futures
+import os
+import threading
+import time
+import warnings
 
 import numpy as np
 import pytest
@@ -88,3 +92,154 @@ def test_sweep_errors():
         cs.design_sweep(crane_design, LENGTHS, executor=object())
     with pytest.raises(ValueError, match="chunksize must be >= 1"):
         cs.design_sweep(crane_design, LENGTHS, chunksize=0)
+
+
+# -- automatic chunking: work sharing and the slower-than-serial warning -----
+
+def spin(item, seconds=0.002):
+    """`item` squared after `seconds` of this thread's CPU time."""
+    start = time.thread_time()
+    while time.thread_time() - start < seconds:
+        pass
+    return item * item
+
+
+ITEMS = list(range(40))
+SQUARES = [i * i for i in ITEMS]
+
+
+class FakeClock:
+    """Wall and thread-CPU clocks that only the test's work advances."""
+
+    def __init__(self):
+        self.wall = self.cpu = 0.0
+        self.perf_counter = lambda: self.wall
+        self.thread_time = lambda: self.cpu
+
+
+class SyncExecutor(concurrent.futures.Executor):
+    """Runs each task when it is submitted, then sets the wall clock to
+    `item_wall` s per item of its chunk after the submission: a pool whose
+    items take that long (in parallel, or waiting), whatever their CPU."""
+
+    def __init__(self, clock, item_wall):
+        self.clock, self.item_wall, self._max_workers = clock, item_wall, 2
+
+    def submit(self, fn, /, *args, **kwargs):
+        wall = self.clock.wall
+        future = concurrent.futures.Future()
+        future.set_result(fn(*args, **kwargs))
+        self.clock.wall = wall + self.item_wall * len(args[1])
+        return future
+
+
+def fake_sweep(monkeypatch, executor_wall, first_cpu, cpu=0.01, load=2.0):
+    """map_chunks on fake clocks: items cost `cpu` s of CPU (the first
+    `first_cpu`), `load` s of wall time per CPU second when run here, and
+    the executor takes `executor_wall` s for the 39 items after the
+    first."""
+    clock = FakeClock()
+    monkeypatch.setattr(cs.sweep, "time", clock)
+
+    def design(item):
+        seconds = first_cpu if item == 0 else cpu
+        clock.cpu += seconds
+        clock.wall += load * seconds
+        return item * item
+
+    executor = SyncExecutor(clock, executor_wall / (len(ITEMS) - 1))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = cs.map_chunks(design, ITEMS, executor=executor)
+    assert out == SQUARES
+    return [w for w in caught if issubclass(w.category, cs.ShaperWarning)]
+
+
+@pytest.mark.parametrize("first_cpu", [0.01, 0.03])
+def test_warning_from_cpu_time_at_the_lone_ratio(monkeypatch, first_cpu):
+    # 39 more items of 10 ms CPU at the first item's 2 s wall per CPU
+    # second: a serial run takes 0.78 s.  An executor that took 0.6 s beat
+    # it, although slower than the 0.39 s of CPU; 1 s did not, whatever
+    # the first item cost (0.03 s of CPU: its wall time times the items
+    # would say 2.3 s).
+    assert not fake_sweep(monkeypatch, 0.6, first_cpu)
+    slow = fake_sweep(monkeypatch, 1.0, first_cpu)
+    assert len(slow) == 1
+    assert "the executor took 1 s for 39 items" in str(slow[0].message)
+    assert "against about 0.78 s serially" in str(slow[0].message)
+    # On a quiet machine (1 s wall per CPU second) serially 0.39 s.
+    assert len(fake_sweep(monkeypatch, 0.6, first_cpu, load=1.0)) == 1
+    assert not fake_sweep(monkeypatch, 0.3, first_cpu, load=1.0)
+
+
+def test_stalled_remote_executor_cannot_stall_the_run():
+    class Stalled(concurrent.futures.Executor):     # never runs anything
+        _max_workers = 4
+
+        def submit(self, fn, /, *args, **kwargs):
+            return concurrent.futures.Future()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", cs.ShaperWarning)
+        assert cs.map_chunks(spin, ITEMS, executor=Stalled()) == SQUARES
+
+
+def test_stand_by_takes_over_from_a_busy_local_pool():
+    # A local pool with a worker per core stands this process by; with
+    # every worker busy elsewhere it falls behind the serial pace, and
+    # this process computes (and cancels) every chunk itself.
+    cores = os.cpu_count() or 1
+    release = threading.Event()
+    threads = set()
+    # Without the take-over the pool would run the chunks after this.
+    timer = threading.Timer(10.0, release.set)
+    timer.start()
+
+    def record(item):
+        threads.add(threading.current_thread().name)
+        return spin(item)
+    with concurrent.futures.ThreadPoolExecutor(cores) as pool:
+        busy = [pool.submit(release.wait) for _ in range(cores)]
+        try:
+            assert cs.sweep._is_local(pool)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", cs.ShaperWarning)
+                out = cs.map_chunks(record, ITEMS, executor=pool)
+        finally:
+            release.set()
+            timer.cancel()
+        concurrent.futures.wait(busy)
+    assert out == SQUARES
+    assert threads == {threading.current_thread().name}
+
+
+@pytest.mark.parametrize("workers", [1, 2, 4])
+def test_shared_work_in_order(workers):
+    # Stand-by when the pool fills the cores, else this process helps.
+    with concurrent.futures.ThreadPoolExecutor(workers) as pool:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", cs.ShaperWarning)
+            assert cs.map_chunks(spin, ITEMS, executor=pool,
+                                 seconds=0.001) == SQUARES
+            assert cs.map_chunks(spin, ITEMS[:3], executor=pool) == \
+                SQUARES[:3]
+
+
+def test_local_executors():
+    is_local = cs.sweep._is_local
+    assert is_local(concurrent.futures.ThreadPoolExecutor(1))
+    assert not is_local(SyncExecutor(FakeClock(), 0.0))
+
+    class Client:
+        def __init__(self, *hosts):
+            self.hosts = hosts
+
+        def scheduler_info(self):
+            return {"workers": {f"tcp://{h}:1": {"host": h}
+                                for h in self.hosts}}
+
+    class DaskLike(concurrent.futures.Executor):
+        def __init__(self, client):
+            self._client = client
+    assert is_local(DaskLike(Client("127.0.0.1", "localhost")))
+    assert not is_local(DaskLike(Client("127.0.0.1", "10.1.2.3")))
+    assert not is_local(DaskLike(Client()))
