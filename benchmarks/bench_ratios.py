@@ -334,7 +334,11 @@ def plain_builders(k, eq41, repeat):
 
 
 def sweep(quick, repeat):
-    """Ratio 8: design_sweep on an executor against serial (wall time)."""
+    """Ratio 8: design_sweep on an executor against serial (wall time).
+
+    Each parallel run is paired with the serial run after it and its own
+    warnings are kept, so the table says how many runs were slower than
+    their serial partner and how many of those were warned about."""
     points = list(np.linspace(2.0, 12.0, 8 if quick else 24))
     try:
         import distributed  # noqa: PLC0415 (optional; only this benchmark)
@@ -351,17 +355,26 @@ def sweep(quick, repeat):
         kind = "2 processes (no Dask installed)"
     try:
         cs.design_sweep(crane_design, points[:2], executor=executor)  # warm
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            result = paired(
-                lambda: cs.design_sweep(crane_design, points,
-                                        executor=executor),
-                lambda: cs.design_sweep(crane_design, points),
-                max(3, repeat // 2), quiet=False, wall=True)
+        ta, tb, warned = [], [], []
+        for _ in range(max(3, repeat // 2)):
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                ta.append(timed(lambda: cs.design_sweep(
+                    crane_design, points, executor=executor), False, True)[0])
+            warned.append(any("executor took" in str(w.message)
+                              for w in caught))
+            tb.append(timed(lambda: cs.design_sweep(crane_design, points),
+                            True, True)[0])
+        ratios = [a / b for a, b in zip(ta, tb)]
         row("sweep", f"{len(points)} crane designs, {kind} / serial",
-            *result, "<= 1 (or a warning)")
-        slow = [w for w in caught if "executor took" in str(w.message)]
-        print(f"{'':<18}slower-than-serial warnings: {len(slow)}")
+            statistics.median(ta), statistics.median(tb),
+            statistics.median(ratios), min(ratios), max(ratios),
+            "<= 1 (or a warning)")
+        # 1.1: the factor map_chunks allows before it warns.
+        slower = [w for r, w in zip(ratios, warned) if r > 1.1]
+        print(f"{'':<18}slower-than-serial warnings: {sum(warned)} of "
+              f"{len(ratios)} runs; runs over 1.1x their serial run: "
+              f"{len(slower)}, of them warned: {sum(slower)}")
     finally:
         executor.shutdown()
         if distributed is not None:

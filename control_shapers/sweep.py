@@ -39,12 +39,13 @@ def _run_chunk(function, chunk, kwargs):
 
 
 def _timed_chunk(function, chunk, kwargs):
-    """The chunk's results and the CPU time (s) of the thread that ran it:
-    what the chunk would cost a serial run, whatever else the worker's
-    machine was doing."""
-    start = time.thread_time()
+    """The chunk's results, and the CPU time (s) of the thread that ran it
+    (what the chunk would cost a serial run, whatever else the worker's
+    machine was doing) and its wall time (s), as an array ``[cpu,
+    wall]``."""
+    cpu, wall = time.thread_time(), time.perf_counter()
     results = [function(item, **kwargs) for item in chunk]
-    return results, time.thread_time() - start
+    return results, [time.thread_time() - cpu, time.perf_counter() - wall]
 
 
 def _workers(executor):
@@ -106,13 +107,16 @@ def _share(executor, function, chunks, kwargs, pace=None, workers=1):
     finished, from ``_SLOWER_FACTOR * pace * (done + workers * size) +
     _MIN_PARALLEL_TIME`` seconds after the submission on.
 
-    Returns the results, the CPU time (s) of all the chunks (measured by
-    the thread that ran each one) and the number computed here."""
+    Returns the results, the number of chunks computed here, and the
+    CPU and wall times (s) of the chunks computed here and of those
+    computed by the executor (each measured by the thread that ran it),
+    ``[[cpu, wall] here, [cpu, wall] executor]``."""
     start = time.perf_counter()
     futures = [executor.submit(_timed_chunk, function, chunk, kwargs)
                for chunk in chunks]
     results = [None] * len(chunks)
-    cpu, local, local_items = 0.0, 0, 0
+    local, local_items = 0, 0
+    times = [[0.0, 0.0], [0.0, 0.0]]
     for j in range(len(chunks) - 1, -1, -1):
         while pace is not None and not futures[j].done():
             done = local_items + sum(
@@ -130,14 +134,14 @@ def _share(executor, function, chunks, kwargs, pace=None, workers=1):
             continue
         futures[j].cancel()
         results[j], seconds = _timed_chunk(function, chunks[j], kwargs)
-        cpu += seconds
+        times[0] = [t + dt for t, dt in zip(times[0], seconds)]
         local += 1
         local_items += len(chunks[j])
     for j, future in enumerate(futures):
         if results[j] is None:
             results[j], seconds = future.result()
-            cpu += seconds
-    return [r for chunk in results for r in chunk], cpu, local
+            times[1] = [t + dt for t, dt in zip(times[1], seconds)]
+    return [r for chunk in results for r in chunk], local, times
 
 
 def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
@@ -194,15 +198,25 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
       finished when this process gets there is computed here (a
       cancelled task, or a result not waited for).
 
-    The serial estimate is ``(w0 / c0) * C``, where ``C`` is the CPU time
-    of the rest (the items' thread CPU times, measured where each chunk
-    ran, added up): the work of the rest, at the wall-per-CPU ratio of a
-    lone process on this machine just before the parallel run.  Neither
-    the wall clock during the parallel run (inflated by the contention
-    of the run itself) nor the first item's time alone (one sample, and
-    the first design is often not a typical one) is a fair serial time.
-    It assumes the items' CPU time is the same in the workers and here;
-    a function that waits (I/O, a remote service) scales by ``w0 / c0``.
+    The serial estimate is ``r * C``.  ``C`` is the CPU time of the rest,
+    the chunks' thread CPU times (:func:`time.thread_time`) measured
+    where each one ran and added up: the work a serial run would do.
+    ``r`` is the wall time per CPU second a lone process of this run's
+    sees on this machine, the lowest of these samples of it: ``w0 / c0``
+    (the first item ran alone, before any task: unbiased but short), the
+    same ratio of the chunks computed here if this process computed at
+    once, and that of the executor's chunks if it stood by (its workers
+    filled the cores, so that they saw at most a lone process's load
+    each, plus each other's).  The samples taken during the run can only
+    be inflated by its own contention (a thread pool's workers hold the
+    GIL; oversubscribed cores), so the lowest errs towards a warning.
+    Neither the wall time per item during the run (inflated by that
+    contention) nor the first item's time times the items (one sample,
+    and the first design is often not a typical one) is a fair serial
+    time.  The thread CPU clock does not count work handed to other
+    threads (a multithreaded BLAS; Dask's workers use one thread); a
+    function that waits (I/O, a remote service) has little CPU time and
+    the estimate is rough: pass a `chunksize`.
 
     Examples
     --------
@@ -239,12 +253,18 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
                math.ceil(_MIN_CHUNK_TIME / max(wall, 1e-9)))
     chunks = [rest[i:i + size] for i in range(0, len(rest), size)]
     start = time.perf_counter()
-    results, work, local = _share(executor, function, chunks, kwargs,
-                                  pace=wall if standby else None,
-                                  workers=workers)
+    results, local, (here, there) = _share(
+        executor, function, chunks, kwargs, pace=wall if standby else None,
+        workers=workers)
     elapsed = time.perf_counter() - start
-    # A CPU clock too coarse for the first item (c0 = 0): wall = CPU.
-    estimate = work * (wall / cpu if cpu > 0 else 1.0)
+    # Samples of a lone process's wall/CPU ratio (see Notes); a CPU clock
+    # too coarse for them (CPU time 0) gives none.
+    samples = [(wall, cpu), (here[1], here[0])]
+    if standby:
+        samples.append((there[1], there[0]))
+    ratio = min((w / c for w, c in samples if c > 0), default=1.0)
+    work = here[0] + there[0]
+    estimate = ratio * work
     if elapsed > _SLOWER_FACTOR * estimate + _MIN_PARALLEL_TIME:
         where = ("this process standing by" if standby else
                  "this process computing from the end")
@@ -252,8 +272,8 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
             f"the executor took {elapsed:.3g} s for {len(rest)} items in "
             f"{len(chunks)} chunks of {size} on {workers} worker(s) "
             f"({where}; {local} chunk(s) computed here), against about "
-            f"{estimate:.3g} s serially ({work:.3g} s CPU at the "
-            "wall/CPU ratio of the first item): run serially "
+            f"{estimate:.3g} s serially ({work:.3g} s of CPU time at "
+            f"{ratio:.3g} s wall per CPU second): run serially "
             "(executor=None) or pass a larger chunksize",
             ShaperWarning, stacklevel=2)
     return [first] + results

@@ -133,21 +133,31 @@ class SyncExecutor(concurrent.futures.Executor):
         return future
 
 
-def fake_sweep(monkeypatch, executor_wall, first_cpu, cpu=0.01, load=2.0):
+class LocalSyncExecutor(SyncExecutor, concurrent.futures.ThreadPoolExecutor):
+    """A SyncExecutor that says it is a pool of a thread per core."""
+
+    def __init__(self, clock, item_wall):
+        super().__init__(clock, item_wall)
+        self._max_workers = os.cpu_count() or 1
+
+
+def fake_sweep(monkeypatch, executor_wall, first_cpu, cpu=0.01, load=2.0,
+               first_load=None, local=False):
     """map_chunks on fake clocks: items cost `cpu` s of CPU (the first
-    `first_cpu`), `load` s of wall time per CPU second when run here, and
-    the executor takes `executor_wall` s for the 39 items after the
-    first."""
+    `first_cpu`) at `load` s of wall time per CPU second (the first at
+    `first_load`, default `load`), and the executor takes `executor_wall`
+    s for the 39 items after the first."""
     clock = FakeClock()
     monkeypatch.setattr(cs.sweep, "time", clock)
 
     def design(item):
         seconds = first_cpu if item == 0 else cpu
         clock.cpu += seconds
-        clock.wall += load * seconds
+        clock.wall += seconds * ((first_load or load) if item == 0 else load)
         return item * item
 
-    executor = SyncExecutor(clock, executor_wall / (len(ITEMS) - 1))
+    executor = (LocalSyncExecutor if local else SyncExecutor)(
+        clock, executor_wall / (len(ITEMS) - 1))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         out = cs.map_chunks(design, ITEMS, executor=executor)
@@ -170,6 +180,20 @@ def test_warning_from_cpu_time_at_the_lone_ratio(monkeypatch, first_cpu):
     # On a quiet machine (1 s wall per CPU second) serially 0.39 s.
     assert len(fake_sweep(monkeypatch, 0.6, first_cpu, load=1.0)) == 1
     assert not fake_sweep(monkeypatch, 0.3, first_cpu, load=1.0)
+
+
+def test_warning_from_the_lowest_ratio(monkeypatch):
+    # The first item was unlucky (3 s wall per CPU second); the workers
+    # of a local pool that fills the cores saw 1.5: serially 0.585 s.
+    kw = dict(first_cpu=0.01, load=1.5, first_load=3.0, local=True)
+    assert not fake_sweep(monkeypatch, 0.6, **kw)
+    slow = fake_sweep(monkeypatch, 0.8, **kw)
+    assert "against about 0.585 s serially" in str(slow[0].message)
+    assert "this process standing by; 0 chunk(s)" in str(slow[0].message)
+    # A remote executor's ratio tells nothing of this machine: 1.17 s.
+    kw["local"] = False
+    assert not fake_sweep(monkeypatch, 1.2, **kw)
+    assert len(fake_sweep(monkeypatch, 1.4, **kw)) == 1
 
 
 def test_stalled_remote_executor_cannot_stall_the_run():
