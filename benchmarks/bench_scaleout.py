@@ -3,9 +3,12 @@
 A minimax time-delay filter for a crane at each of `--points` cable
 lengths (each length uncertain by +-10 %), run serially and with
 ``design_sweep(..., executor=client.get_executor())`` on local clusters of
-1 and 2 worker processes on loopback, alternating.  Prints the median
-times, the speed-ups and whether the designs agree with the serial run.
-This machine has 2 cores, so 2 workers are the most that can help.
+1 and 2 worker processes on loopback, alternating, with ``chunksize=4``
+and with the automatic chunking (where this process computes too with
+1 worker, and stands by with 2, which fill the cores).  Prints the
+median times, the speed-ups, the slower-than-serial warnings of the
+automatic runs and whether the designs agree with the serial run.  This
+machine has 2 cores, so 2 workers are the most that can help.
 
 Usage::
 
@@ -15,6 +18,7 @@ Usage::
 import argparse
 import statistics
 import time
+import warnings
 
 import numpy as np
 
@@ -48,19 +52,28 @@ def main(argv=None):
             n_workers=workers, threads_per_worker=1, processes=True,
             host="127.0.0.1", dashboard_address=None)
         clusters[workers] = (cluster, distributed.Client(cluster))
-    times = {"serial": [], 1: [], 2: []}
+    runs = [(workers, chunksize) for chunksize in (4, None)
+            for workers in (1, 2)]
+    times = {run: [] for run in ["serial", *runs]}
+    warned = {run: 0 for run in runs}
     agree = True
     try:
         for _ in range(args.repeat):
             start = time.perf_counter()
             cs.design_sweep(crane_design, lengths)
             times["serial"].append(time.perf_counter() - start)
-            for workers, (_, client) in clusters.items():
-                executor = client.get_executor()
-                start = time.perf_counter()
-                out = cs.design_sweep(crane_design, lengths,
-                                      executor=executor, chunksize=4)
-                times[workers].append(time.perf_counter() - start)
+            for workers, chunksize in runs:
+                executor = clusters[workers][1].get_executor()
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
+                    start = time.perf_counter()
+                    out = cs.design_sweep(crane_design, lengths,
+                                          executor=executor,
+                                          chunksize=chunksize)
+                    times[workers, chunksize].append(
+                        time.perf_counter() - start)
+                warned[workers, chunksize] += any(
+                    "executor took" in str(w.message) for w in caught)
                 agree &= all(a.allclose(b, rtol=1e-6, atol=1e-7)
                              for a, b in zip(out, serial))
     finally:
@@ -70,13 +83,16 @@ def main(argv=None):
     base = statistics.median(times["serial"])
     print(f"design_sweep of {args.points} crane minimax designs "
           f"(zero at nominal), median of {args.repeat}")
-    print(f"{'run':<22}{'time [s]':>10}{'speed-up':>10}")
-    print(f"{'serial':<22}{base:>10.3f}{1.0:>10.2f}")
-    for workers in (1, 2):
-        t = statistics.median(times[workers])
-        print(f"{f'Dask, {workers} worker(s)':<22}{t:>10.3f}{base / t:>10.2f}")
+    print(f"{'run':<34}{'time [s]':>10}{'speed-up':>10}{'warned':>8}")
+    print(f"{'serial':<34}{base:>10.3f}{1.0:>10.2f}")
+    for workers, chunksize in runs:
+        t = statistics.median(times[workers, chunksize])
+        name = (f"Dask, {workers} worker(s), "
+                f"{f'chunksize {chunksize}' if chunksize else 'automatic'}")
+        count = (f"{warned[workers, chunksize]}/{args.repeat}"
+                 if chunksize is None else "")
+        print(f"{name:<34}{t:>10.3f}{base / t:>10.2f}{count:>8}")
     print(f"designs agree with the serial run (1e-6): {agree}")
-
 
 if __name__ == "__main__":
     main()
