@@ -295,47 +295,62 @@ def test_blocked_residual_vibration_equals_the_phasor(monkeypatch):
 
 # -- design_sweep chunking -------------------------------------------------------
 class FakeClock:
-    """A perf_counter that advances by fixed steps (no real timing)."""
+    """Wall and thread-CPU clocks that only the tasks advance (no real
+    timing)."""
 
-    def __init__(self, steps):
-        self.steps = list(steps)
-        self.now = 0.0
-
-    def perf_counter(self):
-        self.now += self.steps.pop(0) if self.steps else 0.0
-        return self.now
-
-
-class CountingExecutor(concurrent.futures.ThreadPoolExecutor):
     def __init__(self):
-        super().__init__(max_workers=2)
-        self.chunks = []
+        self.wall = self.cpu = 0.0
+        self.perf_counter = lambda: self.wall
+        self.thread_time = lambda: self.cpu
+
+    def task(self, seconds):
+        """abs, taking `seconds` of CPU and wall time."""
+        def run(item):
+            self.cpu += seconds
+            self.wall += seconds
+            return abs(item)
+        return run
+
+
+class CountingExecutor(concurrent.futures.Executor):
+    """Two remote workers that run each task when it is submitted (and
+    then set `clock` to `task_wall` s after the submission, if given),
+    counting the chunk sizes."""
+
+    _max_workers = 2
+
+    def __init__(self, clock=None, task_wall=None):
+        self.chunks, self.clock, self.task_wall = [], clock, task_wall
 
     def submit(self, fn, function, chunk, kwargs):
         self.chunks.append(len(chunk))
-        return super().submit(fn, function, chunk, kwargs)
+        wall = self.clock.wall if self.clock else None
+        future = concurrent.futures.Future()
+        future.set_result(fn(function, chunk, kwargs))
+        if self.task_wall is not None:
+            self.clock.wall = wall + self.task_wall
+        return future
 
 
 def test_automatic_chunks_from_the_first_task(monkeypatch):
     items = list(range(41))
+    clock = FakeClock()
+    monkeypatch.setattr(sweep, "time", clock)
     # Fast tasks (1 ms each, 40 ms in all): serial, nothing submitted.
-    monkeypatch.setattr(sweep, "time", FakeClock([0.0, 0.001]))
-    with CountingExecutor() as pool:
-        assert cs.map_chunks(abs, items, executor=pool) == items
+    pool = CountingExecutor()
+    assert cs.map_chunks(clock.task(0.001), items, executor=pool) == items
     assert pool.chunks == []
     # Slow tasks (0.1 s each): two chunks per worker (this process is
-    # the third), results in order.
-    monkeypatch.setattr(sweep, "time", FakeClock([0.0, 0.1, 0.0, 0.1]))
-    with CountingExecutor() as pool, warnings.catch_warnings():
-        # The fake clock makes the run look slower than serial; that
-        # warning has its own test.
-        warnings.simplefilter("ignore", cs.ShaperWarning)
-        assert cs.map_chunks(abs, items, executor=pool) == items
+    # the third), results in order; as fast as serial, so no warning.
+    pool = CountingExecutor()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", cs.ShaperWarning)
+        assert cs.map_chunks(clock.task(0.1), items, executor=pool) == items
     assert pool.chunks == [7, 7, 7, 7, 7, 5]
     # An explicit chunksize is kept.
-    with CountingExecutor() as pool:
-        assert cs.map_chunks(abs, items[:5], executor=pool,
-                             chunksize=2) == items[:5]
+    pool = CountingExecutor()
+    assert cs.map_chunks(abs, items[:5], executor=pool,
+                         chunksize=2) == items[:5]
     assert pool.chunks == [2, 2, 1]
 
 
@@ -348,20 +363,23 @@ class StalledExecutor(concurrent.futures.Executor):
 
 def test_this_process_finishes_what_the_executor_does_not():
     items = list(range(-20, 20))
-    results, local, _ = sweep._share(StalledExecutor(), abs, items, 7, {})
+    chunks = [items[i:i + 7] for i in range(0, len(items), 7)]
+    results, local, _ = sweep._share(StalledExecutor(), abs, chunks, {})
     assert results == [abs(i) for i in items]
     assert local == 6                 # every chunk, none waited for
-    with CountingExecutor() as pool:  # a working pool: all in order
-        results, local, _ = sweep._share(pool, abs, items, 7, {})
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:  # all in order
+        results, local, _ = sweep._share(pool, abs, chunks, {})
     assert results == [abs(i) for i in items] and 0 <= local <= 6
 
 
 def test_a_slower_executor_warns(monkeypatch):
     # 0.1 s per task, 4 s serial estimate; the executor "took" 10 s.
-    monkeypatch.setattr(sweep, "time", FakeClock([0.0, 0.1, 0.0, 10.0]))
-    with CountingExecutor() as pool, pytest.warns(
-            cs.exceptions.ShaperWarning, match="executor took 10 s"):
-        cs.design_sweep(abs, list(range(41)), executor=pool)
+    clock = FakeClock()
+    monkeypatch.setattr(sweep, "time", clock)
+    pool = CountingExecutor(clock, task_wall=10.0 / 6)
+    with pytest.warns(cs.exceptions.ShaperWarning,
+                      match="executor took 10 s .* against about 4 s"):
+        cs.design_sweep(clock.task(0.1), list(range(41)), executor=pool)
 
 
 def test_worst_case_check_grid_stays_bounded_for_many_parameters():

@@ -124,8 +124,10 @@ class SyncExecutor(concurrent.futures.Executor):
 
     def __init__(self, clock, item_wall):
         self.clock, self.item_wall, self._max_workers = clock, item_wall, 2
+        self.chunks = []
 
     def submit(self, fn, /, *args, **kwargs):
+        self.chunks.append(len(args[1]))
         wall = self.clock.wall
         future = concurrent.futures.Future()
         future.set_result(fn(*args, **kwargs))
@@ -194,6 +196,27 @@ def test_warning_from_the_lowest_ratio(monkeypatch):
     kw["local"] = False
     assert not fake_sweep(monkeypatch, 1.2, **kw)
     assert len(fake_sweep(monkeypatch, 1.4, **kw)) == 1
+
+
+def test_chunks_with_and_without_this_process(monkeypatch):
+    # 39 items of 10 ms after the first, 2 cores: two chunks per worker.
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    clock = FakeClock()
+    monkeypatch.setattr(cs.sweep, "time", clock)
+
+    def design(item):
+        clock.cpu += 0.01
+        clock.wall += 0.01
+        return item * item
+    # Remote workers: this process is the third worker.
+    remote = SyncExecutor(clock, 0.005)
+    assert cs.map_chunks(design, ITEMS, executor=remote) == SQUARES
+    assert remote.chunks == [7, 7, 7, 7, 7, 4]
+    # A local pool of a worker per core: this process stands by.
+    local = LocalSyncExecutor(clock, 0.005)
+    assert local._max_workers == 2
+    assert cs.map_chunks(design, ITEMS, executor=local) == SQUARES
+    assert local.chunks == [10, 10, 10, 9]
 
 
 def test_stalled_remote_executor_cannot_stall_the_run():
