@@ -41,7 +41,7 @@ def _run_chunk(function, chunk, kwargs):
 def _timed_chunk(function, chunk, kwargs):
     """The chunk's results, and the CPU time (s) of the thread that ran it
     (what the chunk would cost a serial run, whatever else the worker's
-    machine was doing) and its wall time (s), as an array ``[cpu,
+    machine was doing) and its wall time (s), as a list ``[cpu,
     wall]``."""
     cpu, wall = time.thread_time(), time.perf_counter()
     results = [function(item, **kwargs) for item in chunk]
@@ -174,9 +174,9 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
     Warns
     -----
     ShaperWarning
-        With the default `chunksize`, if the parallel run took longer
-        than 1.1 times the serial estimate plus 0.05 s: run serially or
-        give a larger `chunksize`.
+        With the default `chunksize`, if the call took longer than 1.1
+        times the serial estimate (see Notes) plus 0.05 s: run serially
+        or give a larger `chunksize`.
 
     Notes
     -----
@@ -198,25 +198,25 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
       finished when this process gets there is computed here (a
       cancelled task, or a result not waited for).
 
-    The serial estimate is ``r * C``.  ``C`` is the CPU time of the rest,
-    the chunks' thread CPU times (:func:`time.thread_time`) measured
-    where each one ran and added up: the work a serial run would do.
-    ``r`` is the wall time per CPU second a lone process of this run's
-    sees on this machine, the lowest of these samples of it: ``w0 / c0``
-    (the first item ran alone, before any task: unbiased but short), the
-    same ratio of the chunks computed here if this process computed at
-    once, and that of the executor's chunks if it stood by (its workers
-    filled the cores, so that they saw at most a lone process's load
-    each, plus each other's).  The samples taken during the run can only
-    be inflated by its own contention (a thread pool's workers hold the
-    GIL; oversubscribed cores), so the lowest errs towards a warning.
-    Neither the wall time per item during the run (inflated by that
-    contention) nor the first item's time times the items (one sample,
-    and the first design is often not a typical one) is a fair serial
-    time.  The thread CPU clock does not count work handed to other
-    threads (a multithreaded BLAS; Dask's workers use one thread); a
-    function that waits (I/O, a remote service) has little CPU time and
-    the estimate is rough: pass a `chunksize`.
+    The warning compares the whole call with the serial estimate
+    ``w0 + r * C``.  ``C`` is the CPU time of the rest: the chunks'
+    thread CPU times (:func:`time.thread_time`), measured where each one
+    ran and added up, the work a serial run would do.  ``r`` is the wall
+    time per CPU second that a lone process sees on this machine, the
+    lowest of these samples of it: ``w0 / c0`` (the first item ran
+    alone, before any task: unbiased, but short), the same ratio of the
+    chunks computed here if this process computed at once, and that of
+    the executor's chunks if it stood by (its workers filled the cores,
+    so each saw a lone process's load plus the others').  The samples
+    taken during the run can only be inflated by its own contention
+    (oversubscribed cores, a thread pool's GIL), so the lowest errs
+    towards a warning.  Neither the wall time per item during the run
+    (inflated by that contention) nor the first item's time times the
+    items (one sample, and the first design is often not a typical one)
+    is a fair serial time.  The thread CPU clock does not count work
+    handed to other threads (a multithreaded BLAS; Dask's workers use
+    one thread), and a function that mostly waits (I/O, a remote
+    service) has little CPU time to go by: pass a `chunksize` there.
 
     Examples
     --------
@@ -240,9 +240,9 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
                         f"{type(executor).__name__}")
     if chunksize is not None or not items:
         return _submit(executor, function, items, chunksize or 1, kwargs)
-    wall, cpu = time.perf_counter(), time.thread_time()
+    start, cpu = time.perf_counter(), time.thread_time()
     first = function(items[0], **kwargs)
-    wall, cpu = time.perf_counter() - wall, time.thread_time() - cpu
+    wall, cpu = time.perf_counter() - start, time.thread_time() - cpu
     rest = items[1:]
     if not rest or wall * len(rest) < _MIN_PARALLEL_TIME:
         return [first] + _run_chunk(function, rest, kwargs)
@@ -252,7 +252,6 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
     size = max(math.ceil(len(rest) / (_CHUNKS_PER_WORKER * shares)),
                math.ceil(_MIN_CHUNK_TIME / max(wall, 1e-9)))
     chunks = [rest[i:i + size] for i in range(0, len(rest), size)]
-    start = time.perf_counter()
     results, local, (here, there) = _share(
         executor, function, chunks, kwargs, pace=wall if standby else None,
         workers=workers)
@@ -264,16 +263,19 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
         samples.append((there[1], there[0]))
     ratio = min((w / c for w, c in samples if c > 0), default=1.0)
     work = here[0] + there[0]
-    estimate = ratio * work
+    # The whole call (the first item, asking the executor its workers,
+    # submitting, collecting) against the first item and the rest.
+    estimate = wall + ratio * work
     if elapsed > _SLOWER_FACTOR * estimate + _MIN_PARALLEL_TIME:
         where = ("this process standing by" if standby else
                  "this process computing from the end")
         warnings.warn(
-            f"the executor took {elapsed:.3g} s for {len(rest)} items in "
-            f"{len(chunks)} chunks of {size} on {workers} worker(s) "
-            f"({where}; {local} chunk(s) computed here), against about "
-            f"{estimate:.3g} s serially ({work:.3g} s of CPU time at "
-            f"{ratio:.3g} s wall per CPU second): run serially "
+            f"the executor took {elapsed:.3g} s for {len(items)} items (the "
+            f"first here, then {len(chunks)} chunks of {size} on {workers} "
+            f"worker(s), {where}; {local} chunk(s) computed here), against "
+            f"about {estimate:.3g} s serially (the first item's {wall:.3g} "
+            f"s, then {work:.3g} s of CPU time at {ratio:.3g} s wall per "
+            "CPU second): run serially "
             "(executor=None) or pass a larger chunksize",
             ShaperWarning, stacklevel=2)
     return [first] + results

@@ -373,12 +373,13 @@ def test_this_process_finishes_what_the_executor_does_not():
 
 
 def test_a_slower_executor_warns(monkeypatch):
-    # 0.1 s per task, 4 s serial estimate; the executor "took" 10 s.
+    # 0.1 s per task, 4.1 s serial estimate; the executor "took" 10 s
+    # after the first task.
     clock = FakeClock()
     monkeypatch.setattr(sweep, "time", clock)
     pool = CountingExecutor(clock, task_wall=10.0 / 6)
     with pytest.warns(cs.exceptions.ShaperWarning,
-                      match="executor took 10 s .* against about 4 s"):
+                      match="executor took 10.1 s .* against about 4.1 s"):
         cs.design_sweep(clock.task(0.1), list(range(41)), executor=pool)
 
 

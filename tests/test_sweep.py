@@ -170,15 +170,17 @@ def fake_sweep(monkeypatch, executor_wall, first_cpu, cpu=0.01, load=2.0,
 @pytest.mark.parametrize("first_cpu", [0.01, 0.03])
 def test_warning_from_cpu_time_at_the_lone_ratio(monkeypatch, first_cpu):
     # 39 more items of 10 ms CPU at the first item's 2 s wall per CPU
-    # second: a serial run takes 0.78 s.  An executor that took 0.6 s beat
-    # it, although slower than the 0.39 s of CPU; 1 s did not, whatever
-    # the first item cost (0.03 s of CPU: its wall time times the items
-    # would say 2.3 s).
+    # second: serially 0.78 s after the first item.  An executor that took
+    # 0.6 s beat it, although slower than the 0.39 s of CPU; 1 s did not,
+    # whatever the first item cost (0.03 s of CPU: its wall time times the
+    # items would say 2.3 s).
+    first = 2.0 * first_cpu
     assert not fake_sweep(monkeypatch, 0.6, first_cpu)
     slow = fake_sweep(monkeypatch, 1.0, first_cpu)
     assert len(slow) == 1
-    assert "the executor took 1 s for 39 items" in str(slow[0].message)
-    assert "against about 0.78 s serially" in str(slow[0].message)
+    message = str(slow[0].message)
+    assert f"the executor took {first + 1.0:.3g} s for 40 items" in message
+    assert f"against about {first + 0.78:.3g} s serially" in message
     # On a quiet machine (1 s wall per CPU second) serially 0.39 s.
     assert len(fake_sweep(monkeypatch, 0.6, first_cpu, load=1.0)) == 1
     assert not fake_sweep(monkeypatch, 0.3, first_cpu, load=1.0)
@@ -186,13 +188,14 @@ def test_warning_from_cpu_time_at_the_lone_ratio(monkeypatch, first_cpu):
 
 def test_warning_from_the_lowest_ratio(monkeypatch):
     # The first item was unlucky (3 s wall per CPU second); the workers
-    # of a local pool that fills the cores saw 1.5: serially 0.585 s.
+    # of a local pool that fills the cores saw 1.5: serially 0.03 s, then
+    # 0.585 s.
     kw = dict(first_cpu=0.01, load=1.5, first_load=3.0, local=True)
     assert not fake_sweep(monkeypatch, 0.6, **kw)
     slow = fake_sweep(monkeypatch, 0.8, **kw)
-    assert "against about 0.585 s serially" in str(slow[0].message)
+    assert "against about 0.615 s serially" in str(slow[0].message)
     assert "this process standing by; 0 chunk(s)" in str(slow[0].message)
-    # A remote executor's ratio tells nothing of this machine: 1.17 s.
+    # A remote executor's ratio tells nothing of this machine: 1.2 s.
     kw["local"] = False
     assert not fake_sweep(monkeypatch, 1.2, **kw)
     assert len(fake_sweep(monkeypatch, 1.4, **kw)) == 1
