@@ -71,10 +71,15 @@ def test_dask_cluster_on_loopback(serial):
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
         executor = client.get_executor()
-        parallel = cs.design_sweep(crane_design, LENGTHS, executor=executor)
-        # Closures travel too: Dask pickles them with cloudpickle.
-        durations = cs.design_sweep(lambda L: cs.ZV(np.sqrt(9.81 / L)),
-                                    LENGTHS, executor=executor)
+        with warnings.catch_warnings():
+            # Fresh workers import the package on their first task: this
+            # short sweep can be slower than serial, and says so.
+            warnings.simplefilter("ignore", cs.ShaperWarning)
+            parallel = cs.design_sweep(crane_design, LENGTHS,
+                                       executor=executor)
+            # Closures travel too: Dask pickles them with cloudpickle.
+            durations = cs.design_sweep(lambda L: cs.ZV(np.sqrt(9.81 / L)),
+                                        LENGTHS, executor=executor)
     # Dask workers limit BLAS threads, which can change the floating-point
     # summation order: equal to the optimizer's tolerance, not bitwise.
     for a, b in zip(parallel, serial):
