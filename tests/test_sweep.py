@@ -279,6 +279,21 @@ def test_shared_work_in_order(workers):
                 SQUARES[:3]
 
 
+def fails_at_7(item):
+    if item == 7:
+        raise ValueError("item 7")
+    return spin(item)
+
+
+@pytest.mark.parametrize("workers", [1, 4])
+def test_errors_propagate(workers):
+    # From a chunk computed here or by the pool, as in the serial run.
+    with concurrent.futures.ThreadPoolExecutor(workers) as pool:
+        for items in (ITEMS, ITEMS[::-1]):
+            with pytest.raises(ValueError, match="item 7"):
+                cs.map_chunks(fails_at_7, items, executor=pool)
+
+
 def test_local_executors():
     is_local = cs.sweep._is_local
     assert is_local(concurrent.futures.ThreadPoolExecutor(1))
