@@ -67,6 +67,11 @@ _CHUNK = 1 << 14
 _CHUNK_ELEMENTS = 1 << 18
 
 
+# Up to this many entries (samples x states^2) a mechanical system's Q is
+# formed and applied in one product.
+_SMALL_Q = 1 << 12
+
+
 def _chunk_size(nstates):
     """Samples per chunk for plants with `nstates` states."""
     return int(max(256, min(_CHUNK, _CHUNK_ELEMENTS // max(nstates, 1) ** 2)))
@@ -134,8 +139,9 @@ class ResidualEngine:
         self.scaled_target = models.scaled
         self._B = models.input_vector()
         # The energy weight block by block for a mechanical system
-        # (Q = blockdiag(K + R, M) is never formed).
-        if models.mechanical:
+        # (Q = blockdiag(K + R, M) is never formed), unless it is small:
+        # one product with Q is then the cheaper call (design loops).
+        if models.mechanical and models.N * models.nstates ** 2 > _SMALL_Q:
             M, K, R = models.blocks[0], models.blocks[2], models.blocks[4]
             self._weights = (K + R if R.any() else K, M)
         else:

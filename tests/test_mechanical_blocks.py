@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 from reference import expm_state
 
 import control_shapers as cs
+from control_shapers import engine as engine_module
 from control_shapers.engine import ResidualEngine
 
 STEPS = ([0.4, -0.3, 0.9, 0.2], [0.0, 1.3, 2.9, 4.1])
@@ -48,7 +49,7 @@ def chain_blocks(n, k):
 @pytest.mark.parametrize("mass", ["unit", "diagonal", "full", "stacked"])
 def test_mass_matrices_agree_with_state_space_route(mass):
     rng = np.random.default_rng(3)
-    n, N = 6, 5
+    n, N = 6, 40           # N (2n)^2 above the engine's small-Q size
     K = chain_blocks(n, np.linspace(0.8, 1.2, N))
     M = {"unit": np.eye(n), "diagonal": np.diag(rng.uniform(0.5, 2.0, n)),
          "full": spd(rng, n, 0.2),
@@ -62,6 +63,7 @@ def test_mass_matrices_agree_with_state_space_route(mass):
     np.testing.assert_allclose(J, reference_energy(plant, *STEPS),
                                rtol=1e-9, atol=1e-14)
     # The 2n x 2n matrices were not formed for the evaluation.
+    assert N * (2 * n) ** 2 > engine_module._SMALL_Q
     assert engine._models._tuple is None
 
 
