@@ -35,7 +35,10 @@ Ratios (goal in brackets):
    reported) [<= 3].
 8. ``sweep``: ``design_sweep`` of crane minimax designs on an executor
    with 2 workers (Dask if ``distributed`` is installed, else processes)
-   over the serial sweep [<= 1, or a warning].
+   over the serial sweep [<= 1, or a warning]: each parallel run is
+   paired with the serial run after it and keeps its own warnings; the
+   script prints how many runs warned, how many took over 1.1x their
+   serial run and how many of those warned.
 
 Times are CPU times of the benchmark process by default (``--clock
 wall`` for wall time): on a shared machine the wall time of a run depends

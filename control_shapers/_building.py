@@ -40,7 +40,9 @@ _POINT_BYTES = 64 << 20
 
 
 def _point_text(names, row):
-    return "{" + ", ".join(f"{k!r}: {v:.17g}" for k, v in zip(names, row)) + "}"
+    # repr: the shortest decimal that reads back to the same double.
+    return "{" + ", ".join(f"{k!r}: {float(v)!r}"
+                           for k, v in zip(names, row)) + "}"
 
 
 def _stack(models):
@@ -145,7 +147,17 @@ class ModelBuilder:
         N = params.shape[0]
         columns = {k: params[:, i].copy() for i, k in enumerate(self.names)}
         if self.vectorized:
-            plant = self._call(columns)
+            try:
+                plant = self._call(columns)
+            except (TypeError, ValueError) as exc:
+                hint = (f"{exc} (vectorized=True calls build once with an "
+                        f"array of the {N} values of each parameter; use "
+                        "vectorized=False for a builder that takes numbers)")
+                try:
+                    new = type(exc)(hint)
+                except TypeError:
+                    new = ValueError(hint)
+                raise new from exc
             if not isinstance(plant, self.mechanical):
                 raise TypeError("a vectorized build must return a "
                                 "MechanicalSystem (with stacked matrices)")

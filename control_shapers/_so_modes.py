@@ -47,6 +47,31 @@ def safe_inv(V):
 
 
 
+def _modal_damping(Dm, w2):
+    """The modal dampings ``c`` (N, m) of the modal damping matrices `Dm`
+    (N, m, m; overwritten) and whether each sample is classically damped:
+    every coupling ``|Dm_ij|`` within ``CLASSICAL_TOL`` of the pair's own
+    scale ``s_i + s_j``, ``s = sqrt(|w2|) + |c|`` (rad/s).  A pair scale,
+    not the sample's largest frequency: a stiff mode must not hide the
+    coupling of two slow ones."""
+    N, m = w2.shape
+    flat = Dm.reshape(N, m * m)
+    c = flat[:, ::m + 1].copy()
+    flat[:, ::m + 1] = 0.0
+    scale = np.sqrt(np.abs(w2)) + np.abs(c)
+    off = np.maximum(flat.max(axis=1), -flat.min(axis=1))
+    # Enough when the largest coupling is below the smallest pair scale
+    # (the common case); the pairs one by one for the rest.
+    ok = off <= CLASSICAL_TOL * 2 * scale.min(axis=1)
+    rest = np.flatnonzero(~ok)
+    if rest.size:
+        s_rest = scale[rest]
+        pair = s_rest[:, :, np.newaxis] + s_rest[:, np.newaxis, :]
+        ok[rest] = np.all(np.abs(Dm[rest]) <= CLASSICAL_TOL * pair,
+                          axis=(1, 2))
+    return c, ok
+
+
 def second_order_modes(A, B):
     """Independent scalar modes of classically damped second-order samples.
 
@@ -104,11 +129,8 @@ def second_order_modes(A, B):
                     * np.abs(Phinv).sum(axis=1).max(axis=1))
         ok &= np.isfinite(cond) & (cond < COND_LIMIT)
     if Ct.any():
-        D = Phinv @ Ct @ Phi
-        c = np.diagonal(D, axis1=1, axis2=2).copy()
-        off = np.abs(D - c[:, :, np.newaxis] * np.eye(m)).max(axis=(1, 2))
-        omega = _absmax(Ct) + np.sqrt(scale_k)
-        ok &= off <= CLASSICAL_TOL * omega
+        c, classical = _modal_damping(Phinv @ Ct @ Phi, w2)
+        ok &= classical
     else:
         # Undamped: the modal damping is exactly zero.
         c = np.zeros((N, m))
@@ -210,15 +232,8 @@ def mechanical_modes(models):
     PhiT = np.swapaxes(Phi, 1, 2)
     ok = np.ones(N, dtype=bool)
     if C.any():
-        # The modal damping, its diagonal cut out in place (one pass for
-        # the off-diagonal size).
-        flat = (PhiT @ C @ Phi).reshape(N, m * m)
-        c = flat[:, ::m + 1].copy()
-        flat[:, ::m + 1] = 0.0
-        off = np.maximum(flat.max(axis=1), -flat.min(axis=1))
-        omega = np.maximum(off, np.abs(c).max(axis=1)) + np.sqrt(
-            np.abs(w2).max(axis=1))
-        ok &= off <= CLASSICAL_TOL * omega
+        c, classical = _modal_damping(PhiT @ C @ Phi, w2)
+        ok &= classical
     else:
         c = np.zeros((N, m))
     # beta = Phi^T D per sample.

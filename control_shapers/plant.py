@@ -27,6 +27,7 @@ from ._matrices import (
     _dof,
     _exceeds,
     _floats,
+    _is_symmetric,
     _positive_definite,
     _smallest_eigenvalue,
     _solve_stack,
@@ -120,15 +121,25 @@ class MechanicalSystem:
             R = np.zeros((n, n))
         else:
             R = _floats(virtual_spring, "virtual_spring")
+            if R.ndim <= 1 and R.size not in (1, n):
+                raise ct.ControlDimension(
+                    f"virtual_spring must be a stiffness, {n} stiffnesses "
+                    f"(one per coordinate) or a {n}x{n} matrix, got shape "
+                    f"{R.shape}")
             R = np.diag(np.broadcast_to(R, (n,))) if R.ndim <= 1 else \
                 _square(R, "virtual_spring", n)
+            if not np.all(np.isfinite(R)):
+                raise ValueError("virtual_spring must be finite")
         self.virtual_spring = R
         self._exact_k = False    # K known to be exactly symmetric
+        symmetric = exactly_symmetric(self.K)
+        if not (symmetric or _is_symmetric(self.K)):
+            raise ValueError("K must be symmetric (a stiffness matrix; "
+                             "circulatory forces are not supported)")
         checked = False      # K + R known to be positive definite
         if target is None:
             scale = absmax(self.K)
             floor = 1e-12 * np.maximum(1.0, scale)
-            symmetric = exactly_symmetric(self.K)
             Ksym = self.K if symmetric else \
                 (self.K + np.swapaxes(self.K, -1, -2)) / 2
             if not _exceeds(Ksym, floor):
@@ -137,7 +148,10 @@ class MechanicalSystem:
                         "K must be positive semidefinite (a stiffness "
                         "matrix); it has a negative eigenvalue")
                 raise ValueError(
-                    "K is singular (the system has rigid-body modes): give "
+                    "K is singular to working precision (an eigenvalue at "
+                    "most 1e-12 of its largest entry): the system has "
+                    "rigid-body modes, or stiffnesses over 1e12 apart "
+                    "(rescale its coordinates); for rigid-body modes give "
                     "the final displacements as target= and a "
                     "virtual_spring= on the rigid coordinates (Eq. 16)")
             self.target = None

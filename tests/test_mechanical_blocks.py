@@ -154,3 +154,39 @@ def test_overflowing_modal_data_is_an_error_naming_the_point(n):
         {"k": (0.5, 2.0)})
     with pytest.raises(ValueError, match=r"\{'k': 0.5\} overflows"):
         cs.residual_energy(plant, cs.ZV(1.0, 0.0), plant.grid(3))
+
+
+def test_coupling_of_two_slow_modes_is_not_hidden_by_a_stiff_one():
+    # Two nearly equal slow modes coupled by 9e-9 through the damping,
+    # next to a decoupled mode at 1e4 rad/s: the coupling is measured on
+    # the pair's own scale, so the sample is not treated as classical
+    # and the slow block equals the plant without the stiff mode.
+    c, s = np.cos(0.7), np.sin(0.7)
+    R = np.array([[c, -s], [s, c]])
+    K2 = R @ np.diag([1.0, 1.0 + 1e-9]) @ R.T
+    C2 = R @ np.array([[2e-3, 9e-9], [9e-9, 2e-3]]) @ R.T
+    D = np.r_[R[:, 0], 0.0]
+    shaper = cs.Shaper([0.5, 0.5], [0.0, 40.0])
+    K3, C3 = np.zeros((3, 3)), np.zeros((3, 3))
+    K3[:2, :2], K3[2, 2] = K2, 1e8
+    C3[:2, :2], C3[2, 2] = C2, 200.0
+    three = cs.terminal_state(cs.MechanicalSystem(np.eye(3), C3, K3, D),
+                              shaper)
+    two = cs.terminal_state(cs.MechanicalSystem(np.eye(2), C2, K2, D[:2]),
+                            shaper)
+    np.testing.assert_allclose(three[[0, 1, 3, 4]], two, rtol=0,
+                               atol=1e-12)
+
+
+def test_construction_errors_name_the_argument():
+    with pytest.raises(ValueError, match="virtual_spring must be .* 3 "
+                       "stiffnesses"):
+        cs.MechanicalSystem(np.eye(3), np.zeros((3, 3)), np.eye(3),
+                            [0, 0, 1], target=[1, 1, 1],
+                            virtual_spring=[1, 0])
+    with pytest.raises(ValueError, match="^K must be symmetric"):
+        cs.MechanicalSystem(np.eye(2), np.zeros((2, 2)), [[2.0, 1], [0, 2]],
+                            [1, 0])
+    with pytest.raises(ValueError, match="stiffnesses over 1e12 apart"):
+        cs.MechanicalSystem(np.eye(2), np.zeros((2, 2)),
+                            np.diag([1.0, 1e13]), [1, 0])
