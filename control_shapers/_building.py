@@ -225,12 +225,15 @@ class ModelBuilder:
             return self.fresh(params)
         params = np.ascontiguousarray(params, dtype=float)
         keys = [row.tobytes() for row in params]
+        # One look-up per key (a snapshot: threads sharing the plant may
+        # evict entries meanwhile).
+        entries = [self._points.get(key) for key in keys]
         missing = {}
-        for i, key in enumerate(keys):
-            if key not in self._points and key not in missing:
+        for i, (key, entry) in enumerate(zip(keys, entries)):
+            if entry is None and key not in missing:
                 missing[key] = i
         if not missing:
-            return _gather([self._points[key] for key in keys])
+            return _gather(entries)
         idx = np.fromiter(missing.values(), dtype=np.intp, count=len(missing))
         built = self.fresh(params[idx]).freeze()
         # Entries are (models, sample) pairs referring to the batch of new
@@ -240,14 +243,19 @@ class ModelBuilder:
         if len(missing) == N and np.array_equal(idx, np.arange(N)):
             out = built
         else:
-            out = _gather([new[key] if key in new else self._points[key]
-                           for key in keys])
+            out = _gather([new[key] if entry is None else entry
+                           for key, entry in zip(keys, entries)])
         size = built.point_nbytes()
         if size * len(new) <= _POINT_BYTES:
             self._points.update(new)
             self._bytes += size * len(new)
             while len(self._points) > _POINT_MAX or \
                     self._bytes > _POINT_BYTES:
-                self._points.pop(next(iter(self._points)))
+                # Tolerant of threads sharing the plant: another may have
+                # removed the entry first.
+                try:
+                    self._points.pop(next(iter(self._points)), None)
+                except (StopIteration, RuntimeError):
+                    break
                 self._bytes -= size
         return out

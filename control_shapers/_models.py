@@ -177,6 +177,15 @@ class ResidualModels:
                                            axis=-1))
         return self._target
 
+    def unit_mass(self):
+        """Whether a mechanical system's mass matrix is the identity at
+        every sample."""
+        if not self.mechanical:
+            return False
+        M = self.blocks[0]
+        return bool(np.array_equal(M, np.broadcast_to(np.eye(M.shape[-1]),
+                                                      M.shape)))
+
     def has_target(self):
         """Whether ``x_f`` is known without a solve."""
         return self._target is not None or not self.mechanical or \
@@ -310,7 +319,8 @@ def state_models(A, B, Q, x_f, scaled):
         A, B, Q, x_f = (np.asarray(a, dtype=float)[np.newaxis]
                         for a in (A, B, Q, x_f))
     N = A.shape[0]
-    blocks = tuple(np.ascontiguousarray(np.broadcast_to(a, (N,) + a.shape[1:]))
+    # Copies: the models are cached, the arrays may be the caller's.
+    blocks = tuple(np.array(np.broadcast_to(a, (N,) + a.shape[1:]))
                    for a in (A, B, Q, x_f))
     return ResidualModels(_STATE, blocks, scaled, N)
 

@@ -137,7 +137,7 @@ def second_order_modes(A, B):
     beta = _matvec(Phinv, b)
     # Phi is this function's own array (an eigh output or a product).
     W = np.multiply(Phi, beta[:, np.newaxis, :], out=Phi)
-    _finite(c, W)
+    _finite(w2, c, W)
     if ok.all():
         return ok, w2, c, W
     return ok, w2[ok], c[ok], W[ok]
@@ -152,10 +152,13 @@ class NonFinite(ValueError):
         self.sample = int(sample)
 
 
-def _finite(*arrays):
+def _finite(w2, c, *arrays):
     """Raise :class:`NonFinite` for the first sample with a non-finite
-    entry in any of the (N, ...) arrays."""
-    for arr in arrays:
+    entry in `w2`, `c` (and ``c**2``: the mode kernel squares the
+    damping) or any of the other (N, ...) arrays."""
+    with np.errstate(over="ignore"):
+        c2 = c * c
+    for arr in (w2, c, c2) + arrays:
         ok = np.isfinite(arr.reshape(arr.shape[0], -1)).all(axis=1)
         if not ok.all():
             raise NonFinite(np.argmin(ok))
@@ -226,7 +229,8 @@ def mechanical_modes(models):
     apply, S = _mass_transform(models)
     S = np.ascontiguousarray(S if S.ndim == 3 else
                              np.broadcast_to(S, (N, m, m)))
-    _finite(S)
+    if not np.isfinite(S).all():
+        raise NonFinite(np.argmin(np.isfinite(S).all(axis=(1, 2))))
     w2, U = _sym2_eigh(S) if m == 2 else np.linalg.eigh(S)
     Phi = apply(U)
     PhiT = np.swapaxes(Phi, 1, 2)
@@ -240,7 +244,7 @@ def mechanical_modes(models):
     beta = D @ Phi if D.ndim == 1 else _matvec(np.ascontiguousarray(PhiT), D)
     # Phi is this function's own array (an eigh output or a product).
     W = np.multiply(Phi, beta[:, np.newaxis, :], out=Phi)
-    _finite(c, W)
+    _finite(w2, c, W)
     if ok.all():
         return ok, w2, c, W
     return ok, w2[ok], c[ok], W[ok]

@@ -408,6 +408,9 @@ class UncertainPlant:
                 f"params must have shape (N, {self.nparams}), got {arr.shape}")
         if not np.all(np.isfinite(arr)):
             raise ValueError("params must be finite")
+        if arr.shape[0] == 0:
+            raise ValueError("params must have at least one sample, got "
+                             f"shape {arr.shape}")
         return arr
 
     def grid(self, num=None):
@@ -747,7 +750,7 @@ class UncertainPlant:
             # so that they do not push the design grids out.
             if params.shape[0] > 1:
                 if len(self._model_cache) >= 8:
-                    self._model_cache.pop(next(iter(self._model_cache)))
+                    _drop_oldest(self._model_cache)
                 self._model_cache[key] = cached
         return cached
 
@@ -759,3 +762,12 @@ class UncertainPlant:
                         for k, lo, hi in zip(self.names, self.lower,
                                              self.upper))
         return f"UncertainPlant({box})"
+
+
+def _drop_oldest(cache):
+    """Remove the oldest entry of a dict cache; tolerant of threads that
+    share the plant (another may have removed it first)."""
+    try:
+        cache.pop(next(iter(cache)), None)
+    except (StopIteration, RuntimeError):
+        pass

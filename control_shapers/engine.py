@@ -147,7 +147,8 @@ class ResidualEngine:
         else:
             self._weights = None
         self._factor()
-        if not models.has_target() and self._so.all():
+        if not models.has_target() and self._so.all() and \
+                models.unit_mass():
             models.set_target(self._equilibrium())
         self.target = models.target
 
@@ -192,6 +193,8 @@ class ResidualEngine:
         models = self._models
         try:
             so = _mechanical_modes(models) if models.mechanical else None
+            if so is None:
+                so = _second_order_modes(*models.as_tuple()[:2])
         except _NonFinite as exc:
             where = "" if self.params is None else " at " + _point_text(
                 self._names, self.params[exc.sample])
@@ -200,8 +203,6 @@ class ResidualEngine:
                 "squared natural frequencies, in (rad/s)^2, the dampings "
                 "and the input gains) are not finite in floating point; "
                 "rescale its units") from None
-        if so is None:
-            so = _second_order_modes(*models.as_tuple()[:2])
         if so is None:
             self._so = np.zeros(N, dtype=bool)
             self._so_w2 = self._so_c = np.zeros((0, max(n // 2, 1)))
@@ -249,7 +250,9 @@ class ResidualEngine:
     def _equilibrium(self):
         """``x_f = [K^-1 D, 0]`` from the modes: each modal coordinate
         rests at ``1 / w2`` (no rigid-body mode when the target is the
-        equilibrium)."""
+        equilibrium).  Used for unit masses only, where the modes are
+        those of ``K`` itself and this is as accurate as a solve; with
+        other masses ``M^-1/2`` would add its condition number."""
         if self._so_W.shape[1] == 1:
             y_f = self._so_W[:, :, 0] / self._so_w2
         else:

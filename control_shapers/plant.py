@@ -73,6 +73,10 @@ class MechanicalSystem:
 
     Notes
     -----
+    The matrices are validated at construction and then read-only (build
+    a new system to change them): the residual engine and the model
+    caches of :class:`UncertainPlant` rely on them.
+
     The state is ``x = [y, y']`` and the residual pseudo-energy at the end
     of a move is
 
@@ -110,11 +114,15 @@ class MechanicalSystem:
         if name is not None and not isinstance(name, str):
             raise TypeError("name must be a string")
         self.name = name
+        y_target = None if target is None else \
+            _batch_vector(target, "target", n)
         lead = [a.shape[0] for a in (self.M, self.C, self.K) if a.ndim == 3]
-        lead += [self.D.shape[0]] if self.D.ndim == 2 else []
+        lead += [v.shape[0] for v in (self.D, y_target)
+                 if v is not None and v.ndim == 2]
         if len(set(lead) - {1}) > 1:
             raise ct.ControlDimension(
-                f"stacked M, C, K, D must have one batch length, got {lead}")
+                "stacked M, C, K, D and target must have one batch length, "
+                f"got {lead}")
         self.batch_size = max(lead) if lead else None
         _positive_definite(self.M, "M")
         if virtual_spring is None:
@@ -160,12 +168,19 @@ class MechanicalSystem:
             checked = symmetric and not R.any()
             self._exact_k = symmetric
         else:
-            self.target = _batch_vector(target, "target", n)
+            self.target = y_target
         if not checked:
             _positive_definite(
                 self.K + R if R.any() else self.K, "K + virtual_spring",
                 " so that the residual energy vanishes only at the target; "
                 "add a virtual_spring on the rigid-body coordinates")
+        # Validated data: read-only, so that the system cannot change
+        # behind the checks or behind the models cached from it (a new
+        # system is built instead).
+        for arr in (self.M, self.C, self.K, self.D, self.virtual_spring,
+                    self.target):
+            if arr is not None:
+                arr.flags.writeable = False
 
     @property
     def ndof(self):

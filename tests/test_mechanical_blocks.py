@@ -190,3 +190,54 @@ def test_construction_errors_name_the_argument():
     with pytest.raises(ValueError, match="stiffnesses over 1e12 apart"):
         cs.MechanicalSystem(np.eye(2), np.zeros((2, 2)),
                             np.diag([1.0, 1e13]), [1, 0])
+
+
+def test_system_arrays_are_read_only_so_cached_models_cannot_change():
+    plant = cs.MechanicalSystem(np.eye(2), np.zeros((2, 2)),
+                                [[2.0, -1.0], [-1.0, 2.0]], [1.0, 0.0])
+    for arr in (plant.M, plant.C, plant.K, plant.D, plant.virtual_spring):
+        assert not arr.flags.writeable
+    with pytest.raises(ValueError, match="read-only"):
+        plant.K[0, 0] = 3.0
+
+
+def test_equilibrium_target_with_an_ill_conditioned_mass_matrix():
+    # The default target K^-1 D is solved, not taken from M^-1/2-scaled
+    # modes: F agrees with the explicit target to rounding.
+    rng = np.random.default_rng(2)
+    for ratio in (1e2, 1e8):
+        Q1, _ = np.linalg.qr(rng.normal(size=(4, 4)))
+        Q2, _ = np.linalg.qr(rng.normal(size=(4, 4)))
+        M = Q1 @ np.diag(np.geomspace(1, 1 / ratio, 4)) @ Q1.T
+        K = Q2 @ np.diag(np.geomspace(1, 1e-3, 4)) @ Q2.T
+        M, K = (M + M.T) / 2, (K + K.T) / 2
+        D = rng.normal(size=4)
+        zv = cs.ZV(1.0, 0.0)
+        F = cs.residual_energy(cs.MechanicalSystem(M, 0 * M, K, D), zv)
+        ref = cs.residual_energy(cs.MechanicalSystem(
+            M, 0 * M, K, D, target=np.linalg.solve(K, D)), zv)
+        np.testing.assert_allclose(F, ref, rtol=1e-12)
+
+
+def test_empty_params_and_stacked_targets():
+    plant = cs.UncertainPlant(
+        lambda k: cs.MechanicalSystem(1.0, 0.1, k, 1.0), {"k": (0.5, 2.0)})
+    with pytest.raises(ValueError, match="at least one sample"):
+        cs.residual_energy(plant, cs.ZV(1.0), np.zeros((0, 1)))
+    # A stack of targets makes a stack of systems ...
+    stack = cs.MechanicalSystem(1.0, 0.1, 1.0, 1.0, target=[1.0, 2.0, 3.0])
+    assert stack.batch_size == 3
+    assert cs.residual_energy(stack, cs.ZV(1.0, 0.1)).shape == (3,)
+    # ... of one length with the other stacked blocks.
+    with pytest.raises(ValueError, match="target must have one batch"):
+        cs.MechanicalSystem([1.0, 2.0], 0.1, 1.0, 1.0,
+                            target=[1.0, 2.0, 3.0])
+
+
+def test_damping_whose_square_overflows_is_an_error():
+    with pytest.raises(ValueError, match="overflows"):
+        cs.terminal_state(cs.MechanicalSystem(1.0, 1e155, 1e158, 1e158),
+                          cs.ZV(1.0, 0.0))
+    x = cs.terminal_state(cs.MechanicalSystem(1.0, 1e154, 1e158, 1e158),
+                          cs.ZV(1.0, 0.0))
+    np.testing.assert_allclose(x, [0.5, 0.0], atol=1e-12)
