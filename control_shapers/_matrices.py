@@ -135,7 +135,7 @@ def _positive_definite(mat, name, hint=""):
     definite."""
     if not _is_symmetric(mat):
         raise ValueError(f"{name} must be symmetric{hint}")
-    if not _exceeds(mat, 1e-12 * np.maximum(1.0, absmax(mat))):
+    if not _exceeds(mat, 1e-12 * absmax(mat)):
         raise ValueError(f"{name} must be positive definite{hint}")
 
 

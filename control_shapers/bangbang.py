@@ -660,6 +660,10 @@ def _start(plant, k, antisymmetric, u_max, max_duration, initial):
                                       max_duration=max_duration)
     x0 = _variables_of(initial, antisymmetric, scale) if initial is not None \
         else y / scale
+    if max_duration is not None and max_duration < scale:
+        # A template longer than allowed, compressed in time to end at
+        # max_duration (the same switching pattern, a feasible start).
+        x0 = x0 * (max_duration / scale)
     return param, x0
 
 

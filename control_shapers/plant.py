@@ -147,7 +147,7 @@ class MechanicalSystem:
         checked = False      # K + R known to be positive definite
         if target is None:
             scale = absmax(self.K)
-            floor = 1e-12 * np.maximum(1.0, scale)
+            floor = 1e-12 * scale
             Ksym = self.K if symmetric else \
                 (self.K + np.swapaxes(self.K, -1, -2)) / 2
             if not _exceeds(Ksym, floor):

@@ -686,3 +686,15 @@ def test_tensor_grid_helpers():
     bump = np.cos(4 * np.pi * (line[:, 0] - 1.0))
     taken = exchange._peaks(plant, line, bump, 0.99, 10, None)
     assert_allclose(line[taken, 0], [1.0, 1.5, 2.0])
+
+
+def test_max_duration_shorter_than_the_template_is_kept():
+    # The start is compressed to max_duration: the minimax design ends by
+    # then; a time-optimal move cannot, and says so.
+    plant = paper.floating_oscillator()
+    result = cs.bangbang_design(plant, 3, max_duration=3.0)
+    assert result.success and result.profile.t_final <= 3.0 + 1e-12
+    with pytest.warns(cs.ShaperWarning, match="did not converge"):
+        short = cs.bangbang_design(plant, 3, max_duration=3.0,
+                                   objective="time")
+    assert not short.success and short.profile.t_final <= 3.0 + 1e-12

@@ -241,3 +241,13 @@ def test_damping_whose_square_overflows_is_an_error():
     x = cs.terminal_state(cs.MechanicalSystem(1.0, 1e154, 1e158, 1e158),
                           cs.ZV(1.0, 0.0))
     np.testing.assert_allclose(x, [0.5, 0.0], atol=1e-12)
+
+
+def test_definiteness_floors_are_relative_to_the_scale():
+    # A nano-resonator (kg, N/m) is the unit-scaled system times 1e-15:
+    # its energy scales by 1e-15, so F by sqrt(1e-15).
+    zv = cs.ZV(1e3 * 1.1, 0.001)
+    nano = cs.MechanicalSystem(1e-15, 2e-17, 1e-9, 1e-9)
+    unit = cs.MechanicalSystem(1.0, 2e-2, 1e6, 1e6)
+    np.testing.assert_allclose(cs.residual_energy(nano, zv) * 10 ** 7.5,
+                               cs.residual_energy(unit, zv), rtol=1e-9)
