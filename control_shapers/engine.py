@@ -146,6 +146,7 @@ class ResidualEngine:
             self._weights = (K + R if R.any() else K, M)
         else:
             self._weights = None
+        self._Q_all = None        # Q (N, n, n), when applied whole
         self._factor()
         if not models.has_target() and self._so.all() and \
                 models.unit_mass():
@@ -568,7 +569,9 @@ class ResidualEngine:
         """``Q e`` (N, n): for a mechanical system ``[(K + R) e_y, M
         e_v]``, a shared block applied once to every sample."""
         if self._weights is None:
-            return _matvec(self.Q, e)
+            if self._Q_all is None:
+                self._Q_all = self.Q
+            return _matvec(self._Q_all, e)
         m = e.shape[1] // 2
         return np.concatenate([_apply(w, part) for w, part in
                                zip(self._weights, (e[:, :m], e[:, m:]))],
