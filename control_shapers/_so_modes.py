@@ -159,8 +159,9 @@ def _finite(w2, c, *arrays):
     with np.errstate(over="ignore"):
         c2 = c * c
     for arr in (w2, c, c2) + arrays:
-        ok = np.isfinite(arr.reshape(arr.shape[0], -1)).all(axis=1)
-        if not ok.all():
+        # One flat reduction (fast); the rows only to name a bad sample.
+        if not np.isfinite(arr).all():
+            ok = np.isfinite(arr.reshape(arr.shape[0], -1)).all(axis=1)
             raise NonFinite(np.argmin(ok))
 
 
