@@ -281,7 +281,7 @@ class ResidualModels:
 
     def same_shapes(self, other):
         """Whether `other` has the kind and the per-sample block shapes."""
-        if other.kind != self.kind:
+        if other.kind != self.kind or len(other.blocks) != len(self.blocks):
             return False
         return all(self.row(i, 0).shape == other.row(i, 0).shape
                    for i in range(len(self.blocks)))
