@@ -5,8 +5,14 @@ of (nearly) equal impulse times, and the impulse split of
 :meth:`Shaper.digitize <control_shapers.Shaper.digitize>`.
 """
 
+import warnings
+
+import control as ct
 import numpy as np
 from scipy.optimize import brentq
+
+from . import _validate
+from .exceptions import RoundingWarning
 
 __all__ = []
 
@@ -216,3 +222,43 @@ def _band_edges(excess, wn):
                             xtol=1e-14 * wn, rtol=1e-12))
     low, high = edges
     return low, high
+
+
+def _split_poles(zeros_at, wn, zeta, Hz):
+    """The design poles that ``digitize(method='split')`` keeps: `wn`
+    (undamped natural frequencies, rad/s, or Hz if `Hz`) and `zeta`, or
+    the shaper's own zeros `zeros_at` by default."""
+    if wn is None and zeta is None:
+        return zeros_at
+    if wn is None:
+        if not zeros_at.size:
+            raise ct.ControlArgument("zeta needs wn for a shaper "
+                                     "without design modes")
+        wn = np.abs(zeros_at)
+    wn = _validate.frequency_array(wn, "wn").reshape(-1)
+    if Hz:
+        wn = 2 * np.pi * wn
+    zeta = _validate.damping_array(
+        0.0 if zeta is None else zeta, "zeta").reshape(-1)
+    wn, zeta = np.broadcast_arrays(wn, zeta)
+    return -zeta * wn + 1j * wn * np.sqrt(1 - zeta ** 2)
+
+
+def _sample_indices(times, dt, rounding):
+    """Sample index of every impulse time, checked or rounded per
+    `rounding`."""
+    if rounding not in (None, "nearest"):
+        raise ValueError(
+            f"rounding must be None or 'nearest', got {rounding!r}")
+    exact = times / dt
+    steps = np.rint(exact).astype(int)
+    off = np.abs(exact - steps) > 1e-9 * np.maximum(1.0, exact)
+    if np.any(off):
+        if rounding is None:
+            raise ValueError(
+                f"impulse times {times[off]} are not multiples of "
+                f"dt={dt}; pass rounding='nearest' or use digitize()")
+        warnings.warn(
+            f"{np.count_nonzero(off)} impulse time(s) rounded to the "
+            f"nearest multiple of dt={dt}", RoundingWarning, stacklevel=3)
+    return steps

@@ -14,12 +14,12 @@ see the private module ``control_shapers._lti``).
 """
 
 import numbers
-import warnings
 
 import control as ct
 import numpy as np
 
 from . import _kernels, _validate, config
+from ._export import _ExportMixin
 from ._impulses import (  # noqa: F401 (_vibration_phasor: for the families)
     _CHUNK_ELEMENTS,
     _MAX_TAPS,
@@ -29,11 +29,11 @@ from ._impulses import (  # noqa: F401 (_vibration_phasor: for the families)
     _distinct_poles,
     _merge,
     _place_on_grid,
+    _sample_indices,
+    _split_poles,
     _vibration_phasor,
 )
 from ._lti import _LTIProtocol
-from .deploy import _from_json, _to_c, _to_json
-from .exceptions import RoundingWarning
 
 __all__ = ["Shaper"]
 
@@ -48,7 +48,7 @@ def _check_hz(Hz):
         raise TypeError(f"Hz must be True or False, got {Hz!r}")
 
 
-class Shaper(_LTIProtocol):
+class Shaper(_LTIProtocol, _ExportMixin):
     """Impulse sequence (time-delay filter) ``sum_i A_i exp(-s T_i)``.
 
     Parameters
@@ -192,6 +192,14 @@ class Shaper(_LTIProtocol):
         :class:`EI`) only approximately (see there).
         """
         return self._zeros_at.copy()
+
+    @staticmethod
+    def _plain(amplitudes, times, name, zeros_at):
+        """A plain Shaper with exactly these design poles (as read back,
+        not re-merged: a JSON round trip is exact)."""
+        out = Shaper(amplitudes, times, name=name)
+        out._zeros_at = zeros_at
+        return out
 
     def _derived(self, amplitudes, times, name, zeros_at=None):
         """A plain Shaper that keeps this one's known zeros."""
@@ -472,7 +480,7 @@ class Shaper(_LTIProtocol):
                 f"dt={dt:g} s gives an FIR filter of about {taps:.3g} taps "
                 f"(duration {self.duration:g} s / dt), more than "
                 f"{_MAX_TAPS:.0e}; use a larger dt")
-        steps = self._sample_indices(dt, rounding)
+        steps = _sample_indices(self._times, dt, rounding)
         num = np.zeros(steps[-1] + 1)
         np.add.at(num, steps, self._amplitudes)
         den = np.zeros(steps[-1] + 1)
@@ -604,7 +612,7 @@ class Shaper(_LTIProtocol):
             raise ct.ControlArgument("Hz=True needs wn")
         poles = np.zeros(0, dtype=complex)
         if method == "split":
-            poles = self._split_poles(wn, zeta, Hz)
+            poles = _split_poles(self._zeros_at, wn, zeta, Hz)
             if poles.size == 0:
                 method = "linear"
         if poles.size:
@@ -614,41 +622,6 @@ class Shaper(_LTIProtocol):
         kept = poles if method == "split" else np.zeros(0, dtype=complex)
         return self._derived(amps, times,
                              self._name if name is None else name, kept)
-
-    def _split_poles(self, wn, zeta, Hz):
-        """The design poles that ``digitize(method='split')`` keeps."""
-        if wn is None and zeta is None:
-            return self._zeros_at
-        if wn is None:
-            if not self._zeros_at.size:
-                raise ct.ControlArgument("zeta needs wn for a shaper "
-                                         "without design modes")
-            wn = np.abs(self._zeros_at)
-        wn = _validate.frequency_array(wn, "wn").reshape(-1)
-        if Hz:
-            wn = 2 * np.pi * wn
-        zeta = _validate.damping_array(
-            0.0 if zeta is None else zeta, "zeta").reshape(-1)
-        wn, zeta = np.broadcast_arrays(wn, zeta)
-        return -zeta * wn + 1j * wn * np.sqrt(1 - zeta ** 2)
-
-    def _sample_indices(self, dt, rounding):
-        """Sample index of every impulse, checked or rounded per `rounding`."""
-        if rounding not in (None, "nearest"):
-            raise ValueError(
-                f"rounding must be None or 'nearest', got {rounding!r}")
-        exact = self._times / dt
-        steps = np.rint(exact).astype(int)
-        off = np.abs(exact - steps) > 1e-9 * np.maximum(1.0, exact)
-        if np.any(off):
-            if rounding is None:
-                raise ValueError(
-                    f"impulse times {self._times[off]} are not multiples of "
-                    f"dt={dt}; pass rounding='nearest' or use digitize()")
-            warnings.warn(
-                f"{np.count_nonzero(off)} impulse time(s) rounded to the "
-                f"nearest multiple of dt={dt}", RoundingWarning, stacklevel=3)
-        return steps
 
     # -- time domain -------------------------------------------------------
     def shape(self, timepts, inputs=1.0):
@@ -805,126 +778,3 @@ class Shaper(_LTIProtocol):
         low, high = _band_edges(excess, wn)
         scale = 1 / (2 * np.pi) if Hz else 1.0
         return low * scale, high * scale
-
-    # -- export --------------------------------------------------------------
-    def to_json(self, *, indent=None):
-        """The shaper as a JSON document that :meth:`from_json` reads back.
-
-        Parameters
-        ----------
-        indent : int, optional
-            Indentation of the document (as in :func:`json.dumps`);
-            default one line.
-
-        Returns
-        -------
-        str
-            A JSON object with ``format`` (``"control_shapers.Shaper"``),
-            ``version`` (1), ``name`` (string or null), ``amplitudes``,
-            ``times`` (seconds) and ``design_poles`` (``[real, imag]``
-            pairs, rad/s; see :attr:`design_poles`).  Numbers are printed
-            with the shortest decimal that reads back to the same double,
-            so the round trip is exact.
-
-        Notes
-        -----
-        The document stores the impulse sequence, not the family: a
-        :class:`ZV`, :class:`EI` or any other subclass reads back as a
-        plain :class:`Shaper` with the same name, amplitudes, times and
-        design poles (so :meth:`digitize` splits it the same way).
-
-        Examples
-        --------
-        >>> import control_shapers as cs
-        >>> zv = cs.ZV(1.0)
-        >>> back = cs.Shaper.from_json(zv.to_json())
-        >>> type(back).__name__, back.name == zv.name
-        ('Shaper', True)
-        >>> bool((back.times == zv.times).all())
-        True
-        """
-        return _to_json(self._amplitudes, self._times, self._name,
-                        self._zeros_at, indent=indent)
-
-    @classmethod
-    def from_json(cls, text):
-        """Read a shaper written by :meth:`to_json`.
-
-        Parameters
-        ----------
-        text : str
-            The JSON document.
-
-        Returns
-        -------
-        Shaper
-            A plain :class:`Shaper` (whatever class it is called on) with
-            the document's name, amplitudes, times and design poles,
-            bit-identical to the shaper that wrote it.
-
-        Raises
-        ------
-        ValueError
-            If `text` is not JSON, a key is missing, unknown or of the
-            wrong type, the ``format`` or ``version`` is not this
-            release's, or the impulses are not valid (see
-            :class:`Shaper`).
-        TypeError
-            If `text` is not a string.
-
-        Examples
-        --------
-        >>> import control_shapers as cs
-        >>> text = cs.Shaper([0.5, 0.5], [0.0, 1.0], name='ZV').to_json()
-        >>> cs.Shaper.from_json(text)
-        Shaper([0.5, 0.5], [0., 1.], name='ZV')
-        """
-        amplitudes, times, name, poles = _from_json(text)
-        out = Shaper(amplitudes, times, name=name)
-        # As written, not re-merged: the round trip is exact.
-        out._zeros_at = poles
-        return out
-
-    def to_c(self, dt, name="shaper"):
-        """A self-contained C99 header running the shaper at sample time `dt`.
-
-        The header defines ``NAME_state`` (a ring buffer of the last
-        ``max delay + 1`` inputs), ``void NAME_init(NAME_state *)`` and
-        ``double NAME_step(NAME_state *, double u)``, which returns
-        ``y[k] = sum_j c[j] u[k - d[j]]``; the coefficients are printed
-        with ``%.17g`` (exact doubles) and the delays ``d[j] = T_j / dt``
-        as integers.  It builds with ``gcc -std=c99 -Wall -Werror
-        -pedantic`` and sums the taps in the order of
-        :class:`~control_shapers.deploy.StreamingShaper`, whose output it
-        reproduces (bit for bit without floating-point contraction).
-
-        Parameters
-        ----------
-        dt : float
-            Sample time in seconds (> 0); every impulse time must be a
-            multiple of it (use :meth:`digitize` first).
-        name : str, optional
-            C identifier prefixed to every name in the header; the macros
-            use it in upper case (``SHAPER_NTAPS``, ``SHAPER_BUFFER_SIZE``,
-            ``SHAPER_DT``, guard ``CONTROL_SHAPERS_SHAPER_H``).
-
-        Returns
-        -------
-        str
-            The header's text.
-
-        Raises
-        ------
-        ValueError
-            If `dt` is not > 0, an impulse time is off the grid, or
-            `name` is not a valid C identifier.
-
-        Examples
-        --------
-        >>> import control_shapers as cs
-        >>> header = cs.ZV.from_hz(45.0).digitize(1e-3).to_c(1e-3, name="zv")
-        >>> print(header[header.index("#define ZV_NTAPS"):].splitlines()[0])
-        #define ZV_NTAPS 3
-        """
-        return _to_c(self._amplitudes, self._times, dt, name,
-                     title=self._name)
