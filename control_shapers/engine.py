@@ -249,11 +249,10 @@ class ResidualEngine:
         self._aug = aug
 
     def _equilibrium(self):
-        """``x_f = [K^-1 D, 0]`` from the modes: each modal coordinate
-        rests at ``1 / w2`` (no rigid-body mode when the target is the
-        equilibrium).  Used for unit masses only, where the modes are
-        those of ``K`` itself and this is as accurate as a solve; with
-        other masses ``M^-1/2`` would add its condition number."""
+        """``x_f = [K^-1 D, 0]`` from the modes (each rests at ``1 / w2``;
+        no rigid-body mode with this target).  For unit masses only: the
+        modes are ``K``'s, as accurate as a solve (``M^-1/2`` would add
+        its condition number)."""
         if self._so_W.shape[1] == 1:
             y_f = self._so_W[:, :, 0] / self._so_w2
         else:
