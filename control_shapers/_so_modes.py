@@ -104,10 +104,7 @@ def second_order_modes(A, B):
         return (np.ones(N, dtype=bool), Kt[:, :, 0], Ct[:, :, 0],
                 b[:, :, np.newaxis])
     scale_k = _absmax(Kt)
-    KtT = np.swapaxes(Kt, 1, 2)
-    symmetric = _exactly_symmetric(Kt) or np.all(
-        np.abs(Kt - KtT) <= 1e-14 * scale_k[:, np.newaxis, np.newaxis])
-    if symmetric:
+    if _symmetric(Kt):
         if m == 2:
             w2, Phi = _sym2_eigh(Kt)
         else:

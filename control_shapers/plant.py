@@ -236,13 +236,6 @@ class MechanicalSystem:
         lead = () if self.batch_size is None else (self.batch_size,)
         return energy_weight(self.M, self.K, self.virtual_spring, lead)
 
-    def _target_state(self):
-        """``x_f`` (..., 2n) and whether it scales with the final input."""
-        y_f, scaled = self._target_displacements()
-        lead = () if self.batch_size is None else (self.batch_size,)
-        y_f = np.broadcast_to(y_f, lead + (self.ndof,))
-        return np.concatenate([y_f, np.zeros_like(y_f)], axis=-1), scaled
-
     def _target_displacements(self, target=None):
         """``y_f`` ((n,) or (N, n)) and whether it scales with the final
         input: `target` if given, else the plant's own or the unit-input

@@ -292,6 +292,6 @@ def test_state_matrices_with_shared_and_stacked_mass():
     A2, B2 = stacked._state_matrices()
     np.testing.assert_allclose(A1, A2, rtol=1e-14, atol=1e-15)
     np.testing.assert_allclose(B1, B2, rtol=1e-14, atol=1e-15)
-    x1, _ = plant._target_state()
-    x2, _ = stacked._target_state()
+    x1 = cs.residual_model(plant)[3]
+    x2 = cs.residual_model(stacked)[3]
     np.testing.assert_allclose(x1, x2, rtol=1e-14, atol=1e-15)
