@@ -37,8 +37,8 @@ import sys
 import textwrap
 import time
 
+import bench_ratios as ratios
 import numpy as np
-import scipy.linalg
 
 import control_shapers as cs
 from control_shapers import paper
@@ -83,39 +83,21 @@ def engine_run(make, shaper, params):
 
 
 def expm_loop(make, shaper, params):
-    """F by one scipy.linalg.expm per step and sample, in a Python loop."""
-    A, B, Q, xf, scaled = make().residual_models(params)
-    amps, times = shaper.amplitudes, shaper.times
-    tau = times[-1] - times
-    level = amps.sum() if scaled else 1.0
-    n = A.shape[-1]
-    F = np.empty(params.shape[0])
+    """F by one scipy.linalg.expm per step and sample, in a Python loop
+    (``bench_ratios.expm_loop``; the plants are built before the clock
+    starts, which favours the loop)."""
+    plant = make()
+    tuple(plant.residual_models(params))       # build and form A, B, Q
     start = time.perf_counter()
-    for s in range(params.shape[0]):
-        P = np.zeros((n + 1, n + 1))
-        P[:n, :n] = A[s]
-        P[:n, n] = B[s]
-        x = np.zeros(n)
-        for a, t in zip(amps, tau):
-            x += a * scipy.linalg.expm(P * t)[:n, n]
-        e = x - level * xf[s]
-        F[s] = np.sqrt(max(0.5 * e @ Q[s] @ e, 0.0))
+    F = ratios.expm_loop(plant, shaper, params)
     return time.perf_counter() - start, F
 
 
-def analytic_smd(k, shaper, m=1.0, c=0.2):
-    """Eq. 38 with the textbook underdamped step response (vectorised)."""
+def analytic_smd(k, shaper):
+    """Eq. 38 with the textbook underdamped step response
+    (``bench_ratios.smd_floor``), timed."""
     start = time.perf_counter()
-    amps, times = shaper.amplitudes, shaper.times
-    tau = (times[-1] - times)[np.newaxis, :]
-    wn = np.sqrt(k / m)[:, np.newaxis]
-    sigma = c / (2 * m)
-    wd = np.sqrt(wn * wn - sigma * sigma)
-    decay = np.exp(-sigma * tau)
-    cos, sin = np.cos(wd * tau), np.sin(wd * tau)
-    y = (1 - decay * (cos + (sigma / wd) * sin)) @ amps
-    v = ((wn * wn / wd) * decay * sin) @ amps
-    F = np.sqrt(0.5 * m * v * v + 0.5 * k * (y - amps.sum()) ** 2)
+    F = ratios.smd_floor(k, shaper)
     return time.perf_counter() - start, F
 
 
