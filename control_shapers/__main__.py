@@ -21,9 +21,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from . import families, paper
-from ._plotting import _legend
 from .paper import PARAM_LABELS, Check
-from .plot import profile_plot, residual_response_plot, residual_vibration_plot
+from .plot._axes import _legend
+from .plot.figures import profile_plot, residual_response_plot, residual_vibration_plot
 
 # Units of the plotted quantities of the paper's examples: F is the square
 # root of an energy (Eqs. 38 and 16, lengths in m, forces in N).

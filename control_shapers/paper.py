@@ -12,19 +12,19 @@ itself (``python -m control_shapers``) lives in :mod:`control_shapers.__main__`.
 """
 
 import time
-import warnings
 
 import numpy as np
 
-from .bangbang import bangbang_design
+from .design.bangbang import bangbang_design
+from .design.minimax import minimax_design
+from .design.minimax import worst_residual as _minimax_worst_residual
 from .families import TimeDelayFilter
-from .minimax import minimax_design
-from .minimax import worst_residual as _minimax_worst_residual
-from .plant import MechanicalSystem, UncertainPlant
-from .profile import BangBang
-from .residual import residual_energy
-from .response import residual_response
-from .shaper import Shaper
+from .plants.mechanical import MechanicalSystem
+from .plants.uncertain import UncertainPlant
+from .residual.energy import residual_energy
+from .residual.response import residual_response
+from .shapers.profile import BangBang
+from .shapers.shaper import Shaper
 
 __all__ = ["spring_mass_dashpot", "floating_oscillator", "PRINTED",
            "PARAM_LABELS", "Check", "example_a", "example_b", "table1"]
@@ -169,32 +169,6 @@ def _worst_value(plant, design):
     """Worst residual energy of a design over the box (a number)."""
     return _minimax_worst_residual(plant, design)[0]
 
-
-def worst_residual(plant, design):
-    """Worst residual energy ``F`` of a design over the box (a number).
-
-    .. deprecated:: 0.2
-        Use ``control_shapers.worst_residual(plant, design)[0]``; this
-        alias shadowed :func:`control_shapers.worst_residual` (which also
-        returns where the worst case is) and is removed in the next
-        release.
-
-    Parameters
-    ----------
-    plant : UncertainPlant
-        The uncertain plant.
-    design : Shaper, BangBang or design result
-        The design.
-
-    Returns
-    -------
-    float
-        The worst residual energy ``F`` over the box.
-    """
-    warnings.warn("control_shapers.paper.worst_residual is deprecated; use "
-                  "control_shapers.worst_residual(plant, design)[0]",
-                  DeprecationWarning, stacklevel=2)
-    return _worst_value(plant, design)
 
 
 def _peaks(plant, shaper, num=2001):

@@ -16,8 +16,8 @@ import numpy as np
 from _common import output_dir, save
 
 import control_shapers as cs
-from control_shapers.compare import compare_shapers
-from control_shapers.from_modes import si_from_modes
+from control_shapers.design.compare import compare_shapers
+from control_shapers.design.from_modes import si_from_modes
 
 out = output_dir(__doc__)
 

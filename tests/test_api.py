@@ -1,9 +1,10 @@
 """The public API has one source of truth, and every public name is
 documented (as python-control's docstrings_test.py checks).
 
-* The package ``__all__`` is the union of the modules' ``__all__``.
+* The package ``__all__`` is the union of the subpackages' ``__all__``, and
+  each subpackage's the union of its public modules'.
 * Each module's ``__all__`` is exactly the public functions and classes it
-  defines (deprecated aliases aside).
+  defines.
 * Every public function, class, method and property passes the numpydoc
   checks listed in ``CHECKS``.
 """
@@ -17,21 +18,25 @@ import pytest
 
 import control_shapers as cs
 
-# Modules whose __all__ makes up the package namespace.  paper holds the
-# paper's examples (``from control_shapers import paper``) and __main__ the
-# CLI; private modules start with an underscore.
-API_MODULES = ["config", "exceptions", "shaper", "families", "plant",
-               "modal", "engine", "residual", "response", "minimax", "profile",
-               "bangbang", "simulate", "plot", "analysis", "sweep", "deploy",
-               "identify", "from_modes", "compare",
-               "compare_plot", "tolerance"]
+# Modules outside the package namespace: paper holds the paper's examples
+# (``from control_shapers import paper``) and __main__ the CLI.
 NOT_IN_PACKAGE = {"paper", "__main__"}
 
-# Public names a module defines outside its __all__ on purpose.
-DEPRECATED = {
-    "plot": {"response_plot", "residual_plot"},
-    "paper": {"worst_residual"},
-}
+
+def _walk():
+    """Every public module and subpackage of control_shapers."""
+    return sorted(
+        info.name.removeprefix("control_shapers.")
+        for info in pkgutil.walk_packages(cs.__path__, "control_shapers.")
+        if not any(part.startswith("_")
+                   for part in info.name.split(".")[1:]))
+
+
+MODULES = [name for name in _walk() if name not in NOT_IN_PACKAGE]
+PACKAGES = [name for name in MODULES
+            if hasattr(_module := importlib.import_module(
+                f"control_shapers.{name}"), "__path__")]
+
 
 # The numpydoc checks enforced:
 #   GL08  the object has a docstring
@@ -42,8 +47,6 @@ DEPRECATED = {
 #   RT03  every return value has a description
 CHECKS = {"GL08", "PR01", "PR02", "PR07", "RT01", "RT03"}
 
-# Known failures, to be cleared: each with the reason.
-XFAIL = {}
 # Not checked: the constructor is python-control's.
 SKIP = {
     "control_shapers.ShapedResponse":
@@ -55,16 +58,26 @@ def _module(name):
     return importlib.import_module(f"control_shapers.{name}")
 
 
-def test_every_module_is_accounted_for():
-    found = {m.name for m in pkgutil.iter_modules(cs.__path__)
-             if not m.name.startswith("_") or m.name == "__main__"}
-    assert found == set(API_MODULES) | NOT_IN_PACKAGE
+def _children(package):
+    return [name for name in MODULES
+            if name.rpartition(".")[0] == package]
 
 
-def test_package_all_is_the_union_of_module_alls():
-    union = [name for mod in API_MODULES for name in _module(mod).__all__]
+def test_package_all_is_the_union_of_the_subpackages_alls():
+    top = [name for name in MODULES if "." not in name]
+    union = [name for mod in top for name in _module(mod).__all__]
     assert len(union) == len(set(union)), "a name is in two modules"
     assert sorted(cs.__all__) == sorted(union)
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_subpackage_all_is_the_union_of_its_modules(package):
+    children = _children(package)
+    if not children:
+        pytest.skip(f"{package} defines its API itself")
+    union = [name for mod in children for name in _module(mod).__all__]
+    assert len(union) == len(set(union)), "a name is in two modules"
+    assert sorted(_module(package).__all__) == sorted(union)
 
 
 @pytest.mark.parametrize("name", sorted(cs.__all__))
@@ -74,16 +87,20 @@ def test_every_public_name_is_importable(name):
     assert namespace[name] is getattr(cs, name)
 
 
-@pytest.mark.parametrize("mod", API_MODULES + ["paper"])
+@pytest.mark.parametrize(
+    "mod", [m for m in MODULES if m not in PACKAGES or not _children(m)]
+    + ["paper"])
 def test_module_all_is_exactly_its_public_api(mod):
     module = _module(mod)
     defined = {name for name, obj in vars(module).items()
                if not name.startswith("_")
                and (inspect.isfunction(obj) or inspect.isclass(obj))
-               and obj.__module__ == module.__name__}
+               and (obj.__module__ == module.__name__
+                    or obj.__module__.startswith(module.__name__ + "._"))}
     public = set(module.__all__)
     assert public <= set(vars(module)), "__all__ names a missing object"
-    assert defined - public == DEPRECATED.get(mod, set())
+    assert defined == {name for name in public
+                       if callable(getattr(module, name))}
 
 
 def _documented():
@@ -101,18 +118,13 @@ def _documented():
                 if inspect.isfunction(value) or isinstance(
                         value, (classmethod, staticmethod, property)):
                     names.append(f"control_shapers.{name}.{member}")
-    # The deprecated aliases are documented too (their "Deprecated" note).
-    return names + ["control_shapers.response_plot",
-                    "control_shapers.residual_plot",
-                    "control_shapers.paper.worst_residual"]
+    return names
 
 
 @pytest.mark.parametrize("qualname", _documented())
 def test_docstring(qualname):
     if qualname in SKIP:
         pytest.skip(SKIP[qualname])
-    if qualname in XFAIL:
-        pytest.xfail(XFAIL[qualname])
     result = numpydoc.validate.validate(qualname)
     errors = [f"{code}: {message}" for code, message in result["errors"]
               if code in CHECKS]

@@ -10,10 +10,10 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import control_shapers as cs
-from control_shapers import _exchange as exchange
-from control_shapers import bangbang as bb
 from control_shapers import paper
-from control_shapers._matrices import _independent_rows
+from control_shapers.design import _exchange as exchange
+from control_shapers.design import bangbang as bb
+from control_shapers.plants._matrices import _independent_rows
 
 # The paper's printed profiles of Example B: switch times and final time.
 EQ50 = [1.0027, 2.1089, 3.2151, 4.2178]

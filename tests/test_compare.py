@@ -17,18 +17,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import control_shapers as cs
-from control_shapers.compare import (
+from control_shapers.design.compare import (
     ComparisonRow,
     ShaperComparison,
     compare_shapers,
 )
-from control_shapers.compare_plot import compare_shapers_plot
-from control_shapers.from_modes import (
+from control_shapers.design.from_modes import (
     ModeBand,
     MultiModeSI,
     si_from_modes,
     uncertain_plant_from_modes,
 )
+from control_shapers.plot.compare import compare_shapers_plot
 
 VTOL = 0.05
 

@@ -16,10 +16,10 @@ import scipy.linalg
 from reference import expm_state, fd_gradient
 
 import control_shapers as cs
-from control_shapers import engine as engine_module
 from control_shapers import paper
-from control_shapers._matrices import _smallest_eigenvalue
-from control_shapers.engine import ResidualEngine, _mode_responses
+from control_shapers.plants._matrices import _smallest_eigenvalue
+from control_shapers.residual import engine as engine_module
+from control_shapers.residual.engine import ResidualEngine, _mode_responses
 
 STEPS = ([0.4, -0.3, 0.9, 0.2], [0.0, 1.3, 2.9, 4.1])
 

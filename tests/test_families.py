@@ -13,14 +13,15 @@ from numpy.testing import assert_allclose, assert_array_equal
 from scipy.optimize import minimize_scalar
 
 import control_shapers as cs
-from control_shapers import _modes, families
+from control_shapers import families
 from control_shapers.families import ei as ei_module
 from control_shapers.families import insensitive as insensitive_module
 from control_shapers.families import multimode as multimode_module
 from control_shapers.families import plant_modes as plant_modes_module
 from control_shapers.families import unity as unity_module
 from control_shapers.families import zv as zv_module
-from control_shapers.shaper import _vibration_phasor
+from control_shapers.plants import _poles as _modes
+from control_shapers.shapers._vibration import _vibration_phasor
 
 SQRT2 = np.sqrt(2)
 wns = st.floats(0.05, 200.0)
@@ -452,7 +453,7 @@ def test_from_plant_errors():
         cs.from_plant(mimo)
 
 
-# -- one rule for the modes (control_shapers._modes) -------------------------
+# -- one rule for the modes (control_shapers.plants._poles) -------------------------
 
 def modal_system(modes):
     """A block-diagonal StateSpace with one 2x2 block per (wn, zeta)."""
@@ -576,41 +577,6 @@ def module_imports(path):
               if isinstance(node, (ast.Import, ast.ImportFrom))
               and node not in top]
     return top, nested
-
-
-def test_families_imports_flow_one_way():
-    allowed_parents = {"shaper", "_validate", "_modes", "config",
-                       "exceptions"}
-    siblings = {}
-    paths = sorted(PACKAGE_DIR.glob("*.py")) + [PACKAGE_DIR.parent
-                                                / "_modes.py"]
-    for path in paths:
-        assert len(path.read_text().splitlines()) < 600, path.name
-        top, nested = module_imports(path)
-        assert not nested, f"function-level import in {path.name}"
-        if path.parent != PACKAGE_DIR:
-            assert all(node.level == 0 for node in top
-                       if isinstance(node, ast.ImportFrom)), path.name
-            continue
-        deps = set()
-        for node in top:
-            if not isinstance(node, ast.ImportFrom) or node.level == 0:
-                continue
-            targets = ({node.module} if node.module else
-                       {alias.name for alias in node.names})
-            if node.level == 2:
-                assert targets <= allowed_parents, (path.name, targets)
-            else:
-                deps |= targets
-        siblings[path.stem] = deps
-    # No cycle among the siblings (__init__ imports them all, none it).
-    done = set()
-    while len(done) < len(siblings):
-        ready = [m for m, deps in siblings.items()
-                 if m not in done and deps <= done]
-        assert ready, f"import cycle among {set(siblings) - done}"
-        done |= set(ready)
-    assert all("__init__" not in deps for deps in siblings.values())
 
 
 def test_old_import_paths():

@@ -15,8 +15,8 @@ from hypothesis import strategies as st
 from reference import expm_state
 
 import control_shapers as cs
-from control_shapers import engine as engine_module
-from control_shapers.engine import ResidualEngine
+from control_shapers.residual import engine as engine_module
+from control_shapers.residual.engine import ResidualEngine
 
 STEPS = ([0.4, -0.3, 0.9, 0.2], [0.0, 1.3, 2.9, 4.1])
 

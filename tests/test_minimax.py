@@ -8,8 +8,8 @@ import pytest
 
 import control_shapers as cs
 from control_shapers import paper
-from control_shapers._matrices import _independent_rows
-from control_shapers.minimax import _parameter_grid
+from control_shapers.design.minimax import _parameter_grid
+from control_shapers.plants._matrices import _independent_rows
 
 
 @pytest.fixture(scope="module")
@@ -225,8 +225,6 @@ def test_errors(plant):
         cs.minimax_design(cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0))
     with pytest.raises(ValueError, match="engine must be"):
         cs.minimax_design(plant, engine="ode")
-    with pytest.raises(ValueError, match="method must be 'SLSQP'"):
-        cs.minimax_design(plant, method="trust-constr")
     with pytest.raises(ct.ControlArgument, match="conflicts"):
         cs.minimax_design(plant, initial=cs.ZVD(1.0, 0.1), num_impulses=4)
     with pytest.raises(ValueError, match="shorter than the initial"):

@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 
 import control_shapers as cs
 from control_shapers import paper
-from control_shapers.minimax import _default_initial
-from control_shapers.modal import _refuse_rigid_body, _rigid_body
+from control_shapers.design.minimax import _default_initial
+from control_shapers.plants.modes import _refuse_rigid_body, _rigid_body
 
 
 def mode(wn, zeta):

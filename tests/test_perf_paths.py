@@ -19,9 +19,12 @@ import pytest
 from reference import expm_state
 
 import control_shapers as cs
-from control_shapers import _box, _kernels, paper, sweep
-from control_shapers import shaper as shaper_module
-from control_shapers.engine import ResidualEngine
+from control_shapers import paper
+from control_shapers.plants import _box
+from control_shapers.residual import _kernels
+from control_shapers.residual.engine import ResidualEngine
+from control_shapers.shapers import _vibration
+from control_shapers.validation import sweep
 
 STEPS = ([0.4, -0.3, 0.9, 0.2], [0.0, 1.3, 2.9, 4.1])
 
@@ -283,9 +286,9 @@ def test_blocked_residual_vibration_equals_the_phasor(monkeypatch):
     shaper = cs.Shaper(amps / amps.sum(), times)
     wn = np.linspace(0.5, 30.0, 257)
     for zeta in (0.0, 0.07):
-        ref = np.abs(shaper_module._vibration_phasor(
+        ref = np.abs(_vibration._vibration_phasor(
             shaper.amplitudes, shaper.times, wn, zeta)[0])
-        monkeypatch.setattr(_kernels, "RATIO_BLOCK", 64)
+        monkeypatch.setattr(_vibration, "RATIO_BLOCK", 64)
         np.testing.assert_allclose(shaper.residual_vibration(wn, zeta), ref,
                                    rtol=1e-12, atol=1e-14)
         monkeypatch.undo()

@@ -1,4 +1,4 @@
-"""Tests of control_shapers.plot: the returned ControlPlot objects."""
+"""Tests of control_shapers.plot.figures: the returned ControlPlot objects."""
 
 import matplotlib
 

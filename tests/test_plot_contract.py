@@ -11,9 +11,10 @@ import pytest
 from matplotlib.lines import Line2D
 
 import control_shapers as cs
-from control_shapers import compare_plot, paper
-from control_shapers import plot as plot_module
-from control_shapers._plotting import _suptitle_text
+from control_shapers import paper
+from control_shapers.plot import compare as compare_plot
+from control_shapers.plot import figures as plot_module
+from control_shapers.plot._axes import _suptitle_text
 
 ZV, ZVD = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
 

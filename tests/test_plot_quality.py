@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 import control_shapers as cs
 from control_shapers import paper
-from control_shapers._plotting import _data_points, _legend
+from control_shapers.plot._axes import _data_points, _legend
 
 ZV, ZVD = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
 

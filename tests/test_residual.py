@@ -10,7 +10,7 @@ from reference import expm_state, fd_gradient
 
 import control_shapers as cs
 from control_shapers import paper
-from control_shapers.engine import IntegrationEngine, ResidualEngine
+from control_shapers.residual.engine import IntegrationEngine, ResidualEngine
 
 
 def chain(num_masses=10, k=1.0, c=0.02):

@@ -1,4 +1,4 @@
-"""Tests of control_shapers.shaper.Shaper, the impulse-sequence value type.
+"""Tests of control_shapers.shapers.shaper.Shaper, the impulse-sequence value type.
 
 Numbers are checked against analytic results (closed-form residual
 vibration and insensitivity bands, analytic free responses of a

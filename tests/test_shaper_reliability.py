@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import control_shapers as cs
-from control_shapers import _impulses
+from control_shapers.shapers import _impulses
 
 # -- item 1: digitize with a coarse dt ------------------------------------
 
@@ -233,7 +233,7 @@ def test_residual_vibration_is_chunked(monkeypatch):
     w = np.linspace(0.1, 10, 500).reshape(50, 10)
     whole = shaper.residual_vibration(w, 0.05)
     monkeypatch.setattr(_impulses, "_CHUNK_ELEMENTS", 1000)
-    monkeypatch.setattr(cs.shaper, "_CHUNK_ELEMENTS", 1000)
+    monkeypatch.setattr(cs.shapers.shaper, "_CHUNK_ELEMENTS", 1000)
     chunked = shaper.residual_vibration(w, 0.05)
     assert chunked.shape == (50, 10)
     assert_allclose(chunked, whole, rtol=1e-13)

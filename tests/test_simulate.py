@@ -1,4 +1,4 @@
-"""Tests of control_shapers.simulate (shaped_response and the measured
+"""Tests of control_shapers.validation.simulate (shaped_response and the measured
 residual vibration).
 
 Shapers are built here from their formulas (not from families.py), and

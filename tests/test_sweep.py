@@ -155,7 +155,7 @@ def fake_sweep(monkeypatch, executor_wall, first_cpu, cpu=0.01, load=2.0,
     `first_load`, default `load`), and the executor takes `executor_wall`
     s for the 39 items after the first."""
     clock = FakeClock()
-    monkeypatch.setattr(cs.sweep, "time", clock)
+    monkeypatch.setattr(cs.validation.sweep, "time", clock)
 
     def design(item):
         seconds = first_cpu if item == 0 else cpu
@@ -210,7 +210,7 @@ def test_chunks_with_and_without_this_process(monkeypatch):
     # 39 items of 10 ms after the first, 2 cores: two chunks per worker.
     monkeypatch.setattr(os, "cpu_count", lambda: 2)
     clock = FakeClock()
-    monkeypatch.setattr(cs.sweep, "time", clock)
+    monkeypatch.setattr(cs.validation.sweep, "time", clock)
 
     def design(item):
         clock.cpu += 0.01
@@ -255,7 +255,7 @@ def test_stand_by_takes_over_from_a_busy_local_pool():
     with concurrent.futures.ThreadPoolExecutor(cores) as pool:
         busy = [pool.submit(release.wait) for _ in range(cores)]
         try:
-            assert cs.sweep._is_local(pool)
+            assert cs.validation.sweep._is_local(pool)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", cs.ShaperWarning)
                 out = cs.map_chunks(record, ITEMS, executor=pool)
@@ -295,7 +295,7 @@ def test_errors_propagate(workers):
 
 
 def test_local_executors():
-    is_local = cs.sweep._is_local
+    is_local = cs.validation.sweep._is_local
     assert is_local(concurrent.futures.ThreadPoolExecutor(1))
     assert not is_local(SyncExecutor(FakeClock(), 0.0))
 

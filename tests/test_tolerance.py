@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import control_shapers as cs
-from control_shapers import tolerance
+from control_shapers.design import tolerance
 from control_shapers.exceptions import ConvergenceWarning
 
 W = np.array([2.0, 7.0])

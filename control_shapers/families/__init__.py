@@ -22,7 +22,7 @@ frequency in hertz through the classmethod ``from_hz``, e.g.
 
 :func:`from_plant` (:mod:`.plant_modes`; also ``ZV.from_plant`` etc.)
 designs a shaper for a mode of a python-control system; the modes are
-those of :func:`control_shapers._modes.underdamped_modes`.
+those of :func:`control_shapers.plants._poles.underdamped_modes`.
 
 All shapers have amplitudes summing to 1 and their first impulse at 0 s.
 """

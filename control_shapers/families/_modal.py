@@ -3,7 +3,7 @@
 :class:`_ModalShaper` is a :class:`~control_shapers.Shaper` that remembers
 the mode it was designed for (``wn`` in rad/s, ``zeta``) and can be built
 for a mode of a python-control system (``ZV.from_plant(sys)``).  The modes
-of a plant are those of :func:`control_shapers._modes.underdamped_modes`.
+of a plant are those of :func:`control_shapers.plants._poles.underdamped_modes`.
 """
 
 import os
@@ -14,9 +14,9 @@ import control as ct
 import numpy as np
 
 from .. import _validate, config
-from .._modes import choose_mode, underdamped_modes
 from ..exceptions import ShaperWarning
-from ..shaper import Shaper
+from ..plants._poles import choose_mode, underdamped_modes
+from ..shapers.shaper import Shaper
 
 __all__ = []
 

@@ -13,7 +13,7 @@ import numpy as np
 from scipy.optimize import root
 
 from .. import _validate, config
-from ..shaper import _vibration_phasor
+from ..shapers._vibration import _vibration_phasor
 from ._modal import _design_frequency, _ModalShaper
 
 __all__ = ["EI", "TwoHumpEI", "ThreeHumpEI"]

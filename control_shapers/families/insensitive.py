@@ -9,13 +9,14 @@ from scipy.optimize import minimize, minimize_scalar
 
 from .. import _validate, config
 from ..exceptions import ConvergenceWarning
-from ..shaper import Shaper, _vibration_phasor
+from ..shapers._vibration import _vibration_phasor
+from ..shapers.shaper import Shaper
 from ._modal import _WN_RANGE, _caller_stacklevel, _hz_to_rad
 from .ei import EI, ThreeHumpEI, TwoHumpEI
 from .zv import ZVDn
 
-# SI.from_plant is control_shapers.tolerance.tolerance_design and
-# SI.from_modes control_shapers.from_modes.si_from_modes, modules above the
+# SI.from_plant is control_shapers.design.tolerance.tolerance_design and
+# SI.from_modes control_shapers.design.from_modes.si_from_modes, modules above the
 # families (they import them, so they cannot import those): each registers
 # itself here when the package is imported.
 _PLANT_DESIGNER = {}

@@ -11,8 +11,8 @@ from scipy.optimize import root
 from scipy.stats import qmc
 
 from .. import _validate
-from .._modes import STABLE_RTOL, continuous_poles, oscillatory_poles
-from ..shaper import Shaper
+from ..plants._poles import STABLE_RTOL, continuous_poles, oscillatory_poles
+from ..shapers.shaper import Shaper
 
 __all__ = ["from_poles", "MultiModeFilter"]
 

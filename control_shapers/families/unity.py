@@ -10,7 +10,7 @@ import functools
 import numpy as np
 
 from .. import _validate
-from ..shaper import _vibration_phasor
+from ..shapers._vibration import _vibration_phasor
 from ._modal import _design_frequency, _ModalShaper
 from .ei import _SOLVE_TOL, _EIProblem
 

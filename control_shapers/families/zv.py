@@ -8,11 +8,7 @@ Eqs. (1)-(5), all closed forms in the mode's undamped natural frequency
 import numpy as np
 
 from .. import _validate
-from ._modal import (
-    _damped_half_period_and_ratio,
-    _design_frequency,
-    _ModalShaper,
-)
+from ._modal import _damped_half_period_and_ratio, _design_frequency, _ModalShaper
 
 __all__ = ["ZV", "ZVD", "ZVDD", "ZVDDD", "ZVDn", "MZV", "TimeDelayFilter"]
 

@@ -1,0 +1,18 @@
+"""The designers: minimax (residual energy), tolerance (the shortest filter
+within a vibration tolerance), bang-bang switch times, shapers from
+estimated modes, and the comparison of candidate shapers."""
+
+from . import bangbang, compare, from_modes, minimax, tolerance
+from .bangbang import *
+from .compare import *
+from .from_modes import *
+from .minimax import *
+from .tolerance import *
+
+__all__ = [
+    *minimax.__all__,
+    *tolerance.__all__,
+    *bangbang.__all__,
+    *from_modes.__all__,
+    *compare.__all__,
+]

@@ -1,0 +1,433 @@
+"""The choice between shapers: worst residual vibration, duration and
+smoothing over estimated modes, with a recommendation and a calibration
+chart.
+
+:func:`compare_shapers` evaluates candidate shapers on the intervals of
+estimated modes (see :mod:`control_shapers.design.from_modes`) or of an uncertain
+plant; :func:`~control_shapers.plot.compare.compare_shapers_plot` draws the
+result.  Frequencies are
+undamped natural frequencies in rad/s throughout.
+"""
+
+import textwrap
+from typing import NamedTuple
+
+import control as ct
+import numpy as np
+
+from .. import _validate, config
+from ..families import EI, MZV, ZV, ZVD, TwoHumpEI
+from ..plants._poles import oscillatory_poles
+from ..plants.uncertain import UncertainPlant
+from ..shapers.shaper import Shaper
+from .from_modes import (
+    _VTOL_RTOL,
+    ModeBand,
+    _as_modes,
+    _band_points,
+    _worst_vibration,
+    si_from_modes,
+    uncertain_plant_from_modes,
+)
+from .minimax import minimax_design
+
+__all__ = ["ComparisonRow", "ShaperComparison", "compare_shapers"]
+
+# Durations this close (relative) are a tie in the recommendation.
+_TIE_RTOL = 1e-6
+
+
+# -- comparison -------------------------------------------------------------------
+_DEFAULT_CANDIDATES = ("ZV", "MZV", "ZVD", "EI", "2-hump EI", "SI", "minimax")
+_FAMILIES = {"zv": ("ZV", ZV), "mzv": ("MZV", MZV), "zvd": ("ZVD", ZVD),
+             "ei": ("EI", EI), "twohumpei": ("2-hump EI", TwoHumpEI),
+             "2humpei": ("2-hump EI", TwoHumpEI), "si": ("SI", None),
+             "minimax": ("minimax", None)}
+_RULE = ("recommended: the shortest candidate (smallest duration) whose worst "
+         "residual vibration over the uncertainty is <= vtol (to 1e-6 "
+         "relative); durations within 1e-6 relative of the shortest are a "
+         "tie, broken by "
+         "the smaller lag sum(A_i t_i), then the smaller peak jerk "
+         "max|A_i|; if no candidate meets vtol, the one with the smallest "
+         "worst residual vibration")
+
+
+class ComparisonRow(NamedTuple):
+    """One candidate of a :class:`ShaperComparison`.
+
+    Parameters
+    ----------
+    name : str
+        The candidate's name.
+    shaper : Shaper
+        The candidate (for several modes, a classic family is the cascade
+        of its per-mode shapers).
+    worst_vibration : float
+        Largest residual vibration ratio ``V`` over the uncertainty (1.0 =
+        100 %).
+    worst_wn, worst_zeta : float
+        Undamped natural frequency (rad/s) and damping ratio where it is
+        attained.
+    worst_mode : int
+        Index of that mode (modes sorted by frequency).
+    duration : float
+        Time of the last impulse, s.
+    lag : float
+        The smoothing's delay: the time centroid ``sum A_i t_i / sum A_i``,
+        s.
+    peak_jerk : float
+        The smoothing's jerk: ``max|A_i| / |sum A_i|``.
+    meets_vtol : bool
+        ``worst_vibration <= vtol (1 + 1e-6)``.
+    """
+
+    name: str
+    shaper: Shaper
+    worst_vibration: float
+    worst_wn: float
+    worst_zeta: float
+    worst_mode: int
+    duration: float
+    lag: float
+    peak_jerk: float
+    meets_vtol: bool
+
+
+_COLUMNS = ("name", "worst_vibration", "worst_wn", "worst_zeta", "worst_mode",
+            "duration", "lag", "peak_jerk", "meets_vtol")
+
+
+class ShaperComparison:
+    """Result of :func:`compare_shapers`: one row per candidate.
+
+    Iterating gives the :class:`ComparisonRow` objects; ``result[i]`` or
+    ``result['EI']`` selects one; ``print(result)`` shows the table.  Each
+    parameter is kept as the attribute of the same name, and ``rule`` holds
+    the text of the recommendation rule.
+
+    Parameters
+    ----------
+    rows : tuple of ComparisonRow
+        The candidates, in the order given.
+    recommended : ComparisonRow
+        The row chosen by the rule (see :func:`compare_shapers`).
+    vtol : float
+        The tolerance.
+    modes : tuple of ModeBand
+        The modes and bands the comparison holds over.
+    omega : ndarray
+        Undamped natural frequencies (rad/s) of the curves.
+    curve_zeta : ndarray
+        The damping ratio used at each frequency of `omega`: in a mode's
+        band that mode's damping, between bands interpolated linearly in
+        log frequency, beyond the outer bands that of the outer mode
+        (for overlapping bands, that of the nearest estimate).
+    curves : ndarray (ncandidates, len(omega))
+        Residual vibration ratio of every candidate on `omega`.
+    """
+
+    def __init__(self, rows, recommended, vtol, modes, omega, curve_zeta,
+                 curves):
+        self.rows = tuple(rows)
+        self.recommended = recommended
+        self.rule = _RULE
+        self.vtol = vtol
+        self.modes = modes
+        self.omega = omega
+        self.curve_zeta = curve_zeta
+        self.curves = curves
+
+    def __iter__(self):
+        return iter(self.rows)
+
+    def __len__(self):
+        return len(self.rows)
+
+    def __getitem__(self, key):
+        if isinstance(key, str):
+            for row in self.rows:
+                if row.name == key:
+                    return row
+            raise KeyError(f"no candidate named {key!r}; candidates: "
+                           f"{[r.name for r in self.rows]}")
+        return self.rows[key]
+
+    def to_dict(self):
+        """The table as columns.
+
+        Returns
+        -------
+        dict of list
+            One list per column of :class:`ComparisonRow`, the shapers
+            under ``'shaper'`` (``pandas.DataFrame(result.to_dict())``
+            builds a frame).
+        """
+        out = {key: [getattr(r, key) for r in self.rows] for key in _COLUMNS}
+        out["shaper"] = [r.shaper for r in self.rows]
+        return out
+
+    def as_records(self):
+        """The table as records.
+
+        Returns
+        -------
+        list of dict
+            One dict per candidate, keyed by the fields of
+            :class:`ComparisonRow`.
+        """
+        return [row._asdict() for row in self.rows]
+
+    def __str__(self):
+        head = ["", "shaper", "impulses", "duration [s]", "worst V [%]",
+                "at wn [rad/s]", "lag [s]", "peak jerk [%]", "meets vtol"]
+        body = [["*" if r is self.recommended else "", r.name,
+                 str(len(r.shaper)), f"{r.duration:.4f}",
+                 f"{100 * r.worst_vibration:.2f}", f"{r.worst_wn:.4g}",
+                 f"{r.lag:.4f}", f"{100 * r.peak_jerk:.1f}",
+                 "yes" if r.meets_vtol else "no"] for r in self.rows]
+        widths = [max(len(line[i]) for line in [head] + body)
+                  for i in range(len(head))]
+        lines = [f"Shaper comparison, vtol = {100 * self.vtol:g} %"]
+        for line in [head] + body:
+            lines.append("  ".join(
+                cell.ljust(w) if i < 2 else cell.rjust(w)
+                for i, (cell, w) in enumerate(zip(line, widths))).rstrip())
+        lines.extend(textwrap.wrap(f"* {self.rule}", 79))
+        return "\n".join(lines)
+
+    def __repr__(self):
+        return (f"ShaperComparison({[r.name for r in self.rows]}, "
+                f"recommended={self.recommended.name!r})")
+
+    def plot(self, **kwargs):
+        """Draw the calibration chart.
+
+        Parameters
+        ----------
+        **kwargs
+            Passed to :func:`compare_shapers_plot`.
+
+        Returns
+        -------
+        control.ControlPlot
+            The chart's lines, axes and figure.
+        """
+        # The drawing module imports this one: imported here, not at the top.
+        from ..plot.compare import compare_shapers_plot  # noqa: PLC0415
+        return compare_shapers_plot(self, **kwargs)
+
+
+def _modes_from_plant(plant, num):
+    """Bands of the underdamped modes of an uncertain plant, and the
+    (wn, zeta, mode) of each mode at every point of a grid of the box."""
+    d = plant.nparams
+    grid = plant.grid(max(3, round(num ** (1.0 / d))) if d > 1
+                      else num)
+    A = plant.residual_models(grid)[0]
+    poles = [oscillatory_poles(p) for p in np.linalg.eigvals(A)]
+    count = {p.size for p in poles}
+    if count == {0}:
+        raise ValueError("the plant has no underdamped mode")
+    if len(count) != 1:
+        raise ValueError("the number of underdamped modes of the plant "
+                         f"changes over its box ({sorted(count)})")
+    poles = np.array(poles)
+    wn = np.abs(poles)
+    zeta = -poles.real / wn
+    nominal = oscillatory_poles(
+        np.linalg.eigvals(plant.residual_models(None)[0][0]))
+    modes = tuple(
+        ModeBand(float(abs(p)), float(-p.real / abs(p)),
+                 (float(wn[:, i].min()), float(wn[:, i].max())),
+                 (float(zeta[:, i].min()), float(zeta[:, i].max())),
+                 1.0 / nominal.size)
+        for i, p in enumerate(nominal))
+    index = np.tile(np.arange(nominal.size), grid.shape[0])
+    return modes, (wn.ravel(), zeta.ravel(), index)
+
+
+def _candidate(item, i, modes, vtol, plant, minimax_options,
+               zeta_uncertain):
+    """(name, shaper) for a candidate given as a name, family or Shaper."""
+    if isinstance(item, Shaper):
+        return item.name or f"shaper {i}", item
+    if isinstance(item, type) and issubclass(item, Shaper):
+        key = item.__name__.lower()
+    elif isinstance(item, str):
+        key = item.lower().replace(" ", "").replace("-", "").replace("_", "")
+    else:
+        raise TypeError(f"candidates[{i}] must be a Shaper, a shaper family "
+                        f"or a name, got {type(item).__name__}")
+    if key not in _FAMILIES:
+        raise ValueError(f"candidates[{i}]={item!r} is not one of "
+                         f"{list(_DEFAULT_CANDIDATES)} (or a Shaper)")
+    name, family = _FAMILIES[key]
+    if name == "SI":
+        return name, si_from_modes(modes, vtol=vtol,
+                                   zeta_uncertain=zeta_uncertain)
+    if name == "minimax":
+        options = {"num_impulses": 2 * len(modes) + 1, "grid": 7}
+        options.update(minimax_options or {})
+        return name, minimax_design(plant, **options).shaper.with_name(name)
+    shapers = [family(m.wn, m.zeta, vtol) if family in (EI, TwoHumpEI)
+               else family(m.wn, m.zeta) for m in modes]
+    shaper = shapers[0]
+    for part in shapers[1:]:
+        shaper = shaper * part
+    return name, shaper.with_name(name)
+
+
+def compare_shapers(modes_or_plant, candidates=None, vtol=None, *, widen=1.0,
+                    zeta_uncertain=False, num=2001, minimax_options=None,
+                    omega=None):
+    """Compare shapers on the worst residual vibration over the uncertainty.
+
+    Parameters
+    ----------
+    modes_or_plant : sequence of mode estimates or UncertainPlant
+        Estimated modes (as for :func:`uncertain_plant_from_modes`:
+        ``wn_interval`` in rad/s, ``zeta`` or ``zeta_interval``), or an
+        uncertain plant whose underdamped modes (the same number over the
+        whole box) are found on a grid of its box.
+    candidates : sequence, optional
+        Names (``'ZV'``, ``'MZV'``, ``'ZVD'``, ``'EI'``, ``'2-hump EI'``,
+        ``'SI'``, ``'minimax'``, case-insensitive), the families
+        (``cs.ZV``, ..., ``cs.TwoHumpEI``) or :class:`Shaper` instances.
+        Default all seven names.  A family is designed at every mode's
+        estimate (undamped natural frequency, damping) and cascaded over
+        the modes; ``'SI'`` is :func:`si_from_modes`; ``'minimax'`` is
+        :func:`minimax_design` on :func:`uncertain_plant_from_modes` (or
+        on the given plant).
+    vtol : float, optional
+        Tolerable residual vibration ratio in (0, 1); default
+        ``shapers.vtol`` (0.05).  EI-family candidates are designed for it.
+    widen : float, optional
+        Widening factor >= 1 of the modes' intervals (mode estimates
+        only).
+    zeta_uncertain : bool, optional
+        Evaluate (and design SI and minimax) over the damping intervals
+        too.  Always the case for a plant, whose damping varies over its
+        box.
+    num : int, optional
+        Frequencies per band of the worst-case evaluation (default 2001);
+        for a plant, points of the grid of its box.
+    minimax_options : dict, optional
+        Keywords of :func:`minimax_design`; default ``num_impulses = 2 m +
+        1`` for ``m`` modes and ``grid=7`` (fast).
+    omega : array_like, optional
+        Undamped natural frequencies (rad/s) of the stored curves; default
+        600 points from half the lowest band edge to 1.5 times the
+        highest.
+
+    Returns
+    -------
+    ShaperComparison
+        Rows with, per candidate, the worst residual vibration ratio,
+        the duration and the smoothing (lag and peak jerk), the
+        recommended row and the rule used.
+
+    Notes
+    -----
+    The residual vibration is the classic percentage vibration of
+    Singh and Seering (:meth:`Shaper.residual_vibration`): the amplitude
+    of the vibration a mode is left with after the last impulse, relative
+    to that of an unshaped step, ``V = exp(-zeta wn T) |sum_i A_i
+    exp(zeta wn t_i) exp(j wd t_i)|``, ``wd = wn sqrt(1 - zeta**2)``.
+    Its worst value is taken over `num` undamped natural frequencies of
+    every mode's band, at that mode's damping (or, with
+    `zeta_uncertain`, over 5 damping values of its interval).
+
+    Smoothing is what the shaper does to a command that is already
+    smooth: its *lag* is the time centroid ``sum A_i t_i / sum A_i``
+    (s), the delay of a shaped ramp behind the unshaped one (the
+    command's extra lag); its *peak jerk* is ``max|A_i| / |sum A_i|``, the
+    peak jerk of a shaped acceleration step relative to the unshaped one
+    (a ZV shaper for an undamped mode has 0.5, the unshaped command 1).
+
+    Examples
+    --------
+    >>> from control_shapers.design.compare import compare_shapers
+    >>> modes = [((1.6, 2.4), 0.02), ((5.6, 8.4), 0.05)]
+    >>> result = compare_shapers(modes, ['ZV', 'ZVD', 'EI', 'SI'], vtol=0.05)
+    >>> result.recommended.name
+    'SI'
+    >>> [row.meets_vtol for row in result]
+    [False, False, True, True]
+    """
+    vtol = _validate.tolerance(config._get("vtol", vtol))
+    num = _validate.count(num, "num", minimum=3)
+    if minimax_options is not None and not isinstance(minimax_options, dict):
+        raise TypeError("minimax_options must be a dict of minimax_design "
+                        "keywords")
+    if isinstance(modes_or_plant, UncertainPlant):
+        if widen != 1.0:
+            raise ct.ControlArgument("widen is for mode estimates; an "
+                                     "UncertainPlant has its own box")
+        plant = modes_or_plant
+        modes, points = _modes_from_plant(plant, num)
+        # The damping of a plant's mode varies over its box.
+        zeta_uncertain = True
+    else:
+        modes = _as_modes(modes_or_plant, widen)
+        if not zeta_uncertain:
+            modes = tuple(m._replace(zeta_interval=(m.zeta, m.zeta))
+                          for m in modes)
+        plant = None
+        points = _band_points(modes, num, 5)
+    candidates = _DEFAULT_CANDIDATES if candidates is None else candidates
+    if isinstance(candidates, (str, Shaper, type)):
+        candidates = [candidates]
+    candidates = list(candidates)
+    if not candidates:
+        raise ValueError("candidates must not be empty")
+    if plant is None and any(
+            isinstance(c, str) and c.lower() == "minimax" for c in candidates):
+        plant = uncertain_plant_from_modes(modes, widen=1.0,
+                                           zeta_uncertain=zeta_uncertain,
+                                           participation=[
+                                               m.participation for m in modes])
+    named = [_candidate(c, i, modes, vtol, plant, minimax_options,
+                        zeta_uncertain) for i, c in enumerate(candidates)]
+    w, zeta, index = points
+    rows, seen = [], set()
+    for name, shaper in named:
+        base, n = name, 2
+        while name in seen:
+            name, n = f"{base} ({n})", n + 1
+        seen.add(name)
+        amps = np.asarray(shaper.amplitudes)
+        total = abs(amps.sum())
+        if total <= 1e-12 * np.abs(amps).sum():
+            raise ValueError(f"candidate {name!r} has amplitudes summing to "
+                             "zero (no static gain)")
+        worst, k = _worst_vibration(shaper, w, zeta)
+        rows.append(ComparisonRow(
+            name, shaper, worst, float(w[k]), float(zeta[k]), int(index[k]),
+            shaper.duration, float(amps @ shaper.times / amps.sum()),
+            float(np.abs(amps).max() / total),
+            worst <= vtol * (1 + _VTOL_RTOL)))
+    good = [r for r in rows if r.meets_vtol]
+    if good:
+        shortest = min(r.duration for r in good)
+        ties = [r for r in good if r.duration <= shortest * (1 + _TIE_RTOL)]
+        recommended = min(ties, key=lambda r: (r.lag, r.peak_jerk))
+    else:
+        recommended = min(rows, key=lambda r: r.worst_vibration)
+    if omega is None:
+        omega = np.geomspace(0.5 * modes[0].wn_interval[0],
+                             1.5 * modes[-1].wn_interval[1], 600)
+    omega = _validate.frequency_array(omega, "omega").reshape(-1)
+    # Each band at its mode's damping, log-linear in between (continuous).
+    edges = np.log([e for m in modes for e in m.wn_interval])
+    zetas = np.array([m.zeta for m in modes])
+    if np.all(np.diff(edges) > 0):
+        curve_zeta = np.interp(np.log(omega), edges, np.repeat(zetas, 2))
+    else:
+        # Overlapping bands: the damping of the nearest estimate.
+        centres = np.log([m.wn for m in modes])
+        curve_zeta = zetas[np.argmin(np.abs(np.log(omega)[:, None]
+                                            - centres), axis=1)]
+    curves = np.array([r.shaper.residual_vibration(omega, curve_zeta)
+                       for r in rows])
+    return ShaperComparison(rows, recommended, vtol, modes, omega,
+                            curve_zeta, curves)

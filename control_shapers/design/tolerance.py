@@ -1,0 +1,719 @@
+"""The shortest filter within a residual-vibration tolerance.
+
+The dual of the minimax design: instead of the smallest worst residual
+for a given number of impulses and duration, find the *shortest* positive
+time-delay filter (amplitudes >= 0, summing to 1) whose residual
+vibration ratio ``V`` stays at or below a tolerance ``vtol`` for every
+selected mode of a plant, over the whole uncertain box.  It is the
+specified-insensitivity (SI) shaper generalised to several modes whose
+undamped natural frequencies and damping ratios come from the poles of
+each plant sample.
+
+Two levels:
+
+* :func:`shortest_filter` takes sample points ``(wn, zeta)`` of each mode
+  and returns the shortest filter with ``V <= vtol`` at every point;
+* :func:`tolerance_design` (also ``SI.from_plant``) takes an
+  :class:`~control_shapers.UncertainPlant` (or a fixed plant), reads the
+  modes from the poles of every sample of a grid of the box, designs with
+  :func:`shortest_filter` and certifies the worst case on a fine check of
+  the box (every local maximum polished, as
+  :func:`~control_shapers.worst_case` does), adding the worst points and
+  solving again until the tolerance holds over the box.
+
+``V`` is the closed-form residual vibration ratio of
+:meth:`Shaper.residual_vibration` (one shared phasor, with its analytic
+derivatives with respect to the amplitudes and times).
+"""
+
+import numbers
+import warnings
+
+import numpy as np
+
+from .. import _validate, config
+from ..exceptions import ConvergenceWarning
+from ..families import insensitive as _insensitive
+from ..plants import modes as _modal
+from ..plants._box import _check_num, _parameter_grid, _worst_case
+from ..plants.mechanical import MechanicalSystem, residual_model
+from ..plants.uncertain import UncertainPlant
+from ..shapers.shaper import Shaper
+from ._shortest import (
+    _ADD_MAX,
+    _MARGIN,
+    _RTOL,
+    _points_check,
+    _PointSolver,
+    _si_start,
+    _spread,
+    _starts_from,
+    _vibration,
+    _zv_start,
+)
+
+__all__ = ["shortest_filter", "tolerance_design", "ToleranceShaper",
+           "mode_samples"]
+
+# Most constraint points per mode in one SLSQP solve (the check still
+# looks at every point).
+_DESIGN_MAX = 400
+# Default largest number of impulses.
+_MAX_IMPULSES = 16
+# A pole this close to the origin (relative to the largest) is a rigid
+# body: no filter brings such a plant to rest by itself.
+_RIGID_RTOL = 1e-9
+
+
+class ToleranceShaper(Shaper):
+    """A shaper designed by :func:`tolerance_design` or
+    :func:`shortest_filter`: the shortest positive filter found with
+    ``V <= vtol`` on every selected mode.
+
+    Parameters
+    ----------
+    amplitudes, times : array_like
+        The impulses (times in seconds), as for :class:`Shaper`.
+    vtol : float
+        The tolerance.
+    mode_vibration : array_like
+        Largest residual vibration ratio of each selected mode.
+    worst_parameters : dict, optional
+        Where the worst case is attained.
+    modes : sequence of int
+        Indices of the selected modes.
+    success : bool
+        Whether the tolerance holds.
+    message : str
+        What was done, or what limited the design.
+    refinements : int
+        Worst-case rounds that added points.
+    name : str, optional
+        Name of the shaper.
+
+    Attributes
+    ----------
+    vtol : float
+        The tolerance on the residual vibration ratio.
+    max_vibration : float
+        Largest residual vibration ratio over every selected mode and the
+        whole box (the certified worst case of the fine check), or over
+        the given points for :func:`shortest_filter`.
+    mode_vibration : ndarray (nmodes,)
+        The same, per selected mode.
+    worst_parameters : dict or None
+        Parameter values where `max_vibration` is attained (None for a
+        fixed plant or for :func:`shortest_filter`).
+    modes : tuple of int
+        Indices of the selected modes (in order of increasing undamped
+        natural frequency at the nominal parameters).
+    success : bool
+        True if ``max_vibration <= vtol * (1 + 1e-6)``.
+    message : str
+        What was done, or what limited the design.
+    refinements : int
+        Worst-case rounds that added points.
+    """
+
+    def __init__(self, amplitudes, times, *, vtol, mode_vibration,
+                 worst_parameters=None, modes=(), success, message,
+                 refinements=0, name=None):
+        super().__init__(amplitudes, times, name=name)
+        self._vtol = float(vtol)
+        self._mode_vibration = np.asarray(mode_vibration, dtype=float)
+        self._mode_vibration.setflags(write=False)
+        self._worst_parameters = worst_parameters
+        self._modes = tuple(int(m) for m in modes)
+        self._success = bool(success)
+        self._message = str(message)
+        self._refinements = int(refinements)
+
+    @property
+    def vtol(self):
+        """Tolerance on the residual vibration ratio."""
+        return self._vtol
+
+    @property
+    def mode_vibration(self):
+        """Largest residual vibration ratio of each selected mode."""
+        return self._mode_vibration.view()
+
+    @property
+    def max_vibration(self):
+        """Largest residual vibration ratio over every selected mode."""
+        return float(self._mode_vibration.max())
+
+    @property
+    def worst_parameters(self):
+        """Parameters where the worst residual vibration is attained."""
+        return None if self._worst_parameters is None \
+            else dict(self._worst_parameters)
+
+    @property
+    def modes(self):
+        """Indices of the selected modes."""
+        return self._modes
+
+    @property
+    def success(self):
+        """True if the tolerance holds on the check."""
+        return self._success
+
+    @property
+    def message(self):
+        """What was done, or what limited the design."""
+        return self._message
+
+    @property
+    def refinements(self):
+        """Worst-case rounds that added points."""
+        return self._refinements
+
+
+# -- points ------------------------------------------------------------------
+
+def _mode_points(wn_points, zeta_points):
+    """Per-mode (wn, zeta) float arrays from the user's points."""
+    def as_modes(values, name):
+        if isinstance(values, (list, tuple)) and values and all(
+                np.ndim(v) >= 1 for v in values):
+            return [np.asarray(_validate._real_array(v, name),
+                               dtype=float).reshape(-1) for v in values]
+        arr = _validate._real_array(values, name)
+        if arr.ndim == 0:
+            return [arr.reshape(1)]
+        if arr.ndim == 1:
+            return [arr]
+        if arr.ndim == 2:
+            return list(arr)
+        raise ValueError(f"{name} must be one array per mode (1-D for one "
+                         f"mode, 2-D (modes, samples)), got shape "
+                         f"{arr.shape}")
+
+    wn = as_modes(wn_points, "wn_points")
+    zeta = as_modes(zeta_points, "zeta_points")
+    if len(wn) > 1 and len(zeta) == 1 and zeta[0].size in (1, len(wn)):
+        # One damping ratio for every mode, or one per mode.
+        zeta = list(np.broadcast_to(zeta[0], (len(wn),))[:, np.newaxis])
+    if len(zeta) != len(wn):
+        raise ValueError(f"zeta_points must give one array per mode of "
+                         f"wn_points ({len(wn)}), got {len(zeta)}")
+    out = []
+    for j, (w, z) in enumerate(zip(wn, zeta)):
+        if w.size == 0:
+            raise ValueError(f"wn_points[{j}] is empty")
+        try:
+            w, z = np.broadcast_arrays(w, z)
+        except ValueError:
+            raise ValueError(
+                f"zeta_points[{j}] must have one value or as many as "
+                f"wn_points[{j}] ({w.size}), got {z.size}") from None
+        w = _validate.frequency_array(w, f"wn_points[{j}]")
+        z = _validate.damping_array(z, f"zeta_points[{j}]")
+        out.append((w.copy(), z.copy()))
+    return out
+
+
+def _subsample(w, z, num):
+    """At most `num` of the points, spread over the sorted frequencies."""
+    if w.size <= num:
+        return w, z
+    order = np.argsort(w, kind="stable")
+    keep = order[np.unique(np.linspace(0, w.size - 1, num).round()
+                           .astype(int))]
+    return w[keep], z[keep]
+
+
+def _read_defaults(vtol):
+    """The tolerance, read once from ``shapers.vtol`` if not given."""
+    return _validate.tolerance(config._get("vtol", vtol), "vtol")
+
+
+def _design_points(modes_pts, solver, num_impulses, max_impulses, check,
+                   design_pts):
+    """The best design from the starts: for one mode ZV-D^n shapers with
+    2, 3, ... impulses; for several the cascade of per-mode filters with
+    its impulse count and up to two more."""
+    cap = _MAX_IMPULSES if max_impulses is None else max_impulses
+    # One mode: the SI shaper of its band; several: the cascade of the
+    # modes' SI shapers (feasible at the mean damping: V of a cascade is
+    # the product of its factors', each <= 1).
+    first = _si_start(modes_pts[0], solver.vtol)
+    for pts in modes_pts[1:]:
+        first = first * _si_start(pts, solver.vtol)
+    starts = _starts_from(first, modes_pts[0])
+    counts = range(min(len(first), cap), min(len(first) + 1, cap) + 1)
+    if num_impulses is not None:
+        counts = [num_impulses]
+    if num_impulses is None and max_impulses is None and len(first) > cap:
+        # The cascade has more impulses than the search may add (three
+        # modes: 27): optimise it with all of them free (the design drops
+        # the impulses it does not need), so the result is never longer.
+        counts = [len(first)]
+    best = solver.best(counts, starts, design_pts, check)
+    return best
+
+
+def shortest_filter(wn_points, zeta_points=0.0, vtol=None, *,
+                    num_impulses=None, max_impulses=None, name=None):
+    """Shortest positive filter with ``V <= vtol`` at given mode points.
+
+    Finds the amplitudes (>= 0, summing to 1) and times of a time-delay
+    filter that minimise its duration subject to the residual vibration
+    ratio ``V(wn, zeta) <= vtol`` at every point ``(wn, zeta)`` of every
+    mode.  With the points of one mode over a band it is the SI shaper;
+    with the points of several modes it is the multi-mode SI shaper.
+
+    Parameters
+    ----------
+    wn_points : array_like or sequence of array_like
+        Undamped natural frequencies (rad/s, > 0) of the sample points:
+        a 1-D array for one mode, a 2-D array (modes, samples), or a
+        sequence of 1-D arrays (one per mode, any lengths).
+    zeta_points : float or array_like or sequence of array_like
+        Damping ratios in [0, 1) of the same points (one value per mode
+        is broadcast).  Default 0.
+    vtol : float, optional
+        Tolerable residual vibration ratio, in (0, 1); default
+        ``shapers.vtol`` (0.05).
+    num_impulses : int, optional
+        Use exactly this many impulses (>= 2) instead of choosing.
+    max_impulses : int, optional
+        Largest number of impulses tried (default 16).
+    name : str, optional
+        Name of the shaper (default ``'shortest filter'``).
+
+    Returns
+    -------
+    ToleranceShaper
+        The filter, with ``max_vibration`` (the largest V over the points),
+        ``mode_vibration``, ``success`` and ``message``.
+
+    Warns
+    -----
+    ConvergenceWarning
+        If no design meets the tolerance at every point (the least
+        violating one is returned, ``success`` False).
+
+    Notes
+    -----
+    SLSQP minimises the last impulse time subject to ``V**2 <= vtol**2``
+    at (up to 400 per mode) of the points, with the closed-form
+    derivatives of the residual phasor, with a trust region of 25 % on
+    the duration per solve.  The points it violates are added and the
+    problem solved again until every point holds to ``vtol (1 + 1e-6)``.
+    Starts: for one mode the ZV-D^n shapers at the band's geometric
+    centre, with 2, 3, ... impulses while one more still shortens it; for
+    several modes the cascade of each mode's shortest filter (feasible by
+    construction, since ``V`` of a cascade is the product of the factors'
+    and a positive filter has ``V <= 1``), re-optimised with all its
+    impulses free.  A local method: the result is the shortest of the
+    local minima reached from these starts, never longer than the
+    cascade.
+
+    Examples
+    --------
+    One mode (damping ratio 0.05) over a band of +-20 % (the SI shaper):
+
+    >>> import numpy as np
+    >>> import control_shapers as cs
+    >>> f = cs.shortest_filter(np.linspace(0.8, 1.2, 41), 0.05, 0.05)
+    >>> f.success, len(f)
+    (True, 3)
+    >>> bool(f.residual_vibration(np.linspace(0.8, 1.2, 41), 0.05).max()
+    ...      <= 0.05 * (1 + 1e-6))
+    True
+    """
+    vtol = _read_defaults(vtol)
+    if name is not None and not isinstance(name, str):
+        raise TypeError(f"name must be a string, got {type(name).__name__}")
+    if max_impulses is not None:
+        max_impulses = _validate.count(max_impulses, "max_impulses",
+                                       minimum=2)
+    if num_impulses is not None:
+        num_impulses = _validate.count(num_impulses, "num_impulses",
+                                       minimum=2)
+    modes_pts = _mode_points(wn_points, zeta_points)
+    solver = _PointSolver(vtol)
+    design_pts = tuple(np.concatenate(a) for a in zip(
+        *[_subsample(w, z, _DESIGN_MAX) for w, z in modes_pts]))
+    check = _points_check(modes_pts, vtol)
+    best = _design_points(modes_pts, solver, num_impulses, max_impulses,
+                          check, design_pts)
+    violation, _, amps, times, _, rounds, _ = best
+    per_mode = [float(_vibration(amps, times, w, z).max())
+                for w, z in modes_pts]
+    return _result(amps, times, vtol, per_mode, None,
+                   tuple(range(len(modes_pts))), violation, rounds,
+                   "shortest filter" if name is None else name, "points")
+
+
+def _result(amps, times, vtol, per_mode, worst_parameters, modes,
+            violation, rounds, name, where):
+    success = violation == 0
+    if success:
+        message = (f"V <= vtol={vtol:g} on every selected mode over the "
+                   f"{where} ({len(amps)} impulses)")
+    else:
+        message = (f"no filter found with V <= vtol={vtol:g} over the "
+                   f"{where} (max V = {max(per_mode):.4g}); returning the "
+                   "least violating design")
+        warnings.warn(message, ConvergenceWarning, stacklevel=3)
+    return ToleranceShaper(amps, times, vtol=vtol, mode_vibration=per_mode,
+                           worst_parameters=worst_parameters, modes=modes,
+                           success=success, message=message,
+                           refinements=rounds, name=name)
+
+
+# -- modes of a plant -------------------------------------------------------
+
+def _state_matrices(plant, params):
+    """(N, n, n) state matrices of the samples of an uncertain plant."""
+    return np.asarray(plant.residual_models(params)[0])
+
+
+def _oscillatory(A, where):
+    """wn, zeta (N, m) of the oscillatory pole pairs of every sample,
+    sorted by wn; refuses rigid bodies, unstable modes and a changing
+    number of modes."""
+    lam = np.linalg.eigvals(A)
+    mag = np.abs(lam)
+    scale = np.maximum(mag.max(axis=-1, keepdims=True), 1e-300)
+    if np.any(mag <= _RIGID_RTOL * scale):
+        raise ValueError(
+            f"the plant has a pole at the origin (a rigid-body mode) at "
+            f"{where}: no filter brings it to rest by itself; shape the "
+            "reference of a closed loop, or use bangbang_design for an "
+            "open-loop move")
+    # Undamped modes (real part zero up to rounding) are allowed.
+    if np.any(lam.real > 1e-12 * scale):
+        raise ValueError(
+            f"the plant is unstable at {where} (a pole with positive real "
+            "part): the residual vibration ratio is defined for stable "
+            "and undamped modes only")
+    upper = lam.imag > 1e-9 * np.maximum(1.0, mag)
+    counts = upper.sum(axis=-1)
+    if counts.min() == 0:
+        raise ValueError(f"the plant has no underdamped mode at {where} "
+                         "(no complex pole pair)")
+    if counts.min() != counts.max():
+        raise ValueError(
+            "the number of underdamped modes changes over the box (from "
+            f"{counts.min()} to {counts.max()}): narrow the bounds so that "
+            "every sample has the same modes")
+    key = np.where(upper, mag, np.inf)
+    order = np.argsort(key, axis=-1, kind="stable")[:, :counts[0]]
+    wn = np.take_along_axis(mag, order, axis=-1)
+    zeta = -np.take_along_axis(lam.real, order, axis=-1) / wn
+    return wn, np.clip(zeta, 0.0, None)
+
+
+def _select(modes, available):
+    if modes is None:
+        return tuple(range(available))
+    if isinstance(modes, numbers.Integral) and not isinstance(modes, bool):
+        modes = [modes]
+    try:
+        picked = [_validate.count(m, "modes", minimum=0) for m in modes]
+    except TypeError:
+        raise TypeError("modes must be None, a mode index or a sequence of "
+                        "mode indices") from None
+    if not picked:
+        raise ValueError("modes must select at least one mode")
+    bad = [m for m in picked if m >= available]
+    if bad:
+        raise ValueError(f"modes must be in [0, {available - 1}] (the plant "
+                         f"has {available} underdamped mode(s)), got {bad}")
+    return tuple(sorted(set(picked)))
+
+
+def _default_modes(plant, modes):
+    """The selected mode indices: `modes`, or the modes of the nominal
+    plant with damping ratio <= ``shapers.ring_zeta`` (all if none)."""
+    _, zeta = mode_samples(plant)
+    if modes is not None:
+        return _select(modes, zeta.shape[1])
+    ring = _validate.real_scalar(config._get("ring_zeta"), "shapers.ring_zeta")
+    light = tuple(int(j) for j in np.flatnonzero(zeta[0] <= ring))
+    return light or tuple(range(zeta.shape[1]))
+
+
+def mode_samples(plant, params=None, modes=None):
+    """Undamped natural frequencies and damping ratios of a plant's modes
+    at parameter samples (one vectorised eigenvalue call).
+
+    Parameters
+    ----------
+    plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
+        The plant (continuous time, one input).
+    params : array_like, optional
+        (N, nparams) samples of an uncertain plant, inside its bounds
+        (default its nominal parameters); ignored for a fixed plant.
+    modes : int or sequence of int, optional
+        Indices of the oscillatory modes in order of increasing undamped
+        natural frequency (at each sample); default every one.
+
+    Returns
+    -------
+    wn, zeta : ndarray (N, nmodes)
+        Undamped natural frequencies (rad/s) and damping ratios.
+
+    Raises
+    ------
+    ValueError
+        For a rigid-body mode (pole at the origin), an unstable pole, no
+        or a changing number of underdamped modes, or a bad mode index.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> import control_shapers as cs
+    >>> wn, zeta = cs.mode_samples(ct.tf([4], [1, 0.4, 4]))
+    >>> float(wn[0, 0]), round(float(zeta[0, 0]), 12)
+    (2.0, 0.1)
+    """
+    if isinstance(plant, UncertainPlant):
+        params = plant.as_params(params)
+        if params.shape[0] == 0:
+            raise ValueError("params must hold at least one sample")
+        # The modes of the box only: outside it the builder may not give a
+        # valid plant (and its error would not name params).
+        span = plant.upper - plant.lower
+        outside = np.any((params < plant.lower - 1e-12 * span)
+                         | (params > plant.upper + 1e-12 * span), axis=1)
+        if np.any(outside):
+            box = dict(zip(plant.names, zip(plant.lower.tolist(),
+                                            plant.upper.tolist())))
+            raise ValueError(f"params must lie inside the bounds {box}, got "
+                             f"{params[outside][0].tolist()}")
+        A = _state_matrices(plant, params)
+        where = "some parameter values"
+    else:
+        if isinstance(plant, MechanicalSystem):
+            A = np.asarray(residual_model(plant)[0], dtype=float)
+        else:
+            sys = _validate.statespace(plant, "plant")
+            if not sys.isctime():
+                raise ValueError("plant must be a continuous-time system")
+            A = np.asarray(sys.A, dtype=float)
+        A = A.reshape((-1,) + A.shape[-2:])
+        where = "the plant"
+    wn, zeta = _oscillatory(A, where)
+    picked = _select(modes, wn.shape[1])
+    return wn[:, picked], zeta[:, picked]
+
+
+# -- the design over an uncertain box ---------------------------------------
+
+def _box_check(plant, modes, vtol, design_params):
+    """A check over the whole box: every mode on the fine grid of
+    :func:`worst_case` (its local maxima polished); returns the worst V
+    and the (wn, zeta) points of the worst violating samples."""
+    total = _validate.count(config._get("check_grid"), "shapers.check_grid",
+                            minimum=3)
+    num = _check_num(plant, total)
+    fine = plant.grid(num)
+    wn_f, z_f = mode_samples(plant, fine, modes)
+    state = {}
+
+    def modes_at(params):
+        # The fine grid is built once; polishing points are not cached
+        # (they would push the fine grid out of the plant's cache).
+        if params.shape == fine.shape and np.array_equal(params, fine):
+            return wn_f, z_f
+        A = np.asarray(plant.residual_models(params, cache=False)[0])
+        wn, zeta = _oscillatory(A, "some parameter values")
+        return wn[:, modes], zeta[:, modes]
+
+    def check(amps, times):
+        v = _vibration(amps, times, wn_f, z_f)              # (N, m)
+
+        def cost(params):
+            w, z = modes_at(params)
+            return _vibration(amps, times, w, z).max(axis=-1)
+
+        worst, where = _worst_case(plant, cost, num)
+        state.update(worst=worst, where=where,
+                     per_mode=np.maximum(v.max(axis=0), 0.0))
+        flat = v.ravel()
+        bad = np.flatnonzero(flat > vtol * (1 - _MARGIN))
+        bad = bad[np.argsort(flat[bad])[::-1][:_ADD_MAX]]
+        w_new, z_new = wn_f.ravel()[bad], z_f.ravel()[bad]
+        if worst > vtol * (1 - _MARGIN):
+            w_p, z_p = modes_at(np.atleast_2d(where))
+            w_new = np.concatenate([w_new, w_p[0]])
+            z_new = np.concatenate([z_new, z_p[0]])
+        return worst, (w_new, z_new)
+    return check, state, num
+
+
+def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
+                     num_impulses=None, max_impulses=None, name=None):
+    """Shortest positive filter with ``V <= vtol`` on every selected mode
+    over the whole uncertain box (also ``SI.from_plant``).
+
+    Each sample of a grid of the box is built, its modes' undamped natural
+    frequencies and damping ratios are read from the poles of its state
+    matrix (one vectorised eigenvalue call), and
+    :func:`shortest_filter` finds the shortest filter (amplitudes >= 0,
+    summing to 1) whose residual vibration ratio ``V`` stays at or below
+    `vtol` at every sample of every selected mode.  The worst case is
+    then certified on a fine check of the box (``shapers.check_grid``
+    points, every local maximum polished as
+    :func:`~control_shapers.worst_case` does); the worst points are added
+    and the problem solved again until ``V <= vtol (1 + 1e-6)`` holds on
+    the check.
+
+    Parameters
+    ----------
+    plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
+        The plant (continuous time, one input, stable, no pole at the
+        origin).  A fixed plant gives the shortest filter with
+        ``V <= vtol`` at its exact modes.
+    vtol : float, optional
+        Tolerable residual vibration ratio, in (0, 1); default
+        ``shapers.vtol`` (0.05).
+    modes : int or sequence of int, optional
+        Indices of the oscillatory modes (in order of increasing undamped
+        natural frequency at each sample) that must meet the tolerance;
+        default the modes that ring: damping ratio at the nominal
+        parameters <= ``shapers.ring_zeta`` (0.3), or every oscillatory
+        mode if none is that lightly damped.
+    grid : int, sequence of int or array_like, optional
+        Parameter points of the constraints (points per parameter,
+        default ``shapers.grid`` = 41, or an (N, nparams) array); the fine
+        check adds the points they miss.
+    num_impulses : int, optional
+        Use exactly this many impulses (>= 2) instead of choosing.
+    max_impulses : int, optional
+        Largest number of impulses tried (default 16).
+    name : str, optional
+        Name of the shaper (default ``'SI'``).
+
+    Returns
+    -------
+    ToleranceShaper
+        The filter with ``max_vibration`` (the certified worst V over the
+        box and the selected modes), ``mode_vibration``,
+        ``worst_parameters``, ``success`` and ``message``.
+
+    Raises
+    ------
+    ValueError
+        For a rigid-body mode (a pole at the origin: shape the reference
+        of a closed loop, or use ``bangbang_design``), an unstable pole,
+        no or a changing number of underdamped modes, a bad mode index or
+        `vtol` outside (0, 1).
+    TypeError
+        If `plant` is not a plant.
+
+    Warns
+    -----
+    ConvergenceWarning
+        If the tolerance is not met over the box (``success`` False).
+
+    Examples
+    --------
+    Two modes (2 and 7 rad/s) whose frequencies both scale by p in
+    [0.8, 1.2]:
+
+    >>> import numpy as np
+    >>> import control_shapers as cs
+    >>> def build(p):
+    ...     w = p * np.array([2.0, 7.0])
+    ...     return cs.MechanicalSystem(np.diag(1 / w**2),
+    ...                                np.diag(2 * np.array([0.02, 0.05]) / w),
+    ...                                np.eye(2), [1, 1])
+    >>> plant = cs.UncertainPlant(build, {'p': (0.8, 1.2)})
+    >>> si = cs.SI.from_plant(plant, vtol=0.05)
+    >>> si.success, bool(si.duration < 3.5)
+    (True, True)
+    """
+    vtol = _read_defaults(vtol)
+    if name is not None and not isinstance(name, str):
+        raise TypeError(f"name must be a string, got {type(name).__name__}")
+    if max_impulses is not None:
+        max_impulses = _validate.count(max_impulses, "max_impulses",
+                                       minimum=2)
+    if num_impulses is not None:
+        num_impulses = _validate.count(num_impulses, "num_impulses",
+                                       minimum=2)
+    name = "SI" if name is None else name
+    if isinstance(plant, UncertainPlant):
+        _modal._refuse_rigid_body(plant, "SI.from_plant")
+    # Mode indices are checked against the nominal plant; by default the
+    # modes that ring (damping ratio <= shapers.ring_zeta, else all).
+    picked = _default_modes(plant, modes)
+    if not isinstance(plant, UncertainPlant):
+        wn, zeta = mode_samples(plant, None, picked)
+        f = shortest_filter(list(wn.T), list(zeta.T), vtol,
+                            num_impulses=num_impulses,
+                            max_impulses=max_impulses, name=name)
+        return ToleranceShaper(
+            f.amplitudes, f.times, vtol=vtol, mode_vibration=f.mode_vibration,
+            modes=picked, success=f.success,
+            message=f.message.replace("points", "plant's modes"), name=name)
+    design_params = _parameter_grid(plant, grid)
+    wn_d, z_d = mode_samples(plant, design_params, picked)
+    modes_pts = [(wn_d[:, j], z_d[:, j]) for j in range(wn_d.shape[1])]
+    solver = _PointSolver(vtol)
+    design_pts = tuple(np.concatenate(a) for a in zip(
+        *[_subsample(w, z, _DESIGN_MAX) for w, z in modes_pts]))
+    check, state, _ = _box_check(plant, picked, vtol, design_params)
+    best = _design_points(modes_pts, solver, num_impulses, max_impulses,
+                          check, design_pts)
+    violation, _, amps, times, _, rounds, _ = best
+    check(amps, times)                  # the report of the returned design
+    per_mode = np.maximum(state["per_mode"], 0.0)
+    # The polished worst case may exceed the fine grid's: it belongs to
+    # the mode that attains it.
+    w_p, z_p = mode_samples(plant, np.atleast_2d(state["where"]), picked)
+    v_p = _vibration(amps, times, w_p, z_p)[0]
+    per_mode = np.maximum(per_mode, v_p)
+    violation = max(0.0, float(per_mode.max()) - vtol * (1 + _RTOL))
+    worst_parameters = dict(zip(plant.names, np.atleast_1d(
+        state["where"]).astype(float).tolist()))
+    return _result(amps, times, vtol, per_mode, worst_parameters, picked,
+                   violation, rounds, name, "box")
+
+
+def _robust_cascade(plant, k, modes=None, *, num=21):
+    """A robust initial guess with exactly `k` impulses for a minimax
+    design: the cascade of one ZV-D^n shaper per mode, each at the
+    geometric centre of its mode's band over the box (`num` points per
+    parameter) and at its mean damping ratio.  Every mode gets a ZV (2
+    impulses); then, in turns, the mode with the fewest impulses (the
+    widest relative band first) gets one more (ZVD, ZVDD, ...) while the
+    product of the counts stays <= k; the last impulse is split to reach
+    k.  None if k < 2**m for m
+    modes (not one ZV per mode)."""
+    params = plant.grid(num) if isinstance(plant, UncertainPlant) else None
+    wn, zeta = mode_samples(plant, params, modes)
+    m = wn.shape[1]
+    if 2 ** m > k:
+        return None
+    counts = [2] * m
+    # Widest relative band first; equal bands (to rounding): slowest first.
+    width = np.round(wn.max(axis=0) / wn.min(axis=0), 9)
+    order = np.argsort(-width, kind="stable")
+    grown = True
+    while grown:
+        grown = False
+        # One more impulse to the mode with the fewest that still fits.
+        for j in sorted(order, key=lambda i: counts[i]):
+            trial = list(counts)
+            trial[j] += 1
+            if np.prod(trial) <= k:
+                counts, grown = trial, True
+                break
+    out = _zv_start((wn[:, 0], zeta[:, 0]), counts[0])
+    for j in range(1, m):
+        out = out * _zv_start((wn[:, j], zeta[:, j]), counts[j])
+    amps, times = _spread(np.asarray(out.amplitudes), np.asarray(out.times),
+                          k)
+    return Shaper(amps, times, name="robust cascade (" + " x ".join(
+        f"ZV-D^{c - 2}" for c in counts) + ")")
+
+
+# SI.from_plant calls tolerance_design (see families/insensitive.py).
+_insensitive._PLANT_DESIGNER["tolerance_design"] = tolerance_design

@@ -1,0 +1,540 @@
+"""The modes that ring: selection, modal residual weight, output Gramian.
+
+A shaped command moves a plant from rest to rest.  What is left after it
+ends is the free motion of the state error ``e = x(T_f) - x_f``.  With
+``A = V diag(lam) V^-1`` the error has modal coordinates ``z_k = w_k^H e``
+(``w_k^H`` the rows of ``V^-1``, so ``w_k^H v_k = 1``) and the output
+rings as ``sum_k 2 Re(C v_k z_k exp(lam_k t))`` over the oscillatory pole
+pairs.  The *modal residual weight* of this module measures the ringing
+amplitude ``a_k = 2 |C v_k| |z_k|`` of the selected (by default, lightly
+damped) modes only, so that the well-damped dynamics of a closed loop,
+which are part of the intended motion, do not count:
+
+``F**2 = 1/2 e^T Q e = sum_k a_k**2 / 2``.
+
+For a step through a shaper ``sum_i A_i exp(-s t_i)`` ending at its last
+impulse ``t_n``, ``z_k = (c_k / lam_k) sum_i A_i exp(lam_k (t_n - t_i))``
+with ``c = V^-1 B``: so ``a_k`` is the unshaped step's ringing amplitude
+``2 |C v_k| |c_k / lam_k|`` times the classic residual vibration ratio
+``V_k`` of the mode (:meth:`~control_shapers.Shaper.residual_vibration`).
+
+Every decomposition here is done on the diagonally balanced ``A``, and the
+output Gramian on a time-normalised problem, so that plants from 1e-6 to
+1e6 rad/s are computed to full relative accuracy.
+"""
+
+import numbers
+import warnings
+
+import control as ct
+import numpy as np
+import scipy.linalg
+
+from .. import _validate, config
+from ._poles import SAME_MODE_RTOL, oscillatory_poles
+
+__all__ = ["ringing_modes", "modal_weight"]
+
+# Relative size below which a singular value counts as zero in the
+# rigid-body tests and a weight "does not see" a mode.
+_RANK_RTOL = 1e-9
+# Condition number of the eigenvector basis of one mode above which the
+# mode is taken as defective (a Jordan block: no modal projection).
+_DEFECT_COND = 1e10
+# Most negative eigenvalue, relative to the largest, a computed Gramian or
+# a user weight may have and still be positive semidefinite (rounding).
+_PSD_RTOL = 1e-10
+
+
+# -- selection ---------------------------------------------------------------
+
+def _selection_args(modes, zeta_max, omega_band):
+    """Validate the selection keywords; returns them normalised.
+
+    ``modes`` (indices) excludes the other two; without any, `zeta_max`
+    is the default ``shapers.ring_zeta``.
+    """
+    if modes is not None:
+        if zeta_max is not None or omega_band is not None:
+            raise ct.ControlArgument(
+                "modes= selects modes by index: do not combine it with "
+                "zeta_max= or omega_band=")
+        if isinstance(modes, numbers.Integral) and not isinstance(
+                modes, (bool, np.bool_)):
+            modes = [modes]
+        try:
+            modes = [_validate.count(m, "modes", minimum=0) for m in modes]
+        except TypeError:
+            raise TypeError("modes must be an integer or a sequence of "
+                            "integers (mode indices by increasing undamped "
+                            "natural frequency)") from None
+        if not modes:
+            raise ValueError("modes must select at least one mode")
+        return sorted(set(modes)), None, None
+    if omega_band is not None:
+        try:
+            low, high = omega_band
+        except (TypeError, ValueError):
+            raise TypeError("omega_band must be a pair (low, high) of "
+                            "undamped natural frequencies in rad/s") from None
+        low = _validate.nonnegative(low, "omega_band[0]")
+        # high may be inf (every mode above low).
+        if not (isinstance(high, numbers.Real) and np.isposinf(high)):
+            high = _validate.positive(high, "omega_band[1]")
+        if low >= high:
+            raise ValueError(f"omega_band must be (low, high) with 0 <= low "
+                             f"< high (rad/s), got {omega_band!r}")
+        omega_band = (low, high)
+    name = "zeta_max"
+    if zeta_max is None and omega_band is None:
+        zeta_max, name = config._get("ring_zeta"), "shapers.ring_zeta"
+    if zeta_max is not None:
+        zeta_max = _validate.real_scalar(zeta_max, name)
+        if not 0 <= zeta_max <= 1:
+            raise ValueError(f"{name} must be in [0, 1], got {zeta_max}")
+    return None, zeta_max, omega_band
+
+
+def _describe(poles):
+    wn = np.abs(poles)
+    return ", ".join(f"wn={w:.4g} rad/s zeta={-p.real / w:.3g}"
+                     for w, p in zip(wn, poles)) or "none"
+
+
+def _select(upper, modes, zeta_max, omega_band):
+    """Indices into `upper` (one pole per oscillatory mode, by wn) of the
+    selected modes; raises when none is selected."""
+    wn = np.abs(upper)
+    zeta = -upper.real / np.where(wn > 0, wn, 1.0)
+    if modes is not None:
+        if upper.size == 0 or modes[-1] >= upper.size:
+            raise ValueError(
+                f"modes must be indices in [0, {upper.size - 1}] (the plant "
+                f"has {upper.size} oscillatory mode(s): {_describe(upper)}), "
+                f"got {modes}")
+        return np.array(modes, dtype=int)
+    keep = np.ones(upper.size, dtype=bool)
+    if zeta_max is not None:
+        keep &= zeta <= zeta_max
+    if omega_band is not None:
+        keep &= (wn >= omega_band[0]) & (wn <= omega_band[1])
+    if not keep.any():
+        rule = []
+        if zeta_max is not None:
+            rule.append(f"damping ratio <= {zeta_max:g}")
+        if omega_band is not None:
+            rule.append(f"undamped natural frequency in [{omega_band[0]:g}, "
+                        f"{omega_band[1]:g}] rad/s")
+        raise ValueError(
+            "the plant has no lightly damped mode to shape (no oscillatory "
+            f"pole pair with {' and '.join(rule)}; its oscillatory modes: "
+            f"{_describe(upper)}): pass Q= (a weight of the state error, or "
+            "Q='output' for the output energy) or choose the modes with "
+            "modes=, zeta_max= or omega_band=")
+    return np.flatnonzero(keep)
+
+
+def _balance(A):
+    """Diagonal similarity ``A_b = T^-1 A T``; returns ``A_b`` and ``t``
+    (the diagonal of ``T``).  Powers of two: exact."""
+    if A.shape[0] == 0:
+        return A, np.ones(0)
+    Ab, (t, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    return Ab, t
+
+
+def _eig(Ab):
+    """Eigenvalues, right eigenvectors and the dual basis ``W^H`` (rows
+    ``w_k^H`` with ``w_k^H v_j = delta_kj``) of a balanced matrix.
+
+    ``W^H = V^-1`` when ``V`` is well conditioned; otherwise (a defective
+    eigenvalue elsewhere, such as the Jordan block of a rigid body) the
+    left eigenvectors are computed separately and only pairs of one
+    eigenvalue are matched, in :func:`_projector`.
+    """
+    with np.errstate(all="ignore"):
+        lam, vr = np.linalg.eig(Ab)
+        vr = vr.astype(complex, copy=False)
+        try:
+            wh = np.linalg.inv(vr)
+            cond = np.abs(vr).sum(axis=0).max() * np.abs(wh).sum(axis=0).max()
+        except np.linalg.LinAlgError:
+            cond = np.inf
+    if not (np.all(np.isfinite(lam)) and np.all(np.isfinite(vr))):
+        raise ValueError("the plant's A has no finite eigendecomposition")
+    if np.isfinite(cond) and cond < _DEFECT_COND:
+        return lam, vr, wh
+    with np.errstate(all="ignore"):
+        lam, vl, vr = scipy.linalg.eig(Ab, left=True, right=True)
+    return lam, vr, vl.conj().T
+
+
+def _projector(lam, vr, wh, p, k):
+    """Spectral projector of the eigenvalues of `lam` within the mode
+    tolerance of pole `p` (mode number `k`, for messages)."""
+    cluster = np.flatnonzero(np.abs(lam - p) <= SAME_MODE_RTOL * abs(p))
+    Vc, Wc = vr[:, cluster], wh[cluster, :]
+    S = Wc @ Vc
+    # S is the identity when wh = V^-1; the left eigenvectors of a
+    # defective matrix need the normalisation w^H v = 1 (and fail it
+    # when this mode itself is defective).
+    if np.linalg.cond(S) > _DEFECT_COND:
+        raise ValueError(
+            f"mode {k} of the plant (pole {p:.4g}) is defective (a repeated "
+            "pole without independent eigenvectors): it has no modal "
+            "projection; pass Q=")
+    return Vc @ np.linalg.solve(S, Wc)
+
+
+def _selected_projectors(A, C, modes=None, zeta_max=None, omega_band=None):
+    """Output maps ``P_k = C Pi_k`` of the spectral projectors of the
+    selected modes.
+
+    Returns ``(upper, P)``: the representative pole of each selected mode
+    and a list of complex (p, n) arrays in the original coordinates, so
+    that the ringing amplitude of mode k is ``2 ||P_k e||``.
+    """
+    Ab, t = _balance(A)
+    Cb = C * t
+    lam, vr, wh = _eig(Ab)
+    upper = oscillatory_poles(lam)
+    chosen = _select(upper, modes, zeta_max, omega_band)
+    out = []
+    for k in chosen:
+        p = upper[k]
+        if p.real > 0:
+            raise ValueError(
+                f"mode {k} of the plant is unstable (pole {p:.4g}): it has no "
+                "residual vibration to shape; stabilise the plant (close "
+                "the loop) first, or pass Q=")
+        # e_b = e / t in balanced coordinates.
+        out.append((Cb @ _projector(lam, vr, wh, p, k)) / t)
+    return upper[chosen], out
+
+
+def _modal_weight(A, C, **selection):
+    """The modal weight ``Q`` (n, n) and the selected poles."""
+    poles, projectors = _selected_projectors(A, C, **selection)
+    n = A.shape[0]
+    Q = np.zeros((n, n))
+    for P in projectors:
+        # ||P e||^2 = ||Re(P) e||^2 + ||Im(P) e||^2 for a real e: rank 2
+        # per output, real symmetric PSD by construction.
+        Q += 4.0 * (P.real.T @ P.real + P.imag.T @ P.imag)
+    Q = (Q + Q.T) / 2
+    if not np.any(Q):
+        raise ValueError(
+            "the output sees none of the selected modes (C v_k = 0): the "
+            "residual would be 0 for every command; pass Q= or select other "
+            "modes")
+    return Q, poles
+
+
+def _output_gramian(A, C):
+    """Observability Gramian ``int exp(A^T t) C^T C exp(A t) dt`` of a
+    stable ``(A, C)``, solved on the balanced, time-normalised problem and
+    checked to be positive semidefinite."""
+    Ab, t = _balance(A)
+    Cb = C * t
+    w0 = np.abs(np.linalg.eigvals(Ab)).max(initial=0.0)
+    cn = np.linalg.norm(Cb)
+    if w0 == 0 or cn == 0:
+        return np.zeros_like(A)
+    Ah, Ch = Ab / w0, Cb / cn
+    with warnings.catch_warnings():
+        # scipy warns (and perturbs the problem) when an eigenvalue pair
+        # nearly sums to zero: the Gramian is then not to be trusted.
+        warnings.simplefilter("error", RuntimeWarning)
+        try:
+            Qh = scipy.linalg.solve_continuous_lyapunov(Ah.T, -Ch.T @ Ch)
+        except (RuntimeWarning, scipy.linalg.LinAlgError) as exc:
+            raise ValueError(
+                "the output Gramian of the plant cannot be computed (poles "
+                f"too close to the imaginary axis: {exc}); pass Q= or use "
+                "the default modal weight") from None
+    Qh = (Qh + Qh.T) / 2
+    eig = np.linalg.eigvalsh(Qh) if Qh.size else np.zeros(1)
+    if not np.all(np.isfinite(Qh)) or eig[0] < -_PSD_RTOL * max(eig[-1], 0):
+        raise ValueError(
+            "the output Gramian of the plant came out indefinite (smallest "
+            f"eigenvalue {eig[0]:.3g}, largest {eig[-1]:.3g}): the plant is "
+            "too close to instability; pass Q=")
+    Qb = Qh * (cn ** 2 / w0)
+    return Qb / np.outer(t, t)
+
+
+def _seen(Qb, vr):
+    """``v_k^H Q v_k`` of every unit eigenvector (columns of `vr`), in
+    the balanced coordinates of both, relative to the largest eigenvalue
+    of ``Q``."""
+    v = vr / np.linalg.norm(vr, axis=0)
+    top = np.abs(Qb).max(initial=0.0) * Qb.shape[0]
+    return np.einsum("ik,ij,jk->k", v.conj(), Qb, v).real / max(top, 1e-300)
+
+
+def _check_user_weight(Q, A, name="Q"):
+    """Refuse a weight that is not symmetric PSD, or that sees none of the
+    plant's oscillatory modes (``v_k^H Q v_k ~ 0`` for all of them)."""
+    if np.any(np.abs(Q - Q.T) > 1e-8 + 1e-5 * np.abs(Q.T)):
+        raise ValueError(f"{name} must be symmetric (it weights the state "
+                         "error as 1/2 e^T Q e)")
+    if A.shape[0] == 0:
+        return
+    # Both checks in the balanced coordinates x = T x_b: Q_b = T Q T.
+    Ab, t = _balance(A)
+    Qb = (Q + Q.T) / 2 * np.outer(t, t)
+    eig = np.linalg.eigvalsh(Qb)
+    if eig[-1] <= 0 or eig[0] < -_PSD_RTOL * eig[-1]:
+        raise ValueError(
+            f"{name} must be positive semidefinite and nonzero, got "
+            f"eigenvalues in [{eig[0]:.3g}, {eig[-1]:.3g}] (balanced "
+            "coordinates)")
+    lam, vr, _ = _eig(Ab)
+    osc = lam.imag > 1e-9 * np.maximum(1.0, np.abs(lam))
+    if osc.any() and np.all(_seen(Qb, vr[:, osc]) <= _RANK_RTOL):
+        raise ValueError(
+            f"{name} sees none of the plant's oscillatory modes (v_k^H Q v_k "
+            "~ 0 for every mode): the residual would not measure any "
+            "vibration")
+
+
+def _square_weight(Q, n):
+    """A user weight as a finite real (n, n) array."""
+    try:
+        Q = np.asarray(Q, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("Q must be None, 'output' or an n x n array of real "
+                        "numbers") from None
+    Q = np.atleast_2d(Q)
+    if Q.shape != (n, n):
+        raise ct.ControlDimension(f"Q must be {n}x{n}, got shape {Q.shape}")
+    if not np.all(np.isfinite(Q)):
+        raise ValueError("Q must be finite")
+    return Q
+
+
+def _state_space_weight(A, C, Q, stable, selection):
+    """The weight ``Q`` of a state-space plant (see ``residual_model``):
+    `Q` None (modal), 'output' or an array; `selection` the keywords
+    ``(modes, zeta_max, omega_band)``."""
+    explicit = Q is not None
+    if explicit and any(s is not None for s in selection):
+        raise ct.ControlArgument(
+            "modes=, zeta_max= and omega_band= select the modes of the "
+            "default modal weight: do not combine them with Q=")
+    if Q is None:
+        return _modal_weight(A, C, **dict(zip(
+            ("modes", "zeta_max", "omega_band"),
+            _selection_args(*selection))))[0]
+    if isinstance(Q, str):
+        if Q != "output":
+            raise ValueError(f"Q must be None, 'output' or an n x n array, "
+                             f"got {Q!r}")
+        if not stable:
+            raise ValueError(
+                "the output weight (observability Gramian) needs a stable "
+                "plant; pass Q= (an n x n positive semidefinite weight) or "
+                "use the default modal weight")
+        return _output_gramian(A, C)
+    Q = _square_weight(Q, A.shape[0])
+    # The gradients use Q e for d(e^T Q e / 2): Q must be symmetric.
+    _check_user_weight(Q, A)
+    return (Q + Q.T) / 2
+
+
+def _weight_options(Q, vectorized, modes, zeta_max, omega_band):
+    """Check an UncertainPlant's weight keywords; returns whether modes
+    were selected explicitly and the selection, with the default
+    ``zeta_max`` read once (every sample of a design uses one rule)."""
+    selected = any(v is not None for v in (modes, zeta_max, omega_band))
+    if vectorized and (Q is not None or selected):
+        raise ct.ControlArgument(
+            "Q is for state-space plants (and so is the mode selection); a "
+            "vectorized build returns MechanicalSystems, whose weight is "
+            "their energy")
+    if Q is not None and selected:
+        raise ct.ControlArgument(
+            "modes=, zeta_max= and omega_band= select the modes of the "
+            "default modal weight: do not combine them with Q=")
+    if Q is None and not vectorized:
+        modes, zeta_max, omega_band = _selection_args(
+            modes, zeta_max, omega_band)
+    return selected, (modes, zeta_max, omega_band)
+
+
+def _rigid_body(A, B, Q):
+    """True if `A` has a pole at the origin that `B` excites and `Q` sees
+    (PBH rank tests at s = 0, on the balanced, normalised matrices)."""
+    n = A.shape[0]
+    if n == 0:
+        return False
+    Ab, t = _balance(A)
+    na = np.linalg.norm(Ab)
+    if na == 0:
+        return bool(np.any(B) and np.any(Q))
+    An = Ab / na
+    Bn = (B / t).reshape(n, -1)
+    Qn = Q * np.outer(t, t)
+    if not (np.any(Bn) and np.any(Qn)):
+        return False
+    Bn, Qn = Bn / np.abs(Bn).max(), Qn / np.abs(Qn).max()
+    sv = np.linalg.svd(An, compute_uv=False)
+    if sv[-1] > _RANK_RTOL:
+        return False
+    reach = np.linalg.svd(np.hstack([An, Bn]), compute_uv=False)[n - 1]
+    seen = np.linalg.svd(np.vstack([An, Qn]), compute_uv=False)[n - 1]
+    return bool(reach > _RANK_RTOL and seen > _RANK_RTOL)
+
+
+def _refuse_rigid_body(plant, caller):
+    """Raise ValueError if a plant has a rigid-body mode on the
+    input-to-residual path.
+
+    A filter whose amplitudes sum to 1 ends at a nonzero command level: a
+    pole at the origin driven by it keeps moving (force on a free mass)
+    and the plant is at rest only at the final time.  Used by
+    ``minimax_design`` and the tolerance design.
+
+    Parameters
+    ----------
+    plant : UncertainPlant or tuple
+        An uncertain plant (its nominal model is checked) or the arrays
+        ``(A, B, Q)`` of one model (see ``residual_model``).
+    caller : str
+        Name of the refusing function, for the message.
+    """
+    if hasattr(plant, "residual_models"):
+        A, B, Q = (a[0] for a in plant.residual_models(None)[:3])
+    else:
+        A, B, Q = (np.asarray(a, dtype=float) for a in plant[:3])
+    if _rigid_body(A, B, Q):
+        raise ValueError(
+            f"{caller}: the plant has a rigid-body mode (a pole at the "
+            "origin that the input drives and the residual weight sees), so "
+            "no filter ending at a nonzero command leaves it at rest: shape "
+            "the reference of a closed loop, or use bangbang_design for an "
+            "open-loop move")
+
+
+def _nominal_ringing_poles(A, Q, zeta_max=None):
+    """Poles (one per mode, by wn) of the oscillatory modes the weight `Q`
+    sees, restricted to the lightly damped ones (zeta <= `zeta_max`,
+    default ``shapers.ring_zeta``) when there are any: the modes an
+    initial guess must cancel."""
+    if zeta_max is None:
+        zeta_max = _selection_args(None, None, None)[1]
+    Ab, t = _balance(A)
+    lam, vr, _ = _eig(Ab)
+    upper = oscillatory_poles(lam)
+    if upper.size == 0:
+        return upper
+    index = [int(np.argmin(np.abs(lam - p))) for p in upper]
+    seen = _seen((Q + Q.T) / 2 * np.outer(t, t), vr[:, index]) > _RANK_RTOL
+    upper = upper[seen]
+    light = -upper.real <= zeta_max * np.abs(upper)
+    return upper[light] if light.any() else upper
+
+
+def _state_space(sys):
+    sys = _validate.statespace(sys, "sys")
+    if not sys.isctime():
+        raise ValueError("sys must be a continuous-time system")
+    return np.asarray(sys.A, float), np.asarray(sys.C, float)
+
+
+def ringing_modes(sys, *, modes=None, zeta_max=None, omega_band=None):
+    """Undamped natural frequencies and damping of the modes that ring.
+
+    The oscillatory pole pairs of `sys` (one per mode, repeated pairs
+    counted once, sorted by undamped natural frequency) selected as by the
+    default residual weight of :func:`~control_shapers.residual_model`.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or control.TransferFunction
+        Continuous-time plant.
+    modes : int or sequence of int, optional
+        Select modes by index (0 = lowest undamped natural frequency,
+        among all oscillatory modes whatever their damping).  Excludes
+        `zeta_max` and `omega_band`.
+    zeta_max : float, optional
+        Select the modes with damping ratio ``<= zeta_max`` (in [0, 1]).
+        Default ``shapers.ring_zeta`` (0.3) when neither `modes` nor
+        `omega_band` is given.
+    omega_band : (float, float), optional
+        Select the modes whose undamped natural frequency (rad/s) lies in
+        ``[low, high]`` (``high`` may be ``inf``); with `zeta_max` too,
+        both rules apply.
+
+    Returns
+    -------
+    wn : ndarray
+        Undamped natural frequencies of the selected modes (rad/s).
+    zeta : ndarray
+        Their damping ratios.
+
+    Raises
+    ------
+    ValueError
+        If no mode is selected, or an argument is out of range.
+
+    Examples
+    --------
+    A servo pair (zeta 0.6) and a flexible mode (zeta 0.02):
+
+    >>> import control as ct
+    >>> import control_shapers as cs
+    >>> sys = ct.tf([4], [1, 2.4, 4]) * ct.tf([400], [1, 0.8, 400])
+    >>> wn, zeta = cs.ringing_modes(sys)
+    >>> wn.round(6), zeta.round(6)
+    (array([20.]), array([0.02]))
+    >>> cs.ringing_modes(sys, modes=0)[0].round(6)
+    array([2.])
+    """
+    A, _ = _state_space(sys)
+    args = _selection_args(modes, zeta_max, omega_band)
+    Ab, _ = _balance(A)
+    upper = oscillatory_poles(np.linalg.eigvals(Ab))
+    upper = upper[_select(upper, *args)]
+    wn = np.abs(upper)
+    return wn, -upper.real / wn
+
+
+def modal_weight(sys, *, modes=None, zeta_max=None, omega_band=None):
+    """Modal residual weight of the selected modes of a plant.
+
+    The real symmetric positive semidefinite ``Q`` (rank 2 per selected
+    mode and output) such that ``1/2 e^T Q e = sum_k a_k**2 / 2`` for a
+    state error ``e``, where ``a_k = 2 ||C v_k|| |w_k^H e|`` is the
+    amplitude with which mode k then rings in the output (see
+    :func:`~control_shapers.residual_model`).  It is the default weight of
+    state-space plants.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or control.TransferFunction
+        Continuous-time plant; several outputs use the 2-norm of
+        ``C v_k``.
+    modes, zeta_max, omega_band : optional
+        The mode selection (see :func:`ringing_modes`).
+
+    Returns
+    -------
+    ndarray
+        ``Q`` (n, n), in the state coordinates of ``control.ss(sys)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import control as ct
+    >>> import control_shapers as cs
+    >>> sys = ct.ss(ct.tf([1], [1, 0.2, 1]))
+    >>> Q = cs.modal_weight(sys)
+    >>> bool(np.allclose(Q, Q.T)), int(np.linalg.matrix_rank(Q))
+    (True, 2)
+    """
+    A, C = _state_space(sys)
+    return _modal_weight(A, C, **dict(zip(
+        ("modes", "zeta_max", "omega_band"),
+        _selection_args(modes, zeta_max, omega_band))))[0]
+

@@ -1,0 +1,777 @@
+"""The closed-form engine: terminal states and residual energy (Sec. V).
+
+For a plant ``x' = A x + B u`` at rest and the step sequence
+``u = sum_i A_i H(t - T_i)`` (a step through a shaper), the state at the
+final time ``T_f`` is, by the Van Loan identity (Eqs. 21-23),
+
+    x(T_f) = sum_i A_i Gamma(T_f - T_i),
+    Gamma(t) = int_0^t exp(A s) ds B
+             = top-right block of expm([[A, B], [0, 0]] t).
+
+The gradients (Eqs. 27-33) are ``dx/dA_i = Gamma(T_f - T_i)``,
+``dx/dT_i = -A_i exp(A (T_f - T_i)) B`` and, when ``T_f`` is the last
+impulse time, the final-time term ``dx/dT_f = sum_i A_i exp(A (T_f - T_i)) B``
+(Eq. 33).  The residual energy is ``F = sqrt(1/2 e^T Q e)``, ``e = x(T_f) -
+x_f`` (Eqs. 15-16).
+
+:class:`ResidualEngine` evaluates all of this at once for many parameter
+samples, factoring each sample once and reusing the factorisation for
+every call (the plant does not change inside an optimizer), then NumPy
+broadcasting over samples and impulses.  Three paths, chosen per sample:
+second-order plants ``x = [y, y']`` with classical damping split into
+independent scalar modes whose responses have closed forms (rigid-body,
+critically damped and overdamped modes included); other plants use one
+eigendecomposition; samples whose ``A`` is defective or nearly so fall back
+to the matrix exponential of the augmented matrix.  A
+:class:`~control_shapers.MechanicalSystem` is factored from its blocks
+``M, C, K`` (:mod:`control_shapers.residual._so_modes`) and its energy weighed
+block by block, so that its 2n x 2n ``A`` and ``Q`` are formed only for
+samples that need the other paths (or when the attributes are read).
+
+The scalar-mode closed forms are in :mod:`control_shapers.residual._kernels`;
+without a Jacobian, the terminal state is summed over the steps in modal
+coordinates before it is mapped back (no samples x steps x states
+arrays).  :func:`terminal_state` is the engine's function form.  The residual energy
+functions are in :mod:`control_shapers.residual.energy`; this module computes
+numbers only and knows nothing of plots.
+"""
+
+
+import control as ct
+import numpy as np
+import scipy.linalg
+from scipy.integrate import solve_ivp
+
+from .. import _validate
+from ..plants._building import _point_text
+from ..plants._matrices import _floats
+from ..plants._matrices import matvec as _matvec
+from ..plants.mechanical import _residual_blocks
+from ..plants.uncertain import UncertainPlant
+from ..shapers.shaper import Shaper
+from ._kernels import mode_responses as _mode_responses
+from ._kernels import phi1_times as _phi1_times
+from ._so_modes import COND_LIMIT as _COND_LIMIT
+from ._so_modes import NonFinite as _NonFinite
+from ._so_modes import mechanical_modes as _mechanical_modes
+from ._so_modes import safe_inv as _safe_inv
+from ._so_modes import second_order_modes as _second_order_modes
+
+__all__ = ["ResidualEngine", "IntegrationEngine", "terminal_state"]
+
+# Largest number of samples evaluated at once by the public functions
+# (terminal_state, residual_energy, residual_energy_gradient); larger
+# batches are built, factored and evaluated chunk by chunk so that memory
+# stays bounded.  The chunk also shrinks with the number of states.
+_CHUNK = 1 << 14
+_CHUNK_ELEMENTS = 1 << 18
+
+
+# Up to this many entries (samples x states^2) a mechanical system's Q is
+# formed and applied in one product.
+_SMALL_Q = 1 << 12
+
+
+def _chunk_size(nstates):
+    """Samples per chunk for plants with `nstates` states."""
+    return int(max(256, min(_CHUNK, _CHUNK_ELEMENTS // max(nstates, 1) ** 2)))
+
+
+def _expm_last_column(mats):
+    """Last column of ``expm`` of a stack of matrices (..., p, p)."""
+    return scipy.linalg.expm(mats)[..., -1]
+
+
+class ResidualEngine:
+    """Closed-form terminal states and residual energy over many samples.
+
+    Parameters
+    ----------
+    plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
+        The plant; an :class:`UncertainPlant` is evaluated at `params`.
+    params : array_like or dict, optional
+        Parameter samples of an :class:`UncertainPlant` ((N, nparams)
+        array or dict of arrays; default: its nominal parameters).  Must
+        be None for a fixed plant.
+    Q : array_like, optional
+        Residual weight of a state-space plant (see
+        :func:`~control_shapers.plants.mechanical.residual_model`).
+    target : array_like, optional
+        Fixed target of a plant that is not an :class:`UncertainPlant`
+        (see :func:`~control_shapers.plants.mechanical.residual_model`).
+    cache : bool
+        Keep the built models in the UncertainPlant's cache (default);
+        False for samples used once.
+
+    Notes
+    -----
+    Every method takes the step amplitudes ``A_i`` and times ``T_i`` (s)
+    of the command ``u = sum_i A_i H(t - T_i)`` and an optional final time
+    ``t_final`` (default: the last entry of `times`, which then moves with
+    it).  Results have a leading axis of length N, the number of samples.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> plant = cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0)
+    >>> engine = cs.ResidualEngine(plant)
+    >>> zv = cs.ZV(1.0, 0.1)
+    >>> float(engine.energy_squared(zv.amplitudes, zv.times)[0]) < 1e-20
+    True
+    """
+
+    def __init__(self, plant, params=None, *, Q=None, target=None,
+                 cache=True):
+        if isinstance(plant, UncertainPlant):
+            if Q is not None or target is not None:
+                raise ct.ControlArgument(
+                    "give Q and target to the UncertainPlant")
+            self.params = plant.as_params(params)
+            self._names = plant.names
+            models = plant.residual_models(self.params, cache=cache)
+        else:
+            if params is not None:
+                raise ct.ControlArgument(
+                    "params are only for an UncertainPlant")
+            self.params = None
+            models = _residual_blocks(plant, Q=Q, target=target)
+        self._models = models
+        self.scaled_target = models.scaled
+        self._B = models.input_vector()
+        # The energy weight block by block for a mechanical system
+        # (Q = blockdiag(K + R, M) is never formed), unless it is small:
+        # one product with Q is then the cheaper call (design loops).
+        if models.mechanical and models.N * models.nstates ** 2 > _SMALL_Q:
+            M, K, R = models.blocks[0], models.blocks[2], models.blocks[4]
+            self._weights = (K + R if R.any() else K, M)
+        else:
+            self._weights = None
+        self._Q_all = None        # Q (N, n, n), when applied whole
+        self._factor()
+        if not models.has_target() and self._so.all() and \
+                models.unit_mass():
+            models.set_target(self._equilibrium())
+        self.target = models.target
+
+    @property
+    def nsamples(self):
+        """Number of parameter samples N."""
+        return self._models.N
+
+    @property
+    def nstates(self):
+        """Number of states n."""
+        return self._models.nstates
+
+    @property
+    def A(self):
+        """State matrices (N, n, n) of the samples (read-only; formed on
+        first access for a mechanical system)."""
+        return self._models.as_tuple()[0]
+
+    @property
+    def B(self):
+        """Input vectors (N, n) of the samples (read-only)."""
+        return self._B
+
+    @property
+    def Q(self):
+        """Residual weights (N, n, n) of the samples (read-only; formed on
+        first access for a mechanical system)."""
+        return self._models.as_tuple()[2]
+
+    def _factor(self):
+        """Factor every sample once (the plant does not change between
+        calls).
+
+        Three disjoint sets of samples: ``_so`` (classically damped
+        second-order plants: independent scalar modes with closed-form
+        responses, rigid-body modes included), ``_modal`` (a
+        well-conditioned eigendecomposition of ``A``) and the rest, which
+        use the matrix exponential of the augmented Van Loan matrix.
+        """
+        N, n = self.nsamples, self.nstates
+        models = self._models
+        try:
+            so = _mechanical_modes(models) if models.mechanical else None
+            if so is None:
+                so = _second_order_modes(*models.as_tuple()[:2])
+        except _NonFinite as exc:
+            where = "" if self.params is None else " at " + _point_text(
+                self._names, self.params[exc.sample])
+            raise ValueError(
+                f"the plant{where} overflows: M^-1 K, M^-1 C or M^-1 D (the "
+                "squared natural frequencies, in (rad/s)^2, the dampings "
+                "and the input gains) are not finite in floating point; "
+                "rescale its units") from None
+        if so is None:
+            self._so = np.zeros(N, dtype=bool)
+            self._so_w2 = self._so_c = np.zeros((0, max(n // 2, 1)))
+            self._so_W = np.zeros((0, max(n // 2, 1), max(n // 2, 1)))
+        else:
+            self._so, self._so_w2, self._so_c, self._so_W = so
+        # Modes that are free rigid bodies at every sample (w2 = c = 0,
+        # e.g. a floating oscillator's) have the exact responses
+        # (tau^2/2, tau, 1): the kernel runs on the other modes only.
+        self._so_rigid = np.all((self._so_w2 == 0) & (self._so_c == 0),
+                                axis=0) if self._so_w2.shape[0] else \
+            np.zeros(self._so_w2.shape[1], dtype=bool)
+        rest = ~self._so
+        self._modal = np.zeros(N, dtype=bool)
+        self._lam = np.zeros((0, n), dtype=complex)
+        self._V = np.zeros((0, n, n), dtype=complex)
+        self._c = np.zeros((0, n), dtype=complex)
+        A_fall, B_fall = np.zeros((0, n, n)), np.zeros((0, n))
+        if rest.any():
+            # Only these samples' state matrices are formed.
+            A_rest, B_rest = models.state_space(rest)
+            lam, V = np.linalg.eig(A_rest)
+            V = V.astype(complex, copy=False)
+            with np.errstate(all="ignore"):
+                Vinv = _safe_inv(V)
+                # 1-norm condition number (no SVD needed).
+                cond = (np.abs(V).sum(axis=1).max(axis=1)
+                        * np.abs(Vinv).sum(axis=1).max(axis=1))
+            good = np.isfinite(cond) & (cond < _COND_LIMIT)
+            idx = np.flatnonzero(rest)
+            self._modal[idx[good]] = True
+            self._lam = lam[good].astype(complex, copy=False)
+            self._V = V[good]
+            self._c = np.einsum("sij,sj->si", Vinv[good],
+                                B_rest[good].astype(complex))
+            A_fall, B_fall = A_rest[~good], B_rest[~good]
+        fallback = ~(self._so | self._modal)
+        self._fallback = fallback
+        # Augmented Van Loan matrices of the remaining samples.
+        aug = np.zeros((A_fall.shape[0], n + 1, n + 1))
+        aug[:, :n, :n] = A_fall
+        aug[:, :n, n] = B_fall
+        self._aug = aug
+
+    def _equilibrium(self):
+        """``x_f = [K^-1 D, 0]`` from the modes (each rests at ``1 / w2``;
+        no rigid-body mode with this target).  For unit masses only: the
+        modes are ``K``'s, as accurate as a solve (``M^-1/2`` would add
+        its condition number)."""
+        if self._so_W.shape[1] == 1:
+            y_f = self._so_W[:, :, 0] / self._so_w2
+        else:
+            y_f = _matvec(self._so_W, 1.0 / self._so_w2)
+        return np.concatenate([y_f, np.zeros_like(y_f)], axis=1)
+
+    @staticmethod
+    def _put(out, mask, values):
+        """``out[mask] = values`` without a copy when every sample is in."""
+        if mask.all():
+            out[...] = values
+        else:
+            out[mask] = values
+
+    def _gamma(self, tau):
+        """``Gamma(tau_k)`` and ``exp(A tau_k) B`` for delays ``tau`` (k,).
+
+        Returns two real arrays of shape (N, k, n).  Zero delays (the
+        last step of a sequence ending at its final time) are exact:
+        every path gives ``Gamma(0) = 0`` exactly, and ``exp(0) B = B`` is
+        set (the paths give it to rounding).
+        """
+        gamma, expb = self._gamma_all(tau)
+        zero = tau == 0
+        if zero.any():
+            expb[:, zero] = self.B[:, np.newaxis, :]
+        return gamma, expb
+
+    def _so_modal(self, tau):
+        """Modal step and impulse responses (S, k, m) of the second-order
+        samples, and the map ``W`` to displacements."""
+        t = tau[np.newaxis, :, np.newaxis]
+        rigid = self._so_rigid
+        if not rigid.any() or rigid.all():
+            return _mode_responses(self._so_w2[:, np.newaxis, :],
+                                   self._so_c[:, np.newaxis, :], t)
+        S, m, k = self._so_w2.shape[0], rigid.size, tau.size
+        g, h, hp = (np.empty((S, k, m)) for _ in range(3))
+        flex = ~rigid
+        g[..., flex], h[..., flex], hp[..., flex] = _mode_responses(
+            self._so_w2[:, np.newaxis, flex], self._so_c[:, np.newaxis, flex],
+            t)
+        g[..., rigid] = 0.5 * t * t
+        h[..., rigid] = t
+        hp[..., rigid] = 1.0
+        return g, h, hp
+
+    def _so_sums(self, amplitudes, tau):
+        """``sum_k A_k g(tau_k)`` and ``sum_k A_k h(tau_k)`` (S, m) of the
+        second-order samples' modes: the kernel runs with the delays on
+        the last axis, so that the sums are one matrix-vector product,
+        and free rigid-body modes are the exact sums of ``tau^2/2`` and
+        ``tau``."""
+        rigid = self._so_rigid
+        w2, c = self._so_w2, self._so_c
+        S, m, k = w2.shape[0], rigid.size, tau.size
+        if rigid.all():
+            return (np.full((S, m), 0.5 * (amplitudes @ (tau * tau))),
+                    np.full((S, m), amplitudes @ tau))
+        mixed = rigid.any()
+        if mixed:
+            w2, c = w2[:, ~rigid], c[:, ~rigid]
+        g, h, _ = _mode_responses(w2[..., np.newaxis], c[..., np.newaxis],
+                                  tau)
+        gq = (g.reshape(-1, k) @ amplitudes).reshape(S, -1)
+        hq = (h.reshape(-1, k) @ amplitudes).reshape(S, -1)
+        if not mixed:
+            return gq, hq
+        G, H = np.empty((S, m)), np.empty((S, m))
+        G[:, ~rigid], H[:, ~rigid] = gq, hq
+        G[:, rigid] = 0.5 * (amplitudes @ (tau * tau))
+        H[:, rigid] = amplitudes @ tau
+        return G, H
+
+    def _terminal(self, amplitudes, tau):
+        """``x(T_f) = sum_k A_k Gamma(tau_k)`` (N, n), contracted over the
+        steps in modal coordinates before mapping back (no (N, k, n)
+        arrays on the closed-form paths)."""
+        N, n = self.nsamples, self.nstates
+        x = np.empty((N, n))
+        if self._so.any():
+            m = n // 2
+            # (S, m) sums over the steps, then displacements W @ q.
+            gq, hq = self._so_sums(amplitudes, tau)
+            if m == 1:
+                W = self._so_W[:, :, 0]
+                gy, gv = W * gq, W * hq
+            else:
+                gy = _matvec(self._so_W, gq)
+                gv = _matvec(self._so_W, hq)
+            self._put(x, self._so, np.concatenate([gy, gv], axis=-1))
+        if self._modal.any():
+            lam = self._lam[:, np.newaxis, :]
+            t = tau[np.newaxis, :, np.newaxis]
+            q = np.matmul(amplitudes.astype(complex),
+                          _phi1_times(lam, t)) * self._c
+            self._put(x, self._modal,
+                      np.matmul(self._V, q[..., np.newaxis])[..., 0].real)
+        if self._aug.shape[0]:
+            mats = self._aug[:, np.newaxis] * tau[np.newaxis, :, np.newaxis,
+                                                  np.newaxis]
+            g = _expm_last_column(mats)[..., :n]
+            self._put(x, self._fallback, np.matmul(amplitudes, g))
+        return x
+
+    def _gamma_all(self, tau):
+        """:meth:`_gamma` on every delay, path by path."""
+        N, n, k = self.nsamples, self.nstates, tau.size
+        gamma = np.empty((N, k, n))
+        expb = np.empty((N, k, n))
+        if self._so.any():
+            m = n // 2
+            g, h, hp = self._so_modal(tau)
+            if m == 1:
+                W = self._so_W[:, :, 0][:, np.newaxis, :]   # (S, 1, 1)
+                gy, gv, ev = W * g, W * h, W * hp
+            else:
+                Wt = np.swapaxes(self._so_W, 1, 2)
+                gy, gv, ev = g @ Wt, h @ Wt, hp @ Wt
+            # Gamma = [y, y'] of the step response; exp(A tau) B = its
+            # derivative [y', y''].
+            if self._so.all():
+                gamma[..., :m], gamma[..., m:] = gy, gv
+                expb[..., :m], expb[..., m:] = gv, ev
+            else:
+                gamma[self._so] = np.concatenate([gy, gv], axis=-1)
+                expb[self._so] = np.concatenate([gv, ev], axis=-1)
+        if self._modal.any():
+            lam = self._lam[:, np.newaxis, :]
+            t = tau[np.newaxis, :, np.newaxis]
+            c = self._c[:, np.newaxis, :]
+            gm = _phi1_times(lam, t) * c
+            em = np.exp(lam * t) * c
+            # Back to physical coordinates: V @ (modal vector) for each k.
+            Vt = np.swapaxes(self._V, 1, 2)
+            self._put(gamma, self._modal, (gm @ Vt).real)
+            self._put(expb, self._modal, (em @ Vt).real)
+        if self._aug.shape[0]:
+            mats = self._aug[:, np.newaxis] * tau[np.newaxis, :, np.newaxis,
+                                                  np.newaxis]
+            g = _expm_last_column(mats)[..., :n]
+            self._put(gamma, self._fallback, g)
+            A, B = self._aug[:, :n, :n], self._aug[:, :n, n]
+            self._put(expb, self._fallback,
+                      g @ np.swapaxes(A, 1, 2) + B[:, np.newaxis, :])
+        return gamma, expb
+
+    @staticmethod
+    def _steps(amplitudes, times, t_final, ordered=True):
+        """Validated ``(amplitudes, times, t_final, tied)``.
+
+        With `ordered` False, steps after a default final time are
+        allowed (negative delays, the analytic continuation that the
+        designers' root finders step through); public calls refuse them.
+        """
+        amplitudes = _floats(amplitudes, "amplitudes")
+        times = _floats(times, "times")
+        for arr, name in ((amplitudes, "amplitudes"), (times, "times")):
+            if arr.ndim > 1:
+                raise ct.ControlDimension(f"{name} must be 1-D, got shape "
+                                          f"{arr.shape}")
+        amplitudes, times = amplitudes.reshape(-1), times.reshape(-1)
+        if amplitudes.shape != times.shape or amplitudes.size == 0:
+            raise ct.ControlDimension("amplitudes and times must have the "
+                                      "same nonzero length")
+        if not np.all(np.isfinite(amplitudes)):
+            raise ValueError("amplitudes must be finite")
+        if not np.all(np.isfinite(times)):
+            raise ValueError("times must be finite")
+        tied = t_final is None
+        if tied:
+            # The default final time is the last step; an earlier step
+            # after it would be a step in the future.  Rounding (an
+            # optimizer's ordering constraint) is tolerated.
+            tf = times[-1]
+            tol = 1e-9 * max(1.0, float(np.abs(times).max()))
+            if ordered and np.any(times > tf + tol):
+                raise ValueError(
+                    "times must end with their largest entry when t_final "
+                    f"is not given (last {tf:g} s, largest "
+                    f"{times.max():g} s): sort them or pass t_final")
+        else:
+            tf = _validate.real_scalar(t_final, "t_final")
+            if np.any(times > tf):
+                raise ValueError(f"t_final must be >= every step time "
+                                 f"({times.max():g} s), got {tf:g}")
+        return amplitudes, times, tf, tied
+
+    def state(self, amplitudes, times, t_final=None, *, jacobian=False):
+        """Terminal state ``x(T_f)`` of the step sequence.
+
+        Parameters
+        ----------
+        amplitudes, times : array_like
+            Step amplitudes and times (s), same length k.
+        t_final : float, optional
+            Final time (s); default ``times[-1]``.
+        jacobian : bool
+            Also return the derivatives.
+
+        Returns
+        -------
+        x : ndarray (N, n)
+            Terminal states.
+        dx_damplitudes, dx_dtimes : ndarray (N, n, k)
+            With `jacobian`: derivatives with respect to every amplitude
+            and time; when `t_final` is None the last time's column
+            includes the final-time term (Eq. 33).
+
+        Raises
+        ------
+        ValueError
+            For non-finite amplitudes or times, a `t_final` before a step,
+            or (without `t_final`) a step after the last one: the steps
+            need not be sorted, but the final time must follow them all.
+        """
+        return self._state(self._steps(amplitudes, times, t_final), jacobian)
+
+    def _state(self, steps, jacobian):
+        """:meth:`state` of validated steps (see :meth:`_steps`)."""
+        amplitudes, times, tf, tied = steps
+        if not jacobian:
+            return self._terminal(amplitudes, tf - times)
+        gamma, expb = self._gamma(tf - times)
+        x = np.einsum("k,ski->si", amplitudes, gamma)
+        dx_damplitudes = np.swapaxes(gamma, 1, 2)
+        dx_dtimes = -amplitudes[np.newaxis, np.newaxis, :] * np.swapaxes(
+            expb, 1, 2)
+        if tied:
+            dx_dtimes[:, :, -1] += np.einsum("k,ski->si", amplitudes, expb)
+        return x, dx_damplitudes, dx_dtimes
+
+    def error(self, amplitudes, times, t_final=None, *, jacobian=False):
+        """State error ``e = x(T_f) - x_f``.
+
+        ``x_f`` is the plant's target: the unit-input equilibrium scaled by
+        the final input level ``sum_i A_i``, or a fixed target.
+
+        Parameters
+        ----------
+        amplitudes, times : array_like
+            Step amplitudes and times (s), same length k.
+        t_final : float, optional
+            Final time (s); default ``times[-1]``.
+        jacobian : bool
+            Also return the derivatives.
+
+        Returns
+        -------
+        e : ndarray (N, n)
+            State errors.
+        de_damplitudes, de_dtimes : ndarray (N, n, k)
+            With `jacobian`: derivatives as for :meth:`state` (the scaled
+            target depends on the amplitudes too).
+        """
+        return self._error(self._steps(amplitudes, times, t_final), jacobian)
+
+    def _error(self, steps, jacobian):
+        """:meth:`error` of validated steps (see :meth:`_steps`)."""
+        out = self._state(steps, jacobian)
+        x = out[0] if jacobian else out
+        level = float(np.sum(steps[0])) if self.scaled_target else 1.0
+        e = x - level * self.target
+        if not jacobian:
+            return e
+        de_damplitudes = out[1]
+        if self.scaled_target:
+            de_damplitudes = de_damplitudes - self.target[:, :, np.newaxis]
+        return e, de_damplitudes, out[2]
+
+    def energy_squared(self, amplitudes, times, t_final=None, *,
+                       gradient=False):
+        """Squared residual energy ``F**2 = 1/2 e^T Q e`` at every sample.
+
+        The square of :meth:`residual_energy` (and of
+        :func:`~control_shapers.residual_energy`), which is smooth where
+        ``F = 0``: the objective the designers use.
+
+        Parameters
+        ----------
+        amplitudes, times : array_like
+            Step amplitudes and times (s), same length k.
+        t_final : float, optional
+            Final time (s); default ``times[-1]``.
+        gradient : bool
+            Also return the derivatives.
+
+        Returns
+        -------
+        J : ndarray (N,)
+            ``F**2`` (units of the energy).
+        dJ_damplitudes, dJ_dtimes : ndarray (N, k)
+            With `gradient`: derivatives with respect to the amplitudes
+            and the times (per second; see :meth:`state` for the
+            final-time term).
+        """
+        return self._energy_squared(self._steps(amplitudes, times, t_final),
+                                    gradient)
+
+    def _energy_squared(self, steps, gradient):
+        """:meth:`energy_squared` of validated steps (see :meth:`_steps`)."""
+        out = self._error(steps, gradient)
+        e = out[0] if gradient else out
+        # Stacked matrix-vector products (see _matvec).
+        Qe = self._weigh(e)
+        J = 0.5 * np.einsum("si,si->s", e, Qe)
+        if not gradient:
+            return J
+        Qr = Qe[:, np.newaxis, :]
+        return (J, np.matmul(Qr, out[1])[:, 0], np.matmul(Qr, out[2])[:, 0])
+
+    def _weigh(self, e):
+        """``Q e`` (N, n): for a mechanical system ``[(K + R) e_y, M
+        e_v]``, a shared block applied once to every sample."""
+        if self._weights is None:
+            if self._Q_all is None:
+                self._Q_all = self.Q
+            return _matvec(self._Q_all, e)
+        m = e.shape[1] // 2
+        return np.concatenate([_apply(w, part) for w, part in
+                               zip(self._weights, (e[:, :m], e[:, m:]))],
+                              axis=1)
+
+    def residual_energy(self, amplitudes, times, t_final=None):
+        """Residual energy ``F = sqrt(1/2 e^T Q e)`` at every sample.
+
+        Parameters
+        ----------
+        amplitudes, times : array_like
+            Step amplitudes and times (s), same length k.
+        t_final : float, optional
+            Final time (s); default ``times[-1]``.
+
+        Returns
+        -------
+        F : ndarray (N,)
+            Residual energy (square root of the energy's units).
+        """
+        return np.sqrt(np.maximum(
+            self.energy_squared(amplitudes, times, t_final), 0))
+
+
+class IntegrationEngine(ResidualEngine):
+    """Terminal states by numerical integration, for comparison only.
+
+    The same interface as :class:`ResidualEngine`, but the state is found
+    by integrating ``x' = A x + B u`` over every constant segment of the
+    command with :func:`scipy.integrate.solve_ivp` (RK45, ``rtol`` and
+    ``atol`` given), one sample at a time, as a conventional optimizer
+    with a simulation in the loop would.  Derivatives are forward finite
+    differences of simulations.  It reproduces the paper's Table 1
+    comparison; do not use it for design.
+
+    Parameters
+    ----------
+    plant, params, Q
+        As for :class:`ResidualEngine`.
+    rtol, atol : float
+        Integration tolerances: `rtol` in [1e-13, 1e-3] (solve_ivp loops
+        for ever on NaN and is meaningless above), `atol` finite and > 0.
+    """
+
+    def __init__(self, plant, params=None, *, Q=None, rtol=1e-10, atol=1e-12):
+        rtol = _validate.real_scalar(rtol, "rtol")
+        if not 1e-13 <= rtol <= 1e-3:
+            raise ValueError(f"rtol must be in [1e-13, 1e-3], got {rtol}")
+        atol = _validate.real_scalar(atol, "atol")
+        # A subnormal atol overflows solve_ivp's error norm.
+        if not np.finfo(float).tiny <= atol <= 1e-3:
+            raise ValueError(f"atol must be in [{np.finfo(float).tiny:g}, "
+                             f"1e-3], got {atol}")
+        super().__init__(plant, params, Q=Q)
+        self.rtol, self.atol = rtol, atol
+
+    def _simulate(self, amplitudes, times, tf):
+        order = np.argsort(times, kind="stable")
+        bounds = np.append(times[order], tf)
+        levels = np.cumsum(amplitudes[order])
+        x = np.zeros((self.nsamples, self.nstates))
+        for s in range(self.nsamples):
+            A, B = self.A[s], self.B[s]
+            xs = np.zeros(self.nstates)
+            for level, t0, t1 in zip(levels, bounds[:-1], bounds[1:]):
+                if t1 <= t0:
+                    continue
+                sol = solve_ivp(lambda t, z, A, b: A @ z + b, (t0, t1), xs,
+                                args=(A, B * level), rtol=self.rtol,
+                                atol=self.atol)
+                xs = sol.y[:, -1]
+            x[s] = xs
+        return x
+
+    def state(self, amplitudes, times, t_final=None, *, jacobian=False):
+        """Terminal state ``x(T_f)`` by ``scipy.integrate.solve_ivp``.
+
+        Parameters
+        ----------
+        amplitudes, times : array_like
+            Step amplitudes and times (s), same length k.
+        t_final : float, optional
+            Final time (s); default ``times[-1]``.
+        jacobian : bool
+            Also return the derivatives.
+
+        Returns
+        -------
+        x : ndarray (N, n)
+            Terminal states.
+        dx_damplitudes, dx_dtimes : ndarray (N, n, k)
+            With `jacobian`: forward finite differences (step 1e-7).
+        """
+        return self._state(self._steps(amplitudes, times, t_final), jacobian)
+
+    def _state(self, steps, jacobian):
+        """:meth:`state` of validated steps, by integration."""
+        amplitudes, times, tf, tied = steps
+        x = self._simulate(amplitudes, times, tf)
+        if not jacobian:
+            return x
+        k = amplitudes.size
+        dx_damplitudes = np.empty(x.shape + (k,))
+        dx_dtimes = np.empty(x.shape + (k,))
+        step = 1e-7
+        for i in range(k):
+            da = amplitudes.copy()
+            da[i] += step
+            dx_damplitudes[..., i] = (self._simulate(da, times, tf) - x) / step
+            dt = times.copy()
+            dt[i] += step
+            tf_i = dt[-1] if tied else tf
+            dx_dtimes[..., i] = (self._simulate(amplitudes, dt, tf_i) - x) / step
+        return x, dx_damplitudes, dx_dtimes
+
+
+def _apply(mat, vec):
+    """``mat @ vec`` per sample for a shared (m, m) or stacked matrix."""
+    if mat.ndim == 2:
+        return vec @ mat.T
+    return _matvec(mat, vec)
+
+
+def _engine(plant, params, Q=None):
+    return ResidualEngine(plant, params, Q=Q)
+
+
+def _chunked(plant, params, Q, evaluate):
+    """``evaluate(engine)`` over the samples of `plant`, chunk by chunk.
+
+    For an :class:`UncertainPlant` with more samples than one chunk (see
+    :func:`_chunk_size`), each chunk is built, factored and evaluated in
+    turn and the results (arrays with a leading sample axis, or tuples of
+    them) are concatenated, so that memory stays bounded; the plant's
+    model cache is bypassed for such batches.  Otherwise one engine.
+    """
+    if isinstance(plant, UncertainPlant) and Q is None:
+        params = plant.as_params(params)
+        N = params.shape[0]
+        # The number of states is known after building one sample.
+        if N > _CHUNK:
+            n = plant.residual_models(params[:1], cache=False).nstates
+            size = _chunk_size(n)
+            parts = []
+            for start in range(0, N, size):
+                chunk = params[start:start + size]
+                engine = ResidualEngine(plant, chunk, cache=False)
+                parts.append(evaluate(engine))
+            if isinstance(parts[0], tuple):
+                return tuple(np.concatenate(p) for p in zip(*parts))
+            return np.concatenate(parts)
+    return evaluate(_engine(plant, params, Q))
+
+
+def _shaper(shaper):
+    if not isinstance(shaper, Shaper):
+        raise TypeError(f"shaper must be a control_shapers.Shaper, got "
+                        f"{type(shaper).__name__}")
+    return shaper
+
+
+def _squeeze(values, plant):
+    """Drop the sample axis for a single plant."""
+    batched = isinstance(plant, UncertainPlant) or getattr(
+        plant, "batch_size", None) is not None
+    return values if batched else values[0]
+
+
+def terminal_state(plant, shaper, params=None, *, t_final=None):
+    """State of the plant at the final time after a step through `shaper`.
+
+    The command is ``u = sum_i A_i H(t - T_i)`` (amplitudes need not sum
+    to 1; negative steps allowed), from rest; the state is computed in
+    closed form (Van Loan, Eqs. 21-23), without numerical integration.
+
+    Parameters
+    ----------
+    plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
+        Continuous-time plant with one input.
+    shaper : Shaper
+        The step amplitudes and times (s).
+    params : array_like or dict, optional
+        Parameter samples of an :class:`UncertainPlant` (default: its
+        nominal parameters).
+    t_final : float, optional
+        Final time in seconds (default: the shaper's last impulse time).
+
+    Returns
+    -------
+    ndarray
+        The state (n,) for a fixed plant, (N, n) for an UncertainPlant.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> plant = cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0)
+    >>> x = cs.terminal_state(plant, cs.ZV(1.0, 0.1))
+    >>> x.round(10) + 0.0
+    array([1., 0.])
+    """
+    shaper = _shaper(shaper)
+    state = _chunked(plant, params, None, lambda engine: engine.state(
+        shaper.amplitudes, shaper.times, t_final))
+    return _squeeze(state, plant)

@@ -1,0 +1,12 @@
+"""The value types: the impulse sequence :class:`Shaper` (with its
+python-control protocol and its JSON and C serialisation) and the bang-bang
+command :class:`BangBang`."""
+
+from . import profile, shaper
+from .profile import *
+from .shaper import *
+
+__all__ = [
+    *shaper.__all__,
+    *profile.__all__,
+]

@@ -1,0 +1,418 @@
+"""The sample grid and the file formats of a shaper (private).
+
+A shaper whose impulse times are on the sample grid, ``T_i = n_i dt``, is
+the FIR filter ``y[k] = sum_i A_i u[k - n_i]``: :func:`_sample_taps` gives
+its taps, which :class:`~control_shapers.StreamingShaper` runs and
+:meth:`to_c` writes as a self-contained C99 header; :meth:`to_json` and
+:meth:`from_json` write and read the shaper as a JSON document.
+:class:`_ExportMixin` gives those methods to the shaper class (which
+provides ``_plain``, ``_amplitudes``, ``_times``, ``_name`` and
+``_zeros_at``).  The functions work on plain arrays and on any object with
+``amplitudes`` and ``times``.
+"""
+
+import json
+import numbers
+import re
+
+import numpy as np
+
+from .. import _validate
+
+__all__ = []
+
+# An impulse time is on the grid if it is within this fraction of a
+# sample of n dt (the rounding of n * dt itself is allowed on top).
+_GRID_TOL = 1e-9
+_ROUNDING_SLACK = 16 * np.finfo(float).eps
+# Ring buffers index with a C long (at least 32 bits).
+_MAX_DELAY = 2 ** 31 - 1
+
+JSON_FORMAT = "control_shapers.Shaper"
+JSON_VERSION = 1
+_JSON_KEYS = ("format", "version", "name", "amplitudes", "times",
+              "design_poles")
+
+_C_KEYWORDS = frozenset((
+    "auto", "break", "case", "char", "const", "continue", "default", "do",
+    "double", "else", "enum", "extern", "float", "for", "goto", "if",
+    "inline", "int", "long", "register", "restrict", "return", "short",
+    "signed", "sizeof", "static", "struct", "switch", "typedef", "union",
+    "unsigned", "void", "volatile", "while", "_Bool", "_Complex",
+    "_Imaginary"))
+_C_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+# -- the sample grid ---------------------------------------------------------
+def _impulse_data(shaper, argname="shaper"):
+    """Amplitudes and times (seconds) of a shaper-like object, checked."""
+    try:
+        amplitudes = shaper.amplitudes
+        times = shaper.times
+    except AttributeError:
+        raise TypeError(f"{argname} must have 'amplitudes' and 'times' "
+                        "(a control_shapers.Shaper), got "
+                        f"{type(shaper).__name__}") from None
+    amplitudes = _real_vector(amplitudes, f"{argname}.amplitudes")
+    times = _real_vector(times, f"{argname}.times")
+    if amplitudes.size != times.size or amplitudes.size == 0:
+        raise ValueError(f"{argname}.amplitudes and {argname}.times must "
+                         "have the same non-zero length, got "
+                         f"{amplitudes.size} and {times.size}")
+    if np.any(times < 0):
+        raise ValueError(f"{argname}.times must be >= 0")
+    return amplitudes, times
+
+
+def _real_vector(values, argname):
+    arr = np.asarray(values)
+    if arr.dtype.kind not in "iuf" or arr.ndim != 1:
+        raise TypeError(f"{argname} must be a 1-D array of real numbers, "
+                        f"got dtype {arr.dtype} and shape {arr.shape}")
+    arr = arr.astype(float)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{argname} must be finite")
+    return arr
+
+
+def _sample_taps(amplitudes, times, dt):
+    """Integer delays and coefficients of the FIR filter at sample time `dt`.
+
+    Every time must be ``n dt`` to ``1e-9`` of a sample (plus the rounding
+    of ``n * dt``), else ``ValueError``.  Taps are sorted by delay;
+    impulses on one sample are summed.
+    """
+    exact = times / dt
+    steps = np.rint(exact)
+    off = np.abs(exact - steps) > _GRID_TOL + _ROUNDING_SLACK * steps
+    if np.any(off):
+        i = int(np.flatnonzero(off)[0])
+        raise ValueError(
+            f"impulse {i} at t={float(times[i])!r} s is not on the sample "
+            f"grid of dt={dt!r} s (t/dt = {float(exact[i])!r}); put the "
+            f"shaper on the grid first with Shaper.digitize(dt)")
+    if steps.max() >= _MAX_DELAY:
+        raise ValueError(
+            f"the longest delay, {steps.max():.0f} samples, is too long for "
+            f"a ring buffer (limit {_MAX_DELAY - 1}); use a larger dt than "
+            f"{dt!r} s")
+    order = np.argsort(steps, kind="stable")
+    steps = steps[order].astype(np.int64)
+    coefficients = amplitudes[order]
+    starts = np.flatnonzero(np.concatenate(([True], np.diff(steps) > 0)))
+    return steps[starts], np.add.reduceat(coefficients, starts)
+
+
+# -- JSON ------------------------------------------------------------------
+def _to_json(amplitudes, times, name, design_poles, indent=None):
+    """The JSON document of a shaper (floats printed by ``repr``: exact)."""
+    # json.dumps takes any string as the indent and then writes invalid
+    # JSON (indent='x'); only None or a count of spaces is a document.
+    if indent is not None:
+        indent = _validate.count(indent, "indent", minimum=0)
+    poles = np.asarray(design_poles, dtype=complex).reshape(-1)
+    document = {
+        "format": JSON_FORMAT,
+        "version": JSON_VERSION,
+        "name": name,
+        "amplitudes": np.asarray(amplitudes, dtype=float).tolist(),
+        "times": np.asarray(times, dtype=float).tolist(),
+        "design_poles": [[p.real, p.imag] for p in poles.tolist()],
+    }
+    # Python's float repr is the shortest string that reads back to the
+    # same double, so json.loads restores every bit.
+    return json.dumps(document, indent=indent, allow_nan=False)
+
+
+def _reject_constant(token):
+    raise ValueError(f"text: {token} is not a finite number")
+
+
+def _number_list(document, key):
+    values = document[key]
+    if not isinstance(values, list) or not all(
+            isinstance(v, numbers.Real) and not isinstance(v, bool)
+            for v in values):
+        raise ValueError(f"{key!r} must be a list of numbers")
+    return np.array(values, dtype=float)
+
+
+def _from_json(text):
+    """Parse and check a shaper's JSON document.
+
+    Returns
+    -------
+    amplitudes, times : ndarray
+    name : str or None
+    design_poles : ndarray of complex
+    """
+    if isinstance(text, (bytes, bytearray)):
+        text = text.decode("utf-8")
+    if not isinstance(text, str):
+        raise TypeError(f"text must be a str, got {type(text).__name__}")
+    try:
+        document = json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"text is not valid JSON: {err}") from None
+    if not isinstance(document, dict):
+        # A malformed document, like every other content error.
+        raise ValueError(  # noqa: TRY004
+            f"text must hold a JSON object, got {type(document).__name__}")
+    missing = [key for key in _JSON_KEYS if key not in document]
+    if missing:
+        raise ValueError(f"missing key(s) {', '.join(map(repr, missing))} "
+                         "in the shaper document")
+    unknown = sorted(set(document) - set(_JSON_KEYS))
+    if unknown:
+        raise ValueError(f"unknown key(s) {', '.join(map(repr, unknown))} "
+                         "in the shaper document")
+    if document["format"] != JSON_FORMAT:
+        raise ValueError(f"'format' must be {JSON_FORMAT!r}, got "
+                         f"{document['format']!r}")
+    version = document["version"]
+    if isinstance(version, bool) or version != JSON_VERSION:
+        raise ValueError(f"'version' must be {JSON_VERSION} (the only "
+                         f"version this release reads), got {version!r}")
+    name = document["name"]
+    if name is not None and not isinstance(name, str):
+        raise ValueError(f"'name' must be a string or null, got "
+                         f"{type(name).__name__}")
+    amplitudes = _number_list(document, "amplitudes")
+    times = _number_list(document, "times")
+    if amplitudes.size != times.size or amplitudes.size == 0:
+        raise ValueError("'amplitudes' and 'times' must have the same "
+                         f"non-zero length, got {amplitudes.size} and "
+                         f"{times.size}")
+    poles = document["design_poles"]
+    if not isinstance(poles, list) or not all(
+            isinstance(p, list) and len(p) == 2 and all(
+                isinstance(v, numbers.Real) and not isinstance(v, bool)
+                for v in p) for p in poles):
+        raise ValueError("'design_poles' must be a list of [real, imag] "
+                         "pairs of numbers (rad/s)")
+    poles = np.array([complex(re_, im_) for re_, im_ in poles],
+                     dtype=complex)
+    return amplitudes, times, name, poles
+
+
+# -- C99 -------------------------------------------------------------------
+def _check_c_name(name):
+    if not isinstance(name, str):
+        raise TypeError(f"name must be a str, got {type(name).__name__}")
+    if (not _C_IDENTIFIER.match(name) or name in _C_KEYWORDS
+            or name.startswith("__") or re.match(r"_[A-Z]", name)):
+        raise ValueError(
+            f"name must be a valid C identifier (letters, digits and '_', "
+            f"not starting with a digit, not a keyword or reserved), got "
+            f"{name!r}")
+    return name
+
+
+def _c_double(value):
+    """A C double literal that reads back to exactly `value`."""
+    text = format(float(value), ".17g")
+    return text if any(c in text for c in ".en") else text + ".0"
+
+
+def _to_c(amplitudes, times, dt, name="shaper", title=None):
+    """A self-contained C99 header implementing the FIR filter."""
+    dt = _validate.positive(dt, "dt")
+    name = _check_c_name(name)
+    delays, coefficients = _sample_taps(
+        np.asarray(amplitudes, dtype=float), np.asarray(times, dtype=float),
+        dt)
+    macro = name.upper()
+    guard = f"CONTROL_SHAPERS_{macro}_H"
+    ntaps = delays.size
+    size = int(delays[-1]) + 1
+    # Only harmless characters of the name go into the comment (no "*/",
+    # no trigraphs).
+    described = (" " + re.sub(r"[^A-Za-z0-9 _.,+*()^=:-]", "_", title)
+                 if title else "")
+    coefficient_lines = ",\n".join(
+        f"        {_c_double(c)}" for c in coefficients)
+    delay_lines = ", ".join(f"{int(d)}L" for d in delays)
+    return f"""\
+/* {name}.h: input shaper{described} as a real-time FIR filter (C99).
+ *
+ * Generated by control_shapers.  y[k] = sum_j c[j] u[k - d[j]] with
+ * {ntaps} tap(s), sample time {_c_double(dt)} s, impulse times d[j] * dt.
+ * The taps are summed in increasing delay, as StreamingShaper does: with
+ * floating-point contraction off (the default of gcc -std=c99; clang
+ * honours the pragma below) the output is bit-identical to Python's.
+ *
+ *     {name}_state state;
+ *     {name}_init(&state);
+ *     y = {name}_step(&state, u);   once per sample
+ */
+#ifndef {guard}
+#define {guard}
+
+#define {macro}_NTAPS {ntaps}
+#define {macro}_BUFFER_SIZE {size}L
+#define {macro}_DT {_c_double(dt)}
+
+/* The last {macro}_BUFFER_SIZE inputs, a ring; head is the newest. */
+typedef struct {{
+    double buffer[{macro}_BUFFER_SIZE];
+    long head;
+}} {name}_state;
+
+static inline void {name}_init({name}_state *state)
+{{
+    long i;
+    for (i = 0; i < {macro}_BUFFER_SIZE; ++i) {{
+        state->buffer[i] = 0.0;
+    }}
+    state->head = 0;
+}}
+
+static inline double {name}_step({name}_state *state, double u)
+{{
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+    static const double coefficients[{macro}_NTAPS] = {{
+{coefficient_lines}
+    }};
+    static const long delays[{macro}_NTAPS] = {{{delay_lines}}};
+    double y = 0.0;
+    long index;
+    int j;
+    state->head = (state->head + 1) % {macro}_BUFFER_SIZE;
+    state->buffer[state->head] = u;
+    for (j = 0; j < {macro}_NTAPS; ++j) {{
+        index = state->head - delays[j];
+        if (index < 0) {{
+            index += {macro}_BUFFER_SIZE;
+        }}
+        y += coefficients[j] * state->buffer[index];
+    }}
+    return y;
+}}
+
+#endif /* {guard} */
+"""
+
+
+class _ExportMixin:
+    """Shaper export: JSON documents and C headers."""
+
+    def to_json(self, *, indent=None):
+        """The shaper as a JSON document that :meth:`from_json` reads back.
+
+        Parameters
+        ----------
+        indent : int, optional
+            Indentation of the document (as in :func:`json.dumps`);
+            default one line.
+
+        Returns
+        -------
+        str
+            A JSON object with ``format`` (``"control_shapers.Shaper"``),
+            ``version`` (1), ``name`` (string or null), ``amplitudes``,
+            ``times`` (seconds) and ``design_poles`` (``[real, imag]``
+            pairs, rad/s; see :attr:`design_poles`).  Numbers are printed
+            with the shortest decimal that reads back to the same double,
+            so the round trip is exact.
+
+        Notes
+        -----
+        The document stores the impulse sequence, not the family: a
+        :class:`ZV`, :class:`EI` or any other subclass reads back as a
+        plain :class:`Shaper` with the same name, amplitudes, times and
+        design poles (so :meth:`digitize` splits it the same way).
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> zv = cs.ZV(1.0)
+        >>> back = cs.Shaper.from_json(zv.to_json())
+        >>> type(back).__name__, back.name == zv.name
+        ('Shaper', True)
+        >>> bool((back.times == zv.times).all())
+        True
+        """
+        return _to_json(self._amplitudes, self._times, self._name,
+                        self._zeros_at, indent=indent)
+
+    @classmethod
+    def from_json(cls, text):
+        """Read a shaper written by :meth:`to_json`.
+
+        Parameters
+        ----------
+        text : str
+            The JSON document.
+
+        Returns
+        -------
+        Shaper
+            A plain :class:`Shaper` (whatever class it is called on) with
+            the document's name, amplitudes, times and design poles,
+            bit-identical to the shaper that wrote it.
+
+        Raises
+        ------
+        ValueError
+            If `text` is not JSON, a key is missing, unknown or of the
+            wrong type, the ``format`` or ``version`` is not this
+            release's, or the impulses are not valid (see
+            :class:`Shaper`).
+        TypeError
+            If `text` is not a string.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> text = cs.Shaper([0.5, 0.5], [0.0, 1.0], name='ZV').to_json()
+        >>> cs.Shaper.from_json(text)
+        Shaper([0.5, 0.5], [0., 1.], name='ZV')
+        """
+        amplitudes, times, name, poles = _from_json(text)
+        return cls._plain(amplitudes, times, name, poles)
+
+    def to_c(self, dt, name="shaper"):
+        """A self-contained C99 header running the shaper at sample time `dt`.
+
+        The header defines ``NAME_state`` (a ring buffer of the last
+        ``max delay + 1`` inputs), ``void NAME_init(NAME_state *)`` and
+        ``double NAME_step(NAME_state *, double u)``, which returns
+        ``y[k] = sum_j c[j] u[k - d[j]]``; the coefficients are printed
+        with ``%.17g`` (exact doubles) and the delays ``d[j] = T_j / dt``
+        as integers.  It builds with ``gcc -std=c99 -Wall -Werror
+        -pedantic`` and sums the taps in the order of
+        :class:`~control_shapers.deploy.StreamingShaper`, whose output it
+        reproduces (bit for bit without floating-point contraction).
+
+        Parameters
+        ----------
+        dt : float
+            Sample time in seconds (> 0); every impulse time must be a
+            multiple of it (use :meth:`digitize` first).
+        name : str, optional
+            C identifier prefixed to every name in the header; the macros
+            use it in upper case (``SHAPER_NTAPS``, ``SHAPER_BUFFER_SIZE``,
+            ``SHAPER_DT``, guard ``CONTROL_SHAPERS_SHAPER_H``).
+
+        Returns
+        -------
+        str
+            The header's text.
+
+        Raises
+        ------
+        ValueError
+            If `dt` is not > 0, an impulse time is off the grid, or
+            `name` is not a valid C identifier.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> header = cs.ZV.from_hz(45.0).digitize(1e-3).to_c(1e-3, name="zv")
+        >>> print(header[header.index("#define ZV_NTAPS"):].splitlines()[0])
+        #define ZV_NTAPS 3
+        """
+        return _to_c(self._amplitudes, self._times, dt, name,
+                     title=self._name)
