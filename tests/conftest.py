@@ -1,6 +1,11 @@
-"""Shared test setup: headless plots, deterministic hypothesis."""
+"""Shared test setup: headless plots, deterministic hypothesis, and the
+shared test helpers (``reference``, ``fuzzlib``) importable from every
+test folder."""
 
 import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 

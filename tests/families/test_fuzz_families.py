@@ -132,29 +132,9 @@ def family_strategy(name):
         st.sampled_from(HZ_VALUES), extra)
 
 
-def open_finding(name, wn, zeta, Hz, extra):
-    """The open fuzz finding (each has an xfail test) `args` fall in."""
-    if not is_bool(Hz):
-        return "hz-not-bool"
-    if real(wn):
-        w = 2 * math.pi * wn if Hz else wn
-        if w > 1e9:
-            return "fast-mode-collapse"
-        if 0 < w < 1e-300:
-            return "subnormal-wn"
-    return None
-
-
-# Findings still open in the owners' modules: the main fuzz tests skip
-# their regions, the xfail tests below cover them.  Empty it as fixes land.
-OPEN = set()
-
-
-def run_family(name, args, skip_open=True):
+def run_family(name, args):
     spec = FAMILIES[name]
     wn, zeta, Hz, extra = args
-    if skip_open and open_finding(name, wn, zeta, Hz, extra) in OPEN:
-        return
     kwargs = {} if spec[4] is None or extra is None else {spec[4][0]: extra}
     out = call(spec[0], wn, zeta, Hz=Hz, names=MODAL, **kwargs)
     if out.ok:
@@ -199,7 +179,7 @@ def test_solved_families(name, data):
     pytest.param("EI", (1.0, 0.1, False, 0.9)),
 ])
 def test_family_findings(name, args):
-    run_family(name, args, skip_open=False)
+    run_family(name, args)
 
 
 # -- the constructor ---------------------------------------------------------
@@ -214,9 +194,6 @@ def _has_bool(values):
 @given(amplitudes=bad_vectors(), times=bad_vectors(),
        name=st.sampled_from([None, "x", 5, b"b"]))
 def test_shaper_constructor(amplitudes, times, name):
-    if "bool-amplitudes" in OPEN and (_has_bool(amplitudes)
-                                      or _has_bool(times)):
-        return
     out = call(cs.Shaper, amplitudes, times, name=name,
                names=("amplitudes", "times", "name"))
     if not out.ok:
@@ -291,10 +268,6 @@ SYSTEMS = {
        shaper=st.sampled_from([cs.ZV, cs.ZVD, cs.EI, "ZV", None]),
        mode=st.one_of(st.integers(-2, 3), bad_scalars()))
 def test_from_plant(system, shaper, mode):
-    if "from-plant-shaper-type" in OPEN and not callable(shaper):
-        return
-    if "from-plant-cancelled" in OPEN and system == "cancelled":
-        return
     sys = SYSTEMS[system]()
     out = call(cs.from_plant, sys, shaper, mode=mode,
                names=("sys", "shaper", "mode"))

@@ -18,7 +18,6 @@ from fuzzlib import (
     bad_scalars,
     bad_vectors,
     call,
-    exotic,
     frd_closed_form,
     fuzz_settings,
     scalars,
@@ -28,9 +27,6 @@ from hypothesis import strategies as st
 
 import control_shapers as cs
 
-# Open findings (each has an xfail test): the main tests skip these regions and
-# the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = set()
 DENSE = np.linspace(0.7, 1.3, 1201)
 
 
@@ -81,8 +77,6 @@ DESIGN_NAMES = ("plant", "initial", "num_impulses", "grid", "max_duration",
        weighting=st.sampled_from([None, "uniform", "gaussian", "x"]))
 def test_minimax_design(num_impulses, grid, tol, maxiter, max_duration,
                         initial, weighting):
-    if "designer-tol" in OPEN and not (real(tol) and tol > 0):
-        return
     init = {None: None, "ZVD": cs.ZVD(1.0, 0.1), "string": "ZVD",
             "ZV fast": cs.ZV(50.0)}[initial]
     if isinstance(grid, int) and grid > 9:
@@ -123,13 +117,6 @@ def test_designer_bad_tol(designer, tol):
                              "string", "raises"]),
        num=st.one_of(st.none(), st.integers(-1, 301), bad_scalars()))
 def test_worst_case(kind, num):
-    if "worst-case-nan" in OPEN and kind in ("nan", "inf"):
-        return
-    if "worst-case-cost-type" in OPEN and kind == "string":
-        return
-    if "worst-case-num" in OPEN and not (num is None or isinstance(num, int)
-                                         and num >= 11):
-        return
 
     def cost(p):
         k = np.asarray(p, float)[:, 0]
@@ -187,9 +174,6 @@ def test_worst_case_bad_num(num):
                                "none"]),
        plant=st.sampled_from(["uncertain", "mechanical", "tf", "string"]))
 def test_worst_residual(design, plant):
-    if "worst-residual-type" in OPEN and plant in ("mechanical", "tf",
-                                                   "string"):
-        return
     d = {"ZV": cs.ZV(1.0, 0.1), "ZVD": cs.ZVD(1.0, 0.1),
          "profile": cs.BangBang([1.0, 2.0], 3.0), "string": "ZV",
          "none": None,
@@ -285,12 +269,6 @@ def test_bangbang_sample_refuses(timepts):
        target=st.one_of(st.none(), st.just([1.0, 1.0]), bad_vectors(2)),
        u_max=st.one_of(st.just(1.0), scalars(0.5, 2)))
 def test_bangbang_design(num, objective, target, u_max):
-    if "bangbang-target-ragged" in OPEN and exotic(target) and not isinstance(
-            target, str):
-        try:
-            np.asarray(target)
-        except ValueError:
-            return
     out = call(cs.bangbang_design, FLOATING, num, objective=objective,
                target=target, u_max=u_max, grid=9, maxiter=40,
                names=("num_switches", "objective", "target", "u_max", "grid",

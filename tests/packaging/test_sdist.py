@@ -23,10 +23,12 @@ import pytest
 
 from control_shapers import __main__ as main_module
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 # PEP 639 metadata (License-Expression, License-File) needs setuptools 77.
 _SETUPTOOLS = importlib.metadata.version("setuptools")
+pytestmark = pytest.mark.packaging
+
 needs_setuptools = pytest.mark.skipif(
     int(_SETUPTOOLS.split(".")[0]) < 77,
     reason=f"setuptools {_SETUPTOOLS} < 77 cannot build the PEP 639 metadata "
@@ -47,8 +49,8 @@ _COPY_IGNORE = shutil.ignore_patterns(".git", ".venv", "build", "dist",
 # conftest.py.
 SMOKE = ["tests/test_paper_table.py",
          "tests/test_examples.py::test_every_example_is_listed",
-         "tests/test_shaper.py",
-         "control_shapers/shaper.py"]
+         "tests/shapers/test_shaper.py",
+         "control_shapers/shapers/shaper.py"]
 
 
 def _source_files():

@@ -20,7 +20,6 @@ from fuzzlib import (
     bad_scalars,
     bad_vectors,
     call,
-    exotic,
     fuzz_settings,
     scalars,
     vibration,
@@ -32,9 +31,6 @@ import control_shapers as cs
 
 matplotlib.use("Agg")
 
-# Open findings (each has an xfail test): the main tests skip these regions and
-# the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = set()
 W, Z = 1.0, 0.1
 MODE = ct.tf([W * W], [1, 2 * Z * W, W * W], name="mode")
 ZV = cs.ZV(W, Z)
@@ -245,8 +241,6 @@ def test_monte_carlo(num, method, percentiles, chunk, shapers):
        num=st.one_of(st.none(), st.integers(-1, 30), bad_scalars()),
        designs=st.sampled_from(["list", "one", "profile", "string", "empty"]))
 def test_residual_response(kind, mode, num, designs):
-    if "response-mode" in OPEN and not isinstance(mode, int):
-        return
     d = {"list": [ZV, SHAPERS["EI"]], "one": ZV,
          "profile": cs.BangBang([1.0, 2.0], 3.0), "string": "ZV",
          "empty": []}[designs]
@@ -310,8 +304,6 @@ def test_estimate_modes(num_modes, zeta_max, confidence, kind, data):
     d = {"impulse": resp, "tuple": (t, y), "frd": ct.frd(
         TWO_MODES, np.linspace(0.3, 8, 300)), "garbage": "data",
          "nan": (t, np.where(t > 30, np.nan, y))}[data]
-    if "estimate-kind" in OPEN and kind is not None:
-        return
     out = call(cs.estimate_modes, d, kind=kind, num_modes=num_modes,
                zeta_max=zeta_max, confidence=confidence,
                names=("data", "kind", "num_modes", "zeta_max", "confidence",
@@ -384,8 +376,6 @@ def test_uncertain_plant_from_modes(kind, widen, participation):
     if kind == "one" and participation is not None:
         participation = participation[:1] if isinstance(participation,
                                                         list) else participation
-    if "participation-types" in OPEN and exotic(participation):
-        return
     out = call(cs.uncertain_plant_from_modes, modes_of(kind), widen=widen,
                participation=participation,
                names=("modes", "widen", "participation", "wn", "zeta",

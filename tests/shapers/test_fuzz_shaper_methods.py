@@ -52,9 +52,6 @@ dts = st.one_of(st.floats(1e-3, 20.0), st.sampled_from(
 HZ = [False, True]
 
 
-# Open findings (each has an xfail test): the main tests skip these regions and
-# the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = set()
 
 
 def broadcastable(*values):
@@ -87,8 +84,6 @@ def design_poles(shaper):
 @fuzz_settings(40)
 @given(shaper=shapers, omega=st.one_of(bad_vectors(), bad_scalars()))
 def test_to_frd(shaper, omega):
-    if "ragged-arrays" in OPEN and ragged(omega):
-        return
     out = call(shaper.to_frd, omega, names=("omega",))
     if not out.ok:
         return
@@ -105,15 +100,6 @@ def test_to_frd(shaper, omega):
 @given(shaper=shapers, s=st.one_of(bad_vectors(), bad_scalars(),
                                    st.complex_numbers(max_magnitude=10)))
 def test_call(shaper, s):
-    if "ragged-arrays" in OPEN and ragged(s):
-        return
-    try:
-        sv = np.asarray(s, complex)
-        big = np.any(np.real(sv) < -50) or not np.all(np.isfinite(sv))
-    except (TypeError, ValueError):
-        big = False
-    if "call-overflow" in OPEN and big:
-        return
     out = call(shaper, s, names=("s",))
     if not out.ok:
         return
@@ -164,15 +150,6 @@ def shortest_half_period(shaper):
     return math.pi / np.max(np.abs(poles.imag))
 
 
-def digitize_region(shaper, dt):
-    """The open finding a digitize case falls in, or None."""
-    if isinstance(dt, float) and dt > 0 and math.isfinite(dt):
-        if dt > 0.5 * shortest_half_period(shaper):
-            return "digitize-coarse-dt"
-    return None
-
-
-DIGITIZE_OPEN = OPEN
 
 
 def check_digitized(shaper, digital, dt, method):
@@ -199,8 +176,6 @@ def check_digitized(shaper, digital, dt, method):
 @given(shaper=shapers, dt=dts,
        method=st.sampled_from(["split", "nearest", "linear", "spl", None, 3]))
 def test_digitize(shaper, dt, method):
-    if digitize_region(shaper, dt) in DIGITIZE_OPEN:
-        return
     out = call(shaper.digitize, dt, method, names=("dt", "method"))
     if out.ok:
         assert method in ("split", "nearest", "linear")
@@ -239,8 +214,6 @@ def test_digitize_ei_hump():
        methods=st.sampled_from([("nearest", "linear", "split"), ("split",),
                                 "split", (), ("bogus",), None]))
 def test_digitize_residuals(shaper, dt, wn, zeta, methods):
-    if digitize_region(shaper, dt) in DIGITIZE_OPEN:
-        return
     out = call(cs.digitize_residuals, shaper, dt, wn=wn, zeta=zeta,
                methods=methods,
                names=("dt", "wn", "zeta", "methods", "method", "shaper"))
@@ -281,10 +254,6 @@ def make_timepts(kind, n):
                         st.just("short")))
 def test_shape(kind, n, inputs):
     timepts = make_timepts(kind, n)
-    if "shape-bad-inputs" in OPEN and (kind == "strings" or not (
-            isinstance(inputs, str) or np.all(np.isfinite(
-                np.asarray(inputs, dtype=complex))))):
-        return
     if isinstance(inputs, str) and inputs in ("vector", "short"):
         rng = np.random.default_rng(n)
         inputs = rng.normal(size=n if inputs == "vector" else n - 1)
@@ -305,10 +274,6 @@ def test_shape(kind, n, inputs):
 @given(shaper=shapers, wn=any_kind(), zeta=st.one_of(scalars(0, 1), any_kind()),
        Hz=st.sampled_from(HZ))
 def test_residual_vibration(shaper, wn, zeta, Hz):
-    if "ragged-arrays" in OPEN and (ragged(wn) or ragged(zeta)):
-        return
-    if "rv-broadcast" in OPEN and not broadcastable(wn, zeta):
-        return
     out = call(shaper.residual_vibration, wn, zeta, Hz=Hz,
                names=("wn", "zeta", "Hz"))
     if not out.ok:
@@ -374,8 +339,6 @@ def test_algebra(shaper, other, power):
     omega = np.array([0.2, 1.0, 2.5])
     h = frd_closed_form(shaper.amplitudes, shaper.times, omega)
     names = ("other", "scale", "power", "n", "exponent", "factor", "shaper")
-    if "ndarray-times-shaper" in OPEN and isinstance(other, np.ndarray):
-        return
     for op in (lambda: shaper * other, lambda: other * shaper):
         out = operator_call(op, names)
         if out.ok:
@@ -383,9 +346,11 @@ def test_algebra(shaper, other, power):
             assert isinstance(prod, cs.Shaper)
             g = (frd_closed_form(other.amplitudes, other.times, omega)
                  if isinstance(other, cs.Shaper) else complex(other))
+            # A product amplitude rounds to the nearest subnormal at most.
+            floor = prod.amplitudes.size * np.finfo(float).smallest_subnormal
             assert np.allclose(frd_closed_form(prod.amplitudes, prod.times,
                                                omega), h * g, rtol=1e-9,
-                               atol=1e-9 * np.max(np.abs(h * g)))
+                               atol=1e-9 * np.max(np.abs(h * g)) + floor)
     out = operator_call(lambda: shaper ** power, names)
     if out.ok:
         assert int(power) == power and power >= 1
@@ -411,9 +376,6 @@ def test_names_and_allclose(shaper, name, other, rtol):
     out = call(shaper.with_name, name, names=("name",))
     if out.ok:
         assert out.value.name == name and out.value == shaper
-    if "allclose-tolerances" in OPEN and not (
-            isinstance(rtol, float) and 0 <= rtol < math.inf):
-        return
     out = call(shaper.allclose, other, rtol=rtol, names=("rtol", "other"))
     if out.ok:
         assert out.value in (True, False)

@@ -17,7 +17,6 @@ from fuzzlib import (
     bad_scalars,
     bad_vectors,
     call,
-    exotic,
     fuzz_settings,
     scalars,
     vibration,
@@ -27,8 +26,6 @@ from hypothesis import strategies as st
 
 import control_shapers as cs
 
-# Open findings (each has an xfail test): skipped here, covered by the xfails.
-OPEN = set()
 SI_NAMES = ("wn_range", "zeta", "vtol", "num_impulses", "max_impulses", "Hz",
             "wn_points", "zeta_points", "name")
 
@@ -127,10 +124,6 @@ PLANT = cs.UncertainPlant(
                                             max_size=4), bad_vectors()),
        modes=st.one_of(st.none(), st.integers(-1, 2), bad_scalars()))
 def test_mode_samples(params, modes):
-    if "mode-samples-params" in OPEN and params is not None and (
-            exotic(params) or not np.all((np.asarray(params, float) >= 0.7)
-                                         & (np.asarray(params, float) <= 1.3))):
-        return
     out = call(cs.mode_samples, PLANT, params, modes,
                names=("plant", "params", "modes"))
     if not out.ok:

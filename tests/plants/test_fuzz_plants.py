@@ -18,7 +18,6 @@ from fuzzlib import (
     bad_scalars,
     bad_vectors,
     call,
-    exotic,
     fuzz_settings,
     scalars,
     vibration,
@@ -29,9 +28,6 @@ from reference import expm_state
 
 import control_shapers as cs
 
-# Open findings (each has an xfail test): the main tests skip these regions and
-# the xfail tests cover them.  Remove a key when its fix lands.
-OPEN = set()
 PLANT_NAMES = ("M", "C", "K", "D", "target", "virtual_spring", "name", "m",
                "mass", "stiffness", "damping")
 
@@ -46,8 +42,6 @@ def real(v):
 @given(m=scalars(0.1, 10), c=scalars(0, 2), k=scalars(0.1, 10),
        d=scalars(0.1, 10))
 def test_mechanical_system(m, c, k, d):
-    if "plant-array-types" in OPEN and any(map(exotic, (m, c, k, d))):
-        return
     out = call(cs.MechanicalSystem, m, c, k, d, names=PLANT_NAMES)
     if not out.ok:
         return
@@ -96,9 +90,6 @@ def test_mechanical_array_types(args):
        target=st.one_of(st.none(), st.just([1.0, 1.0]), bad_vectors(2)),
        spring=st.one_of(st.none(), st.just([1.0, 0.0]), bad_vectors(2)))
 def test_mechanical_two_dof(M, K, D, target, spring):
-    if "plant-array-types" in OPEN and any(map(exotic, (M, D, target,
-                                                     spring))):
-        return
     Kmat = {"ok": [[2.0, -1.0], [-1.0, 2.0]], "singular": [[1., -1.], [-1., 1.]],
             "nonsym": [[2.0, -1.0], [0.0, 2.0]],
             "nan": [[np.nan, 0.0], [0.0, 1.0]], "shape": np.eye(3)}[K]
@@ -174,8 +165,6 @@ PLANTS = {
        t_final=st.one_of(st.none(), scalars(0, 20)),
        func=st.sampled_from(["energy", "gradient", "state", "vibration"]))
 def test_residual_functions_on_plants(kind, Q, t_final, func):
-    if "plant-array-types" in OPEN and exotic(Q):
-        return
     plant = PLANTS[kind]()
     zv = cs.ZV(1.0, 0.1)
     names = ("plant", "sys", "Q", "t_final", "shaper", "target", "mode",
@@ -223,26 +212,6 @@ B_REF = np.array([0.0, 1.5])
        gradient=st.booleans())
 def test_engine(amplitudes, times, t_final, gradient):
     engine = cs.ResidualEngine(ENGINE_PLANT)
-    if "engine-ragged" in OPEN and any(
-            isinstance(v, list) and any(isinstance(e, list) for e in v)
-            for v in (amplitudes, times)):
-        return
-    if "engine-bad-times" in OPEN:
-        try:
-            t = np.asarray(times, float)
-            bad = (t.ndim == 1 and t.size > 0 and (
-                not np.all(np.isfinite(t)) or np.any(t < 0)
-                or np.any(np.diff(t) < 0)
-                or (t_final is None or real(t_final))
-                and (t_final if t_final is not None else t[-1]) < t.max()))
-            a = np.asarray(amplitudes, float)
-            bad = bad or not np.all(np.isfinite(a)) or a.shape != t.shape
-        except (TypeError, ValueError):
-            bad = True
-        bad = bad or exotic(amplitudes) or exotic(times) or (
-            t_final is not None and not real(t_final))
-        if bad:
-            return
     out = call(engine.energy_squared, amplitudes, times, t_final,
                gradient=gradient,
                names=("amplitudes", "times", "t_final", "gradient"))
@@ -299,10 +268,6 @@ def test_engine_ragged_times():
 def test_integration_engine(rtol, atol):
     # rtol=nan makes solve_ivp loop for ever: only valid tolerances until
     # the constructor checks them (test_integration_tolerances).
-    if "integration-tolerances" in OPEN and not (
-            real(rtol) and 1e-13 <= rtol <= 1e-3 and real(atol)
-            and 1e-15 <= atol <= 1e-3):
-        return
     out = call(cs.IntegrationEngine, ENGINE_PLANT, rtol=rtol, atol=atol,
                names=("rtol", "atol"))
     if not out.ok:
@@ -353,8 +318,6 @@ BUILDS = {
        bounds_kind=st.sampled_from(["dict", "list", "empty", "none",
                                     "extra"]))
 def test_uncertain_plant(build, low, high, nominal, bounds_kind):
-    if "plant-array-types" in OPEN and any(map(exotic, (low, high, nominal))):
-        return
     b = BUILDS[build]
     bounds = {"dict": {"k": (low, high)}, "list": [(low, high)], "empty": {},
               "none": None, "extra": {"k": (low, high), "m": (1, 2)}}[
@@ -389,12 +352,6 @@ def test_uncertain_plant(build, low, high, nominal, bounds_kind):
        seed=st.one_of(st.none(), st.integers(0, 5), st.just("x")),
        params=any_kind())
 def test_uncertain_plant_methods(num, n, method, seed, params):
-    if "grid-num-type" in OPEN and not isinstance(num, (int, list)):
-        num = 3
-    if "samples-seed" in OPEN and isinstance(seed, str):
-        seed = None
-    if "plant-array-types" in OPEN and exotic(params):
-        params = None
     plant = cs.UncertainPlant(build_vec, {"k": (0.7, 1.3), "c": (0.1, 0.3)},
                               vectorized=True)
     lo, hi = np.array([0.7, 0.1]), np.array([1.3, 0.3])
@@ -407,8 +364,6 @@ def test_uncertain_plant_methods(num, n, method, seed, params):
     if s.ok:
         assert s.value.shape == (n, 2)
         assert np.all(s.value >= lo) and np.all(s.value <= hi)
-    if "params-bool" in OPEN and isinstance(params, (bool, np.bool_)):
-        return
     p = call(plant.as_params, params, names=("params",))
     if p.ok:
         arr = p.value
@@ -426,13 +381,6 @@ def test_uncertain_plant_methods(num, n, method, seed, params):
        mean=st.one_of(st.none(), st.just({"k": 1.0}), st.just({"k": "x"}),
                       st.just({"q": 1.0}), st.just([1.0])))
 def test_gaussian(cov, mean):
-    if "plant-array-types" in OPEN and (exotic(cov) or isinstance(
-            mean, dict) and exotic(list(mean.values()))):
-        return
-    if "gaussian-mean-type" in OPEN and isinstance(mean, list):
-        return
-    if "gaussian-cov-shape" in OPEN and np.size(cov) > 1:
-        return
     g = call(cs.Gaussian, cov, mean, names=("covariance", "mean"))
     if not g.ok:
         return

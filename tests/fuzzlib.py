@@ -35,7 +35,7 @@ ALLOWED = (ValueError, TypeError, ct.ControlArgument, ct.ControlDimension,
 # our package, python-control, or a frame of the test itself (a builder).
 _PACKAGE_DIR = os.path.dirname(cs.__file__)
 _CONTROL_DIR = os.path.dirname(ct.__file__)
-_TESTS_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+_TESTS_DIR = os.path.dirname(os.path.abspath(__file__))
 
 # Messages of numpy/Python internals that are never an argument check,
 # even when they happen to mention an argument's name.
