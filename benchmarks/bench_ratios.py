@@ -1,4 +1,4 @@
-"""Every performance ratio of issues 15 and 10, measured side by side.
+"""Every performance ratio of the package, measured side by side.
 
 Each ratio compares two runs that are interleaved (A, B, A, B, ...) in one
 process, ``--repeat`` times; the table gives the median ratio and its

@@ -1,4 +1,4 @@
-"""Harness of the fuzz tests (issue 11): call, classify, check.
+"""Harness of the fuzz tests: call, classify, check.
 
 Every fuzzed call goes through :func:`call`.  It runs the call with
 ``RuntimeWarning`` turned into an error and returns an :class:`Outcome`:

@@ -493,7 +493,7 @@ def test_general_minimax_start_keeps_switch_times_ordered():
     assert result.max_cost < cs.worst_residual(plant, result.initial)[0]
 
 
-# -- issue 11: refused inputs and what a failed design says ----------------------
+# -- refused inputs and what a failed design says ----------------------
 
 def test_target_scaling_with_the_command_is_refused():
     """A plant whose target is the static equilibrium of the final command
@@ -575,7 +575,7 @@ def test_step_parameterization_linear_constraint_shapes():
                                 [(0, 1)] * 2, eq=(np.ones((1, 2)), [0, 1]))
 
 
-# -- issue 15: the minimax by exchange, the same design on every grid ----------
+# -- the minimax by exchange, the same design on every grid ----------
 
 @pytest.mark.parametrize("num_switches", [5, 7])
 def test_design_does_not_depend_on_the_grid_size(plant, num_switches):

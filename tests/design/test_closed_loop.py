@@ -1,4 +1,4 @@
-"""Acceptance on a user's closed loop (issue 10): a PID-closed motor with a
+"""Acceptance on a user's closed loop: a PID-closed motor with a
 flexible load, shaft stiffness uncertain by +-30 %.
 
 The judge is independent of the designer: the flexible mode's undamped

@@ -1,5 +1,5 @@
 """From estimated modes to a shaper: the modal plant, multi-mode SI and the
-shaper comparison (issue 14, items 2-3).
+shaper comparison.
 
 Residual vibrations are checked against the closed form written out here
 with numpy (``V = exp(-zeta w T) sqrt(C**2 + S**2)``), not through the

@@ -255,7 +255,7 @@ def test_bangbang_sample_refuses(timepts):
                         names=("switch_times",)).ok
     assert not call(cs.BangBang, [1.0], 3.0, levels=["1", "-1"],
                     names=("levels",)).ok
-    # issue 11 item 10: BangBang.sample([nan]) returned a level.
+    # BangBang.sample([nan]) returned a level.
     out = call(cs.BangBang([1.0, 2.0], 3.0).sample, timepts,
                names=("timepts",))
     assert not out.ok
@@ -353,7 +353,7 @@ def test_config_defaults(key, value):
 
 
 def test_config_check_grid_refused():
-    # issue 11 item 6: check_grid=1 reported a worst case of 8.7e-17.
+    # check_grid=1 reported a worst case of 8.7e-17.
     ct.set_defaults("shapers", check_grid=1)
     with pytest.raises(ValueError, match="shapers.check_grid"):
         cs.worst_case(PLANT, lambda p: (np.asarray(p)[:, 0] - 0.9) ** 2)

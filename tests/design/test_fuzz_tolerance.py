@@ -1,4 +1,4 @@
-"""Fuzz of SI, the tolerance designers and the modal helpers (issue 11).
+"""Fuzz of SI, the tolerance designers and the modal helpers.
 
 Laws checked here with numpy: an SI / shortest-filter / tolerance design
 keeps ``V <= vtol`` (the closed form written out in fuzzlib) on a grid of

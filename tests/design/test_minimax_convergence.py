@@ -1,6 +1,6 @@
 """Convergence of the minimax designer on several impulse counts and
 several modes, what limits a design that does not converge, and the
-validation of its options and defaults (issues 10 and 11).
+validation of its options and defaults.
 
 Worst cases are judged independently of the designer's own check: by
 ``residual_energy`` on a dense grid of the box."""

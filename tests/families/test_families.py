@@ -297,8 +297,8 @@ def test_vtol_default_from_config():
 
 @pytest.mark.parametrize("cls, zeta, vtol", [
     (cs.ThreeHumpEI, 0.2, 0.2),      # outside its verified range
-    (cs.EI, 0.5, 0.2),               # issue 11: stalled at zeta 0.4601
-    (cs.TwoHumpEI, 0.3, 0.1),        # issue 11: stalled at zeta 0.29
+    (cs.EI, 0.5, 0.2),               # once stalled at zeta 0.4601
+    (cs.TwoHumpEI, 0.3, 0.1),        # once stalled at zeta 0.29
     (cs.TwoHumpEI, 0.25, 0.15),
 ])
 def test_ei_nonconvergence_raises(cls, zeta, vtol):

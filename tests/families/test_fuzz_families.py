@@ -1,4 +1,4 @@
-"""Fuzz of the shaper families and the Shaper constructor (issue 11).
+"""Fuzz of the shaper families and the Shaper constructor.
 
 Each case either returns a shaper whose laws hold when checked here with
 numpy (DC gain 1, sorted times from 0, residual vibration at the design
@@ -138,7 +138,7 @@ def run_family(name, args):
     kwargs = {} if spec[4] is None or extra is None else {spec[4][0]: extra}
     out = call(spec[0], wn, zeta, Hz=Hz, names=MODAL, **kwargs)
     if out.ok:
-        # A non-bool Hz must be refused (issue 11 item 10: Hz="no").
+        # A non-bool Hz must be refused (Hz="no").
         assert is_bool(Hz), f"Hz={Hz!r} was accepted"
         check_family_shaper(out.value, wn, zeta, Hz, extra, spec)
     elif documented(wn, zeta, Hz, extra, spec):

@@ -1,4 +1,4 @@
-"""Fuzz of the plants and the residual engine (issue 11).
+"""Fuzz of the plants and the residual engine.
 
 Laws checked independently: ``to_ss`` is ``[[0, 1], [-k/m, -c/m]]``; the
 terminal state is one Van Loan exponential per step (tests/reference.py);
@@ -133,7 +133,7 @@ def test_default_weight_closed_form(logw, zeta):
 
 @pytest.mark.parametrize("w", [1e6, 1e-6, 3e5, 3e-6])
 def test_output_weight_extreme_frequencies(w):
-    # issue 11 item 2: 0.0 instead of 0.00114 at 1e6 rad/s.
+    # 0.0 instead of 0.00114 at 1e6 rad/s.
     sys = ct.tf([w * w], [1, 0.2 * w, w * w])
     out = call(cs.residual_energy, sys, cs.Shaper([1.0], [0.0]), Q="output",
                names=("plant",))

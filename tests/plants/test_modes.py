@@ -304,7 +304,7 @@ def test_bad_user_weights_are_refused():
         cs.residual_model(sys, Q=np.full((n, n), np.nan))
 
 
-# -- very fast and very slow modes (issue 11) ----------------------------------
+# -- very fast and very slow modes ----------------------------------
 
 def output_energy_reference(wn, zeta):
     """F of an unshaped step with the output weight: 1/2 int (y-1)^2 dt by

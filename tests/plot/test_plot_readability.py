@@ -1,4 +1,4 @@
-"""Publication quality and argument checks of the plots (issues 11, 12):
+"""Publication quality and argument checks of the plots:
 legends that cover no data, curves told apart without colour, labelled
 thresholds and units, ``ax=``/``label=`` validated, and the
 "one or two parameters" check before any computation."""

@@ -1,12 +1,12 @@
 """The fast paths give the numbers of the general ones, and guard inputs.
 
-Every fast path of issue 15 and issue 10 item 5 is checked against an
+Every fast path is checked against an
 independent or general computation: the step-contracted terminal state
 against the per-step Jacobian path and matrix exponentials, the
 rigid-column split against the scalar kernel, batch builds of a plain
 builder against per-sample builds, the per-point cache by counting the
 builder's calls, the blocked residual vibration against the phasor
-formula.  Also the guards of issue 11 (items 5 and 9, memory and time).
+formula.  Also the memory and time guards.
 No test asserts on time.
 """
 
@@ -110,7 +110,7 @@ def test_zero_delays_of_every_path_give_B_exactly():
         np.testing.assert_array_equal(expb[:, 1], engine.B)
 
 
-# -- engine inputs (issue 11 item 5) ---------------------------------------------
+# -- engine inputs ---------------------------------------------
 def test_engine_refuses_nan_and_future_steps():
     engine = ResidualEngine(cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0))
     with pytest.raises(ValueError, match="amplitudes must be finite"):
@@ -134,7 +134,7 @@ def test_unsorted_steps_with_a_final_time_superpose():
     np.testing.assert_allclose(a, b, rtol=1e-14, atol=1e-16)
 
 
-# -- plain builders (issue 10 item 5) ---------------------------------------------
+# -- plain builders ---------------------------------------------
 def smd(vectorized=False, build=None):
     build = build or (lambda k: cs.MechanicalSystem(1.0, 0.2, k, k))
     return cs.UncertainPlant(build, {"k": (0.7, 1.3)}, nominal={"k": 1.0},
@@ -227,7 +227,7 @@ def test_builder_errors_name_the_parameter_point():
         two.as_params({"k": [0.8, 0.9], "c": [0.1, 0.2, 0.3]})
 
 
-# -- immutable plant (issue 11 item 9) --------------------------------------------
+# -- immutable plant --------------------------------------------
 def test_uncertain_plant_is_immutable_with_copies():
     plant = smd()
     zv = cs.ZV(1.0, 0.1)

@@ -1,4 +1,4 @@
-"""The engine's mechanical-block path (issue 15).
+"""The engine's mechanical-block path.
 
 A :class:`MechanicalSystem` reaches the engine as its blocks ``(M, C, K,
 D, R, y_f)``: the modes come from ``M^-1/2 K M^-1/2`` and the energy is

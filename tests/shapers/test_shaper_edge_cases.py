@@ -1,4 +1,4 @@
-"""Regression tests of issue 11 for shapers: no silent wrong number, no
+"""Shapers on hostile input: no silent wrong number, no
 internal error (digitize, merging, pickling, argument checks, from_plant,
 residual_vibration's memory)."""
 
@@ -225,7 +225,7 @@ def test_from_plant_refuses_unstable_and_cancelled_modes():
         cs.from_plant(ct.tf([1], [1, 0.2, 1]), mode=-1)
 
 
-# -- residual_vibration's memory (issue 11, memory guards) ------------------
+# -- residual_vibration's memory ------------------
 
 def test_residual_vibration_is_chunked(monkeypatch):
     rng = np.random.default_rng(3)

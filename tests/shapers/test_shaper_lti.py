@@ -1,4 +1,4 @@
-"""A Shaper where python-control expects a system (issue 12, items 1 and 3).
+"""A Shaper where python-control expects a system.
 
 Frequency responses against the closed form ``sum_i A_i exp(-j w t_i)``,
 Bode plots of a shaper alone and with a plant, series connections, and
@@ -164,7 +164,7 @@ def test_series_with_frd_is_exact():
 
 
 def test_to_tf_signal_names_in_interconnect():
-    # issue 12.3: the FIR filter drops into ct.interconnect by name.
+    # The FIR filter drops into ct.interconnect by name.
     dt = 0.05
     shaper = cs.ZV(2.0).digitize(dt)
     fir = shaper.to_tf(dt, inputs="r", outputs="v", name="fir")
@@ -191,7 +191,7 @@ def test_to_tf_bad_signal_names(bad):
 
 @pytest.mark.parametrize("dt", [1e-15, 1e-300, 1e-7])
 def test_to_tf_refuses_huge_filters_before_allocating(dt):
-    # issue 11.10: 1e-15 was a 22 PiB allocation, 1e-300 "negative
+    # 1e-15 was a 22 PiB allocation, 1e-300 "negative
     # dimensions".
     with pytest.raises(ValueError, match=r"taps .*more than 1e\+07"):
         cs.ZV(1.0).to_tf(dt, rounding="nearest")

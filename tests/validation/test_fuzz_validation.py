@@ -1,5 +1,5 @@
 """Fuzz of simulation, plots, analysis, sweeps, identification and the
-modes-to-shaper functions (issue 11).
+modes-to-shaper functions.
 
 Laws checked here: a shaped step into ``w**2 / (s**2 + 2 zeta w s + w**2)``
 is the sum of analytic step responses ``A_i s(t - T_i)``; the measured
@@ -117,7 +117,7 @@ def test_measured_residual_vibration(shaper, wn, zeta, after, output):
 
 
 def test_measured_residual_vibration_poor_fit():
-    # A closed loop whose other poles spoil the fit (issue 11 item 11).
+    # A closed loop whose other poles spoil the fit.
     sys = ct.feedback(MODE * ct.tf([5], [1, 0.5]), 1)
     resp = cs.shaped_response(sys, ZV, np.arange(0, 40, 0.01))
     out = call(cs.measured_residual_vibration, resp, W, Z,

@@ -337,7 +337,7 @@ def test_responses_are_documented_subclass():
     np.testing.assert_allclose(bang.states[:, -1], [1.0, 0.0], atol=1e-12)
 
 
-# -- per-input shaping (issue 12, item 3) ------------------------------------------
+# -- per-input shaping ------------------------------------------
 def two_axes():
     """Two decoupled modes, input j drives output j."""
     return ct.append(ct.ss(mode(1.0, 0.1)), ct.ss(mode(2.0, 0.1)))
@@ -391,7 +391,7 @@ def test_per_input_errors():
         cs.shaped_response(sys, [])
 
 
-# -- python-control's keyword aliases (issue 12, item 3) ---------------------------
+# -- python-control's keyword aliases ---------------------------
 def test_legacy_keyword_aliases_mirror_python_control():
     sys = ct.ss(mode(1.0, 0.1))
     shaper = zv(1.0, 0.1)
@@ -426,7 +426,7 @@ def test_legacy_keyword_aliases_mirror_python_control():
         cs.shaped_response(sys, shaper, t, 2.0, U=3.0)
 
 
-# -- memory guard and validated defaults (issue 11) ---------------------------------
+# -- memory guard and validated defaults ---------------------------------
 def test_stiff_plant_refused_before_allocating():
     # Modes at 1e-3 and 1e4 rad/s (zeta 0.1): a tail of 4 / (0.1 * 1e-3) s
     # at 50 samples per 2 pi / 1e4 s: 3.18e9 samples (25 GB a signal).
@@ -453,7 +453,7 @@ def test_samples_per_period_default_validated(bad):
         cs.reset_defaults()
 
 
-# -- fit quality of the measured residual vibration (issue 11) -----------------------
+# -- fit quality of the measured residual vibration -----------------------
 def closed_loop():
     plant = mode(1.0, 0.1)
     return ct.feedback(plant * ct.tf([5, 1], [1, 0]), 1)
