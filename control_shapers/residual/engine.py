@@ -164,6 +164,28 @@ class ResidualEngine:
         return self._models.nstates
 
     @property
+    def paths(self):
+        """How each sample is evaluated, an (N,) array of strings.
+
+        ``'second_order'``: independent second-order modes in closed form
+        (classically damped mechanical samples); ``'modal'``: the
+        eigendecomposition of ``A`` (diagonalisable samples);
+        ``'expm'``: matrix exponentials (defective or ill-conditioned
+        samples).  All three give the same numbers to rounding; the
+        first is the fastest.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> cs.ResidualEngine(cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0)).paths
+        array(['second_order'], dtype='<U12')
+        """
+        out = np.full(self.nsamples, "expm", dtype="<U12")
+        out[self._modal] = "modal"
+        out[self._so] = "second_order"
+        return out
+
+    @property
     def A(self):
         """State matrices (N, n, n) of the samples (read-only; formed on
         first access for a mechanical system)."""

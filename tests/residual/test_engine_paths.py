@@ -1,10 +1,10 @@
 """Every evaluation path of the residual engine against matrix exponentials.
 
-The engine splits the samples of a plant between three paths (see
-``ResidualEngine._factor``): independent second-order modes with closed
-forms (classically damped mechanical systems, rigid-body modes included),
-an eigendecomposition of ``A`` (``_modal``) and the matrix exponential of
-the augmented Van Loan matrix (``_fallback``).  Each path is checked
+The engine splits the samples of a plant between three paths (its
+``paths`` attribute): independent second-order modes with closed forms
+(``'second_order'``: classically damped mechanical systems, rigid-body
+modes included), an eigendecomposition of ``A`` (``'modal'``) and the
+matrix exponential of the augmented Van Loan matrix (``'expm'``).  Each path is checked
 against ``scipy.linalg.expm`` to 1e-10 relative, its gradients against
 finite differences, and chunked evaluation against one engine.
 """
@@ -105,7 +105,7 @@ def test_mode_responses_against_expm():
 def test_two_state_plants(zeta, t_final):
     plant = cs.MechanicalSystem(1.0, 2 * zeta * 1.3, 1.69, 1.69)
     engine = ResidualEngine(plant)
-    assert engine._so.all()
+    assert set(engine.paths) == {"second_order"}
     check_against_expm(engine, *STEPS, t_final)
 
 
@@ -113,7 +113,7 @@ def test_two_state_batch_of_damping_ratios():
     zeta = np.array([0.05, 0.999999, 1.0, 1.000001, 3.0])
     plant = cs.MechanicalSystem(2.0, 2 * zeta * 2.0, 2.0, 1.0)
     engine = ResidualEngine(plant)
-    assert engine._so.all()
+    assert set(engine.paths) == {"second_order"}
     check_against_expm(engine, *STEPS)
     check_gradients(engine)
     check_gradients(engine, t_final=7.0)
@@ -124,7 +124,7 @@ def test_single_rigid_mass():
     plant = cs.MechanicalSystem(1.0, 0.0, 0.0, 1.0, target=[1.0],
                                 virtual_spring=1.0)
     engine = ResidualEngine(plant)
-    assert engine._so.all()
+    assert set(engine.paths) == {"second_order"}
     amps, times = [1.0, -2.0, 1.0], [0.0, 1.0, 2.0]
     check_against_expm(engine, amps, times)
     np.testing.assert_allclose(engine.state(amps, times)[0], [1.0, 0.0],
@@ -135,7 +135,7 @@ def test_single_rigid_mass():
 def test_floating_oscillator_uses_second_order_path(t_final):
     plant = paper.floating_oscillator()
     engine = ResidualEngine(plant, plant.grid(5))
-    assert engine._so.all() and not engine._fallback.any()
+    assert set(engine.paths) == {"second_order"} and "expm" not in engine.paths
     amps, times = [1, -2, 2, -2, 1], [0, 1.0027, 2.1089, 3.2151, 4.2178]
     check_against_expm(engine, amps, times, t_final)
     check_gradients(engine, t_final)
@@ -147,7 +147,7 @@ def test_twenty_state_chain_with_classical_damping(masses):
     # Unequal masses make M^-1 K non-symmetric (general eig of the modes).
     plant = chain(10, masses=masses)
     engine = ResidualEngine(plant)
-    assert engine._so.all()
+    assert set(engine.paths) == {"second_order"}
     check_against_expm(engine, *STEPS)
     check_against_expm(engine, *STEPS, t_final=6.0)
     check_gradients(engine)
@@ -160,7 +160,7 @@ def test_non_classical_damping_uses_eig_path():
     C[0, 0] = 0.3
     plant = cs.MechanicalSystem(plant.M, C, plant.K, plant.D)
     engine = ResidualEngine(plant)
-    assert not engine._so.any() and engine._modal.all()
+    assert "second_order" not in engine.paths and set(engine.paths) == {"modal"}
     check_against_expm(engine, *STEPS)
     check_gradients(engine)
 
@@ -184,10 +184,8 @@ def test_mixed_paths_in_one_batch():
     # (0, 0.5): undamped, no rigid mode (second-order path).
     plant = three_masses([0.0, 0.2, 0.2, 0.0], [0.0, 0.5, 0.0, 0.5])
     engine = ResidualEngine(plant)
-    np.testing.assert_array_equal(engine._so, [True, False, False, True])
-    np.testing.assert_array_equal(engine._modal, [False, True, False, False])
-    np.testing.assert_array_equal(engine._fallback,
-                                  [False, False, True, False])
+    assert engine.paths.tolist() == ["second_order", "modal", "expm",
+                                     "second_order"]
     check_against_expm(engine, *STEPS)
     check_against_expm(engine, *STEPS, t_final=5.0)
     check_gradients(engine)
@@ -205,19 +203,19 @@ def test_state_space_plant_uses_first_order_paths():
     # A transfer function realisation is not in [y, y'] coordinates.
     sys = ct.tf([4.0], [1, 0.4, 4.0])
     engine = ResidualEngine(sys)
-    assert not engine._so.any() and engine._modal.all()
+    assert "second_order" not in engine.paths and set(engine.paths) == {"modal"}
     check_against_expm(engine, *STEPS)
     # A double integrator with the state [y', y]: A is defective, so the
     # matrix exponential fallback.
     rigid = ct.ss([[0, 0], [1, 0]], [[1], [0]], [[0, 1]], [[0]])
     engine = ResidualEngine(rigid, Q=np.eye(2), target=[0, 1])
-    assert engine._fallback.all()
+    assert set(engine.paths) == {"expm"}
     check_against_expm(engine, *STEPS)
     check_gradients(engine)
     # In [y, y'] coordinates the same plant is one rigid mode.
     swapped = ct.ss([[0, 1], [0, 0]], [[0], [1]], [[1, 0]], [[0]])
     engine = ResidualEngine(swapped, Q=np.eye(2), target=[1, 0])
-    assert engine._so.all()
+    assert set(engine.paths) == {"second_order"}
     check_against_expm(engine, *STEPS)
 
 

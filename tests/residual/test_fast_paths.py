@@ -79,9 +79,9 @@ def test_contracted_state_equals_jacobian_path_and_expm(name, t_final):
 def test_paths_of_the_fixtures_are_the_intended_ones():
     assert engine_of(PLANTS["rigid + flexible"])._so_rigid.tolist() == [
         False, True]
-    assert engine_of(PLANTS["three masses"])._so.all()
-    assert engine_of(PLANTS["non-classical"])._modal.all()
-    assert engine_of(PLANTS["defective"])._fallback.all()
+    assert (engine_of(PLANTS["three masses"]).paths == "second_order").all()
+    assert set(engine_of(PLANTS["non-classical"]).paths) == {"modal"}
+    assert set(engine_of(PLANTS["defective"]).paths) == {"expm"}
 
 
 def test_rigid_columns_equal_the_scalar_kernel():

@@ -58,7 +58,7 @@ def test_mass_matrices_agree_with_state_space_route(mass):
     D = rng.standard_normal(n)
     plant = cs.MechanicalSystem(M, C, K, D)
     engine = ResidualEngine(plant)
-    assert engine._so.all()
+    assert set(engine.paths) == {"second_order"}
     J = engine.energy_squared(*STEPS)
     np.testing.assert_allclose(J, reference_energy(plant, *STEPS),
                                rtol=1e-9, atol=1e-14)
@@ -75,7 +75,7 @@ def test_non_classical_and_non_symmetric_samples():
     C[:, 0, 0] = 0.3                      # a damper on the first mass only
     plant = cs.MechanicalSystem(np.diag([1.0, 2, 1, 3]), C, K, np.eye(n)[0])
     engine = ResidualEngine(plant)
-    assert not engine._so.any() and engine._modal.all()
+    assert "second_order" not in engine.paths and set(engine.paths) == {"modal"}
     np.testing.assert_allclose(engine.energy_squared(*STEPS),
                                reference_energy(plant, *STEPS), rtol=1e-9)
     # A stiffness symmetric only to 1e-9 (accepted by MechanicalSystem)
