@@ -43,10 +43,10 @@ import scipy.linalg
 from scipy.integrate import solve_ivp
 
 from .. import _validate
+from ..plants._adapt import as_residual_models
 from ..plants._building import _point_text
 from ..plants._matrices import _floats
 from ..plants._matrices import matvec as _matvec
-from ..plants.mechanical import _residual_blocks
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
 from ._kernels import mode_responses as _mode_responses
@@ -122,19 +122,9 @@ class ResidualEngine:
 
     def __init__(self, plant, params=None, *, Q=None, target=None,
                  cache=True):
-        if isinstance(plant, UncertainPlant):
-            if Q is not None or target is not None:
-                raise ct.ControlArgument(
-                    "give Q and target to the UncertainPlant")
-            self.params = plant.as_params(params)
-            self._names = plant.names
-            models = plant.residual_models(self.params, cache=cache)
-        else:
-            if params is not None:
-                raise ct.ControlArgument(
-                    "params are only for an UncertainPlant")
-            self.params = None
-            models = _residual_blocks(plant, Q=Q, target=target)
+        models, self.params = as_residual_models(plant, params, Q=Q,
+                                                 target=target, cache=cache)
+        self._names = None if self.params is None else plant.names
         self._models = models
         self.scaled_target = models.scaled
         self._B = models.input_vector()

@@ -23,7 +23,7 @@ import numpy as np
 
 from .. import _validate
 from ..exceptions import RoundingWarning
-from ..plants.mechanical import MechanicalSystem
+from ..plants._adapt import as_statespace
 from ..shapers.profile import BangBang
 from ..shapers.shaper import Shaper
 from ._timegrid import (
@@ -146,9 +146,10 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
 
     Parameters
     ----------
-    sys : control.StateSpace or control.TransferFunction
+    sys : control.StateSpace, control.TransferFunction or MechanicalSystem
         The plant, continuous or discrete time.  A transfer function must
-        be SISO (it is converted with ``ct.ss``).
+        be SISO (it is converted with ``ct.ss``); a MechanicalSystem is
+        its :meth:`~control_shapers.MechanicalSystem.to_ss`.
     shaper : Shaper or list of Shaper
         The shaper (impulse times in seconds), or one shaper per input of
         the plant.
@@ -292,7 +293,7 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
         raise ValueError(
             f"method must be 'zoh' or 'continuous', got {method!r}")
     plant_name = getattr(sys, "name", None)
-    ss = _validate.statespace(sys)
+    ss = as_statespace(sys, "sys")
     plant_name = plant_name or ss.name
     shapers, per_input = _shapers(shaper, ss.ninputs)
     discrete = ss.isdtime(strict=True)
@@ -598,9 +599,7 @@ def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
         {"initial_state": 0, "return_states": None})
     initial_state, return_states = (values["initial_state"],
                                     values["return_states"])
-    if isinstance(sys, MechanicalSystem):
-        sys = sys.to_ss()
-    sys = _validate.statespace(sys, "sys")
+    sys = as_statespace(sys, "sys")
     if not sys.isctime():
         raise ValueError("sys must be a continuous-time system")
     if sys.ninputs != 1:
