@@ -270,21 +270,21 @@ def _default_initial(plant, k):
     """The paper's initial guess with `k` impulses for the nominal plant,
     built on the modes that ring.
 
-    The modes are the oscillatory modes the residual weight sees (for the
-    default modal weight of a state-space plant, its selected modes),
-    restricted to the lightly damped ones (``zeta <= shapers.ring_zeta``)
-    when there are any, so that a closed loop's well-damped servo pair is
-    not what the guess cancels.  One such mode (or `k - 1` not a multiple
-    of their number m): the ``(k-1)``-fold cascade of the Singh-Vadali
-    filter (ZV) of the slowest of them.  Several modes with ``k - 1 = r
+    The modes are those that ring by the rule of
+    :func:`~control_shapers.ringing_modes` (with the plant's
+    ``mode_selection``) among the oscillatory modes the residual weight
+    sees (all of those it sees if the rule selects none), so that a
+    closed loop's well-damped servo pair is not what the guess cancels.
+    One such mode (or `k - 1` not a multiple of their number m): the
+    ``(k-1)``-fold cascade of the Singh-Vadali filter (ZV) of the
+    slowest of them.  Several modes with ``k - 1 = r
     m``: the multi-mode filter whose zeros of multiplicity r cancel every
     one (Eq. 7); where no positive such filter exists, the robust cascade
     of one ZV-D^n shaper per mode over the box.
     """
     # The plant's own A and weight at the nominal parameters.
     A, _, Q = (a[0] for a in plant.residual_models(None)[:3])
-    upper = modal._nominal_ringing_poles(A, Q, getattr(plant, "zeta_max",
-                                                       None))
+    upper = modal._nominal_ringing_poles(A, Q, plant.mode_selection)
     if upper.size == 0:
         raise ValueError("the nominal plant has no underdamped mode that "
                          "the residual weight sees; give an initial shaper")

@@ -26,7 +26,6 @@ Two levels:
 derivatives with respect to the amplitudes and times).
 """
 
-import numbers
 import warnings
 
 import numpy as np
@@ -35,8 +34,8 @@ from .. import _validate, config
 from ..exceptions import ConvergenceWarning
 from ..families import insensitive as _insensitive
 from ..plants import modes as _modal
+from ..plants._adapt import as_state_matrices
 from ..plants._box import _check_num, _parameter_grid, _worst_case
-from ..plants.mechanical import MechanicalSystem, residual_model
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
 from ._shortest import (
@@ -367,17 +366,12 @@ def _result(amps, times, vtol, per_mode, worst_parameters, modes,
 
 # -- modes of a plant -------------------------------------------------------
 
-def _state_matrices(plant, params):
-    """(N, n, n) state matrices of the samples of an uncertain plant."""
-    return np.asarray(plant.residual_models(params)[0])
-
-
 def _oscillatory(A, where):
-    """wn, zeta (N, m) of the oscillatory pole pairs of every sample,
-    sorted by wn; refuses rigid bodies, unstable modes and a changing
-    number of modes."""
-    lam = np.linalg.eigvals(A)
-    mag = np.abs(lam)
+    """wn, zeta (N, m) of every mode of every sample (the rule of
+    :func:`~control_shapers.ringing_modes`); refuses rigid bodies (no
+    filter brings such a plant to rest by itself), unstable modes and a
+    changing number of modes."""
+    mag = np.abs(np.linalg.eigvals(A))
     scale = np.maximum(mag.max(axis=-1, keepdims=True), 1e-300)
     if np.any(mag <= _RIGID_RTOL * scale):
         raise ValueError(
@@ -385,57 +379,20 @@ def _oscillatory(A, where):
             f"{where}: no filter brings it to rest by itself; shape the "
             "reference of a closed loop, or use bangbang_design for an "
             "open-loop move")
-    # Undamped modes (real part zero up to rounding) are allowed.
-    if np.any(lam.real > 1e-12 * scale):
-        raise ValueError(
-            f"the plant is unstable at {where} (a pole with positive real "
-            "part): the residual vibration ratio is defined for stable "
-            "and undamped modes only")
-    upper = lam.imag > 1e-9 * np.maximum(1.0, mag)
-    counts = upper.sum(axis=-1)
-    if counts.min() == 0:
-        raise ValueError(f"the plant has no underdamped mode at {where} "
-                         "(no complex pole pair)")
-    if counts.min() != counts.max():
-        raise ValueError(
-            "the number of underdamped modes changes over the box (from "
-            f"{counts.min()} to {counts.max()}): narrow the bounds so that "
-            "every sample has the same modes")
-    key = np.where(upper, mag, np.inf)
-    order = np.argsort(key, axis=-1, kind="stable")[:, :counts[0]]
-    wn = np.take_along_axis(mag, order, axis=-1)
-    zeta = -np.take_along_axis(lam.real, order, axis=-1) / wn
-    return wn, np.clip(zeta, 0.0, None)
-
-
-def _select(modes, available):
-    if modes is None:
-        return tuple(range(available))
-    if isinstance(modes, numbers.Integral) and not isinstance(modes, bool):
-        modes = [modes]
-    try:
-        picked = [_validate.count(m, "modes", minimum=0) for m in modes]
-    except TypeError:
-        raise TypeError("modes must be None, a mode index or a sequence of "
-                        "mode indices") from None
-    if not picked:
-        raise ValueError("modes must select at least one mode")
-    bad = [m for m in picked if m >= available]
-    if bad:
-        raise ValueError(f"modes must be in [0, {available - 1}] (the plant "
-                         f"has {available} underdamped mode(s)), got {bad}")
-    return tuple(sorted(set(picked)))
+    return _modal._mode_table(A, where)
 
 
 def _default_modes(plant, modes):
-    """The selected mode indices: `modes`, or the modes of the nominal
-    plant with damping ratio <= ``shapers.ring_zeta`` (all if none)."""
-    _, zeta = mode_samples(plant)
+    """The selected mode indices: `modes`, or the modes that ring at the
+    nominal parameters (the rule of :func:`~control_shapers.ringing_modes`
+    with the plant's own mode selection)."""
+    wn, zeta = mode_samples(plant)
+    selection = plant.mode_selection if isinstance(plant, UncertainPlant) \
+        else {}
     if modes is not None:
-        return _select(modes, zeta.shape[1])
-    ring = _validate.real_scalar(config._get("ring_zeta"), "shapers.ring_zeta")
-    light = tuple(int(j) for j in np.flatnonzero(zeta[0] <= ring))
-    return light or tuple(range(zeta.shape[1]))
+        selection = {"modes": modes}
+    return tuple(int(j) for j in _modal._ringing_index(wn[0], zeta[0],
+                                                       **selection))
 
 
 def mode_samples(plant, params=None, modes=None):
@@ -473,34 +430,32 @@ def mode_samples(plant, params=None, modes=None):
     (2.0, 0.1)
     """
     if isinstance(plant, UncertainPlant):
-        params = plant.as_params(params)
-        if params.shape[0] == 0:
-            raise ValueError("params must hold at least one sample")
-        # The modes of the box only: outside it the builder may not give a
-        # valid plant (and its error would not name params).
-        span = plant.upper - plant.lower
-        outside = np.any((params < plant.lower - 1e-12 * span)
-                         | (params > plant.upper + 1e-12 * span), axis=1)
-        if np.any(outside):
-            box = dict(zip(plant.names, zip(plant.lower.tolist(),
-                                            plant.upper.tolist())))
-            raise ValueError(f"params must lie inside the bounds {box}, got "
-                             f"{params[outside][0].tolist()}")
-        A = _state_matrices(plant, params)
+        params = _box_params(plant, params)
         where = "some parameter values"
     else:
-        if isinstance(plant, MechanicalSystem):
-            A = np.asarray(residual_model(plant)[0], dtype=float)
-        else:
-            sys = _validate.statespace(plant, "plant")
-            if not sys.isctime():
-                raise ValueError("plant must be a continuous-time system")
-            A = np.asarray(sys.A, dtype=float)
-        A = A.reshape((-1,) + A.shape[-2:])
-        where = "the plant"
-    wn, zeta = _oscillatory(A, where)
-    picked = _select(modes, wn.shape[1])
-    return wn[:, picked], zeta[:, picked]
+        params, where = None, "the plant"
+    wn, zeta = _oscillatory(as_state_matrices(plant, params), where)
+    if modes is not None:
+        modes = _modal._ringing_index(wn[0], zeta[0], modes=modes)
+    return (wn, zeta) if modes is None else (wn[:, modes], zeta[:, modes])
+
+
+def _box_params(plant, params):
+    """Samples of an uncertain plant, refused outside its box."""
+    params = plant.as_params(params)
+    if params.shape[0] == 0:
+        raise ValueError("params must hold at least one sample")
+    # The modes of the box only: outside it the builder may not give a
+    # valid plant (and its error would not name params).
+    span = plant.upper - plant.lower
+    outside = np.any((params < plant.lower - 1e-12 * span)
+                     | (params > plant.upper + 1e-12 * span), axis=1)
+    if np.any(outside):
+        box = dict(zip(plant.names, zip(plant.lower.tolist(),
+                                        plant.upper.tolist())))
+        raise ValueError(f"params must lie inside the bounds {box}, got "
+                         f"{params[outside][0].tolist()}")
+    return params
 
 
 # -- the design over an uncertain box ---------------------------------------

@@ -3,7 +3,8 @@
 :class:`_ModalShaper` is a :class:`~control_shapers.Shaper` that remembers
 the mode it was designed for (``wn`` in rad/s, ``zeta``) and can be built
 for a mode of a python-control system (``ZV.from_plant(sys)``).  The modes
-of a plant are those of :func:`control_shapers.plants._poles.underdamped_modes`.
+of a plant are those of :func:`control_shapers.plants._poles.underdamped_modes`,
+the default one the slowest that rings (:func:`~control_shapers.ringing_modes`).
 """
 
 import os
@@ -13,9 +14,10 @@ import warnings
 import control as ct
 import numpy as np
 
-from .. import _validate, config
-from ..exceptions import ShaperWarning
+from .. import _validate
+from ..plants._adapt import as_statespace
 from ..plants._poles import choose_mode, underdamped_modes
+from ..plants.modes import _ringing_index
 from ..shapers.shaper import Shaper
 
 __all__ = []
@@ -151,32 +153,23 @@ def _plant_mode(sys, mode, kwargs):
     if "Hz" in kwargs:
         raise TypeError("unrecognized keyword(s): Hz (from_plant uses the "
                         "plant's frequencies in rad/s)")
-    sys = _validate.statespace(sys)
-    # The default is the slowest mode, checked below for a closed loop's
-    # well-damped servo pair.
+    sys = as_statespace(sys, "sys")
     by_default = mode is None
-    mode = 0 if by_default else mode
-    if not isinstance(mode, str):
+    if not (by_default or isinstance(mode, str)):
         mode = _validate.count(mode, "mode", minimum=0)
     modes = underdamped_modes(sys)
     if not modes:
         raise ValueError("sys has no underdamped mode (no complex pole pair "
                          "with damping ratio in [0, 1))")
-    # An index, 'least_damped' or 'most_resonant' (see from_plant).
-    mode = choose_mode(sys, mode, modes)
+    if by_default:
+        # The slowest of the modes that ring (the package's one rule): a
+        # closed loop's well-damped servo pair is not one of them.
+        wn_all, zeta_all = np.array(modes).T
+        mode = int(_ringing_index(wn_all, zeta_all)[0])
+    else:
+        # An index, 'least_damped' or 'most_resonant' (see from_plant).
+        mode = choose_mode(sys, mode, modes)
     wn, zeta = modes[mode]
-    ring = config._get("ring_zeta")
-    lighter = [k for k, (_, z) in enumerate(modes) if z <= ring]
-    if by_default and zeta > ring and lighter:
-        # A closed loop's servo pair is the slowest mode; the flexible
-        # mode that rings is another.
-        warnings.warn(
-            f"mode {mode} of sys is well damped (zeta={zeta:.3g} > "
-            f"shapers.ring_zeta={ring:g}) while mode {lighter[0]} "
-            f"(wn={modes[lighter[0]][0]:.4g} rad/s, zeta="
-            f"{modes[lighter[0]][1]:.3g}) rings; pass mode='least_damped' "
-            "or mode=<index> to design for the mode that rings",
-            ShaperWarning, stacklevel=4)
     if zeta < 0:
         # A shaper designed for it would silently assume another plant.
         raise ValueError(f"mode {mode} of sys is unstable (wn={wn:.4g} "

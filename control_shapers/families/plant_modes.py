@@ -19,7 +19,7 @@ def from_plant(sys, shaper=ZV, mode=None, **kwargs):
 
     Parameters
     ----------
-    sys : control.StateSpace or control.TransferFunction
+    sys : control.StateSpace, control.TransferFunction or MechanicalSystem
         The plant; transfer functions must be SISO.  For a discrete-time
         system the modes are the continuous-time equivalents ``ct.damp``
         returns (``s = log(z) / dt``); a real ``z`` (a negative one too)
@@ -29,10 +29,12 @@ def from_plant(sys, shaper=ZV, mode=None, **kwargs):
         default :class:`ZV`.
     mode : int or {'least_damped', 'most_resonant'}, optional
         Index of the mode in order of increasing undamped natural
-        frequency (default 0, the slowest, with a ``ShaperWarning`` if it
-        is well damped, ``zeta > shapers.ring_zeta``, while another mode
-        rings); 'least_damped': the mode of
-        smallest damping ratio; 'most_resonant': the mode of largest
+        frequency; default the slowest of the modes that ring (damping
+        ratio ``<= shapers.ring_zeta``, or the slowest mode if none is
+        that lightly damped: the rule of
+        :func:`~control_shapers.ringing_modes`, so that a closed loop's
+        well-damped servo pair is passed over); 'least_damped': the mode
+        of smallest damping ratio; 'most_resonant': the mode of largest
         resonance peak relative to the DC gain, ``|H(j wd)| / |H(0)|`` at
         its damped natural frequency ``wd`` (rad/s), with the integrators
         of a plant with poles at the origin removed (``s^p H(s)``) and the
@@ -49,8 +51,9 @@ def from_plant(sys, shaper=ZV, mode=None, **kwargs):
     Raises
     ------
     TypeError
-        If `sys` is not a StateSpace or TransferFunction, `shaper` is not
-        callable, or `mode` is not an integer.
+        If `sys` is not a StateSpace, TransferFunction or
+        MechanicalSystem, `shaper` is not callable, or `mode` is not an
+        integer.
     control.ControlMIMONotImplemented
         If `sys` is a MIMO transfer function (pass a StateSpace).
     ValueError

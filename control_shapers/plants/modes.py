@@ -48,76 +48,107 @@ _PSD_RTOL = 1e-10
 
 # -- selection ---------------------------------------------------------------
 
+class _RingZeta(float):
+    """The default threshold ``shapers.ring_zeta``, read once.
+
+    A selection by it falls back to every oscillatory mode when none is
+    that lightly damped; an explicit `zeta_max` does not.  Kept through
+    :attr:`UncertainPlant.mode_selection` so that every sample of a
+    design uses the same rule.
+    """
+
+
 def _selection_args(modes, zeta_max, omega_band):
     """Validate the selection keywords; returns them normalised.
 
     ``modes`` (indices) excludes the other two; without any, `zeta_max`
-    is the default ``shapers.ring_zeta``.
+    is the default ``shapers.ring_zeta`` (a :class:`_RingZeta`).
     """
     if modes is not None:
         if zeta_max is not None or omega_band is not None:
             raise ct.ControlArgument(
                 "modes= selects modes by index: do not combine it with "
                 "zeta_max= or omega_band=")
-        if isinstance(modes, numbers.Integral) and not isinstance(
-                modes, (bool, np.bool_)):
-            modes = [modes]
-        try:
-            modes = [_validate.count(m, "modes", minimum=0) for m in modes]
-        except TypeError:
-            raise TypeError("modes must be an integer or a sequence of "
-                            "integers (mode indices by increasing undamped "
-                            "natural frequency)") from None
-        if not modes:
-            raise ValueError("modes must select at least one mode")
-        return sorted(set(modes)), None, None
+        return _mode_indices(modes), None, None
     if omega_band is not None:
-        try:
-            low, high = omega_band
-        except (TypeError, ValueError):
-            raise TypeError("omega_band must be a pair (low, high) of "
-                            "undamped natural frequencies in rad/s") from None
-        low = _validate.nonnegative(low, "omega_band[0]")
-        # high may be inf (every mode above low).
-        if not (isinstance(high, numbers.Real) and np.isposinf(high)):
-            high = _validate.positive(high, "omega_band[1]")
-        if low >= high:
-            raise ValueError(f"omega_band must be (low, high) with 0 <= low "
-                             f"< high (rad/s), got {omega_band!r}")
-        omega_band = (low, high)
-    name = "zeta_max"
+        omega_band = _band(omega_band)
+    name, default = "zeta_max", isinstance(zeta_max, _RingZeta)
     if zeta_max is None and omega_band is None:
         zeta_max, name = config._get("ring_zeta"), "shapers.ring_zeta"
+        default = True
     if zeta_max is not None:
         zeta_max = _validate.real_scalar(zeta_max, name)
         if not 0 <= zeta_max <= 1:
             raise ValueError(f"{name} must be in [0, 1], got {zeta_max}")
+        if default:
+            zeta_max = _RingZeta(zeta_max)
     return None, zeta_max, omega_band
 
 
-def _describe(poles):
-    wn = np.abs(poles)
-    return ", ".join(f"wn={w:.4g} rad/s zeta={-p.real / w:.3g}"
-                     for w, p in zip(wn, poles)) or "none"
+def _mode_indices(modes):
+    """Mode indices (an integer or a sequence), sorted and distinct."""
+    if isinstance(modes, numbers.Integral) and not isinstance(
+            modes, (bool, np.bool_)):
+        modes = [modes]
+    try:
+        modes = [_validate.count(m, "modes", minimum=0) for m in modes]
+    except TypeError:
+        raise TypeError("modes must be an integer or a sequence of "
+                        "integers (mode indices by increasing undamped "
+                        "natural frequency)") from None
+    if not modes:
+        raise ValueError("modes must select at least one mode")
+    return sorted(set(modes))
 
 
-def _select(upper, modes, zeta_max, omega_band):
-    """Indices into `upper` (one pole per oscillatory mode, by wn) of the
-    selected modes; raises when none is selected."""
+def _band(omega_band):
+    try:
+        low, high = omega_band
+    except (TypeError, ValueError):
+        raise TypeError("omega_band must be a pair (low, high) of "
+                        "undamped natural frequencies in rad/s") from None
+    low = _validate.nonnegative(low, "omega_band[0]")
+    # high may be inf (every mode above low).
+    if not (isinstance(high, numbers.Real) and np.isposinf(high)):
+        high = _validate.positive(high, "omega_band[1]")
+    if low >= high:
+        raise ValueError(f"omega_band must be (low, high) with 0 <= low "
+                         f"< high (rad/s), got {omega_band!r}")
+    return low, high
+
+
+def _describe(wn, zeta):
+    return ", ".join(f"wn={w:.4g} rad/s zeta={z:.3g}"
+                     for w, z in zip(wn, zeta)) or "none"
+
+
+def _wn_zeta(upper):
+    """Undamped natural frequencies and damping ratios of poles."""
     wn = np.abs(upper)
-    zeta = -upper.real / np.where(wn > 0, wn, 1.0)
+    return wn, -upper.real / np.where(wn > 0, wn, 1.0)
+
+
+def _select(wn, zeta, modes, zeta_max, omega_band):
+    """Indices of the selected modes among the modes ``(wn, zeta)`` of a
+    plant (1-D, in the order of :func:`oscillatory_poles`), for the
+    normalised selection of :func:`_selection_args`; raises when none is
+    selected.  The rule is documented in :func:`ringing_modes`."""
+    wn, zeta = np.asarray(wn, float), np.asarray(zeta, float)
     if modes is not None:
-        if upper.size == 0 or modes[-1] >= upper.size:
+        if wn.size == 0 or modes[-1] >= wn.size:
             raise ValueError(
-                f"modes must be indices in [0, {upper.size - 1}] (the plant "
-                f"has {upper.size} oscillatory mode(s): {_describe(upper)}), "
+                f"modes must be indices in [0, {wn.size - 1}] (the plant "
+                f"has {wn.size} oscillatory mode(s): {_describe(wn, zeta)}), "
                 f"got {modes}")
         return np.array(modes, dtype=int)
-    keep = np.ones(upper.size, dtype=bool)
+    keep = np.ones(wn.size, dtype=bool)
     if zeta_max is not None:
         keep &= zeta <= zeta_max
     if omega_band is not None:
         keep &= (wn >= omega_band[0]) & (wn <= omega_band[1])
+    if not keep.any() and isinstance(zeta_max, _RingZeta):
+        # No mode is lightly damped: all of them ring (a little).
+        keep[:] = True
     if not keep.any():
         rule = []
         if zeta_max is not None:
@@ -128,10 +159,17 @@ def _select(upper, modes, zeta_max, omega_band):
         raise ValueError(
             "the plant has no lightly damped mode to shape (no oscillatory "
             f"pole pair with {' and '.join(rule)}; its oscillatory modes: "
-            f"{_describe(upper)}): pass Q= (a weight of the state error, or "
-            "Q='output' for the output energy) or choose the modes with "
+            f"{_describe(wn, zeta)}): pass Q= (a weight of the state error, "
+            "or Q='output' for the output energy) or choose the modes with "
             "modes=, zeta_max= or omega_band=")
     return np.flatnonzero(keep)
+
+
+def _ringing_index(wn, zeta, modes=None, zeta_max=None, omega_band=None):
+    """The one rule: indices of the modes that ring among the modes
+    ``(wn, zeta)`` of a plant, selection keywords as given by the user
+    (see :func:`ringing_modes`)."""
+    return _select(wn, zeta, *_selection_args(modes, zeta_max, omega_band))
 
 
 def _balance(A):
@@ -198,7 +236,7 @@ def _selected_projectors(A, C, modes=None, zeta_max=None, omega_band=None):
     Cb = C * t
     lam, vr, wh = _eig(Ab)
     upper = oscillatory_poles(lam)
-    chosen = _select(upper, modes, zeta_max, omega_band)
+    chosen = _select(*_wn_zeta(upper), modes, zeta_max, omega_band)
     out = []
     for k in chosen:
         p = upper[k]
@@ -416,13 +454,13 @@ def _refuse_rigid_body(plant, caller):
             "open-loop move")
 
 
-def _nominal_ringing_poles(A, Q, zeta_max=None):
-    """Poles (one per mode, by wn) of the oscillatory modes the weight `Q`
-    sees, restricted to the lightly damped ones (zeta <= `zeta_max`,
-    default ``shapers.ring_zeta``) when there are any: the modes an
-    initial guess must cancel."""
-    if zeta_max is None:
-        zeta_max = _selection_args(None, None, None)[1]
+def _nominal_ringing_poles(A, Q, selection=None):
+    """Poles (one per mode, by wn) of the modes that ring (the rule of
+    :func:`ringing_modes` with the keywords `selection`, such as an
+    UncertainPlant's ``mode_selection``; default the default rule) among
+    the oscillatory modes the weight `Q` sees; if the rule selects none
+    of those, every mode `Q` sees.  The modes an initial guess must
+    cancel."""
     Ab, t = _balance(A)
     lam, vr, _ = _eig(Ab)
     upper = oscillatory_poles(lam)
@@ -430,9 +468,44 @@ def _nominal_ringing_poles(A, Q, zeta_max=None):
         return upper
     index = [int(np.argmin(np.abs(lam - p))) for p in upper]
     seen = _seen((Q + Q.T) / 2 * np.outer(t, t), vr[:, index]) > _RANK_RTOL
-    upper = upper[seen]
-    light = -upper.real <= zeta_max * np.abs(upper)
-    return upper[light] if light.any() else upper
+    ring = np.zeros(upper.size, dtype=bool)
+    try:
+        ring[_ringing_index(*_wn_zeta(upper), **(selection or {}))] = True
+    except ValueError:
+        # An explicit selection of modes Q does not see (Q given).
+        pass
+    return upper[seen & ring] if np.any(seen & ring) else upper[seen]
+
+
+def _mode_table(A, where):
+    """Every mode of every sample: ``wn, zeta`` (N, m) of the oscillatory
+    poles of the state matrices `A` (N, n, n), by the rule of
+    :func:`oscillatory_poles` (real poles, rigid bodies included, are no
+    modes; repeated pairs count once); zeta of a marginally stable pole is
+    0.  Refuses an unstable mode and a number of modes that changes over
+    the samples; `where` names the samples in messages."""
+    A = np.asarray(A, dtype=float)
+    lam = np.linalg.eigvals(A.reshape((-1,) + A.shape[-2:]))
+    scale = np.maximum(np.abs(lam).max(axis=-1, keepdims=True), 1e-300)
+    # Undamped modes (real part zero up to rounding) are allowed.
+    if np.any(lam.real > 1e-12 * scale):
+        raise ValueError(
+            f"the plant is unstable at {where} (a pole with positive real "
+            "part): the residual vibration ratio is defined for stable "
+            "and undamped modes only")
+    upper = [oscillatory_poles(row) for row in lam]
+    counts = sorted({u.size for u in upper})
+    if counts[0] == 0:
+        raise ValueError(f"the plant has no underdamped mode at {where} "
+                         "(no complex pole pair)")
+    if len(counts) > 1:
+        raise ValueError(
+            "the number of underdamped modes changes over the box (from "
+            f"{counts[0]} to {counts[-1]}): narrow the bounds so that "
+            "every sample has the same modes")
+    upper = np.array(upper)
+    wn = np.abs(upper)
+    return wn, np.clip(-upper.real / wn, 0.0, None)
 
 
 def _state_space(sys):
@@ -445,9 +518,38 @@ def _state_space(sys):
 def ringing_modes(sys, *, modes=None, zeta_max=None, omega_band=None):
     """Undamped natural frequencies and damping of the modes that ring.
 
-    The oscillatory pole pairs of `sys` (one per mode, repeated pairs
-    counted once, sorted by undamped natural frequency) selected as by the
-    default residual weight of :func:`~control_shapers.residual_model`.
+    This is the package's one rule for the modes that ring; every user
+    applies it: the default residual weight
+    (:func:`~control_shapers.residual_model`, :func:`modal_weight`),
+    :func:`~control_shapers.from_plant` (its default mode is the first
+    selected one), :func:`~control_shapers.tolerance_design` and
+    :func:`~control_shapers.mode_samples`,
+    :func:`~control_shapers.compare_shapers` and the initial guess of
+    :func:`~control_shapers.minimax_design`.
+
+    * **Modes.** One per oscillatory pole pair ``s`` (``Im s > 1e-9
+      max(1, |s|)``, repeated pairs within ``1e-5 |s|`` counted once), of
+      undamped natural frequency ``wn = |s|`` (rad/s) and damping ratio
+      ``zeta = -Re s / |s|``, sorted by ``wn`` and then ``zeta``.  Real
+      poles, a rigid body's poles at the origin included, are no modes.
+    * **Default.** The modes with ``zeta <= shapers.ring_zeta`` (0.3):
+      the well-damped dynamics of a closed loop (its servo pair) are part
+      of the intended motion.  If no mode is that lightly damped, every
+      mode rings.
+    * **Explicit selection.** By index (`modes`, among all modes
+      whatever their damping), by damping (`zeta_max`) or by band
+      (`omega_band`), and both of the last two together; a selection
+      that selects nothing raises.
+    * **Uncertain plants.** ``tolerance_design``, ``compare_shapers``
+      and the initial guess select on the nominal plant (with the
+      plant's :attr:`~control_shapers.UncertainPlant.mode_selection`)
+      and follow the selected modes by index over the box, whose number
+      of modes must not change; the default weight applies the rule to
+      each sample.
+    * **Participation.** A design's initial guess cancels only selected
+      modes that its residual weight sees (the default weight sees
+      exactly the selected ones); ``from_plant`` refuses a mode that a
+      zero cancels.
 
     Parameters
     ----------
@@ -459,8 +561,9 @@ def ringing_modes(sys, *, modes=None, zeta_max=None, omega_band=None):
         `zeta_max` and `omega_band`.
     zeta_max : float, optional
         Select the modes with damping ratio ``<= zeta_max`` (in [0, 1]).
-        Default ``shapers.ring_zeta`` (0.3) when neither `modes` nor
-        `omega_band` is given.
+        Default ``shapers.ring_zeta`` (0.3), or every mode if none is
+        that lightly damped, when neither `modes` nor `omega_band` is
+        given.
     omega_band : (float, float), optional
         Select the modes whose undamped natural frequency (rad/s) lies in
         ``[low, high]`` (``high`` may be ``inf``); with `zeta_max` too,
@@ -494,10 +597,9 @@ def ringing_modes(sys, *, modes=None, zeta_max=None, omega_band=None):
     A, _ = _state_space(sys)
     args = _selection_args(modes, zeta_max, omega_band)
     Ab, _ = _balance(A)
-    upper = oscillatory_poles(np.linalg.eigvals(Ab))
-    upper = upper[_select(upper, *args)]
-    wn = np.abs(upper)
-    return wn, -upper.real / wn
+    wn, zeta = _wn_zeta(oscillatory_poles(np.linalg.eigvals(Ab)))
+    chosen = _select(wn, zeta, *args)
+    return wn[chosen], zeta[chosen]
 
 
 def modal_weight(sys, *, modes=None, zeta_max=None, omega_band=None):

@@ -255,10 +255,18 @@ def test_selection_errors(kwargs, error, match):
         cs.modal_weight(G, **kwargs)
 
 
-def test_no_lightly_damped_mode_says_what_to_do():
+def test_no_lightly_damped_mode_falls_back_or_says_what_to_do():
     G = mode(2.0, 0.6) * ct.tf([1], [1, 1])
+    # By default a plant without a lightly damped mode rings in all of its
+    # modes: here the one pole pair (partial fractions).
+    poles, a0 = step_ring_amplitudes(G)
+    np.testing.assert_allclose(cs.ringing_modes(G), [[2.0], [0.6]])
+    F = cs.residual_energy(G, cs.Shaper([1.0], [0.0]))
+    np.testing.assert_allclose(F, a0[0] / np.sqrt(2), rtol=1e-9)
+    assert cs.residual_energy(G, cs.ZV(2.0, 0.6)) < 1e-7 * F
+    # An explicit threshold that selects nothing says what to do.
     with pytest.raises(ValueError, match=r"no lightly damped mode.*pass Q="):
-        cs.residual_energy(G, cs.ZV(2.0, 0.6))
+        cs.residual_model(G, zeta_max=0.3)
     # The output energy remains available.
     assert cs.residual_energy(G, cs.Shaper([1.0], [0.0]), Q="output") > 0
     with pytest.raises(ValueError, match="unstable"):
