@@ -10,14 +10,15 @@ undamped natural frequencies in rad/s throughout.
 """
 
 import textwrap
-from typing import NamedTuple
+from typing import Callable, NamedTuple
 
 import control as ct
 import numpy as np
 
 from .. import _validate, config
 from ..families import EI, MZV, ZV, ZVD, TwoHumpEI
-from ..plants._poles import oscillatory_poles
+from ..plants._adapt import as_state_matrices
+from ..plants.modes import _mode_table, _ringing_index
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
 from .from_modes import (
@@ -39,10 +40,6 @@ _TIE_RTOL = 1e-6
 
 # -- comparison -------------------------------------------------------------------
 _DEFAULT_CANDIDATES = ("ZV", "MZV", "ZVD", "EI", "2-hump EI", "SI", "minimax")
-_FAMILIES = {"zv": ("ZV", ZV), "mzv": ("MZV", MZV), "zvd": ("ZVD", ZVD),
-             "ei": ("EI", EI), "twohumpei": ("2-hump EI", TwoHumpEI),
-             "2humpei": ("2-hump EI", TwoHumpEI), "si": ("SI", None),
-             "minimax": ("minimax", None)}
 _RULE = ("recommended: the shortest candidate (smallest duration) whose worst "
          "residual vibration over the uncertainty is <= vtol (to 1e-6 "
          "relative); durations within 1e-6 relative of the shortest are a "
@@ -217,37 +214,121 @@ class ShaperComparison:
         return compare_shapers_plot(self, **kwargs)
 
 
+# -- normalise: the modes (bands) and the uncertain plant ----------------------
+
 def _modes_from_plant(plant, num):
-    """Bands of the underdamped modes of an uncertain plant, and the
-    (wn, zeta, mode) of each mode at every point of a grid of the box."""
+    """Bands of the modes that ring of an uncertain plant (the rule of
+    :func:`~control_shapers.ringing_modes` on the nominal plant, with the
+    plant's ``mode_selection``, followed by index over the box), and the
+    (wn, zeta, mode) of each of them at every point of a grid of the
+    box."""
     d = plant.nparams
     grid = plant.grid(max(3, round(num ** (1.0 / d))) if d > 1
                       else num)
-    A = plant.residual_models(grid)[0]
-    poles = [oscillatory_poles(p) for p in np.linalg.eigvals(A)]
-    count = {p.size for p in poles}
-    if count == {0}:
-        raise ValueError("the plant has no underdamped mode")
-    if len(count) != 1:
-        raise ValueError("the number of underdamped modes of the plant "
-                         f"changes over its box ({sorted(count)})")
-    poles = np.array(poles)
-    wn = np.abs(poles)
-    zeta = -poles.real / wn
-    nominal = oscillatory_poles(
-        np.linalg.eigvals(plant.residual_models(None)[0][0]))
+    wn, zeta = _mode_table(as_state_matrices(plant, grid),
+                           "some parameter values")
+    wn0, zeta0 = _mode_table(as_state_matrices(plant), "the nominal plant")
+    picked = _ringing_index(wn0[0], zeta0[0], **plant.mode_selection)
+    wn, zeta = wn[:, picked], zeta[:, picked]
     modes = tuple(
-        ModeBand(float(abs(p)), float(-p.real / abs(p)),
+        ModeBand(float(wn0[0, j]), float(zeta0[0, j]),
                  (float(wn[:, i].min()), float(wn[:, i].max())),
                  (float(zeta[:, i].min()), float(zeta[:, i].max())),
-                 1.0 / nominal.size)
-        for i, p in enumerate(nominal))
-    index = np.tile(np.arange(nominal.size), grid.shape[0])
+                 1.0 / len(picked))
+        for i, j in enumerate(picked))
+    index = np.tile(np.arange(len(picked)), grid.shape[0])
     return modes, (wn.ravel(), zeta.ravel(), index)
 
 
-def _candidate(item, i, modes, vtol, plant, minimax_options,
-               zeta_uncertain):
+class _Setting(NamedTuple):
+    """What a candidate is built on besides the modes and vtol."""
+
+    plant: object               # UncertainPlant, or None for estimates
+    zeta_uncertain: bool
+    minimax_options: dict
+
+
+def _normalise(modes_or_plant, widen, zeta_uncertain, num):
+    """The modes (bands), the worst-case points ``(w, zeta, mode)`` and
+    the uncertain plant (None for mode estimates) of the input."""
+    if isinstance(modes_or_plant, UncertainPlant):
+        if widen != 1.0:
+            raise ct.ControlArgument("widen is for mode estimates; an "
+                                     "UncertainPlant has its own box")
+        modes, points = _modes_from_plant(modes_or_plant, num)
+        # The damping of a plant's mode varies over its box.
+        return modes, points, modes_or_plant, True
+    modes = _as_modes(modes_or_plant, widen)
+    if not zeta_uncertain:
+        modes = tuple(m._replace(zeta_interval=(m.zeta, m.zeta))
+                      for m in modes)
+    return modes, _band_points(modes, num, 5), None, zeta_uncertain
+
+
+# -- candidates: name -> how to build it from the modes --------------------------
+
+class _CandidateDef(NamedTuple):
+    """A named candidate: ``build(modes, vtol, setting)`` returns it."""
+
+    name: str
+    build: Callable
+
+
+def _cascade(family, with_vtol=False):
+    """Builder of the cascade of `family` designed at every mode's
+    estimate (the EI families for `vtol` too)."""
+    def build(modes, vtol, setting):
+        shapers = [family(m.wn, m.zeta, vtol) if with_vtol
+                   else family(m.wn, m.zeta) for m in modes]
+        shaper = shapers[0]
+        for part in shapers[1:]:
+            shaper = shaper * part
+        return shaper
+    return build
+
+
+def _si(modes, vtol, setting):
+    return si_from_modes(modes, vtol=vtol,
+                         zeta_uncertain=setting.zeta_uncertain)
+
+
+def _minimax(modes, vtol, setting):
+    plant = setting.plant
+    if plant is None:
+        plant = uncertain_plant_from_modes(
+            modes, widen=1.0, zeta_uncertain=setting.zeta_uncertain,
+            participation=[m.participation for m in modes])
+    options = {"num_impulses": 2 * len(modes) + 1, "grid": 7}
+    options.update(setting.minimax_options or {})
+    return minimax_design(plant, **options).shaper
+
+
+# Keyed by the name lower-cased without spaces, '-' and '_' (a family's
+# class name too).
+_CANDIDATES = {
+    "zv": _CandidateDef("ZV", _cascade(ZV)),
+    "mzv": _CandidateDef("MZV", _cascade(MZV)),
+    "zvd": _CandidateDef("ZVD", _cascade(ZVD)),
+    "ei": _CandidateDef("EI", _cascade(EI, with_vtol=True)),
+    "twohumpei": _CandidateDef("2-hump EI", _cascade(TwoHumpEI,
+                                                     with_vtol=True)),
+    "si": _CandidateDef("SI", _si),
+    "minimax": _CandidateDef("minimax", _minimax),
+}
+_CANDIDATES["2humpei"] = _CANDIDATES["twohumpei"]
+
+
+def _candidate_list(candidates):
+    candidates = _DEFAULT_CANDIDATES if candidates is None else candidates
+    if isinstance(candidates, (str, Shaper, type)):
+        candidates = [candidates]
+    candidates = list(candidates)
+    if not candidates:
+        raise ValueError("candidates must not be empty")
+    return candidates
+
+
+def _candidate(item, i, modes, vtol, setting):
     """(name, shaper) for a candidate given as a name, family or Shaper."""
     if isinstance(item, Shaper):
         return item.name or f"shaper {i}", item
@@ -258,23 +339,70 @@ def _candidate(item, i, modes, vtol, plant, minimax_options,
     else:
         raise TypeError(f"candidates[{i}] must be a Shaper, a shaper family "
                         f"or a name, got {type(item).__name__}")
-    if key not in _FAMILIES:
+    if key not in _CANDIDATES:
         raise ValueError(f"candidates[{i}]={item!r} is not one of "
                          f"{list(_DEFAULT_CANDIDATES)} (or a Shaper)")
-    name, family = _FAMILIES[key]
-    if name == "SI":
-        return name, si_from_modes(modes, vtol=vtol,
-                                   zeta_uncertain=zeta_uncertain)
-    if name == "minimax":
-        options = {"num_impulses": 2 * len(modes) + 1, "grid": 7}
-        options.update(minimax_options or {})
-        return name, minimax_design(plant, **options).shaper.with_name(name)
-    shapers = [family(m.wn, m.zeta, vtol) if family in (EI, TwoHumpEI)
-               else family(m.wn, m.zeta) for m in modes]
-    shaper = shapers[0]
-    for part in shapers[1:]:
-        shaper = shaper * part
-    return name, shaper.with_name(name)
+    entry = _CANDIDATES[key]
+    return entry.name, entry.build(modes, vtol, setting).with_name(entry.name)
+
+
+# -- score, recommend, curves ----------------------------------------------------
+
+def _score(named, points, vtol):
+    """One :class:`ComparisonRow` per ``(name, shaper)``: the worst
+    residual vibration over `points`, the duration and the smoothing;
+    repeated names get a number."""
+    w, zeta, index = points
+    rows, seen = [], set()
+    for name, shaper in named:
+        base, n = name, 2
+        while name in seen:
+            name, n = f"{base} ({n})", n + 1
+        seen.add(name)
+        amps = np.asarray(shaper.amplitudes)
+        total = abs(amps.sum())
+        if total <= 1e-12 * np.abs(amps).sum():
+            raise ValueError(f"candidate {name!r} has amplitudes summing to "
+                             "zero (no static gain)")
+        worst, k = _worst_vibration(shaper, w, zeta)
+        rows.append(ComparisonRow(
+            name, shaper, worst, float(w[k]), float(zeta[k]), int(index[k]),
+            shaper.duration, float(amps @ shaper.times / amps.sum()),
+            float(np.abs(amps).max() / total),
+            worst <= vtol * (1 + _VTOL_RTOL)))
+    return rows
+
+
+def _recommend(rows):
+    """The row chosen by :data:`_RULE`."""
+    good = [r for r in rows if r.meets_vtol]
+    if not good:
+        return min(rows, key=lambda r: r.worst_vibration)
+    shortest = min(r.duration for r in good)
+    ties = [r for r in good if r.duration <= shortest * (1 + _TIE_RTOL)]
+    return min(ties, key=lambda r: (r.lag, r.peak_jerk))
+
+
+def _curves(rows, modes, omega):
+    """The frequencies, damping and residual vibration curves of the
+    chart (see :class:`ShaperComparison`)."""
+    if omega is None:
+        omega = np.geomspace(0.5 * modes[0].wn_interval[0],
+                             1.5 * modes[-1].wn_interval[1], 600)
+    omega = _validate.frequency_array(omega, "omega").reshape(-1)
+    # Each band at its mode's damping, log-linear in between (continuous).
+    edges = np.log([e for m in modes for e in m.wn_interval])
+    zetas = np.array([m.zeta for m in modes])
+    if np.all(np.diff(edges) > 0):
+        curve_zeta = np.interp(np.log(omega), edges, np.repeat(zetas, 2))
+    else:
+        # Overlapping bands: the damping of the nearest estimate.
+        centres = np.log([m.wn for m in modes])
+        curve_zeta = zetas[np.argmin(np.abs(np.log(omega)[:, None]
+                                            - centres), axis=1)]
+    curves = np.array([r.shaper.residual_vibration(omega, curve_zeta)
+                       for r in rows])
+    return omega, curve_zeta, curves
 
 
 def compare_shapers(modes_or_plant, candidates=None, vtol=None, *, widen=1.0,
@@ -359,75 +487,12 @@ def compare_shapers(modes_or_plant, candidates=None, vtol=None, *, widen=1.0,
     if minimax_options is not None and not isinstance(minimax_options, dict):
         raise TypeError("minimax_options must be a dict of minimax_design "
                         "keywords")
-    if isinstance(modes_or_plant, UncertainPlant):
-        if widen != 1.0:
-            raise ct.ControlArgument("widen is for mode estimates; an "
-                                     "UncertainPlant has its own box")
-        plant = modes_or_plant
-        modes, points = _modes_from_plant(plant, num)
-        # The damping of a plant's mode varies over its box.
-        zeta_uncertain = True
-    else:
-        modes = _as_modes(modes_or_plant, widen)
-        if not zeta_uncertain:
-            modes = tuple(m._replace(zeta_interval=(m.zeta, m.zeta))
-                          for m in modes)
-        plant = None
-        points = _band_points(modes, num, 5)
-    candidates = _DEFAULT_CANDIDATES if candidates is None else candidates
-    if isinstance(candidates, (str, Shaper, type)):
-        candidates = [candidates]
-    candidates = list(candidates)
-    if not candidates:
-        raise ValueError("candidates must not be empty")
-    if plant is None and any(
-            isinstance(c, str) and c.lower() == "minimax" for c in candidates):
-        plant = uncertain_plant_from_modes(modes, widen=1.0,
-                                           zeta_uncertain=zeta_uncertain,
-                                           participation=[
-                                               m.participation for m in modes])
-    named = [_candidate(c, i, modes, vtol, plant, minimax_options,
-                        zeta_uncertain) for i, c in enumerate(candidates)]
-    w, zeta, index = points
-    rows, seen = [], set()
-    for name, shaper in named:
-        base, n = name, 2
-        while name in seen:
-            name, n = f"{base} ({n})", n + 1
-        seen.add(name)
-        amps = np.asarray(shaper.amplitudes)
-        total = abs(amps.sum())
-        if total <= 1e-12 * np.abs(amps).sum():
-            raise ValueError(f"candidate {name!r} has amplitudes summing to "
-                             "zero (no static gain)")
-        worst, k = _worst_vibration(shaper, w, zeta)
-        rows.append(ComparisonRow(
-            name, shaper, worst, float(w[k]), float(zeta[k]), int(index[k]),
-            shaper.duration, float(amps @ shaper.times / amps.sum()),
-            float(np.abs(amps).max() / total),
-            worst <= vtol * (1 + _VTOL_RTOL)))
-    good = [r for r in rows if r.meets_vtol]
-    if good:
-        shortest = min(r.duration for r in good)
-        ties = [r for r in good if r.duration <= shortest * (1 + _TIE_RTOL)]
-        recommended = min(ties, key=lambda r: (r.lag, r.peak_jerk))
-    else:
-        recommended = min(rows, key=lambda r: r.worst_vibration)
-    if omega is None:
-        omega = np.geomspace(0.5 * modes[0].wn_interval[0],
-                             1.5 * modes[-1].wn_interval[1], 600)
-    omega = _validate.frequency_array(omega, "omega").reshape(-1)
-    # Each band at its mode's damping, log-linear in between (continuous).
-    edges = np.log([e for m in modes for e in m.wn_interval])
-    zetas = np.array([m.zeta for m in modes])
-    if np.all(np.diff(edges) > 0):
-        curve_zeta = np.interp(np.log(omega), edges, np.repeat(zetas, 2))
-    else:
-        # Overlapping bands: the damping of the nearest estimate.
-        centres = np.log([m.wn for m in modes])
-        curve_zeta = zetas[np.argmin(np.abs(np.log(omega)[:, None]
-                                            - centres), axis=1)]
-    curves = np.array([r.shaper.residual_vibration(omega, curve_zeta)
-                       for r in rows])
-    return ShaperComparison(rows, recommended, vtol, modes, omega,
+    modes, points, plant, zeta_uncertain = _normalise(
+        modes_or_plant, widen, zeta_uncertain, num)
+    setting = _Setting(plant, zeta_uncertain, minimax_options)
+    named = [_candidate(c, i, modes, vtol, setting)
+             for i, c in enumerate(_candidate_list(candidates))]
+    rows = _score(named, points, vtol)
+    omega, curve_zeta, curves = _curves(rows, modes, omega)
+    return ShaperComparison(rows, _recommend(rows), vtol, modes, omega,
                             curve_zeta, curves)
