@@ -531,9 +531,11 @@ def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
     modes : int or sequence of int, optional
         Indices of the oscillatory modes (in order of increasing undamped
         natural frequency at each sample) that must meet the tolerance;
-        default the modes that ring: damping ratio at the nominal
-        parameters <= ``shapers.ring_zeta`` (0.3), or every oscillatory
-        mode if none is that lightly damped.
+        default the modes that ring at the nominal parameters (damping
+        ratio <= ``shapers.ring_zeta`` = 0.3, or every oscillatory mode
+        if none is that lightly damped: the rule of
+        :func:`~control_shapers.ringing_modes`, with an UncertainPlant's
+        ``mode_selection``).
     grid : int, sequence of int or array_like, optional
         Parameter points of the constraints (points per parameter,
         default ``shapers.grid`` = 41, or an (N, nparams) array); the fine

@@ -445,8 +445,8 @@ class SI(Shaper):
             ``shapers.vtol``.
         modes : int or sequence of int, optional
             Indices of the oscillatory modes (by increasing undamped
-            natural frequency); default those with damping ratio <=
-            ``shapers.ring_zeta``.
+            natural frequency); default the modes that ring (see
+            :func:`~control_shapers.ringing_modes`).
         **kwargs
             ``grid``, ``num_impulses``, ``max_impulses``, ``name`` of
             :func:`~control_shapers.tolerance_design`.

@@ -1,8 +1,8 @@
 """Underdamped modes from poles: one rule for every module.
 
-The rule, used by :func:`~control_shapers.from_plant`,
-:func:`~control_shapers.from_poles`, the residual engine and the minimax
-designer:
+Which poles are modes, used by every user of the modes (which of them
+ring is then :func:`~control_shapers.ringing_modes`'s rule, in
+:mod:`~control_shapers.plants.modes`):
 
 * **Which poles.** Continuous-time poles ``s`` (rad/s).  A discrete-time
   system's poles ``z`` map to ``s = log(z) / dt``, as ``ct.damp`` maps

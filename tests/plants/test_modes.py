@@ -503,3 +503,107 @@ def test_from_plant_least_damped_and_most_resonant():
         cs.from_plant(G, mode="loudest")
     with pytest.raises(ValueError, match="DC gain"):
         cs.from_plant(ct.tf([1, 0], [1]) * G, mode="most_resonant")
+
+
+# -- one rule, every user -----------------------------------------------------------
+
+def closed_loop(kp=0.8):
+    """A motor with a flexible load (10 rad/s, zeta 0.02) under
+    proportional position control, built with ct.interconnect."""
+    motor = ct.tf([100.0], [1, 1, 0]) * ct.tf([1], [1, 0.4, 100.0])
+    P = ct.tf2ss(motor, inputs="u", outputs="y", name="P")
+    K = ct.tf2ss(ct.tf([kp], [1]), inputs="e", outputs="u", name="K")
+    error = ct.summing_junction(inputs=["r", "-y"], output="e")
+    return ct.interconnect([P, K, error], inputs="r", outputs="y")
+
+
+def lightly_damped(den):
+    """(wn, zeta) of the roots with Im > 0 and zeta <= 0.3 of a
+    characteristic polynomial, by increasing wn (numpy only)."""
+    roots = np.roots(den)
+    upper = roots[roots.imag > 1e-9]
+    wn, zeta = np.abs(upper), -upper.real / np.abs(upper)
+    keep = zeta <= 0.3
+    order = np.argsort(wn[keep])
+    return wn[keep][order], zeta[keep][order]
+
+
+def selected_by_every_user(fixed, uncertain):
+    """The undamped natural frequencies of the modes that ring, as each
+    user of the rule selects them."""
+    out = {"ringing_modes": cs.ringing_modes(fixed)[0],
+           "from_plant": np.array([cs.from_plant(fixed).wn])}
+    comparison = cs.compare_shapers(uncertain, ["ZV"], num=5)
+    out["compare_shapers"] = np.array([m.wn for m in comparison.modes])
+    guess = _default_initial(uncertain, 2)
+    out["minimax initial"] = np.array([np.pi / guess.times[-1]])
+    return out
+
+
+def test_two_mode_plant_every_user_selects_the_flexible_mode():
+    fixed = mode(2.0, 0.6) * mode(7.0, 0.05)
+    uncertain = cs.UncertainPlant(lambda k: mode(2.0, 0.6) * mode(k, 0.05),
+                                  {"k": (6.0, 8.0)}, nominal={"k": 7.0})
+    for user, wn in selected_by_every_user(fixed, uncertain).items():
+        # The ZV half period is pi / wd: compare wd for the guess.
+        expected = 7.0 * np.sqrt(1 - 0.05 ** 2) if user == "minimax initial" \
+            else 7.0
+        np.testing.assert_allclose(wn, [expected], rtol=1e-9, err_msg=user)
+    design = cs.tolerance_design(fixed, 0.05)
+    assert design.modes == (1,)
+    np.testing.assert_allclose(cs.mode_samples(fixed, modes=design.modes)[0],
+                               [[7.0]], rtol=1e-12)
+    assert cs.tolerance_design(uncertain, 0.05, grid=5).modes == (1,)
+
+
+def test_closed_loop_every_user_selects_the_flexible_mode():
+    # s (s + 1) (s^2 + 0.4 s + 100) + 0.8 * 100: a servo pair (zeta about
+    # 0.56) and the flexible mode near 10 rad/s.
+    den = np.polymul(np.polymul([1, 0], [1, 1]), [1, 0.4, 100.0])
+    den[-1] += 80.0
+    wn, zeta = lightly_damped(den)
+    assert wn.size == 1
+    fixed = closed_loop()
+    uncertain = cs.UncertainPlant(closed_loop, {"kp": (0.7, 0.9)},
+                                  nominal={"kp": 0.8})
+    wd = wn[0] * np.sqrt(1 - zeta[0] ** 2)
+    for user, found in selected_by_every_user(fixed, uncertain).items():
+        expected = wd if user == "minimax initial" else wn[0]
+        np.testing.assert_allclose(found, [expected], rtol=1e-8,
+                                   err_msg=user)
+    np.testing.assert_allclose(cs.from_plant(fixed).zeta, zeta[0], rtol=1e-8)
+    design = cs.tolerance_design(fixed, 0.05)
+    np.testing.assert_allclose(
+        cs.mode_samples(fixed, modes=design.modes)[0], [wn], rtol=1e-8)
+
+
+def test_rigid_body_is_no_mode_for_any_user():
+    # A free motor (pole at the origin), a damped pair and a flexible mode.
+    fixed = ct.tf([1], [1, 0]) * mode(3.0, 0.5) * mode(10.0, 0.02)
+    uncertain = cs.UncertainPlant(
+        lambda k: ct.tf([1], [1, 0]) * mode(3.0, 0.5) * mode(k, 0.02),
+        {"k": (9.0, 11.0)}, nominal={"k": 10.0}, target=np.zeros(5))
+    for user, found in selected_by_every_user(fixed, uncertain).items():
+        expected = 10.0 * np.sqrt(1 - 0.02 ** 2) \
+            if user == "minimax initial" else 10.0
+        np.testing.assert_allclose(found, [expected], rtol=1e-9,
+                                   err_msg=user)
+    # The tolerance design refuses the rigid body itself (no filter brings
+    # the plant to rest), not through the mode rule.
+    with pytest.raises(ValueError, match="rigid-body"):
+        cs.tolerance_design(fixed, 0.05)
+
+
+def test_default_threshold_falls_back_to_every_mode():
+    fixed = mode(2.0, 0.5) * mode(7.0, 0.4)
+    uncertain = cs.UncertainPlant(lambda k: mode(2.0, 0.5) * mode(k, 0.4),
+                                  {"k": (6.0, 8.0)}, nominal={"k": 7.0})
+    np.testing.assert_allclose(cs.ringing_modes(fixed)[0], [2.0, 7.0])
+    assert cs.from_plant(fixed).wn == pytest.approx(2.0, rel=1e-12)
+    assert cs.tolerance_design(fixed, 0.05).modes == (0, 1)
+    comparison = cs.compare_shapers(uncertain, ["ZV"], num=5)
+    np.testing.assert_allclose([m.wn for m in comparison.modes], [2.0, 7.0])
+    assert uncertain.mode_selection["zeta_max"] == 0.3
+    # An explicit threshold does not fall back.
+    with pytest.raises(ValueError, match="no lightly damped mode"):
+        cs.ringing_modes(fixed, zeta_max=0.3)
