@@ -70,6 +70,11 @@ def test_mechanical_system_errors():
         cs.MechanicalSystem(np.eye(2), np.zeros((2, 2)), np.eye(2), [1, 0, 0])
     with pytest.raises(ValueError, match="K must be finite"):
         cs.MechanicalSystem(1.0, 0.0, np.nan, 1.0)
+    for i, name in enumerate("MCKD"):
+        args = [1.0, 0.0, 1.0, 1.0]
+        args[i] = []
+        with pytest.raises(ValueError, match=f"{name} must not be empty"):
+            cs.MechanicalSystem(*args)
     with pytest.raises(ct.ControlDimension, match="one batch length"):
         cs.MechanicalSystem([1.0, 2.0], 0.0, [1.0, 2.0, 3.0], 1.0)
 
