@@ -23,7 +23,11 @@ import numpy as np
 from . import families, paper
 from .paper import PARAM_LABELS, Check
 from .plot._axes import _legend
-from .plot.figures import profile_plot, residual_response_plot, residual_vibration_plot
+from .plot.responses import residual_response_plot
+from .plot.shapers import profile_plot, residual_vibration_plot
+from .residual.response import residual_response
+from .residual.vibration import residual_vibration_response
+from .validation.profile import profile_response
 
 # Units of the plotted quantities of the paper's examples: F is the square
 # root of an energy (Eqs. 38 and 16, lengths in m, forces in N).
@@ -113,8 +117,9 @@ def classic_section(out, figures):
               f"[{lo:.4f}, {hi:.4f}]{'':2}{(hi - lo) / wn:>9.4f}  {pairs}")
     if figures:
         fig = _figure(figsize=(8, 5))
-        residual_vibration_plot(shapers, wn, zeta, vtol=vtol,
-                                omega_limits=(0.3, 1.8), ax=fig.add_subplot(),
+        data = residual_vibration_response(shapers, wn, zeta,
+                                           omega_limits=(0.3, 1.8))
+        residual_vibration_plot(data, vtol=vtol, ax=fig.add_subplot(),
                                 title="Classic shapers of the spring-mass-"
                                       "dashpot (zeta = 0.1)")
         _save(fig, out, "classic_residual_vibration.png")
@@ -145,7 +150,8 @@ def figures_a(designs):
              "fig4_residual_energy_eq43.png")):
         fig = _figure()
         residual_response_plot(
-            [designs[k] for k in keys], plant, ax=fig.add_subplot(),
+            residual_response([designs[k] for k in keys], plant),
+            ax=fig.add_subplot(),
             param_labels=PARAM_LABELS,
             title=f"Fig. {number}: residual energy against stiffness k")
         fig.axes[0].set_ylabel(_F_LABEL)
@@ -163,7 +169,8 @@ def figures_b(designs):
             (5, ("eq50", "eq51"), "fig5_profiles_three_switch.png"),
             (8, ("eq52", "eq53"), "fig8_profiles_five_switch.png")):
         fig = _figure()
-        profile_plot([designs[k] for k in keys], ax=fig.add_subplot(),
+        profile_plot(profile_response([designs[k] for k in keys]),
+                     ax=fig.add_subplot(),
                      title=f"Fig. {number}: control profiles")
         fig.axes[0].set_ylabel("Force u on mass 1 [N]")
         _style(fig, ["-", "--"])
@@ -173,7 +180,8 @@ def figures_b(designs):
             (7, ("eq52", "eq53"), "fig7_residual_energy_five_switch.png")):
         fig = _figure()
         residual_response_plot(
-            [designs[k] for k in keys], plant, ax=fig.add_subplot(),
+            residual_response([designs[k] for k in keys], plant),
+            ax=fig.add_subplot(),
             param_labels=PARAM_LABELS,
             title=f"Fig. {number}: residual energy against stiffness k")
         fig.axes[0].set_ylabel(_F_LABEL)

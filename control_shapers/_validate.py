@@ -26,6 +26,14 @@ def real_scalar(value, name):
     return value
 
 
+def boolean(value, name):
+    """`value` as a bool if it is True or False, else raise naming `name`
+    (a string such as "no" is not False)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
 def positive(value, name):
     """A finite float > 0."""
     value = real_scalar(value, name)
@@ -72,6 +80,19 @@ def count(value, name, minimum=1):
     if value < minimum:
         raise ValueError(f"{name} must be >= {minimum}, got {value}")
     return int(value)
+
+
+def channel(index, labels, name):
+    """Index of a signal given by position or by one of its `labels`."""
+    if isinstance(index, str):
+        if index not in labels:
+            raise ValueError(f"{name} {index!r} not in {list(labels)}")
+        return list(labels).index(index)
+    index = count(index, name, minimum=0)
+    if index >= len(labels):
+        raise ValueError(
+            f"{name} must be < {len(labels)} (number of {name}s), got {index}")
+    return index
 
 
 def _real_array(value, name):

@@ -37,8 +37,10 @@ for name, result in designs.items():
           f"{result.max_cost:.4f}")
     profiles.append(result.profile.with_name(name))
 
-save(cs.profile_plot(profiles), out, "bangbang_profiles.png")
-save(cs.residual_response_plot(profiles, plant), out, "bangbang_residual.png")
+save(cs.profile_plot(cs.profile_response(profiles)), out,
+     "bangbang_profiles.png")
+save(cs.residual_response_plot(cs.residual_response(profiles, plant)), out,
+     "bangbang_residual.png")
 
 response = cs.bangbang_response(oscillator(1.0).to_ss(name="oscillator"),
                                 profiles[0], tail=5.0)

@@ -29,9 +29,9 @@ assert cs.ZV.from_hz(0.5) == cs.ZV(np.pi)
 assert cs.ZV(wn, zeta) ** 2 == cs.ZVD(wn, zeta)
 print("FIR filter of ZV(1 rad/s) at dt = pi/4 s:", cs.ZV(1.0).to_tf(np.pi / 4))
 
-save(cs.residual_vibration_plot(shapers, wn, zeta, vtol=vtol,
-                                omega_limits=(0.4, 1.6)),
-     out, "classic_residual_vibration.png")
+band = cs.residual_vibration_response(shapers, wn, zeta,
+                                      omega_limits=(0.4, 1.6))
+save(cs.residual_vibration_plot(band, vtol=vtol), out, "classic_residual_vibration.png")
 save(cs.impulse_plot(shapers[:4]), out, "classic_impulses.png")
 
 plant = ct.tf([wn**2], [1.0, 2 * zeta * wn, wn**2], name="plant")

@@ -24,4 +24,5 @@ for name, r in (("Gaussian", gauss), ("uniform", flat)):
 
 designs = [flat.shaper.with_name("uniform minimax"),
            gauss.shaper.with_name("Gaussian-weighted minimax")]
-save(cs.residual_response_plot(designs, weighted), out, "gaussian_residual.png")
+save(cs.residual_response_plot(cs.residual_response(designs, weighted)), out,
+     "gaussian_residual.png")

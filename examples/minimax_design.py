@@ -33,7 +33,7 @@ mine = cs.UncertainPlant(lambda k: ct.tf([k], [1.0, 0.2, k]),
                          {"k": (0.7, 1.3)}, nominal={"k": 1.0})
 print("transfer-function plant:", cs.minimax_design(mine).shaper)
 
-save(cs.residual_response_plot([result.initial, result.shaper, exact.shaper], plant),
+designs = [result.initial, result.shaper, exact.shaper]
+save(cs.residual_response_plot(cs.residual_response(designs, plant)),
      out, "minimax_residual.png")
-save(cs.profile_plot([result.initial, result.shaper, exact.shaper]),
-     out, "minimax_profiles.png")
+save(cs.profile_plot(cs.profile_response(designs)), out, "minimax_profiles.png")

@@ -23,5 +23,5 @@ print(f"worst F: minimax {result.max_cost:.4f} at {result.worst_parameters}, "
       f"ZVD {cs.worst_residual(plant, result.initial)[0]:.4f}")
 
 fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-save(cs.residual_response_plot([result.initial, result.shaper], plant, ax=axes),
-     out, "two_parameters_map.png")
+data = cs.residual_response([result.initial, result.shaper], plant)
+save(cs.residual_response_plot(data, ax=axes), out, "two_parameters_map.png")

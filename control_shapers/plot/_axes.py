@@ -1,5 +1,5 @@
-"""Private helpers of :mod:`control_shapers.plot.figures`: axes, labels, legends and
-titles, with public python-control and matplotlib API only."""
+"""Private helpers of the plot modules: axes, labels, legends and titles,
+with public python-control and matplotlib API only."""
 
 import textwrap
 from os.path import commonprefix
@@ -165,12 +165,17 @@ def _place_legend(ax, handles, names):
     return _outside_legend(ax, handles, names, renderer)
 
 
-def _outside_legend(ax, handles, names, renderer=None):
+def _outside_legend(ax, handles, names, renderer=None, *, below=True,
+                    **style):
     """A legend outside `ax`: on the right if it is narrow (at most a
-    third of the axes' width), else (bottom-row axes) under the x label,
-    in as many columns as fit."""
+    third of the axes' width) or not `below`, else (bottom-row axes)
+    under the x label, in as many columns as fit.  `style`: more
+    ``Axes.legend`` keywords."""
     legend = ax.legend(handles, names, loc="upper left",
-                       bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+                       bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+                       **style)
+    if not below:
+        return legend
     if renderer is None:
         get_renderer = getattr(ax.figure.canvas, "get_renderer", None)
         if get_renderer is None:
@@ -186,20 +191,23 @@ def _outside_legend(ax, handles, names, renderer=None):
     y = (below.y0 - ax.bbox.y0) / ax.bbox.height - 0.02
     for ncol in range(len(handles), 0, -1):
         legend = ax.legend(handles, names, loc="upper center", ncol=ncol,
-                           bbox_to_anchor=(0.5, y), borderaxespad=0.0)
+                           bbox_to_anchor=(0.5, y), borderaxespad=0.0,
+                           **style)
         if ncol == 1 or legend.get_window_extent(renderer).width \
                 <= ax.bbox.width:
             return legend
     return legend
 
 
-def _legend(ax, legend_loc):
+def _legend(ax, legend_loc, *, below=True, **style):
     """Legend of the labelled lines and patches of `ax` (shown if more
     than one, or if `legend_loc` is given; never if it is False).
 
     By default (None or 'auto') it goes to the first corner that covers
-    no data, else outside the axes on the right ('outside'); any other
-    `legend_loc` is matplotlib's ``loc``.
+    no data, else outside the axes on the right ('outside', moved under
+    the axes if wide and `below`); any other `legend_loc` is
+    matplotlib's ``loc``.  `style`: more ``Axes.legend`` keywords for an
+    'outside' or a matplotlib location.
     """
     if legend_loc is False:
         return None
@@ -215,8 +223,8 @@ def _legend(ax, legend_loc):
     if legend_loc is None or legend_loc == "auto":
         return _place_legend(ax, handles, names)
     if legend_loc == "outside":
-        return _outside_legend(ax, handles, names)
-    return ax.legend(handles, names, loc=legend_loc)
+        return _outside_legend(ax, handles, names, below=below, **style)
+    return ax.legend(handles, names, loc=legend_loc, **style)
 
 
 def _set_title(fig, title, prefix, names, suffix, created, ax):
@@ -342,17 +350,3 @@ def _param_labels(param_labels, names):
     if not all(isinstance(label, str) for label in labels):
         raise TypeError("param_labels must hold str labels")
     return labels
-
-
-def _time_range(timepts):
-    """(start, end) of a `timepts` argument: finite, increasing."""
-    try:
-        times = np.asarray(timepts, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise TypeError("timepts must be an array of times in seconds, got "
-                        f"{timepts!r:.60}") from None
-    if times.size < 2 or not np.all(np.isfinite(times)) \
-            or not times[-1] > times[0]:
-        raise ValueError("timepts must hold at least two finite times, the "
-                         f"last after the first, got {timepts!r:.60}")
-    return float(times[0]), float(times[-1])

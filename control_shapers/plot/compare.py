@@ -12,6 +12,7 @@ from matplotlib.ticker import FuncFormatter
 
 from .. import _validate
 from ..design.compare import ShaperComparison
+from ._axes import _get_axes, _labels, _legend, _lines_array, _rc
 
 __all__ = ["compare_shapers_plot"]
 
@@ -106,18 +107,15 @@ def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
     if not isinstance(result, ShaperComparison):
         raise TypeError("result must be a ShaperComparison (from "
                         "compare_shapers)")
-    _check_labels(label, len(result.rows))
+    if label is not None:
+        label = _labels(label, [row.name for row in result.rows])
     measured = None if data is None else _measured(data)
     nrows = 1 if measured is None else 2
     scale = 1 / (2 * np.pi) if Hz else 1.0
     unit = "Hz" if Hz else "rad/s"
-    rc = ct.config.defaults["ctrlplot.rcParams"] if rcParams is None \
-        else rcParams
-    with plt.rc_context(rc):
+    with plt.rc_context(_rc(rcParams)):
         fig, axs = _axes(ax, nrows)
-        lines = np.empty((nrows, 1), dtype=object)
-        for index in np.ndindex(lines.shape):
-            lines[index] = []
+        lines = _lines_array((nrows, 1))
         _shade_bands(axs, result.modes, scale, unit)
         if measured is not None:
             w, y, ylabel, yscale = measured
@@ -132,36 +130,26 @@ def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
         bottom.set_ylabel("Residual vibration [%]")
         bottom.set_xlabel(f"Frequency [{unit}]")
         legends = np.full((nrows, 1), None, dtype=object)
-        legends[-1, 0] = _legend(bottom, legend_loc)
+        # Right of the axes by default (never under them): the entries
+        # are long and the curves fill the chart.
+        outside = legend_loc in (None, "outside")
+        legends[-1, 0] = _legend(bottom, "outside" if outside else legend_loc,
+                                 below=False, fontsize="small",
+                                 frameon=not outside)
         if title is not False and (title is not None or ax is None):
             fig.suptitle("Shaper comparison" if title is None else str(title))
     return ct.ControlPlot(lines, axs, fig, legend=legends)
 
 
-def _check_labels(label, count):
-    if label is None:
-        return
-    if isinstance(label, str) or not all(
-            isinstance(text, str) for text in label):
-        raise TypeError("label must be a list of strings, one per candidate")
-    if len(label) != count:
-        raise ValueError(f"label must give {count} strings (one per "
-                         f"candidate), got {len(label)}")
-
-
 def _axes(ax, nrows):
-    """The figure and an (nrows, 1) array of axes: new, or `ax`."""
+    """The figure and an (nrows, 1) array of axes: new (always, sized
+    for the chart), or `ax`."""
     if ax is None:
         fig = plt.figure(figsize=(9.0, 3.2 + 2.3 * nrows))
         axs = fig.subplots(nrows, 1, sharex=True, squeeze=False)
         fig.set_layout_engine("constrained")
         return fig, axs
-    axs = np.atleast_1d(np.asarray(ax, dtype=object))
-    if axs.size != nrows or not all(hasattr(a, "plot") for a in axs.flat):
-        raise ValueError(f"ax must hold {nrows} axes (matplotlib), got "
-                         f"{axs.size}")
-    axs = axs.reshape(nrows, 1)
-    return axs[0, 0].figure, axs
+    return _get_axes(ax, (nrows, 1))[:2]
 
 
 def _shade_bands(axs, modes, scale, unit):
@@ -225,13 +213,3 @@ def _candidate_curves(ax, result, scale, label):
     ax.set_xlim(x[0], x[-1])
     return lines
 
-
-def _legend(ax, legend_loc):
-    if legend_loc is False:
-        return None
-    handles, labels = ax.get_legend_handles_labels()
-    if legend_loc in (None, "outside"):
-        return ax.legend(handles, labels, loc="upper left",
-                         bbox_to_anchor=(1.01, 1.0), fontsize="small",
-                         frameon=False)
-    return ax.legend(handles, labels, loc=legend_loc, fontsize="small")

@@ -146,7 +146,7 @@ class MonteCarloResult:
         control.ControlPlot
             The plot.
         """
-        from ..plot.figures import monte_carlo_plot  # noqa: PLC0415 (plot imports us)
+        from ..plot import monte_carlo_plot  # noqa: PLC0415 (plot imports us)
         return monte_carlo_plot(self, *args, **kwargs)
 
 

@@ -352,19 +352,6 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
     return ShapedResponse._from(response, shaper=shaper)
 
 
-def _channel(index, labels, what):
-    """Index of a signal given by position or label."""
-    if isinstance(index, str):
-        if index not in labels:
-            raise ValueError(f"{what} {index!r} not in {list(labels)}")
-        return list(labels).index(index)
-    index = _validate.count(index, what, minimum=0)
-    if index >= len(labels):
-        raise ValueError(
-            f"{what} must be < {len(labels)} (number of {what}s), got {index}")
-    return index
-
-
 def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
                                 output=0, Hz=False, fit_tol=_FIT_TOL):
     """Residual vibration ratio measured from a simulated step response.
@@ -472,7 +459,7 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
     t = np.asarray(response.t, dtype=float)
     if response.ntraces > 1:
         raise ValueError("response must hold a single trace")
-    index = _channel(output, response.output_labels, "output")
+    index = _validate.channel(output, response.output_labels, "output")
     y = np.asarray(response.y).reshape(response.noutputs, -1)[index]
 
     # First sample from which the (sampled) command is constant.

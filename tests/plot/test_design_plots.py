@@ -16,7 +16,7 @@ def plant():
 
 def test_residual_plot_of_designs(plant):
     zv, zvd = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
-    cplt = cs.residual_response_plot([zv, zvd], plant)
+    cplt = cs.residual_response_plot(cs.residual_response([zv, zvd], plant))
     assert isinstance(cplt, ct.ControlPlot)
     lines = cplt.lines[0, 0]
     assert [line.get_label() for line in lines] == ["ZV", "ZVD"]
@@ -40,15 +40,14 @@ def test_residual_plot_of_response_and_results(plant):
         ["minimax", "guess"]
     np.testing.assert_allclose(cplt.lines[0, 0][0].get_ydata(),
                                resp.values[0])
-    with pytest.raises(ct.ControlArgument, match="only for designs"):
-        cs.residual_response_plot(resp, plant)
-    with pytest.raises(ct.ControlArgument, match="needs plant"):
+    with pytest.raises(TypeError, match="data must be a ResidualResponse"):
         cs.residual_response_plot(result)
 
 
 def test_residual_vibration_kind_in_percent(plant):
     zvd = cs.ZVD(1.0, 0.1)
-    cplt = cs.residual_response_plot(zvd, plant, kind="vibration")
+    cplt = cs.residual_response_plot(
+        cs.residual_response(zvd, plant, kind="vibration"))
     k, V = cplt.lines[0, 0][0].get_data()
     wn = np.sqrt(k)
     np.testing.assert_allclose(
@@ -81,7 +80,9 @@ def test_two_parameter_map():
 def test_profile_plot_staircases():
     zvd = cs.ZVD(1.0, 0.1)
     bang = cs.BangBang([1.0027, 2.1089, 3.2151], 4.2178, name="Eq. 50")
-    cplt = cs.profile_plot([zvd, bang])
+    data = cs.profile_response([zvd, bang])
+    assert data.labels == ["ZVD", "Eq. 50"]
+    cplt = cs.profile_plot(data)
     shaped, switched = cplt.lines[0, 0]
     assert shaped.get_drawstyle() == "steps-post"
     t, u = shaped.get_data()
@@ -94,17 +95,20 @@ def test_profile_plot_staircases():
     assert cplt.figure._suptitle.get_text() == \
         "Control profile of ZVD, Eq. 50"
     with pytest.raises(ValueError, match="must not be empty"):
-        cs.profile_plot([])
+        cs.profile_response([])
     with pytest.raises(TypeError, match="a design must be"):
-        cs.profile_plot([1.0])
+        cs.profile_response([1.0])
+    with pytest.raises(TypeError, match="data must be a ProfileResponse"):
+        cs.profile_plot([zvd, bang])
 
 
 def test_ax_keyword_reuses_axes(plant):
     fig, ax = plt.subplots()
-    cplt = cs.residual_response_plot(cs.ZV(1.0, 0.1), plant, ax=ax)
+    cplt = cs.residual_response_plot(
+        cs.residual_response(cs.ZV(1.0, 0.1), plant), ax=ax)
     assert cplt.axes[0, 0] is ax
     assert cplt.figure is fig
-    cplt = cs.profile_plot(cs.ZV(1.0, 0.1), ax=ax, title="mine")
+    cplt = cs.profile_response(cs.ZV(1.0, 0.1)).plot(ax=ax, title="mine")
     assert fig._suptitle.get_text() == "mine"
 
 

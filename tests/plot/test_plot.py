@@ -114,9 +114,28 @@ def test_rcparams_fonts():
 
 
 # -- residual_vibration_plot --------------------------------------------------------
+def band(shapers, wn=WN, zeta=ZETA, **kwargs):
+    return cs.residual_vibration_response(shapers, wn, zeta, **kwargs)
+
+
+def test_residual_vibration_response_values():
+    shapers = [zv(), zvd()]
+    resp = band(shapers)
+    assert resp.labels == ["ZV", "ZVD"]
+    assert resp.values.shape == (2, 500)
+    np.testing.assert_allclose(resp.omega[[0, -1]], [0.25 * WN, 2 * WN])
+    # ZV cancels its design mode; ZVD = ZV * ZV has V = V_ZV**2.
+    v_zv = zv().residual_vibration(resp.omega, ZETA)
+    np.testing.assert_allclose(resp.values[0], v_zv)
+    np.testing.assert_allclose(resp.values[1], v_zv ** 2, atol=1e-12)
+    at = band(zv(), omega=[WN])
+    np.testing.assert_allclose(at.values, [[0.0]], atol=1e-9)
+    assert (at.wn, at.zeta) == (WN, ZETA)
+
+
 def test_residual_vibration_plot_default():
     shapers = [zv(), zvd()]
-    cplt = cs.residual_vibration_plot(shapers, WN, ZETA, vtol=0.05)
+    cplt = cs.residual_vibration_plot(band(shapers), vtol=0.05)
     check_lines(cplt, (1, 1))
     lines = cplt.lines[0, 0]
     assert len(lines) == 2
@@ -142,14 +161,12 @@ def test_residual_vibration_plot_hz_normalized_ratio():
     shaper = zv()
     # Hz is display only (python-control's meaning): inputs in rad/s.
     omega_limits = (2 * np.pi * 0.5, 2 * np.pi * 1.0)
-    cplt = cs.residual_vibration_plot(shaper, WN, ZETA, Hz=True,
-                                      omega_limits=omega_limits,
-                                      omega_num=11, percent=False,
+    data = band(shaper, omega_limits=omega_limits, omega_num=11)
+    cplt = cs.residual_vibration_plot(data, Hz=True, percent=False,
                                       title=False)
     line, = cplt.lines[0, 0]
-    rad = cs.residual_vibration_plot(shaper, WN, ZETA,
-                                     omega_limits=omega_limits, omega_num=11,
-                                     percent=False, ax=plt.figure().add_subplot())
+    rad = cs.residual_vibration_plot(data, percent=False,
+                                     ax=plt.figure().add_subplot())
     ref, = rad.lines[0, 0]
     np.testing.assert_allclose(line.get_xdata(), np.linspace(0.5, 1.0, 11))
     np.testing.assert_allclose(line.get_xdata(),
@@ -162,18 +179,16 @@ def test_residual_vibration_plot_hz_normalized_ratio():
     assert cplt.axes[0, 0].get_xlabel() == "Undamped natural frequency [Hz]"
     # omega= in rad/s too; the normalized axis ignores Hz
     plt.figure()
-    pts = cs.residual_vibration_plot(shaper, WN, ZETA, Hz=True,
-                                     omega=[WN, 2 * WN])
+    pts = cs.residual_vibration_plot(band(shaper, omega=[WN, 2 * WN]),
+                                     Hz=True)
     np.testing.assert_allclose(pts.lines[0, 0][0].get_xdata(),
                                np.array([WN, 2 * WN]) / (2 * np.pi))
     np.testing.assert_allclose(pts.lines[0, 0][0].get_ydata()[0], 0.0,
                                atol=1e-9)          # the design mode
     with pytest.raises(TypeError, match="Hz must be True or False"):
-        cs.residual_vibration_plot(shaper, WN, Hz="no")
+        cs.residual_vibration_plot(band(shaper, WN, 0.0), Hz="no")
     plt.figure()
-    cplt = cs.residual_vibration_plot(shaper, WN, ZETA, Hz=True,
-                                      omega_limits=omega_limits,
-                                      omega_num=11, percent=False,
+    cplt = cs.residual_vibration_plot(data, Hz=True, percent=False,
                                       title=False)
     assert cplt.axes[0, 0].get_ylabel() == "Residual vibration ratio"
     assert suptitle(cplt.figure) is None
@@ -181,7 +196,7 @@ def test_residual_vibration_plot_hz_normalized_ratio():
 
     plt.figure()
     omega = np.array([0.5, 1.0, 1.5]) * WN
-    norm = cs.residual_vibration_plot(shaper, WN, ZETA, omega=omega,
+    norm = cs.residual_vibration_plot(band(shaper, omega=omega),
                                       normalized=True)
     line, = norm.lines[0, 0]
     np.testing.assert_allclose(line.get_xdata(), [0.5, 1.0, 1.5])
@@ -192,19 +207,24 @@ def test_residual_vibration_plot_hz_normalized_ratio():
 
 
 def test_residual_vibration_plot_overlay_same_figure_and_errors():
-    first = cs.residual_vibration_plot(zv(), WN)
-    second = cs.residual_vibration_plot(zvd(), WN, label="D")
+    first = cs.residual_vibration_plot(band(zv(), WN, 0.0))
+    second = cs.residual_vibration_plot(band(zvd(), WN, 0.0), label="D")
     assert second.figure is first.figure
     assert len(second.axes[0, 0].get_lines()) == 2
     assert suptitle(second.figure) == "Residual vibration of ZV, D"
     with pytest.raises(ct.ControlArgument, match="either omega"):
-        cs.residual_vibration_plot(zv(), WN, omega=[1, 2], omega_num=5)
+        band(zv(), WN, omega=[1, 2], omega_num=5)
     with pytest.raises(ValueError, match="vtol must be in"):
-        cs.residual_vibration_plot(zv(), WN, vtol=5)
+        cs.residual_vibration_plot(band(zv(), WN), vtol=5)
     with pytest.raises(ValueError, match="omega_limits must satisfy"):
-        cs.residual_vibration_plot(zv(), WN, omega_limits=(2, 1))
+        band(zv(), WN, omega_limits=(2, 1))
     with pytest.raises(ValueError, match="zeta must be in"):
-        cs.residual_vibration_plot(zv(), WN, -0.1)
+        band(zv(), WN, -0.1)
+    with pytest.raises(TypeError, match="shapers must be a Shaper"):
+        band([zv(), 3])
+    with pytest.raises(TypeError, match="data must be a "
+                       "ResidualVibrationResponse"):
+        cs.residual_vibration_plot(zv())
 
 
 # -- shaped_response_plot ----------------------------------------------------

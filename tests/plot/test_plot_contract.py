@@ -13,7 +13,7 @@ from matplotlib.lines import Line2D
 import control_shapers as cs
 from control_shapers import paper
 from control_shapers.plot import compare as compare_plot
-from control_shapers.plot import figures as plot_module
+from control_shapers.plot import responses, shapers, studies
 from control_shapers.plot._axes import _suptitle_text
 
 ZV, ZVD = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
@@ -40,17 +40,18 @@ CASES = {
     "impulse_plot": (lambda **kw: cs.impulse_plot([ZV, ZVD], **kw),
                      (1, 1), {"x": "[s]"}),
     "residual_vibration_plot": (
-        lambda **kw: cs.residual_vibration_plot([ZV, ZVD], 1.0, 0.1, **kw),
+        lambda **kw: cs.residual_vibration_plot(
+            cs.residual_vibration_response([ZV, ZVD], 1.0, 0.1), **kw),
         (1, 1), {"x": "[rad/s]", "y": "[%]"}),
     "shaped_response_plot": (
         lambda **kw: cs.shaped_response_plot(_shaped_responses(), **kw),
         (2, 1), {"x": "[s]"}),
     "residual_response_plot": (
-        lambda **kw: cs.residual_response_plot(
-            [ZV, ZVD], paper.spring_mass_dashpot(), **kw), (1, 1), {}),
+        lambda **kw: cs.residual_response_plot(cs.residual_response(
+            [ZV, ZVD], paper.spring_mass_dashpot()), **kw), (1, 1), {}),
     "profile_plot": (
-        lambda **kw: cs.profile_plot([cs.BangBang([1.0], 2.0),
-                                      cs.BangBang([1.2], 2.4)], **kw),
+        lambda **kw: cs.profile_plot(cs.profile_response(
+            [cs.BangBang([1.0], 2.0), cs.BangBang([1.2], 2.4)]), **kw),
         (1, 1), {"x": "[s]"}),
     "monte_carlo_plot": (
         lambda **kw: cs.monte_carlo_plot(_monte_carlo(), **kw), (1, 1), {}),
@@ -61,7 +62,7 @@ CASES = {
 
 
 def test_every_plot_function_is_covered():
-    plots = {name for module in (plot_module, compare_plot)
+    plots = {name for module in (shapers, responses, studies, compare_plot)
              for name in module.__all__ if name.endswith("_plot")}
     assert plots == set(CASES)
     for name in plots:

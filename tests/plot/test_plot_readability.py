@@ -1,7 +1,7 @@
 """Publication quality and argument checks of the plots (issues 11, 12):
 legends that cover no data, curves told apart without colour, labelled
 thresholds and units, ``ax=``/``label=`` validated, and the
-"one or two parameters" check before any computation."""
+"one or two parameters" check of the residual response plot."""
 
 import control as ct
 import matplotlib.pyplot as plt
@@ -15,6 +15,10 @@ from control_shapers import paper
 from control_shapers.plot._axes import _data_points, _legend
 
 ZV, ZVD = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
+
+
+def band(shapers, wn=1.0, zeta=0.1, **kwargs):
+    return cs.residual_vibration_response(shapers, wn, zeta, **kwargs)
 
 
 @pytest.fixture(autouse=True)
@@ -42,7 +46,7 @@ def test_profile_legend_covers_no_segment():
                             name="Eq. 50 three switches, F = 0 at k = 1"),
                 cs.BangBang([0.9430, 2.0571, 3.1713], 4.1143,
                             name="Eq. 51 three-switch minimax")]
-    cplt = cs.profile_plot(profiles)
+    cplt = cs.profile_plot(cs.profile_response(profiles))
     legend = cplt.legend[0, 0]
     assert covered(legend) == 0
     # the check can fail: matplotlib's fixed 'lower left' hides u = -1
@@ -53,8 +57,9 @@ def test_profile_legend_covers_no_segment():
 def test_classic_residual_plot_legend_covers_no_curve():
     shapers = [cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1), cs.ZVDD(1.0, 0.1),
                cs.EI(1.0, 0.1, 0.05)]
-    cplt = cs.residual_vibration_plot(shapers, 1.0, 0.1, vtol=0.05,
-                                      omega_limits=(0.3, 1.8))
+    cplt = cs.residual_vibration_plot(
+        cs.residual_vibration_response(shapers, 1.0, 0.1,
+                                       omega_limits=(0.3, 1.8)), vtol=0.05)
     assert covered(cplt.legend[0, 0]) == 0
     # upper right, the old place, hides the ZV curve
     cplt.axes[0, 0].legend(loc="upper right")
@@ -62,13 +67,12 @@ def test_classic_residual_plot_legend_covers_no_curve():
 
 
 def test_explicit_and_outside_legend_locations():
-    cplt = cs.residual_vibration_plot([ZV, ZVD], 1.0, 0.1,
-                                      legend_loc="outside")
+    cplt = cs.residual_vibration_plot(band([ZV, ZVD]), legend_loc="outside")
     legend = cplt.legend[0, 0]
     renderer = cplt.figure.canvas.get_renderer()
     assert legend.get_window_extent(renderer).x0 >= \
         cplt.axes[0, 0].bbox.x1                       # right of the axes
-    fixed = cs.residual_vibration_plot([ZV, ZVD], 1.0, 0.1,
+    fixed = cs.residual_vibration_plot(band([ZV, ZVD]),
                                        ax=plt.figure().add_subplot(),
                                        legend_loc="center")
     assert fixed.legend[0, 0]._loc == 10              # matplotlib 'center'
@@ -77,22 +81,24 @@ def test_explicit_and_outside_legend_locations():
 def test_lines_distinguishable_without_colour():
     shapers = [cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1), cs.ZVDD(1.0, 0.1),
                cs.MZV(1.0, 0.1), cs.EI(1.0, 0.1), cs.TwoHumpEI(1.0, 0.1)]
-    cplt = cs.residual_vibration_plot(shapers, 1.0, 0.1)
+    cplt = cs.residual_vibration_plot(band(shapers))
     styles = [(line.get_linestyle(), line.get_marker())
               for line in cplt.lines[0, 0]]
     assert len(set(styles)) == len(shapers)
     # a format string or a style keyword turns the cycle off
     plt.figure()
-    plain = cs.residual_vibration_plot([ZV, ZVD], 1.0, 0.1, "k")
+    plain = cs.residual_vibration_plot(band([ZV, ZVD]), "k")
     assert {line.get_linestyle() for line in plain.lines[0, 0]} == {"-"}
     plt.figure()
-    styled = cs.residual_vibration_plot([ZV, ZVD], 1.0, 0.1, linestyle=":")
+    styled = cs.residual_vibration_plot(band([ZV, ZVD]), linestyle=":")
     assert {line.get_linestyle() for line in styled.lines[0, 0]} == {":"}
     # the other plots cycle too
-    for cplt in (cs.profile_plot([ZV, ZVD], ax=plt.figure().add_subplot()),
-                 cs.residual_response_plot([ZV, ZVD],
-                                           paper.spring_mass_dashpot(),
-                                           ax=plt.figure().add_subplot())):
+    for cplt in (cs.profile_plot(cs.profile_response([ZV, ZVD]),
+                                 ax=plt.figure().add_subplot()),
+                 cs.residual_response_plot(
+                     cs.residual_response([ZV, ZVD],
+                                          paper.spring_mass_dashpot()),
+                     ax=plt.figure().add_subplot())):
         assert len({line.get_linestyle() for line in cplt.lines[0, 0]}) == 2
     stems = cs.impulse_plot([ZV, ZVD], ax=plt.figure().add_subplot())
     marks = stems.lines[0, 0][1::2]
@@ -100,12 +106,11 @@ def test_lines_distinguishable_without_colour():
 
 
 def test_threshold_labelled():
-    cplt = cs.residual_vibration_plot(ZV, 1.0, 0.1, vtol=0.05)
+    cplt = cs.residual_vibration_plot(band(ZV), vtol=0.05)
     texts = [t.get_text() for t in cplt.legend[0, 0].get_texts()]
     assert texts == ["ZV", "tolerance 5 %"]
     assert all(line.get_gid() != "vtol" for line in cplt.lines[0, 0])
-    ratio = cs.residual_vibration_plot(ZV, 1.0, 0.1, vtol=0.05,
-                                       percent=False,
+    ratio = cs.residual_vibration_plot(band(ZV), vtol=0.05, percent=False,
                                        ax=plt.figure().add_subplot())
     vtol, = [line for line in ratio.axes[0, 0].get_lines()
              if line.get_gid() == "vtol"]
@@ -115,19 +120,19 @@ def test_threshold_labelled():
 
 def test_param_labels_name_units():
     plant = paper.spring_mass_dashpot()
-    cplt = cs.residual_response_plot([ZV, ZVD], plant,
+    cplt = cs.residual_response_plot(cs.residual_response([ZV, ZVD], plant),
                                      param_labels=paper.PARAM_LABELS)
     assert cplt.axes[0, 0].get_xlabel() == "stiffness k [N/m]"
-    again = cs.residual_response_plot([ZV], plant,
-                                      param_labels=["k [N/m]"],
+    data = cs.residual_response([ZV], plant)
+    again = cs.residual_response_plot(data, param_labels=["k [N/m]"],
                                       ax=plt.figure().add_subplot())
     assert again.axes[0, 0].get_xlabel() == "k [N/m]"
     with pytest.raises(ValueError, match="unknown parameters.*'m'"):
-        cs.residual_response_plot([ZV], plant, param_labels={"m": "mass"})
+        cs.residual_response_plot(data, param_labels={"m": "mass"})
     with pytest.raises(ValueError, match="param_labels must give 1"):
-        cs.residual_response_plot([ZV], plant, param_labels=["a", "b"])
+        cs.residual_response_plot(data, param_labels=["a", "b"])
     with pytest.raises(TypeError, match="param_labels"):
-        cs.residual_response_plot([ZV], plant, param_labels="k [N/m]")
+        cs.residual_response_plot(data, param_labels="k [N/m]")
 
 
 def test_two_parameter_maps_take_param_labels():
@@ -141,7 +146,7 @@ def test_two_parameter_maps_take_param_labels():
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("k [N/m]", "c [N s/m]")
 
 
-def test_four_parameters_refused_before_computing():
+def test_four_parameters_refused():
     calls = []
 
     def build(k, c, m, g):
@@ -149,12 +154,13 @@ def test_four_parameters_refused_before_computing():
         return cs.MechanicalSystem(m, c, k, g)
     plant = cs.UncertainPlant(build, {"k": (0.8, 1.2), "c": (0.1, 0.3),
                                       "m": (0.9, 1.1), "g": (0.9, 1.1)})
-    with pytest.raises(ValueError, match="one or two parameters.*has 4"):
-        cs.residual_response_plot([ZV], plant)
+    # the default grid of four parameters is refused before anything is
+    # built, and the plot refuses data it cannot draw
+    with pytest.raises(ValueError, match="61 x 61 x 61 x 61"):
+        cs.residual_response([ZV], plant)
     assert calls == []                         # nothing was built
-    # the data path checks too
     data = cs.residual_response(ZV, plant, num=2)
-    with pytest.raises(ValueError, match="one or two parameters"):
+    with pytest.raises(ValueError, match="one or two parameters.*has 4"):
         cs.residual_response_plot(data)
 
 
@@ -175,10 +181,10 @@ def test_residual_response_default_grid_guard():
 
 @pytest.mark.parametrize("draw", [
     lambda **kw: cs.impulse_plot(ZV, **kw),
-    lambda **kw: cs.residual_vibration_plot(ZV, 1.0, **kw),
-    lambda **kw: cs.profile_plot(ZV, **kw),
-    lambda **kw: cs.residual_response_plot(ZV, paper.spring_mass_dashpot(),
-                                           **kw),
+    lambda **kw: cs.residual_vibration_plot(band(ZV, zeta=0.0), **kw),
+    lambda **kw: cs.profile_plot(cs.profile_response(ZV), **kw),
+    lambda **kw: cs.residual_response_plot(
+        cs.residual_response(ZV, paper.spring_mass_dashpot()), **kw),
 ])
 def test_ax_and_label_validated(draw):
     with pytest.raises(TypeError, match="ax must be a matplotlib.axes.Axes"):
@@ -243,14 +249,14 @@ def test_bangbang_sample_refuses_nan():
                                   [0.0, 1.0, -1.0, 0.0])
 
 
-def test_profile_plot_timepts_validated():
+def test_profile_response_timepts_validated():
     with pytest.raises(ValueError, match="timepts must hold at least two"):
-        cs.profile_plot(ZV, timepts=[np.nan, 1.0])
+        cs.profile_response(ZV, timepts=[np.nan, 1.0])
     with pytest.raises(ValueError, match="timepts must hold"):
-        cs.profile_plot(ZV, timepts=[2.0, 1.0])
+        cs.profile_response(ZV, timepts=[2.0, 1.0])
     with pytest.raises(TypeError, match="timepts must be an array"):
-        cs.profile_plot(ZV, timepts="soon")
-    cplt = cs.profile_plot(ZV, timepts=[0.0, 10.0])
+        cs.profile_response(ZV, timepts="soon")
+    cplt = cs.profile_plot(cs.profile_response(ZV, timepts=[0.0, 10.0]))
     line, = cplt.lines[0, 0]
     # the staircase of the shaped unit step, vectorised
     t = np.asarray(line.get_xdata())
@@ -285,9 +291,9 @@ def test_legend_never_covers_data(fractions, ncurves):
 @given(st.floats(0.1, 100.0), st.floats(0.0, 0.5))
 def test_hz_axis_is_rad_per_s_over_two_pi(wn, zeta):
     shaper = cs.ZV(wn, zeta)
-    rad = cs.residual_vibration_plot(shaper, wn, zeta, omega_num=7,
-                                     ax=plt.figure().add_subplot())
-    hz = cs.residual_vibration_plot(shaper, wn, zeta, omega_num=7, Hz=True,
+    data = band(shaper, wn, zeta, omega_num=7)
+    rad = cs.residual_vibration_plot(data, ax=plt.figure().add_subplot())
+    hz = cs.residual_vibration_plot(data, Hz=True,
                                     ax=plt.figure().add_subplot())
     x_rad, x_hz = rad.lines[0, 0][0].get_xdata(), hz.lines[0, 0][0].get_xdata()
     np.testing.assert_allclose(x_hz * 2 * np.pi, x_rad, rtol=1e-14)

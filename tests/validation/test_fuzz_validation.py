@@ -159,13 +159,15 @@ def draw(name, ax, label, title):
         "impulse": lambda: cs.impulse_plot([ZV], ax=ax, label=label,
                                            title=title),
         "vibration": lambda: cs.residual_vibration_plot(
-            [ZV], W, Z, ax=ax, label=label, title=title),
+            cs.residual_vibration_response([ZV], W, Z), ax=ax, label=label,
+            title=title),
         "response": lambda: cs.shaped_response_plot(resp, ax=ax, label=label,
                                                     title=title),
         "residual": lambda: cs.residual_response_plot(data, ax=ax, label=label,
                                                       title=title),
-        "profile": lambda: cs.profile_plot(cs.BangBang([1.0], 2.0), ax=ax,
-                                           label=label, title=title),
+        "profile": lambda: cs.profile_plot(
+            cs.profile_response(cs.BangBang([1.0], 2.0)), ax=ax,
+            label=label, title=title),
         "monte carlo": lambda: cs.monte_carlo_plot(mc, ax=ax, label=label,
                                                    title=title),
     }
