@@ -95,27 +95,40 @@ def channel(index, labels, name):
     return index
 
 
-def _real_array(value, name):
+def real_array(value, name, *, finite=False):
+    """`value` as a float array of real numbers, else raise naming `name`.
+
+    Strings, complex numbers, objects and booleans (numpy would read
+    ``"1"`` or ``True`` as a number) raise ``TypeError``; a ragged nested
+    sequence raises ``ValueError``, and so do NaN and inf if `finite`.
+    Any shape is accepted: the callers check their own.
+    """
     try:
         arr = np.asarray(value)
     except ValueError:
         # A ragged nested sequence: numpy's message names no argument.
         raise ValueError(f"{name} must be a rectangular array of real "
                          "numbers (got a ragged sequence)") from None
-    if arr.dtype.kind not in "iuf":
-        raise TypeError(f"{name} must be real numbers, got dtype {arr.dtype}")
     # numpy reads [True, 1.0] as floats: a bool among numbers is refused
     # too (only sequences can mix them; an ndarray has one dtype).
-    if not isinstance(value, np.ndarray) and arr.size and any(
-            isinstance(v, (bool, np.bool_))
-            for v in np.asarray(value, dtype=object).reshape(-1)):
-        raise TypeError(f"{name} must be real numbers, got a bool")
-    return arr.astype(float)
+    if arr.dtype.kind == "b" or (
+            arr.dtype.kind in "iuf" and not isinstance(value, np.ndarray)
+            and arr.size and any(
+                isinstance(v, (bool, np.bool_))
+                for v in np.asarray(value, dtype=object).reshape(-1))):
+        raise TypeError(f"{name} must be real numbers, not booleans")
+    if arr.dtype.kind not in "iuf":
+        raise TypeError(f"{name} must be an array of real numbers, got "
+                        f"dtype {arr.dtype}")
+    arr = arr.astype(float)
+    if finite and not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
 
 
 def frequency_array(wn, name="wn"):
     """A float array of finite frequencies > 0 (any shape)."""
-    arr = _real_array(wn, name)
+    arr = real_array(wn, name)
     if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise ValueError(f"{name} must be finite and > 0")
     return arr
@@ -123,7 +136,7 @@ def frequency_array(wn, name="wn"):
 
 def damping_array(zeta, name="zeta"):
     """A float array of damping ratios in [0, 1) (any shape)."""
-    arr = _real_array(zeta, name)
+    arr = real_array(zeta, name)
     if not np.all(np.isfinite(arr)) or np.any(arr < 0) or np.any(arr >= 1):
         raise ValueError(f"{name} must be in [0, 1)")
     return arr

@@ -167,14 +167,10 @@ class StreamingShaper:
             The outputs, same length as `u_block`; the state moves on by
             ``len(u_block)`` samples.
         """
-        block = np.asarray(u_block)
-        if block.dtype.kind not in "iuf":
-            raise TypeError("u_block must be an array of real numbers, got "
-                            f"dtype {block.dtype}")
+        block = _validate.real_array(u_block, "u_block")
         if block.ndim != 1:
             raise ValueError("u_block must be one-dimensional (use step() "
                              f"for one sample), got shape {block.shape}")
-        block = block.astype(float)
         if not np.all(np.isfinite(block)):
             raise ValueError("u_block must be finite")
         n = block.size

@@ -213,7 +213,7 @@ def test_bad_step_input(u, error, match):
     (1.0, ValueError, "u_block must be one-dimensional.*step"),
     (["a", "b"], TypeError, "u_block must be an array of real numbers"),
     (np.array([1j, 2j]), TypeError, "u_block must be an array of real"),
-    (np.array([True, False]), TypeError, "u_block must be an array of real"),
+    (np.array([True, False]), TypeError, "u_block must be real numbers, not booleans"),
 ])
 def test_bad_process_input(block, error, match):
     stream = StreamingShaper(_zvd45(), DT)

@@ -36,7 +36,7 @@ from scipy.optimize import least_squares, minimize, minimize_scalar
 from .. import _validate
 from ..exceptions import ConvergenceWarning
 from ..plants._box import _check_num, _parameter_grid, _read_defaults
-from ..plants._matrices import _energy_root, _floats, _independent_rows
+from ..plants._matrices import _energy_root, _independent_rows
 from ..plants.uncertain import UncertainPlant
 from ..residual.engine import ResidualEngine
 from ..shapers.profile import BangBang, _alternating
@@ -523,9 +523,7 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     if not isinstance(plant, UncertainPlant):
         raise TypeError("plant must be a control_shapers.UncertainPlant")
     if target is not None:
-        target = _floats(target, "target")
-        if not np.all(np.isfinite(target)):
-            raise ValueError("target must be finite")
+        target = _validate.real_array(target, "target", finite=True)
         plant = plant.with_target(target)
     k = _validate.count(num_switches, "num_switches", minimum=1)
     zero_at_nominal, robust_order = _check_objective(
@@ -538,8 +536,7 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     maxiter = _validate.count(maxiter, "maxiter")
     max_refinements = _validate.count(max_refinements, "max_refinements",
                                       minimum=0)
-    if not isinstance(refine, (bool, np.bool_)):
-        raise TypeError(f"refine must be True or False, got {refine!r}")
+    _validate.boolean(refine, "refine")
     _check_fixed_target(plant, target)
     weights = _weights_for(plant, weighting)
     defaults = _read_defaults()

@@ -89,25 +89,21 @@ class MinimaxResult(OptimizeResult):
 
 def _matrix(value, name, shape=None):
     """A finite 2-D float array (of `shape`, if given)."""
-    arr = np.asarray(value, dtype=float)
+    arr = _validate.real_array(value, name, finite=True)
     if arr.ndim != 2:
         raise ct.ControlDimension(f"{name} must be a 2-D array (steps x "
                                   f"variables), got shape {arr.shape}")
     if shape is not None and arr.shape != shape:
         raise ct.ControlDimension(f"{name} must have shape {shape} (as "
                                   f"amp_matrix), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite")
     return arr
 
 
 def _vector(value, name, n):
-    arr = np.asarray(value, dtype=float).reshape(-1)
+    arr = _validate.real_array(value, name, finite=True).reshape(-1)
     if arr.size != n:
         raise ct.ControlDimension(f"{name} must have {n} entries (one per "
                                   f"step), got {arr.size}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite")
     return arr
 
 
@@ -363,8 +359,7 @@ def _solver_options(tol, maxiter, max_refinements, refine):
         maxiter = _validate.count(maxiter, "maxiter")
     max_refinements = _validate.count(max_refinements, "max_refinements",
                                       minimum=0)
-    if not isinstance(refine, (bool, np.bool_)):
-        raise TypeError(f"refine must be True or False, got {refine!r}")
+    _validate.boolean(refine, "refine")
     return tol, maxiter, max_refinements
 
 

@@ -177,9 +177,9 @@ def _mode_points(wn_points, zeta_points):
     def as_modes(values, name):
         if isinstance(values, (list, tuple)) and values and all(
                 np.ndim(v) >= 1 for v in values):
-            return [np.asarray(_validate._real_array(v, name),
+            return [np.asarray(_validate.real_array(v, name),
                                dtype=float).reshape(-1) for v in values]
-        arr = _validate._real_array(values, name)
+        arr = _validate.real_array(values, name)
         if arr.ndim == 0:
             return [arr.reshape(1)]
         if arr.ndim == 1:

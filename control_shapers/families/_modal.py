@@ -44,8 +44,7 @@ def _design_frequency(wn, Hz, kind, name="wn"):
     ``Hz=True`` (deprecated) reads `wn` in hertz, with a
     DeprecationWarning that points to ``kind.from_hz``.
     """
-    if not isinstance(Hz, (bool, np.bool_)):
-        raise TypeError(f"Hz must be True or False, got {Hz!r}")
+    _validate.boolean(Hz, "Hz")
     if Hz:
         warnings.warn(
             f"{kind}(..., Hz=True) is deprecated: pass {name} in rad/s, or "

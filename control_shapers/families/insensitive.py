@@ -328,8 +328,7 @@ class SI(Shaper):
     def __init__(self, wn_range, zeta=0.0, vtol=None, *, num_impulses=None,
                  max_impulses=10, Hz=False, name=None):
         low, high = _validate.interval(wn_range, "wn_range", positive=True)
-        if not isinstance(Hz, (bool, np.bool_)):
-            raise TypeError(f"Hz must be True or False, got {Hz!r}")
+        _validate.boolean(Hz, "Hz")
         if Hz:
             warnings.warn(
                 "SI(..., Hz=True) is deprecated: pass wn_range in rad/s, or "

@@ -207,8 +207,7 @@ def from_poles(poles, *, multiplicity=1, positive=True, name=None):
     True
     """
     multiplicity = _validate.count(multiplicity, "multiplicity", minimum=1)
-    if not isinstance(positive, (bool, np.bool_)):
-        raise TypeError("positive must be True or False")
+    _validate.boolean(positive, "positive")
     upper = _pole_list(poles)
     m, r = upper.size, multiplicity
     k = m * r + 1

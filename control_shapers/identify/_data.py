@@ -3,6 +3,8 @@
 import control as ct
 import numpy as np
 
+from .. import _validate
+
 __all__ = []
 
 def _infer_kind(data, kind):
@@ -33,9 +35,7 @@ def _real_vector(value, name):
             arr = arr.astype(float)
         except (TypeError, ValueError):
             pass
-    if arr.dtype.kind not in "iuf":
-        raise TypeError(f"{name} must be real numbers, got dtype {arr.dtype}")
-    arr = np.squeeze(arr.astype(float))
+    arr = np.squeeze(_validate.real_array(arr, name))
     if arr.ndim != 1:
         raise ct.ControlMIMONotImplemented(
             f"{name} must be a 1-D signal (single input, single output), "

@@ -10,7 +10,6 @@ import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 
 from .. import _validate, config
-from ._matrices import _floats
 
 __all__ = []
 
@@ -96,7 +95,7 @@ def _parameter_grid(plant, grid, default=None):
 def _values(cost, params):
     """``cost(params)`` as N finite floats, else a ValueError naming it."""
     # Named "the value of cost" (a string return is read by numpy as text).
-    values = _floats(cost(params), "the value of cost").reshape(-1)
+    values = _validate.real_array(cost(params), "the value of cost").reshape(-1)
     if values.size != params.shape[0]:
         raise ValueError(f"cost must return one value per parameter sample "
                          f"({params.shape[0]}), got {values.size}")

@@ -9,6 +9,8 @@ import control as ct
 import numpy as np
 import scipy.linalg
 
+from .. import _validate
+
 
 def sym2_eigh(S):
     """Closed-form eigendecomposition of symmetric 2 x 2 stacks (Jacobi
@@ -71,38 +73,21 @@ def _upper(n):
     return np.triu_indices(n, 1)
 
 
-def _floats(value, name):
-    """`value` as a float array; strings, booleans, complex numbers and
-    ragged nestings are refused naming `name` (``np.asarray(x, float)``
-    would read ``"1"`` as 1.0 or fail inside numpy)."""
-    try:
-        arr = np.asarray(value)
-    except ValueError:
-        raise ValueError(f"{name} must be a (non-ragged) array of real "
-                         "numbers") from None
-    if arr.dtype.kind not in "iuf":
-        raise TypeError(f"{name} must be real numbers, got dtype "
-                        f"{arr.dtype}")
-    return arr.astype(float)
-
-
 def _square(value, name, n=None):
     """A finite (n, n) matrix (scalars are 1 x 1)."""
-    arr = np.atleast_2d(_floats(value, name))
+    arr = np.atleast_2d(_validate.real_array(value, name, finite=True))
     if arr.ndim != 2 or arr.shape[0] != arr.shape[1]:
         raise ct.ControlDimension(f"{name} must be a square matrix, got shape "
                                   f"{np.shape(value)}")
     if n is not None and arr.shape[0] != n:
         raise ct.ControlDimension(f"{name} must be {n}x{n}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite")
     return arr
 
 
 def _batch_matrix(value, name, n):
     """A finite (n, n) or (N, n, n) matrix; for n == 1 a 1-D array is a
     batch of scalars (a 1-D array cannot be a square matrix)."""
-    arr = _floats(value, name)
+    arr = _validate.real_array(value, name, finite=True)
     if arr.ndim <= 1 and n == 1:
         arr = arr.reshape(arr.shape + (1, 1)) if arr.ndim else \
             arr.reshape(1, 1)
@@ -110,14 +95,12 @@ def _batch_matrix(value, name, n):
         raise ct.ControlDimension(
             f"{name} must be {n}x{n} (or a stack of N such matrices), got "
             f"shape {np.shape(value)}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite")
     return arr
 
 
 def _batch_vector(value, name, n):
     """A finite (n,) or (N, n) vector; for n == 1 a 1-D array is a batch."""
-    arr = _floats(value, name)
+    arr = _validate.real_array(value, name, finite=True)
     if n == 1 and arr.ndim <= 1:
         arr = arr.reshape(-1, 1) if arr.ndim and arr.size > 1 else \
             arr.reshape(1)
@@ -127,8 +110,6 @@ def _batch_vector(value, name, n):
         raise ct.ControlDimension(
             f"{name} must have {n} entries (or be a stack of N such "
             f"vectors), got shape {np.shape(value)}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite")
     return arr
 
 
@@ -137,7 +118,7 @@ def _dof(*matrices):
     for value in matrices:
         try:
             shape = np.shape(value)
-        except ValueError:      # ragged: refused by _floats, naming it
+        except ValueError:      # ragged: refused by real_array, naming it
             continue
         if len(shape) >= 2:
             return shape[-1]

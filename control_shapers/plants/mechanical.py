@@ -26,7 +26,6 @@ from ._matrices import (
     _batch_vector,
     _dof,
     _exceeds,
-    _floats,
     _is_symmetric,
     _positive_definite,
     _smallest_eigenvalue,
@@ -125,7 +124,7 @@ class MechanicalSystem:
         if virtual_spring is None:
             R = np.zeros((n, n))
         else:
-            R = _floats(virtual_spring, "virtual_spring")
+            R = _validate.real_array(virtual_spring, "virtual_spring")
             if R.ndim <= 1 and R.size not in (1, n):
                 raise ct.ControlDimension(
                     f"virtual_spring must be a stiffness, {n} stiffnesses "

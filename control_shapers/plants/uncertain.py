@@ -17,7 +17,6 @@ from scipy.stats import qmc
 from .. import _validate, config
 from . import modes as modal
 from ._building import ModelBuilder
-from ._matrices import _floats
 from .mechanical import MechanicalSystem, _residual_blocks
 
 __all__ = ["UncertainPlant", "Gaussian"]
@@ -60,11 +59,9 @@ class Gaussian:
     """
 
     def __init__(self, covariance, mean=None):
-        cov = _floats(covariance, "covariance")
+        cov = _validate.real_array(covariance, "covariance", finite=True)
         if cov.size == 0:
             raise ValueError("covariance must not be empty")
-        if not np.all(np.isfinite(cov)):
-            raise ValueError("covariance must be finite")
         if mean is not None and not isinstance(mean, dict):
             raise TypeError("mean must be None or a dict keyed by parameter "
                             f"name, got {type(mean).__name__}")
@@ -184,7 +181,7 @@ class UncertainPlant:
                                  "(lower, upper) of numbers") from None
             # Types here (numpy reads True as 1.0); finiteness and order
             # below.
-            lo, hi = (_floats(v, f"bounds[{key!r}]") for v in (lo, hi))
+            lo, hi = (_validate.real_array(v, f"bounds[{key!r}]") for v in (lo, hi))
             if lo.ndim or hi.ndim:
                 raise ValueError(f"bounds[{key!r}] must be a pair (lower, "
                                  "upper) of numbers")
@@ -361,7 +358,7 @@ class UncertainPlant:
             return np.array([_validate.real_scalar(values[k],
                                                    f"{argname}[{k!r}]")
                              for k in self.names])
-        arr = _floats(values, argname).reshape(-1)
+        arr = _validate.real_array(values, argname).reshape(-1)
         if arr.size != self.nparams:
             raise ct.ControlDimension(f"{argname} must have {self.nparams} "
                                       "entries")
@@ -391,7 +388,7 @@ class UncertainPlant:
             if set(params) != set(self.names):
                 raise ValueError(f"params must give the parameters "
                                  f"{list(self.names)}, got {sorted(params)}")
-            cols = [_floats(params[k], f"params[{k!r}]").reshape(-1)
+            cols = [_validate.real_array(params[k], f"params[{k!r}]").reshape(-1)
                     for k in self.names]
             sizes = {k: c.size for k, c in zip(self.names, cols)}
             if len(set(sizes.values()) - {1}) > 1:
@@ -400,7 +397,7 @@ class UncertainPlant:
                     f"values), got lengths {sizes}")
             arr = np.stack(np.broadcast_arrays(*cols), axis=-1)
         else:
-            arr = _floats(params, "params")
+            arr = _validate.real_array(params, "params")
             if arr.ndim <= 1:
                 arr = arr.reshape(-1, 1) if self.nparams == 1 else \
                     arr.reshape(1, -1)

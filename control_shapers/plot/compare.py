@@ -47,7 +47,7 @@ def _measured(data):
         raise TypeError("data must be a control.FrequencyResponseData or a "
                         "pair (omega, psd)") from None
     omega = _validate.frequency_array(omega, "data[0] (omega)").reshape(-1)
-    psd = _validate._real_array(psd, "data[1] (psd)").reshape(-1)
+    psd = _validate.real_array(psd, "data[1] (psd)").reshape(-1)
     if psd.size != omega.size:
         raise ct.ControlDimension(f"data: omega has {omega.size} points, psd "
                                   f"{psd.size}")

@@ -44,7 +44,6 @@ from scipy.integrate import solve_ivp
 
 from .. import _validate
 from ..plants._building import _point_text
-from ..plants._matrices import _floats
 from ..plants._matrices import matvec as _matvec
 from ..plants.mechanical import _residual_blocks
 from ..plants.uncertain import UncertainPlant
@@ -408,8 +407,9 @@ class ResidualEngine:
         allowed (negative delays, the analytic continuation that the
         designers' root finders step through); public calls refuse them.
         """
-        amplitudes = _floats(amplitudes, "amplitudes")
-        times = _floats(times, "times")
+        amplitudes = _validate.real_array(amplitudes, "amplitudes",
+                                          finite=True)
+        times = _validate.real_array(times, "times", finite=True)
         for arr, name in ((amplitudes, "amplitudes"), (times, "times")):
             if arr.ndim > 1:
                 raise ct.ControlDimension(f"{name} must be 1-D, got shape "
@@ -418,10 +418,6 @@ class ResidualEngine:
         if amplitudes.shape != times.shape or amplitudes.size == 0:
             raise ct.ControlDimension("amplitudes and times must have the "
                                       "same nonzero length")
-        if not np.all(np.isfinite(amplitudes)):
-            raise ValueError("amplitudes must be finite")
-        if not np.all(np.isfinite(times)):
-            raise ValueError("times must be finite")
         tied = t_final is None
         if tied:
             # The default final time is the last step; an earlier step

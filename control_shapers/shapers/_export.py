@@ -65,13 +65,10 @@ def _impulse_data(shaper, argname="shaper"):
 
 
 def _real_vector(values, argname):
-    arr = np.asarray(values)
-    if arr.dtype.kind not in "iuf" or arr.ndim != 1:
+    arr = _validate.real_array(values, argname, finite=True)
+    if arr.ndim != 1:
         raise TypeError(f"{argname} must be a 1-D array of real numbers, "
-                        f"got dtype {arr.dtype} and shape {arr.shape}")
-    arr = arr.astype(float)
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{argname} must be finite")
+                        f"got shape {arr.shape}")
     return arr
 
 

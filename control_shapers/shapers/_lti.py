@@ -27,6 +27,8 @@ which only takes its own systems: use ``shaper.to_frd(frd.omega)``.)
 import control as ct
 import numpy as np
 
+from .. import _validate
+
 __all__ = []
 
 # Decades of frequency shown beyond the shaper's features (as
@@ -234,11 +236,7 @@ class _LTIProtocol:
 
     def _omega_vector(self, omega):
         # The validation of to_frd; one message for both.
-        arr = np.asarray(omega)
-        if arr.dtype.kind not in "iuf":
-            raise TypeError(f"omega must be real numbers, got dtype "
-                            f"{arr.dtype}")
-        arr = np.atleast_1d(arr.astype(float))
+        arr = np.atleast_1d(_validate.real_array(omega, "omega"))
         if arr.ndim != 1 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
             raise ValueError("omega must be a 1-D array of finite "
                              "frequencies > 0 (rad/s)")

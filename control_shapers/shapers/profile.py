@@ -25,23 +25,6 @@ __all__ = ["BangBang"]
 _TOL = 1e-12
 
 
-def _real_values(values, argname):
-    """`values` as a float array; strings, booleans, complex and ragged
-    sequences are refused (numpy would read "1" or True as a number)."""
-    try:
-        arr = np.asarray(values)
-    except ValueError:  # a ragged nested sequence
-        raise ValueError(f"{argname} must be real numbers in a rectangular "
-                         "array, got a ragged sequence") from None
-    if arr.dtype.kind not in "iuf" or (
-            not isinstance(values, np.ndarray) and arr.dtype.kind == "f"
-            and any(isinstance(v, (bool, np.bool_))
-                    for v in np.asarray(values, dtype=object).ravel())):
-        raise TypeError(f"{argname} must be real numbers, got "
-                        f"{'booleans' if arr.dtype.kind in 'bf' else arr.dtype}")
-    return arr.astype(float)
-
-
 def _alternating(num_levels, u_max):
     """``u_max * (+1, -1, +1, ...)`` of length `num_levels`."""
     return u_max * (1.0 - 2.0 * (np.arange(num_levels) % 2))
@@ -107,7 +90,7 @@ class BangBang:
 
     def __init__(self, switch_times, t_final, *, u_max=1.0, levels=None,
                  name=None):
-        times = _real_values(switch_times, "switch_times")
+        times = _validate.real_array(switch_times, "switch_times")
         if times.ndim > 1:
             raise ValueError("switch_times must be one-dimensional")
         times = times.reshape(-1)
@@ -127,7 +110,7 @@ class BangBang:
         if levels is None:
             levels = _alternating(times.size + 1, u_max)
         else:
-            levels = _real_values(levels, "levels").reshape(-1)
+            levels = _validate.real_array(levels, "levels").reshape(-1)
             if levels.size != times.size + 1:
                 raise ValueError(f"levels must have len(switch_times) + 1 = "
                                  f"{times.size + 1} entries, got "
@@ -343,7 +326,7 @@ class BangBang:
             If a time is NaN (infinite times are before or after the
             profile: 0).
         """
-        t = _real_values(timepts, "timepts")
+        t = _validate.real_array(timepts, "timepts")
         if np.isnan(t).any():
             raise ValueError("timepts must not be NaN")
         edges = np.concatenate([[0.0], self._switch_times])

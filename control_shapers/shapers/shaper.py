@@ -42,12 +42,6 @@ __all__ = ["Shaper"]
 _VTOL_SLACK = 1e-9
 
 
-def _check_hz(Hz):
-    """`Hz` is a flag: a string such as "no" is not False."""
-    if not isinstance(Hz, (bool, np.bool_)):
-        raise TypeError(f"Hz must be True or False, got {Hz!r}")
-
-
 class Shaper(_LTIProtocol, _ExportMixin):
     """Impulse sequence (time-delay filter) ``sum_i A_i exp(-s T_i)``.
 
@@ -128,21 +122,14 @@ class Shaper(_LTIProtocol, _ExportMixin):
     @staticmethod
     def _as_vector(values, argname):
         try:
-            raw = np.asarray(values)
+            np.asarray(values)
         except ValueError:
-            raw = np.asarray(values, dtype=object)
-        # numpy turns [True, 1] into integers: look at the elements.
-        if raw.dtype.kind == "b" or (
-                not isinstance(values, np.ndarray) and raw.dtype.kind in "iuf"
-                and any(isinstance(v, (bool, np.bool_))
-                        for v in np.asarray(values, dtype=object).reshape(-1))):
-            raise TypeError(f"{argname} must be real numbers, not booleans")
-        if raw.dtype.kind not in "iuf":
-            raise TypeError(f"{argname} must be an array of real numbers, "
-                            f"got dtype {raw.dtype}")
-        if raw.ndim > 1:
+            # Ragged: not an array of real numbers (a TypeError here).
+            values = np.asarray(values, dtype=object)
+        arr = _validate.real_array(values, argname)
+        if arr.ndim > 1:
             raise ValueError(f"{argname} must be one-dimensional")
-        arr = raw.astype(float).reshape(-1)
+        arr = arr.reshape(-1)
         if arr.size < 1:
             raise ValueError(f"{argname} must hold at least one impulse")
         if not np.all(np.isfinite(arr)):
@@ -607,7 +594,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
         if method not in ("split", "nearest", "linear"):
             raise ValueError("method must be 'split', 'nearest' or 'linear', "
                              f"got {method!r}")
-        _check_hz(Hz)
+        _validate.boolean(Hz, "Hz")
         if Hz and wn is None:
             raise ct.ControlArgument("Hz=True needs wn")
         poles = np.zeros(0, dtype=complex)
@@ -655,7 +642,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
         >>> cs.Shaper([0.5, 0.5], [0.0, 1.0]).shape(t, 1.0)
         array([0.5, 0.5, 1. , 1. , 1. ])
         """
-        timepts = _validate._real_array(timepts, "timepts")
+        timepts = _validate.real_array(timepts, "timepts")
         if timepts.ndim != 1 or timepts.size < 2:
             raise ValueError("timepts must be a 1-D array of >= 2 points")
         dt = np.diff(timepts)
@@ -664,9 +651,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
         if np.any(dt <= 0) or not np.allclose(dt, dt[0], rtol=1e-6, atol=0):
             raise ValueError("timepts must be uniformly spaced and increasing")
         dt = dt[0]
-        inputs = _validate._real_array(inputs, "inputs")
-        if not np.all(np.isfinite(inputs)):
-            raise ValueError("inputs must be finite")
+        inputs = _validate.real_array(inputs, "inputs", finite=True)
         if inputs.ndim == 0:
             inputs = np.full(timepts.shape, float(inputs))
         if inputs.shape[-1] != timepts.size:
@@ -719,7 +704,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
             raise ct.ControlDimension(
                 f"wn (shape {wn.shape}) and zeta (shape {zeta.shape}) must "
                 "broadcast together") from None
-        _check_hz(Hz)
+        _validate.boolean(Hz, "Hz")
         if Hz:
             wn = 2 * np.pi * wn
         # Blocks of frequencies and impulses (bounded memory), without
@@ -762,7 +747,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
         >>> round(high - low, 4)
         0.0637
         """
-        _check_hz(Hz)
+        _validate.boolean(Hz, "Hz")
         wn = _validate.natural_frequency(wn, Hz)
         zeta = _validate.damping_ratio(zeta)
         vtol = _validate.tolerance(config._get("vtol", vtol))

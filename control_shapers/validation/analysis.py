@@ -355,8 +355,7 @@ def digitize_residuals(shaper, dt, *, wn=None, zeta=None, Hz=False,
         if method not in ("nearest", "linear", "split"):
             raise ValueError(f"methods must be among 'nearest', 'linear' "
                              f"and 'split', got {method!r}")
-    if not isinstance(Hz, (bool, np.bool_)):
-        raise TypeError(f"Hz must be True or False, got {Hz!r}")
+    _validate.boolean(Hz, "Hz")
     if wn is None:
         poles = shaper.design_poles
         if poles.size > 1:

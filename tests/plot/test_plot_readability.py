@@ -243,7 +243,7 @@ def test_bangbang_sample_refuses_nan():
     profile = cs.BangBang([1.0], 2.0)
     with pytest.raises(ValueError, match="timepts must not be NaN"):
         profile.sample([0.5, np.nan])
-    with pytest.raises(TypeError, match="timepts must be real numbers"):
+    with pytest.raises(TypeError, match="timepts must be an array of real"):
         profile.sample(["a"])
     np.testing.assert_array_equal(profile.sample([-np.inf, 0.5, 1.5, np.inf]),
                                   [0.0, 1.0, -1.0, 0.0])

@@ -123,7 +123,7 @@ def test_engine_refuses_nan_and_future_steps():
         engine.state([0.5, 0.5], [0.0, 3.0], 2.0)
     with pytest.raises(ValueError, match="t_final must be finite"):
         engine.state([0.5, 0.5], [0.0, 1.0], np.nan)
-    with pytest.raises(TypeError, match="times must be real"):
+    with pytest.raises(TypeError, match="times must be an array of real"):
         engine.state([0.5, 0.5], ["0", "1"])
 
 

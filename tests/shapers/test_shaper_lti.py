@@ -81,7 +81,7 @@ def test_frequency_response_squeeze_and_name():
 def test_frequency_response_bad_omega(omega):
     with pytest.raises(ValueError, match="omega must be"):
         cs.ZV(1.0).frequency_response(np.array(omega))
-    with pytest.raises(TypeError, match="omega must be real"):
+    with pytest.raises(TypeError, match="omega must be an array of real"):
         cs.ZV(1.0).frequency_response(["a", "b", "c"])
 
 
