@@ -165,16 +165,16 @@ def _place_legend(ax, handles, names):
     return _outside_legend(ax, handles, names, renderer)
 
 
-def _outside_legend(ax, handles, names, renderer=None, *, below=True,
+def _outside_legend(ax, handles, names, renderer=None, *, under=True,
                     **style):
     """A legend outside `ax`: on the right if it is narrow (at most a
-    third of the axes' width) or not `below`, else (bottom-row axes)
+    third of the axes' width) or not `under`, else (bottom-row axes)
     under the x label, in as many columns as fit.  `style`: more
     ``Axes.legend`` keywords."""
     legend = ax.legend(handles, names, loc="upper left",
                        bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
                        **style)
-    if not below:
+    if not under:
         return legend
     if renderer is None:
         get_renderer = getattr(ax.figure.canvas, "get_renderer", None)
@@ -199,13 +199,13 @@ def _outside_legend(ax, handles, names, renderer=None, *, below=True,
     return legend
 
 
-def _legend(ax, legend_loc, *, below=True, **style):
+def _legend(ax, legend_loc, *, under=True, **style):
     """Legend of the labelled lines and patches of `ax` (shown if more
     than one, or if `legend_loc` is given; never if it is False).
 
     By default (None or 'auto') it goes to the first corner that covers
     no data, else outside the axes on the right ('outside', moved under
-    the axes if wide and `below`); any other `legend_loc` is
+    the axes if wide and `under`); any other `legend_loc` is
     matplotlib's ``loc``.  `style`: more ``Axes.legend`` keywords for an
     'outside' or a matplotlib location.
     """
@@ -223,7 +223,7 @@ def _legend(ax, legend_loc, *, below=True, **style):
     if legend_loc is None or legend_loc == "auto":
         return _place_legend(ax, handles, names)
     if legend_loc == "outside":
-        return _outside_legend(ax, handles, names, below=below, **style)
+        return _outside_legend(ax, handles, names, under=under, **style)
     return ax.legend(handles, names, loc=legend_loc, **style)
 
 

@@ -134,7 +134,7 @@ def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
         # are long and the curves fill the chart.
         outside = legend_loc in (None, "outside")
         legends[-1, 0] = _legend(bottom, "outside" if outside else legend_loc,
-                                 below=False, fontsize="small",
+                                 under=False, fontsize="small",
                                  frameon=not outside)
         if title is not False and (title is not None or ax is None):
             fig.suptitle("Shaper comparison" if title is None else str(title))

@@ -13,7 +13,7 @@ reproduces :meth:`Shaper.residual_vibration
 simulates a :class:`~control_shapers.BangBang` profile exactly, segment by
 segment.
 
-This module computes; drawing lives in :mod:`control_shapers.plot.figures`.
+This module computes; drawing lives in :mod:`control_shapers.plot.responses`.
 """
 
 import warnings
