@@ -132,3 +132,13 @@ def test_no_import_cycle():
         if start not in state:
             visit(start, [start])
 
+
+
+def test_plots_use_only_public_names_of_the_layers_below():
+    """A plot draws data objects: it imports no private computation."""
+    for path in sorted((PACKAGE / "plot").glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level > 1:
+                private = [a.name for a in node.names
+                           if a.name.startswith("_") and a.name != "_validate"]
+                assert not private, f"{path.name} imports {private}"
