@@ -99,15 +99,16 @@ def classic_section(out, figures):
     wn, zeta, vtol = 1.0, 0.1, 0.05
     shapers = [families.ZV(wn, zeta), families.ZVD(wn, zeta),
                families.ZVDD(wn, zeta), families.MZV(wn, zeta),
-               families.EI(wn, zeta, vtol), families.TwoHumpEI(wn, zeta, vtol),
-               families.ThreeHumpEI(wn, zeta, vtol)]
+               families.EI(wn, zeta, vtol=vtol),
+               families.TwoHumpEI(wn, zeta, vtol=vtol),
+               families.ThreeHumpEI(wn, zeta, vtol=vtol)]
     print(f"\nClassic shapers of the spring-mass-dashpot (m = 1, c = 0.2, "
           f"k = 1: undamped natural frequency wn = {wn} rad/s, zeta = "
           f"{zeta})")
     print(f"{'':2}{'shaper':<14}{'duration [s]':>13}  {'5 % band [rad/s]':<20}"
           f"{'width/wn':>9}  amplitudes @ times [s]")
     for s in shapers:
-        lo, hi = s.insensitivity(wn, zeta, vtol)
+        lo, hi = s.insensitivity(wn, zeta, vtol=vtol)
         pairs = " ".join(f"{a:.4f}@{t:.4f}" for a, t in s)
         print(f"{'':2}{s.name:<14}{s.duration:>13.4f}  "
               f"[{lo:.4f}, {hi:.4f}]{'':2}{(hi - lo) / wn:>9.4f}  {pairs}")

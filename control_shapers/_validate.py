@@ -1,15 +1,31 @@
 """Argument checks shared by the modules (one wording for every error)."""
 
+import inspect
 import numbers
 
 import control as ct
 import numpy as np
 
 
-def check_kwargs(kwargs):
-    """Raise the python-control error for unknown keywords."""
-    if kwargs:
-        raise TypeError("unrecognized keyword(s): " + ", ".join(sorted(kwargs)))
+def check_kwargs(kwargs, target=None):
+    """Raise the python-control error for unknown keywords.
+
+    Without `target`, every keyword in `kwargs` is unknown; with it, those
+    that the callable `target` (to which they are forwarded) does not take
+    by keyword.
+    """
+    unknown = set(kwargs)
+    if target is not None:
+        try:
+            params = inspect.signature(target).parameters.values()
+        except (TypeError, ValueError):  # not introspectable: the call decides
+            return
+        if any(p.kind is p.VAR_KEYWORD for p in params):
+            return
+        unknown -= {p.name for p in params
+                    if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
+    if unknown:
+        raise TypeError("unrecognized keyword(s): " + ", ".join(sorted(unknown)))
 
 
 def real_scalar(value, name):
@@ -42,10 +58,9 @@ def nonnegative(value, name):
     return value
 
 
-def natural_frequency(wn, Hz=False, name="wn"):
-    """Undamped natural frequency in rad/s from `wn` (in Hz if `Hz`)."""
-    wn = positive(wn, name)
-    return 2 * np.pi * wn if Hz else wn
+def natural_frequency(wn, *, name="wn"):
+    """An undamped natural frequency in rad/s: a finite float > 0."""
+    return positive(wn, name)
 
 
 def damping_ratio(zeta, name="zeta", upper=1.0):

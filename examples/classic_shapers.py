@@ -20,11 +20,12 @@ shapers = [cs.ZV(wn, zeta), cs.ZVD(wn, zeta), cs.MZV(wn, zeta),
            cs.EI(wn, zeta, vtol=vtol), cs.TwoHumpEI(wn, zeta, vtol=vtol),
            cs.UMZV(wn, zeta)]
 for s in shapers:
-    low, high = s.insensitivity(wn, zeta, vtol)
+    low, high = s.insensitivity(wn, zeta, vtol=vtol)
     print(f"{s.name:10s} duration {s.duration:7.4f} s, sum A = "
           f"{s.amplitudes.sum():.3f}, 5 % band [{low:.3f}, {high:.3f}] rad/s")
 
-# Conventions: rad/s or Hz, cascades, conversions.
+# Conventions: arguments in rad/s (hertz only through from_hz), cascades,
+# conversions.
 assert cs.ZV.from_hz(0.5) == cs.ZV(np.pi)
 assert cs.ZV(wn, zeta) ** 2 == cs.ZVD(wn, zeta)
 print("FIR filter of ZV(1 rad/s) at dt = pi/4 s:", cs.ZV(1.0).to_tf(np.pi / 4))

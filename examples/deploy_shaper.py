@@ -26,7 +26,7 @@ zvd = cs.ZVD.from_hz(45.0, 0.02)              # wn = 45 Hz, zeta = 0.02
 digital = zvd.digitize(dt)                     # keeps the zero at the mode
 print(digital)
 print(f"residual vibration at the design mode: "
-      f"{digital.residual_vibration(45.0, 0.02, Hz=True):.1e}")
+      f"{digital.residual_vibration(2 * np.pi * 45.0, 0.02):.1e}")
 
 # The real-time loop: a step command arriving in blocks of random length.
 stream = StreamingShaper(digital, dt)

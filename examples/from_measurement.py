@@ -41,7 +41,7 @@ print(modes)
 vtol = 0.05
 shaper = None
 for m in modes:
-    si = cs.SI(m.wn_interval, m.zeta_interval, vtol)
+    si = cs.SI(m.wn_interval, m.zeta_interval, vtol=vtol)
     shaper = si if shaper is None else shaper * si
 for w, z in zip(TRUE_WN, TRUE_ZETA):
     V = shaper.residual_vibration(w, z)

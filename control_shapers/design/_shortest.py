@@ -115,7 +115,7 @@ def _si_start(points, vtol):
     with warnings.catch_warnings():
         # An SI that misses its band is still a start.
         warnings.simplefilter("ignore", ConvergenceWarning)
-        si = _families.SI((low, high), float(np.mean(z)), vtol)
+        si = _families.SI((low, high), float(np.mean(z)), vtol=vtol)
     return Shaper(si.amplitudes, si.times)
 
 

@@ -269,7 +269,7 @@ def _candidate(item, i, modes, vtol, plant, minimax_options,
         options = {"num_impulses": 2 * len(modes) + 1, "grid": 7}
         options.update(minimax_options or {})
         return name, minimax_design(plant, **options).shaper.with_name(name)
-    shapers = [family(m.wn, m.zeta, vtol) if family in (EI, TwoHumpEI)
+    shapers = [family(m.wn, m.zeta, vtol=vtol) if family in (EI, TwoHumpEI)
                else family(m.wn, m.zeta) for m in modes]
     shaper = shapers[0]
     for part in shapers[1:]:

@@ -409,7 +409,7 @@ def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=False,
                   shorten=True, name=None):
     """Shortest shaper holding ``V <= vtol`` over the intervals of all modes.
 
-    For one mode, ``SI(wn_interval, zeta, vtol)``.  For several, the
+    For one mode, ``SI(wn_interval, zeta, vtol=vtol)``.  For several, the
     cascade of the per-mode :class:`SI` shapers: on the band of mode ``j``
     its residual vibration is ``V_j`` times the others' ``V_i <= 1`` (a
     positive shaper whose amplitudes sum to 1), so at most `vtol`.  A
@@ -466,7 +466,7 @@ def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=False,
     for mode in modes:
         zeta = mode.zeta_interval if zeta_uncertain and \
             mode.zeta_interval[1] > mode.zeta_interval[0] else mode.zeta
-        parts.append(SI(mode.wn_interval, zeta, vtol))
+        parts.append(SI(mode.wn_interval, zeta, vtol=vtol))
     cascade = parts[0]
     for part in parts[1:]:
         cascade = cascade * part

@@ -28,7 +28,6 @@ All shapers have amplitudes summing to 1 and their first impulse at 0 s.
 """
 
 from . import ei, insensitive, multimode, plant_modes, unity, zv
-from ._modal import _underdamped_modes  # noqa: F401 (used by the tests)
 
 # The public names, re-exported; __all__ below is built from the modules'.
 from .ei import EI, ThreeHumpEI, TwoHumpEI  # noqa: F401

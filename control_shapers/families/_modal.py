@@ -6,8 +6,6 @@ for a mode of a python-control system (``ZV.from_plant(sys)``).  The modes
 of a plant are those of :func:`control_shapers.plants._poles.underdamped_modes`.
 """
 
-import os
-import sys as _sys
 import warnings
 
 import control as ct
@@ -26,32 +24,11 @@ __all__ = []
 _WN_RANGE = (1e-100, 1e100)
 # A zero of the plant this close (relative) to a mode's pole cancels it.
 _CANCEL_RTOL = 1e-6
-_PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def _caller_stacklevel():
-    """Stack level of the first frame outside the package (for warnings)."""
-    frame, level = _sys._getframe(1), 1
-    while frame is not None and os.path.abspath(
-            frame.f_code.co_filename).startswith(_PACKAGE_DIR):
-        frame, level = frame.f_back, level + 1
-    return level
-
-
-def _design_frequency(wn, Hz, kind, name="wn"):
-    """The design mode's undamped natural frequency in rad/s, checked.
-
-    ``Hz=True`` (deprecated) reads `wn` in hertz, with a
-    DeprecationWarning that points to ``kind.from_hz``.
-    """
-    if not isinstance(Hz, (bool, np.bool_)):
-        raise TypeError(f"Hz must be True or False, got {Hz!r}")
-    if Hz:
-        warnings.warn(
-            f"{kind}(..., Hz=True) is deprecated: pass {name} in rad/s, or "
-            f"use {kind}.from_hz(fn, ...) for a natural frequency in hertz",
-            DeprecationWarning, stacklevel=_caller_stacklevel())
-    wn = _validate.natural_frequency(wn, bool(Hz), name)
+def _design_frequency(wn, name="wn"):
+    """The design mode's undamped natural frequency in rad/s, checked."""
+    wn = _validate.natural_frequency(wn, name=name)
     low, high = _WN_RANGE
     if not low <= wn <= high:
         raise ValueError(f"{name} must be in [{low:g}, {high:g}] rad/s, got "
@@ -106,8 +83,8 @@ class _ModalShaper(Shaper):
         fn : float
             Undamped natural frequency of the mode in hertz, > 0.
         *args, **kwargs
-            The constructor's other arguments (``zeta``, ``vtol``, ``n``,
-            ``name``, ...), not ``Hz``.
+            The constructor's other arguments (``zeta``, ``vtol``,
+            ``name``, ...).
 
         Returns
         -------
@@ -121,9 +98,7 @@ class _ModalShaper(Shaper):
         >>> round(zv.wn, 4), round(zv.duration * 1e3, 4)
         (282.7433, 11.1111)
         """
-        if "Hz" in kwargs:
-            raise TypeError("unrecognized keyword(s): Hz (from_hz takes the "
-                            "frequency in hertz)")
+        _validate.check_kwargs(kwargs, cls)
         return cls(_hz_to_rad(fn), *args, **kwargs)
 
     @classmethod
@@ -133,24 +108,13 @@ class _ModalShaper(Shaper):
         Same as ``from_plant(sys, shaper=cls, mode=mode, **kwargs)``; see
         :func:`~control_shapers.from_plant`.
         """
-        wn, zeta = _plant_mode(sys, mode, kwargs)
+        _validate.check_kwargs(kwargs, cls)
+        wn, zeta = _plant_mode(sys, mode)
         return cls(wn, zeta, **kwargs)
 
 
-# The mode rule of the package (documented in _modes); kept under its old
-# name for the tests and users that reached it here.
-_underdamped_modes = underdamped_modes
-
-
-def _plant_mode(sys, mode, kwargs):
-    """``(wn, zeta)`` of mode number `mode` of `sys`, arguments checked.
-
-    `kwargs` are the shaper's own arguments, checked for ``Hz`` (a plant's
-    frequencies are in rad/s).
-    """
-    if "Hz" in kwargs:
-        raise TypeError("unrecognized keyword(s): Hz (from_plant uses the "
-                        "plant's frequencies in rad/s)")
+def _plant_mode(sys, mode):
+    """``(wn, zeta)`` of mode number `mode` of `sys`, arguments checked."""
     sys = _validate.statespace(sys)
     # The default is the slowest mode, checked below for a closed loop's
     # well-damped servo pair.

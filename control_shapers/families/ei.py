@@ -202,8 +202,8 @@ def _solve_ei(kind, zeta, vtol):
 class _ExtraInsensitive(_ModalShaper):
     """Common constructor of the EI family (see :class:`EI`)."""
 
-    def __init__(self, wn, zeta, vtol, Hz, name):
-        wn = _design_frequency(wn, Hz, type(self).__name__)
+    def __init__(self, wn, zeta, vtol, name):
+        wn = _design_frequency(wn)
         zeta = _validate.damping_ratio(zeta)
         vtol = _validate.tolerance(config._get("vtol", vtol))
         kind = type(self)._kind
@@ -296,9 +296,6 @@ class EI(_ExtraInsensitive):
     vtol : float, optional
         Tolerable residual vibration ratio, in (0, 1); default
         ``ct.config.defaults['shapers.vtol']`` (0.05).
-    Hz : bool, optional
-        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
-        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'EI'``.
 
@@ -344,8 +341,8 @@ class EI(_ExtraInsensitive):
 
     _kind = "EI"
 
-    def __init__(self, wn, zeta=0.0, vtol=None, *, Hz=False, name=None):
-        super().__init__(wn, zeta, vtol, Hz, name)
+    def __init__(self, wn, zeta=0.0, *, vtol=None, name=None):
+        super().__init__(wn, zeta, vtol, name)
 
 
 class TwoHumpEI(_ExtraInsensitive):
@@ -368,9 +365,6 @@ class TwoHumpEI(_ExtraInsensitive):
     vtol : float, optional
         Hump height (tolerable residual vibration ratio), in (0, 1);
         default ``ct.config.defaults['shapers.vtol']`` (0.05).
-    Hz : bool, optional
-        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
-        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'TwoHumpEI'``.
 
@@ -417,8 +411,8 @@ class TwoHumpEI(_ExtraInsensitive):
 
     _kind = "TwoHumpEI"
 
-    def __init__(self, wn, zeta=0.0, vtol=None, *, Hz=False, name=None):
-        super().__init__(wn, zeta, vtol, Hz, name)
+    def __init__(self, wn, zeta=0.0, *, vtol=None, name=None):
+        super().__init__(wn, zeta, vtol, name)
 
 
 class ThreeHumpEI(_ExtraInsensitive):
@@ -442,9 +436,6 @@ class ThreeHumpEI(_ExtraInsensitive):
     vtol : float, optional
         Hump height (tolerable residual vibration ratio), in (0, 1);
         default ``ct.config.defaults['shapers.vtol']`` (0.05).
-    Hz : bool, optional
-        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
-        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'ThreeHumpEI'``.
 
@@ -510,5 +501,5 @@ class ThreeHumpEI(_ExtraInsensitive):
 
     _kind = "ThreeHumpEI"
 
-    def __init__(self, wn, zeta=0.0, vtol=None, *, Hz=False, name=None):
-        super().__init__(wn, zeta, vtol, Hz, name)
+    def __init__(self, wn, zeta=0.0, *, vtol=None, name=None):
+        super().__init__(wn, zeta, vtol, name)

@@ -11,7 +11,7 @@ from .. import _validate, config
 from ..exceptions import ConvergenceWarning
 from ..shapers._vibration import _vibration_phasor
 from ..shapers.shaper import Shaper
-from ._modal import _WN_RANGE, _caller_stacklevel, _hz_to_rad
+from ._modal import _WN_RANGE, _hz_to_rad
 from .ei import EI, ThreeHumpEI, TwoHumpEI
 from .zv import ZVDn
 
@@ -115,17 +115,17 @@ def _si_check(amplitudes, times, w_band, zetas):
 def _si_starts(k, w_band, zeta_mid, vtol):
     """Starting shapers (wn = 1 units) for `k` impulses."""
     center = np.sqrt(w_band[0] * w_band[1])
-    starts = [ZVDn(center, zeta_mid, n=k - 2)]
+    starts = [ZVDn(center, zeta_mid, num_derivatives=k - 2)]
     family = {3: EI, 4: TwoHumpEI, 5: ThreeHumpEI}.get(k)
     if family is not None:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ConvergenceWarning)
-                unit = family(1.0, zeta_mid, vtol)
-                lo, hi = unit.insensitivity(1.0, zeta_mid, vtol)
+                unit = family(1.0, zeta_mid, vtol=vtol)
+                lo, hi = unit.insensitivity(1.0, zeta_mid, vtol=vtol)
             # Scale the EI-family shaper so its band is centred on ours.
             wn = np.sqrt(w_band[0] * w_band[1] / (lo * hi))
-            starts.insert(0, family(wn, zeta_mid, vtol))
+            starts.insert(0, family(wn, zeta_mid, vtol=vtol))
         except ValueError:
             pass
     return starts
@@ -263,9 +263,6 @@ class SI(Shaper):
         Use exactly this many impulses (>= 2) instead of choosing.
     max_impulses : int, optional
         Largest number of impulses tried, default 10.
-    Hz : bool, optional
-        Deprecated: True reads `wn_range` in hertz (with a
-        DeprecationWarning); use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'SI'``.
 
@@ -317,25 +314,19 @@ class SI(Shaper):
     --------
     A shaper for a mode anywhere between 0.8 and 1.2 Hz:
 
+    >>> import numpy as np
     >>> import control_shapers as cs
     >>> si = cs.SI.from_hz((0.8, 1.2), vtol=0.05)
     >>> si.success, len(si)
     (True, 4)
-    >>> bool(si.residual_vibration([0.8, 1.0, 1.2], Hz=True).max() <= 0.05 * (1 + 1e-6))
+    >>> wn = 2 * np.pi * np.array([0.8, 1.0, 1.2])
+    >>> bool(si.residual_vibration(wn).max() <= 0.05 * (1 + 1e-6))
     True
     """
 
-    def __init__(self, wn_range, zeta=0.0, vtol=None, *, num_impulses=None,
-                 max_impulses=10, Hz=False, name=None):
+    def __init__(self, wn_range, zeta=0.0, *, vtol=None, num_impulses=None,
+                 max_impulses=10, name=None):
         low, high = _validate.interval(wn_range, "wn_range", positive=True)
-        if not isinstance(Hz, (bool, np.bool_)):
-            raise TypeError(f"Hz must be True or False, got {Hz!r}")
-        if Hz:
-            warnings.warn(
-                "SI(..., Hz=True) is deprecated: pass wn_range in rad/s, or "
-                "use SI.from_hz(fn_range, ...) for a band in hertz",
-                DeprecationWarning, stacklevel=_caller_stacklevel())
-            low, high = 2 * np.pi * low, 2 * np.pi * high
         if not (_WN_RANGE[0] <= low and high <= _WN_RANGE[1]):
             raise ValueError(
                 f"wn_range must lie in [{_WN_RANGE[0]:g}, {_WN_RANGE[1]:g}] "
@@ -381,7 +372,7 @@ class SI(Shaper):
             hertz, ``0 < low < high``.
         *args, **kwargs
             The constructor's other arguments (``zeta``, ``vtol``,
-            ``num_impulses``, ``name``, ...), not ``Hz``.
+            ``num_impulses``, ``name``, ...).
 
         Returns
         -------
@@ -395,9 +386,7 @@ class SI(Shaper):
         >>> [round(w, 4) for w in si.wn_range]
         [5.0265, 7.5398]
         """
-        if "Hz" in kwargs:
-            raise TypeError("unrecognized keyword(s): Hz (from_hz takes the "
-                            "band in hertz)")
+        _validate.check_kwargs(kwargs, cls)
         low, high = _validate.interval(fn_range, "fn_range", positive=True)
         return cls((_hz_to_rad(low, "fn_range[0]"),
                     _hz_to_rad(high, "fn_range[1]")), *args, **kwargs)
@@ -428,7 +417,7 @@ class SI(Shaper):
         return self._success
 
     @classmethod
-    def from_plant(cls, plant, vtol=None, modes=None, **kwargs):
+    def from_plant(cls, plant, *, vtol=None, modes=None, **kwargs):
         """The shortest positive filter with ``V <= vtol`` on every
         selected mode of a plant over its whole uncertain box.
 
@@ -465,11 +454,11 @@ class SI(Shaper):
         >>> f.success, bool(f.residual_vibration(2.0, 0.1) <= 0.05 * (1 + 1e-6))
         (True, True)
         """
-        return _PLANT_DESIGNER["tolerance_design"](plant, vtol, modes,
-                                                   **kwargs)
+        return _PLANT_DESIGNER["tolerance_design"](plant, vtol=vtol,
+                                                   modes=modes, **kwargs)
 
     @classmethod
-    def from_modes(cls, modes, vtol=None, **kwargs):
+    def from_modes(cls, modes, *, vtol=None, **kwargs):
         """The shortest shaper with ``V <= vtol`` over the intervals of
         estimated modes.
 

@@ -1,5 +1,6 @@
 """Shapers designed for a mode of a python-control system: from_plant."""
 
+from .. import _validate
 from ._modal import _plant_mode
 from .zv import ZV
 
@@ -71,5 +72,6 @@ def from_plant(sys, shaper=ZV, mode=None, **kwargs):
     if not callable(shaper):
         raise TypeError("shaper must be a shaper class (callable), got "
                         f"{type(shaper).__name__}")
-    wn, zeta = _plant_mode(sys, mode, kwargs)
+    _validate.check_kwargs(kwargs, shaper)
+    wn, zeta = _plant_mode(sys, mode)
     return shaper(wn, zeta, **kwargs)

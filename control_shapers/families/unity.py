@@ -79,8 +79,8 @@ def _solve_unity_magnitude(kind, zeta):
 class _UnityMagnitude(_ModalShaper):
     """Common constructor of :class:`UMZV` and :class:`UMZVD`."""
 
-    def __init__(self, wn, zeta, Hz, name):
-        wn = _design_frequency(wn, Hz, type(self).__name__)
+    def __init__(self, wn, zeta, name):
+        wn = _design_frequency(wn)
         zeta = _validate.real_scalar(zeta, "zeta")
         kind = type(self)._kind
         max_zeta = _UM_KINDS[kind][2]
@@ -139,9 +139,6 @@ class UMZV(_UnityMagnitude):
         hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 0.7].  Default 0.
-    Hz : bool, optional
-        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
-        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'UMZV'``.
 
@@ -175,8 +172,8 @@ class UMZV(_UnityMagnitude):
 
     _kind = "UMZV"
 
-    def __init__(self, wn, zeta=0.0, *, Hz=False, name=None):
-        super().__init__(wn, zeta, Hz, name)
+    def __init__(self, wn, zeta=0.0, *, name=None):
+        super().__init__(wn, zeta, name)
 
 
 class UMZVD(_UnityMagnitude):
@@ -198,9 +195,6 @@ class UMZVD(_UnityMagnitude):
         hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 0.5].  Default 0.
-    Hz : bool, optional
-        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
-        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'UMZVD'``.
 
@@ -233,5 +227,5 @@ class UMZVD(_UnityMagnitude):
 
     _kind = "UMZVD"
 
-    def __init__(self, wn, zeta=0.0, *, Hz=False, name=None):
-        super().__init__(wn, zeta, Hz, name)
+    def __init__(self, wn, zeta=0.0, *, name=None):
+        super().__init__(wn, zeta, name)

@@ -14,16 +14,16 @@ __all__ = ["ZV", "ZVD", "ZVDD", "ZVDDD", "ZVDn", "MZV", "TimeDelayFilter"]
 
 
 class ZVDn(_ModalShaper):
-    """Zero-vibration shaper with `n` zero derivatives (ZV-D^n).
+    """Zero-vibration shaper with ``n`` zero derivatives (ZV-D^n).
 
     The mode is given by its undamped natural frequency `wn` in rad/s;
     for one in hertz use ``ZVDn.from_hz(fn, ...)``.
 
-    The ``n + 1``-fold cascade of :class:`ZV`: residual vibration and its
-    first `n` derivatives with respect to the frequency vanish at the
-    design mode.  Amplitudes ``binom(n+1, i) K**i`` (normalised to sum 1)
-    at times ``i Td / 2``, ``i = 0 .. n+1``, with
-    ``K = exp(-zeta pi / sqrt(1 - zeta**2))``.
+    The ``n + 1``-fold cascade of :class:`ZV` (``n = num_derivatives``):
+    residual vibration and its first ``n`` derivatives with respect to the
+    frequency vanish at the design mode.  Amplitudes ``binom(n+1, i)
+    K**i`` (normalised to sum 1) at times ``i Td / 2``, ``i = 0 .. n+1``,
+    with ``K = exp(-zeta pi / sqrt(1 - zeta**2))``.
 
     Parameters
     ----------
@@ -32,11 +32,9 @@ class ZVDn(_ModalShaper):
         hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
-    n : int, optional
-        Number of zero derivatives, >= 0 (0 gives :class:`ZV`).  Default 1.
-    Hz : bool, optional
-        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
-        use :meth:`from_hz` instead.
+    num_derivatives : int, optional
+        Number ``n`` of zero derivatives, >= 0 (0 gives :class:`ZV`).
+        Default 1.
     name : str, optional
         Name for printouts and legends; default ``'ZVD^n'``-style.
 
@@ -46,7 +44,7 @@ class ZVDn(_ModalShaper):
         Undamped natural frequency, rad/s.
     zeta : float
         Damping ratio.
-    n : int
+    num_derivatives : int
         Number of zero derivatives.
 
     Notes
@@ -57,17 +55,17 @@ class ZVDn(_ModalShaper):
     Examples
     --------
     >>> import control_shapers as cs
-    >>> zvdd = cs.ZVDn(1.0, n=2)
+    >>> zvdd = cs.ZVDn(1.0, num_derivatives=2)
     >>> zvdd.amplitudes
     array([0.125, 0.375, 0.375, 0.125])
     >>> zvdd == cs.ZV(1.0) ** 3
     True
     """
 
-    def __init__(self, wn, zeta=0.0, n=1, *, Hz=False, name=None):
-        wn = _design_frequency(wn, Hz, type(self).__name__)
+    def __init__(self, wn, zeta=0.0, num_derivatives=1, *, name=None):
+        wn = _design_frequency(wn)
         zeta = _validate.damping_ratio(zeta)
-        n = _validate.count(n, "n", minimum=0)
+        n = _validate.count(num_derivatives, "num_derivatives", minimum=0)
         half_period, ratio = _damped_half_period_and_ratio(wn, zeta)
         index = np.arange(n + 2)
         # Binomial coefficients C(n+1, i), exact in floating point.
@@ -78,12 +76,12 @@ class ZVDn(_ModalShaper):
         default = "ZV" if n == 0 else "ZV" + "D" * n if n <= 3 else f"ZVD^{n}"
         super().__init__(weights / weights.sum(), index * half_period, wn,
                          zeta, name=default if name is None else name)
-        self._n = n
+        self._num_derivatives = n
 
     @property
-    def n(self):
+    def num_derivatives(self):
         """Number of zero derivatives of the residual vibration."""
-        return self._n
+        return self._num_derivatives
 
 
 class ZV(ZVDn):
@@ -104,9 +102,6 @@ class ZV(ZVDn):
         hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
-    Hz : bool, optional
-        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
-        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'ZV'``.
 
@@ -126,8 +121,8 @@ class ZV(ZVDn):
     (array([0.5783, 0.4217]), array([0.    , 3.1574]))
     """
 
-    def __init__(self, wn, zeta=0.0, *, Hz=False, name=None):
-        super().__init__(wn, zeta, n=0, Hz=Hz, name=name)
+    def __init__(self, wn, zeta=0.0, *, name=None):
+        super().__init__(wn, zeta, num_derivatives=0, name=name)
 
 
 class ZVD(ZVDn):
@@ -147,9 +142,6 @@ class ZVD(ZVDn):
         hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
-    Hz : bool, optional
-        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
-        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'ZVD'``.
 
@@ -160,8 +152,8 @@ class ZVD(ZVDn):
     array([0.25, 0.5 , 0.25])
     """
 
-    def __init__(self, wn, zeta=0.0, *, Hz=False, name=None):
-        super().__init__(wn, zeta, n=1, Hz=Hz, name=name)
+    def __init__(self, wn, zeta=0.0, *, name=None):
+        super().__init__(wn, zeta, num_derivatives=1, name=name)
 
 
 class ZVDD(ZVDn):
@@ -177,9 +169,6 @@ class ZVDD(ZVDn):
         hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
-    Hz : bool, optional
-        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
-        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'ZVDD'``.
 
@@ -190,8 +179,8 @@ class ZVDD(ZVDn):
     1.5
     """
 
-    def __init__(self, wn, zeta=0.0, *, Hz=False, name=None):
-        super().__init__(wn, zeta, n=2, Hz=Hz, name=name)
+    def __init__(self, wn, zeta=0.0, *, name=None):
+        super().__init__(wn, zeta, num_derivatives=2, name=name)
 
 
 class ZVDDD(ZVDn):
@@ -207,9 +196,6 @@ class ZVDDD(ZVDn):
         hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
-    Hz : bool, optional
-        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
-        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'ZVDDD'``.
 
@@ -220,8 +206,8 @@ class ZVDDD(ZVDn):
     array([1., 4., 6., 4., 1.])
     """
 
-    def __init__(self, wn, zeta=0.0, *, Hz=False, name=None):
-        super().__init__(wn, zeta, n=3, Hz=Hz, name=name)
+    def __init__(self, wn, zeta=0.0, *, name=None):
+        super().__init__(wn, zeta, num_derivatives=3, name=name)
 
 
 class TimeDelayFilter(ZVDn):
@@ -238,7 +224,7 @@ class TimeDelayFilter(ZVDn):
 
     ``order`` cascaded copies are the robust filter (``order=2``: zero
     residual vibration and zero derivative, paper Eq. 40).  The filter of
-    order ``m`` equals ``ZVDn(wn, zeta, n=m-1)``.
+    order ``m`` equals ``ZVDn(wn, zeta, num_derivatives=m-1)``.
 
     Parameters
     ----------
@@ -249,9 +235,6 @@ class TimeDelayFilter(ZVDn):
         Damping ratio of the mode, in [0, 1).  Default 0.
     order : int, optional
         Number of cascaded single filters, >= 1.  Default 1.
-    Hz : bool, optional
-        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
-        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'TDF'`` or
         ``'TDF^order'``.
@@ -284,10 +267,10 @@ class TimeDelayFilter(ZVDn):
     4
     """
 
-    def __init__(self, wn, zeta=0.0, *, order=1, Hz=False, name=None):
+    def __init__(self, wn, zeta=0.0, *, order=1, name=None):
         order = _validate.count(order, "order", minimum=1)
         default = "TDF" if order == 1 else f"TDF^{order}"
-        super().__init__(wn, zeta, n=order - 1, Hz=Hz,
+        super().__init__(wn, zeta, num_derivatives=order - 1,
                          name=default if name is None else name)
         self._order = order
         self._delay, _ = _damped_half_period_and_ratio(self.wn, self.zeta)
@@ -302,21 +285,27 @@ class TimeDelayFilter(ZVDn):
         """Number of cascaded single filters."""
         return self._order
 
-    def cascade(self, n):
-        """Return `n` copies of this filter in cascade.
+    def cascade(self, num):
+        """Return `num` copies of this filter in cascade.
 
         Parameters
         ----------
-        n : int
+        num : int
             Number of copies, >= 1.
 
         Returns
         -------
         TimeDelayFilter
-            The filter of order ``n * self.order`` for the same mode.
+            The filter of order ``num * self.order`` for the same mode.
+
+        Examples
+        --------
+        >>> import control_shapers as cs
+        >>> cs.TimeDelayFilter(1.0).cascade(3) == cs.ZVDD(1.0)
+        True
         """
-        n = _validate.count(n, "n", minimum=1)
-        return TimeDelayFilter(self.wn, self.zeta, order=n * self.order)
+        num = _validate.count(num, "num", minimum=1)
+        return TimeDelayFilter(self.wn, self.zeta, order=num * self.order)
 
 
 class MZV(_ModalShaper):
@@ -339,9 +328,6 @@ class MZV(_ModalShaper):
         hertz, use :meth:`from_hz`), in [1e-100, 1e100] rad/s.
     zeta : float, optional
         Damping ratio of the mode, in [0, 1).  Default 0.
-    Hz : bool, optional
-        Deprecated: True reads `wn` in hertz (with a DeprecationWarning);
-        use :meth:`from_hz` instead.
     name : str, optional
         Name for printouts and legends; default ``'MZV'``.
 
@@ -360,8 +346,8 @@ class MZV(_ModalShaper):
     (array([0.2929, 0.4142, 0.2929]), array([0.    , 2.3562, 4.7124]))
     """
 
-    def __init__(self, wn, zeta=0.0, *, Hz=False, name=None):
-        wn = _design_frequency(wn, Hz, type(self).__name__)
+    def __init__(self, wn, zeta=0.0, *, name=None):
+        wn = _design_frequency(wn)
         zeta = _validate.damping_ratio(zeta)
         half_period, _ = _damped_half_period_and_ratio(wn, zeta)
         ratio = np.exp(-0.75 * zeta * np.pi / np.sqrt(1 - zeta ** 2))

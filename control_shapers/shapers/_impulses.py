@@ -188,10 +188,10 @@ def _band_edges(excess, wn):
     return low, high
 
 
-def _split_poles(zeros_at, wn, zeta, Hz):
+def _split_poles(zeros_at, wn, zeta):
     """The design poles that ``digitize(method='split')`` keeps: `wn`
-    (undamped natural frequencies, rad/s, or Hz if `Hz`) and `zeta`, or
-    the shaper's own zeros `zeros_at` by default."""
+    (undamped natural frequencies, rad/s) and `zeta`, or the shaper's own
+    zeros `zeros_at` by default."""
     if wn is None and zeta is None:
         return zeros_at
     if wn is None:
@@ -200,8 +200,6 @@ def _split_poles(zeros_at, wn, zeta, Hz):
                                      "without design modes")
         wn = np.abs(zeros_at)
     wn = _validate.frequency_array(wn, "wn").reshape(-1)
-    if Hz:
-        wn = 2 * np.pi * wn
     zeta = _validate.damping_array(
         0.0 if zeta is None else zeta, "zeta").reshape(-1)
     wn, zeta = np.broadcast_arrays(wn, zeta)

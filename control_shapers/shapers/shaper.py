@@ -42,12 +42,6 @@ __all__ = ["Shaper"]
 _VTOL_SLACK = 1e-9
 
 
-def _check_hz(Hz):
-    """`Hz` is a flag: a string such as "no" is not False."""
-    if not isinstance(Hz, (bool, np.bool_)):
-        raise TypeError(f"Hz must be True or False, got {Hz!r}")
-
-
 class Shaper(_LTIProtocol, _ExportMixin):
     """Impulse sequence (time-delay filter) ``sum_i A_i exp(-s T_i)``.
 
@@ -498,7 +492,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
         return ct.tf(num, den, dt, **kwargs)
 
     def digitize(self, dt, method="split", *, wn=None, zeta=None,
-                 Hz=False, name=None):
+                 name=None):
         """Put every impulse on the sample grid ``k dt``.
 
         Parameters
@@ -547,15 +541,12 @@ class Shaper(_LTIProtocol, _ExportMixin):
                 gain is kept), which leaves residual vibration at the
                 design mode.
         wn : float or array_like, optional
-            Undamped natural frequencies of the design modes, rad/s (Hz
-            if `Hz`), for ``method='split'``.  Default: those of
-            :attr:`design_poles`.
+            Undamped natural frequencies of the design modes, rad/s, for
+            ``method='split'``.  Default: those of :attr:`design_poles`.
         zeta : float or array_like, optional
             Damping ratios of the design modes, in [0, 1).  Default: those
             of :attr:`design_poles` if neither `wn` nor `zeta` is given,
             else 0.
-        Hz : bool, optional
-            If True, `wn` is in hertz.
         name : str, optional
             Name of the result; default the shaper's name.
 
@@ -583,15 +574,16 @@ class Shaper(_LTIProtocol, _ExportMixin):
         --------
         A 45 Hz ZV shaper at 1 kHz: its second impulse is at 11.11 ms.
 
+        >>> import numpy as np
         >>> import control_shapers as cs
         >>> zv = cs.ZV.from_hz(45.0)
         >>> near = zv.digitize(1e-3, method='nearest')
-        >>> round(float(near.residual_vibration(45.0, Hz=True)), 4)
+        >>> round(float(near.residual_vibration(2 * np.pi * 45.0)), 4)
         0.0157
         >>> split = zv.digitize(1e-3)
         >>> split.times * 1e3
         array([ 0., 11., 12.])
-        >>> bool(split.residual_vibration(45.0, Hz=True) < 1e-12)
+        >>> bool(split.residual_vibration(2 * np.pi * 45.0) < 1e-12)
         True
         >>> float(split.amplitudes.sum())
         1.0
@@ -607,12 +599,9 @@ class Shaper(_LTIProtocol, _ExportMixin):
         if method not in ("split", "nearest", "linear"):
             raise ValueError("method must be 'split', 'nearest' or 'linear', "
                              f"got {method!r}")
-        _check_hz(Hz)
-        if Hz and wn is None:
-            raise ct.ControlArgument("Hz=True needs wn")
         poles = np.zeros(0, dtype=complex)
         if method == "split":
-            poles = _split_poles(self._zeros_at, wn, zeta, Hz)
+            poles = _split_poles(self._zeros_at, wn, zeta)
             if poles.size == 0:
                 method = "linear"
         if poles.size:
@@ -676,7 +665,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
         return _delay_sum(self._amplitudes, self._times, inputs, dt)
 
     # -- classic residual vibration ---------------------------------------
-    def residual_vibration(self, wn, zeta=0.0, *, Hz=False):
+    def residual_vibration(self, wn, zeta=0.0):
         """Classic residual vibration ratio of a second-order mode.
 
         For a unit step (or impulse) through the shaper into the mode
@@ -692,11 +681,9 @@ class Shaper(_LTIProtocol, _ExportMixin):
         Parameters
         ----------
         wn : float or array_like
-            Undamped natural frequency of the mode, rad/s (Hz if `Hz`).
+            Undamped natural frequency of the mode, rad/s.
         zeta : float or array_like
             Damping ratio in [0, 1); broadcasts against `wn`.
-        Hz : bool
-            If True, `wn` is in hertz.
 
         Returns
         -------
@@ -719,16 +706,13 @@ class Shaper(_LTIProtocol, _ExportMixin):
             raise ct.ControlDimension(
                 f"wn (shape {wn.shape}) and zeta (shape {zeta.shape}) must "
                 "broadcast together") from None
-        _check_hz(Hz)
-        if Hz:
-            wn = 2 * np.pi * wn
         # Blocks of frequencies and impulses (bounded memory), without
         # the d/domega term of the phasor.
         value = vibration_ratio(self._amplitudes, self._times, wn,
                                          zeta)
         return value[()] if value.ndim == 0 else value
 
-    def insensitivity(self, wn, zeta=0.0, vtol=None, *, Hz=False):
+    def insensitivity(self, wn, zeta=0.0, *, vtol=None):
         """Frequency band around `wn` where the residual vibration <= vtol.
 
         The band is the connected interval containing `wn` on which
@@ -738,21 +722,18 @@ class Shaper(_LTIProtocol, _ExportMixin):
         Parameters
         ----------
         wn : float
-            Undamped natural frequency the band is centred on, rad/s (Hz
-            if `Hz`); the residual vibration at `wn` must be <= `vtol`.
+            Undamped natural frequency the band is centred on, rad/s; the
+            residual vibration at `wn` must be <= `vtol`.
         zeta : float
             Damping ratio of the mode, in [0, 1).
         vtol : float, optional
             Tolerable residual vibration ratio, in (0, 1); default
             ``shapers.vtol`` (0.05).
-        Hz : bool
-            If True, `wn` is given in hertz and the band is returned in
-            hertz.
 
         Returns
         -------
         low, high : float
-            Band edges (undamped natural frequencies, rad/s or Hz);
+            Band edges (undamped natural frequencies, rad/s);
             ``high`` is ``inf`` if no crossing is found below ``100 wn``.
 
         Examples
@@ -762,8 +743,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
         >>> round(high - low, 4)
         0.0637
         """
-        _check_hz(Hz)
-        wn = _validate.natural_frequency(wn, Hz)
+        wn = _validate.natural_frequency(wn)
         zeta = _validate.damping_ratio(zeta)
         vtol = _validate.tolerance(config._get("vtol", vtol))
         limit = vtol * (1 + _VTOL_SLACK)
@@ -775,6 +755,4 @@ class Shaper(_LTIProtocol, _ExportMixin):
             raise ValueError(
                 f"the residual vibration at wn={wn:g} rad/s is "
                 f"{self.residual_vibration(wn, zeta):.4g} > vtol={vtol:g}")
-        low, high = _band_edges(excess, wn)
-        scale = 1 / (2 * np.pi) if Hz else 1.0
-        return low * scale, high * scale
+        return _band_edges(excess, wn)

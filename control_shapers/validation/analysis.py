@@ -296,7 +296,7 @@ def monte_carlo(plant, shapers, num=10000, *, method="sobol", seed=None,
                             levels, method, elapsed)
 
 
-def digitize_residuals(shaper, dt, *, wn=None, zeta=None, Hz=False,
+def digitize_residuals(shaper, dt, *, wn=None, zeta=None,
                        methods=("nearest", "linear", "split")):
     """Residual vibration each digitisation method leaves at the design mode.
 
@@ -307,15 +307,13 @@ def digitize_residuals(shaper, dt, *, wn=None, zeta=None, Hz=False,
     dt : float
         Sample time in seconds (> 0).
     wn : float, optional
-        Undamped natural frequency of the design mode, rad/s (Hz if
-        `Hz`); default that of the shaper's one design mode
+        Undamped natural frequency of the design mode, rad/s; default
+        that of the shaper's one design mode
         (:attr:`Shaper.design_poles`; a cascade of copies of one shaper,
         such as ``ZV * ZV``, has one).
     zeta : float, optional
         Damping ratio of the mode; default that of the design mode (0 if
         `wn` is given).
-    Hz : bool, optional
-        If True, `wn` is in hertz.
     methods : str or sequence of str, optional
         Method(s) of :meth:`Shaper.digitize` to compare, among
         ``'nearest'``, ``'linear'`` and ``'split'`` (a single string is
@@ -355,8 +353,6 @@ def digitize_residuals(shaper, dt, *, wn=None, zeta=None, Hz=False,
         if method not in ("nearest", "linear", "split"):
             raise ValueError(f"methods must be among 'nearest', 'linear' "
                              f"and 'split', got {method!r}")
-    if not isinstance(Hz, (bool, np.bool_)):
-        raise TypeError(f"Hz must be True or False, got {Hz!r}")
     if wn is None:
         poles = shaper.design_poles
         if poles.size > 1:
@@ -370,12 +366,11 @@ def digitize_residuals(shaper, dt, *, wn=None, zeta=None, Hz=False,
         wn = float(abs(poles[0]))
         if zeta is None:
             zeta = float(-poles[0].real / abs(poles[0]))
-        Hz = False
     zeta = 0.0 if zeta is None else zeta
-    wn_rad = _validate.natural_frequency(wn, Hz)
+    wn = _validate.natural_frequency(wn)
     zeta = _validate.damping_ratio(zeta)
-    report = {"continuous": float(shaper.residual_vibration(wn_rad, zeta))}
+    report = {"continuous": float(shaper.residual_vibration(wn, zeta))}
     for method in methods:
-        digital = shaper.digitize(dt, method, wn=wn_rad, zeta=zeta)
-        report[method] = float(digital.residual_vibration(wn_rad, zeta))
+        digital = shaper.digitize(dt, method, wn=wn, zeta=zeta)
+        report[method] = float(digital.residual_vibration(wn, zeta))
     return report

@@ -366,7 +366,7 @@ def _channel(index, labels, what):
 
 
 def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
-                                output=0, Hz=False, fit_tol=_FIT_TOL):
+                                output=0, fit_tol=_FIT_TOL):
     """Residual vibration ratio measured from a simulated step response.
 
     For the response of a second-order mode ``g wn**2 / (s**2 + 2 zeta wn
@@ -403,8 +403,7 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
         :func:`shaped_response` with a step command; other poles of the
         plant that show in `output` spoil the fit.
     wn : float
-        Undamped natural frequency of the simulated mode, rad/s (Hz if
-        `Hz`).
+        Undamped natural frequency of the simulated mode, rad/s.
     zeta : float
         Damping ratio of the simulated mode, in [0, 1).
     after : float, optional
@@ -416,8 +415,6 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
         command is constant.
     output : int or str
         The output (index or label) to measure.
-    Hz : bool
-        If True, `wn` is in hertz.
     fit_tol : float
         Largest accepted misfit, in (0, inf]: the rms of what the fitted
         mode leaves unexplained, relative to the rms of the signal's
@@ -461,7 +458,7 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
     if not isinstance(response, ct.TimeResponseData):
         raise TypeError("response must be a control.TimeResponseData, got "
                         f"{type(response).__name__}")
-    wn = _validate.natural_frequency(wn, Hz)
+    wn = _validate.natural_frequency(wn)
     zeta = _validate.damping_ratio(zeta)
     if not (isinstance(fit_tol, (int, float, np.floating, np.integer))
             and not isinstance(fit_tol, (bool, np.bool_))):

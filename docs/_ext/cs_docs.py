@@ -110,12 +110,12 @@ class ClassicShapers(_TableDirective):
         wn, zeta, vtol = 1.0, 0.1, 0.05
         shapers = [families.ZV(wn, zeta), families.ZVD(wn, zeta),
                    families.ZVDD(wn, zeta), families.MZV(wn, zeta),
-                   families.EI(wn, zeta, vtol),
-                   families.TwoHumpEI(wn, zeta, vtol),
-                   families.ThreeHumpEI(wn, zeta, vtol)]
+                   families.EI(wn, zeta, vtol=vtol),
+                   families.TwoHumpEI(wn, zeta, vtol=vtol),
+                   families.ThreeHumpEI(wn, zeta, vtol=vtol)]
         rows = []
         for s in shapers:
-            lo, hi = s.insensitivity(wn, zeta, vtol)
+            lo, hi = s.insensitivity(wn, zeta, vtol=vtol)
             rows.append([s.name, f"{s.duration:.4f}", f"[{lo:.4f}, {hi:.4f}]",
                          f"{(hi - lo) / wn:.4f}",
                          " ".join(f"{a:.4f} @ {t:.4f}" for a, t in s)])

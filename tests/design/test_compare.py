@@ -242,7 +242,7 @@ def test_random_wrong_types_raise_type_error(bad):
 def test_single_mode_is_the_si_shaper():
     si = si_from_modes([FakeEstimate(2.0, 0.02, (1.6, 2.4), (0.01, 0.03))],
                        vtol=VTOL)
-    ref = cs.SI((1.6, 2.4), 0.02, VTOL)
+    ref = cs.SI((1.6, 2.4), 0.02, vtol=VTOL)
     assert isinstance(si, MultiModeSI) and si.method == "single"
     assert si.allclose(ref) and si.success
 
@@ -259,7 +259,7 @@ def test_cascade_holds_on_every_band():
         assert v.max() <= VTOL * (1 + 1e-6)
         # The factors: each per-mode SI <= 1 everywhere, <= vtol on its band.
         for other in modes:
-            part = cs.SI(other.wn_interval, other.zeta, VTOL)
+            part = cs.SI(other.wn_interval, other.zeta, vtol=VTOL)
             vp = vibration(part.amplitudes, part.times, w, mode.zeta)
             assert vp.max() <= (VTOL * (1 + 1e-6) if other is mode else 1.0)
 
@@ -300,8 +300,8 @@ def test_table_contents(comparison):
     assert [r.name for r in comparison] == ["ZV", "ZVD", "EI", "SI"]
     assert comparison["ZV"].shaper.allclose(cs.ZV(2.0, 0.02)
                                             * cs.ZV(7.0, 0.05))
-    assert comparison["EI"].shaper.allclose(cs.EI(2.0, 0.02, VTOL)
-                                            * cs.EI(7.0, 0.05, VTOL))
+    assert comparison["EI"].shaper.allclose(cs.EI(2.0, 0.02, vtol=VTOL)
+                                            * cs.EI(7.0, 0.05, vtol=VTOL))
     for row in comparison:
         assert isinstance(row, ComparisonRow)
         a, t = row.shaper.amplitudes, row.shaper.times

@@ -78,7 +78,7 @@ def test_two_mode_design_meets_the_acceptance(two_mode_design):
 
 
 def test_two_mode_design_is_shorter_than_the_si_cascade(two_mode_design):
-    cascade = cs.SI((1.6, 2.4), 0.02, VTOL) * cs.SI((5.6, 8.4), 0.05, VTOL)
+    cascade = cs.SI((1.6, 2.4), 0.02, vtol=VTOL) * cs.SI((5.6, 8.4), 0.05, vtol=VTOL)
     assert two_mode_design.duration < 0.9 * cascade.duration
 
 
@@ -95,14 +95,14 @@ def test_one_mode_band_agrees_with_si(zeta):
         return cs.MechanicalSystem(1 / p ** 2, 2 * zeta / p, 1.0, 1.0)
     plant = cs.UncertainPlant(build, {"p": (0.8, 1.2)}, nominal={"p": 1.0})
     f = cs.SI.from_plant(plant, vtol=VTOL)
-    si = cs.SI((0.8, 1.2), zeta, VTOL)
+    si = cs.SI((0.8, 1.2), zeta, vtol=VTOL)
     assert f.success and si.success
     assert f.duration == pytest.approx(si.duration, rel=1e-6)
 
 
 def test_shortest_filter_on_points_of_one_mode_is_si():
     f = cs.shortest_filter(np.linspace(0.8, 1.2, 81), 0.05, VTOL)
-    si = cs.SI((0.8, 1.2), 0.05, VTOL)
+    si = cs.SI((0.8, 1.2), 0.05, vtol=VTOL)
     # The points constrain less than SI's whole band: a little shorter.
     assert si.duration * (1 - 1e-4) <= f.duration <= si.duration * (1 + 1e-6)
     assert independent_v(f, np.linspace(0.8, 1.2, 81), 0.05).max() <= \
@@ -295,9 +295,9 @@ def three_modes(p):
 def test_three_modes_shorter_than_the_si_cascade():
     plant = cs.UncertainPlant(three_modes, {"p": (0.85, 1.15)})
     design = cs.SI.from_plant(plant, vtol=VTOL)
-    cascade = (cs.SI((1.275, 1.725), 0.01, VTOL)
-               * cs.SI((3.4, 4.6), 0.03, VTOL)
-               * cs.SI((9.35, 12.65), 0.05, VTOL))
+    cascade = (cs.SI((1.275, 1.725), 0.01, vtol=VTOL)
+               * cs.SI((3.4, 4.6), 0.03, vtol=VTOL)
+               * cs.SI((9.35, 12.65), 0.05, vtol=VTOL))
     assert design.success
     assert design.duration < 0.9 * cascade.duration
     ps = np.linspace(0.85, 1.15, 301)

@@ -41,7 +41,7 @@ def test_zv_closed_form(zeta):
     zv = cs.ZV(2.0, zeta)
     assert_allclose(zv.amplitudes, [1 / (1 + K), K / (1 + K)], rtol=1e-14)
     assert_allclose(zv.times, [0, half], rtol=1e-14)
-    assert zv.wn == 2.0 and zv.zeta == zeta and zv.n == 0 and zv.name == "ZV"
+    assert zv.wn == 2.0 and zv.zeta == zeta and zv.num_derivatives == 0 and zv.name == "ZV"
     assert zv.residual_vibration(2.0, zeta) < 1e-14
 
 
@@ -71,13 +71,13 @@ def test_zvd_closed_forms(cls, n, zeta):
     assert_allclose(shaper.times, np.arange(n + 2) * half, rtol=1e-13)
     assert shaper.allclose(cs.ZV(1.5, zeta) ** (n + 1), rtol=1e-12,
                            atol=1e-12)
-    assert shaper == cs.ZVDn(1.5, zeta, n=n)
+    assert shaper == cs.ZVDn(1.5, zeta, num_derivatives=n)
     assert shaper.residual_vibration(1.5, zeta) < 1e-13
 
 
 @given(wns, zetas, st.integers(0, 6))
 def test_zvdn_is_zv_cascade(wn, zeta, n):
-    shaper = cs.ZVDn(wn, zeta, n=n)
+    shaper = cs.ZVDn(wn, zeta, num_derivatives=n)
     assert len(shaper) == n + 2
     assert shaper.allclose(cs.ZV(wn, zeta) ** (n + 1), rtol=1e-12,
                            atol=1e-12)
@@ -100,7 +100,7 @@ def test_zvd_slope_zero_and_bands():
              - zvd.residual_vibration(1 - h, 0.1)) / (2 * h)
     assert abs(slope) < 1e-6
     for zeta in (0.0, 0.1):
-        widths = [np.diff(cls(1.0, zeta).insensitivity(1.0, zeta, 0.05))[0]
+        widths = [np.diff(cls(1.0, zeta).insensitivity(1.0, zeta, vtol=0.05))[0]
                   for cls in (cs.ZV, cs.ZVD, cs.EI, cs.TwoHumpEI,
                               cs.ThreeHumpEI)]
         assert np.all(np.diff(widths) > 0), widths
@@ -197,7 +197,7 @@ def check_defining_conditions(shaper, wn, zeta, vtol):
     """V <= vtol on the band with humps of vtol where claimed, zeros < 1e-8."""
     grid = np.linspace(0.3, 2.0, 20001) * wn
     vibration = shaper.residual_vibration(grid, zeta)
-    low, high = shaper.insensitivity(wn, zeta, vtol)
+    low, high = shaper.insensitivity(wn, zeta, vtol=vtol)
     band = (grid >= low) & (grid <= high)
     assert abs(vibration[band].max() - vtol) < 1e-6
     assert vibration[band].max() <= vtol * (1 + 1e-9)
@@ -231,7 +231,7 @@ def test_ei_family_defining_conditions(cls, closed_form, humps, zeta):
     wn, vtol = 2.0, 0.05
     with warnings.catch_warnings():
         warnings.simplefilter("error", cs.ConvergenceWarning)
-        shaper = cls(wn, zeta, vtol)
+        shaper = cls(wn, zeta, vtol=vtol)
     assert_allclose(shaper.amplitudes.sum(), 1, rtol=1e-14)
     assert shaper.times[0] == 0 and np.all(shaper.amplitudes > 0)
     check_defining_conditions(shaper, wn, zeta, vtol)
@@ -254,12 +254,12 @@ def test_ei_family_small_vtol_damped(cls, closed_form, humps):
 def test_three_hump_above_switch(zeta, vtol):
     with warnings.catch_warnings():
         warnings.simplefilter("error", cs.ConvergenceWarning)
-        shaper = cs.ThreeHumpEI(1.0, zeta, vtol)
+        shaper = cs.ThreeHumpEI(1.0, zeta, vtol=vtol)
     assert np.all(shaper.amplitudes > 0) and np.all(np.diff(shaper.times) > 0)
     check_defining_conditions(shaper, 1.0, zeta, vtol)
     # The outer upper zero is dropped; the last spacing is that at 0.25.
     assert len(shaper.zero_frequencies) == 3
-    at_switch = cs.ThreeHumpEI(1.0, 0.25, vtol)
+    at_switch = cs.ThreeHumpEI(1.0, 0.25, vtol=vtol)
     assert len(at_switch.zero_frequencies) == 4
     assert_allclose(np.diff(shaper.times)[-1], np.diff(at_switch.times)[-1],
                     rtol=1e-10)
@@ -315,7 +315,7 @@ def test_ei_nonconvergence_raises(cls, zeta, vtol):
 def test_ei_vtol_range(cls, vtol):
     # EI(1, 0, 1e-8) was an fsolve shape mismatch.
     with pytest.raises(ValueError, match=r"vtol must be in \[0.001, 0.3\]"):
-        cls(1.0, 0.0, vtol)
+        cls(1.0, 0.0, vtol=vtol)
 
 
 # The verified ranges the docstrings state: (zeta_max, vtol values).
@@ -336,7 +336,7 @@ def test_ei_family_verified_range_grid(cls):
             for zeta in np.linspace(0.0, zeta_max, 6):
                 with warnings.catch_warnings():
                     warnings.simplefilter("error")
-                    shaper = cls(1.0, zeta, vtol)
+                    shaper = cls(1.0, zeta, vtol=vtol)
                 assert np.all(shaper.amplitudes > 0)
                 assert_allclose(shaper.residual_vibration(
                     np.array(shaper.hump_frequencies), zeta), vtol,
@@ -385,15 +385,15 @@ def test_bad_vtol(cls):
 
 
 def test_bad_counts():
-    with pytest.raises(ValueError, match="n must be >= 0"):
-        cs.ZVDn(1.0, n=-1)
-    with pytest.raises(TypeError, match="n must be an integer"):
-        cs.ZVDn(1.0, n=1.5)
+    with pytest.raises(ValueError, match="num_derivatives must be >= 0"):
+        cs.ZVDn(1.0, num_derivatives=-1)
+    with pytest.raises(TypeError, match="num_derivatives must be an integer"):
+        cs.ZVDn(1.0, num_derivatives=1.5)
     with pytest.raises(ValueError, match="order must be >= 1"):
         cs.TimeDelayFilter(1.0, order=0)
     with pytest.raises(TypeError, match="order must be an integer"):
         cs.TimeDelayFilter(1.0, order=2.0)
-    with pytest.raises(ValueError, match="n must be >= 1"):
+    with pytest.raises(ValueError, match="num must be >= 1"):
         cs.TimeDelayFilter(1.0).cascade(0)
 
 
@@ -415,7 +415,7 @@ def test_from_plant_modes():
     assert_allclose([fast.wn, fast.zeta], [3.0, 0.05], rtol=1e-9)
     ei = cs.EI.from_plant(plant, mode=1, vtol=0.1)
     assert isinstance(ei, cs.EI) and ei.vtol == 0.1
-    assert cs.ZVDn.from_plant(plant, n=2) == cs.ZVDD(1.0, 0.1)
+    assert cs.ZVDn.from_plant(plant, num_derivatives=2) == cs.ZVDD(1.0, 0.1)
 
 
 def test_from_plant_transfer_function_undamped_and_repeated():
@@ -425,7 +425,7 @@ def test_from_plant_transfer_function_undamped_and_repeated():
     # A repeated pole pair (and a real pole) is one mode.
     mode = ct.tf([1], [1, 0.2, 1])
     repeated = mode * mode * ct.tf(1, [1, 5])
-    assert len(cs.families._underdamped_modes(repeated)) == 1
+    assert len(_modes.underdamped_modes(repeated)) == 1
     assert cs.from_plant(repeated).wn == pytest.approx(1.0, rel=1e-6)
 
 
@@ -581,11 +581,10 @@ def module_imports(path):
 
 def test_old_import_paths():
     # ``from control_shapers.families import X`` for every name of the
-    # former module, the private one the tests use included.
+    # former module.
     names = ["ZV", "ZVD", "ZVDD", "ZVDDD", "ZVDn", "MZV", "TimeDelayFilter",
              "EI", "TwoHumpEI", "ThreeHumpEI", "from_plant", "UMZV", "UMZVD",
              "SI", "from_poles", "MultiModeFilter"]
     assert sorted(families.__all__) == sorted(names)
     for name in names:
         assert getattr(families, name) is getattr(cs, name)
-    assert families._underdamped_modes is _modes.underdamped_modes

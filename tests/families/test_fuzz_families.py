@@ -27,9 +27,8 @@ from hypothesis import strategies as st
 
 import control_shapers as cs
 
-HZ_VALUES = [False, True, np.True_, "no", 1, 0, None, 1.0]
-MODAL = ("wn", "zeta", "Hz", "vtol", "n", "order", "name", "frequency",
-         "damping")
+MODAL = ("wn", "zeta", "vtol", "num_derivatives", "order", "name",
+         "frequency", "damping")
 
 
 def real(value):
@@ -51,7 +50,7 @@ FAMILIES = {
     "ZVDD": (cs.ZVDD, 1.0, False, "zero", None),
     "ZVDDD": (cs.ZVDDD, 1.0, False, "zero", None),
     "MZV": (cs.MZV, 1.0, False, "zero", None),
-    "ZVDn": (cs.ZVDn, 1.0, False, "zero", ("n", 0, 4)),
+    "ZVDn": (cs.ZVDn, 1.0, False, "zero", ("num_derivatives", 0, 4)),
     "TimeDelayFilter": (cs.TimeDelayFilter, 1.0, False, "zero",
                         ("order", 1, 4)),
     "UMZV": (cs.UMZV, 0.7, True, "zero", None),
@@ -71,10 +70,10 @@ EI_VERIFIED = {
 }
 
 
-def documented(wn, zeta, Hz, extra, spec):
+def documented(wn, zeta, extra, spec):
     """True if the arguments are inside the documented (verified) range."""
     cls, zmax, inclusive, law, extra_spec = spec
-    if not (real(wn) and 1e-6 <= wn <= 1e6 and real(zeta) and is_bool(Hz)):
+    if not (real(wn) and 1e-6 <= wn <= 1e6 and real(zeta)):
         return False
     boxes = EI_VERIFIED.get(cls.__name__)
     if boxes is not None:
@@ -86,13 +85,13 @@ def documented(wn, zeta, Hz, extra, spec):
     if extra_spec is None:
         return True
     _, low, high = extra_spec
-    if extra_spec[0] in ("n", "order"):
+    if extra_spec[0] in ("num_derivatives", "order"):
         return (isinstance(extra, numbers.Integral) and not is_bool(extra)
                 and low <= extra)
     return real(extra) and low <= extra <= high
 
 
-def check_family_shaper(shaper, wn, zeta, Hz, extra, spec):
+def check_family_shaper(shaper, wn, zeta, extra, spec):
     """The laws of a returned family shaper, checked independently."""
     _, _, _, law, extra_spec = spec
     a, t = np.asarray(shaper.amplitudes), np.asarray(shaper.times)
@@ -100,7 +99,7 @@ def check_family_shaper(shaper, wn, zeta, Hz, extra, spec):
     assert a.size >= 2, f"collapsed to {a.size} impulse(s): {shaper!r}"
     assert t[0] == 0 and np.all(np.diff(t) > 0)
     assert a.sum() == pytest.approx(1.0, abs=1e-9)
-    w = 2 * math.pi * float(wn) if Hz else float(wn)
+    w = float(wn)
     zeta = float(zeta)
     v = vibration(a, t, w, zeta)
     if law == "zero":
@@ -121,27 +120,24 @@ def family_strategy(name):
     extra_spec = spec[4]
     if extra_spec is None:
         extra = st.none()
-    elif extra_spec[0] in ("n", "order"):
+    elif extra_spec[0] in ("num_derivatives", "order"):
         extra = st.one_of(st.integers(-2, 4), bad_scalars())
     else:
         extra = scalars(extra_spec[1], extra_spec[2])
     return st.tuples(
         st.one_of(st.floats(1e-6, 1e6), st.sampled_from(SPECIAL_FLOATS),
                   bad_scalars()),
-        st.one_of(st.floats(0, spec[1]), bad_scalars()),
-        st.sampled_from(HZ_VALUES), extra)
+        st.one_of(st.floats(0, spec[1]), bad_scalars()), extra)
 
 
 def run_family(name, args):
     spec = FAMILIES[name]
-    wn, zeta, Hz, extra = args
+    wn, zeta, extra = args
     kwargs = {} if spec[4] is None or extra is None else {spec[4][0]: extra}
-    out = call(spec[0], wn, zeta, Hz=Hz, names=MODAL, **kwargs)
+    out = call(spec[0], wn, zeta, names=MODAL, **kwargs)
     if out.ok:
-        # A non-bool Hz must be refused (issue 11 item 10: Hz="no").
-        assert is_bool(Hz), f"Hz={Hz!r} was accepted"
-        check_family_shaper(out.value, wn, zeta, Hz, extra, spec)
-    elif documented(wn, zeta, Hz, extra, spec):
+        check_family_shaper(out.value, wn, zeta, extra, spec)
+    elif documented(wn, zeta, extra, spec):
         raise AssertionError(f"documented input refused: {out.error!r}")
 
 
@@ -164,19 +160,18 @@ def test_solved_families(name, data):
 
 
 @pytest.mark.parametrize("name, args", [
-    pytest.param("ZV", (1.0, 0.0, "no", None)),
-    pytest.param("EI", (1.0, 0.1, 1, 0.05)),
-    pytest.param("ZV", (1e13, 0.0, False, None)),
-    pytest.param("ZVDn", (1e13, 0.1, False, 2)),
-    pytest.param("TwoHumpEI", (1e13, 0.0, False, None)),
-    pytest.param("ZV", (5e-324, 0.0, False, None)),
-    pytest.param("UMZV", (5e-324, 0.0, False, None)),
+    pytest.param("EI", (1.0, 0.1, 0.05)),
+    pytest.param("ZV", (1e13, 0.0, None)),
+    pytest.param("ZVDn", (1e13, 0.1, 2)),
+    pytest.param("TwoHumpEI", (1e13, 0.0, None)),
+    pytest.param("ZV", (5e-324, 0.0, None)),
+    pytest.param("UMZV", (5e-324, 0.0, None)),
     # Past the verified ranges: a ValueError naming zeta and vtol, never
     # an unconverged shaper (V at the design mode not vtol).
-    pytest.param("EI", (1.0, 0.5, False, 0.2)),
-    pytest.param("TwoHumpEI", (1.0, 0.3, False, 0.1)),
-    pytest.param("ThreeHumpEI", (1.0, 0.2, False, 0.15)),
-    pytest.param("EI", (1.0, 0.1, False, 0.9)),
+    pytest.param("EI", (1.0, 0.5, 0.2)),
+    pytest.param("TwoHumpEI", (1.0, 0.3, 0.1)),
+    pytest.param("ThreeHumpEI", (1.0, 0.2, 0.15)),
+    pytest.param("EI", (1.0, 0.1, 0.9)),
 ])
 def test_family_findings(name, args):
     run_family(name, args)

@@ -57,8 +57,8 @@ def test_si_chooses_number_of_impulses_and_hz():
     assert len(narrow) == 2 and len(wide) == 3
     np.testing.assert_allclose(wide.wn_range, (2 * np.pi * 0.85,
                                                2 * np.pi * 1.15))
-    assert wide.residual_vibration(np.linspace(0.85, 1.15, 2001),
-                                   Hz=True).max() <= 0.05 * (1 + 1e-6)
+    assert wide.residual_vibration(2 * np.pi * np.linspace(0.85, 1.15, 2001)
+                                   ).max() <= 0.05 * (1 + 1e-6)
 
 
 def test_si_scales_with_frequency():
@@ -91,7 +91,7 @@ def test_umzv_undamped_closed_form():
     um = cs.UMZV.from_hz(1.0)
     np.testing.assert_array_equal(um.amplitudes, [1, -1, 1])
     np.testing.assert_allclose(um.times, [0, 1 / 6, 1 / 3], atol=1e-12)
-    assert um.residual_vibration(1.0, Hz=True) < 1e-12
+    assert um.residual_vibration(2 * np.pi) < 1e-12
     assert um.duration < cs.ZV.from_hz(1.0).duration
 
 

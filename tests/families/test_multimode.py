@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import control_shapers as cs
+from control_shapers.plants._poles import underdamped_modes
 
 
 def pole(wn, zeta):
@@ -94,7 +95,7 @@ def chain(k1, k2=1.5, c=0.02):
 def test_minimax_two_mode_chain_beats_cascade():
     plant = cs.UncertainPlant(chain, {"k1": (0.8, 1.2)}, nominal={"k1": 1.0})
     sys = plant.plant().to_ss()
-    modes = cs.families._underdamped_modes(sys)
+    modes = underdamped_modes(sys)
     assert len(modes) == 2
     cascade_zvd = cs.ZVD(*modes[0]) * cs.ZVD(*modes[1])
     robust = cs.from_poles(sys, multiplicity=2)

@@ -268,7 +268,7 @@ def test_shaper_on_estimate_holds_on_true_plant():
     vtol = 0.05
     shaper = None
     for m in modes:
-        si = cs.SI(m.wn_interval, m.zeta_interval, vtol)
+        si = cs.SI(m.wn_interval, m.zeta_interval, vtol=vtol)
         shaper = si if shaper is None else shaper * si
     for w, z in zip(WN, ZETA):
         assert shaper.residual_vibration(w, z) <= vtol

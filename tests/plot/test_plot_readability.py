@@ -52,7 +52,7 @@ def test_profile_legend_covers_no_segment():
 
 def test_classic_residual_plot_legend_covers_no_curve():
     shapers = [cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1), cs.ZVDD(1.0, 0.1),
-               cs.EI(1.0, 0.1, 0.05)]
+               cs.EI(1.0, 0.1, vtol=0.05)]
     cplt = cs.residual_vibration_plot(shapers, 1.0, 0.1, vtol=0.05,
                                       omega_limits=(0.3, 1.8))
     assert covered(cplt.legend[0, 0]) == 0

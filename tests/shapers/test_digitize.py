@@ -13,13 +13,13 @@ def test_zv_45hz_at_1khz_nearest_vs_split():
     zv = cs.ZV.from_hz(45.0)
     near = zv.digitize(1e-3, method="nearest")
     split = zv.digitize(1e-3)                      # the default
-    V_near = near.residual_vibration(45.0, Hz=True)
+    V_near = near.residual_vibration(2 * np.pi * 45.0)
     assert 0.01 < V_near < 0.03                    # "about 2 %"
     # Undamped ZV: 0.5 + 0.5 exp(-s T) with T rounded to 11 ms leaves
     # |cos(w T / 2)|.
     np.testing.assert_allclose(V_near, abs(np.cos(np.pi * 45.0 * 0.011)),
                                rtol=1e-12)
-    assert split.residual_vibration(45.0, Hz=True) < 1e-12
+    assert split.residual_vibration(2 * np.pi * 45.0) < 1e-12
     np.testing.assert_allclose(split.amplitudes.sum(), 1.0, rtol=1e-14)
     np.testing.assert_allclose(split.times, [0, 0.011, 0.012], atol=1e-15)
     report = cs.digitize_residuals(zv, 1e-3)
@@ -70,10 +70,10 @@ def test_split_multimode_keeps_all_zeros():
     assert np.abs(tdf.digitize(0.07, "nearest")(np.array(poles))).max() > 1e-3
 
 
-def test_explicit_mode_and_hz():
+def test_explicit_mode_in_rad_per_s():
     shaper = cs.Shaper([0.5, 0.5], [0.0, 1 / 90])   # ZV at 45 Hz, no .wn
-    out = shaper.digitize(1e-3, wn=45.0, Hz=True)
-    assert out.residual_vibration(45.0, Hz=True) < 1e-12
+    out = shaper.digitize(1e-3, wn=2 * np.pi * 45.0)
+    assert out.residual_vibration(2 * np.pi * 45.0) < 1e-12
 
 
 def test_digital_fir_in_series_matches_continuous_prediction():
@@ -111,8 +111,9 @@ def test_digitize_errors():
         zv.digitize("0.1")
     with pytest.raises(ValueError, match="Nyquist"):
         cs.ZV(1.0).digitize(np.pi * 0.3, wn=1 / 0.3)
-    with pytest.raises(ct.ControlArgument, match="Hz=True needs wn"):
-        zv.digitize(0.1, Hz=True)
+    # Frequencies are rad/s: there is no hertz flag to misread.
+    with pytest.raises(TypeError, match="Hz"):
+        zv.digitize(0.1, wn=1.0, Hz=True)
     with pytest.raises(ValueError, match="wn is required"):
         cs.digitize_residuals(cs.Shaper([1.0], [0.0]), 0.1)
 

@@ -36,7 +36,7 @@ SHAPERS = {
     "EI": cs.EI(1.0, 0.05),
     "plain": cs.Shaper([0.3, 0.7], [0.0, 0.25]),
     "UMZV": cs.UMZV(3.0),
-    "ZV45Hz": cs.ZV(45.0, Hz=True),
+    "ZV45Hz": cs.ZV.from_hz(45.0),
     "two modes": cs.from_poles([complex(-0.05, 1.0), complex(-0.2, 4.0)]),
     "cascade": cs.ZV(1.0) * cs.ZVD(3.0, 0.05),
 }
@@ -49,7 +49,6 @@ dts = st.one_of(st.floats(1e-3, 20.0), st.sampled_from(
     [math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e300, 1e-12, 1e-300,
      5e-324, "0.1", None,
      True, 1j, [0.1], np.array([0.1, 0.2])]))
-HZ = [False, True]
 
 
 
@@ -271,15 +270,12 @@ def test_shape(kind, n, inputs):
 
 
 @fuzz_settings(40)
-@given(shaper=shapers, wn=any_kind(), zeta=st.one_of(scalars(0, 1), any_kind()),
-       Hz=st.sampled_from(HZ))
-def test_residual_vibration(shaper, wn, zeta, Hz):
-    out = call(shaper.residual_vibration, wn, zeta, Hz=Hz,
-               names=("wn", "zeta", "Hz"))
+@given(shaper=shapers, wn=any_kind(), zeta=st.one_of(scalars(0, 1), any_kind()))
+def test_residual_vibration(shaper, wn, zeta):
+    out = call(shaper.residual_vibration, wn, zeta, names=("wn", "zeta"))
     if not out.ok:
         return
     w, z = np.broadcast_arrays(np.asarray(wn, float), np.asarray(zeta, float))
-    w = 2 * np.pi * w if Hz else w
     expect = np.vectorize(lambda wi, zi: vibration(
         shaper.amplitudes, shaper.times, wi, zi), otypes=[float])(w, z)
     assert np.shape(out.value) == expect.shape
@@ -293,8 +289,9 @@ def test_residual_vibration_bool_wn(wn):
     assert not out.ok
 
 
-def test_residual_vibration_hz_string():
-    out = call(cs.ZV(1.0).residual_vibration, 1.0, Hz="no", names=("Hz",))
+def test_residual_vibration_has_no_hz_flag():
+    # wn is rad/s; a hertz flag is an unknown keyword.
+    out = call(cs.ZV(1.0).residual_vibration, 1.0, Hz=True, names=("Hz",))
     assert not out.ok
 
 
@@ -304,7 +301,7 @@ def test_residual_vibration_hz_string():
 @given(shaper=shapers, wn=st.one_of(st.floats(0.5, 5), bad_scalars()),
        zeta=scalars(0, 0.3), vtol=st.one_of(st.none(), scalars(0.01, 0.5)))
 def test_insensitivity(shaper, wn, zeta, vtol):
-    out = call(shaper.insensitivity, wn, zeta, vtol,
+    out = call(shaper.insensitivity, wn, zeta, vtol=vtol,
                names=("wn", "zeta", "vtol"))
     if not out.ok:
         return

@@ -978,16 +978,13 @@ class TestResidualVibration:
                                    abs(c) * s.residual_vibration(wn, 0.1),
                                    rtol=1e-12, atol=1e-14 * _scale(s))
 
-    def test_hz(self):
-        s = cs.ZVD(2.0, 0.05)
-        f = np.array([0.1, 0.3, 1.0, 2.7])
-        np.testing.assert_allclose(s.residual_vibration(f, 0.05, Hz=True),
-                                   s.residual_vibration(2 * np.pi * f, 0.05),
-                                   rtol=1e-14)
+    def test_frequency_in_rad_per_s(self):
         zv = cs.ZV.from_hz(1.5, 0.1)
         assert zv == cs.ZV(2 * np.pi * 1.5, 0.1)
-        np.testing.assert_allclose(zv.residual_vibration(1.5, 0.1, Hz=True),
-                                   0.0, atol=1e-14)
+        np.testing.assert_allclose(
+            zv.residual_vibration(2 * np.pi * 1.5, 0.1), 0.0, atol=1e-14)
+        with pytest.raises(TypeError, match="Hz"):
+            zv.residual_vibration(1.5, 0.1, Hz=True)
 
     @pytest.mark.parametrize("wn", [0.0, -1.0, np.nan, np.inf,
                                     [1.0, 0.0], [[1.0, -2.0]]])
@@ -1025,7 +1022,7 @@ class TestInsensitivity:
         low, high = cs.ZV(1.0).insensitivity(1.0)
         assert high - low == pytest.approx(4 * np.arcsin(0.05) / np.pi,
                                            rel=1e-6)
-        assert (low, high) == cs.ZV(1.0).insensitivity(1.0, 0.0, 0.05)
+        assert (low, high) == cs.ZV(1.0).insensitivity(1.0, 0.0, vtol=0.05)
 
     @pytest.mark.parametrize("vtol", [0.02, 0.05, 0.2])
     def test_zvd_undamped_analytic(self, vtol):
@@ -1059,7 +1056,7 @@ class TestInsensitivity:
     def test_damped_band_edges(self, shaper, zeta):
         wn, vtol = shaper.wn, 0.05
         assert shaper.residual_vibration(wn, zeta) <= vtol
-        low, high = shaper.insensitivity(wn, zeta, vtol)
+        low, high = shaper.insensitivity(wn, zeta, vtol=vtol)
         assert low < wn < high
         np.testing.assert_allclose(
             shaper.residual_vibration([low, high], zeta), vtol, rtol=1e-6)
@@ -1073,17 +1070,15 @@ class TestInsensitivity:
         # V = 0.01 at every frequency: no edge below 1e-3 wn or above 100 wn.
         assert Shaper([0.01], [0.0]).insensitivity(1.0) == (0.0, np.inf)
 
-    def test_hz(self):
+    def test_band_in_rad_per_s(self):
         zv = cs.ZV.from_hz(0.8)
-        low_hz, high_hz = zv.insensitivity(0.8, Hz=True)
         low, high = zv.insensitivity(2 * np.pi * 0.8)
-        np.testing.assert_allclose([low_hz, high_hz],
-                                   [low / (2 * np.pi), high / (2 * np.pi)],
-                                   rtol=1e-12)
         half = 2 * np.arcsin(0.05) / np.pi
-        np.testing.assert_allclose([low_hz, high_hz],
-                                   [0.8 * (1 - half), 0.8 * (1 + half)],
-                                   rtol=1e-6)
+        np.testing.assert_allclose(
+            [low, high], 2 * np.pi * 0.8 * np.array([1 - half, 1 + half]),
+            rtol=1e-6)
+        with pytest.raises(TypeError, match="Hz"):
+            zv.insensitivity(0.8, Hz=True)
 
     def test_vibration_above_tolerance(self):
         with pytest.raises(ValueError, match=r"residual vibration at wn=1 "

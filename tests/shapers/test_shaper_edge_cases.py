@@ -47,7 +47,7 @@ def test_digitize_refuses_a_dt_above_nyquist(make, dt):
 def test_digitize_split_keeps_dc_and_zero_below_nyquist(wn, zeta, fraction,
                                                         n):
     # The docstring's promise, for every dt below pi / wd.
-    shaper = cs.ZVDn(wn, zeta, n=n)
+    shaper = cs.ZVDn(wn, zeta, num_derivatives=n)
     wd = wn * np.sqrt(1 - zeta ** 2)
     dt = fraction * np.pi / wd
     out = shaper.digitize(dt)
@@ -155,7 +155,8 @@ CONSTRUCTORS = [cs.ZV, cs.ZVD, cs.ZVDD, cs.ZVDDD, cs.ZVDn, cs.MZV,
 
 @pytest.mark.parametrize("cls", CONSTRUCTORS)
 def test_constructor_arguments_are_checked(cls):
-    with pytest.raises(TypeError, match="Hz must be True or False"):
+    # Frequencies are rad/s: no constructor takes a hertz flag.
+    with pytest.raises(TypeError, match="Hz"):
         cls(1.0, Hz="no")
     for wn in (1e300, 1e-300, 1e101):
         with pytest.raises(ValueError, match=r"wn must be in \[1e-100, "
@@ -175,30 +176,28 @@ def test_constructor_arguments_are_checked(cls):
 @pytest.mark.parametrize("vtol", [np.nan, np.inf, 0.0, 1e-300, 1.5])
 def test_vtol_is_checked(cls, vtol):
     with pytest.raises(ValueError, match="vtol must be"):
-        cls(1.0, 0.0, vtol)
+        cls(1.0, 0.0, vtol=vtol)
 
 
 @pytest.mark.parametrize("cls", CONSTRUCTORS)
-def test_hz_true_is_deprecated_and_from_hz_replaces_it(cls):
-    with pytest.warns(DeprecationWarning, match=rf"{cls.__name__}\(\.\.\., "
-                      rf"Hz=True\) is deprecated.*{cls.__name__}\.from_hz"):
-        old = cls(1.5, Hz=True)
-    new = cls.from_hz(1.5)
-    assert type(new) is cls and new == old
-    assert new.wn == pytest.approx(2 * np.pi * 1.5, rel=1e-15)
+def test_from_hz_is_the_constructor_at_2_pi_fn(cls):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        cls(1.5, Hz=False)
+        new = cls.from_hz(1.5)
+    assert type(new) is cls and new == cls(2 * np.pi * 1.5)
+    assert new.wn == pytest.approx(2 * np.pi * 1.5, rel=1e-15)
+    with pytest.raises(TypeError, match="Hz"):
+        cls(1.5, Hz=True)
 
 
 def test_si_from_hz():
-    with pytest.warns(DeprecationWarning, match=r"SI\.from_hz"):
-        old = cs.SI((0.9, 1.1), Hz=True)
     new = cs.SI.from_hz((0.9, 1.1))
-    assert new == old
+    assert new == cs.SI((2 * np.pi * 0.9, 2 * np.pi * 1.1))
     assert_allclose(new.wn_range, (2 * np.pi * 0.9, 2 * np.pi * 1.1))
-    with pytest.raises(TypeError, match="Hz must be True or False"):
-        cs.SI((0.9, 1.1), Hz=1)
+    with pytest.raises(TypeError, match="Hz"):
+        cs.SI((0.9, 1.1), Hz=True)
+    with pytest.raises(TypeError, match="unrecognized keyword"):
+        cs.SI.from_hz((0.9, 1.1), Hz=True)
     with pytest.raises(ValueError, match="wn_range must lie in"):
         cs.SI((1e-200, 1.0))
 
@@ -240,14 +239,15 @@ def test_residual_vibration_is_chunked(monkeypatch):
     assert_allclose(shaper(1j * w), np.exp(-1j * w[..., None]
                                            * shaper.times) @ shaper.amplitudes,
                     rtol=1e-12)
-    with pytest.raises(TypeError, match="Hz must be True or False"):
-        shaper.residual_vibration(1.0, Hz="yes")
-    with pytest.raises(TypeError, match="Hz must be True or False"):
-        cs.ZV(1.0).insensitivity(1.0, Hz="no")
-    with pytest.raises(TypeError, match="Hz must be True or False"):
-        cs.ZV(1.0).digitize(0.1, wn=1.0, Hz="no")
-    with pytest.raises(TypeError, match="Hz must be True or False"):
-        cs.digitize_residuals(cs.ZV(1.0), 0.1, wn=1.0, Hz="no")
+    # Frequencies are rad/s: none of these takes a hertz flag.
+    with pytest.raises(TypeError, match="Hz"):
+        shaper.residual_vibration(1.0, Hz=True)
+    with pytest.raises(TypeError, match="Hz"):
+        cs.ZV(1.0).insensitivity(1.0, Hz=True)
+    with pytest.raises(TypeError, match="Hz"):
+        cs.ZV(1.0).digitize(0.1, wn=1.0, Hz=True)
+    with pytest.raises(TypeError, match="Hz"):
+        cs.digitize_residuals(cs.ZV(1.0), 0.1, wn=1.0, Hz=True)
 
 
 # -- digitize_residuals' messages --------------------------------------------
