@@ -152,31 +152,31 @@ class StreamingShaper:
             acc += coefficient * float(ring[(head - delay) % size])
         return acc
 
-    def process(self, u_block):
+    def process(self, inputs):
         """Filter a block of input samples (vectorised over the block).
 
         Parameters
         ----------
-        u_block : array_like
+        inputs : array_like
             1-D array of finite real input samples, oldest first (may be
             empty).
 
         Returns
         -------
         ndarray
-            The outputs, same length as `u_block`; the state moves on by
-            ``len(u_block)`` samples.
+            The outputs, same length as `inputs`; the state moves on by
+            ``len(inputs)`` samples.
         """
-        block = np.asarray(u_block)
+        block = np.asarray(inputs)
         if block.dtype.kind not in "iuf":
-            raise TypeError("u_block must be an array of real numbers, got "
+            raise TypeError("inputs must be an array of real numbers, got "
                             f"dtype {block.dtype}")
         if block.ndim != 1:
-            raise ValueError("u_block must be one-dimensional (use step() "
+            raise ValueError("inputs must be one-dimensional (use step() "
                              f"for one sample), got shape {block.shape}")
         block = block.astype(float)
         if not np.all(np.isfinite(block)):
-            raise ValueError("u_block must be finite")
+            raise ValueError("inputs must be finite")
         n = block.size
         if n == 0:
             return np.zeros(0)

@@ -208,12 +208,12 @@ def test_bad_step_input(u, error, match):
 
 
 @pytest.mark.parametrize("block, error, match", [
-    ([1.0, np.nan], ValueError, "u_block must be finite"),
-    (np.ones((2, 3)), ValueError, "u_block must be one-dimensional"),
-    (1.0, ValueError, "u_block must be one-dimensional.*step"),
-    (["a", "b"], TypeError, "u_block must be an array of real numbers"),
-    (np.array([1j, 2j]), TypeError, "u_block must be an array of real"),
-    (np.array([True, False]), TypeError, "u_block must be an array of real"),
+    ([1.0, np.nan], ValueError, "inputs must be finite"),
+    (np.ones((2, 3)), ValueError, "inputs must be one-dimensional"),
+    (1.0, ValueError, "inputs must be one-dimensional.*step"),
+    (["a", "b"], TypeError, "inputs must be an array of real numbers"),
+    (np.array([1j, 2j]), TypeError, "inputs must be an array of real"),
+    (np.array([True, False]), TypeError, "inputs must be an array of real"),
 ])
 def test_bad_process_input(block, error, match):
     stream = StreamingShaper(_zvd45(), DT)

@@ -482,12 +482,12 @@ class UncertainPlant:
                            + 1e-9))
         return [min(int(num), max(cap, 2))] * self.nparams
 
-    def samples(self, n, *, method="sobol", seed=None):
-        """Samples of the box, shape (n, nparams).
+    def samples(self, num, *, method="sobol", seed=None):
+        """Samples of the box, shape (num, nparams).
 
         Parameters
         ----------
-        n : int
+        num : int
             Number of samples.
         method : {'sobol', 'halton', 'random', 'gaussian'}
             Scrambled low-discrepancy sequences, uniform random samples, or
@@ -498,10 +498,10 @@ class UncertainPlant:
 
         Returns
         -------
-        ndarray (n, nparams)
+        ndarray (num, nparams)
             The samples, inside the box.
         """
-        n = _validate.count(n, "n", minimum=1)
+        n = _validate.count(num, "num", minimum=1)
         if seed is not None and not isinstance(
                 seed, (np.random.Generator, np.random.SeedSequence)):
             seed = _validate.count(seed, "seed", minimum=0)

@@ -13,6 +13,7 @@ uses (``ct.frequency_response(shaper, omega)``, ``ct.bode_plot(shaper)``;
 see the private module ``control_shapers.shapers._lti``).
 """
 
+import math
 import numbers
 
 import control as ct
@@ -596,6 +597,11 @@ class Shaper(_LTIProtocol, _ExportMixin):
         ValueError: dt=5 s is too coarse ... use dt < pi/wd = 3.157 s ...
         """
         dt = _validate.positive(dt, "dt")
+        # A subnormal dt puts the impulses past the largest float index.
+        if not math.isfinite(float(self.duration) / dt):
+            raise ValueError(f"dt={dt:g} s is too small: the duration "
+                             f"{self.duration:g} s is not a finite number "
+                             "of samples")
         if method not in ("split", "nearest", "linear"):
             raise ValueError("method must be 'split', 'nearest' or 'linear', "
                              f"got {method!r}")

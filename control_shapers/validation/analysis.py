@@ -185,7 +185,7 @@ def _chunk_costs(params, plant, shapers):
 
 
 def monte_carlo(plant, shapers, num=10000, *, method="sobol", seed=None,
-                percentiles=(50, 90, 95, 99, 100), chunk_size=20000,
+                percentiles=(50, 90, 95, 99, 100), chunksize=20000,
                 executor=None):
     """Monte Carlo distribution of the residual energy over uncertain
     parameters.
@@ -213,9 +213,9 @@ def monte_carlo(plant, shapers, num=10000, *, method="sobol", seed=None,
     percentiles : sequence of float, optional
         Percentile levels (0-100) to tabulate; default
         ``(50, 90, 95, 99, 100)``.
-    chunk_size : int, optional
+    chunksize : int, optional
         Samples evaluated at once (bounds the memory: about
-        ``chunk_size * n_states**2 * 50`` bytes); default 20000.
+        ``chunksize * n_states**2 * 50`` bytes); default 20000.
     executor : concurrent.futures.Executor, optional
         Evaluate the chunks with ``executor.submit`` (e.g. a
         ``ThreadPoolExecutor``); the numbers are the same as serially.
@@ -233,7 +233,7 @@ def monte_carlo(plant, shapers, num=10000, *, method="sobol", seed=None,
         `seed` is not an integer or Generator, `percentiles` are not
         numbers, or `executor` is not a ``concurrent.futures.Executor``.
     ValueError
-        For a bad `num`, `method`, `seed`, `percentiles` or `chunk_size`,
+        For a bad `num`, `method`, `seed`, `percentiles` or `chunksize`,
         or a `num` whose samples and costs would exceed 2 GiB (estimated
         before anything is drawn).
 
@@ -265,7 +265,7 @@ def monte_carlo(plant, shapers, num=10000, *, method="sobol", seed=None,
     if not isinstance(method, str) or method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
     _check_seed(seed)
-    chunk_size = _validate.count(chunk_size, "chunk_size", minimum=1)
+    chunksize = _validate.count(chunksize, "chunksize", minimum=1)
     levels = _levels(percentiles)
     size = 8.0 * num * (plant.nparams + len(shaper_list))
     if size > _MAX_RESULT_BYTES:
@@ -285,7 +285,7 @@ def monte_carlo(plant, shapers, num=10000, *, method="sobol", seed=None,
         # properties need a power of 2.
         warnings.filterwarnings("ignore", message=".*balance properties")
         samples = plant.samples(num, method=method, seed=seed)
-    chunks = [samples[i:i + chunk_size] for i in range(0, num, chunk_size)]
+    chunks = [samples[i:i + chunksize] for i in range(0, num, chunksize)]
     # The chunk-and-submit path of every large study (sweep.map_chunks).
     parts = map_chunks(_chunk_costs, chunks, executor=executor, plant=plant,
                        shapers=shaper_list)

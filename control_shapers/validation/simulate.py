@@ -538,21 +538,21 @@ def _check_fit(y, fitted, final, wn, zeta, fit_tol):
 
 # -- validation by simulation --------------------------------------------------
 
-def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
+def bangbang_response(plant, profile, *, samples_per_segment=20, tail=0.0,
                       initial_state=0, return_states=None, squeeze=None,
                       **kwargs):
     """Simulate a plant driven by a bang-bang profile, exactly.
 
     Every constant segment of the profile (and an optional tail at rest
     input after the final time) is simulated with ``ct.forced_response``
-    of the plant ZOH-discretised (``ct.sample_system(sys, dt, 'zoh')``) at
+    of the plant ZOH-discretised (``ct.sample_system(plant, dt, 'zoh')``) at
     a sample time ``dt`` that divides the segment, so the switch times lie
     on the grid and the result is exact (to rounding) for any switch
     times; the segments are joined into one response.
 
     Parameters
     ----------
-    sys : control.StateSpace, control.TransferFunction or MechanicalSystem
+    plant : control.StateSpace, control.TransferFunction or MechanicalSystem
         Continuous-time plant with one input (a MechanicalSystem is
         converted with ``to_ss()``; its outputs are the displacements).
     profile : BangBang
@@ -595,13 +595,13 @@ def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
         {"initial_state": 0, "return_states": None})
     initial_state, return_states = (values["initial_state"],
                                     values["return_states"])
-    if isinstance(sys, MechanicalSystem):
-        sys = sys.to_ss()
-    sys = _validate.statespace(sys, "sys")
+    if isinstance(plant, MechanicalSystem):
+        plant = plant.to_ss()
+    sys = _validate.statespace(plant, "plant")
     if not sys.isctime():
-        raise ValueError("sys must be a continuous-time system")
+        raise ValueError("plant must be a continuous-time system")
     if sys.ninputs != 1:
-        raise ct.ControlDimension(f"sys must have one input, got "
+        raise ct.ControlDimension(f"plant must have one input, got "
                                   f"{sys.ninputs}")
     if not isinstance(profile, BangBang):
         raise TypeError("profile must be a control_shapers.BangBang")

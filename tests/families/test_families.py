@@ -41,7 +41,8 @@ def test_zv_closed_form(zeta):
     zv = cs.ZV(2.0, zeta)
     assert_allclose(zv.amplitudes, [1 / (1 + K), K / (1 + K)], rtol=1e-14)
     assert_allclose(zv.times, [0, half], rtol=1e-14)
-    assert zv.wn == 2.0 and zv.zeta == zeta and zv.num_derivatives == 0 and zv.name == "ZV"
+    assert zv.wn == 2.0 and zv.zeta == zeta and zv.name == "ZV"
+    assert zv.num_derivatives == 0
     assert zv.residual_vibration(2.0, zeta) < 1e-14
 
 

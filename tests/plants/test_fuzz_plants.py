@@ -360,7 +360,7 @@ def test_uncertain_plant_methods(num, n, method, seed, params):
         assert g.value.ndim == 2 and g.value.shape[1] == 2
         assert np.all(g.value >= lo - 1e-15) and np.all(g.value <= hi + 1e-15)
     s = call(plant.samples, n, method=method, seed=seed,
-             names=("n", "method", "seed", "distribution"))
+             names=("num", "method", "seed", "distribution"))
     if s.ok:
         assert s.value.shape == (n, 2)
         assert np.all(s.value >= lo) and np.all(s.value <= hi)

@@ -109,6 +109,8 @@ def test_digitize_errors():
         zv.digitize(-1.0)
     with pytest.raises(TypeError, match="dt must be a real number"):
         zv.digitize("0.1")
+    with pytest.raises(ValueError, match="dt=4.94066e-324 s is too small"):
+        zv.digitize(5e-324)
     with pytest.raises(ValueError, match="Nyquist"):
         cs.ZV(1.0).digitize(np.pi * 0.3, wn=1 / 0.3)
     # Frequencies are rad/s: there is no hertz flag to misread.

@@ -481,7 +481,7 @@ def test_streaming_shaper(shaper, dt, block):
              else np.random.default_rng(0).normal(size=n))
     else:
         u = block
-    y = call(stream.process, u, names=("u_block", "u"))
+    y = call(stream.process, u, names=("inputs", "u"))
     if not y.ok:
         return
     u = np.atleast_1d(np.asarray(u, float))

@@ -38,10 +38,10 @@ def test_costs_match_closed_form(plant):
 def test_chunks_and_executor_give_same_numbers(plant):
     shapers = [cs.ZV(1.0, 0.1), cs.EI(1.0, 0.1)]
     serial = cs.monte_carlo(plant, shapers, num=1000, seed=1)
-    chunked = cs.monte_carlo(plant, shapers, num=1000, seed=1, chunk_size=128)
+    chunked = cs.monte_carlo(plant, shapers, num=1000, seed=1, chunksize=128)
     with ThreadPoolExecutor(4) as pool:
         threaded = cs.monte_carlo(plant, shapers, num=1000, seed=1,
-                                  chunk_size=128, executor=pool)
+                                  chunksize=128, executor=pool)
     np.testing.assert_allclose(chunked.costs, serial.costs, rtol=1e-12,
                                atol=1e-16)
     np.testing.assert_array_equal(threaded.costs, chunked.costs)
@@ -130,8 +130,8 @@ def test_errors(plant):
     (dict(percentiles=[]), ValueError, "percentiles must be values"),
     (dict(percentiles=[[50, "a"]]), TypeError, "percentiles must be"),
     (dict(method=["sobol"]), ValueError, "method must be one of"),
-    (dict(chunk_size=2.5), TypeError, "chunk_size must be an integer"),
-    (dict(chunk_size=0), ValueError, "chunk_size must be >= 1"),
+    (dict(chunksize=2.5), TypeError, "chunksize must be an integer"),
+    (dict(chunksize=0), ValueError, "chunksize must be >= 1"),
     (dict(num=2.0), TypeError, "num must be an integer"),
     (dict(num=10 ** 12), ValueError, r"num=1000000000000 .* GiB"),
 ])

@@ -133,7 +133,7 @@ def test_bangbang_response(samples, tail, profile):
     prof = {"ok": cs.BangBang([1.0, 2.0], 3.0), "string": "profile",
             "shaper": ZV}[profile]
     out = call(cs.bangbang_response, MODE, prof, samples_per_segment=samples,
-               tail=tail, names=("sys", "profile", "samples_per_segment",
+               tail=tail, names=("plant", "profile", "samples_per_segment",
                                  "tail"))
     if not out.ok:
         return
@@ -218,8 +218,8 @@ def test_monte_carlo(num, method, percentiles, chunk, shapers):
     sh = {"two": [ZV, SHAPERS["ZVD"]], "one": ZV, "none": [],
           "string": ["ZV"]}[shapers]
     out = call(cs.monte_carlo, PLANT, sh, num=num, method=method, seed=1,
-               percentiles=percentiles, chunk_size=chunk,
-               names=("num", "method", "percentiles", "chunk_size",
+               percentiles=percentiles, chunksize=chunk,
+               names=("num", "method", "percentiles", "chunksize",
                       "shapers", "seed"))
     if not out.ok:
         return
