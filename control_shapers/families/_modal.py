@@ -106,7 +106,31 @@ class _ModalShaper(Shaper):
         """Design this shaper for an underdamped mode of `sys`.
 
         Same as ``from_plant(sys, shaper=cls, mode=mode, **kwargs)``; see
-        :func:`~control_shapers.from_plant`.
+        :func:`~control_shapers.from_plant` for the modes of a system.
+
+        Parameters
+        ----------
+        sys : control.StateSpace or control.TransferFunction
+            The plant; transfer functions must be SISO.
+        mode : int or {'least_damped', 'most_resonant'}, optional
+            Which mode (default 0, the slowest); see
+            :func:`~control_shapers.from_plant`.
+        **kwargs
+            The constructor's other arguments (``vtol``, ``name``, ...);
+            an unknown keyword raises ``TypeError``.
+
+        Returns
+        -------
+        Shaper
+            The shaper of this class for the mode (its ``wn`` in rad/s).
+
+        Examples
+        --------
+        >>> import control as ct
+        >>> import control_shapers as cs
+        >>> zvd = cs.ZVD.from_plant(ct.tf([4], [1, 0.4, 4]))
+        >>> zvd.wn, round(zvd.zeta, 12)
+        (2.0, 0.1)
         """
         _validate.check_kwargs(kwargs, cls)
         wn, zeta = _plant_mode(sys, mode)

@@ -454,8 +454,9 @@ class SI(Shaper):
         >>> f.success, bool(f.residual_vibration(2.0, 0.1) <= 0.05 * (1 + 1e-6))
         (True, True)
         """
-        return _PLANT_DESIGNER["tolerance_design"](plant, vtol=vtol,
-                                                   modes=modes, **kwargs)
+        design = _PLANT_DESIGNER["tolerance_design"]
+        _validate.check_kwargs(kwargs, design)
+        return design(plant, vtol=vtol, modes=modes, **kwargs)
 
     @classmethod
     def from_modes(cls, modes, *, vtol=None, **kwargs):
@@ -493,4 +494,6 @@ class SI(Shaper):
         >>> si.success
         True
         """
-        return _PLANT_DESIGNER["si_from_modes"](modes, vtol=vtol, **kwargs)
+        design = _PLANT_DESIGNER["si_from_modes"]
+        _validate.check_kwargs(kwargs, design)
+        return design(modes, vtol=vtol, **kwargs)

@@ -626,7 +626,9 @@ class UncertainPlant:
         >>> plant.names
         ('wn0',)
         """
-        return _MODAL_BUILDERS["uncertain_plant_from_modes"](modes, **kwargs)
+        build = _MODAL_BUILDERS["uncertain_plant_from_modes"]
+        _validate.check_kwargs(kwargs, build)
+        return build(modes, **kwargs)
 
     def with_target(self, target):
         """The same uncertain plant with another fixed target.

@@ -164,7 +164,7 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
         Items per submitted task (>= 1), all computed by the executor.
         Default: chosen from the task size, see Notes.
     **kwargs
-        Passed to every call.
+        Passed to every call of `function`.
 
     Returns
     -------
