@@ -86,6 +86,13 @@ def _floats(value, name):
     return arr.astype(float)
 
 
+def _nonempty(arr, name):
+    """`arr`, unless it is empty (a stack of no systems)."""
+    if arr.size == 0:
+        raise ValueError(f"{name} must not be empty")
+    return arr
+
+
 def _square(value, name, n=None):
     """A finite (n, n) matrix (scalars are 1 x 1)."""
     arr = np.atleast_2d(_floats(value, name))
@@ -102,7 +109,7 @@ def _square(value, name, n=None):
 def _batch_matrix(value, name, n):
     """A finite (n, n) or (N, n, n) matrix; for n == 1 a 1-D array is a
     batch of scalars (a 1-D array cannot be a square matrix)."""
-    arr = _floats(value, name)
+    arr = _nonempty(_floats(value, name), name)
     if arr.ndim <= 1 and n == 1:
         arr = arr.reshape(arr.shape + (1, 1)) if arr.ndim else \
             arr.reshape(1, 1)
@@ -117,7 +124,7 @@ def _batch_matrix(value, name, n):
 
 def _batch_vector(value, name, n):
     """A finite (n,) or (N, n) vector; for n == 1 a 1-D array is a batch."""
-    arr = _floats(value, name)
+    arr = _nonempty(_floats(value, name), name)
     if n == 1 and arr.ndim <= 1:
         arr = arr.reshape(-1, 1) if arr.ndim and arr.size > 1 else \
             arr.reshape(1)

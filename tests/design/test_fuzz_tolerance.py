@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 
 import control_shapers as cs
 
-SI_NAMES = ("wn_range", "zeta", "vtol", "num_impulses", "max_impulses", "Hz",
+SI_NAMES = ("wn_range", "zeta", "vtol", "num_impulses", "max_impulses",
             "wn_points", "zeta_points", "name")
 
 
@@ -36,7 +36,7 @@ SI_NAMES = ("wn_range", "zeta", "vtol", "num_impulses", "max_impulses", "Hz",
        zeta=st.one_of(st.just(0.0), scalars(0, 0.2)),
        vtol=st.one_of(st.none(), scalars(0.02, 0.15)))
 def test_si(low, high, zeta, vtol):
-    out = call(cs.SI, (low, high), zeta, vtol, names=SI_NAMES)
+    out = call(cs.SI, (low, high), zeta, vtol=vtol, names=SI_NAMES)
     if not out.ok:
         return
     s = out.value

@@ -79,6 +79,15 @@ def test_mechanical_array_types(args):
     assert not out.ok
 
 
+@pytest.mark.parametrize("empty", ["M", "C", "K", "D"])
+def test_mechanical_empty_arrays(empty):
+    # An empty array is no system (it was a stack of none, or a numpy
+    # reshape error that named no argument).
+    args = {"M": 1.0, "C": 0.0, "K": 1.0, "D": 1.0, empty: []}
+    with pytest.raises(ValueError, match=f"{empty} must not be empty"):
+        cs.MechanicalSystem(**args)
+
+
 @fuzz_settings(25)
 @example(M=np.eye(2), K="ok", D=[1.0, 0.0], target=None, spring=None)
 @example(M=np.eye(2), K="singular", D=[1.0, 0.0], target=[1.0, 1.0],
