@@ -278,7 +278,7 @@ def _cascade(family, with_vtol=False):
     """Builder of the cascade of `family` designed at every mode's
     estimate (the EI families for `vtol` too)."""
     def build(modes, vtol, setting):
-        shapers = [family(m.wn, m.zeta, vtol) if with_vtol
+        shapers = [family(m.wn, m.zeta, vtol=vtol) if with_vtol
                    else family(m.wn, m.zeta) for m in modes]
         shaper = shapers[0]
         for part in shapers[1:]:

@@ -74,6 +74,7 @@ def _upper(n):
 
 
 def _nonempty(arr, name):
+    """`arr`, unless it is empty (a stack of no systems)."""
     if arr.size == 0:
         raise ValueError(f"{name} must not be empty")
     return arr

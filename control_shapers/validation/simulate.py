@@ -354,7 +354,7 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
 
 
 def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
-                                output=0, Hz=False, fit_tol=_FIT_TOL):
+                                output=0, fit_tol=_FIT_TOL):
     """Residual vibration ratio measured from a simulated step response.
 
     For the response of a second-order mode ``g wn**2 / (s**2 + 2 zeta wn
@@ -391,8 +391,7 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
         :func:`shaped_response` with a step command; other poles of the
         plant that show in `output` spoil the fit.
     wn : float
-        Undamped natural frequency of the simulated mode, rad/s (Hz if
-        `Hz`).
+        Undamped natural frequency of the simulated mode, rad/s.
     zeta : float
         Damping ratio of the simulated mode, in [0, 1).
     after : float, optional
@@ -404,8 +403,6 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
         command is constant.
     output : int or str
         The output (index or label) to measure.
-    Hz : bool
-        If True, `wn` is in hertz.
     fit_tol : float
         Largest accepted misfit, in (0, inf]: the rms of what the fitted
         mode leaves unexplained, relative to the rms of the signal's
@@ -449,7 +446,7 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
     if not isinstance(response, ct.TimeResponseData):
         raise TypeError("response must be a control.TimeResponseData, got "
                         f"{type(response).__name__}")
-    wn = _validate.natural_frequency(wn, Hz)
+    wn = _validate.natural_frequency(wn)
     zeta = _validate.damping_ratio(zeta)
     if not (isinstance(fit_tol, (int, float, np.floating, np.integer))
             and not isinstance(fit_tol, (bool, np.bool_))):
@@ -529,21 +526,21 @@ def _check_fit(y, fitted, final, wn, zeta, fit_tol):
 
 # -- validation by simulation --------------------------------------------------
 
-def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
+def bangbang_response(plant, profile, *, samples_per_segment=20, tail=0.0,
                       initial_state=0, return_states=None, squeeze=None,
                       **kwargs):
     """Simulate a plant driven by a bang-bang profile, exactly.
 
     Every constant segment of the profile (and an optional tail at rest
     input after the final time) is simulated with ``ct.forced_response``
-    of the plant ZOH-discretised (``ct.sample_system(sys, dt, 'zoh')``) at
+    of the plant ZOH-discretised (``ct.sample_system(plant, dt, 'zoh')``) at
     a sample time ``dt`` that divides the segment, so the switch times lie
     on the grid and the result is exact (to rounding) for any switch
     times; the segments are joined into one response.
 
     Parameters
     ----------
-    sys : control.StateSpace, control.TransferFunction or MechanicalSystem
+    plant : control.StateSpace, control.TransferFunction or MechanicalSystem
         Continuous-time plant with one input (a MechanicalSystem is
         converted with ``to_ss()``; its outputs are the displacements).
     profile : BangBang
@@ -586,11 +583,11 @@ def bangbang_response(sys, profile, *, samples_per_segment=20, tail=0.0,
         {"initial_state": 0, "return_states": None})
     initial_state, return_states = (values["initial_state"],
                                     values["return_states"])
-    sys = as_statespace(sys, "sys")
+    sys = as_statespace(plant, "plant")
     if not sys.isctime():
-        raise ValueError("sys must be a continuous-time system")
+        raise ValueError("plant must be a continuous-time system")
     if sys.ninputs != 1:
-        raise ct.ControlDimension(f"sys must have one input, got "
+        raise ct.ControlDimension(f"plant must have one input, got "
                                   f"{sys.ninputs}")
     if not isinstance(profile, BangBang):
         raise TypeError("profile must be a control_shapers.BangBang")
