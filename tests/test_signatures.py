@@ -122,6 +122,9 @@ KWARGS = {
     "shaped_response_plot": ("forwarded", "matplotlib"),
     "MonteCarloResult.plot": ("forwarded", "monte_carlo_plot"),
     "ResidualResponse.plot": ("forwarded", "residual_response_plot"),
+    "ResidualVibrationResponse.plot": ("forwarded",
+                                       "residual_vibration_plot"),
+    "ProfileResponse.plot": ("forwarded", "profile_plot"),
     "ShaperComparison.plot": ("forwarded", "compare_shapers_plot"),
 }
 WITH_KWARGS = sorted(

@@ -2,7 +2,7 @@
 
 :class:`_ModalShaper` is a :class:`~control_shapers.Shaper` that remembers
 the mode it was designed for (``wn`` in rad/s, ``zeta``) and can be built
-for a mode of a python-control system (``ZV.from_plant(sys)``).  The modes
+for a mode of a plant (``ZV.from_plant(plant)``).  The modes
 of a plant are those of :func:`control_shapers.plants._poles.underdamped_modes`,
 the default one the slowest that rings (:func:`~control_shapers.ringing_modes`).
 """
@@ -103,18 +103,18 @@ class _ModalShaper(Shaper):
         return cls(_hz_to_rad(fn), *args, **kwargs)
 
     @classmethod
-    def from_plant(cls, sys, mode=None, **kwargs):
-        """Design this shaper for an underdamped mode of `sys`.
+    def from_plant(cls, plant, mode=None, **kwargs):
+        """Design this shaper for an underdamped mode of `plant`.
 
-        Same as ``from_plant(sys, shaper=cls, mode=mode, **kwargs)``; see
-        :func:`~control_shapers.from_plant` for the modes of a system.
+        Same as ``from_plant(plant, shaper=cls, mode=mode, **kwargs)``;
+        see :func:`~control_shapers.from_plant` for the modes of a plant.
 
         Parameters
         ----------
-        sys : control.StateSpace or control.TransferFunction
+        plant : control.StateSpace, control.TransferFunction or MechanicalSystem
             The plant; transfer functions must be SISO.
         mode : int or {'least_damped', 'most_resonant'}, optional
-            Which mode (default 0, the slowest); see
+            Which mode (default the slowest of the modes that ring); see
             :func:`~control_shapers.from_plant`.
         **kwargs
             The constructor's other arguments (``vtol``, ``name``, ...);
@@ -134,19 +134,19 @@ class _ModalShaper(Shaper):
         (2.0, 0.1)
         """
         _validate.check_kwargs(kwargs, cls)
-        wn, zeta = _plant_mode(sys, mode)
+        wn, zeta = _plant_mode(plant, mode)
         return cls(wn, zeta, **kwargs)
 
 
-def _plant_mode(sys, mode):
-    """``(wn, zeta)`` of mode number `mode` of `sys`, arguments checked."""
-    sys = as_statespace(sys, "sys")
+def _plant_mode(plant, mode):
+    """``(wn, zeta)`` of mode number `mode` of `plant`, arguments checked."""
+    sys = as_statespace(plant, "plant")
     by_default = mode is None
     if not (by_default or isinstance(mode, str)):
         mode = _validate.count(mode, "mode", minimum=0)
     modes = underdamped_modes(sys)
     if not modes:
-        raise ValueError("sys has no underdamped mode (no complex pole pair "
+        raise ValueError("plant has no underdamped mode (no complex pole pair "
                          "with damping ratio in [0, 1))")
     if by_default:
         # The slowest of the modes that ring (the package's one rule): a
@@ -159,7 +159,7 @@ def _plant_mode(sys, mode):
     wn, zeta = modes[mode]
     if zeta < 0:
         # A shaper designed for it would silently assume another plant.
-        raise ValueError(f"mode {mode} of sys is unstable (wn={wn:.4g} "
+        raise ValueError(f"mode {mode} of the plant is unstable (wn={wn:.4g} "
                          f"rad/s, damping ratio {zeta:.4g} < 0): no shaper "
                          "can be designed for it")
     _check_not_cancelled(sys, mode, wn, zeta)
@@ -178,7 +178,7 @@ def _check_not_cancelled(sys, mode, wn, zeta):
     near = np.abs(zeros - pole) <= _CANCEL_RTOL * abs(pole)
     if np.any(near):
         raise ValueError(
-            f"mode {mode} of sys (wn={wn:.4g} rad/s, zeta={zeta:.4g}) is "
+            f"mode {mode} of the plant (wn={wn:.4g} rad/s, zeta={zeta:.4g}) is "
             f"cancelled by a zero at {zeros[near][0]:.6g}: it does not "
             "appear in the output; remove it (ct.minreal) or choose another "
             "mode")

@@ -1,4 +1,4 @@
-"""Shapers designed for a mode of a python-control system: from_plant."""
+"""Shapers designed for a mode of a plant: from_plant."""
 
 from .. import _validate
 from ._modal import _plant_mode
@@ -7,10 +7,10 @@ from .zv import ZV
 __all__ = ["from_plant"]
 
 
-def from_plant(sys, shaper=ZV, mode=None, **kwargs):
+def from_plant(plant, shaper=ZV, mode=None, **kwargs):
     """Design a shaper for an underdamped mode of a python-control system.
 
-    The modes are the complex pole pairs of `sys`, as ``ct.damp(sys)``
+    The modes are the complex pole pairs of `plant`, as ``ct.damp(plant)``
     reports them: a pole ``s`` with ``Im s > 1e-9 max(1, |s|)`` (one of
     each conjugate pair) is a mode of undamped natural frequency
     ``|s|`` (rad/s) and damping ratio ``-Re s / |s|`` (undamped poles
@@ -20,7 +20,7 @@ def from_plant(sys, shaper=ZV, mode=None, **kwargs):
 
     Parameters
     ----------
-    sys : control.StateSpace, control.TransferFunction or MechanicalSystem
+    plant : control.StateSpace, control.TransferFunction or MechanicalSystem
         The plant; transfer functions must be SISO.  For a discrete-time
         system the modes are the continuous-time equivalents ``ct.damp``
         returns (``s = log(z) / dt``); a real ``z`` (a negative one too)
@@ -52,13 +52,13 @@ def from_plant(sys, shaper=ZV, mode=None, **kwargs):
     Raises
     ------
     TypeError
-        If `sys` is not a StateSpace, TransferFunction or
+        If `plant` is not a StateSpace, TransferFunction or
         MechanicalSystem, `shaper` is not callable, or `mode` is not an
         integer.
     control.ControlMIMONotImplemented
-        If `sys` is a MIMO transfer function (pass a StateSpace).
+        If `plant` is a MIMO transfer function (pass a StateSpace).
     ValueError
-        If `sys` has no underdamped mode, `mode` is out of range, or the
+        If `plant` has no underdamped mode, `mode` is out of range, or the
         chosen mode is unstable (damping ratio < 0).
 
     Examples
@@ -76,5 +76,5 @@ def from_plant(sys, shaper=ZV, mode=None, **kwargs):
         raise TypeError("shaper must be a shaper class (callable), got "
                         f"{type(shaper).__name__}")
     _validate.check_kwargs(kwargs, shaper)
-    wn, zeta = _plant_mode(sys, mode)
+    wn, zeta = _plant_mode(plant, mode)
     return shaper(wn, zeta, **kwargs)

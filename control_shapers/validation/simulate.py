@@ -133,7 +133,7 @@ def _names(plant_name, shapers, per_input):
     return plant_name, f"Shaped response of {plant_name}"
 
 
-def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
+def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
                     initial_state=0, return_states=None, squeeze=None,
                     transpose=False, **kwargs):
     """Simulate a plant driven by a shaped command.
@@ -146,7 +146,7 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
 
     Parameters
     ----------
-    sys : control.StateSpace, control.TransferFunction or MechanicalSystem
+    plant : control.StateSpace, control.TransferFunction or MechanicalSystem
         The plant, continuous or discrete time.  A transfer function must
         be SISO (it is converted with ``ct.ss``); a MechanicalSystem is
         its :meth:`~control_shapers.MechanicalSystem.to_ss`.
@@ -163,7 +163,7 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
         (single input) or ``(ninputs, ntimes)`` and then needs `timepts`.
     method : {'zoh', 'continuous'}
         'zoh' (default): the continuous plant is discretised with
-        ``ct.sample_system(sys, dt, 'zoh')`` at the grid's sample time
+        ``ct.sample_system(plant, dt, 'zoh')`` at the grid's sample time
         ``dt`` and the command is held constant between samples.  A
         staircase command whose jumps lie on the grid (every impulse time
         a multiple of ``dt``) is then simulated exactly.  'continuous':
@@ -205,7 +205,7 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
     Raises
     ------
     TypeError
-        For a `sys` or `shaper` of the wrong type, or an unknown keyword.
+        For a `plant` or `shaper` of the wrong type, or an unknown keyword.
     ValueError
         For non-uniform `timepts`, an unknown `method`, impulse times off
         the sample grid of a discrete-time plant, a default grid of more
@@ -292,8 +292,8 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
     if method not in _METHODS:
         raise ValueError(
             f"method must be 'zoh' or 'continuous', got {method!r}")
-    plant_name = getattr(sys, "name", None)
-    ss = as_statespace(sys, "sys")
+    plant_name = getattr(plant, "name", None)
+    ss = as_statespace(plant, "plant")
     plant_name = plant_name or ss.name
     shapers, per_input = _shapers(shaper, ss.ninputs)
     discrete = ss.isdtime(strict=True)
@@ -310,7 +310,7 @@ def shaped_response(sys, shaper, timepts=None, inputs=1.0, *, method="zoh",
             max(s.duration for s in distinct), _samples_per_period())
     else:
         timepts, dt = _uniform(timepts)
-        if discrete and sys.dt is not True and not np.isclose(
+        if discrete and plant.dt is not True and not np.isclose(
                 dt, ss.dt, rtol=_UNIFORM_RTOL, atol=0):
             raise ValueError(
                 f"timepts must have the plant's sample time {ss.dt}, "

@@ -437,7 +437,7 @@ def test_from_plant_discrete():
 
 
 def test_from_plant_errors():
-    with pytest.raises(ValueError, match="sys has no underdamped mode"):
+    with pytest.raises(ValueError, match="plant has no underdamped mode"):
         cs.from_plant(ct.tf([1], [1, 3, 2]))
     with pytest.raises(ValueError, match=r"mode must be in \[0, 1\]"):
         cs.from_plant(two_mode_plant(), mode=2)
@@ -445,7 +445,7 @@ def test_from_plant_errors():
         cs.from_plant(two_mode_plant(), mode=-1)
     with pytest.raises(TypeError, match="mode must be an integer"):
         cs.from_plant(two_mode_plant(), mode=0.0)
-    with pytest.raises(TypeError, match="sys must be a control.StateSpace"):
+    with pytest.raises(TypeError, match="plant must be a control.StateSpace"):
         cs.from_plant([1, 0.2, 1])
     with pytest.raises(TypeError, match="unrecognized keyword"):
         cs.from_plant(two_mode_plant(), Hz=True)
@@ -511,7 +511,7 @@ def test_from_plant_unstable_mode_raises():
     unstable = ct.tf([1], [1, -0.2, 1])
     (wn, zeta), = _modes.underdamped_modes(unstable)
     assert wn == pytest.approx(1.0) and zeta == pytest.approx(-0.1)
-    with pytest.raises(ValueError, match="mode 0 of sys is unstable"):
+    with pytest.raises(ValueError, match="mode 0 of the plant is unstable"):
         cs.from_plant(unstable)
 
 

@@ -265,7 +265,7 @@ SYSTEMS = {
 def test_from_plant(system, shaper, mode):
     sys = SYSTEMS[system]()
     out = call(cs.from_plant, sys, shaper, mode=mode,
-               names=("sys", "shaper", "mode"))
+               names=("plant", "shaper", "mode"))
     if not out.ok:
         return
     assert system not in ("unstable", "static", "real poles", "cancelled",
@@ -285,5 +285,5 @@ def test_from_plant_shaper_not_a_class():
 
 
 def test_from_plant_cancelled_mode():
-    out = call(cs.from_plant, SYSTEMS["cancelled"](), names=("sys", "mode"))
+    out = call(cs.from_plant, SYSTEMS["cancelled"](), names=("plant", "mode"))
     assert not out.ok

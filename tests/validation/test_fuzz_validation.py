@@ -78,7 +78,7 @@ def test_shaped_response(shaper, timepts, method, sys):
     plant = {"mode": MODE, "string": "sys", "static": ct.tf([2.0], [1.0]),
              "mimo tf": ct.tf([[[1], [1]]], [[[1, .1, 1], [1, .2, 4]]])}[sys]
     out = call(cs.shaped_response, plant, s, TIMEPTS[timepts], method=method,
-               names=("sys", "shaper", "timepts", "method", "inputs"))
+               names=("plant", "shaper", "timepts", "method", "inputs"))
     if not out.ok:
         return
     assert sys in ("mode", "static") and timepts in ("none", "grid", "coarse")

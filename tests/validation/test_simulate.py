@@ -312,7 +312,7 @@ def test_errors():
         cs.shaped_response(plant, shaper, bogus=1)
     with pytest.raises(TypeError, match="shaper must be a Shaper"):
         cs.shaped_response(plant, [0.5, 0.5])
-    with pytest.raises(TypeError, match="sys must be"):
+    with pytest.raises(TypeError, match="plant must be"):
         cs.shaped_response("plant", shaper)
     with pytest.raises(ct.ControlArgument, match="timepts must be given"):
         cs.shaped_response(plant, shaper, None, np.ones(10))
