@@ -285,7 +285,7 @@ class BangBang:
         """The step sequence as a :class:`~control_shapers.Shaper`.
 
         A unit step through the returned shaper is this profile, so
-        ``shaped_response(sys, profile.to_shaper(), inputs=1.0)`` and the
+        ``shaped_response(plant, profile.to_shaper(), inputs=1.0)`` and the
         residual engine take it.  Coinciding times are merged.
 
         Parameters
