@@ -18,6 +18,10 @@ __all__ = ["reset_defaults"]
 _shapers_defaults = {
     # Tolerable residual vibration ratio of the EI family and SI shapers.
     "shapers.vtol": 0.05,
+    # Largest number of impulses the SI shaper and the tolerance designs
+    # try (SI stops at the first count that meets the tolerance, unless
+    # one more impulse still shortens it).
+    "shapers.max_impulses": 16,
     # Points of the uncertain-parameter grid of the minimax designers.
     "shapers.grid": 41,
     # Default bound on a minimax filter's duration, relative to the

@@ -25,7 +25,7 @@ several modes and many impulses:
 import numpy as np
 from scipy.optimize import minimize
 
-from ..plants._box import _local_maxima, _parameter_grid
+from ..plants._box import _local_maxima
 from ..plants._matrices import _energy_root, _independent_rows
 from ..residual.engine import ResidualEngine
 
@@ -292,6 +292,21 @@ def _add_point(plant, grid_params, point, original):
             int(np.count_nonzero(keep[:original])))
 
 
+def _weights_for(plant, weighting):
+    """A function params -> weights implementing `weighting`."""
+    if weighting is None:
+        return plant.weights
+    if weighting == "uniform":
+        return lambda params: np.ones(plant.as_params(params).shape[0])
+    if weighting == "gaussian":
+        if plant.distribution is None:
+            raise ValueError("weighting='gaussian' needs an UncertainPlant "
+                             "with distribution=Gaussian(...)")
+        return plant.weights
+    raise ValueError("weighting must be None (the plant's distribution), "
+                     f"'uniform' or 'gaussian', got {weighting!r}")
+
+
 def _weighted_residual(param, plant, weights, x):
     """``cost(params)``: the weighted residual energy ``w(p) F(p)`` of the
     design variables `x` at (N, nparams) parameter samples."""
@@ -312,7 +327,7 @@ def _design_report(param, plant, x, grid_params, weights, check_num,
     Returns
     -------
     dict
-        ``max_cost``, ``grid_max_cost``, ``worst_parameters`` (dict),
+        ``max_cost``, ``grid_max_cost``, ``worst_params`` (dict),
         ``grid``, ``costs`` and ``nominal_cost``.
     """
     cost = _weighted_residual(param, plant, weights, x)
@@ -324,7 +339,7 @@ def _design_report(param, plant, x, grid_params, weights, check_num,
     return dict(
         max_cost=float(max(worst, costs.max())),
         grid_max_cost=float(costs.max()),
-        worst_parameters=dict(zip(plant.names, np.atleast_1d(where)
+        worst_params=dict(zip(plant.names, np.atleast_1d(where)
                                   .astype(float).tolist())),
         grid=grid_params, costs=costs,
         nominal_cost=float(np.sqrt(max(param.energy_squared(nominal, x)[0],
@@ -348,10 +363,10 @@ def _solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
     x : ndarray
         The design variables.
     info : dict
-        ``max_cost``, ``grid_max_cost``, ``worst_parameters``, ``grid``,
+        ``max_cost``, ``grid_max_cost``, ``worst_params``, ``grid``,
         ``costs``, ``nominal_cost``, ``success``, ``limited_by``,
         ``message``, ``nit``, ``nfev``, ``njev``, ``refinements`` and
-        ``x`` (the fields of :class:`MinimaxResult`).
+        ``x`` (fields of the :class:`~control_shapers.DesignResult`).
     """
     nit = nfev = njev = 0
     refinements = 0
@@ -389,8 +404,3 @@ def _solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
                 message=message, nit=nit, nfev=nfev, njev=njev,
                 refinements=refinements, x=x)
     return x, info
-
-
-def _grid_for(plant, grid, defaults):
-    """The design grid of a `grid` argument with the call's defaults."""
-    return _parameter_grid(plant, grid, default=defaults.grid)

@@ -34,7 +34,7 @@ import numpy as np
 from ..plants._box import _local_maxima
 from ..residual.engine import ResidualEngine
 from ._epigraph import _REFINE_RTOL, _design_report, _solve, _weighted_residual
-from .minimax import StepParameterization
+from .steps import StepParameterization
 
 __all__ = []
 

@@ -34,9 +34,10 @@ def _spread(amps, times, k):
             np.concatenate([times[:-1], times[-1] + dt * np.arange(extra + 1)]))
 
 
-def _solve_k(amps0, times0, w, z, limit, maxiter):
+def _solve_k(amps0, times0, w, z, limit, maxiter, counts):
     """Shortest `len(amps0)` impulses with V <= limit at (w, z), from a
-    start; returns amplitudes, times (s) and whether the points hold."""
+    start; returns amplitudes, times (s) and whether the points hold.
+    `counts` accumulates SLSQP's ``nit`` and ``nfev``."""
     k = amps0.size
     tscale = float(times0[-1])
     if not (np.isfinite(tscale) and tscale > 0 and amps0.sum() > 0):
@@ -54,6 +55,8 @@ def _solve_k(amps0, times0, w, z, limit, maxiter):
     for _ in range(60):
         res = problem.solve(x, tmax, 0.75 * x[-1] if feasible else 0.0,
                             maxiter=maxiter, ftol=1e-12)
+        counts["nit"] += int(res.nit)
+        counts["nfev"] += int(res.nfev)
         ok = np.min(problem.vibration_ineq(res.x)) > -1e-6
         if not ok:
             if feasible:
@@ -127,6 +130,8 @@ class _PointSolver:
         self.vtol = vtol
         self.limit = vtol * (1 - _MARGIN)
         self.maxiter = maxiter
+        # SLSQP iterations and evaluations over every solve.
+        self.counts = {"nit": 0, "nfev": 0}
 
     def design(self, start, k, design_pts, check):
         """Solve from `start` with `k` impulses on `design_pts` ((w, z)
@@ -138,7 +143,7 @@ class _PointSolver:
         rounds = 0
         for _ in range(_MAX_REFINE):
             amps, times, excess = _solve_k(amps, times, w, z, self.limit,
-                                           self.maxiter)
+                                           self.maxiter, self.counts)
             if excess > 1e-3:
                 # Infeasible on its own points: more points cannot help.
                 break

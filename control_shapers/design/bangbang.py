@@ -40,11 +40,12 @@ from ..plants._matrices import _energy_root, _floats, _independent_rows
 from ..plants.uncertain import UncertainPlant
 from ..residual.engine import ResidualEngine
 from ..shapers.profile import BangBang, _alternating
-from ._epigraph import _design_report, _solve_minimax
+from ._epigraph import _design_report, _solve_minimax, _weights_for
 from ._exchange import _exchange_minimax
-from .minimax import MinimaxResult, StepParameterization, _weights_for
+from .result import DesignResult, _no_modes, _status
+from .steps import StepParameterization
 
-__all__ = ["BangBangResult", "bangbang_design", "bangbang_parameterization"]
+__all__ = ["bangbang_design", "bangbang_parameterization"]
 
 # -- parameterizations ---------------------------------------------------------
 
@@ -298,47 +299,6 @@ def _template(param, plant, m):
     return base * np.exp(res.x)
 
 
-class BangBangResult(MinimaxResult):
-    """Result of :func:`bangbang_design` (a ``scipy.optimize.OptimizeResult``).
-
-    Attributes
-    ----------
-    profile : BangBang
-        The designed profile.
-    shaper : Shaper
-        Its step sequence (``profile.to_shaper()``).
-    t_final : float
-        Final time of the profile (s).
-    max_cost : float
-        Worst residual energy over the whole box (fine check).
-    worst_parameters : dict
-        Where `max_cost` is attained.
-    grid : ndarray (N, nparams)
-        Parameter points of the minimax (or of the cost report of a
-        time-optimal design): the design grid; with refinement, followed
-        by the points of the box the exchange added to it (see Notes of
-        :func:`bangbang_design`).
-    costs : ndarray (N,)
-        Residual energy at every grid point.
-    nominal_cost : float
-        Residual energy at the nominal parameters.
-    equations : int
-        Number of independent terminal equations imposed (0 for a minimax
-        design without `zero_at_nominal`).
-    constraint_violation : float
-        Norm of those equations at the solution (energy units).
-    initial : BangBang
-        The initial guess.
-    objective : str
-    robust_order : int
-    refinements : int
-        How many times the worst-case check enlarged the grid (with
-        refinement: the working set of the exchange).
-    success, message, nit, nfev, njev, x
-        As for :class:`~control_shapers.MinimaxResult`.
-    """
-
-
 def _time_optimal(param, equations, x0, tol, maxiter):
     """Minimise the final time subject to the selected equations."""
     c = param.time_matrix[-1]
@@ -434,9 +394,33 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
 
     Returns
     -------
-    BangBangResult
-        With ``profile``, ``max_cost``, ``worst_parameters``, ``grid``,
-        ``costs``, ``success``, ``message``, ``nit``, ``nfev``.
+    DesignResult
+        The common fields, with ``profile`` the designed
+        :class:`~control_shapers.BangBang`, ``shaper`` None,
+        ``max_cost`` the worst (weighted) residual energy ``F`` over the
+        whole box (fine check), ``worst_params`` where it is reached,
+        ``worst_vibration`` empty (the steps of a profile sum to zero:
+        no vibration ratio) and ``bounds`` with ``max_duration`` (s, or
+        None), ``u_max``, ``num_switches``, ``antisymmetric`` and
+        ``zero_at_nominal``.  Also:
+
+        * ``t_final``: final time of the profile (s);
+        * ``grid`` (N, nparams): parameter points of the minimax (or of
+          the cost report of a time-optimal design): the design grid;
+          with refinement, followed by the points of the box the
+          exchange added to it (see Notes); ``costs`` (N,) the residual
+          energy at each; ``grid_max_cost`` their largest;
+        * ``nominal_cost``: residual energy at the nominal parameters;
+        * ``equations``: number of independent terminal equations
+          imposed (0 for a minimax design without `zero_at_nominal`),
+          and ``constraint_violation`` their norm at the solution
+          (energy units);
+        * ``initial``: the initial guess (a BangBang); ``objective``,
+          ``robust_order``;
+        * ``limited_by``: None when converged, else what limited the
+          design (as for :func:`~control_shapers.minimax_design`);
+        * ``njev``, ``refinements`` (grid or working-set enlargements)
+          and ``x`` (the design variables).
 
     Raises
     ------
@@ -580,12 +564,18 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     if not success:
         warnings.warn(f"bangbang_design did not converge: {message}",
                       ConvergenceWarning, stacklevel=2)
-    return BangBangResult(profile=profile, shaper=profile.to_shaper(),
-                          t_final=profile.t_final, initial=initial_profile,
-                          objective=objective, robust_order=robust_order,
-                          equations=count, constraint_violation=violation,
-                          success=success, message=message, x=x,
-                          **counts, **info)
+    worst_vibration, worst_modes = _no_modes()
+    bounds = dict(max_duration=max_duration, u_max=u_max, num_switches=k,
+                  antisymmetric=bool(antisymmetric),
+                  zero_at_nominal=bool(zero_at_nominal))
+    return DesignResult(profile=profile, shaper=None,
+                        t_final=profile.t_final, initial=initial_profile,
+                        objective=objective, robust_order=robust_order,
+                        equations=count, constraint_violation=violation,
+                        success=success, status=_status(success),
+                        message=message, worst_vibration=worst_vibration,
+                        worst_modes=worst_modes, bounds=bounds, x=x,
+                        **counts, **info)
 
 
 # -- the steps of bangbang_design ------------------------------------------------

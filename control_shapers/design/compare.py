@@ -18,16 +18,14 @@ import numpy as np
 from .. import _validate, config
 from ..families import EI, MZV, ZV, ZVD, TwoHumpEI
 from ..plants._poles import oscillatory_poles
+from ..plants.from_modes import ModeBand, _as_modes, uncertain_plant_from_modes
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
 from .from_modes import (
     _VTOL_RTOL,
-    ModeBand,
-    _as_modes,
     _band_points,
     _worst_vibration,
     si_from_modes,
-    uncertain_plant_from_modes,
 )
 from .minimax import minimax_design
 
@@ -264,7 +262,7 @@ def _candidate(item, i, modes, vtol, plant, minimax_options,
     name, family = _FAMILIES[key]
     if name == "SI":
         return name, si_from_modes(modes, vtol=vtol,
-                                   zeta_uncertain=zeta_uncertain)
+                                   zeta_uncertain=zeta_uncertain).shaper
     if name == "minimax":
         options = {"num_impulses": 2 * len(modes) + 1, "grid": 7}
         options.update(minimax_options or {})

@@ -16,14 +16,13 @@ missed, so that the reported worst case holds over the whole box.
 The same machinery serves the bang-bang designer
 (:mod:`control_shapers.design.bangbang`): any command whose step amplitudes and
 times are affine functions of the design variables is a
-:class:`StepParameterization`.
+:class:`~control_shapers.StepParameterization`.
 """
 
 import warnings
 
 import control as ct
 import numpy as np
-from scipy.optimize import OptimizeResult
 
 from .. import _validate, config
 from ..exceptions import ConvergenceWarning
@@ -33,216 +32,15 @@ from ..plants._box import _check_num, _parameter_grid, _read_defaults, _worst_ca
 from ..plants.mechanical import MechanicalSystem
 from ..plants.uncertain import UncertainPlant
 from ..residual.engine import IntegrationEngine, ResidualEngine
-from ..residual.response import _as_steps
-from ..shapers.shaper import Shaper
-from ._epigraph import _solve_minimax
-from .tolerance import _robust_cascade
+from ..shapers.shaper import Shaper, _as_steps
+from ._cascade import _robust_cascade
+from ._epigraph import _solve_minimax, _weights_for
+from ._shortest import _vibration
+from .result import DesignResult, _no_modes, _status
+from .steps import StepParameterization
+from .tolerance import mode_samples
 
-__all__ = ["minimax_design", "MinimaxResult", "StepParameterization",
-           "worst_case", "worst_residual"]
-
-
-class MinimaxResult(OptimizeResult):
-    """Result of :func:`minimax_design` (a ``scipy.optimize.OptimizeResult``).
-
-    Attributes
-    ----------
-    shaper : Shaper
-        The designed time-delay filter.
-    max_cost : float
-        Worst (weighted) residual energy over the whole box, certified by
-        the fine check after the solve (``shapers.check_grid`` points,
-        every local maximum polished), with or without `refine`.
-    grid_max_cost : float
-        Largest (weighted) residual energy on the design grid; below
-        `max_cost` by at most 1e-5 relative when the refinement converged.
-    worst_parameters : dict
-        Parameter values where `max_cost` is attained.
-    grid : ndarray (N, nparams)
-        The parameter points the final solve used (the initial grid plus
-        any points added by the worst-case check).
-    costs : ndarray (N,)
-        Weighted residual energy of `shaper` at every grid point.
-    nominal_cost : float
-        Residual energy at the nominal parameters.
-    initial : Shaper
-        The initial guess.
-    success : bool
-        Whether the design converged: the optimizer converged on the final
-        grid and (with `refine`) the grid represents the whole box.
-    limited_by : str or None
-        None when converged, else what limited the design: ``'iteration
-        limit'``, ``'line-search precision'``, ``'infeasible zero
-        constraint'``, ``'incompatible constraints'``, ``'singular
-        subproblem'`` or ``'refinement budget'``.
-    message : str
-        What the optimizer and the refinement reported.
-    nit, nfev, njev : int
-        Iterations, cost evaluations and gradient evaluations, summed over
-        the solves.
-    refinements : int
-        How many times the worst-case check enlarged the grid.
-    x : ndarray
-        Design variables of the final solve.
-    """
-
-
-def _matrix(value, name, shape=None):
-    """A finite 2-D float array (of `shape`, if given)."""
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim != 2:
-        raise ct.ControlDimension(f"{name} must be a 2-D array (steps x "
-                                  f"variables), got shape {arr.shape}")
-    if shape is not None and arr.shape != shape:
-        raise ct.ControlDimension(f"{name} must have shape {shape} (as "
-                                  f"amp_matrix), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite")
-    return arr
-
-
-def _vector(value, name, n):
-    arr = np.asarray(value, dtype=float).reshape(-1)
-    if arr.size != n:
-        raise ct.ControlDimension(f"{name} must have {n} entries (one per "
-                                  f"step), got {arr.size}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite")
-    return arr
-
-
-def _bounds(bounds, m):
-    try:
-        pairs = [tuple(b) for b in bounds]
-    except TypeError:
-        raise TypeError("bounds must be a sequence of (lower, upper) "
-                        "pairs") from None
-    if len(pairs) != m or any(len(b) != 2 for b in pairs):
-        raise ct.ControlDimension(f"bounds must give one (lower, upper) "
-                                  f"pair per variable ({m}), got "
-                                  f"{len(pairs)}")
-    return pairs
-
-
-def _linear(pair, name, m):
-    """Linear constraints ``(matrix (r, m), offset (r,))``."""
-    if pair is None:
-        return np.zeros((0, m)), np.zeros(0)
-    try:
-        matrix, offset = pair
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a pair (matrix, offset)") from None
-    matrix = np.asarray(matrix, dtype=float).reshape(-1, m) if np.size(
-        matrix) % m == 0 and np.ndim(matrix) == 2 else None
-    if matrix is None:
-        raise ct.ControlDimension(f"{name} matrix must have {m} columns "
-                                  f"(one per variable)")
-    offset = _vector(offset, f"{name} offset", matrix.shape[0])
-    return matrix, offset
-
-
-class StepParameterization:
-    """A command ``u = sum_i A_i H(t - T_i)`` affine in design variables.
-
-    ``amplitudes = amp_matrix @ x + amp_offset`` and ``times =
-    time_matrix @ x + time_offset``; the last time is the final time.
-    Linear constraints ``ineq_matrix @ x >= ineq_offset`` and
-    ``eq_matrix @ x == eq_offset`` and simple `bounds` complete it.
-
-    Parameters
-    ----------
-    amp_matrix, amp_offset, time_matrix, time_offset : array_like
-        The affine maps (k x m and k,); shapes that do not match raise
-        ``control.ControlDimension``.
-    bounds : sequence of (lower, upper)
-        Bounds on each of the m variables (None for unbounded).
-    ineq : tuple (matrix, offset), optional
-        Linear inequalities ``matrix @ x >= offset`` (default none).
-    eq : tuple (matrix, offset), optional
-        Linear equalities ``matrix @ x == offset`` (default none).
-    """
-
-    def __init__(self, amp_matrix, amp_offset, time_matrix, time_offset,
-                 bounds, ineq=None, eq=None):
-        self.amp_matrix = _matrix(amp_matrix, "amp_matrix")
-        k, m = self.amp_matrix.shape
-        self.amp_offset = _vector(amp_offset, "amp_offset", k)
-        self.time_matrix = _matrix(time_matrix, "time_matrix", (k, m))
-        self.time_offset = _vector(time_offset, "time_offset", k)
-        self.bounds = _bounds(bounds, m)
-        self.ineq = _linear(ineq, "ineq", m)
-        self.eq = _linear(eq, "eq", m)
-
-    @property
-    def nvars(self):
-        """Number of design variables m."""
-        return self.amp_matrix.shape[1]
-
-    def steps(self, x):
-        """Step amplitudes and times for design variables `x`.
-
-        Parameters
-        ----------
-        x : ndarray (m,)
-            Design variables.
-
-        Returns
-        -------
-        amplitudes, times : ndarray (k,)
-            The step sequence (times in seconds).
-        """
-        return (self.amp_matrix @ x + self.amp_offset,
-                self.time_matrix @ x + self.time_offset)
-
-    def energy_squared(self, engine, x, gradient=False):
-        """Squared residual energy ``F**2`` at every sample of `engine`.
-
-        Parameters
-        ----------
-        engine : ResidualEngine
-            The plant samples.
-        x : ndarray (m,)
-            Design variables.
-        gradient : bool
-            Also return the gradient with respect to `x`.
-
-        Returns
-        -------
-        J : ndarray (N,)
-            ``F**2`` (:meth:`ResidualEngine.energy_squared`).
-        dJ_dx : ndarray (N, m)
-            With `gradient`: its gradient with respect to `x`.
-        """
-        amps, times = self.steps(x)
-        # Iterates may have unordered times (negative delays): the
-        # engine's unchecked entry, smooth through them.
-        steps = engine._steps(amps, times, None, ordered=False)
-        if not gradient:
-            return engine._energy_squared(steps, False)
-        J, dJa, dJt = engine._energy_squared(steps, True)
-        return J, dJa @ self.amp_matrix + dJt @ self.time_matrix
-
-    def error(self, engine, x):
-        """State error at every sample and its Jacobian.
-
-        Parameters
-        ----------
-        engine : ResidualEngine
-            The plant samples.
-        x : ndarray (m,)
-            Design variables.
-
-        Returns
-        -------
-        e : ndarray (N, n)
-            State error ``x(T_f) - x_f``.
-        de_dx : ndarray (N, n, m)
-            Its Jacobian with respect to `x`.
-        """
-        amps, times = self.steps(x)
-        e, dea, det = engine._error(
-            engine._steps(amps, times, None, ordered=False), True)
-        return e, dea @ self.amp_matrix + det @ self.time_matrix
+__all__ = ["minimax_design", "worst_case", "worst_residual"]
 
 
 def _time_delay_parameterization(num_impulses, scale, max_duration, positive):
@@ -301,21 +99,6 @@ def _default_initial(plant, k):
     wn = float(np.abs(upper[0]))
     return (ZV(wn, float(-upper[0].real / wn)) ** (k - 1)).with_name(
         f"time-delay filter x{k - 1}")
-
-
-def _weights_for(plant, weighting):
-    """A function params -> weights implementing `weighting`."""
-    if weighting is None:
-        return plant.weights
-    if weighting == "uniform":
-        return lambda params: np.ones(plant.as_params(params).shape[0])
-    if weighting == "gaussian":
-        if plant.distribution is None:
-            raise ValueError("weighting='gaussian' needs an UncertainPlant "
-                             "with distribution=Gaussian(...)")
-        return plant.weights
-    raise ValueError("weighting must be None (the plant's distribution), "
-                     f"'uniform' or 'gaussian', got {weighting!r}")
 
 
 def worst_case(plant, cost, *, num=None):
@@ -433,10 +216,34 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
 
     Returns
     -------
-    MinimaxResult
-        With ``shaper``, ``max_cost``, ``grid_max_cost``,
-        ``worst_parameters``, ``grid``, ``costs``, ``success``,
-        ``limited_by``, ``message``, ``nit``, ``nfev``.
+    DesignResult
+        The common fields, with ``shaper`` the designed filter,
+        ``profile`` None, ``max_cost`` the worst (weighted) residual
+        energy ``F`` over the whole box, certified by the fine check
+        after the solve (``shapers.check_grid`` points, every local
+        maximum polished), with or without `refine`; ``worst_params``
+        where it is reached; ``worst_vibration`` the worst residual
+        vibration ratio of every oscillatory mode on the fine check
+        grid (empty if the number of modes changes over the box), and
+        ``bounds`` with ``max_duration`` (s), ``positive``,
+        ``num_impulses`` and ``zero_at_nominal``.  Also:
+
+        * ``grid_max_cost``: the largest (weighted) residual energy on
+          the design grid (below `max_cost` by at most 1e-5 relative
+          when the refinement converged);
+        * ``grid`` (N, nparams): the parameter points of the final solve
+          (the initial grid and the points the check added), and
+          ``costs`` (N,) the weighted residual energy at each;
+        * ``nominal_cost``: the residual energy at the nominal
+          parameters;
+        * ``initial``: the initial guess (a Shaper);
+        * ``limited_by``: None when converged, else what limited the
+          design: ``'iteration limit'``, ``'line-search precision'``,
+          ``'infeasible zero constraint'``, ``'incompatible
+          constraints'``, ``'singular subproblem'`` or ``'refinement
+          budget'``;
+        * ``njev`` (gradient evaluations), ``refinements`` (grid
+          enlargements) and ``x`` (the design variables).
 
     Raises
     ------
@@ -544,8 +351,32 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     if not info["success"]:
         warnings.warn(f"minimax_design did not converge: {info['message']}",
                       ConvergenceWarning, stacklevel=2)
-    return MinimaxResult(shaper=Shaper(amps, times, name=name),
-                         initial=initial, **info)
+    shaper = Shaper(amps, times, name=name)
+    worst_vibration, worst_modes = _box_vibration(
+        plant, shaper, _check_num(plant, defaults.check_grid))
+    bounds = dict(max_duration=float(max_duration), positive=bool(positive),
+                  num_impulses=k, zero_at_nominal=bool(zero_at_nominal))
+    return DesignResult(shaper=shaper, profile=None,
+                        status=_status(info["success"]),
+                        worst_vibration=worst_vibration,
+                        worst_modes=worst_modes, bounds=bounds,
+                        initial=initial, **info)
+
+
+def _box_vibration(plant, shaper, num):
+    """Worst residual vibration ratio of every oscillatory mode of `plant`
+    on the fine grid of its box (`num` points per parameter), and the
+    (wn, zeta) where each is reached; empty where the ratio is not
+    defined over the box (the number of modes changes)."""
+    try:
+        wn, zeta = mode_samples(plant, plant.grid(num))
+    except ValueError:
+        return _no_modes()
+    v = _vibration(np.asarray(shaper.amplitudes), np.asarray(shaper.times),
+                   wn, zeta)                                  # (N, m)
+    k = np.argmax(v, axis=0)
+    m = np.arange(v.shape[1])
+    return v[k, m], np.column_stack([wn[k, m], zeta[k, m]])
 
 
 def worst_residual(plant, design):

@@ -13,7 +13,7 @@ Two levels:
 
 * :func:`shortest_filter` takes sample points ``(wn, zeta)`` of each mode
   and returns the shortest filter with ``V <= vtol`` at every point;
-* :func:`tolerance_design` (also ``SI.from_plant``) takes an
+* :func:`tolerance_design` takes an
   :class:`~control_shapers.UncertainPlant` (or a fixed plant), reads the
   modes from the poles of every sample of a grid of the box, designs with
   :func:`shortest_filter` and certifies the worst case on a fine check of
@@ -33,7 +33,6 @@ import numpy as np
 
 from .. import _validate, config
 from ..exceptions import ConvergenceWarning
-from ..families import insensitive as _insensitive
 from ..plants import modes as _modal
 from ..plants._box import _check_num, _parameter_grid, _worst_case
 from ..plants.mechanical import MechanicalSystem, residual_model
@@ -46,128 +45,19 @@ from ._shortest import (
     _points_check,
     _PointSolver,
     _si_start,
-    _spread,
     _starts_from,
     _vibration,
-    _zv_start,
 )
+from .result import DesignResult, _status
 
-__all__ = ["shortest_filter", "tolerance_design", "ToleranceShaper",
-           "mode_samples"]
+__all__ = ["shortest_filter", "tolerance_design", "mode_samples"]
 
 # Most constraint points per mode in one SLSQP solve (the check still
 # looks at every point).
 _DESIGN_MAX = 400
-# Default largest number of impulses.
-_MAX_IMPULSES = 16
 # A pole this close to the origin (relative to the largest) is a rigid
 # body: no filter brings such a plant to rest by itself.
 _RIGID_RTOL = 1e-9
-
-
-class ToleranceShaper(Shaper):
-    """A shaper designed by :func:`tolerance_design` or
-    :func:`shortest_filter`: the shortest positive filter found with
-    ``V <= vtol`` on every selected mode.
-
-    Parameters
-    ----------
-    amplitudes, times : array_like
-        The impulses (times in seconds), as for :class:`Shaper`.
-    vtol : float
-        The tolerance.
-    mode_vibration : array_like
-        Largest residual vibration ratio of each selected mode.
-    worst_parameters : dict, optional
-        Where the worst case is attained.
-    modes : sequence of int
-        Indices of the selected modes.
-    success : bool
-        Whether the tolerance holds.
-    message : str
-        What was done, or what limited the design.
-    refinements : int
-        Worst-case rounds that added points.
-    name : str, optional
-        Name of the shaper.
-
-    Attributes
-    ----------
-    vtol : float
-        The tolerance on the residual vibration ratio.
-    max_vibration : float
-        Largest residual vibration ratio over every selected mode and the
-        whole box (the certified worst case of the fine check), or over
-        the given points for :func:`shortest_filter`.
-    mode_vibration : ndarray (nmodes,)
-        The same, per selected mode.
-    worst_parameters : dict or None
-        Parameter values where `max_vibration` is attained (None for a
-        fixed plant or for :func:`shortest_filter`).
-    modes : tuple of int
-        Indices of the selected modes (in order of increasing undamped
-        natural frequency at the nominal parameters).
-    success : bool
-        True if ``max_vibration <= vtol * (1 + 1e-6)``.
-    message : str
-        What was done, or what limited the design.
-    refinements : int
-        Worst-case rounds that added points.
-    """
-
-    def __init__(self, amplitudes, times, *, vtol, mode_vibration,
-                 worst_parameters=None, modes=(), success, message,
-                 refinements=0, name=None):
-        super().__init__(amplitudes, times, name=name)
-        self._vtol = float(vtol)
-        self._mode_vibration = np.asarray(mode_vibration, dtype=float)
-        self._mode_vibration.setflags(write=False)
-        self._worst_parameters = worst_parameters
-        self._modes = tuple(int(m) for m in modes)
-        self._success = bool(success)
-        self._message = str(message)
-        self._refinements = int(refinements)
-
-    @property
-    def vtol(self):
-        """Tolerance on the residual vibration ratio."""
-        return self._vtol
-
-    @property
-    def mode_vibration(self):
-        """Largest residual vibration ratio of each selected mode."""
-        return self._mode_vibration.view()
-
-    @property
-    def max_vibration(self):
-        """Largest residual vibration ratio over every selected mode."""
-        return float(self._mode_vibration.max())
-
-    @property
-    def worst_parameters(self):
-        """Parameters where the worst residual vibration is attained."""
-        return None if self._worst_parameters is None \
-            else dict(self._worst_parameters)
-
-    @property
-    def modes(self):
-        """Indices of the selected modes."""
-        return self._modes
-
-    @property
-    def success(self):
-        """True if the tolerance holds on the check."""
-        return self._success
-
-    @property
-    def message(self):
-        """What was done, or what limited the design."""
-        return self._message
-
-    @property
-    def refinements(self):
-        """Worst-case rounds that added points."""
-        return self._refinements
 
 
 # -- points ------------------------------------------------------------------
@@ -229,12 +119,26 @@ def _read_defaults(vtol):
     return _validate.tolerance(config._get("vtol", vtol), "vtol")
 
 
+def _counts(num_impulses, max_impulses):
+    """Validated `num_impulses` (or None) and the cap on the impulses
+    (`max_impulses`, default ``shapers.max_impulses``)."""
+    if num_impulses is not None:
+        num_impulses = _validate.count(num_impulses, "num_impulses",
+                                       minimum=2)
+    if max_impulses is None:
+        cap = _validate.count(config._get("max_impulses"),
+                              "shapers.max_impulses", minimum=2)
+    else:
+        cap = _validate.count(max_impulses, "max_impulses", minimum=2)
+    return num_impulses, cap
+
+
 def _design_points(modes_pts, solver, num_impulses, max_impulses, check,
-                   design_pts):
+                   design_pts, cap):
     """The best design from the starts: for one mode ZV-D^n shapers with
     2, 3, ... impulses; for several the cascade of per-mode filters with
-    its impulse count and up to two more."""
-    cap = _MAX_IMPULSES if max_impulses is None else max_impulses
+    its impulse count and up to two more.  `cap` is the largest number of
+    impulses tried, `max_impulses` the user's (None for the default)."""
     # One mode: the SI shaper of its band; several: the cascade of the
     # modes' SI shapers (feasible at the mean damping: V of a cascade is
     # the product of its factors', each <= 1).
@@ -254,7 +158,7 @@ def _design_points(modes_pts, solver, num_impulses, max_impulses, check,
     return best
 
 
-def shortest_filter(wn_points, zeta_points=0.0, vtol=None, *,
+def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
                     num_impulses=None, max_impulses=None, name=None):
     """Shortest positive filter with ``V <= vtol`` at given mode points.
 
@@ -279,15 +183,22 @@ def shortest_filter(wn_points, zeta_points=0.0, vtol=None, *,
     num_impulses : int, optional
         Use exactly this many impulses (>= 2) instead of choosing.
     max_impulses : int, optional
-        Largest number of impulses tried (default 16).
+        Largest number of impulses tried (default
+        ``shapers.max_impulses`` = 16).
     name : str, optional
         Name of the shaper (default ``'shortest filter'``).
 
     Returns
     -------
-    ToleranceShaper
-        The filter, with ``max_vibration`` (the largest V over the points),
-        ``mode_vibration``, ``success`` and ``message``.
+    DesignResult
+        The common fields, with ``shaper`` the filter, ``max_cost`` the
+        largest V over the points, ``worst_vibration`` the largest V of
+        each mode and ``worst_modes`` the point where it is reached,
+        ``worst_params`` empty, and ``bounds`` with ``vtol``,
+        ``positive`` (True), ``num_impulses`` (None when chosen) and
+        ``max_impulses``; ``success`` is True if ``max_cost <= vtol (1 +
+        1e-6)``.  Also ``modes`` (the mode indices) and ``refinements``
+        (rounds that added points).
 
     Warns
     -----
@@ -317,8 +228,10 @@ def shortest_filter(wn_points, zeta_points=0.0, vtol=None, *,
 
     >>> import numpy as np
     >>> import control_shapers as cs
-    >>> f = cs.shortest_filter(np.linspace(0.8, 1.2, 41), 0.05, 0.05)
-    >>> f.success, len(f)
+    >>> result = cs.shortest_filter(np.linspace(0.8, 1.2, 41), 0.05,
+    ...                             vtol=0.05)
+    >>> f = result.shaper
+    >>> result.success, len(f)
     (True, 3)
     >>> bool(f.residual_vibration(np.linspace(0.8, 1.2, 41), 0.05).max()
     ...      <= 0.05 * (1 + 1e-6))
@@ -327,29 +240,34 @@ def shortest_filter(wn_points, zeta_points=0.0, vtol=None, *,
     vtol = _read_defaults(vtol)
     if name is not None and not isinstance(name, str):
         raise TypeError(f"name must be a string, got {type(name).__name__}")
-    if max_impulses is not None:
-        max_impulses = _validate.count(max_impulses, "max_impulses",
-                                       minimum=2)
-    if num_impulses is not None:
-        num_impulses = _validate.count(num_impulses, "num_impulses",
-                                       minimum=2)
+    num_impulses, cap = _counts(num_impulses, max_impulses)
     modes_pts = _mode_points(wn_points, zeta_points)
     solver = _PointSolver(vtol)
     design_pts = tuple(np.concatenate(a) for a in zip(
         *[_subsample(w, z, _DESIGN_MAX) for w, z in modes_pts]))
     check = _points_check(modes_pts, vtol)
     best = _design_points(modes_pts, solver, num_impulses, max_impulses,
-                          check, design_pts)
+                          check, design_pts, cap)
     violation, _, amps, times, _, rounds, _ = best
-    per_mode = [float(_vibration(amps, times, w, z).max())
-                for w, z in modes_pts]
-    return _result(amps, times, vtol, per_mode, None,
+    per_mode, at = [], []
+    for w, z in modes_pts:
+        v = _vibration(amps, times, w, z)
+        k = int(np.argmax(v))
+        per_mode.append(float(v[k]))
+        at.append((float(w[k]), float(z[k])))
+    bounds = dict(vtol=vtol, positive=True, num_impulses=num_impulses,
+                  max_impulses=cap)
+    return _result(amps, times, per_mode, at, {},
                    tuple(range(len(modes_pts))), violation, rounds,
-                   "shortest filter" if name is None else name, "points")
+                   "shortest filter" if name is None else name, "points",
+                   bounds, solver.counts)
 
 
-def _result(amps, times, vtol, per_mode, worst_parameters, modes,
-            violation, rounds, name, where):
+def _result(amps, times, per_mode, at, worst_params, modes, violation,
+            rounds, name, where, bounds, counts):
+    """The DesignResult of a tolerance design: the filter, its worst V
+    per mode (`per_mode`) and where (`at`, (wn, zeta) per mode)."""
+    vtol = bounds["vtol"]
     success = violation == 0
     if success:
         message = (f"V <= vtol={vtol:g} on every selected mode over the "
@@ -359,10 +277,16 @@ def _result(amps, times, vtol, per_mode, worst_parameters, modes,
                    f"{where} (max V = {max(per_mode):.4g}); returning the "
                    "least violating design")
         warnings.warn(message, ConvergenceWarning, stacklevel=3)
-    return ToleranceShaper(amps, times, vtol=vtol, mode_vibration=per_mode,
-                           worst_parameters=worst_parameters, modes=modes,
-                           success=success, message=message,
-                           refinements=rounds, name=name)
+    per_mode = np.asarray(per_mode, dtype=float)
+    return DesignResult(
+        shaper=Shaper(amps, times, name=name), profile=None,
+        success=success, status=_status(success), message=message,
+        nit=counts["nit"], nfev=counts["nfev"],
+        max_cost=float(per_mode.max()), worst_params=dict(worst_params),
+        worst_vibration=per_mode,
+        worst_modes=np.asarray(at, dtype=float).reshape(-1, 2),
+        bounds=bounds, modes=tuple(int(m) for m in modes),
+        refinements=int(rounds))
 
 
 # -- modes of a plant -------------------------------------------------------
@@ -533,8 +457,10 @@ def _box_check(plant, modes, vtol, design_params):
             return _vibration(amps, times, w, z).max(axis=-1)
 
         worst, where = _worst_case(plant, cost, num)
+        k, m = np.argmax(v, axis=0), np.arange(v.shape[1])
         state.update(worst=worst, where=where,
-                     per_mode=np.maximum(v.max(axis=0), 0.0))
+                     per_mode=np.maximum(v.max(axis=0), 0.0),
+                     at=np.column_stack([wn_f[k, m], z_f[k, m]]))
         flat = v.ravel()
         bad = np.flatnonzero(flat > vtol * (1 - _MARGIN))
         bad = bad[np.argsort(flat[bad])[::-1][:_ADD_MAX]]
@@ -547,10 +473,10 @@ def _box_check(plant, modes, vtol, design_params):
     return check, state, num
 
 
-def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
+def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
                      num_impulses=None, max_impulses=None, name=None):
     """Shortest positive filter with ``V <= vtol`` on every selected mode
-    over the whole uncertain box (also ``SI.from_plant``).
+    over the whole uncertain box.
 
     Each sample of a grid of the box is built, its modes' undamped natural
     frequencies and damping ratios are read from the poles of its state
@@ -586,16 +512,24 @@ def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
     num_impulses : int, optional
         Use exactly this many impulses (>= 2) instead of choosing.
     max_impulses : int, optional
-        Largest number of impulses tried (default 16).
+        Largest number of impulses tried (default
+        ``shapers.max_impulses`` = 16).
     name : str, optional
         Name of the shaper (default ``'SI'``).
 
     Returns
     -------
-    ToleranceShaper
-        The filter with ``max_vibration`` (the certified worst V over the
-        box and the selected modes), ``mode_vibration``,
-        ``worst_parameters``, ``success`` and ``message``.
+    DesignResult
+        The common fields, with ``shaper`` the filter, ``max_cost`` the
+        certified worst V over the box and the selected modes,
+        ``worst_params`` where it is reached (empty for a fixed plant),
+        ``worst_vibration`` the worst V of each selected mode and
+        ``worst_modes`` the (wn, zeta) where it is reached, and
+        ``bounds`` with ``vtol``, ``positive`` (True), ``num_impulses``
+        (None when chosen) and ``max_impulses``; ``success`` is True if
+        ``max_cost <= vtol (1 + 1e-6)`` on the fine check.  Also
+        ``modes`` (the selected mode indices) and ``refinements``
+        (worst-case rounds that added points).
 
     Raises
     ------
@@ -625,34 +559,28 @@ def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
     ...                                np.diag(2 * np.array([0.02, 0.05]) / w),
     ...                                np.eye(2), [1, 1])
     >>> plant = cs.UncertainPlant(build, {'p': (0.8, 1.2)})
-    >>> si = cs.SI.from_plant(plant, vtol=0.05)
-    >>> si.success, bool(si.duration < 3.5)
+    >>> result = cs.tolerance_design(plant, vtol=0.05)
+    >>> result.success, bool(result.shaper.duration < 3.5)
     (True, True)
     """
     vtol = _read_defaults(vtol)
     if name is not None and not isinstance(name, str):
         raise TypeError(f"name must be a string, got {type(name).__name__}")
-    if max_impulses is not None:
-        max_impulses = _validate.count(max_impulses, "max_impulses",
-                                       minimum=2)
-    if num_impulses is not None:
-        num_impulses = _validate.count(num_impulses, "num_impulses",
-                                       minimum=2)
+    num_impulses, cap = _counts(num_impulses, max_impulses)
     name = "SI" if name is None else name
     if isinstance(plant, UncertainPlant):
-        _modal._refuse_rigid_body(plant, "SI.from_plant")
+        _modal._refuse_rigid_body(plant, "tolerance_design")
     # Mode indices are checked against the nominal plant; by default the
     # modes that ring (damping ratio <= shapers.ring_zeta, else all).
     picked = _default_modes(plant, modes)
     if not isinstance(plant, UncertainPlant):
         wn, zeta = mode_samples(plant, None, picked)
-        f = shortest_filter(list(wn.T), list(zeta.T), vtol,
-                            num_impulses=num_impulses,
-                            max_impulses=max_impulses, name=name)
-        return ToleranceShaper(
-            f.amplitudes, f.times, vtol=vtol, mode_vibration=f.mode_vibration,
-            modes=picked, success=f.success,
-            message=f.message.replace("points", "plant's modes"), name=name)
+        result = shortest_filter(list(wn.T), list(zeta.T), vtol=vtol,
+                                 num_impulses=num_impulses,
+                                 max_impulses=max_impulses, name=name)
+        result.update(modes=picked, message=result.message.replace(
+            "points", "plant's modes"))
+        return result
     design_params = _parameter_grid(plant, grid)
     wn_d, z_d = mode_samples(plant, design_params, picked)
     modes_pts = [(wn_d[:, j], z_d[:, j]) for j in range(wn_d.shape[1])]
@@ -661,59 +589,22 @@ def tolerance_design(plant, vtol=None, modes=None, *, grid=None,
         *[_subsample(w, z, _DESIGN_MAX) for w, z in modes_pts]))
     check, state, _ = _box_check(plant, picked, vtol, design_params)
     best = _design_points(modes_pts, solver, num_impulses, max_impulses,
-                          check, design_pts)
+                          check, design_pts, cap)
     violation, _, amps, times, _, rounds, _ = best
     check(amps, times)                  # the report of the returned design
     per_mode = np.maximum(state["per_mode"], 0.0)
+    at = state["at"]
     # The polished worst case may exceed the fine grid's: it belongs to
     # the mode that attains it.
     w_p, z_p = mode_samples(plant, np.atleast_2d(state["where"]), picked)
     v_p = _vibration(amps, times, w_p, z_p)[0]
+    polished = v_p > per_mode
+    at[polished] = np.column_stack([w_p[0], z_p[0]])[polished]
     per_mode = np.maximum(per_mode, v_p)
     violation = max(0.0, float(per_mode.max()) - vtol * (1 + _RTOL))
-    worst_parameters = dict(zip(plant.names, np.atleast_1d(
+    worst_params = dict(zip(plant.names, np.atleast_1d(
         state["where"]).astype(float).tolist()))
-    return _result(amps, times, vtol, per_mode, worst_parameters, picked,
-                   violation, rounds, name, "box")
-
-
-def _robust_cascade(plant, k, modes=None, *, num=21):
-    """A robust initial guess with exactly `k` impulses for a minimax
-    design: the cascade of one ZV-D^n shaper per mode, each at the
-    geometric centre of its mode's band over the box (`num` points per
-    parameter) and at its mean damping ratio.  Every mode gets a ZV (2
-    impulses); then, in turns, the mode with the fewest impulses (the
-    widest relative band first) gets one more (ZVD, ZVDD, ...) while the
-    product of the counts stays <= k; the last impulse is split to reach
-    k.  None if k < 2**m for m
-    modes (not one ZV per mode)."""
-    params = plant.grid(num) if isinstance(plant, UncertainPlant) else None
-    wn, zeta = mode_samples(plant, params, modes)
-    m = wn.shape[1]
-    if 2 ** m > k:
-        return None
-    counts = [2] * m
-    # Widest relative band first; equal bands (to rounding): slowest first.
-    width = np.round(wn.max(axis=0) / wn.min(axis=0), 9)
-    order = np.argsort(-width, kind="stable")
-    grown = True
-    while grown:
-        grown = False
-        # One more impulse to the mode with the fewest that still fits.
-        for j in sorted(order, key=lambda i: counts[i]):
-            trial = list(counts)
-            trial[j] += 1
-            if np.prod(trial) <= k:
-                counts, grown = trial, True
-                break
-    out = _zv_start((wn[:, 0], zeta[:, 0]), counts[0])
-    for j in range(1, m):
-        out = out * _zv_start((wn[:, j], zeta[:, j]), counts[j])
-    amps, times = _spread(np.asarray(out.amplitudes), np.asarray(out.times),
-                          k)
-    return Shaper(amps, times, name="robust cascade (" + " x ".join(
-        f"ZV-D^{c - 2}" for c in counts) + ")")
-
-
-# SI.from_plant calls tolerance_design (see families/insensitive.py).
-_insensitive._PLANT_DESIGNER["tolerance_design"] = tolerance_design
+    bounds = dict(vtol=vtol, positive=True, num_impulses=num_impulses,
+                  max_impulses=cap)
+    return _result(amps, times, per_mode, at, worst_params, picked,
+                   violation, rounds, name, "box", bounds, solver.counts)

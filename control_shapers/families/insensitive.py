@@ -15,12 +15,6 @@ from ._modal import _WN_RANGE, _caller_stacklevel, _hz_to_rad
 from .ei import EI, ThreeHumpEI, TwoHumpEI
 from .zv import ZVDn
 
-# SI.from_plant is control_shapers.design.tolerance.tolerance_design and
-# SI.from_modes control_shapers.design.from_modes.si_from_modes, modules above the
-# families (they import them, so they cannot import those): each registers
-# itself here when the package is imported.
-_PLANT_DESIGNER = {}
-
 __all__ = ["SI"]
 
 
@@ -262,7 +256,8 @@ class SI(Shaper):
     num_impulses : int, optional
         Use exactly this many impulses (>= 2) instead of choosing.
     max_impulses : int, optional
-        Largest number of impulses tried, default 10.
+        Largest number of impulses tried, default
+        ``ct.config.defaults['shapers.max_impulses']`` (16).
     Hz : bool, optional
         Deprecated: True reads `wn_range` in hertz (with a
         DeprecationWarning); use :meth:`from_hz` instead.
@@ -326,7 +321,7 @@ class SI(Shaper):
     """
 
     def __init__(self, wn_range, zeta=0.0, vtol=None, *, num_impulses=None,
-                 max_impulses=10, Hz=False, name=None):
+                 max_impulses=None, Hz=False, name=None):
         low, high = _validate.interval(wn_range, "wn_range", positive=True)
         if not isinstance(Hz, (bool, np.bool_)):
             raise TypeError(f"Hz must be True or False, got {Hz!r}")
@@ -342,8 +337,10 @@ class SI(Shaper):
                 f"rad/s, got {(low, high)}")
         zeta_value, zetas, zetas_fine = _si_dampings(zeta)
         vtol = _validate.tolerance(config._get("vtol", vtol))
-        max_impulses = _validate.count(max_impulses, "max_impulses",
-                                       minimum=2)
+        max_impulses = _validate.count(
+            config._get("max_impulses", max_impulses),
+            "max_impulses" if max_impulses is not None
+            else "shapers.max_impulses", minimum=2)
         if num_impulses is not None:
             num_impulses = _validate.count(num_impulses, "num_impulses",
                                            minimum=2)
@@ -426,82 +423,3 @@ class SI(Shaper):
     def success(self):
         """True if ``max_vibration <= vtol * (1 + 1e-6)``."""
         return self._success
-
-    @classmethod
-    def from_plant(cls, plant, vtol=None, modes=None, **kwargs):
-        """The shortest positive filter with ``V <= vtol`` on every
-        selected mode of a plant over its whole uncertain box.
-
-        The modes' undamped natural frequencies and damping ratios come
-        from the poles of every plant sample; see
-        :func:`~control_shapers.tolerance_design`, which this calls.
-
-        Parameters
-        ----------
-        plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
-            The plant (stable, no pole at the origin).
-        vtol : float, optional
-            Tolerable residual vibration ratio in (0, 1); default
-            ``shapers.vtol``.
-        modes : int or sequence of int, optional
-            Indices of the oscillatory modes (by increasing undamped
-            natural frequency); default those with damping ratio <=
-            ``shapers.ring_zeta``.
-        **kwargs
-            ``grid``, ``num_impulses``, ``max_impulses``, ``name`` of
-            :func:`~control_shapers.tolerance_design`.
-
-        Returns
-        -------
-        ToleranceShaper
-            The filter, with ``max_vibration``, ``mode_vibration``,
-            ``worst_parameters`` and ``success``.
-
-        Examples
-        --------
-        >>> import control as ct
-        >>> import control_shapers as cs
-        >>> f = cs.SI.from_plant(ct.tf([4], [1, 0.4, 4]), vtol=0.05)
-        >>> f.success, bool(f.residual_vibration(2.0, 0.1) <= 0.05 * (1 + 1e-6))
-        (True, True)
-        """
-        return _PLANT_DESIGNER["tolerance_design"](plant, vtol, modes,
-                                                   **kwargs)
-
-    @classmethod
-    def from_modes(cls, modes, vtol=None, **kwargs):
-        """The shortest shaper with ``V <= vtol`` over the intervals of
-        estimated modes.
-
-        The modes' undamped natural frequency intervals (rad/s) and
-        damping ratios come from a modal estimate such as
-        :func:`~control_shapers.estimate_modes`; see
-        :func:`~control_shapers.si_from_modes`, which this calls.
-
-        Parameters
-        ----------
-        modes : sequence of mode estimates
-            Objects with ``wn_interval`` (rad/s) and ``zeta`` or
-            ``zeta_interval``, dicts with these keys, or pairs
-            ``(wn_interval, zeta)``.
-        vtol : float, optional
-            Tolerable residual vibration ratio in (0, 1); default
-            ``shapers.vtol``.
-        **kwargs
-            ``widen``, ``zeta_uncertain``, ``shorten`` and ``name`` of
-            :func:`~control_shapers.si_from_modes`.
-
-        Returns
-        -------
-        MultiModeSI
-            The shaper, with ``max_vibration`` on every band and
-            ``success``.
-
-        Examples
-        --------
-        >>> import control_shapers as cs
-        >>> si = cs.SI.from_modes([((1.8, 2.2), 0.02)], vtol=0.05)
-        >>> si.success
-        True
-        """
-        return _PLANT_DESIGNER["si_from_modes"](modes, vtol=vtol, **kwargs)

@@ -97,12 +97,6 @@ class Gaussian:
 _DEFAULT_GRID_TOTAL = 1e5
 _GRID_MAX = 1 << 24
 
-# UncertainPlant.from_modes is control_shapers.design.from_modes'
-# uncertain_plant_from_modes, a module above this one (it imports it, so it
-# cannot be imported here): it registers itself when the package is
-# imported.
-_MODAL_BUILDERS = {}
-
 
 class UncertainPlant:
     """A plant whose parameters lie in a box (paper Eq. 14).
@@ -590,43 +584,6 @@ class UncertainPlant:
             # The built models depend on build, Q, target and the selection.
             new._builder = self._builder
         return new
-
-    @classmethod
-    def from_modes(cls, modes, **kwargs):
-        """The uncertain modal plant whose box is estimated modes' intervals.
-
-        One uncertain parameter per mode frequency (``'wn0'``, ``'wn1'``,
-        ...), bounded by the mode's undamped natural frequency interval
-        (rad/s), optionally widened; see
-        :func:`~control_shapers.uncertain_plant_from_modes`, which this
-        calls.
-
-        Parameters
-        ----------
-        modes : sequence of mode estimates
-            Objects with ``wn_interval`` (rad/s) and ``zeta`` or
-            ``zeta_interval`` (such as :func:`~control_shapers.estimate_modes`
-            returns), dicts with these keys, or pairs
-            ``(wn_interval, zeta)``.
-        **kwargs
-            ``widen``, ``zeta_uncertain``, ``participation`` and
-            ``vectorized`` of
-            :func:`~control_shapers.uncertain_plant_from_modes`.
-
-        Returns
-        -------
-        UncertainPlant
-            Its plants are :class:`MechanicalSystem` models in modal
-            coordinates; :func:`~control_shapers.minimax_design` accepts it.
-
-        Examples
-        --------
-        >>> import control_shapers as cs
-        >>> plant = cs.UncertainPlant.from_modes([((1.8, 2.2), 0.02)])
-        >>> plant.names
-        ('wn0',)
-        """
-        return _MODAL_BUILDERS["uncertain_plant_from_modes"](modes, **kwargs)
 
     def with_target(self, target):
         """The same uncertain plant with another fixed target.

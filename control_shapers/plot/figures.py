@@ -32,8 +32,8 @@ import numpy as np
 
 from .. import _validate
 from ..plants.uncertain import UncertainPlant
-from ..residual.response import ResidualResponse, _as_steps, residual_response
-from ..shapers.shaper import Shaper
+from ..residual.response import ResidualResponse, residual_response
+from ..shapers.shaper import Shaper, _as_steps
 from ..validation.analysis import MonteCarloResult
 from ..validation.simulate import _channel
 from ._axes import (

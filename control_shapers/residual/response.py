@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import _validate
 from ..plants.uncertain import UncertainPlant
-from ..shapers.shaper import Shaper
+from ..shapers.shaper import _as_steps
 from .energy import mode_residual_vibration
 from .engine import ResidualEngine
 
@@ -22,25 +22,6 @@ __all__ = ["residual_response", "ResidualResponse"]
 # for four parameters) is refused with the estimate before anything is
 # built.  Explicit params are the caller's choice.
 _MAX_GRID_POINTS = 2_000_000
-
-
-def _as_steps(design):
-    """The step sequence (a :class:`Shaper`) of a design.
-
-    Accepts a :class:`Shaper`, anything with a ``to_shaper()`` method (a
-    bang-bang profile) and design results with a ``shaper`` or ``profile``
-    field.
-    """
-    if isinstance(design, Shaper):
-        return design
-    for field in ("shaper", "profile"):
-        inner = design.get(field) if isinstance(design, dict) else None
-        if inner is not None:
-            return _as_steps(inner)
-    if hasattr(design, "to_shaper"):
-        return design.to_shaper()
-    raise TypeError("a design must be a Shaper, a profile with to_shaper() "
-                    f"or a design result, got {type(design).__name__}")
 
 
 class ResidualResponse:

@@ -778,3 +778,22 @@ class Shaper(_LTIProtocol, _ExportMixin):
         low, high = _band_edges(excess, wn)
         scale = 1 / (2 * np.pi) if Hz else 1.0
         return low * scale, high * scale
+
+
+def _as_steps(design):
+    """The step sequence (a :class:`Shaper`) of a design.
+
+    Accepts a :class:`Shaper`, anything with a ``to_shaper()`` method (a
+    bang-bang profile) and design results with a ``shaper`` or ``profile``
+    field.
+    """
+    if isinstance(design, Shaper):
+        return design
+    for field in ("shaper", "profile"):
+        inner = design.get(field) if isinstance(design, dict) else None
+        if inner is not None:
+            return _as_steps(inner)
+    if hasattr(design, "to_shaper"):
+        return design.to_shaper()
+    raise TypeError("a design must be a Shaper, a profile with to_shaper() "
+                    f"or a design result, got {type(design).__name__}")

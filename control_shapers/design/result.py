@@ -1,0 +1,105 @@
+"""The one result type of every designer."""
+
+import numpy as np
+from scipy.optimize import OptimizeResult
+
+__all__ = ["DesignResult"]
+
+
+class DesignResult(OptimizeResult):
+    """Result of a designer (a ``scipy.optimize.OptimizeResult``).
+
+    :func:`~control_shapers.minimax_design`,
+    :func:`~control_shapers.bangbang_design`,
+    :func:`~control_shapers.tolerance_design`,
+    :func:`~control_shapers.shortest_filter` and
+    :func:`~control_shapers.si_from_modes` return one.  The fields below
+    are always present; each designer adds its own (listed in its
+    Returns section).  Fields are read as attributes or as keys.
+
+    Attributes
+    ----------
+    shaper : Shaper or None
+        The designed time-delay filter (None for a bang-bang design).
+    profile : BangBang or None
+        The designed bang-bang profile (None for a shaper design).
+    success : bool
+        True only if the design converged and its worst case is certified
+        over the whole box (or all the given points): the optimizer
+        converged and, for a tolerance design, ``max_cost <= vtol (1 +
+        1e-6)``.
+    status : int
+        0 when `success`, else 1.
+    message : str
+        What was done, or what limited the design.
+    nit, nfev : int or None
+        Optimizer iterations and cost evaluations, summed over the
+        solves (None where the designer does not count them:
+        :func:`~control_shapers.si_from_modes`).
+    max_cost : float
+        The worst cost over the whole box, certified by a fine check:
+        the (weighted) residual energy ``F`` for
+        :func:`~control_shapers.minimax_design` and
+        :func:`~control_shapers.bangbang_design`; the largest residual
+        vibration ratio ``V`` over the selected modes for the tolerance
+        designs (:func:`~control_shapers.tolerance_design`,
+        :func:`~control_shapers.shortest_filter`,
+        :func:`~control_shapers.si_from_modes`).
+    worst_params : dict
+        Values of the uncertain parameters where `max_cost` is reached
+        (empty without an uncertain box: a fixed plant or given mode
+        points).
+    worst_vibration : ndarray (nmodes,)
+        Worst residual vibration ratio ``V`` of each selected mode (in
+        order of increasing undamped natural frequency) over the box or
+        the points.  Empty for a bang-bang profile, whose steps sum to
+        zero (no vibration ratio).
+    worst_modes : ndarray (nmodes, 2)
+        The mode point (undamped natural frequency in rad/s, damping
+        ratio) where each `worst_vibration` is reached.
+    bounds : dict
+        What was in force: for example ``max_duration`` (s, or None),
+        ``positive``, ``num_impulses`` and, for tolerance designs,
+        ``vtol`` and ``max_impulses``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> import control_shapers as cs
+    >>> result = cs.tolerance_design(ct.tf([4], [1, 0.4, 4]), vtol=0.05)
+    >>> isinstance(result, cs.DesignResult), result.success
+    (True, True)
+    >>> result.shaper.name, result.bounds['vtol']
+    ('SI', 0.05)
+    """
+
+    def __repr__(self):
+        design = self.get("shaper")
+        if design is None:
+            design = self.get("profile")
+        lines = [f"DesignResult({design!r})",
+                 f"  success: {self.get('success')}",
+                 f"  message: {self.get('message')}",
+                 f"  max_cost: {self.get('max_cost'):.6g}"
+                 if self.get("max_cost") is not None else "  max_cost: None"]
+        vib = self.get("worst_vibration")
+        if vib is not None and np.size(vib):
+            lines.append("  worst_vibration: "
+                         + np.array2string(np.asarray(vib), precision=4))
+        if self.get("worst_params"):
+            lines.append(f"  worst_params: {self.get('worst_params')}")
+        lines.append(f"  bounds: {self.get('bounds')}")
+        return "\n".join(lines)
+
+    def __str__(self):
+        return self.__repr__()
+
+
+def _status(success):
+    """The `status` code of a design: 0 for success, else 1."""
+    return 0 if success else 1
+
+
+def _no_modes():
+    """`worst_vibration` and `worst_modes` of a design without modes."""
+    return np.zeros(0), np.zeros((0, 2))
