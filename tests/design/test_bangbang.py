@@ -267,7 +267,7 @@ def test_eq50_time_optimal(plant):
     dense = cs.residual_energy(plant, p.to_shaper(),
                                np.linspace(0.7, 1.3, 2001))
     assert_allclose(result.max_cost, dense.max(), rtol=1e-9)
-    assert result.worst_parameters == {"k": 1.3}
+    assert result.worst_params == {"k": 1.3}
     # The same profile from the minimax with F = 0 at k = 1 (the two
     # equations determine it) ...
     minimax = design(plant, 3, zero_at_nominal=True, grid=11)
@@ -287,7 +287,7 @@ def test_eq51_three_switch_minimax(plant):
     # Worst case at both ends of the interval, as the paper says.
     printed = worst(plant, profile_of(EQ51))
     assert result.max_cost <= printed < result.max_cost * (1 + 1e-3)
-    assert_allclose(cs.residual_energy(plant, result.shaper,
+    assert_allclose(cs.residual_energy(plant, result.profile.to_shaper(),
                                        {"k": [0.7, 1.3]}),
                     result.max_cost, rtol=1e-6)
     assert result.nominal_cost > 0.08
@@ -355,7 +355,7 @@ def test_robust_time_optimal(plant):
     assert robust.equations == 3
     # The terminal state does not change to first order in k.
     h = 1e-4
-    e = cs.terminal_state(plant, robust.shaper, {"k": [1 - h, 1 + h]})
+    e = cs.terminal_state(plant, robust.profile.to_shaper(), {"k": [1 - h, 1 + h]})
     assert np.abs(e[1] - e[0]).max() / (2 * h) < 1e-6
     assert robust.max_cost < 0.3 * toc.max_cost
     # Every switch free gives the same profile (it is antisymmetric).
@@ -550,7 +550,7 @@ def test_refine_false_max_cost_is_certified(plant):
     result = cs.bangbang_design(plant, 3, grid=5, refine=False)
     assert result.grid_max_cost == pytest.approx(result.costs.max())
     ks = np.linspace(0.7, 1.3, 2001)[:, None]
-    dense = cs.residual_energy(plant, result.shaper, ks).max()
+    dense = cs.residual_energy(plant, result.profile.to_shaper(), ks).max()
     assert dense <= result.max_cost * (1 + 1e-9)
 
 
@@ -595,9 +595,9 @@ def test_design_does_not_depend_on_the_grid_size(plant, num_switches):
         assert_allclose(r.grid[:g], user, rtol=0, atol=0)
         assert r.costs.size == r.grid.shape[0] > g - 1
         # max_cost is the worst over the user's grid and the box.
-        user_costs = cs.residual_energy(plant, r.shaper, user)
+        user_costs = cs.residual_energy(plant, r.profile.to_shaper(), user)
         assert_allclose(r.costs[:g], user_costs, rtol=1e-9)
-        dense = cs.residual_energy(plant, r.shaper,
+        dense = cs.residual_energy(plant, r.profile.to_shaper(),
                                    np.linspace(0.7, 1.3, 4001))
         assert r.max_cost >= max(user_costs.max(), dense.max()) * (1 - 1e-12)
         assert r.grid_max_cost >= r.max_cost * (1 - 1e-5)
@@ -632,7 +632,7 @@ def test_exchange_budget_is_reported(plant):
         short = cs.bangbang_design(plant, 9, max_refinements=1)
     assert not short.success and short.limited_by == "refinement budget"
     assert short.refinements == 1
-    dense = cs.residual_energy(plant, short.shaper,
+    dense = cs.residual_energy(plant, short.profile.to_shaper(),
                                np.linspace(0.7, 1.3, 4001))
     assert short.max_cost >= dense.max() * (1 - 1e-12)
     full = design(plant, 9)

@@ -102,7 +102,7 @@ def test_closed_form_residual_matches_forced_response(design):
     holding every impulse time, equals the closed form; the residual F is
     the ringing amplitude of the flexible mode over sqrt(2)."""
     plant, result = design
-    worst = plant.plant(result.worst_parameters)
+    worst = plant.plant(result.worst_params)
     dt = result.shaper.duration / 500
     shaper = result.shaper.digitize(dt)
     timepts = np.arange(0, shaper.duration + 0.6, dt)
@@ -112,7 +112,7 @@ def test_closed_form_residual_matches_forced_response(design):
     np.testing.assert_allclose(x_sim, cs.terminal_state(worst, shaper),
                                rtol=1e-8, atol=1e-10)
     # The flexible mode's amplitude: F sqrt(2) = a_unshaped V.
-    wn, zeta = flexible_mode(result.worst_parameters["k"])
+    wn, zeta = flexible_mode(result.worst_params["k"])
     F_step = cs.residual_energy(worst, cs.Shaper([1.0], [0.0]))
     np.testing.assert_allclose(cs.residual_energy(worst, shaper),
                                F_step * vibration(shaper, wn, zeta),

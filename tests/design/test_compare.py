@@ -22,10 +22,9 @@ from control_shapers.design.compare import (
     ShaperComparison,
     compare_shapers,
 )
-from control_shapers.design.from_modes import (
+from control_shapers.design.from_modes import si_from_modes
+from control_shapers.plants.from_modes import (
     ModeBand,
-    MultiModeSI,
-    si_from_modes,
     uncertain_plant_from_modes,
 )
 from control_shapers.plot.compare import compare_shapers_plot
@@ -240,18 +239,19 @@ def test_random_wrong_types_raise_type_error(bad):
 
 # -- SI over several modes -----------------------------------------------------------
 def test_single_mode_is_the_si_shaper():
-    si = si_from_modes([FakeEstimate(2.0, 0.02, (1.6, 2.4), (0.01, 0.03))],
-                       vtol=VTOL)
+    result = si_from_modes(
+        [FakeEstimate(2.0, 0.02, (1.6, 2.4), (0.01, 0.03))], vtol=VTOL)
     ref = cs.SI((1.6, 2.4), 0.02, VTOL)
-    assert isinstance(si, MultiModeSI) and si.method == "single"
-    assert si.allclose(ref) and si.success
+    assert isinstance(result, cs.DesignResult) and result.method == "single"
+    assert result.shaper.allclose(ref) and result.success
 
 
 def test_cascade_holds_on_every_band():
     """V_total = prod V_i <= vtol on each band (each factor <= 1)."""
     modes = two_modes()
-    si = si_from_modes(modes, vtol=VTOL, shorten=False)
-    assert si.method == "cascade" and si.allclose(si.cascade)
+    result = si_from_modes(modes, vtol=VTOL, shorten=False)
+    si = result.shaper
+    assert result.method == "cascade" and si.allclose(result.cascade)
     assert np.all(si.amplitudes >= 0)
     for mode in modes:
         w = np.linspace(*mode.wn_interval, 20001)
@@ -266,14 +266,15 @@ def test_cascade_holds_on_every_band():
 
 def test_direct_search_is_shorter_and_verified():
     modes = two_modes()
-    si = si_from_modes(modes, vtol=VTOL)
-    assert si.method == "direct" and si.success
+    result = si_from_modes(modes, vtol=VTOL)
+    si = result.shaper
+    assert result.method == "direct" and result.success
     # 2-mode example: direct 3.43 s against the 4.00 s cascade.
-    assert si.duration < 0.9 * si.cascade.duration
+    assert si.duration < 0.9 * result.cascade.duration
     assert worst_on_bands(si, modes) <= VTOL * (1 + 1e-6)
     assert np.all(si.amplitudes >= 0)
     np.testing.assert_allclose(si.amplitudes.sum(), 1.0, rtol=1e-12)
-    np.testing.assert_allclose(si.max_vibration,
+    np.testing.assert_allclose(result.worst_vibration,
                                [VTOL, VTOL], rtol=1e-5)
 
 
@@ -281,7 +282,7 @@ def test_si_widen_and_errors():
     narrow = si_from_modes([((1.8, 2.2), 0.02)])
     wide = si_from_modes([((1.8, 2.2), 0.02)], widen=2.0)
     assert wide.modes[0].wn_interval == pytest.approx((1.6, 2.4))
-    assert wide.duration > narrow.duration
+    assert wide.shaper.duration > narrow.shaper.duration
     with pytest.raises(ValueError, match="vtol"):
         si_from_modes([((1.8, 2.2), 0.02)], vtol=1.5)
     with pytest.raises(ValueError, match="at least one mode"):

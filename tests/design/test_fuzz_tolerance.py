@@ -62,13 +62,13 @@ def test_shortest_filter(points, zeta, vtol):
     # by test_shortest_filter_nested_points.
     if isinstance(points, list) and any(isinstance(p, list) for p in points):
         return
-    out = call(cs.shortest_filter, points, zeta, vtol, names=SI_NAMES)
+    out = call(cs.shortest_filter, points, zeta, vtol=vtol, names=SI_NAMES)
     if not out.ok:
         return
-    s = out.value
+    s = out.value.shaper
     v = 0.05 if vtol is None else float(vtol)
     assert s.amplitudes.sum() == pytest.approx(1.0, abs=1e-9)
-    if s.success:
+    if out.value.success:
         for w in np.asarray(points, float).ravel():
             assert vibration(s.amplitudes, s.times, w, float(zeta)) <= v * (
                 1 + 1e-5)
@@ -142,14 +142,14 @@ def test_mode_samples(params, modes):
 @given(vtol=st.one_of(st.none(), scalars(0.02, 0.2)),
        grid=st.one_of(st.integers(-1, 5), bad_scalars()))
 def test_tolerance_design(vtol, grid):
-    out = call(cs.tolerance_design, PLANT, vtol, grid=grid,
+    out = call(cs.tolerance_design, PLANT, vtol=vtol, grid=grid,
                names=("plant", "vtol", "grid", "modes", "num"))
     if not out.ok:
         return
-    s = out.value
+    s = out.value.shaper
     v = 0.05 if vtol is None else float(vtol)
     assert s.amplitudes.sum() == pytest.approx(1.0, abs=1e-9)
-    if s.success:
+    if out.value.success:
         for k in np.linspace(0.7, 1.3, 121):
             assert vibration(s.amplitudes, s.times, math.sqrt(k),
                              0.1 / math.sqrt(k)) <= v * (1 + 1e-4)
@@ -190,8 +190,8 @@ def test_shortest_filter_nested_points():
     # one sampled at 2 and 3 rad/s, each held to vtol.
     out = call(cs.shortest_filter, [[1.0], [2.0, 3.0]], names=("wn_points",))
     assert out.ok
-    s = out.value
-    assert s.success and s.mode_vibration.shape == (2,)
+    assert out.value.success and out.value.worst_vibration.shape == (2,)
+    s = out.value.shaper
     for w in (1.0, 2.0, 3.0):
         assert vibration(s.amplitudes, s.times, w, 0.0) <= 0.05 * (1 + 1e-5)
 

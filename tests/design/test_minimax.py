@@ -88,7 +88,7 @@ def test_max_cost_is_the_true_worst_case(plant, eq41, eq43):
         dense = cs.residual_energy(plant, result.shaper, k).max()
         assert dense <= result.max_cost * (1 + 1e-9)
         assert dense >= result.max_cost * (1 - 1e-6)
-        k_worst = result.worst_parameters["k"]
+        k_worst = result.worst_params["k"]
         np.testing.assert_allclose(
             cs.residual_energy(plant, result.shaper, [k_worst])[0],
             result.max_cost, rtol=1e-12)

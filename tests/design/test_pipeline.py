@@ -1,5 +1,5 @@
 """From a measurement to a robust shaper, end to end: estimate_modes on a
-simulated test, then SI.from_modes, UncertainPlant.from_modes with
+simulated test, then si_from_modes, uncertain_plant_from_modes with
 minimax_design, and compare_shapers, each judged on the TRUE plant with the
 classic residual vibration written out here."""
 
@@ -47,17 +47,18 @@ def test_estimated_modes_bracket_the_truth(measured_modes):
 def test_si_from_modes_holds_on_the_true_plant(measured_modes):
     # The damping intervals too: the tolerance must hold for the true
     # damping, which is only known to lie in its interval.
-    si = cs.SI.from_modes(measured_modes, vtol=VTOL, widen=2.0,
-                          zeta_uncertain=True)
-    assert si.success
+    result = cs.si_from_modes(measured_modes, vtol=VTOL, widen=2.0,
+                              zeta_uncertain=True)
+    assert result.success
+    si = result.shaper
     for wn, zeta in ((W1, Z1), (W2, Z2)):
         assert true_vibration(si, wn, zeta) <= VTOL * (1 + 1e-6)
     # Shorter than the cascade of one SI per mode.
-    assert si.duration <= si.cascade.duration * (1 + 1e-9)
+    assert si.duration <= result.cascade.duration * (1 + 1e-9)
 
 
 def test_uncertain_plant_from_modes_feeds_minimax(measured_modes):
-    plant = cs.UncertainPlant.from_modes(measured_modes, widen=3.0)
+    plant = cs.uncertain_plant_from_modes(measured_modes, widen=3.0)
     assert plant.names == ("wn0", "wn1")
     for k, mode in enumerate(measured_modes):
         assert plant.lower[k] < mode.wn < plant.upper[k]

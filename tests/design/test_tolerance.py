@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import control_shapers as cs
-from control_shapers.design import tolerance
+from control_shapers.design import _cascade, tolerance
 from control_shapers.exceptions import ConvergenceWarning
 
 W = np.array([2.0, 7.0])
@@ -63,15 +63,16 @@ def two_mode_design(two_mode_plant):
 
 @pytest.mark.slow
 def test_two_mode_design_meets_the_acceptance(two_mode_design):
-    f = two_mode_design
-    assert f.success
+    f = two_mode_design.shaper
+    assert two_mode_design.success
     assert f.duration <= 3.5
     assert np.all(f.amplitudes >= 0)
     assert f.amplitudes.sum() == pytest.approx(1.0, abs=1e-12)
     ps = np.linspace(0.8, 1.2, 4001)
     wn, zeta = sample_modes(two_modes, ps)
     v = independent_v(f, wn, zeta)                       # (N, 2)
-    assert v.max(axis=0) == pytest.approx(f.mode_vibration, rel=1e-5)
+    assert v.max(axis=0) == pytest.approx(two_mode_design.worst_vibration,
+                                          rel=1e-5)
     assert np.all(v <= VTOL * (1 + 1e-6))
     # The tolerance is active on both modes (a shortest filter).
     assert np.all(v.max(axis=0) >= VTOL * (1 - 1e-3))
@@ -79,13 +80,15 @@ def test_two_mode_design_meets_the_acceptance(two_mode_design):
 
 def test_two_mode_design_is_shorter_than_the_si_cascade(two_mode_design):
     cascade = cs.SI((1.6, 2.4), 0.02, VTOL) * cs.SI((5.6, 8.4), 0.05, VTOL)
-    assert two_mode_design.duration < 0.9 * cascade.duration
+    assert two_mode_design.shaper.duration < 0.9 * cascade.duration
 
 
-def test_si_from_plant_is_tolerance_design(two_mode_plant, two_mode_design):
-    si = cs.SI.from_plant(two_mode_plant, vtol=VTOL)
-    assert si.allclose(two_mode_design, rtol=1e-9, atol=1e-12)
-    assert si.worst_parameters.keys() == {"p"}
+def test_worst_case_of_the_box_is_reported(two_mode_design):
+    assert two_mode_design.worst_params.keys() == {"p"}
+    p = two_mode_design.worst_params["p"]
+    wn, zeta = sample_modes(two_modes, [p])
+    assert independent_v(two_mode_design.shaper, wn[0], zeta[0]).max() == \
+        pytest.approx(two_mode_design.max_cost, rel=1e-6)
 
 
 @pytest.mark.parametrize("zeta", [0.02, 0.05])
@@ -94,14 +97,14 @@ def test_one_mode_band_agrees_with_si(zeta):
         # wn = p exactly, zeta fixed.
         return cs.MechanicalSystem(1 / p ** 2, 2 * zeta / p, 1.0, 1.0)
     plant = cs.UncertainPlant(build, {"p": (0.8, 1.2)}, nominal={"p": 1.0})
-    f = cs.SI.from_plant(plant, vtol=VTOL)
+    result = cs.tolerance_design(plant, vtol=VTOL)
     si = cs.SI((0.8, 1.2), zeta, VTOL)
-    assert f.success and si.success
-    assert f.duration == pytest.approx(si.duration, rel=1e-6)
+    assert result.success and si.success
+    assert result.shaper.duration == pytest.approx(si.duration, rel=1e-6)
 
 
 def test_shortest_filter_on_points_of_one_mode_is_si():
-    f = cs.shortest_filter(np.linspace(0.8, 1.2, 81), 0.05, VTOL)
+    f = cs.shortest_filter(np.linspace(0.8, 1.2, 81), 0.05, vtol=VTOL).shaper
     si = cs.SI((0.8, 1.2), 0.05, VTOL)
     # The points constrain less than SI's whole band: a little shorter.
     assert si.duration * (1 - 1e-4) <= f.duration <= si.duration * (1 + 1e-6)
@@ -111,21 +114,26 @@ def test_shortest_filter_on_points_of_one_mode_is_si():
 
 def test_shortest_filter_on_points_of_two_modes():
     wn = [np.linspace(1.6, 2.4, 41), np.linspace(5.6, 8.4, 41)]
-    f = cs.shortest_filter(wn, [0.02, 0.05], VTOL)
-    assert f.success
-    assert f.mode_vibration.shape == (2,)
-    for w, z in zip(wn, Z):
-        assert independent_v(f, w, z).max() <= VTOL * (1 + 1e-6)
+    result = cs.shortest_filter(wn, [0.02, 0.05], vtol=VTOL)
+    assert result.success
+    assert result.worst_vibration.shape == (2,)
+    for j, (w, z) in enumerate(zip(wn, Z)):
+        v = independent_v(result.shaper, w, z)
+        assert v.max() <= VTOL * (1 + 1e-6)
+        assert v.max() == pytest.approx(result.worst_vibration[j], rel=1e-9)
+        np.testing.assert_allclose(result.worst_modes[j],
+                                   [w[np.argmax(v)], z], rtol=1e-12)
 
 
 def test_fixed_plant_is_shorter_than_zv_at_its_mode():
     sys = ct.tf([4.0], [1, 0.4, 4.0])
-    f = cs.tolerance_design(sys, vtol=VTOL)
+    result = cs.tolerance_design(sys, vtol=VTOL)
+    f = result.shaper
     zv = cs.ZV(2.0, 0.1)
-    assert f.success
+    assert result.success
     assert f.duration < zv.duration
     assert independent_v(f, 2.0, 0.1) <= VTOL * (1 + 1e-6)
-    assert f.worst_parameters is None
+    assert result.worst_params == {}
 
 
 def test_mode_samples_from_poles():
@@ -141,8 +149,9 @@ def test_mode_samples_from_poles():
 
 def test_selected_mode_only():
     plant = cs.UncertainPlant(two_modes, {"p": (0.8, 1.2)})
-    f = cs.tolerance_design(plant, VTOL, modes=1)
-    assert f.modes == (1,)
+    result = cs.tolerance_design(plant, vtol=VTOL, modes=1)
+    assert result.modes == (1,)
+    f = result.shaper
     ps = np.linspace(0.8, 1.2, 1001)
     wn, zeta = sample_modes(two_modes, ps)
     assert independent_v(f, wn[:, 1], zeta[:, 1]).max() <= VTOL * (1 + 1e-6)
@@ -153,7 +162,7 @@ def test_selected_mode_only():
 def test_default_vtol_read_from_config():
     ct.set_defaults("shapers", vtol=0.1)
     f = cs.shortest_filter(np.linspace(0.9, 1.1, 21))
-    assert f.vtol == 0.1
+    assert f.bounds["vtol"] == 0.1
     ct.set_defaults("shapers", vtol=2.0)
     with pytest.raises(ValueError, match="vtol"):
         cs.shortest_filter(np.linspace(0.9, 1.1, 21))
@@ -173,7 +182,7 @@ def floating(k):
 ])
 def test_plants_refused(plant, match):
     with pytest.raises(ValueError, match=match):
-        cs.tolerance_design(plant, VTOL)
+        cs.tolerance_design(plant, vtol=VTOL)
 
 
 @pytest.mark.parametrize("kwargs, error, match", [
@@ -203,20 +212,27 @@ def test_bad_arguments(kwargs, error, match):
 ])
 def test_bad_points(wn, zeta, match):
     with pytest.raises(ValueError, match=match):
-        cs.shortest_filter(wn, zeta, VTOL)
+        cs.shortest_filter(wn, zeta, vtol=VTOL)
 
 
 def test_bad_plant_type():
     with pytest.raises(TypeError, match="plant"):
-        cs.tolerance_design("plant", VTOL)
+        cs.tolerance_design("plant", vtol=VTOL)
+
+
+def test_vtol_is_keyword_only():
+    with pytest.raises(TypeError, match="positional"):
+        cs.tolerance_design(ct.tf([4.0], [1, 0.4, 4.0]), VTOL)
+    with pytest.raises(TypeError, match="positional"):
+        cs.shortest_filter([1.0, 1.1], 0.0, VTOL)
 
 
 def test_infeasible_count_warns():
     with pytest.warns(ConvergenceWarning, match="vtol"):
-        f = cs.shortest_filter(np.linspace(0.8, 1.2, 41), 0.05, 0.01,
+        f = cs.shortest_filter(np.linspace(0.8, 1.2, 41), 0.05, vtol=0.01,
                                num_impulses=2)
-    assert not f.success
-    assert f.max_vibration > 0.01
+    assert not f.success and f.status != 0
+    assert f.max_cost > 0.01
 
 
 @pytest.mark.slow
@@ -227,8 +243,9 @@ def test_shortest_filter_law(low, width, zeta, vtol):
     """For every band: positive amplitudes summing to 1 and V <= vtol on
     a denser grid than the points (independent formula)."""
     wn = np.linspace(low, low * (1 + width), 31)
-    f = cs.shortest_filter(wn, zeta, vtol)
-    assert f.success
+    result = cs.shortest_filter(wn, zeta, vtol=vtol)
+    assert result.success
+    f = result.shaper
     assert np.all(f.amplitudes >= 0)
     assert f.amplitudes.sum() == pytest.approx(1.0, abs=1e-12)
     dense = np.linspace(wn[0], wn[-1], 301)
@@ -242,7 +259,7 @@ def test_shortest_filter_law(low, width, zeta, vtol):
                                               (9, "ZV-D^1 x ZV-D^1", True)])
 def test_robust_cascade_fits_the_impulse_count(two_mode_plant, k, counts,
                                                exact):
-    init = tolerance._robust_cascade(two_mode_plant, k)
+    init = _cascade._robust_cascade(two_mode_plant, k)
     assert len(init) == k
     assert counts in init.name
     assert np.all(init.amplitudes > 0)
@@ -255,7 +272,7 @@ def test_robust_cascade_fits_the_impulse_count(two_mode_plant, k, counts,
 
 
 def test_robust_cascade_is_a_converging_minimax_start(two_mode_plant):
-    init = tolerance._robust_cascade(two_mode_plant, 7)
+    init = _cascade._robust_cascade(two_mode_plant, 7)
     result = cs.minimax_design(two_mode_plant, initial=init, grid=21)
     assert result.success
     assert cs.worst_residual(two_mode_plant, result.shaper)[0] < \
@@ -263,23 +280,23 @@ def test_robust_cascade_is_a_converging_minimax_start(two_mode_plant):
 
 
 def test_robust_cascade_needs_one_zv_per_mode(two_mode_plant):
-    assert tolerance._robust_cascade(two_mode_plant, 3) is None
+    assert _cascade._robust_cascade(two_mode_plant, 3) is None
 
 
 def test_tolerance_module_all():
     assert set(tolerance.__all__) == {"shortest_filter", "tolerance_design",
-                                      "ToleranceShaper", "mode_samples"}
+                                      "mode_samples"}
 
 
 def test_default_modes_are_the_ringing_ones():
     """A servo pair (zeta 0.6) is left out by default (shapers.ring_zeta)."""
     sys = ct.tf([4.0], [1, 2.4, 4.0]) * ct.tf([49.0], [1, 0.7, 49.0])
-    f = cs.tolerance_design(sys, VTOL)
+    f = cs.tolerance_design(sys, vtol=VTOL)
     assert f.modes == (1,)
-    assert independent_v(f, 7.0, 0.05) <= VTOL * (1 + 1e-6)
-    both = cs.tolerance_design(sys, VTOL, modes=[0, 1])
+    assert independent_v(f.shaper, 7.0, 0.05) <= VTOL * (1 + 1e-6)
+    both = cs.tolerance_design(sys, vtol=VTOL, modes=[0, 1])
     assert both.modes == (0, 1)
-    assert both.duration > f.duration
+    assert both.shaper.duration > f.shaper.duration
 
 
 def three_modes(p):
@@ -294,11 +311,12 @@ def three_modes(p):
 @pytest.mark.slow
 def test_three_modes_shorter_than_the_si_cascade():
     plant = cs.UncertainPlant(three_modes, {"p": (0.85, 1.15)})
-    design = cs.SI.from_plant(plant, vtol=VTOL)
+    result = cs.tolerance_design(plant, vtol=VTOL)
+    design = result.shaper
     cascade = (cs.SI((1.275, 1.725), 0.01, VTOL)
                * cs.SI((3.4, 4.6), 0.03, VTOL)
                * cs.SI((9.35, 12.65), 0.05, VTOL))
-    assert design.success
+    assert result.success
     assert design.duration < 0.9 * cascade.duration
     ps = np.linspace(0.85, 1.15, 301)
     wn, zeta = sample_modes(three_modes, ps)

@@ -356,7 +356,7 @@ def test_si_from_modes(kind, vtol, widen):
     if not out.ok:
         return
     assert kind in ("good", "one")
-    s = out.value
+    s = out.value.shaper
     v = 0.05 if vtol is None else float(vtol)
     assert s.amplitudes.sum() == pytest.approx(1.0, abs=1e-9)
     for m in modes:
