@@ -10,8 +10,10 @@ package is layered; each subpackage imports only those listed before it:
   export) and the bang-bang command :class:`BangBang`.
 * :mod:`~control_shapers.plants`: :class:`MechanicalSystem`
   (``M y'' + C y' + K y = D u`` with its energy), :class:`UncertainPlant`
-  (a box of uncertain parameters, optionally :class:`Gaussian`-weighted)
-  and the modes of a plant that ring (:func:`ringing_modes`).
+  (a box of uncertain parameters, optionally :class:`Gaussian`-weighted),
+  the uncertain modal plant of estimated modes
+  (:func:`uncertain_plant_from_modes`) and the modes of a plant that ring
+  (:func:`ringing_modes`).
 * :mod:`~control_shapers.families`: ZV, ZVD, ZVDD, ZVDDD, ZVDn, MZV, the
   Singh-Vadali :class:`TimeDelayFilter` (Eqs. 1-5), the EI family,
   UMZV/UMZVD, specified insensitivity :class:`SI`, multi-mode filters
@@ -28,7 +30,8 @@ package is layered; each subpackage imports only those listed before it:
 * :mod:`~control_shapers.design`: :func:`minimax_design` (Sec. VI.A),
   :func:`tolerance_design` (the shortest filter within a vibration
   tolerance over the box), :func:`bangbang_design` (Sec. VI.B),
-  :func:`si_from_modes` and :func:`compare_shapers`.
+  :func:`si_from_modes` and :func:`compare_shapers`; every designer
+  returns a :class:`DesignResult`.
 * :mod:`~control_shapers.plot`: ``*_plot`` functions returning
   ``ct.ControlPlot`` objects.
 * :mod:`~control_shapers.deploy`: :class:`StreamingShaper`, a real-time

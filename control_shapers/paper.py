@@ -194,7 +194,8 @@ def example_a(grid=41):
         Shapers keyed ``'eq39'``, ``'eq40'``, ``'eq41'``, ``'eq43'``,
         ``'cascade3'`` (the three-fold cascade, Fig. 4) and the printed
         filters under ``'printed41'``, ``'printed43'``; and
-        ``'result41'``, ``'result43'``, the :class:`MinimaxResult` objects.
+        ``'result41'``, ``'result43'``, the
+        :class:`~control_shapers.DesignResult` objects.
     checks : list of Check
     """
     plant = spring_mass_dashpot()

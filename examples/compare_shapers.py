@@ -17,7 +17,6 @@ from _common import output_dir, save
 
 import control_shapers as cs
 from control_shapers.design.compare import compare_shapers
-from control_shapers.design.from_modes import si_from_modes
 
 out = output_dir(__doc__)
 
@@ -33,8 +32,8 @@ modes = [{"wn": 2.0, "zeta": 0.02, "wn_interval": (1.6, 2.4)},
 result = compare_shapers(modes, vtol=0.05)
 print(result)
 
-si = si_from_modes(modes, vtol=0.05)
-print(f"\nSI over both bands: {si.method} design {si.duration:.3f} s, "
+si = cs.si_from_modes(modes, vtol=0.05)
+print(f"\nSI over both bands: {si.method} design {si.shaper.duration:.3f} s, "
       f"cascade of the per-mode SI shapers {si.cascade.duration:.3f} s")
 
 # A measured frequency response with 1 % complex noise, for the chart.

@@ -23,7 +23,7 @@ result = cs.minimax_design(plant)                     # 3 impulses from ZVD
 exact = cs.minimax_design(plant, zero_at_nominal=True)  # 4 impulses, F(1) = 0
 for r in (result, exact):
     print(r.shaper)
-    print(f"  worst F {r.max_cost:.5f} at {r.worst_parameters}, F at nominal "
+    print(f"  worst F {r.max_cost:.5f} at {r.worst_params}, F at nominal "
           f"{r.nominal_cost:.2e}, success {r.success}, {r.nit} iterations, "
           f"{r.refinements} refinement(s), grid of {len(r.grid)} points")
 

@@ -9,7 +9,7 @@ modes' squared residual amplitudes).  Compares
 * the minimax filter with 7 impulses, no longer than 1.25 x EI*EI,
 * the SI*SI cascade (an SI shaper on each mode's band), and
 * the tolerance design: the shortest positive filter with V <= 5 % on both
-  modes over the whole box (``SI.from_plant``),
+  modes over the whole box (``tolerance_design``),
 
 prints durations, worst residual energies and worst residual vibration per
 mode, and checks the tolerance design with ``ct.forced_response`` at the
@@ -47,18 +47,19 @@ minimax = cs.minimax_design(plant, num_impulses=7,
                             max_duration=1.25 * ei.duration)
 t_minimax = time.perf_counter() - start
 start = time.perf_counter()
-tolerance = cs.SI.from_plant(plant, vtol=0.05)
+tolerance_result = cs.tolerance_design(plant, vtol=0.05)
 t_tolerance = time.perf_counter() - start
+tolerance = tolerance_result.shaper
 print(f"minimax: success {minimax.success} in {t_minimax:.1f} s "
       f"(limited by {minimax.limited_by}); tolerance design: success "
-      f"{tolerance.success} in {t_tolerance:.1f} s")
+      f"{tolerance_result.success} in {t_tolerance:.1f} s")
 
 ps = np.linspace(0.8, 1.2, 2001)
 wn, zeta = cs.mode_samples(plant, ps[:, None])
 print(f"{'design':<22} {'impulses':>8} {'duration [s]':>12} {'worst F':>9} "
       f"{'V mode 1':>9} {'V mode 2':>9}")
 designs = [ei, minimax.shaper.with_name("minimax (7)"), si,
-           tolerance.with_name("tolerance (SI.from_plant)")]
+           tolerance.with_name("tolerance design")]
 for d in designs:
     worst_f = cs.worst_residual(plant, d)[0]
     v = [d.residual_vibration(wn[:, j], zeta[0, j]).max() for j in range(2)]
@@ -68,7 +69,7 @@ for d in designs:
 # Simulation check of the tolerance design at its worst parameter: the
 # residual amplitude of each mode after the filter ends, relative to the
 # unshaped step's initial amplitude (1), is its residual vibration ratio V.
-p_worst = tolerance.worst_parameters["p"]
+p_worst = tolerance_result.worst_params["p"]
 for j in range(2):
     w, z = W[j] * p_worst, Z[j]
     mode = ct.tf([w ** 2], [1, 2 * z * w, w ** 2])

@@ -19,7 +19,7 @@ plant = cs.UncertainPlant(
     vectorized=True)
 result = cs.minimax_design(plant, grid=11)
 print(result.shaper)
-print(f"worst F: minimax {result.max_cost:.4f} at {result.worst_parameters}, "
+print(f"worst F: minimax {result.max_cost:.4f} at {result.worst_params}, "
       f"ZVD {cs.worst_residual(plant, result.initial)[0]:.4f}")
 
 fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)

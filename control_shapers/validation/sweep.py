@@ -289,7 +289,7 @@ def design_sweep(design, points, *, executor=None, chunksize=None,
     ----------
     design : callable
         ``design(point, **kwargs)`` returns a design (a shaper, a
-        :class:`~control_shapers.MinimaxResult`, ...).  For example a
+        :class:`~control_shapers.DesignResult`, ...).  For example a
         function that builds the :class:`~control_shapers.UncertainPlant`
         at an operating point and calls
         :func:`~control_shapers.minimax_design`.

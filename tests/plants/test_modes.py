@@ -419,8 +419,8 @@ def test_rigid_body_plant_is_refused_by_minimax():
                                          "reference of a closed loop.*"
                                          "bangbang_design"):
         cs.minimax_design(plant, initial=cs.ZVD(np.sqrt(2.0)))
-    with pytest.raises(ValueError, match="^SI.from_plant: .*rigid-body"):
-        _refuse_rigid_body(paper.floating_oscillator(), "SI.from_plant")
+    with pytest.raises(ValueError, match="^tolerance_design: .*rigid-body"):
+        _refuse_rigid_body(paper.floating_oscillator(), "tolerance_design")
     with pytest.raises(ValueError, match="rigid-body"):
         _refuse_rigid_body(cs.residual_model(two_mass_force()), "design")
     _refuse_rigid_body(cs.residual_model(SERVO_FLEX), "design")
