@@ -1,8 +1,9 @@
-"""The shortest-filter solver on mode points (private to
-:mod:`control_shapers.design.tolerance`): the SLSQP problem ``min t_{k-1}``
-subject to ``V <= vtol`` at the points, its trust-region loop, the starts
-(SI shapers of each mode's band, ZV-D^n) and the refinement against a
-check that may hold more points than the constraints."""
+"""The shortest-filter solver on mode points (private, shared by the
+designers; :mod:`control_shapers.design.tolerance` is its main user): the
+SLSQP problem ``min t_{k-1}`` subject to ``V <= vtol`` at the points, its
+trust-region loop, the starts (SI shapers of each mode's band, ZV-D^n),
+the refinement against a check that may hold more points than the
+constraints, and the residual vibration ratio of a design at points."""
 
 import warnings
 

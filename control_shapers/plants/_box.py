@@ -81,6 +81,9 @@ def _parameter_grid(plant, grid, default=None):
     if isinstance(grid, numbers.Real):
         raise TypeError(f"grid must be an integer count or parameter "
                         f"points, got {grid!r}")
+    if not isinstance(grid, dict) and np.size(grid) == 0:
+        # Before as_params, whose error would name params.
+        raise ValueError("grid must hold at least one parameter point")
     points = plant.as_params(grid)
     if points.shape[0] == 0:
         raise ValueError("grid must hold at least one parameter point")
