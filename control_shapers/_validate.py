@@ -79,9 +79,20 @@ def damping_ratio(zeta, name="zeta", upper=1.0):
     return zeta
 
 
-def tolerance(vtol, name="vtol"):
-    """A residual-vibration tolerance in (0, 1)."""
+# Smallest tolerance the shortest-filter designs (SI, tolerance_design,
+# si_from_modes) accept: below 0.1 % a positive filter over a band needs
+# ever more impulses (15 for 1e-6 on a +-20 % band, minutes of design),
+# and the squared tolerances of the design underflow towards 1e-150.
+DESIGN_VTOL_MIN = 1e-3
+
+
+def tolerance(vtol, name="vtol", *, design=False):
+    """A residual-vibration tolerance in (0, 1); in [DESIGN_VTOL_MIN, 1)
+    for a shortest-filter design (`design` True)."""
     vtol = real_scalar(vtol, name)
+    if design and not DESIGN_VTOL_MIN <= vtol < 1:
+        raise ValueError(f"{name} must be in [{DESIGN_VTOL_MIN:g}, 1) for a "
+                         f"shortest-filter design, got {vtol}")
     if not 0 < vtol < 1:
         raise ValueError(f"{name} must be in (0, 1), got {vtol}")
     return vtol

@@ -106,9 +106,6 @@ KWARGS = {
     "SI.from_hz": ("strict", ((0.9, 1.1),), {}),
     "EI.from_plant": ("strict", (_TF,), {}),
     "from_plant": ("strict", (_TF,), {}),
-    "SI.from_plant": ("strict", (_TF,), {}),
-    "SI.from_modes": ("strict", (_MODES,), {}),
-    "UncertainPlant.from_modes": ("strict", (_MODES,), {}),
     "ModeEstimates": ("strict", ([],), {}),
     "shaped_response": ("strict", (_TF, cs.ZV(1.0, 0.1)), {}),
     "bangbang_response": ("strict", (_MASS, cs.BangBang([1.0], 2.0)), {}),
@@ -201,20 +198,12 @@ def test_sys_is_a_python_control_system(qualname):
 
 # Results that record the tolerance they were designed for (a field of the
 # record, not an option): required, no default.
-VTOL_RECORDS = {"ToleranceShaper", "MultiModeSI", "ShaperComparison"}
-# Owned by the designers (control_shapers/design/): still to be fixed there.
-VTOL_TODO = {
-    "compare_shapers": "vtol is positional (modes_or_plant, candidates, vtol)",
-    "shortest_filter": "vtol is positional (wn_points, zeta_points, vtol)",
-    "tolerance_design": "vtol is positional (plant, vtol, modes)",
-}
+VTOL_RECORDS = {"ShaperComparison"}
 
 
 @pytest.mark.parametrize("qualname", sorted(
     name for name in CALLABLES if "vtol" in _parameters(name)))
 def test_vtol_is_keyword_only_and_defaults_to_none(qualname):
-    if qualname in VTOL_TODO:
-        pytest.xfail(f"{qualname}: {VTOL_TODO[qualname]} (design/ to fix)")
     param = _parameters(qualname)["vtol"]
     if qualname in VTOL_RECORDS:
         assert param.default is param.empty

@@ -18,17 +18,15 @@ import numpy as np
 from .. import _validate, config
 from ..families import EI, MZV, ZV, ZVD, TwoHumpEI
 from ..plants._adapt import as_state_matrices
+from ..plants.from_modes import ModeBand, _as_modes, uncertain_plant_from_modes
 from ..plants.modes import _mode_table, _ringing_index
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
 from .from_modes import (
     _VTOL_RTOL,
-    ModeBand,
-    _as_modes,
     _band_points,
     _worst_vibration,
     si_from_modes,
-    uncertain_plant_from_modes,
 )
 from .minimax import minimax_design
 
@@ -289,7 +287,7 @@ def _cascade(family, with_vtol=False):
 
 def _si(modes, vtol, setting):
     return si_from_modes(modes, vtol=vtol,
-                         zeta_uncertain=setting.zeta_uncertain)
+                         zeta_uncertain=setting.zeta_uncertain).shaper
 
 
 def _minimax(modes, vtol, setting):
@@ -405,7 +403,7 @@ def _curves(rows, modes, omega):
     return omega, curve_zeta, curves
 
 
-def compare_shapers(modes_or_plant, candidates=None, vtol=None, *, widen=1.0,
+def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
                     zeta_uncertain=False, num=2001, minimax_options=None,
                     omega=None):
     """Compare shapers on the worst residual vibration over the uncertainty.

@@ -753,3 +753,22 @@ class Shaper(_LTIProtocol, _ExportMixin):
                 f"the residual vibration at wn={wn:g} rad/s is "
                 f"{self.residual_vibration(wn, zeta):.4g} > vtol={vtol:g}")
         return _band_edges(excess, wn)
+
+
+def _as_steps(design):
+    """The step sequence (a :class:`Shaper`) of a design.
+
+    Accepts a :class:`Shaper`, anything with a ``to_shaper()`` method (a
+    bang-bang profile) and design results with a ``shaper`` or ``profile``
+    field.
+    """
+    if isinstance(design, Shaper):
+        return design
+    for field in ("shaper", "profile"):
+        inner = design.get(field) if isinstance(design, dict) else None
+        if inner is not None:
+            return _as_steps(inner)
+    if hasattr(design, "to_shaper"):
+        return design.to_shaper()
+    raise TypeError("a design must be a Shaper, a profile with to_shaper() "
+                    f"or a design result, got {type(design).__name__}")

@@ -79,11 +79,27 @@ def test_si_infeasible_warns():
     (dict(wn_range=(0.5, 1.0), zeta=1.2), "zeta must be in"),
     (dict(wn_range=(0.5, 1.0), zeta=(0.2, 0.1)), "zeta range"),
     (dict(wn_range=(0.5, 1.0), vtol=1.5), "vtol must be in"),
+    (dict(wn_range=(0.5, 1.0), vtol=1e-300),
+     r"vtol must be in \[0.001, 1\) for a shortest-filter design"),
     (dict(wn_range=(0.5, 1.0), num_impulses=1), "num_impulses must be"),
 ])
 def test_si_errors(kwargs, match):
     with pytest.raises(ValueError, match=match):
         cs.SI(**kwargs)
+
+
+def test_shortest_filter_designs_share_the_tolerance_floor():
+    # One floor for every shortest-filter design (the EI family's too);
+    # the insensitivity band of a given shaper takes any tolerance.
+    match = r"vtol must be in \[0.001, 1\)"
+    with pytest.raises(ValueError, match=match):
+        cs.tolerance_design(cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0),
+                            vtol=1e-4)
+    with pytest.raises(ValueError, match=match):
+        cs.shortest_filter([0.9, 1.0, 1.1], vtol=1e-4)
+    with pytest.raises(ValueError, match=match):
+        cs.si_from_modes([((0.9, 1.1), 0.01)], vtol=1e-4)
+    assert len(cs.ZV(1.0).insensitivity(1.0, vtol=1e-6)) == 2
 
 
 # -- unity-magnitude shapers ---------------------------------------------------

@@ -427,8 +427,8 @@ def test_rigid_body_plant_is_refused_by_minimax():
                                          "reference of a closed loop.*"
                                          "bangbang_design"):
         cs.minimax_design(plant, initial=cs.ZVD(np.sqrt(2.0)))
-    with pytest.raises(ValueError, match="^SI.from_plant: .*rigid-body"):
-        _refuse_rigid_body(paper.floating_oscillator(), "SI.from_plant")
+    with pytest.raises(ValueError, match="^tolerance_design: .*rigid-body"):
+        _refuse_rigid_body(paper.floating_oscillator(), "tolerance_design")
     with pytest.raises(ValueError, match="rigid-body"):
         _refuse_rigid_body(cs.residual_model(two_mass_force()), "design")
     _refuse_rigid_body(cs.residual_model(SERVO_FLEX), "design")
@@ -549,11 +549,11 @@ def test_two_mode_plant_every_user_selects_the_flexible_mode():
         expected = 7.0 * np.sqrt(1 - 0.05 ** 2) if user == "minimax initial" \
             else 7.0
         np.testing.assert_allclose(wn, [expected], rtol=1e-9, err_msg=user)
-    design = cs.tolerance_design(fixed, 0.05)
+    design = cs.tolerance_design(fixed, vtol=0.05)
     assert design.modes == (1,)
     np.testing.assert_allclose(cs.mode_samples(fixed, modes=design.modes)[0],
                                [[7.0]], rtol=1e-12)
-    assert cs.tolerance_design(uncertain, 0.05, grid=5).modes == (1,)
+    assert cs.tolerance_design(uncertain, vtol=0.05, grid=5).modes == (1,)
 
 
 def test_closed_loop_every_user_selects_the_flexible_mode():
@@ -572,7 +572,7 @@ def test_closed_loop_every_user_selects_the_flexible_mode():
         np.testing.assert_allclose(found, [expected], rtol=1e-8,
                                    err_msg=user)
     np.testing.assert_allclose(cs.from_plant(fixed).zeta, zeta[0], rtol=1e-8)
-    design = cs.tolerance_design(fixed, 0.05)
+    design = cs.tolerance_design(fixed, vtol=0.05)
     np.testing.assert_allclose(
         cs.mode_samples(fixed, modes=design.modes)[0], [wn], rtol=1e-8)
 
@@ -591,7 +591,7 @@ def test_rigid_body_is_no_mode_for_any_user():
     # The tolerance design refuses the rigid body itself (no filter brings
     # the plant to rest), not through the mode rule.
     with pytest.raises(ValueError, match="rigid-body"):
-        cs.tolerance_design(fixed, 0.05)
+        cs.tolerance_design(fixed, vtol=0.05)
 
 
 def test_default_threshold_falls_back_to_every_mode():
@@ -600,7 +600,7 @@ def test_default_threshold_falls_back_to_every_mode():
                                   {"k": (6.0, 8.0)}, nominal={"k": 7.0})
     np.testing.assert_allclose(cs.ringing_modes(fixed)[0], [2.0, 7.0])
     assert cs.from_plant(fixed).wn == pytest.approx(2.0, rel=1e-12)
-    assert cs.tolerance_design(fixed, 0.05).modes == (0, 1)
+    assert cs.tolerance_design(fixed, vtol=0.05).modes == (0, 1)
     comparison = cs.compare_shapers(uncertain, ["ZV"], num=5)
     np.testing.assert_allclose([m.wn for m in comparison.modes], [2.0, 7.0])
     assert uncertain.mode_selection["zeta_max"] == 0.3

@@ -358,7 +358,7 @@ def test_si_from_modes(kind, vtol, widen):
     if not out.ok:
         return
     assert kind in ("good", "one")
-    s = out.value
+    s = out.value.shaper
     v = 0.05 if vtol is None else float(vtol)
     assert s.amplitudes.sum() == pytest.approx(1.0, abs=1e-9)
     for m in modes:
@@ -401,7 +401,7 @@ def test_compare_shapers(kind, candidates, vtol, num):
     cand = {None: None, "list": {"ZV": cs.ZV(2.0, 0.02),
                                  "ZVD": cs.ZVD(2.0, 0.02)},
             "string": "ZV"}[candidates]
-    out = call(cs.compare_shapers, modes_of(kind), cand, vtol,
+    out = call(cs.compare_shapers, modes_of(kind), cand, vtol=vtol,
                num=num, minimax_options={"grid": 5, "maxiter": 20},
                names=("modes", "candidates", "vtol", "num", "modes_or_plant",
                       "minimax_options"))
