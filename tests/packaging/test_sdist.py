@@ -116,7 +116,7 @@ def _env(pythonpath):
 def test_sdist_carries_the_project(sdist):
     members = _members(sdist)
     for required in ("LICENSE", "conftest.py", "tests/conftest.py",
-                     "tests/reference.py", "tests/test_sdist.py",
+                     "tests/reference.py", "tests/packaging/test_sdist.py",
                      "docs/conf.py", "docs/_ext/cs_mathml.py",
                      "examples/first_shaper.py", "control_shapers/__init__.py",
                      "control_shapers/families/__init__.py"):
