@@ -259,8 +259,8 @@ def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
                   max_impulses=cap)
     return _result(amps, times, per_mode, at, {},
                    tuple(range(len(modes_pts))), violation, rounds,
-                   "shortest filter" if name is None else name, "points",
-                   bounds, solver.counts)
+                   "shortest filter" if name is None else name,
+                   "at every given point", bounds, solver.counts)
 
 
 def _result(amps, times, per_mode, at, worst_params, modes, violation,
@@ -270,12 +270,12 @@ def _result(amps, times, per_mode, at, worst_params, modes, violation,
     vtol = bounds["vtol"]
     success = violation == 0
     if success:
-        message = (f"V <= vtol={vtol:g} on every selected mode over the "
-                   f"{where} ({len(amps)} impulses)")
+        message = (f"V <= vtol={vtol:g} on every selected mode {where} "
+                   f"({len(amps)} impulses)")
     else:
-        message = (f"no filter found with V <= vtol={vtol:g} over the "
-                   f"{where} (max V = {max(per_mode):.4g}); returning the "
-                   "least violating design")
+        message = (f"no filter found with V <= vtol={vtol:g} {where} "
+                   f"(max V = {max(per_mode):.4g}); returning the least "
+                   "violating design")
         warnings.warn(message, ConvergenceWarning, stacklevel=3)
     per_mode = np.asarray(per_mode, dtype=float)
     return DesignResult(
@@ -537,7 +537,7 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
                                  num_impulses=num_impulses,
                                  max_impulses=max_impulses, name=name)
         result.update(modes=picked, message=result.message.replace(
-            "points", "plant's modes"))
+            "at every given point", "of the plant"))
         return result
     design_params = _parameter_grid(plant, grid)
     wn_d, z_d = mode_samples(plant, design_params, picked)
@@ -565,4 +565,5 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
     bounds = dict(vtol=vtol, positive=True, num_impulses=num_impulses,
                   max_impulses=cap)
     return _result(amps, times, per_mode, at, worst_params, picked,
-                   violation, rounds, name, "box", bounds, solver.counts)
+                   violation, rounds, name, "over the whole box", bounds,
+                   solver.counts)
