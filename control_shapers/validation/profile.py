@@ -10,7 +10,7 @@ pattern).
 
 import numpy as np
 
-from ..residual.response import _as_steps
+from ..shapers.shaper import _as_steps
 
 __all__ = ["profile_response", "ProfileResponse"]
 
