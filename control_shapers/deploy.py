@@ -11,8 +11,9 @@ import numpy as np
 
 from . import _validate
 from .shapers._export import _impulse_data, _sample_taps
+from .shapers.scheduled import ScheduledShaper, _run
 
-__all__ = ["StreamingShaper"]
+__all__ = ["StreamingShaper", "ScheduledStreamingShaper"]
 
 
 # -- streaming -------------------------------------------------------------
@@ -188,4 +189,181 @@ class StreamingShaper:
             out += coefficient * history[start:start + n]
         ring[:] = history[-size:]
         self._head = size - 1
+        return out
+
+
+# -- scheduled streaming ---------------------------------------------------
+class ScheduledStreamingShaper:
+    """Real-time filter of a scheduled shaper, switching without a bump.
+
+    Takes the command ``u`` and the scheduling variable ``s`` at each
+    sample.  Each increment ``u[k] - u[k-1]`` is shaped with the shaper
+    of the cell of ``s[k]`` and keeps it until fully delivered, so a
+    switch of cell alone never moves the output: a constant command
+    stays constant through any switch.
+
+    Parameters
+    ----------
+    shaper : ScheduledShaper
+        The scheduled shaper; every impulse time of every cell must be a
+        multiple of `dt` (digitize each cell's shaper first).
+    dt : float
+        Sample time in seconds (finite, > 0).
+
+    Attributes
+    ----------
+    shaper : ScheduledShaper
+        The scheduled shaper.
+    dt : float
+        Sample time in seconds.
+    buffer_size : int
+        Length of each cell's ring of running sums, the longest delay
+        plus one.
+
+    Raises
+    ------
+    TypeError
+        If `shaper` is not a ScheduledShaper.
+    ValueError
+        If `dt` is not finite and > 0 or an impulse time is off the grid.
+
+    Notes
+    -----
+    The state is, per cell, a ring of the running sum of the increments
+    that arrived in that cell; memory is O(cells x longest delay).
+    :meth:`step` costs O(cells + taps), :meth:`process` is vectorised
+    over the block; both, :meth:`ScheduledShaper.shape
+    <control_shapers.ScheduledShaper.shape>` and the C header of
+    :meth:`ScheduledShaper.to_c <control_shapers.ScheduledShaper.to_c>`
+    add the same terms in the same order and agree bit for bit.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import control_shapers as cs
+    >>> from control_shapers.deploy import ScheduledStreamingShaper
+    >>> sched = cs.ScheduledShaper([0.0, 1.0, 2.0],
+    ...                            [cs.ZV(20.0).digitize(0.01),
+    ...                             cs.ZV(10.0).digitize(0.01)])
+    >>> stream = ScheduledStreamingShaper(sched, 0.01)
+    >>> y = [stream.step(1.0, s) for s in [0.5] * 30 + [1.5] * 30]
+    >>> round(y[0], 2), round(y[-1], 12)
+    (0.5, 1.0)
+    >>> t = np.arange(60) * 0.01
+    >>> stream.reset()
+    >>> s = np.where(t < 0.3, 0.5, 1.5)
+    >>> bool(np.all(stream.process(np.ones(60), s) == sched.shape(t, 1.0, s)))
+    True
+    """
+
+    def __init__(self, shaper, dt):
+        if not isinstance(shaper, ScheduledShaper):
+            raise TypeError("shaper must be a ScheduledShaper, got "
+                            f"{type(shaper).__name__}")
+        self._dt = _validate.positive(dt, "dt")
+        self._shaper = shaper
+        self._taps = shaper.taps(self._dt)
+        self._size = max(int(d[-1]) for d, _ in self._taps) + 1
+        # Plain Python copies for step(): the same IEEE operations as the
+        # vectorised path, without per-sample array overhead.
+        self._step_taps = [list(zip(c.tolist(), d.tolist()))
+                           for d, c in self._taps]
+        self._interior = shaper.edges[1:-1].tolist()
+        self.reset()
+
+    @property
+    def shaper(self):
+        """The scheduled shaper."""
+        return self._shaper
+
+    @property
+    def dt(self):
+        """Sample time in seconds."""
+        return self._dt
+
+    @property
+    def buffer_size(self):
+        """Length of each cell's ring, the longest delay plus one."""
+        return self._size
+
+    def __repr__(self):
+        return (f"ScheduledStreamingShaper({len(self._taps)} cells, buffer "
+                f"{self._size} samples, dt={self._dt!r})")
+
+    def reset(self):
+        """Forget the past inputs (the state after construction)."""
+        self._sums = np.zeros((len(self._taps), self._size))
+        self._head = 0
+        self._previous = 0.0
+
+    def step(self, u, s):
+        """Filter one sample.
+
+        Parameters
+        ----------
+        u : float
+            The command at the current sample (finite).
+        s : float
+            The scheduling variable at the current sample (finite).
+
+        Returns
+        -------
+        float
+            The shaped command.
+        """
+        u = _validate.real_scalar(u, "u")
+        s = _validate.real_scalar(s, "s")
+        cell = 0
+        for edge in self._interior:
+            if s < edge:
+                break
+            cell += 1
+        du = u - self._previous
+        self._previous = u
+        sums, size = self._sums, self._size
+        previous_head = self._head
+        head = (previous_head + 1) % size
+        self._head = head
+        for m in range(len(self._step_taps)):
+            sums[m, head] = float(sums[m, previous_head]) + (
+                du if m == cell else 0.0)
+        acc = 0.0
+        for m, taps in enumerate(self._step_taps):
+            row = sums[m]
+            for coefficient, delay in taps:
+                acc += coefficient * float(row[(head - delay) % size])
+        return acc
+
+    def process(self, inputs, schedule):
+        """Filter a block of samples (vectorised over the block).
+
+        Parameters
+        ----------
+        inputs : array_like
+            1-D array of finite commands, oldest first (may be empty).
+        schedule : float or array_like
+            The scheduling variable at each sample (a number is constant).
+
+        Returns
+        -------
+        ndarray
+            The outputs, same length as `inputs`.
+        """
+        block = _validate.real_array(inputs, "inputs", finite=True)
+        if block.ndim != 1:
+            raise ValueError("inputs must be one-dimensional (use step() "
+                             f"for one sample), got shape {block.shape}")
+        s = _validate.real_array(schedule, "schedule", finite=True)
+        if s.ndim == 0:
+            s = np.full(block.size, float(s))
+        if s.shape != block.shape:
+            raise ValueError(f"schedule must have one value per input "
+                             f"({block.size}), got shape {s.shape}")
+        if block.size == 0:
+            return np.zeros(0)
+        out, self._sums, self._previous = _run(
+            self._taps, self._size, self._sums, self._head, self._previous,
+            block.astype(float), self._shaper.cell(s))
+        self._sums = np.ascontiguousarray(self._sums)
+        self._head = self._size - 1
         return out
