@@ -281,7 +281,7 @@ class ScheduledShaper:
         >>> sched = cs.ScheduledShaper([0, 1, 2], [cs.ZV(2.0).digitize(0.01),
         ...                                        cs.ZV(1.0).digitize(0.01)])
         >>> [d.tolist() for d, _ in sched.taps(0.01)]
-        [[0, 157], [0, 314]]
+        [[0, 157, 158], [0, 314, 315]]
         """
         return _cell_taps(self._shapers, _validate.positive(dt, "dt"))
 
