@@ -1,15 +1,17 @@
 """The designers: minimax (residual energy), tolerance (the shortest filter
 within a vibration tolerance), bang-bang switch times, shapers from
-estimated modes, and the comparison of candidate shapers; their one result
+estimated modes, the comparison of candidate shapers, and scheduled
+shapers over the cells of a scheduling variable; their one result
 type :class:`DesignResult` and the step parameterization
 :class:`StepParameterization` the minimax and bang-bang designers share."""
 
-from . import bangbang, compare, from_modes, minimax, result, steps, tolerance
+from . import bangbang, compare, from_modes, minimax, result, scheduled, steps, tolerance
 from .bangbang import *
 from .compare import *
 from .from_modes import *
 from .minimax import *
 from .result import *
+from .scheduled import *
 from .steps import *
 from .tolerance import *
 
@@ -21,4 +23,5 @@ __all__ = [
     *bangbang.__all__,
     *from_modes.__all__,
     *compare.__all__,
+    *scheduled.__all__,
 ]
