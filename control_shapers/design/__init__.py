@@ -5,7 +5,16 @@ shapers over the cells of a scheduling variable; their one result
 type :class:`DesignResult` and the step parameterization
 :class:`StepParameterization` the minimax and bang-bang designers share."""
 
-from . import bangbang, compare, from_modes, minimax, result, scheduled, steps, tolerance
+from . import (
+    bangbang,
+    compare,
+    from_modes,
+    minimax,
+    result,
+    scheduled,
+    steps,
+    tolerance,
+)
 from .bangbang import *
 from .compare import *
 from .from_modes import *
