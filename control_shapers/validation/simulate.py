@@ -20,11 +20,13 @@ import warnings
 
 import control as ct
 import numpy as np
+import scipy.linalg
 
 from .. import _validate
 from ..exceptions import RoundingWarning
 from ..plants._adapt import as_statespace
 from ..shapers.profile import BangBang
+from ..shapers.scheduled import ScheduledShaper
 from ..shapers.shaper import Shaper
 from ._timegrid import (
     _GRID_RTOL,
@@ -135,7 +137,7 @@ def _names(plant_name, shapers, per_input):
 
 def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
                     initial_state=0, return_states=None, squeeze=None,
-                    transpose=False, **kwargs):
+                    transpose=False, schedule=None, **kwargs):
     """Simulate a plant driven by a shaped command.
 
     The command `inputs` (a step by default) is shaped by discrete
@@ -181,6 +183,18 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
     transpose : bool
         Passed to ``ct.forced_response``; an `inputs` array is then given
         as ``(ntimes, ninputs)``.
+    schedule : array_like or callable, optional
+        Makes the plant time-varying: `plant` is then a builder of the
+        scheduling variable, ``plant(s)`` returning a plant as above
+        (continuous time, one input), and `schedule` gives ``s`` at each
+        time of `timepts` (which must be given), as an array of one
+        value per time or a callable ``schedule(timepts)`` returning it.
+        The plant is frozen at ``s[k]`` over each sample interval
+        ``[t_k, t_k+1)`` and the shaped command held (ZOH): that linear
+        time-varying system is simulated exactly, one matrix exponential
+        per distinct value of ``s`` (batched).  `shaper` may then be a
+        :class:`~control_shapers.ScheduledShaper`, which shapes the
+        command by increments with the cell of ``s`` at each sample.
     **kwargs
         python-control 0.10's other names of the keywords, with its
         behaviour: ``T``, ``U``, ``X0`` and ``return_x`` (aliases of
@@ -292,6 +306,10 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
     if method not in _METHODS:
         raise ValueError(
             f"method must be 'zoh' or 'continuous', got {method!r}")
+    if schedule is not None or isinstance(shaper, ScheduledShaper):
+        return _scheduled_response(plant, shaper, timepts, inputs, schedule,
+                                   method, initial_state, return_states,
+                                   squeeze, transpose)
     plant_name = getattr(plant, "name", None)
     ss = as_statespace(plant, "plant")
     plant_name = plant_name or ss.name
@@ -637,3 +655,105 @@ def bangbang_response(plant, profile, *, samples_per_segment=20, tail=0.0,
         output_labels=sys.output_labels, state_labels=sys.state_labels,
         input_labels=sys.input_labels)
     return ShapedResponse._from(data, profile=profile)
+
+
+# -- a plant that moves with a scheduling variable ---------------------------
+def _schedule_values(schedule, timepts):
+    """The scheduling variable at every time of the grid."""
+    if callable(schedule):
+        schedule = schedule(timepts.copy())
+    s = _validate.real_array(schedule, "schedule", finite=True)
+    if s.ndim == 0:
+        s = np.full(timepts.size, float(s))
+    if s.shape != timepts.shape:
+        raise ct.ControlDimension(f"schedule must give one value per time "
+                                  f"({timepts.size}), got shape {s.shape}")
+    return s
+
+
+def _frozen_plants(build, values):
+    """(A, B, C, D) stacked over the distinct scheduling values."""
+    matrices, first = [], None
+    for v in values.tolist():
+        ss = as_statespace(build(v), "plant(s)")
+        if ss.isdtime(strict=True):
+            raise ValueError("plant(s) must be continuous-time with a "
+                             "schedule")
+        if ss.ninputs != 1:
+            raise ct.ControlMIMONotImplemented(
+                "a scheduled plant must have one input")
+        shape = (ss.nstates, ss.noutputs)
+        if first is None:
+            first = (shape, ss)
+        elif shape != first[0]:
+            raise ValueError(
+                f"plant(s) must have the same states and outputs for every "
+                f"s: {first[0]} at s={values[0]!r}, {shape} at s={v!r}")
+        matrices.append((ss.A, ss.B, ss.C, ss.D))
+    A, B, C, D = (np.stack([np.asarray(m[i], dtype=float)
+                            for m in matrices]) for i in range(4))
+    return A, B, C, D, first[1]
+
+
+def _ltv_zoh(A, B, C, D, which, dt, u, x0):
+    """Exact states and outputs of the piecewise-constant system
+    (matrices ``which[k]`` on ``[t_k, t_k+1)``) under the held input."""
+    count, n = A.shape[0], A.shape[1]
+    block = np.zeros((count, n + 1, n + 1))
+    block[:, :n, :n] = A
+    block[:, :n, n:] = B
+    # Van Loan: expm([[A, B], [0, 0]] dt) holds e^{A dt} and its input
+    # integral; one batched exponential per distinct s.
+    E = scipy.linalg.expm(block * dt)
+    Phi, Gam = E[:, :n, :n], E[:, :n, n]
+    x = np.empty((u.size, n))
+    x[0] = x0
+    for k in range(u.size - 1):
+        j = which[k]
+        x[k + 1] = Phi[j] @ x[k] + Gam[j] * u[k]
+    y = np.einsum("kij,kj->ki", C[which], x) + D[which][:, :, 0] * u[:, None]
+    return x.T, y.T
+
+
+def _scheduled_response(build, shaper, timepts, inputs, schedule, method,
+                        initial_state, return_states, squeeze, transpose):
+    """shaped_response of a plant built from a schedule (see there)."""
+    if schedule is None:
+        raise ct.ControlArgument("a ScheduledShaper needs the schedule "
+                                 "(schedule=...) of its variable")
+    if not callable(build):
+        raise TypeError("plant must be a builder plant(s) when a schedule "
+                        f"is given, got {type(build).__name__}")
+    if method != "zoh":
+        raise ValueError("method must be 'zoh' with a schedule (the exact "
+                         "piecewise-constant simulation)")
+    if timepts is None:
+        raise ct.ControlArgument("timepts must be given with a schedule")
+    timepts, dt = _uniform(timepts)
+    s = _schedule_values(schedule, timepts)
+    values, which = np.unique(s, return_inverse=True)
+    A, B, C, D, first = _frozen_plants(build, values)
+    command = _command(inputs, 1, timepts.size, transpose,
+                       given_timepts=True).reshape(-1)
+    if isinstance(shaper, ScheduledShaper):
+        shaped = shaper.shape(timepts, command, s)
+    else:
+        shapers, _ = _shapers(shaper, 1)
+        if _off_grid(shapers, dt, False, "zoh")[0]:
+            shapers = [shapers[0].digitize(dt)]
+        shaped = shapers[0].shape(timepts, command)
+    x0 = np.broadcast_to(_validate.real_array(
+        initial_state, "initial_state", finite=True),
+        (A.shape[1],)).astype(float)
+    x, y = _ltv_zoh(A, B, C, D, which.reshape(-1), dt, shaped, x0)
+    name = getattr(first, "name", None) or "plant"
+    label = getattr(shaper, "name", None)
+    response = ct.TimeResponseData(
+        timepts, y, x, shaped[np.newaxis, :], issiso=y.shape[0] == 1,
+        output_labels=first.output_labels, state_labels=first.state_labels,
+        input_labels=first.input_labels, transpose=transpose,
+        return_x=bool(return_states), squeeze=squeeze,
+        sysname=f"{name}, {label}" if label else name,
+        title=f"Scheduled response of {name}"
+        + (f" with {label}" if label else ""))
+    return ShapedResponse._from(response, shaper=shaper)
