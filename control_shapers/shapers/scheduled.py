@@ -163,8 +163,8 @@ class ScheduledShaper:
 
     def __init__(self, edges, shapers, *, name=None):
         edges = _edges(edges)
-        if isinstance(shapers, (str, bytes)) or not hasattr(
-                shapers, "__len__"):
+        if isinstance(shapers, (str, bytes)) or hasattr(
+                shapers, "amplitudes") or not hasattr(shapers, "__len__"):
             raise TypeError("shapers must be a sequence of shapers, got "
                             f"{type(shapers).__name__}")
         shapers = tuple(shapers)

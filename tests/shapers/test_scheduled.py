@@ -1,0 +1,183 @@
+"""ScheduledShaper: construction, cells, shaping by increments, JSON."""
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import control_shapers as cs
+from fuzzlib import any_kind, bad_vectors, call, fuzz_settings
+
+DT = 0.01
+
+
+def _sched():
+    return cs.ScheduledShaper(
+        [0.5, 1.0, 1.5, 2.0],
+        [cs.ZV(3.0).digitize(DT), cs.ZVD(2.5).digitize(DT),
+         cs.Shaper([0.3, 0.7], [0.0, 0.5])], name="s3")
+
+
+def test_cells_and_attributes():
+    sched = _sched()
+    assert sched.num_cells == len(sched) == 3
+    assert sched.name == "s3"
+    np.testing.assert_array_equal(sched.edges, [0.5, 1.0, 1.5, 2.0])
+    with pytest.raises(ValueError):
+        sched.edges[0] = 3.0
+    assert sched.cell([0.0, 0.5, 0.99, 1.0, 1.7, 2.0, 9.0]).tolist() == \
+        [0, 0, 0, 1, 2, 2, 2]
+    assert sched.shaper_at(1.2) is sched.shapers[1]
+    assert sched.duration == max(s.duration for s in sched.shapers)
+    assert "3 cells" in repr(sched)
+
+
+def test_shape_with_one_cell_in_force_is_the_plain_shaper():
+    sched = _sched()
+    t = np.arange(600) * DT
+    u = np.sin(t) + (t > 1.0)
+    for m, s in enumerate([0.7, 1.2, 1.8]):
+        np.testing.assert_allclose(sched.shape(t, u, s),
+                                   sched.shapers[m].shape(t, u),
+                                   rtol=0, atol=1e-12)
+
+
+def test_shape_switches_by_increments():
+    """A step at t=0 in cell 0, then a step at t=2 s in cell 2: the sum of
+    the two shaped steps, whatever the schedule does in between."""
+    sched = _sched()
+    t = np.arange(600) * DT
+    u = 1.0 + (t >= 2.0)
+    s = np.where(t < 2.0, 0.6, 1.9)
+    s[50:150] = 1.2                   # a switch while nothing arrives
+    expected = (sched.shapers[0].shape(t, 1.0)
+                + sched.shapers[2].shape(t, (t >= 2.0).astype(float)))
+    np.testing.assert_allclose(sched.shape(t, u, s), expected, rtol=0,
+                               atol=1e-12)
+
+
+@pytest.mark.parametrize("edges, shapers, error, match", [
+    ([0.0], [], ValueError, "at least two"),
+    ([0.0, 0.0], [cs.ZV(1.0)], ValueError, "strictly increasing"),
+    ([0.0, np.nan], [cs.ZV(1.0)], ValueError, "edges"),
+    ([[0.0, 1.0]], [cs.ZV(1.0)], ValueError, "edges"),
+    ([0.0, 1.0], [cs.ZV(1.0), cs.ZV(2.0)], ValueError, "one shaper per cell"),
+    ([0.0, 1.0], cs.ZV(1.0), TypeError, "shapers"),
+    ([0.0, 1.0], [3.0], TypeError, r"shapers\[0\]"),
+    ([0.0, 1.0], "a", TypeError, "shapers"),
+    ("ab", [cs.ZV(1.0)], TypeError, "edges"),
+])
+def test_bad_construction(edges, shapers, error, match):
+    with pytest.raises(error, match=match):
+        cs.ScheduledShaper(edges, shapers)
+
+
+def test_bad_shape_arguments():
+    sched = _sched()
+    t = np.arange(10) * DT
+    with pytest.raises(ValueError, match="schedule must have one value"):
+        sched.shape(t, 1.0, np.ones(3))
+    with pytest.raises(ValueError, match="inputs must have one value"):
+        sched.shape(t, np.ones(3), 1.0)
+    with pytest.raises(ValueError, match="uniform"):
+        sched.shape([0.0, 0.01, 0.03], 1.0, 1.0)
+    with pytest.raises(ValueError, match="not on the sample grid"):
+        sched.shape(np.arange(10) * 0.003, 1.0, 1.0)
+    with pytest.raises(TypeError, match="name"):
+        cs.ScheduledShaper([0, 1], [cs.ZV(1.0)], name=3)
+
+
+def test_json_round_trip_is_exact():
+    sched = _sched()
+    back = cs.ScheduledShaper.from_json(sched.to_json(indent=2))
+    assert back.name == "s3"
+    np.testing.assert_array_equal(back.edges, sched.edges)
+    for a, b in zip(back.shapers, sched.shapers):
+        np.testing.assert_array_equal(a.amplitudes, b.amplitudes)
+        np.testing.assert_array_equal(a.times, b.times)
+        assert a.name == b.name
+    t = np.arange(300) * DT
+    s = np.linspace(0.0, 2.5, 300)
+    np.testing.assert_array_equal(back.shape(t, 1.0, s),
+                                  sched.shape(t, 1.0, s))
+
+
+def _document():
+    return json.loads(_sched().to_json())
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d.pop("edges"), "missing"),
+    (lambda d: d.update(extra=1), "unknown"),
+    (lambda d: d.update(format="x"), "'format'"),
+    (lambda d: d.update(version=True), "'version'"),
+    (lambda d: d.update(version=2), "'version'"),
+    (lambda d: d.update(name=3), "'name'"),
+    (lambda d: d.update(edges="abc"), "'edges'"),
+    (lambda d: d.update(edges=[0, True, 2, 3]), "'edges'"),
+    (lambda d: d.update(edges=[3, 2, 1, 0]), "strictly increasing"),
+    (lambda d: d.update(edges=[0, 1]), "one shaper per cell"),
+    (lambda d: d.update(shapers={}), "'shapers'"),
+    (lambda d: d["shapers"].__setitem__(0, 5), r"'shapers'\[0\]"),
+    (lambda d: d["shapers"][1].update(times=[0.0]), r"'shapers'\[1\]"),
+    (lambda d: d["shapers"][2].update(format="control_shapers.Smoother"),
+     r"'shapers'\[2\]"),
+])
+def test_from_json_refuses_bad_documents(change, match):
+    document = _document()
+    change(document)
+    with pytest.raises(ValueError, match=match):
+        cs.ScheduledShaper.from_json(json.dumps(document))
+
+
+def test_from_json_refuses_non_json():
+    with pytest.raises(TypeError, match="text must be a str"):
+        cs.ScheduledShaper.from_json(3)
+    for text in ("{", "[1, 2]", '{"edges": NaN}'):
+        with pytest.raises(ValueError, match="text"):
+            cs.ScheduledShaper.from_json(text)
+
+
+@fuzz_settings(max_examples=60)
+@given(st.recursive(
+    st.one_of(st.none(), st.booleans(), st.floats(), st.integers(),
+              st.text(max_size=5)),
+    lambda children: st.one_of(
+        st.lists(children, max_size=4),
+        st.dictionaries(st.sampled_from(
+            ["format", "version", "name", "edges", "shapers", "amplitudes",
+             "times", "design_poles", "x"]), children, max_size=6)),
+    max_leaves=20))
+def test_fuzz_from_json(document):
+    try:
+        text = json.dumps(document)
+    except ValueError:
+        return
+    out = call(cs.ScheduledShaper.from_json, text,
+               names=("text", "document", "'", "edges", "shapers"))
+    if out.ok:
+        assert isinstance(out.value, cs.ScheduledShaper)
+
+
+@fuzz_settings(max_examples=60)
+@given(bad_vectors(), st.one_of(any_kind(), st.just([cs.ZV(1.0)])),
+       any_kind())
+def test_fuzz_construction_and_cells(edges, shapers, s):
+    out = call(cs.ScheduledShaper, edges, shapers,
+               names=("edges", "shapers"))
+    if out.ok:
+        cells = call(out.value.cell, s, names="s")
+        if cells.ok:
+            assert np.all((0 <= cells.value)
+                          & (cells.value < out.value.num_cells))
+
+
+@fuzz_settings(max_examples=40)
+@given(any_kind(), any_kind(), any_kind())
+def test_fuzz_shape(timepts, inputs, schedule):
+    out = call(_sched().shape, timepts, inputs, schedule,
+               names=("timepts", "inputs", "schedule", "dt", "grid"))
+    if out.ok:
+        assert np.all(np.isfinite(out.value))
