@@ -6,12 +6,12 @@ import subprocess
 
 import numpy as np
 import pytest
+from fuzzlib import any_kind, bad_scalars, call, fuzz_settings
 from hypothesis import given
 from hypothesis import strategies as st
 
 import control_shapers as cs
 from control_shapers.deploy import ScheduledStreamingShaper
-from fuzzlib import any_kind, bad_scalars, call, fuzz_settings
 
 DT = 1e-3
 

@@ -23,7 +23,7 @@ __all__ = ["scheduled_design"]
 
 # Default number of cells when neither num_cells nor max_delay is given.
 _NUM_CELLS = 4
-# Largest number of cells the max_delay search tries (by doubling).
+# Largest number of cells (num_cells, max_cells).
 _MAX_CELLS = 32
 # Points of s at which the nominal slowest mode places the edges.
 _EDGE_GRID = 201
@@ -113,8 +113,8 @@ def _summary(cells):
 
 
 def scheduled_design(plant, schedule, *, vtol=None, num_cells=None,
-                     max_delay=None, s_error=0.0, cell_design=None,
-                     name=None):
+                     max_delay=None, max_cells=16, s_error=0.0,
+                     cell_design=None, name=None):
     """Scheduled shaper: a certified shaper per cell of a scheduling
     variable.
 
@@ -125,8 +125,8 @@ def scheduled_design(plant, schedule, *, vtol=None, num_cells=None,
     clipped to the bounds), times the box of the other uncertain
     parameters (:func:`~control_shapers.tolerance_design`, certified on
     its fine check).  Narrower cells give shorter shapers: give
-    `num_cells`, or `max_delay` to use the fewest cells (1, 2, 4, ...)
-    whose shapers are all at most that long.
+    `num_cells`, or `max_delay` to use the fewest cells of 1, 2, 4, ...,
+    `max_cells` whose shapers are all at most that long.
 
     Parameters
     ----------
@@ -142,6 +142,8 @@ def scheduled_design(plant, schedule, *, vtol=None, num_cells=None,
         Number of cells (1 to 32); default 4 unless `max_delay` is given.
     max_delay : float, optional
         Longest shaper duration allowed, in seconds (> 0).
+    max_cells : int, optional
+        Most cells the `max_delay` search tries (1 to 32, default 16).
     s_error : float, optional
         Largest error of the measured scheduling variable, in its units
         (>= 0, default 0): the cell of a measured ``s`` is certified for
@@ -197,6 +199,10 @@ def scheduled_design(plant, schedule, *, vtol=None, num_cells=None,
     """
     num_cells, max_delay, s_error = _check_args(plant, schedule, num_cells,
                                                 max_delay, s_error)
+    max_cells = _validate.count(max_cells, "max_cells", minimum=1)
+    if max_cells > _MAX_CELLS:
+        raise ValueError(f"max_cells must be <= {_MAX_CELLS}, got "
+                         f"{max_cells}")
     vtol = _validate.tolerance(config._get("vtol", vtol), "vtol",
                                design=True)
     if name is not None and not isinstance(name, str):
@@ -208,8 +214,8 @@ def scheduled_design(plant, schedule, *, vtol=None, num_cells=None,
         raise TypeError("cell_design must be callable: cell_design(plant, "
                         "vtol) -> DesignResult")
     index = plant.names.index(schedule)
-    counts = [num_cells] if max_delay is None else \
-        [2 ** k for k in range(int(np.log2(_MAX_CELLS)) + 1)]
+    counts = [num_cells] if max_delay is None else sorted(
+        {min(2 ** k, max_cells) for k in range(int(np.log2(max_cells)) + 2)})
     for n in counts:
         edges = _edges(plant, index, n)
         cells, ranges = _design_cells(plant, schedule, edges, s_error,
@@ -228,17 +234,20 @@ def _result(plant, schedule, edges, cells, ranges, durations, bounds, name):
     vtol, max_delay = bounds["vtol"], bounds["max_delay"]
     failed = [m for m, c in enumerate(cells) if not c.success]
     too_long = max_delay is not None and durations.max() > max_delay
+    limits = []
     if failed:
         m = failed[0]
-        message = (f"cell {m} ({schedule} in [{ranges[m, 0]:.6g}, "
-                   f"{ranges[m, 1]:.6g}]) is not certified: "
-                   f"{cells[m].message}")
-    elif too_long:
-        message = (f"every cell has V <= vtol={vtol:g}, but with "
-                   f"{len(cells)} cells (the most tried) the longest shaper "
-                   f"is {durations.max():.6g} s > max_delay="
-                   f"{max_delay:g} s; the measurement error of "
-                   f"{schedule} or the other parameters' box limits it")
+        limits.append(f"cell {m} ({schedule} in [{ranges[m, 0]:.6g}, "
+                      f"{ranges[m, 1]:.6g}]) is not certified: "
+                      f"{cells[m].message}")
+    if too_long:
+        limits.append(
+            f"with {len(cells)} cells (the most tried) the longest shaper "
+            f"is {durations.max():.6g} s > max_delay={max_delay:g} s; the "
+            f"measurement error of {schedule} or the other parameters' box "
+            "limits it")
+    if limits:
+        message = "; ".join(limits)
     else:
         message = (f"V <= vtol={vtol:g} over every cell of {schedule} in "
                    f"[{edges[0]:.6g}, {edges[-1]:.6g}] ({len(cells)} cells,"

@@ -4,11 +4,11 @@ import json
 
 import numpy as np
 import pytest
+from fuzzlib import any_kind, bad_vectors, call, fuzz_settings
 from hypothesis import given
 from hypothesis import strategies as st
 
 import control_shapers as cs
-from fuzzlib import any_kind, bad_vectors, call, fuzz_settings
 
 DT = 0.01
 
