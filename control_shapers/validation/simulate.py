@@ -306,7 +306,8 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
     if method not in _METHODS:
         raise ValueError(
             f"method must be 'zoh' or 'continuous', got {method!r}")
-    if schedule is not None or isinstance(shaper, ScheduledShaper):
+    if schedule is not None or isinstance(shaper, ScheduledShaper) or _is_builder(
+            plant):
         return _scheduled_response(plant, shaper, timepts, inputs, schedule,
                                    method, initial_state, return_states,
                                    squeeze, transpose)
@@ -715,13 +716,20 @@ def _ltv_zoh(A, B, C, D, which, dt, u, x0):
     return x.T, y.T
 
 
+def _is_builder(plant):
+    """True for a callable that is not a system (a system is callable
+    too: its frequency response)."""
+    return callable(plant) and not isinstance(plant, ct.InputOutputSystem) \
+        and not hasattr(plant, "to_ss")
+
+
 def _scheduled_response(build, shaper, timepts, inputs, schedule, method,
                         initial_state, return_states, squeeze, transpose):
     """shaped_response of a plant built from a schedule (see there)."""
     if schedule is None:
-        raise ct.ControlArgument("a ScheduledShaper needs the schedule "
-                                 "(schedule=...) of its variable")
-    if not callable(build):
+        raise ct.ControlArgument("a ScheduledShaper or a builder plant(s) "
+                                 "needs the schedule (schedule=...) of s")
+    if not _is_builder(build):
         raise TypeError("plant must be a builder plant(s) when a schedule "
                         f"is given, got {type(build).__name__}")
     if method != "zoh":
