@@ -35,6 +35,7 @@ EXPECTED = {
     "gaussian_weighting.py": ["gaussian_residual.png"],
     "minimax_design.py": ["minimax_residual.png", "minimax_profiles.png"],
     "monte_carlo.py": ["monte_carlo_ecdf.png", "monte_carlo_hist.png"],
+    "scheduled_crane.py": ["scheduled_crane.png"],
     "two_modes.py": ["two_modes_residual.png", "two_modes_profiles.png"],
     "two_parameters.py": ["two_parameters_map.png"],
     "validation.py": ["validation_responses.png"],
