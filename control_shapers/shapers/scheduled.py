@@ -78,22 +78,24 @@ def _run(taps, size, sums, head, previous, block, cells):
     (`sums` holds its newest value at index ``size - 1``)."""
     n = block.size
     du = np.diff(np.concatenate([[previous], block]))
-    history = np.empty((len(taps), size - 1 + n))
     out = np.zeros(n)
+    new_sums = np.empty_like(sums)
     order = (head + 1 + np.arange(1, size)) % size
-    for m in range(len(taps)):
+    # Cell by cell, in the order of the streaming step's sum (cells, then
+    # taps by increasing delay); one cell's history at a time.
+    for m, (delays, coefficients) in enumerate(taps):
         # The same additions as the streaming step: the running sum plus
         # this sample's increment where it is this cell's, else plus 0.
         increments = np.where(cells == m, du, 0.0)
         running = np.add.accumulate(np.concatenate([[sums[m, head]],
                                                     increments]))[1:]
-        history[m] = np.concatenate([sums[m, order], running])
-    for m, (delays, coefficients) in enumerate(taps):
+        history = np.concatenate([sums[m, order], running])
         for coefficient, delay in zip(coefficients.tolist(),
                                       delays.tolist()):
             start = size - 1 - delay
-            out += coefficient * history[m, start:start + n]
-    return out, history[:, -size:], float(block[-1])
+            out += coefficient * history[start:start + n]
+        new_sums[m] = history[-size:]
+    return out, new_sums, float(block[-1])
 
 
 class ScheduledShaper:

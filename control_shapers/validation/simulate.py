@@ -228,10 +228,12 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
     control.ControlMIMONotImplemented
         For a MIMO transfer function (pass a ``StateSpace``).
     control.ControlArgument
-        For an `inputs` array without `timepts`.
+        For an `inputs` array without `timepts`, or a builder `plant` or a
+        ScheduledShaper without `schedule` (or without `timepts`).
     control.ControlDimension
-        For an `inputs` array of the wrong shape, or a list of shapers
-        whose length is not the number of inputs.
+        For an `inputs` array of the wrong shape, a list of shapers
+        whose length is not the number of inputs, or a `schedule` that
+        does not give one value per time.
 
     Warns
     -----
