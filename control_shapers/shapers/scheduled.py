@@ -29,6 +29,7 @@ import numpy as np
 
 from .. import _validate
 from ._export import (
+    _MAX_DELAY,
     _c_double,
     _check_c_name,
     _from_json,
@@ -45,6 +46,17 @@ JSON_VERSION = 1
 _JSON_KEYS = ("format", "version", "name", "edges", "shapers")
 
 
+def _read_shaper(item):
+    amplitudes, times, name, poles = _from_json(json.dumps(item,
+                                                           allow_nan=False))
+    return Shaper._plain(amplitudes, times, name, poles)
+
+
+# The reader of each kind of cell document, by its "format"; a kernel type
+# with its own to_json / from_json adds its reader here.
+_CELL_READERS = {"control_shapers.Shaper": _read_shaper}
+
+
 def _edges(values, argname="edges"):
     """Finite, strictly increasing 1-D cell edges (at least two)."""
     edges = _validate.real_array(values, argname, finite=True)
@@ -56,12 +68,49 @@ def _edges(values, argname="edges"):
     return edges.astype(float)
 
 
+def _check_cell(shaper, argname):
+    """A cell's shaper: impulses (``amplitudes`` and ``times``) or a
+    kernel with a ``taps(dt)`` method (a smoother), and a ``duration``."""
+    if hasattr(shaper, "amplitudes") or not callable(
+            getattr(shaper, "taps", None)):
+        _impulse_data(shaper, argname)
+    duration = getattr(shaper, "duration", None)
+    if isinstance(duration, bool) or not isinstance(
+            duration, (numbers.Real, np.floating)) or not np.isfinite(
+            duration) or duration < 0:
+        raise TypeError(f"{argname} must have a finite duration >= 0 "
+                        "(seconds)")
+
+
+def _kernel_taps(shaper, dt, argname):
+    """(delays, coefficients) of a kernel's ``taps(dt)``, checked as
+    untrusted: integer delays >= 0, strictly increasing, finite
+    coefficients."""
+    delays, coefficients = shaper.taps(dt)
+    delays = np.asarray(delays)
+    coefficients = _validate.real_array(coefficients,
+                                        f"{argname}.taps coefficients",
+                                        finite=True)
+    if (delays.ndim != 1 or delays.size == 0 or delays.dtype.kind not in "iu"
+            or coefficients.shape != delays.shape or np.any(delays < 0)
+            or np.any(np.diff(delays) <= 0)
+            or delays[-1] >= _MAX_DELAY):
+        raise ValueError(f"{argname}.taps(dt) must return increasing "
+                         "integer delays >= 0 and one coefficient each")
+    return delays.astype(np.int64), coefficients.astype(float)
+
+
 def _cell_taps(shapers, dt):
     """(delays, coefficients) of every cell's FIR filter at `dt`."""
     out = []
     for m, shaper in enumerate(shapers):
-        amplitudes, times = _impulse_data(shaper, f"shapers[{m}]")
-        out.append(_sample_taps(amplitudes, times, dt))
+        argname = f"shapers[{m}]"
+        if hasattr(shaper, "amplitudes") or not callable(
+                getattr(shaper, "taps", None)):
+            amplitudes, times = _impulse_data(shaper, argname)
+            out.append(_sample_taps(amplitudes, times, dt))
+        else:
+            out.append(_kernel_taps(shaper, dt, argname))
     return out
 
 
@@ -113,8 +162,11 @@ class ScheduledShaper:
         Cell edges in the units of the scheduling variable, strictly
         increasing (``ncells + 1`` finite values).
     shapers : sequence of Shaper
-        One shaper per cell (any object with ``amplitudes``, ``times`` in
-        seconds and ``duration``).
+        One shaper per cell: any object with a ``duration`` (seconds) and
+        either ``amplitudes`` and ``times`` (seconds; an impulse shaper)
+        or a ``taps(dt)`` method returning the increasing integer delays
+        and coefficients of its FIR filter at sample time ``dt`` (a
+        kernel, such as a smoother).
     name : str, optional
         Name of the scheduled shaper.
 
@@ -174,7 +226,7 @@ class ScheduledShaper:
             raise ValueError(f"shapers must hold one shaper per cell "
                              f"({edges.size - 1}), got {len(shapers)}")
         for m, shaper in enumerate(shapers):
-            _impulse_data(shaper, f"shapers[{m}]")
+            _check_cell(shaper, f"shapers[{m}]")
         if name is not None and not isinstance(name, str):
             raise TypeError(f"name must be a string, got "
                             f"{type(name).__name__}")
@@ -420,10 +472,13 @@ class ScheduledShaper:
             if not isinstance(item, dict):
                 raise ValueError(f"'shapers'[{m}] must be a shaper document "
                                  "(a JSON object)")
+            reader = _CELL_READERS.get(item.get("format"))
+            if reader is None:
+                raise ValueError(
+                    f"'shapers'[{m}]: 'format' must be one of "
+                    f"{sorted(_CELL_READERS)}, got {item.get('format')!r}")
             try:
-                amplitudes, times, name, poles = _from_json(
-                    json.dumps(item, allow_nan=False))
-                shapers.append(Shaper._plain(amplitudes, times, name, poles))
+                shapers.append(reader(item))
             except (ValueError, TypeError) as err:
                 raise ValueError(f"'shapers'[{m}]: {err}") from None
         try:

@@ -181,3 +181,54 @@ def test_fuzz_shape(timepts, inputs, schedule):
                names=("timepts", "inputs", "schedule", "dt", "grid"))
     if out.ok:
         assert np.all(np.isfinite(out.value))
+
+
+class _Box:
+    """A kernel without impulses: the protocol a smoother offers (a
+    duration and the taps of its FIR filter at a sample time)."""
+
+    duration = 0.04
+
+    def __init__(self, taps=None):
+        self._taps = taps
+
+    def taps(self, dt):
+        if self._taps is not None:
+            return self._taps
+        n = int(round(self.duration / dt))
+        return np.arange(1, n + 1), np.full(n, 1.0 / n)
+
+
+def test_a_kernel_with_taps_is_a_cell():
+    sched = cs.ScheduledShaper([0.0, 1.0, 2.0],
+                               [cs.ZV(3.0).digitize(DT), _Box()])
+    t = np.arange(100) * DT
+    y = sched.shape(t, 1.0, 1.5)
+    # The box's FIR: a ramp over 4 samples after one sample of delay.
+    np.testing.assert_allclose(y[:6], [0.0, 0.25, 0.5, 0.75, 1.0, 1.0],
+                               rtol=0, atol=1e-15)
+    assert sched.duration == pytest.approx(cs.ZV(3.0).digitize(DT).duration)
+    with pytest.raises(TypeError, match=r"shapers\[1\] has no to_json"):
+        sched.to_json()
+    assert "#define S_NCELLS 2" in sched.to_c(DT, name="s")
+
+
+@pytest.mark.parametrize("taps", [
+    (np.array([1.0, 2.0]), np.array([0.5, 0.5])),       # float delays
+    (np.array([2, 1]), np.array([0.5, 0.5])),           # not increasing
+    (np.array([-1, 1]), np.array([0.5, 0.5])),          # negative
+    (np.array([1, 2]), np.array([0.5])),                # one short
+    (np.array([], dtype=int), np.array([])),            # empty
+    (np.array([1, 2]), np.array([np.nan, 0.5])),        # not finite
+])
+def test_bad_kernel_taps_are_refused(taps):
+    sched = cs.ScheduledShaper([0.0, 1.0], [_Box(taps)])
+    with pytest.raises(ValueError, match=r"shapers\[0\]\.taps"):
+        sched.shape(np.arange(10) * DT, 1.0, 0.5)
+
+
+def test_a_cell_needs_a_duration():
+    box = _Box()
+    box.duration = np.nan
+    with pytest.raises(TypeError, match="finite duration"):
+        cs.ScheduledShaper([0.0, 1.0], [box])
