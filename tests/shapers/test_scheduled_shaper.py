@@ -232,3 +232,19 @@ def test_a_cell_needs_a_duration():
     box.duration = np.nan
     with pytest.raises(TypeError, match="finite duration"):
         cs.ScheduledShaper([0.0, 1.0], [box])
+
+
+@fuzz_settings(max_examples=60)
+@given(any_kind(), st.one_of(any_kind(), st.text(max_size=8)), any_kind())
+def test_fuzz_exports_and_lookups(dt, name, s):
+    sched = _sched()
+    out = call(sched.to_c, dt, name=name, names=("dt", "name", "grid"))
+    if out.ok:
+        assert "_step(" in out.value
+    out = call(sched.taps, dt, names=("dt", "grid"))
+    if out.ok:
+        assert len(out.value) == sched.num_cells
+    out = call(sched.shaper_at, s, names="s")
+    if out.ok:
+        assert out.value in sched.shapers
+    call(sched.to_json, indent=dt, names="indent")
