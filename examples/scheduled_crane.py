@@ -49,13 +49,15 @@ print(f"longest delay: scheduled {scheduled.duration:.2f} s, "
 t = np.arange(0.0, 14.0, dt)
 command = np.where(t < 6.0, 1.0, 0.0)              # 1 m/s for 6 s
 length = 0.8 + 0.8 * (1 - np.cos(np.pi * np.clip(t / 6.0, 0, 1))) / 2
-after = t > 6.0 + 2.2
+after = t > 6.0 + 2.8          # after the shapers and the servo's transient
 
 fig, (ax_swing, ax_command) = plt.subplots(2, 1, sharex=True,
                                            figsize=(7, 6))
 bare = cs.shaped_response(crane, cs.Shaper([1.0], [0.0]), t, command,
                           schedule=length)
 ax_swing.plot(t, np.degrees(bare.outputs), color="0.7", label="unshaped")
+print(f"{'unshaped':>12}: residual swing "
+      f"{np.degrees(np.abs(np.asarray(bare.outputs)[after]).max()):.3f} deg")
 for shaper in (zv, si, scheduled):
     resp = cs.shaped_response(crane, shaper, t, command, schedule=length)
     swing = np.abs(np.asarray(resp.outputs)[after]).max()

@@ -13,6 +13,7 @@ range, with a shorter delay than the SI.
 import control as ct
 import numpy as np
 import pytest
+from fuzzlib import vibration
 from scipy.integrate import solve_ivp
 
 import control_shapers as cs
@@ -21,7 +22,9 @@ from control_shapers.deploy import ScheduledStreamingShaper
 G, TAU, DT = 9.81, 0.05, 0.01
 T = np.arange(0.0, 14.0, DT)
 MOVE = 6.0                    # the velocity command is 1 on [0, MOVE)
-AFTER = T > MOVE + 2.2        # every shaper here is shorter than 2.2 s
+# After every shaper here (< 2.1 s) and the servo transient of its last
+# impulse (time constant TAU, e^-14 in 0.7 s).
+AFTER = T > MOVE + 2.8
 
 
 def crane(L):
@@ -49,10 +52,9 @@ def rope(L0, L1):
 def hoisting_crane(u, length, rate):
     """theta(t) of the time-varying crane under the held command `u`
     (solve_ivp between the command's jumps)."""
-    def f(t, x):
-        k = min(int(t / DT + 1e-9), T.size - 1)
+    def f(t, x, command):
         v, theta, omega = x
-        a = (u[k] - v) / TAU
+        a = (command - v) / TAU
         return [a, omega, (-a - 2 * rate(t) * omega - G * theta) / length(t)]
 
     theta = np.zeros(T.size)
@@ -60,8 +62,10 @@ def hoisting_crane(u, length, rate):
     cuts = np.unique(np.concatenate([[0], np.flatnonzero(np.diff(u)) + 1,
                                      [T.size - 1]]))
     for a, b in zip(cuts[:-1], cuts[1:]):
+        # The command of this segment, also at its end point (where the
+        # grid's next value would already be the next segment's).
         sol = solve_ivp(f, (T[a], T[b]), x, t_eval=T[a:b + 1], rtol=1e-10,
-                        atol=1e-12, max_step=0.05)
+                        atol=1e-12, max_step=0.05, args=(u[a],))
         theta[a:b + 1] = sol.y[1]
         x = sol.y[:, -1]
     return theta
@@ -101,8 +105,16 @@ def test_scheduled_beats_zv_and_si_on_the_hoisting_crane(filters):
             # Residual swing per unit of the unshaped one (at a fixed L,
             # the residual vibration ratio V).
             worst[key] = max(worst[key], swing / bare)
-            if key == "sched" and L0 == L1:
-                assert swing / bare <= 0.03 * (1 + 1e-3)
+            if L0 == L1:
+                # At a fixed length the swing scales by the shaper's
+                # residual vibration at the mode (written out here).
+                shaper = {"sched": sched.shaper_at(L0), "si": si,
+                          "zv": zv}[key]
+                v = vibration(shaper.amplitudes, shaper.times,
+                              np.sqrt(G / L0))
+                assert swing / bare == pytest.approx(v, abs=1e-4)
+                if key == "sched":
+                    assert v <= 0.03 * (1 + 1e-6)
     assert worst["sched"] < worst["si"] < worst["zv"]
 
 
