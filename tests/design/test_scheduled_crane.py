@@ -114,7 +114,9 @@ def test_scheduled_beats_zv_and_si_on_the_hoisting_crane(filters):
                               np.sqrt(G / L0))
                 assert swing / bare == pytest.approx(v, abs=1e-4)
                 if key == "sched":
-                    assert v <= 0.03 * (1 + 1e-6)
+                    # Certified before digitize(DT), which moves V by
+                    # O((wn DT)**2) (here 5e-4 relative).
+                    assert v <= 0.03 * (1 + 1e-3)
     assert worst["sched"] < worst["si"] < worst["zv"]
 
 
