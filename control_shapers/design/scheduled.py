@@ -193,8 +193,9 @@ def scheduled_design(plant, schedule, *, vtol=None, num_cells=None,
     >>> result = cs.scheduled_design(plant, 'L', vtol=0.05, num_cells=2)
     >>> result.success, result.shaper.num_cells
     (True, 2)
-    >>> bool(result.shaper.duration < cs.tolerance_design(
-    ...     plant, vtol=0.05).shaper.duration)
+    >>> result.shaper.edges.round(3).tolist()     # equal ratios of wn
+    [0.8, 1.131, 1.6]
+    >>> bool(result.max_cost <= 0.05 * (1 + 1e-6))
     True
     """
     num_cells, max_delay, s_error = _check_args(plant, schedule, num_cells,
