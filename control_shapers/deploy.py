@@ -11,6 +11,7 @@ import numpy as np
 
 from . import _validate
 from .shapers._export import _impulse_data, _sample_taps
+from .shapers.smoother import Smoother
 
 __all__ = ["StreamingShaper"]
 
@@ -27,10 +28,12 @@ class StreamingShaper:
 
     Parameters
     ----------
-    shaper : Shaper
+    shaper : Shaper or Smoother
         The shaper (any object with 1-D ``amplitudes`` and ``times`` in
-        seconds).  Every impulse time must be a multiple of `dt` (to 1e-9
-        of a sample); put it on the grid with
+        seconds), or a :class:`~control_shapers.Smoother`, which runs as
+        the exact FIR filter of its :meth:`Smoother.digitize(dt)
+        <control_shapers.Smoother.digitize>`.  Every impulse time must be
+        a multiple of `dt` (to 1e-9 of a sample); put it on the grid with
         :meth:`Shaper.digitize(dt) <control_shapers.Shaper.digitize>`.
     dt : float
         Sample time in seconds (finite, > 0).
@@ -87,6 +90,7 @@ class StreamingShaper:
 
     def __init__(self, shaper, dt):
         self._dt = _validate.positive(dt, "dt")
+        shaper = _as_impulses(shaper, self._dt)
         amplitudes, times = _impulse_data(shaper)
         delays, coefficients = _sample_taps(amplitudes, times, self._dt)
         delays.setflags(write=False)
@@ -189,3 +193,11 @@ class StreamingShaper:
         ring[:] = history[-size:]
         self._head = size - 1
         return out
+
+
+def _as_impulses(shaper, dt):
+    """A smoother's exact FIR filter at `dt` (a Shaper on the grid); any
+    other object as it is."""
+    if isinstance(shaper, Smoother):
+        return shaper.digitize(dt)
+    return shaper

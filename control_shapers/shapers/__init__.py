@@ -2,11 +2,13 @@
 python-control protocol and its JSON and C serialisation) and the bang-bang
 command :class:`BangBang`."""
 
-from . import profile, shaper
+from . import profile, shaper, smoother
 from .profile import *
 from .shaper import *
+from .smoother import *
 
 __all__ = [
     *shaper.__all__,
     *profile.__all__,
+    *smoother.__all__,
 ]
