@@ -56,8 +56,8 @@ def _moments(z, degree):
     small = np.abs(z) < radius
     if np.any(small):
         zs = z[small]
-        # exp(R) R**m / m! < 1e-18 beyond this many terms.
-        nterms = int(np.ceil(np.e * radius + 45))
+        # R**m / m! < 1e-19 beyond this many terms.
+        nterms = int(np.ceil(np.e * radius)) + 26
         m = np.arange(nterms)
         powers = np.cumprod(np.concatenate(
             [np.ones(zs.shape + (1,), dtype=complex),
