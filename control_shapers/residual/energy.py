@@ -12,7 +12,8 @@ import numpy as np
 
 from .. import _validate
 from ..plants._poles import oscillatory_poles
-from .engine import _chunked, _engine, _shaper, _squeeze
+from ..shapers.smoother import Smoother
+from .engine import _chunked, _command_energy, _engine, _shaper, _squeeze
 
 __all__ = ["residual_energy", "residual_energy_gradient",
            "mode_residual_vibration"]
@@ -37,8 +38,9 @@ def residual_energy(plant, shaper, params=None, *, t_final=None, Q=None):
     ----------
     plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
         Continuous-time plant with one input.
-    shaper : Shaper
-        The step amplitudes and times (s).
+    shaper : Shaper or Smoother
+        The step amplitudes and times (s), or a smoother (a unit step
+        through it, exact: :meth:`ResidualEngine.smoother_energy`).
     params : array_like or dict, optional
         Parameter samples of an :class:`UncertainPlant`.
     t_final : float, optional
@@ -61,12 +63,13 @@ def residual_energy(plant, shaper, params=None, *, t_final=None, Q=None):
     >>> F.round(4) + 0.0
     array([0.1334, 0.    ])
     """
-    shaper = _shaper(shaper)
+    if not isinstance(shaper, Smoother):
+        shaper = _shaper(shaper)
     # F is the root of the energy: a finite F above ~1e154 (a huge D or
     # Q) would silently come out inf.  Refused, naming the scale.
     with np.errstate(over="ignore", invalid="ignore"):
-        F = _chunked(plant, params, Q, lambda engine: engine.residual_energy(
-            shaper.amplitudes, shaper.times, t_final))
+        F = _chunked(plant, params, Q, lambda engine: _command_energy(
+            engine, shaper, t_final))
     if not np.all(np.isfinite(F)):
         raise ValueError("the residual energy overflows (F**2 > 1.8e308): "
                          "rescale the plant's input gain D or the weight Q")
@@ -123,8 +126,9 @@ def mode_residual_vibration(plant, shaper, params=None, *, mode=0):
     ----------
     plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
         Continuous-time plant with one input.
-    shaper : Shaper
-        The shaper.
+    shaper : Shaper or Smoother
+        The shaper, or a smoother (its exact
+        :meth:`Smoother.residual_vibration`).
     params : array_like or dict, optional
         Parameter samples of an :class:`UncertainPlant`.
     mode : int or 'least_damped'
@@ -139,7 +143,8 @@ def mode_residual_vibration(plant, shaper, params=None, *, mode=0):
         The ratio ``V`` (1.0 = unshaped), one per sample for an
         UncertainPlant.
     """
-    shaper = _shaper(shaper)
+    if not isinstance(shaper, Smoother):
+        shaper = _shaper(shaper)
     if mode != "least_damped":
         if isinstance(mode, str):
             raise ValueError("mode must be a mode number >= 0 or "

@@ -48,6 +48,7 @@ from ..plants._building import _point_text
 from ..plants._matrices import matvec as _matvec
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
+from ..shapers.smoother import Smoother
 from ._kernels import mode_responses as _mode_responses
 from ._kernels import phi1_times as _phi1_times
 from ._so_modes import COND_LIMIT as _COND_LIMIT
@@ -602,6 +603,85 @@ class ResidualEngine:
         return np.sqrt(np.maximum(
             self.energy_squared(amplitudes, times, t_final), 0))
 
+    # -- a smoother's command ------------------------------------------
+    def smoother_state(self, smoother, t_final=None):
+        """Terminal state after a unit step through a smoother.
+
+        The command ``u(t) = integral_0^t w`` is a polynomial of degree
+        ``d + 1`` on each piece of the kernel, so each piece is one block
+        of the Van Loan exponential: ``expm`` of ``[[A h, B h, 0], [0, 0,
+        N]]`` with ``N`` a chain of ``d + 1`` integrators (one exponential
+        per distinct piece width, stacked over the samples), exact.
+
+        Parameters
+        ----------
+        smoother : Smoother
+            The kernel ``w`` (any area; the command ends at its area).
+        t_final : float, optional
+            Final time in seconds, >= the smoother's duration (default
+            the duration).
+
+        Returns
+        -------
+        ndarray (N, n)
+            The terminal states.
+        """
+        smoother = _smoother(smoother)
+        tf = smoother.duration if t_final is None else _validate.real_scalar(
+            t_final, "t_final")
+        if tf < smoother.duration:
+            raise ValueError(f"t_final must be >= the smoother's duration "
+                             f"({smoother.duration:g} s), got {tf:g}")
+        A, B = np.asarray(self.A), np.asarray(self.B)
+        breaks, coef = smoother.breakpoints, smoother.coefficients
+        widths = np.diff(breaks)
+        blocks = {}
+        x = np.zeros(B.shape)
+        level = 0.0
+        for k, h in enumerate(widths.tolist()):
+            if h not in blocks:
+                blocks[h] = _polynomial_input_blocks(A, B, h,
+                                                     coef.shape[1] - 1)
+            phi, cols = blocks[h]
+            # u on the piece in powers of v in [0, 1]: level + h b_j
+            # v**(j+1) / (j+1); column m of the chain is the response to
+            # v**m / m!.
+            g = np.concatenate(([level], h * coef[k] / np.arange(
+                1, coef.shape[1] + 1)))
+            weights = g * _factorials(g.size)
+            x = _apply(phi, x) + np.einsum("m,smi->si", weights, cols)
+            level += float(g[1:].sum())
+        rest = tf - smoother.duration
+        if rest > 0:
+            phi, cols = _polynomial_input_blocks(A, B, rest, 0)
+            x = _apply(phi, x) + level * cols[:, 0]
+        return x
+
+    def smoother_energy(self, smoother, t_final=None):
+        """Residual energy ``F`` after a unit step through a smoother.
+
+        ``F = sqrt(1/2 e^T Q e)``, ``e = x(T_f) - x_f`` with the target
+        scaled by the smoother's area (as :meth:`error` scales it by the
+        sum of the amplitudes).
+
+        Parameters
+        ----------
+        smoother : Smoother
+            The kernel.
+        t_final : float, optional
+            Final time (s), >= the duration (default the duration).
+
+        Returns
+        -------
+        F : ndarray (N,)
+            Residual energy at every sample.
+        """
+        x = self.smoother_state(smoother, t_final)
+        level = smoother.dcgain() if self.scaled_target else 1.0
+        e = x - level * self.target
+        J = 0.5 * np.einsum("si,si->s", e, self._weigh(e))
+        return np.sqrt(np.maximum(J, 0.0))
+
 
 class IntegrationEngine(ResidualEngine):
     """Terminal states by numerical integration, for comparison only.
@@ -758,8 +838,9 @@ def terminal_state(plant, shaper, params=None, *, t_final=None):
     ----------
     plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
         Continuous-time plant with one input.
-    shaper : Shaper
-        The step amplitudes and times (s).
+    shaper : Shaper or Smoother
+        The step amplitudes and times (s), or a smoother (a unit step
+        through it: :meth:`ResidualEngine.smoother_state`).
     params : array_like or dict, optional
         Parameter samples of an :class:`UncertainPlant` (default: its
         nominal parameters).
@@ -779,7 +860,44 @@ def terminal_state(plant, shaper, params=None, *, t_final=None):
     >>> x.round(10) + 0.0
     array([1., 0.])
     """
+    if isinstance(shaper, Smoother):
+        state = _chunked(plant, params, None, lambda engine:
+                         engine.smoother_state(shaper, t_final))
+        return _squeeze(state, plant)
     shaper = _shaper(shaper)
     state = _chunked(plant, params, None, lambda engine: engine.state(
         shaper.amplitudes, shaper.times, t_final))
     return _squeeze(state, plant)
+
+
+def _smoother(smoother):
+    if not isinstance(smoother, Smoother):
+        raise TypeError(f"smoother must be a control_shapers.Smoother, got "
+                        f"{type(smoother).__name__}")
+    return smoother
+
+
+def _factorials(n):
+    return np.cumprod(np.concatenate(([1.0], np.arange(1.0, n))))
+
+
+def _polynomial_input_blocks(A, B, h, degree):
+    """``exp(A h)`` (N, n, n) and the responses (N, degree + 2, n) over
+    ``[0, h]`` to the inputs ``(s / h)**m / m!``, ``m = 0..degree + 1``
+    (the Van Loan exponential of the plant with a chain of integrators,
+    in the time ``s / h``)."""
+    N, n = B.shape
+    m = degree + 2
+    M = np.zeros((N, n + m, n + m))
+    M[:, :n, :n] = A * h
+    M[:, :n, n] = B * h
+    M[:, n + np.arange(m - 1), n + 1 + np.arange(m - 1)] = 1.0
+    E = scipy.linalg.expm(M)
+    return E[:, :n, :n], np.swapaxes(E[:, :n, n:], 1, 2)
+
+
+def _command_energy(engine, design, t_final):
+    """Residual energy of a shaper's or a smoother's command."""
+    if isinstance(design, Smoother):
+        return engine.smoother_energy(design, t_final)
+    return engine.residual_energy(design.amplitudes, design.times, t_final)

@@ -13,8 +13,9 @@ import numpy as np
 from .. import _validate
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import _as_steps
+from ..shapers.smoother import Smoother
 from .energy import mode_residual_vibration
-from .engine import ResidualEngine
+from .engine import ResidualEngine, _command_energy
 
 __all__ = ["residual_response", "ResidualResponse"]
 
@@ -151,7 +152,7 @@ def residual_response(designs, plant, params=None, *, kind="energy", mode=0,
     items = list(designs) if isinstance(designs, (list, tuple)) else [designs]
     if not items:
         raise ValueError("designs must not be empty")
-    steps = [_as_steps(d) for d in items]
+    steps = [_as_command(d) for d in items]
     if params is None:
         if num is None:
             num = 301 if plant.nparams == 1 else 61
@@ -162,11 +163,17 @@ def residual_response(designs, plant, params=None, *, kind="energy", mode=0,
         shape = (params.shape[0],)
     if kind == "energy":
         engine = ResidualEngine(plant, params)
-        values = np.stack([engine.residual_energy(s.amplitudes, s.times)
-                           for s in steps])
+        values = np.stack([_command_energy(engine, s, None) for s in steps])
     else:
         values = np.stack([mode_residual_vibration(plant, s, params,
                                                    mode=mode)
                            for s in steps])
     labels = [s.name or f"design[{k}]" for k, s in enumerate(steps)]
     return ResidualResponse(params, plant.names, values, labels, kind, shape)
+
+
+def _as_command(design):
+    """A smoother, or a smoother design's result, as it is; any other
+    design as its step sequence."""
+    inner = design.get("smoother") if isinstance(design, dict) else design
+    return inner if isinstance(inner, Smoother) else _as_steps(design)
