@@ -36,6 +36,7 @@ EXPECTED = {
     "minimax_design.py": ["minimax_residual.png", "minimax_profiles.png"],
     "monte_carlo.py": ["monte_carlo_ecdf.png", "monte_carlo_hist.png"],
     "two_modes.py": ["two_modes_residual.png", "two_modes_profiles.png"],
+    "smoothers.py": ["smoothers_vibration.png", "smoothers_response.png"],
     "two_parameters.py": ["two_parameters_map.png"],
     "validation.py": ["validation_responses.png"],
 }
