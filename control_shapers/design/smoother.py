@@ -145,7 +145,7 @@ def _targets(target, zeta, modes, num):
         zeta = _zeta_range(zeta)
         return (_band_points(band, zeta, _BAND_POINTS),
                 [_band_grid(band, zeta)], "on a fine grid of the band",
-                dict(band=band, zeta=zeta))
+                dict(band=band, zeta=zeta), None)
     if zeta is not None:
         raise ValueError("zeta is given by the plant's modes: pass it only "
                          "with a band")
@@ -156,12 +156,15 @@ def _targets(target, zeta, modes, num):
         wn, z = mode_samples(target, design, picked)
         wf, zf = mode_samples(target, fine, picked)
         where = "on the fine grid of the box"
+        located = (target.names, fine)
     else:
         wn, z = mode_samples(target, None, picked)
         wf, zf = wn, z
         where = "of the plant"
+        located = None
     checks = [(wf[:, j], zf[:, j]) for j in range(wf.shape[1])]
-    return (wn.ravel(), z.ravel()), checks, where, dict(modes=picked)
+    return ((wn.ravel(), z.ravel()), checks, where, dict(modes=picked),
+            located)
 
 
 def _band_grid(band, zeta):
@@ -242,8 +245,10 @@ def smoother_design(target, *, vtol=None, zeta=None, modes=None,
     DesignResult
         The common fields (``shaper`` and ``profile`` None), with
         ``smoother`` the :class:`~control_shapers.Smoother`,
-        ``max_cost`` its certified worst V, ``worst_vibration`` and
-        ``worst_modes`` per mode (one entry for a band), ``bounds``
+        ``max_cost`` its certified worst V, ``worst_params`` the
+        parameters of the box where it is reached (empty for a band or a
+        fixed plant), ``worst_vibration`` and ``worst_modes`` per mode
+        (one entry for a band), ``bounds``
         (``vtol``, ``degree``, ``pieces``, ``zero_ends``, ``max_jerk``,
         and ``band`` and ``zeta``, or ``modes``) and ``refinements`` (the
         cutting-plane rounds).  ``success`` is True only if ``max_cost
@@ -284,7 +289,7 @@ def smoother_design(target, *, vtol=None, zeta=None, modes=None,
     if name is not None and not isinstance(name, str):
         raise TypeError(f"name must be a string, got {type(name).__name__}")
     num = config._get("grid", grid)
-    points, checks, where, spec = _targets(target, zeta, modes, num)
+    points, checks, where, spec, located = _targets(target, zeta, modes, num)
     basis = _Basis(pieces, degree)
     jerk = basis.second_derivative() if max_jerk is not None else None
 
@@ -304,36 +309,40 @@ def smoother_design(target, *, vtol=None, zeta=None, modes=None,
             break
         best = Smoother.from_bspline(np.maximum(coef, 0.0), T,
                                      degree=degree, name=name or "smoother")
-        per, at, add = _worst_points(best, checks, limit)
+        per, at, add, _ = _worst_points(best, checks, limit)
         if per.max() <= limit:
             break
         points = (np.concatenate([points[0], add[0]]),
                   np.concatenate([points[1], add[1]]))
         T_lo, T_hi = 0.0, T * 1.5
-    return _design_result(best, checks, limit, vtol, where, spec, counts,
-                          rounds, dict(degree=degree, pieces=pieces,
-                                       zero_ends=zero_ends,
-                                       max_jerk=max_jerk))
+    return _design_result(best, checks, located, limit, vtol, where, spec,
+                          counts, rounds, dict(degree=degree, pieces=pieces,
+                                               zero_ends=zero_ends,
+                                               max_jerk=max_jerk))
 
 
 def _worst_points(smoother, checks, limit):
-    per, at, add_w, add_z = [], [], [], []
+    per, at, add_w, add_z, index = [], [], [], [], []
     for w, z in checks:
         v = smoother.residual_vibration(w, z)
         k = int(np.argmax(v))
         per.append(float(v[k]))
+        index.append(k)
         at.append((float(w[k]), float(z[k])))
         bad = np.flatnonzero(v > limit * 0.999)
         bad = bad[np.argsort(v[bad])[::-1][:_ADD_MAX]]
         add_w.append(w[bad])
         add_z.append(z[bad])
     return (np.array(per), np.array(at),
-            (np.concatenate(add_w), np.concatenate(add_z)))
+            (np.concatenate(add_w), np.concatenate(add_z)), index)
 
 
-def _design_result(best, checks, limit, vtol, where, spec, counts, rounds,
-                   options):
+def _design_result(best, checks, located, limit, vtol, where, spec, counts,
+                   rounds, options):
+    """The DesignResult: the smoother certified on the check points, or
+    why there is none."""
     bounds = dict(vtol=vtol, **options, **spec)
+    worst_params = {}
     if best is None:
         per, at = np.full(len(checks), np.inf), np.full((len(checks), 2),
                                                        np.nan)
@@ -343,7 +352,11 @@ def _design_result(best, checks, limit, vtol, where, spec, counts, rounds,
                    "(degree, pieces) are too tight")
         success = False
     else:
-        per, at, _ = _worst_points(best, checks, limit)
+        per, at, _, index = _worst_points(best, checks, limit)
+        if located is not None:
+            names, fine = located
+            worst = fine[index[int(np.argmax(per))]]
+            worst_params = dict(zip(names, worst.astype(float).tolist()))
         success = bool(per.max() <= limit)
         if success:
             message = (f"V <= vtol={vtol:g} {where} (length "
@@ -355,6 +368,6 @@ def _design_result(best, checks, limit, vtol, where, spec, counts, rounds,
     return DesignResult(
         smoother=best, shaper=None, profile=None, success=success,
         status=_status(success), message=message, nit=counts["nit"],
-        nfev=None, max_cost=float(per.max()), worst_params={},
+        nfev=None, max_cost=float(per.max()), worst_params=worst_params,
         worst_vibration=per, worst_modes=at, bounds=bounds,
         refinements=int(rounds))

@@ -83,6 +83,13 @@ def test_fixed_plant_and_uncertain_plant():
     box = cs.UncertainPlant(build, {"k": (0.8 * W ** 2, 1.2 * W ** 2)})
     result = cs.smoother_design(box)
     assert result.success
+    # The worst case is reached in the box, at the mode it reports.
+    k = result.worst_params["k"]
+    assert 0.8 * W ** 2 <= k <= 1.2 * W ** 2
+    wk, zk = cs.mode_samples(box, [[k]])
+    assert result.worst_modes[0, 0] == pytest.approx(wk[0, 0])
+    assert result.smoother.residual_vibration(wk[0, 0], zk[0, 0]) == \
+        pytest.approx(result.max_cost, rel=1e-12)
     # Independent samples of the box, their modes from the poles.
     params = np.random.default_rng(4).uniform(0.8 * W ** 2, 1.2 * W ** 2,
                                               (500, 1))
