@@ -413,3 +413,70 @@ class _ExportMixin:
         """
         return _to_c(self._amplitudes, self._times, dt, name,
                      title=self._name)
+
+
+# -- the smoother's JSON document -------------------------------------------
+SMOOTHER_JSON_FORMAT = "control_shapers.Smoother"
+SMOOTHER_JSON_VERSION = 1
+_SMOOTHER_JSON_KEYS = ("format", "version", "name", "breakpoints",
+                       "coefficients")
+
+
+def _smoother_to_json(breaks, coef, name, indent):
+    """The JSON document of a smoother (floats by ``repr``: exact)."""
+    if indent is not None:
+        indent = _validate.count(indent, "indent", minimum=0)
+    document = {"format": SMOOTHER_JSON_FORMAT,
+                "version": SMOOTHER_JSON_VERSION, "name": name,
+                "breakpoints": np.asarray(breaks, dtype=float).tolist(),
+                "coefficients": np.asarray(coef, dtype=float).tolist()}
+    return json.dumps(document, indent=indent, allow_nan=False)
+
+
+def _smoother_document(text):
+    """The parsed JSON object of a smoother document, keys checked."""
+    if isinstance(text, (bytes, bytearray)):
+        text = text.decode("utf-8")
+    if not isinstance(text, str):
+        raise TypeError(f"text must be a str, got {type(text).__name__}")
+    try:
+        document = json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"text is not valid JSON: {err}") from None
+    if not isinstance(document, dict):
+        raise ValueError(  # noqa: TRY004
+            f"text must hold a JSON object, got {type(document).__name__}")
+    missing = [k for k in _SMOOTHER_JSON_KEYS if k not in document]
+    unknown = sorted(set(document) - set(_SMOOTHER_JSON_KEYS))
+    if missing or unknown:
+        raise ValueError(f"the smoother document has missing key(s) "
+                         f"{missing} or unknown key(s) {unknown}")
+    if document["format"] != SMOOTHER_JSON_FORMAT:
+        raise ValueError(f"'format' must be {SMOOTHER_JSON_FORMAT!r}, got "
+                         f"{document['format']!r}")
+    version = document["version"]
+    if isinstance(version, bool) or version != SMOOTHER_JSON_VERSION:
+        raise ValueError(f"'version' must be {SMOOTHER_JSON_VERSION}, got "
+                         f"{version!r}")
+    name = document["name"]
+    if name is not None and not isinstance(name, str):
+        raise ValueError("'name' must be a string or null")
+    return document
+
+
+def _smoother_from_json(text):
+    """Breakpoints, coefficients (rows per piece) and name of a smoother's
+    JSON document (the values are checked by the Smoother constructor)."""
+    document = _smoother_document(text)
+    breaks = _number_list(document, "breakpoints")
+    rows = document["coefficients"]
+    if not isinstance(rows, list):
+        raise ValueError("'coefficients' must be a list of lists of numbers")
+    coef = [_number_list({"coefficients": row}, "coefficients")
+            if isinstance(row, list) else None for row in rows]
+    if any(row is None for row in coef) or len({row.size for row in coef}) \
+            > 1:
+        raise ValueError("'coefficients' must be a list of lists of numbers, "
+                         "all of one length")
+    coef = np.array(coef, dtype=float) if coef else np.zeros((0, 1))
+    return breaks, coef, document["name"]

@@ -14,7 +14,6 @@ piecewise polynomial; the FIR filter of a sampled, zero-order-held command
 has the exact integrals of the kernel over the sample intervals as taps.
 """
 
-import json
 import math
 import numbers
 
@@ -23,7 +22,12 @@ import numpy as np
 from scipy.interpolate import BSpline, PPoly
 
 from .. import _validate
-from ._export import _check_c_name, _to_c
+from ._export import (
+    _check_c_name,
+    _smoother_from_json,
+    _smoother_to_json,
+    _to_c,
+)
 from ._lti import _LTIProtocol
 from .shaper import Shaper
 
@@ -35,9 +39,6 @@ _BREAK_RTOL = 1e-12
 # Evaluation points per block of the closed-form integrals.
 _BLOCK = 4096
 
-JSON_FORMAT = "control_shapers.Smoother"
-JSON_VERSION = 1
-_JSON_KEYS = ("format", "version", "name", "breakpoints", "coefficients")
 
 
 # -- closed-form integrals ---------------------------------------------------
@@ -987,61 +988,3 @@ def _bspline_pieces(npieces, degree):
         c = pp.c[::-1, keep].T * h ** np.arange(degree + 1)
         out[i] = c
     return inner, out
-
-
-def _smoother_to_json(breaks, coef, name, indent):
-    if indent is not None:
-        indent = _validate.count(indent, "indent", minimum=0)
-    document = {"format": JSON_FORMAT, "version": JSON_VERSION,
-                "name": name, "breakpoints": breaks.tolist(),
-                "coefficients": coef.tolist()}
-    return json.dumps(document, indent=indent, allow_nan=False)
-
-
-def _smoother_from_json(text):
-    if isinstance(text, (bytes, bytearray)):
-        text = text.decode("utf-8")
-    if not isinstance(text, str):
-        raise TypeError(f"text must be a str, got {type(text).__name__}")
-
-    def reject(token):
-        raise ValueError(f"text: {token} is not a finite number")
-
-    try:
-        document = json.loads(text, parse_constant=reject)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"text is not valid JSON: {err}") from None
-    if not isinstance(document, dict):
-        raise ValueError(  # noqa: TRY004
-            f"text must hold a JSON object, got {type(document).__name__}")
-    missing = [k for k in _JSON_KEYS if k not in document]
-    unknown = sorted(set(document) - set(_JSON_KEYS))
-    if missing or unknown:
-        raise ValueError(f"the smoother document has missing key(s) "
-                         f"{missing} or unknown key(s) {unknown}")
-    if document["format"] != JSON_FORMAT:
-        raise ValueError(f"'format' must be {JSON_FORMAT!r}, got "
-                         f"{document['format']!r}")
-    version = document["version"]
-    if isinstance(version, bool) or version != JSON_VERSION:
-        raise ValueError(f"'version' must be {JSON_VERSION}, got "
-                         f"{version!r}")
-    name = document["name"]
-    if name is not None and not isinstance(name, str):
-        raise ValueError("'name' must be a string or null")
-
-    def numbers_of(values):
-        return isinstance(values, list) and all(
-            isinstance(v, numbers.Real) and not isinstance(v, bool)
-            for v in values)
-
-    breaks = document["breakpoints"]
-    coef = document["coefficients"]
-    if not numbers_of(breaks) or not isinstance(coef, list) or not all(
-            numbers_of(row) for row in coef):
-        raise ValueError("'breakpoints' must be a list of numbers and "
-                         "'coefficients' a list of lists of numbers")
-    if len({len(row) for row in coef}) > 1:
-        raise ValueError("'coefficients' rows must have the same length")
-    return (np.array(breaks, dtype=float), np.array(coef, dtype=float),
-            name)

@@ -197,7 +197,7 @@ def test_json_round_trip_is_bit_identical():
     ('{"format": "control_shapers.Smoother", "version": 2, "name": null,'
      ' "breakpoints": [0, 1], "coefficients": [[1]]}', "version"),
     ('{"format": "control_shapers.Smoother", "version": 1, "name": null,'
-     ' "breakpoints": [0, 1], "coefficients": [[true]]}', "lists of numbers"),
+     ' "breakpoints": [0, 1], "coefficients": [[true]]}', "list of numbers"),
     ('{"format": "control_shapers.Smoother", "version": 1, "name": null,'
      ' "breakpoints": [1, 0], "coefficients": [[1]]}', "increasing"),
 ])
