@@ -19,7 +19,7 @@ import numbers
 
 import control as ct
 import numpy as np
-from scipy.interpolate import BSpline, PPoly
+from scipy.interpolate import BSpline
 
 from .. import _validate
 from ._export import (
@@ -972,19 +972,21 @@ class Smoother(_LTIProtocol):
 def _bspline_pieces(npieces, degree):
     """Local coefficients of the clamped uniform B-spline basis on [0, 1]:
     breakpoints ``(npieces + 1,)`` and an array ``(nbasis, npieces,
-    degree + 1)`` (increasing powers of each piece's local variable)."""
+    degree + 1)`` (increasing powers of each piece's local variable), from
+    the derivatives at each piece's left end (``BSpline`` evaluates any
+    degree; FITPACK's conversions stop at 5)."""
     inner = np.linspace(0.0, 1.0, npieces + 1)
     knots = np.concatenate([np.zeros(degree), inner, np.ones(degree)])
     nbasis = npieces + degree
-    out = np.zeros((nbasis, npieces, degree + 1))
     h = 1.0 / npieces
+    left = inner[:-1]
+    scale = h ** np.arange(degree + 1) / np.array(
+        [math.factorial(m) for m in range(degree + 1)])
+    out = np.zeros((nbasis, npieces, degree + 1))
     for i in range(nbasis):
         unit = np.zeros(nbasis)
         unit[i] = 1.0
-        pp = PPoly.from_spline(BSpline(knots, unit, degree))
-        widths = np.diff(pp.x)
-        keep = widths > 0.5 * h
-        # Descending powers of (t - x_k) to increasing powers of u.
-        c = pp.c[::-1, keep].T * h ** np.arange(degree + 1)
-        out[i] = c
+        spline = BSpline(knots, unit, degree)
+        for m in range(degree + 1):
+            out[i, :, m] = spline(left, nu=m) * scale[m]
     return inner, out

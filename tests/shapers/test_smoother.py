@@ -286,7 +286,7 @@ finite = st.floats(-1e6, 1e6, allow_nan=False)
 
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.floats(0, 1e3), min_size=1, max_size=12),
-       st.floats(1e-6, 1e4), st.integers(0, 6))
+       st.floats(1e-6, 1e4), st.integers(0, 12))
 def test_fuzz_bspline(coefficients, duration, degree):
     coefficients = coefficients + [0.0] * max(0, degree + 1
                                               - len(coefficients))
