@@ -97,19 +97,29 @@ def compare():
 
 
 def table(rows):
-    """The rows as an RST table."""
+    """The rows as an RST table (every design certified: V <= 5 %)."""
     head = ("smoother", "band [f]", "published T f", "designed T f",
-            "ratio", "certified V")
+            "ratio")
     body = [(name, f"{lo:.3f} - {hi:.3f}", f"{tp:.4f}", f"{td:.4f}",
-             f"{td / tp:.3f}", f"{v:.4f}")
-            for name, lo, hi, tp, td, _, v in rows]
-    widths = [max(len(r[i]) for r in [head, *body]) for i in range(6)]
+             f"{td / tp:.3f}")
+            for name, lo, hi, tp, td, _, _ in rows]
+    widths = [max(len(r[i]) for r in [head, *body]) for i in range(5)]
     rule = " ".join("=" * n for n in widths)
     lines = [rule, " ".join(h.ljust(n) for h, n in zip(head, widths)), rule]
-    lines += [" ".join(c.ljust(n) for c, n in zip(r, widths)).rstrip()
-              for r in body]
+    lines += [" ".join(c.ljust(n) for c, n in zip(r, widths)) for r in body]
     lines.append(rule)
     return "\n".join(line.rstrip() for line in lines) + "\n"
+
+
+def read_table(text):
+    """``{name: (band low, band high, published, designed, ratio)}`` of a
+    table written by :func:`table`."""
+    out = {}
+    for line in text.splitlines()[3:-1]:
+        name, lo, _, hi, published, designed, ratio = line.split()
+        out[name] = tuple(float(x) for x in (lo, hi, published, designed,
+                                             ratio))
+    return out
 
 
 if __name__ == "__main__":

@@ -45,4 +45,12 @@ def test_design_is_no_longer_and_the_table_is_current():
         w = 2 * np.pi * np.geomspace(lo, hi, 2001)
         assert ks.klipper_smoother(name).residual_vibration(
             w, ks.ZETA).max() <= ks.VTOL
-    assert ks.TABLE.read_text() == ks.table(rows)
+    # The docs table is current (to the rounding of its last digit: the
+    # bisection's last step may differ between platforms).
+    written = ks.read_table(ks.TABLE.read_text())
+    assert sorted(written) == sorted(ks.KLIPPER)
+    fresh = ks.read_table(ks.table(rows))
+    for name, values in written.items():
+        np.testing.assert_allclose(values, fresh[name], rtol=2e-3,
+                                   atol=2e-3, err_msg=name)
+        assert values[4] <= 1.0
