@@ -33,6 +33,7 @@ from ..plants.mechanical import MechanicalSystem
 from ..plants.uncertain import UncertainPlant
 from ..residual.engine import IntegrationEngine, ResidualEngine
 from ..shapers.shaper import Shaper, _as_steps
+from ..shapers.smoother import Smoother
 from ._cascade import _robust_cascade
 from ._epigraph import _solve_minimax, _weights_for
 from ._shortest import _vibration
@@ -387,9 +388,11 @@ def worst_residual(plant, design):
     plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
         The uncertain plant; a fixed plant has one residual energy, its
         "worst" (returned with an empty parameter array).
-    design : Shaper, BangBang or design result
-        A shaper, anything with ``to_shaper()`` (a bang-bang profile) or a
-        result with a ``shaper`` or ``profile`` field.
+    design : Shaper, BangBang, Smoother or design result
+        A shaper, anything with ``to_shaper()`` (a bang-bang profile), a
+        smoother (a unit step through it, exact:
+        :meth:`ResidualEngine.smoother_energy`) or a result with a
+        ``shaper``, ``profile`` or ``smoother`` field.
 
     Returns
     -------
@@ -407,6 +410,10 @@ def worst_residual(plant, design):
     >>> round(value, 4), k
     (0.0288, array([1.3]))
     """
+    smoother = design.get("smoother") if isinstance(design, dict) \
+        else design
+    if isinstance(smoother, Smoother):
+        return _worst_smoother_residual(plant, smoother)
     steps = _as_steps(design)
     if not isinstance(plant, UncertainPlant):
         if not isinstance(plant, (MechanicalSystem, ct.StateSpace,
@@ -424,3 +431,12 @@ def worst_residual(plant, design):
         return np.sqrt(np.maximum(engine.energy_squared(steps.amplitudes,
                                                 steps.times), 0.0))
     return worst_case(plant, cost)
+
+
+def _worst_smoother_residual(plant, smoother):
+    """:func:`worst_residual` of a smoother's command."""
+    if not isinstance(plant, UncertainPlant):
+        F = ResidualEngine(plant).smoother_energy(smoother)
+        return float(F[0]), np.zeros(0)
+    return worst_case(plant, lambda params: ResidualEngine(
+        plant, params).smoother_energy(smoother))

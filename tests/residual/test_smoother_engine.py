@@ -92,3 +92,18 @@ def test_bad_smoother_and_final_time():
         engine.smoother_state(cs.ZV(1.0))
     with pytest.raises(ValueError, match="t_final"):
         engine.smoother_state(_smoother(), t_final=0.1)
+
+
+def test_worst_residual_of_a_smoother():
+    plant = _plant()
+    sm = _smoother()
+    value, where = cs.worst_residual(plant, sm)
+    # The worst case over the box is at least every grid sample's.
+    grid = plant.grid(41)
+    assert value >= cs.residual_energy(plant, sm, grid).max() * (1 - 1e-9)
+    assert cs.residual_energy(plant, sm, np.atleast_2d(where))[0] == \
+        pytest.approx(value, rel=1e-9)
+    fixed = cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0)
+    f_value, f_where = cs.worst_residual(fixed, {"smoother": sm})
+    assert f_where.size == 0
+    assert f_value == pytest.approx(float(cs.residual_energy(fixed, sm)))
