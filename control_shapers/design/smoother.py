@@ -45,6 +45,8 @@ _ROUNDS = 12
 _ADD_MAX = 40
 # Design points across a band, and fine-check points.
 _BAND_POINTS = 24
+# Design points per mode of a plant.
+_MODE_POINTS = 48
 _FINE_POINTS = 2001
 
 
@@ -163,8 +165,20 @@ def _targets(target, zeta, modes, num):
         where = "of the plant"
         located = None
     checks = [(wf[:, j], zf[:, j]) for j in range(wf.shape[1])]
-    return ((wn.ravel(), z.ravel()), checks, where, dict(modes=picked),
-            located)
+    return (_subsample(wn, z), checks, where, dict(modes=picked), located)
+
+
+def _subsample(wn, zeta):
+    """At most ``_MODE_POINTS`` design points per mode, evenly spread in
+    the order of frequency (the fine check adds what they miss)."""
+    w_out, z_out = [], []
+    for j in range(wn.shape[1]):
+        order = np.argsort(wn[:, j], kind="stable")
+        pick = order[np.unique(np.linspace(0, order.size - 1, min(
+            order.size, _MODE_POINTS)).round().astype(int))]
+        w_out.append(wn[pick, j])
+        z_out.append(zeta[pick, j])
+    return np.concatenate(w_out), np.concatenate(z_out)
 
 
 def _band_grid(band, zeta):

@@ -155,3 +155,16 @@ def test_fuzz_design_is_certified_or_says_why(w0, ratio, zeta, vtol, degree,
         assert result.smoother.dcgain() == pytest.approx(1.0, rel=1e-9)
     else:
         assert "vtol" in result.message
+
+
+def test_estimated_modes_with_intervals():
+    # Two estimated modes, their frequencies known to an interval.
+    modes = [((1.6, 2.4), 0.02), ((5.6, 8.4), 0.05)]
+    plant = cs.uncertain_plant_from_modes(modes)
+    result = cs.smoother_design(plant)
+    assert result.success and len(result.worst_vibration) == 2
+    sm = result.smoother
+    rng = np.random.default_rng(2)
+    for (lo, hi), zeta in modes:
+        w = rng.uniform(lo, hi, 400)
+        assert sm.residual_vibration(w, zeta).max() <= 0.05 * (1 + 1e-3)

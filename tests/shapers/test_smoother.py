@@ -316,3 +316,33 @@ def test_fuzz_constructor_raises_value_or_type_error(breaks, coefficients):
         return
     assert np.isfinite(sm.dcgain())
     assert np.isfinite(sm.residual_vibration(1.0))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(finite, min_size=1, max_size=9), st.floats(1e-9, 1e6),
+       st.one_of(st.floats(allow_nan=True, allow_infinity=True),
+                 st.integers(-3, 3), st.text(max_size=2)))
+def test_fuzz_polynomial_and_taps(coefficients, duration, dt):
+    sm = cs.Smoother.from_polynomial(coefficients, duration)
+    try:
+        delays, taps = sm.taps(dt)
+    except (ValueError, TypeError) as err:
+        assert "dt" in str(err)
+        return
+    # The taps are the interval integrals: they sum to the area.
+    assert delays[0] == 1 and np.all(np.diff(delays) == 1)
+    assert taps.sum() == pytest.approx(sm.dcgain(), rel=1e-9,
+                                       abs=1e-9 * np.abs(coefficients).sum())
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(0, 1e3), min_size=4, max_size=9),
+       st.floats(1e-6, 1e4), st.one_of(st.none(), st.text(max_size=8)))
+def test_fuzz_json_round_trip(coefficients, duration, name):
+    if not any(c > 0 for c in coefficients):
+        coefficients = [1.0, *coefficients[1:]]
+    sm = cs.Smoother.from_bspline(coefficients, duration, name=name) \
+        * cs.Shaper([0.5, 0.5], [0.0, duration / 3])
+    back = cs.Smoother.from_json(sm.to_json())
+    np.testing.assert_array_equal(back.breakpoints, sm.breakpoints)
+    np.testing.assert_array_equal(back.coefficients, sm.coefficients)
