@@ -77,6 +77,8 @@ class DesignResult(OptimizeResult):
         design = self.get("shaper")
         if design is None:
             design = self.get("profile")
+        if design is None:
+            design = self.get("smoother")
         lines = [f"DesignResult({design!r})",
                  f"  success: {self.get('success')}",
                  f"  message: {self.get('message')}",

@@ -21,6 +21,7 @@ def test_band_design_is_certified_on_unseen_points():
     sm = result.smoother
     assert result.success and result.status == 0
     assert isinstance(result, cs.DesignResult) and result.shaper is None
+    assert repr(result).startswith("DesignResult(Smoother(8 piece(s)")
     rng = np.random.default_rng(1)
     w = rng.uniform(0.8 * W, 1.25 * W, 3000)
     z = rng.uniform(0.0, 0.1, 3000)

@@ -38,6 +38,7 @@ def _quad_vibration(sm, wn, zeta):
     return np.hypot(c, s)
 
 
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
 @pytest.mark.parametrize("wn, zeta", [(0.3, 0.0), (4.0, 0.1), (9.0, 0.02),
                                        (40.0, 0.05), (3.0, 0.6)])
 def test_vibration_matches_quadrature(wn, zeta):
@@ -47,6 +48,9 @@ def test_vibration_matches_quadrature(wn, zeta):
                                                             rel=1e-10)
 
 
+# quad reports its own rounding at the highest frequencies; the check is
+# the comparison itself.
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
 @pytest.mark.parametrize("w", [0.05, 1.0, 4.8, 30.0, 300.0])
 def test_frequency_response_matches_quadrature(w):
     sm = _smoother()
