@@ -45,6 +45,8 @@ _ROUNDS = 12
 _ADD_MAX = 40
 # Design points across a band, and fine-check points.
 _BAND_POINTS = 24
+# Widest band (w_high / w_low) the fine grid resolves.
+_MAX_BAND_RATIO = 1e4
 # Design points per mode of a plant.
 _MODE_POINTS = 48
 _FINE_POINTS = 2001
@@ -88,20 +90,22 @@ class _Basis:
 
 def _feasible(basis, points, T, vtol, zero_ends, max_jerk, jerk_matrix):
     """The LP at length `T`: coefficients, or None if infeasible."""
-    P = basis.phasors(points[0], points[1], T)
+    # Variables a T (a kernel of unit area has a ~ 1/T): the LP is the
+    # same at every time scale.
+    P = basis.phasors(points[0], points[1], T) / T
     theta = 2 * np.pi * np.arange(_DIRECTIONS) / _DIRECTIONS
     rows = (P[:, None, :] * np.exp(-1j * theta)[None, :, None]).real
     A_ub = rows.reshape(-1, basis.size)
     b_ub = np.full(A_ub.shape[0], vtol * np.cos(np.pi / _DIRECTIONS))
     if max_jerk is not None:
-        D = jerk_matrix / T ** 2
+        D = jerk_matrix / T ** 3
         A_ub = np.vstack([A_ub, D, -D])
         b_ub = np.concatenate([b_ub, np.full(2 * D.shape[0], max_jerk)])
     bounds = [(0, None)] * basis.size
     if zero_ends:
         bounds[0] = bounds[-1] = (0, 0)
     res = linprog(np.zeros(basis.size), A_ub=A_ub, b_ub=b_ub,
-                  A_eq=(T * basis.area)[None, :], b_eq=[1.0],
+                  A_eq=basis.area[None, :], b_eq=[1.0],
                   bounds=bounds, method="highs")
     return res.x if res.status == 0 else None
 
@@ -144,6 +148,12 @@ def _targets(target, zeta, modes, num):
                                ct.InputOutputSystem)):
         band = _validate.interval(target, "band", positive=True,
                                   closed=True)
+        if band[1] > _MAX_BAND_RATIO * band[0]:
+            raise ValueError(
+                f"band must span at most a factor {_MAX_BAND_RATIO:g} "
+                f"(w_high <= {_MAX_BAND_RATIO:g} w_low), got {band}: above "
+                "its band a smoother's V keeps falling, so cap the upper "
+                "edge")
         zeta = _zeta_range(zeta)
         return (_band_points(band, zeta, _BAND_POINTS),
                 [_band_grid(band, zeta)], "on a fine grid of the band",

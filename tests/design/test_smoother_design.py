@@ -46,6 +46,15 @@ def test_shortest_within_the_basis():
     assert shorter is None
 
 
+@pytest.mark.parametrize("scale", [1e-9, 1e12])
+def test_the_design_does_not_depend_on_the_time_scale(scale):
+    ref = cs.smoother_design((0.9 * W, 1.1 * W), zeta=0.05)
+    far = cs.smoother_design((0.9 * W * scale, 1.1 * W * scale), zeta=0.05)
+    assert far.success
+    assert far.smoother.duration * scale == pytest.approx(
+        ref.smoother.duration, rel=2e-3)
+
+
 def test_wider_band_needs_a_longer_smoother():
     narrow = cs.smoother_design((0.95 * W, 1.05 * W))
     wide = cs.smoother_design((0.7 * W, 1.4 * W))
@@ -112,6 +121,7 @@ def test_smoother_in_a_cascade_with_its_design():
     (dict(target=(2.0, 1.0)), ValueError, "band"),
     (dict(target=(-1.0, 1.0)), ValueError, "band"),
     (dict(target=(1.0, np.inf)), ValueError, "band"),
+    (dict(target=(1e-300, 1e300)), ValueError, "band"),
     (dict(target="x"), ValueError, "band"),
     (dict(target=(1.0, 2.0), vtol=0.0), ValueError, "vtol"),
     (dict(target=(1.0, 2.0), zeta=1.0), ValueError, "zeta"),
