@@ -37,6 +37,7 @@ EXPECTED = {
     "monte_carlo.py": ["monte_carlo_ecdf.png", "monte_carlo_hist.png"],
     "scheduled_crane.py": ["scheduled_crane.png"],
     "two_modes.py": ["two_modes_residual.png", "two_modes_profiles.png"],
+    "smoothers.py": ["smoothers_vibration.png", "smoothers_response.png"],
     "two_parameters.py": ["two_parameters_map.png"],
     "validation.py": ["validation_responses.png"],
 }

@@ -12,6 +12,7 @@ from . import (
     minimax,
     result,
     scheduled,
+    smoother,
     steps,
     tolerance,
 )
@@ -21,6 +22,7 @@ from .from_modes import *
 from .minimax import *
 from .result import *
 from .scheduled import *
+from .smoother import *
 from .steps import *
 from .tolerance import *
 
@@ -33,4 +35,5 @@ __all__ = [
     *from_modes.__all__,
     *compare.__all__,
     *scheduled.__all__,
+    *smoother.__all__,
 ]

@@ -38,6 +38,7 @@ from ._export import (
     _sample_taps,
 )
 from .shaper import Shaper
+from .smoother import Smoother
 
 __all__ = ["ScheduledShaper"]
 
@@ -54,7 +55,11 @@ def _read_shaper(item):
 
 # The reader of each kind of cell document, by its "format"; a kernel type
 # with its own to_json / from_json adds its reader here.
-_CELL_READERS = {"control_shapers.Shaper": _read_shaper}
+_CELL_READERS = {
+    "control_shapers.Shaper": _read_shaper,
+    "control_shapers.Smoother":
+        lambda item: Smoother.from_json(json.dumps(item, allow_nan=False)),
+}
 
 
 def _edges(values, argname="edges"):

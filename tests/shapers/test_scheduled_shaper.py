@@ -248,3 +248,15 @@ def test_fuzz_exports_and_lookups(dt, name, s):
     if out.ok:
         assert out.value in sched.shapers
     call(sched.to_json, indent=dt, names="indent")
+
+
+def test_smoother_cell_round_trips_through_json():
+    smoother = cs.Smoother.from_bspline([0.0, 1.0, 2.0, 1.0, 0.0], 0.2)
+    sched = cs.ScheduledShaper([0.0, 1.0, 2.0],
+                               [cs.ZV(20.0).digitize(0.01), smoother])
+    back = cs.ScheduledShaper.from_json(sched.to_json())
+    assert isinstance(back.shapers[1], cs.Smoother)
+    assert back.shapers[1].allclose(smoother)
+    t = np.arange(80) * 0.01
+    s = np.where(t < 0.4, 0.5, 1.5)
+    assert np.array_equal(back.shape(t, 1.0, s), sched.shape(t, 1.0, s))
