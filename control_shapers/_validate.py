@@ -33,7 +33,12 @@ def real_scalar(value, name):
     if isinstance(value, (bool, np.bool_)) or not isinstance(
             value, (numbers.Real, np.ndarray)):
         raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    value = np.asarray(value, dtype=float)
+    try:
+        value = np.asarray(value, dtype=float)
+    except OverflowError:
+        # An int beyond the float range (2**1100): not a finite number.
+        raise ValueError(f"{name} must be finite, got an integer beyond "
+                         "the float range") from None
     if value.ndim != 0:
         raise ValueError(f"{name} must be a scalar, got shape {value.shape}")
     value = float(value)

@@ -31,3 +31,11 @@ def _restore_defaults():
     yield
     cs.reset_defaults()
     plt.close("all")
+
+
+def pytest_collection_modifyitems(items):
+    """Mark the fuzz and attack modules ``fuzz``, wherever they are, so
+    that ``python -m pytest -m fuzz`` runs them together."""
+    for item in items:
+        if item.path.name.startswith(("test_fuzz_", "test_attack_")):
+            item.add_marker(pytest.mark.fuzz)

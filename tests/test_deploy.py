@@ -1,6 +1,7 @@
 """Deployment: StreamingShaper, the JSON round trip and the C99 header."""
 
 import json
+import math
 import shutil
 import subprocess
 
@@ -311,6 +312,13 @@ def test_json_round_trip_random(amplitudes, data, name, poles):
     shaper._zeros_at = np.array([complex(re_, im_) for re_, im_ in poles])
     # The poles a shaper keeps are distinct (as _derived makes them).
     shaper = shaper.with_name(name)
+    amplitudes = shaper.amplitudes
+    if not abs(math.fsum(amplitudes)) > 1e-9 * math.fsum(abs(amplitudes)):
+        # No steady state: a document that from_json refuses.
+        with pytest.raises(ValueError, match="'amplitudes' must have a "
+                                             "non-zero sum"):
+            cs.Shaper.from_json(shaper.to_json())
+        return
     _assert_identical(cs.Shaper.from_json(shaper.to_json()), shaper)
 
 
@@ -343,11 +351,11 @@ _DROP = object()
     (_document(times=[0.0, True]), "'times' must be a list of numbers"),
     (_document(times=[0.0]), "same non-zero length"),
     (_document(amplitudes=[], times=[]), "same non-zero length"),
-    (_document(times=[0.0, -1.0]), "times must be >= 0"),
+    (_document(times=[0.0, -1.0]), "'times' must be >= 0"),
     (_document(design_poles=[[1.0]]), "'design_poles' must be a list of"),
     (_document(design_poles=[1.0, 2.0]), "'design_poles' must be a list of"),
     (_document().replace("0.5", "NaN", 1), "NaN is not a finite number"),
-    (_document().replace("0.5", "1e400", 1), "amplitudes must be finite"),
+    (_document().replace("0.5", "1e400", 1), "'amplitudes' must be finite"),
 ])
 def test_bad_json(text, match):
     with pytest.raises(ValueError, match=match):

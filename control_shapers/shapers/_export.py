@@ -12,6 +12,7 @@ provides ``_plain``, ``_amplitudes``, ``_times``, ``_name`` and
 """
 
 import json
+import math
 import numbers
 import re
 
@@ -121,36 +122,83 @@ def _to_json(amplitudes, times, name, design_poles, indent=None):
     return json.dumps(document, indent=indent, allow_nan=False)
 
 
+# Limits of a document read by from_json, checked before anything is
+# allocated from it: the text may come from anywhere.
+_MAX_JSON_CHARS = 2 ** 23
+_MAX_TAPS = 2 ** 16
+# Integers longer than this are read as floats (inf beyond the float
+# range), before Python's int parser meets its digit limit.
+_MAX_INT_DIGITS = 32
+# Amplitudes whose sum is below this fraction of their total magnitude
+# give no steady state (the gain of the filter is zero).
+_MIN_GAIN = 1e-9
+
+
 def _reject_constant(token):
     raise ValueError(f"text: {token} is not a finite number")
 
 
+def _parse_int(token):
+    return float(token) if len(token) > _MAX_INT_DIGITS else int(token)
+
+
+def _unique_keys(pairs):
+    keys = [key for key, _ in pairs]
+    duplicated = sorted({key for key in keys if keys.count(key) > 1})
+    if duplicated:
+        raise ValueError(f"duplicate key(s) "
+                         f"{', '.join(map(repr, duplicated))} in the shaper "
+                         "document")
+    return dict(pairs)
+
+
+def _is_number(value):
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
 def _number_list(document, key):
     values = document[key]
-    if not isinstance(values, list) or not all(
-            isinstance(v, numbers.Real) and not isinstance(v, bool)
-            for v in values):
+    if not isinstance(values, list) or not all(map(_is_number, values)):
         raise ValueError(f"{key!r} must be a list of numbers")
-    return np.array(values, dtype=float)
+    if len(values) > _MAX_TAPS:
+        raise ValueError(f"{key!r} holds {len(values)} impulses, more than "
+                         f"the limit of {_MAX_TAPS}")
+    values = np.array(values, dtype=float)
+    if not np.all(np.isfinite(values)):
+        raise ValueError(f"{key!r} must be finite numbers")
+    return values
 
 
-def _from_json(text):
-    """Parse and check a shaper's JSON document.
-
-    Returns
-    -------
-    amplitudes, times : ndarray
-    name : str or None
-    design_poles : ndarray of complex
-    """
+def _decoded(text):
+    """The text of the document, decoded and within the size limit."""
     if isinstance(text, (bytes, bytearray)):
-        text = text.decode("utf-8")
+        if len(text) > 4 * _MAX_JSON_CHARS:
+            raise ValueError(f"text is {len(text)} bytes, more than the "
+                             f"limit of {_MAX_JSON_CHARS} characters")
+        try:
+            text = bytes(text).decode("utf-8")
+        except UnicodeDecodeError as err:
+            raise ValueError(f"text is not UTF-8 ({err.reason} at byte "
+                             f"{err.start})") from None
     if not isinstance(text, str):
         raise TypeError(f"text must be a str, got {type(text).__name__}")
+    if len(text) > _MAX_JSON_CHARS:
+        raise ValueError(f"text is {len(text)} characters, more than the "
+                         f"limit of {_MAX_JSON_CHARS}")
+    return text
+
+
+def _parsed(text):
+    """The JSON object of the document (one ValueError for any fault)."""
     try:
-        document = json.loads(text, parse_constant=_reject_constant)
+        document = json.loads(text, parse_constant=_reject_constant,
+                              parse_int=_parse_int,
+                              object_pairs_hook=_unique_keys)
     except json.JSONDecodeError as err:
         raise ValueError(f"text is not valid JSON: {err}") from None
+    except RecursionError:
+        raise ValueError("text is not a shaper document: its values are "
+                         "nested too deeply") from None
     if not isinstance(document, dict):
         # A malformed document, like every other content error.
         raise ValueError(  # noqa: TRY004
@@ -163,33 +211,76 @@ def _from_json(text):
     if unknown:
         raise ValueError(f"unknown key(s) {', '.join(map(repr, unknown))} "
                          "in the shaper document")
+    return document
+
+
+def _header(document):
+    """The checked ``format``, ``version`` and ``name``; the name."""
     if document["format"] != JSON_FORMAT:
         raise ValueError(f"'format' must be {JSON_FORMAT!r}, got "
-                         f"{document['format']!r}")
+                         f"{document['format']!r:.80}")
     version = document["version"]
     if isinstance(version, bool) or version != JSON_VERSION:
         raise ValueError(f"'version' must be {JSON_VERSION} (the only "
-                         f"version this release reads), got {version!r}")
+                         f"version this release reads), got {version!r:.80}")
     name = document["name"]
     if name is not None and not isinstance(name, str):
         raise ValueError(f"'name' must be a string or null, got "
                          f"{type(name).__name__}")
+    return name
+
+
+def _impulses(document):
+    """The checked ``amplitudes`` and ``times``."""
     amplitudes = _number_list(document, "amplitudes")
     times = _number_list(document, "times")
     if amplitudes.size != times.size or amplitudes.size == 0:
         raise ValueError("'amplitudes' and 'times' must have the same "
                          f"non-zero length, got {amplitudes.size} and "
                          f"{times.size}")
+    if np.any(times < 0):
+        raise ValueError("'times' must be >= 0")
+    # Scaled by the largest amplitude, so that neither sum overflows.
+    scale = float(np.max(np.abs(amplitudes)))
+    scaled = amplitudes / scale if scale > 0 else amplitudes
+    gain = abs(math.fsum(scaled.tolist()))
+    if not gain > _MIN_GAIN * math.fsum(np.abs(scaled).tolist()):
+        raise ValueError(
+            "'amplitudes' must have a non-zero sum (the filter's gain), got "
+            f"{gain * scale!r} for amplitudes up to {scale!r}")
+    return amplitudes, times
+
+
+def _design_poles(document):
     poles = document["design_poles"]
     if not isinstance(poles, list) or not all(
-            isinstance(p, list) and len(p) == 2 and all(
-                isinstance(v, numbers.Real) and not isinstance(v, bool)
-                for v in p) for p in poles):
+            isinstance(p, list) and len(p) == 2 and all(map(_is_number, p))
+            for p in poles):
         raise ValueError("'design_poles' must be a list of [real, imag] "
                          "pairs of numbers (rad/s)")
-    poles = np.array([complex(re_, im_) for re_, im_ in poles],
+    if len(poles) > _MAX_TAPS:
+        raise ValueError(f"'design_poles' holds {len(poles)} poles, more "
+                         f"than the limit of {_MAX_TAPS}")
+    poles = np.array([complex(float(re_), float(im_)) for re_, im_ in poles],
                      dtype=complex)
-    return amplitudes, times, name, poles
+    if not np.all(np.isfinite(poles)):
+        raise ValueError("'design_poles' must be finite")
+    return poles
+
+
+def _from_json(text):
+    """Parse and check a shaper's JSON document.
+
+    Returns
+    -------
+    amplitudes, times : ndarray
+    name : str or None
+    design_poles : ndarray of complex
+    """
+    document = _parsed(_decoded(text))
+    name = _header(document)
+    amplitudes, times = _impulses(document)
+    return amplitudes, times, name, _design_poles(document)
 
 
 # -- C99 -------------------------------------------------------------------
@@ -234,9 +325,11 @@ def _to_c(amplitudes, times, dt, name="shaper", title=None):
  *
  * Generated by control_shapers.  y[k] = sum_j c[j] u[k - d[j]] with
  * {ntaps} tap(s), sample time {_c_double(dt)} s, impulse times d[j] * dt.
- * The taps are summed in increasing delay, as StreamingShaper does: with
- * floating-point contraction off (the default of gcc -std=c99; clang
- * honours the pragma below) the output is bit-identical to Python's.
+ * The taps are summed in increasing delay, as StreamingShaper does, and
+ * each product is stored to a volatile before it is added, so that no
+ * compiler can fuse the two into a multiply-add (gcc's GNU modes and
+ * -ffp-contract=fast do otherwise): the output is bit-identical to
+ * Python's with any standard-conforming flags (not -ffast-math/-Ofast).
  *
  *     {name}_state state;
  *     {name}_init(&state);
@@ -266,14 +359,12 @@ static inline void {name}_init({name}_state *state)
 
 static inline double {name}_step({name}_state *state, double u)
 {{
-#if defined(__clang__)
-#pragma STDC FP_CONTRACT OFF
-#endif
     static const double coefficients[{macro}_NTAPS] = {{
 {coefficient_lines}
     }};
     static const long delays[{macro}_NTAPS] = {{{delay_lines}}};
     double y = 0.0;
+    volatile double product;
     long index;
     int j;
     state->head = (state->head + 1) % {macro}_BUFFER_SIZE;
@@ -283,7 +374,9 @@ static inline double {name}_step({name}_state *state, double u)
         if (index < 0) {{
             index += {macro}_BUFFER_SIZE;
         }}
-        y += coefficients[j] * state->buffer[index];
+        /* Rounded to a double in memory: y += c * x is never fused. */
+        product = coefficients[j] * state->buffer[index];
+        y += product;
     }}
     return y;
 }}
@@ -338,10 +431,16 @@ class _ExportMixin:
     def from_json(cls, text):
         """Read a shaper written by :meth:`to_json`.
 
+        The document may come from anywhere: it is read as untrusted
+        data.  Its size is checked before anything is built from it (at
+        most 8,388,608 characters, 65,536 impulses and 65,536 design
+        poles), only the keys of :meth:`to_json` are accepted, each once,
+        and every fault gives one ``ValueError`` that names the field.
+
         Parameters
         ----------
-        text : str
-            The JSON document.
+        text : str or bytes
+            The JSON document (bytes are decoded as UTF-8).
 
         Returns
         -------
@@ -353,12 +452,15 @@ class _ExportMixin:
         Raises
         ------
         ValueError
-            If `text` is not JSON, a key is missing, unknown or of the
-            wrong type, the ``format`` or ``version`` is not this
-            release's, or the impulses are not valid (see
-            :class:`Shaper`).
+            If `text` is not UTF-8 or not JSON, is too long or nested too
+            deeply, a key is missing, repeated, unknown or of the wrong
+            type, the ``format`` or ``version`` is not this release's, a
+            number is not finite (NaN, Infinity, or beyond the float
+            range), a list is longer than the limit, the amplitudes sum to
+            zero (to ``1e-9`` of their magnitude: no steady state), or the
+            impulses are not valid (see :class:`Shaper`).
         TypeError
-            If `text` is not a string.
+            If `text` is not a string or bytes.
 
         Examples
         --------
@@ -381,7 +483,10 @@ class _ExportMixin:
         as integers.  It builds with ``gcc -std=c99 -Wall -Werror
         -pedantic`` and sums the taps in the order of
         :class:`~control_shapers.deploy.StreamingShaper`, whose output it
-        reproduces (bit for bit without floating-point contraction).
+        reproduces bit for bit: each product is rounded through a
+        ``volatile`` before it is added, so no compiler flag short of
+        ``-ffast-math`` (GNU modes, ``-ffp-contract=fast``, ``-O3
+        -march=native``) fuses the sum into multiply-adds.
 
         Parameters
         ----------
