@@ -212,3 +212,33 @@ def interval(value, name, *, positive=False, closed=False):
         raise ValueError(f"{label} must satisfy {condition}, got "
                          f"{(low, high)}")
     return low, high
+
+
+def _is_readonly(value):
+    return isinstance(value, np.ndarray) and not value.flags.writeable
+
+
+def readonly_state(obj):
+    """``__getstate__`` of an object with read-only arrays: its ``__dict__``
+    and where the read-only arrays are in it (attributes, or items of a
+    tuple or list attribute), which pickling and :func:`copy.deepcopy`
+    would otherwise restore writeable."""
+    state = dict(obj.__dict__)
+    where = []
+    for key, value in obj.__dict__.items():
+        if _is_readonly(value):
+            where.append((key, None))
+        elif isinstance(value, (tuple, list)):
+            where += [(key, i) for i, item in enumerate(value)
+                      if _is_readonly(item)]
+    state["_readonly_arrays"] = tuple(where)
+    return state
+
+
+def restore_readonly_state(obj, state):
+    """``__setstate__`` matching :func:`readonly_state`."""
+    state = dict(state)
+    for key, index in state.pop("_readonly_arrays", ()):
+        value = state[key] if index is None else state[key][index]
+        value.setflags(write=False)
+    obj.__dict__.update(state)

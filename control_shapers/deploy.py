@@ -7,12 +7,19 @@ JSON document and the C99 header of a shaper are written by
 :meth:`Shaper.to_c <control_shapers.Shaper.to_c>`.
 """
 
+import copy
+
 import numpy as np
 
 from . import _validate
 from .shapers._export import _impulse_data, _sample_taps
 
 __all__ = ["StreamingShaper"]
+
+# The longest ring buffer a StreamingShaper allocates, in samples (128 MiB
+# of doubles): a shaper read from an untrusted document cannot make it
+# allocate more.  A longer filter needs a larger dt.
+_MAX_BUFFER_SIZE = 2 ** 24
 
 
 # -- streaming -------------------------------------------------------------
@@ -49,7 +56,8 @@ class StreamingShaper:
     Raises
     ------
     ValueError
-        If `dt` is not finite and > 0 or an impulse time is off the grid.
+        If `dt` is not finite and > 0, an impulse time is off the grid or
+        the longest delay is more than the buffer holds (see Notes).
     TypeError
         If `shaper` has no ``amplitudes`` and ``times``.
 
@@ -57,6 +65,11 @@ class StreamingShaper:
     -----
     The state is a ring buffer of the last ``max(delays) + 1`` inputs:
     memory is O(taps + max delay), whatever the length of the stream.
+    The buffer holds at most 16,777,216 samples (128 MiB; 4.6 hours at
+    1 kHz): a longer delay raises ``ValueError`` before anything is
+    allocated.  :func:`copy.copy`, :func:`copy.deepcopy` and pickling give
+    an independent filter with the same past inputs (the copy's own
+    buffer) and read-only `delays` and `coefficients`.
     :meth:`step` costs O(taps); :meth:`process` of ``n`` samples costs
     O(max delay + n taps) and holds one block-sized work array.
     :meth:`step` and :meth:`process` add the taps in the same order
@@ -89,6 +102,11 @@ class StreamingShaper:
         self._dt = _validate.positive(dt, "dt")
         amplitudes, times = _impulse_data(shaper)
         delays, coefficients = _sample_taps(amplitudes, times, self._dt)
+        if delays[-1] >= _MAX_BUFFER_SIZE:
+            raise ValueError(
+                f"shaper lasts {int(delays[-1])} samples of dt={self._dt!r} "
+                f"s, more than the {_MAX_BUFFER_SIZE - 1} samples a "
+                "StreamingShaper buffers; use a larger dt")
         delays.setflags(write=False)
         coefficients.setflags(write=False)
         self._delays = delays
@@ -118,6 +136,34 @@ class StreamingShaper:
     def buffer_size(self):
         """Length of the ring buffer, ``max(delays) + 1`` samples."""
         return self._ring.size
+
+    def __copy__(self):
+        # The state is the filter's: a copy gets its own ring buffer and
+        # runs on from the same past inputs independently.
+        out = object.__new__(type(self))
+        out.__dict__.update(self.__dict__)
+        out._ring = self._ring.copy()
+        out._taps = list(self._taps)
+        return out
+
+    def __deepcopy__(self, memo):
+        out = object.__new__(type(self))
+        memo[id(self)] = out
+        state = {key: copy.deepcopy(value, memo)
+                 for key, value in self.__dict__.items()}
+        # deepcopy makes read-only arrays writeable: keep them read-only.
+        for key, value in self.__dict__.items():
+            if isinstance(value, np.ndarray) and not value.flags.writeable:
+                state[key].setflags(write=False)
+        out.__dict__.update(state)
+        return out
+
+    def __setstate__(self, state):
+        # Unpickled arrays come back writeable: the taps are read-only.
+        for key in ("_delays", "_coefficients"):
+            state[key] = np.array(state[key])
+            state[key].setflags(write=False)
+        self.__dict__.update(state)
 
     def __repr__(self):
         return (f"StreamingShaper({self._delays.size} taps, max delay "

@@ -102,6 +102,23 @@ class ResidualModels:
                               zip(self.blocks, _ITEM_NDIM[kind]))
         self._tuple = self._target = self._B = None
 
+    # Pickle and deepcopy restore arrays writeable: the read-only ones stay
+    # read-only (the per-point caches and the engines share them).
+    def __getstate__(self):
+        state = {name: getattr(self, name) for name in self.__slots__}
+        state["_readonly"] = tuple(not b.flags.writeable for b in self.blocks)
+        return state
+
+    def __setstate__(self, state):
+        state = dict(state)
+        readonly = state.pop("_readonly")
+        for name, value in state.items():
+            setattr(self, name, value)
+        derived = (self._target, self._B) + (self._tuple or ())[:4]
+        frozen = [b for b, ro in zip(self.blocks, readonly) if ro]
+        for arr in frozen + [a for a in derived if a is not None]:
+            arr.flags.writeable = False
+
     # -- sizes -------------------------------------------------------------
     @property
     def mechanical(self):

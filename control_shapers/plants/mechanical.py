@@ -178,6 +178,10 @@ class MechanicalSystem:
             if arr is not None:
                 arr.flags.writeable = False
 
+    # Pickle and deepcopy restore arrays writeable: keep them read-only.
+    __getstate__ = _validate.readonly_state
+    __setstate__ = _validate.restore_readonly_state
+
     @property
     def ndof(self):
         """Number of degrees of freedom n (the state has 2n entries)."""

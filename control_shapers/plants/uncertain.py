@@ -9,6 +9,7 @@ probe, per-point cache).  Public through :mod:`control_shapers.plants.mechanical
 """
 
 import numbers
+from types import MappingProxyType
 
 import control as ct
 import numpy as np
@@ -56,6 +57,22 @@ class Gaussian:
         squared.
     mean : dict, optional
         ``p_nom``; defaults to the nominal parameters of the plant.
+
+    Notes
+    -----
+    A Gaussian is immutable: it keeps copies of `covariance` (a read-only
+    array) and `mean` (shown as a read-only mapping of floats), so that
+    changing the arguments afterwards changes neither it nor the plants
+    that use it.
+
+    Examples
+    --------
+    >>> import control_shapers as cs
+    >>> mean = {"k": 1.0}
+    >>> weight = cs.Gaussian(0.01, mean=mean)
+    >>> mean["k"] = 2.0
+    >>> weight.mean["k"], weight.covariance.flags.writeable
+    (1.0, False)
     """
 
     def __init__(self, covariance, mean=None):
@@ -65,8 +82,26 @@ class Gaussian:
         if mean is not None and not isinstance(mean, dict):
             raise TypeError("mean must be None or a dict keyed by parameter "
                             f"name, got {type(mean).__name__}")
-        self.covariance = cov
-        self.mean = mean
+        cov = np.array(cov)
+        cov.setflags(write=False)
+        self._covariance = cov
+        self._mean = None if mean is None else {
+            key: _validate.real_scalar(value, f"mean[{key!r}]")
+            for key, value in mean.items()}
+
+    @property
+    def covariance(self):
+        """``Gamma`` as given (read-only array)."""
+        return self._covariance
+
+    @property
+    def mean(self):
+        """``p_nom`` (read-only mapping of floats), or None."""
+        return None if self._mean is None else MappingProxyType(self._mean)
+
+    # Pickle and deepcopy restore arrays writeable: keep them read-only.
+    __getstate__ = _validate.readonly_state
+    __setstate__ = _validate.restore_readonly_state
 
     def _matrix(self, nparams):
         cov = self.covariance
@@ -234,16 +269,22 @@ class UncertainPlant:
             raise TypeError("distribution must be None, 'uniform' or a "
                             "control_shapers.Gaussian")
         self._distribution = distribution
-        self._cov_inv = np.linalg.inv(distribution._matrix(self.nparams))
+        self._cov_inv = _frozen(np.linalg.inv(
+            distribution._matrix(self.nparams)))
         if distribution.mean is None:
             self._mean = self._nominal
             return
-        self._mean = self._point(distribution.mean, "distribution.mean")
+        self._mean = _frozen(self._point(distribution.mean,
+                                         "distribution.mean"))
         outside = (self._mean < self._lower) | (self._mean > self._upper)
         if np.any(outside):
             raise ValueError(
                 "distribution.mean must lie inside the bounds, got "
                 f"{dict(zip(self._names, self._mean.tolist()))}")
+
+    # Pickle and deepcopy restore arrays writeable: keep them read-only.
+    __getstate__ = _validate.readonly_state
+    __setstate__ = _validate.restore_readonly_state
 
     def __setattr__(self, name, value):
         # Immutable: the built models are cached, so a changed attribute
@@ -345,7 +386,7 @@ class UncertainPlant:
         return len(self.names)
 
     def _point(self, values, argname):
-        if isinstance(values, dict):
+        if isinstance(values, (dict, MappingProxyType)):
             if set(values) != set(self.names):
                 raise ValueError(f"{argname} must give the parameters "
                                  f"{list(self.names)}")

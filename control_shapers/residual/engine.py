@@ -602,6 +602,11 @@ class ResidualEngine:
         return np.sqrt(np.maximum(
             self.energy_squared(amplitudes, times, t_final), 0))
 
+    # Pickle and deepcopy restore arrays writeable: the read-only ones
+    # (params, target, the input vector) stay read-only.
+    __getstate__ = _validate.readonly_state
+    __setstate__ = _validate.restore_readonly_state
+
 
 class IntegrationEngine(ResidualEngine):
     """Terminal states by numerical integration, for comparison only.

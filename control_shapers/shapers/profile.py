@@ -367,6 +367,10 @@ class BangBang:
 
     __hash__ = None
 
+    # Pickle and deepcopy restore arrays writeable: keep them read-only.
+    __getstate__ = _validate.readonly_state
+    __setstate__ = _validate.restore_readonly_state
+
     def __repr__(self):
         times = np.array2string(self._switch_times, precision=6,
                                 separator=", ")
