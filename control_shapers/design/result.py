@@ -94,6 +94,35 @@ class DesignResult(OptimizeResult):
     def __str__(self):
         return self.__repr__()
 
+    def __eq__(self, other):
+        # Field by field: a dict's == would ask an array for its truth.
+        if not isinstance(other, DesignResult):
+            return NotImplemented
+        return _same(dict(self), dict(other))
+
+    __hash__ = None
+
+
+def _same(a, b):
+    """Whether two result fields hold the same values (NaN equals NaN)."""
+    if isinstance(a, dict) or isinstance(b, dict):
+        return (isinstance(a, dict) and isinstance(b, dict)
+                and a.keys() == b.keys()
+                and all(_same(a[key], b[key]) for key in a))
+    if isinstance(a, (list, tuple)) or isinstance(b, (list, tuple)):
+        return (type(a) is type(b) and len(a) == len(b)
+                and all(map(_same, a, b)))
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        a, b = np.asarray(a), np.asarray(b)
+        numeric = a.dtype.kind in "biufc" and b.dtype.kind in "biufc"
+        return a.shape == b.shape and bool(
+            np.array_equal(a, b, equal_nan=numeric) if numeric
+            else all(map(_same, a.reshape(-1).tolist(),
+                         b.reshape(-1).tolist())))
+    if isinstance(a, float) and isinstance(b, float) and a != a and b != b:
+        return True
+    return bool(a == b)
+
 
 def _status(success):
     """The `status` code of a design: 0 for success, else 1."""

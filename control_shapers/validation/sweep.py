@@ -9,6 +9,7 @@ the order of the points, equal to the serial run.
 """
 
 import concurrent.futures
+import contextlib
 import ipaddress
 import math
 import numbers
@@ -16,6 +17,8 @@ import os
 import socket
 import time
 import warnings
+
+import control as ct
 
 from .. import _validate
 from ..exceptions import ShaperWarning
@@ -34,18 +37,136 @@ _CHUNKS_PER_WORKER = 2
 _SLOWER_FACTOR = 1.1
 
 
-def _run_chunk(function, chunk, kwargs):
-    return [function(item, **kwargs) for item in chunk]
+_MISSING = object()
 
 
-def _timed_chunk(function, chunk, kwargs):
+def _snapshot():
+    """The caller's ``shapers.*`` defaults, which every task runs with."""
+    return {key: value for key, value in ct.config.defaults.items()
+            if key.startswith("shapers.")}
+
+
+@contextlib.contextmanager
+def _caller_defaults(defaults):
+    """Run with the caller's ``shapers.*`` `defaults` (a worker process
+    has its own, the library's unless set there), then restore the ones
+    this changed.  In the caller's process nothing changes."""
+    current = ct.config.defaults
+    changed = {key: current.get(key, _MISSING) for key, value in
+               (defaults or {}).items()
+               if current.get(key, _MISSING) is not value
+               and current.get(key, _MISSING) != value}
+    current.update({key: defaults[key] for key in changed})
+    try:
+        yield
+    finally:
+        for key, old in changed.items():
+            if old is _MISSING:
+                current.pop(key, None)
+            else:
+                current[key] = old
+
+
+def _run_chunk(function, chunk, kwargs, defaults=None):
+    with _caller_defaults(defaults):
+        return [function(item, **kwargs) for item in chunk]
+
+
+def _timed_chunk(function, chunk, kwargs, defaults=None):
     """The chunk's results, and the CPU time (s) of the thread that ran it
     (what the chunk would cost a serial run, whatever else the worker's
     machine was doing) and its wall time (s), as a list ``[cpu,
     wall]``."""
-    cpu, wall = time.thread_time(), time.perf_counter()
-    results = [function(item, **kwargs) for item in chunk]
-    return results, [time.thread_time() - cpu, time.perf_counter() - wall]
+    with _caller_defaults(defaults):
+        cpu, wall = time.thread_time(), time.perf_counter()
+        results = [function(item, **kwargs) for item in chunk]
+        return results, [time.thread_time() - cpu,
+                         time.perf_counter() - wall]
+
+
+def _serial(function, items, kwargs, deadline):
+    """The items run here, one by one, within the `deadline`."""
+    results = []
+    for item in items:
+        _check_deadline(deadline, None, len(items) - len(results))
+        results.append(function(item, **kwargs))
+    return results
+
+
+class _Run:
+    """The executor, futures and deadline of one call: submits the tasks
+    and collects their results, turning a dead executor or a passed
+    deadline into one error that names the executor."""
+
+    def __init__(self, executor, deadline):
+        self.executor = executor
+        self.deadline = deadline
+        self.futures = []
+        self.defaults = _snapshot()
+
+    def name(self):
+        return f"{type(self.executor).__name__} {self.executor!r:.100}"
+
+    def submit(self, task, function, chunks, kwargs):
+        try:
+            for chunk in chunks:
+                self.futures.append(self.executor.submit(
+                    task, function, chunk, kwargs, self.defaults))
+        except Exception as err:
+            self.cancel()
+            raise RuntimeError(
+                f"the executor ({self.name()}) cannot take tasks: "
+                f"{type(err).__name__}: {err}" + _CLOSED) from err
+        return self.futures
+
+    def cancel(self):
+        for future in self.futures:
+            future.cancel()
+
+    def result(self, future):
+        remaining = None if self.deadline is None else max(
+            0.0, self.deadline - time.perf_counter())
+        try:
+            return future.result(timeout=remaining)
+        except Exception as err:
+            if future.done() and not future.cancelled() and \
+                    not _is_executor_failure(err):
+                raise     # the function's own error, as raised
+            if not future.done():
+                _timed_out(self)
+            self.cancel()
+            raise RuntimeError(
+                f"the executor ({self.name()}) failed to run a task: "
+                f"{type(err).__name__}: {err}" + _CLOSED) from err
+
+
+_CLOSED = ("; its workers died, or it was shut down or closed: start a new "
+           "one, or run serially (executor=None)")
+
+
+def _is_executor_failure(err):
+    """Whether a task's exception came from the executor, not the task."""
+    return isinstance(err, (concurrent.futures.BrokenExecutor,
+                            concurrent.futures.CancelledError)) or \
+        type(err).__module__.partition(".")[0] == "distributed"
+
+
+def _check_deadline(deadline, run, left):
+    if deadline is None or time.perf_counter() < deadline:
+        return
+    if run is None:
+        raise TimeoutError(f"timeout passed with {left} item(s) still to "
+                           "run (serially, in this process)")
+    _timed_out(run)
+
+
+def _timed_out(run):
+    run.cancel()
+    pending = sum(not f.done() for f in run.futures)
+    raise TimeoutError(
+        f"timeout passed with {pending} of {len(run.futures)} task(s) not "
+        f"finished on the executor ({run.name()}); they were cancelled "
+        "(a task already running finishes, its result unused)")
 
 
 def _workers(executor):
@@ -83,17 +204,16 @@ def _is_local(executor):
     return bool(hosts) and all(_is_local_host(h) for h in hosts)
 
 
-def _submit(executor, function, items, chunksize, kwargs):
+def _submit(run, function, items, chunksize, kwargs):
     chunks = [items[i:i + chunksize] for i in range(0, len(items), chunksize)]
-    futures = [executor.submit(_run_chunk, function, chunk, kwargs)
-               for chunk in chunks]
+    futures = run.submit(_run_chunk, function, chunks, kwargs)
     results = []
     for future in futures:
-        results.extend(future.result())
+        results.extend(run.result(future))
     return results
 
 
-def _share(executor, function, chunks, kwargs, pace=None, workers=1):
+def _share(run, function, chunks, kwargs, pace=None, workers=1):
     """Run `chunks` on the executor while this process works through them
     from the last one: a chunk the executor has not finished when this
     process reaches it is computed here (its task is cancelled if it has
@@ -112,8 +232,7 @@ def _share(executor, function, chunks, kwargs, pace=None, workers=1):
     computed by the executor (each measured by the thread that ran it),
     ``[[cpu, wall] here, [cpu, wall] executor]``."""
     start = time.perf_counter()
-    futures = [executor.submit(_timed_chunk, function, chunk, kwargs)
-               for chunk in chunks]
+    futures = run.submit(_timed_chunk, function, chunks, kwargs)
     results = [None] * len(chunks)
     local, local_items = 0, 0
     times = [[0.0, 0.0], [0.0, 0.0]]
@@ -127,11 +246,15 @@ def _share(executor, function, chunks, kwargs, pace=None, workers=1):
                     + _MIN_PARALLEL_TIME - time.perf_counter())
             if wait <= 0:
                 break
+            _check_deadline(run.deadline, run, None)
+            if run.deadline is not None:
+                wait = min(wait, max(run.deadline - time.perf_counter(), 0))
             pending = [f for f in futures[:j + 1] if not f.done()]
             concurrent.futures.wait(pending, timeout=wait,
                                     return_when="FIRST_COMPLETED")
         if futures[j].done():
             continue
+        _check_deadline(run.deadline, run, None)
         futures[j].cancel()
         results[j], seconds = _timed_chunk(function, chunks[j], kwargs)
         times[0] = [t + dt for t, dt in zip(times[0], seconds)]
@@ -139,12 +262,13 @@ def _share(executor, function, chunks, kwargs, pace=None, workers=1):
         local_items += len(chunks[j])
     for j, future in enumerate(futures):
         if results[j] is None:
-            results[j], seconds = future.result()
+            results[j], seconds = run.result(future)
             times[1] = [t + dt for t, dt in zip(times[1], seconds)]
     return [r for chunk in results for r in chunk], local, times
 
 
-def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
+def map_chunks(function, items, *, executor=None, chunksize=None,
+               timeout=None, **kwargs):
     """``[function(item, **kwargs) for item in items]``, optionally in
     parallel.
 
@@ -163,6 +287,11 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
     chunksize : int, optional
         Items per submitted task (>= 1), all computed by the executor.
         Default: chosen from the task size, see Notes.
+    timeout : float, optional
+        Seconds (> 0) the whole call may take; default no limit.  When it
+        has passed, the tasks not finished are cancelled and
+        ``TimeoutError`` is raised.  Work in this process (a serial run,
+        the first item, chunks computed here) is checked between items.
     **kwargs
         Passed to every call of `function`.
 
@@ -170,6 +299,16 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
     -------
     list
         The results, in the order of `items`.
+
+    Raises
+    ------
+    TimeoutError
+        If `timeout` passed before the results were in.
+    RuntimeError
+        If the executor cannot run the tasks (its workers died, or it was
+        shut down or its Dask client closed); the message names the
+        executor and the original error is the ``__cause__``.  An
+        exception raised by `function` itself propagates unchanged.
 
     Warns
     -----
@@ -218,6 +357,10 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
     one thread), and a function that mostly waits (I/O, a remote
     service) has little CPU time to go by: pass a `chunksize` there.
 
+    Every task runs with the caller's ``shapers.*`` defaults of
+    ``control.config.defaults``, as they were when the call started (a
+    worker process has its own, which are restored after the task).
+
     Examples
     --------
     >>> import control_shapers as cs
@@ -233,19 +376,22 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
                         f"{type(items).__name__}") from None
     if chunksize is not None:
         chunksize = _validate.count(chunksize, "chunksize")
+    deadline = None if timeout is None else (
+        time.perf_counter() + _validate.positive(timeout, "timeout"))
     if executor is None:
-        return _run_chunk(function, items, kwargs)
+        return _serial(function, items, kwargs, deadline)
     if not isinstance(executor, concurrent.futures.Executor):
         raise TypeError("executor must be a concurrent.futures.Executor, got "
                         f"{type(executor).__name__}")
+    run = _Run(executor, deadline)
     if chunksize is not None or not items:
-        return _submit(executor, function, items, chunksize or 1, kwargs)
+        return _submit(run, function, items, chunksize or 1, kwargs)
     start, cpu = time.perf_counter(), time.thread_time()
     first = function(items[0], **kwargs)
     wall, cpu = time.perf_counter() - start, time.thread_time() - cpu
     rest = items[1:]
     if not rest or wall * len(rest) < _MIN_PARALLEL_TIME:
-        return [first] + _run_chunk(function, rest, kwargs)
+        return [first] + _serial(function, rest, kwargs, deadline)
     workers = _workers(executor)
     standby = _is_local(executor) and workers >= (os.cpu_count() or 1)
     shares = workers if standby else workers + 1
@@ -253,7 +399,7 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
                math.ceil(_MIN_CHUNK_TIME / max(wall, 1e-9)))
     chunks = [rest[i:i + size] for i in range(0, len(rest), size)]
     results, local, (here, there) = _share(
-        executor, function, chunks, kwargs, pace=wall if standby else None,
+        run, function, chunks, kwargs, pace=wall if standby else None,
         workers=workers)
     elapsed = time.perf_counter() - start
     # Samples of a lone process's wall/CPU ratio (see Notes); a CPU clock
@@ -282,7 +428,7 @@ def map_chunks(function, items, *, executor=None, chunksize=None, **kwargs):
 
 
 def design_sweep(design, points, *, executor=None, chunksize=None,
-                 **kwargs):
+                 timeout=None, **kwargs):
     """Run one design per operating point.
 
     Parameters
@@ -307,6 +453,10 @@ def design_sweep(design, points, *, executor=None, chunksize=None,
         Designs per submitted task (>= 1); default chosen from the time
         of the first design, which runs in this process (see
         :func:`map_chunks`): never many tiny tasks.
+    timeout : float, optional
+        Seconds (> 0) the whole sweep may take (default no limit); then
+        the unfinished tasks are cancelled and ``TimeoutError`` is raised
+        (see :func:`map_chunks`).
     **kwargs
         Passed to every `design` call.
 
@@ -314,6 +464,20 @@ def design_sweep(design, points, *, executor=None, chunksize=None,
     -------
     list
         One design per point, in the order of `points`.
+
+    Raises
+    ------
+    TimeoutError
+        If `timeout` passed before the designs were in.
+    RuntimeError
+        If the executor cannot run the tasks (dead workers, a shut-down
+        pool, a closed Dask client); the message names the executor.
+
+    Notes
+    -----
+    Every design runs with the caller's ``shapers.*`` defaults (such as
+    ``ct.set_defaults('shapers', vtol=0.01)``) as they were when the
+    sweep started, on every worker.
 
     Examples
     --------
@@ -334,4 +498,4 @@ def design_sweep(design, points, *, executor=None, chunksize=None,
         raise TypeError("points must be an iterable of operating points, got "
                         f"{type(points).__name__}")
     return map_chunks(design, points, executor=executor,
-                      chunksize=chunksize, **kwargs)
+                      chunksize=chunksize, timeout=timeout, **kwargs)
