@@ -116,12 +116,13 @@ class _Run:
             self.cancel()
             raise RuntimeError(
                 f"the executor ({self.name()}) cannot take tasks: "
-                f"{type(err).__name__}: {err}" + _CLOSED) from err
+                + _CLOSED.format(err=err, kind=type(err).__name__)) from err
         return self.futures
 
     def cancel(self):
         for future in self.futures:
-            future.cancel()
+            if not future.done():
+                future.cancel()
 
     def result(self, future):
         remaining = None if self.deadline is None else max(
@@ -137,11 +138,11 @@ class _Run:
             self.cancel()
             raise RuntimeError(
                 f"the executor ({self.name()}) failed to run a task: "
-                f"{type(err).__name__}: {err}" + _CLOSED) from err
+                + _CLOSED.format(err=err, kind=type(err).__name__)) from err
 
 
-_CLOSED = ("; its workers died, or it was shut down or closed: start a new "
-           "one, or run serially (executor=None)")
+_CLOSED = ("its workers died, or it was shut down or closed ({kind}: "
+           "{err}); start a new one, or run serially (executor=None)")
 
 
 def _is_executor_failure(err):
@@ -161,8 +162,8 @@ def _check_deadline(deadline, run, left):
 
 
 def _timed_out(run):
-    run.cancel()
     pending = sum(not f.done() for f in run.futures)
+    run.cancel()
     raise TimeoutError(
         f"timeout passed with {pending} of {len(run.futures)} task(s) not "
         f"finished on the executor ({run.name()}); they were cancelled "
@@ -252,7 +253,10 @@ def _share(run, function, chunks, kwargs, pace=None, workers=1):
             pending = [f for f in futures[:j + 1] if not f.done()]
             concurrent.futures.wait(pending, timeout=wait,
                                     return_when="FIRST_COMPLETED")
-        if futures[j].done():
+        # A task cancelled elsewhere (Dask shares one task among equal
+        # chunks, and this process cancels the ones it computes) is
+        # computed here too.
+        if futures[j].done() and not futures[j].cancelled():
             continue
         _check_deadline(run.deadline, run, None)
         futures[j].cancel()
