@@ -4,13 +4,18 @@ Designs every filter and profile of T. Singh, "Minimax Design of Robust
 Controllers for Flexible Systems" (Eqs. 39-43 and 50-53), prints the
 printed value next to ours and the worst-case residual energy of each,
 reproduces Table 1 (closed form against simulation with the same
-optimizer) and writes Figs. 3-8 as PNG files.  Exits with status 1 if a
-value it claims to reproduce deviates beyond the printed tolerance, and
-with status 2 (a one-line error, no traceback) if the figures cannot be
-written to ``--out``.
+optimizer) and writes Figs. 3-8 as PNG files.  Each file is written
+under a temporary name in ``--out`` and renamed when complete, so a file
+at its final name is never truncated.  Exits with status 1 if a value it
+claims to reproduce deviates beyond the printed tolerance, and with
+status 2 (a one-line error, no traceback) if the figures cannot be
+written to ``--out`` (a folder that cannot be made or written, a full
+disk), if matplotlib cannot load the backend named by ``MPLBACKEND``, or
+if the run is interrupted (Ctrl-C).
 """
 
 import argparse
+import contextlib
 import os
 import sys
 import tempfile
@@ -132,10 +137,33 @@ def _figure(figsize=_FIGSIZE):
     return plt.figure(figsize=figsize, layout="constrained")
 
 
+class _WriteError(Exception):
+    """A figure could not be written (an OSError while saving)."""
+
+
 def _save(fig, out, name):
+    """Write `fig` to ``out/name`` through a temporary file in `out`,
+    renamed when complete: interrupted or failed, it leaves no file."""
     path = os.path.join(out, name)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    fd, partial = tempfile.mkstemp(prefix=f".{name}.", suffix=".partial",
+                                   dir=out)
+    try:
+        with os.fdopen(fd, "wb") as stream:
+            fig.savefig(stream, format="png", dpi=110)
+        # mkstemp makes the file private: give it the usual permissions.
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(partial, 0o666 & ~umask)
+        os.replace(partial, path)
+    except BaseException as error:
+        with contextlib.suppress(OSError):
+            os.unlink(partial)
+        if isinstance(error, OSError):
+            raise _WriteError(f"cannot write {path}: "
+                              f"{error.strerror or error}") from error
+        raise
+    finally:
+        plt.close(fig)
     print(f"{'':2}wrote {path}")
 
 
@@ -265,6 +293,23 @@ def _unwritable(out):
     return ""
 
 
+def _backend_problem():
+    """Why matplotlib cannot draw with the backend of ``MPLBACKEND`` ('' if
+    it can)."""
+    try:
+        plt.close(plt.figure())
+    except Exception as error:   # ImportError, ValueError, ... of a backend
+        return (f"matplotlib cannot use MPLBACKEND="
+                f"{os.environ.get('MPLBACKEND')!r}: {type(error).__name__}: "
+                f"{error}")
+    return ""
+
+
+def _error(message):
+    print(f"python -m control_shapers: error: {message}", file=sys.stderr)
+    return 2
+
+
 def main(argv=None):
     """Entry point of ``python -m control_shapers``."""
     args = _parser().parse_args(argv)
@@ -276,10 +321,24 @@ def main(argv=None):
             matplotlib.use("Agg")
         problem = _unwritable(args.out)
         if problem:
-            print(f"python -m control_shapers: error: cannot write the "
-                  f"figures to --out {args.out!r}: {problem} (pass a "
-                  "writable folder, or --no-figures)", file=sys.stderr)
-            return 2
+            return _error(f"cannot write the figures to --out {args.out!r}: "
+                          f"{problem} (pass a writable folder, or "
+                          "--no-figures)")
+        problem = _backend_problem()
+        if problem:
+            return _error(f"{problem} (unset it, set it to Agg, or pass "
+                          "--no-figures)")
+    try:
+        return _run(args, figures)
+    except KeyboardInterrupt:
+        return _error("interrupted; the figures written so far are complete "
+                      "(none is left half-written)")
+    except _WriteError as error:
+        return _error(f"{error} (free some space or pass another --out, or "
+                      "--no-figures)")
+
+
+def _run(args, figures):
     start = time.perf_counter()
     checks = []
     checks += classic_section(args.out, figures)
