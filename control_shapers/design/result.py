@@ -100,6 +100,11 @@ class DesignResult(OptimizeResult):
             return NotImplemented
         return _same(dict(self), dict(other))
 
+    def __ne__(self, other):
+        # dict's own != would bypass __eq__.
+        equal = self.__eq__(other)
+        return equal if equal is NotImplemented else not equal
+
     __hash__ = None
 
 
