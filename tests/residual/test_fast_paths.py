@@ -325,11 +325,11 @@ class CountingExecutor(concurrent.futures.Executor):
     def __init__(self, clock=None, task_wall=None):
         self.chunks, self.clock, self.task_wall = [], clock, task_wall
 
-    def submit(self, fn, function, chunk, kwargs):
+    def submit(self, fn, function, chunk, kwargs, *defaults):
         self.chunks.append(len(chunk))
         wall = self.clock.wall if self.clock else None
         future = concurrent.futures.Future()
-        future.set_result(fn(function, chunk, kwargs))
+        future.set_result(fn(function, chunk, kwargs, *defaults))
         if self.task_wall is not None:
             self.clock.wall = wall + self.task_wall
         return future
@@ -367,11 +367,13 @@ class StalledExecutor(concurrent.futures.Executor):
 def test_this_process_finishes_what_the_executor_does_not():
     items = list(range(-20, 20))
     chunks = [items[i:i + 7] for i in range(0, len(items), 7)]
-    results, local, _ = sweep._share(StalledExecutor(), abs, chunks, {})
+    results, local, _ = sweep._share(sweep._Run(StalledExecutor(), None), abs,
+                                     chunks, {})
     assert results == [abs(i) for i in items]
     assert local == 6                 # every chunk, none waited for
     with concurrent.futures.ThreadPoolExecutor(2) as pool:  # all in order
-        results, local, _ = sweep._share(pool, abs, chunks, {})
+        results, local, _ = sweep._share(sweep._Run(pool, None), abs, chunks,
+                                         {})
     assert results == [abs(i) for i in items] and 0 <= local <= 6
 
 
