@@ -9,6 +9,9 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
+from fuzzlib import fuzz_settings
+from hypothesis import given
+from hypothesis import strategies as st
 
 import control_shapers as cs
 
@@ -201,3 +204,22 @@ def test_dask_worker_processes_get_the_callers_defaults():
         back = client.submit(vtol_default, 0, pure=False).result()
     np.testing.assert_allclose(out, [(0.01, 1.01 / 4)] * 2, rtol=1e-12)
     assert back == 0.05
+
+
+@fuzz_settings(max_examples=60)
+@given(timeout=st.one_of(
+    st.none(), st.floats(), st.sampled_from([1e-300, 5e-324, 1e-9]),
+    st.integers(-10, 10 ** 30), st.booleans(),
+    st.text(max_size=3), st.complex_numbers(), st.lists(st.floats(),
+                                                       max_size=2)))
+def test_any_timeout_runs_or_is_refused_by_name(timeout):
+    try:
+        out = cs.map_chunks(abs, [-1, 2, -3], timeout=timeout)
+    except (ValueError, TypeError) as err:
+        assert str(err).startswith("timeout ")
+        return
+    except TimeoutError:
+        # A positive timeout too short for three calls.
+        assert 0 < timeout < 1
+        return
+    assert out == [1, 2, 3]
