@@ -156,3 +156,22 @@ def test_design_results_pickle_and_compare():
     nan["max_cost"] = float("nan")
     nan["worst_vibration"] = np.full_like(result.worst_vibration, np.nan)
     assert nan == copy.deepcopy(nan)
+
+
+def state_space_plant(k):
+    return stiffness_plant(k).to_ss()
+
+
+def test_selection_arguments_are_copied_at_construction():
+    band = [1.0, 3.0]
+    plant = cs.UncertainPlant(state_space_plant, {"k": (3.0, 5.0)},
+                              omega_band=band)
+    band[0], band[1] = 5.0, 6.0     # no mode of the box in there
+    fresh = cs.UncertainPlant(state_space_plant, {"k": (3.0, 5.0)},
+                              omega_band=(1.0, 3.0))
+    shaper, params = cs.ZV(2.0), {"k": np.linspace(3.0, 5.0, 5)}
+    for copied in (plant, plant.with_nominal({"k": 4.0})):
+        energy = cs.residual_energy(copied, shaper, params)
+        np.testing.assert_array_equal(
+            energy, cs.residual_energy(fresh, shaper, params))
+        assert np.all(energy > 0)

@@ -8,6 +8,7 @@ samples through :class:`~control_shapers.plants._building.ModelBuilder` (batch
 probe, per-point cache).  Public through :mod:`control_shapers.plants.mechanical`.
 """
 
+import copy
 import numbers
 from types import MappingProxyType
 
@@ -243,8 +244,10 @@ class UncertainPlant:
                                      f"bounds [{lo}, {hi}]")
         self._set_distribution(distribution)
         # As given (with_target passes them on), then checked and resolved.
-        self._user_selection = {"modes": modes, "zeta_max": zeta_max,
-                                "omega_band": omega_band}
+        # Copies: a list or array changed by the caller afterwards must
+        # not reach the with_* copies of this plant.
+        self._user_selection = copy.deepcopy(
+            {"modes": modes, "zeta_max": zeta_max, "omega_band": omega_band})
         selection = modal._weight_options(Q, vectorized, modes, zeta_max,
                                           omega_band)
         self._selected, (self._modes, self._zeta_max, self._omega_band) = \
