@@ -54,8 +54,7 @@ def _caller_defaults(defaults):
     current = ct.config.defaults
     changed = {key: current.get(key, _MISSING) for key, value in
                (defaults or {}).items()
-               if current.get(key, _MISSING) is not value
-               and current.get(key, _MISSING) != value}
+               if _differs(current.get(key, _MISSING), value)}
     current.update({key: defaults[key] for key in changed})
     try:
         yield
@@ -65,6 +64,15 @@ def _caller_defaults(defaults):
                 current.pop(key, None)
             else:
                 current[key] = old
+
+
+def _differs(old, new):
+    if old is new:
+        return False
+    try:
+        return bool(old != new)
+    except ValueError:      # arrays: set them anyway
+        return True
 
 
 def _run_chunk(function, chunk, kwargs, defaults=None):
