@@ -354,7 +354,7 @@ _DROP = object()
     (_document(times=[0.0, -1.0]), "'times' must be >= 0"),
     (_document(design_poles=[[1.0]]), "'design_poles' must be a list of"),
     (_document(design_poles=[1.0, 2.0]), "'design_poles' must be a list of"),
-    (_document().replace("0.5", "NaN", 1), "NaN is not a finite number"),
+    (_document().replace("0.5", "NaN", 1), "'amplitudes' must be finite"),
     (_document().replace("0.5", "1e400", 1), "'amplitudes' must be finite"),
 ])
 def test_bad_json(text, match):

@@ -134,8 +134,10 @@ _MAX_INT_DIGITS = 32
 _MIN_GAIN = 1e-9
 
 
-def _reject_constant(token):
-    raise ValueError(f"text: {token} is not a finite number")
+def _constant(token):
+    # NaN and Infinity are not JSON: read them as floats, which the check
+    # of the field they are in refuses by name.
+    return float(token)
 
 
 def _parse_int(token):
@@ -191,7 +193,7 @@ def _decoded(text):
 def _parsed(text):
     """The JSON object of the document (one ValueError for any fault)."""
     try:
-        document = json.loads(text, parse_constant=_reject_constant,
+        document = json.loads(text, parse_constant=_constant,
                               parse_int=_parse_int,
                               object_pairs_hook=_unique_keys)
     except json.JSONDecodeError as err:

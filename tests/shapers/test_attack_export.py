@@ -184,7 +184,13 @@ def _refused(text, match):
     (_document(times=[0, 10 ** 400]), "'times' must be finite"),
     # A design pole that to_json could not write back.
     (_document(design_poles=[[1e308 * 10, 1.0]]),
-     "Infinity is not a finite number"),
+     "'design_poles' must be finite"),
+    (_document().replace('"version": 1', '"version": NaN'),
+     "'version' must be 1"),
+    (_document().replace('"name": "ZV"', '"name": -Infinity'),
+     "'name' must be a string or null"),
+    (_document().replace('"times": [0.0', '"times": [NaN'),
+     "'times' must be finite"),
     (_document().replace('"design_poles": [', '"design_poles": [[1e999, 1], ',
                          1), "'design_poles' must be finite"),
     # No steady state.
