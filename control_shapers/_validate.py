@@ -33,7 +33,12 @@ def real_scalar(value, name):
     if isinstance(value, (bool, np.bool_)) or not isinstance(
             value, (numbers.Real, np.ndarray)):
         raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    value = np.asarray(value, dtype=float)
+    try:
+        value = np.asarray(value, dtype=float)
+    except OverflowError:
+        # An int beyond the float range (2**1100): not a finite number.
+        raise ValueError(f"{name} must be finite, got an integer beyond "
+                         "the float range") from None
     if value.ndim != 0:
         raise ValueError(f"{name} must be a scalar, got shape {value.shape}")
     value = float(value)
@@ -207,3 +212,33 @@ def interval(value, name, *, positive=False, closed=False):
         raise ValueError(f"{label} must satisfy {condition}, got "
                          f"{(low, high)}")
     return low, high
+
+
+def _is_readonly(value):
+    return isinstance(value, np.ndarray) and not value.flags.writeable
+
+
+def readonly_state(obj):
+    """``__getstate__`` of an object with read-only arrays: its ``__dict__``
+    and where the read-only arrays are in it (attributes, or items of a
+    tuple or list attribute), which pickling and :func:`copy.deepcopy`
+    would otherwise restore writeable."""
+    state = dict(obj.__dict__)
+    where = []
+    for key, value in obj.__dict__.items():
+        if _is_readonly(value):
+            where.append((key, None))
+        elif isinstance(value, (tuple, list)):
+            where += [(key, i) for i, item in enumerate(value)
+                      if _is_readonly(item)]
+    state["_readonly_arrays"] = tuple(where)
+    return state
+
+
+def restore_readonly_state(obj, state):
+    """``__setstate__`` matching :func:`readonly_state`."""
+    state = dict(state)
+    for key, index in state.pop("_readonly_arrays", ()):
+        value = state[key] if index is None else state[key][index]
+        value.setflags(write=False)
+    obj.__dict__.update(state)

@@ -681,6 +681,10 @@ class ResidualEngine:
         e = x - level * self.target
         J = 0.5 * np.einsum("si,si->s", e, self._weigh(e))
         return np.sqrt(np.maximum(J, 0.0))
+    # Pickle and deepcopy restore arrays writeable: the read-only ones
+    # (params, target, the input vector) stay read-only.
+    __getstate__ = _validate.readonly_state
+    __setstate__ = _validate.restore_readonly_state
 
 
 class IntegrationEngine(ResidualEngine):

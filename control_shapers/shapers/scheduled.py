@@ -32,9 +32,11 @@ from ._export import (
     _MAX_DELAY,
     _c_double,
     _check_c_name,
+    _decoded,
     _from_json,
+    _header,
     _impulse_data,
-    _reject_constant,
+    _parsed,
     _sample_taps,
 )
 from .shaper import Shaper
@@ -536,34 +538,10 @@ class ScheduledShaper:
 
 
 def _document(text):
-    """The checked top level of a scheduled shaper's JSON document."""
-    if isinstance(text, (bytes, bytearray)):
-        text = text.decode("utf-8")
-    if not isinstance(text, str):
-        raise TypeError(f"text must be a str, got {type(text).__name__}")
-    try:
-        document = json.loads(text, parse_constant=_reject_constant)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"text is not valid JSON: {err}") from None
-    if not isinstance(document, dict):
-        raise ValueError(  # noqa: TRY004
-            f"text must hold a JSON object, got {type(document).__name__}")
-    missing = [key for key in _JSON_KEYS if key not in document]
-    unknown = sorted(set(document) - set(_JSON_KEYS))
-    if missing or unknown:
-        raise ValueError(
-            f"the scheduled shaper document has missing key(s) {missing} "
-            f"and unknown key(s) {unknown}")
-    if document["format"] != JSON_FORMAT:
-        raise ValueError(f"'format' must be {JSON_FORMAT!r}, got "
-                         f"{document['format']!r}")
-    version = document["version"]
-    if isinstance(version, bool) or version != JSON_VERSION:
-        raise ValueError(f"'version' must be {JSON_VERSION}, got "
-                         f"{version!r}")
-    if document["name"] is not None and not isinstance(document["name"],
-                                                       str):
-        raise ValueError("'name' must be a string or null")
+    """The checked top level of a scheduled shaper's JSON document (the
+    limits and faults of a shaper document's parser)."""
+    document = _parsed(_decoded(text), _JSON_KEYS, "scheduled shaper")
+    _header(document, JSON_FORMAT, JSON_VERSION)
     edges = document["edges"]
     if not isinstance(edges, list) or not all(
             isinstance(v, numbers.Real) and not isinstance(v, bool)

@@ -135,9 +135,15 @@ def test_from_json_refuses_bad_documents(change, match):
 def test_from_json_refuses_non_json():
     with pytest.raises(TypeError, match="text must be a str"):
         cs.ScheduledShaper.from_json(3)
-    for text in ("{", "[1, 2]", '{"edges": NaN}'):
+    for text in ("{", "[1, 2]"):
         with pytest.raises(ValueError, match="text"):
             cs.ScheduledShaper.from_json(text)
+    with pytest.raises(ValueError, match="missing key"):
+        cs.ScheduledShaper.from_json('{"edges": NaN}')
+    document = json.loads(cs.ScheduledShaper([0, 1], [cs.ZV(1.0)]).to_json())
+    text = json.dumps(document).replace('"edges": [0.0', '"edges": [NaN')
+    with pytest.raises(ValueError, match="edges"):
+        cs.ScheduledShaper.from_json(text)
 
 
 @fuzz_settings(max_examples=60)
