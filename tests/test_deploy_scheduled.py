@@ -187,13 +187,18 @@ def test_c_header_text():
     assert "#define CRANE_BUFFER_SIZE 41L" in header
     assert ("static inline double crane_step(crane_state *state, double u, "
             "double s)") in header
-    assert "#pragma STDC FP_CONTRACT OFF" in header
+    assert "volatile double product;" in header
     with pytest.raises(ValueError, match="name must be"):
         _sched().to_c(DT, name="double")
 
 
 @pytest.mark.skipif(CC is None, reason="no C compiler (cc or gcc) on PATH")
-def test_c_header_compiles_and_matches_streaming(tmp_path):
+@pytest.mark.parametrize("flags", [
+    CFLAGS,
+    ["-std=gnu11", "-O3", "-march=native"],
+    ["-std=gnu99", "-O3", "-march=native", "-ffp-contract=fast"],
+], ids=["c99-pedantic", "gnu11-O3-native", "fp-contract-fast"])
+def test_c_header_compiles_and_matches_streaming(tmp_path, flags):
     sched = _sched()
     rng = np.random.default_rng(11)
     n = 400
@@ -204,7 +209,7 @@ def test_c_header_compiles_and_matches_streaming(tmp_path):
     source = tmp_path / "driver.c"
     source.write_text(DRIVER.format(name="cs_sched"))
     exe = tmp_path / "driver"
-    build = subprocess.run([CC, *CFLAGS, str(source), "-o", str(exe)],
+    build = subprocess.run([CC, *flags, str(source), "-o", str(exe)],
                            capture_output=True, text=True, timeout=60,
                            check=False)
     assert build.returncode == 0, build.stderr
@@ -214,5 +219,5 @@ def test_c_header_compiles_and_matches_streaming(tmp_path):
     assert run.returncode == 0, run.stderr
     out = np.array([float(line) for line in run.stdout.split()])
     expected = ScheduledStreamingShaper(sched, DT).process(u, s)
-    # gcc -std=c99 does not contract a*b + c into an FMA: bit for bit.
+    # No product is fused into a multiply-add, whatever the flags.
     np.testing.assert_array_equal(out, expected)

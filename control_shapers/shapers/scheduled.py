@@ -500,9 +500,10 @@ class ScheduledShaper:
         The header defines ``NAME_state``, ``void NAME_init(NAME_state *)``
         and ``double NAME_step(NAME_state *, double u, double s)``, which
         reproduces :class:`~control_shapers.deploy.ScheduledStreamingShaper`
-        bit for bit (same terms, same order; floating-point contraction
-        off, as in :meth:`Shaper.to_c <control_shapers.Shaper.to_c>`).  A
-        NaN `s` selects the first cell.
+        bit for bit under any standard-conforming compiler flags (same
+        terms, same order, no product fused into a multiply-add, as in
+        :meth:`Shaper.to_c <control_shapers.Shaper.to_c>`).  A NaN `s`
+        selects the first cell.
 
         Parameters
         ----------
@@ -577,9 +578,10 @@ def _to_c(edges, taps, dt, name, title):
  * command is shaped with the taps of its cell when it arrives:
  * y[k] = sum_m sum_j c[j] U_m[k - d[j]], U_m the running sum of cell m's
  * increments.  Sample time {_c_double(dt)} s.  Terms are added in the order
- * of ScheduledStreamingShaper: with floating-point contraction off (the
- * default of gcc -std=c99; clang honours the pragma below) the output
- * is bit-identical to Python's.
+ * of ScheduledStreamingShaper, and each product is stored to a volatile
+ * before it is added, so that no compiler can fuse them into multiply-adds
+ * (whatever the dialect or -ffp-contract): the output is bit-identical to
+ * Python's.
  *
  *     {name}_state state;
  *     {name}_init(&state);
@@ -616,9 +618,6 @@ static inline void {name}_init({name}_state *state)
 
 static inline double {name}_step({name}_state *state, double u, double s)
 {{
-#if defined(__clang__)
-#pragma STDC FP_CONTRACT OFF
-#endif
     static const double edges[{macro}_NCELLS + 1] = {{
 {edge_lines}
     }};
@@ -629,6 +628,7 @@ static inline double {name}_step({name}_state *state, double u, double s)
     static const int first[{macro}_NCELLS + 1] = {{{first_lines}}};
     double du = u - state->previous;
     double y = 0.0;
+    volatile double product;
     long index;
     long previous_head = state->head;
     int cell = 0;
@@ -649,7 +649,8 @@ static inline double {name}_step({name}_state *state, double u, double s)
             if (index < 0) {{
                 index += {macro}_BUFFER_SIZE;
             }}
-            y += coefficients[j] * state->sums[m][index];
+            product = coefficients[j] * state->sums[m][index];
+            y += product;
         }}
     }}
     return y;
