@@ -22,6 +22,11 @@ _STYLE_KEYS = {"linestyle", "ls", "dashes", "marker"}
 _CORNERS = ("upper right", "upper left", "lower left", "lower right",
             "center right", "center left", "upper center", "lower center")
 _LEGEND_PAD = 4.0               # pixels around a legend kept free of data
+# The residual energy F is the square root of an energy: in joules for a
+# plant in SI units (kg, N s/m, N/m), as every plant of the docs is.
+ENERGY_LABEL = "Residual energy F [\u221aJ]"
+# A command normalised to its final value (shaped step) or its bound.
+COMMAND_LABEL = "Command u (normalised)"
 
 
 def _rc(rcParams):

@@ -13,6 +13,7 @@ import numpy as np
 from .. import _validate
 from ..residual.response import ResidualResponse
 from ._axes import (
+    ENERGY_LABEL,
     _as_list,
     _cycle,
     _fit_suptitle,
@@ -218,7 +219,7 @@ def residual_response_plot(data, *fmt, percent=True, param_labels=None,
                         f"residual_response), got {type(data).__name__}")
     labels = _labels(label, data.labels)
     scale = 100.0 if data.kind == "vibration" and percent else 1.0
-    ylabel = ("Residual energy F" if data.kind == "energy" else
+    ylabel = (ENERGY_LABEL if data.kind == "energy" else
               "Residual vibration" + (" [%]" if percent else " ratio"))
     nparams = len(data.param_names)
     if nparams > 2:
@@ -253,20 +254,30 @@ def residual_response_plot(data, *fmt, percent=True, param_labels=None,
             P0 = data.params[:, 0].reshape(n0, n1)
             P1 = data.params[:, 1].reshape(n0, n1)
             cplt_contours = []
+            # One colour scale for every panel: equal colours, equal values.
+            top = float(np.max(scale * np.asarray(data.values)))
+            if not np.isfinite(top) or top <= 0.0:
+                top = 1.0
+            kwargs.setdefault("levels", np.linspace(0.0, top, 11))
             for j, (values, name) in enumerate(zip(data.values, labels)):
                 axes = axs[0, j]
                 cs_ = axes.contourf(P0, P1, scale * values.reshape(n0, n1),
                                     **kwargs)
-                fig.colorbar(cs_, ax=axes, label=ylabel)
                 worst = int(np.argmax(values))
+                # Not clipped: the worst point is often a corner of the box.
                 mark, = axes.plot(data.params[worst, 0],
-                                  data.params[worst, 1], "kx",
+                                  data.params[worst, 1], "X", color="white",
+                                  markeredgecolor="black", markersize=11,
+                                  markeredgewidth=1.2, clip_on=False,
+                                  zorder=5,
                                   label=f"worst {scale * values[worst]:.3g}")
                 lines[0, j].append(mark)
-                axes.set_title(name)
+                axes.set_title(f"{name}: worst {scale * values[worst]:.3g}",
+                               fontsize="large")
                 axes.set_xlabel(xlabels[0])
                 axes.set_ylabel(xlabels[1])
                 cplt_contours.append(cs_)
+            fig.colorbar(cplt_contours[0], ax=list(axs.flat), label=ylabel)
             legends = np.full((1, ndesigns), None, dtype=object)
         else:
             raise ValueError("residual_response_plot draws one parameter, or two on "

@@ -10,6 +10,7 @@ band of frequencies and the control profile over time.
 import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.transforms import offset_copy
 
 from .. import _validate
 from ..residual.vibration import ResidualVibrationResponse
@@ -17,6 +18,7 @@ from ..shapers.shaper import Shaper
 from ..validation.profile import ProfileResponse
 from ._axes import (
     _MARKERS,
+    COMMAND_LABEL,
     _as_list,
     _cycle,
     _get_axes,
@@ -28,6 +30,8 @@ from ._axes import (
 )
 
 __all__ = ["impulse_plot", "residual_vibration_plot", "profile_plot"]
+
+_STEM_OFFSET = 3.0      # points between the stems of successive shapers
 
 # Keywords of impulse_plot that style the stems only (the markers get
 # their own line style and the stems' color).
@@ -103,7 +107,13 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
             # markers tell the shapers apart without colour.
             index = sum(1 for line in axes.get_lines()
                         if not line.get_label().startswith("_"))
-            stem, = axes.plot(xs, ys, *fmt, label="_nolegend_", **kwargs)
+            # Each shaper's stems a few points to the side of the last
+            # one's, so that impulses at equal times do not hide each other
+            # (the offset is in display units: the data stay exact).
+            shift = offset_copy(axes.transData, fig=fig, units="points",
+                                x=_STEM_OFFSET * index)
+            stem, = axes.plot(xs, ys, *fmt, label="_nolegend_",
+                              transform=shift, **kwargs)
             # Markers in the stems' color, with the marker of fmt/kwargs
             # (else one marker shape per shaper).
             marker = stem.get_marker()
@@ -112,7 +122,7 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
             stem.set_marker("")
             marks, = axes.plot(
                 times, amps, linestyle="none", marker=marker,
-                color=stem.get_color(), label=name,
+                color=stem.get_color(), label=name, transform=shift,
                 **{key: value for key, value in kwargs.items()
                    if key not in _LINE_ONLY})
             lines[0, 0] += [stem, marks]
@@ -263,7 +273,7 @@ def profile_plot(data, *fmt, ax=None, label=None, title=None,
     >>> import control_shapers as cs
     >>> cplt = cs.profile_plot(cs.profile_response(cs.ZVD(1.0, 0.1)))
     >>> cplt.axes[0, 0].get_ylabel()
-    'Control u'
+    'Command u (normalised)'
     """
     if not isinstance(data, ProfileResponse):
         raise TypeError("data must be a ProfileResponse (from "
@@ -279,7 +289,7 @@ def profile_plot(data, *fmt, ax=None, label=None, title=None,
                               **_cycle(axes, fmt, kwargs), **kwargs)
             lines[0, 0].append(line)
         axes.set_xlabel("Time [s]")
-        axes.set_ylabel("Control u")
+        axes.set_ylabel(COMMAND_LABEL)
         axes.grid(True)
         legends = np.full((1, 1), None, dtype=object)
         legends[0, 0] = _legend(axes, legend_loc)

@@ -10,6 +10,7 @@ from ..validation.analysis import MonteCarloResult
 from ._axes import (
     _LINESTYLES,
     _STYLE_KEYS,
+    ENERGY_LABEL,
     _cycle,
     _get_axes,
     _labels,
@@ -103,7 +104,7 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
                     costs, bins=bins, density=True, histtype="step",
                     label=name, **style, **kwargs)
                 lines[0, 0].append(patches[0])
-        axes.set_xlabel("Residual energy F")
+        axes.set_xlabel(ENERGY_LABEL)
         axes.set_ylabel("Cumulative probability" if kind == "ecdf"
                         else "Probability density")
         axes.grid(True)

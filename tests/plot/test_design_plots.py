@@ -25,7 +25,7 @@ def test_residual_plot_of_designs(plant):
     np.testing.assert_allclose(F, cs.residual_energy(plant, zvd, k))
     ax = cplt.axes[0, 0]
     assert ax.get_xlabel() == "k"
-    assert ax.get_ylabel() == "Residual energy F"
+    assert ax.get_ylabel() == "Residual energy F [\u221aJ]"
     assert cplt.figure._suptitle.get_text() == "Residual energy of ZV, ZVD"
     assert [t.get_text() for t in cplt.legend[0, 0].get_texts()] == \
         ["ZV", "ZVD"]

@@ -84,7 +84,7 @@ def test_plot(plant, kind):
     cplt = mc.plot(kind=kind)
     assert isinstance(cplt, ct.ControlPlot)
     assert len(cplt.lines[0, 0]) == 2
-    assert cplt.axes[0, 0].get_xlabel() == "Residual energy F"
+    assert cplt.axes[0, 0].get_xlabel() == "Residual energy F [\u221aJ]"
     assert "Residual energy distribution of ZV, ZVD" in \
         cplt.figure._suptitle.get_text()
     if kind == "ecdf":

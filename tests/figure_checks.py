@@ -1,0 +1,139 @@
+"""What a reader checks at a glance on any figure, as a function of the
+figure after it is drawn: :func:`figure_problems` lists what is wrong.
+
+* a title: the figure's suptitle, or a title on every axes;
+* axis labels: a y label on every axes and an x label on the bottom axes
+  of every column; a label with a unit in brackets (``"Time [s]"``)
+  unless the quantity has none the package could know
+  (:data:`UNITLESS`);
+* no legend over data: no point of a visible line of the figure (sampled
+  every 2 pixels along its segments, steps expanded) and no marker lies
+  inside a legend's bounding box, in display coordinates after
+  ``fig.canvas.draw()`` (constrained layout included).
+
+The checks are independent of the package's own legend placement.
+"""
+
+import re
+
+import numpy as np
+from matplotlib.collections import PathCollection
+
+# Labels of quantities with no unit the package could know: amplitudes
+# normalised to the command, probabilities, counts and the names of
+# uncertain parameters given by the user.
+UNITLESS = re.compile(
+    r"amplitude|probability|fraction|count|ecdf|share|samples|"
+    r"normali[sz]ed|^[a-zA-Z_]\w*$|\[-\]|\(-\)|ratio|index",
+    re.IGNORECASE)
+_UNIT = re.compile(r"\[[^\]]+\]")
+_PAD = 1.0      # pixels: a point on the legend's frame edge is not "under"
+
+
+def _drawn_xy(line):
+    x = np.asarray(line.get_xdata(orig=False), dtype=float).ravel()
+    y = np.asarray(line.get_ydata(orig=False), dtype=float).ravel()
+    style = line.get_drawstyle()
+    if style.startswith("steps") and x.size > 1:
+        if style == "steps-post":
+            x, y = np.repeat(x, 2)[1:], np.repeat(y, 2)[:-1]
+        elif style == "steps-mid":
+            mid = (x[:-1] + x[1:]) / 2
+            x = np.concatenate([[x[0]], np.repeat(mid, 2), [x[-1]]])
+            y = np.repeat(y, 2)
+        else:
+            x, y = np.repeat(x, 2)[:-1], np.repeat(y, 2)[1:]
+    return line.get_transform().transform(np.column_stack([x, y]))
+
+
+def _sample(xy, step=2.0):
+    out = [xy[np.all(np.isfinite(xy), axis=1)]]
+    for p0, p1 in zip(xy[:-1], xy[1:]):
+        if not (np.all(np.isfinite(p0)) and np.all(np.isfinite(p1))):
+            continue
+        n = int(min(5000, max(1, np.ceil(np.hypot(*(p1 - p0)) / step))))
+        t = np.linspace(0.0, 1.0, n + 1)[:, None]
+        out.append(p0 + t * (p1 - p0))
+    return np.vstack(out)
+
+
+def data_points(ax):
+    """Display coordinates of the data drawn in `ax`: its visible lines
+    (line segments sampled, or markers only) and scatter points, clipped
+    to the axes' box (what is clipped is not drawn)."""
+    parts = []
+    for line in ax.get_lines():
+        if not line.get_visible() or line.get_gid() == "reference":
+            continue
+        xy = _drawn_xy(line)
+        if line.get_linestyle() in ("None", "none", " ", ""):
+            parts.append(xy[np.all(np.isfinite(xy), axis=1)])
+        else:
+            parts.append(_sample(xy))
+    for coll in ax.collections:
+        if isinstance(coll, PathCollection) and coll.get_visible():
+            parts.append(coll.get_offset_transform().transform(
+                coll.get_offsets()))
+    if not parts:
+        return np.empty((0, 2))
+    pts = np.vstack(parts)
+    box = ax.bbox
+    keep = ((pts[:, 0] >= box.x0) & (pts[:, 0] <= box.x1)
+            & (pts[:, 1] >= box.y0) & (pts[:, 1] <= box.y1))
+    return pts[keep]
+
+
+def _plot_axes(fig):
+    """The axes that show data (colour bars excluded)."""
+    return [ax for ax in fig.get_axes() if ax.get_visible()
+            and ax.get_label() != "<colorbar>" and ax.axison]
+
+
+def _suptitle(fig):
+    text = getattr(fig, "_suptitle", None)
+    return text.get_text() if text is not None else ""
+
+
+def _label_problems(ax, which, label):
+    if not label.strip():
+        return [f"axes {ax.get_title() or id(ax)!r}: no {which} label"]
+    if not _UNIT.search(label) and not UNITLESS.search(label):
+        return [f"{which} label {label!r} has no unit in brackets"]
+    return []
+
+
+def figure_problems(fig):
+    """The problems of `fig` (a list of str, empty if none)."""
+    fig.canvas.draw()
+    axes = _plot_axes(fig)
+    problems = []
+    if not _suptitle(fig).strip() and not all(
+            ax.get_title().strip() for ax in axes):
+        problems.append("no title (neither a suptitle nor one per axes)")
+    renderer = fig.canvas.get_renderer()
+    points = [data_points(ax) for ax in axes]
+    for ax in axes:
+        problems += _label_problems(ax, "y", ax.get_ylabel())
+        spec = ax.get_subplotspec()
+        bottom = spec is None or spec.is_last_row() or not any(
+            other is not ax and other.get_subplotspec() is not None
+            and other.get_subplotspec().colspan == spec.colspan
+            and other.get_subplotspec().rowspan.start > spec.rowspan.start
+            for other in axes)
+        if bottom:
+            problems += _label_problems(ax, "x", ax.get_xlabel())
+    legends = [ax.get_legend() for ax in axes] + list(fig.legends)
+    for legend in legends:
+        if legend is None or not legend.get_visible():
+            continue
+        box = legend.get_window_extent(renderer)
+        for ax, pts in zip(axes, points):
+            under = ((pts[:, 0] > box.x0 + _PAD) & (pts[:, 0] < box.x1 - _PAD)
+                     & (pts[:, 1] > box.y0 + _PAD)
+                     & (pts[:, 1] < box.y1 - _PAD))
+            if under.any():
+                problems.append(
+                    f"legend {[t.get_text() for t in legend.get_texts()]} "
+                    f"covers {int(under.sum())} data points of the axes "
+                    f"{ax.get_ylabel()!r}")
+    return problems
