@@ -8,6 +8,7 @@ profile (Eq. 50), the three- and five-switch minimax profiles (Eqs. 51 and
 bangbang_residual.png and bangbang_response.png.
 """
 
+import matplotlib.pyplot as plt
 import numpy as np
 from _common import output_dir, save
 
@@ -37,12 +38,31 @@ for name, result in designs.items():
           f"{result.max_cost:.4f}")
     profiles.append(result.profile.with_name(name))
 
-save(cs.profile_plot(cs.profile_response(profiles)), out,
-     "bangbang_profiles.png")
-save(cs.residual_response_plot(cs.residual_response(profiles, plant)), out,
-     "bangbang_residual.png")
+# One axes per profile (small multiples): four staircases on one axes
+# hide each other.
+fig, axs = plt.subplots(len(profiles), 1, sharex=True, figsize=(6.4, 6.4),
+                        layout="constrained")
+for axes, profile in zip(axs, profiles):
+    cs.profile_plot(cs.profile_response(profile), ax=axes)
+    axes.set_title(profile.name, fontsize="medium")
+    axes.set_ylabel("Force u [N]")
+    if axes is not axs[-1]:
+        axes.set_xlabel("")
+fig.suptitle("Bang-bang profiles of the floating oscillator (|u| <= 1 N)")
+save(fig, out, "bangbang_profiles.png")
+save(cs.residual_response_plot(
+    cs.residual_response(profiles, plant), param_labels={"k": "k [N/m]"},
+    title="Residual energy of the bang-bang profiles over k"), out,
+    "bangbang_residual.png")
 
-response = cs.bangbang_response(oscillator(1.0).to_ss(name="oscillator"),
-                                profiles[0], tail=5.0)
+system = oscillator(1.0).to_ss(name="floating oscillator")
+system.update_names(inputs=["force u"], outputs=["mass 1", "mass 2"])
+response = cs.bangbang_response(system, profiles[0], tail=5.0)
 print("final state at k = 1:", np.round(response.states[:, -1], 9))
-save(response.plot(), out, "bangbang_response.png")
+title = "Time-optimal move of the floating oscillator at k = 1 N/m"
+cplt = cs.shaped_response_plot(response, output=0, label="mass 1 (pushed)",
+                               title=title)
+cs.shaped_response_plot(response, output=1, label="mass 2", title=title)
+cplt.axes[0, 0].set_ylabel("Position [m]")
+cplt.axes[1, 0].set_ylabel("Force u [N]")
+save(cplt, out, "bangbang_response.png")

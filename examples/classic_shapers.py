@@ -40,5 +40,9 @@ omega = np.logspace(-1, 1, 400)
 shaped = ct.frd(cs.ZVD(wn, zeta).to_frd(omega) * ct.frd(plant, omega),
                 name="ZVD * plant")
 # Name the FRD explicitly: python-control 0.10.1 leaves it unnamed.
-save(ct.bode_plot([ct.frd(plant, omega, name="plant"), shaped]), out,
-     "classic_bode.png")
+# The legend on the phase axes, lower left, off the curves (python-control
+# puts it over the magnitude plot's notches).
+cplt = ct.bode_plot([ct.frd(plant, omega, name="plant"), shaped],
+                    legend_map=np.array([[None], ["lower left"]]),
+                    title="Bode plot of the plant, unshaped and with ZVD")
+save(cplt, out, "classic_bode.png")

@@ -88,10 +88,15 @@ print("terminal state, simulation vs closed form: max difference "
 responses = [cs.shaped_response(worst, sh.digitize(dt), timepts)
              for sh in (cs.Shaper([1.0], [0.0], name="unshaped"), zvd,
                         result.shaper)]
-save(cs.shaped_response_plot(responses, title="Load angle at k = "
-                             f"{k_soft['k']:.1f} N m/rad"),
-     out, "closed_loop_response.png")
+cplt = cs.shaped_response_plot(
+    responses, title="Closed loop: load angle at the softest shaft, k = "
+    f"{k_soft['k']:.1f} N m/rad")
+cplt.axes[0, 0].set_ylabel("Load angle theta_l [rad]")
+cplt.axes[1, 0].set_ylabel("Reference r [rad]")
+save(cplt, out, "closed_loop_response.png")
 # The flexible mode's residual vibration over the box (mode 1 by frequency).
 residual = cs.residual_response([zvd, result.shaper], plant, kind="vibration",
                                 mode=1)
-save(residual.plot(), out, "closed_loop_residual.png")
+save(residual.plot(param_labels={"k": "shaft stiffness k [N m/rad]"},
+                   title="Closed loop: residual vibration of the flexible "
+                   "mode"), out, "closed_loop_residual.png")

@@ -20,13 +20,14 @@ import numpy as np
 from matplotlib.collections import PathCollection
 
 # Labels of quantities with no unit the package could know: amplitudes
-# normalised to the command, probabilities, counts and the names of
-# uncertain parameters given by the user.
+# normalised to the command, probabilities, counts, the bare names of
+# uncertain parameters and the named signals of a user's plant (a
+# package default "Output theta_l"; the examples give units).
 UNITLESS = re.compile(
-    r"amplitude|probability|fraction|count|ecdf|share|samples|"
-    r"normali[sz]ed|^[a-zA-Z_]\w*$|\[-\]|\(-\)|ratio|index",
+    r"amplitude|probability|fraction|count|ecdf|samples|normali[sz]ed|"
+    r"^[a-zA-Z_]\w*$|\[-\]|ratio|^Output \S+$|^Shaped command \S+$",
     re.IGNORECASE)
-_UNIT = re.compile(r"\[[^\]]+\]")
+_UNIT = re.compile(r"\[(?!\d+\])[^\]]+\]")      # "y[0]" is no unit
 _PAD = 1.0      # pixels: a point on the legend's frame edge is not "under"
 
 
