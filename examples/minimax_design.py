@@ -33,7 +33,9 @@ mine = cs.UncertainPlant(lambda k: ct.tf([k], [1.0, 0.2, k]),
                          {"k": (0.7, 1.3)}, nominal={"k": 1.0})
 print("transfer-function plant:", cs.minimax_design(mine).shaper)
 
-designs = [result.initial, result.shaper, exact.shaper]
-save(cs.residual_response_plot(cs.residual_response(designs, plant)),
+# The starting guess is ZV x ZV of the nominal mode, that is ZVD.
+designs = [result.initial.with_name("ZVD"), result.shaper, exact.shaper]
+save(cs.residual_response_plot(cs.residual_response(designs, plant),
+                               param_labels={"k": "stiffness k [N/m]"}),
      out, "minimax_residual.png")
 save(cs.profile_plot(cs.profile_response(designs)), out, "minimax_profiles.png")

@@ -23,5 +23,11 @@ print(f"worst F: minimax {result.max_cost:.4f} at {result.worst_params}, "
       f"ZVD {cs.worst_residual(plant, result.initial)[0]:.4f}")
 
 fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-data = cs.residual_response([result.initial, result.shaper], plant)
-save(cs.residual_response_plot(data, ax=axes), out, "two_parameters_map.png")
+# The starting guess is ZV x ZV of the nominal mode, that is ZVD.
+data = cs.residual_response([result.initial.with_name("ZVD"), result.shaper],
+                            plant)
+cplt = cs.residual_response_plot(
+    data, ax=axes, param_labels={"m": "mass m [kg]", "k": "stiffness k [N/m]"})
+fig.suptitle("Residual energy of ZVD and the minimax filter over mass and "
+             "stiffness")
+save(cplt, out, "two_parameters_map.png")

@@ -21,12 +21,12 @@ from matplotlib.collections import PathCollection
 
 # Labels of quantities with no unit the package could know: amplitudes
 # normalised to the command, probabilities, counts, the bare names of
-# uncertain parameters and the named signals of a user's plant (a
+# uncertain parameters (short identifiers such as ``k``) and the named signals of a user's plant (a
 # package default "Output theta_l"; the examples give units).
 UNITLESS = re.compile(
-    r"amplitude|probability|fraction|count|ecdf|samples|normali[sz]ed|"
-    r"^[a-zA-Z_]\w*$|\[-\]|ratio|^Output \S+$|^Shaped command \S+$",
-    re.IGNORECASE)
+    r"(?i:amplitude|probability|fraction|count|ecdf|samples|normali[sz]ed|"
+    r"ratio)|^[a-z_][a-z0-9_]{0,5}$|\[-\]|^Output \S+$|"
+    r"^Shaped command \S+$")
 _UNIT = re.compile(r"\[(?!\d+\])[^\]]+\]")      # "y[0]" is no unit
 _PAD = 1.0      # pixels: a point on the legend's frame edge is not "under"
 

@@ -3,9 +3,13 @@
 Each script runs in a subprocess with the Agg backend, in a temporary
 working directory, with its figures sent there by ``--out``; the test
 checks the exit status and that every PNG the script announces exists and
-is not empty.
+is not empty.  Every figure is checked as it is saved (a hook on
+``Figure.savefig`` in the subprocess runs
+:func:`figure_checks.figure_problems`): a title, labelled axes with units,
+no legend over data.
 """
 
+import json
 import os
 import pathlib
 import re
@@ -41,6 +45,26 @@ EXPECTED = {
 }
 
 
+# Runs a script with every figure checked before it is saved; the
+# problems are printed as one JSON line at the end.
+_CHECKED_RUN = """
+import json, os, runpy, sys
+sys.path[:0] = [{tests!r}, os.path.dirname({script!r})]
+from matplotlib.figure import Figure
+from figure_checks import figure_problems
+problems, save = {{}}, Figure.savefig
+def checked(fig, fname, *args, **kwargs):
+    problems[os.path.basename(str(fname))] = figure_problems(fig)
+    return save(fig, fname, *args, **kwargs)
+Figure.savefig = checked
+sys.argv = [{script!r}, *sys.argv[1:]]
+try:
+    runpy.run_path({script!r}, run_name="__main__")
+finally:
+    print("figure problems: " + json.dumps(problems))
+"""
+
+
 def test_every_example_is_listed():
     assert sorted(EXPECTED) == [p.name for p in SCRIPTS]
 
@@ -51,10 +75,16 @@ def test_example_runs(script, tmp_path):
     env = dict(os.environ, MPLBACKEND="Agg")
     env.pop("CONTROL_SHAPERS_EXAMPLES_OUT", None)
     figures = tmp_path / "figures"
+    code = _CHECKED_RUN.format(tests=str(pathlib.Path(__file__).parent),
+                               script=str(script))
     proc = subprocess.run(
-        [sys.executable, str(script), "--out", str(figures)], cwd=tmp_path,
+        [sys.executable, "-c", code, "--out", str(figures)], cwd=tmp_path,
         env=env, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-3000:]
+    report = re.search(r"^figure problems: (.*)$", proc.stdout, re.MULTILINE)
+    problems = json.loads(report.group(1))
+    assert sorted(problems) == sorted(EXPECTED[script.name])
+    assert not any(problems.values()), problems
     written = re.findall(r"^wrote (.+\.png)$", proc.stdout, re.MULTILINE)
     assert sorted(pathlib.Path(w).name for w in written) == \
         sorted(EXPECTED[script.name])

@@ -9,6 +9,7 @@ draws a :func:`~control_shapers.residual_response`.
 import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import MaxNLocator
 
 from .. import _validate
 from ..residual.response import ResidualResponse
@@ -258,7 +259,7 @@ def residual_response_plot(data, *fmt, percent=True, param_labels=None,
             top = float(np.max(scale * np.asarray(data.values)))
             if not np.isfinite(top) or top <= 0.0:
                 top = 1.0
-            kwargs.setdefault("levels", np.linspace(0.0, top, 11))
+            kwargs.setdefault("levels", MaxNLocator(10).tick_values(0.0, top))
             for j, (values, name) in enumerate(zip(data.values, labels)):
                 axes = axs[0, j]
                 cs_ = axes.contourf(P0, P1, scale * values.reshape(n0, n1),

@@ -7,7 +7,9 @@ import inspect
 
 import control as ct
 import matplotlib.pyplot as plt
+import numpy as np
 import pytest
+from figure_checks import figure_problems
 from matplotlib.lines import Line2D
 
 import control_shapers as cs
@@ -136,3 +138,57 @@ def test_lines_array_holds_line2d(case):
     for lines, ax in zip(cplt.lines.flat, cplt.axes.flat):
         assert lines and all(isinstance(line, Line2D) for line in lines)
         assert all(line.axes is ax for line in lines)
+
+
+def _two_parameter_map(**kw):
+    def build(k, c):
+        return cs.MechanicalSystem(1.0, c, k, 1.0)
+    plant = cs.UncertainPlant(build, {"k": (0.7, 1.3), "c": (0.1, 0.3)},
+                              nominal={"k": 1.0, "c": 0.2})
+    data = cs.residual_response([ZV, ZVD], plant, num=9)
+    return cs.residual_response_plot(
+        data, param_labels={"k": "k [N/m]", "c": "c [N s/m]"}, **kw)
+
+
+@pytest.mark.parametrize("name", sorted(CASES) + ["two-parameter map"])
+def test_reads_at_a_glance(name):
+    """Title, labelled axes with units, no legend over data (after the
+    figure is drawn), for the default call of every plot."""
+    plt.close("all")
+    draw = _two_parameter_map if name == "two-parameter map" \
+        else CASES[name][0]
+    cplt = draw()
+    assert figure_problems(cplt.figure) == []
+
+
+def test_two_parameter_maps_share_one_colour_scale():
+    cplt = _two_parameter_map()
+    first, second = cplt.contours
+    assert list(first.levels) == list(second.levels)
+    assert first.get_clim() == second.get_clim()
+    top = max(float(np.max(c.get_array())) for c in cplt.contours)
+    assert first.levels[-1] >= top
+    # The worst-point markers are drawn even on the box's edge.
+    for lines in cplt.lines.flat:
+        assert all(not line.get_clip_on() for line in lines)
+
+
+def test_figure_checks_see_the_faults():
+    """The checker is not vacuous: a legend over a line, a label with no
+    unit and a missing title are reported."""
+    fig, ax = plt.subplots()
+    t = np.linspace(0.0, 1.0, 50)
+    ax.plot(t, np.ones_like(t), label="a")
+    ax.plot(t, np.zeros_like(t), label="b")
+    ax.set_ylim(-0.05, 1.05)
+    ax.legend(loc="upper left")
+    ax.set_xlabel("Time")
+    ax.set_ylabel("Energy [J]")
+    problems = figure_problems(fig)
+    assert any("covers" in p for p in problems)
+    assert any("'Time' has no unit" in p for p in problems)
+    assert any("no title" in p for p in problems)
+    ax.get_legend().remove()
+    ax.set_xlabel("Time [s]")
+    fig.suptitle("Two lines")
+    assert figure_problems(fig) == []
