@@ -163,7 +163,7 @@ def figures_a(designs):
 
 def figures_b(designs):
     """Figs. 5-8 of the designs of ``paper.example_b()``, as a list of
-    (file name, figure), in the order 5, 8, 6, 7."""
+    (file name, figure), in the paper's order."""
     plant = paper.floating_oscillator()
     made = []
     for number, keys, name in (
@@ -175,7 +175,7 @@ def figures_b(designs):
                      title=f"Fig. {number}: control profiles")
         fig.axes[0].set_ylabel("Force u on mass 1 [N]")
         _style(fig, ["-", "--"])
-        made.append((name, fig))
+        made.append((number, name, fig))
     for number, keys, name in (
             (6, ("eq50", "eq51"), "fig6_residual_energy_three_switch.png"),
             (7, ("eq52", "eq53"), "fig7_residual_energy_five_switch.png")):
@@ -187,8 +187,8 @@ def figures_b(designs):
             title=f"Fig. {number}: residual energy against stiffness k")
         fig.axes[0].set_ylabel(_F_LABEL)
         _style(fig, ["-", "--"])
-        made.append((name, fig))
-    return made
+        made.append((number, name, fig))
+    return [(name, fig) for _, name, fig in sorted(made, key=lambda m: m[0])]
 
 
 def example_a_section(out, figures, grid):

@@ -61,7 +61,13 @@ autosummary_generate = True
 autosummary_imported_members = True
 autodoc_default_options = {"members": False}
 numpydoc_show_class_members = True
-numpydoc_show_inherited_class_members = False
+# Shaper's methods live in mixins (_lti, _vibration, _export): its summary
+# lists the inherited ones too; the families (Shaper subclasses) list only
+# their own.  numpydoc's default for a name missing from the dict is True.
+numpydoc_show_inherited_class_members = {
+    f"control_shapers.{_name}": _name == "Shaper"
+    for _name in control_shapers.__all__
+    if isinstance(getattr(control_shapers, _name), type)}
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 numpydoc_attributes_as_param_list = True

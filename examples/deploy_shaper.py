@@ -54,11 +54,11 @@ with tempfile.TemporaryDirectory() as folder:
     assert np.array_equal(back.amplitudes, digital.amplitudes)
     assert np.array_equal(back.times, digital.times)
     assert np.array_equal(back.design_poles, digital.design_poles)
-    print(f"wrote {json_path.name} and read it back exactly")
+    print("JSON document: read back exactly")
 
     header_path = folder / "zvd_45hz.h"
     header_path.write_text(digital.to_c(dt, name="zvd_45hz"))
-    print(f"wrote {header_path.name}:")
+    print("C header (in a temporary folder, deleted at the end):")
     header = header_path.read_text().splitlines()
     first = next(i for i, line in enumerate(header) if "_NTAPS" in line)
     print("\n".join(header[first:first + 3]))

@@ -15,14 +15,27 @@ Directives
     The classic shapers of the spring-mass-dashpot: duration, 5 % band,
     impulses.
 ``.. table1::``
-    Table 1 (closed form only: the simulation side takes minutes).
+    Table 1 (closed form only: the simulation side takes minutes), with
+    the machine and load of the build that measured it.
+``.. example-figures:: script.py``
+    Runs ``examples/script.py`` once per build (``--out`` a folder of the
+    docs source, ``docs/_example_figures``, whose PNGs git ignores) and
+    shows the figures its content lines name, ``name.png: caption``.
 
 The designs are computed once per build and shared with the plot
 directive's code through :func:`example_a` and :func:`example_b`.
 """
 
 import functools
+import os
+import platform
+import pathlib
+import re
+import subprocess
+import sys
 
+import numpy
+import scipy
 from docutils import nodes
 from docutils.statemachine import StringList
 from sphinx.util.docutils import SphinxDirective
@@ -124,9 +137,36 @@ class ClassicShapers(_TableDirective):
                  "amplitudes @ times [s]"], rows, [12, 12, 18, 10, 48]))
 
 
+@functools.lru_cache(maxsize=None)
+def table1():
+    """``paper.table1`` (closed form), measured once per build: every page
+    shows the same measurement."""
+    return paper.table1(grid=5, simulation=False)
+
+
+def machine():
+    """The machine and load of this build, in words."""
+    try:
+        load = f"load average {os.getloadavg()[0]:.1f}"
+    except OSError:                    # not on every platform
+        load = "load unknown"
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return (f"{cpu}, {os.cpu_count()} logical cores, {load}, Python "
+            f"{platform.python_version()}, NumPy {numpy.__version__}, SciPy "
+            f"{scipy.__version__}, "
+            f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}")
+
+
 class Table1(_TableDirective):
     def run(self):
-        rows = paper.table1(grid=5, simulation=False)
+        rows = table1()
         ours = rows["closed_form"]
         printed = paper.PRINTED["table1"]
         table = [["proposed (closed form)", f"{printed['closed_form'][0]:.4f}",
@@ -135,10 +175,66 @@ class Table1(_TableDirective):
                   "not run in the docs build", ""]]
         return self.render(self.list_table(
             "", ["optimizer", "paper time [s]", "our time [s]", "iterations"],
-            table, [30, 18, 30, 12]))
+            table, [30, 18, 30, 12]) + [
+                f"Measured while building this page, on: {machine()}.", ""])
+
+
+_EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples"
+_FIGURES = pathlib.Path(__file__).resolve().parents[1] / "_example_figures"
+
+
+@functools.lru_cache(maxsize=None)
+def run_example(script):
+    """Run ``examples/<script>`` once per build; its figures' folder."""
+    out = _FIGURES / pathlib.Path(script).stem
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.run(
+        [sys.executable, str(_EXAMPLES / script), "--out", str(out)],
+        env=env, capture_output=True, text=True, timeout=600)
+    if proc.returncode != 0:
+        raise RuntimeError(f"examples/{script} failed:\n{proc.stderr[-2000:]}")
+    return out
+
+
+def _figure_entries(content):
+    """[(name.png, caption)] of lines ``name.png: caption`` (a caption
+    continues on the lines that follow)."""
+    entries = []
+    for line in content:
+        match = re.match(r"^\s*([\w.-]+\.png):(.*)$", line)
+        if match:
+            entries.append([match.group(1), match.group(2).strip()])
+        elif line.strip() and entries:
+            entries[-1][1] += " " + line.strip()
+    return [tuple(e) for e in entries]
+
+
+class ExampleFigures(_TableDirective):
+    required_arguments = 1
+    has_content = True
+
+    def run(self):
+        script = self.arguments[0]
+        if not (_EXAMPLES / script).is_file():
+            raise self.error(f"no script examples/{script}")
+        try:
+            out = run_example(script)
+        except RuntimeError as exc:
+            raise self.error(str(exc)) from None
+        lines = []
+        for name, caption in _figure_entries(self.content):
+            path = out / name
+            if not path.is_file():
+                raise self.error(f"examples/{script} wrote no {name.strip()}")
+            # A path from the source root: "/_example_figures/...".
+            rel = path.relative_to(_FIGURES.parent).as_posix()
+            lines += [f".. figure:: /{rel}", "   :width: 100%", "",
+                      f"   {caption}", ""]
+        return self.render(lines)
 
 
 def setup(app):
+    app.add_directive("example-figures", ExampleFigures)
     app.add_directive("paper-checks", PaperChecks)
     app.add_directive("paper-notes", PaperNotes)
     app.add_directive("classic-shapers", ClassicShapers)
