@@ -21,8 +21,9 @@ from matplotlib.collections import PathCollection
 
 # Labels of quantities with no unit the package could know: amplitudes
 # normalised to the command, probabilities, counts, the bare names of
-# uncertain parameters (short identifiers such as ``k``) and the named signals of a user's plant (a
-# package default "Output theta_l"; the examples give units).
+# uncertain parameters (short identifiers such as ``k``) and the named
+# signals of a user's plant (a package default "Output theta_l"; the
+# examples give units).
 UNITLESS = re.compile(
     r"(?i:amplitude|probability|fraction|count|ecdf|samples|normali[sz]ed|"
     r"ratio)|^[a-z_][a-z0-9_]{0,5}$|\[-\]|^Output \S+$|"

@@ -28,8 +28,8 @@ directive's code through :func:`example_a` and :func:`example_b`.
 
 import functools
 import os
-import platform
 import pathlib
+import platform
 import re
 import subprocess
 import sys
