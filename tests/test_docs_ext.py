@@ -18,6 +18,7 @@ from sphinx.ext import autosummary  # noqa: E402
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]
                        / "docs" / "_ext"))
+import cs_checks  # noqa: E402
 import cs_mathml  # noqa: E402
 import cs_summaries  # noqa: E402
 
@@ -78,3 +79,47 @@ def test_summaries_not_cut_at_the_papers_abbreviations(monkeypatch):
     # A real sentence end still ends the summary.
     doc = ["Model of Eq. 13. Second sentence."]
     assert autosummary.extract_summary(doc, settings) == "Model of Eq. 13."
+
+
+def _site(tmp_path, pages):
+    for name, text in pages.items():
+        path = tmp_path / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    return tmp_path
+
+
+def test_internal_links_checked(tmp_path):
+    root = _site(tmp_path, {
+        "index.html": '<a href="api/a.html#x">ok</a> <a href="api/a.html#y">'
+                      'bad anchor</a> <a href="b.html">no page</a> '
+                      '<a href="https://example.org/z">remote</a> '
+                      '<a href="#top">same page</a> <img src="img/p.png">',
+        "api/a.html": '<h1 id="x">A</h1> <a href="../index.html#top">up</a>',
+    })
+    links, math = cs_checks.check_build(root)
+    assert sorted((str(p), link, why) for p, link, why in links) == sorted([
+        ("api/a.html", "../index.html#top", "no such anchor"),
+        ("index.html", "#top", "no such anchor"),
+        ("index.html", "api/a.html#y", "no such anchor"),
+        ("index.html", "b.html", "no such file"),
+        ("index.html", "img/p.png", "no such file"),
+    ])
+    assert math == []
+
+
+@pytest.mark.parametrize("body, found", [
+    ('<code class="docutils literal"><span class="pre">z^{-k_i}</span>'
+     '</code>', True),
+    ('<code class="docutils literal"><span class="pre">x**2 + a[i]</span>'
+     '</code>', False),
+    ('<span class="math">x^2</span>', True),
+    ('<p>\\(a + b\\)</p>', True),
+    ('<math xmlns="http://www.w3.org/1998/Math/MathML"><msup><mi>z</mi>'
+     '<mi>k</mi></msup></math>', False),
+    ('<pre>T_{i+1} in a code block</pre>', False),
+])
+def test_ascii_maths_found(tmp_path, body, found):
+    root = _site(tmp_path, {"index.html": body})
+    _, math = cs_checks.check_build(root)
+    assert bool(math) is found, math

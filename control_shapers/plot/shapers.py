@@ -112,8 +112,7 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
             # (the offset is in display units: the data stay exact).
             shift = offset_copy(axes.transData, fig=fig, units="points",
                                 x=_STEM_OFFSET * index)
-            stem, = axes.plot(xs, ys, *fmt, label="_nolegend_",
-                              transform=shift, **kwargs)
+            stem, = axes.plot(xs, ys, *fmt, label="_nolegend_", **kwargs)
             # Markers in the stems' color, with the marker of fmt/kwargs
             # (else one marker shape per shaper).
             marker = stem.get_marker()
@@ -122,9 +121,12 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
             stem.set_marker("")
             marks, = axes.plot(
                 times, amps, linestyle="none", marker=marker,
-                color=stem.get_color(), label=name, transform=shift,
+                color=stem.get_color(), label=name,
                 **{key: value for key, value in kwargs.items()
                    if key not in _LINE_ONLY})
+            # Shifted after plotting: the data limits are the data's.
+            stem.set_transform(shift)
+            marks.set_transform(shift)
             lines[0, 0] += [stem, marks]
         axes.set_xlabel("Time [s]")
         axes.set_ylabel("Amplitude")

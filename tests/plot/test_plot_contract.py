@@ -192,3 +192,18 @@ def test_figure_checks_see_the_faults():
     ax.set_xlabel("Time [s]")
     fig.suptitle("Two lines")
     assert figure_problems(fig) == []
+
+
+def test_coincident_impulses_are_drawn_side_by_side():
+    """ZV and ZVD both have an impulse at t = 0: their stems are offset on
+    the page, while the lines keep the exact times as data."""
+    cplt = cs.impulse_plot([ZV, ZVD])
+    cplt.figure.canvas.draw()
+    stems = [line for line in cplt.lines[0, 0] if line.get_label() ==
+             "_nolegend_"]
+    assert len(stems) == 2
+    x0 = [line.get_transform().transform((0.0, 0.0))[0] for line in stems]
+    assert abs(x0[1] - x0[0]) >= 2.0                       # pixels apart
+    for stem, shaper in zip(stems, (ZV, ZVD)):
+        xs = np.asarray(stem.get_xdata(), dtype=float)
+        np.testing.assert_array_equal(xs[::3], shaper.times)

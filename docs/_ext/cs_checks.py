@@ -1,0 +1,130 @@
+"""Checks of the built HTML pages, run when the build finishes: every
+problem is a build warning, so ``sphinx -W`` fails.
+
+* **Internal links.**  Every ``href`` and ``src`` without a scheme points
+  to a file of the build, and a ``#fragment`` to an ``id`` of that page
+  (the 13,000 links of the API pages included; nothing is fetched).
+* **One way to write maths.**  No formula is left as text: no math node
+  that the MathML writer did not convert (``<span class="math">``,
+  ``\\(...\\)``), and no LaTeX markup (``^{``, ``_{``, ``\\frac``, ...) in
+  inline code, where it shows as raw source (write ``:math:`...``` in a
+  docstring or page instead).
+"""
+
+import html
+import pathlib
+import re
+from html.parser import HTMLParser
+from urllib.parse import unquote, urlsplit
+
+from sphinx.util import logging
+
+logger = logging.getLogger(__name__)
+
+# LaTeX markup that only a formula has (not Python: ``x**2``, ``a[i]``).
+LATEX = re.compile(r"\^\{|_\{|\\(?:frac|sum|int|sqrt|omega|zeta|left|right|"
+                   r"mathrm|cdot|le|ge|infty|partial)\b")
+
+
+class _Page(HTMLParser):
+    """The ids, links and math problems of one HTML page."""
+
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.ids, self.links, self.math = set(), [], []
+        self._code = 0          # depth inside inline <code class="literal">
+        self._text = []
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if "id" in attrs:
+            self.ids.add(attrs["id"])
+        if tag == "a" and "name" in attrs:
+            self.ids.add(attrs["name"])
+        for key in ("href", "src"):
+            if attrs.get(key) and tag in ("a", "img", "link", "script"):
+                self.links.append(attrs[key])
+        classes = (attrs.get("class") or "").split()
+        if tag == "span" and "math" in classes:
+            self.math.append("a math node left as text")
+        if tag == "code" and "literal" in classes:
+            self._code += 1
+            self._text = []
+        elif self._code and tag == "code":
+            self._code += 1
+
+    def handle_endtag(self, tag):
+        if tag == "code" and self._code:
+            self._code -= 1
+            if not self._code:
+                text = "".join(self._text)
+                if LATEX.search(text):
+                    self.math.append(f"LaTeX in inline code: {text!r}")
+
+    def handle_data(self, data):
+        if self._code:
+            self._text.append(data)
+        elif "\\(" in data and "\\)" in data:
+            self.math.append(f"an unrendered formula: {data.strip()[:60]!r}")
+
+
+def parse(text):
+    """The :class:`_Page` of an HTML string."""
+    page = _Page()
+    page.feed(text)
+    page.close()
+    return page
+
+
+def broken_links(pages, root):
+    """[(page, link, why)] for the internal links of `pages` ({path: _Page},
+    paths relative to `root`) that point nowhere."""
+    broken = []
+    for path, page in pages.items():
+        for link in page.links:
+            parts = urlsplit(html.unescape(link))
+            if parts.scheme or parts.netloc or link.startswith("//"):
+                continue
+            target = path if not parts.path else (
+                (root / path).parent / unquote(parts.path)).resolve()
+            if parts.path:
+                try:
+                    target = target.relative_to(root.resolve())
+                except ValueError:
+                    broken.append((path, link, "outside the build"))
+                    continue
+            if not (root / target).exists():
+                broken.append((path, link, "no such file"))
+                continue
+            if parts.fragment and target.suffix == ".html":
+                ids = pages[target].ids if target in pages else set()
+                if unquote(parts.fragment) not in ids:
+                    broken.append((path, link, "no such anchor"))
+    return broken
+
+
+def check_build(root):
+    """(broken links, math problems) of the HTML files under `root`."""
+    root = pathlib.Path(root)
+    pages = {p.relative_to(root): parse(p.read_text(encoding="utf-8"))
+             for p in sorted(root.rglob("*.html"))
+             if "_static" not in p.relative_to(root).parts}
+    math = [(path, problem) for path, page in pages.items()
+            for problem in page.math]
+    return broken_links(pages, root), math
+
+
+def _finished(app, exception):
+    if exception is not None or app.builder.format != "html":
+        return
+    links, math = check_build(app.outdir)
+    for page, link, why in links:
+        logger.warning("broken internal link %s in %s (%s)", link, page, why,
+                       type="cs_checks")
+    for page, problem in math:
+        logger.warning("%s: %s", page, problem, type="cs_checks")
+
+
+def setup(app):
+    app.connect("build-finished", _finished)
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
