@@ -27,9 +27,16 @@ shaped = cs.shaped_response(discrete, digital)
 series = ct.step_response(ct.series(H, discrete), shaped.time)
 assert np.allclose(series.outputs, shaped.outputs, atol=1e-12)
 
+names = {"nearest": "ZVD rounded to the nearest sample",
+         "split": "ZVD split over neighbouring samples"}
 responses = [cs.shaped_response(discrete, zvd.digitize(dt, method=m,
-                                                       name=f"ZVD, {m}"))
+                                                       name=names[m]))
              for m in ("nearest", "split")]
-cplt = cs.shaped_response_plot(responses)
+cplt = cs.shaped_response_plot(
+    responses, title=f"ZVD digitised at dt = {dt} s: the step of the "
+    "sampled plant, its end magnified")
 cplt.axes[0, 0].set_ylim(0.95, 1.05)
+cplt.axes[0, 0].set_xlim(0.0, 3 * zvd.duration)
+cplt.axes[0, 0].set_ylabel("Output y (normalised)")
+cplt.axes[1, 0].set_ylabel("Command u (normalised)")
 save(cplt, out, "digital_responses.png")

@@ -24,5 +24,6 @@ for name, r in (("Gaussian", gauss), ("uniform", flat)):
 
 designs = [flat.shaper.with_name("uniform minimax"),
            gauss.shaper.with_name("Gaussian-weighted minimax")]
-save(cs.residual_response_plot(cs.residual_response(designs, weighted)), out,
+save(cs.residual_response_plot(cs.residual_response(designs, weighted),
+                               param_labels={"k": "stiffness k [N/m]"}), out,
      "gaussian_residual.png")

@@ -81,7 +81,11 @@ for j in range(2):
     print(f"mode {j + 1} at p = {p_worst:.4f}: simulated residual ratio "
           f"{ratio:.4f}, V = {tolerance.residual_vibration(w, z):.4f}")
 
-save(cs.residual_response_plot(cs.residual_response(designs, plant)), out,
+save(cs.residual_response_plot(
+    cs.residual_response(designs, plant),
+    param_labels={"p": "frequency scale p of both modes [-]"},
+    title="Two modes (2 and 7 rad/s): residual energy over the frequency "
+          "scale"), out,
      "two_modes_residual.png")
 save(cs.profile_plot(cs.profile_response(designs)), out,
      "two_modes_profiles.png")

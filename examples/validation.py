@@ -32,6 +32,9 @@ for shaper in (zv, zvd):
           f"closed form {closed:.6f}")
     assert abs(measured - closed) < 1e-9
 
-save(cs.shaped_response_plot([cs.shaped_response(stiffer, zv),
-                       cs.shaped_response(stiffer, zvd)]),
-     out, "validation_responses.png")
+cplt = cs.shaped_response_plot(
+    [cs.shaped_response(stiffer, zv), cs.shaped_response(stiffer, zvd)],
+    title="ZV and ZVD on the stiffer plant (wn = 1.2 rad/s, designed for 1)")
+cplt.axes[0, 0].set_ylabel("Output y (normalised)")
+cplt.axes[1, 0].set_ylabel("Command u (normalised)")
+save(cplt, out, "validation_responses.png")
