@@ -43,6 +43,7 @@ extensions = [
     "cs_docs",
     "cs_mathml",
     "cs_summaries",
+    "cs_checks",
 ]
 
 # -- math ----------------------------------------------------------------------
@@ -129,4 +130,5 @@ import control_shapers as cs
 # -- HTML --------------------------------------------------------------------
 html_theme = "furo"
 html_title = f"control_shapers {release}"
-html_static_path = []
+html_static_path = ["_static"]
+html_css_files = ["cs_docs.css"]

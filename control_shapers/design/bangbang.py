@@ -21,8 +21,8 @@ machinery of :mod:`control_shapers.design.minimax` designs it.
   the nominal parameters.
 
 Either uses the antisymmetric parameterization of Eq. 47 (switch times
-``T_1..T_n`` and the mid-maneuver time ``T_{n+1}``; the profile is
-antisymmetric about ``T_{n+1}``, which places two zeros of the time-delay
+``T_1..T_n`` and the mid-maneuver time :math:`T_{n+1}`; the profile is
+antisymmetric about :math:`T_{n+1}`, which places two zeros of the time-delay
 filter at the origin so that the rigid body ends at rest) or a general one
 with every switch time and the final time free.
 """
@@ -51,17 +51,18 @@ __all__ = ["bangbang_design", "bangbang_parameterization"]
 
 def bangbang_parameterization(num_switches, *, antisymmetric=True, u_max=1.0,
                               scale=1.0, max_duration=None):
-    """Switch times of a bang-bang profile as a StepParameterization.
+    r"""Switch times of a bang-bang profile as a StepParameterization.
 
     Parameters
     ----------
     num_switches : int
         Number of switches k (>= 1; odd for `antisymmetric`).
     antisymmetric : bool
-        True: the Eq. 47 parameterization, variables ``x = [T_1, ...,
-        T_n, T_{n+1}] / scale`` with ``n = (k - 1) / 2`` and ``T_{n+1}``
-        the mid-maneuver time; the steps are at ``0, T_1..T_n, T_{n+1},
-        2 T_{n+1} - T_n, ..., 2 T_{n+1} - T_1, 2 T_{n+1}``.  False: every
+        True: the Eq. 47 parameterization, variables :math:`x = [T_1, ...,
+        T_n, T_{n+1}] / \mathrm{scale}` with :math:`n = (k - 1) / 2` and
+        :math:`T_{n+1}` the mid-maneuver time; the steps are at :math:`0,
+        T_1, ..., T_n, T_{n+1}, 2 T_{n+1} - T_n, ..., 2 T_{n+1} - T_1,
+        2 T_{n+1}`.  False: every
         switch free, ``x = [t_1, ..., t_k, T_f] / scale``.
     u_max : float
         Control bound (> 0); the levels alternate ``+u_max, -u_max, ...``.

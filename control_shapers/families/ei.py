@@ -477,7 +477,7 @@ class ThreeHumpEI(_ExtraInsensitive):
     ``zeta = 0.25``.  Unknowns (13): four amplitudes, four times, two
     side-hump and three zero frequencies; equations (13): the hump
     conditions, the phasor zero at the three remaining zeros and
-    ``T_4 - T_3 = (T_4 - T_3)|_{zeta=0.25}``.  The design is continuous
+    :math:`T_4 - T_3 = (T_4 - T_3)|_{\\zeta=0.25}`.  The design is continuous
     in ``zeta`` (identical to the 14-equation one up to 0.25) and the
     Jacobian stays regular (condition number about 1e3).  Above the
     upper hump ``V`` falls to a local minimum, no longer zero, and the

@@ -229,7 +229,7 @@ def _shortest_insensitive(band, zetas, zetas_fine, vtol, counts):
 
 
 class SI(Shaper):
-    """Specified-insensitivity (SI) shaper: shortest positive shaper with
+    r"""Specified-insensitivity (SI) shaper: shortest positive shaper with
     ``V <= vtol`` over a whole frequency band.
 
     The band is in rad/s (undamped natural frequencies); for a band in
@@ -291,7 +291,7 @@ class SI(Shaper):
     The residual vibration is that of :meth:`Shaper.residual_vibration`
     (the damping ratio held fixed while the undamped natural frequency
     varies), evaluated in closed form.  For each number of impulses ``k``
-    the problem ``min T_{k-1}`` subject to ``V**2 <= vtol**2`` on 61
+    the problem :math:`\min T_{k-1}` subject to ``V**2 <= vtol**2`` on 61
     frequencies of the band (times 5 damping ratios for a range) is
     solved with SLSQP and analytic gradients of ``V**2`` (the derivatives
     of the residual phasor with respect to ``A_i`` and ``T_i`` are

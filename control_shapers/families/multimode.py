@@ -124,7 +124,7 @@ def from_poles(poles, *, multiplicity=1, positive=True, name=None):
     """Multi-mode time-delay filter whose zeros cancel given poles.
 
     Solves the nonlinear equations of the paper's Eqs. (6)-(7): the filter
-    ``A_0 + A_1 exp(-s T_1) + ... + A_{k-1} exp(-s T_{k-1})`` with
+    :math:`A_0 + A_1 e^{-s T_1} + ... + A_{k-1} e^{-s T_{k-1}}` with
     ``sum A_i = 1`` must vanish at every pole pair
     ``s_i = -zeta_i wn_i +- j wn_i sqrt(1 - zeta_i**2)`` (and, for the
     robust filter, so must its first ``multiplicity - 1`` derivatives with

@@ -56,7 +56,7 @@ class MechanicalSystem:
         ``r`` enters.
     target : array_like, optional
         Final displacements ``y_f`` (n,).  Default: the static
-        equilibrium ``K^{-1} D`` for a unit command, scaled by the final
+        equilibrium :math:`K^{-1} D` for a unit command, scaled by the final
         command level (the sum of the step amplitudes).  Required when
         `K` is singular (rigid-body modes).
     virtual_spring : float or array_like, optional
@@ -295,7 +295,7 @@ def residual_model(plant, *, Q=None, target=None, modes=None, zeta_max=None,
         The fixed target: the final state (n,) of a state-space plant, or
         the final displacements (ndof,) of a :class:`MechanicalSystem`
         (overriding its own).  Default: the plant's target, or the
-        equilibrium ``-A^{-1} B`` for a unit input scaled by the final
+        equilibrium :math:`-A^{-1} B` for a unit input scaled by the final
         input level.
     modes : int or sequence of int, optional
         Modal weight only: select the modes by index, in order of

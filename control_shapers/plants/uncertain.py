@@ -41,10 +41,11 @@ def _frozen_matrix(value, name):
 
 
 class Gaussian:
-    """Gaussian weighting of the uncertain parameters (paper Eq. 17).
+    r"""Gaussian weighting of the uncertain parameters (paper Eq. 17).
 
     The residual energy at parameters ``p`` is weighted by
-    ``w(p) = exp(-(p - p_nom)^T Gamma^{-1} (p - p_nom))`` exactly as printed
+    :math:`w(p) = e^{-(p - p_\mathrm{nom})^T \Gamma^{-1}
+    (p - p_\mathrm{nom})}` exactly as printed
     in Eq. 17 (no factor 1/2: it is the density of a normal distribution
     with covariance ``Gamma / 2``, up to scale).
 

@@ -409,9 +409,9 @@ class Shaper(_LTIProtocol, _ExportMixin):
 
     def to_tf(self, dt, *, rounding=None, name=None, inputs=None,
               outputs=None):
-        """Discrete FIR transfer function of the shaper at sample time `dt`.
+        r"""Discrete FIR transfer function of the shaper at sample time `dt`.
 
-        ``H(z) = sum_i A_i z^{-k_i}`` with ``k_i = T_i / dt``.
+        :math:`H(z) = \sum_i A_i z^{-k_i}` with :math:`k_i = T_i / dt`.
 
         Parameters
         ----------

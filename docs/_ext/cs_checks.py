@@ -34,6 +34,8 @@ class _Page(HTMLParser):
         self.ids, self.links, self.math = set(), [], []
         self._code = 0          # depth inside inline <code class="literal">
         self._text = []
+        # Open math containers: [tag, depth of that tag, holds <math>].
+        self._math = []
 
     def handle_starttag(self, tag, attrs):
         attrs = dict(attrs)
@@ -45,8 +47,13 @@ class _Page(HTMLParser):
             if attrs.get(key) and tag in ("a", "img", "link", "script"):
                 self.links.append(attrs[key])
         classes = (attrs.get("class") or "").split()
-        if tag == "span" and "math" in classes:
-            self.math.append("a math node left as text")
+        for open_ in self._math:
+            if open_[0] == tag:
+                open_[1] += 1
+        if tag in ("span", "div") and "math" in classes:
+            self._math.append([tag, 1, False])
+        if tag == "math" and self._math:
+            self._math[-1][2] = True
         if tag == "code" and "literal" in classes:
             self._code += 1
             self._text = []
@@ -54,6 +61,13 @@ class _Page(HTMLParser):
             self._code += 1
 
     def handle_endtag(self, tag):
+        for open_ in list(self._math):
+            if open_[0] == tag:
+                open_[1] -= 1
+                if open_[1] == 0:
+                    self._math.remove(open_)
+                    if not open_[2]:
+                        self.math.append("a math node left as text")
         if tag == "code" and self._code:
             self._code -= 1
             if not self._code:
