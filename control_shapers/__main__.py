@@ -163,32 +163,30 @@ def figures_a(designs):
 
 def figures_b(designs):
     """Figs. 5-8 of the designs of ``paper.example_b()``, as a list of
-    (file name, figure), in the paper's order."""
+    (file name, figure), made in the paper's order."""
     plant = paper.floating_oscillator()
     made = []
     for number, keys, name in (
             (5, ("eq50", "eq51"), "fig5_profiles_three_switch.png"),
+            (6, ("eq50", "eq51"), "fig6_residual_energy_three_switch.png"),
+            (7, ("eq52", "eq53"), "fig7_residual_energy_five_switch.png"),
             (8, ("eq52", "eq53"), "fig8_profiles_five_switch.png")):
         fig = _figure()
-        profile_plot(profile_response([designs[k] for k in keys]),
-                     ax=fig.add_subplot(),
-                     title=f"Fig. {number}: control profiles")
-        fig.axes[0].set_ylabel("Force u on mass 1 [N]")
+        if number in (5, 8):
+            profile_plot(profile_response([designs[k] for k in keys]),
+                         ax=fig.add_subplot(),
+                         title=f"Fig. {number}: control profiles")
+            fig.axes[0].set_ylabel("Force u on mass 1 [N]")
+        else:
+            residual_response_plot(
+                residual_response([designs[k] for k in keys], plant),
+                ax=fig.add_subplot(),
+                param_labels=PARAM_LABELS,
+                title=f"Fig. {number}: residual energy against stiffness k")
+            fig.axes[0].set_ylabel(_F_LABEL)
         _style(fig, ["-", "--"])
-        made.append((number, name, fig))
-    for number, keys, name in (
-            (6, ("eq50", "eq51"), "fig6_residual_energy_three_switch.png"),
-            (7, ("eq52", "eq53"), "fig7_residual_energy_five_switch.png")):
-        fig = _figure()
-        residual_response_plot(
-            residual_response([designs[k] for k in keys], plant),
-            ax=fig.add_subplot(),
-            param_labels=PARAM_LABELS,
-            title=f"Fig. {number}: residual energy against stiffness k")
-        fig.axes[0].set_ylabel(_F_LABEL)
-        _style(fig, ["-", "--"])
-        made.append((number, name, fig))
-    return [(name, fig) for _, name, fig in sorted(made, key=lambda m: m[0])]
+        made.append((name, fig))
+    return made
 
 
 def example_a_section(out, figures, grid):

@@ -25,7 +25,7 @@ from matplotlib.collections import PathCollection
 # signals of a user's plant (a package default "Output theta_l"; the
 # examples give units).
 UNITLESS = re.compile(
-    r"(?i:amplitude|probability|fraction|count|ecdf|samples|normali[sz]ed|"
+    r"(?i:amplitude|magnitude|probability|fraction|count|ecdf|samples|normali[sz]ed|"
     r"ratio)|^[a-z_][a-z0-9_]{0,5}$|\[-\]|^Output \S+$|"
     r"^Shaped command \S+$")
 _UNIT = re.compile(r"\[(?!\d+\])[^\]]+\]")      # "y[0]" is no unit
