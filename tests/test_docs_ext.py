@@ -19,6 +19,7 @@ from sphinx.ext import autosummary  # noqa: E402
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]
                        / "docs" / "_ext"))
 import cs_checks  # noqa: E402
+import cs_docs  # noqa: E402
 import cs_mathml  # noqa: E402
 import cs_summaries  # noqa: E402
 
@@ -123,3 +124,10 @@ def test_ascii_maths_found(tmp_path, body, found):
     root = _site(tmp_path, {"index.html": body})
     _, math = cs_checks.check_build(root)
     assert bool(math) is found, math
+
+
+def test_example_figure_entries():
+    content = ["a_b.png: The first", "   figure, on two lines.", "",
+               "c.png: Second."]
+    assert cs_docs._figure_entries(content) == [
+        ("a_b.png", "The first figure, on two lines."), ("c.png", "Second.")]
