@@ -37,5 +37,5 @@ if __name__ == "__main__":
     ax.plot(lengths, [s.duration for s in serial], "o-")
     ax.set_xlabel("Cable length [m]")
     ax.set_ylabel("Shaper duration [s]")
-    ax.set_title("Minimax crane shapers (length +-10 %)")
+    ax.set_title("Minimax crane shapers (cable length known to \u00b110 %)")
     save(fig, out, "design_sweep.png")
