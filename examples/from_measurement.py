@@ -65,10 +65,10 @@ fitted = ct.step_response(modes.model, t).outputs
 fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
 top.plot(t, y, ".", ms=2, label="measured (noise, LSB)")
 top.plot(t, fitted, label="fitted modal model")
-top.set_ylabel("Output y (normalised)")
+top.set_ylabel("Output y [-]")
 top.legend(loc="lower right")
 bottom.plot(t, y - fitted, lw=0.8)
-bottom.set_ylabel("Fit residual (normalised)")
+bottom.set_ylabel("Fit residual [-]")
 bottom.set_xlabel("Time [s]")
 fig.suptitle("Step test and the fitted modes\n" + "; ".join(
     f"wn = {m.wn:.3f} rad/s, zeta = {m.zeta:.4f}" for m in modes),
@@ -88,6 +88,6 @@ shaped = cs.shaped_response(plant, digital, timepts)
 cplt = cs.shaped_response_plot(
     [unshaped, shaped], title="Step of the true plant: unshaped and with the "
     "SI cascade (digitised at 1 kHz)")
-cplt.axes[0, 0].set_ylabel("Output y (normalised)")
+cplt.axes[0, 0].set_ylabel("Output y [-]")
 cplt.axes[1, 0].set_ylabel("Command u (normalised)")
 save(cplt, out, "from_measurement_responses.png")
