@@ -10,20 +10,30 @@ python-control's ``_convert_to_statespace`` gives one:
   simulation and the pole-based mode rule);
 * :func:`as_residual_models`: any plant as the stacked residual models
   ``(A, B, Q, x_f, scaled)`` with a leading sample axis (for the residual
-  engine);
+  engine), and the state scaling of a balanced fixed plant;
 
 and, for the mode tables of the designers, :func:`as_state_matrices`:
 the state matrices of every sample, without forming a residual weight.
+
+Both hand the engine the realisation of :mod:`._realise`: a sampled
+(``ct.c2d``) plant becomes its continuous-time equivalent, and the state
+is balanced (a diagonal similarity, exact), so that an ill-conditioned
+realisation (a high-order Pade delay) does not overflow.  A fixed plant's
+``Q`` and ``target`` are given in its own state coordinates and are
+carried over.
 
 Wrong types raise ``TypeError`` naming the argument; a MIMO transfer
 function raises ``control.ControlMIMONotImplemented`` (pass a
 StateSpace).
 """
 
+import contextlib
+
 import control as ct
 import numpy as np
 
 from .. import _validate
+from ._realise import realise
 from .mechanical import MechanicalSystem, _residual_blocks
 from .uncertain import UncertainPlant
 
@@ -88,19 +98,47 @@ def as_residual_models(plant, params=None, *, name="plant", Q=None,
         for a fixed plant).
     params : ndarray (N, nparams) or None
         The samples of an UncertainPlant, None for a fixed plant.
+    scaling : ndarray (n,) or None
+        For a fixed plant whose realisation was balanced, the state
+        scaling ``t`` (its states are ``x = t * x_b``); None otherwise.
     """
     if isinstance(plant, UncertainPlant):
         if Q is not None or target is not None:
             raise ct.ControlArgument("give Q and target to the UncertainPlant")
         params = plant.as_params(params)
-        return plant.residual_models(params, cache=cache), params
+        return plant.residual_models(params, cache=cache), params, None
     if params is not None:
         raise ct.ControlArgument("params are only for an UncertainPlant")
     if not isinstance(plant, (MechanicalSystem, ct.StateSpace,
                               ct.TransferFunction)):
         raise TypeError(f"{name} must be {_KINDS}, got "
                         f"{type(plant).__name__}")
-    return _residual_blocks(plant, Q=Q, target=target), None
+    scaling = None
+    if not isinstance(plant, MechanicalSystem):
+        plant, Q, target, t = _realised(plant, Q, target, name)
+        scaling = None if np.all(t == 1) else t
+    return _residual_blocks(plant, Q=Q, target=target), None, scaling
+
+
+def _realised(plant, Q, target, name):
+    """A state-space plant in the engine's realisation, with its weight
+    and target moved to the balanced coordinates ``x = diag(t) x_b``."""
+    sys, t = realise(_validate.statespace(plant, name), name)
+    n = t.size
+    if np.all(t == 1):
+        return sys, Q, target, t
+    # Malformed Q or target: residual_model names the problem.
+    if Q is not None and not isinstance(Q, str):
+        with contextlib.suppress(TypeError, ValueError):
+            Qa = np.asarray(Q, dtype=float)
+            if Qa.shape == (n, n):
+                Q = Qa * np.outer(t, t)
+    if target is not None:
+        with contextlib.suppress(TypeError, ValueError):
+            xa = np.asarray(target, dtype=float)
+            if xa.size == n:
+                target = xa.reshape(-1) / t
+    return sys, Q, target, t
 
 
 def as_state_matrices(plant, params=None, *, name="plant"):
@@ -109,8 +147,8 @@ def as_state_matrices(plant, params=None, *, name="plant"):
     Parameters
     ----------
     plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
-        The plant, continuous time; a MechanicalSystem may hold stacked
-        samples.
+        The plant; a MechanicalSystem may hold stacked samples, a
+        sampled state-space plant gives its continuous-time equivalent.
     params : array_like or dict, optional
         Samples of an UncertainPlant (default its nominal parameters);
         ignored for a fixed plant.
@@ -120,15 +158,14 @@ def as_state_matrices(plant, params=None, *, name="plant"):
     Returns
     -------
     ndarray (N, n, n)
+        In the realisation of :mod:`._realise` (continuous time,
+        balanced).
     """
     if isinstance(plant, UncertainPlant):
         return np.asarray(plant.residual_models(params)[0], dtype=float)
     if isinstance(plant, MechanicalSystem):
         A = plant._state_matrices()[0]
     else:
-        sys = as_statespace(plant, name)
-        if not sys.isctime():
-            raise ValueError(f"{name} must be a continuous-time system")
-        A = sys.A
+        A = realise(as_statespace(plant, name), name)[0].A
     A = np.asarray(A, dtype=float)
     return A.reshape((-1,) + A.shape[-2:])

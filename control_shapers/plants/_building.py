@@ -15,12 +15,19 @@ about as fast as a vectorized one:
   point once, also when the builder only takes scalars (a
   ``ct.interconnect`` closed loop, slow to build);
 * a count of the builder calls (:attr:`calls`).
+
+A built state-space plant is handed on in the engine's realisation
+(:mod:`._realise`: the continuous-time equivalent of a sampled plant,
+balanced unless a fixed weight or target is given in its own
+coordinates), and every sample is checked for an unstable or
+negatively damped mode, refused with its parameter point.
 """
 
 import control as ct
 import numpy as np
 
 from ._models import ResidualModels
+from ._realise import continuous_equivalent, realise
 
 __all__ = []
 
@@ -100,6 +107,11 @@ class ModelBuilder:
         self.calls = 0
         self._points = {}
         self._bytes = 0
+        # Balancing moves the state coordinates: only when the model
+        # takes no weight or target given in the plant's own coordinates.
+        owner = getattr(model, "__self__", None)
+        self.balance = getattr(owner, "_Q", None) is None and \
+            getattr(owner, "_target", None) is None
 
     # -- one call of the builder ---------------------------------------------
     def _call(self, values):
@@ -110,7 +122,7 @@ class ModelBuilder:
         """``model(build(row))`` for one parameter point, errors naming it."""
         values = dict(zip(self.names, row.tolist()))
         try:
-            out = self.model(self._call(values))
+            out = self.model(self._realised(self._call(values)))
         except np.linalg.LinAlgError as exc:
             raise ValueError(f"the plant built at {_point_text(self.names, row)} "
                              f"cannot be evaluated: {exc}") from exc
@@ -125,6 +137,19 @@ class ModelBuilder:
             raise new from exc
         self._check_finite(out, row[np.newaxis])
         return out
+
+    def _realised(self, plant):
+        """A built state-space plant in the engine's realisation."""
+        if not isinstance(plant, (ct.StateSpace, ct.TransferFunction)):
+            return plant
+        try:
+            sys = ct.ss(plant)
+        except (ValueError, TypeError, ct.ControlMIMONotImplemented):
+            # residual_model names what is wrong with it.
+            return plant
+        if self.balance:
+            return realise(sys, "the built plant")[0]
+        return continuous_equivalent(sys, "the built plant")
 
     def _check_finite(self, out, params):
         """Refuse non-finite matrices, naming the first bad point (the

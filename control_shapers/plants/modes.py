@@ -32,6 +32,7 @@ import scipy.linalg
 
 from .. import _validate, config
 from ._poles import SAME_MODE_RTOL, oscillatory_poles
+from ._realise import continuous_equivalent
 
 __all__ = ["ringing_modes", "modal_weight"]
 
@@ -509,9 +510,9 @@ def _mode_table(A, where):
 
 
 def _state_space(sys):
-    sys = _validate.statespace(sys, "sys")
-    if not sys.isctime():
-        raise ValueError("sys must be a continuous-time system")
+    """``A, C`` of `sys` (of the continuous-time equivalent of a sampled
+    plant, in its state coordinates)."""
+    sys = continuous_equivalent(_validate.statespace(sys, "sys"), "sys")
     return np.asarray(sys.A, float), np.asarray(sys.C, float)
 
 

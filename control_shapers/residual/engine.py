@@ -121,8 +121,8 @@ class ResidualEngine:
 
     def __init__(self, plant, params=None, *, Q=None, target=None,
                  cache=True):
-        models, self.params = as_residual_models(plant, params, Q=Q,
-                                                 target=target, cache=cache)
+        models, self.params, self._scaling = as_residual_models(
+            plant, params, Q=Q, target=target, cache=cache)
         self._names = None if self.params is None else plant.names
         self._models = models
         self.scaled_target = models.scaled
@@ -177,7 +177,11 @@ class ResidualEngine:
     @property
     def A(self):
         """State matrices (N, n, n) of the samples (read-only; formed on
-        first access for a mechanical system)."""
+        first access for a mechanical system).  Like :attr:`B`, :attr:`Q`
+        and :attr:`target`, in the engine's realisation: the
+        continuous-time equivalent of a sampled plant, balanced when the
+        plant's own realisation is ill-conditioned (:meth:`state` and
+        :meth:`error` of a fixed plant are in its own coordinates)."""
         return self._models.as_tuple()[0]
 
     @property
@@ -477,7 +481,18 @@ class ResidualEngine:
             or (without `t_final`) a step after the last one: the steps
             need not be sorted, but the final time must follow them all.
         """
-        return self._state(self._steps(amplitudes, times, t_final), jacobian)
+        return self._unbalance(
+            self._state(self._steps(amplitudes, times, t_final), jacobian))
+
+    def _unbalance(self, out):
+        """States (and their derivatives) in the fixed plant's own
+        coordinates, when the engine works on its balanced realisation."""
+        t = self._scaling
+        if t is None:
+            return out
+        if isinstance(out, tuple):
+            return (out[0] * t,) + tuple(d * t[:, np.newaxis] for d in out[1:])
+        return out * t
 
     def _state(self, steps, jacobian):
         """:meth:`state` of validated steps (see :meth:`_steps`)."""
@@ -516,7 +531,8 @@ class ResidualEngine:
             With `jacobian`: derivatives as for :meth:`state` (the scaled
             target depends on the amplitudes too).
         """
-        return self._error(self._steps(amplitudes, times, t_final), jacobian)
+        return self._unbalance(
+            self._error(self._steps(amplitudes, times, t_final), jacobian))
 
     def _error(self, steps, jacobian):
         """:meth:`error` of validated steps (see :meth:`_steps`)."""
@@ -672,7 +688,18 @@ class IntegrationEngine(ResidualEngine):
         dx_damplitudes, dx_dtimes : ndarray (N, n, k)
             With `jacobian`: forward finite differences (step 1e-7).
         """
-        return self._state(self._steps(amplitudes, times, t_final), jacobian)
+        return self._unbalance(
+            self._state(self._steps(amplitudes, times, t_final), jacobian))
+
+    def _unbalance(self, out):
+        """States (and their derivatives) in the fixed plant's own
+        coordinates, when the engine works on its balanced realisation."""
+        t = self._scaling
+        if t is None:
+            return out
+        if isinstance(out, tuple):
+            return (out[0] * t,) + tuple(d * t[:, np.newaxis] for d in out[1:])
+        return out * t
 
     def _state(self, steps, jacobian):
         """:meth:`state` of validated steps, by integration."""

@@ -190,8 +190,9 @@ def test_residual_functions_on_plants(kind, Q, t_final, func):
         out = call(cs.mode_residual_vibration, plant, zv, names=names)
     if not out.ok:
         return
-    assert kind in ("ok", "undamped", "integrator", "unstable"), (
-        f"{kind} plant accepted by {func}")
+    # A sampled plant is read as its continuous-time equivalent.
+    assert kind in ("ok", "undamped", "integrator", "unstable",
+                    "discrete"), f"{kind} plant accepted by {func}"
     values = out.value if isinstance(out.value, tuple) else (out.value,)
     for v in values:
         assert np.all(np.isfinite(np.asarray(v, dtype=complex)))

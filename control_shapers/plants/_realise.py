@@ -1,0 +1,109 @@
+"""One realisation rule for the residual engine: a continuous-time,
+balanced state-space model of a fixed plant.
+
+* **Discrete time.** A sampled model (``ct.c2d`` with a zero-order hold,
+  ``x[k+1] = Ad x[k] + Bd u[k]``) is replaced by the continuous-time model
+  whose zero-order-hold discretisation it is:
+  ``[[Ac, Bc], [0, 0]] = logm([[Ad, Bd], [0, I]]) / dt`` (the principal
+  matrix logarithm; the inverse of the ``expm`` that ``ct.c2d`` computes).
+  Its poles are ``log(z) / dt``, the modes that
+  :func:`~control_shapers.plants._poles.continuous_poles` (and so
+  ``from_plant``) reads from the sampled model.  A pole at ``z = 0`` or on
+  the negative real axis has no such equivalent and is refused.
+* **Balancing.** An ill-conditioned realisation, one whose balancing
+  scales states by more than ``2**20`` relative to each other, is
+  rescaled by a diagonal similarity of powers of two (exact in floating
+  point; input-output behaviour unchanged) that balances the rows and
+  columns of ``[[A, |B|], [|C|, 0]]`` (``scipy.linalg.matrix_balance``):
+  python-control realises a Pade delay of order 15 with entries up to
+  about 1e34, which overflows the residual engine's exponentials;
+  balanced, its entries are about 1e4.  A realisation that needs less
+  keeps its state coordinates (the user's weights, targets and states
+  refer to them).
+"""
+
+import control as ct
+import numpy as np
+import scipy.linalg
+
+__all__ = []
+
+# Relative size of the imaginary part of logm above which the logarithm is
+# taken as complex (a pole on the negative real axis).
+_LOG_IMAG_RTOL = 1e-8
+# Spread of the balancing's state scaling above which a realisation is
+# ill-conditioned and is balanced (2**20: about 1e6).
+_BALANCE_SPREAD = 2.0 ** 20
+
+
+def continuous_equivalent(sys, name="plant"):
+    """The continuous-time model of a zero-order-hold sampled `sys`
+    (returned unchanged when it is continuous time)."""
+    if not sys.isdtime(strict=True):
+        return sys
+    dt = sys.dt
+    if dt is True or not dt > 0:
+        raise ValueError(
+            f"{name} is discrete time with an unspecified sampling period "
+            "(dt=True): give it one (ct.ss(..., dt=0.01)) or pass the "
+            "continuous-time plant")
+    A, B = np.asarray(sys.A, float), np.asarray(sys.B, float)
+    n, m = B.shape
+    z = np.linalg.eigvals(A) if n else np.zeros(0)
+    scale = max(np.abs(z).max(initial=0.0), 1.0)
+    bad = (np.abs(z) <= 1e-12 * scale) | (
+        (z.real < 0) & (np.abs(z.imag) <= 1e-9 * np.abs(z)))
+    if bad.any():
+        raise ValueError(
+            f"{name} is discrete time with a pole at z = {z[bad][0]:.4g} "
+            "(zero or negative real), which no continuous-time plant "
+            "sampled with a zero-order hold has: design on the "
+            "continuous-time plant (before ct.c2d), or sample it faster")
+    M = np.zeros((n + m, n + m))
+    M[:n, :n], M[:n, n:], M[n:, n:] = A, B, np.eye(m)
+    with np.errstate(all="ignore"):
+        L = scipy.linalg.logm(M)
+    L = np.asarray(L)
+    size = max(np.abs(L).max(initial=0.0), 1e-300)
+    if not np.all(np.isfinite(L)) or \
+            np.abs(np.imag(L)).max(initial=0.0) > _LOG_IMAG_RTOL * size:
+        raise ValueError(
+            f"{name} is discrete time and its state matrix has no real "
+            "logarithm (no continuous-time equivalent): design on the "
+            "continuous-time plant (before ct.c2d)")
+    L = np.real(L) / dt
+    return ct.ss(L[:n, :n], L[:n, n:], sys.C, sys.D)
+
+
+def balance_scaling(A, B, C):
+    """The diagonal ``t`` (powers of two) of the similarity ``x = T x_b``
+    that balances ``[[A, |B|], [|C|, 0]]``, keeping the input and output
+    scale."""
+    n = A.shape[0]
+    if n == 0:
+        return np.ones(0)
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n] = A
+    M[:n, n] = np.abs(B).max(axis=1, initial=0.0)
+    M[n, :n] = np.abs(C).max(axis=0, initial=0.0)
+    if not np.all(np.isfinite(M)):
+        return np.ones(n)
+    _, (s, _) = scipy.linalg.matrix_balance(M, permute=False, separate=True)
+    return s[:n] / s[n]
+
+
+def balanced(sys):
+    """`sys` in balanced state coordinates, and the scaling ``t``
+    (``x = diag(t) x_b``)."""
+    A, B, C = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C))
+    t = balance_scaling(A, B, C)
+    if t.size == 0 or t.max() <= _BALANCE_SPREAD * t.min():
+        return sys, np.ones_like(t)
+    return ct.ss(A / t[:, None] * t, B / t[:, None], C * t,
+                 sys.D, sys.dt), t
+
+
+def realise(sys, name="plant"):
+    """Continuous-time equivalent (of a sampled `sys`), balanced; returns
+    it and the state scaling ``t`` of the balancing."""
+    return balanced(continuous_equivalent(sys, name))
