@@ -38,6 +38,16 @@ _shapers_defaults = {
     # transient (servo pairs are designed with zeta >= 0.4), below it is
     # residual vibration (structural modes have zeta of a few percent).
     "shapers.ring_zeta": 0.3,
+    # Smallest share of the output's ringing a mode must have to ring by
+    # the default rule: its unshaped step-response ringing amplitude times
+    # the number of periods it rings (1 / zeta, zeta at least 1e-3),
+    # relative to the largest candidate's.  A positive shaper leaves a
+    # mode at most its unshaped ringing, so a mode under 0.1 % of the
+    # dominant one leaves, however it is shaped, less than that (far
+    # under the default vtol of 5 %): a Pade artefact (4e-4 on a crane
+    # behind a 15th-order delay) or a pole nearly cancelled by a zero.
+    # Select such a mode with modes= to shape it anyway.
+    "shapers.ring_share": 1e-3,
 }
 
 

@@ -14,7 +14,7 @@ import numpy as np
 from .. import _validate
 from ..plants._adapt import as_statespace
 from ..plants._poles import choose_mode, underdamped_modes
-from ..plants.modes import _ringing_index
+from ..plants.modes import _mode_share, _ringing_index
 from ..shapers.shaper import Shaper
 
 __all__ = []
@@ -152,7 +152,8 @@ def _plant_mode(plant, mode):
         # The slowest of the modes that ring (the package's one rule): a
         # closed loop's well-damped servo pair is not one of them.
         wn_all, zeta_all = np.array(modes).T
-        mode = int(_ringing_index(wn_all, zeta_all)[0])
+        mode = int(_ringing_index(
+            wn_all, zeta_all, share=_mode_share(sys, wn_all, zeta_all))[0])
     else:
         # An index, 'least_damped' or 'most_resonant' (see from_plant).
         mode = choose_mode(sys, mode, modes)

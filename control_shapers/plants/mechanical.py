@@ -367,7 +367,7 @@ def residual_model(plant, *, Q=None, target=None, modes=None, zeta_max=None,
         raise ValueError("plant must have finite A and B")
     stable = np.all(np.linalg.eigvals(A).real < 0) if n else True
     Cout = np.asarray(sys.C, dtype=float)
-    Q = modal._state_space_weight(A, Cout, Q, stable, selection)
+    Q = modal._state_space_weight(A, Cout, Q, stable, selection, B=B)
     if target is None:
         if not stable and np.linalg.matrix_rank(A) < n:
             raise ValueError("A is singular (a pole at the origin): give the "

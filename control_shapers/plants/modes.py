@@ -45,6 +45,9 @@ _DEFECT_COND = 1e10
 # Most negative eigenvalue, relative to the largest, a computed Gramian or
 # a user weight may have and still be positive semidefinite (rounding).
 _PSD_RTOL = 1e-10
+# Damping ratio below which a mode counts as ringing for 1 / 1e-3 periods
+# in the participation rule (an undamped mode rings for ever).
+_ZETA_FLOOR = 1e-3
 
 
 # -- selection ---------------------------------------------------------------
@@ -129,11 +132,81 @@ def _wn_zeta(upper):
     return wn, -upper.real / np.where(wn > 0, wn, 1.0)
 
 
-def _select(wn, zeta, modes, zeta_max, omega_band):
+def _select(wn, zeta, modes, zeta_max, omega_band, share=None):
     """Indices of the selected modes among the modes ``(wn, zeta)`` of a
     plant (1-D, in the order of :func:`oscillatory_poles`), for the
     normalised selection of :func:`_selection_args`; raises when none is
-    selected.  The rule is documented in :func:`ringing_modes`."""
+    selected.  `share` (the modes' ringing in the output, see
+    :func:`_ringing_share`; None when the output is not known) drops the
+    modes under ``shapers.ring_share`` of the largest selected one,
+    unless the modes are selected by index.  The rule is documented in
+    :func:`ringing_modes`."""
+    keep = _select_by_damping(wn, zeta, modes, zeta_max, omega_band)
+    if modes is not None or share is None:
+        return keep
+    return keep[_participating(wn[keep], zeta[keep], np.asarray(share)[keep])]
+
+
+def _participating(wn, zeta, share):
+    """Boolean mask of the modes whose ringing share reaches
+    ``shapers.ring_share`` of the largest one's."""
+    floor = _validate.real_scalar(config._get("ring_share"),
+                                  "shapers.ring_share")
+    if not 0 <= floor < 1:
+        raise ValueError(f"shapers.ring_share must be in [0, 1), got {floor}")
+    # Amplitude times the number of periods the mode rings (1 / zeta; an
+    # undamped mode counts as zeta = 1e-3).
+    ring = np.asarray(share, float) / np.maximum(zeta, _ZETA_FLOOR)
+    top = ring.max(initial=0.0)
+    if not top > 0:
+        return np.ones(ring.size, dtype=bool)
+    return ring >= floor * top
+
+
+def _ringing_share(A, B, C):
+    """Unshaped unit-step ringing amplitude ``2 ||C Pi_k B|| / |s_k|`` of
+    every oscillatory mode of ``(A, B, C)``: returns the poles (of
+    :func:`oscillatory_poles` of the balanced ``A``) and the amplitudes,
+    in their order (several inputs or outputs: the 2-norm of
+    ``C Pi_k B``)."""
+    Ab, t = _balance(A)
+    Bb = np.asarray(B, float).reshape(A.shape[0], -1) / t[:, np.newaxis]
+    Cb = np.asarray(C, float) * t
+    lam, vr, wh = _eig(Ab)
+    upper = oscillatory_poles(lam)
+    out = np.empty(upper.size)
+    for k, p in enumerate(upper):
+        out[k] = 2 * np.linalg.norm(
+            Cb @ _projector(lam, vr, wh, p, k) @ Bb, 2) / abs(p)
+    return upper, out
+
+
+def _mode_share(sys, wn, zeta):
+    """The ringing share (see :func:`_ringing_share`) of the modes
+    ``(wn, zeta)`` (1-D) of the state-space plant `sys` (a sampled one is
+    read as its continuous-time equivalent), for the `share` of
+    :func:`_ringing_index`; None when `sys` is not a state-space model
+    (a :class:`~control_shapers.MechanicalSystem`: its energy sees every
+    mode)."""
+    if not isinstance(sys, (ct.StateSpace, ct.TransferFunction)):
+        return None
+    try:
+        A, B, C = _state_space(sys)
+    except ValueError:
+        # A sampled plant without a continuous-time equivalent (a pole on
+        # the negative real axis): its modes are read from its poles.
+        return None
+    upper, share = _ringing_share(A, B, C)
+    wn, zeta = np.asarray(wn, float), np.asarray(zeta, float)
+    if upper.size == 0:
+        return np.ones(wn.size)
+    poles = wn * (-zeta + 1j * np.sqrt(np.clip(1 - zeta ** 2, 0, None)))
+    # The same poles, possibly computed apart: match each to the nearest.
+    return share[np.argmin(np.abs(poles[:, None] - upper[None, :]), axis=1)]
+
+
+def _select_by_damping(wn, zeta, modes, zeta_max, omega_band):
+    """:func:`_select` by index, damping and band only."""
     wn, zeta = np.asarray(wn, float), np.asarray(zeta, float)
     if modes is not None:
         if wn.size == 0 or modes[-1] >= wn.size:
@@ -166,11 +239,15 @@ def _select(wn, zeta, modes, zeta_max, omega_band):
     return np.flatnonzero(keep)
 
 
-def _ringing_index(wn, zeta, modes=None, zeta_max=None, omega_band=None):
+def _ringing_index(wn, zeta, modes=None, zeta_max=None, omega_band=None,
+                   share=None):
     """The one rule: indices of the modes that ring among the modes
     ``(wn, zeta)`` of a plant, selection keywords as given by the user
-    (see :func:`ringing_modes`)."""
-    return _select(wn, zeta, *_selection_args(modes, zeta_max, omega_band))
+    (see :func:`ringing_modes`); `share` the modes' ringing in the output
+    (:func:`_ringing_share`, or :func:`ringing_share` of a plant), when
+    known."""
+    return _select(wn, zeta, *_selection_args(modes, zeta_max, omega_band),
+                   share=share)
 
 
 def _balance(A):
@@ -225,9 +302,11 @@ def _projector(lam, vr, wh, p, k):
     return Vc @ np.linalg.solve(S, Wc)
 
 
-def _selected_projectors(A, C, modes=None, zeta_max=None, omega_band=None):
+def _selected_projectors(A, C, modes=None, zeta_max=None, omega_band=None,
+                         B=None):
     """Output maps ``P_k = C Pi_k`` of the spectral projectors of the
-    selected modes.
+    selected modes (with the input `B`, by their share of the ringing
+    too).
 
     Returns ``(upper, P)``: the representative pole of each selected mode
     and a list of complex (p, n) arrays in the original coordinates, so
@@ -237,7 +316,9 @@ def _selected_projectors(A, C, modes=None, zeta_max=None, omega_band=None):
     Cb = C * t
     lam, vr, wh = _eig(Ab)
     upper = oscillatory_poles(lam)
-    chosen = _select(*_wn_zeta(upper), modes, zeta_max, omega_band)
+    share = None if B is None else _ringing_share(A, B, C)[1]
+    chosen = _select(*_wn_zeta(upper), modes, zeta_max, omega_band,
+                     share=share)
     out = []
     for k in chosen:
         p = upper[k]
@@ -251,9 +332,10 @@ def _selected_projectors(A, C, modes=None, zeta_max=None, omega_band=None):
     return upper[chosen], out
 
 
-def _modal_weight(A, C, **selection):
-    """The modal weight ``Q`` (n, n) and the selected poles."""
-    poles, projectors = _selected_projectors(A, C, **selection)
+def _modal_weight(A, C, B=None, **selection):
+    """The modal weight ``Q`` (n, n) and the selected poles (of the
+    modes that ring in the output of input `B`, when given)."""
+    poles, projectors = _selected_projectors(A, C, B=B, **selection)
     n = A.shape[0]
     Q = np.zeros((n, n))
     for P in projectors:
@@ -352,9 +434,10 @@ def _square_weight(Q, n):
     return Q
 
 
-def _state_space_weight(A, C, Q, stable, selection):
+def _state_space_weight(A, C, Q, stable, selection, B=None):
     """The weight ``Q`` of a state-space plant (see ``residual_model``):
-    `Q` None (modal), 'output' or an array; `selection` the keywords
+    `Q` None (modal, of the modes that ring in the output of input `B`),
+    'output' or an array; `selection` the keywords
     ``(modes, zeta_max, omega_band)``."""
     explicit = Q is not None
     if explicit and any(s is not None for s in selection):
@@ -362,7 +445,7 @@ def _state_space_weight(A, C, Q, stable, selection):
             "modes=, zeta_max= and omega_band= select the modes of the "
             "default modal weight: do not combine them with Q=")
     if Q is None:
-        return _modal_weight(A, C, **dict(zip(
+        return _modal_weight(A, C, B, **dict(zip(
             ("modes", "zeta_max", "omega_band"),
             _selection_args(*selection))))[0]
     if isinstance(Q, str):
@@ -510,10 +593,10 @@ def _mode_table(A, where):
 
 
 def _state_space(sys):
-    """``A, C`` of `sys` (of the continuous-time equivalent of a sampled
-    plant, in its state coordinates)."""
+    """``A, B, C`` of `sys` (of the continuous-time equivalent of a
+    sampled plant, in its state coordinates)."""
     sys = continuous_equivalent(_validate.statespace(sys, "sys"), "sys")
-    return np.asarray(sys.A, float), np.asarray(sys.C, float)
+    return tuple(np.asarray(m, float) for m in (sys.A, sys.B, sys.C))
 
 
 def ringing_modes(sys, *, modes=None, zeta_max=None, omega_band=None):
@@ -547,15 +630,24 @@ def ringing_modes(sys, *, modes=None, zeta_max=None, omega_band=None):
       and follow the selected modes by index over the box, whose number
       of modes must not change; the default weight applies the rule to
       each sample.
-    * **Participation.** A design's initial guess cancels only selected
-      modes that its residual weight sees (the default weight sees
-      exactly the selected ones); ``from_plant`` refuses a mode that a
-      zero cancels.
+    * **Participation.** Unless modes are selected by index, a mode
+      rings only if the output sees it: its unshaped unit-step ringing
+      amplitude ``2 ||C Pi_k B|| / |s_k|`` (``Pi_k`` its spectral
+      projector) times the number of periods it rings, ``1 / zeta``
+      (``zeta`` at least 1e-3), must reach ``shapers.ring_share`` (1e-3)
+      of the largest selected mode's.  A pole nearly cancelled by a
+      zero, or the artefact poles of a high-order Pade delay, do not
+      ring; a positive shaper leaves such a mode at most that fraction
+      of the dominant ringing.  A design's initial guess cancels only
+      selected modes that its residual weight sees (the default weight
+      sees exactly the selected ones); ``from_plant`` refuses a mode that
+      a zero cancels.
 
     Parameters
     ----------
     sys : control.StateSpace or control.TransferFunction
-        Continuous-time plant.
+        The plant (a sampled one is read as its continuous-time
+        zero-order-hold equivalent).
     modes : int or sequence of int, optional
         Select modes by index (0 = lowest undamped natural frequency,
         among all oscillatory modes whatever their damping).  Excludes
@@ -595,11 +687,11 @@ def ringing_modes(sys, *, modes=None, zeta_max=None, omega_band=None):
     >>> cs.ringing_modes(sys, modes=0)[0].round(6)
     array([2.])
     """
-    A, _ = _state_space(sys)
+    A, B, C = _state_space(sys)
     args = _selection_args(modes, zeta_max, omega_band)
-    Ab, _ = _balance(A)
-    wn, zeta = _wn_zeta(oscillatory_poles(np.linalg.eigvals(Ab)))
-    chosen = _select(wn, zeta, *args)
+    upper, share = _ringing_share(A, B, C)
+    wn, zeta = _wn_zeta(upper)
+    chosen = _select(wn, zeta, *args, share=share)
     return wn[chosen], zeta[chosen]
 
 
@@ -636,8 +728,8 @@ def modal_weight(sys, *, modes=None, zeta_max=None, omega_band=None):
     >>> bool(np.allclose(Q, Q.T)), int(np.linalg.matrix_rank(Q))
     (True, 2)
     """
-    A, C = _state_space(sys)
-    return _modal_weight(A, C, **dict(zip(
+    A, B, C = _state_space(sys)
+    return _modal_weight(A, C, B, **dict(zip(
         ("modes", "zeta_max", "omega_band"),
         _selection_args(modes, zeta_max, omega_band))))[0]
 

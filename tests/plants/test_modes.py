@@ -100,7 +100,11 @@ def test_shaped_amplitude_is_unshaped_times_vibration_ratio(seed):
         V, shaper.residual_vibration(np.abs(poles), -poles.real /
                                      np.abs(poles)), rtol=1e-9, atol=1e-12)
     expected = np.sqrt(np.sum((a0 * V) ** 2) / 2)
-    F = cs.residual_energy(similar(series(*factors), seed), shaper)
+    plant = similar(series(*factors), seed)
+    # Every mode, by index: the default rule drops the modes that hardly
+    # ring in the output (shapers.ring_share).
+    Q = cs.modal_weight(plant, modes=list(range(nmodes)))
+    F = cs.residual_energy(plant, shaper, Q=Q)
     np.testing.assert_allclose(F, expected, rtol=1e-7, atol=1e-12)
 
 
@@ -201,7 +205,14 @@ def test_mechanical_system_keeps_its_energy():
 # -- selection -----------------------------------------------------------------
 
 def test_selection_by_damping_index_and_band():
-    G = mode(1.0, 0.01) * mode(5.0, 0.5) * mode(30.0, 0.05)
+    # In a unit-DC cascade the 30 rad/s mode's step ringing is 1e-3 of
+    # the 1 rad/s mode's (it rings 5 times fewer periods too): it does
+    # not ring by the default rule, and is still selected by index.
+    cascade = mode(1.0, 0.01) * mode(5.0, 0.5) * mode(30.0, 0.05)
+    np.testing.assert_allclose(cs.ringing_modes(cascade)[0], [1.0])
+    np.testing.assert_allclose(cs.ringing_modes(cascade, modes=2)[0], [30.0])
+    # The same poles, each mode seen in the output.
+    G = mode(1.0, 0.01) + mode(5.0, 0.5) + mode(30.0, 0.05)
     wn, zeta = cs.ringing_modes(G)
     np.testing.assert_allclose(wn, [1.0, 30.0])
     np.testing.assert_allclose(zeta, [0.01, 0.05])
