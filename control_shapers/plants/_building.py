@@ -37,6 +37,10 @@ _PROBE_FIRST = 3
 _PROBE_LATER = 2
 # Relative agreement required between a batch build and per-sample builds.
 _PROBE_RTOL = 1e-12
+# A pole whose real part exceeds this, relative to the largest pole
+# magnitude of its sample, is unstable (the eigenvalues of a rigid body's
+# Jordan block split by about sqrt(eps)).
+_UNSTABLE_RTOL = 1e-7
 # Batches up to this size go through the per-point cache (larger batches
 # are Monte Carlo chunks or fine grids used once).
 _POINT_BATCH = 4096
@@ -165,6 +169,54 @@ class ModelBuilder:
             raise ValueError(f"build returned a plant with non-finite "
                              f"matrices at {_point_text(self.names, row)}")
 
+    def _check_stable(self, out, params):
+        """Refuse a sample with an unstable or negatively damped mode,
+        naming its parameter point: its residual grows without bound, so
+        no design over the box can be certified."""
+        if out.mechanical:
+            M, C, K, D = out.blocks[:4]
+            K_sym = (K + np.swapaxes(K, -1, -2)) / 2
+            C_sym = (C + np.swapaxes(C, -1, -2)) / 2
+            scale = np.maximum(np.abs(K).max(axis=(-2, -1), initial=0.0),
+                               1e-300)
+            # M > 0, K symmetric >= 0 and C + C^T >= 0: the energy cannot
+            # grow (no unstable mode); only other samples need the poles.
+            ok = np.all(np.abs(K - K_sym) <= 1e-12 * scale[..., None, None],
+                        axis=(-2, -1))
+            with np.errstate(all="ignore"):
+                ok &= np.linalg.eigvalsh(K_sym)[..., 0] >= -1e-12 * scale
+                cs_ = np.abs(C).max(axis=(-2, -1), initial=0.0)
+                ok &= np.linalg.eigvalsh(C_sym)[..., 0] >= -1e-12 * np.maximum(
+                    cs_, 1e-300)
+            ok = np.broadcast_to(ok, (out.N,))
+            if ok.all():
+                return
+            check = np.flatnonzero(~ok)
+            A = out.take(check).as_tuple()[0]
+        else:
+            check = np.arange(out.N)
+            A = out.blocks[0]
+        A = np.asarray(A, dtype=float).reshape((-1,) + A.shape[-2:])
+        if A.shape[0] != check.size:
+            A = np.broadcast_to(A, (check.size,) + A.shape[-2:])
+        with np.errstate(all="ignore"):
+            lam = np.linalg.eigvals(A)
+        top = np.maximum(np.abs(lam).max(axis=-1, initial=0.0), 1e-300)
+        growth = lam.real.max(axis=-1, initial=-np.inf)
+        bad = growth > _UNSTABLE_RTOL * top
+        if not bad.any():
+            return
+        i = int(np.argmax(bad))
+        row = params[min(int(check[i]), params.shape[0] - 1)]
+        p = lam[i][int(np.argmax(lam[i].real))]
+        kind = ("an unstable mode (negative damping: pole" if p.imag
+                else "an unstable pole (at")
+        raise ValueError(
+            f"the plant built at {_point_text(self.names, row)} has {kind} "
+            f"{p:.4g}), so its residual grows without bound and no "
+            "design over the box can be certified: narrow the bounds to "
+            "stable plants (or stabilise the plant)")
+
     # -- batches ---------------------------------------------------------------
     def _batch_call(self, params):
         """One call with every parameter as an array: the stacked models,
@@ -232,15 +284,19 @@ class ModelBuilder:
         if self.vectorized:
             out = self._batch_call(params)
             self._check_finite(out, params)
+            self._check_stable(out, params)
             return out
         if self.batch is not False and N > 1:
             out = self._batch_call(params)
             if out is not None and self._agrees(out, params):
                 self.batch = True
                 self._check_finite(out, params)
+                self._check_stable(out, params)
                 return out
             self.batch = False
-        return _stack([self._one(row) for row in params])
+        out = _stack([self._one(row) for row in params])
+        self._check_stable(out, params)
+        return out
 
     def models(self, params, cache=True):
         """Models of `params`, through the per-point cache for small

@@ -31,6 +31,9 @@ __all__ = []
 # Relative size of the imaginary part of logm above which the logarithm is
 # taken as complex (a pole on the negative real axis).
 _LOG_IMAG_RTOL = 1e-8
+# Condition number of the eigenvector basis of a sampled A above which
+# its logarithm is taken by logm instead (a defective A: integrators).
+_EIG_COND = 1e8
 # Spread of the balancing's state scaling above which a realisation is
 # ill-conditioned and is balanced (2**20: about 1e6).
 _BALANCE_SPREAD = 2.0 ** 20
@@ -59,20 +62,51 @@ def continuous_equivalent(sys, name="plant"):
             "(zero or negative real), which no continuous-time plant "
             "sampled with a zero-order hold has: design on the "
             "continuous-time plant (before ct.c2d), or sample it faster")
-    M = np.zeros((n + m, n + m))
-    M[:n, :n], M[:n, n:], M[n:, n:] = A, B, np.eye(m)
-    with np.errstate(all="ignore"):
-        L = scipy.linalg.logm(M)
-    L = np.asarray(L)
-    size = max(np.abs(L).max(initial=0.0), 1e-300)
-    if not np.all(np.isfinite(L)) or \
-            np.abs(np.imag(L)).max(initial=0.0) > _LOG_IMAG_RTOL * size:
+    AB = _modal_log(A, B, z, dt)
+    if AB is None:
+        AB = _block_log(A, B, dt)
+    size = max(np.abs(AB[0]).max(initial=0.0), 1e-300)
+    if not all(np.all(np.isfinite(x)) for x in AB) or max(
+            np.abs(np.imag(x)).max(initial=0.0) for x in AB) > \
+            _LOG_IMAG_RTOL * size * max(1.0, np.abs(AB[1]).max(initial=0.0)
+                                        / size):
         raise ValueError(
             f"{name} is discrete time and its state matrix has no real "
             "logarithm (no continuous-time equivalent): design on the "
             "continuous-time plant (before ct.c2d)")
-    L = np.real(L) / dt
-    return ct.ss(L[:n, :n], L[:n, n:], sys.C, sys.D)
+    return ct.ss(np.real(AB[0]), np.real(AB[1]), sys.C, sys.D)
+
+
+def _modal_log(A, B, z, dt):
+    """``Ac, Bc`` from the eigendecomposition of a diagonalisable `A`
+    (eigenvalues `z`): ``s = log(z) / dt`` and ``Bd = phi(Ac) Bc`` with
+    ``phi(s) = (z - 1) / s`` (``dt`` at ``s = 0``), to the accuracy of the
+    eigenvalues (scipy's logm loses digits when the eigenvalues cluster
+    near 1, as they do for a fast sampling); None for an ill-conditioned
+    eigenvector basis."""
+    with np.errstate(all="ignore"):
+        z, V = np.linalg.eig(A)
+        if not np.all(np.isfinite(V)) or np.linalg.cond(V) > _EIG_COND:
+            return None
+        Vinv = np.linalg.inv(V)
+        s = np.log(z.astype(complex)) / dt
+        small = np.abs(s) * dt < 1e-8
+        phi = np.where(small, dt * (1 + s * dt / 2),
+                       (z - 1) / np.where(small, 1.0, s))
+        Ac = (V * s) @ Vinv
+        Bc = (V / phi) @ (Vinv @ B)
+    return Ac, Bc
+
+
+def _block_log(A, B, dt):
+    """``Ac, Bc`` from ``logm([[Ad, Bd], [0, I]]) / dt`` (any `A`, a
+    defective one included)."""
+    n, m = B.shape
+    M = np.zeros((n + m, n + m))
+    M[:n, :n], M[:n, n:], M[n:, n:] = A, B, np.eye(m)
+    with np.errstate(all="ignore"):
+        L = np.asarray(scipy.linalg.logm(M)) / dt
+    return L[:n, :n], L[:n, n:]
 
 
 def balance_scaling(A, B, C):

@@ -31,7 +31,7 @@ import numpy as np
 import scipy.linalg
 
 from .. import _validate, config
-from ._poles import SAME_MODE_RTOL, oscillatory_poles
+from ._poles import SAME_MODE_RTOL, STABLE_RTOL, oscillatory_poles
 from ._realise import continuous_equivalent
 
 __all__ = ["ringing_modes", "modal_weight"]
@@ -322,7 +322,8 @@ def _selected_projectors(A, C, modes=None, zeta_max=None, omega_band=None,
     out = []
     for k in chosen:
         p = upper[k]
-        if p.real > 0:
+        # A real part within rounding of zero is an undamped mode.
+        if p.real > STABLE_RTOL * max(1.0, abs(p)):
             raise ValueError(
                 f"mode {k} of the plant is unstable (pole {p:.4g}): it has no "
                 "residual vibration to shape; stabilise the plant (close "
