@@ -34,6 +34,7 @@ from ..plants.uncertain import UncertainPlant
 from ..residual.engine import IntegrationEngine, ResidualEngine
 from ..shapers.shaper import Shaper, _as_steps
 from ._cascade import _robust_cascade
+from ._certify import not_worse_than_unshaped
 from ._epigraph import _solve_minimax, _weights_for
 from ._shortest import _vibration
 from .result import DesignResult, _no_modes, _status
@@ -345,6 +346,8 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
                              max_refinements=max_refinements,
                              check_num=_check_num(plant,
                                                   defaults.check_grid))
+    info = not_worse_than_unshaped(
+        plant, info, _check_num(plant, defaults.check_grid), weights)
     amps, times = param.steps(x)
     name = "minimax" + (" (zero at nominal)" if zero_at_nominal else "")
     if not info["success"]:

@@ -583,10 +583,27 @@ class ResidualEngine:
         # Stacked matrix-vector products (see _matvec).
         Qe = self._weigh(e)
         J = 0.5 * np.einsum("si,si->s", e, Qe)
+        if not np.all(np.isfinite(J)):
+            self._refuse_overflow(J)
         if not gradient:
             return J
         Qr = Qe[:, np.newaxis, :]
         return (J, np.matmul(Qr, out[1])[:, 0], np.matmul(Qr, out[2])[:, 0])
+
+    def _refuse_overflow(self, J):
+        """Raise on a non-finite residual energy, naming the sample: the
+        plant's realisation overflows the closed form even balanced, and
+        no result built on it can be certified."""
+        i = int(np.argmax(~np.isfinite(J)))
+        where = "the plant" if self.params is None else (
+            "the plant at " + ", ".join(
+                f"{k}={float(v)!r}" for k, v in zip(self._names,
+                                                    self.params[i])))
+        raise ValueError(
+            f"the residual energy of {where} is not finite ({J[i]}): its "
+            "realisation overflows the closed form; give a better "
+            "conditioned realisation (for example ct.minreal or a modal "
+            "form of the plant) or a lower-order delay approximation")
 
     def _weigh(self, e):
         """``Q e`` (N, n): for a mechanical system ``[(K + R) e_y, M

@@ -246,3 +246,13 @@ def test_mode_residual_vibration_least_damped():
         cs.mode_residual_vibration(G, zv, mode=-1)
     with pytest.raises(TypeError, match="mode"):
         cs.mode_residual_vibration(G, zv, mode=True)
+
+
+def test_overflowing_residual_raises_naming_the_plant():
+    # An unstable pole at +5 rad/s over 1000 s: exp(5000) overflows.
+    sys = ct.ss([[5.0, 0, 0], [0, -0.1, -1.0], [0, 1.0, 0]],
+                [[1.0], [1.0], [0]], [[1.0, 0, 1.0]], 0)
+    with pytest.raises(ValueError, match="residual energy of the plant is "
+                                         "not finite"):
+        cs.residual_energy(sys, cs.ZV(1.0, 0.05), Q=np.eye(3),
+                           t_final=1000.0)
