@@ -205,6 +205,17 @@ def _mode_share(sys, wn, zeta):
     return share[np.argmin(np.abs(poles[:, None] - upper[None, :]), axis=1)]
 
 
+def _plant_share(plant, wn, zeta):
+    """:func:`_mode_share` of the modes ``(wn, zeta)`` (1-D) of any plant:
+    an UncertainPlant's at its nominal parameters (the modes the
+    designers select on), so that a designer applies the one rule as
+    ``_ringing_index(wn, zeta, share=_plant_share(plant, wn, zeta),
+    **selection)``."""
+    if hasattr(plant, "residual_models") and hasattr(plant, "plant"):
+        plant = plant.plant()
+    return _mode_share(plant, wn, zeta)
+
+
 def _select_by_damping(wn, zeta, modes, zeta_max, omega_band):
     """:func:`_select` by index, damping and band only."""
     wn, zeta = np.asarray(wn, float), np.asarray(zeta, float)

@@ -322,3 +322,16 @@ def test_stable_box_with_a_rigid_body_is_not_refused():
     plant = cs.UncertainPlant(build, {"k": (0.8, 1.2)}, target=np.zeros(4))
     models = plant.residual_models(plant.grid(5))
     assert models.N == 5
+
+
+def test_designers_share_rule_selects_the_rope_mode_of_an_uncertain_plant():
+    # The one-line rule a designer applies on its nominal mode table.
+    from control_shapers.plants._adapt import as_state_matrices
+    from control_shapers.plants.modes import _mode_table, _plant_share, _ringing_index
+    plant = cs.UncertainPlant(pade_crane, {"L": (0.8, 1.2)})
+    wn, zeta = (x[0] for x in _mode_table(as_state_matrices(plant), "nominal"))
+    picked = _ringing_index(wn, zeta, share=_plant_share(plant, wn, zeta),
+                            **plant.mode_selection)
+    np.testing.assert_allclose(wn[picked], [crane_mode()[0]], rtol=1e-9)
+    # Without the share, the damping rule alone keeps the artefact.
+    assert 269.0 < wn[_ringing_index(wn, zeta)].max() < 270.0
