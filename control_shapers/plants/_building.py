@@ -147,7 +147,7 @@ class ModelBuilder:
         if not isinstance(plant, (ct.StateSpace, ct.TransferFunction)):
             return plant
         try:
-            sys = ct.ss(plant)
+            sys = plant if isinstance(plant, ct.StateSpace) else ct.ss(plant)
         except (ValueError, TypeError, ct.ControlMIMONotImplemented):
             # residual_model names what is wrong with it.
             return plant

@@ -116,6 +116,12 @@ def balance_scaling(A, B, C):
     n = A.shape[0]
     if n == 0:
         return np.ones(0)
+    mag = np.abs(np.concatenate([A.ravel(), np.ravel(B), np.ravel(C)]))
+    mag = mag[mag > 0]
+    if mag.size == 0 or mag.max() <= _BALANCE_SPREAD * mag.min():
+        # Entries within the spread: the realisation is not ill-conditioned
+        # by this rule (and matrix_balance costs more than the rest).
+        return np.ones(n)
     M = np.zeros((n + 1, n + 1))
     M[:n, :n] = A
     M[:n, n] = np.abs(B).max(axis=1, initial=0.0)

@@ -170,15 +170,28 @@ def _ringing_share(A, B, C):
     in their order (several inputs or outputs: the 2-norm of
     ``C Pi_k B``)."""
     Ab, t = _balance(A)
-    Bb = np.asarray(B, float).reshape(A.shape[0], -1) / t[:, np.newaxis]
-    Cb = np.asarray(C, float) * t
     lam, vr, wh = _eig(Ab)
     upper = oscillatory_poles(lam)
+    return upper, _share(lam, vr, wh, upper, B / t[:, np.newaxis]
+                         if np.ndim(B) == 2 else np.reshape(B, (-1, 1))
+                         / t[:, np.newaxis], C * t)
+
+
+def _share(lam, vr, wh, upper, Bb, Cb):
+    """:func:`_ringing_share` from the eigendecomposition of the balanced
+    ``A`` and the balanced ``B``, ``C``: ``||C v_k|| ||w_k^H B||`` for a
+    simple pole, the projector of a repeated one."""
+    Bb = np.asarray(Bb, float).reshape(vr.shape[0], -1)
     out = np.empty(upper.size)
     for k, p in enumerate(upper):
-        out[k] = 2 * np.linalg.norm(
-            Cb @ _projector(lam, vr, wh, p, k) @ Bb, 2) / abs(p)
-    return upper, out
+        cluster = np.flatnonzero(np.abs(lam - p) <= SAME_MODE_RTOL * abs(p))
+        if cluster.size == 1:
+            i = cluster[0]
+            gain = np.linalg.norm(Cb @ vr[:, i]) * np.linalg.norm(wh[i] @ Bb)
+        else:
+            gain = np.linalg.norm(Cb @ _projector(lam, vr, wh, p, k) @ Bb, 2)
+        out[k] = 2 * gain / abs(p)
+    return out
 
 
 def _mode_share(sys, wn, zeta):
@@ -327,7 +340,8 @@ def _selected_projectors(A, C, modes=None, zeta_max=None, omega_band=None,
     Cb = C * t
     lam, vr, wh = _eig(Ab)
     upper = oscillatory_poles(lam)
-    share = None if B is None else _ringing_share(A, B, C)[1]
+    share = None if B is None else _share(
+        lam, vr, wh, upper, np.reshape(B, (A.shape[0], -1)) / t[:, None], Cb)
     chosen = _select(*_wn_zeta(upper), modes, zeta_max, omega_band,
                      share=share)
     out = []

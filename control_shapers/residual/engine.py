@@ -600,10 +600,11 @@ class ResidualEngine:
                 f"{k}={float(v)!r}" for k, v in zip(self._names,
                                                     self.params[i])))
         raise ValueError(
-            f"the residual energy of {where} is not finite ({J[i]}): its "
-            "realisation overflows the closed form; give a better "
-            "conditioned realisation (for example ct.minreal or a modal "
-            "form of the plant) or a lower-order delay approximation")
+            f"the residual energy of {where} is not finite ({J[i]}): "
+            "F**2 overflows (rescale the plant's input gain D or the "
+            "weight Q) or its realisation overflows the closed form (give "
+            "a better conditioned realisation, such as a modal form, or a "
+            "lower-order delay approximation)")
 
     def _weigh(self, e):
         """``Q e`` (N, n): for a mechanical system ``[(K + R) e_y, M

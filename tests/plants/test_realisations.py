@@ -16,6 +16,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import control_shapers as cs
+from control_shapers.plants._adapt import as_state_matrices
+from control_shapers.plants.modes import _mode_table, _plant_share, _ringing_index
 
 G = 9.81
 
@@ -326,10 +328,9 @@ def test_stable_box_with_a_rigid_body_is_not_refused():
 
 def test_designers_share_rule_selects_the_rope_mode_of_an_uncertain_plant():
     # The one-line rule a designer applies on its nominal mode table.
-    from control_shapers.plants._adapt import as_state_matrices
-    from control_shapers.plants.modes import _mode_table, _plant_share, _ringing_index
     plant = cs.UncertainPlant(pade_crane, {"L": (0.8, 1.2)})
-    wn, zeta = (x[0] for x in _mode_table(as_state_matrices(plant), "nominal"))
+    wn, zeta = (x[0] for x in _mode_table(as_state_matrices(plant),
+                                          "nominal"))
     picked = _ringing_index(wn, zeta, share=_plant_share(plant, wn, zeta),
                             **plant.mode_selection)
     np.testing.assert_allclose(wn[picked], [crane_mode()[0]], rtol=1e-9)
