@@ -200,7 +200,7 @@ def _mode_share(sys, wn, zeta):
     read as its continuous-time equivalent), for the `share` of
     :func:`_ringing_index`; None when `sys` is not a state-space model
     (a :class:`~control_shapers.MechanicalSystem`: its energy sees every
-    mode)."""
+    mode) or is sampled without a continuous-time equivalent."""
     if not isinstance(sys, (ct.StateSpace, ct.TransferFunction)):
         return None
     try:
