@@ -336,3 +336,19 @@ def test_designers_share_rule_selects_the_rope_mode_of_an_uncertain_plant():
     np.testing.assert_allclose(wn[picked], [crane_mode()[0]], rtol=1e-9)
     # Without the share, the damping rule alone keeps the artefact.
     assert 269.0 < wn[_ringing_index(wn, zeta)].max() < 270.0
+
+
+@pytest.mark.slow
+def test_pade_crane_tolerance_design_equals_the_crane_design():
+    # The rope mode by index: tolerance_design's own mode table does not
+    # yet weigh participation (see _plant_share).
+    box = {"L": (0.8, 1.2)}
+    ref = cs.tolerance_design(cs.UncertainPlant(crane, box), vtol=0.05,
+                              modes=[0])
+    res = cs.tolerance_design(cs.UncertainPlant(pade_crane, box), vtol=0.05,
+                              modes=[0])
+    assert res.success and ref.success
+    np.testing.assert_allclose(res.shaper.times, ref.shaper.times,
+                               rtol=1e-6, atol=1e-9)
+    for L in np.linspace(0.8, 1.2, 41):
+        assert closed_form_v(res.shaper, *crane_mode(L)) <= 0.05 * (1 + 1e-6)
