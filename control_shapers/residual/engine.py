@@ -122,8 +122,8 @@ class ResidualEngine:
 
     def __init__(self, plant, params=None, *, Q=None, target=None,
                  cache=True):
-        models, self.params = as_residual_models(plant, params, Q=Q,
-                                                 target=target, cache=cache)
+        models, self.params, self._scaling = as_residual_models(
+            plant, params, Q=Q, target=target, cache=cache)
         self._names = None if self.params is None else plant.names
         self._models = models
         self.scaled_target = models.scaled
@@ -178,7 +178,11 @@ class ResidualEngine:
     @property
     def A(self):
         """State matrices (N, n, n) of the samples (read-only; formed on
-        first access for a mechanical system)."""
+        first access for a mechanical system).  Like :attr:`B`, :attr:`Q`
+        and :attr:`target`, in the engine's realisation: the
+        continuous-time equivalent of a sampled plant, balanced when the
+        plant's own realisation is ill-conditioned (:meth:`state` and
+        :meth:`error` of a fixed plant are in its own coordinates)."""
         return self._models.as_tuple()[0]
 
     @property
@@ -478,7 +482,18 @@ class ResidualEngine:
             or (without `t_final`) a step after the last one: the steps
             need not be sorted, but the final time must follow them all.
         """
-        return self._state(self._steps(amplitudes, times, t_final), jacobian)
+        return self._unbalance(
+            self._state(self._steps(amplitudes, times, t_final), jacobian))
+
+    def _unbalance(self, out):
+        """States (and their derivatives) in the fixed plant's own
+        coordinates, when the engine works on its balanced realisation."""
+        t = self._scaling
+        if t is None:
+            return out
+        if isinstance(out, tuple):
+            return (out[0] * t,) + tuple(d * t[:, np.newaxis] for d in out[1:])
+        return out * t
 
     def _state(self, steps, jacobian):
         """:meth:`state` of validated steps (see :meth:`_steps`)."""
@@ -517,7 +532,8 @@ class ResidualEngine:
             With `jacobian`: derivatives as for :meth:`state` (the scaled
             target depends on the amplitudes too).
         """
-        return self._error(self._steps(amplitudes, times, t_final), jacobian)
+        return self._unbalance(
+            self._error(self._steps(amplitudes, times, t_final), jacobian))
 
     def _error(self, steps, jacobian):
         """:meth:`error` of validated steps (see :meth:`_steps`)."""
@@ -568,10 +584,28 @@ class ResidualEngine:
         # Stacked matrix-vector products (see _matvec).
         Qe = self._weigh(e)
         J = 0.5 * np.einsum("si,si->s", e, Qe)
+        if not np.all(np.isfinite(J)):
+            self._refuse_overflow(J)
         if not gradient:
             return J
         Qr = Qe[:, np.newaxis, :]
         return (J, np.matmul(Qr, out[1])[:, 0], np.matmul(Qr, out[2])[:, 0])
+
+    def _refuse_overflow(self, J):
+        """Raise on a non-finite residual energy, naming the sample: the
+        plant's realisation overflows the closed form even balanced, and
+        no result built on it can be certified."""
+        i = int(np.argmax(~np.isfinite(J)))
+        where = "the plant" if self.params is None else (
+            "the plant at " + ", ".join(
+                f"{k}={float(v)!r}" for k, v in zip(self._names,
+                                                    self.params[i])))
+        raise ValueError(
+            f"the residual energy of {where} is not finite ({J[i]}): "
+            "F**2 overflows (rescale the plant's input gain D or the "
+            "weight Q) or its realisation overflows the closed form (give "
+            "a better conditioned realisation, such as a modal form, or a "
+            "lower-order delay approximation)")
 
     def _weigh(self, e):
         """``Q e`` (N, n): for a mechanical system ``[(K + R) e_y, M
@@ -756,7 +790,18 @@ class IntegrationEngine(ResidualEngine):
         dx_damplitudes, dx_dtimes : ndarray (N, n, k)
             With `jacobian`: forward finite differences (step 1e-7).
         """
-        return self._state(self._steps(amplitudes, times, t_final), jacobian)
+        return self._unbalance(
+            self._state(self._steps(amplitudes, times, t_final), jacobian))
+
+    def _unbalance(self, out):
+        """States (and their derivatives) in the fixed plant's own
+        coordinates, when the engine works on its balanced realisation."""
+        t = self._scaling
+        if t is None:
+            return out
+        if isinstance(out, tuple):
+            return (out[0] * t,) + tuple(d * t[:, np.newaxis] for d in out[1:])
+        return out * t
 
     def _state(self, steps, jacobian):
         """:meth:`state` of validated steps, by integration."""
