@@ -486,14 +486,7 @@ class ResidualEngine:
             self._state(self._steps(amplitudes, times, t_final), jacobian))
 
     def _unbalance(self, out):
-        """States (and their derivatives) in the fixed plant's own
-        coordinates, when the engine works on its balanced realisation."""
-        t = self._scaling
-        if t is None:
-            return out
-        if isinstance(out, tuple):
-            return (out[0] * t,) + tuple(d * t[:, np.newaxis] for d in out[1:])
-        return out * t
+        return _unbalanced(out, self._scaling)
 
     def _state(self, steps, jacobian):
         """:meth:`state` of validated steps (see :meth:`_steps`)."""
@@ -660,6 +653,10 @@ class ResidualEngine:
         ndarray (N, n)
             The terminal states.
         """
+        return self._unbalance(self._smoother_state(smoother, t_final))
+
+    def _smoother_state(self, smoother, t_final):
+        """:meth:`smoother_state` in the engine's realisation."""
         smoother = _smoother(smoother)
         tf = smoother.duration if t_final is None else _validate.real_scalar(
             t_final, "t_final")
@@ -710,11 +707,12 @@ class ResidualEngine:
         F : ndarray (N,)
             Residual energy at every sample.
         """
-        x = self.smoother_state(smoother, t_final)
+        x = self._smoother_state(smoother, t_final)
         level = smoother.dcgain() if self.scaled_target else 1.0
         e = x - level * self.target
         J = 0.5 * np.einsum("si,si->s", e, self._weigh(e))
         return np.sqrt(np.maximum(J, 0.0))
+
     # Pickle and deepcopy restore arrays writeable: the read-only ones
     # (params, target, the input vector) stay read-only.
     __getstate__ = _validate.readonly_state
@@ -794,14 +792,7 @@ class IntegrationEngine(ResidualEngine):
             self._state(self._steps(amplitudes, times, t_final), jacobian))
 
     def _unbalance(self, out):
-        """States (and their derivatives) in the fixed plant's own
-        coordinates, when the engine works on its balanced realisation."""
-        t = self._scaling
-        if t is None:
-            return out
-        if isinstance(out, tuple):
-            return (out[0] * t,) + tuple(d * t[:, np.newaxis] for d in out[1:])
-        return out * t
+        return _unbalanced(out, self._scaling)
 
     def _state(self, steps, jacobian):
         """:meth:`state` of validated steps, by integration."""
@@ -950,3 +941,15 @@ def _command_energy(engine, design, t_final):
     if isinstance(design, Smoother):
         return engine.smoother_energy(design, t_final)
     return engine.residual_energy(design.amplitudes, design.times, t_final)
+
+
+def _unbalanced(out, scaling):
+    """States (and their derivatives) in the fixed plant's own coordinates,
+    when the engine works on its balanced realisation (`scaling` the
+    diagonal of the similarity, None when there is none)."""
+    if scaling is None:
+        return out
+    if isinstance(out, tuple):
+        return (out[0] * scaling,) + tuple(d * scaling[:, np.newaxis]
+                                           for d in out[1:])
+    return out * scaling

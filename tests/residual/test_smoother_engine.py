@@ -107,3 +107,19 @@ def test_worst_residual_of_a_smoother():
     f_value, f_where = cs.worst_residual(fixed, {"smoother": sm})
     assert f_where.size == 0
     assert f_value == pytest.approx(float(cs.residual_energy(fixed, sm)))
+
+
+def test_smoother_state_of_a_balanced_plant_is_in_its_own_coordinates():
+    # A realisation with a 1e8 spread of scales is balanced inside the
+    # engine; the terminal state still comes back in the plant's own
+    # coordinates, as for impulse shapers.
+    T = np.diag([1e-4, 1.0, 1e4])
+    A0 = np.array([[0.0, 1.0, 0.0], [-4.0, -0.4, 1.0], [0.0, 0.0, -3.0]])
+    B0 = np.array([[0.0], [0.0], [3.0]])
+    A, B = T @ A0 @ np.linalg.inv(T), T @ B0
+    sys = ct.ss(A, B, np.eye(3), 0)
+    sm = _smoother()
+    x = cs.terminal_state(sys, sm)
+    ref = _simulated_state(A, B, sm, sm.duration)
+    np.testing.assert_allclose(np.ravel(x), np.ravel(ref), rtol=1e-8,
+                               atol=1e-12 * np.abs(ref).max())
