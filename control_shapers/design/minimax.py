@@ -26,17 +26,23 @@ import numpy as np
 
 from .. import _validate, config
 from ..exceptions import ConvergenceWarning
-from ..families import ZV, from_poles
+from ..families import ZV
 from ..plants import modes as modal
-from ..plants._box import _check_num, _parameter_grid, _read_defaults, _worst_case
+from ..plants._box import (
+    _check_num,
+    _parameter_grid,
+    _read_defaults,
+    _values,
+    _worst_case,
+)
 from ..plants.mechanical import MechanicalSystem
 from ..plants.uncertain import UncertainPlant
 from ..residual.engine import IntegrationEngine, ResidualEngine
 from ..shapers.shaper import Shaper, _as_steps
-from ._cascade import _robust_cascade
+from ._cascade import _multimode_filter, _robust_cascade
 from ._epigraph import _solve_minimax, _weights_for
 from ._shortest import _vibration
-from .result import DesignResult, _no_modes, _status
+from .result import DesignResult, _by_mode, _status
 from .steps import StepParameterization
 from .tolerance import mode_samples
 
@@ -64,9 +70,74 @@ def _time_delay_parameterization(num_impulses, scale, max_duration, positive):
                                 (ineq, np.zeros(ineq.shape[0])), eq)
 
 
-def _default_initial(plant, k):
-    """The paper's initial guess with `k` impulses for the nominal plant,
-    built on the modes that ring.
+def _ringing_upper(plant):
+    """The nominal poles (one per mode, by wn) of the modes the default
+    start and the default duration bound are built on."""
+    # The plant's own A and weight at the nominal parameters.
+    A, _, Q = (a[0] for a in plant.residual_models(None)[:3])
+    upper = modal._nominal_ringing_poles(A, Q, plant.mode_selection)
+    if upper.size == 0:
+        raise ValueError("the nominal plant has no underdamped mode that "
+                         "the residual weight sees; give an initial shaper")
+    return upper
+
+
+def _reference_duration(upper, zero_at_nominal):
+    """The default duration bound before the factor: the duration of the
+    cascade of one ZVD shaper per mode (one damped period each), of one
+    ZVDD shaper per mode (1.5 periods) with `zero_at_nominal`."""
+    periods = 2 * np.pi / upper.imag
+    return float((1.5 if zero_at_nominal else 1.0) * periods.sum())
+
+
+def _guess(plant, upper, k):
+    """The documented start with `k` impulses (see :func:`_default_initial`)
+    and the warning text when the multi-mode filter has no positive
+    solution (else None)."""
+    m = upper.size
+    slow = upper[0]
+    if m > 1 and (k - 1) % m == 0:
+        order = (k - 1) // m
+        tdf = _multimode_filter(upper, order)
+        if tdf is not None:
+            return tdf.with_name(f"multi-mode time-delay filter x{order}"), \
+                None
+        note = (f"no positive multi-mode filter with {k} impulses (zeros "
+                f"of multiplicity {order} at the {m} modes) was found")
+        cascade = _robust_cascade(plant, k)
+        if cascade is not None:
+            return cascade.with_name(f"robust cascade of {m} modes"), note
+    else:
+        note = None
+    wn = float(np.abs(slow))
+    return (ZV(wn, float(-slow.real / wn)) ** (k - 1)).with_name(
+        f"time-delay filter x{k - 1}"), note
+
+
+def _split(shaper, k):
+    """`shaper` with `k` impulses: its last impulse split into equal
+    parts just before it, so that the duration is kept."""
+    amps, times = np.asarray(shaper.amplitudes), np.asarray(shaper.times)
+    extra = k - amps.size
+    if extra <= 0:
+        return shaper
+    gap = 0.01 * (times[-1] - times[-2])
+    return Shaper(np.concatenate([amps[:-1], np.full(extra + 1, amps[-1]
+                                                     / (extra + 1))]),
+                  np.concatenate([times[:-1], times[-1] - gap * np.arange(
+                      extra, -1, -1)]),
+                  name=f"{shaper.name} split to {k} impulses")
+
+
+def _compressed(shaper, bound):
+    """`shaper` with its times scaled to last `bound`."""
+    return Shaper(shaper.amplitudes, shaper.times * (bound / shaper.duration),
+                  name=f"{shaper.name} compressed to {bound:.6g} s")
+
+
+def _default_initial(plant, upper, k, bound, zero_at_nominal, worst):
+    """The start with `k` impulses for the nominal plant, built on the
+    modes that ring, no longer than `bound`.
 
     The modes are those that ring by the rule of
     :func:`~control_shapers.ringing_modes` (with the plant's
@@ -75,30 +146,36 @@ def _default_initial(plant, k):
     closed loop's well-damped servo pair is not what the guess cancels.
     One such mode (or `k - 1` not a multiple of their number m): the
     ``(k-1)``-fold cascade of the Singh-Vadali filter (ZV) of the
-    slowest of them.  Several modes with ``k - 1 = r
-    m``: the multi-mode filter whose zeros of multiplicity r cancel every
-    one (Eq. 7); where no positive such filter exists, the robust cascade
-    of one ZV-D^n shaper per mode over the box.
+    slowest of them.  Several modes with ``k - 1 = r m``: the multi-mode
+    filter whose zeros of multiplicity r cancel every one (Eq. 7); where
+    no positive such filter exists, the robust cascade of one ZV-D^n
+    shaper per mode over the box (with a ConvergenceWarning).  Where that
+    start is longer than `bound`: of that start with its times scaled
+    to `bound` and the start with the default number of impulses (3, or
+    4 with `zero_at_nominal`) with its last impulse split to reach `k`,
+    the one of smaller worst cost on the design grid (`worst(shaper)`).
+
+    Returns
+    -------
+    Shaper
+        The start (its name says which).
     """
-    # The plant's own A and weight at the nominal parameters.
-    A, _, Q = (a[0] for a in plant.residual_models(None)[:3])
-    upper = modal._nominal_ringing_poles(A, Q, plant.mode_selection)
-    if upper.size == 0:
-        raise ValueError("the nominal plant has no underdamped mode that "
-                         "the residual weight sees; give an initial shaper")
-    m = upper.size
-    if m > 1 and (k - 1) % m == 0:
-        order = (k - 1) // m
-        try:
-            return from_poles(upper, multiplicity=order).with_name(
-                f"multi-mode time-delay filter x{order}")
-        except ValueError:
-            cascade = _robust_cascade(plant, k)
-            if cascade is not None:
-                return cascade.with_name(f"robust cascade of {m} modes")
-    wn = float(np.abs(upper[0]))
-    return (ZV(wn, float(-upper[0].real / wn)) ** (k - 1)).with_name(
-        f"time-delay filter x{k - 1}")
+    guess, note = _guess(plant, upper, k)
+    if note is not None:
+        warnings.warn(f"minimax_design: {note}; starting from the "
+                      f"{guess.name}", ConvergenceWarning, stacklevel=3)
+    if guess.duration <= bound * (1 + 1e-12):
+        return guess
+    options = [_compressed(guess, bound)]
+    k0 = min(k, 4 if zero_at_nominal else 3)
+    if k0 < k:
+        with warnings.catch_warnings():
+            # Only the documented start's failure is worth a warning.
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            short, _ = _guess(plant, upper, k0)
+        if short.duration <= bound * (1 + 1e-12):
+            options.append(_split(short, k))
+    return min(options, key=worst)
 
 
 def worst_case(plant, cost, *, num=None):
@@ -139,6 +216,38 @@ def worst_case(plant, cost, *, num=None):
     return _worst_case(plant, cost, num)
 
 
+def _grid_worst(plant, grid_params, weights):
+    """``worst(shaper)``: the largest weighted squared residual energy of
+    a shaper on the design grid."""
+    engine = ResidualEngine(plant, grid_params)
+    w2 = weights(grid_params) ** 2
+
+    def worst(shaper):
+        return float(np.max(w2 * engine.energy_squared(shaper.amplitudes,
+                                                       shaper.times)))
+    return worst
+
+
+def _check_initial(initial, num_impulses):
+    """The number of impulses of a given initial guess, checked."""
+    if not isinstance(initial, Shaper):
+        raise TypeError("initial must be a control_shapers.Shaper")
+    if num_impulses is not None and num_impulses != len(initial):
+        raise ct.ControlArgument(
+            f"num_impulses={num_impulses} conflicts with the "
+            f"{len(initial)} impulses of initial")
+    k = len(initial)
+    if k < 2:
+        raise ValueError("initial must have at least 2 impulses")
+    if abs(initial.amplitudes.sum()) <= 1e-12 * np.abs(
+            initial.amplitudes).sum():
+        raise ValueError("initial amplitudes must not sum to zero (the "
+                         "designed filter's amplitudes sum to 1)")
+    if initial.times[0] != 0:
+        raise ValueError("initial must start at time 0")
+    return k
+
+
 def _solver_options(tol, maxiter, max_refinements, refine):
     """Validated (tol, maxiter or None, max_refinements)."""
     tol = _validate.positive(tol, "tol")
@@ -151,7 +260,7 @@ def _solver_options(tol, maxiter, max_refinements, refine):
 
 
 def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
-                   zero_at_nominal=False, positive=False, max_duration=None,
+                   zero_at_nominal=False, positive=True, max_duration=None,
                    weighting=None, engine="closed_form", refine=True,
                    tol=1e-8, maxiter=None, max_refinements=10):
     """Minimax robust time-delay filter for an uncertain plant.
@@ -299,34 +408,30 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     defaults = _read_defaults()
     grid_params = _parameter_grid(plant, grid, default=defaults.grid)
 
-    if initial is None:
-        k = 4 if zero_at_nominal else 3
-        k = _validate.count(num_impulses, "num_impulses", minimum=2) \
-            if num_impulses is not None else k
-        initial = _default_initial(plant, k)
+    _validate.boolean(positive, "positive")
+    if initial is not None:
+        k = _check_initial(initial, num_impulses)
+    elif num_impulses is not None:
+        k = _validate.count(num_impulses, "num_impulses", minimum=2)
     else:
-        if not isinstance(initial, Shaper):
-            raise TypeError("initial must be a control_shapers.Shaper")
-        if num_impulses is not None and num_impulses != len(initial):
-            raise ct.ControlArgument(
-                f"num_impulses={num_impulses} conflicts with the "
-                f"{len(initial)} impulses of initial")
-        k = len(initial)
-        if k < 2:
-            raise ValueError("initial must have at least 2 impulses")
-        if abs(initial.amplitudes.sum()) <= 1e-12 * np.abs(
-                initial.amplitudes).sum():
-            raise ValueError("initial amplitudes must not sum to zero (the "
-                             "designed filter's amplitudes sum to 1)")
-        if initial.times[0] != 0:
-            raise ValueError("initial must start at time 0")
+        k = 4 if zero_at_nominal else 3
+    upper = _ringing_upper(plant)
     if max_duration is None:
-        max_duration = defaults.duration_factor * initial.duration
+        reference = _reference_duration(upper, zero_at_nominal)
+        if initial is not None:
+            reference = max(reference, initial.duration)
+        max_duration = defaults.duration_factor * reference
     else:
         max_duration = _validate.positive(max_duration, "max_duration")
-        if max_duration < initial.duration:
+        if initial is not None and max_duration < initial.duration:
             raise ValueError(f"max_duration={max_duration} is shorter than "
                              f"the initial guess ({initial.duration:.6g} s)")
+    start = "initial"
+    if initial is None:
+        initial = _default_initial(
+            plant, upper, k, max_duration, zero_at_nominal,
+            _grid_worst(plant, grid_params, weights))
+        start = initial.name
 
     scale = initial.duration
     param = _time_delay_parameterization(k, scale, max_duration, positive)
@@ -347,35 +452,66 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
                                                   defaults.check_grid))
     amps, times = param.steps(x)
     name = "minimax" + (" (zero at nominal)" if zero_at_nominal else "")
+    shaper = Shaper(amps, times, name=name)
+    num = _check_num(plant, defaults.check_grid)
+    _certify_against_unshaped(plant, weights, info, num)
+    overshoot = float(max(np.max(np.cumsum(shaper.amplitudes)) - 1.0, 0.0))
+    if not positive:
+        info["message"] += (f"; the shaped step peaks at "
+                            f"{1 + overshoot:.6g} times its final value")
     if not info["success"]:
         warnings.warn(f"minimax_design did not converge: {info['message']}",
                       ConvergenceWarning, stacklevel=2)
-    shaper = Shaper(amps, times, name=name)
-    worst_vibration, worst_modes = _box_vibration(
-        plant, shaper, _check_num(plant, defaults.check_grid))
+    by_mode = _box_vibration(plant, upper, shaper, num)
     bounds = dict(max_duration=float(max_duration), positive=bool(positive),
                   num_impulses=k, zero_at_nominal=bool(zero_at_nominal))
     return DesignResult(shaper=shaper, profile=None,
-                        status=_status(info["success"]),
-                        worst_vibration=worst_vibration,
-                        worst_modes=worst_modes, bounds=bounds,
-                        initial=initial, **info)
+                        status=_status(info["success"]), bounds=bounds,
+                        initial=initial, start=start,
+                        peak_overshoot=overshoot, **by_mode, **info)
 
 
-def _box_vibration(plant, shaper, num):
-    """Worst residual vibration ratio of every oscillatory mode of `plant`
-    on the fine grid of its box (`num` points per parameter), and the
-    (wn, zeta) where each is reached; empty where the ratio is not
-    defined over the box (the number of modes changes)."""
+def _certify_against_unshaped(plant, weights, info, num):
+    """Refuse success for a design whose certified worst cost is above
+    the unshaped command's (the unit step), and say so; record the
+    unshaped command's worst cost as ``unshaped_cost``."""
+    def cost(params):
+        engine = ResidualEngine(plant, params)
+        return weights(params) * np.sqrt(np.maximum(
+            engine.energy_squared(np.ones(1), np.zeros(1)), 0.0))
+    # The fine grid's largest value, unpolished: the unshaped energy is
+    # often flat over the box (every point a rounding-level maximum).
+    unshaped = float(np.max(_values(cost, plant.grid(num))))
+    info["unshaped_cost"] = unshaped
+    if not info["max_cost"] <= unshaped * (1 + 1e-9):
+        info["success"] = False
+        info["limited_by"] = info["limited_by"] or "worse than unshaped"
+        info["message"] += (f"; not certified: the worst cost "
+                            f"{info['max_cost']:.6g} is above the unshaped "
+                            f"command's ({unshaped:.6g})")
+
+
+def _box_vibration(plant, upper, shaper, num):
+    """The worst residual vibration ratio of every selected mode (the
+    modes that ring at the nominal parameters, `upper`, by the rule of
+    :func:`~control_shapers.ringing_modes` with the plant's
+    ``mode_selection``), from the closed form on each sample's modes over
+    the fine grid of the box (`num` points per parameter): the fields
+    ``worst_vibration``, ``worst_modes``, ``worst_vibration_params`` and
+    ``limiting_mode``; empty where the ratio is not defined over the box
+    (the number of modes changes)."""
+    params = plant.grid(num)
     try:
-        wn, zeta = mode_samples(plant, plant.grid(num))
+        wn, zeta = mode_samples(plant, params)
+        wn0, _ = mode_samples(plant)
     except ValueError:
-        return _no_modes()
+        return _by_mode(None, None, None, params, plant.names)
+    # The oscillatory modes at the nominal that are the selected ones.
+    picked = sorted({int(np.argmin(np.abs(wn0[0] - abs(p)))) for p in upper})
+    wn, zeta = wn[:, picked], zeta[:, picked]
     v = _vibration(np.asarray(shaper.amplitudes), np.asarray(shaper.times),
                    wn, zeta)                                  # (N, m)
-    k = np.argmax(v, axis=0)
-    m = np.arange(v.shape[1])
-    return v[k, m], np.column_stack([wn[k, m], zeta[k, m]])
+    return _by_mode(v, wn, zeta, params, plant.names)
 
 
 def worst_residual(plant, design):

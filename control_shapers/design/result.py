@@ -57,6 +57,14 @@ class DesignResult(OptimizeResult):
     worst_modes : ndarray (nmodes, 2)
         The mode point (undamped natural frequency in rad/s, damping
         ratio) where each `worst_vibration` is reached.
+    worst_vibration_params : list of dict
+        For each selected mode, the values of the uncertain parameters
+        where its `worst_vibration` is reached (empty dicts without an
+        uncertain box).  Set by :func:`~control_shapers.minimax_design`.
+    limiting_mode : int or None
+        Index (into `worst_vibration`) of the mode with the largest worst
+        residual vibration, None without modes.  Set by
+        :func:`~control_shapers.minimax_design`.
     bounds : dict
         What was in force: for example ``max_duration`` (s, or None),
         ``positive``, ``num_impulses`` and, for tolerance designs,
@@ -103,3 +111,38 @@ def _status(success):
 def _no_modes():
     """`worst_vibration` and `worst_modes` of a design without modes."""
     return np.zeros(0), np.zeros((0, 2))
+
+
+def _by_mode(v, wn, zeta, params, names):
+    """The per-mode worst-vibration fields of a design over samples.
+
+    Parameters
+    ----------
+    v, wn, zeta : ndarray (N, m) or None
+        Residual vibration ratio, undamped natural frequency and damping
+        of every selected mode at every sample (None: no modes).
+    params : ndarray (N, nparams)
+        The samples' parameter values.
+    names : sequence of str
+        The parameter names.
+
+    Returns
+    -------
+    dict
+        ``worst_vibration`` (m,), ``worst_modes`` (m, 2),
+        ``worst_vibration_params`` (list of m dicts) and
+        ``limiting_mode`` (int or None).
+    """
+    if v is None or v.size == 0:
+        worst, modes = _no_modes()
+        return dict(worst_vibration=worst, worst_modes=modes,
+                    worst_vibration_params=[], limiting_mode=None)
+    k = np.argmax(v, axis=0)
+    m = np.arange(v.shape[1])
+    worst = v[k, m]
+    return dict(worst_vibration=worst,
+                worst_modes=np.column_stack([wn[k, m], zeta[k, m]]),
+                worst_vibration_params=[
+                    dict(zip(names, np.asarray(params[i], dtype=float)
+                             .tolist())) for i in k],
+                limiting_mode=int(np.argmax(worst)))

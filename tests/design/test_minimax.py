@@ -228,7 +228,7 @@ def test_errors(plant):
     with pytest.raises(ct.ControlArgument, match="conflicts"):
         cs.minimax_design(plant, initial=cs.ZVD(1.0, 0.1), num_impulses=4)
     with pytest.raises(ValueError, match="shorter than the initial"):
-        cs.minimax_design(plant, max_duration=1.0)
+        cs.minimax_design(plant, initial=cs.ZVD(1.0, 0.1), max_duration=1.0)
     with pytest.raises(ValueError, match="num_impulses must be >= 2"):
         cs.minimax_design(plant, num_impulses=1)
     with pytest.raises(TypeError, match="unexpected keyword"):
