@@ -216,6 +216,27 @@ def worst_case(plant, cost, *, num=None):
     return _worst_case(plant, cost, num)
 
 
+def _refuse_other_target(plant):
+    """Raise ValueError if the nominal plant's target is not the
+    equilibrium of the unit command (a filter whose amplitudes sum to 1
+    brings the plant to that equilibrium, nowhere else)."""
+    A, B, _, x_f, scaled = plant.residual_models(None)[:5]
+    if scaled:
+        return
+    A, B, x_f = A[0], B[0], x_f[0]
+    equilibrium = np.linalg.solve(A, -B)
+    scale = max(float(np.abs(equilibrium).max(initial=0.0)), 1e-300)
+    if np.abs(x_f - equilibrium).max(initial=0.0) > 1e-9 * scale:
+        raise ValueError(
+            "minimax_design: the target is not the equilibrium of the unit "
+            "command, where every filter whose amplitudes sum to 1 brings "
+            "the plant: the equilibrium state is "
+            f"{np.array2string(equilibrium + 0.0, precision=6)} at the "
+            "nominal parameters (leave target= out to use it); for a move "
+            "to another state, shape the reference of a closed loop or use "
+            "bangbang_design")
+
+
 def _grid_worst(plant, grid_params, weights):
     """``worst(shaper)``: the largest weighted squared residual energy of
     a shaper on the design grid."""
@@ -279,10 +300,18 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     initial : Shaper, optional
         Initial guess.  Default, as in the paper: the ``(k-1)``-fold
         cascade of the nominal plant's Singh-Vadali time-delay filter
-        (ZV shaper) for its slowest underdamped mode, which has ``k``
-        impulses.  A plant with m > 1 underdamped modes and ``k - 1 = r m``
-        starts instead from :func:`~control_shapers.from_poles` with zeros
-        of multiplicity r at every mode (a second or so to solve).
+        (ZV shaper) for its slowest mode that rings, which has ``k``
+        impulses.  A plant with m > 1 such modes and ``k - 1 = r m``
+        starts instead from the positive multi-mode filter of
+        :func:`~control_shapers.from_poles` with zeros of multiplicity r
+        at every mode (its equations solved from all starts at once);
+        where none is found, from the robust cascade of one ZV-D^n shaper
+        per mode over the box, with a ConvergenceWarning.  A start
+        longer than `max_duration` is replaced by the better (smaller
+        worst cost on the grid) of itself with its times scaled to
+        `max_duration` and the default start with 3 impulses (4 with
+        `zero_at_nominal`) whose last impulse is split to reach ``k``.
+        The result's ``start`` names the start used.
     num_impulses : int, optional
         Number of impulses ``k`` (>= 2).  Default ``len(initial)``, or 3
         (4 with `zero_at_nominal`) without an initial guess.
@@ -294,12 +323,18 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         Also require ``F = 0`` at the nominal parameters (Eqs. 42-43),
         imposed as independent equations on the terminal state.
     positive : bool
-        Require non-negative amplitudes.
+        Require non-negative amplitudes (default True): the shaped step
+        then never exceeds its final value.  With False, the message and
+        ``peak_overshoot`` state how far the shaped step overshoots.
     max_duration : float, optional
         Upper bound on the filter's duration in seconds.  Default
-        ``shapers.duration_factor`` (1.2) times the initial guess's
-        duration: without a bound, the residual energy of a damped plant
-        keeps falling as the last impulse moves later.
+        ``shapers.duration_factor`` (1.2) times the sum over the modes
+        that ring of one nominal damped period ``2 pi / wd`` each (the
+        duration of the cascade of one ZVD shaper per mode; 1.5 periods
+        each, a ZVDD shaper, with `zero_at_nominal`), or times the given
+        `initial`'s duration if that is longer.  It does not depend on
+        `num_impulses`.  Without a bound the residual energy of a damped
+        plant keeps falling as the last impulse moves later.
     weighting : {None, 'uniform', 'gaussian'}
         Weighting of the box: None uses the plant's ``distribution``;
         'gaussian' requires one (Eq. 17).
@@ -331,10 +366,23 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         after the solve (``shapers.check_grid`` points, every local
         maximum polished), with or without `refine`; ``worst_params``
         where it is reached; ``worst_vibration`` the worst residual
-        vibration ratio of every oscillatory mode on the fine check
-        grid (empty if the number of modes changes over the box), and
-        ``bounds`` with ``max_duration`` (s), ``positive``,
-        ``num_impulses`` and ``zero_at_nominal``.  Also:
+        vibration ratio of every mode that rings (closed form on each
+        sample's modes over the fine check grid; empty if the number of
+        modes changes over the box), ``worst_modes`` the (wn, zeta)
+        and ``worst_vibration_params`` the parameter values where each
+        is reached, ``limiting_mode`` the index of the mode with the
+        largest, and ``bounds`` with ``max_duration`` (s, the bound in
+        force), ``positive``, ``num_impulses`` and ``zero_at_nominal``.
+        Also:
+
+        * ``start``: ``'initial'`` for a given initial guess, else the
+          name of the default start used (see `initial`);
+        * ``peak_overshoot``: how far the shaped unit step (the running
+          sum of the amplitudes) exceeds its final value 1 (0 with
+          `positive`);
+        * ``unshaped_cost``: the worst (weighted) residual energy of the
+          unshaped command over the fine grid; a design above it is
+          never a success (``limited_by`` ``'worse than unshaped'``);
 
         * ``grid_max_cost``: the largest (weighted) residual energy on
           the design grid (below `max_cost` by at most 1e-5 relative
@@ -348,8 +396,8 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         * ``limited_by``: None when converged, else what limited the
           design: ``'iteration limit'``, ``'line-search precision'``,
           ``'infeasible zero constraint'``, ``'incompatible
-          constraints'``, ``'singular subproblem'`` or ``'refinement
-          budget'``;
+          constraints'``, ``'singular subproblem'``, ``'refinement
+          budget'`` or ``'worse than unshaped'``;
         * ``njev`` (gradient evaluations), ``refinements`` (grid
           enlargements) and ``x`` (the design variables).
 
@@ -358,7 +406,11 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     ValueError
         For an option out of range (`tol`, `maxiter`, `max_refinements`,
         `grid`, `max_duration`) or a ``shapers.*`` default out of range
-        (``grid`` >= 1, ``check_grid`` >= 3, ``duration_factor`` >= 1).
+        (``grid`` >= 1, ``check_grid`` >= 3, ``duration_factor`` >= 1);
+        for a plant with a rigid-body mode (shape the reference of a
+        closed loop, or use :func:`~control_shapers.bangbang_design`) or
+        with a fixed target that is not the equilibrium of the unit
+        command (the message gives the equilibrium).
     TypeError
         For an option of the wrong type.
 
@@ -366,7 +418,8 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     -----
     ConvergenceWarning
         If the design does not converge (``success`` is then False and
-        ``limited_by`` says why).
+        ``limited_by`` says why), or the documented multi-mode start has
+        no positive solution and another start is used.
 
     Notes
     -----
@@ -397,6 +450,7 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     if not isinstance(plant, UncertainPlant):
         raise TypeError("plant must be a control_shapers.UncertainPlant")
     modal._refuse_rigid_body(plant, "minimax_design")
+    _refuse_other_target(plant)
     if engine not in ("closed_form", "simulation"):
         raise ValueError(f"engine must be 'closed_form' or 'simulation', got "
                          f"{engine!r}")
