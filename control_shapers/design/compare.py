@@ -17,9 +17,9 @@ import numpy as np
 
 from .. import _validate, config
 from ..families import EI, MZV, ZV, ZVD, TwoHumpEI
-from ..plants._adapt import as_state_matrices
+from ..plants._box import _check_num
 from ..plants.from_modes import ModeBand, _as_modes, uncertain_plant_from_modes
-from ..plants.modes import _mode_table, _ringing_index
+from ..plants.modes import _ringing_index
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
 from .from_modes import (
@@ -29,9 +29,12 @@ from .from_modes import (
     si_from_modes,
 )
 from .minimax import minimax_design
+from .tolerance import mode_samples, tolerance_design
 
 __all__ = ["ComparisonRow", "ShaperComparison", "compare_shapers"]
 
+# Frequencies per band of the worst-case evaluation of mode estimates.
+_BAND_NUM = 2001
 # Durations this close (relative) are a tie in the recommendation.
 _TIE_RTOL = 1e-6
 
@@ -119,6 +122,12 @@ class ShaperComparison:
         (for overlapping bands, that of the nearest estimate).
     curves : ndarray (ncandidates, len(omega))
         Residual vibration ratio of every candidate on `omega`.
+
+    Attributes
+    ----------
+    skipped : dict
+        Default candidates left out, by name, with the reason (empty when
+        every candidate was built).
     """
 
     def __init__(self, rows, recommended, vtol, modes, omega, curve_zeta,
@@ -131,6 +140,7 @@ class ShaperComparison:
         self.omega = omega
         self.curve_zeta = curve_zeta
         self.curves = curves
+        self.skipped = {}
 
     def __iter__(self):
         return iter(self.rows)
@@ -215,18 +225,21 @@ class ShaperComparison:
 # -- normalise: the modes (bands) and the uncertain plant ----------------------
 
 def _modes_from_plant(plant, num):
-    """Bands of the modes that ring of an uncertain plant (the rule of
-    :func:`~control_shapers.ringing_modes` on the nominal plant, with the
-    plant's ``mode_selection``, followed by index over the box), and the
-    (wn, zeta, mode) of each of them at every point of a grid of the
-    box."""
-    d = plant.nparams
-    grid = plant.grid(max(3, round(num ** (1.0 / d))) if d > 1
-                      else num)
-    wn, zeta = _mode_table(as_state_matrices(plant, grid),
-                           "some parameter values")
-    wn0, zeta0 = _mode_table(as_state_matrices(plant), "the nominal plant")
-    picked = _ringing_index(wn0[0], zeta0[0], **plant.mode_selection)
+    """Bands of the modes that ring of an uncertain plant (the designers'
+    rule: :func:`~control_shapers.ringing_modes` on the nominal plant,
+    with the plant's ``mode_selection``, followed by index over the box),
+    and the (wn, zeta, mode) of each of them at every point of a grid of
+    the box: `num` points per parameter, by default the designers' fine
+    check grid (``shapers.check_grid``), whose models the designers then
+    reuse from the plant's cache."""
+    if num is None:
+        num = _check_num(plant, _validate.count(
+            config._get("check_grid"), "shapers.check_grid", minimum=3))
+    elif plant.nparams > 1:
+        num = max(3, round(num ** (1.0 / plant.nparams)))
+    wn, zeta = mode_samples(plant, plant.grid(num))
+    wn0, zeta0 = mode_samples(plant)
+    picked = list(_ringing_index(wn0[0], zeta0[0], **plant.mode_selection))
     wn, zeta = wn[:, picked], zeta[:, picked]
     modes = tuple(
         ModeBand(float(wn0[0, j]), float(zeta0[0, j]),
@@ -234,7 +247,7 @@ def _modes_from_plant(plant, num):
                  (float(zeta[:, i].min()), float(zeta[:, i].max())),
                  1.0 / len(picked))
         for i, j in enumerate(picked))
-    index = np.tile(np.arange(len(picked)), grid.shape[0])
+    index = np.tile(np.arange(len(picked)), wn.shape[0])
     return modes, (wn.ravel(), zeta.ravel(), index)
 
 
@@ -257,6 +270,7 @@ def _normalise(modes_or_plant, widen, zeta_uncertain, num):
         # The damping of a plant's mode varies over its box.
         return modes, points, modes_or_plant, True
     modes = _as_modes(modes_or_plant, widen)
+    num = _BAND_NUM if num is None else num
     if not zeta_uncertain:
         modes = tuple(m._replace(zeta_interval=(m.zeta, m.zeta))
                       for m in modes)
@@ -286,6 +300,9 @@ def _cascade(family, with_vtol=False):
 
 
 def _si(modes, vtol, setting):
+    if setting.plant is not None:
+        # The designers' own SI design of the plant's box.
+        return tolerance_design(setting.plant, vtol=vtol).shaper
     return si_from_modes(modes, vtol=vtol,
                          zeta_uncertain=setting.zeta_uncertain).shaper
 
@@ -404,7 +421,7 @@ def _curves(rows, modes, omega):
 
 
 def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
-                    zeta_uncertain=False, num=2001, minimax_options=None,
+                    zeta_uncertain=False, num=None, minimax_options=None,
                     omega=None):
     """Compare shapers on the worst residual vibration over the uncertainty.
 
@@ -413,17 +430,23 @@ def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
     modes_or_plant : sequence of mode estimates or UncertainPlant
         Estimated modes (as for :func:`uncertain_plant_from_modes`:
         ``wn_interval`` in rad/s, ``zeta`` or ``zeta_interval``), or an
-        uncertain plant whose underdamped modes (the same number over the
-        whole box) are found on a grid of its box.
+        uncertain plant, whose modes that ring (the designers' rule,
+        :func:`~control_shapers.ringing_modes` at the nominal parameters
+        with the plant's ``mode_selection``: a closed loop's well-damped
+        servo pair is not shaped) are found on a grid of its box.
     candidates : sequence, optional
         Names (``'ZV'``, ``'MZV'``, ``'ZVD'``, ``'EI'``, ``'2-hump EI'``,
         ``'SI'``, ``'minimax'``, case-insensitive), the families
         (``cs.ZV``, ..., ``cs.TwoHumpEI``) or :class:`Shaper` instances.
         Default all seven names.  A family is designed at every mode's
         estimate (undamped natural frequency, damping) and cascaded over
-        the modes; ``'SI'`` is :func:`si_from_modes`; ``'minimax'`` is
-        :func:`minimax_design` on :func:`uncertain_plant_from_modes` (or
-        on the given plant).
+        the modes; ``'SI'`` is :func:`si_from_modes` (for a plant, its
+        :func:`tolerance_design`, the designers' own SI design of the
+        box); ``'minimax'`` is :func:`minimax_design` on
+        :func:`uncertain_plant_from_modes` (or on the given plant).  A
+        default candidate that cannot be built for these modes (an EI
+        shaper for a damping ratio above 0.5) is left out and named in
+        the result's ``skipped``; a candidate given explicitly raises.
     vtol : float, optional
         Tolerable residual vibration ratio in (0, 1); default
         ``shapers.vtol`` (0.05).  EI-family candidates are designed for it.
@@ -436,7 +459,10 @@ def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
         box.
     num : int, optional
         Frequencies per band of the worst-case evaluation (default 2001);
-        for a plant, points of the grid of its box.
+        for a plant, points per parameter of the grid of its box (default
+        the designers' fine check grid, ``shapers.check_grid``, so that
+        the models built for the scores are those the designers check
+        on; a given `num` is the total for several parameters).
     minimax_options : dict, optional
         Keywords of :func:`minimax_design`; default ``num_impulses = 2 m +
         1`` for ``m`` modes and ``grid=7`` (fast).
@@ -481,16 +507,25 @@ def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
     [False, False, True, True]
     """
     vtol = _validate.tolerance(config._get("vtol", vtol))
-    num = _validate.count(num, "num", minimum=3)
+    if num is not None:
+        num = _validate.count(num, "num", minimum=3)
     if minimax_options is not None and not isinstance(minimax_options, dict):
         raise TypeError("minimax_options must be a dict of minimax_design "
                         "keywords")
     modes, points, plant, zeta_uncertain = _normalise(
         modes_or_plant, widen, zeta_uncertain, num)
     setting = _Setting(plant, zeta_uncertain, minimax_options)
-    named = [_candidate(c, i, modes, vtol, setting)
-             for i, c in enumerate(_candidate_list(candidates))]
+    named, skipped = [], {}
+    for i, c in enumerate(_candidate_list(candidates)):
+        try:
+            named.append(_candidate(c, i, modes, vtol, setting))
+        except ValueError as error:
+            if candidates is not None:
+                raise
+            skipped[str(c)] = str(error)
     rows = _score(named, points, vtol)
     omega, curve_zeta, curves = _curves(rows, modes, omega)
-    return ShaperComparison(rows, _recommend(rows), vtol, modes, omega,
-                            curve_zeta, curves)
+    result = ShaperComparison(rows, _recommend(rows), vtol, modes, omega,
+                              curve_zeta, curves)
+    result.skipped = skipped
+    return result

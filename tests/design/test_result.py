@@ -118,7 +118,9 @@ def test_counts_where_the_designer_counts(results):
 def test_bounds_in_force(results):
     minimax = results["minimax"][0]
     assert minimax.bounds["num_impulses"] == len(minimax.shaper) == 3
-    assert minimax.bounds["positive"] is False
+    # Positive amplitudes are the default.
+    assert minimax.bounds["positive"] is True
+    assert np.all(minimax.shaper.amplitudes >= 0)
     assert minimax.shaper.duration <= minimax.bounds["max_duration"] * (
         1 + 1e-9)
     bang = results["bangbang"][0]
