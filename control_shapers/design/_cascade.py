@@ -53,7 +53,7 @@ def _robust_cascade(plant, k, modes=None, *, num=21):
 
 # The starts and acceptance of the multi-mode filter (those of
 # :func:`~control_shapers.from_poles`).
-_POLE_STARTS, _POLE_TOL, _NEWTON_ITER = 256, 1e-11, 300
+_POLE_STARTS, _POLE_TOL, _NEWTON_ITER = 256, 1e-11, 150
 
 
 def _pole_system(x, poles, r, k):
@@ -71,7 +71,7 @@ def _pole_system(x, poles, r, k):
     for q in range(r):
         tq = (-times) ** q                                        # (B, k)
         base = e * tq[:, None, :]                                 # (B, m, k)
-        values.append(np.einsum("bmk,bk->bm", base, amps))
+        values.append((base @ amps[:, :, None])[..., 0])
         # d/dA_j: base_j - base_last (the last amplitude is 1 - sum).
         jac_a.append(base[:, :, :-1] - base[:, :, -1:])
         # d/dT_j of A_j (-T_j)^q exp(-s T_j).
@@ -118,13 +118,16 @@ def _multimode_filter(upper, r):
         F, J = _pole_system(x, scaled, r, k)
         norm = np.einsum("bi,bi->b", F, F)
         for _ in range(_NEWTON_ITER):
-            active = np.isfinite(norm) & (norm > (1e-2 * _POLE_TOL) ** 2)
+            # Converged, diverged or stalled (a damping this large makes
+            # steps of rounding size) starts stop.
+            active = np.isfinite(norm) & (norm > (1e-2 * _POLE_TOL) ** 2) \
+                & (mu < 1e10)
             if not np.any(active):
                 break
             idx = np.flatnonzero(active)
             Ja, Fa = J[idx], F[idx]
-            JtJ = np.einsum("bij,bik->bjk", Ja, Ja)
-            g = np.einsum("bij,bi->bj", Ja, Fa)
+            JtJ = np.swapaxes(Ja, 1, 2) @ Ja
+            g = (np.swapaxes(Ja, 1, 2) @ Fa[:, :, None])[..., 0]
             # Levenberg-Marquardt: mu I keeps every step solvable.
             lhs = JtJ + mu[idx, None, None] * eye
             step = np.linalg.solve(lhs, -g[..., None])[..., 0]

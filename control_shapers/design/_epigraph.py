@@ -307,18 +307,32 @@ def _weights_for(plant, weighting):
                      f"'uniform' or 'gaussian', got {weighting!r}")
 
 
-def _weighted_residual(param, plant, weights, x):
+def _engine(plant, params, engines):
+    """The closed-form engine of `params`, kept in the dict `engines`
+    (None: not kept) for batches of several samples, so that the fine
+    check of every refinement round factors its samples once."""
+    if engines is None or params.shape[0] == 1:
+        return ResidualEngine(plant, params)
+    key = params.tobytes()
+    engine = engines.get(key)
+    if engine is None:
+        engine = engines[key] = ResidualEngine(plant, params)
+    return engine
+
+
+def _weighted_residual(param, plant, weights, x, engines=None):
     """``cost(params)``: the weighted residual energy ``w(p) F(p)`` of the
-    design variables `x` at (N, nparams) parameter samples."""
+    design variables `x` at (N, nparams) parameter samples (engines of
+    batches kept in the dict `engines`, if given)."""
     def cost(params):
-        engine = ResidualEngine(plant, params)
+        engine = _engine(plant, params, engines)
         return weights(params) * np.sqrt(np.maximum(
             param.energy_squared(engine, x), 0.0))
     return cost
 
 
 def _design_report(param, plant, x, grid_params, weights, check_num,
-                   maxima=None):
+                   maxima=None, engines=None):
     """The reported costs of a design: on the grid (``grid_max_cost``),
     at the nominal point, and the worst case over the whole box
     (``max_cost``, always certified by the fine check of `check_num`
@@ -330,7 +344,7 @@ def _design_report(param, plant, x, grid_params, weights, check_num,
         ``max_cost``, ``grid_max_cost``, ``worst_params`` (dict),
         ``grid``, ``costs`` and ``nominal_cost``.
     """
-    cost = _weighted_residual(param, plant, weights, x)
+    cost = _weighted_residual(param, plant, weights, x, engines)
     costs = cost(grid_params)
     if maxima is None:
         maxima = _local_maxima(plant, cost, check_num)
@@ -371,6 +385,7 @@ def _solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
     nit = nfev = njev = 0
     refinements = 0
     original = len(grid_params)
+    engines = {}
     while True:
         x, sol = _solve(param, plant, grid_params, weights, x,
                         engine_cls=engine_cls,
@@ -379,7 +394,7 @@ def _solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
         nit += sol["nit"]
         nfev += sol["nfev"]
         njev += sol["njev"]
-        cost = _weighted_residual(param, plant, weights, x)
+        cost = _weighted_residual(param, plant, weights, x, engines)
         grid_max = float(np.max(cost(grid_params)))
         maxima = _local_maxima(plant, cost, check_num)
         missing = [p for v, p in maxima
@@ -391,7 +406,7 @@ def _solve_minimax(param, plant, x, grid_params, weights, *, engine_cls,
                                                np.atleast_1d(point), original)
         refinements += 1
     report = _design_report(param, plant, x, grid_params, weights,
-                            check_num, maxima)
+                            check_num, maxima, engines)
     success, limited_by = sol["success"], sol["limited_by"]
     message = sol["message"]
     if refine and missing:
