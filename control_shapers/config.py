@@ -24,8 +24,8 @@ _shapers_defaults = {
     "shapers.max_impulses": 16,
     # Points of the uncertain-parameter grid of the minimax designers.
     "shapers.grid": 41,
-    # Default bound on a minimax filter's duration, relative to the
-    # duration of its initial guess.
+    # Default bound on a minimax filter's duration, relative to one damped
+    # period per ringing mode (or a given initial guess's duration).
     "shapers.duration_factor": 1.2,
     # Points of the fine grid that checks a design's worst case over the
     # whole box (every local maximum is then polished by a 1-D search).
