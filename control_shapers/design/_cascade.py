@@ -121,16 +121,22 @@ def _multimode_filter(upper, r):
             # Converged, diverged or stalled (a damping this large makes
             # steps of rounding size) starts stop.
             active = np.isfinite(norm) & (norm > (1e-2 * _POLE_TOL) ** 2) \
-                & (mu < 1e10)
+                & (mu < 1e10) & np.all(np.isfinite(J), axis=(1, 2))
             if not np.any(active):
                 break
             idx = np.flatnonzero(active)
             Ja, Fa = J[idx], F[idx]
             JtJ = np.swapaxes(Ja, 1, 2) @ Ja
             g = (np.swapaxes(Ja, 1, 2) @ Fa[:, :, None])[..., 0]
-            # Levenberg-Marquardt: mu I keeps every step solvable.
-            lhs = JtJ + mu[idx, None, None] * eye
-            step = np.linalg.solve(lhs, -g[..., None])[..., 0]
+            # Levenberg-Marquardt: mu I (and a ridge at rounding level)
+            # keeps every step solvable.
+            ridge = mu[idx] + 1e-13 * np.trace(JtJ, axis1=1, axis2=2)
+            lhs = JtJ + ridge[:, None, None] * eye
+            try:
+                step = np.linalg.solve(lhs, -g[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                step = np.stack([np.linalg.lstsq(a, -b, rcond=None)[0]
+                                 for a, b in zip(lhs, g)])
             trial = x[idx] + step
             Ft, Jt = _pole_system(trial, scaled, r, k)
             nt = np.einsum("bi,bi->b", Ft, Ft)

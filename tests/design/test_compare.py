@@ -17,6 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import control_shapers as cs
+from control_shapers.design import compare as compare_module
 from control_shapers.design.compare import (
     ComparisonRow,
     ShaperComparison,
@@ -520,3 +521,76 @@ def test_result_types(comparison):
     assert isinstance(comparison, ShaperComparison)
     assert all(isinstance(m, ModeBand) for m in comparison.modes)
     assert "recommended='SI'" in repr(comparison)
+
+
+# -- on a plant: the designers' modes, SI and never a failing default --------
+
+def _pd_crane(L, g=9.81, m_t=5.0, m_p=1.0, kp=400.0, kd=60.0):
+    """A trolley under a PD position servo carrying a pendulum of length
+    L (linearised), from the trolley reference to the load position: a
+    well-damped servo pair (zeta about 0.66) and a lightly damped swing."""
+    M = np.array([[m_t + m_p, m_p * L], [m_p * L, m_p * L ** 2]])
+    K = np.array([[kp, 0.0], [0.0, m_p * g * L]])
+    C = np.array([[kd, 0.0], [0.0, 0.0]])
+    Mi = np.linalg.inv(M)
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Mi @ K, -Mi @ C]])
+    B = np.concatenate([np.zeros(2), Mi @ np.array([kp, 0.0])])[:, None]
+    return ct.ss(A, B, [[1.0, L, 0.0, 0.0]], 0)
+
+
+def _swing_modes(Ls):
+    """(wn, zeta) of the least damped pole pair of each crane sample,
+    from its eigenvalues."""
+    out = []
+    for L in Ls:
+        lam = np.linalg.eigvals(_pd_crane(L).A)
+        upper = lam[lam.imag > 0]
+        zeta = -upper.real / np.abs(upper)
+        p = upper[np.argmin(zeta)]
+        out.append((abs(p), -p.real / abs(p)))
+    return np.array(out).T
+
+
+@pytest.fixture(scope="module")
+def pd_crane():
+    return cs.UncertainPlant(_pd_crane, {"L": (0.8, 1.2)}, nominal={"L": 1.0})
+
+
+@pytest.mark.slow
+def test_plant_default_candidates_shape_only_the_ringing_mode(pd_crane):
+    result = compare_shapers(pd_crane)
+    assert [r.name for r in result] == ["ZV", "MZV", "ZVD", "EI",
+                                        "2-hump EI", "SI", "minimax"]
+    assert result.skipped == {}
+    # One mode: the swing, not the servo pair.
+    assert len(result.modes) == 1
+    wn, zeta = _swing_modes(np.linspace(0.8, 1.2, 1001))
+    assert result.modes[0].wn_interval == pytest.approx(
+        (wn.min(), wn.max()), rel=1e-9)
+    # Each row's worst V is the closed form's on the dense grid of modes.
+    for row in result:
+        v = [vibration(row.shaper.amplitudes, row.shaper.times, w, z)[0]
+             for w, z in zip(wn, zeta)]
+        assert row.worst_vibration == pytest.approx(max(v), rel=1e-9)
+    # The SI row is the designers' own SI design of the box.
+    si = cs.tolerance_design(pd_crane, vtol=result.vtol)
+    assert result["SI"].shaper.allclose(si.shaper, rtol=1e-12, atol=1e-12)
+
+
+def test_plant_default_candidate_that_cannot_be_built_is_skipped(
+        monkeypatch):
+    # Selecting the servo pair too (zeta 0.7 > 0.5): no EI shaper for it.
+    # (The default list without SI and minimax, which are slow here.)
+    monkeypatch.setattr(compare_module, "_DEFAULT_CANDIDATES",
+                        ("ZV", "EI", "2-hump EI", "ZVD"))
+    def build(k):
+        return ct.tf([k], [1, 0.1, k]) * ct.tf([100.0], [1, 14.0, 100.0])
+    plant = cs.UncertainPlant(build, {"k": (0.9, 1.1)}, nominal={"k": 1.0},
+                              modes=[0, 1])
+    result = compare_shapers(plant, num=41)
+    assert set(result.skipped) == {"EI", "2-hump EI"}
+    assert all("zeta" in reason for reason in result.skipped.values())
+    assert "EI" not in [r.name for r in result]
+    # Asked for explicitly, it raises.
+    with pytest.raises(ValueError, match="zeta"):
+        compare_shapers(plant, ["EI"], num=41)
