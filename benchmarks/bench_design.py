@@ -12,12 +12,20 @@ minimax, and how they grow with the grid and the number of parameters.
   dashpot: k; k and c; k, c and m (11 and 41 points per axis, up to
   41^3 = 68921 grid points).
 
+* minimax and ``compare_shapers`` on per-sample (scalar) builders: the
+  two-mode minimax with 7 impulses, a crane, ``compare_shapers`` on a
+  crane under a PD servo and on the docs' PID closed loop; CPU time of
+  each in a fresh interpreter, against a revision given by ``--old``
+  (ratio old / new with its range).
+
 Every run builds a fresh plant (no model cache carried over); runs of a
 table are interleaved and medians reported.
 
 Usage::
 
     python benchmarks/bench_design.py [--repeat 11] [--profile]
+    git worktree add /tmp/old115 115b0b9
+    python benchmarks/bench_design.py --only-minimax --old /tmp/old115
 """
 
 import argparse
@@ -151,9 +159,122 @@ def profile(bb):
             paper.floating_oscillator(), 5))
 
 
+# -- minimax and compare_shapers on per-sample builders, against a revision --
+
+# Each case is a snippet run in a fresh interpreter (``PYTHONPATH`` set to
+# the revision), which prints the process CPU time of one call: CPU time,
+# not wall time, so that the load of a shared machine distorts it less.
+_CASE_SETUP = """
+import time, warnings
+import numpy as np
+import control as ct
+import control_shapers as cs
+warnings.simplefilter("ignore")
+W, Z = np.array([2.0, 7.0]), np.array([0.02, 0.05])
+
+def two_modes(p):
+    w = W * p
+    return cs.MechanicalSystem(np.diag(1 / w ** 2), np.diag(2 * Z / w),
+                               np.eye(2), [1, 1])
+
+def crane(L):
+    return cs.MechanicalSystem(1.0, 0.0, 9.81 / L, 9.81 / L)
+
+def pd_crane(L, g=9.81, m_t=5.0, m_p=1.0, kp=400.0, kd=60.0):
+    M = np.array([[m_t + m_p, m_p * L], [m_p * L, m_p * L ** 2]])
+    K = np.array([[kp, 0.0], [0.0, m_p * g * L]])
+    C = np.array([[kd, 0.0], [0.0, 0.0]])
+    Mi = np.linalg.inv(M)
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Mi @ K, -Mi @ C]])
+    B = np.concatenate([np.zeros(2), Mi @ np.array([kp, 0.0])])[:, None]
+    return ct.ss(A, B, [[1.0, L, 0.0, 0.0]], 0)
+
+Jm, Jl, c = 0.05, 0.01, 0.002
+_s = ct.tf("s")
+PID = ct.ss(0.06 * 100 + 0.06 * 1000 / 10 / _s
+            + 2 * 0.7 * 10 * 0.06 * _s / (_s / 200 + 1),
+            inputs="e", outputs="tau")
+ERROR = ct.summing_junction(["r", "-theta_m"], "e")
+
+def motor_load(k):
+    A = [[0, 0, 1, 0], [0, 0, 0, 1],
+         [-k / Jm, k / Jm, -c / Jm, c / Jm],
+         [k / Jl, -k / Jl, c / Jl, -c / Jl]]
+    return ct.ss(A, [[0], [0], [1 / Jm], [0]], [[1, 0, 0, 0], [0, 1, 0, 0]],
+                 0, inputs="tau", outputs=["theta_m", "theta_l"])
+
+def closed_loop(k):
+    return ct.interconnect([motor_load(k), PID, ERROR], inputs="r",
+                           outputs="theta_l")
+
+def uncertain(build, name, lo, hi, nom):
+    return cs.UncertainPlant(build, {name: (lo, hi)}, nominal={name: nom})
+"""
+
+MINIMAX_CASES = {
+    "minimax two modes, 7 impulses":
+        "cs.minimax_design(uncertain(two_modes, 'p', 0.8, 1.2, 1.0), "
+        "num_impulses=7)",
+    "minimax crane (zero at nominal)":
+        "cs.minimax_design(uncertain(crane, 'L', 0.9, 1.1, 1.0), "
+        "zero_at_nominal=True)",
+    "compare_shapers PD crane":
+        "cs.compare_shapers(uncertain(pd_crane, 'L', 0.8, 1.2, 1.0))",
+    "compare_shapers closed loop":
+        "cs.compare_shapers(uncertain(closed_loop, 'k', 17.5, 32.5, 25.0))",
+}
+
+
+def _cpu_time(statement, path):
+    """CPU seconds of one `statement` in a fresh interpreter importing
+    control_shapers from `path`."""
+    import os  # noqa: PLC0415
+    import subprocess  # noqa: PLC0415
+    import sys  # noqa: PLC0415
+    code = (_CASE_SETUP + "\nstart = time.process_time()\n" + statement
+            + "\nprint(time.process_time() - start)\n")
+    env = dict(os.environ, PYTHONPATH=path, OPENBLAS_NUM_THREADS="1")
+    out = subprocess.run([sys.executable, "-c", code], env=env, check=True,
+                         capture_output=True, text=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def minimax_against(args):
+    """CPU time of the MINIMAX_CASES here and at the revision checked out
+    at ``--old`` (e.g. ``git worktree add /tmp/old115 115b0b9``), runs
+    interleaved; the median of each and of the ratio, with the ratio's
+    range."""
+    import os  # noqa: PLC0415
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    print()
+    print(f"minimax and compare_shapers, CPU s, {args.minimax_repeat} "
+          f"interleaved runs each, new vs {args.old}")
+    print(f"{'case':<36}{'new':>8}{'old':>8}{'old/new':>9}{'range':>15}")
+    for name, statement in MINIMAX_CASES.items():
+        new, old = [], []
+        for _ in range(args.minimax_repeat):
+            new.append(_cpu_time(statement, here))
+            if args.old:
+                old.append(_cpu_time(statement, args.old))
+        if not old:
+            print(f"{name:<36}{statistics.median(new):>8.2f}")
+            continue
+        ratios = [o / n for o, n in zip(old, new)]
+        print(f"{name:<36}{statistics.median(new):>8.2f}"
+              f"{statistics.median(old):>8.2f}"
+              f"{statistics.median(ratios):>9.2f}"
+              f"{min(ratios):>7.2f}-{max(ratios):<7.2f}")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=11)
+    parser.add_argument("--minimax-repeat", type=int, default=3)
+    parser.add_argument("--old", default="",
+                        help="a checkout of the revision to compare with "
+                        "(git worktree add /tmp/old115 115b0b9)")
+    parser.add_argument("--only-minimax", action="store_true",
+                        help="only the minimax / compare_shapers rows")
     parser.add_argument("--grid-repeat", type=int, default=3)
     parser.add_argument("--param-repeat", type=int, default=3)
     parser.add_argument("--profile", action="store_true",
@@ -164,9 +285,13 @@ def main(argv=None):
         profile(bb)
         return
     np.seterr(all="ignore")
+    if args.only_minimax:
+        minimax_against(args)
+        return
     headline(args, bb)
     grid_growth(args, bb)
     param_growth(args)
+    minimax_against(args)
 
 
 if __name__ == "__main__":
