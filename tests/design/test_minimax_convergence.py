@@ -82,11 +82,15 @@ def test_two_modes_seven_impulses_converge(two_mode_plant):
 
 
 @pytest.mark.slow
-def test_two_modes_nine_impulses_start_from_the_robust_cascade(
+def test_two_modes_nine_impulses_start_positive_within_the_bound(
         two_mode_plant):
-    # k - 1 = 8 = 2 modes x multiplicity 4, but no positive multi-mode
-    # filter with 9 impulses exists: the guess is the per-mode cascade.
+    # k - 1 = 8 = 2 modes x multiplicity 4: no positive multi-mode filter
+    # with 9 impulses fits the duration bound, and the start is another
+    # positive 9-impulse filter within it (named in start).
     result = design_quietly(two_mode_plant, num_impulses=9)
+    assert result.initial.duration <= result.bounds["max_duration"] * (
+        1 + 1e-12)
+    assert result.start == result.initial.name
     assert result.success
     assert len(result.initial) == 9
     assert np.all(result.initial.amplitudes >= 0)
