@@ -231,12 +231,17 @@ def _cpu_time(statement, path):
     import os  # noqa: PLC0415
     import subprocess  # noqa: PLC0415
     import sys  # noqa: PLC0415
-    code = (_CASE_SETUP + "\nstart = time.process_time()\n" + statement
+    code = (_CASE_SETUP + "\nprint(cs.__file__)\n"
+            + "start = time.process_time()\n" + statement
             + "\nprint(time.process_time() - start)\n")
     env = dict(os.environ, PYTHONPATH=path, OPENBLAS_NUM_THREADS="1")
+    # Run from `path`: the current directory comes first on sys.path.
     out = subprocess.run([sys.executable, "-c", code], env=env, check=True,
-                         capture_output=True, text=True)
-    return float(out.stdout.strip().splitlines()[-1])
+                         cwd=path, capture_output=True, text=True)
+    lines = out.stdout.strip().splitlines()
+    if not os.path.abspath(lines[-2]).startswith(os.path.abspath(path)):
+        raise RuntimeError(f"imported {lines[-2]}, not the one in {path}")
+    return float(lines[-1])
 
 
 def minimax_against(args):
