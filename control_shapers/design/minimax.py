@@ -90,14 +90,20 @@ def _reference_duration(upper, zero_at_nominal):
     return float((1.5 if zero_at_nominal else 1.0) * periods.sum())
 
 
-def _guess(plant, upper, k):
+def _guess(plant, upper, k, bound=np.inf):
     """The documented start with `k` impulses (see :func:`_default_initial`)
     and the warning text when the multi-mode filter has no positive
-    solution (else None)."""
+    solution (else None); (None, None) when the multi-mode filter cannot
+    last at most `bound`."""
     m = upper.size
     slow = upper[0]
+    note = None
     if m > 1 and (k - 1) % m == 0:
         order = (k - 1) // m
+        # No positive filter with an r-fold zero at a mode is shorter than
+        # r half-periods of it (the ZV^r shaper): no use solving for it.
+        if order * np.pi / slow.imag > bound * (1 + 1e-12):
+            return None, None
         tdf = _multimode_filter(upper, order)
         if tdf is not None:
             return tdf.with_name(f"multi-mode time-delay filter x{order}"), \
@@ -107,8 +113,6 @@ def _guess(plant, upper, k):
         cascade = _robust_cascade(plant, k)
         if cascade is not None:
             return cascade.with_name(f"robust cascade of {m} modes"), note
-    else:
-        note = None
     wn = float(np.abs(slow))
     return (ZV(wn, float(-slow.real / wn)) ** (k - 1)).with_name(
         f"time-delay filter x{k - 1}"), note
@@ -160,13 +164,18 @@ def _default_initial(plant, upper, k, bound, zero_at_nominal, worst):
     Shaper
         The start (its name says which).
     """
-    guess, note = _guess(plant, upper, k)
+    guess, note = _guess(plant, upper, k, bound)
     if note is not None:
         warnings.warn(f"minimax_design: {note}; starting from the "
                       f"{guess.name}", ConvergenceWarning, stacklevel=3)
-    if guess.duration <= bound * (1 + 1e-12):
+    if guess is not None and guess.duration <= bound * (1 + 1e-12):
         return guess
-    options = [_compressed(guess, bound)]
+    options = [] if guess is None else [_compressed(guess, bound)]
+    if guess is None:
+        cascade = _robust_cascade(plant, k)
+        if cascade is not None:
+            options.append(_compressed(cascade.with_name(
+                f"robust cascade of {upper.size} modes"), bound))
     k0 = min(k, 4 if zero_at_nominal else 3)
     if k0 < k:
         with warnings.catch_warnings():
@@ -175,6 +184,10 @@ def _default_initial(plant, upper, k, bound, zero_at_nominal, worst):
             short, _ = _guess(plant, upper, k0)
         if short.duration <= bound * (1 + 1e-12):
             options.append(_split(short, k))
+    if not options:
+        raise ValueError(f"max_duration={bound:.6g} is shorter than any "
+                         f"initial guess with {k} impulses; give a longer "
+                         "max_duration or an initial shaper")
     return min(options, key=worst)
 
 
