@@ -31,19 +31,18 @@ def unshaped_cost(plant, params, weights=None):
     return float(F.max(initial=0.0))
 
 
-def not_worse_than_unshaped(plant, info, num, weights=None):
-    """`info` (the designer's ``success``, ``message`` and ``max_cost``)
-    with ``success`` False and the reason in ``message`` when the
-    certified worst cost exceeds the unshaped command's on the fine grid
-    of `num` points per parameter (costs weighted by `weights`, as the
-    design's); unchanged otherwise."""
-    if not info.get("success"):
-        return info
+def certify_against_unshaped(plant, info, num, weights=None):
+    """Refuse success in `info` (the designer's ``success``, ``message``,
+    ``max_cost`` and ``limited_by``) when the certified worst cost is above
+    the unshaped command's over the fine grid of `num` points per
+    parameter (costs weighted by `weights`, as the design's), and say so;
+    record the unshaped command's worst cost as ``unshaped_cost``."""
     reference = unshaped_cost(plant, plant.grid(num), weights)
-    worst = float(info["max_cost"])
-    if worst <= reference * (1 + _RTOL):
-        return info
-    return dict(info, success=False, message=(
-        f"not certified: the worst residual energy {worst:.6g} is above "
-        f"the unshaped command's ({reference:.6g}) over the box; "
-        f"optimizer: {info.get('message', '')}"))
+    info["unshaped_cost"] = reference
+    if info["max_cost"] <= reference * (1 + _RTOL):
+        return
+    info["success"] = False
+    info["limited_by"] = info.get("limited_by") or "worse than unshaped"
+    info["message"] = (f"{info.get('message', '')}; not certified: the worst "
+                       f"cost {float(info['max_cost']):.6g} is above the "
+                       f"unshaped command's ({reference:.6g})")

@@ -26,19 +26,24 @@ import numpy as np
 
 from .. import _validate, config
 from ..exceptions import ConvergenceWarning
-from ..families import ZV, from_poles
+from ..families import ZV
 from ..plants import modes as modal
-from ..plants._box import _check_num, _parameter_grid, _read_defaults, _worst_case
+from ..plants._box import (
+    _check_num,
+    _parameter_grid,
+    _read_defaults,
+    _worst_case,
+)
 from ..plants.mechanical import MechanicalSystem
 from ..plants.uncertain import UncertainPlant
 from ..residual.engine import IntegrationEngine, ResidualEngine
 from ..shapers.shaper import Shaper, _as_steps
 from ..shapers.smoother import Smoother
-from ._cascade import _robust_cascade
-from ._certify import not_worse_than_unshaped
+from ._cascade import _multimode_filter, _robust_cascade
+from ._certify import certify_against_unshaped
 from ._epigraph import _solve_minimax, _weights_for
 from ._shortest import _vibration
-from .result import DesignResult, _no_modes, _status
+from .result import DesignResult, _by_mode, _status
 from .steps import StepParameterization
 from .tolerance import mode_samples
 
@@ -66,9 +71,78 @@ def _time_delay_parameterization(num_impulses, scale, max_duration, positive):
                                 (ineq, np.zeros(ineq.shape[0])), eq)
 
 
-def _default_initial(plant, k):
-    """The paper's initial guess with `k` impulses for the nominal plant,
-    built on the modes that ring.
+def _ringing_upper(plant):
+    """The nominal poles (one per mode, by wn) of the modes the default
+    start and the default duration bound are built on."""
+    # The plant's own A and weight at the nominal parameters.
+    A, _, Q = (a[0] for a in plant.residual_models(None)[:3])
+    upper = modal._nominal_ringing_poles(A, Q, plant.mode_selection)
+    if upper.size == 0:
+        raise ValueError("the nominal plant has no underdamped mode that "
+                         "the residual weight sees; give an initial shaper")
+    return upper
+
+
+def _reference_duration(upper, zero_at_nominal):
+    """The default duration bound before the factor: the duration of the
+    cascade of one ZVD shaper per mode (one damped period each), of one
+    ZVDD shaper per mode (1.5 periods) with `zero_at_nominal`."""
+    periods = 2 * np.pi / upper.imag
+    return float((1.5 if zero_at_nominal else 1.0) * periods.sum())
+
+
+def _guess(plant, upper, k, bound=np.inf):
+    """The documented start with `k` impulses (see :func:`_default_initial`)
+    and the warning text when the multi-mode filter has no positive
+    solution (else None); (None, None) when the multi-mode filter cannot
+    last at most `bound`."""
+    m = upper.size
+    slow = upper[0]
+    note = None
+    if m > 1 and (k - 1) % m == 0:
+        order = (k - 1) // m
+        # No positive filter with an r-fold zero at a mode is shorter than
+        # r half-periods of it (the ZV^r shaper): no use solving for it.
+        if order * np.pi / slow.imag > bound * (1 + 1e-12):
+            return None, None
+        tdf = _multimode_filter(upper, order)
+        if tdf is not None:
+            return tdf.with_name(f"multi-mode time-delay filter x{order}"), \
+                None
+        note = (f"no positive multi-mode filter with {k} impulses (zeros "
+                f"of multiplicity {order} at the {m} modes) was found")
+        cascade = _robust_cascade(plant, k)
+        if cascade is not None:
+            return cascade.with_name(f"robust cascade of {m} modes"), note
+    wn = float(np.abs(slow))
+    return (ZV(wn, float(-slow.real / wn)) ** (k - 1)).with_name(
+        f"time-delay filter x{k - 1}"), note
+
+
+def _split(shaper, k):
+    """`shaper` with `k` impulses: its last impulse split into equal
+    parts just before it, so that the duration is kept."""
+    amps, times = np.asarray(shaper.amplitudes), np.asarray(shaper.times)
+    extra = k - amps.size
+    if extra <= 0:
+        return shaper
+    gap = 0.01 * (times[-1] - times[-2])
+    return Shaper(np.concatenate([amps[:-1], np.full(extra + 1, amps[-1]
+                                                     / (extra + 1))]),
+                  np.concatenate([times[:-1], times[-1] - gap * np.arange(
+                      extra, -1, -1)]),
+                  name=f"{shaper.name} split to {k} impulses")
+
+
+def _compressed(shaper, bound):
+    """`shaper` with its times scaled to last `bound`."""
+    return Shaper(shaper.amplitudes, shaper.times * (bound / shaper.duration),
+                  name=f"{shaper.name} compressed to {bound:.6g} s")
+
+
+def _default_initial(plant, upper, k, bound, zero_at_nominal, worst):
+    """The start with `k` impulses for the nominal plant, built on the
+    modes that ring, no longer than `bound`.
 
     The modes are those that ring by the rule of
     :func:`~control_shapers.ringing_modes` (with the plant's
@@ -77,30 +151,45 @@ def _default_initial(plant, k):
     closed loop's well-damped servo pair is not what the guess cancels.
     One such mode (or `k - 1` not a multiple of their number m): the
     ``(k-1)``-fold cascade of the Singh-Vadali filter (ZV) of the
-    slowest of them.  Several modes with ``k - 1 = r
-    m``: the multi-mode filter whose zeros of multiplicity r cancel every
-    one (Eq. 7); where no positive such filter exists, the robust cascade
-    of one ZV-D^n shaper per mode over the box.
+    slowest of them.  Several modes with ``k - 1 = r m``: the multi-mode
+    filter whose zeros of multiplicity r cancel every one (Eq. 7); where
+    no positive such filter exists, the robust cascade of one ZV-D^n
+    shaper per mode over the box (with a ConvergenceWarning).  Where that
+    start is longer than `bound`: of that start with its times scaled
+    to `bound` and the start with the default number of impulses (3, or
+    4 with `zero_at_nominal`) with its last impulse split to reach `k`,
+    the one of smaller worst cost on the design grid (`worst(shaper)`).
+
+    Returns
+    -------
+    Shaper
+        The start (its name says which).
     """
-    # The plant's own A and weight at the nominal parameters.
-    A, _, Q = (a[0] for a in plant.residual_models(None)[:3])
-    upper = modal._nominal_ringing_poles(A, Q, plant.mode_selection)
-    if upper.size == 0:
-        raise ValueError("the nominal plant has no underdamped mode that "
-                         "the residual weight sees; give an initial shaper")
-    m = upper.size
-    if m > 1 and (k - 1) % m == 0:
-        order = (k - 1) // m
-        try:
-            return from_poles(upper, multiplicity=order).with_name(
-                f"multi-mode time-delay filter x{order}")
-        except ValueError:
-            cascade = _robust_cascade(plant, k)
-            if cascade is not None:
-                return cascade.with_name(f"robust cascade of {m} modes")
-    wn = float(np.abs(upper[0]))
-    return (ZV(wn, float(-upper[0].real / wn)) ** (k - 1)).with_name(
-        f"time-delay filter x{k - 1}")
+    guess, note = _guess(plant, upper, k, bound)
+    if note is not None:
+        warnings.warn(f"minimax_design: {note}; starting from the "
+                      f"{guess.name}", ConvergenceWarning, stacklevel=3)
+    if guess is not None and guess.duration <= bound * (1 + 1e-12):
+        return guess
+    options = [] if guess is None else [_compressed(guess, bound)]
+    if guess is None:
+        cascade = _robust_cascade(plant, k)
+        if cascade is not None:
+            options.append(_compressed(cascade.with_name(
+                f"robust cascade of {upper.size} modes"), bound))
+    k0 = min(k, 4 if zero_at_nominal else 3)
+    if k0 < k:
+        with warnings.catch_warnings():
+            # Only the documented start's failure is worth a warning.
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            short, _ = _guess(plant, upper, k0)
+        if short.duration <= bound * (1 + 1e-12):
+            options.append(_split(short, k))
+    if not options:
+        raise ValueError(f"max_duration={bound:.6g} is shorter than any "
+                         f"initial guess with {k} impulses; give a longer "
+                         "max_duration or an initial shaper")
+    return min(options, key=worst)
 
 
 def worst_case(plant, cost, *, num=None):
@@ -141,6 +230,59 @@ def worst_case(plant, cost, *, num=None):
     return _worst_case(plant, cost, num)
 
 
+def _refuse_other_target(plant):
+    """Raise ValueError if the nominal plant's target is not the
+    equilibrium of the unit command (a filter whose amplitudes sum to 1
+    brings the plant to that equilibrium, nowhere else)."""
+    A, B, _, x_f, scaled = plant.residual_models(None)[:5]
+    if scaled:
+        return
+    A, B, x_f = A[0], B[0], x_f[0]
+    equilibrium = np.linalg.solve(A, -B)
+    scale = max(float(np.abs(equilibrium).max(initial=0.0)), 1e-300)
+    if np.abs(x_f - equilibrium).max(initial=0.0) > 1e-9 * scale:
+        raise ValueError(
+            "minimax_design: the target is not the equilibrium of the unit "
+            "command, where every filter whose amplitudes sum to 1 brings "
+            "the plant: the equilibrium state is "
+            f"{np.array2string(equilibrium + 0.0, precision=6)} at the "
+            "nominal parameters (leave target= out to use it); for a move "
+            "to another state, shape the reference of a closed loop or use "
+            "bangbang_design")
+
+
+def _grid_worst(plant, grid_params, weights):
+    """``worst(shaper)``: the largest weighted squared residual energy of
+    a shaper on the design grid."""
+    engine = ResidualEngine(plant, grid_params)
+    w2 = weights(grid_params) ** 2
+
+    def worst(shaper):
+        return float(np.max(w2 * engine.energy_squared(shaper.amplitudes,
+                                                       shaper.times)))
+    return worst
+
+
+def _check_initial(initial, num_impulses):
+    """The number of impulses of a given initial guess, checked."""
+    if not isinstance(initial, Shaper):
+        raise TypeError("initial must be a control_shapers.Shaper")
+    if num_impulses is not None and num_impulses != len(initial):
+        raise ct.ControlArgument(
+            f"num_impulses={num_impulses} conflicts with the "
+            f"{len(initial)} impulses of initial")
+    k = len(initial)
+    if k < 2:
+        raise ValueError("initial must have at least 2 impulses")
+    if abs(initial.amplitudes.sum()) <= 1e-12 * np.abs(
+            initial.amplitudes).sum():
+        raise ValueError("initial amplitudes must not sum to zero (the "
+                         "designed filter's amplitudes sum to 1)")
+    if initial.times[0] != 0:
+        raise ValueError("initial must start at time 0")
+    return k
+
+
 def _solver_options(tol, maxiter, max_refinements, refine):
     """Validated (tol, maxiter or None, max_refinements)."""
     tol = _validate.positive(tol, "tol")
@@ -153,7 +295,7 @@ def _solver_options(tol, maxiter, max_refinements, refine):
 
 
 def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
-                   zero_at_nominal=False, positive=False, max_duration=None,
+                   zero_at_nominal=False, positive=True, max_duration=None,
                    weighting=None, engine="closed_form", refine=True,
                    tol=1e-8, maxiter=None, max_refinements=10):
     """Minimax robust time-delay filter for an uncertain plant.
@@ -172,10 +314,18 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     initial : Shaper, optional
         Initial guess.  Default, as in the paper: the ``(k-1)``-fold
         cascade of the nominal plant's Singh-Vadali time-delay filter
-        (ZV shaper) for its slowest underdamped mode, which has ``k``
-        impulses.  A plant with m > 1 underdamped modes and ``k - 1 = r m``
-        starts instead from :func:`~control_shapers.from_poles` with zeros
-        of multiplicity r at every mode (a second or so to solve).
+        (ZV shaper) for its slowest mode that rings, which has ``k``
+        impulses.  A plant with m > 1 such modes and ``k - 1 = r m``
+        starts instead from the positive multi-mode filter of
+        :func:`~control_shapers.from_poles` with zeros of multiplicity r
+        at every mode (its equations solved from all starts at once);
+        where none is found, from the robust cascade of one ZV-D^n shaper
+        per mode over the box, with a ConvergenceWarning.  A start
+        longer than `max_duration` is replaced by the better (smaller
+        worst cost on the grid) of itself with its times scaled to
+        `max_duration` and the default start with 3 impulses (4 with
+        `zero_at_nominal`) whose last impulse is split to reach ``k``.
+        The result's ``start`` names the start used.
     num_impulses : int, optional
         Number of impulses ``k`` (>= 2).  Default ``len(initial)``, or 3
         (4 with `zero_at_nominal`) without an initial guess.
@@ -187,12 +337,18 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         Also require ``F = 0`` at the nominal parameters (Eqs. 42-43),
         imposed as independent equations on the terminal state.
     positive : bool
-        Require non-negative amplitudes.
+        Require non-negative amplitudes (default True): the shaped step
+        then never exceeds its final value.  With False, the message and
+        ``peak_overshoot`` state how far the shaped step overshoots.
     max_duration : float, optional
         Upper bound on the filter's duration in seconds.  Default
-        ``shapers.duration_factor`` (1.2) times the initial guess's
-        duration: without a bound, the residual energy of a damped plant
-        keeps falling as the last impulse moves later.
+        ``shapers.duration_factor`` (1.2) times the sum over the modes
+        that ring of one nominal damped period ``2 pi / wd`` each (the
+        duration of the cascade of one ZVD shaper per mode; 1.5 periods
+        each, a ZVDD shaper, with `zero_at_nominal`), or times the given
+        `initial`'s duration if that is longer.  It does not depend on
+        `num_impulses`.  Without a bound the residual energy of a damped
+        plant keeps falling as the last impulse moves later.
     weighting : {None, 'uniform', 'gaussian'}
         Weighting of the box: None uses the plant's ``distribution``;
         'gaussian' requires one (Eq. 17).
@@ -224,10 +380,23 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         after the solve (``shapers.check_grid`` points, every local
         maximum polished), with or without `refine`; ``worst_params``
         where it is reached; ``worst_vibration`` the worst residual
-        vibration ratio of every oscillatory mode on the fine check
-        grid (empty if the number of modes changes over the box), and
-        ``bounds`` with ``max_duration`` (s), ``positive``,
-        ``num_impulses`` and ``zero_at_nominal``.  Also:
+        vibration ratio of every mode that rings (closed form on each
+        sample's modes over the fine check grid; empty if the number of
+        modes changes over the box), ``worst_modes`` the (wn, zeta)
+        and ``worst_vibration_params`` the parameter values where each
+        is reached, ``limiting_mode`` the index of the mode with the
+        largest, and ``bounds`` with ``max_duration`` (s, the bound in
+        force), ``positive``, ``num_impulses`` and ``zero_at_nominal``.
+        Also:
+
+        * ``start``: ``'initial'`` for a given initial guess, else the
+          name of the default start used (see `initial`);
+        * ``peak_overshoot``: how far the shaped unit step (the running
+          sum of the amplitudes) exceeds its final value 1 (0 with
+          `positive`);
+        * ``unshaped_cost``: the worst (weighted) residual energy of the
+          unshaped command over the fine grid; a design above it is
+          never a success (``limited_by`` ``'worse than unshaped'``);
 
         * ``grid_max_cost``: the largest (weighted) residual energy on
           the design grid (below `max_cost` by at most 1e-5 relative
@@ -241,8 +410,8 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         * ``limited_by``: None when converged, else what limited the
           design: ``'iteration limit'``, ``'line-search precision'``,
           ``'infeasible zero constraint'``, ``'incompatible
-          constraints'``, ``'singular subproblem'`` or ``'refinement
-          budget'``;
+          constraints'``, ``'singular subproblem'``, ``'refinement
+          budget'`` or ``'worse than unshaped'``;
         * ``njev`` (gradient evaluations), ``refinements`` (grid
           enlargements) and ``x`` (the design variables).
 
@@ -251,7 +420,11 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     ValueError
         For an option out of range (`tol`, `maxiter`, `max_refinements`,
         `grid`, `max_duration`) or a ``shapers.*`` default out of range
-        (``grid`` >= 1, ``check_grid`` >= 3, ``duration_factor`` >= 1).
+        (``grid`` >= 1, ``check_grid`` >= 3, ``duration_factor`` >= 1);
+        for a plant with a rigid-body mode (shape the reference of a
+        closed loop, or use :func:`~control_shapers.bangbang_design`) or
+        with a fixed target that is not the equilibrium of the unit
+        command (the message gives the equilibrium).
     TypeError
         For an option of the wrong type.
 
@@ -259,7 +432,8 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     -----
     ConvergenceWarning
         If the design does not converge (``success`` is then False and
-        ``limited_by`` says why).
+        ``limited_by`` says why), or the documented multi-mode start has
+        no positive solution and another start is used.
 
     Notes
     -----
@@ -290,6 +464,7 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     if not isinstance(plant, UncertainPlant):
         raise TypeError("plant must be a control_shapers.UncertainPlant")
     modal._refuse_rigid_body(plant, "minimax_design")
+    _refuse_other_target(plant)
     if engine not in ("closed_form", "simulation"):
         raise ValueError(f"engine must be 'closed_form' or 'simulation', got "
                          f"{engine!r}")
@@ -301,34 +476,30 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     defaults = _read_defaults()
     grid_params = _parameter_grid(plant, grid, default=defaults.grid)
 
-    if initial is None:
-        k = 4 if zero_at_nominal else 3
-        k = _validate.count(num_impulses, "num_impulses", minimum=2) \
-            if num_impulses is not None else k
-        initial = _default_initial(plant, k)
+    _validate.boolean(positive, "positive")
+    if initial is not None:
+        k = _check_initial(initial, num_impulses)
+    elif num_impulses is not None:
+        k = _validate.count(num_impulses, "num_impulses", minimum=2)
     else:
-        if not isinstance(initial, Shaper):
-            raise TypeError("initial must be a control_shapers.Shaper")
-        if num_impulses is not None and num_impulses != len(initial):
-            raise ct.ControlArgument(
-                f"num_impulses={num_impulses} conflicts with the "
-                f"{len(initial)} impulses of initial")
-        k = len(initial)
-        if k < 2:
-            raise ValueError("initial must have at least 2 impulses")
-        if abs(initial.amplitudes.sum()) <= 1e-12 * np.abs(
-                initial.amplitudes).sum():
-            raise ValueError("initial amplitudes must not sum to zero (the "
-                             "designed filter's amplitudes sum to 1)")
-        if initial.times[0] != 0:
-            raise ValueError("initial must start at time 0")
+        k = 4 if zero_at_nominal else 3
+    upper = _ringing_upper(plant)
     if max_duration is None:
-        max_duration = defaults.duration_factor * initial.duration
+        reference = _reference_duration(upper, zero_at_nominal)
+        if initial is not None:
+            reference = max(reference, initial.duration)
+        max_duration = defaults.duration_factor * reference
     else:
         max_duration = _validate.positive(max_duration, "max_duration")
-        if max_duration < initial.duration:
+        if initial is not None and max_duration < initial.duration:
             raise ValueError(f"max_duration={max_duration} is shorter than "
                              f"the initial guess ({initial.duration:.6g} s)")
+    start = "initial"
+    if initial is None:
+        initial = _default_initial(
+            plant, upper, k, max_duration, zero_at_nominal,
+            _grid_worst(plant, grid_params, weights))
+        start = initial.name
 
     scale = initial.duration
     param = _time_delay_parameterization(k, scale, max_duration, positive)
@@ -347,39 +518,48 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
                              max_refinements=max_refinements,
                              check_num=_check_num(plant,
                                                   defaults.check_grid))
-    info = not_worse_than_unshaped(
-        plant, info, _check_num(plant, defaults.check_grid), weights)
     amps, times = param.steps(x)
     name = "minimax" + (" (zero at nominal)" if zero_at_nominal else "")
+    shaper = Shaper(amps, times, name=name)
+    num = _check_num(plant, defaults.check_grid)
+    certify_against_unshaped(plant, info, num, weights)
+    overshoot = float(max(np.max(np.cumsum(shaper.amplitudes)) - 1.0, 0.0))
+    if not positive:
+        info["message"] += (f"; the shaped step peaks at "
+                            f"{1 + overshoot:.6g} times its final value")
     if not info["success"]:
         warnings.warn(f"minimax_design did not converge: {info['message']}",
                       ConvergenceWarning, stacklevel=2)
-    shaper = Shaper(amps, times, name=name)
-    worst_vibration, worst_modes = _box_vibration(
-        plant, shaper, _check_num(plant, defaults.check_grid))
+    by_mode = _box_vibration(plant, upper, shaper, num)
     bounds = dict(max_duration=float(max_duration), positive=bool(positive),
                   num_impulses=k, zero_at_nominal=bool(zero_at_nominal))
     return DesignResult(shaper=shaper, profile=None,
-                        status=_status(info["success"]),
-                        worst_vibration=worst_vibration,
-                        worst_modes=worst_modes, bounds=bounds,
-                        initial=initial, **info)
+                        status=_status(info["success"]), bounds=bounds,
+                        initial=initial, start=start,
+                        peak_overshoot=overshoot, **by_mode, **info)
 
 
-def _box_vibration(plant, shaper, num):
-    """Worst residual vibration ratio of every oscillatory mode of `plant`
-    on the fine grid of its box (`num` points per parameter), and the
-    (wn, zeta) where each is reached; empty where the ratio is not
-    defined over the box (the number of modes changes)."""
+def _box_vibration(plant, upper, shaper, num):
+    """The worst residual vibration ratio of every selected mode (the
+    modes that ring at the nominal parameters, `upper`, by the rule of
+    :func:`~control_shapers.ringing_modes` with the plant's
+    ``mode_selection``), from the closed form on each sample's modes over
+    the fine grid of the box (`num` points per parameter): the fields
+    ``worst_vibration``, ``worst_modes``, ``worst_vibration_params`` and
+    ``limiting_mode``; empty where the ratio is not defined over the box
+    (the number of modes changes)."""
+    params = plant.grid(num)
     try:
-        wn, zeta = mode_samples(plant, plant.grid(num))
+        wn, zeta = mode_samples(plant, params)
+        wn0, _ = mode_samples(plant)
     except ValueError:
-        return _no_modes()
+        return _by_mode(None, None, None, params, plant.names)
+    # The oscillatory modes at the nominal that are the selected ones.
+    picked = sorted({int(np.argmin(np.abs(wn0[0] - abs(p)))) for p in upper})
+    wn, zeta = wn[:, picked], zeta[:, picked]
     v = _vibration(np.asarray(shaper.amplitudes), np.asarray(shaper.times),
                    wn, zeta)                                  # (N, m)
-    k = np.argmax(v, axis=0)
-    m = np.arange(v.shape[1])
-    return v[k, m], np.column_stack([wn[k, m], zeta[k, m]])
+    return _by_mode(v, wn, zeta, params, plant.names)
 
 
 def worst_residual(plant, design):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import control_shapers as cs
-from control_shapers.design._certify import not_worse_than_unshaped, unshaped_cost
+from control_shapers.design._certify import certify_against_unshaped, unshaped_cost
 
 
 def plant():
@@ -27,16 +27,17 @@ def test_unshaped_cost_is_the_energy_of_the_equilibrium():
 def test_a_success_worse_than_unshaped_is_refused():
     p = plant()
     info = {"success": True, "message": "Optimization terminated",
-            "max_cost": 5.8e6}
-    out = not_worse_than_unshaped(p, info, 5)
-    assert out["success"] is False
-    assert "above the unshaped command's" in out["message"]
-    assert "Optimization terminated" in out["message"]
-    assert info["success"] is True            # not modified in place
-    good = dict(info, max_cost=0.1)
-    assert not_worse_than_unshaped(p, good, 5) is good
-    failed = dict(info, success=False)
-    assert not_worse_than_unshaped(p, failed, 5) is failed
+            "max_cost": 5.8e6, "limited_by": None}
+    certify_against_unshaped(p, info, 5)
+    assert info["success"] is False
+    assert info["limited_by"] == "worse than unshaped"
+    assert "above the unshaped command's" in info["message"]
+    assert "Optimization terminated" in info["message"]
+    assert info["unshaped_cost"] == pytest.approx(unshaped_cost(p, p.grid(5)))
+    good = {"success": True, "message": "ok", "max_cost": 0.1,
+            "limited_by": None}
+    certify_against_unshaped(p, good, 5)
+    assert good["success"] is True and good["message"] == "ok"
 
 
 def test_minimax_success_is_below_unshaped():
