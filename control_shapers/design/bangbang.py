@@ -34,6 +34,7 @@ import numpy as np
 from scipy.optimize import least_squares, minimize, minimize_scalar
 
 from .. import _validate
+from .._threads import single_blas_thread
 from ..exceptions import ConvergenceWarning
 from ..plants._box import _check_num, _parameter_grid, _read_defaults
 from ..plants._matrices import _energy_root, _independent_rows
@@ -313,6 +314,7 @@ def _time_optimal(param, equations, x0, tol, maxiter):
     return res
 
 
+@single_blas_thread
 def bangbang_design(plant, num_switches, *, objective="minimax",
                     target=None, zero_at_nominal=None, antisymmetric=True,
                     robust_order=0,

@@ -16,6 +16,7 @@ import control as ct
 import numpy as np
 
 from .. import _validate, config
+from .._threads import single_blas_thread
 from ..families import EI, MZV, ZV, ZVD, TwoHumpEI
 from ..plants._adapt import as_state_matrices
 from ..plants.from_modes import ModeBand, _as_modes, uncertain_plant_from_modes
@@ -403,6 +404,7 @@ def _curves(rows, modes, omega):
     return omega, curve_zeta, curves
 
 
+@single_blas_thread
 def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
                     zeta_uncertain=False, num=2001, minimax_options=None,
                     omega=None):

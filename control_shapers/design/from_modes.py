@@ -14,6 +14,7 @@ import warnings
 import numpy as np
 
 from .. import _validate, config
+from .._threads import single_blas_thread
 from ..exceptions import ConvergenceWarning
 from ..families import SI
 from ..plants.from_modes import _as_modes
@@ -74,6 +75,7 @@ def _direct_si(cascade, modes, vtol):
         direct.shaper.times)
 
 
+@single_blas_thread
 def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=False,
                   shorten=True, name=None):
     """Shortest shaper holding ``V <= vtol`` over the intervals of all modes.

@@ -25,6 +25,7 @@ import control as ct
 import numpy as np
 
 from .. import _validate, config
+from .._threads import single_blas_thread
 from ..exceptions import ConvergenceWarning
 from ..families import ZV, from_poles
 from ..plants import modes as modal
@@ -101,6 +102,7 @@ def _default_initial(plant, k):
         f"time-delay filter x{k - 1}")
 
 
+@single_blas_thread
 def worst_case(plant, cost, *, num=None):
     """Worst value of a cost over the whole uncertain box.
 
@@ -150,6 +152,7 @@ def _solver_options(tol, maxiter, max_refinements, refine):
     return tol, maxiter, max_refinements
 
 
+@single_blas_thread
 def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
                    zero_at_nominal=False, positive=False, max_duration=None,
                    weighting=None, engine="closed_form", refine=True,
@@ -378,6 +381,7 @@ def _box_vibration(plant, shaper, num):
     return v[k, m], np.column_stack([wn[k, m], zeta[k, m]])
 
 
+@single_blas_thread
 def worst_residual(plant, design):
     """Worst residual energy of a design (shaper, profile or result) over
     the whole box of `plant` (:func:`worst_case`, closed form).

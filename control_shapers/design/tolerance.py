@@ -31,6 +31,7 @@ import warnings
 import numpy as np
 
 from .. import _validate, config
+from .._threads import single_blas_thread
 from ..exceptions import ConvergenceWarning
 from ..plants import modes as _modal
 from ..plants._adapt import as_state_matrices
@@ -158,6 +159,7 @@ def _design_points(modes_pts, solver, num_impulses, max_impulses, check,
     return best
 
 
+@single_blas_thread
 def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
                     num_impulses=None, max_impulses=None, name=None):
     """Shortest positive filter with ``V <= vtol`` at given mode points.
@@ -320,6 +322,7 @@ def _default_modes(plant, modes):
                                                        **selection))
 
 
+@single_blas_thread
 def mode_samples(plant, params=None, modes=None):
     """Undamped natural frequencies and damping ratios of a plant's modes
     at parameter samples (one vectorised eigenvalue call).
@@ -429,6 +432,7 @@ def _box_check(plant, modes, vtol, design_params):
     return check, state, num
 
 
+@single_blas_thread
 def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
                      num_impulses=None, max_impulses=None, name=None):
     """Shortest positive filter with ``V <= vtol`` on every selected mode

@@ -15,6 +15,7 @@ in ``_estimators`` and the result types in ``_results``.
 import control as ct
 
 from .. import _validate
+from .._threads import single_blas_thread
 from ._data import _frequency_arrays, _infer_kind, _psd_arrays, _time_arrays
 from ._estimators import _estimate_frequency, _estimate_psd, _estimate_time
 from ._results import ModeEstimate, ModeEstimates
@@ -24,6 +25,7 @@ __all__ = ["ModeEstimate", "ModeEstimates", "estimate_modes"]
 _KINDS = ("time", "frequency", "psd")
 
 
+@single_blas_thread
 def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
                    num_modes=None, max_order=None, zeta_max=0.2,
                    confidence=0.95, method=None, weighting="relative",

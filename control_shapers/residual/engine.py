@@ -43,6 +43,7 @@ import scipy.linalg
 from scipy.integrate import solve_ivp
 
 from .. import _validate
+from .._threads import single_blas_thread
 from ..plants._adapt import as_residual_models
 from ..plants._building import _point_text
 from ..plants._matrices import matvec as _matvec
@@ -449,6 +450,7 @@ class ResidualEngine:
                                  f"({times.max():g} s), got {tf:g}")
         return amplitudes, times, tf, tied
 
+    @single_blas_thread
     def state(self, amplitudes, times, t_final=None, *, jacobian=False):
         """Terminal state ``x(T_f)`` of the step sequence.
 
@@ -493,6 +495,7 @@ class ResidualEngine:
             dx_dtimes[:, :, -1] += np.einsum("k,ski->si", amplitudes, expb)
         return x, dx_damplitudes, dx_dtimes
 
+    @single_blas_thread
     def error(self, amplitudes, times, t_final=None, *, jacobian=False):
         """State error ``e = x(T_f) - x_f``.
 
@@ -531,6 +534,7 @@ class ResidualEngine:
             de_damplitudes = de_damplitudes - self.target[:, :, np.newaxis]
         return e, de_damplitudes, out[2]
 
+    @single_blas_thread
     def energy_squared(self, amplitudes, times, t_final=None, *,
                        gradient=False):
         """Squared residual energy ``F**2 = 1/2 e^T Q e`` at every sample.
@@ -584,6 +588,7 @@ class ResidualEngine:
                                zip(self._weights, (e[:, :m], e[:, m:]))],
                               axis=1)
 
+    @single_blas_thread
     def residual_energy(self, amplitudes, times, t_final=None):
         """Residual energy ``F = sqrt(1/2 e^T Q e)`` at every sample.
 
