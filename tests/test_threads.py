@@ -10,6 +10,7 @@ import pytest
 import threadpoolctl
 
 from control_shapers import _threads
+from control_shapers import identify as _identify
 from control_shapers._threads import single_blas_thread
 from control_shapers.design import minimax as _minimax
 from control_shapers.identify import estimate_modes
@@ -95,16 +96,13 @@ def test_concurrent_threads_restore_once(two_threads):
 def test_public_entry_points_run_with_one_thread(two_threads, monkeypatch):
     """estimate_modes and a designer call their cores with one thread."""
     seen = []
-    from control_shapers.identify import _estimators
-
-    real = _estimators._estimate_time
+    real = _identify._estimate_time
 
     def spy(*args, **kwargs):
         seen.append(_blas_threads())
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(_estimators, "_estimate_time", spy)
-    monkeypatch.setattr("control_shapers.identify._estimate_time", spy)
+    monkeypatch.setattr(_identify, "_estimate_time", spy)
     t = np.arange(0.0, 20.0, 0.025)
     y = 1 - np.exp(-0.04 * t) * np.cos(2 * t)
     estimate_modes((t, y, np.ones_like(t)))
