@@ -2,12 +2,13 @@
 
 import warnings
 
+import control as ct
 import numpy as np
 
 from ..exceptions import ConvergenceWarning
 from . import _fit as fit
 from ._data import _input_step
-from ._results import _package, _peak_gain
+from ._results import ModeEstimates, _package, _peak_gain
 
 __all__ = []
 
@@ -70,6 +71,21 @@ def _check_record(record, mwn, mzeta, what):
             f"record at least {2 * period:.4g} s")
 
 
+def _empty(data_kind, method, reason, criteria, offset, confidence, gain):
+    """No mode: the result is empty, its model the constant, and
+    `reason` says why."""
+    d = 0.0 if gain is None or data_kind != "time" else offset / gain
+    if data_kind == "frequency":
+        d = offset
+    model = ct.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)),
+                  [[float(d)]], name="estimated modes")
+    return ModeEstimates([], method=method, order=0, criterion="MDL",
+                         data_kind=data_kind, model=model,
+                         confidence=confidence, offset=float(offset),
+                         residual_std=float("nan"), criterion_values=criteria,
+                         reason=f"data: {reason}")
+
+
 def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
                    zeta_max, confidence):
     dt = float(np.mean(np.diff(t)))
@@ -116,9 +132,13 @@ def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
         c_, s_ = fit.damped_basis(tau, mwn, mzeta)
         return c_ * ma + s_ * mb
 
-    res, model, criteria = _select(
+    null = _null_mdl(total, 1, n, total)
+    res, model, criteria, reason = _select(
         build, _time_check(contributions, total, nyquist, zeta_max),
-        cand_wn.size, num_modes, nyquist, total, frequency_weight=3)
+        cand_wn.size, num_modes, nyquist, total, null, frequency_weight=3)
+    if res is None:
+        return _empty("time", "ERA + NLS", reason, criteria, ys.mean(),
+                      confidence, height)
     mwn, mzeta, ma, mb, c0 = model.unpack(res.x)
     _check_record(tau[-1], mwn, mzeta, "after the step " if k0 else "")
     c = (ma - 1j * mb) / 2.0
@@ -168,10 +188,19 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
         model = fit.InputModel(u, y, dt, len(idx), hold)
         return model, model.pack(w_, z_, r_, d_, c0_)
 
-    res, model, criteria = _select(
+    null_basis = np.column_stack([u] + ([np.ones(u.size)] if np.ptp(u) > 0
+                                        else []))
+    coef0, *_ = np.linalg.lstsq(null_basis, y, rcond=None)
+    null = _null_mdl(np.sum((y - null_basis @ coef0) ** 2),
+                     null_basis.shape[1], y.size, total)
+    res, model, criteria, reason = _select(
         build, _time_check(lambda m_, x_: m_.modes(x_), total, nyquist,
                            zeta_max),
-        cand_wn.size, num_modes, nyquist, total, frequency_weight=3)
+        cand_wn.size, num_modes, nyquist, total, null, frequency_weight=3)
+    if res is None:
+        return _empty("time", "ARX + NLS", reason, criteria,
+                      coef0[-1] if np.ptp(u) > 0 else 0.0, confidence,
+                      coef0[0])
     mwn, mzeta, residues, d, c0 = model.unpack(res.x)
     _check_record(t[-1] - t[0], mwn, mzeta, "")
     poles = fit.upper_pole(mwn, mzeta)
@@ -239,8 +268,16 @@ def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
                     f"zeta_max = {zeta_max:g}"), False)
         return None
 
-    res, model, criteria = _select(build, check, cand_wn.size, num_modes,
-                                   10 * omega[-1], total)
+    w2 = weight ** 2
+    d0 = np.sum(w2 * h.real) / np.sum(w2)
+    null = _null_mdl(np.sum(w2 * np.abs(h - d0) ** 2), 1, 2 * omega.size,
+                     total)
+    res, model, criteria, reason = _select(build, check, cand_wn.size,
+                                           num_modes, 10 * omega[-1], total,
+                                           null)
+    if res is None:
+        return _empty("frequency", "vector fitting + NLS", reason, criteria,
+                      d0, confidence, 1.0)
     mwn, mzeta, residues, d = model.unpack(res.x)
     poles = fit.upper_pole(mwn, mzeta)
     cov, rcond = fit.covariance(res)
@@ -255,10 +292,12 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
     del max_order                     # no realisation for a spectrum
     starts = fit.half_power_peaks(w, psd, _MAX_CANDIDATES)
     starts = [s_ for s_ in starts if s_[1] <= zeta_max]
-    if not starts:
-        raise ValueError("data: no resonance peak found in the spectrum "
-                         "(none rising by a factor 2 with a half-power "
-                         "band inside the data and zeta <= zeta_max)")
+    if not starts and num_modes is None:
+        return _empty("psd", "half-power + NLS",
+                      "no resonance peak found in the spectrum (none "
+                      "rising by a factor 2 with a half-power band inside "
+                      "the data and zeta <= zeta_max)", {}, 0.0, confidence,
+                      None)
     if num_modes is not None:
         if num_modes > len(starts):
             raise ValueError(f"num_modes={num_modes} but only {len(starts)} "
@@ -320,9 +359,11 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
         if keep.all():
             break
         if not keep.any():
-            raise ValueError("data: no resolved resonance peak in the "
-                             "spectrum (none 2 times above its background "
-                             "with its damping determined to +-50 %)")
+            return _empty("psd", "half-power + NLS",
+                          "no resolved resonance peak in the spectrum "
+                          "(none 2 times above its background with its "
+                          "damping determined to +-50 %)", {}, 0.0,
+                          confidence, None)
         cand = cand[keep]
     if not res.success:
         warnings.warn(f"estimate_modes: the fit did not converge "
@@ -339,45 +380,61 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
 
 
 # -- shared steps -------------------------------------------------------------
-def _select(build, check, num_candidates, num_modes, wn_max, total,
-            frequency_weight=1):
-    """Fit 1, 2, ... candidates; keep the admissible fit of least MDL.
+def _null_mdl(rss, num_params, num_residuals, total):
+    """MDL of the model without a mode (`num_params` linear terms)."""
+    n = num_residuals
+    rss = max(rss, 1e-14 * total, np.finfo(float).tiny)
+    return 0.5 * n * np.log(rss / n) + 0.5 * num_params * np.log(n)
 
-    `check(model, x)` returns ``(reason, fatal)`` if a fitted set of
-    modes is not admissible (a mode over-damped, near Nyquist or with no
-    data in its half-power band), else None.  A quiet such mode is noise
-    the fit drifted to, and the next number of modes is tried; a loud one
-    (`fatal`) means the data cannot resolve it, and raises.
+
+_NO_CANDIDATE = ("no lightly damped mode found (none with 0 < zeta <= "
+                 "zeta_max and enough energy)")
+_NULL_WINS = ("the model without a mode describes the data best (minimum "
+              "description length): no resonance above the noise")
+
+
+def _select(build, check, num_candidates, num_modes, wn_max, total,
+            null, frequency_weight=1):
+    """Fit 0, 1, 2, ... candidates; keep the admissible fit of least MDL.
+
+    `null` is the MDL of the model without a mode; if it is the least,
+    ``(None, None, criteria, reason)`` is returned.  `check(model, x)`
+    returns ``(reason, fatal)`` if a fitted set of modes is not
+    admissible (a mode over-damped, near Nyquist or with no data in its
+    half-power band), else None.  A quiet such mode is noise the fit
+    drifted to, and the next number of modes is tried; a loud one
+    (`fatal`) that describes the data better than every admissible fit
+    means the data cannot resolve it, and raises.
     """
-    if num_candidates == 0:
-        raise ValueError("data: no lightly damped mode found (none with "
-                         "0 < zeta <= zeta_max and enough energy)")
     if num_modes is not None:
         if num_modes > num_candidates:
             raise ValueError(f"num_modes={num_modes} but only "
                              f"{num_candidates} candidate mode(s) found")
-        tries = [num_modes]
+        tries, best, criteria = [num_modes], None, {}
     else:
-        tries = range(1, num_candidates + 1)
-    best, criteria, worse, reasons = None, {}, 0, []
+        if num_candidates == 0:
+            return None, None, {0: null}, _NO_CANDIDATE
+        tries, best, criteria = (range(1, num_candidates + 1),
+                                 (null, None, None), {0: null})
+    worse, reasons = 0, []
     for m in tries:
         model, x0 = build(np.arange(m))
         # A short budget: a set with a noise mode often wanders; the
         # chosen fit is finished below.
         res = fit.solve(model, x0, wn_max, max_nfev=40)
+        # Residuals below 1e-7 of the data's rms are rounding.
+        # A frequency fitted to a record of n samples is known to
+        # n**-1.5, not n**-0.5: it costs `frequency_weight` (3 for time
+        # series) parameters in the code length (Rissanen, Hannan).
+        value = fit.mdl(res, x0.size + (frequency_weight - 1) * m,
+                        1e-14 * total)
         verdict = check(model, res.x)
         if verdict is not None:
-            if verdict[1]:
+            if verdict[1] and (best is None or value < best[0]):
                 raise ValueError(verdict[0])
             reasons.append(verdict[0])
             worse += 1
         else:
-            # Residuals below 1e-7 of the data's rms are rounding.
-            # A frequency fitted to a record of n samples is known to
-            # n**-1.5, not n**-0.5: it costs `frequency_weight` (3 for time
-            # series) parameters in the code length (Rissanen, Hannan).
-            value = fit.mdl(res, x0.size + (frequency_weight - 1) * m,
-                            1e-14 * total)
             criteria[m] = value
             if best is None or value < best[0]:
                 best, worse = (value, res, model), 0
@@ -388,9 +445,11 @@ def _select(build, check, num_candidates, num_modes, wn_max, total,
     if best is None:
         raise ValueError(reasons[0])
     _, res, model = best
+    if res is None:
+        return None, None, criteria, _NULL_WINS
     if res.status == 0:                       # budget exhausted: finish it
         res = fit.solve(model, res.x, wn_max, max_nfev=400)
     if not res.success:
         warnings.warn(f"estimate_modes: the fit did not converge "
                       f"({res.message})", ConvergenceWarning, stacklevel=3)
-    return res, model, criteria
+    return res, model, criteria, None

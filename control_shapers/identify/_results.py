@@ -71,6 +71,16 @@ class ModeEstimate:
         """Damped natural frequency ``wn sqrt(1 - zeta**2)``, rad/s."""
         return float(self.wn * np.sqrt(1 - self.zeta ** 2))
 
+    def __eq__(self, other):
+        # NaN intervals (a singular covariance) equal themselves, so that
+        # a copy or an unpickled estimate equals its original.
+        if not isinstance(other, ModeEstimate):
+            return NotImplemented
+        return _same(dataclasses.astuple(self), dataclasses.astuple(other))
+
+    def __hash__(self):
+        return hash((self.wn, self.zeta))     # never NaN
+
     def __repr__(self):
         pct = f"{100 * self.confidence:g}%"
         lo, hi = self.wn_interval
@@ -92,7 +102,7 @@ class ModeEstimates(tuple):
     **info
         The fit's description, each keyword optional: `method`, `order`,
         `criterion`, `data_kind`, `model`, `confidence`, `offset`,
-        `residual_std` and `criterion_values`, as listed below.
+        `residual_std`, `criterion_values` and `reason`, as listed below.
 
     Attributes
     ----------
@@ -116,17 +126,52 @@ class ModeEstimates(tuple):
         Standard deviation of the fit residuals (data units; for a
         spectrum, of the natural log of the spectrum).
     criterion_values : dict
-        Criterion value for each number of modes tried.
+        Criterion value for each number of modes tried (0: the model
+        without a mode).
+    reason : str or None
+        Why no mode was reported, for an empty result; else None.
+
+    Notes
+    -----
+    The estimates pickle (the model travels as its matrices) and compare
+    equal to their copies: two `ModeEstimates` are equal if their modes,
+    their descriptions and their models' matrices are.
     """
+
+    _INFO = ("method", "order", "criterion", "data_kind", "model",
+             "confidence", "offset", "residual_std", "criterion_values",
+             "reason")
 
     def __new__(cls, modes, **info):
         self = super().__new__(cls, sorted(modes, key=lambda m: m.wn))
-        for key in ("method", "order", "criterion", "data_kind", "model",
-                    "confidence", "offset", "residual_std",
-                    "criterion_values"):
+        for key in cls._INFO:
             setattr(self, key, info.pop(key, None))
         _validate.check_kwargs(info)
         return self
+
+    def __reduce__(self):
+        # A python-control StateSpace holds a lambda and does not pickle:
+        # send its matrices and name, rebuild it on loading.
+        info = {key: getattr(self, key) for key in self._INFO}
+        model = info.pop("model")
+        spec = None if model is None else (
+            model.A, model.B, model.C, model.D, model.name)
+        return (_rebuild, (type(self), tuple(self), info, spec))
+
+    def __eq__(self, other):
+        if not isinstance(other, ModeEstimates):
+            return tuple.__eq__(self, other)
+        if tuple(self) != tuple(other):
+            return False
+        mine, theirs = _description(self), _description(other)
+        return mine.keys() == theirs.keys() and all(
+            _same(mine[k], theirs[k]) for k in mine)
+
+    def __ne__(self, other):
+        equal = self.__eq__(other)
+        return equal if equal is NotImplemented else not equal
+
+    __hash__ = tuple.__hash__
 
     @property
     def wn(self):
@@ -145,6 +190,35 @@ class ModeEstimates(tuple):
         lines = [head]
         lines += ["  " + repr(m) for m in self]
         return "\n".join(lines)
+
+
+def _rebuild(cls, modes, info, spec):
+    model = None if spec is None else ct.ss(*spec[:4], name=spec[4])
+    return cls(modes, model=model, **info)
+
+
+def _description(estimates):
+    out = {key: getattr(estimates, key) for key in estimates._INFO}
+    model = out.pop("model")
+    if model is not None:
+        out["model"] = (model.A, model.B, model.C, model.D)
+    return out
+
+
+def _same(a, b):
+    """Equality that takes NaN as equal to NaN, through tuples, dicts and
+    arrays."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, (tuple, list)) and isinstance(b, (tuple, list)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if isinstance(a, (np.ndarray, float, complex, np.floating)) or \
+            isinstance(b, (np.ndarray, float, complex, np.floating)):
+        try:
+            return bool(np.array_equal(a, b, equal_nan=True))
+        except TypeError:
+            return False
+    return a == b
 
 
 def _peak_gain(residues, poles):

@@ -365,8 +365,12 @@ def test_frequency_grid_too_coarse():
 def test_no_mode_found():
     t = np.arange(0.0, 20.0, 0.025)
     y = ct.step_response(ct.tf([1.0], [1.0, 1.0]), t).outputs
-    with pytest.raises(ValueError, match="no lightly damped mode"):
-        estimate_modes((t, y, np.ones_like(t)))
+    # Zero modes is an answer: an empty result that says why.
+    modes = estimate_modes((t, y, np.ones_like(t)))
+    assert len(modes) == 0 and modes.order == 0
+    assert "no lightly damped mode" in modes.reason or \
+        "without a mode" in modes.reason
+    assert modes.model.nstates == 0
     with pytest.raises(ValueError, match="num_modes=50 but only"):
         estimate_modes(noisy_frd(0), num_modes=50)
 
