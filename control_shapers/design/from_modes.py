@@ -76,7 +76,7 @@ def _direct_si(cascade, modes, vtol):
 
 
 @single_blas_thread
-def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=False,
+def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=True,
                   shorten=True, name=None):
     """Shortest shaper holding ``V <= vtol`` over the intervals of all modes.
 
@@ -98,8 +98,10 @@ def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=False,
     widen : float, optional
         Widening factor >= 1 of the intervals' half-widths.
     zeta_uncertain : bool, optional
-        Hold the tolerance over each mode's damping interval too (default:
-        at the estimated damping).
+        Hold the tolerance over each mode's damping interval too (default
+        True: an estimate's damping is as uncertain as its frequency);
+        False holds it at the estimated damping only.  A mode given with
+        one damping value has no interval and is held at that value.
     shorten : bool, optional
         Try the direct multi-mode search (default True).
     name : str, optional

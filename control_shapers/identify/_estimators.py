@@ -21,15 +21,17 @@ _MIN_ENERGY = 1e-8
 _MAX_CANDIDATES = 8
 
 
-def _candidates(wn, zeta, energy, total, nyquist, zeta_max, alias=True):
+def _candidates(wn, zeta, energy, total, nyquist, zeta_max, alias=None):
     """Starting modes: physical, resolvable and not negligible, loudest
-    first.  Raises if a loud one sits near the Nyquist frequency (if
+    first.  Raises if a loud one sits near the Nyquist frequency and
+    ``alias(k)`` says that candidate k alone stands above the noise (no
     `alias`: the energies of an ARX start, fitted with all its nearly
     collinear poles at once, are too unreliable for that)."""
     wd = wn * np.sqrt(1 - zeta ** 2)
     loud = energy > 0.01 * total
     near = wd > _NYQUIST_FRACTION * nyquist
-    if alias and np.any(loud & near):
+    if alias is not None and any(alias(k)
+                                 for k in np.flatnonzero(loud & near)):
         raise ValueError(
             f"data: a mode at {wd[loud & near].max():.4g} rad/s (damped) is "
             f"within {100 * (1 - _NYQUIST_FRACTION):.0f} % of the Nyquist "
@@ -42,15 +44,52 @@ def _candidates(wn, zeta, energy, total, nyquist, zeta_max, alias=True):
     return wn[idx][:_MAX_CANDIDATES], zeta[idx][:_MAX_CANDIDATES]
 
 
-def _time_check(contributions, total, nyquist, zeta_max):
+def _local_noise(residuals, dt, w):
+    """Variance per sample of the residuals' noise near frequencies `w`.
+
+    The periodogram ``|FFT r|**2 / n`` (whose mean is the variance for
+    white noise) smoothed over 5 % of the band: coloured noise is judged
+    against its own level at each mode's frequency.
+    """
+    n = residuals.size
+    spec = np.abs(np.fft.rfft(residuals - residuals.mean())) ** 2 / n
+    width = max(5, spec.size // 20)
+    kernel = np.ones(width) / width
+    smooth = np.convolve(np.pad(spec, width // 2, mode="edge"), kernel,
+                         mode="valid")[:spec.size]
+    freqs = np.fft.rfftfreq(n, dt) * 2 * np.pi
+    return np.interp(w, freqs, smooth)
+
+
+def _insignificant(energy, residuals, dt, wd):
+    """Modes whose energy is within what noise alone would fit.
+
+    A damped sinusoid fitted to noise of local variance ``s2`` (per
+    sample) takes about ``s2`` times a chi-square of 4 degrees of
+    freedom, maximised over the record's frequencies: about ``2 log n +
+    10`` times ``s2`` at most.
+    """
+    s2 = _local_noise(residuals, dt, wd)
+    limit = (2.0 * np.log(residuals.size) + 10.0) * s2
+    return energy < limit
+
+
+def _time_check(contributions, total, nyquist, zeta_max, dt):
     """Admissibility of fitted time-domain modes (see `_select`)."""
     def check(model, x):
         mwn, mzeta = model.unpack(x)[:2]
         mwd = mwn * np.sqrt(1 - mzeta ** 2)
+        parts = contributions(model, x)
+        quiet = _insignificant(np.sum(parts ** 2, axis=0),
+                               model.residuals(x), dt, mwd)
+        if np.any(quiet):
+            k = np.flatnonzero(quiet)[0]
+            return ((f"data: the mode at {mwd[k]:.4g} rad/s (damped) is "
+                     "within the noise"), False)
         near = mwd > _NYQUIST_FRACTION * nyquist
         if np.any(near):
             k = np.flatnonzero(near)[0]
-            loud = np.sum(contributions(model, x)[:, k] ** 2) > 0.01 * total
+            loud = np.sum(parts[:, k] ** 2) > 0.01 * total
             return ((f"data: a mode at {mwd[k]:.4g} rad/s (damped) is near "
                      f"the Nyquist frequency {nyquist:.4g} rad/s (aliasing); "
                      "sample faster"), bool(loud))
@@ -118,8 +157,19 @@ def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
     cos_, sin_ = fit.damped_basis(tau, wn, zeta)
     energy = np.sum((cos_ * a + sin_ * b) ** 2, axis=0)
     total = np.sum((ys - ys.mean()) ** 2)
+
+    def alone(k):
+        """Candidate k alone (and the offset) fits more than noise."""
+        one = slice(k, k + 1)
+        a_, b_, _, r_ = fit.time_linear_coefficients(tau, ys, wn[one],
+                                                     zeta[one])
+        c_, s_ = fit.damped_basis(tau, wn[one], zeta[one])
+        e_ = np.sum((c_ * a_ + s_ * b_) ** 2, axis=0)
+        wd_ = wn[one] * np.sqrt(1 - zeta[one] ** 2)
+        return not _insignificant(e_, r_, dt, wd_)[0]
+
     cand_wn, cand_zeta = _candidates(wn, zeta, energy, total, nyquist,
-                                     zeta_max)
+                                     zeta_max, alias=alone)
 
     def build(idx):
         w_, z_ = cand_wn[idx], cand_zeta[idx]
@@ -134,7 +184,7 @@ def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
 
     null = _null_mdl(total, 1, n, total)
     res, model, criteria, reason = _select(
-        build, _time_check(contributions, total, nyquist, zeta_max),
+        build, _time_check(contributions, total, nyquist, zeta_max, dt),
         cand_wn.size, num_modes, nyquist, total, null, frequency_weight=3)
     if res is None:
         return _empty("time", "ERA + NLS", reason, criteria, ys.mean(),
@@ -176,8 +226,9 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
     parts = 2 * (fit.first_order_responses(u, dt, fit.upper_pole(wn, zeta),
                                            hold) * r).real
     energy = np.sum(parts ** 2, axis=0)
+
     cand_wn, cand_zeta = _candidates(wn, zeta, energy, total, nyquist,
-                                     zeta_max, alias=False)
+                                     zeta_max)
     order_ = fit.forward_selection(u, y, dt, cand_wn, cand_zeta, hold)
     cand_wn, cand_zeta = cand_wn[order_], cand_zeta[order_]
 
@@ -195,7 +246,7 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
                      null_basis.shape[1], y.size, total)
     res, model, criteria, reason = _select(
         build, _time_check(lambda m_, x_: m_.modes(x_), total, nyquist,
-                           zeta_max),
+                           zeta_max, dt),
         cand_wn.size, num_modes, nyquist, total, null, frequency_weight=3)
     if res is None:
         return _empty("time", "ARX + NLS", reason, criteria,

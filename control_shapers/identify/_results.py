@@ -6,6 +6,7 @@ import warnings
 
 import control as ct
 import numpy as np
+import scipy.special
 import scipy.stats
 
 from .. import _validate
@@ -242,7 +243,7 @@ def _package(res, wn, zeta, residues, amplitude, cov, rcond, index, d,
         z = zeta[k]
         logit = np.log(z / (1 - z))
         half = zq * sz / (z * (1 - z))
-        zint = tuple(float(1 / (1 + np.exp(-v)))
+        zint = tuple(float(scipy.special.expit(v))
                      for v in (logit - half, logit + half))
         wint = (float(max(wn[k] - zq * sw, 0.0)), float(wn[k] + zq * sw))
         modes.append(ModeEstimate(

@@ -190,13 +190,13 @@ def _as_modes(modes, widen=1.0, participation=None):
 
 
 # -- the uncertain modal plant ---------------------------------------------------
-def uncertain_plant_from_modes(modes, *, widen=1.0, zeta_uncertain=False,
+def uncertain_plant_from_modes(modes, *, widen=1.0, zeta_uncertain=True,
                                participation=None, vectorized=True):
     """The uncertain modal plant whose box is the modes' intervals.
 
     One uncertain parameter per mode frequency, ``'wn0'``, ``'wn1'``, ...
     (modes sorted by frequency), bounded by the mode's ``wn_interval``
-    widened about the estimate; with `zeta_uncertain` also ``'zeta0'``,
+    widened about the estimate; with `zeta_uncertain` (the default) also ``'zeta0'``,
     ... bounded by the widened ``zeta_interval`` (modes whose interval has
     zero width keep their damping fixed).
 
@@ -215,8 +215,9 @@ def uncertain_plant_from_modes(modes, *, widen=1.0, zeta_uncertain=False,
         about the estimate.  The frequency interval must stay > 0; the
         damping interval is clipped to [0, 0.99].
     zeta_uncertain : bool, optional
-        Make the damping ratios uncertain parameters too (default: held
-        at the estimates).
+        Make the damping ratios uncertain parameters too (default True:
+        an estimate's damping is as uncertain as its frequency); False
+        holds them at the estimates.
     participation : array_like, optional
         Static deflection of each mode, in the order of `modes` (> 0,
         relative; normalised to sum to 1).  Default ``2 |residue| / wn``

@@ -58,7 +58,11 @@ def test_si_from_modes_holds_on_the_true_plant(measured_modes):
 
 
 def test_uncertain_plant_from_modes_feeds_minimax(measured_modes):
-    plant = cs.uncertain_plant_from_modes(measured_modes, widen=3.0)
+    # By default the damping intervals are parameters too.
+    assert cs.uncertain_plant_from_modes(measured_modes).names == (
+        "wn0", "wn1", "zeta0", "zeta1")
+    plant = cs.uncertain_plant_from_modes(measured_modes, widen=3.0,
+                                          zeta_uncertain=False)
     assert plant.names == ("wn0", "wn1")
     for k, mode in enumerate(measured_modes):
         assert plant.lower[k] < mode.wn < plant.upper[k]
