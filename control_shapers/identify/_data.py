@@ -1,9 +1,12 @@
 """Parsing and checks of the measured data given to estimate_modes."""
 
+import warnings
+
 import control as ct
 import numpy as np
 
 from .. import _validate
+from ..exceptions import ConvergenceWarning
 
 __all__ = []
 
@@ -74,6 +77,7 @@ def _time_arrays(data, inputs, timepts):
         if timepts is not None:
             raise ct.ControlArgument("timepts given twice (in data and as "
                                      "timepts=)")
+    stamp_eps = _resolution(t)
     t = _real_vector(t, "timepts")
     y = _real_vector(y, "outputs")
     if u is not None:
@@ -84,15 +88,69 @@ def _time_arrays(data, inputs, timepts):
                 f"{name} has {arr.size} samples but timepts has {t.size}")
     if t.size < 20:
         raise ValueError(f"data: at least 20 samples are needed, got {t.size}")
+    if t.size > MAX_SAMPLES:
+        raise ValueError(
+            f"data: {t.size} samples is more than the {MAX_SAMPLES} "
+            "estimate_modes takes; decimate the record to the band of "
+            "interest (e.g. scipy.signal.decimate) or pass a spectrum")
+    t = _uniform_grid(t, stamp_eps)
+    _check_swapped(y, u)
+    _check_clipping(y)
+    if t.size < _FEW_SAMPLES:
+        warnings.warn(
+            f"estimate_modes: a record of {t.size} samples (under "
+            f"{_FEW_SAMPLES}) gives intervals that rest on few residuals; "
+            "record longer", ConvergenceWarning, stacklevel=4)
+    return t, y, u
+
+
+# Longest record taken (time data): about 10 s of estimation on one core.
+MAX_SAMPLES = 2_000_000
+_FEW_SAMPLES = 100
+
+
+def _resolution(t):
+    """Machine epsilon of the time stamps' own type (float32 stamps are
+    rounded to 6e-8 of their magnitude, not 2e-16)."""
+    dtype = np.asarray(t).dtype
+    return float(np.finfo(dtype).eps) if dtype.kind == "f" else \
+        float(np.finfo(float).eps)
+
+
+def _uniform_grid(t, eps):
+    """The uniform grid of `t`, from 0, after checks relative to the
+    stamps' magnitude and precision.
+
+    Steps may differ by the rounding of the stamps (a few eps of their
+    magnitude: Unix-epoch or float32 stamps) plus 1e-6 of the step.
+    """
     dt = np.diff(t)
     if np.any(dt <= 0):
-        raise ValueError("timepts must be strictly increasing")
-    if np.ptp(dt) > 1e-6 * np.mean(dt):
+        k = int(np.flatnonzero(dt <= 0)[0])
+        raise ValueError(
+            f"timepts must be strictly increasing (sample {k + 1} at "
+            f"{t[k + 1]:.17g} s does not follow {t[k]:.17g} s); sort the "
+            "record by time and remove repeated samples")
+    step = (t[-1] - t[0]) / (t.size - 1)
+    slack = 1e-6 * step + 8 * eps * np.max(np.abs(t))
+    if np.max(np.abs(dt - step)) > slack:
         raise ValueError("timepts must be a uniform grid (spread of the "
                          f"steps {np.ptp(dt):.3g} s for a mean step "
-                         f"{np.mean(dt):.3g} s); resample the record")
-    _check_clipping(y)
-    return t, y, u
+                         f"{step:.3g} s); resample the record")
+    return np.arange(t.size) * step
+
+
+def _check_swapped(y, u):
+    """Raise if the output looks like a command and the input like a
+    response: (t, u, y) passed for (t, y, u)."""
+    if u is None:
+        return
+    few_y = np.unique(y).size <= 3
+    if few_y and np.unique(u).size > max(10, u.size // 10):
+        raise ValueError(
+            f"data: the outputs take only {np.unique(y).size} distinct "
+            "values while the inputs vary continuously; were the input "
+            "and output swapped? Pass (t, y, u): time, output, input")
 
 
 def _check_clipping(y):
@@ -169,12 +227,14 @@ def _input_step(u, t):
     if u is None or not np.any(u):
         return 0, None
     final = u[-1]
+    # Levels equal to 1e-9 of the input's own scale (a step of 1 nm in
+    # metres is a step).
+    tol = 1e-9 * np.max(np.abs(u))
     # The first sample at the final level after the last one away from it.
-    away = np.flatnonzero(np.abs(u - final) > 1e-9 * max(1.0, abs(final)))
+    away = np.flatnonzero(np.abs(u - final) > tol)
     k0 = away[-1] + 1 if away.size else 0
     before = u[0] if k0 > 0 else 0.0
-    if k0 > 0 and np.any(np.abs(u[:k0 - 1] - before) >
-                         1e-9 * max(1.0, abs(before))):
+    if k0 > 0 and np.any(np.abs(u[:k0 - 1] - before) > tol):
         return None, None             # a general input
     height = final - before
     if height == 0:

@@ -401,11 +401,23 @@ def solve(model, x0, wn_max, max_nfev=200):
     x0 = np.clip(x0, inner_lo, inner_hi)
     # trf's trust-region step divides by zero on exactly flat directions
     # (harmless: the step is then taken along the others).
+    # The tolerances on the gradient are absolute: solve on residuals of
+    # unit size at the start, so that a record in nanometres stops where
+    # the same record in metres does; the result is given back in the
+    # data's units.
+    scale = float(np.sqrt(np.mean(model.residuals(x0) ** 2)))
+    if not np.isfinite(scale) or scale <= 0:
+        scale = 1.0
     with np.errstate(divide="ignore", invalid="ignore"):
-        return scipy.optimize.least_squares(
-            model.residuals, x0, jac=model.jacobian, bounds=(lo, hi),
+        res = scipy.optimize.least_squares(
+            lambda x: model.residuals(x) / scale, x0,
+            jac=lambda x: model.jacobian(x) / scale, bounds=(lo, hi),
             method="trf", x_scale="jac", xtol=1e-10, ftol=1e-10,
             gtol=1e-10, max_nfev=max_nfev)
+    res.fun = res.fun * scale
+    res.jac = res.jac * scale
+    res.cost = res.cost * scale ** 2
+    return res
 
 
 def covariance(result, correlated=False):
