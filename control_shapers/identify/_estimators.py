@@ -236,18 +236,21 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
         w_, z_ = cand_wn[idx], cand_zeta[idx]
         r_, d_, c0_, _ = fit.input_linear_coefficients(u, y, dt, w_, z_,
                                                        hold)
-        model = fit.InputModel(u, y, dt, len(idx), hold)
+        model = fit.InputModel(u, y, dt, len(idx), hold, q)
         return model, model.pack(w_, z_, r_, d_, c0_)
 
-    null_basis = np.column_stack([u] + ([np.ones(u.size)] if np.ptp(u) > 0
-                                        else []))
-    coef0, *_ = np.linalg.lstsq(null_basis, y, rcond=None)
-    null = _null_mdl(np.sum((y - null_basis @ coef0) ** 2),
-                     null_basis.shape[1], y.size, total)
+    # The fit compares block means (see fit.InputModel): the criteria and
+    # the noise are those of the means.
+    totalq = np.sum((yq - yq.mean()) ** 2)
+    null_basis = np.column_stack([uq] + ([np.ones(uq.size)]
+                                         if np.ptp(u) > 0 else []))
+    coef0, *_ = np.linalg.lstsq(null_basis, yq, rcond=None)
+    null = _null_mdl(np.sum((yq - null_basis @ coef0) ** 2),
+                     null_basis.shape[1], yq.size, totalq)
     res, model, criteria, reason = _select(
-        build, _time_check(lambda m_, x_: m_.modes(x_), total, nyquist,
-                           zeta_max, dt),
-        cand_wn.size, num_modes, nyquist, total, null, frequency_weight=3)
+        build, _time_check(lambda m_, x_: m_.modes(x_), totalq, nyquist,
+                           zeta_max, q * dt),
+        cand_wn.size, num_modes, nyquist, totalq, null, frequency_weight=3)
     if res is None:
         return _empty("time", "ARX + NLS", reason, criteria,
                       coef0[-1] if np.ptp(u) > 0 else 0.0, confidence,

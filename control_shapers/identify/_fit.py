@@ -567,12 +567,52 @@ def forward_selection(u, y, dt, wn, zeta, hold):
     return np.array(chosen, dtype=int)
 
 
+def first_order_derivatives(u, dt, poles, x, hold="linear"):
+    """Derivatives with respect to each pole ``p`` of the responses `x` of
+    :func:`first_order_responses` (exact for the sampled recursions).
+
+    Differentiating ``x[k] = E x[k-1] + g0 u[k-1] + g1 u[k]`` gives the
+    same recursion driven by ``E' x[k-1] + g0' u[k-1] + g1' u[k]``, with
+    ``E' = dt E``, ``g1' = (E - 1)/p**2 - 2 g1/p`` and ``g0' = dt E/p -
+    (E - 1)/p**2 - g1'`` (``hold='zoh'``: ``h = (E - 1)/p``, ``h' = dt
+    E/p - (E - 1)/p**2``): one filter pass per pole.
+    """
+    out = np.empty((u.size, poles.size), dtype=complex)
+    for k, p in enumerate(poles):
+        e = np.exp(p * dt)
+        de = dt * e
+        dh = dt * e / p - (e - 1.0) / p ** 2
+        drive = np.zeros(u.size, dtype=complex)
+        if hold == "zoh":
+            drive[1:] = de * x[:-1, k] + dh * u[:-1]
+        else:
+            g1 = (e - 1.0 - p * dt) / (p ** 2 * dt)
+            dg1 = (e - 1.0) / p ** 2 - 2.0 * g1 / p
+            drive[1:] = de * x[:-1, k] + (dh - dg1) * u[:-1] + dg1 * u[1:]
+        out[:, k] = scipy.signal.lfilter([1.0], [1.0, -e], drive)
+    return out
+
+
+def _blocks(x, q):
+    """Means of blocks of q samples along the first axis (tail dropped)."""
+    n = x.shape[0] // q * q
+    return x[:n].reshape(-1, q, *x.shape[1:]).mean(axis=1)
+
+
 class InputModel:
     """Modal model driven by the measured input, from rest, plus a sensor
-    offset: x = [wn, zeta, Re r, Im r]*m + [d, c0]."""
+    offset: x = [wn, zeta, Re r, Im r]*m + [d, c0].
 
-    def __init__(self, u, y, dt, m, hold):
+    The model is simulated at the record's rate and compared with it in
+    means of blocks of `q` samples (the same linear operator on both, so
+    the fit is unbiased and its residuals stay white): ``q`` times fewer
+    residuals, the band of the modes kept.
+    """
+
+    def __init__(self, u, y, dt, m, hold, q=1):
         self.u, self.y, self.dt, self.m, self.hold = u, y, dt, m, hold
+        self.q = q
+        self.yq, self.uq = _blocks(y, q), _blocks(u, q)
         # A constant input: no separate offset (see input_linear_coefficients).
         self.extra = 2 if np.ptp(u) > 0 else 1
 
@@ -591,37 +631,42 @@ class InputModel:
         return (np.append(lo, [-np.inf] * self.extra),
                 np.append(hi, [np.inf] * self.extra))
 
+    def _responses(self, x):
+        # least_squares asks for the Jacobian at the point whose residuals
+        # it just computed: keep the responses of the last (wn, zeta).
+        wn, zeta = self.unpack(x)[:2]
+        key = np.concatenate([wn, zeta]).tobytes()
+        if getattr(self, "_cache", (None,))[0] != key:
+            self._cache = (key, first_order_responses(
+                self.u, self.dt, upper_pole(wn, zeta), self.hold))
+        return self._cache[1]
+
     def modes(self, x):
-        """Each mode's contribution (columns)."""
-        wn, zeta, r, _, _ = self.unpack(x)
-        return 2 * (first_order_responses(
-            self.u, self.dt, upper_pole(wn, zeta), self.hold) * r).real
+        """Each mode's contribution (columns, block means)."""
+        r = self.unpack(x)[2]
+        return _blocks(2 * (self._responses(x) * r).real, self.q)
 
     def residuals(self, x):
         *_, d, c0 = self.unpack(x)
-        return self.modes(x).sum(axis=1) + d * self.u + c0 - self.y
+        return self.modes(x).sum(axis=1) + d * self.uq + c0 - self.yq
 
     def jacobian(self, x):
-        # Linear parameters exactly; (wn, zeta) by central differences
-        # (each costs one filter pass of the record per mode).
+        # Exact: the responses' derivatives in the pole (one filter pass
+        # per mode), chained to (wn, zeta).
         wn, zeta, r, _, _ = self.unpack(x)
-        xs = first_order_responses(self.u, self.dt, upper_pole(wn, zeta),
-                                   self.hold)
+        p = upper_pole(wn, zeta)
+        xs = self._responses(x)
+        dxs = first_order_derivatives(self.u, self.dt, p, xs, self.hold)
+        xs, dxs = _blocks(xs, self.q), _blocks(dxs, self.q)
         m4 = 4 * self.m
-        jac = np.empty((self.u.size, m4 + self.extra))
+        jac = np.empty((self.uq.size, m4 + self.extra))
         jac[:, 2:m4:4] = 2 * xs.real
         jac[:, 3:m4:4] = -2 * xs.imag
-        jac[:, m4] = self.u
+        jac[:, m4] = self.uq
         if self.extra == 2:
             jac[:, m4 + 1] = 1.0
-        for which, base in ((0, wn), (1, zeta)):
-            step = 1e-6 * np.maximum(np.abs(base), 1e-3)
-            shift = np.array([step, 0 * step]) if which == 0 else \
-                np.array([0 * step, step])
-            f_up, f_down = (2 * (first_order_responses(
-                self.u, self.dt, upper_pole(wn + sign * shift[0],
-                                            zeta + sign * shift[1]),
-                self.hold) * r).real
-                for sign in (1.0, -1.0))
-            jac[:, which:m4:4] = (f_up - f_down) / (2 * step)
+        dp_dwn = p / wn
+        dp_dzeta = wn * (-1.0 - 1j * zeta / _sqrt1m(zeta))
+        jac[:, 0:m4:4] = 2 * (r * dxs * dp_dwn).real
+        jac[:, 1:m4:4] = 2 * (r * dxs * dp_dzeta).real
         return jac
