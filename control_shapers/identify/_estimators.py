@@ -19,6 +19,8 @@ _NYQUIST_FRACTION = 0.8
 _MIN_ENERGY = 1e-8
 # Most modes tried by the order selection.
 _MAX_CANDIDATES = 8
+# Step and free-decay records longer than this are fitted in block means.
+_DECIMATE_ABOVE = 8000
 
 
 def _candidates(wn, zeta, energy, total, nyquist, zeta_max, alias=None):
@@ -146,6 +148,14 @@ def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
     n = ys.size
     if n < 20:
         raise ValueError("data: fewer than 20 samples after the step")
+    # A long record is fitted in block means at the rate of its band: a mean of
+    # damped sinusoids is a damped sinusoid at the block's centre, so the
+    # model is unchanged and only its amplitudes scale, by `gain` below.
+    q = fit.band_decimation(ys, dt) if n > _DECIMATE_ABOVE else 1
+    if q > 1:
+        ys = fit.block_average(ys, q)
+        tau = (np.arange(ys.size) * q + (q - 1) / 2.0) * dt
+        dt, n = q * dt, ys.size
     nyquist = np.pi / dt
     z, _ = fit.era_poles(ys, min(max_order or 30, n // 3 - 1))
     p = fit.continuous_poles(z[np.abs(z) > 0], dt)
@@ -191,8 +201,11 @@ def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
                       confidence, height)
     mwn, mzeta, ma, mb, c0 = model.unpack(res.x)
     _check_record(tau[-1], mwn, mzeta, "after the step " if k0 else "")
-    c = (ma - 1j * mb) / 2.0
     poles = fit.upper_pole(mwn, mzeta)
+    # Mean of exp(p tau) over a block, relative to its centre.
+    offsets = (np.arange(q) - (q - 1) / 2.0) * (dt / q)
+    gain = np.mean(np.exp(np.outer(offsets, poles)), axis=0)
+    c = (ma - 1j * mb) / 2.0 / gain
     if height is None:
         residues, feedthrough = c, 0.0
     else:

@@ -495,6 +495,28 @@ def decimation(y, dt, margin=4.0, fraction=0.99):
     return max(1, min(q, y.size // 200))
 
 
+def band_decimation(x, dt, margin=4.0, min_blocks=2000):
+    """Block length q for fitting in block means: the averaged record's
+    Nyquist frequency `margin` times above the highest frequency where
+    the smoothed, windowed periodogram of `x` stands 10 times above its
+    noise floor
+    (the median of its upper half), with at least `min_blocks` means.
+    1 if the signal fills the band."""
+    # A Hann window: the record's ends (a step's edge) leak as w**-6, not
+    # as w**-2 (which would hide the noise floor).
+    spec = np.abs(np.fft.rfft((x - x.mean()) * np.hanning(x.size))) ** 2
+    # Means of 8 bins: noise exceeds 10 times its mean there with a
+    # probability of about 1e-22, a resonance's peak stays in one piece.
+    smooth = np.convolve(spec, np.ones(8) / 8, mode="same")
+    floor = np.median(smooth[smooth.size // 2:])
+    above = np.flatnonzero(smooth > 10.0 * floor)
+    if floor <= 0 or above.size == 0:
+        return 1
+    band = np.fft.rfftfreq(x.size, dt)[above[-1]] * 2 * np.pi
+    q = int(np.pi / (margin * max(band, 1e-300) * dt))
+    return max(1, min(q, x.size // min_blocks))
+
+
 def block_average(x, q):
     """Means of consecutive blocks of q samples (the tail dropped)."""
     n = x.size // q * q
