@@ -29,6 +29,7 @@ EXPECTED = {
     "deploy_shaper.py": [],
     "design_sweep.py": ["design_sweep.png"],
     "digital.py": ["digital_responses.png"],
+    "from_accelerometer_csv.py": ["from_accelerometer_csv.png"],
     "from_measurement.py": ["from_measurement_fit.png",
                             "from_measurement_responses.png"],
     "first_shaper.py": ["first_shaper.png", "first_shaper_comparison.png"],

@@ -18,9 +18,11 @@ from .. import _validate
 from .._threads import single_blas_thread
 from ._data import _frequency_arrays, _infer_kind, _psd_arrays, _time_arrays
 from ._estimators import _estimate_frequency, _estimate_psd, _estimate_time
+from ._files import read_measurement_csv
 from ._results import ModeEstimate, ModeEstimates
 
-__all__ = ["ModeEstimate", "ModeEstimates", "estimate_modes"]
+__all__ = ["ModeEstimate", "ModeEstimates", "estimate_modes",
+           "read_measurement_csv"]
 
 _KINDS = ("time", "frequency", "psd")
 

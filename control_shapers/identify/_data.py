@@ -121,8 +121,11 @@ def _uniform_grid(t, eps):
     """The uniform grid of `t`, from 0, after checks relative to the
     stamps' magnitude and precision.
 
-    Steps may differ by the rounding of the stamps (a few eps of their
-    magnitude: Unix-epoch or float32 stamps) plus 1e-6 of the step.
+    The stamps may depart from the grid by their rounding: a few eps of
+    their magnitude (Unix-epoch or float32 stamps), or the quantum of
+    stamps written with a fixed number of decimals (the smallest
+    difference between two steps), under 5 % of the step; plus 1e-6 of
+    the step.
     """
     dt = np.diff(t)
     if np.any(dt <= 0):
@@ -133,7 +136,14 @@ def _uniform_grid(t, eps):
             "record by time and remove repeated samples")
     step = (t[-1] - t[0]) / (t.size - 1)
     slack = 1e-6 * step + 8 * eps * np.max(np.abs(t))
-    if np.max(np.abs(dt - step)) > slack:
+    # Step values told apart beyond the stamps' floating-point rounding.
+    levels = np.unique(np.round(dt / slack)) * slack
+    if 1 < levels.size <= 8:          # rounded stamps: a few step values
+        quantum = float(np.min(np.diff(levels)))
+        if quantum < 0.05 * step:
+            slack = max(slack, 1.01 * quantum)
+    grid = t[0] + np.arange(t.size) * step
+    if np.max(np.abs(t - grid)) > slack:
         raise ValueError("timepts must be a uniform grid (spread of the "
                          f"steps {np.ptp(dt):.3g} s for a mean step "
                          f"{step:.3g} s); resample the record")
