@@ -172,9 +172,10 @@ def main(argv=None):
     for name, ((t, y, u), truth, kind) in records.items():
         peaks, cfit = (step_baselines(t, y) if kind == "step"
                        else chirp_baselines(t, y, u))
-        calls = {"estimate_modes": lambda: estimate_modes((t, y, u)).wn,
-                 "welch+peaks": lambda: peaks()[0],
-                 "curve_fit": lambda: cfit()[0]}
+        calls = {"estimate_modes": lambda t=t, y=y, u=u: estimate_modes(
+                     (t, y, u)).wn,
+                 "welch+peaks": lambda peaks=peaks: peaks()[0],
+                 "curve_fit": lambda cfit=cfit: cfit()[0]}
         for label, fn in calls.items():
             try:
                 wn, ts = timed(fn, args.repeat)
