@@ -83,7 +83,9 @@ def half_power(f, p, k):
 
 def welch_peaks(x, fs, num, nperseg=4096):
     f, p = scipy.signal.welch(x, fs=fs, nperseg=min(nperseg, x.size))
-    peaks, props = scipy.signal.find_peaks(p, prominence=0)
+    # Prominence on the log-spectrum: a resonance stands out by a factor,
+    # a noise ripple by a few per cent.
+    peaks, props = scipy.signal.find_peaks(np.log(p), prominence=0)
     top = peaks[np.argsort(props["prominences"])[::-1][:num]]
     top = np.sort(top)
     return 2 * np.pi * f[top], np.array([half_power(f, p, k) for k in top])
@@ -91,7 +93,7 @@ def welch_peaks(x, fs, num, nperseg=4096):
 
 def step_baselines(t, y):
     fs = 1 / (t[1] - t[0])
-    wn0, z0 = welch_peaks(np.diff(y), fs, 2, nperseg=2 ** 16)
+    wn0, z0 = welch_peaks(y - y[-1], fs, 2, nperseg=4096)
     z0 = np.where(np.isfinite(z0), z0, 0.05)
 
     def model(tt, *x):
@@ -107,7 +109,7 @@ def step_baselines(t, y):
                              [y[-1]]])
         x, _ = scipy.optimize.curve_fit(model, t, y, p0=x0, maxfev=4000)
         return x[0::4][:2], x[1::4][:2]
-    return (lambda: welch_peaks(np.diff(y), fs, 2, nperseg=2 ** 16)), fit
+    return (lambda: welch_peaks(y - y[-1], fs, 2, nperseg=4096)), fit
 
 
 def chirp_baselines(t, y, u):
@@ -121,7 +123,7 @@ def chirp_baselines(t, y, u):
 
     def model(w, *x):
         s = 1j * w
-        h = sum(x[2 * k + 4] * s ** 2 * x[2 * k] ** 2
+        h = sum(x[k + 4] * s ** 2 * x[2 * k] ** 2
                 / (s ** 2 + 2 * x[2 * k + 1] * x[2 * k] * s + x[2 * k] ** 2)
                 for k in range(2))
         return np.abs(h)

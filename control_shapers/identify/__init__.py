@@ -25,6 +25,7 @@ __all__ = ["ModeEstimate", "ModeEstimates", "estimate_modes",
            "read_measurement_csv"]
 
 _KINDS = ("time", "frequency", "psd")
+_OUTPUTS = {"displacement": 0, "velocity": 1, "acceleration": 2}
 
 
 @single_blas_thread
@@ -32,7 +33,7 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
                    num_modes=None, max_order=None, zeta_max=0.2,
                    confidence=0.95, method=None, weighting="relative",
                    frequency_unit="rad/s", psd_damping="half_power",
-                   input_hold="linear"):
+                   input_hold="linear", output="displacement"):
     """Estimate the lightly damped modes of a measured response.
 
     A modal fit, not peak picking: a realisation (time data), a rational
@@ -92,6 +93,17 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
         ``'linear'`` interpolation (default, as ``ct.forced_response``
         simulates a continuous system) or held (``'zoh'``, a DAC or
         ``ct.sample_system(sys, dt, 'zoh')``).
+    output : {'displacement', 'velocity', 'acceleration'}, optional
+        The measured quantity of a frequency response or a spectrum (an
+        accelerometer measures acceleration).  The resonance model is
+        ``(j w)**k`` times the displacement's (k = 0, 1, 2): the fitted
+        modes, residues and ``.model`` are the displacement's per unit
+        input for a frequency response (its data divided by ``(j w)**k``,
+        each point weighted as measured), and ``|model(j w)|**2`` is the
+        measured quantity's spectrum less its background for a spectrum.
+        Time data: the modal model holds for every quantity (the
+        derivative of a modal response is modal), and `output` changes
+        nothing.  Default ``'displacement'``.
     psd_damping : {'half_power'}, optional
         Spectrum: the damping starts from the half-power bandwidth,
         ``zeta = (w2 - w1) / (2 wp)`` with ``P(w1) = P(w2) = P(wp)/2``,
@@ -207,6 +219,9 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
                          f"got {input_hold!r}")
     if psd_damping != "half_power":
         raise ValueError(f"psd_damping must be 'half_power', got {psd_damping!r}")
+    if output not in _OUTPUTS:
+        raise ValueError(f"output must be one of {tuple(_OUTPUTS)}, got "
+                         f"{output!r}")
     if kind is not None and kind not in _KINDS:
         raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}")
 
@@ -227,6 +242,7 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
             f"inputs and timepts apply to time data, not to {kind} data")
     if kind == "frequency":
         omega, h = _frequency_arrays(data)
-        return _estimate_frequency(omega, h, weighting, **opts)
+        return _estimate_frequency(omega, h, weighting, _OUTPUTS[output],
+                                   **opts)
     w, psd = _psd_arrays(data, frequency_unit)
-    return _estimate_psd(w, psd, **opts)
+    return _estimate_psd(w, psd, _OUTPUTS[output], **opts)

@@ -278,8 +278,8 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
                     method="ARX + NLS", offset=c0, criteria=criteria)
 
 
-def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
-                        zeta_max, confidence):
+def _estimate_frequency(omega, h, weighting, power, *, num_modes,
+                        max_order, zeta_max, confidence):
     order = np.argsort(omega)
     omega, h = omega[order], h[order]
     if np.any(np.diff(omega) <= 0):
@@ -293,6 +293,11 @@ def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
         weight = 1.0 / mag
     else:
         weight = np.full(omega.size, 1.0 / np.sqrt(np.mean(mag ** 2)))
+    # A velocity or acceleration response is (j w)**power times the
+    # displacement's: fit the displacement, each point weighted as the
+    # measured one (its error divided by the same factor).
+    h = h / (1j * omega) ** power
+    weight = weight * omega ** power
     pairs = max(1, min((max_order or 24) // 2, omega.size // 6))
     poles = fit.vector_fit(s, h, weight, pairs)
     wn, zeta = fit.pole_params(poles)
@@ -355,7 +360,8 @@ def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
                     offset=d, criteria=criteria)
 
 
-def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
+def _estimate_psd(w, psd, power, *, num_modes, max_order, zeta_max,
+                  confidence):
     del max_order                     # no realisation for a spectrum
     starts = fit.half_power_peaks(w, psd, _MAX_CANDIDATES)
     starts = [s_ for s_ in starts if s_[1] <= zeta_max]
@@ -395,7 +401,7 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
     while True:
         wn0, zeta0, height0 = cand.T
         band = fit.psd_bands(w, wn0, zeta0)
-        model = fit.PSDModel(w, psd, band, wn0.size)
+        model = fit.PSDModel(w, psd, band, wn0.size, power)
         floor0 = np.array([np.percentile(model.logp[model.band == k], 10)
                            for k in range(model.m)])
         floor0 = np.minimum(np.exp(floor0), 0.5 * height0)
@@ -443,7 +449,8 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
     return _package(res, mwn, mzeta, residues, heights, cov, rcond, index,
                     0.0, confidence, data_kind="psd",
                     method="half-power + NLS", offset=float(np.min(floors)),
-                    criteria={}, criterion="prominence", psd_gains=gains)
+                    criteria={}, criterion="prominence",
+                    psd_gains=gains / mwn ** power, psd_power=power)
 
 
 # -- shared steps -------------------------------------------------------------

@@ -335,11 +335,13 @@ class PSDModel:
     level ``b_band`` (sensor noise).
     """
 
-    def __init__(self, w, psd, band, m):
+    def __init__(self, w, psd, band, m, power=0):
         keep = band >= 0
         self.w, self.logp, self.band, self.m = (w[keep], np.log(psd[keep]),
                                                 band[keep], m)
         self.zeta_min = np.full(m, ZETA_BOUNDS[0])
+        # Velocity (1) or acceleration (2) of the resonance: H_k (w/wn)**k.
+        self.power = power
 
     def pack(self, wn, zeta, gain, floor):
         return np.column_stack([wn, zeta, gain, np.log(floor)]).ravel()
@@ -362,7 +364,7 @@ class PSDModel:
         wn, zeta, _, floor = self.unpack(x)
         w = self.w[:, None]
         den = wn ** 2 - w ** 2 + 2j * zeta * wn * w
-        h = 2 * zeta * wn ** 2 / den
+        h = 2 * zeta * wn ** 2 / den * (w / wn) ** self.power
         c = self.gains(x)
         total = h @ c
         return wn, zeta, c, floor, w, den, h, total
@@ -377,10 +379,12 @@ class PSDModel:
     def jacobian(self, x):
         wn, zeta, c, floor, w, den, h, total = self._parts(x)
         model = np.abs(total) ** 2 + floor[self.band]
+        shape = (w / wn) ** self.power
         dh_dwn = (4 * zeta * wn * den
                   - 2 * zeta * wn ** 2 * (2 * wn + 2j * zeta * w)) / den ** 2
+        dh_dwn = dh_dwn * shape - self.power * h / wn
         dh_dz = (2 * wn ** 2 * den
-                 - 2 * zeta * wn ** 2 * (2j * wn * w)) / den ** 2
+                 - 2 * zeta * wn ** 2 * (2j * wn * w)) / den ** 2 * shape
         conj = 2 * total.conj()[:, None]
         jac = np.empty((self.w.size, 4 * self.m))
         jac[:, 0::4] = (conj * c * dh_dwn).real

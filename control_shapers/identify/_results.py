@@ -230,7 +230,7 @@ def _peak_gain(residues, poles):
 
 def _package(res, wn, zeta, residues, amplitude, cov, rcond, index, d,
              confidence, *, data_kind, method, offset, criteria,
-             criterion="MDL", psd_gains=None):
+             criterion="MDL", psd_gains=None, psd_power=0):
     zq = scipy.stats.norm.ppf(0.5 + confidence / 2)
     if rcond < 1e-12:
         warnings.warn("estimate_modes: the fit's covariance is singular "
@@ -256,7 +256,7 @@ def _package(res, wn, zeta, residues, amplitude, cov, rcond, index, d,
         model = _modal_statespace(wn[order], zeta[order], residues[order], d)
     else:
         model = _modal_statespace(wn[order], zeta[order], None, 0.0,
-                                  gains=psd_gains[order])
+                                  gains=psd_gains[order], power=psd_power)
     dof = max(res.fun.size - res.x.size, 1)
     return ModeEstimates(
         modes, method=method, order=2 * len(modes), criterion=criterion,
@@ -265,10 +265,11 @@ def _package(res, wn, zeta, residues, amplitude, cov, rcond, index, d,
         criterion_values=criteria)
 
 
-def _modal_statespace(wn, zeta, residues, d, gains=None):
+def _modal_statespace(wn, zeta, residues, d, gains=None, power=0):
     """Block-diagonal modal ``StateSpace`` of ``sum r/(s-p) + conj + d``.
 
-    With `gains`, mode k is ``gains[k] / (s**2 + 2 zeta wn s + wn**2)``.
+    With `gains`, mode k is ``gains[k] s**power / (s**2 + 2 zeta wn s +
+    wn**2)`` (power 0, 1 or 2: displacement, velocity, acceleration).
     """
     m = wn.size
     a = np.zeros((2 * m, 2 * m))
@@ -280,7 +281,16 @@ def _modal_statespace(wn, zeta, residues, d, gains=None):
             [0, 1], [-wn[k] ** 2, -2 * zeta[k] * wn[k]]]
         b[2 * k + 1, 0] = 1.0
         # (2 Re r s - 2 Re(r conj p)) / (s**2 + 2 zeta wn s + wn**2)
-        c[0, 2 * k:2 * k + 2] = (
-            [gains[k], 0.0] if gains is not None else
-            [-2 * (residues[k] * p[k].conj()).real, 2 * residues[k].real])
+        if gains is None:
+            c[0, 2 * k:2 * k + 2] = [-2 * (residues[k] * p[k].conj()).real,
+                                     2 * residues[k].real]
+        elif power == 0:
+            c[0, 2 * k:2 * k + 2] = [gains[k], 0.0]
+        elif power == 1:
+            c[0, 2 * k:2 * k + 2] = [0.0, gains[k]]
+        else:
+            # s**2 / den = 1 - (2 zeta wn s + wn**2) / den
+            c[0, 2 * k:2 * k + 2] = [-gains[k] * wn[k] ** 2,
+                                     -gains[k] * 2 * zeta[k] * wn[k]]
+            d = d + gains[k]
     return ct.ss(a, b, c, [[float(d)]], name="estimated modes")

@@ -6,16 +6,19 @@ plant's modes.
 """
 
 import copy
+import io
 import pickle
 
 import control as ct
 import numpy as np
 import pytest
+import scipy.signal
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import control_shapers as cs
-from control_shapers.identify import ModeEstimates, estimate_modes
+from control_shapers.identify import ModeEstimates, _data, estimate_modes
+from control_shapers.identify import _fit as fit
 
 
 def _step_noise(seed, n=4000, dt=0.005, level=0.02):
@@ -164,3 +167,242 @@ def test_constant_record_property(level, n, dt):
             "timepts" in str(err)
         return
     assert len(modes) == 0 and modes.reason
+
+
+# -- the measured quantity ---------------------------------------------------
+AXIS_WN, AXIS_ZETA = 2 * np.pi * 41.3, 0.071
+
+
+def _axis(output):
+    s = ct.tf("s")
+    g = ct.tf([AXIS_WN ** 2], [1.0, 2 * AXIS_ZETA * AXIS_WN, AXIS_WN ** 2])
+    return {"displacement": g, "velocity": s * g, "acceleration": s * s * g}[
+        output]
+
+
+def _spectrum(output, seed, n=64000, fs=3200.0):
+    rng = np.random.default_rng(seed)
+    disc = ct.c2d(ct.ss(_axis(output)), 1 / fs, "tustin")
+    y = ct.forced_response(disc, np.arange(n) / fs,
+                           rng.standard_normal(n)).outputs
+    y = y + 0.05 * np.std(y) * rng.standard_normal(n)
+    f, p = scipy.signal.welch(y, fs=fs, nperseg=4096)
+    keep = f < 0.4 * fs
+    return f[keep], p[keep]
+
+
+@pytest.mark.parametrize("output", ["displacement", "velocity",
+                                    "acceleration"])
+def test_spectrum_of_each_quantity_covers_the_truth(output):
+    hits = 0
+    for seed in range(4):
+        modes = estimate_modes(_spectrum(output, seed), kind="psd",
+                               frequency_unit="Hz", output=output)
+        assert len(modes) == 1
+        lo, hi = modes[0].wn_interval
+        hits += lo < AXIS_WN < hi
+        assert abs(modes[0].wn / AXIS_WN - 1) < 0.02
+    assert hits >= 3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("output", ["displacement", "velocity",
+                                    "acceleration"])
+def test_spectrum_coverage_85_to_100_percent(output):
+    seeds = range(40)
+    hits = 0
+    for seed in seeds:
+        modes = estimate_modes(_spectrum(output, 1000 + seed), kind="psd",
+                               frequency_unit="Hz", output=output)
+        lo, hi = modes[0].wn_interval if len(modes) == 1 else (0, 0)
+        hits += lo < AXIS_WN < hi
+    assert 0.85 * len(seeds) <= hits <= len(seeds)
+
+
+def test_acceleration_spectrum_model_is_the_acceleration():
+    f, p = _spectrum("acceleration", 0)
+    modes = estimate_modes((f, p), kind="psd", frequency_unit="Hz",
+                           output="acceleration")
+    w = 2 * np.pi * f
+    fitted = np.abs(cplx(ct.frequency_response(modes.model, w))) ** 2
+    # Near the peak the model (less the background) follows the data.
+    near = np.abs(w / modes[0].wn - 1) < modes[0].zeta
+    ratio = fitted[near] / (p[near] - modes.offset)
+    assert np.all((ratio > 0.5) & (ratio < 2.0))
+
+
+def cplx(resp):
+    return np.squeeze(resp.magnitude * np.exp(1j * resp.phase))
+
+
+@pytest.mark.parametrize("output,power", [("velocity", 1),
+                                          ("acceleration", 2)])
+def test_frequency_response_of_velocity_and_acceleration(output, power):
+    omega = np.linspace(100.0, 500.0, 400)
+    h = cplx(ct.frequency_response(_axis(output), omega))
+    rng = np.random.default_rng(5)
+    e = (rng.standard_normal(omega.size)
+         + 1j * rng.standard_normal(omega.size)) / np.sqrt(2)
+    frd = ct.frd(h * (1 + 0.01 * e), omega)
+    modes = estimate_modes(frd, output=output)
+    assert len(modes) == 1
+    lo, hi = modes[0].wn_interval
+    assert lo < AXIS_WN < hi
+    # The residue is the displacement's: wn**2 / (2j wd) for g above.
+    wd = AXIS_WN * np.sqrt(1 - AXIS_ZETA ** 2)
+    assert modes[0].residue == pytest.approx(AXIS_WN ** 2 / (2j * wd),
+                                             rel=0.02)
+
+
+def test_bad_output():
+    t, y, u = _one_mode_step(0)
+    with pytest.raises(ValueError, match="output must be one of"):
+        estimate_modes((t, y, u), output="jerk")
+
+
+# -- data checks relative to the data ------------------------------------------
+def test_metres_and_nanometres_give_the_same_modes():
+    t, y, u = _one_mode_step(4)
+    ref = estimate_modes((t, y, u))
+    for scale in (1e-9, 1e6):
+        other = estimate_modes((t, scale * y, scale * u))
+        np.testing.assert_allclose(other.wn, ref.wn, rtol=1e-9)
+        np.testing.assert_allclose(other.zeta, ref.zeta, rtol=1e-8)
+        assert other[0].wn_std == pytest.approx(ref[0].wn_std, rel=1e-6)
+
+
+def test_a_one_nanometre_step_is_a_step():
+    t, y, u = _one_mode_step(4)
+    u = 1e-9 * u
+    u[:50] = 0.0                         # at rest, then a 1 nm step
+    y = 1e-9 * np.concatenate([np.zeros(50), y[:-50]])
+    modes = estimate_modes((t, y, u))
+    assert modes.method == "ERA + NLS" and len(modes) == 1
+    assert abs(modes[0].wn - 2.0) < 0.01
+
+
+def test_epoch_float32_and_rounded_time_stamps():
+    t, y, u = _one_mode_step(5)
+    ref = estimate_modes((t, y, u))
+    for stamps in (1.7e9 + t, (100.0 + t).astype(np.float32),
+                   np.round(8000.0 + t, 3)):
+        modes = estimate_modes((stamps, y, u))
+        np.testing.assert_allclose(modes.wn, ref.wn, rtol=1e-6)
+
+
+def test_jittered_unsorted_and_swapped_records_are_named():
+    t, y, u = _one_mode_step(6)
+    jitter = t + 0.05 * (t[1] - t[0]) * np.random.default_rng(0).random(t.size)
+    with pytest.raises(ValueError, match="uniform grid"):
+        estimate_modes((jitter, y, u))
+    shuffled = t.copy()
+    shuffled[[10, 11]] = shuffled[[11, 10]]
+    with pytest.raises(ValueError, match="strictly increasing.*sort"):
+        estimate_modes((shuffled, y, u))
+    with pytest.raises(ValueError, match="swapped"):
+        estimate_modes((t, u, y))
+    with pytest.raises(ct.ControlDimension, match="inputs has"):
+        estimate_modes((t, y, u[:-3]))
+
+
+def test_clipped_noisy_record_is_refused():
+    t, y, u = _one_mode_step(7)
+    with pytest.raises(ValueError, match="clipped"):
+        estimate_modes((t, np.minimum(y, 1.5), u))
+
+
+def test_short_record_warns():
+    t, y, u = _one_mode_step(8, n=60, dt=0.2)
+    with pytest.warns(cs.exceptions.ConvergenceWarning, match="few"):
+        try:
+            estimate_modes((t, y, u))
+        except ValueError:
+            pass
+
+
+def test_record_longer_than_the_limit_is_refused(monkeypatch):
+    monkeypatch.setattr(_data, "MAX_SAMPLES", 1000)
+    t, y, u = _one_mode_step(0)
+    with pytest.raises(ValueError, match="decimate"):
+        estimate_modes((t, y, u))
+
+
+# -- long records: block means -------------------------------------------------
+def test_long_step_record_in_block_means_keeps_the_modes_and_residues():
+    wn, zeta, n, dt = 2.0, 0.02, 200_000, 5e-4
+    t = np.arange(n) * dt
+    plant = ct.tf([wn ** 2], [1.0, 2 * zeta * wn, wn ** 2])
+    y = ct.step_response(plant, t).outputs
+    y = y + 0.01 * np.std(y) * np.random.default_rng(9).standard_normal(n)
+    modes = estimate_modes((t, y, np.ones(n)))
+    assert len(modes) == 1
+    lo, hi = modes[0].wn_interval
+    assert lo < wn < hi
+    wd = wn * np.sqrt(1 - zeta ** 2)
+    assert modes[0].residue == pytest.approx(wn ** 2 / (2j * wd), rel=1e-3)
+    # Its step response fits the record (offset: the final value).
+    model = ct.step_response(modes.model, t[::1000]).outputs
+    np.testing.assert_allclose(model, ct.step_response(plant, t[::1000])
+                               .outputs, atol=5e-3)
+
+
+def test_input_model_jacobian_matches_finite_differences():
+    rng = np.random.default_rng(0)
+    u = rng.standard_normal(400)
+    for hold, q in (("linear", 1), ("zoh", 1), ("linear", 4)):
+        model = fit.InputModel(u, rng.standard_normal(400), 0.01, 2, hold, q)
+        x = model.pack(np.array([3.0, 7.0]), np.array([0.05, 0.1]),
+                       np.array([1 + 2j, -0.5 + 1j]), 0.3, 0.1)
+        jac = model.jacobian(x)
+        num = np.empty_like(jac)
+        for k in range(x.size):
+            h = 1e-6 * max(abs(x[k]), 1.0)
+            up, down = x.copy(), x.copy()
+            up[k] += h
+            down[k] -= h
+            num[:, k] = (model.residuals(up) - model.residuals(down)) / (2 * h)
+        np.testing.assert_allclose(jac, num, atol=1e-7 * np.abs(num).max())
+
+
+# -- the CSV reader --------------------------------------------------------------
+def test_read_measurement_csv_round_trip(tmp_path):
+    path = tmp_path / "resonances_x.csv"
+    t = 8000.0 + np.arange(50) / 3200.0
+    data = np.column_stack([t, np.sin(t), np.cos(t), np.full(50, 9.81)])
+    with open(path, "w") as f:
+        f.write("#time,accel_x,accel_y,accel_z\n# a comment\n")
+        np.savetxt(f, data, delimiter=",", fmt="%.6f")
+    record = cs.read_measurement_csv(path)
+    assert list(record) == ["time", "accel_x", "accel_y", "accel_z"]
+    np.testing.assert_allclose(record["time"], t, atol=5e-7)
+    np.testing.assert_allclose(record["accel_x"], np.sin(t), atol=5e-7)
+    assert cs.read_measurement_csv(str(path)).keys() == record.keys()
+
+
+@pytest.mark.parametrize("text,match", [
+    ("", "first line must name"),
+    ("#time,a,a\n1,2,3\n", "repeats"),
+    ("#time,a\n1,2,3\n", "line 2 has 3 values"),
+    ("#time,a\n1,x\n", "not a number"),
+    ("#time,,a\n1,2,3\n", "first line must name"),
+])
+def test_read_measurement_csv_names_the_problem(tmp_path, text, match):
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=match):
+        cs.read_measurement_csv(path)
+
+
+def test_read_measurement_csv_bad_type():
+    with pytest.raises(TypeError, match="fname"):
+        cs.read_measurement_csv(12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.text(max_size=200))
+def test_read_measurement_csv_hostile_text(text):
+    try:
+        out = cs.read_measurement_csv(io.StringIO(text))
+    except ValueError:
+        return
+    assert all(v.ndim == 1 for v in out.values())
