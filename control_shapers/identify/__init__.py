@@ -31,7 +31,7 @@ _OUTPUTS = {"displacement": 0, "velocity": 1, "acceleration": 2}
 @single_blas_thread
 def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
                    num_modes=None, max_order=None, zeta_max=0.2,
-                   confidence=0.95, method=None, weighting="relative",
+                   confidence=0.95, method=None, weighting="auto",
                    frequency_unit="rad/s", psd_damping="half_power",
                    input_hold="linear", output="displacement"):
     """Estimate the lightly damped modes of a measured response.
@@ -81,10 +81,15 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
         Time data: ``'era'`` (default for a zero or step input) or
         ``'arx'`` (default for any other input; also works for a step).
         Frequency data: ``'vector_fitting'``; spectrum: ``'half_power'``.
-    weighting : {'relative', 'uniform'}, optional
-        Frequency data: weight each point by ``1/|H|`` (relative errors,
-        the default, as for a measured transfer function whose error is a
-        fraction of its magnitude) or uniformly (additive noise).
+    weighting : {'auto', 'relative', 'uniform'}, optional
+        Frequency data: ``'auto'`` (default) weights each point by
+        ``1/(a + b |H|)``, a noise level whose additive part ``a`` and
+        relative part ``b`` are read from the data (a non-negative fit of
+        the scatter of the response's second differences against
+        ``|H|``), so that additive and multiplicative noise are both
+        weighted right; ``'relative'`` weights by ``1/|H|`` (errors a
+        fraction of the magnitude), ``'uniform'`` uniformly (additive
+        noise).
     frequency_unit : {'rad/s', 'Hz'}, optional
         Unit of the frequencies of a spectrum (``kind='psd'``); the
         results are always in rad/s.
@@ -119,7 +124,9 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
         frequency data it is the fitted frequency response; for a
         spectrum ``|model(j w)|**2`` is the fitted spectrum less its
         background (up to the signs of the modal gains, which a spectrum
-        does not show).
+        does not show).  Empty, with ``.reason`` saying why, if the data
+        show no mode: the model without a mode has the least MDL, no
+        candidate is lightly damped, or every mode is within the noise.
 
     Raises
     ------
@@ -128,7 +135,9 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
         grid; a record shorter than 2 periods of its lowest mode; a mode
         within 80 % of the Nyquist frequency or a frequency grid too
         coarse to resolve a mode's half-power band; clipping (repeated
-        samples at the record's maximum or minimum); no mode found; an
+        samples at the record's maximum or minimum); an input and output
+        that look swapped; a record longer than 2,000,000 samples
+        (decimate it); `num_modes` larger than the candidates found; an
         argument out of range.
     control.ControlDimension
         If arrays of different lengths are given.
@@ -141,7 +150,7 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     -----
     ConvergenceWarning
         If the fit does not converge or its covariance is singular (the
-        intervals are then ``nan``).
+        intervals are then ``nan``), or the record has under 100 samples.
 
     Notes
     -----
@@ -159,11 +168,16 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     Candidates with ``zeta <= 0`` or ``zeta > zeta_max``, outside the band
     (frequency data), near the Nyquist frequency or with negligible energy
     are rejected.  For 1, 2, ... candidates (loudest first) the modal model
-    is fitted by ``scipy.optimize.least_squares`` (analytic Jacobian;
-    central differences in ``wn``, ``zeta`` for a general input), and the
-    number with the smallest ``MDL = n/2 log(RSS/n) + k/2 log(n)`` (n
+    is fitted by ``scipy.optimize.least_squares`` (analytic Jacobian), and
+    the number with the smallest ``MDL = n/2 log(RSS/n) + k/2 log(n)`` (n
     residuals, k parameters; for time data each mode's frequency counts 3
-    times, as it is resolved to ``n**-1.5``) is kept.  A spectrum's modes
+    times, as it is resolved to ``n**-1.5``) is kept; the model without a
+    mode is one of the candidates.  A time-domain mode whose energy is
+    under ``(2 log n + 10)`` times the residuals' local noise variance at
+    its frequency is noise.  Step and free-decay records over 8000 samples
+    are fitted in block means at the rate of their band; a general
+    input's model is simulated at the record's rate and compared in block
+    means.  A spectrum's modes
     are its peaks that rise by a factor 2 and by 6 scatters of the
     smoothed log-spectrum (``criterion='prominence'``); the log of
     ``|sum_k c_k H_k(w)|**2 + b`` with ``H_k = 2 zeta_k wn_k**2 / (wn_k**2
@@ -208,9 +222,9 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
         num_modes = _validate.count(num_modes, "num_modes")
     if max_order is not None:
         max_order = _validate.count(max_order, "max_order", minimum=2)
-    if weighting not in ("relative", "uniform"):
-        raise ValueError("weighting must be 'relative' or 'uniform', "
-                         f"got {weighting!r}")
+    if weighting not in ("auto", "relative", "uniform"):
+        raise ValueError("weighting must be 'auto', 'relative' or "
+                         f"'uniform', got {weighting!r}")
     if frequency_unit not in ("rad/s", "Hz"):
         raise ValueError("frequency_unit must be 'rad/s' or 'Hz', "
                          f"got {frequency_unit!r}")

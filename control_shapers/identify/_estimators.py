@@ -4,6 +4,7 @@ import warnings
 
 import control as ct
 import numpy as np
+import scipy.optimize
 
 from ..exceptions import ConvergenceWarning
 from . import _fit as fit
@@ -278,6 +279,29 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
                     method="ARX + NLS", offset=c0, criteria=criteria)
 
 
+def _noise_level(h, mag):
+    """Noise level ``a + b |H|`` of a measured frequency response.
+
+    The second differences of neighbouring points are mostly noise on a
+    grid fine enough to resolve the modes; their magnitudes, smoothed by a
+    running median over 9 points, are fitted by ``a + b |H|`` with ``a, b
+    >= 0`` (``scipy.optimize.nnls``).  A level is kept above 1e-6 of the
+    largest, so that no point gets an unbounded weight.
+    """
+    d2 = np.abs(h[2:] - 2 * h[1:-1] + h[:-2])
+    d2 = np.concatenate([[d2[0]], d2, [d2[-1]]])
+    half = 4
+    padded = np.pad(d2, half, mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1)
+    scatter = np.median(windows, axis=1)
+    basis = np.column_stack([np.ones(mag.size), mag])
+    coef, _ = scipy.optimize.nnls(basis, scatter)
+    level = basis @ coef
+    if not np.all(np.isfinite(level)) or level.max() <= 0:
+        return np.full(mag.size, np.sqrt(np.mean(mag ** 2)))
+    return np.maximum(level, 1e-6 * level.max())
+
+
 def _estimate_frequency(omega, h, weighting, power, *, num_modes,
                         max_order, zeta_max, confidence):
     order = np.argsort(omega)
@@ -291,6 +315,8 @@ def _estimate_frequency(omega, h, weighting, power, *, num_modes,
             raise ValueError("data: relative weighting needs a nonzero "
                              "frequency response; use weighting='uniform'")
         weight = 1.0 / mag
+    elif weighting == "auto":
+        weight = 1.0 / _noise_level(h, mag)
     else:
         weight = np.full(omega.size, 1.0 / np.sqrt(np.mean(mag ** 2)))
     # A velocity or acceleration response is (j w)**power times the

@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import control_shapers as cs
-from control_shapers.identify import ModeEstimates, _data, estimate_modes
+from control_shapers.identify import ModeEstimates, _data, _estimators, estimate_modes
 from control_shapers.identify import _fit as fit
 
 
@@ -406,3 +406,60 @@ def test_read_measurement_csv_hostile_text(text):
     except ValueError:
         return
     assert all(v.ndim == 1 for v in out.values())
+
+
+# -- weighting chosen from the data ----------------------------------------------
+TWO_WN = np.array([2.0, 7.0])
+
+
+def _two_mode_frd(seed, noise, additive, omega=None):
+    omega = np.linspace(0.5, 12.0, 300) if omega is None else omega
+    plant = (ct.tf([4.0], [1.0, 0.08, 4.0])
+             + ct.tf([24.5], [1.0, 0.7, 49.0]))
+    h = cplx(ct.frequency_response(plant, omega))
+    rng = np.random.default_rng(seed)
+    e = (rng.standard_normal(omega.size)
+         + 1j * rng.standard_normal(omega.size)) / np.sqrt(2)
+    scale = np.sqrt(np.mean(np.abs(h) ** 2)) if additive else np.abs(h)
+    return ct.frd(h + noise * scale * e, omega)
+
+
+@pytest.mark.parametrize("additive,noise", [(True, 0.01), (True, 0.05),
+                                            (False, 0.01), (False, 0.05)])
+def test_frf_noise_of_either_kind_gives_the_true_number_of_modes(additive,
+                                                                 noise):
+    for seed in range(3):
+        modes = estimate_modes(_two_mode_frd(seed, noise, additive))
+        assert len(modes) == 2, (seed, modes)
+        np.testing.assert_allclose(modes.wn, TWO_WN, rtol=0.02)
+
+
+def test_frf_of_a_step_record():
+    """The FFT of a step's increments over the FFT of the input's."""
+    dt, n = 0.01, 6000
+    plant = (ct.tf([4.0], [1.0, 0.08, 4.0])
+             + ct.tf([24.5], [1.0, 0.7, 49.0]))
+    t = np.arange(n) * dt
+    y = ct.step_response(plant, t).outputs
+    y = y + 0.01 * np.random.default_rng(2).standard_normal(n)
+    du = np.zeros(n)
+    du[0] = 1.0
+    h = np.fft.rfft(np.diff(np.concatenate([[0.0], y]))) / np.fft.rfft(du)
+    w = 2 * np.pi * np.fft.rfftfreq(n, dt)
+    keep = (w > 0.5) & (w < 15.0)
+    modes = estimate_modes(ct.frd(h[keep], w[keep]))
+    assert len(modes) == 2
+    for m, wn in zip(modes, TWO_WN):
+        assert m.wn_interval[0] < wn < m.wn_interval[1]
+
+
+def test_noise_level_reads_additive_and_relative_parts():
+    omega = np.linspace(0.5, 12.0, 2000)
+    h = 1.0 / (1.0 + 1j * omega)
+    rng = np.random.default_rng(0)
+    e = rng.standard_normal(omega.size) + 1j * rng.standard_normal(omega.size)
+    additive = _estimators._noise_level(h + 0.01 * e, np.abs(h))
+    relative = _estimators._noise_level(h * (1 + 0.01 * e), np.abs(h))
+    assert np.ptp(additive) / additive.mean() < 0.3      # flat
+    ratio = relative / np.abs(h)
+    assert np.ptp(ratio) / ratio.mean() < 0.3            # proportional
