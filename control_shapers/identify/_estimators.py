@@ -285,8 +285,10 @@ def _noise_level(h, mag):
     The second differences of neighbouring points are mostly noise on a
     grid fine enough to resolve the modes; their magnitudes, smoothed by a
     running median over 9 points, are fitted by ``a + b |H|`` with ``a, b
-    >= 0`` (``scipy.optimize.nnls``).  A level is kept above 1e-6 of the
-    largest, so that no point gets an unbounded weight.
+    >= 0`` (``scipy.optimize.nnls``), leaving out the points 3 times
+    above the fit (a resonance's curvature on a coarse grid).  A level is
+    kept above 1e-6 of the largest, so that no point gets an unbounded
+    weight.
     """
     d2 = np.abs(h[2:] - 2 * h[1:-1] + h[:-2])
     d2 = np.concatenate([[d2[0]], d2, [d2[-1]]])
@@ -295,8 +297,16 @@ def _noise_level(h, mag):
     windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1)
     scatter = np.median(windows, axis=1)
     basis = np.column_stack([np.ones(mag.size), mag])
-    coef, _ = scipy.optimize.nnls(basis, scatter)
-    level = basis @ coef
+    keep = np.ones(mag.size, dtype=bool)
+    for _ in range(4):
+        # Near a resonance on a coarse grid the differences are the
+        # response's own curvature, far above the noise: trimmed out.
+        coef, _ = scipy.optimize.nnls(basis[keep], scatter[keep])
+        level = basis @ coef
+        trimmed = scatter <= 3.0 * level
+        if trimmed.sum() < 10 or np.array_equal(trimmed, keep):
+            break
+        keep = trimmed
     if not np.all(np.isfinite(level)) or level.max() <= 0:
         return np.full(mag.size, np.sqrt(np.mean(mag ** 2)))
     return np.maximum(level, 1e-6 * level.max())
@@ -347,8 +357,16 @@ def _estimate_frequency(omega, h, weighting, power, *, num_modes,
         mwn, mzeta, mr, _ = model.unpack(x)
         p_ = fit.upper_pole(mwn, mzeta)
         part = mr / (s[:, None] - p_) + mr.conj() / (s[:, None] - p_.conj())
-        loud = np.sum(np.abs(part * weight[:, None]) ** 2, axis=0) > \
-            0.01 * total
+        energy = np.sum(np.abs(part * weight[:, None]) ** 2, axis=0)
+        # Within the noise: under what a mode fitted to noise alone takes
+        # (as for time data; each point holds 2 residuals).
+        s2 = np.mean(model.residuals(x) ** 2)
+        noise = energy < (2.0 * np.log(omega.size) + 10.0) * 2.0 * s2
+        if np.any(noise):
+            k = np.flatnonzero(noise)[0]
+            return ((f"data: the mode at {mwn[k]:.4g} rad/s is within the "
+                     "noise"), False)
+        loud = energy > 0.01 * total
         # No measured frequency in the half-power band wn (1 +- zeta): the
         # peak itself is not observed.
         count = (np.searchsorted(omega, mwn * (1 + mzeta))

@@ -424,14 +424,30 @@ def _two_mode_frd(seed, noise, additive, omega=None):
     return ct.frd(h + noise * scale * e, omega)
 
 
-@pytest.mark.parametrize("additive,noise", [(True, 0.01), (True, 0.05),
-                                            (False, 0.01), (False, 0.05)])
-def test_frf_noise_of_either_kind_gives_the_true_number_of_modes(additive,
-                                                                 noise):
+@pytest.mark.parametrize("additive,noise,weighting", [
+    (True, 0.3, "auto"), (False, 0.01, "auto"), (False, 0.05, "auto"),
+    (False, 0.3, "auto"), (True, 0.01, "uniform"), (True, 0.05, "uniform")])
+def test_frf_noise_of_either_kind_gives_the_true_number_of_modes(
+        additive, noise, weighting):
     for seed in range(3):
-        modes = estimate_modes(_two_mode_frd(seed, noise, additive))
+        modes = estimate_modes(_two_mode_frd(seed, noise, additive),
+                               weighting=weighting)
         assert len(modes) == 2, (seed, modes)
         np.testing.assert_allclose(modes.wn, TWO_WN, rtol=0.02)
+
+
+@pytest.mark.slow
+def test_end_to_end_si_holds_on_the_true_plant_95_percent():
+    """Step records -> modes -> SI over the intervals (damping included,
+    the default) -> V <= 5 % on the true mode in >= 95 % of the seeds."""
+    wn, zeta = 2.0, 0.02
+    seeds = range(20)
+    passed = 0
+    for seed in seeds:
+        t, y, u = _one_mode_step(200 + seed)
+        result = cs.si_from_modes(estimate_modes((t, y, u)), vtol=0.05)
+        passed += result.shaper.residual_vibration(wn, zeta) <= 0.05
+    assert passed >= 0.95 * len(seeds)
 
 
 def test_frf_of_a_step_record():
