@@ -561,6 +561,10 @@ def _select(build, check, num_candidates, num_modes, wn_max, total,
         if best is not None and worse == 2:   # two more modes do not pay
             break
     if best is None:
+        if num_modes is not None:
+            raise ValueError(f"num_modes={num_modes} is more modes than the "
+                             f"data support ({reasons[0]}); let the order "
+                             "selection choose (num_modes=None)")
         raise ValueError(reasons[0])
     _, res, model = best
     if res is None:

@@ -479,3 +479,10 @@ def test_noise_level_reads_additive_and_relative_parts():
     assert np.ptp(additive) / additive.mean() < 0.3      # flat
     ratio = relative / np.abs(h)
     assert np.ptp(ratio) / ratio.mean() < 0.3            # proportional
+
+
+def test_more_modes_than_the_data_support_is_refused():
+    t, y, u = _one_mode_step(0, n=19200, dt=0.005)
+    with pytest.raises(ValueError, match="num_modes=8 .*more modes than the "
+                                         "data support|num_modes=8 but only"):
+        estimate_modes((t, y, u), num_modes=8)
