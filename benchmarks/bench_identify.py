@@ -9,7 +9,7 @@ same record, by two baselines a user might write instead:
 * ``curve_fit``: ``scipy.optimize.curve_fit`` of the modal model (the
   damped-sinusoid sum of a step record; the squared magnitude of the modal
   sum on the H1 frequency response of a chirp record), started from the
-  peak picking.
+  peak picking (on every k-th sample of a record over 20,000 samples).
 
 The records:
 
@@ -104,10 +104,15 @@ def step_baselines(t, y):
             out += np.exp(-z * w * tt) * (a * np.cos(wd * tt) + b * np.sin(wd * tt))
         return out
 
+    # On a long record the curve fit takes every k-th sample (20,000 in
+    # all): on all 10^6 it runs for minutes.
+    k = max(1, t.size // 20000)
+
     def fit():
         x0 = np.concatenate([np.ravel([[w, z, -0.5, 0.0] for w, z in zip(wn0, z0)]),
                              [y[-1]]])
-        x, _ = scipy.optimize.curve_fit(model, t, y, p0=x0, maxfev=4000)
+        x, _ = scipy.optimize.curve_fit(model, t[::k], y[::k], p0=x0,
+                                        maxfev=4000)
         return x[0::4][:2], x[1::4][:2]
     return (lambda: welch_peaks(y - y[-1], fs, 2, nperseg=4096)), fit
 
