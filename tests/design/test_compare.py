@@ -73,7 +73,10 @@ def worst_on_bands(shaper, modes, num=20001):
 
 # -- the uncertain modal plant -----------------------------------------------------
 def test_plant_box_and_nominal():
-    plant = uncertain_plant_from_modes(two_modes())
+    # By default the damping intervals are parameters too.
+    assert uncertain_plant_from_modes(two_modes()).names == (
+        "wn0", "wn1", "zeta0", "zeta1")
+    plant = uncertain_plant_from_modes(two_modes(), zeta_uncertain=False)
     assert plant.names == ("wn0", "wn1")
     np.testing.assert_allclose(plant.lower, [1.6, 5.6])
     np.testing.assert_allclose(plant.upper, [2.4, 8.4])
@@ -95,7 +98,7 @@ def test_widen_multiplies_half_widths_about_the_estimate():
 
 def test_modal_plant_poles_and_static_deflections():
     modes = two_modes()
-    plant = uncertain_plant_from_modes(modes)
+    plant = uncertain_plant_from_modes(modes, zeta_uncertain=False)
     sys = plant.plant({"wn0": 2.2, "wn1": 6.0}).to_ss()
     expected = [-z * w + s * 1j * w * math.sqrt(1 - z ** 2)
                 for w, z in ((2.2, 0.02), (6.0, 0.05)) for s in (1, -1)]
@@ -240,7 +243,8 @@ def test_random_wrong_types_raise_type_error(bad):
 # -- SI over several modes -----------------------------------------------------------
 def test_single_mode_is_the_si_shaper():
     result = si_from_modes(
-        [FakeEstimate(2.0, 0.02, (1.6, 2.4), (0.01, 0.03))], vtol=VTOL)
+        [FakeEstimate(2.0, 0.02, (1.6, 2.4), (0.01, 0.03))], vtol=VTOL,
+        zeta_uncertain=False)
     ref = cs.SI((1.6, 2.4), 0.02, vtol=VTOL)
     assert isinstance(result, cs.DesignResult) and result.method == "single"
     assert result.shaper.allclose(ref) and result.success
@@ -249,7 +253,8 @@ def test_single_mode_is_the_si_shaper():
 def test_cascade_holds_on_every_band():
     """V_total = prod V_i <= vtol on each band (each factor <= 1)."""
     modes = two_modes()
-    result = si_from_modes(modes, vtol=VTOL, shorten=False)
+    result = si_from_modes(modes, vtol=VTOL, shorten=False,
+                           zeta_uncertain=False)
     si = result.shaper
     assert result.method == "cascade" and si.allclose(result.cascade)
     assert np.all(si.amplitudes >= 0)
@@ -266,7 +271,7 @@ def test_cascade_holds_on_every_band():
 
 def test_direct_search_is_shorter_and_verified():
     modes = two_modes()
-    result = si_from_modes(modes, vtol=VTOL)
+    result = si_from_modes(modes, vtol=VTOL, zeta_uncertain=False)
     si = result.shaper
     assert result.method == "direct" and result.success
     # 2-mode example: direct 3.43 s against the 4.00 s cascade.
