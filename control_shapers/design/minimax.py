@@ -25,6 +25,7 @@ import control as ct
 import numpy as np
 
 from .. import _validate, config
+from .._threads import single_blas_thread
 from ..exceptions import ConvergenceWarning
 from ..families import ZV
 from ..plants import modes as modal
@@ -192,6 +193,7 @@ def _default_initial(plant, upper, k, bound, zero_at_nominal, worst):
     return min(options, key=worst)
 
 
+@single_blas_thread
 def worst_case(plant, cost, *, num=None):
     """Worst value of a cost over the whole uncertain box.
 
@@ -294,6 +296,7 @@ def _solver_options(tol, maxiter, max_refinements, refine):
     return tol, maxiter, max_refinements
 
 
+@single_blas_thread
 def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
                    zero_at_nominal=False, positive=True, max_duration=None,
                    weighting=None, engine="closed_form", refine=True,
@@ -562,6 +565,7 @@ def _box_vibration(plant, upper, shaper, num):
     return _by_mode(v, wn, zeta, params, plant.names)
 
 
+@single_blas_thread
 def worst_residual(plant, design):
     """Worst residual energy of a design (shaper, profile or result) over
     the whole box of `plant` (:func:`worst_case`, closed form).

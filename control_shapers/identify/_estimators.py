@@ -2,12 +2,14 @@
 
 import warnings
 
+import control as ct
 import numpy as np
+import scipy.optimize
 
 from ..exceptions import ConvergenceWarning
 from . import _fit as fit
 from ._data import _input_step
-from ._results import _package, _peak_gain
+from ._results import ModeEstimates, _package, _peak_gain
 
 __all__ = []
 
@@ -18,17 +20,21 @@ _NYQUIST_FRACTION = 0.8
 _MIN_ENERGY = 1e-8
 # Most modes tried by the order selection.
 _MAX_CANDIDATES = 8
+# Step and free-decay records longer than this are fitted in block means.
+_DECIMATE_ABOVE = 8000
 
 
-def _candidates(wn, zeta, energy, total, nyquist, zeta_max, alias=True):
+def _candidates(wn, zeta, energy, total, nyquist, zeta_max, alias=None):
     """Starting modes: physical, resolvable and not negligible, loudest
-    first.  Raises if a loud one sits near the Nyquist frequency (if
+    first.  Raises if a loud one sits near the Nyquist frequency and
+    ``alias(k)`` says that candidate k alone stands above the noise (no
     `alias`: the energies of an ARX start, fitted with all its nearly
     collinear poles at once, are too unreliable for that)."""
     wd = wn * np.sqrt(1 - zeta ** 2)
     loud = energy > 0.01 * total
     near = wd > _NYQUIST_FRACTION * nyquist
-    if alias and np.any(loud & near):
+    if alias is not None and any(alias(k)
+                                 for k in np.flatnonzero(loud & near)):
         raise ValueError(
             f"data: a mode at {wd[loud & near].max():.4g} rad/s (damped) is "
             f"within {100 * (1 - _NYQUIST_FRACTION):.0f} % of the Nyquist "
@@ -41,15 +47,52 @@ def _candidates(wn, zeta, energy, total, nyquist, zeta_max, alias=True):
     return wn[idx][:_MAX_CANDIDATES], zeta[idx][:_MAX_CANDIDATES]
 
 
-def _time_check(contributions, total, nyquist, zeta_max):
+def _local_noise(residuals, dt, w):
+    """Variance per sample of the residuals' noise near frequencies `w`.
+
+    The periodogram ``|FFT r|**2 / n`` (whose mean is the variance for
+    white noise) smoothed over 5 % of the band: coloured noise is judged
+    against its own level at each mode's frequency.
+    """
+    n = residuals.size
+    spec = np.abs(np.fft.rfft(residuals - residuals.mean())) ** 2 / n
+    width = max(5, spec.size // 20)
+    kernel = np.ones(width) / width
+    smooth = np.convolve(np.pad(spec, width // 2, mode="edge"), kernel,
+                         mode="valid")[:spec.size]
+    freqs = np.fft.rfftfreq(n, dt) * 2 * np.pi
+    return np.interp(w, freqs, smooth)
+
+
+def _insignificant(energy, residuals, dt, wd):
+    """Modes whose energy is within what noise alone would fit.
+
+    A damped sinusoid fitted to noise of local variance ``s2`` (per
+    sample) takes about ``s2`` times a chi-square of 4 degrees of
+    freedom, maximised over the record's frequencies: about ``2 log n +
+    10`` times ``s2`` at most.
+    """
+    s2 = _local_noise(residuals, dt, wd)
+    limit = (2.0 * np.log(residuals.size) + 10.0) * s2
+    return energy < limit
+
+
+def _time_check(contributions, total, nyquist, zeta_max, dt):
     """Admissibility of fitted time-domain modes (see `_select`)."""
     def check(model, x):
         mwn, mzeta = model.unpack(x)[:2]
         mwd = mwn * np.sqrt(1 - mzeta ** 2)
+        parts = contributions(model, x)
+        quiet = _insignificant(np.sum(parts ** 2, axis=0),
+                               model.residuals(x), dt, mwd)
+        if np.any(quiet):
+            k = np.flatnonzero(quiet)[0]
+            return ((f"data: the mode at {mwd[k]:.4g} rad/s (damped) is "
+                     "within the noise"), False)
         near = mwd > _NYQUIST_FRACTION * nyquist
         if np.any(near):
             k = np.flatnonzero(near)[0]
-            loud = np.sum(contributions(model, x)[:, k] ** 2) > 0.01 * total
+            loud = np.sum(parts[:, k] ** 2) > 0.01 * total
             return ((f"data: a mode at {mwd[k]:.4g} rad/s (damped) is near "
                      f"the Nyquist frequency {nyquist:.4g} rad/s (aliasing); "
                      "sample faster"), bool(loud))
@@ -68,6 +111,21 @@ def _check_record(record, mwn, mzeta, what):
             f"data: the record {what}({record:.4g} s) is shorter than 2 "
             f"periods of its lowest mode (damped period {period:.4g} s); "
             f"record at least {2 * period:.4g} s")
+
+
+def _empty(data_kind, method, reason, criteria, offset, confidence, gain):
+    """No mode: the result is empty, its model the constant, and
+    `reason` says why."""
+    d = 0.0 if gain is None or data_kind != "time" else offset / gain
+    if data_kind == "frequency":
+        d = offset
+    model = ct.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)),
+                  [[float(d)]], name="estimated modes")
+    return ModeEstimates([], method=method, order=0, criterion="MDL",
+                         data_kind=data_kind, model=model,
+                         confidence=confidence, offset=float(offset),
+                         residual_std=float("nan"), criterion_values=criteria,
+                         reason=f"data: {reason}")
 
 
 def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
@@ -91,6 +149,14 @@ def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
     n = ys.size
     if n < 20:
         raise ValueError("data: fewer than 20 samples after the step")
+    # A long record is fitted in block means at the rate of its band: a mean of
+    # damped sinusoids is a damped sinusoid at the block's centre, so the
+    # model is unchanged and only its amplitudes scale, by `gain` below.
+    q = fit.band_decimation(ys, dt) if n > _DECIMATE_ABOVE else 1
+    if q > 1:
+        ys = fit.block_average(ys, q)
+        tau = (np.arange(ys.size) * q + (q - 1) / 2.0) * dt
+        dt, n = q * dt, ys.size
     nyquist = np.pi / dt
     z, _ = fit.era_poles(ys, min(max_order or 30, n // 3 - 1))
     p = fit.continuous_poles(z[np.abs(z) > 0], dt)
@@ -102,8 +168,19 @@ def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
     cos_, sin_ = fit.damped_basis(tau, wn, zeta)
     energy = np.sum((cos_ * a + sin_ * b) ** 2, axis=0)
     total = np.sum((ys - ys.mean()) ** 2)
+
+    def alone(k):
+        """Candidate k alone (and the offset) fits more than noise."""
+        one = slice(k, k + 1)
+        a_, b_, _, r_ = fit.time_linear_coefficients(tau, ys, wn[one],
+                                                     zeta[one])
+        c_, s_ = fit.damped_basis(tau, wn[one], zeta[one])
+        e_ = np.sum((c_ * a_ + s_ * b_) ** 2, axis=0)
+        wd_ = wn[one] * np.sqrt(1 - zeta[one] ** 2)
+        return not _insignificant(e_, r_, dt, wd_)[0]
+
     cand_wn, cand_zeta = _candidates(wn, zeta, energy, total, nyquist,
-                                     zeta_max)
+                                     zeta_max, alias=alone)
 
     def build(idx):
         w_, z_ = cand_wn[idx], cand_zeta[idx]
@@ -116,13 +193,20 @@ def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
         c_, s_ = fit.damped_basis(tau, mwn, mzeta)
         return c_ * ma + s_ * mb
 
-    res, model, criteria = _select(
-        build, _time_check(contributions, total, nyquist, zeta_max),
-        cand_wn.size, num_modes, nyquist, total, frequency_weight=3)
+    null = _null_mdl(total, 1, n, total)
+    res, model, criteria, reason = _select(
+        build, _time_check(contributions, total, nyquist, zeta_max, dt),
+        cand_wn.size, num_modes, nyquist, total, null, frequency_weight=3)
+    if res is None:
+        return _empty("time", "ERA + NLS", reason, criteria, ys.mean(),
+                      confidence, height)
     mwn, mzeta, ma, mb, c0 = model.unpack(res.x)
     _check_record(tau[-1], mwn, mzeta, "after the step " if k0 else "")
-    c = (ma - 1j * mb) / 2.0
     poles = fit.upper_pole(mwn, mzeta)
+    # Mean of exp(p tau) over a block, relative to its centre.
+    offsets = (np.arange(q) - (q - 1) / 2.0) * (dt / q)
+    gain = np.mean(np.exp(np.outer(offsets, poles)), axis=0)
+    c = (ma - 1j * mb) / 2.0 / gain
     if height is None:
         residues, feedthrough = c, 0.0
     else:
@@ -156,8 +240,9 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
     parts = 2 * (fit.first_order_responses(u, dt, fit.upper_pole(wn, zeta),
                                            hold) * r).real
     energy = np.sum(parts ** 2, axis=0)
+
     cand_wn, cand_zeta = _candidates(wn, zeta, energy, total, nyquist,
-                                     zeta_max, alias=False)
+                                     zeta_max)
     order_ = fit.forward_selection(u, y, dt, cand_wn, cand_zeta, hold)
     cand_wn, cand_zeta = cand_wn[order_], cand_zeta[order_]
 
@@ -165,13 +250,25 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
         w_, z_ = cand_wn[idx], cand_zeta[idx]
         r_, d_, c0_, _ = fit.input_linear_coefficients(u, y, dt, w_, z_,
                                                        hold)
-        model = fit.InputModel(u, y, dt, len(idx), hold)
+        model = fit.InputModel(u, y, dt, len(idx), hold, q)
         return model, model.pack(w_, z_, r_, d_, c0_)
 
-    res, model, criteria = _select(
-        build, _time_check(lambda m_, x_: m_.modes(x_), total, nyquist,
-                           zeta_max),
-        cand_wn.size, num_modes, nyquist, total, frequency_weight=3)
+    # The fit compares block means (see fit.InputModel): the criteria and
+    # the noise are those of the means.
+    totalq = np.sum((yq - yq.mean()) ** 2)
+    null_basis = np.column_stack([uq] + ([np.ones(uq.size)]
+                                         if np.ptp(u) > 0 else []))
+    coef0, *_ = np.linalg.lstsq(null_basis, yq, rcond=None)
+    null = _null_mdl(np.sum((yq - null_basis @ coef0) ** 2),
+                     null_basis.shape[1], yq.size, totalq)
+    res, model, criteria, reason = _select(
+        build, _time_check(lambda m_, x_: m_.modes(x_), totalq, nyquist,
+                           zeta_max, q * dt),
+        cand_wn.size, num_modes, nyquist, totalq, null, frequency_weight=3)
+    if res is None:
+        return _empty("time", "ARX + NLS", reason, criteria,
+                      coef0[-1] if np.ptp(u) > 0 else 0.0, confidence,
+                      coef0[0])
     mwn, mzeta, residues, d, c0 = model.unpack(res.x)
     _check_record(t[-1] - t[0], mwn, mzeta, "")
     poles = fit.upper_pole(mwn, mzeta)
@@ -182,8 +279,41 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
                     method="ARX + NLS", offset=c0, criteria=criteria)
 
 
-def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
-                        zeta_max, confidence):
+def _noise_level(h, mag):
+    """Noise level ``a + b |H|`` of a measured frequency response.
+
+    The second differences of neighbouring points are mostly noise on a
+    grid fine enough to resolve the modes; their magnitudes, smoothed by a
+    running median over 9 points, are fitted by ``a + b |H|`` with ``a, b
+    >= 0`` (``scipy.optimize.nnls``), leaving out the points 3 times
+    above the fit (a resonance's curvature on a coarse grid).  A level is
+    kept above 1e-6 of the largest, so that no point gets an unbounded
+    weight.
+    """
+    d2 = np.abs(h[2:] - 2 * h[1:-1] + h[:-2])
+    d2 = np.concatenate([[d2[0]], d2, [d2[-1]]])
+    half = 4
+    padded = np.pad(d2, half, mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1)
+    scatter = np.median(windows, axis=1)
+    basis = np.column_stack([np.ones(mag.size), mag])
+    keep = np.ones(mag.size, dtype=bool)
+    for _ in range(4):
+        # Near a resonance on a coarse grid the differences are the
+        # response's own curvature, far above the noise: trimmed out.
+        coef, _ = scipy.optimize.nnls(basis[keep], scatter[keep])
+        level = basis @ coef
+        trimmed = scatter <= 3.0 * level
+        if trimmed.sum() < 10 or np.array_equal(trimmed, keep):
+            break
+        keep = trimmed
+    if not np.all(np.isfinite(level)) or level.max() <= 0:
+        return np.full(mag.size, np.sqrt(np.mean(mag ** 2)))
+    return np.maximum(level, 1e-6 * level.max())
+
+
+def _estimate_frequency(omega, h, weighting, power, *, num_modes,
+                        max_order, zeta_max, confidence):
     order = np.argsort(omega)
     omega, h = omega[order], h[order]
     if np.any(np.diff(omega) <= 0):
@@ -195,8 +325,15 @@ def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
             raise ValueError("data: relative weighting needs a nonzero "
                              "frequency response; use weighting='uniform'")
         weight = 1.0 / mag
+    elif weighting == "auto":
+        weight = 1.0 / _noise_level(h, mag)
     else:
         weight = np.full(omega.size, 1.0 / np.sqrt(np.mean(mag ** 2)))
+    # A velocity or acceleration response is (j w)**power times the
+    # displacement's: fit the displacement, each point weighted as the
+    # measured one (its error divided by the same factor).
+    h = h / (1j * omega) ** power
+    weight = weight * omega ** power
     pairs = max(1, min((max_order or 24) // 2, omega.size // 6))
     poles = fit.vector_fit(s, h, weight, pairs)
     wn, zeta = fit.pole_params(poles)
@@ -220,8 +357,16 @@ def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
         mwn, mzeta, mr, _ = model.unpack(x)
         p_ = fit.upper_pole(mwn, mzeta)
         part = mr / (s[:, None] - p_) + mr.conj() / (s[:, None] - p_.conj())
-        loud = np.sum(np.abs(part * weight[:, None]) ** 2, axis=0) > \
-            0.01 * total
+        energy = np.sum(np.abs(part * weight[:, None]) ** 2, axis=0)
+        # Within the noise: under what a mode fitted to noise alone takes
+        # (as for time data; each point holds 2 residuals).
+        s2 = np.mean(model.residuals(x) ** 2)
+        noise = energy < (2.0 * np.log(omega.size) + 10.0) * 2.0 * s2
+        if np.any(noise):
+            k = np.flatnonzero(noise)[0]
+            return ((f"data: the mode at {mwn[k]:.4g} rad/s is within the "
+                     "noise"), False)
+        loud = energy > 0.01 * total
         # No measured frequency in the half-power band wn (1 +- zeta): the
         # peak itself is not observed.
         count = (np.searchsorted(omega, mwn * (1 + mzeta))
@@ -239,8 +384,16 @@ def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
                     f"zeta_max = {zeta_max:g}"), False)
         return None
 
-    res, model, criteria = _select(build, check, cand_wn.size, num_modes,
-                                   10 * omega[-1], total)
+    w2 = weight ** 2
+    d0 = np.sum(w2 * h.real) / np.sum(w2)
+    null = _null_mdl(np.sum(w2 * np.abs(h - d0) ** 2), 1, 2 * omega.size,
+                     total)
+    res, model, criteria, reason = _select(build, check, cand_wn.size,
+                                           num_modes, 10 * omega[-1], total,
+                                           null)
+    if res is None:
+        return _empty("frequency", "vector fitting + NLS", reason, criteria,
+                      d0, confidence, 1.0)
     mwn, mzeta, residues, d = model.unpack(res.x)
     poles = fit.upper_pole(mwn, mzeta)
     cov, rcond = fit.covariance(res)
@@ -251,14 +404,17 @@ def _estimate_frequency(omega, h, weighting, *, num_modes, max_order,
                     offset=d, criteria=criteria)
 
 
-def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
+def _estimate_psd(w, psd, power, *, num_modes, max_order, zeta_max,
+                  confidence):
     del max_order                     # no realisation for a spectrum
     starts = fit.half_power_peaks(w, psd, _MAX_CANDIDATES)
     starts = [s_ for s_ in starts if s_[1] <= zeta_max]
-    if not starts:
-        raise ValueError("data: no resonance peak found in the spectrum "
-                         "(none rising by a factor 2 with a half-power "
-                         "band inside the data and zeta <= zeta_max)")
+    if not starts and num_modes is None:
+        return _empty("psd", "half-power + NLS",
+                      "no resonance peak found in the spectrum (none "
+                      "rising by a factor 2 with a half-power band inside "
+                      "the data and zeta <= zeta_max)", {}, 0.0, confidence,
+                      None)
     if num_modes is not None:
         if num_modes > len(starts):
             raise ValueError(f"num_modes={num_modes} but only {len(starts)} "
@@ -289,7 +445,7 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
     while True:
         wn0, zeta0, height0 = cand.T
         band = fit.psd_bands(w, wn0, zeta0)
-        model = fit.PSDModel(w, psd, band, wn0.size)
+        model = fit.PSDModel(w, psd, band, wn0.size, power)
         floor0 = np.array([np.percentile(model.logp[model.band == k], 10)
                            for k in range(model.m)])
         floor0 = np.minimum(np.exp(floor0), 0.5 * height0)
@@ -320,9 +476,11 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
         if keep.all():
             break
         if not keep.any():
-            raise ValueError("data: no resolved resonance peak in the "
-                             "spectrum (none 2 times above its background "
-                             "with its damping determined to +-50 %)")
+            return _empty("psd", "half-power + NLS",
+                          "no resolved resonance peak in the spectrum "
+                          "(none 2 times above its background with its "
+                          "damping determined to +-50 %)", {}, 0.0,
+                          confidence, None)
         cand = cand[keep]
     if not res.success:
         warnings.warn(f"estimate_modes: the fit did not converge "
@@ -335,49 +493,66 @@ def _estimate_psd(w, psd, *, num_modes, max_order, zeta_max, confidence):
     return _package(res, mwn, mzeta, residues, heights, cov, rcond, index,
                     0.0, confidence, data_kind="psd",
                     method="half-power + NLS", offset=float(np.min(floors)),
-                    criteria={}, criterion="prominence", psd_gains=gains)
+                    criteria={}, criterion="prominence",
+                    psd_gains=gains / mwn ** power, psd_power=power)
 
 
 # -- shared steps -------------------------------------------------------------
-def _select(build, check, num_candidates, num_modes, wn_max, total,
-            frequency_weight=1):
-    """Fit 1, 2, ... candidates; keep the admissible fit of least MDL.
+def _null_mdl(rss, num_params, num_residuals, total):
+    """MDL of the model without a mode (`num_params` linear terms)."""
+    n = num_residuals
+    rss = max(rss, 1e-14 * total, np.finfo(float).tiny)
+    return 0.5 * n * np.log(rss / n) + 0.5 * num_params * np.log(n)
 
-    `check(model, x)` returns ``(reason, fatal)`` if a fitted set of
-    modes is not admissible (a mode over-damped, near Nyquist or with no
-    data in its half-power band), else None.  A quiet such mode is noise
-    the fit drifted to, and the next number of modes is tried; a loud one
-    (`fatal`) means the data cannot resolve it, and raises.
+
+_NO_CANDIDATE = ("no lightly damped mode found (none with 0 < zeta <= "
+                 "zeta_max and enough energy)")
+_NULL_WINS = ("the model without a mode describes the data best (minimum "
+              "description length): no resonance above the noise")
+
+
+def _select(build, check, num_candidates, num_modes, wn_max, total,
+            null, frequency_weight=1):
+    """Fit 0, 1, 2, ... candidates; keep the admissible fit of least MDL.
+
+    `null` is the MDL of the model without a mode; if it is the least,
+    ``(None, None, criteria, reason)`` is returned.  `check(model, x)`
+    returns ``(reason, fatal)`` if a fitted set of modes is not
+    admissible (a mode over-damped, near Nyquist or with no data in its
+    half-power band), else None.  A quiet such mode is noise the fit
+    drifted to, and the next number of modes is tried; a loud one
+    (`fatal`) that describes the data better than every admissible fit
+    means the data cannot resolve it, and raises.
     """
-    if num_candidates == 0:
-        raise ValueError("data: no lightly damped mode found (none with "
-                         "0 < zeta <= zeta_max and enough energy)")
     if num_modes is not None:
         if num_modes > num_candidates:
             raise ValueError(f"num_modes={num_modes} but only "
                              f"{num_candidates} candidate mode(s) found")
-        tries = [num_modes]
+        tries, best, criteria = [num_modes], None, {}
     else:
-        tries = range(1, num_candidates + 1)
-    best, criteria, worse, reasons = None, {}, 0, []
+        if num_candidates == 0:
+            return None, None, {0: null}, _NO_CANDIDATE
+        tries, best, criteria = (range(1, num_candidates + 1),
+                                 (null, None, None), {0: null})
+    worse, reasons = 0, []
     for m in tries:
         model, x0 = build(np.arange(m))
         # A short budget: a set with a noise mode often wanders; the
         # chosen fit is finished below.
         res = fit.solve(model, x0, wn_max, max_nfev=40)
+        # Residuals below 1e-7 of the data's rms are rounding.
+        # A frequency fitted to a record of n samples is known to
+        # n**-1.5, not n**-0.5: it costs `frequency_weight` (3 for time
+        # series) parameters in the code length (Rissanen, Hannan).
+        value = fit.mdl(res, x0.size + (frequency_weight - 1) * m,
+                        1e-14 * total)
         verdict = check(model, res.x)
         if verdict is not None:
-            if verdict[1]:
+            if verdict[1] and (best is None or value < best[0]):
                 raise ValueError(verdict[0])
             reasons.append(verdict[0])
             worse += 1
         else:
-            # Residuals below 1e-7 of the data's rms are rounding.
-            # A frequency fitted to a record of n samples is known to
-            # n**-1.5, not n**-0.5: it costs `frequency_weight` (3 for time
-            # series) parameters in the code length (Rissanen, Hannan).
-            value = fit.mdl(res, x0.size + (frequency_weight - 1) * m,
-                            1e-14 * total)
             criteria[m] = value
             if best is None or value < best[0]:
                 best, worse = (value, res, model), 0
@@ -386,11 +561,17 @@ def _select(build, check, num_candidates, num_modes, wn_max, total,
         if best is not None and worse == 2:   # two more modes do not pay
             break
     if best is None:
+        if num_modes is not None:
+            raise ValueError(f"num_modes={num_modes} is more modes than the "
+                             f"data support ({reasons[0]}); let the order "
+                             "selection choose (num_modes=None)")
         raise ValueError(reasons[0])
     _, res, model = best
+    if res is None:
+        return None, None, criteria, _NULL_WINS
     if res.status == 0:                       # budget exhausted: finish it
         res = fit.solve(model, res.x, wn_max, max_nfev=400)
     if not res.success:
         warnings.warn(f"estimate_modes: the fit did not converge "
                       f"({res.message})", ConvergenceWarning, stacklevel=3)
-    return res, model, criteria
+    return res, model, criteria, None

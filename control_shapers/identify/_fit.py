@@ -335,11 +335,13 @@ class PSDModel:
     level ``b_band`` (sensor noise).
     """
 
-    def __init__(self, w, psd, band, m):
+    def __init__(self, w, psd, band, m, power=0):
         keep = band >= 0
         self.w, self.logp, self.band, self.m = (w[keep], np.log(psd[keep]),
                                                 band[keep], m)
         self.zeta_min = np.full(m, ZETA_BOUNDS[0])
+        # Velocity (1) or acceleration (2) of the resonance: H_k (w/wn)**k.
+        self.power = power
 
     def pack(self, wn, zeta, gain, floor):
         return np.column_stack([wn, zeta, gain, np.log(floor)]).ravel()
@@ -362,7 +364,7 @@ class PSDModel:
         wn, zeta, _, floor = self.unpack(x)
         w = self.w[:, None]
         den = wn ** 2 - w ** 2 + 2j * zeta * wn * w
-        h = 2 * zeta * wn ** 2 / den
+        h = 2 * zeta * wn ** 2 / den * (w / wn) ** self.power
         c = self.gains(x)
         total = h @ c
         return wn, zeta, c, floor, w, den, h, total
@@ -377,10 +379,12 @@ class PSDModel:
     def jacobian(self, x):
         wn, zeta, c, floor, w, den, h, total = self._parts(x)
         model = np.abs(total) ** 2 + floor[self.band]
+        shape = (w / wn) ** self.power
         dh_dwn = (4 * zeta * wn * den
                   - 2 * zeta * wn ** 2 * (2 * wn + 2j * zeta * w)) / den ** 2
+        dh_dwn = dh_dwn * shape - self.power * h / wn
         dh_dz = (2 * wn ** 2 * den
-                 - 2 * zeta * wn ** 2 * (2j * wn * w)) / den ** 2
+                 - 2 * zeta * wn ** 2 * (2j * wn * w)) / den ** 2 * shape
         conj = 2 * total.conj()[:, None]
         jac = np.empty((self.w.size, 4 * self.m))
         jac[:, 0::4] = (conj * c * dh_dwn).real
@@ -401,11 +405,23 @@ def solve(model, x0, wn_max, max_nfev=200):
     x0 = np.clip(x0, inner_lo, inner_hi)
     # trf's trust-region step divides by zero on exactly flat directions
     # (harmless: the step is then taken along the others).
+    # The tolerances on the gradient are absolute: solve on residuals of
+    # unit size at the start, so that a record in nanometres stops where
+    # the same record in metres does; the result is given back in the
+    # data's units.
+    scale = float(np.sqrt(np.mean(model.residuals(x0) ** 2)))
+    if not np.isfinite(scale) or scale <= 0:
+        scale = 1.0
     with np.errstate(divide="ignore", invalid="ignore"):
-        return scipy.optimize.least_squares(
-            model.residuals, x0, jac=model.jacobian, bounds=(lo, hi),
+        res = scipy.optimize.least_squares(
+            lambda x: model.residuals(x) / scale, x0,
+            jac=lambda x: model.jacobian(x) / scale, bounds=(lo, hi),
             method="trf", x_scale="jac", xtol=1e-10, ftol=1e-10,
             gtol=1e-10, max_nfev=max_nfev)
+    res.fun = res.fun * scale
+    res.jac = res.jac * scale
+    res.cost = res.cost * scale ** 2
+    return res
 
 
 def covariance(result, correlated=False):
@@ -483,6 +499,28 @@ def decimation(y, dt, margin=4.0, fraction=0.99):
     return max(1, min(q, y.size // 200))
 
 
+def band_decimation(x, dt, margin=4.0, min_blocks=2000):
+    """Block length q for fitting in block means: the averaged record's
+    Nyquist frequency `margin` times above the highest frequency where
+    the smoothed, windowed periodogram of `x` stands 10 times above its
+    noise floor
+    (the median of its upper half), with at least `min_blocks` means.
+    1 if the signal fills the band."""
+    # A Hann window: the record's ends (a step's edge) leak as w**-6, not
+    # as w**-2 (which would hide the noise floor).
+    spec = np.abs(np.fft.rfft((x - x.mean()) * np.hanning(x.size))) ** 2
+    # Means of 8 bins: noise exceeds 10 times its mean there with a
+    # probability of about 1e-22, a resonance's peak stays in one piece.
+    smooth = np.convolve(spec, np.ones(8) / 8, mode="same")
+    floor = np.median(smooth[smooth.size // 2:])
+    above = np.flatnonzero(smooth > 10.0 * floor)
+    if floor <= 0 or above.size == 0:
+        return 1
+    band = np.fft.rfftfreq(x.size, dt)[above[-1]] * 2 * np.pi
+    q = int(np.pi / (margin * max(band, 1e-300) * dt))
+    return max(1, min(q, x.size // min_blocks))
+
+
 def block_average(x, q):
     """Means of consecutive blocks of q samples (the tail dropped)."""
     n = x.size // q * q
@@ -555,12 +593,52 @@ def forward_selection(u, y, dt, wn, zeta, hold):
     return np.array(chosen, dtype=int)
 
 
+def first_order_derivatives(u, dt, poles, x, hold="linear"):
+    """Derivatives with respect to each pole ``p`` of the responses `x` of
+    :func:`first_order_responses` (exact for the sampled recursions).
+
+    Differentiating ``x[k] = E x[k-1] + g0 u[k-1] + g1 u[k]`` gives the
+    same recursion driven by ``E' x[k-1] + g0' u[k-1] + g1' u[k]``, with
+    ``E' = dt E``, ``g1' = (E - 1)/p**2 - 2 g1/p`` and ``g0' = dt E/p -
+    (E - 1)/p**2 - g1'`` (``hold='zoh'``: ``h = (E - 1)/p``, ``h' = dt
+    E/p - (E - 1)/p**2``): one filter pass per pole.
+    """
+    out = np.empty((u.size, poles.size), dtype=complex)
+    for k, p in enumerate(poles):
+        e = np.exp(p * dt)
+        de = dt * e
+        dh = dt * e / p - (e - 1.0) / p ** 2
+        drive = np.zeros(u.size, dtype=complex)
+        if hold == "zoh":
+            drive[1:] = de * x[:-1, k] + dh * u[:-1]
+        else:
+            g1 = (e - 1.0 - p * dt) / (p ** 2 * dt)
+            dg1 = (e - 1.0) / p ** 2 - 2.0 * g1 / p
+            drive[1:] = de * x[:-1, k] + (dh - dg1) * u[:-1] + dg1 * u[1:]
+        out[:, k] = scipy.signal.lfilter([1.0], [1.0, -e], drive)
+    return out
+
+
+def _blocks(x, q):
+    """Means of blocks of q samples along the first axis (tail dropped)."""
+    n = x.shape[0] // q * q
+    return x[:n].reshape(-1, q, *x.shape[1:]).mean(axis=1)
+
+
 class InputModel:
     """Modal model driven by the measured input, from rest, plus a sensor
-    offset: x = [wn, zeta, Re r, Im r]*m + [d, c0]."""
+    offset: x = [wn, zeta, Re r, Im r]*m + [d, c0].
 
-    def __init__(self, u, y, dt, m, hold):
+    The model is simulated at the record's rate and compared with it in
+    means of blocks of `q` samples (the same linear operator on both, so
+    the fit is unbiased and its residuals stay white): ``q`` times fewer
+    residuals, the band of the modes kept.
+    """
+
+    def __init__(self, u, y, dt, m, hold, q=1):
         self.u, self.y, self.dt, self.m, self.hold = u, y, dt, m, hold
+        self.q = q
+        self.yq, self.uq = _blocks(y, q), _blocks(u, q)
         # A constant input: no separate offset (see input_linear_coefficients).
         self.extra = 2 if np.ptp(u) > 0 else 1
 
@@ -579,37 +657,42 @@ class InputModel:
         return (np.append(lo, [-np.inf] * self.extra),
                 np.append(hi, [np.inf] * self.extra))
 
+    def _responses(self, x):
+        # least_squares asks for the Jacobian at the point whose residuals
+        # it just computed: keep the responses of the last (wn, zeta).
+        wn, zeta = self.unpack(x)[:2]
+        key = np.concatenate([wn, zeta]).tobytes()
+        if getattr(self, "_cache", (None,))[0] != key:
+            self._cache = (key, first_order_responses(
+                self.u, self.dt, upper_pole(wn, zeta), self.hold))
+        return self._cache[1]
+
     def modes(self, x):
-        """Each mode's contribution (columns)."""
-        wn, zeta, r, _, _ = self.unpack(x)
-        return 2 * (first_order_responses(
-            self.u, self.dt, upper_pole(wn, zeta), self.hold) * r).real
+        """Each mode's contribution (columns, block means)."""
+        r = self.unpack(x)[2]
+        return _blocks(2 * (self._responses(x) * r).real, self.q)
 
     def residuals(self, x):
         *_, d, c0 = self.unpack(x)
-        return self.modes(x).sum(axis=1) + d * self.u + c0 - self.y
+        return self.modes(x).sum(axis=1) + d * self.uq + c0 - self.yq
 
     def jacobian(self, x):
-        # Linear parameters exactly; (wn, zeta) by central differences
-        # (each costs one filter pass of the record per mode).
+        # Exact: the responses' derivatives in the pole (one filter pass
+        # per mode), chained to (wn, zeta).
         wn, zeta, r, _, _ = self.unpack(x)
-        xs = first_order_responses(self.u, self.dt, upper_pole(wn, zeta),
-                                   self.hold)
+        p = upper_pole(wn, zeta)
+        xs = self._responses(x)
+        dxs = first_order_derivatives(self.u, self.dt, p, xs, self.hold)
+        xs, dxs = _blocks(xs, self.q), _blocks(dxs, self.q)
         m4 = 4 * self.m
-        jac = np.empty((self.u.size, m4 + self.extra))
+        jac = np.empty((self.uq.size, m4 + self.extra))
         jac[:, 2:m4:4] = 2 * xs.real
         jac[:, 3:m4:4] = -2 * xs.imag
-        jac[:, m4] = self.u
+        jac[:, m4] = self.uq
         if self.extra == 2:
             jac[:, m4 + 1] = 1.0
-        for which, base in ((0, wn), (1, zeta)):
-            step = 1e-6 * np.maximum(np.abs(base), 1e-3)
-            shift = np.array([step, 0 * step]) if which == 0 else \
-                np.array([0 * step, step])
-            f_up, f_down = (2 * (first_order_responses(
-                self.u, self.dt, upper_pole(wn + sign * shift[0],
-                                            zeta + sign * shift[1]),
-                self.hold) * r).real
-                for sign in (1.0, -1.0))
-            jac[:, which:m4:4] = (f_up - f_down) / (2 * step)
+        dp_dwn = p / wn
+        dp_dzeta = wn * (-1.0 - 1j * zeta / _sqrt1m(zeta))
+        jac[:, 0:m4:4] = 2 * (r * dxs * dp_dwn).real
+        jac[:, 1:m4:4] = 2 * (r * dxs * dp_dzeta).real
         return jac

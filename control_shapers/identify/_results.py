@@ -6,6 +6,7 @@ import warnings
 
 import control as ct
 import numpy as np
+import scipy.special
 import scipy.stats
 
 from .. import _validate
@@ -71,6 +72,16 @@ class ModeEstimate:
         """Damped natural frequency ``wn sqrt(1 - zeta**2)``, rad/s."""
         return float(self.wn * np.sqrt(1 - self.zeta ** 2))
 
+    def __eq__(self, other):
+        # NaN intervals (a singular covariance) equal themselves, so that
+        # a copy or an unpickled estimate equals its original.
+        if not isinstance(other, ModeEstimate):
+            return NotImplemented
+        return _same(dataclasses.astuple(self), dataclasses.astuple(other))
+
+    def __hash__(self):
+        return hash((self.wn, self.zeta))     # never NaN
+
     def __repr__(self):
         pct = f"{100 * self.confidence:g}%"
         lo, hi = self.wn_interval
@@ -92,7 +103,7 @@ class ModeEstimates(tuple):
     **info
         The fit's description, each keyword optional: `method`, `order`,
         `criterion`, `data_kind`, `model`, `confidence`, `offset`,
-        `residual_std` and `criterion_values`, as listed below.
+        `residual_std`, `criterion_values` and `reason`, as listed below.
 
     Attributes
     ----------
@@ -116,17 +127,52 @@ class ModeEstimates(tuple):
         Standard deviation of the fit residuals (data units; for a
         spectrum, of the natural log of the spectrum).
     criterion_values : dict
-        Criterion value for each number of modes tried.
+        Criterion value for each number of modes tried (0: the model
+        without a mode).
+    reason : str or None
+        Why no mode was reported, for an empty result; else None.
+
+    Notes
+    -----
+    The estimates pickle (the model travels as its matrices) and compare
+    equal to their copies: two `ModeEstimates` are equal if their modes,
+    their descriptions and their models' matrices are.
     """
+
+    _INFO = ("method", "order", "criterion", "data_kind", "model",
+             "confidence", "offset", "residual_std", "criterion_values",
+             "reason")
 
     def __new__(cls, modes, **info):
         self = super().__new__(cls, sorted(modes, key=lambda m: m.wn))
-        for key in ("method", "order", "criterion", "data_kind", "model",
-                    "confidence", "offset", "residual_std",
-                    "criterion_values"):
+        for key in cls._INFO:
             setattr(self, key, info.pop(key, None))
         _validate.check_kwargs(info)
         return self
+
+    def __reduce__(self):
+        # A python-control StateSpace holds a lambda and does not pickle:
+        # send its matrices and name, rebuild it on loading.
+        info = {key: getattr(self, key) for key in self._INFO}
+        model = info.pop("model")
+        spec = None if model is None else (
+            model.A, model.B, model.C, model.D, model.name)
+        return (_rebuild, (type(self), tuple(self), info, spec))
+
+    def __eq__(self, other):
+        if not isinstance(other, ModeEstimates):
+            return tuple.__eq__(self, other)
+        if tuple(self) != tuple(other):
+            return False
+        mine, theirs = _description(self), _description(other)
+        return mine.keys() == theirs.keys() and all(
+            _same(mine[k], theirs[k]) for k in mine)
+
+    def __ne__(self, other):
+        equal = self.__eq__(other)
+        return equal if equal is NotImplemented else not equal
+
+    __hash__ = tuple.__hash__
 
     @property
     def wn(self):
@@ -147,6 +193,35 @@ class ModeEstimates(tuple):
         return "\n".join(lines)
 
 
+def _rebuild(cls, modes, info, spec):
+    model = None if spec is None else ct.ss(*spec[:4], name=spec[4])
+    return cls(modes, model=model, **info)
+
+
+def _description(estimates):
+    out = {key: getattr(estimates, key) for key in estimates._INFO}
+    model = out.pop("model")
+    if model is not None:
+        out["model"] = (model.A, model.B, model.C, model.D)
+    return out
+
+
+def _same(a, b):
+    """Equality that takes NaN as equal to NaN, through tuples, dicts and
+    arrays."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, (tuple, list)) and isinstance(b, (tuple, list)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if isinstance(a, (np.ndarray, float, complex, np.floating)) or \
+            isinstance(b, (np.ndarray, float, complex, np.floating)):
+        try:
+            return bool(np.array_equal(a, b, equal_nan=True))
+        except TypeError:
+            return False
+    return a == b
+
+
 def _peak_gain(residues, poles):
     wd = poles.imag
     s = 1j * wd
@@ -155,7 +230,7 @@ def _peak_gain(residues, poles):
 
 def _package(res, wn, zeta, residues, amplitude, cov, rcond, index, d,
              confidence, *, data_kind, method, offset, criteria,
-             criterion="MDL", psd_gains=None):
+             criterion="MDL", psd_gains=None, psd_power=0):
     zq = scipy.stats.norm.ppf(0.5 + confidence / 2)
     if rcond < 1e-12:
         warnings.warn("estimate_modes: the fit's covariance is singular "
@@ -168,7 +243,7 @@ def _package(res, wn, zeta, residues, amplitude, cov, rcond, index, d,
         z = zeta[k]
         logit = np.log(z / (1 - z))
         half = zq * sz / (z * (1 - z))
-        zint = tuple(float(1 / (1 + np.exp(-v)))
+        zint = tuple(float(scipy.special.expit(v))
                      for v in (logit - half, logit + half))
         wint = (float(max(wn[k] - zq * sw, 0.0)), float(wn[k] + zq * sw))
         modes.append(ModeEstimate(
@@ -181,7 +256,7 @@ def _package(res, wn, zeta, residues, amplitude, cov, rcond, index, d,
         model = _modal_statespace(wn[order], zeta[order], residues[order], d)
     else:
         model = _modal_statespace(wn[order], zeta[order], None, 0.0,
-                                  gains=psd_gains[order])
+                                  gains=psd_gains[order], power=psd_power)
     dof = max(res.fun.size - res.x.size, 1)
     return ModeEstimates(
         modes, method=method, order=2 * len(modes), criterion=criterion,
@@ -190,10 +265,11 @@ def _package(res, wn, zeta, residues, amplitude, cov, rcond, index, d,
         criterion_values=criteria)
 
 
-def _modal_statespace(wn, zeta, residues, d, gains=None):
+def _modal_statespace(wn, zeta, residues, d, gains=None, power=0):
     """Block-diagonal modal ``StateSpace`` of ``sum r/(s-p) + conj + d``.
 
-    With `gains`, mode k is ``gains[k] / (s**2 + 2 zeta wn s + wn**2)``.
+    With `gains`, mode k is ``gains[k] s**power / (s**2 + 2 zeta wn s +
+    wn**2)`` (power 0, 1 or 2: displacement, velocity, acceleration).
     """
     m = wn.size
     a = np.zeros((2 * m, 2 * m))
@@ -205,7 +281,16 @@ def _modal_statespace(wn, zeta, residues, d, gains=None):
             [0, 1], [-wn[k] ** 2, -2 * zeta[k] * wn[k]]]
         b[2 * k + 1, 0] = 1.0
         # (2 Re r s - 2 Re(r conj p)) / (s**2 + 2 zeta wn s + wn**2)
-        c[0, 2 * k:2 * k + 2] = (
-            [gains[k], 0.0] if gains is not None else
-            [-2 * (residues[k] * p[k].conj()).real, 2 * residues[k].real])
+        if gains is None:
+            c[0, 2 * k:2 * k + 2] = [-2 * (residues[k] * p[k].conj()).real,
+                                     2 * residues[k].real]
+        elif power == 0:
+            c[0, 2 * k:2 * k + 2] = [gains[k], 0.0]
+        elif power == 1:
+            c[0, 2 * k:2 * k + 2] = [0.0, gains[k]]
+        else:
+            # s**2 / den = 1 - (2 zeta wn s + wn**2) / den
+            c[0, 2 * k:2 * k + 2] = [-gains[k] * wn[k] ** 2,
+                                     -gains[k] * 2 * zeta[k] * wn[k]]
+            d = d + gains[k]
     return ct.ss(a, b, c, [[float(d)]], name="estimated modes")
