@@ -32,21 +32,13 @@ import numpy as np
 
 from .. import _validate, config
 from ..exceptions import ConvergenceWarning
+from ..families._shortest_lp import _MARGIN, _RTOL, shortest
 from ..plants import modes as _modal
 from ..plants._adapt import as_state_matrices
 from ..plants._box import _check_num, _parameter_grid, _worst_case
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
-from ._shortest import (
-    _ADD_MAX,
-    _MARGIN,
-    _RTOL,
-    _points_check,
-    _PointSolver,
-    _si_start,
-    _starts_from,
-    _vibration,
-)
+from ._shortest import _ADD_MAX, _points_check, _vibration
 from .result import DesignResult, _status
 
 __all__ = ["shortest_filter", "tolerance_design", "mode_samples"]
@@ -133,29 +125,11 @@ def _counts(num_impulses, max_impulses):
     return num_impulses, cap
 
 
-def _design_points(modes_pts, solver, num_impulses, max_impulses, check,
-                   design_pts, cap):
-    """The best design from the starts: for one mode ZV-D^n shapers with
-    2, 3, ... impulses; for several the cascade of per-mode filters with
-    its impulse count and up to two more.  `cap` is the largest number of
-    impulses tried, `max_impulses` the user's (None for the default)."""
-    # One mode: the SI shaper of its band; several: the cascade of the
-    # modes' SI shapers (feasible at the mean damping: V of a cascade is
-    # the product of its factors', each <= 1).
-    first = _si_start(modes_pts[0], solver.vtol)
-    for pts in modes_pts[1:]:
-        first = first * _si_start(pts, solver.vtol)
-    starts = _starts_from(first, modes_pts[0])
-    counts = range(min(len(first), cap), min(len(first) + 1, cap) + 1)
-    if num_impulses is not None:
-        counts = [num_impulses]
-    if num_impulses is None and max_impulses is None and len(first) > cap:
-        # The cascade has more impulses than the search may add (three
-        # modes: 27): optimise it with all of them free (the design drops
-        # the impulses it does not need), so the result is never longer.
-        counts = [len(first)]
-    best = solver.best(counts, starts, design_pts, check)
-    return best
+def _design_points(design_pts, vtol, num_impulses, cap, check):
+    """The shortest filter on the design points, certified by `check`
+    (the LP solver of :mod:`control_shapers.families._shortest_lp`)."""
+    return shortest(design_pts[0], design_pts[1], vtol, check,
+                    num_impulses=num_impulses, max_impulses=cap)
 
 
 def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
@@ -242,13 +216,11 @@ def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
         raise TypeError(f"name must be a string, got {type(name).__name__}")
     num_impulses, cap = _counts(num_impulses, max_impulses)
     modes_pts = _mode_points(wn_points, zeta_points)
-    solver = _PointSolver(vtol)
     design_pts = tuple(np.concatenate(a) for a in zip(
         *[_subsample(w, z, _DESIGN_MAX) for w, z in modes_pts]))
     check = _points_check(modes_pts, vtol)
-    best = _design_points(modes_pts, solver, num_impulses, max_impulses,
-                          check, design_pts, cap)
-    violation, _, amps, times, _, rounds, _ = best
+    best = _design_points(design_pts, vtol, num_impulses, cap, check)
+    amps, times = best["amps"], best["times"]
     per_mode, at = [], []
     for w, z in modes_pts:
         v = _vibration(amps, times, w, z)
@@ -258,35 +230,43 @@ def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
     bounds = dict(vtol=vtol, positive=True, num_impulses=num_impulses,
                   max_impulses=cap)
     return _result(amps, times, per_mode, at, {},
-                   tuple(range(len(modes_pts))), violation, rounds,
+                   tuple(range(len(modes_pts))), best,
                    "shortest filter" if name is None else name,
-                   "at every given point", bounds, solver.counts)
+                   "at every given point", bounds)
 
 
-def _result(amps, times, per_mode, at, worst_params, modes, violation,
-            rounds, name, where, bounds, counts):
+def _result(amps, times, per_mode, at, worst_params, modes, best, name,
+            where, bounds):
     """The DesignResult of a tolerance design: the filter, its worst V
-    per mode (`per_mode`) and where (`at`, (wn, zeta) per mode)."""
+    per mode (`per_mode`) and where (`at`, (wn, zeta) per mode); `best`
+    is the solver's report (rounds, LP solves, infeasibility)."""
     vtol = bounds["vtol"]
-    success = violation == 0
+    per_mode = np.asarray(per_mode, dtype=float)
+    success = float(per_mode.max()) <= vtol * (1 + _RTOL)
     if success:
         message = (f"V <= vtol={vtol:g} on every selected mode {where} "
                    f"({len(amps)} impulses)")
+    elif best["infeasible"]:
+        message = (f"no filter exists with V <= vtol={vtol:g} {where} "
+                   f"within {best['T_max']:.4g} s (the LP on its time "
+                   f"grid is infeasible there; max V = "
+                   f"{per_mode.max():.4g}); returning the least violating "
+                   "design")
     else:
-        message = (f"no filter found with V <= vtol={vtol:g} {where} "
-                   f"(max V = {max(per_mode):.4g}); returning the least "
-                   "violating design")
+        message = (f"not certified: max V = {per_mode.max():.4g} > "
+                   f"vtol={vtol:g} {where} on the check; returning the "
+                   "least violating design")
+    if not success:
         warnings.warn(message, ConvergenceWarning, stacklevel=3)
-    per_mode = np.asarray(per_mode, dtype=float)
     return DesignResult(
         shaper=Shaper(amps, times, name=name), profile=None,
         success=success, status=_status(success), message=message,
-        nit=counts["nit"], nfev=counts["nfev"],
+        nit=int(best["nlp"]), nfev=int(best["nlp"]),
         max_cost=float(per_mode.max()), worst_params=dict(worst_params),
         worst_vibration=per_mode,
         worst_modes=np.asarray(at, dtype=float).reshape(-1, 2),
         bounds=bounds, modes=tuple(int(m) for m in modes),
-        refinements=int(rounds))
+        refinements=int(best["rounds"]))
 
 
 # -- modes of a plant -------------------------------------------------------
@@ -542,13 +522,11 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
     design_params = _parameter_grid(plant, grid)
     wn_d, z_d = mode_samples(plant, design_params, picked)
     modes_pts = [(wn_d[:, j], z_d[:, j]) for j in range(wn_d.shape[1])]
-    solver = _PointSolver(vtol)
     design_pts = tuple(np.concatenate(a) for a in zip(
         *[_subsample(w, z, _DESIGN_MAX) for w, z in modes_pts]))
     check, state, _ = _box_check(plant, picked, vtol, design_params)
-    best = _design_points(modes_pts, solver, num_impulses, max_impulses,
-                          check, design_pts, cap)
-    violation, _, amps, times, _, rounds, _ = best
+    best = _design_points(design_pts, vtol, num_impulses, cap, check)
+    amps, times = best["amps"], best["times"]
     check(amps, times)                  # the report of the returned design
     per_mode = np.maximum(state["per_mode"], 0.0)
     at = state["at"]
@@ -559,11 +537,9 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
     polished = v_p > per_mode
     at[polished] = np.column_stack([w_p[0], z_p[0]])[polished]
     per_mode = np.maximum(per_mode, v_p)
-    violation = max(0.0, float(per_mode.max()) - vtol * (1 + _RTOL))
     worst_params = dict(zip(plant.names, np.atleast_1d(
         state["where"]).astype(float).tolist()))
     bounds = dict(vtol=vtol, positive=True, num_impulses=num_impulses,
                   max_impulses=cap)
-    return _result(amps, times, per_mode, at, worst_params, picked,
-                   violation, rounds, name, "over the whole box", bounds,
-                   solver.counts)
+    return _result(amps, times, per_mode, at, worst_params, picked, best,
+                   name, "over the whole box", bounds)

@@ -5,76 +5,29 @@ with residual vibration below a tolerance over a whole band.
 import warnings
 
 import numpy as np
-from scipy.optimize import minimize, minimize_scalar
+from scipy.optimize import minimize_scalar
 
 from .. import _validate, config
 from ..exceptions import ConvergenceWarning
 from ..shapers._vibration import _vibration_phasor
 from ..shapers.shaper import Shaper
+from . import _shortest_lp
 from ._modal import _WN_RANGE, _hz_to_rad
-from .ei import EI, ThreeHumpEI, TwoHumpEI
-from .zv import ZVDn
 
 __all__ = ["SI"]
 
 
-# Points of the band (per damping value) in the SLSQP constraints, damping
-# values of a damping range, and the fine check of the result.
-_SI_DESIGN_NUM, _SI_ZETA_NUM = 61, 5
-_SI_CHECK_NUM, _SI_CHECK_ZETA = 20001, 21
-# The result must satisfy V <= vtol (1 + _SI_RTOL) on the fine check;
-# the constraints aim slightly inside.
-_SI_RTOL, _SI_MARGIN = 1e-6, 1e-7
-_SI_MAX_REFINE = 25
-
-
-class _SIProblem:
-    """The SLSQP problem of :class:`SI` for `k` impulses (band centre 1).
-
-    Variables ``x = [A_0..A_{k-1}, t_1..t_{k-1}]`` (times in units of
-    1 / wc, ``t_0 = 0``); minimise ``t_{k-1}`` subject to
-    ``V(w, zeta)**2 <= limit**2`` on the points, ``A_i >= 0``,
-    ``sum A_i = 1`` and increasing times.
-    """
-
-    def __init__(self, k, w, zeta, limit):
-        self.k, self.w, self.zeta, self.limit2 = k, w, zeta, limit ** 2
-
-    def unpack(self, x):
-        return x[:self.k], np.concatenate(([0.0], x[self.k:]))
-
-    def vibration_ineq(self, x):
-        amps, times = self.unpack(x)
-        value = _vibration_phasor(amps, times, self.w, self.zeta)[0]
-        return 1 - np.abs(value) ** 2 / self.limit2
-
-    def vibration_jac(self, x):
-        amps, times = self.unpack(x)
-        value, _, d_amps, d_times = _vibration_phasor(
-            amps, times, self.w, self.zeta, parameters=True)
-        conj = np.conj(value)[:, np.newaxis]
-        grad = np.hstack([(conj * d_amps).real, (conj * d_times[:, 1:]).real])
-        return -2 * grad / self.limit2
-
-    def solve(self, x0, tmax, tmin=0.0, *, maxiter=300, ftol=1e-11):
-        k = self.k
-        order = np.zeros((max(k - 2, 0), 2 * k - 1))
-        for i in range(k - 2):
-            order[i, k + i], order[i, k + i + 1] = -1.0, 1.0
-        sum_row = np.concatenate([np.ones(k), np.zeros(k - 1)])
-        objective_grad = np.zeros(2 * k - 1)
-        objective_grad[-1] = 1.0
-        cons = [{"type": "ineq", "fun": self.vibration_ineq,
-                 "jac": self.vibration_jac},
-                {"type": "eq", "fun": lambda x: sum_row @ x - 1,
-                 "jac": lambda x: sum_row[np.newaxis]}]
-        if k > 2:
-            cons.append({"type": "ineq", "fun": lambda x: order @ x,
-                         "jac": lambda x: order})
-        bounds = [(0.0, 1.0)] * k + [(0.0, tmax)] * (k - 2) + [(tmin, tmax)]
-        return minimize(lambda x: (x[-1], objective_grad), x0, jac=True,
-                        method="SLSQP", bounds=bounds, constraints=cons,
-                        options={"maxiter": maxiter, "ftol": ftol})
+# Points of the band (per damping value) in the design pool and damping
+# values of a damping range; damping values of the check.
+_SI_DESIGN_NUM, _SI_ZETA_NUM = 121, 5
+_SI_CHECK_ZETA = 21
+# The check samples V(w) at _SI_CHECK_PER_PERIOD points per period of its
+# fastest oscillation in w (2 pi / T), between _SI_CHECK_MIN and
+# _SI_CHECK_MAX points, and polishes every local maximum near vtol.
+_SI_CHECK_PER_PERIOD, _SI_CHECK_MIN, _SI_CHECK_MAX = 16, 201, 20001
+# The result must satisfy V <= vtol (1 + _SI_RTOL) on the check; the
+# constraints aim slightly inside.
+_SI_RTOL, _SI_MARGIN = _shortest_lp._RTOL, _shortest_lp._MARGIN
 
 
 def _negative_vibration(w, amplitudes, times, zeta):
@@ -82,19 +35,30 @@ def _negative_vibration(w, amplitudes, times, zeta):
     return -abs(_vibration_phasor(amplitudes, times, w, zeta)[0])
 
 
-def _si_check(amplitudes, times, w_band, zetas):
-    """Largest V over the band (fine grid, maxima polished) and the
-    (w, zeta) points where V exceeds its neighbours."""
-    w_fine = np.linspace(w_band[0], w_band[1], _SI_CHECK_NUM)
+def _check_num(w_band, duration):
+    """Frequencies of the check: enough per period of V(w)."""
+    span = (w_band[1] - w_band[0]) * max(duration, 0.0) / (2 * np.pi)
+    return int(np.clip(np.ceil(_SI_CHECK_PER_PERIOD * span) + 1,
+                       _SI_CHECK_MIN, _SI_CHECK_MAX))
+
+
+def _si_check(amplitudes, times, w_band, zetas, vtol=None):
+    """Largest V over the band (a grid sized to the duration, the local
+    maxima polished) and the (w, zeta, V) of the local maxima; with
+    `vtol`, only maxima above 0.9 vtol are polished (a grid of 16 points
+    per period is within about 2 % of a maximum)."""
+    w_fine = np.linspace(w_band[0], w_band[1],
+                         _check_num(w_band, times[-1]))
+    value = np.abs(_vibration_phasor(amplitudes, times, w_fine[None, :],
+                                     np.asarray(zetas)[:, None])[0])
     worst, points = 0.0, []
-    for z in zetas:
-        value = np.abs(_vibration_phasor(amplitudes, times, w_fine, z)[0])
-        peaks = np.flatnonzero((value[1:-1] >= value[:-2])
-                               & (value[1:-1] >= value[2:])) + 1
-        peaks = np.concatenate(([0, w_fine.size - 1], peaks))
-        for i in peaks:
-            w_peak, v_peak = w_fine[i], value[i]
-            if 0 < i < w_fine.size - 1:
+    for z, row in zip(zetas, value):
+        peaks = np.flatnonzero((row[1:-1] >= row[:-2])
+                               & (row[1:-1] >= row[2:])) + 1
+        for i in np.concatenate(([0, w_fine.size - 1], peaks)):
+            w_peak, v_peak = w_fine[i], row[i]
+            if 0 < i < w_fine.size - 1 and (vtol is None
+                                            or v_peak > 0.9 * vtol):
                 res = minimize_scalar(
                     _negative_vibration, args=(amplitudes, times, z),
                     bounds=(w_fine[i - 1], w_fine[i + 1]), method="bounded",
@@ -106,77 +70,35 @@ def _si_check(amplitudes, times, w_band, zetas):
     return worst, points
 
 
-def _si_starts(k, w_band, zeta_mid, vtol):
-    """Starting shapers (wn = 1 units) for `k` impulses."""
-    center = np.sqrt(w_band[0] * w_band[1])
-    starts = [ZVDn(center, zeta_mid, num_derivatives=k - 2)]
-    family = {3: EI, 4: TwoHumpEI, 5: ThreeHumpEI}.get(k)
-    if family is not None:
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", ConvergenceWarning)
-                unit = family(1.0, zeta_mid, vtol=vtol)
-                lo, hi = unit.insensitivity(1.0, zeta_mid, vtol=vtol)
-            # Scale the EI-family shaper so its band is centred on ours.
-            wn = np.sqrt(w_band[0] * w_band[1] / (lo * hi))
-            starts.insert(0, family(wn, zeta_mid, vtol=vtol))
-        except ValueError:
-            pass
-    return starts
+def _shortest_insensitive(band, zetas, zetas_fine, vtol, counts):
+    """The shortest-filter solve of :class:`SI` (the LP of
+    :mod:`._shortest_lp`) on the band normalised to its geometric centre
+    1 (times come back in units of 1 / centre).
 
-
-def _si_design(k, start, band, zetas, zetas_fine, vtol):
-    """Solve for `k` impulses from `start`, refine, check."""
-    center = np.sqrt(band[0] * band[1])
-    amps0 = np.asarray(start.amplitudes, dtype=float)
-    times0 = np.asarray(start.times, dtype=float)
-    if amps0.size < k:      # a merged start: spread the last impulse
-        extra = k - amps0.size
-        amps0 = np.concatenate([amps0[:-1], np.full(extra + 1,
-                                amps0[-1] / (extra + 1))])
-        times0 = np.concatenate([times0[:-1], times0[-1] * (
-            1 + 0.01 * np.arange(extra + 1))])
-    x = np.concatenate([amps0 / amps0.sum(), times0[1:] / center])
+    `counts` are the numbers of impulses allowed: one value fixes it,
+    else the largest is the cap.  Returns ``(violation, amplitudes,
+    times, worst, infeasible)``: ``violation`` 0 when ``max V <= vtol (1
+    + 1e-6)`` on the check, ``worst`` the check's largest ``V``,
+    ``infeasible`` True when the LP proves that no positive filter of at
+    most the searched length exists.
+    """
     w_grid = np.linspace(band[0], band[1], _SI_DESIGN_NUM)
     w_pts = np.tile(w_grid, zetas.size)
     z_pts = np.repeat(zetas, w_grid.size)
-    limit = vtol * (1 - _SI_MARGIN)
-    tmax = 4 * max(x[-1], 2 * np.pi * k)
-    for _ in range(_SI_MAX_REFINE):
-        problem = _SIProblem(k, w_pts, z_pts, limit)
-        # Shorten by at most 25 % per solve (a trust region on the
-        # duration): a long jump from a start far inside the
-        # constraints lands where their linearisation is useless.
-        for _ in range(40):
-            tmin = 0.75 * x[-1]
-            res = problem.solve(x, tmax, tmin)
-            step_ok = np.min(problem.vibration_ineq(res.x)) > -1e-6
-            if not step_ok:
-                break
-            shrinking = res.x[-1] <= tmin * (1 + 1e-9) + 1e-12
-            x = res.x
-            if not shrinking:
-                break
-        if not step_ok:
-            x = res.x if np.min(problem.vibration_ineq(x)) < -1e-6 \
-                else x
-        amps, times = problem.unpack(x)
-        amps = np.maximum(amps, 0.0)
-        amps = amps / amps.sum()
-        worst, points = _si_check(amps, times, band, zetas_fine)
-        if worst <= vtol * (1 + _SI_RTOL):
-            break
-        bad = sorted([(v, w, z) for w, z, v in points if v > limit],
-                     reverse=True)[:8]
-        bad = [(w, z) for _, w, z in bad]
-        w_pts = np.concatenate([w_pts, [w for w, _ in bad]])
-        z_pts = np.concatenate([z_pts, [z for _, z in bad]])
-    keep = amps > 1e-12
-    amps, times = amps[keep] / amps[keep].sum(), times[keep]
-    times = times - times[0]
-    worst = _si_check(amps, times, band, zetas_fine)[0]
-    violation = max(0.0, worst - vtol * (1 + _SI_RTOL))
-    return violation, float(times[-1]), amps, times, worst
+
+    def check(amps, times):
+        worst, points = _si_check(amps, times, band, zetas_fine, vtol)
+        bad = sorted([(v, w, z) for w, z, v in points
+                      if v > vtol * (1 - _SI_MARGIN)], reverse=True)[:8]
+        return worst, (np.array([w for _, w, _ in bad]),
+                       np.array([z for _, _, z in bad]))
+
+    out = _shortest_lp.shortest(
+        w_pts, z_pts, vtol, check,
+        num_impulses=counts[0] if len(counts) == 1 else None,
+        max_impulses=counts[-1])
+    return (out["violation"], out["amps"], out["times"], out["worst"],
+            out["infeasible"])
 
 
 def _si_dampings(zeta):
@@ -193,41 +115,6 @@ def _si_dampings(zeta):
             np.linspace(zlo, zhi, _SI_CHECK_ZETA))
 
 
-def _shortest_insensitive(band, zetas, zetas_fine, vtol, counts):
-    """The search of :class:`SI` over the numbers of impulses `counts`.
-
-    `band` is normalised to its geometric centre 1 (times come back in
-    units of 1 / centre).  For each ``k`` in `counts` the best design over
-    the starts of :func:`_si_starts` is kept; the search stops once a
-    design is feasible and one more impulse no longer shortens it by
-    0.1 %.  Returns ``(violation, amplitudes, times, worst)`` of the best
-    design: ``violation`` 0 when ``max V <= vtol (1 + 1e-6)``, ``worst``
-    the largest ``V`` of the fine check.
-    """
-    zeta_mid = float(np.mean(zetas))
-    best = None         # (violation, duration, amplitudes, times, worst)
-    feasible_k = None
-    for k in counts:
-        found = None
-        for start in _si_starts(k, band, zeta_mid, vtol):
-            design = _si_design(k, start, band, zetas, zetas_fine, vtol)
-            if found is None or design[:2] < found[:2]:
-                found = design
-        if best is None or found[:2] < best[:2]:
-            improved = (best is None or best[0] > 0
-                        or found[1] < best[1] * (1 - 1e-3))
-            best = found
-        else:
-            improved = False
-        if found[0] == 0 and feasible_k is None:
-            feasible_k = k
-        # Stop once feasible and one more impulse no longer helps.
-        if feasible_k is not None and (k > feasible_k and not improved):
-            break
-    violation, _, amplitudes, times, worst = best
-    return violation, amplitudes, times, worst
-
-
 class SI(Shaper):
     """Specified-insensitivity (SI) shaper: shortest positive shaper with
     ``V <= vtol`` over a whole frequency band.
@@ -239,8 +126,8 @@ class SI(Shaper):
     minimise the duration subject to the residual vibration
     ``V(w, zeta) <= vtol`` for every undamped natural frequency ``w`` in
     `wn_range` (and every damping ratio in `zeta` if a range is given).
-    The number of impulses is chosen too: from 2 up, until a design is
-    feasible (and then more while that shortens it).
+    The number of impulses is chosen too: those of the shortest filter
+    (at most `max_impulses`).
 
     Parameters
     ----------
@@ -256,7 +143,7 @@ class SI(Shaper):
     num_impulses : int, optional
         Use exactly this many impulses (>= 2) instead of choosing.
     max_impulses : int, optional
-        Largest number of impulses tried, default
+        Largest number of impulses, default
         ``ct.config.defaults['shapers.max_impulses']`` (16).
     name : str, optional
         Name for printouts and legends; default ``'SI'``.
@@ -290,20 +177,25 @@ class SI(Shaper):
     -----
     The residual vibration is that of :meth:`Shaper.residual_vibration`
     (the damping ratio held fixed while the undamped natural frequency
-    varies), evaluated in closed form.  For each number of impulses ``k``
-    the problem ``min T_{k-1}`` subject to ``V**2 <= vtol**2`` on 61
-    frequencies of the band (times 5 damping ratios for a range) is
-    solved with SLSQP and analytic gradients of ``V**2`` (the derivatives
-    of the residual phasor with respect to ``A_i`` and ``T_i`` are
-    closed-form), from the ZV-D^(k-2) shaper at the band's geometric
-    centre and from the EI-family member with ``k`` impulses scaled to the
-    band.  The result is then checked on 20001 frequencies (times 21
-    damping ratios), every local maximum polished by Brent's method, and
-    the worst points are added to the constraints and the problem solved
-    again until ``max V <= vtol (1 + 1e-6)``.  SLSQP finds a local
-    minimum; the returned design is the shortest over the starts and the
-    numbers of impulses tried, which is never longer than the EI-family
-    member scaled to meet the same band (a start).
+    varies), evaluated in closed form.  For a duration ``T`` and impulses
+    on a time grid of ``[0, T]``, positive amplitudes with ``V <= vtol``
+    at 121 frequencies of the band (times 5 damping ratios for a range)
+    are a linear program: each ``|P| <= vtol`` is the intersection of the
+    half-planes ``Re(P e^{-j theta}) <= vtol``, added as cutting planes
+    where the solution violates them (HiGHS).  The duration is searched
+    from the ZV length of the band's low end (bracketing, then regula
+    falsi); the impulses the shortest feasible LP uses are polished with
+    SLSQP (their times and amplitudes free, analytic derivatives).  The
+    result is checked on a grid of the band sized to its duration (16
+    points per period of ``V(w)``, at least 201, times 21 damping ratios
+    for a range), every local maximum near the tolerance polished by
+    Brent's method; the points that fail are added and the problem solved
+    again until ``max V <= vtol (1 + 1e-6)``.  The LP is global on its
+    time grid, so the duration is the shortest of that grid up to the
+    polish; the search is bounded by ``max_impulses - 1`` times the ZV
+    length of the low end (a design is refused with a warning only when
+    the LP is infeasible there, or the check fails).  The number of
+    impulses is the LP's (at most `max_impulses`).
 
     Examples
     --------
@@ -339,8 +231,9 @@ class SI(Shaper):
         else:
             counts = list(range(2, max_impulses + 1))
         center = np.sqrt(low * high)
-        violation, amplitudes, times, worst = _shortest_insensitive(
-            (low / center, high / center), zetas, zetas_fine, vtol, counts)
+        violation, amplitudes, times, worst, infeasible = \
+            _shortest_insensitive((low / center, high / center), zetas,
+                                  zetas_fine, vtol, counts)
         super().__init__(amplitudes, times / center,
                          name="SI" if name is None else name)
         self._wn_range = (low, high)
@@ -349,11 +242,13 @@ class SI(Shaper):
         self._max_vibration = worst
         self._success = violation == 0
         if not self._success:
+            why = ("the LP is infeasible at the longest duration searched"
+                   if infeasible else "the certification check fails")
             warnings.warn(
                 f"SI found no shaper with at most {counts[-1]} impulses "
                 f"meeting vtol={vtol:g} over the band (max V = "
-                f"{worst:.4g}); returning the least violating design",
-                ConvergenceWarning, stacklevel=2)
+                f"{worst:.4g}; {why}); returning the least violating "
+                "design", ConvergenceWarning, stacklevel=2)
 
     @classmethod
     def from_hz(cls, fn_range, *args, **kwargs):

@@ -166,10 +166,11 @@ def test_si_constructor_is_the_module_search():
     # normalised to its geometric centre.
     si = cs.SI((0.9, 1.1), vtol=0.05)
     center = np.sqrt(0.9 * 1.1)
-    violation, amplitudes, times, worst = insensitive._shortest_insensitive(
-        (0.9 / center, 1.1 / center), np.array([0.0]), np.array([0.0]),
-        0.05, list(range(2, 11)))
-    assert violation == 0 and worst == si.max_vibration
+    violation, amplitudes, times, worst, infeasible = \
+        insensitive._shortest_insensitive(
+            (0.9 / center, 1.1 / center), np.array([0.0]), np.array([0.0]),
+            0.05, list(range(2, 11)))
+    assert violation == 0 and worst == si.max_vibration and not infeasible
     # (The Shaper merges impulses that coincide.)
     assert si == cs.Shaper(amplitudes, times / center)
 
