@@ -31,14 +31,15 @@ import warnings
 import numpy as np
 
 from .. import _validate, config
-from ..exceptions import ConvergenceWarning
-from ..families._shortest_lp import _MARGIN, _RTOL, shortest
+from ..exceptions import ConvergenceWarning, ShaperWarning
+from ..families._shortest_lp import _RTOL, shortest
 from ..plants import modes as _modal
 from ..plants._adapt import as_state_matrices
-from ..plants._box import _check_num, _parameter_grid, _worst_case
+from ..plants._box import _parameter_grid
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
-from ._shortest import _ADD_MAX, _points_check, _vibration
+from ._box_modes import BoxModes
+from ._shortest import _points_check, _vibration
 from .result import DesignResult, _status
 
 __all__ = ["shortest_filter", "tolerance_design", "mode_samples"]
@@ -182,19 +183,20 @@ def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
 
     Notes
     -----
-    SLSQP minimises the last impulse time subject to ``V**2 <= vtol**2``
-    at (up to 400 per mode) of the points, with the closed-form
-    derivatives of the residual phasor, with a trust region of 25 % on
-    the duration per solve.  The points it violates are added and the
-    problem solved again until every point holds to ``vtol (1 + 1e-6)``.
-    Starts: for one mode the ZV-D^n shapers at the band's geometric
-    centre, with 2, 3, ... impulses while one more still shortens it; for
-    several modes the cascade of each mode's shortest filter (feasible by
-    construction, since ``V`` of a cascade is the product of the factors'
-    and a positive filter has ``V <= 1``), re-optimised with all its
-    impulses free.  A local method: the result is the shortest of the
-    local minima reached from these starts, never longer than the
-    cascade.
+    For a duration ``T`` and impulses on a time grid of ``[0, T]``,
+    positive amplitudes with ``V <= vtol`` at the points (up to 400 per
+    mode) are a linear program: each ``|P| <= vtol`` is the intersection
+    of half-planes of the residual phasor ``P``, added as cutting planes
+    where the LP's solution violates them (HiGHS).  The duration is
+    searched from the ZV length of the slowest mode (bracketing, then
+    regula falsi), the impulses the shortest feasible LP uses are
+    polished by SLSQP (their times and amplitudes free, closed-form
+    derivatives of the phasor), and the points the result violates are
+    added until every point holds to ``vtol (1 + 1e-6)``.  The LP is
+    global on its time grid, so the result is the shortest filter of
+    that grid up to the polish.  The search is bounded by
+    ``max_impulses - 1`` times the ZV length of the slowest mode; "no
+    filter exists" is reported only when the LP is infeasible there.
 
     Examples
     --------
@@ -365,79 +367,43 @@ def _box_params(plant, params):
 
 # -- the design over an uncertain box ---------------------------------------
 
-def _box_check(plant, modes, vtol, design_params):
-    """A check over the whole box: every mode on the fine grid of
-    :func:`worst_case` (its local maxima polished); returns the worst V
-    and the (wn, zeta) points of the worst violating samples."""
-    total = _validate.count(config._get("check_grid"), "shapers.check_grid",
-                            minimum=3)
-    num = _check_num(plant, total)
-    fine = plant.grid(num)
-    wn_f, z_f = mode_samples(plant, fine, modes)
-    state = {}
-
-    def modes_at(params):
-        # The fine grid is built once; polishing points are not cached
-        # (they would push the fine grid out of the plant's cache).
-        if params.shape == fine.shape and np.array_equal(params, fine):
-            return wn_f, z_f
-        A = np.asarray(plant.residual_models(params, cache=False)[0])
-        wn, zeta = _oscillatory(A, "some parameter values")
-        return wn[:, modes], zeta[:, modes]
-
-    def check(amps, times):
-        v = _vibration(amps, times, wn_f, z_f)              # (N, m)
-
-        def cost(params):
-            w, z = modes_at(params)
-            return _vibration(amps, times, w, z).max(axis=-1)
-
-        worst, where = _worst_case(plant, cost, num)
-        k, m = np.argmax(v, axis=0), np.arange(v.shape[1])
-        state.update(worst=worst, where=where,
-                     per_mode=np.maximum(v.max(axis=0), 0.0),
-                     at=np.column_stack([wn_f[k, m], z_f[k, m]]))
-        flat = v.ravel()
-        bad = np.flatnonzero(flat > vtol * (1 - _MARGIN))
-        bad = bad[np.argsort(flat[bad])[::-1][:_ADD_MAX]]
-        w_new, z_new = wn_f.ravel()[bad], z_f.ravel()[bad]
-        if worst > vtol * (1 - _MARGIN):
-            w_p, z_p = modes_at(np.atleast_2d(where))
-            w_new = np.concatenate([w_new, w_p[0]])
-            z_new = np.concatenate([z_new, z_p[0]])
-        return worst, (w_new, z_new)
-    return check, state, num
-
-
 def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
                      num_impulses=None, max_impulses=None, name=None):
     """Shortest positive filter with ``V <= vtol`` on every selected mode
     over the whole uncertain box.
 
-    Each sample of a grid of the box is built, its modes' undamped natural
-    frequencies and damping ratios are read from the poles of its state
-    matrix (one vectorised eigenvalue call), and
-    :func:`shortest_filter` finds the shortest filter (amplitudes >= 0,
-    summing to 1) whose residual vibration ratio ``V`` stays at or below
-    `vtol` at every sample of every selected mode.  The worst case is
-    then certified on a fine check of the box (``shapers.check_grid``
-    points, every local maximum polished as
-    :func:`~control_shapers.worst_case` does); the worst points are added
-    and the problem solved again until ``V <= vtol (1 + 1e-6)`` holds on
-    the check.
+    Each sample of a grid of the box is built once, its modes' undamped
+    natural frequencies and damping ratios are read from the eigenvalues
+    of its state matrix, and each mode is followed across the box by the
+    continuity of its eigenvector (so a mode keeps its identity where its
+    frequency crosses another's; mode indices are those of the nominal
+    plant).  The shortest filter (amplitudes >= 0, summing to 1) whose
+    residual vibration ratio ``V`` stays at or below `vtol` at every
+    sample of every selected mode is then found as
+    :func:`shortest_filter` finds it, and certified over the box: for one
+    parameter, the modes are interpolated between the samples on a grid
+    sized to the filter's duration (16 points per period of ``V``), and
+    every local maximum near the tolerance is polished, built and
+    evaluated exactly; for several parameters, on the fine check of the
+    box (``shapers.check_grid`` points, the worst polished by L-BFGS-B).
+    The worst points are added and the problem solved again until ``V <=
+    vtol (1 + 1e-6)`` holds.
 
     Parameters
     ----------
     plant : UncertainPlant, MechanicalSystem, StateSpace or TransferFunction
         The plant (continuous time, one input, stable, no pole at the
         origin).  A fixed plant gives the shortest filter with
-        ``V <= vtol`` at its exact modes.
+        ``V <= vtol`` at its exact modes only (with a
+        :class:`~control_shapers.ShaperWarning`: it is not robust to a
+        change of the plant).
     vtol : float, optional
         Tolerable residual vibration ratio, in [0.001, 1); default
         ``shapers.vtol`` (0.05).
     modes : int or sequence of int, optional
         Indices of the oscillatory modes (in order of increasing undamped
-        natural frequency at each sample) that must meet the tolerance;
+        natural frequency at the nominal parameters; each is followed
+        across the box) that must meet the tolerance;
         default the modes that ring at the nominal parameters (damping
         ratio <= ``shapers.ring_zeta`` = 0.3, or every oscillatory mode
         if none is that lightly damped: the rule of
@@ -483,6 +449,10 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
     -----
     ConvergenceWarning
         If the tolerance is not met over the box (``success`` False).
+    ShaperWarning
+        For a fixed plant: the design holds only at its exact modes; an
+        :class:`~control_shapers.UncertainPlant` or ``SI(band, zeta)``
+        gives a filter that holds over a box or a band.
 
     Examples
     --------
@@ -512,6 +482,12 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
     # modes that ring (damping ratio <= shapers.ring_zeta, else all).
     picked = _default_modes(plant, modes)
     if not isinstance(plant, UncertainPlant):
+        warnings.warn(
+            "tolerance_design on a fixed plant: the filter holds V <= "
+            "vtol only at the plant's exact modes, not for a plant that "
+            "differs from it; for a robust filter give an UncertainPlant "
+            "(the box of parameters it must hold over) or use SI(band, "
+            "zeta) for a band of frequencies", ShaperWarning, stacklevel=2)
         wn, zeta = mode_samples(plant, None, picked)
         result = shortest_filter(list(wn.T), list(zeta.T), vtol=vtol,
                                  num_impulses=num_impulses,
@@ -520,23 +496,20 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
             "at every given point", "of the plant"))
         return result
     design_params = _parameter_grid(plant, grid)
-    wn_d, z_d = mode_samples(plant, design_params, picked)
-    modes_pts = [(wn_d[:, j], z_d[:, j]) for j in range(wn_d.shape[1])]
+    # The modes of the design samples, read once and tracked across the
+    # box from the nominal (mode indices are the nominal plant's).
+    box = BoxModes(plant, design_params, picked)
+    modes_pts = [(box.wn[:, j], box.zeta[:, j])
+                 for j in range(box.wn.shape[1])]
     design_pts = tuple(np.concatenate(a) for a in zip(
         *[_subsample(w, z, _DESIGN_MAX) for w, z in modes_pts]))
-    check, state, _ = _box_check(plant, picked, vtol, design_params)
+    state = {}
+    check = box.check(vtol, state)
     best = _design_points(design_pts, vtol, num_impulses, cap, check)
     amps, times = best["amps"], best["times"]
     check(amps, times)                  # the report of the returned design
     per_mode = np.maximum(state["per_mode"], 0.0)
     at = state["at"]
-    # The polished worst case may exceed the fine grid's: it belongs to
-    # the mode that attains it.
-    w_p, z_p = mode_samples(plant, np.atleast_2d(state["where"]), picked)
-    v_p = _vibration(amps, times, w_p, z_p)[0]
-    polished = v_p > per_mode
-    at[polished] = np.column_stack([w_p[0], z_p[0]])[polished]
-    per_mode = np.maximum(per_mode, v_p)
     worst_params = dict(zip(plant.names, np.atleast_1d(
         state["where"]).astype(float).tolist()))
     bounds = dict(vtol=vtol, positive=True, num_impulses=num_impulses,

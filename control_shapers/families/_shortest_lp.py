@@ -97,14 +97,15 @@ class _GridLP:
         a = np.maximum(res.x[:n], 0.0)
         return a / a.sum(), float(res.x[-1])
 
-    def solve(self, T, decide=True):
+    def solve(self, T, decide=True, t=None):
         """``(state, r_low, v_high, t, a)`` at duration `T`: `state` is
         +1 when the solution holds ``V <= vtol`` at every pool point
         (feasible), -1 when the LP bound exceeds it (infeasible: a
         certificate on the grid), 0 when undecided; `r_low` <= min-max
         ``V`` <= `v_high`.  With `decide` False, iterate to the min-max
-        value (within 1e-4) instead of stopping at a decision."""
-        t = self.grid(T)
+        value (within 1e-4) instead of stopping at a decision.  With
+        `t`, the impulses are at those times (``T = t[-1]``)."""
+        t = self.grid(T) if t is None else t
         C = _basis(self.w, self.z, t, T)
         state, r, v, a = 0, 0.0, np.inf, None
         for _ in range(_MAX_CUTS):
@@ -235,7 +236,7 @@ def _clean(amps, times):
     return np.add.reduceat(amps, starts), times[starts]
 
 
-def _polish(amps, times, w, z, limit, maxiter=40):
+def _polish(amps, times, w, z, limit, maxiter=100):
     """SLSQP on the few impulses: minimise the last time subject to
     ``V**2 <= limit**2`` at the points, amplitudes >= 0 summing to 1,
     increasing times (analytic derivatives of the phasor).  Returns the
@@ -299,6 +300,16 @@ def _polish_pool(lp, amps, times):
         V = np.abs(_vibration_phasor(a, t, w, z)[0])
         if V.max() <= lp.vtol * (1 + 0.5 * _RTOL):
             return a, t
+        for _ in range(3):
+            if V.max() > 1.01 * lp.vtol:
+                break
+            # Nearly there (SLSQP stops at its iteration limit a little
+            # outside): again from there, aiming inside by the excess.
+            a, t = _polish(a, t, w[active], z[active],
+                           limit * (lp.vtol / V.max()) ** 2)
+            V = np.abs(_vibration_phasor(a, t, w, z)[0])
+            if V.max() <= lp.vtol * (1 + 0.5 * _RTOL):
+                return a, t
         more = V > limit
         if not np.any(more & ~active):
             return None
@@ -321,11 +332,17 @@ def _merged(lp, amps, times):
     return amps, times
 
 
-def _polished(lp, amps, times, num_impulses):
-    """The LP impulses polished (and close pairs merged); falls back to
-    the unpolished impulses when the polish does not hold the pool or is
-    not shorter.  With `num_impulses`, that many impulses whatever the
+def _polished(lp, t, a, cap, num_impulses):
+    """The impulses of the LP solution `a` on the times `t` polished (and
+    close pairs merged); falls back to the LP solution itself (feasible
+    at every pool point) when the polish does not hold the pool or is not
+    shorter.  With `num_impulses`, that many impulses whatever the
     polish gives."""
+    amps, times = _impulses(t, a)
+    if amps.size > cap:
+        amps, times = _fit_count(amps, times, cap)
+    used = a > 1e-12
+    raw = (a[used] / a[used].sum(), t[used] - t[used][0])
     if num_impulses is not None:
         amps, times = _fit_count(amps, times, num_impulses)
         out = _polish_pool(lp, amps, times)
@@ -333,8 +350,12 @@ def _polished(lp, amps, times, num_impulses):
             return _polish(amps, times, lp.w, lp.z, lp.limit)
         return out
     out = _polish_pool(lp, amps, times)
-    if out is None or out[1][-1] > times[-1]:
-        return amps, times
+    if out is None and raw[0].size <= 4 * cap:
+        # From the LP's own impulses (feasible at the pool points; a few
+        # dozen at most), then the close pairs merged.
+        out = _polish_pool(lp, *raw)
+    if out is None or out[1][-1] > raw[1][-1]:
+        return raw if raw[0].size <= cap else (amps, times)
     return _merged(lp, *out)
 
 
@@ -366,13 +387,13 @@ def shortest(w, z, vtol, check, *, num_impulses=None, max_impulses=16):
         if search:
             T, t, a = _search(lp, T0, T_max)
             infeasible = T is None
-            amps, times = _impulses(t, a)
-            if amps.size > cap:
-                amps, times = _fit_count(amps, times, cap)
             if not infeasible:
-                amps, times = _polished(lp, amps, times, num_impulses)
-            elif num_impulses is not None:
-                amps, times = _fit_count(amps, times, num_impulses)
+                amps, times = _polished(lp, t, a, cap, num_impulses)
+            else:
+                amps, times = _impulses(t, a)
+                amps, times = _fit_count(amps, times, min(
+                    amps.size, cap) if num_impulses is None
+                    else num_impulses)
         worst, (w_new, z_new) = check(amps, times / scale)
         if worst <= vtol * (1 + _RTOL) or infeasible or w_new.size == 0:
             break
