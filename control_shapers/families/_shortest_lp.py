@@ -379,8 +379,8 @@ def shortest(w, z, vtol, check, *, num_impulses=None, max_impulses=16):
     lp = _GridLP(w / scale, z, vtol)
     cap = max_impulses if num_impulses is None else max(num_impulses, 2)
     # The ZV length of the slowest mode is a cheap first duration; a
-    # cascade of `cap` - 1 ZV shapers of it bounds the search.
-    T0, T_max = np.pi, np.pi * max(cap - 1, 2)
+    # cascade of `max_impulses` - 1 ZV shapers of it bounds the search.
+    T0, T_max = np.pi, np.pi * max(max_impulses - 1, 2)
     rounds, infeasible, search = 0, False, True
     amps = times = None
     for _ in range(_MAX_ROUNDS):
