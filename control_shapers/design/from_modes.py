@@ -9,18 +9,17 @@ modal plant of the same intervals) give the shortest shaper holding
 Frequencies are undamped natural frequencies in rad/s throughout.
 """
 
-import warnings
 
 import numpy as np
 
 from .. import _validate, config
-from ..exceptions import ConvergenceWarning
 from ..families import SI
+from ..families._shortest_lp import shortest
+from ..families.insensitive import _si_check
 from ..plants.from_modes import _as_modes
 from ..shapers._vibration import _vibration_phasor
 from ..shapers.shaper import Shaper
 from .result import DesignResult, _status
-from .tolerance import shortest_filter
 
 __all__ = ["si_from_modes"]
 
@@ -29,6 +28,8 @@ _VTOL_RTOL = 1e-6
 # Dense check of a multi-mode SI design (points per band, damping values
 # of a damping range).
 _CHECK_NUM, _CHECK_ZETA = 20001, 21
+# Points of the direct design (per band, damping values of a range).
+_DESIGN_NUM, _DESIGN_ZETA = 121, 5
 
 
 # -- specified insensitivity over several modes ----------------------------------
@@ -56,22 +57,39 @@ def _worst_vibration(shaper, w, zeta):
     return float(value[k]), k
 
 
+def _zeta_grid(mode, znum):
+    """Damping values of a mode's interval (its estimate if fixed)."""
+    zlo, zhi = mode.zeta_interval
+    if zhi <= zlo:
+        return np.array([mode.zeta])
+    return np.unique(np.concatenate([np.linspace(zlo, zhi, znum),
+                                     [mode.zeta]]))
+
+
 def _direct_si(cascade, modes, vtol):
-    """The shortest filter over every band at once (the dense check
-    points of each band), or None unless it is shorter than the cascade
-    and holds the tolerance."""
-    w, z, index = _band_points(modes, _CHECK_NUM, _CHECK_ZETA)
-    with warnings.catch_warnings():
-        # A failure is reported by keeping the cascade.
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        direct = shortest_filter([w[index == i] for i in range(len(modes))],
-                                 [z[index == i] for i in range(len(modes))],
-                                 vtol=vtol)
-    if not direct.success or \
-            direct.shaper.duration >= cascade.duration * (1 - 1e-6):
+    """The shortest filter over every band at once (the LP solver on 121
+    frequencies of every band, certified by SI's check of each band), or
+    None unless it is shorter than the cascade and holds the
+    tolerance."""
+    w, z, _ = _band_points(modes, _DESIGN_NUM, _DESIGN_ZETA)
+    zetas = [_zeta_grid(mode, _CHECK_ZETA) for mode in modes]
+
+    def check(amps, times):
+        worst, w_new, z_new = 0.0, [], []
+        for mode, zs in zip(modes, zetas):
+            v, points = _si_check(amps, times, mode.wn_interval, zs, vtol)
+            worst = max(worst, v)
+            bad = sorted([(p[2], p[0], p[1]) for p in points
+                          if p[2] > vtol * (1 - 1e-7)], reverse=True)[:8]
+            w_new += [b[1] for b in bad]
+            z_new += [b[2] for b in bad]
+        return worst, (np.array(w_new), np.array(z_new))
+
+    out = shortest(w, z, vtol, check)
+    if out["violation"] > 0 or \
+            out["times"][-1] >= cascade.duration * (1 - 1e-6):
         return None
-    return np.asarray(direct.shaper.amplitudes), np.asarray(
-        direct.shaper.times)
+    return out["amps"], out["times"]
 
 
 def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=False,
@@ -123,10 +141,13 @@ def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=False,
 
     Notes
     -----
-    The direct search is :func:`~control_shapers.shortest_filter` on the
-    points of the dense check (20001 frequencies of every band, times 21
-    damping values of a damping interval): the shortest positive filter
-    with ``V <= vtol`` at every point.
+    The direct search is the LP solver of
+    :func:`~control_shapers.shortest_filter` on 121 frequencies of every
+    band (times 5 damping values of a damping interval), certified as
+    :class:`~control_shapers.SI` certifies one band (a grid sized to the
+    filter's duration, its local maxima polished; the points that fail
+    are added), and kept only if shorter than the cascade and within the
+    tolerance on the dense check below.
 
     Examples
     --------
