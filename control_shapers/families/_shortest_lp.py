@@ -236,7 +236,7 @@ def _clean(amps, times):
     return np.add.reduceat(amps, starts), times[starts]
 
 
-def _polish(amps, times, w, z, limit, maxiter=100):
+def _polish(amps, times, w, z, limit, maxiter=30):
     """SLSQP on the few impulses: minimise the last time subject to
     ``V**2 <= limit**2`` at the points, amplitudes >= 0 summing to 1,
     increasing times (analytic derivatives of the phasor).  Returns the
