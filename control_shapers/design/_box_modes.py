@@ -14,6 +14,7 @@ from scipy.optimize import linear_sum_assignment, minimize, minimize_scalar
 from .. import _validate, config
 from ..families._shortest_lp import _MARGIN
 from ..plants import modes as _modal
+from ..plants._adapt import as_state_matrices
 from ..plants._box import _check_num
 from ..plants._poles import _oscillatory_index
 from ._shortest import _ADD_MAX, _vibration
@@ -31,10 +32,24 @@ _WALK_MAX = 20000
 _POLISH = 3
 
 
-def _state_matrices(plant, params):
-    """State matrices (N, n, n) of the samples (the plant's cached
-    models; A only is read)."""
-    return np.asarray(plant.residual_models(params)[0], dtype=float)
+def _state_matrices(plant, params, cache=True):
+    """State matrices (N, n, n) of the samples, A only: a vectorized
+    builder's batch of models (its blocks, no weight is formed), else
+    each sample built and its state matrix read (the residual weight of
+    a state-space plant is not needed for its modes)."""
+    if plant.vectorized:
+        return np.asarray(plant.residual_models(params, cache=cache)[0],
+                          dtype=float)
+    out = []
+    for row in params:
+        point = dict(zip(plant.names, row.tolist()))
+        A = as_state_matrices(plant.plant(point),
+                              name=f"the plant built at {point}")
+        if not np.all(np.isfinite(A)):
+            raise ValueError(f"the plant built at {point} has non-finite "
+                             "entries")
+        out.append(A[0])
+    return np.asarray(out, dtype=float)
 
 
 def _eig_modes(A, where):
@@ -116,8 +131,7 @@ class BoxModes:
         (built exactly; each sample matched to the nearest design
         sample's eigenvectors)."""
         params = np.atleast_2d(np.asarray(params, dtype=float))
-        A = np.asarray(self.plant.residual_models(params, cache=False)[0],
-                       dtype=float)
+        A = _state_matrices(self.plant, params, cache=False)
         wn, zeta, vecs = _eig_modes(A, "some parameter values")
         u = (params - self.lower) / self.span
         u_d = (self.params - self.lower) / self.span
