@@ -197,6 +197,14 @@ class SI(Shaper):
     the LP is infeasible there, or the check fails).  The number of
     impulses is the LP's (at most `max_impulses`).
 
+    The work is bounded for every accepted input: at most 12
+    certification rounds, each a duration search of at most about 50 LP
+    solves (each at most 40 cutting-plane rounds on at most 600 grid
+    times) and a few SLSQP polishes of at most 30 iterations.  A
+    tolerance below 0.001 is refused up front (``ValueError``): the
+    filters it needs grow long and many-impulsed, beyond what the
+    fixed-size time grid and the check are sized to certify.
+
     Examples
     --------
     A shaper for a mode anywhere between 0.8 and 1.2 Hz:
