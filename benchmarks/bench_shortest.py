@@ -217,7 +217,8 @@ def main(argv=None):
     parser.add_argument("--cases", default=",".join(CASES))
     args = parser.parse_args(argv)
     names = args.cases.split(",")
-    here = os.path.dirname(os.path.dirname(os.path.abspath(cs.__file__)))
+    # This checkout (not whatever control_shapers is installed).
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     new = {n: [] for n in names}
     old = {n: [] for n in names}
     for _ in range(args.repeat):
@@ -228,7 +229,8 @@ def main(argv=None):
             for name, runs in _run_tree(args.baseline, names, 1).items():
                 old[name] += runs
     print(f"CPU seconds, median [min-max] of {args.repeat}; load "
-          f"{os.getloadavg()[0]:.1f}")
+          f"{os.getloadavg()[0]:.1f}; new: {here}; baseline: "
+          f"{args.baseline}")
     print(f"{'case':<12}{'new [s]':>22}{'baseline [s]':>22}{'ratio':>7}"
           f"{'LP [s]':>8}{'budget':>7}{'T new':>10}{'T base':>10}"
           f"{'k':>4}{'k0':>4}{'ok':>4}")
