@@ -20,7 +20,7 @@ from .._threads import single_blas_thread
 from ..families import EI, MZV, ZV, ZVD, TwoHumpEI
 from ..plants._box import _check_num
 from ..plants.from_modes import ModeBand, _as_modes, uncertain_plant_from_modes
-from ..plants.modes import _ringing_index
+from ..plants.modes import _plant_ringing_index
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
 from .from_modes import (
@@ -240,7 +240,8 @@ def _modes_from_plant(plant, num):
         num = max(3, round(num ** (1.0 / plant.nparams)))
     wn, zeta = mode_samples(plant, plant.grid(num))
     wn0, zeta0 = mode_samples(plant)
-    picked = list(_ringing_index(wn0[0], zeta0[0], **plant.mode_selection))
+    picked = list(_plant_ringing_index(plant, wn0[0], zeta0[0],
+                                       **plant.mode_selection))
     wn, zeta = wn[:, picked], zeta[:, picked]
     modes = tuple(
         ModeBand(float(wn0[0, j]), float(zeta0[0, j]),

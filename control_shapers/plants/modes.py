@@ -221,12 +221,21 @@ def _mode_share(sys, wn, zeta):
 def _plant_share(plant, wn, zeta):
     """:func:`_mode_share` of the modes ``(wn, zeta)`` (1-D) of any plant:
     an UncertainPlant's at its nominal parameters (the modes the
-    designers select on), so that a designer applies the one rule as
-    ``_ringing_index(wn, zeta, share=_plant_share(plant, wn, zeta),
-    **selection)``."""
+    designers select on); designers apply the rule through
+    :func:`_plant_ringing_index`."""
     if hasattr(plant, "residual_models") and hasattr(plant, "plant"):
         plant = plant.plant()
     return _mode_share(plant, wn, zeta)
+
+
+def _plant_ringing_index(plant, wn, zeta, **selection):
+    """:func:`_ringing_index` of the modes ``(wn, zeta)`` (1-D) of `plant`
+    with their share of its output: the rule every designer applies to
+    the nominal modes (no share is computed when the user names the
+    modes)."""
+    share = None if selection.get("modes") is not None else \
+        _plant_share(plant, wn, zeta)
+    return _ringing_index(wn, zeta, share=share, **selection)
 
 
 def _select_by_damping(wn, zeta, modes, zeta_max, omega_band):
