@@ -52,19 +52,23 @@ length = 0.8 + 0.8 * (1 - np.cos(np.pi * np.clip(t / 6.0, 0, 1))) / 2
 after = t > 6.0 + 2.8          # after the shapers and the servo's transient
 
 fig, (ax_swing, ax_command) = plt.subplots(2, 1, sharex=True,
-                                           figsize=(7, 6))
+                                           figsize=(8, 6),
+                                           layout="constrained")
 bare = cs.shaped_response(crane, cs.Shaper([1.0], [0.0]), t, command,
                           schedule=length)
 ax_swing.plot(t, np.degrees(bare.outputs), color="0.7", label="unshaped")
 print(f"{'unshaped':>12}: residual swing "
       f"{np.degrees(np.abs(np.asarray(bare.outputs)[after]).max()):.3f} deg")
+# Line styles as well as colours, so the curves read in grey.
+styles = {zv.name: "--", si.name: "-.", scheduled.name: "-"}
 for shaper in (zv, si, scheduled):
     resp = cs.shaped_response(crane, shaper, t, command, schedule=length)
     swing = np.abs(np.asarray(resp.outputs)[after]).max()
     print(f"{shaper.name:>12}: residual swing {np.degrees(swing):.3f} deg")
-    ax_swing.plot(t, np.degrees(resp.outputs), label=shaper.name)
+    ax_swing.plot(t, np.degrees(resp.outputs), styles[shaper.name],
+                  label=shaper.name)
     ax_command.plot(t, np.asarray(resp.inputs).reshape(-1),
-                    label=shaper.name)
+                    styles[shaper.name], label=shaper.name)
 
 # The controller's filter gives the same command, sample by sample.
 stream = ScheduledStreamingShaper(scheduled, dt)
@@ -72,8 +76,10 @@ streamed = [stream.step(u, s) for u, s in zip(command, length)]
 assert np.array_equal(streamed, scheduled.shape(t, command, length))
 
 ax_swing.set_ylabel("Swing angle [deg]")
-ax_swing.legend(loc="upper right")
-ax_swing.set_title("Hoisting from 0.8 m to 1.6 m during the move")
+# Beside the axes: the swings fill the whole panel.
+ax_swing.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
+ax_swing.set_title("Crane hoisting its load from 0.8 m to 1.6 m during "
+                   "the move")
 ax_command.set_ylabel("Velocity command [m/s]")
 ax_command.set_xlabel("Time [s]")
 save(fig, out, "scheduled_crane.png")
