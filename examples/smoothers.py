@@ -34,18 +34,26 @@ for s in (zv, smoother, si):
 # V over frequency and |H(j w)|: the smoother keeps falling above the
 # band, the impulse shapers come back to 1.
 w = w0 * np.geomspace(0.3, 20, 2000)
-fig, (ax_v, ax_h) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
+fig, (ax_v, ax_h) = plt.subplots(2, 1, sharex=True, figsize=(8, 6),
+                                 layout="constrained")
+# Line styles as well as colours, so the curves read in grey.
+styles = {"ZV": "--", "smoother": "-", "SI": "-."}
 for s in (zv, smoother, si):
-    ax_v.semilogx(w / w0, 100 * s.residual_vibration(w, 0.05), label=s.name)
-    ax_h.loglog(w / w0, np.abs(s(1j * w)), label=s.name)
+    label = f"{s.name} ({s.duration * 1e3:.1f} ms)"
+    ax_v.semilogx(w / w0, 100 * s.residual_vibration(w, 0.05),
+                  styles[s.name], label=label)
+    ax_h.loglog(w / w0, np.abs(s(1j * w)), styles[s.name], label=label)
 ax_v.axhline(5, color="k", lw=0.8, ls=":")
 ax_v.axvspan(band[0] / w0, band[1] / w0, color="0.9")
-ax_v.set_ylabel("V [%] (zeta = 0.05)")
+ax_v.set_ylabel("Residual vibration V [%]\n(damping ratio 0.05)")
 ax_v.set_ylim(0, 100)
-ax_h.set_ylabel("|H(j omega)|")
-ax_h.set_xlabel("omega / omega_0")
+ax_v.set_title("ZV, smoother and SI for a 40 Hz mode (band -20 % to "
+               "+25 %, shaded)")
+ax_h.set_ylabel("Gain |H(jω)| [-]")
+ax_h.set_xlabel("Frequency ω / ω₀ [-] (ω₀ = 2π · 40 Hz)")
 ax_h.set_ylim(1e-4, 2)
-ax_v.legend()
+# Beside the axes: the curves fill both panels.
+ax_v.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
 save(fig, out, "smoothers_vibration.png")
 
 # A step through the smoother into the plant (exact samples of the
@@ -59,13 +67,14 @@ assert np.array_equal(stream.process(np.ones(200)), command)
 discrete = ct.sample_system(plant, dt, "zoh")
 shaped = ct.forced_response(discrete, timepts, command)
 unshaped = ct.forced_response(discrete, timepts, np.ones(200))
-fig, ax = plt.subplots()
-ax.plot(timepts, unshaped.outputs, label="unshaped step")
-ax.plot(timepts, shaped.outputs, label="through the smoother")
+fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
+ax.plot(timepts, unshaped.outputs, color="0.6", label="unshaped step")
+ax.plot(timepts, shaped.outputs, "-", label="through the smoother")
 ax.plot(timepts, command, "k:", label="smoothed command")
 ax.set_xlabel("Time [s]")
-ax.set_ylabel("output")
-ax.legend()
+ax.set_ylabel("Output y [-] (unit step)")
+ax.set_title("A step into the 40 Hz mode, unshaped and smoothed")
+ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
 save(fig, out, "smoothers_response.png")
 late = timepts > smoother.duration + dt
 print(f"residual swing after the smoother: "
