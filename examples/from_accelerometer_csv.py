@@ -78,11 +78,17 @@ print(f"shaper: {len(digital)} taps over {digital.duration * 1e3:.2f} ms; "
 
 # -- the fit ----------------------------------------------------------------
 fitted = ct.forced_response(modes.model, t, command).outputs + modes.offset
-fig, ax = plt.subplots(figsize=(8, 3.5))
-ax.plot(t, record["accel_x"], lw=0.5, label="accel_x (measured)")
-ax.plot(t, fitted, lw=0.8, label="fitted modes")
-ax.set_xlabel("time [s]")
-ax.set_ylabel("acceleration [m/s$^2$]")
-ax.legend(loc="upper right")
-fig.tight_layout()
+fig, (ax, ax_res) = plt.subplots(2, 1, sharex=True, figsize=(9, 5.5),
+                                 layout="constrained")
+ax.plot(t, record["accel_x"], lw=0.5, color="0.6", label="accel_x (measured)")
+ax.plot(t, fitted, "k-", lw=0.4, label="fitted modes")
+ax.set_ylabel("Acceleration [m/s$^2$]")
+ax.set_title("Chirp test of the x axis: measured acceleration and the fitted "
+             "modes")
+# Beside the axes: the record fills the panel.
+ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
+ax_res.plot(t, record["accel_x"] - fitted, lw=0.5, color="0.3")
+ax_res.set_ylabel("Residual [m/s$^2$]")
+ax_res.set_xlabel("Time [s]")
+ax_res.set_title("Measured minus fitted (the sensor noise)")
 save(fig, out, "from_accelerometer_csv.png")
