@@ -81,5 +81,6 @@ ax_swing.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
 ax_swing.set_title("Crane hoisting its load from 0.8 m to 1.6 m during "
                    "the move")
 ax_command.set_ylabel("Velocity command [m/s]")
+ax_command.set_title("The shaped commands")
 ax_command.set_xlabel("Time [s]")
 save(fig, out, "scheduled_crane.png")

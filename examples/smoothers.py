@@ -50,6 +50,7 @@ ax_v.set_ylim(0, 100)
 ax_v.set_title("ZV, smoother and SI for a 40 Hz mode (band -20 % to "
                "+25 %, shaded)")
 ax_h.set_ylabel("Gain |H(jω)| [-]")
+ax_h.set_title("Frequency response: the smoother keeps falling above the band")
 ax_h.set_xlabel("Frequency ω / ω₀ [-] (ω₀ = 2π · 40 Hz)")
 ax_h.set_ylim(1e-4, 2)
 # Beside the axes: the curves fill both panels.
