@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 import control_shapers as cs
 from control_shapers import paper
-from control_shapers.design.minimax import _default_initial
+from control_shapers.design.minimax import _guess, _ringing_upper
 from control_shapers.plants.modes import _refuse_rigid_body, _rigid_body
 
 
@@ -464,6 +464,12 @@ def test_rigid_body_detection():
 
 
 # -- the initial guess ------------------------------------------------------------
+
+def _default_initial(plant, k):
+    """The documented minimax start with `k` impulses, without a duration
+    bound."""
+    return _guess(plant, _ringing_upper(plant), k)[0]
+
 
 def test_default_initial_cancels_the_ringing_mode():
     def build(k):
