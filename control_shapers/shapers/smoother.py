@@ -1,7 +1,7 @@
 """The smoother: a continuous, piecewise-polynomial command kernel.
 
 A smoother is the filter ``H(s) = integral w(t) exp(-s t) dt`` of a kernel
-``w(t)`` that is a polynomial on each piece ``[t_k, t_{k+1}]`` of its
+``w(t)`` that is a polynomial on each piece :math:`[t_k, t_{k+1}]` of its
 support.  It plays the part of a :class:`~control_shapers.Shaper` whose
 impulses are spread over time: a step through it is the smooth command
 ``u(t) = integral_0^t w``, without steps, and its frequency response falls
@@ -211,10 +211,10 @@ def _convolve_pieces(p, h1, q, h2):
 
 
 class Smoother(_LTIProtocol):
-    """Piecewise-polynomial kernel ``w(t)``: a continuous command filter.
+    r"""Piecewise-polynomial kernel ``w(t)``: a continuous command filter.
 
-    ``H(s) = integral w(t) exp(-s t) dt`` with ``w`` a polynomial on each
-    piece ``[t_k, t_{k+1}]`` and zero outside ``[t_0, t_n]``.
+    :math:`H(s) = \int w(t) e^{-s t} dt` with :math:`w` a polynomial on
+    each piece :math:`[t_k, t_{k+1}]` and zero outside :math:`[t_0, t_n]`.
 
     Parameters
     ----------
@@ -223,7 +223,7 @@ class Smoother(_LTIProtocol):
         0`` (at least two).
     coefficients : array_like
         Array ``(n, d + 1)``: row ``k`` holds the coefficients of
-        ``w(t_k + u (t_{k+1} - t_k))`` in increasing powers of the local
+        :math:`w(t_k + u (t_{k+1} - t_k))` in increasing powers of the local
         variable ``u`` in [0, 1], in 1/s (the kernel's unit).
     name : str, optional
         Name used in printouts and plot legends.
@@ -827,7 +827,7 @@ class Smoother(_LTIProtocol):
     def shape(self, timepts, inputs=1.0):
         """Smooth a sampled, zero-order-held command (exact samples).
 
-        The command holds ``inputs[k]`` over ``[t_k, t_{k+1})`` (zero
+        The command holds ``inputs[k]`` over :math:`[t_k, t_{k+1})` (zero
         before ``timepts[0]``); the result is the continuous smoothed
         command at ``timepts``, ``y[n] = sum_m c_m u[n - m]`` with the
         taps of :meth:`taps` (the output of
