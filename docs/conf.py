@@ -27,6 +27,14 @@ sys.path.insert(0, os.path.abspath("_ext"))
 
 import control_shapers  # noqa: E402
 
+# The smoothers guide's table of the Klipper-fork smoothers is computed by
+# every build (about 5 s), never stored: it says what this build's
+# smoother_design gives.
+_klipper = {"__name__": "klipper_smoothers"}
+with open(os.path.join("user_guide", "klipper_smoothers.py")) as _f:
+    exec(compile(_f.read(), "klipper_smoothers.py", "exec"), _klipper)  # noqa: S102
+_klipper["TABLE"].write_text(_klipper["table"](_klipper["compare"]()))
+
 project = "control_shapers"
 author = "control_shapers developers"
 copyright = "control_shapers developers"

@@ -7,10 +7,11 @@ where its residual vibration stays at or below 5 % at damping 0.1 is
 computed with the package's exact ``V``; the package then designs the
 shortest positive smoother (zero at both ends) at that specification.
 
-``python docs/user_guide/klipper_smoothers.py`` rewrites the table
-``klipper_smoothers.inc`` that the smoothers guide includes;
-``tests/design/test_smoother_klipper.py`` checks that the file is what
-this script computes and that every ratio is at most 1.
+Every docs build (``docs/conf.py``) writes the table
+``klipper_smoothers.inc`` that the smoothers guide includes, as does
+``python docs/user_guide/klipper_smoothers.py``;
+``tests/design/test_smoother_klipper.py`` checks that every ratio is at
+most 1.
 """
 
 import pathlib
