@@ -62,13 +62,30 @@ autosummary_generate = True
 autosummary_imported_members = True
 autodoc_default_options = {"members": False}
 numpydoc_show_class_members = True
-# Shaper's methods live in mixins (_lti, _vibration, _export): its summary
-# lists the inherited ones too; the families (Shaper subclasses) list only
-# their own.  numpydoc's default for a name missing from the dict is True.
+
+
+def _lists_inherited(cls):
+    """Whether the summary of `cls` lists its inherited members: those of
+    a class built only on the package's own classes (Shaper on its mixins
+    _lti, _vibration, _export; a family on Shaper and _modal), not of one
+    built on another library's (DesignResult on dict, the warnings)."""
+    bases = cls.__mro__[1:-1]
+    return bool(bases) and all(
+        b.__module__.startswith("control_shapers") for b in bases)
+
+
+# Every public method a class has appears in its summary and on its page
+# (the class template reads autosummary_context); numpydoc's default for
+# a name missing from the dict is True.
+_INHERITED = sorted(
+    _name for _name in control_shapers.__all__
+    if isinstance(getattr(control_shapers, _name), type)
+    and _lists_inherited(getattr(control_shapers, _name)))
 numpydoc_show_inherited_class_members = {
-    f"control_shapers.{_name}": _name == "Shaper"
+    f"control_shapers.{_name}": _name in _INHERITED
     for _name in control_shapers.__all__
     if isinstance(getattr(control_shapers, _name), type)}
+autosummary_context = {"inherited_members": _INHERITED}
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 numpydoc_attributes_as_param_list = True

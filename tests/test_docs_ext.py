@@ -4,6 +4,7 @@ These need the docs extra (``pip install ".[docs]"``); without it they are
 skipped.  The docs build (``sphinx -W``, CI) exercises them on every page.
 """
 
+import inspect
 import pathlib
 import sys
 
@@ -15,6 +16,8 @@ pytest.importorskip("sphinx", reason="needs the docs extra")
 from docutils.frontend import get_default_settings  # noqa: E402
 from docutils.parsers.rst import Parser  # noqa: E402
 from sphinx.ext import autosummary  # noqa: E402
+
+import control_shapers as cs  # noqa: E402
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]
                        / "docs" / "_ext"))
@@ -131,3 +134,66 @@ def test_example_figure_entries():
                "c.png: Second."]
     assert cs_docs._figure_entries(content) == [
         ("a_b.png", "The first figure, on two lines."), ("c.png", "Second.")]
+
+
+DOCS = pathlib.Path(__file__).resolve().parents[1] / "docs"
+
+
+def _api_entries():
+    """[(module, name, page)] of every autosummary entry of docs/api/."""
+    entries = []
+    for page in sorted((DOCS / "api").glob("*.rst")):
+        module, in_table = None, False
+        for line in page.read_text(encoding="utf-8").splitlines():
+            if line.startswith(".. currentmodule::"):
+                module = line.split("::", 1)[1].strip()
+            if line.startswith(".. "):
+                in_table = line.startswith(".. autosummary::")
+            elif in_table and line.startswith("   ") and line.strip():
+                if not line.strip().startswith(":"):
+                    entries.append((module, line.strip(), page.name))
+            elif line.strip():
+                in_table = False
+    return entries
+
+
+def test_api_pages_list_every_public_name_once():
+    names = [name for module, name, _ in _api_entries()
+             if module == "control_shapers"]
+    assert len(names) == len(set(names)), sorted(
+        n for n in set(names) if names.count(n) > 1)
+    assert sorted(names) == sorted(cs.__all__)
+    # The index is a short list of topic pages; the names live on them.
+    assert "index.rst" not in {page for _, _, page in _api_entries()}
+
+
+def test_api_index_lists_every_topic_page():
+    index = (DOCS / "api" / "index.rst").read_text(encoding="utf-8")
+    toctree = index.split(".. toctree::", 1)[1].splitlines()
+    listed = {line.strip() for line in toctree
+              if line.startswith("   ") and not line.strip().startswith(":")}
+    pages = {p.stem for p in (DOCS / "api").glob("*.rst")} - {"index"}
+    assert listed == pages
+
+
+def test_class_summaries_list_every_public_method():
+    conf = {}
+    exec(compile((DOCS / "conf.py").read_text(encoding="utf-8"),
+                 str(DOCS / "conf.py"), "exec"), conf)
+    inherited = conf["numpydoc_show_inherited_class_members"]
+    shown = {key.split(".")[-1] for key, on in inherited.items() if on}
+    assert shown == set(conf["autosummary_context"]["inherited_members"])
+    assert {"Shaper", "Smoother", "ZV", "EI", "SI"} <= shown
+    assert not shown & {"DesignResult", "ShapedResponse", "RoundingWarning"}
+    for name in cs.__all__:
+        cls = getattr(cs, name)
+        if not isinstance(cls, type):
+            continue
+        for member, _ in inspect.getmembers(cls):
+            if member.startswith("_") or member in cls.__dict__:
+                continue
+            owner = next(b for b in cls.__mro__ if member in b.__dict__)
+            # A member of another library's base (DesignResult's dict) is
+            # documented there; every member of the package is listed.
+            if owner.__module__.startswith("control_shapers"):
+                assert name in shown, (name, member)
