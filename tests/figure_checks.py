@@ -22,12 +22,13 @@ from matplotlib.collections import PathCollection
 # Labels of quantities with no unit the package could know: amplitudes
 # normalised to the command, probabilities, counts, the bare names of
 # uncertain parameters (short identifiers such as ``k``) and the named
-# signals of a user's plant (a package default "Output theta_l"; the
+# signals of a user's plant (a package default "Output theta_l", or
+# "Output" for a plant whose signals have no names; the
 # examples give units).
 UNITLESS = re.compile(
     r"(?i:amplitude|magnitude|probability|fraction|count|ecdf|samples|normali[sz]ed|"
-    r"ratio)|^[a-z_][a-z0-9_]{0,5}$|\[-\]|^Output \S+$|"
-    r"^Shaped command \S+$")
+    r"ratio)|^[a-z_][a-z0-9_]{0,5}$|\[-\]|^Output( \S+)?$|"
+    r"^Shaped command( \S+)?$")
 _UNIT = re.compile(r"\[(?!\d+\])[^\]]+\]")      # "y[0]" is no unit
 _PAD = 1.0      # pixels: a point on the legend's frame edge is not "under"
 

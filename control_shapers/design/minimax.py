@@ -116,8 +116,10 @@ def _guess(plant, upper, k, bound=np.inf):
         if cascade is not None:
             return cascade.with_name(f"robust cascade of {m} modes"), note
     wn = float(np.abs(slow))
+    # ZV^(n+1) is ZVD^n: named as the ZVDn family names it.
+    n = k - 2
     return (ZV(wn, float(-slow.real / wn)) ** (k - 1)).with_name(
-        f"time-delay filter x{k - 1}"), note
+        "ZV" + "D" * n if n <= 3 else f"ZVD^{n}"), note
 
 
 def _split(shaper, k):

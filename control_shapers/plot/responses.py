@@ -6,6 +6,8 @@ vibration of designs across the uncertain parameters.
 draws a :func:`~control_shapers.residual_response`.
 """
 
+import re
+
 import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
@@ -120,7 +122,8 @@ def shaped_response_plot(responses, *fmt, ax=None, label=None, title=None,
             style = _cycle(axs[0, 0], fmt, kwargs)
             out, = axs[0, 0].plot(t, y, *fmt, label=name, **style, **kwargs)
             lines[0, 0].append(out)
-            ylabels = [resp.output_labels[i], resp.input_labels[j]]
+            ylabels = [_signal_label(resp.output_labels, i),
+                       _signal_label(resp.input_labels, j)]
             if not with_inputs:
                 continue
             u = np.asarray(resp.u).reshape(resp.ninputs, -1)[j]
@@ -129,9 +132,10 @@ def shaped_response_plot(responses, *fmt, ax=None, label=None, title=None,
             if "drawstyle" not in kwargs and "ds" not in kwargs:
                 cmd.set_drawstyle("steps-post")
             lines[1, 0].append(cmd)
-        axs[0, 0].set_ylabel(f"Output {ylabels[0]}")
+        axs[0, 0].set_ylabel(" ".join(["Output"] + ylabels[:1]).strip())
         if with_inputs:
-            axs[1, 0].set_ylabel(f"Shaped command {ylabels[1]}")
+            axs[1, 0].set_ylabel(
+                " ".join(["Shaped command"] + ylabels[1:]).strip())
         axs[-1, 0].set_xlabel("Time [s]")
         for axes in axs[:, 0]:
             axes.grid(True)
@@ -291,3 +295,11 @@ def residual_response_plot(data, *fmt, percent=True, param_labels=None,
     return cplt
 
 
+def _signal_label(labels, index):
+    """The name of signal `index` in an axis label: the plant's own name
+    for it, its index among several for python-control's generic names
+    (``y[0]``, ``u[1]``), nothing for the one signal of such a plant."""
+    label = labels[index]
+    if re.fullmatch(r"[a-z]\[\d+\]", label):
+        return str(index) if len(labels) > 1 else ""
+    return label

@@ -16,6 +16,7 @@ segment.
 This module computes; drawing lives in :mod:`control_shapers.plot.responses`.
 """
 
+import re
 import warnings
 
 import control as ct
@@ -121,18 +122,28 @@ def _off_grid(shapers, dt, discrete, method):
     return flags
 
 
+def _reader_name(name):
+    """`name`, or None for python-control's generic names ("sys[0]",
+    "sys[0]$sampled"), which mean nothing to a reader of a title."""
+    if not name or re.fullmatch(r"sys\[\d+\](\$\w+)*", name):
+        return None
+    return name
+
+
 def _names(plant_name, shapers, per_input):
     """(sysname, title) of a shaped response."""
     names = [s.name for s in (shapers if per_input else shapers[:1])]
+    named = _reader_name(plant_name)
+    of = f" of {named}" if named else ""
     if per_input and any(names):
         names = [n or f"shaper[{j}]" for j, n in enumerate(names)]
         joined = ", ".join(f"{n} (input {j})" for j, n in enumerate(names))
-        return (f"{plant_name}, {', '.join(names)}",
-                f"Shaped response of {plant_name} with {joined}")
+        return (", ".join(([named] if named else []) + names),
+                f"Shaped response{of} with {joined}")
     if names[0]:
-        return (f"{plant_name}, {names[0]}",
-                f"Shaped response of {plant_name} with {names[0]}")
-    return plant_name, f"Shaped response of {plant_name}"
+        return (f"{named}, {names[0]}" if named else names[0],
+                f"Shaped response{of} with {names[0]}")
+    return plant_name, f"Shaped response{of}"
 
 
 def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
@@ -210,11 +221,12 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
         hold the shaped command (equal to ``shaper.shape(timepts,
         command)``, row ``j`` to ``shaper[j].shape(timepts, command[j])``
         for a list).  ``sysname`` is ``'<plant name>, <shaper name>'`` (the
-        plant name alone for an unnamed shaper; the names joined by
-        commas for a list), so that overlaid ``.plot()`` calls get legends
-        that tell the shapers apart, ``title`` reads "Shaped response of
-        <plant> with <shaper>", and ``shaper`` holds the `shaper` argument
-        (a Shaper or the list).
+        plant name alone for an unnamed shaper, the shaper name alone for
+        a plant with python-control's generic name ``sys[k]``; the names
+        joined by commas for a list), so that overlaid ``.plot()`` calls
+        get legends that tell the shapers apart, ``title`` reads "Shaped
+        response of <plant> with <shaper>" (each part only when named),
+        and ``shaper`` holds the `shaper` argument (a Shaper or the list).
 
     Raises
     ------
@@ -652,7 +664,8 @@ def bangbang_response(plant, profile, *, samples_per_segment=20, tail=0.0,
     data = ct.TimeResponseData(
         np.concatenate(times), np.concatenate(outs, axis=1),
         np.concatenate(states, axis=1), np.concatenate(inputs, axis=1),
-        sysname=sys.name, title=f"Bang-bang response of {sys.name}"
+        sysname=sys.name, title="Bang-bang response"
+        + (f" of {_reader_name(sys.name)}" if _reader_name(sys.name) else "")
         + (f" with {profile.name}" if profile.name else ""),
         return_x=return_states, squeeze=squeeze, plot_inputs=True,
         output_labels=sys.output_labels, state_labels=sys.state_labels,
@@ -756,14 +769,14 @@ def _scheduled_response(build, shaper, timepts, inputs, schedule, method,
         initial_state, "initial_state", finite=True),
         (A.shape[1],)).astype(float)
     x, y = _ltv_zoh(A, B, C, D, which.reshape(-1), dt, shaped, x0)
-    name = getattr(first, "name", None) or "plant"
+    name = _reader_name(getattr(first, "name", None))
     label = getattr(shaper, "name", None)
     response = ct.TimeResponseData(
         timepts, y, x, shaped[np.newaxis, :], issiso=y.shape[0] == 1,
         output_labels=first.output_labels, state_labels=first.state_labels,
         input_labels=first.input_labels, transpose=transpose,
         return_x=bool(return_states), squeeze=squeeze,
-        sysname=f"{name}, {label}" if label else name,
-        title=f"Scheduled response of {name}"
+        sysname=", ".join(n for n in (name, label) if n) or "plant",
+        title="Scheduled response" + (f" of {name}" if name else "")
         + (f" with {label}" if label else ""))
     return ShapedResponse._from(response, shaper=shaper)

@@ -154,11 +154,13 @@ def test_given_initial_sets_the_bound_when_longer(example_a):
 
 def test_start_is_named(example_a):
     result = cs.minimax_design(example_a, grid=11)
-    assert result.start == "time-delay filter x2"
+    # ZV x ZV is ZVD: the start is named as the text names it.
+    assert result.start == "ZVD"
+    assert result.initial.allclose(cs.ZVD(1.0, 0.1))
     assert result.initial.allclose(cs.TimeDelayFilter(1.0, 0.1, order=2))
     # Seven impulses do not fit the bound as ZV^6: another start, named.
     seven = cs.minimax_design(example_a, num_impulses=7, grid=11)
-    assert seven.start != "time-delay filter x6"
+    assert seven.start != "ZVD^5"
     assert seven.start == seven.initial.name
     assert len(seven.initial) == 7
 

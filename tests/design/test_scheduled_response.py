@@ -74,8 +74,10 @@ def test_against_solve_ivp_with_a_scheduled_shaper_and_callable_schedule():
     np.testing.assert_array_equal(np.asarray(resp.inputs).reshape(-1), u)
     _, outputs = _solve_ivp(t, u, s, [0.0, 0.0])
     np.testing.assert_allclose(resp.outputs, outputs, rtol=0, atol=1e-9)
-    assert resp.sysname.endswith(", two")
-    assert resp.title.startswith("Scheduled response of ")
+    # The builder's plants carry python-control's generic names (sys[k]),
+    # which the names leave out.
+    assert resp.sysname == "two"
+    assert resp.title == "Scheduled response with two"
 
 
 def test_a_constant_schedule_is_the_time_invariant_response():

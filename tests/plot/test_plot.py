@@ -236,8 +236,9 @@ def test_response_plot_overlays_shaped_responses():
     check_lines(cplt, (2, 1))
     assert [len(cplt.lines[i, 0]) for i in range(2)] == [2, 2]
     assert cplt.axes[1, 0].get_xlabel() == "Time [s]"
-    assert cplt.axes[0, 0].get_ylabel() == "Output y[0]"
-    assert cplt.axes[1, 0].get_ylabel() == "Shaped command u[0]"
+    # python-control's generic signal names (y[0], u[0]) are left out.
+    assert cplt.axes[0, 0].get_ylabel() == "Output"
+    assert cplt.axes[1, 0].get_ylabel() == "Shaped command"
     assert legend_texts(cplt.legend[0, 0]) == ["ZV", "ZVD"]
     assert suptitle(cplt.figure) == "Shaped response of P with ZV, ZVD"
     for k, resp in enumerate(responses):
@@ -280,7 +281,14 @@ def test_response_plot_mimo_channel():
     cplt = cs.shaped_response_plot(resp, output=1, input="u[1]")
     np.testing.assert_array_equal(cplt.lines[0, 0][0].get_ydata(),
                                   resp.outputs[1])
-    assert cplt.axes[0, 0].get_ylabel() == "Output y[1]"
+    assert cplt.axes[0, 0].get_ylabel() == "Output 1"
+    assert cplt.axes[1, 0].get_ylabel() == "Shaped command 1"
+    named = ct.ss(A, B, C, np.zeros((2, 2)), name="two",
+                  outputs=["cart", "load"], inputs=["force", "torque"])
+    resp = cs.shaped_response(named, zv(1.0, 0.1), None, 1.0)
+    cplt = cs.shaped_response_plot(resp, output="load", input=0)
+    assert cplt.axes[0, 0].get_ylabel() == "Output load"
+    assert cplt.axes[1, 0].get_ylabel() == "Shaped command force"
     with pytest.raises(ValueError, match="output must be < 2"):
         cs.shaped_response_plot(resp, output=2)
 

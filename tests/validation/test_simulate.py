@@ -235,6 +235,26 @@ def test_result_inputs_names_and_title():
     assert unnamed.title == "Shaped response of P"
 
 
+def test_generic_plant_names_left_out_of_titles():
+    # python-control names an unnamed system sys[k] (sys[k]$sampled once
+    # sampled): a title reads without it.
+    shaper = zv(1.0, 0.1)
+    t = np.arange(0, 40, shaper.duration / 20)
+    plant = ct.ss(ct.tf([1.0], [1.0, 0.2, 1.0]))
+    assert plant.name.startswith("sys[")
+    resp = cs.shaped_response(plant, shaper, t)
+    assert (resp.sysname, resp.title) == ("ZV", "Shaped response with ZV")
+    bare = cs.shaped_response(plant, shaper.with_name(None), t)
+    assert bare.title == "Shaped response"
+    assert bare.sysname == plant.name
+    sampled = ct.sample_system(plant, shaper.duration / 20)
+    assert "$sampled" in sampled.name
+    assert cs.shaped_response(sampled, shaper, t).title == (
+        "Shaped response with ZV")
+    named = cs.shaped_response(ct.ss(plant, name="sys"), shaper, t)
+    assert named.title == "Shaped response of sys with ZV"
+
+
 def test_transfer_function_and_state_space_agree():
     wn, zeta = 1.0, 0.1
     shaper = ei(wn)
