@@ -1,11 +1,11 @@
-"""control_shapers: input shapers and minimax robust command shaping.
+r"""control_shapers: input shapers and minimax robust command shaping.
 
 An extension of python-control (``import control as ct``) following T.
 Singh, "Minimax Design of Robust Controllers for Flexible Systems".  The
 package is layered; each subpackage imports only those listed before it:
 
 * :mod:`~control_shapers.shapers`: the value types, :class:`Shaper` (the
-  impulse sequence ``sum_i A_i exp(-s T_i)``, with its frequency response,
+  impulse sequence :math:`\sum_i A_i e^{-s T_i}`, with its frequency response,
   FIR transfer function, digitization, residual vibration, JSON and C
   export) and the bang-bang command :class:`BangBang`.
 * :mod:`~control_shapers.plants`: :class:`MechanicalSystem`

@@ -26,9 +26,9 @@ _MAX_BUFFER_SIZE = 2 ** 24
 
 # -- streaming -------------------------------------------------------------
 class StreamingShaper:
-    """Real-time FIR filter of a shaper sampled at `dt`.
+    r"""Real-time FIR filter of a shaper sampled at `dt`.
 
-    ``y[k] = sum_j c_j u[k - d_j]``, with coefficients ``c_j`` the
+    :math:`y[k] = \sum_j c_j u[k - d_j]`, with coefficients ``c_j`` the
     shaper's amplitudes and integer delays ``d_j = T_j / dt``; the input
     before the first sample is taken as zero, as in
     :meth:`Shaper.shape <control_shapers.Shaper.shape>`, which gives the
@@ -180,7 +180,7 @@ class StreamingShaper:
         self._head = 0
 
     def step(self, u):
-        """Filter one input sample.
+        r"""Filter one input sample.
 
         Parameters
         ----------
@@ -190,7 +190,7 @@ class StreamingShaper:
         Returns
         -------
         float
-            ``y[k] = sum_j c_j u[k - d_j]``.
+            :math:`y[k] = \sum_j c_j u[k - d_j]`.
         """
         u = _validate.real_scalar(u, "u")
         ring = self._ring

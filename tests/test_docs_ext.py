@@ -4,6 +4,7 @@ These need the docs extra (``pip install ".[docs]"``); without it they are
 skipped.  The docs build (``sphinx -W``, CI) exercises them on every page.
 """
 
+import html
 import inspect
 import pathlib
 import sys
@@ -197,3 +198,45 @@ def test_class_summaries_list_every_public_method():
             # documented there; every member of the package is listed.
             if owner.__module__.startswith("control_shapers"):
                 assert name in shown, (name, member)
+
+
+def _literal(text):
+    return ('<code class="docutils literal"><span class="pre">'
+            + html.escape(text) + '</span></code>')
+
+
+@pytest.mark.parametrize("text, formula", [
+    ("sum_i A_i exp(-s T_i)", True),
+    ("wd = wn sqrt(1 - zeta**2)", True),
+    ("|u| <= u_max", True),
+    ("min z subject to F(p_k)**2 <= z", True),
+    ("V <= 5 %", True),
+    ("H(z) = sum_j c_j z^(-d_j)", True),
+    # Python stays code, and so does a condition quoted from its left.
+    ("x**2 + a[i]", False),
+    ("V <= vtol", False),
+    ("np.sqrt(1 - zeta**2)", False),
+    ("<= ct.config.defaults['shapers.ring_zeta']", False),
+    ("cs.ZV(wn, zeta) ** 2", False),
+    ("build(**params) -> plant", False),     # listed code
+    ("python -m pip install .", False),      # no sign of a formula
+])
+def test_ascii_formulas_in_inline_code(tmp_path, text, formula):
+    assert cs_checks.ascii_formula(text) is formula
+    root = _site(tmp_path, {"index.html": _literal(text)})
+    _, math = cs_checks.check_build(root)
+    assert bool(math) is formula, math
+
+
+def test_pending_formulas_let_through_and_kept_short(tmp_path):
+    root = _site(tmp_path, {"a.html": _literal("sum_i A_i exp(-s T_i)"),
+                            "b.html": _literal("sum_i A_i exp(-s T_i)")})
+    pending = {("a.html", "sum_i A_i exp(-s T_i)"),
+               ("c.html", "wd = wn sqrt(1 - zeta**2)")}
+    _, math = cs_checks.check_build(root, frozenset(pending))
+    # b.html is not listed; c.html's entry is shown nowhere any more.
+    assert sorted((str(page), problem.split(":")[0]) for page, problem
+                  in math) == [("b.html", "an ASCII formula in inline code"),
+                               ("c.html", "listed as pending but not shown "
+                                          "(delete it from cs_ascii_pending"
+                                          ".py)")]

@@ -43,9 +43,9 @@ def _hz_to_rad(fn, name="fn"):
 
 
 def _damped_half_period_and_ratio(wn, zeta):
-    """Half the damped period ``pi / wd`` (s) and the decay over it.
+    r"""Half the damped period ``pi / wd`` (s) and the decay over it.
 
-    The ratio ``K = exp(-zeta pi / sqrt(1 - zeta**2))`` is how much the
+    The ratio :math:`K = e^{-\zeta \pi / \sqrt{1 - \zeta^2}}` is how much the
     mode's free vibration shrinks in half a damped period.
     """
     root_1mz2 = np.sqrt(1 - zeta ** 2)

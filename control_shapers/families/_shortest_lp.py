@@ -1,12 +1,13 @@
-"""The shortest positive filter with ``V <= vtol`` at mode points
+r"""The shortest positive filter with ``V <= vtol`` at mode points
 (private; one solver for :class:`~control_shapers.SI` and the
 shortest-filter designers of :mod:`control_shapers.design`).
 
 For a fixed duration ``T`` and impulses on a time grid of ``[0, T]``,
 positive amplitudes summing to 1 with ``V(w_p, zeta_p) <= r`` at every
 point ``p`` are a linear feasibility problem: ``V`` is the modulus of a
-phasor linear in the amplitudes, and ``|P| <= r`` is the intersection of
-the half-planes ``Re(P e^{-j theta}) <= r``.  :class:`_GridLP` minimises
+phasor linear in the amplitudes, and :math:`|P| \le r` is the intersection of
+the half-planes :math:`\operatorname{Re}(P e^{-j \theta}) \le r`.  :class:`_GridLP`
+minimises
 ``r`` over a small working set of (point, direction) half-planes and adds
 the tangent half-plane of every point the solution violates (cutting
 planes; the LP value is a lower bound of the grid's min-max ``V``, the
@@ -46,8 +47,8 @@ _MAX_ROUNDS = 12
 
 
 def _basis(w, z, t, T):
-    """Phasor of a unit impulse at each time `t` for each point: (P, n),
-    ``exp(-z w (T - t)) exp(j w sqrt(1 - z^2) t)`` (exponent <= 0)."""
+    r"""Phasor of a unit impulse at each time `t` for each point: (P, n),
+    :math:`e^{-z w (T - t)} e^{j w \sqrt{1 - z^2} t}` (exponent <= 0)."""
     wd = w * np.sqrt(1 - z ** 2)
     return np.exp((-(z * w))[:, None] * (T - t)[None, :]
                   + 1j * wd[:, None] * t[None, :])

@@ -264,7 +264,7 @@ _EI_NOTES = """
     (:class:`ThreeHumpEI` drops its outer upper zero above
     ``zeta = 0.25``, see there).
     (Fixing the times to an equal spacing instead leaves the undamped
-    system singular: asymmetric amplitude changes do not move ``|V|``
+    system singular: asymmetric amplitude changes do not move :math:`|V|`
     at first order, and the damped solution does not tend to the
     closed form.)  A zero is two real equations (``Re P = Im P = 0`` for
     the phasor ``P`` whose modulus is ``V``) and a hump two
@@ -388,7 +388,7 @@ class TwoHumpEI(_ExtraInsensitive):
     Notes
     -----
     Undamped: ``X = (V**2 (sqrt(1 - V**2) + 1))**(1/3)``,
-    ``A1 = (3 X**2 + 2 X + 3 V**2) / (16 X)``, ``A2 = 1/2 - A1``,
+    :math:`A_1 = (3 X^2 + 2 X + 3 V^2) / (16 X)`, ``A2 = 1/2 - A1``,
     amplitudes ``[A1, A2, A2, A1]`` at ``[0, 0.5, 1, 1.5] T``,
     ``T = 2 pi / wn``.  Unknowns (10): three amplitudes, three times, two
     hump and two outer-zero frequencies; equations (10): phasor zero at
@@ -459,7 +459,7 @@ class ThreeHumpEI(_ExtraInsensitive):
 
     Notes
     -----
-    Undamped: ``A1 = (1 + 3V + 2 sqrt(2V (V + 1))) / 16``,
+    Undamped: :math:`A_1 = (1 + 3V + 2 \\sqrt{2V (V + 1)}) / 16`,
     ``A2 = (1 - V) / 4``, ``A3 = 1 - 2 (A1 + A2)``, amplitudes
     ``[A1, A2, A3, A2, A1]`` at ``[0, 0.5, 1, 1.5, 2] T``,
     ``T = 2 pi / wn``.

@@ -71,14 +71,14 @@ def _si_check(amplitudes, times, w_band, zetas, vtol=None):
 
 
 def _shortest_insensitive(band, zetas, zetas_fine, vtol, counts):
-    """The shortest-filter solve of :class:`SI` (the LP of
+    r"""The shortest-filter solve of :class:`SI` (the LP of
     :mod:`._shortest_lp`) on the band normalised to its geometric centre
     1 (times come back in units of 1 / centre).
 
     `counts` are the numbers of impulses allowed: one value fixes it,
     else the largest is the cap.  Returns ``(violation, amplitudes,
-    times, worst, infeasible)``: ``violation`` 0 when ``max V <= vtol (1
-    + 1e-6)`` on the check, ``worst`` the check's largest ``V``,
+    times, worst, infeasible)``: ``violation`` 0 when :math:`\max V \le
+    \mathrm{vtol} (1 + 10^{-6})` on the check, ``worst`` the check's largest ``V``,
     ``infeasible`` True when the LP proves that no positive filter of at
     most the searched length exists.
     """
@@ -191,7 +191,7 @@ class SI(Shaper):
     points per period of ``V(w)``, at least 201, times 21 damping ratios
     for a range), every local maximum near the tolerance polished by
     Brent's method; the points that fail are added and the problem solved
-    again until ``max V <= vtol (1 + 1e-6)``.  The LP is global on its
+    again until :math:`\max V \le \mathrm{vtol} (1 + 10^{-6})`.  The LP is global on its
     time grid, so the duration is the shortest of that grid up to the
     polish; the search is bounded by ``max_impulses - 1`` times the ZV
     length of the low end (a design is refused with a warning only when

@@ -108,7 +108,8 @@ class MultiModeFilter(Shaper):
 
 
 def _pole_equations(x, poles, multiplicity, k):
-    """Re/Im of ``d^r H / ds^r (s_i)``, ``r < multiplicity``, every pole."""
+    r"""Re/Im of :math:`d^r H / \mathrm{ds}^r (s_i)`, ``r < multiplicity``, every
+        pole."""
     amplitudes = np.append(x[:k - 1], 1 - x[:k - 1].sum())
     times = np.concatenate(([0.0], x[k - 1:]))
     terms = amplitudes * np.exp(-np.multiply.outer(poles, times))
@@ -121,12 +122,13 @@ def _pole_equations(x, poles, multiplicity, k):
 
 
 def from_poles(poles, *, multiplicity=1, positive=True, name=None):
-    """Multi-mode time-delay filter whose zeros cancel given poles.
+    r"""Multi-mode time-delay filter whose zeros cancel given poles.
 
     Solves the nonlinear equations of the paper's Eqs. (6)-(7): the filter
-    :math:`A_0 + A_1 e^{-s T_1} + ... + A_{k-1} e^{-s T_{k-1}}` with
-    ``sum A_i = 1`` must vanish at every pole pair
-    ``s_i = -zeta_i wn_i +- j wn_i sqrt(1 - zeta_i**2)`` (and, for the
+    :math:`A_0 + A_1 e^{-s T_1} + \dots + A_{k-1} e^{-s T_{k-1}}` with
+    :math:`\sum A_i = 1` must vanish at every pole pair
+    :math:`s_i = -\zeta_i \omega_{n,i} \pm j \omega_{n,i} \sqrt{1 - \zeta_i^2}` (and,
+    for the
     robust filter, so must its first ``multiplicity - 1`` derivatives with
     respect to ``s``).  With ``m`` pole pairs that is ``2 m r`` real
     equations plus the sum; ``k = m r + 1`` impulses give as many
@@ -140,9 +142,9 @@ def from_poles(poles, *, multiplicity=1, positive=True, name=None):
         pair counted once) or a python-control system, whose poles
         ``ct.poles(sys)`` are used (for a discrete-time system their
         continuous equivalents ``log(z) / dt``; a real ``z``, a negative
-        one too, is a real pole).  Real poles (``Im s <= 1e-9 max(1,
-        |s|)``) are ignored (they do not oscillate); repeated pairs
-        (within ``1e-5 |s|``) are counted once, the same rule as
+        one too, is a real pole).  Real poles (:math:`\operatorname{Im} s \le 10^{-9}
+        \max(1, |s|)`) are ignored (they do not oscillate); repeated pairs
+        (within :math:`10^{-5} |s|`) are counted once, the same rule as
         :func:`from_plant`.
     multiplicity : int, optional
         Multiplicity ``r`` of the filter's zero at each pole, >= 1.
@@ -161,7 +163,7 @@ def from_poles(poles, *, multiplicity=1, positive=True, name=None):
     -------
     MultiModeFilter
         The shortest solution found (a :class:`Shaper` with ``poles``,
-        ``wn``, ``zeta`` and ``multiplicity``).  ``|H(s_i)|`` (and the
+        ``wn``, ``zeta`` and ``multiplicity``).  :math:`|H(s_i)|` (and the
         derivatives) are zero to 1e-11.
 
     Raises

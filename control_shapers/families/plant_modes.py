@@ -8,13 +8,15 @@ __all__ = ["from_plant"]
 
 
 def from_plant(plant, shaper=ZV, mode=None, **kwargs):
-    """Design a shaper for an underdamped mode of a python-control system.
+    r"""Design a shaper for an underdamped mode of a python-control system.
 
     The modes are the complex pole pairs of `plant`, as ``ct.damp(plant)``
-    reports them: a pole ``s`` with ``Im s > 1e-9 max(1, |s|)`` (one of
+    reports them: a pole ``s`` with :math:`\operatorname{Im} s > 10^{-9} \max(1, |s|)`
+    (one of
     each conjugate pair) is a mode of undamped natural frequency
-    ``|s|`` (rad/s) and damping ratio ``-Re s / |s|`` (undamped poles
-    included), repeated pairs (within ``1e-5 |s|``) counted once, sorted
+    :math:`|s|` (rad/s) and damping ratio :math:`-\operatorname{Re} s / |s|` (undamped
+    poles
+    included), repeated pairs (within :math:`10^{-5} |s|`) counted once, sorted
     by undamped natural frequency and then damping ratio.  The same rule
     selects the poles of :func:`from_poles`.
 
@@ -36,9 +38,9 @@ def from_plant(plant, shaper=ZV, mode=None, **kwargs):
         :func:`~control_shapers.ringing_modes`, so that a closed loop's
         well-damped servo pair is passed over); 'least_damped': the mode
         of smallest damping ratio; 'most_resonant': the mode of largest
-        resonance peak relative to the DC gain, ``|H(j wd)| / |H(0)|`` at
+        resonance peak relative to the DC gain, :math:`|H(j \omega_d)| / |H(0)|` at
         its damped natural frequency ``wd`` (rad/s), with the integrators
-        of a plant with poles at the origin removed (``s^p H(s)``) and the
+        of a plant with poles at the origin removed (:math:`s^p H(s)`) and the
         largest singular value for several inputs or outputs.
     **kwargs
         Further arguments of the shaper class (``vtol``, ``n``, ``name``,

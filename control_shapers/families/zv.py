@@ -14,16 +14,16 @@ __all__ = ["ZV", "ZVD", "ZVDD", "ZVDDD", "ZVDn", "MZV", "TimeDelayFilter"]
 
 
 class ZVDn(_ModalShaper):
-    """Zero-vibration shaper with ``n`` zero derivatives (ZV-D^n).
+    r"""Zero-vibration shaper with ``n`` zero derivatives (ZV-D^n).
 
     The mode is given by its undamped natural frequency `wn` in rad/s;
     for one in hertz use ``ZVDn.from_hz(fn, ...)``.
 
     The ``n + 1``-fold cascade of :class:`ZV` (``n = num_derivatives``):
     residual vibration and its first ``n`` derivatives with respect to the
-    frequency vanish at the design mode.  Amplitudes ``binom(n+1, i)
-    K**i`` (normalised to sum 1) at times ``i Td / 2``, ``i = 0 .. n+1``,
-    with ``K = exp(-zeta pi / sqrt(1 - zeta**2))``.
+    frequency vanish at the design mode.  Amplitudes :math:`\binom{n+1}{i}
+    K^i` (normalised to sum 1) at times ``i Td / 2``, ``i = 0 .. n+1``,
+    with :math:`K = e^{-\zeta \pi / \sqrt{1 - \zeta^2}}`.
 
     Parameters
     ----------
@@ -49,7 +49,8 @@ class ZVDn(_ModalShaper):
 
     Notes
     -----
-    ``Td = 2 pi / wd`` is the damped period, ``wd = wn sqrt(1 - zeta**2)``
+    ``Td = 2 pi / wd`` is the damped period, :math:`\omega_d = \omega_n \sqrt{1 -
+    \zeta^2}`
     the damped natural frequency; the duration is ``(n + 1) Td / 2``.
 
     Examples
@@ -85,14 +86,15 @@ class ZVDn(_ModalShaper):
 
 
 class ZV(ZVDn):
-    """Zero-vibration (ZV) shaper: two impulses half a damped period apart.
+    r"""Zero-vibration (ZV) shaper: two impulses half a damped period apart.
 
     The mode is given by its undamped natural frequency `wn` in rad/s;
     for one in hertz use ``ZV.from_hz(fn, ...)``.
 
     Amplitudes ``[1, K] / (1 + K)`` with
-    ``K = exp(-zeta pi / sqrt(1 - zeta**2))`` at times ``[0, Td / 2]``,
-    ``Td = 2 pi / wd`` the damped period, ``wd = wn sqrt(1 - zeta**2)``.
+    :math:`K = e^{-\zeta \pi / \sqrt{1 - \zeta^2}}` at times ``[0, Td / 2]``,
+    ``Td = 2 pi / wd`` the damped period, :math:`\omega_d = \omega_n \sqrt{1 -
+    \zeta^2}`.
     The residual vibration of the design mode is zero.
 
     Parameters
@@ -113,7 +115,7 @@ class ZV(ZVDn):
     --------
     The nonrobust filter of Singh's spring-mass-dashpot example
     (``wn = 1`` rad/s, ``zeta = 0.1``), Eq. (39):
-    ``0.5783 + 0.4217 exp(-3.1574 s)``.
+    :math:`0.5783 + 0.4217 e^{-3.1574 s}`.
 
     >>> import control_shapers as cs
     >>> zv = cs.ZV(1.0, 0.1)
@@ -131,7 +133,7 @@ class ZVD(ZVDn):
     The mode is given by its undamped natural frequency `wn` in rad/s;
     for one in hertz use ``ZVD.from_hz(fn, ...)``.
 
-    Equal to ``ZV(wn, zeta) ** 2``: amplitudes ``[1, 2K, K**2]``
+    Equal to ``ZV(wn, zeta) ** 2``: amplitudes :math:`[1, 2K, K^2]`
     normalised, at times ``[0, Td/2, Td]`` (``Td`` damped period); see
     :class:`ZVDn`.
 
@@ -211,16 +213,17 @@ class ZVDDD(ZVDn):
 
 
 class TimeDelayFilter(ZVDn):
-    """Singh-Vadali time-delay filter and its `order`-fold cascade.
+    r"""Singh-Vadali time-delay filter and its `order`-fold cascade.
 
     The mode is given by its undamped natural frequency `wn` in rad/s;
     for one in hertz use ``TimeDelayFilter.from_hz(fn, ...)``.
 
     The single filter (paper Eqs. 1-5) cancels the mode's poles
-    ``s = -zeta wn +- j wn sqrt(1 - zeta**2)``:
+    :math:`s = -\zeta \omega_n \pm j \omega_n \sqrt{1 - \zeta^2}`:
 
-    ``(A0 + exp(-s T)) / (A0 + 1)``, ``A0 = exp(zeta pi / sqrt(1 - zeta**2))``,
-    ``T = pi / (wn sqrt(1 - zeta**2))`` (half the damped period).
+    :math:`(A_0 + e^{-s T}) / (A_0 + 1)`, :math:`A_0 = e^{\zeta \pi / \sqrt{1 -
+    \zeta^2}}`,
+    :math:`T = \pi / (\omega_n \sqrt{1 - \zeta^2})` (half the damped period).
 
     ``order`` cascaded copies are the robust filter (``order=2``: zero
     residual vibration and zero derivative, paper Eq. 40).  The filter of
@@ -252,10 +255,10 @@ class TimeDelayFilter(ZVDn):
 
     Notes
     -----
-    The paper prints Eq. (40) as ``0.3344 + 0.4877 exp(-3.1574 s) +
-    0.1788 exp(-6.3148 s)``; those amplitudes sum to 1.0009.  The exact
+    The paper prints Eq. (40) as :math:`0.3344 + 0.4877 e^{-3.1574 s}
+    + 0.1788 e^{-6.3148 s}`; those amplitudes sum to 1.0009.  The exact
     cascade of Eq. (39) with itself has last amplitude
-    ``0.4217**2 = 0.1778`` (0.17783), which is what this class returns.
+    :math:`0.4217^2 = 0.1778` (0.17783), which is what this class returns.
 
     Examples
     --------
@@ -309,16 +312,16 @@ class TimeDelayFilter(ZVDn):
 
 
 class MZV(_ModalShaper):
-    """Modified zero-vibration (MZV) shaper: impulses 3/8 damped period apart.
+    r"""Modified zero-vibration (MZV) shaper: impulses 3/8 damped period apart.
 
     The mode is given by its undamped natural frequency `wn` in rad/s;
     for one in hertz use ``MZV.from_hz(fn, ...)``.
 
     Three impulses at times ``[0, 3 Td / 8, 3 Td / 4]`` (``Td = 2 pi / wd``
-    damped period, ``wd = wn sqrt(1 - zeta**2)``), shorter than ZVD's
+    damped period, :math:`\omega_d = \omega_n \sqrt{1 - \zeta^2}`), shorter than ZVD's
     ``Td``.  Amplitudes ``[1 - 1/sqrt2, sqrt2 - 1, 1 - 1/sqrt2]`` weighted
-    by ``K**0, K**1, K**2`` with ``K = exp(-0.75 zeta pi / sqrt(1 -
-    zeta**2))`` and normalised, which makes the residual vibration of the
+    by ``K**0, K**1, K**2`` with :math:`K = e^{-0.75 \zeta \pi / \sqrt{1
+    - \zeta^2}}` and normalised, which makes the residual vibration of the
     design mode exactly zero at any damping.
 
     Parameters

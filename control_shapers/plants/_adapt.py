@@ -121,8 +121,9 @@ def as_residual_models(plant, params=None, *, name="plant", Q=None,
 
 
 def _realised(plant, Q, target, name):
-    """A state-space plant in the engine's realisation, with its weight
-    and target moved to the balanced coordinates ``x = diag(t) x_b``."""
+    r"""A state-space plant in the engine's realisation, with its weight
+    and target moved to the balanced coordinates :math:`x = \operatorname{diag}(t)
+    x_b`."""
     sys, t = realise(_validate.statespace(plant, name), name)
     n = t.size
     if np.all(t == 1):

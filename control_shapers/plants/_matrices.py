@@ -27,7 +27,7 @@ def sym2_eigh(S):
 
 
 def absmax(mat):
-    """``max |mat|`` of each matrix of a stack (..., n, n).  Small
+    r""":math:`\max |\mathrm{mat}|` of each matrix of a stack (..., n, n).  Small
     matrices are reduced entry by entry: NumPy's reduction over short
     trailing axes costs several times more."""
     n = mat.shape[-1] * mat.shape[-2]
@@ -190,7 +190,7 @@ def _positive_definite(mat, name, hint=""):
 
 
 def _solve_shared(M, rhs):
-    """``M^-1 rhs`` for one matrix (n, n) and a stack (..., n, p):
+    r""":math:`M^{-1} \mathrm{rhs}` for one matrix (n, n) and a stack (..., n, p):
     elementwise for a diagonal `M` (masses; exact), else one inverse (a
     mass matrix is symmetric positive definite, so the inverse is as
     accurate as a solve) applied by one broadcast product."""
@@ -204,7 +204,7 @@ def _solve_shared(M, rhs):
 
 
 def _solve_stack(M, rhs):
-    """``M^-1 rhs`` for a matrix (n, n) or a stack (N, n, n) and a stack
+    r""":math:`M^{-1} \mathrm{rhs}` for a matrix (n, n) or a stack (N, n, n) and a stack
     of right-hand sides (..., n, p); :func:`_solve_shared` when `M` is
     not stacked."""
     n = M.shape[-1]
@@ -216,8 +216,8 @@ def _solve_stack(M, rhs):
 
 
 def _energy_root(Q):
-    """``L^T`` with ``Q = L L^T`` for a symmetric positive semidefinite
-    weight: terminal-state equations ``L^T e = 0`` have the scale of the
+    """``L^T`` with :math:`Q = L L^T` for a symmetric positive semidefinite
+    weight: terminal-state equations :math:`L^T e = 0` have the scale of the
     energy (a symmetric square root, so a singular Q works too)."""
     w, V = np.linalg.eigh((Q + Q.T) / 2)
     return (V * np.sqrt(np.maximum(w, 0.0))) @ V.T

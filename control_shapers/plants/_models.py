@@ -77,7 +77,7 @@ class ResidualModels:
         ``(M, C, K, D, R, y_f)`` or ``(A, B, Q, x_f)``; each either shared
         (no sample axis) or stacked with a leading axis of length `N`.  A
         mechanical system whose target is the unit-input equilibrium
-        (`scaled`) has no ``y_f`` block: ``y_f = K^-1 D`` is computed when
+        (`scaled`) has no ``y_f`` block: :math:`y_f = K^{-1} D` is computed when
         first needed, or supplied by the engine from its modes
         (:meth:`set_target`).
     scaled : bool
@@ -344,7 +344,7 @@ def state_models(A, B, Q, x_f, scaled):
 
 def mechanical_models(M, C, K, D, R, y_f, scaled, batch_size, exact=False):
     """Models of a mechanical system's blocks (`batch_size` None for one
-    system; `y_f` None for the equilibrium ``K^-1 D``): stacked blocks of
+    system; `y_f` None for the equilibrium :math:`K^{-1} D`): stacked blocks of
     length 1 are kept as shared ones."""
     N = 1 if batch_size is None else int(batch_size)
     blocks = []

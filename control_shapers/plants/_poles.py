@@ -1,4 +1,4 @@
-"""Underdamped modes from poles: one rule for every module.
+r"""Underdamped modes from poles: one rule for every module.
 
 Which poles are modes, used by every user of the modes (which of them
 ring is then :func:`~control_shapers.ringing_modes`'s rule, in
@@ -8,15 +8,17 @@ ring is then :func:`~control_shapers.ringing_modes`'s rule, in
   system's poles ``z`` map to ``s = log(z) / dt``, as ``ct.damp`` maps
   them; a real ``z`` (negative ones included: they have no conjugate
   partner) maps to a real ``s``.  A pole is oscillatory if
-  ``Im s > 1e-9 max(1, |s|)``: one pole of each conjugate pair, and real
+  :math:`\operatorname{Im} s > 10^{-9} \max(1, |s|)`: one pole of each conjugate pair,
+  and real
   poles are excluded even with a rounding-size imaginary part.
 * **Modes.** Each oscillatory pole is a mode with undamped natural
-  frequency ``wn = |s|`` (rad/s) and damping ratio
-  ``zeta = -Re s / |s|``.  A real part up to ``1e-12 max(1, |s|)`` above
+  frequency :math:`\omega_n = |s|` (rad/s) and damping ratio
+  :math:`\zeta = -\operatorname{Re} s / |s|`.  A real part up to :math:`10^{-12}
+  \max(1, |s|)` above
   zero is rounding of a marginally stable pole (``zeta = 0``); a larger
   one is an unstable mode (``zeta < 0``).
 * **Order.** By increasing ``wn``, ties by increasing ``zeta``.
-* **Near-duplicates.** A pole within ``1e-5 |s|`` (complex distance) of
+* **Near-duplicates.** A pole within :math:`10^{-5} |s|` (complex distance) of
   one already kept is the same mode and is dropped: repeated pairs
   (symmetric structures) come out of the eigenvalue solver split by about
   ``eps**(1/multiplicity)``.  The first pole of such a cluster in the
@@ -45,7 +47,7 @@ def _scale(poles):
 
 
 def continuous_poles(sys):
-    """All poles of `sys` in the continuous-time plane, rad/s.
+    r"""All poles of `sys` in the continuous-time plane, rad/s.
 
     Parameters
     ----------
@@ -57,7 +59,7 @@ def continuous_poles(sys):
     ndarray of complex
         ``ct.poles(sys)``; for a discrete-time system ``log(z) / dt``,
         with real ``z`` (negative ones too) mapped to the real
-        ``log(|z|) / dt``, so that they are not taken for modes.
+        :math:`\log(|z|) / \,\mathrm{d}t`, so that they are not taken for modes.
     """
     poles = np.asarray(ct.poles(sys), dtype=complex)
     if not sys.isdtime(strict=True):
@@ -84,7 +86,7 @@ def _oscillatory_index(poles):
 
 
 def oscillatory_poles(poles):
-    """Distinct oscillatory poles, one per underdamped mode.
+    r"""Distinct oscillatory poles, one per underdamped mode.
 
     Parameters
     ----------
@@ -94,9 +96,10 @@ def oscillatory_poles(poles):
     Returns
     -------
     ndarray of complex
-        The poles with ``Im s > 1e-9 max(1, |s|)``, near-duplicates
-        (within ``1e-5 |s|``) dropped, sorted by undamped natural
-        frequency ``|s|`` and then damping ratio (see the module notes).
+        The poles with :math:`\operatorname{Im} s > 10^{-9} \max(1, |s|)`,
+        near-duplicates
+        (within :math:`10^{-5} |s|`) dropped, sorted by undamped natural
+        frequency :math:`|s|` and then damping ratio (see the module notes).
         Unstable poles are kept; the caller decides.
     """
     poles = np.asarray(poles, dtype=complex).reshape(-1)
@@ -133,11 +136,11 @@ def underdamped_modes(sys):
 
 
 def resonance(sys, wn, zeta):
-    """Peak gain of each mode relative to the DC gain: ``|H(j wd)| /
-    |H(0)|`` with ``wd`` the damped natural frequency (rad/s); for a plant
-    with integrators (p poles at the origin) ``s^p H(s)`` replaces ``H``.
+    r"""Peak gain of each mode relative to the DC gain: :math:`|H(j
+    \omega_d)| / |H(0)|` with ``wd`` the damped natural frequency (rad/s); for a plant
+    with integrators (p poles at the origin) :math:`s^p H(s)` replaces ``H``.
     Several inputs or outputs use the largest singular value.  A
-    discrete-time system is evaluated at ``z = exp(s dt)``, its
+    discrete-time system is evaluated at :math:`z = e^{s \mathrm{dt}}`, its
     integrators are its poles at ``z = 1`` and ``((z - 1) / dt)^p``
     replaces ``s^p``."""
     A = np.asarray(sys.A, float)

@@ -14,7 +14,7 @@ balanced state-space model of a fixed plant.
   scales states by more than ``2**20`` relative to each other, is
   rescaled by a diagonal similarity of powers of two (exact in floating
   point; input-output behaviour unchanged) that balances the rows and
-  columns of ``[[A, |B|], [|C|, 0]]`` (``scipy.linalg.matrix_balance``):
+  columns of :math:`[[A, |B|], [|C|, 0]]` (``scipy.linalg.matrix_balance``):
   python-control realises a Pade delay of order 15 with entries up to
   about 1e34, which overflows the residual engine's exponentials;
   balanced, its entries are about 1e4.  A realisation that needs less
@@ -110,8 +110,8 @@ def _block_log(A, B, dt):
 
 
 def balance_scaling(A, B, C):
-    """The diagonal ``t`` (powers of two) of the similarity ``x = T x_b``
-    that balances ``[[A, |B|], [|C|, 0]]``, keeping the input and output
+    """The diagonal ``t`` (powers of two) of the similarity :math:`x = T x_b`
+    that balances :math:`[[A, |B|], [|C|, 0]]`, keeping the input and output
     scale."""
     n = A.shape[0]
     if n == 0:
@@ -133,8 +133,8 @@ def balance_scaling(A, B, C):
 
 
 def balanced(sys):
-    """`sys` in balanced state coordinates, and the scaling ``t``
-    (``x = diag(t) x_b``)."""
+    r"""`sys` in balanced state coordinates, and the scaling ``t``
+    (:math:`x = \operatorname{diag}(t) x_b`)."""
     A, B, C = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C))
     t = balance_scaling(A, B, C)
     if t.size == 0 or t.max() <= _BALANCE_SPREAD * t.min():

@@ -192,7 +192,7 @@ def _as_modes(modes, widen=1.0, participation=None):
 # -- the uncertain modal plant ---------------------------------------------------
 def uncertain_plant_from_modes(modes, *, widen=1.0, zeta_uncertain=True,
                                participation=None, vectorized=True):
-    """The uncertain modal plant whose box is the modes' intervals.
+    r"""The uncertain modal plant whose box is the modes' intervals.
 
     One uncertain parameter per mode frequency, ``'wn0'``, ``'wn1'``, ...
     (modes sorted by frequency), bounded by the mode's ``wn_interval``
@@ -220,7 +220,8 @@ def uncertain_plant_from_modes(modes, *, widen=1.0, zeta_uncertain=True,
         holds them at the estimates.
     participation : array_like, optional
         Static deflection of each mode, in the order of `modes` (> 0,
-        relative; normalised to sum to 1).  Default ``2 |residue| / wn``
+        relative; normalised to sum to 1).  Default :math:`2 |\mathrm{residue}| /
+        \omega_n`
         of each mode, the size of its static gain, or equal
         participations if a residue is missing.
     vectorized : bool, optional
@@ -231,7 +232,7 @@ def uncertain_plant_from_modes(modes, *, widen=1.0, zeta_uncertain=True,
     UncertainPlant
         Its plant is a :class:`MechanicalSystem` in modal coordinates:
         unit modal masses ``M = I``, ``K = diag(wn_i**2)``,
-        ``C = diag(2 zeta_i wn_i)`` and input gains ``D_i = wn_i**2 p_i``,
+        ``C = diag(2 zeta_i wn_i)`` and input gains :math:`D_i = \omega_{n,i}^2 p_i`,
         so that mode ``i``'s static deflection is its participation
         ``p_i`` at every frequency of the box.  The nominal parameters are
         the estimates.  The plant carries the validated modes as
@@ -248,10 +249,10 @@ def uncertain_plant_from_modes(modes, *, widen=1.0, zeta_uncertain=True,
     Notes
     -----
     The residual energy of this plant (:func:`residual_energy`) is
-    ``F**2 = sum_i (v_i**2 + wn_i**2 e_i**2) / 2`` over the modal
+    :math:`F^2 = \sum_i (v_i^2 + \omega_{n,i}^2 e_i^2) / 2` over the modal
     displacement errors ``e_i`` and velocities ``v_i``; undamped, it is
-    ``sum_i (wn_i p_i V_i)**2 / 2`` for residual vibrations ``V_i``, so
-    :func:`minimax_design` weighs each mode by ``wn_i p_i``.
+    :math:`\sum_i (\omega_{n,i} p_i V_i)^2 / 2` for residual vibrations ``V_i``, so
+    :func:`minimax_design` weighs each mode by :math:`\omega_{n,i} p_i`.
 
     Examples
     --------

@@ -40,7 +40,7 @@ __all__ = ["MechanicalSystem", "residual_model"]
 
 
 class MechanicalSystem:
-    """Second-order mechanical model ``M y'' + C y' + K y = D r`` (Eq. 13).
+    r"""Second-order mechanical model ``M y'' + C y' + K y = D r`` (Eq. 13).
 
     Parameters
     ----------
@@ -61,7 +61,7 @@ class MechanicalSystem:
         `K` is singular (rigid-body modes).
     virtual_spring : float or array_like, optional
         The virtual spring ``R`` of Eq. 16 whose potential energy
-        ``1/2 e^T R e`` is added so that the energy is positive definite
+        :math:`\tfrac12 e^T R e` is added so that the energy is positive definite
         for rigid-body modes: a matrix (n x n), or per-coordinate
         stiffnesses (n,) placed on the diagonal.
     name : str, optional
@@ -76,8 +76,8 @@ class MechanicalSystem:
     The state is ``x = [y, y']`` and the residual pseudo-energy at the end
     of a move is
 
-    ``F = sqrt(1/2 e'^T M e' + 1/2 e^T K e + 1/2 e^T R e)``,
-    ``e = y - y_f``, i.e. ``F = sqrt(1/2 (x - x_f)^T Q (x - x_f))`` with
+    :math:`F = \sqrt{\tfrac12 e'^T M e' + \tfrac12 e^T K e + \tfrac12 e^T R e}`,
+    ``e = y - y_f``, i.e. :math:`F = \sqrt{\tfrac12 (x - x_f)^T Q (x - x_f)}` with
     ``Q = blockdiag(K + R, M)``.
 
     Examples
@@ -225,12 +225,12 @@ class MechanicalSystem:
         return state_matrices(self.M, self.C, self.K, self.D, lead)
 
     def energy_weight(self):
-        """The weight ``Q = blockdiag(K + R, M)`` of the residual energy.
+        r"""The weight ``Q = blockdiag(K + R, M)`` of the residual energy.
 
         Returns
         -------
         ndarray (2n, 2n) or (N, 2n, 2n)
-            ``1/2 x^T Q x`` is the kinetic plus potential energy (with
+            :math:`\tfrac12 x^T Q x` is the kinetic plus potential energy (with
             the virtual spring ``R``) of the state ``x = [y, y']``.
         """
         lead = () if self.batch_size is None else (self.batch_size,)
@@ -239,7 +239,7 @@ class MechanicalSystem:
     def _target_displacements(self, target=None):
         """``y_f`` ((n,) or (N, n)) and whether it scales with the final
         input: `target` if given, else the plant's own or the unit-input
-        equilibrium ``K^-1 D``."""
+        equilibrium :math:`K^{-1} D`."""
         n = self.ndof
         if target is not None:
             return _batch_vector(target, "target", n), False
@@ -259,25 +259,27 @@ class MechanicalSystem:
 
 def residual_model(plant, *, Q=None, target=None, modes=None, zeta_max=None,
                    omega_band=None):
-    """Matrices of the residual cost of a plant.
+    r"""Matrices of the residual cost of a plant.
 
-    The residual cost of a move is ``F = sqrt(1/2 e^T Q e)``, ``e =
+    The residual cost of a move is :math:`F = \sqrt{\tfrac12 e^T Q e}`, ``e =
     x(T_f) - x_f`` the state error about the target at the final time.
 
     * A :class:`MechanicalSystem` weighs ``e`` by its mechanical energy
       (kinetic + potential + virtual spring, the paper's Eqs. 15-16).
     * A state-space plant weighs, by default, the **modes that ring**:
-      with ``A = V diag(lam) V^-1`` and ``w_k^H`` the rows of ``V^-1``
-      (``w_k^H v_k = 1``), the error rings in the output as
-      ``sum_k 2 Re(C v_k z_k exp(lam_k t))`` with ``z_k = w_k^H e``, of
-      amplitude ``a_k = 2 ||C v_k|| |z_k|`` (the 2-norm over the
-      outputs).  ``Q = sum_k Q_k`` over the selected modes, each ``Q_k``
+      with :math:`A = V \operatorname{diag}(\lambda) V^{-1}` and ``w_k^H`` the rows of
+      ``V^-1``
+      (:math:`w_k^H v_k = 1`), the error rings in the output as
+      :math:`\sum_k 2 \operatorname{Re}(C v_k z_k e^{\lambda_k t})` with :math:`z_k =
+      w_k^H e`, of
+      amplitude :math:`a_k = 2 \|C v_k\| |z_k|` (the 2-norm over the
+      outputs).  :math:`Q = \sum_k Q_k` over the selected modes, each ``Q_k``
       real symmetric positive semidefinite (rank 2 per output) with
-      ``1/2 e^T Q_k e = a_k**2 / 2``, so ``F = sqrt(sum_k a_k**2 / 2)``
+      :math:`\tfrac12 e^T Q_k e = a_k^2 / 2`, so :math:`F = \sqrt{\sum_k a_k^2 / 2}`
       (see :func:`~control_shapers.modal_weight`).  For a step through a
-      shaper ``sum_i A_i exp(-s t_i)`` ending at its last impulse
-      ``t_n``, ``z_k = (c_k / lam_k) sum_i A_i exp(lam_k (t_n - t_i))``
-      with ``c = V^-1 B``: ``a_k`` is the unshaped step's amplitude times
+      shaper :math:`\sum_i A_i e^{-s t_i}` ending at its last impulse
+      ``t_n``, :math:`z_k = (c_k / \lambda_k) \sum_i A_i e^{\lambda_k (t_n - t_i)}`
+      with :math:`c = V^{-1} B`: ``a_k`` is the unshaped step's amplitude times
       the classic residual vibration ratio ``V_k`` of the mode
       (:meth:`~control_shapers.Shaper.residual_vibration`).  The
       well-damped dynamics of a closed loop (its servo pair), which are
@@ -294,7 +296,7 @@ def residual_model(plant, *, Q=None, target=None, modes=None, zeta_max=None,
         integrated squared output error of the free motion after the move
         (every mode counts; needs a stable plant).  An array: an n x n
         symmetric positive semidefinite weight that sees at least one
-        oscillatory mode (``v_k^H Q v_k > 0``), if the plant has any.
+        oscillatory mode (:math:`v_k^H Q v_k > 0`), if the plant has any.
     target : array_like, optional
         The fixed target: the final state (n,) of a state-space plant, or
         the final displacements (ndof,) of a :class:`MechanicalSystem`

@@ -1,21 +1,23 @@
-"""The modes that ring: selection, modal residual weight, output Gramian.
+r"""The modes that ring: selection, modal residual weight, output Gramian.
 
 A shaped command moves a plant from rest to rest.  What is left after it
 ends is the free motion of the state error ``e = x(T_f) - x_f``.  With
-``A = V diag(lam) V^-1`` the error has modal coordinates ``z_k = w_k^H e``
-(``w_k^H`` the rows of ``V^-1``, so ``w_k^H v_k = 1``) and the output
-rings as ``sum_k 2 Re(C v_k z_k exp(lam_k t))`` over the oscillatory pole
+:math:`A = V \operatorname{diag}(\lambda) V^{-1}` the error has modal coordinates
+:math:`z_k = w_k^H e`
+(``w_k^H`` the rows of ``V^-1``, so :math:`w_k^H v_k = 1`) and the output
+rings as :math:`\sum_k 2 \operatorname{Re}(C v_k z_k e^{\lambda_k t})` over the
+oscillatory pole
 pairs.  The *modal residual weight* of this module measures the ringing
-amplitude ``a_k = 2 |C v_k| |z_k|`` of the selected (by default, lightly
+amplitude :math:`a_k = 2 |C v_k| |z_k|` of the selected (by default, lightly
 damped) modes only, so that the well-damped dynamics of a closed loop,
 which are part of the intended motion, do not count:
 
-``F**2 = 1/2 e^T Q e = sum_k a_k**2 / 2``.
+:math:`F^2 = \tfrac12 e^T Q e = \sum_k a_k^2 / 2`.
 
-For a step through a shaper ``sum_i A_i exp(-s t_i)`` ending at its last
-impulse ``t_n``, ``z_k = (c_k / lam_k) sum_i A_i exp(lam_k (t_n - t_i))``
-with ``c = V^-1 B``: so ``a_k`` is the unshaped step's ringing amplitude
-``2 |C v_k| |c_k / lam_k|`` times the classic residual vibration ratio
+For a step through a shaper :math:`\sum_i A_i e^{-s t_i}` ending at its last
+impulse ``t_n``, :math:`z_k = (c_k / \lambda_k) \sum_i A_i e^{\lambda_k (t_n - t_i)}`
+with :math:`c = V^{-1} B`: so ``a_k`` is the unshaped step's ringing amplitude
+:math:`2 |C v_k| |c_k / \lambda_k|` times the classic residual vibration ratio
 ``V_k`` of the mode (:meth:`~control_shapers.Shaper.residual_vibration`).
 
 Every decomposition here is done on the diagonally balanced ``A``, and the
@@ -164,7 +166,7 @@ def _participating(wn, zeta, share):
 
 
 def _ringing_share(A, B, C):
-    """Unshaped unit-step ringing amplitude ``2 ||C Pi_k B|| / |s_k|`` of
+    r"""Unshaped unit-step ringing amplitude :math:`2 \|C \Pi_k B\| / |s_k|` of
     every oscillatory mode of ``(A, B, C)``: returns the poles (of
     :func:`oscillatory_poles` of the balanced ``A``) and the amplitudes,
     in their order (several inputs or outputs: the 2-norm of
@@ -178,8 +180,8 @@ def _ringing_share(A, B, C):
 
 
 def _share(lam, vr, wh, upper, Bb, Cb):
-    """:func:`_ringing_share` from the eigendecomposition of the balanced
-    ``A`` and the balanced ``B``, ``C``: ``||C v_k|| ||w_k^H B||`` for a
+    r""":func:`_ringing_share` from the eigendecomposition of the balanced
+    ``A`` and the balanced ``B``, ``C``: :math:`\|C v_k\| \|w_k^H B\|` for a
     simple pole, the projector of a repeated one."""
     Bb = np.asarray(Bb, float).reshape(vr.shape[0], -1)
     out = np.empty(upper.size)
@@ -284,7 +286,7 @@ def _ringing_index(wn, zeta, modes=None, zeta_max=None, omega_band=None,
 
 
 def _balance(A):
-    """Diagonal similarity ``A_b = T^-1 A T``; returns ``A_b`` and ``t``
+    """Diagonal similarity :math:`A_b = T^{-1} A T`; returns ``A_b`` and ``t``
     (the diagonal of ``T``).  Powers of two: exact."""
     if A.shape[0] == 0:
         return A, np.ones(0)
@@ -293,10 +295,10 @@ def _balance(A):
 
 
 def _eig(Ab):
-    """Eigenvalues, right eigenvectors and the dual basis ``W^H`` (rows
-    ``w_k^H`` with ``w_k^H v_j = delta_kj``) of a balanced matrix.
+    r"""Eigenvalues, right eigenvectors and the dual basis ``W^H`` (rows
+    ``w_k^H`` with :math:`w_k^H v_j = \delta_{kj}`) of a balanced matrix.
 
-    ``W^H = V^-1`` when ``V`` is well conditioned; otherwise (a defective
+    :math:`W^H = V^{-1}` when ``V`` is well conditioned; otherwise (a defective
     eigenvalue elsewhere, such as the Jordan block of a rigid body) the
     left eigenvectors are computed separately and only pairs of one
     eigenvalue are matched, in :func:`_projector`.
@@ -337,13 +339,13 @@ def _projector(lam, vr, wh, p, k):
 
 def _selected_projectors(A, C, modes=None, zeta_max=None, omega_band=None,
                          B=None):
-    """Output maps ``P_k = C Pi_k`` of the spectral projectors of the
+    r"""Output maps :math:`P_k = C \Pi_k` of the spectral projectors of the
     selected modes (with the input `B`, by their share of the ringing
     too).
 
     Returns ``(upper, P)``: the representative pole of each selected mode
     and a list of complex (p, n) arrays in the original coordinates, so
-    that the ringing amplitude of mode k is ``2 ||P_k e||``.
+    that the ringing amplitude of mode k is :math:`2 \|P_k e\|`.
     """
     Ab, t = _balance(A)
     Cb = C * t
@@ -387,7 +389,7 @@ def _modal_weight(A, C, B=None, **selection):
 
 
 def _output_gramian(A, C):
-    """Observability Gramian ``int exp(A^T t) C^T C exp(A t) dt`` of a
+    r"""Observability Gramian :math:`\int e^{A^T t} C^T C e^{A t} \,\mathrm{d}t` of a
     stable ``(A, C)``, solved on the balanced, time-normalised problem and
     checked to be positive semidefinite."""
     Ab, t = _balance(A)
@@ -420,7 +422,7 @@ def _output_gramian(A, C):
 
 
 def _seen(Qb, vr):
-    """``v_k^H Q v_k`` of every unit eigenvector (columns of `vr`), in
+    """:math:`v_k^H Q v_k` of every unit eigenvector (columns of `vr`), in
     the balanced coordinates of both, relative to the largest eigenvalue
     of ``Q``."""
     v = vr / np.linalg.norm(vr, axis=0)
@@ -430,7 +432,7 @@ def _seen(Qb, vr):
 
 def _check_user_weight(Q, A, name="Q"):
     """Refuse a weight that is not symmetric PSD, or that sees none of the
-    plant's oscillatory modes (``v_k^H Q v_k ~ 0`` for all of them)."""
+    plant's oscillatory modes (:math:`v_k^H Q v_k \approx 0` for all of them)."""
     if np.any(np.abs(Q - Q.T) > 1e-8 + 1e-5 * np.abs(Q.T)):
         raise ValueError(f"{name} must be symmetric (it weights the state "
                          "error as 1/2 e^T Q e)")
@@ -635,7 +637,7 @@ def _state_space(sys):
 
 
 def ringing_modes(sys, *, modes=None, zeta_max=None, omega_band=None):
-    """Undamped natural frequencies and damping of the modes that ring.
+    r"""Undamped natural frequencies and damping of the modes that ring.
 
     This is the package's one rule for the modes that ring; every user
     applies it: the default residual weight
@@ -646,10 +648,12 @@ def ringing_modes(sys, *, modes=None, zeta_max=None, omega_band=None):
     :func:`~control_shapers.compare_shapers` and the initial guess of
     :func:`~control_shapers.minimax_design`.
 
-    * **Modes.** One per oscillatory pole pair ``s`` (``Im s > 1e-9
-      max(1, |s|)``, repeated pairs within ``1e-5 |s|`` counted once), of
-      undamped natural frequency ``wn = |s|`` (rad/s) and damping ratio
-      ``zeta = -Re s / |s|``, sorted by ``wn`` and then ``zeta``.  Real
+    * **Modes.** One per oscillatory pole pair ``s`` (:math:`\operatorname{Im}
+      s > 10^{-9} \max(1, |s|)`, repeated pairs within :math:`10^{-5} |s|` counted
+      once), of
+      undamped natural frequency :math:`\omega_n = |s|` (rad/s) and damping ratio
+      :math:`\zeta = -\operatorname{Re} s / |s|`, sorted by ``wn`` and then ``zeta``.
+      Real
       poles, a rigid body's poles at the origin included, are no modes.
     * **Default.** The modes with ``zeta <= shapers.ring_zeta`` (0.3):
       the well-damped dynamics of a closed loop (its servo pair) are part
@@ -667,7 +671,7 @@ def ringing_modes(sys, *, modes=None, zeta_max=None, omega_band=None):
       each sample.
     * **Participation.** Unless modes are selected by index, a mode
       rings only if the output sees it: its unshaped unit-step ringing
-      amplitude ``2 ||C Pi_k B|| / |s_k|`` (``Pi_k`` its spectral
+      amplitude :math:`2 \|C \Pi_k B\| / |s_k|` (``Pi_k`` its spectral
       projector) times the number of periods it rings, ``1 / zeta``
       (``zeta`` at least 1e-3), must reach ``shapers.ring_share`` (1e-3)
       of the largest selected mode's.  A pole nearly cancelled by a
@@ -731,11 +735,11 @@ def ringing_modes(sys, *, modes=None, zeta_max=None, omega_band=None):
 
 
 def modal_weight(sys, *, modes=None, zeta_max=None, omega_band=None):
-    """Modal residual weight of the selected modes of a plant.
+    r"""Modal residual weight of the selected modes of a plant.
 
     The real symmetric positive semidefinite ``Q`` (rank 2 per selected
-    mode and output) such that ``1/2 e^T Q e = sum_k a_k**2 / 2`` for a
-    state error ``e``, where ``a_k = 2 ||C v_k|| |w_k^H e|`` is the
+    mode and output) such that :math:`\tfrac12 e^T Q e = \sum_k a_k^2 / 2` for a
+    state error ``e``, where :math:`a_k = 2 \|C v_k\| |w_k^H e|` is the
     amplitude with which mode k then rings in the output (see
     :func:`~control_shapers.residual_model`).  It is the default weight of
     state-space plants.
@@ -744,7 +748,7 @@ def modal_weight(sys, *, modes=None, zeta_max=None, omega_band=None):
     ----------
     sys : control.StateSpace or control.TransferFunction
         Continuous-time plant; several outputs use the 2-norm of
-        ``C v_k``.
+        :math:`C v_k`.
     modes, zeta_max, omega_band : optional
         The mode selection (see :func:`ringing_modes`).
 

@@ -305,7 +305,7 @@ class UncertainPlant:
     # -- read-only attributes ------------------------------------------------
     @property
     def build(self):
-        """The builder ``build(**params) -> plant`` (read-only)."""
+        r"""The builder ``build(**params) -> plant`` (read-only)."""
         return self._build
 
     @property
@@ -574,7 +574,7 @@ class UncertainPlant:
         return qmc.scale(unit, self.lower, self.upper)
 
     def weights(self, params):
-        """Weight of each sample: 1 (uniform) or Eq. 17's Gaussian weight.
+        r"""Weight of each sample: 1 (uniform) or Eq. 17's Gaussian weight.
 
         Parameters
         ----------
@@ -584,7 +584,7 @@ class UncertainPlant:
         Returns
         -------
         ndarray (N,)
-            ``w(p) = exp(-(p - p0)^T Gamma^-1 (p - p0))``, or ones.
+            :math:`w(p) = e^{-(p - p0)^T \Gamma^{-1} (p - p0)}`, or ones.
         """
         params = self.as_params(params)
         if self.distribution is None:

@@ -247,10 +247,10 @@ def residual_vibration_plot(data, *fmt, normalized=False, percent=True,
 # -- control profiles ------------------------------------------------------------
 def profile_plot(data, *fmt, ax=None, label=None, title=None,
                  legend_loc=None, rcParams=None, **kwargs):
-    """Control profiles over time, as in the paper's Figs. 5 and 8.
+    r"""Control profiles over time, as in the paper's Figs. 5 and 8.
 
     Draws a :func:`~control_shapers.profile_response`: each profile as
-    the staircase ``u(t) = sum_i A_i H(t - T_i)`` of its steps (the
+    the staircase :math:`u(t) = \sum_i A_i H(t - T_i)` of its steps (the
     shaped unit step of a time-delay filter, or a bang-bang profile).
 
     Parameters

@@ -19,7 +19,7 @@ __all__ = []
 
 
 def phi1_times(lam, tau):
-    """``(exp(lam tau) - 1) / lam``, continuous at ``lam = 0`` (= tau)."""
+    r""":math:`(e^{\lambda \tau} - 1) / \lambda`, continuous at ``lam = 0`` (= tau)."""
     z = lam * tau
     small = np.abs(z) < 1e-8
     safe = np.where(small, 1.0, lam)
@@ -51,7 +51,7 @@ def _gathered(arrays, shape, idx):
 
 
 def _real_roots(g, h, hp, idx, a, w2, d, tau, shape):
-    """Rewrite elements `idx` with real roots and ``max |z| > 1``."""
+    r"""Rewrite elements `idx` with real roots and :math:`\max |z| > 1`."""
     ts, xs0, w2s, ds = _gathered((tau, a, w2, d), shape, idx)
     xs = xs0 * ts
     ps = w2s * ts * ts
@@ -78,7 +78,7 @@ def _real_roots(g, h, hp, idx, a, w2, d, tau, shape):
 
 
 def _taylor(g, h, hp, idx, a, w2, rho, tau, shape):
-    """Rewrite elements `idx` (``max |z| <= 1``) by the Taylor series of
+    r"""Rewrite elements `idx` (:math:`\max |z| \le 1`) by the Taylor series of
     the divided differences in ``z1 + z2`` and ``z1 z2``."""
     ts, a_s, w2s, rhos = _gathered((tau, a, w2, rho), shape, idx)
     sig = 2 * a_s * ts
@@ -105,24 +105,24 @@ def _taylor(g, h, hp, idx, a, w2, rho, tau, shape):
 
 
 def mode_responses(w2, c, tau):
-    """Step and impulse responses of ``q'' + c q' + w2 q = u`` from rest.
+    r"""Step and impulse responses of ``q'' + c q' + w2 q = u`` from rest.
 
     Returns ``g(tau)`` (step response), ``h(tau) = g'(tau)`` (impulse
     response) and ``h'(tau)``, broadcast over the inputs, for any real
     ``w2`` (0 for a rigid-body mode; rad^2/s^2) and ``c`` (1/s), with or
     without repeated roots; ``tau`` in seconds.  With the scaled roots
-    ``z1, z2 = tau (-c/2 +- sqrt(c^2/4 - w2))``: ``g = tau^2 phi1[z1,
-    z2]``, ``h = tau exp[z1, z2]`` and ``h' = (z exp z)[z1, z2]`` (divided
+    ``z1, z2 = tau (-c/2 +- sqrt(c^2/4 - w2))``: :math:`g = \tau^2
+    phi1[z1, z2]`, ``h = tau exp[z1, z2]`` and ``h' = (z exp z)[z1, z2]`` (divided
     differences).  Chosen per element so that none cancels:
 
     * ``w2 = c = 0`` (free rigid body): exactly ``(tau^2/2, tau, 1)``;
-    * ``max |z| <= 1``: the Taylor series of the divided differences in
+    * :math:`\max |z| \le 1`: the Taylor series of the divided differences in
       the symmetric functions ``z1 + z2`` and ``z1 z2``, valid for
       coinciding and vanishing roots;
-    * complex roots: ``exp(x) (cos w, sin w / w)`` with ``x = -c tau/2``;
+    * complex roots: :math:`e^{x} (\cos w, \sin w / w)` with ``x = -c tau/2``;
     * real, well separated roots: the divided differences themselves,
       with the small root computed as ``z1 z2 / z_big``;
-    * real, close roots (``|z| > 1/2`` for both): the same closed form as
+    * real, close roots (:math:`|z| > \tfrac12` for both): the same closed form as
       for complex roots with ``cosh``/``sinh``, written with ``exp(z_i)``
       so that it cannot overflow.
     """

@@ -4,7 +4,7 @@ A classically damped mechanical sample ``M y'' + C y' + K y = D u``
 splits into independent scalar modes ``q'' + c q' + w2 q = u`` whose
 responses have closed forms (:mod:`control_shapers.residual._kernels`).
 :func:`mechanical_modes` finds them from the blocks (one symmetric
-eigendecomposition of ``M^-1/2 K M^-1/2`` per sample, no 2n x 2n matrix);
+eigendecomposition of :math:`M^{-1/2} K M^{-1/2}` per sample, no 2n x 2n matrix);
 :func:`second_order_modes` from a state-space pair ``(A, B)`` that has
 the structure ``x = [y, y']``.  Both return the qualifying samples, their
 modal stiffnesses and dampings and the map from modal responses to
@@ -48,10 +48,10 @@ def safe_inv(V):
 
 
 def _modal_damping(Dm, w2):
-    """The modal dampings ``c`` (N, m) of the modal damping matrices `Dm`
+    r"""The modal dampings ``c`` (N, m) of the modal damping matrices `Dm`
     (N, m, m; overwritten) and whether each sample is classically damped:
-    every coupling ``|Dm_ij|`` within ``CLASSICAL_TOL`` of the pair's own
-    scale ``s_i + s_j``, ``s = sqrt(|w2|) + |c|`` (rad/s).  A pair scale,
+    every coupling :math:`|\mathrm{Dm}_{ij}|` within ``CLASSICAL_TOL`` of the pair's own
+    scale ``s_i + s_j``, :math:`s = \sqrt{|w2|} + |c|` (rad/s).  A pair scale,
     not the sample's largest frequency: a stiff mode must not hide the
     coupling of two slow ones."""
     N, m = w2.shape
@@ -73,18 +73,20 @@ def _modal_damping(Dm, w2):
 
 
 def second_order_modes(A, B):
-    """Independent scalar modes of classically damped second-order samples.
+    r"""Independent scalar modes of classically damped second-order samples.
 
     A sample qualifies when ``A = [[0, I], [-Kt, -Ct]]`` and ``B = [0,
-    b]`` (the state ``[y, y']`` of a :class:`MechanicalSystem`, ``Kt =
-    M^-1 K``, ``Ct = M^-1 C``), ``Kt = Phi diag(w2) Phi^-1`` with a
-    well-conditioned real ``Phi`` (it is similar to the symmetric ``M^-1/2
-    K M^-1/2``, so rigid-body modes are no defect here) and ``Phi^-1 Ct
-    Phi`` is diagonal (classical damping).
+    b]`` (the state ``[y, y']`` of a :class:`MechanicalSystem`, :math:`\tilde{K}
+    = M^{-1} K`, :math:`\tilde{C} = M^{-1} C`), :math:`\tilde{K} = \Phi
+    \operatorname{diag}(w2) \Phi^{-1}` with a
+    well-conditioned real ``Phi`` (it is similar to the symmetric :math:`M^{-1/2}
+    K M^{-1/2}`, so rigid-body modes are no defect here) and :math:`\Phi^{-1}
+    \tilde{C} \Phi` is diagonal (classical damping).
 
     Returns None if `A` has not the structure, else ``(mask, w2, c, W)``:
     the qualifying samples, their modal stiffnesses and dampings (S, m),
-    and ``W = Phi diag(Phi^-1 b)`` (S, m, m) mapping modal responses to
+    and :math:`W = \Phi \operatorname{diag}(\Phi^{-1} b)` (S, m, m) mapping modal
+    responses to
     displacements.
     """
     N, n = A.shape[:2]
@@ -181,8 +183,8 @@ def _symmetric(mat):
 
 
 def _mass_transform(models):
-    """``T`` with ``T^T M T = I`` as ``(apply, S)``: `apply(U)` gives
-    ``T U`` and ``S = T^T K T`` (N, m, m).  Unit masses leave ``K`` as is;
+    """``T`` with :math:`T^T M T = I` as ``(apply, S)``: `apply(U)` gives
+    ``T U`` and :math:`S = T^T K T` (N, m, m).  Unit masses leave ``K`` as is;
     diagonal masses scale it; otherwise a Cholesky factor of ``M``."""
     M, K = models.blocks[0], models.blocks[2]
     if models.stacked(0) and np.array_equal(M, np.broadcast_to(M[0], M.shape)):
@@ -205,11 +207,12 @@ def _mass_transform(models):
 
 
 def mechanical_modes(models):
-    """:func:`second_order_modes` from a mechanical system's blocks.
+    r""":func:`second_order_modes` from a mechanical system's blocks.
 
-    With ``T^T M T = I`` and ``T^T K T = U diag(w2) U^T``, ``Phi = T U``
-    is M-orthonormal (``Phi^-1 = Phi^T M``), the modal input is ``Phi^T
-    D`` and the modal damping ``Phi^T C Phi`` (diagonal for classical
+    With :math:`T^T M T = I` and :math:`T^T K T = U \operatorname{diag}(w2) U^T`, ``Phi
+    = T U``
+    is M-orthonormal (:math:`\Phi^{-1} = \Phi^T M`), the modal input is :math:`\Phi^T
+    D` and the modal damping :math:`\Phi^T C \Phi` (diagonal for classical
     damping).  Returns None when ``K`` is not symmetric (the state-space
     route then decides).
     """

@@ -1,8 +1,8 @@
-"""Residual energy and residual vibration of a shaped step (Sec. V).
+r"""Residual energy and residual vibration of a shaped step (Sec. V).
 
 The public functions over the closed-form engine
 (:mod:`control_shapers.residual.engine`): :func:`residual_energy` is
-``F = sqrt(1/2 e^T Q e)`` with ``e = x(T_f) - x_f`` the terminal state
+:math:`F = \sqrt{\tfrac12 e^T Q e}` with ``e = x(T_f) - x_f`` the terminal state
 error (Eqs. 15-16), :func:`residual_energy_gradient` its analytic gradient
 (Eqs. 25-33), and :func:`mode_residual_vibration` the classic residual
 vibration ratio of one mode of any plant.
@@ -20,13 +20,13 @@ __all__ = ["residual_energy", "residual_energy_gradient",
 
 
 def residual_energy(plant, shaper, params=None, *, t_final=None, Q=None):
-    """Residual energy ``F`` after a step through `shaper` (Eqs. 15-17).
+    r"""Residual energy ``F`` after a step through `shaper` (Eqs. 15-17).
 
-    ``F = sqrt(1/2 e^T Q e)`` with ``e`` the state error about the target
+    :math:`F = \sqrt{\tfrac12 e^T Q e}` with ``e`` the state error about the target
     at the final time (default: the last impulse time).  For a
     :class:`MechanicalSystem`, ``Q`` is its energy (kinetic + potential +
     virtual spring); for a state-space plant, by default the modal weight
-    of its lightly damped modes, ``F = sqrt(sum_k a_k**2 / 2)`` with
+    of its lightly damped modes, :math:`F = \sqrt{\sum_k a_k^2 / 2}` with
     ``a_k`` the amplitude with which mode k rings in the output
     (``Q='output'``: the observability Gramian; see
     :func:`~control_shapers.residual_model`).  With a Gaussian-weighted

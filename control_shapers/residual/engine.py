@@ -1,17 +1,19 @@
-"""The closed-form engine: terminal states and residual energy (Sec. V).
+r"""The closed-form engine: terminal states and residual energy (Sec. V).
 
 For a plant ``x' = A x + B u`` at rest and the step sequence
-``u = sum_i A_i H(t - T_i)`` (a step through a shaper), the state at the
+:math:`u = \sum_i A_i H(t - T_i)` (a step through a shaper), the state at the
 final time ``T_f`` is, by the Van Loan identity (Eqs. 21-23),
 
     x(T_f) = sum_i A_i Gamma(T_f - T_i),
     Gamma(t) = int_0^t exp(A s) ds B
              = top-right block of expm([[A, B], [0, 0]] t).
 
-The gradients (Eqs. 27-33) are ``dx/dA_i = Gamma(T_f - T_i)``,
-``dx/dT_i = -A_i exp(A (T_f - T_i)) B`` and, when ``T_f`` is the last
-impulse time, the final-time term ``dx/dT_f = sum_i A_i exp(A (T_f - T_i)) B``
-(Eq. 33).  The residual energy is ``F = sqrt(1/2 e^T Q e)``, ``e = x(T_f) -
+The gradients (Eqs. 27-33) are :math:`\partial x / \partial A_i = \Gamma(T_f - T_i)`,
+:math:`\partial x / \partial T_i = -A_i e^{A (T_f - T_i)} B` and, when ``T_f`` is the
+last
+impulse time, the final-time term :math:`\partial x / \partial T_f = \sum_i A_i e^{A
+(T_f - T_i)} B`
+(Eq. 33).  The residual energy is :math:`F = \sqrt{\tfrac12 e^T Q e}`, ``e = x(T_f) -
 x_f`` (Eqs. 15-16).
 
 :class:`ResidualEngine` evaluates all of this at once for many parameter
@@ -84,7 +86,7 @@ def _expm_last_column(mats):
 
 
 class ResidualEngine:
-    """Closed-form terminal states and residual energy over many samples.
+    r"""Closed-form terminal states and residual energy over many samples.
 
     Parameters
     ----------
@@ -107,7 +109,7 @@ class ResidualEngine:
     Notes
     -----
     Every method takes the step amplitudes ``A_i`` and times ``T_i`` (s)
-    of the command ``u = sum_i A_i H(t - T_i)`` and an optional final time
+    of the command :math:`u = \sum_i A_i H(t - T_i)` and an optional final time
     ``t_final`` (default: the last entry of `times`, which then moves with
     it).  Results have a leading axis of length N, the number of samples.
 
@@ -266,7 +268,7 @@ class ResidualEngine:
         self._aug = aug
 
     def _equilibrium(self):
-        """``x_f = [K^-1 D, 0]`` from the modes (each rests at ``1 / w2``;
+        """:math:`x_f = [K^{-1} D, 0]` from the modes (each rests at ``1 / w2``;
         no rigid-body mode with this target).  For unit masses only: the
         modes are ``K``'s, as accurate as a solve (``M^-1/2`` would add
         its condition number)."""
@@ -285,11 +287,11 @@ class ResidualEngine:
             out[mask] = values
 
     def _gamma(self, tau):
-        """``Gamma(tau_k)`` and ``exp(A tau_k) B`` for delays ``tau`` (k,).
+        r"""``Gamma(tau_k)`` and :math:`e^{A \tau_k} B` for delays ``tau`` (k,).
 
         Returns two real arrays of shape (N, k, n).  Zero delays (the
         last step of a sequence ending at its final time) are exact:
-        every path gives ``Gamma(0) = 0`` exactly, and ``exp(0) B = B`` is
+        every path gives ``Gamma(0) = 0`` exactly, and :math:`e^{0} B = B` is
         set (the paths give it to rounding).
         """
         gamma, expb = self._gamma_all(tau)
@@ -318,7 +320,7 @@ class ResidualEngine:
         return g, h, hp
 
     def _so_sums(self, amplitudes, tau):
-        """``sum_k A_k g(tau_k)`` and ``sum_k A_k h(tau_k)`` (S, m) of the
+        r""":math:`\sum_k A_k g(\tau_k)` and :math:`\sum_k A_k h(\tau_k)` (S, m) of the
         second-order samples' modes: the kernel runs with the delays on
         the last axis, so that the sums are one matrix-vector product,
         and free rigid-body modes are the exact sums of ``tau^2/2`` and
@@ -345,7 +347,7 @@ class ResidualEngine:
         return G, H
 
     def _terminal(self, amplitudes, tau):
-        """``x(T_f) = sum_k A_k Gamma(tau_k)`` (N, n), contracted over the
+        r""":math:`x(T_f) = \sum_k A_k \Gamma(\tau_k)` (N, n), contracted over the
         steps in modal coordinates before mapping back (no (N, k, n)
         arrays on the closed-form paths)."""
         N, n = self.nsamples, self.nstates
@@ -506,10 +508,10 @@ class ResidualEngine:
 
     @single_blas_thread
     def error(self, amplitudes, times, t_final=None, *, jacobian=False):
-        """State error ``e = x(T_f) - x_f``.
+        r"""State error ``e = x(T_f) - x_f``.
 
         ``x_f`` is the plant's target: the unit-input equilibrium scaled by
-        the final input level ``sum_i A_i``, or a fixed target.
+        the final input level :math:`\sum_i A_i`, or a fixed target.
 
         Parameters
         ----------
@@ -547,7 +549,7 @@ class ResidualEngine:
     @single_blas_thread
     def energy_squared(self, amplitudes, times, t_final=None, *,
                        gradient=False):
-        """Squared residual energy ``F**2 = 1/2 e^T Q e`` at every sample.
+        r"""Squared residual energy :math:`F^2 = \tfrac12 e^T Q e` at every sample.
 
         The square of :meth:`residual_energy` (and of
         :func:`~control_shapers.residual_energy`), which is smooth where
@@ -605,8 +607,8 @@ class ResidualEngine:
             "lower-order delay approximation)")
 
     def _weigh(self, e):
-        """``Q e`` (N, n): for a mechanical system ``[(K + R) e_y, M
-        e_v]``, a shared block applied once to every sample."""
+        """``Q e`` (N, n): for a mechanical system :math:`[(K + R) e_y,
+        M e_v]`, a shared block applied once to every sample."""
         if self._weights is None:
             if self._Q_all is None:
                 self._Q_all = self.Q
@@ -618,7 +620,7 @@ class ResidualEngine:
 
     @single_blas_thread
     def residual_energy(self, amplitudes, times, t_final=None):
-        """Residual energy ``F = sqrt(1/2 e^T Q e)`` at every sample.
+        r"""Residual energy :math:`F = \sqrt{\tfrac12 e^T Q e}` at every sample.
 
         Parameters
         ----------
@@ -637,9 +639,9 @@ class ResidualEngine:
 
     # -- a smoother's command ------------------------------------------
     def smoother_state(self, smoother, t_final=None):
-        """Terminal state after a unit step through a smoother.
+        r"""Terminal state after a unit step through a smoother.
 
-        The command ``u(t) = integral_0^t w`` is a polynomial of degree
+        The command :math:`u(t) = \int_0^t w` is a polynomial of degree
         ``d + 1`` on each piece of the kernel, so each piece is one block
         of the Van Loan exponential: ``expm`` of ``[[A h, B h, 0], [0, 0,
         N]]`` with ``N`` a chain of ``d + 1`` integrators (one exponential
@@ -694,9 +696,9 @@ class ResidualEngine:
         return x
 
     def smoother_energy(self, smoother, t_final=None):
-        """Residual energy ``F`` after a unit step through a smoother.
+        r"""Residual energy ``F`` after a unit step through a smoother.
 
-        ``F = sqrt(1/2 e^T Q e)``, ``e = x(T_f) - x_f`` with the target
+        :math:`F = \sqrt{\tfrac12 e^T Q e}`, ``e = x(T_f) - x_f`` with the target
         scaled by the smoother's area (as :meth:`error` scales it by the
         sum of the amplitudes).
 
@@ -873,9 +875,9 @@ def _squeeze(values, plant):
 
 
 def terminal_state(plant, shaper, params=None, *, t_final=None):
-    """State of the plant at the final time after a step through `shaper`.
+    r"""State of the plant at the final time after a step through `shaper`.
 
-    The command is ``u = sum_i A_i H(t - T_i)`` (amplitudes need not sum
+    The command is :math:`u = \sum_i A_i H(t - T_i)` (amplitudes need not sum
     to 1; negative steps allowed), from rest; the state is computed in
     closed form (Van Loan, Eqs. 21-23), without numerical integration.
 
@@ -927,8 +929,8 @@ def _factorials(n):
 
 
 def _polynomial_input_blocks(A, B, h, degree):
-    """``exp(A h)`` (N, n, n) and the responses (N, degree + 2, n) over
-    ``[0, h]`` to the inputs ``(s / h)**m / m!``, ``m = 0..degree + 1``
+    """:math:`e^{A h}` (N, n, n) and the responses (N, degree + 2, n) over
+    ``[0, h]`` to the inputs :math:`(s / h)^m / m!`, ``m = 0..degree + 1``
     (the Van Loan exponential of the plant with a chain of integrators,
     in the time ``s / h``)."""
     N, n = B.shape

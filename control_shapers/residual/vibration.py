@@ -96,11 +96,11 @@ def _omega_grid(wn, omega, omega_limits, omega_num):
 
 def residual_vibration_response(shapers, wn, zeta=0.0, *, omega=None,
                                 omega_limits=None, omega_num=None):
-    """Residual vibration ratio of shapers over a band of mode frequencies.
+    r"""Residual vibration ratio of shapers over a band of mode frequencies.
 
     Evaluates ``V(w, zeta)`` of :meth:`Shaper.residual_vibration
     <control_shapers.Shaper.residual_vibration>` for the mode
-    ``w**2 / (s**2 + 2 zeta w s + w**2)`` over a range of undamped natural
+    :math:`w^2 / (s^2 + 2 \zeta w s + w^2)` over a range of undamped natural
     frequencies ``w`` at fixed damping ratio `zeta`.
 
     Parameters

@@ -1,7 +1,7 @@
-"""The sample grid and the file formats of a shaper (private).
+r"""The sample grid and the file formats of a shaper (private).
 
-A shaper whose impulse times are on the sample grid, ``T_i = n_i dt``, is
-the FIR filter ``y[k] = sum_i A_i u[k - n_i]``: :func:`_sample_taps` gives
+A shaper whose impulse times are on the sample grid, :math:`T_i = n_i \,\mathrm{d}t`, is
+the FIR filter :math:`y[k] = \sum_i A_i u[k - n_i]`: :func:`_sample_taps` gives
 its taps, which :class:`~control_shapers.StreamingShaper` runs and
 :meth:`to_c` writes as a self-contained C99 header; :meth:`to_json` and
 :meth:`from_json` write and read the shaper as a JSON document.
@@ -476,12 +476,12 @@ class _ExportMixin:
         return cls._plain(amplitudes, times, name, poles)
 
     def to_c(self, dt, name="shaper"):
-        """A self-contained C99 header running the shaper at sample time `dt`.
+        r"""A self-contained C99 header running the shaper at sample time `dt`.
 
         The header defines ``NAME_state`` (a ring buffer of the last
         ``max delay + 1`` inputs), ``void NAME_init(NAME_state *)`` and
         ``double NAME_step(NAME_state *, double u)``, which returns
-        ``y[k] = sum_j c[j] u[k - d[j]]``; the coefficients are printed
+        :math:`y[k] = \sum_j c[j] u[k - d[j]]`; the coefficients are printed
         with ``%.17g`` (exact doubles) and the delays ``d[j] = T_j / dt``
         as integers.  It builds with ``gcc -std=c99 -Wall -Werror
         -pedantic`` and sums the taps in the order of

@@ -146,7 +146,7 @@ def _place_on_grid(amplitudes, times_in, dt, method, poles):
 
 
 def _delay_sum(amplitudes, times, inputs, dt):
-    """``sum_i A_i u(t - T_i)`` on a grid of step `dt` (:meth:`Shaper.shape`):
+    r""":math:`\sum_i A_i u(t - T_i)` on a grid of step `dt` (:meth:`Shaper.shape`):
     linear interpolation between samples, zero before the start."""
     n = inputs.shape[-1]
     out = np.zeros_like(inputs)

@@ -1,6 +1,6 @@
-"""The part of python-control's LTI interface a Shaper implements (private).
+r"""The part of python-control's LTI interface a Shaper implements (private).
 
-A shaper ``H(s) = sum_i A_i exp(-s T_i)`` is not a python-control system
+A shaper :math:`H(s) = \sum_i A_i e^{-s T_i}` is not a python-control system
 (python-control has no exact delays), but it has an exact frequency
 response.  :class:`_LTIProtocol` gives :class:`~control_shapers.Shaper`
 what python-control's frequency analysis calls on a system:
@@ -146,7 +146,7 @@ class _LTIProtocol:
             "and design_poles")
 
     def dcgain(self):
-        """DC gain ``H(0) = sum_i A_i``.
+        r"""DC gain :math:`H(0) = \sum_i A_i`.
 
         Returns
         -------
@@ -202,7 +202,7 @@ class _LTIProtocol:
         return np.logspace(low, high, int(omega_num))
 
     def frequency_response(self, omega=None, squeeze=None):
-        """Exact frequency response, as python-control systems return it.
+        r"""Exact frequency response, as python-control systems return it.
 
         Parameters
         ----------
@@ -215,7 +215,7 @@ class _LTIProtocol:
         Returns
         -------
         control.FrequencyResponseData
-            ``H(j omega) = sum_i A_i exp(-j omega T_i)`` (no
+            :math:`H(j \omega) = \sum_i A_i e^{-j \omega T_i}` (no
             approximation of the delays).
 
         Examples
@@ -255,7 +255,7 @@ class _LTIProtocol:
 
     @property
     def magnitude(self):
-        """``|H(j omega)|`` on :attr:`omega`, shape (1, 1, n)."""
+        r""":math:`|H(j \omega)|` on :attr:`omega`, shape (1, 1, n)."""
         return np.abs(self.frdata)
 
     @property

@@ -8,12 +8,12 @@ __all__ = []
 
 
 def _vibration_phasor(amplitudes, times, w, zeta, *, parameters=False):
-    """The residual-vibration phasor and its derivatives (one formula for
+    r"""The residual-vibration phasor and its derivatives (one formula for
     the residual vibration, the shaper families and SI design).
 
-    ``P = sum_i A_i exp(-zeta w (T_n - t_i)) exp(j w sqrt(1 - zeta**2) t_i)``
+    :math:`P = \sum_i A_i e^{-\zeta w (T_n - t_i)} e^{j w \sqrt{1 - \zeta^2} t_i}`
     for undamped natural frequencies `w` (rad/s) and damping ratios `zeta`
-    (broadcast arrays); ``|P|`` is the residual vibration ratio (the
+    (broadcast arrays); :math:`|P|` is the residual vibration ratio (the
     exponent stays <= 0: no overflow).
 
     Returns
@@ -48,7 +48,7 @@ RATIO_BLOCK = 1 << 17
 
 
 def vibration_ratio(amplitudes, times, w, zeta):
-    """Residual vibration ratio ``|P|`` (the phasor of
+    """Residual vibration ratio :math:`|P|` (the phasor of
     ``shaper._vibration_phasor`` without its derivatives) at undamped
     natural frequencies `w` (rad/s) and damping ratios `zeta`, in real
     arithmetic, block by block over frequencies and impulses."""

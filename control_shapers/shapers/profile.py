@@ -1,13 +1,13 @@
-"""The bang-bang profile value type: a piecewise-constant command.
+r"""The bang-bang profile value type: a piecewise-constant command.
 
 A bang-bang profile is the piecewise-constant command
 
     u(t) = L_j  for  t_j <= t < t_{j+1},   t_0 = 0,  t_{k+1} = T_f,
 
-with levels ``L_j`` inside ``|u| <= u_max`` (by default ``+u_max, -u_max,
+with levels ``L_j`` inside :math:`|u| \le u_{\max}` (by default ``+u_max, -u_max,
 +u_max, ...``, the time-optimal structure of paper Eqs. 8 and 20) and
 ``u = 0`` after the final time ``T_f``.  It is a step sequence
-``u = sum_i A_i H(t - T_i)`` (:meth:`BangBang.steps`), so the closed-form
+:math:`u = \sum_i A_i H(t - T_i)` (:meth:`BangBang.steps`), so the closed-form
 engine (:mod:`control_shapers.residual.engine`) takes it like a :class:`Shaper`.
 :mod:`control_shapers.design.bangbang` designs such profiles and
 :func:`~control_shapers.bangbang_response` simulates them.
@@ -34,7 +34,7 @@ class BangBang:
     r"""Piecewise-constant (bang-bang) command with switch times.
 
     The command is ``u(t) = levels[j]`` on :math:`[t_j, t_{j+1})` with
-    :math:`t_0 = 0`, :math:`t_1, ..., t_k` the switch times and
+    :math:`t_0 = 0`, :math:`t_1, \dots, t_k` the switch times and
     :math:`t_{k+1} = t_\mathrm{final}`;
     ``u = 0`` before 0 and from `t_final` on.
 
@@ -50,7 +50,7 @@ class BangBang:
         Control bound (> 0), in the units of the plant input (e.g. N).
     levels : array_like, optional
         The ``k + 1`` control levels (units of `u_max`), each with
-        ``|level| <= u_max``.  Default: the bang-bang levels ``+u_max,
+        :math:`|\mathrm{level}| \le u_{\max}`.  Default: the bang-bang levels ``+u_max,
         -u_max, +u_max, ...`` (Eqs. 8 and 20).
     name : str, optional
         Name used in printouts and plot legends.
@@ -72,7 +72,7 @@ class BangBang:
     ValueError
         If the switch times are not finite, sorted and inside
         ``[0, t_final]``, `t_final` or `u_max` is not positive, or
-        `levels` has the wrong length or leaves ``|u| <= u_max``.
+        `levels` has the wrong length or leaves :math:`|u| \le u_{\max}`.
 
     Examples
     --------
@@ -135,22 +135,22 @@ class BangBang:
     @classmethod
     def antisymmetric(cls, switch_times, *, u_max=1.0, levels=None,
                       name=None):
-        """Profile antisymmetric about the mid-maneuver time (Eq. 47).
+        r"""Profile antisymmetric about the mid-maneuver time (Eq. 47).
 
         Parameters
         ----------
         switch_times : array_like
-            ``T_1 <= ... <= T_n <= T_{n+1}`` in seconds: the switch times
+            :math:`T_1 \le \dots \le T_n \le T_{n+1}` in seconds: the switch times
             of the first half and, last, the mid-maneuver time
             ``T_{n+1}`` (> 0).  The profile has ``2 n + 1`` switches,
-            ``T_1..T_n, T_{n+1}, 2 T_{n+1} - T_n, ..., 2 T_{n+1} - T_1``,
-            and ends at ``T_f = 2 T_{n+1}``.
+            :math:`T_1, \dots, T_n, T_{n+1}, 2 T_{n+1} - T_n, \dots, 2 T_{n+1} - T_1`,
+            and ends at :math:`T_f = 2 T_{n+1}`.
         u_max : float
             Control bound (> 0), units of the plant input.
         levels : array_like, optional
             The ``n + 1`` levels of the first half (default ``+u_max,
             -u_max, ...``); the second half is their negated mirror
-            image, ``u(T_f - t) = -u(t)``.
+            image, :math:`u(T_f - t) = -u(t)`.
         name : str, optional
             Name of the profile.
 
@@ -230,7 +230,7 @@ class BangBang:
         return self._switch_times.size
 
     def is_antisymmetric(self, rtol=1e-9):
-        """True if ``u(T_f - t) = -u(t)`` (within `rtol` of `t_final`).
+        """True if :math:`u(T_f - t) = -u(t)` (within `rtol` of `t_final`).
 
         Parameters
         ----------
@@ -267,12 +267,12 @@ class BangBang:
 
     # -- conversions -------------------------------------------------------
     def steps(self):
-        """The step sequence ``u = sum_i A_i H(t - T_i)``.
+        r"""The step sequence :math:`u = \sum_i A_i H(t - T_i)`.
 
         Returns
         -------
         amplitudes : ndarray (k + 2,)
-            ``L_0, L_1 - L_0, ..., L_k - L_{k-1}, -L_k`` (units of `u_max`).
+            :math:`L_0, L_1 - L_0, \dots, L_k - L_{k-1}, -L_k` (units of `u_max`).
         times : ndarray (k + 2,)
             ``0, t_1, ..., t_k, T_f`` in seconds.  The last step returns
             the command to 0 at the final time.

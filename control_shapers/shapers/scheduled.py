@@ -1,4 +1,4 @@
-"""A shaper that follows a measured scheduling variable.
+r"""A shaper that follows a measured scheduling variable.
 
 :class:`ScheduledShaper` splits the range of a scheduling variable ``s``
 (a rope length, a payload, a joint angle: anything the controller knows at
@@ -10,7 +10,7 @@ never moves the output by itself; only new increments do.
 
 On a sample grid of ``dt`` the shaped command is
 
-``y[k] = sum_m sum_j c_mj U_m[k - d_mj]``,
+:math:`y[k] = \sum_m \sum_j c_{mj} U_m[k - d_{mj}]`,
 
 where ``c_mj`` and ``d_mj`` are the taps (coefficients and integer delays)
 of cell ``m``'s shaper and ``U_m[k]`` is the running sum of the increments

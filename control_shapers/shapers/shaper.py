@@ -44,7 +44,7 @@ _VTOL_SLACK = 1e-9
 
 
 class Shaper(_LTIProtocol, _ExportMixin):
-    """Impulse sequence (time-delay filter) ``sum_i A_i exp(-s T_i)``.
+    r"""Impulse sequence (time-delay filter) :math:`\sum_i A_i e^{-s T_i}`.
 
     Parameters
     ----------
@@ -69,7 +69,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
     Notes
     -----
     A step through the shaper is the staircase command
-    ``u(t) = sum_i A_i H(t - T_i)``.  Shapers are immutable; ``a * b``
+    :math:`u(t) = \sum_i A_i H(t - T_i)`.  Shapers are immutable; ``a * b``
     cascades two shapers (convolution of the impulse sequences) and
     ``c * a`` scales the amplitudes by a number ``c``.
     ``ct.frequency_response(shaper, omega)`` and ``ct.bode_plot(shaper)``
@@ -168,9 +168,9 @@ class Shaper(_LTIProtocol, _ExportMixin):
 
     @property
     def design_poles(self):
-        """Poles of the modes the shaper was designed for (rad/s).
+        r"""Poles of the modes the shaper was designed for (rad/s).
 
-        One pole ``-zeta wn + j wn sqrt(1 - zeta**2)`` per design mode
+        One pole :math:`-\zeta \omega_n + j \omega_n \sqrt{1 - \zeta^2}` per design mode
         (undamped natural frequency ``wn``), set by the shaper families and
         :func:`~control_shapers.from_poles`, kept by :meth:`with_name`,
         scaling, :meth:`normalized`, ``**`` and cascades (the union of both
@@ -325,7 +325,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
 
     # -- frequency domain --------------------------------------------------
     def __call__(self, s, squeeze=None, warn_infinite=True):
-        """Evaluate ``H(s) = sum_i A_i exp(-s T_i)`` at complex `s`.
+        r"""Evaluate :math:`H(s) = \sum_i A_i e^{-s T_i}` at complex `s`.
 
         Parameters
         ----------
@@ -342,8 +342,8 @@ class Shaper(_LTIProtocol, _ExportMixin):
         Returns
         -------
         complex or ndarray
-            ``H(s)`` with the shape of `s`.  Where ``|H(s)|`` exceeds the
-            float range (``Re s`` very negative: ``exp(-s T_i)`` grows
+            ``H(s)`` with the shape of `s`.  Where :math:`|H(s)|` exceeds the
+            float range (``Re s`` very negative: :math:`e^{-s T_i}` grows
             without bound) the entry is a complex infinity (inf or nan
             parts), without a warning.
 
@@ -487,7 +487,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
 
     def digitize(self, dt, method="split", *, wn=None, zeta=None,
                  name=None):
-        """Put every impulse on the sample grid ``k dt``.
+        r"""Put every impulse on the sample grid ``k dt``.
 
         Parameters
         ----------
@@ -501,9 +501,10 @@ class Shaper(_LTIProtocol, _ExportMixin):
                 Over neighbouring samples so that the filter's value at
                 every design pole is unchanged (after Murphy and
                 Watanabe): for one mode, ``a_lo`` at ``k dt`` and
-                ``a_hi`` at ``(k + 1) dt`` with ``a_lo exp(-s k dt) +
-                a_hi exp(-s (k + 1) dt) = A exp(-s t)`` at ``s = -zeta
-                wn + j wn sqrt(1 - zeta**2)`` (two real equations, two
+                ``a_hi`` at ``(k + 1) dt`` with :math:`a_{\mathrm{lo}} e^{-s k
+                \mathrm{dt}} + a_{\mathrm{hi}} e^{-s (k + 1) \,\mathrm{d}t} = A e^{-s
+                t}` at :math:`s = -\zeta
+                \omega_n + j \omega_n \sqrt{1 - \zeta^2}` (two real equations, two
                 unknowns); for ``m`` modes over ``2 m`` neighbouring
                 samples.  The amplitudes are then scaled by one common
                 factor so that their sum (the DC gain) is unchanged.
@@ -512,7 +513,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
                 residual vibration).  Not kept exactly: a nonzero value
                 there, such as the hump ``vtol`` an :class:`EI` has at
                 ``wn``; it is scaled by the common factor and, for a
-                damped mode, by ``exp(-zeta wn dT)`` where ``dT`` is the
+                damped mode, by :math:`e^{-\zeta \omega_n \Delta T}` where ``dT`` is the
                 shift of the last impulse (the residual vibration is
                 measured from it): ``EI.from_hz(45, 0.05)`` at 1 kHz
                 goes from 0.05 to 0.0493.  Check
@@ -522,13 +523,13 @@ class Shaper(_LTIProtocol, _ExportMixin):
                 renaming, scaling and cascading keep them); without any,
                 ``'split'`` falls back to ``'linear'``.  Every design mode
                 must lie below the Nyquist frequency: ``dt < pi / wd``,
-                half the shortest damped period ``2 pi / wd`` (``wd = wn
-                sqrt(1 - zeta**2)``), else ``ValueError``: a coarser grid
+                half the shortest damped period ``2 pi / wd`` (:math:`\omega_d
+                = \omega_n \sqrt{1 - \zeta^2}`), else ``ValueError``: a coarser grid
                 aliases the mode (the split can cancel an impulse).
                 Below it, one undamped mode gets positive amplitudes.
             ``'linear'``
                 ``a_lo = A (1 - f)``, ``a_hi = A f``, which keeps the
-                sum (DC gain) and the first moment ``sum_i A_i T_i`` of
+                sum (DC gain) and the first moment :math:`\sum_i A_i T_i` of
                 the amplitudes, but not the zeros.
             ``'nearest'``
                 To the nearest sample (amplitude unchanged, so the DC
@@ -613,9 +614,9 @@ class Shaper(_LTIProtocol, _ExportMixin):
 
     # -- time domain -------------------------------------------------------
     def shape(self, timepts, inputs=1.0):
-        """Shape a sampled command by discrete convolution.
+        r"""Shape a sampled command by discrete convolution.
 
-        ``y(t) = sum_i A_i u(t - T_i)``, with the command taken as zero
+        :math:`y(t) = \sum_i A_i u(t - T_i)`, with the command taken as zero
         before ``timepts[0]`` and linearly interpolated between samples
         where an impulse time is not a multiple of the sample time (the
         result is exact when every impulse time lies on the grid).
@@ -663,17 +664,18 @@ class Shaper(_LTIProtocol, _ExportMixin):
 
     # -- classic residual vibration ---------------------------------------
     def residual_vibration(self, wn, zeta=0.0):
-        """Classic residual vibration ratio of a second-order mode.
+        r"""Classic residual vibration ratio of a second-order mode.
 
         For a unit step (or impulse) through the shaper into the mode
-        ``wn**2 / (s**2 + 2 zeta wn s + wn**2)``, the amplitude of the
+        :math:`\omega_n^2 / (s^2 + 2 \zeta \omega_n s + \omega_n^2)`, the amplitude of
+        the
         vibration left after the last impulse relative to that of the
         unshaped command:
 
-        ``V = exp(-zeta wn T_n) sqrt(C**2 + S**2)``, with
-        ``C = sum_i A_i exp(zeta wn T_i) cos(wd T_i)``,
-        ``S = sum_i A_i exp(zeta wn T_i) sin(wd T_i)`` and the damped
-        frequency ``wd = wn sqrt(1 - zeta**2)``.
+        :math:`V = e^{-\zeta \omega_n T_n} \sqrt{C^2 + S^2}`, with
+        :math:`C = \sum_i A_i e^{\zeta \omega_n T_i} \cos(\omega_d T_i)`,
+        :math:`S = \sum_i A_i e^{\zeta \omega_n T_i} \sin(\omega_d T_i)` and the damped
+        frequency :math:`\omega_d = \omega_n \sqrt{1 - \zeta^2}`.
 
         Parameters
         ----------

@@ -1,10 +1,10 @@
-"""The smoother: a continuous, piecewise-polynomial command kernel.
+r"""The smoother: a continuous, piecewise-polynomial command kernel.
 
-A smoother is the filter ``H(s) = integral w(t) exp(-s t) dt`` of a kernel
-``w(t)`` that is a polynomial on each piece ``[t_k, t_{k+1}]`` of its
+A smoother is the filter :math:`H(s) = \int w(t) e^{-s t} \,\mathrm{d}t` of a kernel
+``w(t)`` that is a polynomial on each piece :math:`[t_k, t_{k+1}]` of its
 support.  It plays the part of a :class:`~control_shapers.Shaper` whose
 impulses are spread over time: a step through it is the smooth command
-``u(t) = integral_0^t w``, without steps, and its frequency response falls
+:math:`u(t) = \int_0^t w`, without steps, and its frequency response falls
 off at high frequencies where an impulse sequence's does not.
 
 Everything is exact: the residual vibration and the frequency response
@@ -43,12 +43,13 @@ _BLOCK = 4096
 
 # -- closed-form integrals ---------------------------------------------------
 def _moments(z, degree):
-    """``J_j(z) = integral_0^1 u**j exp(z u) du`` for ``j = 0..degree``.
+    r""":math:`J_j(z) = \int_0^1 u^j e^{z u} \,\mathrm{d}u` for ``j = 0..degree``.
 
-    A power series for small ``|z|`` (its terms stay below ``exp(|z|)``)
-    and the forward recurrence ``J_j = (exp(z) - j J_{j-1}) / z`` beyond
-    ``R``: the recurrence multiplies rounding errors by ``j / |z|`` per
-    step, at most ``degree! / R**degree`` in all, kept of order one by
+    A power series for small :math:`|z|` (its terms stay below :math:`e^{|z|}`)
+    and the forward recurrence :math:`J_j = (e^{z} - j J_{j-1}) / z` beyond
+    ``R``: the recurrence multiplies rounding errors by :math:`j / |z|` per
+    step, at most :math:`\mathrm{degree}! / R^{\mathrm{degree}}` in all, kept of order
+    one by
     ``R >= 0.4 (degree + 1)``.  Returns shape ``z.shape + (degree + 1,)``.
     """
     z = np.asarray(z, dtype=complex)
@@ -82,8 +83,8 @@ def _moments(z, degree):
 
 
 def _reflect_matrix(degree):
-    """``R`` with ``p(1 - v) = sum_i (R b)_i v**i`` for ``p(u) = sum_j b_j
-    u**j``."""
+    r"""``R`` with :math:`p(1 - v) = \sum_i (R b)_i v^i` for :math:`p(u) = \sum_j
+    b_j u^j`."""
     out = np.zeros((degree + 1, degree + 1))
     for j in range(degree + 1):
         for i in range(j + 1):
@@ -92,10 +93,11 @@ def _reflect_matrix(degree):
 
 
 def _piece_phasors(breaks, coefficients, rate, decay_to=None):
-    """Per-piece integrals ``integral_piece w(t) exp(rate t) dt`` (summed).
+    r"""Per-piece integrals :math:`\int_{\mathrm{piece}} w(t) e^{\mathrm{rate} t}
+        \,\mathrm{d}t` (summed).
 
     ``rate`` is a complex array (any shape).  With ``decay_to`` (a time
-    ``T``), the integrand is ``w(t) exp(rate (t - T))`` and every piece's
+    ``T``), the integrand is :math:`w(t) e^{\mathrm{rate} (t - T)}` and every piece's
     exponent is taken relative to its own right end, so that for
     ``Re(rate) >= 0`` no exponential exceeds 1 (the residual vibration).
     """
@@ -211,10 +213,10 @@ def _convolve_pieces(p, h1, q, h2):
 
 
 class Smoother(_LTIProtocol):
-    """Piecewise-polynomial kernel ``w(t)``: a continuous command filter.
+    r"""Piecewise-polynomial kernel ``w(t)``: a continuous command filter.
 
-    ``H(s) = integral w(t) exp(-s t) dt`` with ``w`` a polynomial on each
-    piece ``[t_k, t_{k+1}]`` and zero outside ``[t_0, t_n]``.
+    :math:`H(s) = \int w(t) e^{-s t} \,\mathrm{d}t` with ``w`` a polynomial on each
+    piece :math:`[t_k, t_{k+1}]` and zero outside ``[t_0, t_n]``.
 
     Parameters
     ----------
@@ -223,7 +225,7 @@ class Smoother(_LTIProtocol):
         0`` (at least two).
     coefficients : array_like
         Array ``(n, d + 1)``: row ``k`` holds the coefficients of
-        ``w(t_k + u (t_{k+1} - t_k))`` in increasing powers of the local
+        :math:`w(t_k + u (t_{k+1} - t_k))` in increasing powers of the local
         variable ``u`` in [0, 1], in 1/s (the kernel's unit).
     name : str, optional
         Name used in printouts and plot legends.
@@ -232,7 +234,7 @@ class Smoother(_LTIProtocol):
     -----
     The area ``integral w`` is the DC gain (1 for a smoother built by
     :meth:`from_bspline`; the constructor does not normalise).  A step
-    through the smoother is ``u(t) = integral_0^t w``; its slope is ``w``.
+    through the smoother is :math:`u(t) = \int_0^t w`; its slope is ``w``.
     ``a * b`` cascades a smoother with a :class:`Shaper` or another
     smoother (exact: a shifted sum, or the convolution of the pieces) and
     ``c * a`` scales by a number.  ``ct.frequency_response(smoother,
@@ -294,13 +296,13 @@ class Smoother(_LTIProtocol):
     # -- constructors ------------------------------------------------------
     @classmethod
     def from_bspline(cls, coefficients, duration, *, degree=3, name=None):
-        """Positive smoother from B-spline coefficients on uniform knots.
+        r"""Positive smoother from B-spline coefficients on uniform knots.
 
-        ``w(t) = c sum_i a_i B_i(t)`` with the clamped B-spline basis
+        :math:`w(t) = c \sum_i a_i B_i(t)` with the clamped B-spline basis
         ``B_i`` of `degree` on ``len(coefficients) - degree`` equal pieces
         of ``[0, duration]``, and ``c`` the factor that makes the area 1.
         Each ``B_i >= 0``, so ``a_i >= 0`` makes the kernel positive;
-        ``w(0) = a_0 c`` and ``w(duration) = a_last c``.
+        :math:`w(0) = a_0 c` and ``w(duration) = a_last c``.
 
         Parameters
         ----------
@@ -352,7 +354,7 @@ class Smoother(_LTIProtocol):
 
     @classmethod
     def from_polynomial(cls, coefficients, duration, *, name=None):
-        """Single-piece smoother ``w(t) = sum_j c_j (t / duration)**j``.
+        r"""Single-piece smoother :math:`w(t) = \sum_j c_j (t / \mathrm{duration})^j`.
 
         Parameters
         ----------
@@ -562,7 +564,7 @@ class Smoother(_LTIProtocol):
 
     # -- frequency domain --------------------------------------------------
     def __call__(self, s, squeeze=None, warn_infinite=True):
-        """Evaluate ``H(s) = integral w(t) exp(-s t) dt`` at complex `s`.
+        r"""Evaluate :math:`H(s) = \int w(t) e^{-s t} \,\mathrm{d}t` at complex `s`.
 
         Parameters
         ----------
@@ -670,14 +672,16 @@ class Smoother(_LTIProtocol):
 
     # -- residual vibration ------------------------------------------------
     def residual_vibration(self, wn, zeta=0.0):
-        """Residual vibration ratio of a second-order mode, exact.
+        r"""Residual vibration ratio of a second-order mode, exact.
 
         For a unit step through the smoother into the mode
-        ``wn**2 / (s**2 + 2 zeta wn s + wn**2)``, the amplitude of the
+        :math:`\omega_n^2 / (s^2 + 2 \zeta \omega_n s + \omega_n^2)`, the amplitude of
+        the
         vibration left after the kernel ends (``t >= duration``) relative
         to that of the unshaped step:
-        ``V = |integral w(t) exp(-zeta wn (T - t)) exp(j wd t) dt|``, with
-        ``T`` the duration and ``wd = wn sqrt(1 - zeta**2)`` (the
+        :math:`V = |\int w(t) e^{-\zeta \omega_n (T - t)} e^{j \omega_d t}
+        \,\mathrm{d}t|`, with
+        ``T`` the duration and :math:`\omega_d = \omega_n \sqrt{1 - \zeta^2}` (the
         continuous form of :meth:`Shaper.residual_vibration`).
 
         Parameters
@@ -715,11 +719,12 @@ class Smoother(_LTIProtocol):
 
     # -- sampling ----------------------------------------------------------
     def taps(self, dt):
-        """FIR taps of a zero-order-held command sampled at `dt`, exact.
+        r"""FIR taps of a zero-order-held command sampled at `dt`, exact.
 
         A command held at ``u[k]`` over ``[k dt, (k + 1) dt)`` gives,
-        through the smoother, ``y(n dt) = sum_m c_m u[n - m]`` with
-        ``c_m = integral_{(m-1) dt}^{m dt} w(t) dt`` (``m >= 1``): the
+        through the smoother, :math:`y(n \Delta t) = \sum_m c_m u[n - m]` with
+        :math:`c_m = \int_{(m-1) \Delta t}^{m \Delta t} w(t) \,\mathrm{d}t` (``m >=
+        1``): the
         exact samples of the continuous smoothed command.
 
         Parameters
@@ -753,7 +758,7 @@ class Smoother(_LTIProtocol):
         return np.arange(1, last + 1), np.diff(cumulative)
 
     def _integral_to(self, t):
-        """``integral_0^t w`` at sorted times `t` (exact polynomial
+        r""":math:`\int_0^t w` at sorted times `t` (exact polynomial
         integrals)."""
         h = np.diff(self._breaks)
         j = np.arange(1, self.degree + 2)
@@ -796,7 +801,7 @@ class Smoother(_LTIProtocol):
                       name=self._name if name is None else name)
 
     def to_tf(self, dt, *, name=None, inputs=None, outputs=None):
-        """Discrete FIR ``ct.TransferFunction`` of the sampled smoother.
+        r"""Discrete FIR ``ct.TransferFunction`` of the sampled smoother.
 
         Parameters
         ----------
@@ -810,7 +815,7 @@ class Smoother(_LTIProtocol):
         Returns
         -------
         control.TransferFunction
-            ``sum_m c_m z**-m`` with the taps of :meth:`taps`: the exact
+            :math:`\sum_m c_m z^{-m}` with the taps of :meth:`taps`: the exact
             samples of the smoothed zero-order-held command.
 
         Examples
@@ -825,11 +830,11 @@ class Smoother(_LTIProtocol):
 
     # -- time domain -------------------------------------------------------
     def shape(self, timepts, inputs=1.0):
-        """Smooth a sampled, zero-order-held command (exact samples).
+        r"""Smooth a sampled, zero-order-held command (exact samples).
 
-        The command holds ``inputs[k]`` over ``[t_k, t_{k+1})`` (zero
+        The command holds ``inputs[k]`` over :math:`[t_k, t_{k+1})` (zero
         before ``timepts[0]``); the result is the continuous smoothed
-        command at ``timepts``, ``y[n] = sum_m c_m u[n - m]`` with the
+        command at ``timepts``, :math:`y[n] = \sum_m c_m u[n - m]` with the
         taps of :meth:`taps` (the output of
         :class:`~control_shapers.deploy.StreamingShaper`).
 

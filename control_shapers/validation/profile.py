@@ -1,7 +1,7 @@
-"""The control profile of designs over time, as a staircase.
+r"""The control profile of designs over time, as a staircase.
 
-:func:`profile_response` evaluates the command ``u(t) = sum_i A_i H(t -
-T_i)`` of designs (the shaped unit step of a time-delay filter, or a
+:func:`profile_response` evaluates the command :math:`u(t) = \sum_i A_i H(t
+- T_i)` of designs (the shaped unit step of a time-delay filter, or a
 bang-bang profile) at its steps and returns a :class:`ProfileResponse`,
 whose :meth:`~ProfileResponse.plot` draws it with
 :func:`~control_shapers.profile_plot` (the python-control response/plot
@@ -75,9 +75,9 @@ def _time_range(timepts):
 
 
 def profile_response(profiles, timepts=None):
-    """The control profiles of designs, as in the paper's Figs. 5 and 8.
+    r"""The control profiles of designs, as in the paper's Figs. 5 and 8.
 
-    Each profile is the staircase ``u(t) = sum_i A_i H(t - T_i)`` of its
+    Each profile is the staircase :math:`u(t) = \sum_i A_i H(t - T_i)` of its
     steps: the shaped unit step of a time-delay filter, or a bang-bang
     profile.
 

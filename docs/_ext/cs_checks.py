@@ -8,15 +8,21 @@ problem is a build warning, so ``sphinx -W`` fails.
   that the MathML writer did not convert (``<span class="math">``,
   ``\\(...\\)``), and no LaTeX markup (``^{``, ``_{``, ``\\frac``, ...) in
   inline code, where it shows as raw source (write ``:math:`...``` in a
-  docstring or page instead).
+  docstring or page instead); and no ASCII formula in inline code: a
+  literal with a sign of a formula (``exp(``, ``sum_``, ``sqrt(``,
+  ``**``, ``<=``, ``^``, ``|x|``, an index such as ``A_i``) that is not
+  Python either (``sum_i A_i exp(-s T_i)`` is not; ``x**2 <= tol`` is, and
+  stays code).  ``CODE_LITERALS`` lists the code that is neither.
 """
 
+import ast
 import html
 import pathlib
 import re
 from html.parser import HTMLParser
 from urllib.parse import unquote, urlsplit
 
+from cs_ascii_pending import PENDING
 from sphinx.util import logging
 
 logger = logging.getLogger(__name__)
@@ -26,12 +32,36 @@ LATEX = re.compile(r"\^\{|_\{|\\(?:frac|sum|int|sqrt|omega|zeta|left|right|"
                    r"mathrm|cdot|le|ge|infty|partial)\b")
 
 
+# Signs of an ASCII formula in inline code.
+ASCII_MATH = re.compile(r"exp\(|sum_|sqrt\(|\*\*|<=|>=|\^|\||"
+                        r"\b[A-Za-z]_(?:[a-z]|\d)\b")
+
+# Inline code with those signs that is code, not a formula, though not
+# Python: signatures, shell lines, C.
+CODE_LITERALS = frozenset({"build(**params) -> plant"})
+
+
+def ascii_formula(text):
+    """Whether the inline-code `text` reads as an ASCII formula: it has a
+    sign of one (:data:`ASCII_MATH`) and is not Python source."""
+    text = " ".join(text.split())
+    if not ASCII_MATH.search(text) or text in CODE_LITERALS:
+        return False
+    try:
+        # A condition quoted from its left side ("<= zeta_max") is code.
+        ast.parse(re.sub(r"^(?:<=|>=|==|<|>)\s*", "", text))
+    except SyntaxError:
+        return True
+    return False
+
+
 class _Page(HTMLParser):
     """The ids, links and math problems of one HTML page."""
 
     def __init__(self):
         super().__init__(convert_charrefs=True)
         self.ids, self.links, self.math = set(), [], []
+        self.formulas = []      # the ASCII formulas of inline code
         self._code = 0          # depth inside inline <code class="literal">
         self._text = []
         # Open math containers: [tag, depth of that tag, holds <math>].
@@ -74,6 +104,8 @@ class _Page(HTMLParser):
                 text = "".join(self._text)
                 if LATEX.search(text):
                     self.math.append(f"LaTeX in inline code: {text!r}")
+                elif ascii_formula(text):
+                    self.formulas.append(" ".join(text.split()))
 
     def handle_data(self, data):
         if self._code:
@@ -117,21 +149,34 @@ def broken_links(pages, root):
     return broken
 
 
-def check_build(root):
-    """(broken links, math problems) of the HTML files under `root`."""
+def check_build(root, pending=frozenset()):
+    """(broken links, math problems) of the HTML files under `root`; the
+    ASCII formulas of `pending` ({(page, text)}) are let through, and an
+    entry that no page shows is a problem."""
     root = pathlib.Path(root)
     pages = {p.relative_to(root): parse(p.read_text(encoding="utf-8"))
              for p in sorted(root.rglob("*.html"))
              if "_static" not in p.relative_to(root).parts}
     math = [(path, problem) for path, page in pages.items()
             for problem in page.math]
+    seen = set()
+    for path, page in pages.items():
+        for text in page.formulas:
+            if (path.as_posix(), text) in pending:
+                seen.add((path.as_posix(), text))
+            else:
+                math.append((path, f"an ASCII formula in inline code: "
+                                   f"{text!r} (write :math:`...`)"))
+    math.extend((pathlib.Path(page), f"listed as pending but not shown "
+                 f"(delete it from cs_ascii_pending.py): {text!r}")
+                for page, text in sorted(pending - seen))
     return broken_links(pages, root), math
 
 
 def _finished(app, exception):
     if exception is not None or app.builder.format != "html":
         return
-    links, math = check_build(app.outdir)
+    links, math = check_build(app.outdir, PENDING)
     for page, link, why in links:
         logger.warning("broken internal link %s in %s (%s)", link, page, why,
                        type="cs_checks")
