@@ -75,8 +75,9 @@ def _lists_inherited(cls):
 
 
 # Every public method a class has appears in its summary and on its page
-# (the class template reads autosummary_context); numpydoc's default for
-# a name missing from the dict is True.
+# (the class template reads cs_inherited; autosummary's own context
+# already has an ``inherited_members``); numpydoc's default for a name
+# missing from the dict is True.
 _INHERITED = sorted(
     _name for _name in control_shapers.__all__
     if isinstance(getattr(control_shapers, _name), type)
@@ -85,7 +86,7 @@ numpydoc_show_inherited_class_members = {
     f"control_shapers.{_name}": _name in _INHERITED
     for _name in control_shapers.__all__
     if isinstance(getattr(control_shapers, _name), type)}
-autosummary_context = {"inherited_members": _INHERITED}
+autosummary_context = {"cs_inherited": _INHERITED}
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 numpydoc_attributes_as_param_list = True

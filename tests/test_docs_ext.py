@@ -183,7 +183,7 @@ def test_class_summaries_list_every_public_method():
                  str(DOCS / "conf.py"), "exec"), conf)
     inherited = conf["numpydoc_show_inherited_class_members"]
     shown = {key.split(".")[-1] for key, on in inherited.items() if on}
-    assert shown == set(conf["autosummary_context"]["inherited_members"])
+    assert shown == set(conf["autosummary_context"]["cs_inherited"])
     assert {"Shaper", "Smoother", "ZV", "EI", "SI"} <= shown
     assert not shown & {"DesignResult", "ShapedResponse", "RoundingWarning"}
     for name in cs.__all__:
@@ -219,6 +219,7 @@ def _literal(text):
     ("<= ct.config.defaults['shapers.ring_zeta']", False),
     ("cs.ZV(wn, zeta) ** 2", False),
     ("build(**params) -> plant", False),     # listed code
+    ("**", False),
     ("python -m pip install .", False),      # no sign of a formula
 ])
 def test_ascii_formulas_in_inline_code(tmp_path, text, formula):

@@ -38,7 +38,7 @@ ASCII_MATH = re.compile(r"exp\(|sum_|sqrt\(|\*\*|<=|>=|\^|\||"
 
 # Inline code with those signs that is code, not a formula, though not
 # Python: signatures, shell lines, C.
-CODE_LITERALS = frozenset({"build(**params) -> plant"})
+CODE_LITERALS = frozenset({"build(**params) -> plant", "**"})
 
 
 def ascii_formula(text):
