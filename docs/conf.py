@@ -27,14 +27,6 @@ sys.path.insert(0, os.path.abspath("_ext"))
 
 import control_shapers  # noqa: E402
 
-# The smoothers guide's table of the Klipper-fork smoothers is computed by
-# every build (about 5 s), never stored: it says what this build's
-# smoother_design gives.
-_klipper = {"__name__": "klipper_smoothers"}
-with open(os.path.join("user_guide", "klipper_smoothers.py")) as _f:
-    exec(compile(_f.read(), "klipper_smoothers.py", "exec"), _klipper)  # noqa: S102
-_klipper["TABLE"].write_text(_klipper["table"](_klipper["compare"]()))
-
 project = "control_shapers"
 author = "control_shapers developers"
 copyright = "control_shapers developers"
@@ -70,13 +62,31 @@ autosummary_generate = True
 autosummary_imported_members = True
 autodoc_default_options = {"members": False}
 numpydoc_show_class_members = True
-# Shaper's methods live in mixins (_lti, _vibration, _export): its summary
-# lists the inherited ones too; the families (Shaper subclasses) list only
-# their own.  numpydoc's default for a name missing from the dict is True.
+
+
+def _lists_inherited(cls):
+    """Whether the summary of `cls` lists its inherited members: those of
+    a class built only on the package's own classes (Shaper on its mixins
+    _lti, _vibration, _export; a family on Shaper and _modal), not of one
+    built on another library's (DesignResult on dict, the warnings)."""
+    bases = cls.__mro__[1:-1]
+    return bool(bases) and all(
+        b.__module__.startswith("control_shapers") for b in bases)
+
+
+# Every public method a class has appears in its summary and on its page
+# (the class template reads cs_inherited; autosummary's own context
+# already has an ``inherited_members``); numpydoc's default for a name
+# missing from the dict is True.
+_INHERITED = sorted(
+    _name for _name in control_shapers.__all__
+    if isinstance(getattr(control_shapers, _name), type)
+    and _lists_inherited(getattr(control_shapers, _name)))
 numpydoc_show_inherited_class_members = {
-    f"control_shapers.{_name}": _name == "Shaper"
+    f"control_shapers.{_name}": _name in _INHERITED
     for _name in control_shapers.__all__
     if isinstance(getattr(control_shapers, _name), type)}
+autosummary_context = {"cs_inherited": _INHERITED}
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 numpydoc_attributes_as_param_list = True

@@ -4,6 +4,8 @@ These need the docs extra (``pip install ".[docs]"``); without it they are
 skipped.  The docs build (``sphinx -W``, CI) exercises them on every page.
 """
 
+import html
+import inspect
 import pathlib
 import sys
 
@@ -15,6 +17,8 @@ pytest.importorskip("sphinx", reason="needs the docs extra")
 from docutils.frontend import get_default_settings  # noqa: E402
 from docutils.parsers.rst import Parser  # noqa: E402
 from sphinx.ext import autosummary  # noqa: E402
+
+import control_shapers as cs  # noqa: E402
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]
                        / "docs" / "_ext"))
@@ -131,3 +135,109 @@ def test_example_figure_entries():
                "c.png: Second."]
     assert cs_docs._figure_entries(content) == [
         ("a_b.png", "The first figure, on two lines."), ("c.png", "Second.")]
+
+
+DOCS = pathlib.Path(__file__).resolve().parents[1] / "docs"
+
+
+def _api_entries():
+    """[(module, name, page)] of every autosummary entry of docs/api/."""
+    entries = []
+    for page in sorted((DOCS / "api").glob("*.rst")):
+        module, in_table = None, False
+        for line in page.read_text(encoding="utf-8").splitlines():
+            if line.startswith(".. currentmodule::"):
+                module = line.split("::", 1)[1].strip()
+            if line.startswith(".. "):
+                in_table = line.startswith(".. autosummary::")
+            elif in_table and line.startswith("   ") and line.strip():
+                if not line.strip().startswith(":"):
+                    entries.append((module, line.strip(), page.name))
+            elif line.strip():
+                in_table = False
+    return entries
+
+
+def test_api_pages_list_every_public_name_once():
+    names = [name for module, name, _ in _api_entries()
+             if module == "control_shapers"]
+    assert len(names) == len(set(names)), sorted(
+        n for n in set(names) if names.count(n) > 1)
+    assert sorted(names) == sorted(cs.__all__)
+    # The index is a short list of topic pages; the names live on them.
+    assert "index.rst" not in {page for _, _, page in _api_entries()}
+
+
+def test_api_index_lists_every_topic_page():
+    index = (DOCS / "api" / "index.rst").read_text(encoding="utf-8")
+    toctree = index.split(".. toctree::", 1)[1].splitlines()
+    listed = {line.strip() for line in toctree
+              if line.startswith("   ") and not line.strip().startswith(":")}
+    pages = {p.stem for p in (DOCS / "api").glob("*.rst")} - {"index"}
+    assert listed == pages
+
+
+def test_class_summaries_list_every_public_method():
+    conf = {}
+    exec(compile((DOCS / "conf.py").read_text(encoding="utf-8"),
+                 str(DOCS / "conf.py"), "exec"), conf)
+    inherited = conf["numpydoc_show_inherited_class_members"]
+    shown = {key.split(".")[-1] for key, on in inherited.items() if on}
+    assert shown == set(conf["autosummary_context"]["cs_inherited"])
+    assert {"Shaper", "Smoother", "ZV", "EI", "SI"} <= shown
+    assert not shown & {"DesignResult", "ShapedResponse", "RoundingWarning"}
+    for name in cs.__all__:
+        cls = getattr(cs, name)
+        if not isinstance(cls, type):
+            continue
+        for member, _ in inspect.getmembers(cls):
+            if member.startswith("_") or member in cls.__dict__:
+                continue
+            owner = next(b for b in cls.__mro__ if member in b.__dict__)
+            # A member of another library's base (DesignResult's dict) is
+            # documented there; every member of the package is listed.
+            if owner.__module__.startswith("control_shapers"):
+                assert name in shown, (name, member)
+
+
+def _literal(text):
+    return ('<code class="docutils literal"><span class="pre">'
+            + html.escape(text) + '</span></code>')
+
+
+@pytest.mark.parametrize("text, formula", [
+    ("sum_i A_i exp(-s T_i)", True),
+    ("wd = wn sqrt(1 - zeta**2)", True),
+    ("|u| <= u_max", True),
+    ("min z subject to F(p_k)**2 <= z", True),
+    ("V <= 5 %", True),
+    ("H(z) = sum_j c_j z^(-d_j)", True),
+    # Python stays code, and so does a condition quoted from its left.
+    ("x**2 + a[i]", False),
+    ("V <= vtol", False),
+    ("np.sqrt(1 - zeta**2)", False),
+    ("<= ct.config.defaults['shapers.ring_zeta']", False),
+    ("cs.ZV(wn, zeta) ** 2", False),
+    ("build(**params) -> plant", False),     # listed code
+    ("**", False),
+    ("python -m pip install .", False),      # no sign of a formula
+])
+def test_ascii_formulas_in_inline_code(tmp_path, text, formula):
+    assert cs_checks.ascii_formula(text) is formula
+    root = _site(tmp_path, {"index.html": _literal(text)})
+    _, math = cs_checks.check_build(root)
+    assert bool(math) is formula, math
+
+
+def test_pending_formulas_let_through_and_kept_short(tmp_path):
+    root = _site(tmp_path, {"a.html": _literal("sum_i A_i exp(-s T_i)"),
+                            "b.html": _literal("sum_i A_i exp(-s T_i)")})
+    pending = {("a.html", "sum_i A_i exp(-s T_i)"),
+               ("c.html", "wd = wn sqrt(1 - zeta**2)")}
+    _, math = cs_checks.check_build(root, frozenset(pending))
+    # b.html is not listed; c.html's entry is shown nowhere any more.
+    assert sorted((str(page), problem.split(":")[0]) for page, problem
+                  in math) == [("b.html", "an ASCII formula in inline code"),
+                               ("c.html", "listed as pending but not shown "
+                                          "(delete it from cs_ascii_pending"
+                                          ".py)")]

@@ -233,7 +233,20 @@ class ExampleFigures(_TableDirective):
         return self.render(lines)
 
 
+def _klipper_table(app):
+    """Write the smoothers guide's table of the Klipper-fork smoothers,
+    computed by this build (about 5 s), never stored: it says what this
+    build's smoother_design gives."""
+    script = os.path.join(app.srcdir, "user_guide", "klipper_smoothers.py")
+    namespace = {"__name__": "klipper_smoothers", "__file__": script}
+    with open(script, encoding="utf-8") as f:
+        exec(compile(f.read(), script, "exec"), namespace)  # noqa: S102
+    namespace["TABLE"].write_text(
+        namespace["table"](namespace["compare"]()), encoding="utf-8")
+
+
 def setup(app):
+    app.connect("builder-inited", _klipper_table)
     app.add_directive("example-figures", ExampleFigures)
     app.add_directive("paper-checks", PaperChecks)
     app.add_directive("paper-notes", PaperNotes)

@@ -7,7 +7,7 @@ where its residual vibration stays at or below 5 % at damping 0.1 is
 computed with the package's exact ``V``; the package then designs the
 shortest positive smoother (zero at both ends) at that specification.
 
-Every docs build (``docs/conf.py``) writes the table
+Every docs build (``docs/_ext/cs_docs.py``) writes the table
 ``klipper_smoothers.inc`` that the smoothers guide includes, as does
 ``python docs/user_guide/klipper_smoothers.py``;
 ``tests/design/test_smoother_klipper.py`` checks that every ratio is at
