@@ -48,6 +48,10 @@ union of its subpackages' ``__all__`` lists.
 
 __version__ = "0.1.0"
 
+# First of all: python-control imports matplotlib, which refuses an invalid
+# MPLBACKEND as it is imported; the command-line job says so in one line.
+from . import _backend  # noqa: F401, I001
+
 # The layers, bottom to top (each imports only those before it).
 from . import (
     config,

@@ -110,3 +110,32 @@ def test_a_backend_that_cannot_load_from_the_shell(tmp_path):
     assert result.stderr.strip().count("\n") == 0     # one line
     assert "MPLBACKEND='module://no_such_backend'" in result.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_invalid_backend_name_from_the_shell(tmp_path):
+    # matplotlib refuses the name as python-control imports it, inside the
+    # package __init__, before __main__ runs: still one line and status 2,
+    # with or without figures.
+    env = dict(os.environ, MPLBACKEND="nonsense")
+    for extra in ([], ["--no-figures"]):
+        result = subprocess.run(
+            [sys.executable, "-m", "control_shapers", "--quick", "--out",
+             str(tmp_path), *extra], capture_output=True, text=True,
+            env=env, timeout=120, check=False)
+        assert result.returncode == 2
+        assert "Traceback" not in result.stderr
+        assert result.stderr.strip().count("\n") == 0     # one line
+        assert result.stderr.startswith("python -m control_shapers: error: ")
+        assert "MPLBACKEND='nonsense'" in result.stderr
+        assert result.stdout == ""
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_invalid_backend_name_on_import_is_matplotlibs_error():
+    # Imported as a library, the package does not hide matplotlib's error.
+    env = dict(os.environ, MPLBACKEND="nonsense")
+    result = subprocess.run(
+        [sys.executable, "-c", "import control_shapers"], capture_output=True,
+        text=True, env=env, timeout=120, check=False)
+    assert result.returncode == 1
+    assert "ValueError" in result.stderr and "nonsense" in result.stderr

@@ -15,7 +15,7 @@ PACKAGE = pathlib.Path(cs.__file__).parent
 # The layers, bottom to top: the one place where their order is written.
 # A name is a subpackage or a top-level module of control_shapers.
 LAYERS = [
-    {"config", "exceptions", "_validate", "_threads"},
+    {"config", "exceptions", "_validate", "_threads", "_backend"},
     {"shapers"},
     {"plants"},
     {"families"},
