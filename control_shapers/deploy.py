@@ -18,11 +18,6 @@ from .shapers.smoother import Smoother
 
 __all__ = ["StreamingShaper", "ScheduledStreamingShaper"]
 
-# The longest ring buffer a StreamingShaper allocates, in samples (128 MiB
-# of doubles): a shaper read from an untrusted document cannot make it
-# allocate more.  A longer filter needs a larger dt.
-_MAX_BUFFER_SIZE = 2 ** 24
-
 
 # -- streaming -------------------------------------------------------------
 class StreamingShaper:
@@ -70,10 +65,12 @@ class StreamingShaper:
     The state is a ring buffer of the last ``max(delays) + 1`` inputs:
     memory is O(taps + max delay), whatever the length of the stream.
     The buffer holds at most 16,777,216 samples (128 MiB; 4.6 hours at
-    1 kHz): a longer delay raises ``ValueError`` before anything is
-    allocated.  :func:`copy.copy`, :func:`copy.deepcopy` and pickling give
-    an independent filter with the same past inputs (the copy's own
-    buffer) and read-only `delays` and `coefficients`.
+    1 kHz), the same bound as the header of :meth:`Shaper.to_c
+    <control_shapers.Shaper.to_c>`: a longer delay raises ``ValueError``
+    before anything is allocated.  :func:`copy.copy`,
+    :func:`copy.deepcopy` and pickling give an independent filter with
+    the same past inputs (the copy's own buffer) and read-only `delays`
+    and `coefficients`.
     :meth:`step` costs O(taps); :meth:`process` of ``n`` samples costs
     O(max delay + n taps) and holds one block-sized work array.
     :meth:`step` and :meth:`process` add the taps in the same order
@@ -106,12 +103,8 @@ class StreamingShaper:
         self._dt = _validate.positive(dt, "dt")
         shaper = _as_impulses(shaper, self._dt)
         amplitudes, times = _impulse_data(shaper)
+        # _sample_taps refuses a buffer longer than the bound of to_c.
         delays, coefficients = _sample_taps(amplitudes, times, self._dt)
-        if delays[-1] >= _MAX_BUFFER_SIZE:
-            raise ValueError(
-                f"shaper lasts {int(delays[-1])} samples of dt={self._dt!r} "
-                f"s, more than the {_MAX_BUFFER_SIZE - 1} samples a "
-                "StreamingShaper buffers; use a larger dt")
         delays.setflags(write=False)
         coefficients.setflags(write=False)
         self._delays = delays

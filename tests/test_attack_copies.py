@@ -7,8 +7,11 @@ import copy
 import pickle
 
 import control as ct
+import hypothesis.extra.numpy as hnp
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import control_shapers as cs
 from control_shapers.deploy import StreamingShaper
@@ -175,3 +178,93 @@ def test_selection_arguments_are_copied_at_construction():
         np.testing.assert_array_equal(
             energy, cs.residual_energy(fresh, shaper, params))
         assert np.all(energy > 0)
+
+
+def _data_objects():
+    """One of every data object, by name."""
+    plant = _uncertain()
+    shapers = [cs.ZV(2.0), cs.ZVD(2.0, 0.01)]
+    return {
+        "ResidualResponse": cs.residual_response(shapers, plant, num=9),
+        "ResidualVibrationResponse": cs.residual_vibration_response(
+            shapers, 2.0, 0.01, omega_num=50),
+        "ShapedResponse": cs.shaped_response(stiffness_plant(4.0),
+                                             shapers[1]),
+        "ProfileResponse": cs.profile_response(
+            [cs.BangBang([0.5, 1.0], 1.5), shapers[0]]),
+        "MonteCarloResult": cs.monte_carlo(plant, shapers, num=64, seed=1),
+    }
+
+
+DATA = _data_objects()
+
+
+@pytest.mark.parametrize("how", sorted(COPIES))
+@pytest.mark.parametrize("name", sorted(DATA))
+def test_data_objects_compare_with_their_copies(name, how):
+    original = DATA[name]
+    twin = COPIES[how](original)
+    assert twin == original and not (twin != original)
+    assert original == original
+    assert original != "something else" and original != object()
+    with pytest.raises(TypeError):
+        hash(original)
+
+
+def _replaced(obj, change):
+    """A deep copy of `obj` with its first float array (an attribute, or
+    the first item of a list attribute) replaced by ``change(array)``."""
+    twin = copy.deepcopy(obj)
+    for key, value in vars(twin).items():
+        holder, index = vars(twin), key
+        if isinstance(value, list) and value:
+            holder, index, value = value, 0, value[0]
+        if isinstance(value, np.ndarray) and value.size and \
+                value.dtype.kind == "f":
+            holder[index] = change(value)
+            return twin
+    raise AssertionError("no float array")
+
+
+def _bumped(array):
+    out = np.array(array)
+    out.reshape(-1)[-1] += 1.0
+    return out
+
+
+@pytest.mark.parametrize("name", sorted(DATA))
+def test_data_objects_differ_when_a_field_does(name):
+    original = DATA[name]
+    for change in (_bumped, lambda a: np.append(a, 0.0),
+                   lambda a: a.tolist(),
+                   lambda a: np.full_like(a, np.nan)):
+        other = _replaced(original, change)
+        assert other != original and not (other == original)
+    # NaN in the same place is equal.
+    nan = _replaced(original, lambda a: np.full_like(a, np.nan))
+    assert nan == copy.deepcopy(nan) and nan == pickle.loads(pickle.dumps(nan))
+
+
+def test_data_objects_of_another_type_differ():
+    # Two types with the same fields are still different objects.
+    response = DATA["ResidualVibrationResponse"]
+    assert response != DATA["ResidualResponse"]
+    shaped = DATA["ShapedResponse"]
+    plain = ct.forced_response(stiffness_plant(4.0).to_ss(), shaped.time,
+                               shaped.inputs)
+    assert shaped != plain
+
+
+@settings(max_examples=40, deadline=None)
+@given(values=hnp.arrays(np.float64, hnp.array_shapes(max_dims=2),
+                         elements=st.floats(allow_nan=True,
+                                            allow_infinity=True)))
+def test_any_values_compare_with_their_copies(values):
+    # NaN, infinities, signed zeros and empty arrays in a data object.
+    response = copy.deepcopy(DATA["ResidualVibrationResponse"])
+    response.values = values
+    for how in ("pickle", "deepcopy"):
+        assert COPIES[how](response) == response
+    other = copy.deepcopy(response)
+    other.values = np.append(values, 1.0)
+    assert other != response

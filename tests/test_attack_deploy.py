@@ -12,7 +12,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import control_shapers as cs
-from control_shapers.deploy import _MAX_BUFFER_SIZE, StreamingShaper
+from control_shapers.deploy import StreamingShaper
+from control_shapers.shapers._export import _MAX_BUFFER_SIZE
 
 DT = 1e-3
 
@@ -76,6 +77,26 @@ def test_a_huge_delay_from_a_document_is_refused_before_allocation():
     with pytest.raises(ValueError, match="more than the"):
         StreamingShaper(cs.Shaper([0.5, 0.5], [0.0, _MAX_BUFFER_SIZE * 1.0]),
                         1.0)
+
+
+def test_to_c_refuses_the_delays_a_streaming_shaper_refuses():
+    # One bound for both: the header's ring buffer is no longer than the
+    # Python filter's.
+    edge = cs.Shaper([0.5, 0.5], [0.0, (_MAX_BUFFER_SIZE - 1) * 1.0])
+    header = edge.to_c(1.0, name="edge")
+    assert f"#define EDGE_BUFFER_SIZE {_MAX_BUFFER_SIZE}" in header
+    for samples in (_MAX_BUFFER_SIZE, 2 ** 31 - 2, 10 ** 9):
+        long = cs.Shaper([0.5, 0.5], [0.0, samples * 1.0])
+        with pytest.raises(ValueError, match=f"lasts {samples} samples .* "
+                                             r"more than the 16777215"):
+            long.to_c(1.0)
+        with pytest.raises(ValueError, match="more than the 16777215"):
+            StreamingShaper(long, 1.0)
+    # A scheduled shaper's cells obey the same bound.
+    with pytest.raises(ValueError, match="more than the 16777215"):
+        cs.ScheduledShaper([0.0, 1.0, 2.0], [
+            cs.ZV(1.0).digitize(1.0),
+            cs.Shaper([0.5, 0.5], [0.0, _MAX_BUFFER_SIZE * 1.0])]).to_c(1.0)
 
 
 @pytest.mark.parametrize("u, error, match", [

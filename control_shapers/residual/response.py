@@ -14,6 +14,7 @@ from .. import _validate
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import _as_steps
 from ..shapers.smoother import Smoother
+from ._equal import same_fields
 from .energy import mode_residual_vibration
 from .engine import ResidualEngine, _command_energy
 
@@ -72,6 +73,13 @@ class ResidualResponse:
         """
         from ..plot import residual_response_plot  # noqa: PLC0415
         return residual_response_plot(self, *args, **kwargs)
+
+    def __eq__(self, other):
+        """Field by field, arrays by value (NaN equal to NaN): a pickled or
+        deep-copied object equals its original."""
+        return same_fields(self, other)
+
+    __hash__ = None
 
     def __repr__(self):
         return (f"ResidualResponse({self.kind}, {len(self.labels)} design(s), "

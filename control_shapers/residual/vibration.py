@@ -15,6 +15,7 @@ import numpy as np
 
 from .. import _validate
 from ..shapers.shaper import Shaper
+from ._equal import same_fields
 
 __all__ = ["residual_vibration_response", "ResidualVibrationResponse"]
 
@@ -64,6 +65,13 @@ class ResidualVibrationResponse:
         """
         from ..plot import residual_vibration_plot  # noqa: PLC0415
         return residual_vibration_plot(self, *args, **kwargs)
+
+    def __eq__(self, other):
+        """Field by field, arrays by value (NaN equal to NaN): a pickled or
+        deep-copied object equals its original."""
+        return same_fields(self, other)
+
+    __hash__ = None
 
     def __repr__(self):
         return (f"ResidualVibrationResponse({len(self.labels)} shaper(s), "

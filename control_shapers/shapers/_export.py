@@ -26,8 +26,11 @@ __all__ = []
 # sample of n dt (the rounding of n * dt itself is allowed on top).
 _GRID_TOL = 1e-9
 _ROUNDING_SLACK = 16 * np.finfo(float).eps
-# Ring buffers index with a C long (at least 32 bits).
-_MAX_DELAY = 2 ** 31 - 1
+# The longest ring buffer, in samples (128 MiB of doubles), that a
+# StreamingShaper allocates and a header of to_c declares: a shaper read
+# from an untrusted document can make neither allocate more (and a C long
+# indexes it).  A longer filter needs a larger dt.
+_MAX_BUFFER_SIZE = 2 ** 24
 
 JSON_FORMAT = "control_shapers.Shaper"
 JSON_VERSION = 1
@@ -89,11 +92,12 @@ def _sample_taps(amplitudes, times, dt):
             f"impulse {i} at t={float(times[i])!r} s is not on the sample "
             f"grid of dt={dt!r} s (t/dt = {float(exact[i])!r}); put the "
             f"shaper on the grid first with Shaper.digitize(dt)")
-    if steps.max() >= _MAX_DELAY:
+    if steps.max() >= _MAX_BUFFER_SIZE:
         raise ValueError(
-            f"the longest delay, {steps.max():.0f} samples, is too long for "
-            f"a ring buffer (limit {_MAX_DELAY - 1}); use a larger dt than "
-            f"{dt!r} s")
+            f"shaper lasts {steps.max():.16g} samples of dt={dt!r} s: the "
+            f"longest delay is too long, more than the "
+            f"{_MAX_BUFFER_SIZE - 1} samples a ring buffer (StreamingShaper, "
+            "to_c) holds; use a larger dt")
     order = np.argsort(steps, kind="stable")
     steps = steps[order].astype(np.int64)
     coefficients = amplitudes[order]
@@ -509,8 +513,11 @@ class _ExportMixin:
         Raises
         ------
         ValueError
-            If `dt` is not > 0, an impulse time is off the grid, or
-            `name` is not a valid C identifier.
+            If `dt` is not > 0, an impulse time is off the grid, the
+            shaper lasts 2**24 samples or more (the ring buffer a
+            :class:`~control_shapers.deploy.StreamingShaper` allocates at
+            most: 16,777,216 doubles, 128 MiB), or `name` is not a valid C
+            identifier.
 
         Examples
         --------

@@ -29,7 +29,7 @@ import numpy as np
 
 from .. import _validate
 from ._export import (
-    _MAX_DELAY,
+    _MAX_BUFFER_SIZE,
     _c_double,
     _check_c_name,
     _decoded,
@@ -101,7 +101,7 @@ def _kernel_taps(shaper, dt, argname):
     if (delays.ndim != 1 or delays.size == 0 or delays.dtype.kind not in "iu"
             or coefficients.shape != delays.shape or np.any(delays < 0)
             or np.any(np.diff(delays) <= 0)
-            or delays[-1] >= _MAX_DELAY):
+            or delays[-1] >= _MAX_BUFFER_SIZE):
         raise ValueError(f"{argname}.taps(dt) must return increasing "
                          "integer delays >= 0 and one coefficient each")
     return delays.astype(np.int64), coefficients.astype(float)

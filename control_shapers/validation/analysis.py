@@ -20,6 +20,7 @@ import numpy as np
 
 from .. import _validate
 from ..plants.uncertain import UncertainPlant
+from ..residual._equal import same_fields
 from ..residual.engine import ResidualEngine
 from ..shapers.shaper import Shaper
 from .sweep import map_chunks
@@ -127,6 +128,13 @@ class MonteCarloResult:
             cells += [f"{v:11.4e}" for v in row] + [f"{mean:11.4e}"]
             lines.append("  ".join(cells))
         return "\n".join(lines)
+
+    def __eq__(self, other):
+        """Field by field, arrays by value (NaN equal to NaN): a pickled or
+        deep-copied object equals its original."""
+        return same_fields(self, other)
+
+    __hash__ = None
 
     def __repr__(self):
         return (f"MonteCarloResult(nsamples={self.nsamples}, "

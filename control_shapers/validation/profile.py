@@ -10,6 +10,7 @@ pattern).
 
 import numpy as np
 
+from ..residual._equal import same_fields
 from ..shapers.shaper import _as_steps
 
 __all__ = ["profile_response", "ProfileResponse"]
@@ -55,6 +56,13 @@ class ProfileResponse:
         """
         from ..plot import profile_plot  # noqa: PLC0415
         return profile_plot(self, *args, **kwargs)
+
+    def __eq__(self, other):
+        """Field by field, arrays by value (NaN equal to NaN): a pickled or
+        deep-copied object equals its original."""
+        return same_fields(self, other)
+
+    __hash__ = None
 
     def __repr__(self):
         return f"ProfileResponse({len(self.labels)} profile(s))"

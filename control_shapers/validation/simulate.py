@@ -25,6 +25,7 @@ import scipy.linalg
 from .. import _validate
 from ..exceptions import RoundingWarning
 from ..plants._adapt import as_statespace
+from ..residual._equal import same_fields
 from ..shapers.profile import BangBang
 from ..shapers.scheduled import ScheduledShaper
 from ..shapers.shaper import Shaper
@@ -78,6 +79,13 @@ class ShapedResponse(ct.TimeResponseData):
         new.shaper = shaper
         new.profile = profile
         return new
+
+    def __eq__(self, other):
+        """Field by field, arrays by value (NaN equal to NaN): a pickled or
+        deep-copied response equals its original."""
+        return same_fields(self, other)
+
+    __hash__ = None
 
 
 # -- public API --------------------------------------------------------------
