@@ -68,9 +68,10 @@ def _parser():
         "--grid", type=int, default=41, metavar="N",
         help="points of the k grid of the minimax designs (default 41)")
     parser.add_argument(
-        "--table1-grid", type=int, default=5, metavar="N",
-        help="points of the k grid of the Table 1 comparison (default 5; "
-             "the simulation side takes about 2 s per point)")
+        "--table1-grid", type=int, default=3, metavar="N",
+        help="points of the k grid of the Table 1 comparison (default 3: "
+             "k = 0.7, 1, 1.3, where the Eq. 41 design's worst residuals "
+             "are; the simulation side takes about 1.5 s of CPU per point)")
     return parser
 
 
@@ -229,12 +230,24 @@ def example_a_section(out, figures, grid):
 
 
 def _style(fig, styles):
-    """The paper's line styles (solid, dashed, dotted) on the curves, and
-    the legend again (it copies the styles) where it covers no data."""
-    for line, style in zip(fig.axes[0].get_lines(), styles):
+    """The paper's line styles (solid, dashed, dotted) on the curves and
+    on their legend entries.  The legend keeps the place the plot gave it
+    (restyling moves no data), so it is not placed again: placing draws
+    the figure once per corner tried."""
+    ax = fig.axes[0]
+    for line, style in zip(ax.get_lines(), styles):
         line.set_linestyle(style)
         line.set_linewidth(1.6)
-    _legend(fig.axes[0], None)
+    legend = ax.get_legend()
+    if legend is None:
+        _legend(ax, None)
+        return
+    drawn = {line.get_label(): line for line in ax.get_lines()}
+    for handle, text in zip(legend.legend_handles, legend.get_texts()):
+        line = drawn.get(text.get_text())
+        if line is not None and hasattr(handle, "set_linestyle"):
+            handle.set_linestyle(line.get_linestyle())
+            handle.set_linewidth(line.get_linewidth())
 
 
 def example_b_section(out, figures, grid):

@@ -336,18 +336,32 @@ def _nominal_energy(plant, profile):
     return float(residual_energy(plant, profile.to_shaper())[0])
 
 
-def table1(grid=5, simulation=True, repeat=3):
+def table1(grid=3, simulation=True, repeat=3):
     """Table 1: the Eq. 41 design with the closed form and with simulation.
 
     Both use SLSQP from the same initial guess on the same `grid`, without
     the worst-case refinement, so that only the terminal-state engine
     differs.
 
+    Parameters
+    ----------
+    grid : int
+        Points of the k grid.  The default, 3, is k = 0.7, 1 and 1.3:
+        the ends of the box and the nominal, where the Eq. 41 design's
+        worst residuals lie; both engines design the same filter on it as
+        on a finer grid, and the simulation side costs about 1.5 s of CPU
+        per point.
+    simulation : bool
+        Also run the simulation side (``engine='simulation'``).
+    repeat : int
+        Runs of the closed-form side, whose median time is reported (the
+        simulation side runs once: it takes seconds).
+
     Returns
     -------
     dict
         ``'closed_form'`` and (if `simulation`) ``'simulation'``: each a
-        dict with the median ``time`` (s), ``result`` and ``engine``.
+        dict with the median ``time`` (s) and the ``result``.
     """
     plant = spring_mass_dashpot()
     rows = {}

@@ -12,8 +12,12 @@ import numpy as np
 
 from ..residual._equal import same_fields
 from ..shapers.shaper import _as_steps
+from ..shapers.smoother import Smoother
 
 __all__ = ["profile_response", "ProfileResponse"]
+
+# Samples over a smoother's duration at which its command is drawn.
+_SMOOTHER_SAMPLES = 256
 
 
 class ProfileResponse:
@@ -82,18 +86,33 @@ def _time_range(timepts):
     return float(times[0]), float(times[-1])
 
 
+def _steps(design):
+    """The staircase of a design: its steps, or a smoother's exact FIR at
+    ``duration / _SMOOTHER_SAMPLES``, whose step response is the smoothed
+    unit step at every sample (held until the next)."""
+    inner = design.get("shaper") if isinstance(design, dict) else design
+    if isinstance(inner, Smoother):
+        return inner.digitize(inner.duration / _SMOOTHER_SAMPLES)
+    return _as_steps(design)
+
+
 def profile_response(profiles, timepts=None):
     """The control profiles of designs, as in the paper's Figs. 5 and 8.
 
     Each profile is the staircase ``u(t) = sum_i A_i H(t - T_i)`` of its
     steps: the shaped unit step of a time-delay filter, or a bang-bang
-    profile.
+    profile.  A :class:`~control_shapers.Smoother`'s profile is its
+    smoothed unit step ``integral_0^t w``, exact at 256 samples over its
+    duration and held between them: the command of its exact FIR
+    (:meth:`Smoother.digitize <control_shapers.Smoother.digitize>`) at
+    that sample time.
 
     Parameters
     ----------
     profiles : design or list of designs
-        Shapers, bang-bang profiles (anything with ``to_shaper()``) or
-        design results with a ``shaper`` or ``profile`` field.
+        Shapers, smoothers, bang-bang profiles (anything with
+        ``to_shaper()``) or design results with a ``shaper`` or
+        ``profile`` field.
     timepts : array_like, optional
         Time range, seconds (only its first and last values are used,
         increasing and finite); default from 0 to 1.1 times the longest
@@ -122,7 +141,7 @@ def profile_response(profiles, timepts=None):
         [profiles]
     if not items:
         raise ValueError("profiles must not be empty")
-    steps = [_as_steps(p) for p in items]
+    steps = [_steps(p) for p in items]
     if timepts is None:
         start, end = 0.0, 1.1 * max(s.duration for s in steps) or 1.0
     else:

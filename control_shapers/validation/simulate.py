@@ -29,6 +29,7 @@ from ..residual._equal import same_fields
 from ..shapers.profile import BangBang
 from ..shapers.scheduled import ScheduledShaper
 from ..shapers.shaper import Shaper
+from ..shapers.smoother import Smoother
 from ._timegrid import (
     _GRID_RTOL,
     _UNIFORM_RTOL,
@@ -90,18 +91,27 @@ class ShapedResponse(ct.TimeResponseData):
 
 # -- public API --------------------------------------------------------------
 def _shapers(shaper, ninputs):
-    """(list of one shaper per input, per_input) from the `shaper` argument."""
-    if isinstance(shaper, Shaper):
+    """(list of one shaper per input, per_input) from the `shaper` argument
+    (Shapers and Smoothers)."""
+    kinds = (Shaper, Smoother)
+    if isinstance(shaper, kinds):
         return [shaper] * ninputs, False
     if isinstance(shaper, (list, tuple)) and shaper and all(
-            isinstance(s, Shaper) for s in shaper):
+            isinstance(s, kinds) for s in shaper):
         if len(shaper) != ninputs:
             raise ct.ControlDimension(
                 f"shaper must be one Shaper or a list of one Shaper per "
                 f"input ({ninputs}), got a list of {len(shaper)}")
         return list(shaper), True
-    raise TypeError("shaper must be a Shaper or a list of Shapers (one per "
-                    f"input), got {type(shaper).__name__}")
+    raise TypeError("shaper must be a Shaper, a Smoother or a list of them "
+                    f"(one per input), got {type(shaper).__name__}")
+
+
+def _impulse_times(shaper):
+    """The times the default grid must hold: a Shaper's impulse times; a
+    Smoother is sampled at whatever grid (its FIR starts at 0)."""
+    return np.zeros(1) if isinstance(shaper, Smoother) else \
+        np.asarray(shaper.times)
 
 
 def _off_grid(shapers, dt, discrete, method):
@@ -160,9 +170,15 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
         The plant, continuous or discrete time.  A transfer function must
         be SISO (it is converted with ``ct.ss``); a MechanicalSystem is
         its :meth:`~control_shapers.MechanicalSystem.to_ss`.
-    shaper : Shaper or list of Shaper
+    shaper : Shaper, Smoother or list of them
         The shaper (impulse times in seconds), or one shaper per input of
-        the plant.
+        the plant.  A :class:`~control_shapers.Smoother` is simulated as
+        its exact FIR at the grid's sample time ``dt``
+        (:meth:`Smoother.digitize <control_shapers.Smoother.digitize>`
+        ``(dt)``): the exact samples of its continuous smoothed command of
+        the held input, held over each sample, as a filter running at
+        ``dt`` (:class:`~control_shapers.deploy.StreamingShaper`) gives
+        them.
     timepts : array_like, optional
         Uniform, increasing time grid in seconds.  The command starts at
         ``timepts[0]``.  Default: chosen from the plant and the shaper, see
@@ -222,7 +238,7 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
         commas for a list), so that overlaid ``.plot()`` calls get legends
         that tell the shapers apart, ``title`` reads "Shaped response of
         <plant> with <shaper>", and ``shaper`` holds the `shaper` argument
-        (a Shaper or the list).
+        (a Shaper, a Smoother or the list).
 
     Raises
     ------
@@ -335,7 +351,7 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
     if not user_grid:
         distinct = list({id(s): s for s in shapers}.values())
         timepts, _ = _default_timepts(
-            ss, np.concatenate([np.asarray(s.times) for s in distinct]),
+            ss, np.concatenate([_impulse_times(s) for s in distinct]),
             max(s.duration for s in distinct), _samples_per_period())
     else:
         timepts, dt = _uniform(timepts)
@@ -347,6 +363,11 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
     dt = timepts[1] - timepts[0]
     command = _command(inputs, ss.ninputs, timepts.size, transpose,
                        given_timepts=user_grid)
+    # A smoother is simulated as its exact FIR at the grid's sample time:
+    # the command it gives a ZOH-held input, sampled and held.
+    digitized = {id(s): s.digitize(dt) for s in shapers
+                 if isinstance(s, Smoother)}
+    shapers = [digitized.get(id(s), s) for s in shapers]
     off = _off_grid(shapers if per_input else shapers[:1], dt, discrete,
                     method)
     if not per_input:

@@ -139,9 +139,10 @@ class ClassicShapers(_TableDirective):
 
 @functools.lru_cache(maxsize=None)
 def table1():
-    """``paper.table1`` (closed form), measured once per build: every page
-    shows the same measurement."""
-    return paper.table1(grid=5, simulation=False)
+    """``paper.table1`` (both sides, on the grid of ``python -m
+    control_shapers``), measured once per build: every page shows the
+    same measurement."""
+    return paper.table1()
 
 
 def machine():
@@ -167,16 +168,18 @@ def machine():
 class Table1(_TableDirective):
     def run(self):
         rows = table1()
-        ours = rows["closed_form"]
         printed = paper.PRINTED["table1"]
-        table = [["proposed (closed form)", f"{printed['closed_form'][0]:.4f}",
-                  f"{ours['time']:.4f}", str(ours["result"].nit)],
-                 ["numerical integration", f"{printed['simulation'][0]:.4f}",
-                  "not run in the docs build", ""]]
+        table = [[label, f"{printed[key][0]:.4f}",
+                  f"{rows[key]['time']:.4f}", str(rows[key]["result"].nit)]
+                 for key, label in (("closed_form", "proposed (closed form)"),
+                                    ("simulation", "numerical integration"))]
+        ratio = rows["simulation"]["time"] / rows["closed_form"]["time"]
+        paper_ratio = printed["simulation"][0] / printed["closed_form"][0]
         return self.render(self.list_table(
             "", ["optimizer", "paper time [s]", "our time [s]", "iterations"],
             table, [30, 18, 30, 12]) + [
-                f"Measured while building this page, on: {machine()}.", ""])
+                f"Ratio {ratio:.0f} (paper: {paper_ratio:.0f}).  Measured "
+                f"while building this page, on: {machine()}.", ""])
 
 
 _EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples"

@@ -542,3 +542,113 @@ def test_per_input_shaping_law(imp0, imp1, u0, u1):
     np.testing.assert_allclose(resp.inputs, shaped, rtol=0, atol=1e-14)
     np.testing.assert_allclose(resp.outputs, ref.outputs, rtol=0,
                                atol=1e-11)
+
+
+# -- smoothers ---------------------------------------------------------------
+def _smoothed_step(smoother, t):
+    """The continuous smoothed unit step integral_0^t w, by quadrature of
+    the kernel (independent of the package's taps)."""
+    import scipy.integrate
+
+    out = []
+    for b in np.atleast_1d(t):
+        upper = min(max(b, 0.0), smoother.duration)
+        edges = [e for e in smoother.breakpoints if 0.0 < e < upper]
+        pieces = np.concatenate(([0.0], edges, [upper]))
+        out.append(sum(scipy.integrate.quad(
+            lambda s: float(smoother.kernel(np.array([s]))[0]), lo, hi,
+            epsabs=1e-14, epsrel=1e-13)[0]
+            for lo, hi in zip(pieces[:-1], pieces[1:])))
+    return np.array(out)
+
+
+def test_a_smoother_is_simulated_as_its_exact_fir():
+    # The command: the smoothed unit step sampled at the grid and held;
+    # judged against ct.forced_response of the ZOH plant on that command.
+    smoother = cs.Smoother.from_bspline([0.0, 1.0, 3.0, 1.0, 0.0], 2.1,
+                                        name="spline")
+    plant = mode(2.0, 0.05)
+    timepts = np.arange(0.0, 12.0, 0.05)
+    resp = cs.shaped_response(plant, smoother, timepts)
+    command = _smoothed_step(smoother, timepts)
+    np.testing.assert_allclose(resp.inputs, command, rtol=0, atol=1e-12)
+    expected = ct.forced_response(ct.sample_system(plant, 0.05, "zoh"),
+                                  timepts, command)
+    np.testing.assert_allclose(resp.outputs, expected.outputs, rtol=0,
+                               atol=1e-12)
+    assert resp.shaper is smoother
+    assert resp.title == "Shaped response of mode with spline"
+    np.testing.assert_allclose(resp.inputs,
+                               smoother.shape(timepts, 1.0), atol=1e-15)
+
+
+def test_a_smoother_one_period_long_leaves_no_vibration():
+    # A box one undamped period long has V = 0 at that mode (closed form);
+    # held at dt = period / n it is n equal steps over the period, whose
+    # phasors also sum to zero.
+    wn = 3.0
+    period = 2 * np.pi / wn
+    box = cs.Smoother.from_polynomial([1.0 / period], period, name="box")
+    plant = mode(wn, 0.0)
+    resp = cs.shaped_response(plant, box)       # the default grid
+    dt = resp.time[1] - resp.time[0]
+    assert abs(period / dt - round(period / dt)) < 1e-9
+    after = resp.time > period + dt
+    np.testing.assert_allclose(resp.outputs[after], 1.0, atol=1e-9)
+    # The unshaped step rings with amplitude 1.
+    step = cs.shaped_response(plant, cs.Shaper([1.0], [0.0]), resp.time)
+    assert np.ptp(step.outputs[after]) > 1.9
+
+
+def test_shapers_and_smoothers_per_input():
+    axes = ct.append(ct.ss(mode(1.0, 0.1)), ct.ss(mode(2.0, 0.1)))
+    smoother = cs.Smoother.from_bspline([1.0, 2.0, 1.0], np.pi, degree=2)
+    zv1 = zv(1.0, 0.1).digitize(0.01)       # on the grid
+    timepts = np.arange(0.0, 20.0, 0.01)
+    resp = cs.shaped_response(axes, [zv1, smoother], timepts)
+    np.testing.assert_allclose(resp.inputs[0], zv1.shape(timepts, 1.0),
+                               atol=1e-15)
+    np.testing.assert_allclose(resp.inputs[1],
+                               _smoothed_step(smoother, timepts), atol=1e-12)
+    expected = ct.forced_response(ct.sample_system(axes, 0.01, "zoh"),
+                                  timepts, resp.inputs)
+    np.testing.assert_allclose(resp.outputs, expected.outputs, atol=1e-12)
+    assert resp.shaper[1] is smoother
+
+
+@pytest.mark.parametrize("bad", [
+    "smoother", [cs.Smoother.from_polynomial([1.0], 1.0), "x"], [],
+    cs.Smoother.from_polynomial([1.0], 1.0).kernel])
+def test_hostile_shaper_arguments(bad):
+    with pytest.raises(TypeError, match="shaper must be a Shaper, a "
+                                        "Smoother"):
+        cs.shaped_response(mode(1.0, 0.1), bad)
+
+
+@settings(max_examples=25, deadline=None)
+@given(coefficients=st.lists(st.floats(0.0, 1e6), min_size=4, max_size=9)
+       .filter(lambda c: max(c) > 1e-3 * sum(c) > 0),
+       duration=st.floats(1e-3, 1e3), dt_fraction=st.floats(0.003, 2.0),
+       size=st.floats(-1e6, 1e6))
+def test_any_smoother_gives_its_fir_and_dc_gain(coefficients, duration,
+                                                dt_fraction, size):
+    # Hostile spans: tiny and huge durations, a sample time longer than
+    # the kernel, wild coefficient ratios and command sizes.
+    smoother = cs.Smoother.from_bspline(coefficients, duration)
+    dt = duration * dt_fraction
+    timepts = np.arange(0.0, duration + 5 * dt, dt)[:400]
+    if timepts.size < 2:
+        return
+    resp = cs.shaped_response(ct.ss([[-1.0 / duration]], [[1.0]],
+                                    [[1.0 / duration]], [[0.0]]),
+                              smoother, timepts, size)
+    np.testing.assert_allclose(resp.inputs, smoother.shape(timepts, size),
+                               rtol=1e-12, atol=1e-12 * abs(size))
+    assert np.all(np.isfinite(resp.outputs))
+    # A positive unit-area kernel: the command is monotone and ends at
+    # the step's size once the kernel is over.
+    end = timepts > duration + dt
+    np.testing.assert_allclose(resp.inputs[end], size, rtol=1e-12,
+                               atol=1e-300)
+    assert np.all(np.diff(resp.inputs) * np.sign(size)
+                  >= -1e-12 * abs(size))
