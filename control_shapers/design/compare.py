@@ -23,6 +23,7 @@ from ..plants.from_modes import ModeBand, _as_modes, uncertain_plant_from_modes
 from ..plants.modes import _plant_ringing_index
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
+from ..shapers.smoother import Smoother
 from .from_modes import (
     _VTOL_RTOL,
     _band_points,
@@ -30,6 +31,7 @@ from .from_modes import (
     si_from_modes,
 )
 from .minimax import minimax_design
+from .smoother import smoother_design
 from .tolerance import mode_samples, tolerance_design
 
 __all__ = ["ComparisonRow", "ShaperComparison", "compare_shapers"]
@@ -58,9 +60,10 @@ class ComparisonRow(NamedTuple):
     ----------
     name : str
         The candidate's name.
-    shaper : Shaper
+    shaper : Shaper or Smoother
         The candidate (for several modes, a classic family is the cascade
-        of its per-mode shapers).
+        of its per-mode shapers; a :class:`~control_shapers.Smoother` for
+        the ``'smoother'`` candidate).
     worst_vibration : float
         Largest residual vibration ratio ``V`` over the uncertainty (1.0 =
         100 %).
@@ -75,13 +78,14 @@ class ComparisonRow(NamedTuple):
         The smoothing's delay: the time centroid ``sum A_i t_i / sum A_i``,
         s.
     peak_jerk : float
-        The smoothing's jerk: ``max|A_i| / |sum A_i|``.
+        The smoothing's jerk: ``max|A_i| / |sum A_i|`` (0 for a smoother:
+        its command has no step).
     meets_vtol : bool
         ``worst_vibration <= vtol (1 + 1e-6)``.
     """
 
     name: str
-    shaper: Shaper
+    shaper: Shaper | Smoother
     worst_vibration: float
     worst_wn: float
     worst_zeta: float
@@ -187,7 +191,7 @@ class ShaperComparison:
         head = ["", "shaper", "impulses", "duration [s]", "worst V [%]",
                 "at wn [rad/s]", "lag [s]", "peak jerk [%]", "meets vtol"]
         body = [["*" if r is self.recommended else "", r.name,
-                 str(len(r.shaper)), f"{r.duration:.4f}",
+                 _impulses(r.shaper), f"{r.duration:.4f}",
                  f"{100 * r.worst_vibration:.2f}", f"{r.worst_wn:.4g}",
                  f"{r.lag:.4f}", f"{100 * r.peak_jerk:.1f}",
                  "yes" if r.meets_vtol else "no"] for r in self.rows]
@@ -320,6 +324,17 @@ def _minimax(modes, vtol, setting):
     return minimax_design(plant, **options).shaper
 
 
+def _smoother(modes, vtol, setting):
+    # The shortest positive smoother over the same modes: the plant's box,
+    # or the modal plant of the estimates (as for minimax).
+    plant = setting.plant
+    if plant is None:
+        plant = uncertain_plant_from_modes(
+            modes, widen=1.0, zeta_uncertain=setting.zeta_uncertain,
+            participation=[m.participation for m in modes])
+    return smoother_design(plant, vtol=vtol).smoother
+
+
 # Keyed by the name lower-cased without spaces, '-' and '_' (a family's
 # class name too).
 _CANDIDATES = {
@@ -331,6 +346,8 @@ _CANDIDATES = {
                                                      with_vtol=True)),
     "si": _CandidateDef("SI", _si),
     "minimax": _CandidateDef("minimax", _minimax),
+    # Not a default: compare_shapers(..., candidates=[..., "smoother"]).
+    "smoother": _CandidateDef("smoother", _smoother),
 }
 _CANDIDATES["2humpei"] = _CANDIDATES["twohumpei"]
 
@@ -376,18 +393,42 @@ def _score(named, points, vtol):
         while name in seen:
             name, n = f"{base} ({n})", n + 1
         seen.add(name)
-        amps = np.asarray(shaper.amplitudes)
-        total = abs(amps.sum())
-        if total <= 1e-12 * np.abs(amps).sum():
-            raise ValueError(f"candidate {name!r} has amplitudes summing to "
-                             "zero (no static gain)")
-        worst, k = _worst_vibration(shaper, w, zeta)
+        if isinstance(shaper, Smoother):
+            worst, k, lag, jerk = _smoother_score(shaper, w, zeta)
+        else:
+            amps = np.asarray(shaper.amplitudes)
+            total = abs(amps.sum())
+            if total <= 1e-12 * np.abs(amps).sum():
+                raise ValueError(f"candidate {name!r} has amplitudes summing "
+                                 "to zero (no static gain)")
+            worst, k = _worst_vibration(shaper, w, zeta)
+            lag = float(amps @ shaper.times / amps.sum())
+            jerk = float(np.abs(amps).max() / total)
         rows.append(ComparisonRow(
             name, shaper, worst, float(w[k]), float(zeta[k]), int(index[k]),
-            shaper.duration, float(amps @ shaper.times / amps.sum()),
-            float(np.abs(amps).max() / total),
-            worst <= vtol * (1 + _VTOL_RTOL)))
+            shaper.duration, lag, jerk, worst <= vtol * (1 + _VTOL_RTOL)))
     return rows
+
+
+def _smoother_score(smoother, w, zeta):
+    """(worst V, its index, lag, peak jerk) of a smoother: its exact V;
+    the kernel's time centroid (exact integrals of its pieces); no step
+    in its command, so no jump (peak jerk 0)."""
+    value = np.asarray(smoother.residual_vibration(w, zeta))
+    k = int(np.argmax(value))
+    # Piece i: w = sum_j c_ij u^j, t = b_i + h_i u, u in [0, 1].
+    b, c = smoother.breakpoints, smoother.coefficients
+    h = np.diff(b)
+    j = np.arange(c.shape[1])
+    area = h * (c / (j + 1)).sum(axis=1)
+    moment = h * (c * (b[:-1, None] / (j + 1) + h[:, None] / (j + 2))
+                  ).sum(axis=1)
+    return float(value[k]), k, float(moment.sum() / area.sum()), 0.0
+
+
+def _impulses(shaper):
+    """The table's impulse count (a smoother has none)."""
+    return "-" if isinstance(shaper, Smoother) else str(len(shaper))
 
 
 def _recommend(rows):
@@ -441,7 +482,10 @@ def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
         Names (``'ZV'``, ``'MZV'``, ``'ZVD'``, ``'EI'``, ``'2-hump EI'``,
         ``'SI'``, ``'minimax'``, case-insensitive), the families
         (``cs.ZV``, ..., ``cs.TwoHumpEI``) or :class:`Shaper` instances.
-        Default all seven names.  A family is designed at every mode's
+        Default all seven names.  ``'smoother'``, not a default, is
+        :func:`smoother_design` on the same modes (its row's ``lag`` is
+        the kernel's time centroid and ``peak_jerk`` 0: its command has
+        no step).  A family is designed at every mode's
         estimate (undamped natural frequency, damping) and cascaded over
         the modes; ``'SI'`` is :func:`si_from_modes` (for a plant, its
         :func:`tolerance_design`, the designers' own SI design of the

@@ -90,7 +90,9 @@ def _steps(design):
     """The staircase of a design: its steps, or a smoother's exact FIR at
     ``duration / _SMOOTHER_SAMPLES``, whose step response is the smoothed
     unit step at every sample (held until the next)."""
-    inner = design.get("shaper") if isinstance(design, dict) else design
+    inner = design
+    if isinstance(design, dict):        # a design result
+        inner = design.get("smoother") or design.get("shaper")
     if isinstance(inner, Smoother):
         return inner.digitize(inner.duration / _SMOOTHER_SAMPLES)
     return _as_steps(design)

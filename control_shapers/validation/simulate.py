@@ -103,8 +103,9 @@ def _shapers(shaper, ninputs):
                 f"shaper must be one Shaper or a list of one Shaper per "
                 f"input ({ninputs}), got a list of {len(shaper)}")
         return list(shaper), True
-    raise TypeError("shaper must be a Shaper, a Smoother or a list of them "
-                    f"(one per input), got {type(shaper).__name__}")
+    raise TypeError("shaper must be a Shaper, a Smoother or a list of "
+                    "Shapers and Smoothers (one per input), got "
+                    f"{type(shaper).__name__}")
 
 
 def _impulse_times(shaper):

@@ -11,6 +11,7 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
+import scipy.integrate
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -548,8 +549,6 @@ def test_per_input_shaping_law(imp0, imp1, u0, u1):
 def _smoothed_step(smoother, t):
     """The continuous smoothed unit step integral_0^t w, by quadrature of
     the kernel (independent of the package's taps)."""
-    import scipy.integrate
-
     out = []
     for b in np.atleast_1d(t):
         upper = min(max(b, 0.0), smoother.duration)
@@ -652,3 +651,25 @@ def test_any_smoother_gives_its_fir_and_dc_gain(coefficients, duration,
                                atol=1e-300)
     assert np.all(np.diff(resp.inputs) * np.sign(size)
                   >= -1e-12 * abs(size))
+
+
+def test_profile_response_of_a_smoother():
+    # The smoothed unit step at 256 samples over the kernel, exact there
+    # (quadrature), held between them; a design result's smoother too.
+    smoother = cs.Smoother.from_bspline([0.0, 2.0, 1.0, 3.0, 0.0], 1.7,
+                                        name="spline")
+    resp = cs.profile_response([smoother, zv(1.0, 0.1)], timepts=[0.0, 4.0])
+    t, u = resp.timepts[0], resp.levels[0]
+    assert resp.labels == ["spline", "ZV"]
+    np.testing.assert_allclose(t[:257], np.arange(257) * 1.7 / 256,
+                               rtol=1e-14, atol=1e-15)
+    assert t[-1] == 4.0
+    np.testing.assert_allclose(u, _smoothed_step(smoother, t), atol=1e-12)
+    assert u[-1] == pytest.approx(1.0, abs=1e-14)
+    result = cs.smoother_design((1.0, 2.0), vtol=0.05)
+    from_result = cs.profile_response(result)
+    assert from_result.labels == [result.smoother.name]
+    np.testing.assert_allclose(
+        from_result.levels[0], _smoothed_step(result.smoother,
+                                              from_result.timepts[0]),
+        atol=1e-12)
