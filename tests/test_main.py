@@ -1,5 +1,6 @@
 """``python -m control_shapers``: the paper reproduction end to end."""
 
+import inspect
 import subprocess
 import sys
 
@@ -98,3 +99,33 @@ def test_eq43_notes_explain_the_amplitudes_only():
     assert abs(coarse.times[1] - printed[1]) > 0.01
     assert ", ".join(f"{t:.4f}" for t in coarse.times[1:]) in delays
     assert "only the amplitudes are explained" in delays
+
+
+def test_table1_default_grid_is_representative():
+    # The 3-point grid (the box's ends and the nominal, where the Eq. 41
+    # design's worst residuals are) designs the filter of the 5-point
+    # grid; the command line and paper.table1 share that default.
+    default = inspect.signature(paper.table1).parameters["grid"].default
+    assert default == 3
+    assert main_module._parser().parse_args([]).table1_grid == default
+    coarse = paper.table1(simulation=False, repeat=1)["closed_form"]
+    fine = paper.table1(grid=5, simulation=False, repeat=1)["closed_form"]
+    a, b = coarse["result"].shaper, fine["result"].shaper
+    assert abs(a.amplitudes - b.amplitudes).max() < 1e-6
+    assert abs(a.times - b.times).max() < 1e-6
+
+
+def test_paper_figures_legends_show_the_line_styles():
+    # The legends keep their place and take the paper's styles.
+    designs, _ = paper.example_a(grid=11)
+    for _, fig in main_module.figures_a(designs):
+        ax = fig.axes[0]
+        legend = ax.get_legend()
+        drawn = {line.get_label(): line for line in ax.get_lines()}
+        texts = [t.get_text() for t in legend.get_texts()]
+        assert texts and set(texts) <= set(drawn)
+        for handle, text in zip(legend.legend_handles, texts):
+            assert handle.get_linestyle() == drawn[text].get_linestyle()
+            assert handle.get_linewidth() == drawn[text].get_linewidth()
+        assert len({drawn[t].get_linestyle() for t in texts}) == len(texts)
+        main_module.plt.close(fig)
