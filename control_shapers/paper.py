@@ -349,7 +349,7 @@ def table1(grid=3, simulation=True, repeat=3):
         Points of the k grid.  The default, 3, is k = 0.7, 1 and 1.3:
         the ends of the box and the nominal, where the Eq. 41 design's
         worst residuals lie; both engines design the same filter on it as
-        on a finer grid, and the simulation side costs about 1.5 s of CPU
+        on a finer grid, and the simulation side costs about 1.7 s of CPU
         per point.
     simulation : bool
         Also run the simulation side (``engine='simulation'``).
