@@ -20,9 +20,10 @@ def _prog():
     # While runpy imports the package of "python -m control_shapers",
     # sys.argv[0] is still "-m"; sys.orig_argv keeps the module name.
     argv = list(getattr(sys, "orig_argv", ()))
-    if sys.argv[:1] == ["-m"] and any(
-            (a == "-m" and b == "control_shapers")
-            for a, b in zip(argv, argv[1:])) or "-mcontrol_shapers" in argv:
+    names = ("control_shapers", "control_shapers.__main__")
+    if sys.argv[:1] == ["-m"] and (
+            any(a == "-m" and b in names for a, b in zip(argv, argv[1:]))
+            or any(f"-m{name}" in argv for name in names)):
         return "python -m control_shapers"
     script = os.path.splitext(os.path.basename(sys.argv[0] if sys.argv
                                                else ""))[0]

@@ -117,9 +117,11 @@ def test_an_invalid_backend_name_from_the_shell(tmp_path):
     # package __init__, before __main__ runs: still one line and status 2,
     # with or without figures.
     env = dict(os.environ, MPLBACKEND="nonsense")
-    for extra in ([], ["--no-figures"]):
+    for module, extra in (("control_shapers", []),
+                          ("control_shapers", ["--no-figures"]),
+                          ("control_shapers.__main__", [])):
         result = subprocess.run(
-            [sys.executable, "-m", "control_shapers", "--quick", "--out",
+            [sys.executable, "-m", module, "--quick", "--out",
              str(tmp_path), *extra], capture_output=True, text=True,
             env=env, timeout=120, check=False)
         assert result.returncode == 2
