@@ -424,7 +424,7 @@ def _curves(rows, modes, omega):
 
 @single_blas_thread
 def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
-                    zeta_uncertain=False, num=None, minimax_options=None,
+                    zeta_uncertain=True, num=None, minimax_options=None,
                     omega=None):
     """Compare shapers on the worst residual vibration over the uncertainty.
 
@@ -458,8 +458,10 @@ def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
         only).
     zeta_uncertain : bool, optional
         Evaluate (and design SI and minimax) over the damping intervals
-        too.  Always the case for a plant, whose damping varies over its
-        box.
+        too (default True, as :func:`si_from_modes` and
+        :func:`uncertain_plant_from_modes`); False: at each mode's
+        estimated damping.  Always the case for a plant, whose damping
+        varies over its box.
     num : int, optional
         Frequencies per band of the worst-case evaluation (default 2001);
         for a plant, points per parameter of the grid of its box (default

@@ -299,7 +299,7 @@ def test_si_widen_and_errors():
 @pytest.fixture(scope="module")
 def comparison():
     return compare_shapers(two_modes(), ["ZV", "ZVD", cs.EI, "SI"],
-                           vtol=VTOL)
+                           vtol=VTOL, zeta_uncertain=False)
 
 
 def test_table_contents(comparison):
@@ -408,8 +408,12 @@ def test_uncertain_plant_input():
 
 def test_damping_intervals_in_the_worst_case():
     modes = two_modes()
-    fixed = compare_shapers(modes, ["ZV", "ZVD"])
+    fixed = compare_shapers(modes, ["ZV", "ZVD"], zeta_uncertain=False)
     result = compare_shapers(modes, ["ZV", "ZVD"], zeta_uncertain=True)
+    # The damping intervals are used by default (as in si_from_modes).
+    default = compare_shapers(modes, ["ZV", "ZVD"])
+    assert [r.worst_vibration for r in default] == [
+        r.worst_vibration for r in result]
     for row, ref in zip(result, fixed):
         a, t = row.shaper.amplitudes, row.shaper.times
         grid = max(vibration(a, t, np.linspace(*m.wn_interval, 2001), z).max()
