@@ -5,6 +5,7 @@ import warnings
 import control as ct
 import numpy as np
 import scipy.optimize
+import scipy.signal
 
 from ..exceptions import ConvergenceWarning
 from . import _fit as fit
@@ -22,6 +23,8 @@ _MIN_ENERGY = 1e-8
 _MAX_CANDIDATES = 8
 # Step and free-decay records longer than this are fitted in block means.
 _DECIMATE_ABOVE = 8000
+# General-input records longer than this start from their cross-spectra.
+_SPECTRAL_ABOVE = 16000
 
 
 def _candidates(wn, zeta, energy, total, nyquist, zeta_max, alias=None):
@@ -223,7 +226,15 @@ def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
 def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
                     confidence):
     """A general input, the plant at rest at the first sample: ARX start,
-    fit of the modal model simulated with the measured input."""
+    fit of the modal model simulated with the measured input.  A long
+    record starts from a fit of its cross-spectral frequency response
+    instead (see `_estimate_input_spectral`)."""
+    if y.size > _SPECTRAL_ABOVE and np.ptp(u) > 0:
+        out = _estimate_input_spectral(
+            t, y, u, dt, hold, num_modes=num_modes, zeta_max=zeta_max,
+            confidence=confidence)
+        if out is not None:
+            return out
     nyquist = np.pi / dt
     # An ARX model of a finely sampled record puts its poles near z = 1,
     # badly conditioned: fit it on block averages, at a rate that keeps
@@ -277,6 +288,105 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
     return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
                     cov, rcond, index, d, confidence, data_kind="time",
                     method="ARX + NLS", offset=c0, criteria=criteria)
+
+
+def _input_frf(y, u, dt):
+    """H1 frequency response ``P_uy / P_uu`` of a record (Welch averages
+    of segments of about n/8 samples, at most 2**15) on the band where
+    the input has energy (``P_uu`` over 1e-3 of its peak, below 80 % of
+    the Nyquist frequency), and that band's edges."""
+    nperseg = int(2 ** np.clip(np.floor(np.log2(y.size / 8)), 8, 15))
+    f, puu = scipy.signal.welch(u, fs=1.0 / dt, nperseg=nperseg)
+    _, puy = scipy.signal.csd(u, y, fs=1.0 / dt, nperseg=nperseg)
+    w = 2 * np.pi * f
+    excited = (puu > 1e-3 * puu.max()) & (w > 0) & (
+        w < _NYQUIST_FRACTION * np.pi / dt)
+    return w[excited], puy[excited] / puu[excited]
+
+
+def _polish_budget(n):
+    """Evaluations of the time-domain fit started from the spectral fit:
+    each simulates the record once, so a long record gets fewer (about
+    3e6 simulated samples in all, at least 12)."""
+    return int(max(12, min(200, 3e6 / n)))
+
+
+def _estimate_input_spectral(t, y, u, dt, hold, *, num_modes, zeta_max,
+                             confidence):
+    """A long general-input record: the modes of its cross-spectral
+    frequency response (vector fitting, its own order selection and noise
+    checks) start a short fit of the modal model simulated with the
+    measured input; None (use the ARX start) if the spectral fit fails.
+    A mode the time fit finds within the noise is dropped and the rest
+    refitted; the model without a mode wins if its MDL is less."""
+    w, h = _input_frf(y, u, dt)
+    if w.size < 20:
+        return None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            start = _estimate_frequency(w, h, "auto", 0, num_modes=num_modes,
+                                        max_order=None, zeta_max=zeta_max,
+                                        confidence=confidence)
+    except ValueError:
+        return None
+    q = fit.decimation(y, dt)
+    yq, uq = fit.block_average(y, q), fit.block_average(u, q)
+    totalq = np.sum((yq - yq.mean()) ** 2)
+    null_basis = np.column_stack([uq, np.ones(uq.size)])
+    coef0, *_ = np.linalg.lstsq(null_basis, yq, rcond=None)
+    null = _null_mdl(np.sum((yq - null_basis @ coef0) ** 2), 2, yq.size,
+                     totalq)
+    if len(start) == 0:
+        if num_modes is not None:
+            return None
+        return _empty("time", "cross-spectrum + NLS",
+                      start.reason.removeprefix("data: ") + " (in the "
+                      f"input's band {w[0]:.4g}-{w[-1]:.4g} rad/s)",
+                      {0: null}, coef0[-1], confidence, coef0[0])
+    nyquist = np.pi / dt
+    check = _time_check(lambda m_, x_: m_.modes(x_), totalq, nyquist,
+                        zeta_max, q * dt)
+    wn, zeta = np.asarray(start.wn), np.asarray(start.zeta)
+    budget = _polish_budget(y.size)
+    while wn.size:
+        r_, d_, c0_, _ = fit.input_linear_coefficients(u, y, dt, wn, zeta,
+                                                       hold)
+        model = fit.InputModel(u, y, dt, wn.size, hold, q)
+        res = fit.solve(model, model.pack(wn, zeta, r_, d_, c0_), nyquist,
+                        max_nfev=budget)
+        verdict = check(model, res.x)
+        if verdict is None:
+            break
+        if num_modes is not None or verdict[1]:
+            return None
+        # Drop the quietest mode (the noise the fit drifted to).
+        energy = np.sum(model.modes(res.x) ** 2, axis=0)
+        keep = np.argsort(energy)[1:]
+        mwn, mzeta = model.unpack(res.x)[:2]
+        wn, zeta = mwn[np.sort(keep)], mzeta[np.sort(keep)]
+    else:
+        return _empty("time", "cross-spectrum + NLS",
+                      "every mode of the frequency response is within "
+                      "the noise of the record", {0: null}, coef0[-1],
+                      confidence, coef0[0])
+    value = fit.mdl(res, res.x.size + 2 * model.m, 1e-14 * totalq)
+    criteria = {0: null, model.m: value}
+    if num_modes is None and null <= value:
+        return _empty("time", "cross-spectrum + NLS", _NULL_WINS, criteria,
+                      coef0[-1], confidence, coef0[0])
+    if not res.success and res.status != 0:
+        warnings.warn(f"estimate_modes: the fit did not converge "
+                      f"({res.message})", ConvergenceWarning, stacklevel=4)
+    mwn, mzeta, residues, d, c0 = model.unpack(res.x)
+    _check_record(t[-1] - t[0], mwn, mzeta, "")
+    poles = fit.upper_pole(mwn, mzeta)
+    cov, rcond = fit.covariance(res)
+    index = [(4 * k, 4 * k + 1) for k in range(model.m)]
+    return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
+                    cov, rcond, index, d, confidence, data_kind="time",
+                    method="cross-spectrum + NLS", offset=c0,
+                    criteria=criteria)
 
 
 def _noise_level(h, mag):
