@@ -82,12 +82,15 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
         ``'arx'`` (default for any other input; also works for a step).
         Frequency data: ``'vector_fitting'``; spectrum: ``'half_power'``.
     weighting : {'auto', 'relative', 'uniform'}, optional
-        Frequency data: ``'auto'`` (default) weights each point by
-        ``1/(a + b |H|)``, a noise level whose additive part ``a`` and
-        relative part ``b`` are read from the data (a non-negative fit of
-        the scatter of the response's second differences against
-        ``|H|``), so that additive and multiplicative noise are both
-        weighted right; ``'relative'`` weights by ``1/|H|`` (errors a
+        Frequency data: ``'auto'`` (default) weights each point by the
+        reciprocal of a noise level ``sqrt(a**2 + b**2 |H|**2)`` whose
+        additive part ``a`` and relative part ``b`` are read from the
+        data (non-negative fits: first of the scatter of the response's
+        second differences, then twice of the squared residuals of a
+        vector fit weighted by the level before), so that additive and
+        multiplicative noise are both weighted right, also on a grid
+        that barely resolves a resonance; ``'relative'`` weights by
+        ``1/|H|`` (errors a
         fraction of the magnitude), ``'uniform'`` uniformly (additive
         noise).
     frequency_unit : {'rad/s', 'Hz'}, optional
@@ -177,7 +180,13 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     its frequency is noise.  Step and free-decay records over 8000 samples
     are fitted in block means at the rate of their band; a general
     input's model is simulated at the record's rate and compared in block
-    means.  A spectrum's modes
+    means; a general-input record over 16,000 samples starts from its
+    frequency response ``P_uy / P_uu`` (Welch cross-spectra) on the band
+    where the input has energy (``P_uu`` over 1e-2 of its peak), fitted
+    as frequency data (vector fitting, order selection, noise checks),
+    and the time-domain fit from there takes a few iterations (method
+    ``'cross-spectrum + NLS'``; the ARX start if the spectral fit
+    fails).  A spectrum's modes
     are its peaks that rise by a factor 2 and by 6 scatters of the
     smoothed log-spectrum (``criterion='prominence'``); the log of
     ``|sum_k c_k H_k(w)|**2 + b`` with ``H_k = 2 zeta_k wn_k**2 / (wn_k**2

@@ -6,7 +6,7 @@ import control as ct
 import numpy as np
 
 from .. import _validate
-from ..exceptions import ConvergenceWarning
+from ..exceptions import ConvergenceWarning, ShaperWarning
 
 __all__ = []
 
@@ -96,6 +96,7 @@ def _time_arrays(data, inputs, timepts):
     t = _uniform_grid(t, stamp_eps)
     _check_swapped(y, u)
     _check_clipping(y)
+    _check_noisy_clipping(y)
     if t.size < _FEW_SAMPLES:
         warnings.warn(
             f"estimate_modes: a record of {t.size} samples (under "
@@ -182,6 +183,65 @@ def _check_clipping(y):
                 f"outputs look clipped: {int(lengths[runs].sum())} samples "
                 f"sit at the {label} {extreme:.6g} in {int(runs.sum())} "
                 "flat run(s); fit an unsaturated record")
+
+
+def _flat_runs(z, sigma):
+    """(start, stop) of the runs of `z` that sit flat on its maximum
+    within the noise: at least 20 consecutive samples within 8 `sigma` of
+    the maximum (gaps of under 5 samples closed), with a scatter under
+    1.6 `sigma` and, without their two
+    end samples each side (the transit into the band), no curvature: a
+    quadratic's second coefficient within 3 standard errors of zero (a
+    smooth peak's cap is a parabola 4-8 `sigma` deep, 5 or more standard
+    errors), neither at the record's start (rest before a test) nor at
+    its end (a settled tail)."""
+    band = np.concatenate([[False], z >= z.max() - 8.0 * sigma, [False]])
+    edges = np.flatnonzero(np.diff(band.astype(np.int8)))
+    # Noise makes a cap flicker across the band's edge: runs apart by
+    # under 5 samples are one.
+    starts, stops = list(edges[0::2]), list(edges[1::2])
+    gaps = np.flatnonzero(np.array(starts[1:]) - np.array(stops[:-1]) < 5)
+    for k in gaps[::-1]:
+        del starts[k + 1], stops[k]
+    runs = []
+    for start, stop in zip(starts, stops):
+        run = z[start + 2:stop - 2]
+        if run.size < 16 or start == 0 or stop == z.size or \
+                np.std(z[start:stop]) > 1.6 * sigma:
+            continue
+        x = np.arange(run.size) - (run.size - 1) / 2.0
+        x2 = x ** 2 - np.mean(x ** 2)
+        # Least squares of the centred x**2 term (orthogonal to 1 and x).
+        curvature = (x2 @ run) / (x2 @ x2)
+        if abs(curvature) <= 3.0 * sigma / np.sqrt(x2 @ x2):
+            runs.append((start, stop))
+    return runs
+
+
+def _check_noisy_clipping(y):
+    """Warn if the record sits, within its noise, on one level at its
+    maximum or minimum in two or more flat runs (a saturated sensor
+    followed by noise, or a clipped record that was filtered).  The
+    noise level is read from the second differences (median absolute
+    deviation); a noise-free record is `_check_clipping`'s."""
+    d2 = y[2:] - 2 * y[1:-1] + y[:-2]
+    sigma = 1.4826 * np.median(np.abs(d2 - np.median(d2))) / np.sqrt(6.0)
+    if not sigma > 0 or np.ptp(y) < 40.0 * sigma:
+        return
+    for sign, label in ((1.0, "maximum"), (-1.0, "minimum")):
+        z = sign * y
+        runs = _flat_runs(z, sigma)
+        if len(runs) < 2:
+            continue
+        levels = np.array([np.mean(z[a:b]) for a, b in runs])
+        if np.ptp(levels) <= 2.0 * sigma:
+            warnings.warn(
+                f"estimate_modes: outputs look clipped: {len(runs)} flat "
+                f"runs ({sum(b - a for a, b in runs)} samples) sit at the "
+                f"{label} {sign * levels.mean():.6g} within the noise "
+                f"(std {sigma:.3g}); the modes of a saturated record are "
+                "wrong: fit an unsaturated record", ShaperWarning,
+                stacklevel=4)
 
 
 def _frequency_arrays(data):

@@ -293,13 +293,13 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
 def _input_frf(y, u, dt):
     """H1 frequency response ``P_uy / P_uu`` of a record (Welch averages
     of segments of about n/8 samples, at most 2**15) on the band where
-    the input has energy (``P_uu`` over 1e-3 of its peak, below 80 % of
+    the input has energy (``P_uu`` over 1e-2 of its peak, below 80 % of
     the Nyquist frequency), and that band's edges."""
     nperseg = int(2 ** np.clip(np.floor(np.log2(y.size / 8)), 8, 15))
     f, puu = scipy.signal.welch(u, fs=1.0 / dt, nperseg=nperseg)
     _, puy = scipy.signal.csd(u, y, fs=1.0 / dt, nperseg=nperseg)
     w = 2 * np.pi * f
-    excited = (puu > 1e-3 * puu.max()) & (w > 0) & (
+    excited = (puu > 1e-2 * puu.max()) & (w > 0) & (
         w < _NYQUIST_FRACTION * np.pi / dt)
     return w[excited], puy[excited] / puu[excited]
 
@@ -402,8 +402,14 @@ def _noise_level(h, mag):
     """
     d2 = np.abs(h[2:] - 2 * h[1:-1] + h[:-2])
     d2 = np.concatenate([[d2[0]], d2, [d2[-1]]])
+    return _level_fit(d2, mag)
+
+
+def _level_fit(scatter, mag):
+    """``a + b |H|`` (a, b >= 0) fitted to the running median over 9
+    points of `scatter` (see `_noise_level`)."""
     half = 4
-    padded = np.pad(d2, half, mode="edge")
+    padded = np.pad(scatter, half, mode="edge")
     windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1)
     scatter = np.median(windows, axis=1)
     basis = np.column_stack([np.ones(mag.size), mag])
@@ -419,6 +425,51 @@ def _noise_level(h, mag):
         keep = trimmed
     if not np.all(np.isfinite(level)) or level.max() <= 0:
         return np.full(mag.size, np.sqrt(np.mean(mag ** 2)))
+    return np.maximum(level, 1e-6 * level.max())
+
+
+def _refined_weight(s, h, weight, pairs, mag, factor):
+    """Weights ``factor / (a + b |H|)`` with the noise level read from the
+    residuals of a vector fit (weighted by `weight`) instead of from
+    second differences: on a grid that barely resolves a resonance, a
+    smooth response's own curvature is proportional to ``|H|`` and would
+    read as relative noise.  Two passes, each fit weighted by the level
+    of the one before."""
+    for _ in range(2):
+        poles = fit.vector_fit(s, h, weight, pairs)
+        r, d = fit.frequency_residues(s, h, weight, poles)
+        model = (fit._pair_basis(s, poles) @ np.column_stack(
+            [r.real, r.imag]).ravel()) + d
+        level = _variance_fit(np.abs(h - model) * factor, mag)
+        weight = factor / level
+    return weight
+
+
+def _variance_fit(resid, mag):
+    """Noise level ``sqrt(a**2 + b**2 |H|**2)`` from residuals: the
+    additive and relative variances add, fitted (``scipy.optimize.nnls``)
+    to the squared residuals point by point (a running median would
+    smear a relative level across a sharp peak), each point weighted by
+    the reciprocal of its variance (the squared residuals scatter as much
+    as their mean; iterated from an unweighted fit), leaving out the
+    points 10 times above the fit (misfit; noise alone exceeds that with
+    a probability of about 5e-5).  Kept above 1e-6 of its largest
+    value."""
+    r2 = resid ** 2
+    basis = np.column_stack([np.ones(mag.size), mag ** 2])
+    keep = np.ones(mag.size, dtype=bool)
+    var = np.ones(mag.size)
+    for _ in range(6):
+        rows = keep / var
+        coef, _ = scipy.optimize.nnls(basis * rows[:, None], r2 * rows)
+        var = np.maximum(basis @ coef, 1e-12 * np.max(basis @ coef))
+        trimmed = r2 <= 10.0 * var
+        if trimmed.sum() < 10:
+            break
+        keep = trimmed
+    if not np.all(np.isfinite(var)) or var.max() <= 0:
+        return np.full(mag.size, np.sqrt(np.mean(mag ** 2)))
+    level = np.sqrt(var)
     return np.maximum(level, 1e-6 * level.max())
 
 
@@ -445,6 +496,8 @@ def _estimate_frequency(omega, h, weighting, power, *, num_modes,
     h = h / (1j * omega) ** power
     weight = weight * omega ** power
     pairs = max(1, min((max_order or 24) // 2, omega.size // 6))
+    if weighting == "auto":
+        weight = _refined_weight(s, h, weight, pairs, mag, omega ** power)
     poles = fit.vector_fit(s, h, weight, pairs)
     wn, zeta = fit.pole_params(poles)
     r, _ = fit.frequency_residues(s, h, weight, poles)
@@ -489,6 +542,16 @@ def _estimate_frequency(omega, h, weighting, power, *, num_modes,
                     f"half-power band wn (1 +- zeta) = [{mwn[k] * (1 - mzeta[k]):.4g}, "
                     f"{mwn[k] * (1 + mzeta[k]):.4g}] rad/s; measure more "
                     "frequencies around the resonance"), bool(loud[k]))
+        # A quiet mode narrower than the grid's spacing rests on one
+        # point: an outlier of the noise, not a resonance.
+        spacing = np.interp(mwn, omega[1:], np.diff(omega))
+        spike = (2 * mzeta * mwn < spacing) & ~loud
+        if np.any(spike):
+            k = np.flatnonzero(spike)[0]
+            return ((f"data: the mode at {mwn[k]:.4g} rad/s is narrower "
+                     f"(2 zeta wn = {2 * mzeta[k] * mwn[k]:.3g} rad/s) than "
+                     f"the grid's spacing {spacing[k]:.3g} rad/s and quiet: "
+                     "noise"), False)
         if np.any(mzeta > zeta_max):
             return ((f"data: a fitted mode has zeta = {mzeta.max():.3g} > "
                     f"zeta_max = {zeta_max:g}"), False)

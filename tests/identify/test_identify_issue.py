@@ -424,16 +424,46 @@ def _two_mode_frd(seed, noise, additive, omega=None):
     return ct.frd(h + noise * scale * e, omega)
 
 
-@pytest.mark.parametrize("additive,noise,weighting", [
-    (True, 0.3, "auto"), (False, 0.01, "auto"), (False, 0.05, "auto"),
-    (False, 0.3, "auto"), (True, 0.01, "uniform"), (True, 0.05, "uniform")])
+@pytest.mark.parametrize("additive,noise", [
+    (True, 0.3), (False, 0.01), (False, 0.05), (False, 0.3), (True, 0.01),
+    (True, 0.03), (True, 0.05)])
 def test_frf_noise_of_either_kind_gives_the_true_number_of_modes(
-        additive, noise, weighting):
+        additive, noise):
+    """The default weighting ('auto') on a 300-point grid that barely
+    resolves the 2 rad/s mode."""
     for seed in range(3):
-        modes = estimate_modes(_two_mode_frd(seed, noise, additive),
+        modes = estimate_modes(_two_mode_frd(seed, noise, additive))
+        assert len(modes) == 2, (seed, modes)
+        np.testing.assert_allclose(modes.wn, TWO_WN, rtol=0.02)
+
+
+@pytest.mark.parametrize("weighting", ["uniform", "auto"])
+def test_frf_additive_noise_explicit_weighting(weighting):
+    for seed in range(3):
+        modes = estimate_modes(_two_mode_frd(seed, 0.01, True),
                                weighting=weighting)
         assert len(modes) == 2, (seed, modes)
         np.testing.assert_allclose(modes.wn, TWO_WN, rtol=0.02)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("additive", [True, False])
+def test_frf_noise_true_number_of_modes_95_percent(additive):
+    """Additive or multiplicative noise of 1-30 %, 30 seeds each: the true
+    number of modes in at least 95 % of the records, each true frequency
+    inside its interval in at least 85 %."""
+    right = covered = total = 0
+    for noise in (0.01, 0.03, 0.1, 0.3):
+        for seed in range(30):
+            modes = estimate_modes(_two_mode_frd(1000 + seed, noise,
+                                                 additive))
+            total += 1
+            if len(modes) == 2:
+                right += 1
+                covered += all(m.wn_interval[0] < w < m.wn_interval[1]
+                               for m, w in zip(modes, TWO_WN))
+    assert right >= 0.95 * total
+    assert covered >= 0.85 * right
 
 
 @pytest.mark.slow
