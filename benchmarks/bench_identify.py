@@ -18,7 +18,12 @@ The records:
 * ``chirp 19200``: an accelerometer on a printer axis (41.3 Hz zeta 0.071,
   63.8 Hz zeta 0.105) driven by a commanded 10-120 Hz chirp, 3200 Hz,
   2 % noise;
-* ``step 1e6``: the step test with 10^6 samples (dt = 0.1 ms).
+* ``step 1e6``: the step test with 10^6 samples (dt = 0.1 ms);
+* ``chirp 1e6``: the chirp record with 10^6 samples (a 312 s sweep).
+
+A general-input record over 16,000 samples starts from its cross-spectral
+frequency response; the row ``estimate_modes/ARX`` times the ARX start on
+the same record (the route of shorter records), for the ratio.
 
 Each call is repeated ``--repeat`` times, interleaved, and the median and
 the spread (min-max) are printed.  The threads table times
@@ -42,7 +47,7 @@ import scipy.optimize
 import scipy.signal
 import threadpoolctl
 
-from control_shapers.identify import estimate_modes
+from control_shapers.identify import _estimators, estimate_modes
 
 STEP_WN, STEP_ZETA = np.array([2.0, 7.0]), np.array([0.02, 0.05])
 AXIS_WN = 2 * np.pi * np.array([41.3, 63.8])
@@ -164,6 +169,16 @@ def error(wn, truth):
     return f"{np.max(np.abs(wn / truth - 1)):.1e}"
 
 
+def arx_start(t, y, u):
+    """estimate_modes with the ARX start of shorter records."""
+    limit = _estimators._SPECTRAL_ABOVE
+    _estimators._SPECTRAL_ABOVE = y.size + 1
+    try:
+        return estimate_modes((t, y, u)).wn
+    finally:
+        _estimators._SPECTRAL_ABOVE = limit
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
@@ -174,8 +189,9 @@ def main(argv=None):
                "chirp 19200": (chirp_record(), AXIS_WN, "chirp")}
     if not args.no_big:
         records["step 1e6"] = (step_record(10 ** 6, 1e-4), STEP_WN, "step")
+        records["chirp 1e6"] = (chirp_record(10 ** 6), AXIS_WN, "chirp")
     print("times in ms: median [min-max] over", args.repeat, "runs")
-    print(f"{'record':<14}{'method':<16}{'time [ms]':>26}{'max wn error':>14}")
+    print(f"{'record':<14}{'method':<20}{'time [ms]':>26}{'max wn error':>14}")
     for name, ((t, y, u), truth, kind) in records.items():
         peaks, cfit = (step_baselines(t, y) if kind == "step"
                        else chirp_baselines(t, y, u))
@@ -183,13 +199,16 @@ def main(argv=None):
                      (t, y, u)).wn,
                  "welch+peaks": lambda peaks=peaks: peaks()[0],
                  "curve_fit": lambda cfit=cfit: cfit()[0]}
+        if name == "chirp 19200":
+            calls["estimate_modes/ARX"] = lambda t=t, y=y, u=u: arx_start(
+                t, y, u)
         for label, fn in calls.items():
             try:
                 wn, ts = timed(fn, args.repeat)
-                print(f"{name:<14}{label:<16}{spread(ts):>26}"
+                print(f"{name:<14}{label:<20}{spread(ts):>26}"
                       f"{error(wn, truth):>14}")
             except (RuntimeError, ValueError) as err:
-                print(f"{name:<14}{label:<16}{'failed':>26}  {err}"[:100])
+                print(f"{name:<14}{label:<20}{'failed':>26}  {err}"[:100])
 
     print()
     print("BLAS threads: estimate_modes with the default setting "

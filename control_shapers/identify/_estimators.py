@@ -254,6 +254,12 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
 
     cand_wn, cand_zeta = _candidates(wn, zeta, energy, total, nyquist,
                                      zeta_max)
+    outside = np.zeros(0)
+    general = _input_step(u, t)[0] is None
+    if general:
+        inside = _excited(u, dt, cand_wn)
+        outside = cand_wn[~inside]
+        cand_wn, cand_zeta = cand_wn[inside], cand_zeta[inside]
     order_ = fit.forward_selection(u, y, dt, cand_wn, cand_zeta, hold)
     cand_wn, cand_zeta = cand_wn[order_], cand_zeta[order_]
 
@@ -272,11 +278,30 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
     coef0, *_ = np.linalg.lstsq(null_basis, yq, rcond=None)
     null = _null_mdl(np.sum((yq - null_basis @ coef0) ** 2),
                      null_basis.shape[1], yq.size, totalq)
+    base_check = _time_check(lambda m_, x_: m_.modes(x_), totalq, nyquist,
+                             zeta_max, q * dt)
+
+    def check(model, x):
+        verdict = base_check(model, x)
+        if verdict is None and general:
+            # The fit may move a candidate to where the input has no
+            # energy (a mode rung by something else): not reported.
+            mwn = model.unpack(x)[0]
+            out = ~_excited(u, dt, mwn)
+            if np.any(out):
+                return ((f"data: the mode at {mwn[out][0]:.4g} rad/s lies "
+                         "where the input has no energy (outside its "
+                         "band)"), False)
+        return verdict
+
     res, model, criteria, reason = _select(
-        build, _time_check(lambda m_, x_: m_.modes(x_), totalq, nyquist,
-                           zeta_max, q * dt),
-        cand_wn.size, num_modes, nyquist, totalq, null, frequency_weight=3)
+        build, check, cand_wn.size, num_modes, nyquist, totalq, null,
+        frequency_weight=3)
     if res is None:
+        if reason == _NO_CANDIDATE and outside.size:
+            reason = ("no candidate mode where the input has energy (those "
+                      "at " + ", ".join(f"{w_:.4g}" for w_ in outside)
+                      + " rad/s are outside the input's band)")
         return _empty("time", "ARX + NLS", reason, criteria,
                       coef0[-1] if np.ptp(u) > 0 else 0.0, confidence,
                       coef0[0])
@@ -288,6 +313,16 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
     return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
                     cov, rcond, index, d, confidence, data_kind="time",
                     method="ARX + NLS", offset=c0, criteria=criteria)
+
+
+def _excited(u, dt, wn):
+    """Whether the input has energy at each frequency `wn`: its Welch
+    spectrum (segments of about n/8 samples, at least 64) there is over
+    1e-2 of its peak, as for `_input_frf`.  A mode where a band-limited
+    input (a chirp) has none is not the plant's response to it."""
+    nperseg = int(min(u.size, max(64, 2 ** np.floor(np.log2(u.size / 8)))))
+    f, puu = scipy.signal.welch(u, fs=1.0 / dt, nperseg=nperseg)
+    return np.interp(wn, 2 * np.pi * f, puu) > 1e-2 * puu.max()
 
 
 def _input_frf(y, u, dt):

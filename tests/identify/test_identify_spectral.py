@@ -187,3 +187,31 @@ def test_variance_fit_reads_additive_and_relative_parts():
             e * np.sqrt(a ** 2 + b ** 2 * mag ** 2), mag)
         truth = np.sqrt(a ** 2 + b ** 2 * mag ** 2)
         np.testing.assert_allclose(level, truth, rtol=0.15)
+
+
+# -- modes outside the input's band (the ARX start of shorter records) -----------
+def test_short_chirp_record_reports_only_modes_in_the_input_band():
+    """A 10-30 Hz chirp on a plant with modes at 20 Hz and 63.8 Hz: the
+    63.8 Hz mode, where the input's spectrum has no energy, is not
+    reported (it rings only from the chirp's start)."""
+    wn = 2 * np.pi * np.array([20.0, 63.8])
+    plant = ct.ss(sum(ct.tf([w ** 2], [1.0, 2 * 0.05 * w, w ** 2])
+                      for w in wn))
+    t, u = _chirp(8000, f1=30.0)
+    y = ct.forced_response(plant, t, u).outputs
+    y = y + 0.01 * np.std(y) * np.random.default_rng(3).standard_normal(t.size)
+    modes = estimate_modes((t, y, u))
+    assert modes.method == "ARX + NLS"
+    assert len(modes) == 1
+    np.testing.assert_allclose(modes.wn, wn[:1], rtol=0.01)
+
+
+def test_excited_reads_the_input_band():
+    t, u = _chirp(8000, f1=30.0)
+    inside = _estimators._excited(u, t[1] - t[0],
+                                  2 * np.pi * np.array([20.0, 63.8, 400.0]))
+    assert inside.tolist() == [True, False, False]
+    # A broadband input excites every frequency of its band.
+    noise = np.random.default_rng(0).standard_normal(8000)
+    assert _estimators._excited(noise, t[1] - t[0],
+                                2 * np.pi * np.array([5.0, 500.0])).all()
