@@ -154,6 +154,10 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     ConvergenceWarning
         If the fit does not converge or its covariance is singular (the
         intervals are then ``nan``), or the record has under 100 samples.
+    ShaperWarning
+        If a time record looks clipped within its noise: two or more
+        flat runs (no curvature, scatter of the noise) on one level at
+        its maximum or minimum.
 
     Notes
     -----
@@ -169,10 +173,11 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     relocated poles.  Spectrum: half-power estimates of the peaks.
 
     Candidates with ``zeta <= 0`` or ``zeta > zeta_max``, outside the band
-    (frequency data), near the Nyquist frequency or with negligible energy
-    are rejected.  For 1, 2, ... candidates (loudest first) the modal model
-    is fitted by ``scipy.optimize.least_squares`` (analytic Jacobian), and
-    the number with the smallest ``MDL = n/2 log(RSS/n) + k/2 log(n)`` (n
+    (frequency data; for a general input, where its Welch spectrum is
+    under 1e-2 of its peak), near the Nyquist frequency or with
+    negligible energy are rejected.  For 1, 2, ... candidates (loudest
+    first) the modal model is fitted by ``scipy.optimize.least_squares``
+    (analytic Jacobian), and the number with the smallest ``MDL = n/2 log(RSS/n) + k/2 log(n)`` (n
     residuals, k parameters; for time data each mode's frequency counts 3
     times, as it is resolved to ``n**-1.5``) is kept; the model without a
     mode is one of the candidates.  A time-domain mode whose energy is

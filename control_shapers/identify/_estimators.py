@@ -61,8 +61,9 @@ def _local_noise(residuals, dt, w):
     spec = np.abs(np.fft.rfft(residuals - residuals.mean())) ** 2 / n
     width = max(5, spec.size // 20)
     kernel = np.ones(width) / width
-    smooth = np.convolve(np.pad(spec, width // 2, mode="edge"), kernel,
-                         mode="valid")[:spec.size]
+    # By FFT: the kernel is 5 % of a long spectrum.
+    smooth = scipy.signal.fftconvolve(np.pad(spec, width // 2, mode="edge"),
+                                      kernel, mode="valid")[:spec.size]
     freqs = np.fft.rfftfreq(n, dt) * 2 * np.pi
     return np.interp(w, freqs, smooth)
 
@@ -385,10 +386,8 @@ def _estimate_input_spectral(t, y, u, dt, hold, *, num_modes, zeta_max,
     wn, zeta = np.asarray(start.wn), np.asarray(start.zeta)
     budget = _polish_budget(y.size)
     while wn.size:
-        r_, d_, c0_, _ = fit.input_linear_coefficients(u, y, dt, wn, zeta,
-                                                       hold)
         model = fit.InputModel(u, y, dt, wn.size, hold, q)
-        res = fit.solve(model, model.pack(wn, zeta, r_, d_, c0_), nyquist,
+        res = fit.solve(model, model.start(wn, zeta), nyquist,
                         max_nfev=budget)
         verdict = check(model, res.x)
         if verdict is None:

@@ -622,7 +622,14 @@ def first_order_derivatives(u, dt, poles, x, hold="linear"):
 def _blocks(x, q):
     """Means of blocks of q samples along the first axis (tail dropped)."""
     n = x.shape[0] // q * q
-    return x[:n].reshape(-1, q, *x.shape[1:]).mean(axis=1)
+    if q > 64:
+        return x[:n].reshape(-1, q, *x.shape[1:]).mean(axis=1)
+    # A sum of q strided slices: several times faster than a mean over
+    # the middle axis of a long (n/q, q, m) array.
+    out = x[0:n:q].copy()
+    for j in range(1, q):
+        out += x[j:n:q]
+    return out / q
 
 
 class InputModel:
@@ -663,14 +670,33 @@ class InputModel:
         wn, zeta = self.unpack(x)[:2]
         key = np.concatenate([wn, zeta]).tobytes()
         if getattr(self, "_cache", (None,))[0] != key:
-            self._cache = (key, first_order_responses(
-                self.u, self.dt, upper_pole(wn, zeta), self.hold))
+            xs = first_order_responses(self.u, self.dt, upper_pole(wn, zeta),
+                                       self.hold)
+            # Block means are linear: those of the responses serve every
+            # set of residues.
+            self._cache = (key, xs, _blocks(xs, self.q))
         return self._cache[1]
+
+    def start(self, wn, zeta):
+        """Parameters for the modes `wn`, `zeta` with the residues,
+        feedthrough and offset of least squares on the block means."""
+        x0 = self.pack(wn, zeta, np.zeros(wn.size, dtype=complex), 0.0, 0.0)
+        self._responses(x0)
+        xq = self._cache[2]
+        cols = [2 * xq.real, -2 * xq.imag, self.uq[:, None]]
+        if self.extra == 2:
+            cols.append(np.ones((self.uq.size, 1)))
+        coef, *_ = np.linalg.lstsq(np.hstack(cols), self.yq, rcond=None)
+        m = wn.size
+        return self.pack(wn, zeta, coef[:m] + 1j * coef[m:2 * m],
+                         coef[2 * m], coef[2 * m + 1] if self.extra == 2
+                         else 0.0)
 
     def modes(self, x):
         """Each mode's contribution (columns, block means)."""
         r = self.unpack(x)[2]
-        return _blocks(2 * (self._responses(x) * r).real, self.q)
+        self._responses(x)
+        return 2 * (self._cache[2] * r).real
 
     def residuals(self, x):
         *_, d, c0 = self.unpack(x)
@@ -683,7 +709,7 @@ class InputModel:
         p = upper_pole(wn, zeta)
         xs = self._responses(x)
         dxs = first_order_derivatives(self.u, self.dt, p, xs, self.hold)
-        xs, dxs = _blocks(xs, self.q), _blocks(dxs, self.q)
+        xs, dxs = self._cache[2], _blocks(dxs, self.q)
         m4 = 4 * self.m
         jac = np.empty((self.uq.size, m4 + self.extra))
         jac[:, 2:m4:4] = 2 * xs.real
