@@ -177,9 +177,10 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     under 1e-2 of its peak), near the Nyquist frequency or with
     negligible energy are rejected.  For 1, 2, ... candidates (loudest
     first) the modal model is fitted by ``scipy.optimize.least_squares``
-    (analytic Jacobian), and the number with the smallest ``MDL = n/2 log(RSS/n) + k/2 log(n)`` (n
-    residuals, k parameters; for time data each mode's frequency counts 3
-    times, as it is resolved to ``n**-1.5``) is kept; the model without a
+    (analytic Jacobian), and the number with the smallest
+    ``MDL = n/2 log(RSS/n) + k/2 log(n)`` (n residuals, k parameters; for
+    time data each mode's frequency counts 3 times, as it is resolved to
+    ``n**-1.5``) is kept; the model without a
     mode is one of the candidates.  A time-domain mode whose energy is
     under ``(2 log n + 10)`` times the residuals' local noise variance at
     its frequency is noise.  Step and free-decay records over 8000 samples
