@@ -475,6 +475,8 @@ def _refined_weight(s, h, weight, pairs, mag, factor):
         model = (fit._pair_basis(s, poles) @ np.column_stack(
             [r.real, r.imag]).ravel()) + d
         level = _variance_fit(np.abs(h - model) * factor, mag)
+        if level is None:             # an exact fit: keep the weights
+            break
         weight = factor / level
     return weight
 
@@ -488,22 +490,30 @@ def _variance_fit(resid, mag):
     as their mean; iterated from an unweighted fit), leaving out the
     points 10 times above the fit (misfit; noise alone exceeds that with
     a probability of about 5e-5).  Kept above 1e-6 of its largest
-    value."""
-    r2 = resid ** 2
-    basis = np.column_stack([np.ones(mag.size), mag ** 2])
+    value.  None if the residuals show no noise (all zero, or zero but
+    for the points left out): the caller keeps its weights."""
+    # In units of the largest residual and magnitude: no overflow.
+    r_max, m_max = np.max(resid), np.max(mag)
+    if not (np.isfinite(r_max) and r_max > 0 and np.isfinite(m_max)):
+        return None
+    r2 = (resid / r_max) ** 2
+    basis = np.column_stack([np.ones(mag.size),
+                             (mag / m_max) ** 2 if m_max > 0
+                             else np.zeros(mag.size)])
     keep = np.ones(mag.size, dtype=bool)
     var = np.ones(mag.size)
     for _ in range(6):
         rows = keep / var
         coef, _ = scipy.optimize.nnls(basis * rows[:, None], r2 * rows)
-        var = np.maximum(basis @ coef, 1e-12 * np.max(basis @ coef))
+        fitted = basis @ coef
+        if not fitted.max() > 0:
+            return None
+        var = np.maximum(fitted, 1e-12 * fitted.max())
         trimmed = r2 <= 10.0 * var
         if trimmed.sum() < 10:
             break
         keep = trimmed
-    if not np.all(np.isfinite(var)) or var.max() <= 0:
-        return np.full(mag.size, np.sqrt(np.mean(mag ** 2)))
-    level = np.sqrt(var)
+    level = r_max * np.sqrt(var)
     return np.maximum(level, 1e-6 * level.max())
 
 

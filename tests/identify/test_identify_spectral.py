@@ -215,3 +215,16 @@ def test_excited_reads_the_input_band():
     noise = np.random.default_rng(0).standard_normal(8000)
     assert _estimators._excited(noise, t[1] - t[0],
                                 2 * np.pi * np.array([5.0, 500.0])).all()
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.floats(0, 1e8), st.floats(0, 1e8)),
+                min_size=12, max_size=200))
+def test_variance_fit_is_finite_and_positive(pairs):
+    resid, mag = np.array(pairs).T
+    level = _estimators._variance_fit(resid, mag)
+    if level is None:                 # no noise to read: weights kept
+        assert np.count_nonzero(resid) < resid.size
+        return
+    assert level.shape == mag.shape
+    assert np.all(np.isfinite(level)) and np.all(level >= 0)
