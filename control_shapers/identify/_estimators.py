@@ -5,6 +5,7 @@ import warnings
 import control as ct
 import numpy as np
 import scipy.optimize
+import scipy.signal
 
 from ..exceptions import ConvergenceWarning
 from . import _fit as fit
@@ -22,6 +23,8 @@ _MIN_ENERGY = 1e-8
 _MAX_CANDIDATES = 8
 # Step and free-decay records longer than this are fitted in block means.
 _DECIMATE_ABOVE = 8000
+# General-input records longer than this start from their cross-spectra.
+_SPECTRAL_ABOVE = 16000
 
 
 def _candidates(wn, zeta, energy, total, nyquist, zeta_max, alias=None):
@@ -58,8 +61,9 @@ def _local_noise(residuals, dt, w):
     spec = np.abs(np.fft.rfft(residuals - residuals.mean())) ** 2 / n
     width = max(5, spec.size // 20)
     kernel = np.ones(width) / width
-    smooth = np.convolve(np.pad(spec, width // 2, mode="edge"), kernel,
-                         mode="valid")[:spec.size]
+    # By FFT: the kernel is 5 % of a long spectrum.
+    smooth = scipy.signal.fftconvolve(np.pad(spec, width // 2, mode="edge"),
+                                      kernel, mode="valid")[:spec.size]
     freqs = np.fft.rfftfreq(n, dt) * 2 * np.pi
     return np.interp(w, freqs, smooth)
 
@@ -223,7 +227,15 @@ def _estimate_time(t, y, u, *, method, input_hold, num_modes, max_order,
 def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
                     confidence):
     """A general input, the plant at rest at the first sample: ARX start,
-    fit of the modal model simulated with the measured input."""
+    fit of the modal model simulated with the measured input.  A long
+    record starts from a fit of its cross-spectral frequency response
+    instead (see `_estimate_input_spectral`)."""
+    if y.size > _SPECTRAL_ABOVE and np.ptp(u) > 0:
+        out = _estimate_input_spectral(
+            t, y, u, dt, hold, num_modes=num_modes, zeta_max=zeta_max,
+            confidence=confidence)
+        if out is not None:
+            return out
     nyquist = np.pi / dt
     # An ARX model of a finely sampled record puts its poles near z = 1,
     # badly conditioned: fit it on block averages, at a rate that keeps
@@ -243,6 +255,12 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
 
     cand_wn, cand_zeta = _candidates(wn, zeta, energy, total, nyquist,
                                      zeta_max)
+    outside = np.zeros(0)
+    general = _input_step(u, t)[0] is None
+    if general:
+        inside = _excited(u, dt, cand_wn)
+        outside = cand_wn[~inside]
+        cand_wn, cand_zeta = cand_wn[inside], cand_zeta[inside]
     order_ = fit.forward_selection(u, y, dt, cand_wn, cand_zeta, hold)
     cand_wn, cand_zeta = cand_wn[order_], cand_zeta[order_]
 
@@ -261,11 +279,30 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
     coef0, *_ = np.linalg.lstsq(null_basis, yq, rcond=None)
     null = _null_mdl(np.sum((yq - null_basis @ coef0) ** 2),
                      null_basis.shape[1], yq.size, totalq)
+    base_check = _time_check(lambda m_, x_: m_.modes(x_), totalq, nyquist,
+                             zeta_max, q * dt)
+
+    def check(model, x):
+        verdict = base_check(model, x)
+        if verdict is None and general:
+            # The fit may move a candidate to where the input has no
+            # energy (a mode rung by something else): not reported.
+            mwn = model.unpack(x)[0]
+            out = ~_excited(u, dt, mwn)
+            if np.any(out):
+                return ((f"data: the mode at {mwn[out][0]:.4g} rad/s lies "
+                         "where the input has no energy (outside its "
+                         "band)"), False)
+        return verdict
+
     res, model, criteria, reason = _select(
-        build, _time_check(lambda m_, x_: m_.modes(x_), totalq, nyquist,
-                           zeta_max, q * dt),
-        cand_wn.size, num_modes, nyquist, totalq, null, frequency_weight=3)
+        build, check, cand_wn.size, num_modes, nyquist, totalq, null,
+        frequency_weight=3)
     if res is None:
+        if reason == _NO_CANDIDATE and outside.size:
+            reason = ("no candidate mode where the input has energy (those "
+                      "at " + ", ".join(f"{w_:.4g}" for w_ in outside)
+                      + " rad/s are outside the input's band)")
         return _empty("time", "ARX + NLS", reason, criteria,
                       coef0[-1] if np.ptp(u) > 0 else 0.0, confidence,
                       coef0[0])
@@ -277,6 +314,113 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
     return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
                     cov, rcond, index, d, confidence, data_kind="time",
                     method="ARX + NLS", offset=c0, criteria=criteria)
+
+
+def _excited(u, dt, wn):
+    """Whether the input has energy at each frequency `wn`: its Welch
+    spectrum (segments of about n/8 samples, at least 64) there is over
+    1e-2 of its peak, as for `_input_frf`.  A mode where a band-limited
+    input (a chirp) has none is not the plant's response to it."""
+    nperseg = int(min(u.size, max(64, 2 ** np.floor(np.log2(u.size / 8)))))
+    f, puu = scipy.signal.welch(u, fs=1.0 / dt, nperseg=nperseg)
+    return np.interp(wn, 2 * np.pi * f, puu) > 1e-2 * puu.max()
+
+
+def _input_frf(y, u, dt):
+    """H1 frequency response ``P_uy / P_uu`` of a record (Welch averages
+    of segments of about n/8 samples, at most 2**15) on the band where
+    the input has energy (``P_uu`` over 1e-2 of its peak, below 80 % of
+    the Nyquist frequency), and that band's edges."""
+    nperseg = int(2 ** np.clip(np.floor(np.log2(y.size / 8)), 8, 15))
+    f, puu = scipy.signal.welch(u, fs=1.0 / dt, nperseg=nperseg)
+    _, puy = scipy.signal.csd(u, y, fs=1.0 / dt, nperseg=nperseg)
+    w = 2 * np.pi * f
+    excited = (puu > 1e-2 * puu.max()) & (w > 0) & (
+        w < _NYQUIST_FRACTION * np.pi / dt)
+    return w[excited], puy[excited] / puu[excited]
+
+
+def _polish_budget(n):
+    """Evaluations of the time-domain fit started from the spectral fit:
+    each simulates the record once, so a long record gets fewer (about
+    3e6 simulated samples in all, at least 12)."""
+    return int(max(12, min(200, 3e6 / n)))
+
+
+def _estimate_input_spectral(t, y, u, dt, hold, *, num_modes, zeta_max,
+                             confidence):
+    """A long general-input record: the modes of its cross-spectral
+    frequency response (vector fitting, its own order selection and noise
+    checks) start a short fit of the modal model simulated with the
+    measured input; None (use the ARX start) if the spectral fit fails.
+    A mode the time fit finds within the noise is dropped and the rest
+    refitted; the model without a mode wins if its MDL is less."""
+    w, h = _input_frf(y, u, dt)
+    if w.size < 20:
+        return None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            start = _estimate_frequency(w, h, "auto", 0, num_modes=num_modes,
+                                        max_order=None, zeta_max=zeta_max,
+                                        confidence=confidence)
+    except ValueError:
+        return None
+    q = fit.decimation(y, dt)
+    yq, uq = fit.block_average(y, q), fit.block_average(u, q)
+    totalq = np.sum((yq - yq.mean()) ** 2)
+    null_basis = np.column_stack([uq, np.ones(uq.size)])
+    coef0, *_ = np.linalg.lstsq(null_basis, yq, rcond=None)
+    null = _null_mdl(np.sum((yq - null_basis @ coef0) ** 2), 2, yq.size,
+                     totalq)
+    if len(start) == 0:
+        if num_modes is not None:
+            return None
+        return _empty("time", "cross-spectrum + NLS",
+                      start.reason.removeprefix("data: ") + " (in the "
+                      f"input's band {w[0]:.4g}-{w[-1]:.4g} rad/s)",
+                      {0: null}, coef0[-1], confidence, coef0[0])
+    nyquist = np.pi / dt
+    check = _time_check(lambda m_, x_: m_.modes(x_), totalq, nyquist,
+                        zeta_max, q * dt)
+    wn, zeta = np.asarray(start.wn), np.asarray(start.zeta)
+    budget = _polish_budget(y.size)
+    while wn.size:
+        model = fit.InputModel(u, y, dt, wn.size, hold, q)
+        res = fit.solve(model, model.start(wn, zeta), nyquist,
+                        max_nfev=budget)
+        verdict = check(model, res.x)
+        if verdict is None:
+            break
+        if num_modes is not None or verdict[1]:
+            return None
+        # Drop the quietest mode (the noise the fit drifted to).
+        energy = np.sum(model.modes(res.x) ** 2, axis=0)
+        keep = np.argsort(energy)[1:]
+        mwn, mzeta = model.unpack(res.x)[:2]
+        wn, zeta = mwn[np.sort(keep)], mzeta[np.sort(keep)]
+    else:
+        return _empty("time", "cross-spectrum + NLS",
+                      "every mode of the frequency response is within "
+                      "the noise of the record", {0: null}, coef0[-1],
+                      confidence, coef0[0])
+    value = fit.mdl(res, res.x.size + 2 * model.m, 1e-14 * totalq)
+    criteria = {0: null, model.m: value}
+    if num_modes is None and null <= value:
+        return _empty("time", "cross-spectrum + NLS", _NULL_WINS, criteria,
+                      coef0[-1], confidence, coef0[0])
+    if not res.success and res.status != 0:
+        warnings.warn(f"estimate_modes: the fit did not converge "
+                      f"({res.message})", ConvergenceWarning, stacklevel=4)
+    mwn, mzeta, residues, d, c0 = model.unpack(res.x)
+    _check_record(t[-1] - t[0], mwn, mzeta, "")
+    poles = fit.upper_pole(mwn, mzeta)
+    cov, rcond = fit.covariance(res)
+    index = [(4 * k, 4 * k + 1) for k in range(model.m)]
+    return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
+                    cov, rcond, index, d, confidence, data_kind="time",
+                    method="cross-spectrum + NLS", offset=c0,
+                    criteria=criteria)
 
 
 def _noise_level(h, mag):
@@ -292,8 +436,14 @@ def _noise_level(h, mag):
     """
     d2 = np.abs(h[2:] - 2 * h[1:-1] + h[:-2])
     d2 = np.concatenate([[d2[0]], d2, [d2[-1]]])
+    return _level_fit(d2, mag)
+
+
+def _level_fit(scatter, mag):
+    """``a + b |H|`` (a, b >= 0) fitted to the running median over 9
+    points of `scatter` (see `_noise_level`)."""
     half = 4
-    padded = np.pad(d2, half, mode="edge")
+    padded = np.pad(scatter, half, mode="edge")
     windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1)
     scatter = np.median(windows, axis=1)
     basis = np.column_stack([np.ones(mag.size), mag])
@@ -309,6 +459,61 @@ def _noise_level(h, mag):
         keep = trimmed
     if not np.all(np.isfinite(level)) or level.max() <= 0:
         return np.full(mag.size, np.sqrt(np.mean(mag ** 2)))
+    return np.maximum(level, 1e-6 * level.max())
+
+
+def _refined_weight(s, h, weight, pairs, mag, factor):
+    """Weights ``factor / (a + b |H|)`` with the noise level read from the
+    residuals of a vector fit (weighted by `weight`) instead of from
+    second differences: on a grid that barely resolves a resonance, a
+    smooth response's own curvature is proportional to ``|H|`` and would
+    read as relative noise.  Two passes, each fit weighted by the level
+    of the one before."""
+    for _ in range(2):
+        poles = fit.vector_fit(s, h, weight, pairs)
+        r, d = fit.frequency_residues(s, h, weight, poles)
+        model = (fit._pair_basis(s, poles) @ np.column_stack(
+            [r.real, r.imag]).ravel()) + d
+        level = _variance_fit(np.abs(h - model) * factor, mag)
+        if level is None:             # an exact fit: keep the weights
+            break
+        weight = factor / level
+    return weight
+
+
+def _variance_fit(resid, mag):
+    """Noise level ``sqrt(a**2 + b**2 |H|**2)`` from residuals: the
+    additive and relative variances add, fitted (``scipy.optimize.nnls``)
+    to the squared residuals point by point (a running median would
+    smear a relative level across a sharp peak), each point weighted by
+    the reciprocal of its variance (the squared residuals scatter as much
+    as their mean; iterated from an unweighted fit), leaving out the
+    points 10 times above the fit (misfit; noise alone exceeds that with
+    a probability of about 5e-5).  Kept above 1e-6 of its largest
+    value.  None if the residuals show no noise (all zero, or zero but
+    for the points left out): the caller keeps its weights."""
+    # In units of the largest residual and magnitude: no overflow.
+    r_max, m_max = np.max(resid), np.max(mag)
+    if not (np.isfinite(r_max) and r_max > 0 and np.isfinite(m_max)):
+        return None
+    r2 = (resid / r_max) ** 2
+    basis = np.column_stack([np.ones(mag.size),
+                             (mag / m_max) ** 2 if m_max > 0
+                             else np.zeros(mag.size)])
+    keep = np.ones(mag.size, dtype=bool)
+    var = np.ones(mag.size)
+    for _ in range(6):
+        rows = keep / var
+        coef, _ = scipy.optimize.nnls(basis * rows[:, None], r2 * rows)
+        fitted = basis @ coef
+        if not fitted.max() > 0:
+            return None
+        var = np.maximum(fitted, 1e-12 * fitted.max())
+        trimmed = r2 <= 10.0 * var
+        if trimmed.sum() < 10:
+            break
+        keep = trimmed
+    level = r_max * np.sqrt(var)
     return np.maximum(level, 1e-6 * level.max())
 
 
@@ -335,6 +540,8 @@ def _estimate_frequency(omega, h, weighting, power, *, num_modes,
     h = h / (1j * omega) ** power
     weight = weight * omega ** power
     pairs = max(1, min((max_order or 24) // 2, omega.size // 6))
+    if weighting == "auto":
+        weight = _refined_weight(s, h, weight, pairs, mag, omega ** power)
     poles = fit.vector_fit(s, h, weight, pairs)
     wn, zeta = fit.pole_params(poles)
     r, _ = fit.frequency_residues(s, h, weight, poles)
@@ -379,6 +586,16 @@ def _estimate_frequency(omega, h, weighting, power, *, num_modes,
                     f"half-power band wn (1 +- zeta) = [{mwn[k] * (1 - mzeta[k]):.4g}, "
                     f"{mwn[k] * (1 + mzeta[k]):.4g}] rad/s; measure more "
                     "frequencies around the resonance"), bool(loud[k]))
+        # A quiet mode narrower than the grid's spacing rests on one
+        # point: an outlier of the noise, not a resonance.
+        spacing = np.interp(mwn, omega[1:], np.diff(omega))
+        spike = (2 * mzeta * mwn < spacing) & ~loud
+        if np.any(spike):
+            k = np.flatnonzero(spike)[0]
+            return ((f"data: the mode at {mwn[k]:.4g} rad/s is narrower "
+                     f"(2 zeta wn = {2 * mzeta[k] * mwn[k]:.3g} rad/s) than "
+                     f"the grid's spacing {spacing[k]:.3g} rad/s and quiet: "
+                     "noise"), False)
         if np.any(mzeta > zeta_max):
             return ((f"data: a fitted mode has zeta = {mzeta.max():.3g} > "
                     f"zeta_max = {zeta_max:g}"), False)
