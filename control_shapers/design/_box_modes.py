@@ -28,6 +28,8 @@ _NEAR = 0.9
 # Largest number of samples tracked pairwise (beyond, against the
 # reference sample only).
 _WALK_MAX = 20000
+# Grid points of the one-parameter walk between arbitrary samples.
+_WALK_NUM = 41
 # Worst points of a several-parameter fine grid polished by L-BFGS-B.
 _POLISH = 3
 
@@ -98,6 +100,28 @@ def _track(wn, zeta, vecs, params, lower, span, ref):
             wn[s], zeta[s], vecs[s] = wn[s, cols], zeta[s, cols], \
                 vecs[s][:, cols]
     return wn, zeta, vecs
+
+
+def _walk_points(plant, params):
+    """The samples at which the modes of `params` are read: the nominal
+    first (mode indices are the nominal plant's), for one parameter a
+    grid of the box (so that a crossing between two samples far apart is
+    followed step by step), then `params`; returns them and the number
+    of rows before `params`."""
+    nominal = np.atleast_2d(plant.nominal)
+    extra = (plant.grid(_WALK_NUM) if plant.nparams == 1
+             else np.zeros((0, plant.nparams)))
+    return np.vstack([nominal, extra, params]), 1 + extra.shape[0]
+
+
+def _tracked_modes(A, params, lower, span):
+    """wn, zeta (N, m) of every mode of the state matrices `A` (N, n, n)
+    at `params` (N, nparams), each column one mode followed from row 0
+    by the continuity of its eigenvector (columns in row 0's frequency
+    order)."""
+    wn, zeta, vecs = _eig_modes(A, "some parameter values")
+    wn, zeta, _ = _track(wn, zeta, vecs, params, lower, span, 0)
+    return wn, zeta
 
 
 class BoxModes:

@@ -39,7 +39,7 @@ from ..plants._adapt import as_state_matrices
 from ..plants._box import _parameter_grid
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
-from ._box_modes import BoxModes
+from ._box_modes import BoxModes, _tracked_modes, _walk_points
 from ._shortest import _points_check, _vibration
 from .result import DesignResult, _status
 
@@ -307,7 +307,7 @@ def _default_modes(plant, modes):
 @single_blas_thread
 def mode_samples(plant, params=None, modes=None):
     """Undamped natural frequencies and damping ratios of a plant's modes
-    at parameter samples (one vectorised eigenvalue call).
+    at parameter samples, each mode followed across the samples.
 
     Parameters
     ----------
@@ -318,12 +318,17 @@ def mode_samples(plant, params=None, modes=None):
         (default its nominal parameters); ignored for a fixed plant.
     modes : int or sequence of int, optional
         Indices of the oscillatory modes in order of increasing undamped
-        natural frequency (at each sample); default every one.
+        natural frequency at the nominal parameters; default every one.
 
     Returns
     -------
     wn, zeta : ndarray (N, nmodes)
-        Undamped natural frequencies (rad/s) and damping ratios.
+        Undamped natural frequencies (rad/s) and damping ratios.  Column
+        j is the same mode at every sample: the nominal plant's j-th
+        mode, followed across the box by the continuity of its
+        eigenvector (for one parameter along a grid of the box through
+        the samples), so that a mode keeps its column where its
+        frequency crosses another's.
 
     Raises
     ------
@@ -339,14 +344,22 @@ def mode_samples(plant, params=None, modes=None):
     >>> float(wn[0, 0]), round(float(zeta[0, 0]), 12)
     (2.0, 0.1)
     """
-    if isinstance(plant, UncertainPlant):
+    if isinstance(plant, UncertainPlant) and params is not None:
         params = _box_params(plant, params)
-        where = "some parameter values"
+        points, skip = _walk_points(plant, params)
+        A = as_state_matrices(plant, points)
+        _oscillatory(A, "some parameter values")
+        wn, zeta = _tracked_modes(A, points, plant.lower,
+                                  plant.upper - plant.lower)
+        nominal = (wn[0], zeta[0])
+        wn, zeta = wn[skip:], zeta[skip:]
     else:
-        params, where = None, "the plant"
-    wn, zeta = _oscillatory(as_state_matrices(plant, params), where)
+        where = ("some parameter values" if isinstance(plant, UncertainPlant)
+                 else "the plant")
+        wn, zeta = _oscillatory(as_state_matrices(plant), where)
+        nominal = (wn[0], zeta[0])
     if modes is not None:
-        modes = _modal._ringing_index(wn[0], zeta[0], modes=modes)
+        modes = _modal._ringing_index(*nominal, modes=modes)
     return (wn, zeta) if modes is None else (wn[:, modes], zeta[:, modes])
 
 

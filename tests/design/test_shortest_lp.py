@@ -167,3 +167,67 @@ def test_shortest_filter_law_two_modes(w0, gap, width, zeta, vtol):
     assert np.all(f.amplitudes >= 0)
     v = closed_form_v(f, np.concatenate([a, b]), zeta)
     assert v.max() <= vtol * (1 + RTOL)
+
+
+# -- every designer reads the crossing modes through the tracked path -------
+
+P_DENSE = np.linspace(0.8, 1.2, 4001)
+
+
+@pytest.fixture(scope="module")
+def crossing_plant():
+    return cs.UncertainPlant(crossing, {"p": (0.8, 1.2)},
+                             nominal={"p": 0.85})
+
+
+def test_mode_samples_follow_the_crossing_mode(crossing_plant):
+    # Samples on both sides of the crossing, far apart: column 0 is the
+    # light mode at every one of them.
+    wn, zeta = cs.mode_samples(crossing_plant, [[0.8], [1.2], [1.0], [0.9]])
+    np.testing.assert_allclose(wn[:, 0], [1.6, 2.4, 2.0, 1.8], rtol=1e-9)
+    np.testing.assert_allclose(zeta[:, 0], Z_LIGHT, rtol=1e-9)
+    np.testing.assert_allclose(wn[:, 1], W_HEAVY, rtol=1e-9)
+    np.testing.assert_allclose(zeta[:, 1], Z_HEAVY, rtol=1e-9)
+
+
+def test_minimax_reports_the_light_mode_past_the_crossing(crossing_plant):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        result = cs.minimax_design(crossing_plant)
+    v = closed_form_v(result.shaper, 2.0 * P_DENSE, Z_LIGHT)
+    # The light mode's worst V is past the crossing (p > 1), where sorting
+    # by frequency would have read the heavy mode instead.
+    assert P_DENSE[np.argmax(v)] > 1.0
+    assert result.worst_vibration.shape == (1,)
+    p_star = result.worst_vibration_params[0]["p"]
+    assert result.worst_vibration[0] == pytest.approx(
+        closed_form_v(result.shaper, 2.0 * p_star, Z_LIGHT), rel=1e-9)
+    assert result.worst_vibration[0] == pytest.approx(v.max(), rel=1e-3)
+    np.testing.assert_allclose(result.worst_modes[0], [2.0 * p_star, Z_LIGHT],
+                               rtol=1e-9)
+
+
+def test_compare_shapers_scores_the_light_mode_past_the_crossing(
+        crossing_plant):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        table = cs.compare_shapers(crossing_plant)
+    for row in table:
+        v = closed_form_v(row.shaper, 2.0 * P_DENSE, Z_LIGHT)
+        assert row.worst_vibration == pytest.approx(v.max(), rel=1e-3), \
+            row.name
+        assert row.worst_vibration <= v.max() * (1 + 1e-9), row.name
+        if row.meets_vtol:
+            assert v.max() <= 0.05 * (1 + 1e-4), row.name
+    # SI meets the tolerance on the light mode over the whole box.
+    assert any(row.meets_vtol for row in table if row.name == "SI")
+
+
+def test_smoother_design_holds_on_the_light_mode_past_the_crossing(
+        crossing_plant):
+    result = cs.smoother_design(crossing_plant, vtol=0.05)
+    assert result.success
+    v = result.smoother.residual_vibration(2.0 * P_DENSE, Z_LIGHT)
+    assert v.max() <= 0.05 * (1 + 1e-3)
+    assert result.worst_vibration[0] == pytest.approx(v.max(), rel=1e-3)
+    assert result.worst_modes[0, 1] == pytest.approx(Z_LIGHT)
