@@ -185,7 +185,7 @@ class BoxModes:
             flat = int(np.argmax(v.max(axis=1)))
             worst = float(v[flat].max())
             state.update(worst=worst, where=params[flat],
-                         per_mode=v[k, m],
+                         per_mode=v[k, m], per_mode_params=params[k],
                          at=np.column_stack([w_all[k, m], z_all[k, m]]))
             bad = np.flatnonzero(v.ravel() > vtol * (1 - _MARGIN))
             bad = bad[np.argsort(v.ravel()[bad])[::-1][:_ADD_MAX]]

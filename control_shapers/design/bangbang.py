@@ -43,7 +43,7 @@ from ..residual.engine import ResidualEngine
 from ..shapers.profile import BangBang, _alternating
 from ._epigraph import _design_report, _solve_minimax, _weights_for
 from ._exchange import _exchange_minimax
-from .result import DesignResult, _no_modes, _status
+from .result import DesignResult, _no_modes, _status, _worst_by_mode
 from .steps import StepParameterization
 
 __all__ = ["bangbang_design", "bangbang_parameterization"]
@@ -564,7 +564,6 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     if not success:
         warnings.warn(f"bangbang_design did not converge: {message}",
                       ConvergenceWarning, stacklevel=2)
-    worst_vibration, worst_modes = _no_modes()
     bounds = dict(max_duration=max_duration, u_max=u_max, num_switches=k,
                   antisymmetric=bool(antisymmetric),
                   zero_at_nominal=bool(zero_at_nominal))
@@ -573,8 +572,9 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
                         objective=objective, robust_order=robust_order,
                         equations=count, constraint_violation=violation,
                         success=success, status=_status(success),
-                        message=message, worst_vibration=worst_vibration,
-                        worst_modes=worst_modes, bounds=bounds, x=x,
+                        message=message,
+                        **_worst_by_mode(*_no_modes(), [], ()),
+                        bounds=bounds, x=x,
                         **counts, **info)
 
 

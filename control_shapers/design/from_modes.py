@@ -20,7 +20,7 @@ from ..families.insensitive import _si_check
 from ..plants.from_modes import _as_modes
 from ..shapers._vibration import _vibration_phasor
 from ..shapers.shaper import Shaper
-from .result import DesignResult, _status
+from .result import DesignResult, _status, _worst_by_mode
 
 __all__ = ["si_from_modes"]
 
@@ -132,8 +132,10 @@ def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=True,
         largest V over every band, ``worst_vibration`` the largest V
         over each band (dense check: 20001 frequencies of every band,
         times 21 damping values of a damping interval, at each mode's
-        damping otherwise) and ``worst_modes`` the (wn, zeta) where it
-        is reached, ``worst_params`` empty, ``nit`` and ``nfev`` None,
+        damping otherwise), ``worst_modes`` the (wn, zeta) where it is
+        reached, ``limiting_mode`` the position of the band with the
+        largest, ``worst_params`` empty (and ``worst_vibration_params`` a
+        list of empty dicts), ``nit`` and ``nfev`` None,
         and ``bounds`` with ``vtol``, ``positive`` (True), ``widen`` and
         ``zeta_uncertain``; ``success`` is True if ``max_cost <= vtol (1
         + 1e-6)``.  Also ``modes`` (the :class:`~control_shapers.ModeBand` of each mode,
@@ -202,8 +204,7 @@ def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=True,
         shaper=shaper, profile=None, success=success,
         status=_status(success), message=message, nit=None, nfev=None,
         max_cost=float(worst.max()), worst_params={},
-        worst_vibration=worst,
-        worst_modes=np.array(at, dtype=float).reshape(-1, 2),
+        **_worst_by_mode(worst, at, [()] * len(modes), ()),
         bounds=dict(vtol=vtol, positive=True, widen=float(widen),
                     zeta_uncertain=bool(zeta_uncertain)),
         modes=modes, cascade=cascade, method=method)

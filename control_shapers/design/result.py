@@ -170,15 +170,38 @@ def _by_mode(v, wn, zeta, params, names):
         ``limiting_mode`` (int or None).
     """
     if v is None or v.size == 0:
-        worst, modes = _no_modes()
-        return dict(worst_vibration=worst, worst_modes=modes,
-                    worst_vibration_params=[], limiting_mode=None)
+        return _worst_by_mode(*_no_modes(), [], names)
     k = np.argmax(v, axis=0)
     m = np.arange(v.shape[1])
-    worst = v[k, m]
-    return dict(worst_vibration=worst,
-                worst_modes=np.column_stack([wn[k, m], zeta[k, m]]),
-                worst_vibration_params=[
-                    dict(zip(names, np.asarray(params[i], dtype=float)
-                             .tolist())) for i in k],
-                limiting_mode=int(np.argmax(worst)))
+    return _worst_by_mode(v[k, m], np.column_stack([wn[k, m], zeta[k, m]]),
+                          [params[i] for i in k], names)
+
+
+def _worst_by_mode(worst, at, params, names):
+    """The per-mode worst-vibration fields from each mode's worst point.
+
+    Parameters
+    ----------
+    worst : array_like (m,)
+        The worst residual vibration ratio of every selected mode.
+    at : array_like (m, 2)
+        The (wn, zeta) where each is reached.
+    params : sequence of m array_like (nparams,)
+        The parameter point where each is reached (empty rows for a
+        design without parameters).
+    names : sequence of str
+        The parameter names (empty for a design without parameters).
+
+    Returns
+    -------
+    dict
+        The fields of :func:`_by_mode`; ``limiting_mode`` is the position
+        of the mode with the largest worst V (None without modes).
+    """
+    worst = np.asarray(worst, dtype=float).reshape(-1)
+    at = np.asarray(at, dtype=float).reshape(-1, 2)
+    points = [dict(zip(names, np.asarray(p, dtype=float).reshape(-1)
+                       .tolist())) for p in params]
+    limiting = int(np.argmax(worst)) if worst.size else None
+    return dict(worst_vibration=worst, worst_modes=at,
+                worst_vibration_params=points, limiting_mode=limiting)

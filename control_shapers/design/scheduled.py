@@ -14,9 +14,10 @@ box.  More cells make narrower boxes and shorter shapers.
 import numpy as np
 
 from .. import _validate, config
+from .._threads import single_blas_thread
 from ..plants.uncertain import UncertainPlant
 from ..shapers.scheduled import ScheduledShaper
-from .result import DesignResult, _status
+from .result import DesignResult, _status, _worst_by_mode
 from .tolerance import mode_samples, tolerance_design
 
 __all__ = ["scheduled_design"]
@@ -96,7 +97,8 @@ def _design_cells(plant, schedule, edges, s_error, design):
 
 
 def _summary(cells):
-    """max_cost, worst_params, worst_vibration, worst_modes over cells."""
+    """max_cost, worst_params and the per-mode fields (worst_vibration,
+    worst_modes, worst_vibration_params, limiting_mode) over cells."""
     worst = int(np.argmax([c.max_cost for c in cells]))
     vib = [np.asarray(c.worst_vibration, dtype=float) for c in cells]
     if len({v.shape for v in vib}) == 1 and vib[0].size:
@@ -108,10 +110,21 @@ def _summary(cells):
     else:
         per_mode = vib[worst]
         modes = np.asarray(cells[worst].worst_modes)
-    return (float(cells[worst].max_cost), dict(cells[worst].worst_params),
-            per_mode, modes)
+        k = [worst] * per_mode.size
+    fields = _worst_by_mode(per_mode, modes, [()] * per_mode.size, ())
+    # Where each mode's worst is: the cell's own point for that mode when
+    # its design reports one, else the cell's worst point.
+    points = []
+    for j, i in enumerate(k):
+        per = cells[i].get("worst_vibration_params")
+        points.append(dict(per[j]) if per is not None and len(per) > j
+                      else dict(cells[i].worst_params))
+    fields["worst_vibration_params"] = points
+    return float(cells[worst].max_cost), dict(cells[worst].worst_params), \
+        fields
 
 
+@single_blas_thread
 def scheduled_design(plant, schedule, *, vtol=None, num_cells=None,
                      max_delay=None, max_cells=16, s_error=0.0,
                      cell_design=None, name=None):
@@ -161,10 +174,12 @@ def scheduled_design(plant, schedule, *, vtol=None, num_cells=None,
     DesignResult
         The common fields, with ``shaper`` the :class:`ScheduledShaper`,
         ``max_cost`` the worst certified V over every cell,
-        ``worst_params`` where it is reached, ``worst_vibration`` and
-        ``worst_modes`` the worst V of each selected mode over the cells
-        and where, ``bounds`` with ``vtol``, ``positive`` (True),
-        ``num_cells``, ``max_delay``, ``s_error`` and ``schedule``; also
+        ``worst_params`` where it is reached, ``worst_vibration``,
+        ``worst_modes`` and ``worst_vibration_params`` the worst V of
+        each selected mode over the cells and where, ``limiting_mode``
+        the position of the mode with the largest, ``bounds`` with
+        ``vtol``, ``positive`` (True), ``num_cells``, ``max_delay``,
+        ``s_error`` and ``schedule``; also
         ``cells`` (the DesignResult of each cell), ``cell_ranges``
         ((ncells, 2): the true values of s each cell is certified for)
         and ``durations`` (each cell's shaper duration, s).  ``success``
@@ -254,7 +269,7 @@ def _result(plant, schedule, edges, cells, ranges, durations, bounds, name):
                    f"[{edges[0]:.6g}, {edges[-1]:.6g}] ({len(cells)} cells,"
                    f" longest shaper {durations.max():.6g} s)")
     success = not failed and not too_long
-    max_cost, worst_params, per_mode, modes = _summary(cells)
+    max_cost, worst_params, by_mode = _summary(cells)
 
     def total(key):
         values = [c.get(key) for c in cells]
@@ -265,5 +280,5 @@ def _result(plant, schedule, edges, cells, ranges, durations, bounds, name):
         profile=None, success=success, status=_status(success),
         message=message, nit=total("nit"), nfev=total("nfev"),
         max_cost=max_cost, worst_params=worst_params,
-        worst_vibration=per_mode, worst_modes=modes, bounds=bounds,
+        **by_mode, bounds=bounds,
         cells=list(cells), cell_ranges=ranges, durations=durations)

@@ -19,6 +19,7 @@ from scipy.interpolate import BSpline
 from scipy.optimize import linprog
 
 from .. import _validate, config
+from .._threads import single_blas_thread
 from ..plants._box import _check_num
 from ..plants.mechanical import MechanicalSystem
 from ..plants.uncertain import UncertainPlant
@@ -28,7 +29,7 @@ from ..shapers.smoother import (
     _moments,
     _reflect_matrix,
 )
-from .result import DesignResult, _status
+from .result import DesignResult, _status, _worst_by_mode
 from .tolerance import _default_modes, mode_samples
 
 __all__ = ["smoother_design"]
@@ -210,6 +211,7 @@ def _zeta_range(zeta):
     return (lo, hi)
 
 
+@single_blas_thread
 def smoother_design(target, *, vtol=None, zeta=None, modes=None,
                     degree=4, pieces=8, zero_ends=True, max_jerk=None,
                     grid=None, name=None):
@@ -271,8 +273,11 @@ def smoother_design(target, *, vtol=None, zeta=None, modes=None,
         ``smoother`` the :class:`~control_shapers.Smoother`,
         ``max_cost`` its certified worst V, ``worst_params`` the
         parameters of the box where it is reached (empty for a band or a
-        fixed plant), ``worst_vibration`` and ``worst_modes`` per mode
-        (one entry for a band), ``bounds``
+        fixed plant), ``worst_vibration``, ``worst_modes`` and
+        ``worst_vibration_params`` per mode (one entry for a band; the
+        parameter dicts empty for a band or a fixed plant),
+        ``limiting_mode`` the position of the mode with the largest worst
+        V, ``bounds``
         (``vtol``, ``degree``, ``pieces``, ``zero_ends``, ``max_jerk``,
         and ``band`` and ``zeta``, or ``modes``) and ``refinements`` (the
         cutting-plane rounds).  ``success`` is True only if ``max_cost
@@ -366,7 +371,7 @@ def _design_result(best, checks, located, limit, vtol, where, spec, counts,
     """The DesignResult: the smoother certified on the check points, or
     why there is none."""
     bounds = dict(vtol=vtol, **options, **spec)
-    worst_params = {}
+    worst_params, points = {}, [()] * len(checks)
     if best is None:
         per, at = np.full(len(checks), np.inf), np.full((len(checks), 2),
                                                        np.nan)
@@ -381,6 +386,7 @@ def _design_result(best, checks, located, limit, vtol, where, spec, counts,
             names, fine = located
             worst = fine[index[int(np.argmax(per))]]
             worst_params = dict(zip(names, worst.astype(float).tolist()))
+            points = [fine[i] for i in index]
         success = bool(per.max() <= limit)
         if success:
             message = (f"V <= vtol={vtol:g} {where} (length "
@@ -393,5 +399,6 @@ def _design_result(best, checks, located, limit, vtol, where, spec, counts,
         smoother=best, shaper=None, profile=None, success=success,
         status=_status(success), message=message, nit=counts["nit"],
         nfev=None, max_cost=float(per.max()), worst_params=worst_params,
-        worst_vibration=per, worst_modes=at, bounds=bounds,
+        **_worst_by_mode(per, at, points, located[0] if located and
+                         best is not None else ()), bounds=bounds,
         refinements=int(rounds))

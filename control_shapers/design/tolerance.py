@@ -41,7 +41,7 @@ from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
 from ._box_modes import BoxModes, _tracked_modes, _walk_points
 from ._shortest import _points_check, _vibration
-from .result import DesignResult, _status
+from .result import DesignResult, _status, _worst_by_mode
 
 __all__ = ["shortest_filter", "tolerance_design", "mode_samples"]
 
@@ -171,7 +171,9 @@ def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
         The common fields, with ``shaper`` the filter, ``max_cost`` the
         largest V over the points, ``worst_vibration`` the largest V of
         each mode and ``worst_modes`` the point where it is reached,
-        ``worst_params`` empty, and ``bounds`` with ``vtol``,
+        ``limiting_mode`` the position of the mode with the largest,
+        ``worst_params`` empty (and ``worst_vibration_params`` a list of
+        empty dicts), and ``bounds`` with ``vtol``,
         ``positive`` (True), ``num_impulses`` (None when chosen) and
         ``max_impulses``; ``success`` is True if ``max_cost <= vtol (1 +
         1e-6)``.  Also ``modes`` (the mode indices) and ``refinements``
@@ -240,10 +242,12 @@ def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
 
 
 def _result(amps, times, per_mode, at, worst_params, modes, best, name,
-            where, bounds):
+            where, bounds, located=None):
     """The DesignResult of a tolerance design: the filter, its worst V
-    per mode (`per_mode`) and where (`at`, (wn, zeta) per mode); `best`
-    is the solver's report (rounds, LP solves, infeasibility)."""
+    per mode (`per_mode`) and where (`at`, (wn, zeta) per mode; `located`,
+    the parameter names and the (m, nparams) point of each, None without
+    parameters); `best` is the solver's report (rounds, LP solves,
+    infeasibility)."""
     vtol = bounds["vtol"]
     per_mode = np.asarray(per_mode, dtype=float)
     success = float(per_mode.max()) <= vtol * (1 + _RTOL)
@@ -267,8 +271,9 @@ def _result(amps, times, per_mode, at, worst_params, modes, best, name,
         success=success, status=_status(success), message=message,
         nit=int(best["nlp"]), nfev=int(best["nlp"]),
         max_cost=float(per_mode.max()), worst_params=dict(worst_params),
-        worst_vibration=per_mode,
-        worst_modes=np.asarray(at, dtype=float).reshape(-1, 2),
+        **_worst_by_mode(per_mode, at, [()] * per_mode.size if located is
+                         None else located[1], () if located is None
+                         else located[0]),
         bounds=bounds, modes=tuple(int(m) for m in modes),
         refinements=int(best["rounds"]))
 
@@ -444,8 +449,11 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
         The common fields, with ``shaper`` the filter, ``max_cost`` the
         certified worst V over the box and the selected modes,
         ``worst_params`` where it is reached (empty for a fixed plant),
-        ``worst_vibration`` the worst V of each selected mode and
-        ``worst_modes`` the (wn, zeta) where it is reached, and
+        ``worst_vibration`` the worst V of each selected mode,
+        ``worst_modes`` the (wn, zeta) and ``worst_vibration_params`` the
+        parameter values (a dict per mode) where it is reached,
+        ``limiting_mode`` the position (in ``modes``) of the mode with
+        the largest, and
         ``bounds`` with ``vtol``, ``positive`` (True), ``num_impulses``
         (None when chosen) and ``max_impulses``; ``success`` is True if
         ``max_cost <= vtol (1 + 1e-6)`` on the fine check.  Also
@@ -532,4 +540,5 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
     bounds = dict(vtol=vtol, positive=True, num_impulses=num_impulses,
                   max_impulses=cap)
     return _result(amps, times, per_mode, at, worst_params, picked, best,
-                   name, "over the whole box", bounds)
+                   name, "over the whole box", bounds,
+                   located=(plant.names, state["per_mode_params"]))

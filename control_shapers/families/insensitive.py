@@ -8,6 +8,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .. import _validate, config
+from .._threads import single_blas_thread
 from ..exceptions import ConvergenceWarning
 from ..shapers._vibration import _vibration_phasor
 from ..shapers.shaper import Shaper
@@ -70,6 +71,9 @@ def _si_check(amplitudes, times, w_band, zetas, vtol=None):
     return worst, points
 
 
+# Small LPs and phasor sums: one BLAS thread (threads cost more than
+# they save on such matrices).
+@single_blas_thread
 def _shortest_insensitive(band, zetas, zetas_fine, vtol, counts):
     """The shortest-filter solve of :class:`SI` (the LP of
     :mod:`._shortest_lp`) on the band normalised to its geometric centre

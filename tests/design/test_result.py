@@ -15,7 +15,7 @@ from control_shapers import paper
 VTOL = 0.05
 COMMON = ("shaper", "profile", "success", "status", "message", "nit", "nfev",
           "max_cost", "worst_params", "worst_vibration", "worst_modes",
-          "bounds")
+          "worst_vibration_params", "limiting_mode", "bounds")
 
 
 def independent_v(shaper, wn, zeta):
@@ -58,6 +58,10 @@ def designs():
          None),
         ("si_from_modes",
          cs.si_from_modes([((1.8, 2.2), 0.02)], vtol=VTOL), None),
+        ("smoother", cs.smoother_design(smd, vtol=VTOL, grid=11), smd),
+        ("smoother, band", cs.smoother_design((1.8, 2.2), vtol=VTOL), None),
+        ("scheduled", cs.scheduled_design(smd, "k", vtol=VTOL, num_cells=2),
+         smd),
     ]
 
 
@@ -72,10 +76,14 @@ def check_common_fields(result, plant):
     for field in COMMON:
         assert field in result, field
     # Exactly one of the shaper and the profile.
-    assert (result.shaper is None) != (result.profile is None)
-    if result.shaper is not None:
-        assert isinstance(result.shaper, cs.Shaper)
+    if "smoother" in result:
+        assert result.shaper is None and result.profile is None
+        assert isinstance(result.smoother, cs.Smoother)
     else:
+        assert (result.shaper is None) != (result.profile is None)
+    if result.shaper is not None:
+        assert isinstance(result.shaper, (cs.Shaper, cs.ScheduledShaper))
+    elif result.profile is not None:
         assert isinstance(result.profile, cs.BangBang)
     assert isinstance(result.success, bool)
     assert isinstance(result.status, int)
@@ -93,6 +101,17 @@ def check_common_fields(result, plant):
     assert result.worst_vibration.ndim == 1
     assert isinstance(result.worst_modes, np.ndarray)
     assert result.worst_modes.shape == (result.worst_vibration.size, 2)
+    # Where each mode's worst is reached, and the mode that limits.
+    points = result.worst_vibration_params
+    assert isinstance(points, list)
+    assert len(points) == result.worst_vibration.size
+    for point in points:
+        assert isinstance(point, dict) and set(point) == set(names)
+    if result.worst_vibration.size:
+        assert result.limiting_mode == int(np.argmax(result.worst_vibration))
+        assert isinstance(result.limiting_mode, int)
+    else:
+        assert result.limiting_mode is None
     assert isinstance(result.bounds, dict) and result.bounds
     # The summary names the design and its outcome.
     text = repr(result)
@@ -101,7 +120,8 @@ def check_common_fields(result, plant):
 
 @pytest.mark.parametrize("label", [
     "minimax", "bangbang", "tolerance", "tolerance, fixed plant",
-    "shortest_filter", "si_from_modes"])
+    "shortest_filter", "si_from_modes", "smoother", "smoother, band",
+    "scheduled"])
 def test_common_fields(results, label):
     result, plant = results[label]
     check_common_fields(result, plant)
@@ -148,6 +168,44 @@ def test_tolerance_worst_case_against_the_formula(results):
     assert independent_v(result.shaper, wn, zeta) == pytest.approx(
         result.max_cost, rel=1e-9)
     np.testing.assert_allclose(result.worst_modes[0], [wn, zeta], rtol=1e-9)
+
+
+@pytest.mark.parametrize("label", ["tolerance", "minimax"])
+def test_worst_vibration_params_against_the_formula(results, label):
+    # Each mode's worst V is the closed form at the true mode of the
+    # sample it names.
+    result, _ = results[label]
+    (point,) = result.worst_vibration_params
+    wn, zeta = smd_modes(point["k"])
+    assert result.worst_vibration[0] == pytest.approx(
+        independent_v(result.shaper, wn, zeta), rel=1e-9)
+    np.testing.assert_allclose(result.worst_modes[0], [wn, zeta], rtol=1e-9)
+    assert result.limiting_mode == 0
+
+
+def test_scheduled_worst_vibration_params_against_the_formula(results):
+    # The worst V of the mode is the closed form, at the sample it names,
+    # of the cell's shaper that covers that sample.
+    result, _ = results["scheduled"]
+    (point,) = result.worst_vibration_params
+    wn, zeta = smd_modes(point["k"])
+    cell = int(np.argmax([c.max_cost for c in result.cells]))
+    assert result.worst_vibration[0] == pytest.approx(
+        independent_v(result.cells[cell].shaper, wn, zeta), rel=1e-9)
+    np.testing.assert_allclose(result.worst_modes[0], [wn, zeta], rtol=1e-9)
+
+
+def test_smoother_worst_vibration_params_against_the_smoother(results):
+    result, _ = results["smoother"]
+    (point,) = result.worst_vibration_params
+    assert point == result.worst_params
+    wn, zeta = smd_modes(point["k"])
+    assert result.worst_vibration[0] == pytest.approx(
+        float(result.smoother.residual_vibration(wn, zeta)), rel=1e-9)
+    k = np.linspace(0.7, 1.3, 6001)
+    v = result.smoother.residual_vibration(*smd_modes(k))
+    assert result.worst_vibration[0] == pytest.approx(v.max(), rel=1e-3)
+    assert v.max() <= VTOL * (1 + 1e-3)
 
 
 def test_minimax_worst_vibration_against_the_formula(results):
