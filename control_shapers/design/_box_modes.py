@@ -8,7 +8,7 @@ the design samples on a grid sized to the filter's duration, and every
 local maximum near the tolerance built exactly and evaluated."""
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicSpline, RegularGridInterpolator
 from scipy.optimize import linear_sum_assignment, minimize, minimize_scalar
 
 from .. import _validate, config
@@ -32,6 +32,9 @@ _WALK_MAX = 20000
 _WALK_NUM = 41
 # Worst points of a several-parameter fine grid polished by L-BFGS-B.
 _POLISH = 3
+# Several parameters: points per axis of the interpolated check grid
+# (bounds), and its largest size.
+_AXIS_MIN, _AXIS_MAX, _DENSE_MAX = 11, 201, 200000
 
 
 def _state_matrices(plant, params, cache=True):
@@ -143,12 +146,34 @@ class BoxModes:
         self.ref = vecs[0][:, cols]
         self.all_wn, self.all_zeta, self.vecs = wn, zeta, vecs
         self._spline, self._fine = None, None
+        self._interp = (self._tensor_interpolant(wn[1:, cols], zeta[1:, cols])
+                        if plant.nparams > 1 else None)
         p = self.params[:, 0]
         if plant.nparams == 1 and np.unique(p).size >= 5 and \
                 p.min() <= plant.lower[0] and p.max() >= plant.upper[0]:
             order = np.unique(p, return_index=True)[1]
             self._spline = (CubicSpline(p[order], wn[order][:, cols]),
                             CubicSpline(p[order], zeta[order][:, cols]))
+
+    def _tensor_interpolant(self, wn, zeta):
+        """Several parameters on a tensor grid: the axes and a linear
+        interpolant of the tracked (wn, zeta) over it (None for other
+        point sets)."""
+        pts = self.params[1:]
+        axes = [np.unique(pts[:, i]) for i in range(pts.shape[1])]
+        shape = tuple(a.size for a in axes)
+        covers = all(a[0] <= lo + 1e-12 * d and a[-1] >= lo + d - 1e-12 * d
+                     for a, lo, d in zip(axes, self.lower, self.span))
+        if not covers or min(shape) < 2 or \
+                int(np.prod(shape)) != pts.shape[0]:
+            return None
+        idx = tuple(np.searchsorted(a, pts[:, i]) for i, a in
+                    enumerate(axes))
+        values = np.full(shape + (2 * wn.shape[1],), np.nan)
+        values[idx] = np.hstack([wn, zeta])
+        if not np.all(np.isfinite(values)):
+            return None
+        return axes, RegularGridInterpolator(axes, values)
 
     def at(self, params):
         """Tracked (wn, zeta) (N, m) of the picked modes at `params`
@@ -230,9 +255,53 @@ class BoxModes:
         w, z = self.at(cand)
         return cand, w, z
 
+    def _interpolated_candidates(self, amps, times, vtol):
+        """Several parameters on a tensor grid: V on the modes
+        interpolated over a grid of the box sized to the filter's
+        duration and each axis's spread of frequencies (16 points per
+        period of V), its worst points and those polished on the
+        interpolant by L-BFGS-B, each built and evaluated exactly."""
+        axes, interp = self._interp
+        m = self.wn.shape[1]
+        grid_w = interp.values[..., :m]
+        counts = []
+        for i, axis in enumerate(axes):
+            spread = float(np.ptp(grid_w, axis=i).max())
+            counts.append(int(np.clip(np.ceil(
+                _PER_PERIOD * spread * times[-1] / (2 * np.pi)) + 1,
+                max(_AXIS_MIN, axis.size), _AXIS_MAX)))
+        while np.prod(counts, dtype=float) > _DENSE_MAX:
+            counts = [max(2, int(c * 0.9)) for c in counts]
+        dense = np.stack(np.meshgrid(*[np.linspace(a[0], a[-1], c) for a, c
+                                       in zip(axes, counts)],
+                                     indexing="ij"), axis=-1).reshape(
+            -1, len(axes))
+
+        def v_of(q):
+            wz = interp(q)
+            return _vibration(amps, times, wz[:, :m],
+                              np.clip(wz[:, m:], 0.0, 0.999999)).max(axis=1)
+        v = v_of(dense)
+        top = np.argsort(v)[::-1][:_POLISH]
+        cand = [dense[i] for i in np.argsort(v)[::-1][:4 * _POLISH]
+                if v[i] > _NEAR * vtol]
+        lo = np.array([a[0] for a in axes])
+        hi = np.array([a[-1] for a in axes])
+        for i in top:
+            res = minimize(lambda q: -float(v_of(q[None, :])[0]), dense[i],
+                           method="L-BFGS-B", bounds=list(zip(lo, hi)),
+                           options={"maxiter": 30})
+            cand.append(np.clip(res.x, lo, hi))
+        cand = np.unique(np.vstack(cand), axis=0)
+        w, z = self.at(cand)
+        return cand, w, z
+
     def _grid_candidates(self, amps, times, vtol):
         """Several parameters: the fine grid of the box (built once,
-        tracked), and the L-BFGS-B polish of its worst points."""
+        tracked), and the L-BFGS-B polish of its worst points; on a
+        tensor design grid, the interpolated check instead."""
+        if self._interp is not None:
+            return self._interpolated_candidates(amps, times, vtol)
         if self._fine is None:
             total = _validate.count(config._get("check_grid"),
                                     "shapers.check_grid", minimum=3)

@@ -48,6 +48,8 @@ __all__ = ["shortest_filter", "tolerance_design", "mode_samples"]
 # Most constraint points per mode in one SLSQP solve (the check still
 # looks at every point).
 _DESIGN_MAX = 400
+# Default design samples of a box of several parameters.
+_SEVERAL_SAMPLES = 2000
 # A pole this close to the origin (relative to the largest) is a rigid
 # body: no filter brings such a plant to rest by itself.
 _RIGID_RTOL = 1e-9
@@ -368,6 +370,19 @@ def mode_samples(plant, params=None, modes=None):
     return (wn, zeta) if modes is None else (wn[:, modes], zeta[:, modes])
 
 
+def _design_grid(plant, grid):
+    """The `grid` argument, or for several parameters by default at most
+    about ``_SEVERAL_SAMPLES`` design samples (the check between them
+    interpolates the modes and builds its worst points exactly)."""
+    if grid is not None or plant.nparams == 1:
+        return grid
+    per_axis = int(_SEVERAL_SAMPLES ** (1.0 / plant.nparams) + 1e-9)
+    default = plant._default_counts(config._get("grid"))
+    if not isinstance(default, list):
+        return None                # a bad shapers.grid: refused as such
+    return [int(min(max(per_axis, 5), c)) for c in default]
+
+
 def _box_params(plant, params):
     """Samples of an uncertain plant, refused outside its box."""
     params = plant.as_params(params)
@@ -406,10 +421,20 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
     parameter, the modes are interpolated between the samples on a grid
     sized to the filter's duration (16 points per period of ``V``), and
     every local maximum near the tolerance is polished, built and
-    evaluated exactly; for several parameters, on the fine check of the
-    box (``shapers.check_grid`` points, the worst polished by L-BFGS-B).
+    evaluated exactly; for several parameters on a tensor grid (the
+    default), the modes are interpolated (multilinearly) between the
+    samples on a grid of the box sized to the filter's duration and each
+    parameter's spread of frequencies (16 points per period of ``V``, 11
+    to 201 per parameter, at most 2e5 points), and its worst points and
+    their L-BFGS-B polish on the interpolant are built and evaluated
+    exactly; for other point sets, on the fine check of the box
+    (``shapers.check_grid`` points, the worst polished by L-BFGS-B).
     The worst points are added and the problem solved again until ``V <=
-    vtol (1 + 1e-6)`` holds.
+    vtol (1 + 1e-6)`` holds.  What is certified is ``V`` computed
+    exactly (from each sample's own eigenvalues) at every design sample
+    and at every point the check built; between them the check relies on
+    the interpolated modes, which is why it builds every worst point it
+    finds.
 
     Parameters
     ----------
@@ -433,8 +458,9 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
         ``mode_selection``).
     grid : int, sequence of int or array_like, optional
         Parameter points of the constraints (points per parameter,
-        default ``shapers.grid`` = 41, or an (N, nparams) array); the fine
-        check adds the points they miss.
+        default ``shapers.grid`` = 41, for several parameters at most
+        about 2000 samples in all (12 per parameter for three), or an
+        (N, nparams) array); the fine check adds the points they miss.
     num_impulses : int, optional
         Use exactly this many impulses (>= 2) instead of choosing.
     max_impulses : int, optional
@@ -520,7 +546,7 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
         result.update(modes=picked, message=result.message.replace(
             "at every given point", "of the plant"))
         return result
-    design_params = _parameter_grid(plant, grid)
+    design_params = _parameter_grid(plant, _design_grid(plant, grid))
     # The modes of the design samples, read once and tracked across the
     # box from the nominal (mode indices are the nominal plant's).
     box = BoxModes(plant, design_params, picked)

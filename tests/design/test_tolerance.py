@@ -321,3 +321,38 @@ def test_three_modes_shorter_than_the_si_cascade():
     ps = np.linspace(0.85, 1.15, 301)
     wn, zeta = sample_modes(three_modes, ps)
     assert independent_v(design, wn, zeta).max() <= VTOL * (1 + 1e-6)
+
+
+def _smd3():
+    """Spring-mass-dashpot, k, c and m uncertain (vectorised builder)."""
+    def build(k, c, m):
+        return cs.MechanicalSystem(m, c, k, k)
+    return cs.UncertainPlant(build, {"k": (0.7, 1.3), "c": (0.15, 0.25),
+                                     "m": (0.9, 1.1)},
+                             nominal={"k": 1.0, "c": 0.2, "m": 1.0},
+                             vectorized=True)
+
+
+def test_three_parameters_certified_on_the_true_modes():
+    result = cs.tolerance_design(_smd3(), vtol=0.05)
+    assert result.success
+    # The closed form on the exact modes of a dense grid of the box:
+    # wn = sqrt(k / m), zeta = c / (2 sqrt(k m)).
+    k, c, m = np.meshgrid(np.linspace(0.7, 1.3, 61),
+                          np.linspace(0.15, 0.25, 21),
+                          np.linspace(0.9, 1.1, 21), indexing="ij")
+    wn, zeta = np.sqrt(k / m), c / (2 * np.sqrt(k * m))
+    v = independent_v(result.shaper, wn.ravel(), zeta.ravel())
+    assert v.max() <= 0.05 * (1 + 1e-6)
+    assert result.max_cost == pytest.approx(v.max(), rel=1e-3)
+    # The reported worst point is the closed form at its true mode.
+    point = result.worst_vibration_params[0]
+    w0 = np.sqrt(point["k"] / point["m"])
+    z0 = point["c"] / (2 * np.sqrt(point["k"] * point["m"]))
+    assert result.worst_vibration[0] == pytest.approx(
+        independent_v(result.shaper, w0, z0), rel=1e-9)
+    # As short as the shortest filter on the dense grid's exact modes.
+    ref = cs.shortest_filter(wn.ravel(), zeta.ravel(), vtol=0.05)
+    assert ref.success
+    assert result.shaper.duration == pytest.approx(ref.shaper.duration,
+                                                   rel=1e-3)
