@@ -13,7 +13,15 @@ Cases (one BLAS thread):
   flexible load, shaft stiffness +-30 % (budget < 0.3 s);
 * ``chain``: five masses in a chain, tip mass uncertain 0.5-1.5 kg
   (budget < 1.5 s);
-* ``modes``: ``cs.si_from_modes`` on two estimated modes.
+* ``modes``: ``cs.si_from_modes`` on two estimated modes;
+* ``smd3``: ``tolerance_design`` of the spring-mass-dashpot with k, c and
+  m uncertain (budget about 1 s);
+* ``cmp_crane``, ``cmp_loop``: ``cs.compare_shapers`` with its default
+  candidates on the crane and the closed loop (budget < 5 s);
+* ``minimax2``: ``cs.minimax_design(two_modes, num_impulses=7)``.
+
+A case that raises in a tree is reported as its error.  The header gives
+the machine, the load and the BLAS threads of the runs (one).
 
 The baseline is another source tree of the package (for example the
 revision before the LP solver, extracted with ``git archive <rev> | tar
@@ -31,6 +39,7 @@ Usage::
 import argparse
 import json
 import os
+import platform
 import statistics
 import subprocess
 import sys
@@ -119,6 +128,16 @@ def two_mode_plant():
     return cs.UncertainPlant(build, {"p": (0.8, 1.2)})
 
 
+def smd3_plant():
+    """Spring-mass-dashpot with k, c and m uncertain."""
+    def build(k, c, m):
+        return cs.MechanicalSystem(m, c, k, k)
+    return cs.UncertainPlant(build, {"k": (0.7, 1.3), "c": (0.15, 0.25),
+                                     "m": (0.9, 1.1)},
+                             nominal={"k": 1.0, "c": 0.2, "m": 1.0},
+                             vectorized=True)
+
+
 CASES = {
     "si_band": (lambda: cs.SI((2.48, 3.50), 0.004), 0.1),
     "si_hz": (lambda: cs.SI.from_hz((0.8, 1.2)), 0.1),
@@ -131,23 +150,57 @@ CASES = {
     "modes": (lambda: cs.si_from_modes([((1.6, 2.4), 0.02),
                                         ((5.6, 8.4), 0.05)], vtol=0.05),
               None),
+    "smd3": (lambda: cs.tolerance_design(smd3_plant(), vtol=0.05), 1.0),
+    "cmp_crane": (lambda: cs.compare_shapers(crane_plant()), 5.0),
+    "cmp_loop": (lambda: cs.compare_shapers(closed_loop_plant()), 5.0),
+    "minimax2": (lambda: cs.minimax_design(two_mode_plant(),
+                                           num_impulses=7), None),
 }
+# Cases without a shortest-filter LP to bound them.
+NO_LP = {"cmp_crane", "cmp_loop", "minimax2"}
 
 
 def _shaper(out):
+    if hasattr(out, "recommended"):        # a compare_shapers table
+        return out.recommended.shaper
     return getattr(out, "shaper", out)
 
 
+def _success(out):
+    if hasattr(out, "recommended"):
+        return bool(out.recommended.meets_vtol)
+    return bool(out.success)
+
+
 def run_case(name):
-    """(CPU seconds, duration, impulses, success) of one case."""
+    """(CPU seconds, duration, impulses, success) of one case, or
+    (CPU seconds, None, 0, error message) when it raises."""
     fn = CASES[name][0]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         start = time.process_time()
-        out = fn()
+        try:
+            out = fn()
+        except Exception as exc:  # noqa: BLE001 - reported, not hidden
+            return (time.process_time() - start, None, 0,
+                    f"{type(exc).__name__}: {str(exc)[:60]}")
         elapsed = time.process_time() - start
     f = _shaper(out)
-    return elapsed, float(f.duration), len(f), bool(out.success)
+    return elapsed, float(f.duration), len(f), _success(out)
+
+
+def _machine():
+    """The machine and the BLAS threads in force (one in the runs)."""
+    import threadpoolctl  # noqa: PLC0415 - only for the header
+    with threadpoolctl.threadpool_limits(limits=1, user_api="blas"):
+        blas = sorted({(i["internal_api"], i["num_threads"]) for i in
+                       threadpoolctl.threadpool_info()
+                       if i["user_api"] == "blas"})
+    return (f"{platform.machine()} {platform.processor() or ''} "
+            f"{os.cpu_count()} CPUs, {platform.python_implementation()} "
+            f"{platform.python_version()}, numpy {np.__version__}; BLAS "
+            f"(library, threads) in the runs: {blas}, "
+            f"OPENBLAS_NUM_THREADS=1")
 
 
 def lp_bound(name, duration):
@@ -170,9 +223,11 @@ def lp_bound(name, duration):
         z = np.concatenate([np.full(61, m.zeta) for m in result.modes])
     else:
         plant = {"two_modes": two_mode_plant, "crane": crane_plant,
-                 "closed_loop": closed_loop_plant,
-                 "chain": chain_plant}[name]()
-        wn, zeta = cs.mode_samples(plant, plant.grid(41), result.modes)
+                 "closed_loop": closed_loop_plant, "chain": chain_plant,
+                 "smd3": smd3_plant}[name]()
+        wn, zeta = cs.mode_samples(
+            plant, plant.grid(41 if plant.nparams == 1 else 11),
+            result.modes)
         w, z = wn.ravel(), zeta.ravel()
     start = time.process_time()
     t = np.linspace(0, duration, 200)
@@ -231,29 +286,42 @@ def main(argv=None):
     print(f"CPU seconds, median [min-max] of {args.repeat}; load "
           f"{os.getloadavg()[0]:.1f}; new: {here}; baseline: "
           f"{args.baseline}")
+    print(f"machine: {_machine()}")
     print(f"{'case':<12}{'new [s]':>22}{'baseline [s]':>22}{'ratio':>7}"
           f"{'LP [s]':>8}{'budget':>7}{'T new':>10}{'T base':>10}"
           f"{'k':>4}{'k0':>4}{'ok':>4}")
+    errors = []
     for name in names:
-        t_new = _stats([r[0] for r in new[name]])
-        T, k, ok = new[name][-1][1:]
-        budget = CASES[name][1]
-        line = (f"{name:<12}{t_new[0]:>8.3f} [{t_new[1]:.3f}-"
-                f"{t_new[2]:.3f}]")
-        if old[name]:
-            t_old = _stats([r[0] for r in old[name]])
-            T0, k0, _ = old[name][-1][1:]
-            line += (f"{t_old[0]:>9.3f} [{t_old[1]:.3f}-{t_old[2]:.3f}]"
-                     f"{t_old[0] / t_new[0]:>7.1f}")
-        else:
-            T0 = k0 = None
-            line += f"{'':>29}"
-        line += f"{lp_bound(name, T):>8.3f}"
-        line += f"{budget if budget else '':>7}{T:>10.6f}"
-        line += f"{T0:>10.6f}" if T0 is not None else f"{'':>10}"
-        line += f"{k:>4d}" + (f"{k0:>4d}" if k0 is not None else "    ")
-        line += f"{'y' if ok else 'n':>4}"
-        print(line)
+        print(_row(name, new[name], old[name], errors))
+    for error in errors:
+        print(error)
+
+
+def _row(name, new, old, errors):
+    """One line of the table; a tree's error goes to `errors`."""
+    t_new = _stats([r[0] for r in new])
+    T, k, ok = new[-1][1:]
+    budget = CASES[name][1]
+    line = f"{name:<12}{t_new[0]:>8.3f} [{t_new[1]:.3f}-{t_new[2]:.3f}]"
+    T0 = k0 = None
+    if old and old[-1][1] is None:
+        errors.append(f"{name}: baseline raised {old[-1][3]}")
+        line += f"{'error':>22}{'':>7}"
+    elif old:
+        t_old = _stats([r[0] for r in old])
+        T0, k0, _ = old[-1][1:]
+        line += (f"{t_old[0]:>9.3f} [{t_old[1]:.3f}-{t_old[2]:.3f}]"
+                 f"{t_old[0] / t_new[0]:>7.1f}")
+    else:
+        line += f"{'':>29}"
+    if T is None:
+        errors.append(f"{name}: new raised {ok}")
+        return line + f"{'':>8}{budget or '':>7}{'error':>10}"
+    lp = "-" if name in NO_LP else f"{lp_bound(name, T):.3f}"
+    line += f"{lp:>8}{budget if budget else '':>7}{T:>10.6f}"
+    line += f"{T0:>10.6f}" if T0 is not None else f"{'':>10}"
+    line += f"{k:>4d}" + (f"{k0:>4d}" if k0 is not None else "    ")
+    return line + f"{'y' if ok else 'n':>4}"
 
 
 if __name__ == "__main__":
