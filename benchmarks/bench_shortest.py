@@ -253,10 +253,14 @@ def _child(names, repeat):
 def _run_tree(tree, names, repeat):
     env = dict(os.environ, PYTHONPATH=tree, OPENBLAS_NUM_THREADS="1",
                OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
-    code = ("import sys; sys.path.insert(0, %r); import bench_shortest as b;"
+    # Run in the tree (``python -c`` puts the working directory first on
+    # the path) and check that the package imported is the tree's.
+    code = ("import sys; sys.path.insert(0, %r); import control_shapers;"
+            " assert control_shapers.__file__.startswith(%r), "
+            "control_shapers.__file__; import bench_shortest as b;"
             " b._child(%r, %d)" % (os.path.dirname(os.path.abspath(
-                __file__)), names, repeat))
-    proc = subprocess.run([sys.executable, "-c", code], env=env,
+                __file__)), os.path.abspath(tree), names, repeat))
+    proc = subprocess.run([sys.executable, "-c", code], env=env, cwd=tree,
                           capture_output=True, text=True, check=True)
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
