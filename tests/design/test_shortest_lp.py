@@ -231,3 +231,18 @@ def test_smoother_design_holds_on_the_light_mode_past_the_crossing(
     assert v.max() <= 0.05 * (1 + 1e-3)
     assert result.worst_vibration[0] == pytest.approx(v.max(), rel=1e-3)
     assert result.worst_modes[0, 1] == pytest.approx(Z_LIGHT)
+
+
+@settings(deadline=None, max_examples=15)
+@given(ps=st.lists(st.floats(0.8, 1.2), min_size=1, max_size=6),
+       nominal=st.floats(0.8, 1.2).filter(lambda p: abs(p - 1.0) > 1e-3))
+def test_mode_samples_law_across_the_crossing(ps, nominal):
+    # Whatever the samples and the nominal (either side of the crossing),
+    # a column is one mode: the light one is where it is at the nominal.
+    plant = cs.UncertainPlant(crossing, {"p": (0.8, 1.2)},
+                              nominal={"p": nominal})
+    wn, zeta = cs.mode_samples(plant, np.array(ps)[:, None])
+    light = 0 if 2.0 * nominal < W_HEAVY else 1
+    np.testing.assert_allclose(wn[:, light], 2.0 * np.array(ps), rtol=1e-9)
+    np.testing.assert_allclose(zeta[:, light], Z_LIGHT, rtol=1e-9)
+    np.testing.assert_allclose(wn[:, 1 - light], W_HEAVY, rtol=1e-9)
