@@ -206,8 +206,10 @@ def _machine():
 def lp_bound(name, duration):
     """CPU time of the plain LP at the design's duration: every (mode,
     sample) point of the design grid times 16 polygon sides, amplitudes
-    on 200 times, one HiGHS solve (a lower bound on any LP-based
-    design's time)."""
+    on 200 times, one HiGHS solve: the plain LP formulation, what a
+    design solving every constraint at once costs at least (the
+    cutting-plane designs solve far fewer rows, and on a box of several
+    parameters beat it)."""
     out = CASES[name][0]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

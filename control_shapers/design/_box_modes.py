@@ -112,8 +112,14 @@ def _walk_points(plant, params):
     followed step by step), then `params`; returns them and the number
     of rows before `params`."""
     nominal = np.atleast_2d(plant.nominal)
-    extra = (plant.grid(_WALK_NUM) if plant.nparams == 1
-             else np.zeros((0, plant.nparams)))
+    extra = np.zeros((0, plant.nparams))
+    if plant.nparams == 1:
+        # No step of the walk longer than the grid's (samples that dense
+        # already are the walk: no extra builds).
+        p = np.unique(np.concatenate([nominal[:, 0], params[:, 0]]))
+        step = (plant.upper[0] - plant.lower[0]) / (_WALK_NUM - 1)
+        if np.diff(p).max(initial=0.0) > step * (1 + 1e-9):
+            extra = plant.grid(_WALK_NUM)
     return np.vstack([nominal, extra, params]), 1 + extra.shape[0]
 
 
