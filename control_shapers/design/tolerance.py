@@ -39,15 +39,17 @@ from ..plants._adapt import as_state_matrices
 from ..plants._box import _parameter_grid
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
-from ._box_modes import BoxModes
+from ._box_modes import BoxModes, _tracked_modes, _walk_points
 from ._shortest import _points_check, _vibration
-from .result import DesignResult, _status
+from .result import DesignResult, _status, _worst_by_mode
 
 __all__ = ["shortest_filter", "tolerance_design", "mode_samples"]
 
 # Most constraint points per mode in one SLSQP solve (the check still
 # looks at every point).
 _DESIGN_MAX = 400
+# Default design samples of a box of several parameters.
+_SEVERAL_SAMPLES = 2000
 # A pole this close to the origin (relative to the largest) is a rigid
 # body: no filter brings such a plant to rest by itself.
 _RIGID_RTOL = 1e-9
@@ -171,7 +173,9 @@ def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
         The common fields, with ``shaper`` the filter, ``max_cost`` the
         largest V over the points, ``worst_vibration`` the largest V of
         each mode and ``worst_modes`` the point where it is reached,
-        ``worst_params`` empty, and ``bounds`` with ``vtol``,
+        ``limiting_mode`` the position of the mode with the largest,
+        ``worst_params`` empty (and ``worst_vibration_params`` a list of
+        empty dicts), and ``bounds`` with ``vtol``,
         ``positive`` (True), ``num_impulses`` (None when chosen) and
         ``max_impulses``; ``success`` is True if ``max_cost <= vtol (1 +
         1e-6)``.  Also ``modes`` (the mode indices) and ``refinements``
@@ -240,10 +244,12 @@ def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
 
 
 def _result(amps, times, per_mode, at, worst_params, modes, best, name,
-            where, bounds):
+            where, bounds, located=None):
     """The DesignResult of a tolerance design: the filter, its worst V
-    per mode (`per_mode`) and where (`at`, (wn, zeta) per mode); `best`
-    is the solver's report (rounds, LP solves, infeasibility)."""
+    per mode (`per_mode`) and where (`at`, (wn, zeta) per mode; `located`,
+    the parameter names and the (m, nparams) point of each, None without
+    parameters); `best` is the solver's report (rounds, LP solves,
+    infeasibility)."""
     vtol = bounds["vtol"]
     per_mode = np.asarray(per_mode, dtype=float)
     success = float(per_mode.max()) <= vtol * (1 + _RTOL)
@@ -267,8 +273,9 @@ def _result(amps, times, per_mode, at, worst_params, modes, best, name,
         success=success, status=_status(success), message=message,
         nit=int(best["nlp"]), nfev=int(best["nlp"]),
         max_cost=float(per_mode.max()), worst_params=dict(worst_params),
-        worst_vibration=per_mode,
-        worst_modes=np.asarray(at, dtype=float).reshape(-1, 2),
+        **_worst_by_mode(per_mode, at, [()] * per_mode.size if located is
+                         None else located[1], () if located is None
+                         else located[0]),
         bounds=bounds, modes=tuple(int(m) for m in modes),
         refinements=int(best["rounds"]))
 
@@ -307,7 +314,7 @@ def _default_modes(plant, modes):
 @single_blas_thread
 def mode_samples(plant, params=None, modes=None):
     """Undamped natural frequencies and damping ratios of a plant's modes
-    at parameter samples (one vectorised eigenvalue call).
+    at parameter samples, each mode followed across the samples.
 
     Parameters
     ----------
@@ -318,12 +325,17 @@ def mode_samples(plant, params=None, modes=None):
         (default its nominal parameters); ignored for a fixed plant.
     modes : int or sequence of int, optional
         Indices of the oscillatory modes in order of increasing undamped
-        natural frequency (at each sample); default every one.
+        natural frequency at the nominal parameters; default every one.
 
     Returns
     -------
     wn, zeta : ndarray (N, nmodes)
-        Undamped natural frequencies (rad/s) and damping ratios.
+        Undamped natural frequencies (rad/s) and damping ratios.  Column
+        j is the same mode at every sample: the nominal plant's j-th
+        mode, followed across the box by the continuity of its
+        eigenvector (for one parameter along a grid of the box through
+        the samples), so that a mode keeps its column where its
+        frequency crosses another's.
 
     Raises
     ------
@@ -339,15 +351,36 @@ def mode_samples(plant, params=None, modes=None):
     >>> float(wn[0, 0]), round(float(zeta[0, 0]), 12)
     (2.0, 0.1)
     """
-    if isinstance(plant, UncertainPlant):
+    if isinstance(plant, UncertainPlant) and params is not None:
         params = _box_params(plant, params)
-        where = "some parameter values"
+        points, skip = _walk_points(plant, params)
+        A = as_state_matrices(plant, points)
+        _oscillatory(A, "some parameter values")
+        wn, zeta = _tracked_modes(A, points, plant.lower,
+                                  plant.upper - plant.lower)
+        nominal = (wn[0], zeta[0])
+        wn, zeta = wn[skip:], zeta[skip:]
     else:
-        params, where = None, "the plant"
-    wn, zeta = _oscillatory(as_state_matrices(plant, params), where)
+        where = ("some parameter values" if isinstance(plant, UncertainPlant)
+                 else "the plant")
+        wn, zeta = _oscillatory(as_state_matrices(plant), where)
+        nominal = (wn[0], zeta[0])
     if modes is not None:
-        modes = _modal._ringing_index(wn[0], zeta[0], modes=modes)
+        modes = _modal._ringing_index(*nominal, modes=modes)
     return (wn, zeta) if modes is None else (wn[:, modes], zeta[:, modes])
+
+
+def _design_grid(plant, grid):
+    """The `grid` argument, or for several parameters by default at most
+    about ``_SEVERAL_SAMPLES`` design samples (the check between them
+    interpolates the modes and builds its worst points exactly)."""
+    if grid is not None or plant.nparams == 1:
+        return grid
+    per_axis = int(_SEVERAL_SAMPLES ** (1.0 / plant.nparams) + 1e-9)
+    default = plant._default_counts(config._get("grid"))
+    if not isinstance(default, list):
+        return None                # a bad shapers.grid: refused as such
+    return [int(min(max(per_axis, 5), c)) for c in default]
 
 
 def _box_params(plant, params):
@@ -388,10 +421,20 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
     parameter, the modes are interpolated between the samples on a grid
     sized to the filter's duration (16 points per period of ``V``), and
     every local maximum near the tolerance is polished, built and
-    evaluated exactly; for several parameters, on the fine check of the
-    box (``shapers.check_grid`` points, the worst polished by L-BFGS-B).
+    evaluated exactly; for several parameters on a tensor grid (the
+    default), the modes are interpolated (multilinearly) between the
+    samples on a grid of the box sized to the filter's duration and each
+    parameter's spread of frequencies (16 points per period of ``V``, 11
+    to 201 per parameter, at most 2e5 points), and its worst points and
+    their L-BFGS-B polish on the interpolant are built and evaluated
+    exactly; for other point sets, on the fine check of the box
+    (``shapers.check_grid`` points, the worst polished by L-BFGS-B).
     The worst points are added and the problem solved again until ``V <=
-    vtol (1 + 1e-6)`` holds.
+    vtol (1 + 1e-6)`` holds.  What is certified is ``V`` computed
+    exactly (from each sample's own eigenvalues) at every design sample
+    and at every point the check built; between them the check relies on
+    the interpolated modes, which is why it builds every worst point it
+    finds.
 
     Parameters
     ----------
@@ -415,8 +458,9 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
         ``mode_selection``).
     grid : int, sequence of int or array_like, optional
         Parameter points of the constraints (points per parameter,
-        default ``shapers.grid`` = 41, or an (N, nparams) array); the fine
-        check adds the points they miss.
+        default ``shapers.grid`` = 41, for several parameters at most
+        about 2000 samples in all (12 per parameter for three), or an
+        (N, nparams) array); the fine check adds the points they miss.
     num_impulses : int, optional
         Use exactly this many impulses (>= 2) instead of choosing.
     max_impulses : int, optional
@@ -431,8 +475,11 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
         The common fields, with ``shaper`` the filter, ``max_cost`` the
         certified worst V over the box and the selected modes,
         ``worst_params`` where it is reached (empty for a fixed plant),
-        ``worst_vibration`` the worst V of each selected mode and
-        ``worst_modes`` the (wn, zeta) where it is reached, and
+        ``worst_vibration`` the worst V of each selected mode,
+        ``worst_modes`` the (wn, zeta) and ``worst_vibration_params`` the
+        parameter values (a dict per mode) where it is reached,
+        ``limiting_mode`` the position (in ``modes``) of the mode with
+        the largest, and
         ``bounds`` with ``vtol``, ``positive`` (True), ``num_impulses``
         (None when chosen) and ``max_impulses``; ``success`` is True if
         ``max_cost <= vtol (1 + 1e-6)`` on the fine check.  Also
@@ -499,7 +546,7 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
         result.update(modes=picked, message=result.message.replace(
             "at every given point", "of the plant"))
         return result
-    design_params = _parameter_grid(plant, grid)
+    design_params = _parameter_grid(plant, _design_grid(plant, grid))
     # The modes of the design samples, read once and tracked across the
     # box from the nominal (mode indices are the nominal plant's).
     box = BoxModes(plant, design_params, picked)
@@ -519,4 +566,5 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
     bounds = dict(vtol=vtol, positive=True, num_impulses=num_impulses,
                   max_impulses=cap)
     return _result(amps, times, per_mode, at, worst_params, picked, best,
-                   name, "over the whole box", bounds)
+                   name, "over the whole box", bounds,
+                   located=(plant.names, state["per_mode_params"]))
