@@ -16,6 +16,7 @@ from ..families._shortest_lp import _MARGIN
 from ..plants import modes as _modal
 from ..plants._adapt import as_state_matrices
 from ..plants._box import _check_num
+from ..plants._building import _refuse_unstable
 from ..plants._poles import _oscillatory_index
 from ._shortest import _ADD_MAX, _vibration
 
@@ -54,7 +55,9 @@ def _state_matrices(plant, params, cache=True):
             raise ValueError(f"the plant built at {point} has non-finite "
                              "entries")
         out.append(A[0])
-    return np.asarray(out, dtype=float)
+    out = np.asarray(out, dtype=float)
+    _refuse_unstable(out, params, plant.names)
+    return out
 
 
 def _eig_modes(A, where):

@@ -282,11 +282,10 @@ def _result(amps, times, per_mode, at, worst_params, modes, best, name,
 
 # -- modes of a plant -------------------------------------------------------
 
-def _oscillatory(A, where):
-    """wn, zeta (N, m) of every mode of every sample (the rule of
-    :func:`~control_shapers.ringing_modes`); refuses rigid bodies (no
-    filter brings such a plant to rest by itself), unstable modes and a
-    changing number of modes."""
+def _refuse_rigid(A, where):
+    """Refuse a pole at the origin in any of the state matrices `A`: no
+    filter brings such a plant to rest by itself (the shortest-filter
+    designs promise a plant at rest)."""
     mag = np.abs(np.linalg.eigvals(A))
     scale = np.maximum(mag.max(axis=-1, keepdims=True), 1e-300)
     if np.any(mag <= _RIGID_RTOL * scale):
@@ -295,7 +294,6 @@ def _oscillatory(A, where):
             f"{where}: no filter brings it to rest by itself; shape the "
             "reference of a closed loop, or use bangbang_design for an "
             "open-loop move")
-    return _modal._mode_table(A, where)
 
 
 def _default_modes(plant, modes):
@@ -340,8 +338,9 @@ def mode_samples(plant, params=None, modes=None):
     Raises
     ------
     ValueError
-        For a rigid-body mode (pole at the origin), an unstable pole, no
-        or a changing number of underdamped modes, or a bad mode index.
+        For an unstable pole, no or a changing number of underdamped
+        modes, or a bad mode index (a pole at the origin is no mode: it
+        is left out).
 
     Examples
     --------
@@ -355,7 +354,7 @@ def mode_samples(plant, params=None, modes=None):
         params = _box_params(plant, params)
         points, skip = _walk_points(plant, params)
         A = as_state_matrices(plant, points)
-        _oscillatory(A, "some parameter values")
+        _modal._mode_table(A, "some parameter values")
         wn, zeta = _tracked_modes(A, points, plant.lower,
                                   plant.upper - plant.lower)
         nominal = (wn[0], zeta[0])
@@ -363,7 +362,7 @@ def mode_samples(plant, params=None, modes=None):
     else:
         where = ("some parameter values" if isinstance(plant, UncertainPlant)
                  else "the plant")
-        wn, zeta = _oscillatory(as_state_matrices(plant), where)
+        wn, zeta = _modal._mode_table(as_state_matrices(plant), where)
         nominal = (wn[0], zeta[0])
     if modes is not None:
         modes = _modal._ringing_index(*nominal, modes=modes)
@@ -531,6 +530,8 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
         _modal._refuse_rigid_body(plant, "tolerance_design")
     # Mode indices are checked against the nominal plant; by default the
     # modes that ring (damping ratio <= shapers.ring_zeta, else all).
+    _refuse_rigid(as_state_matrices(plant), "the nominal parameters"
+                  if isinstance(plant, UncertainPlant) else "the plant")
     picked = _default_modes(plant, modes)
     if not isinstance(plant, UncertainPlant):
         warnings.warn(

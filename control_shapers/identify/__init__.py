@@ -34,7 +34,7 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
                    confidence=0.95, method=None, weighting="auto",
                    frequency_unit="rad/s", psd_damping="half_power",
                    input_hold="linear", output="displacement"):
-    """Estimate the lightly damped modes of a measured response.
+    r"""Estimate the lightly damped modes of a measured response.
 
     A modal fit, not peak picking: a realisation (time data), a rational
     fit (frequency data) or half-power estimates (spectrum) give starting
@@ -83,7 +83,7 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
         Frequency data: ``'vector_fitting'``; spectrum: ``'half_power'``.
     weighting : {'auto', 'relative', 'uniform'}, optional
         Frequency data: ``'auto'`` (default) weights each point by the
-        reciprocal of a noise level ``sqrt(a**2 + b**2 |H|**2)`` whose
+        reciprocal of a noise level :math:`\sqrt{a^2 + b^2 |H|^2}` whose
         additive part ``a`` and relative part ``b`` are read from the
         data (non-negative fits: first of the scatter of the response's
         second differences, then twice of the squared residuals of a

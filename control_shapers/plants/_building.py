@@ -199,23 +199,8 @@ class ModelBuilder:
         A = np.asarray(A, dtype=float).reshape((-1,) + A.shape[-2:])
         if A.shape[0] != check.size:
             A = np.broadcast_to(A, (check.size,) + A.shape[-2:])
-        with np.errstate(all="ignore"):
-            lam = np.linalg.eigvals(A)
-        top = np.maximum(np.abs(lam).max(axis=-1, initial=0.0), 1e-300)
-        growth = lam.real.max(axis=-1, initial=-np.inf)
-        bad = growth > _UNSTABLE_RTOL * top
-        if not bad.any():
-            return
-        i = int(np.argmax(bad))
-        row = params[min(int(check[i]), params.shape[0] - 1)]
-        p = lam[i][int(np.argmax(lam[i].real))]
-        kind = ("an unstable mode (negative damping: pole" if p.imag
-                else "an unstable pole (at")
-        raise ValueError(
-            f"the plant built at {_point_text(self.names, row)} has {kind} "
-            f"{p:.4g}), so its residual grows without bound and no "
-            "design over the box can be certified: narrow the bounds to "
-            "stable plants (or stabilise the plant)")
+        rows = params[np.minimum(check, params.shape[0] - 1)]
+        _refuse_unstable(A, rows, self.names)
 
     # -- batches ---------------------------------------------------------------
     def _batch_call(self, params):
@@ -340,3 +325,26 @@ class ModelBuilder:
                     break
                 self._bytes -= size
         return out
+
+
+def _refuse_unstable(A, rows, names):
+    """Refuse the first of the state matrices `A` (N, n, n) with an
+    unstable or negatively damped mode, naming its parameter point (row
+    of `rows`): its residual grows without bound, so no design over the
+    box can be certified."""
+    with np.errstate(all="ignore"):
+        lam = np.linalg.eigvals(A)
+    top = np.maximum(np.abs(lam).max(axis=-1, initial=0.0), 1e-300)
+    growth = lam.real.max(axis=-1, initial=-np.inf)
+    bad = growth > _UNSTABLE_RTOL * top
+    if not bad.any():
+        return
+    i = int(np.argmax(bad))
+    p = lam[i][int(np.argmax(lam[i].real))]
+    kind = ("an unstable mode (negative damping: pole" if p.imag
+            else "an unstable pole (at")
+    raise ValueError(
+        f"the plant built at {_point_text(names, rows[i])} has {kind} "
+        f"{p:.4g}), so its residual grows without bound and no "
+        "design over the box can be certified: narrow the bounds to "
+        "stable plants (or stabilise the plant)")

@@ -104,7 +104,7 @@ def profile_response(profiles, timepts=None):
     Each profile is the staircase :math:`u(t) = \sum_i A_i H(t - T_i)` of its
     steps: the shaped unit step of a time-delay filter, or a bang-bang
     profile.  A :class:`~control_shapers.Smoother`'s profile is its
-    smoothed unit step ``integral_0^t w``, exact at 256 samples over its
+    smoothed unit step :math:`\int_0^t w`, exact at 256 samples over its
     duration and held between them: the command of its exact FIR
     (:meth:`Smoother.digitize <control_shapers.Smoother.digitize>`) at
     that sample time.
