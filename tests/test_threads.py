@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import threadpoolctl
 
+import control_shapers as cs
 from control_shapers import _threads
 from control_shapers import identify as _identify
 from control_shapers._threads import single_blas_thread
@@ -109,3 +110,15 @@ def test_public_entry_points_run_with_one_thread(two_threads, monkeypatch):
     assert seen and set(seen[0]) == {1}
     assert _blas_threads() == two_threads
     assert hasattr(_minimax.minimax_design, "__wrapped__")
+
+
+def test_warnings_point_at_the_callers_line():
+    # The decorator adds a frame; the package's warnings still name the
+    # user's line (the first frame outside the package).
+    plant = cs.MechanicalSystem(1.0, 0.05, 4.0, 1.0)
+    with pytest.warns(cs.ShaperWarning) as record:
+        cs.tolerance_design(plant, vtol=0.05)
+    assert {w.filename for w in record} == {__file__}
+    with pytest.warns(cs.RoundingWarning) as record:
+        cs.shaped_response(plant, cs.ZV(2.0), np.arange(0, 5, 0.01))
+    assert {w.filename for w in record} == {__file__}

@@ -27,7 +27,6 @@ filter at the origin so that the rigid body ends at rest) or a general one
 with every switch time and the final time free.
 """
 
-import warnings
 
 import control as ct
 import numpy as np
@@ -35,7 +34,7 @@ from scipy.optimize import least_squares, minimize, minimize_scalar
 
 from .. import _validate
 from .._threads import single_blas_thread
-from ..exceptions import ConvergenceWarning
+from ..exceptions import ConvergenceWarning, _warn
 from ..plants._box import _check_num, _parameter_grid, _read_defaults
 from ..plants._matrices import _energy_root, _independent_rows
 from ..plants.uncertain import UncertainPlant
@@ -562,8 +561,8 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     initial_profile = initial if initial is not None else \
         _profile_from(param, x0, antisymmetric, u_max, "initial")
     if not success:
-        warnings.warn(f"bangbang_design did not converge: {message}",
-                      ConvergenceWarning, stacklevel=2)
+        _warn(f"bangbang_design did not converge: {message}",
+              ConvergenceWarning)
     bounds = dict(max_duration=max_duration, u_max=u_max, num_switches=k,
                   antisymmetric=bool(antisymmetric),
                   zero_at_nominal=bool(zero_at_nominal))

@@ -26,7 +26,7 @@ import numpy as np
 
 from .. import _validate, config
 from .._threads import single_blas_thread
-from ..exceptions import ConvergenceWarning
+from ..exceptions import ConvergenceWarning, _warn
 from ..families import ZV
 from ..plants import modes as modal
 from ..plants._box import (
@@ -170,8 +170,8 @@ def _default_initial(plant, upper, k, bound, zero_at_nominal, worst):
     """
     guess, note = _guess(plant, upper, k, bound)
     if note is not None:
-        warnings.warn(f"minimax_design: {note}; starting from the "
-                      f"{guess.name}", ConvergenceWarning, stacklevel=3)
+        _warn(f"minimax_design: {note}; starting from the "
+              f"{guess.name}", ConvergenceWarning)
     if guess is not None and guess.duration <= bound * (1 + 1e-12):
         return guess
     options = [] if guess is None else [_compressed(guess, bound)]
@@ -533,8 +533,8 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         info["message"] += (f"; the shaped step peaks at "
                             f"{1 + overshoot:.6g} times its final value")
     if not info["success"]:
-        warnings.warn(f"minimax_design did not converge: {info['message']}",
-                      ConvergenceWarning, stacklevel=2)
+        _warn(f"minimax_design did not converge: {info['message']}",
+              ConvergenceWarning)
     by_mode = _box_vibration(plant, upper, shaper, num)
     bounds = dict(max_duration=float(max_duration), positive=bool(positive),
                   num_impulses=k, zero_at_nominal=bool(zero_at_nominal))

@@ -26,13 +26,12 @@ Two levels:
 derivatives with respect to the amplitudes and times).
 """
 
-import warnings
 
 import numpy as np
 
 from .. import _validate, config
 from .._threads import single_blas_thread
-from ..exceptions import ConvergenceWarning, ShaperWarning
+from ..exceptions import ConvergenceWarning, ShaperWarning, _warn
 from ..families._shortest_lp import _RTOL, shortest
 from ..plants import modes as _modal
 from ..plants._adapt import as_state_matrices
@@ -267,7 +266,7 @@ def _result(amps, times, per_mode, at, worst_params, modes, best, name,
                    f"vtol={vtol:g} {where} on the check; returning the "
                    "least violating design")
     if not success:
-        warnings.warn(message, ConvergenceWarning, stacklevel=3)
+        _warn(message, ConvergenceWarning)
     return DesignResult(
         shaper=Shaper(amps, times, name=name), profile=None,
         success=success, status=_status(success), message=message,
@@ -534,12 +533,12 @@ def tolerance_design(plant, *, vtol=None, modes=None, grid=None,
                   if isinstance(plant, UncertainPlant) else "the plant")
     picked = _default_modes(plant, modes)
     if not isinstance(plant, UncertainPlant):
-        warnings.warn(
+        _warn(
             "tolerance_design on a fixed plant: the filter holds V <= "
             "vtol only at the plant's exact modes, not for a plant that "
             "differs from it; for a robust filter give an UncertainPlant "
             "(the box of parameters it must hold over) or use SI(band, "
-            "zeta) for a band of frequencies", ShaperWarning, stacklevel=2)
+            "zeta) for a band of frequencies", ShaperWarning)
         wn, zeta = mode_samples(plant, None, picked)
         result = shortest_filter(list(wn.T), list(zeta.T), vtol=vtol,
                                  num_impulses=num_impulses,

@@ -2,14 +2,13 @@
 with residual vibration below a tolerance over a whole band.
 """
 
-import warnings
 
 import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .. import _validate, config
 from .._threads import single_blas_thread
-from ..exceptions import ConvergenceWarning
+from ..exceptions import ConvergenceWarning, _warn
 from ..shapers._vibration import _vibration_phasor
 from ..shapers.shaper import Shaper
 from . import _shortest_lp
@@ -257,11 +256,11 @@ class SI(Shaper):
         if not self._success:
             why = ("the LP is infeasible at the longest duration searched"
                    if infeasible else "the certification check fails")
-            warnings.warn(
+            _warn(
                 f"SI found no shaper with at most {counts[-1]} impulses "
                 f"meeting vtol={vtol:g} over the band (max V = "
                 f"{worst:.4g}; {why}); returning the least violating "
-                "design", ConvergenceWarning, stacklevel=2)
+                "design", ConvergenceWarning)
 
     @classmethod
     def from_hz(cls, fn_range, *args, **kwargs):

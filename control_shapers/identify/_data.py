@@ -1,12 +1,11 @@
 """Parsing and checks of the measured data given to estimate_modes."""
 
-import warnings
 
 import control as ct
 import numpy as np
 
 from .. import _validate
-from ..exceptions import ConvergenceWarning, ShaperWarning
+from ..exceptions import ConvergenceWarning, ShaperWarning, _warn
 
 __all__ = []
 
@@ -98,10 +97,10 @@ def _time_arrays(data, inputs, timepts):
     _check_clipping(y)
     _check_noisy_clipping(y)
     if t.size < _FEW_SAMPLES:
-        warnings.warn(
+        _warn(
             f"estimate_modes: a record of {t.size} samples (under "
             f"{_FEW_SAMPLES}) gives intervals that rest on few residuals; "
-            "record longer", ConvergenceWarning, stacklevel=4)
+            "record longer", ConvergenceWarning)
     return t, y, u
 
 
@@ -235,13 +234,12 @@ def _check_noisy_clipping(y):
             continue
         levels = np.array([np.mean(z[a:b]) for a, b in runs])
         if np.ptp(levels) <= 2.0 * sigma:
-            warnings.warn(
+            _warn(
                 f"estimate_modes: outputs look clipped: {len(runs)} flat "
                 f"runs ({sum(b - a for a, b in runs)} samples) sit at the "
                 f"{label} {sign * levels.mean():.6g} within the noise "
                 f"(std {sigma:.3g}); the modes of a saturated record are "
-                "wrong: fit an unsaturated record", ShaperWarning,
-                stacklevel=4)
+                "wrong: fit an unsaturated record", ShaperWarning)
 
 
 def _frequency_arrays(data):

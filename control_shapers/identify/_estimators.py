@@ -7,7 +7,7 @@ import numpy as np
 import scipy.optimize
 import scipy.signal
 
-from ..exceptions import ConvergenceWarning
+from ..exceptions import ConvergenceWarning, _warn
 from . import _fit as fit
 from ._data import _input_step
 from ._results import ModeEstimates, _package, _peak_gain
@@ -410,8 +410,8 @@ def _estimate_input_spectral(t, y, u, dt, hold, *, num_modes, zeta_max,
         return _empty("time", "cross-spectrum + NLS", _NULL_WINS, criteria,
                       coef0[-1], confidence, coef0[0])
     if not res.success and res.status != 0:
-        warnings.warn(f"estimate_modes: the fit did not converge "
-                      f"({res.message})", ConvergenceWarning, stacklevel=4)
+        _warn(f"estimate_modes: the fit did not converge "
+              f"({res.message})", ConvergenceWarning)
     mwn, mzeta, residues, d, c0 = model.unpack(res.x)
     _check_record(t[-1] - t[0], mwn, mzeta, "")
     poles = fit.upper_pole(mwn, mzeta)
@@ -700,8 +700,8 @@ def _estimate_psd(w, psd, power, *, num_modes, max_order, zeta_max,
                           confidence, None)
         cand = cand[keep]
     if not res.success:
-        warnings.warn(f"estimate_modes: the fit did not converge "
-                      f"({res.message})", ConvergenceWarning, stacklevel=3)
+        _warn(f"estimate_modes: the fit did not converge "
+              f"({res.message})", ConvergenceWarning)
     index = [(4 * k, 4 * k + 1) for k in range(model.m)]
     residues = np.full(model.m, np.nan + 1j * np.nan)
     # Each mode as 2 zeta wn**2 c / (s**2 + 2 zeta wn s + wn**2): the
@@ -789,6 +789,6 @@ def _select(build, check, num_candidates, num_modes, wn_max, total,
     if res.status == 0:                       # budget exhausted: finish it
         res = fit.solve(model, res.x, wn_max, max_nfev=400)
     if not res.success:
-        warnings.warn(f"estimate_modes: the fit did not converge "
-                      f"({res.message})", ConvergenceWarning, stacklevel=3)
+        _warn(f"estimate_modes: the fit did not converge "
+              f"({res.message})", ConvergenceWarning)
     return res, model, criteria, None

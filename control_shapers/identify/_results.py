@@ -2,7 +2,6 @@
 fitted modal model."""
 
 import dataclasses
-import warnings
 
 import control as ct
 import numpy as np
@@ -10,7 +9,7 @@ import scipy.special
 import scipy.stats
 
 from .. import _validate
-from ..exceptions import ConvergenceWarning
+from ..exceptions import ConvergenceWarning, _warn
 from . import _fit as fit
 
 __all__ = ["ModeEstimate", "ModeEstimates"]
@@ -233,9 +232,9 @@ def _package(res, wn, zeta, residues, amplitude, cov, rcond, index, d,
              criterion="MDL", psd_gains=None, psd_power=0):
     zq = scipy.stats.norm.ppf(0.5 + confidence / 2)
     if rcond < 1e-12:
-        warnings.warn("estimate_modes: the fit's covariance is singular "
-                      "(modes not identifiable from these data); the "
-                      "intervals are nan", ConvergenceWarning, stacklevel=3)
+        _warn("estimate_modes: the fit's covariance is singular "
+              "(modes not identifiable from these data); the "
+              "intervals are nan", ConvergenceWarning)
         cov = np.full_like(cov, np.nan)
     modes = []
     for k, (iw, iz) in enumerate(index):

@@ -4,14 +4,13 @@ The merge of (nearly) equal impulse times, and the impulse split of
 :meth:`Shaper.digitize <control_shapers.Shaper.digitize>`.
 """
 
-import warnings
 
 import control as ct
 import numpy as np
 from scipy.optimize import brentq
 
 from .. import _validate
-from ..exceptions import RoundingWarning
+from ..exceptions import RoundingWarning, _warn
 
 __all__ = []
 
@@ -220,7 +219,7 @@ def _sample_indices(times, dt, rounding):
             raise ValueError(
                 f"impulse times {times[off]} are not multiples of "
                 f"dt={dt}; pass rounding='nearest' or use digitize()")
-        warnings.warn(
+        _warn(
             f"{np.count_nonzero(off)} impulse time(s) rounded to the "
-            f"nearest multiple of dt={dt}", RoundingWarning, stacklevel=3)
+            f"nearest multiple of dt={dt}", RoundingWarning)
     return steps

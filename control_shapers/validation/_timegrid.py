@@ -2,12 +2,11 @@
 grid of a shaped response (its size estimated before it is built), user
 grids and commands checked, and python-control's keyword aliases."""
 
-import warnings
-
 import control as ct
 import numpy as np
 
 from .. import _validate, config
+from ..exceptions import _warn
 
 __all__ = []
 
@@ -211,9 +210,8 @@ def _legacy_keywords(kwargs, values, defaults):
             if kw not in kwargs:
                 continue
             if kw in legacy:
-                warnings.warn(f"alias `{kw}` is legacy name; use `{name}` "
-                              "instead", PendingDeprecationWarning,
-                              stacklevel=3)
+                _warn(f"alias `{kw}` is legacy name; use `{name}` "
+                      "instead", PendingDeprecationWarning)
             value, default = values[name], defaults[name]
             if value is not None and not (np.ndim(value) == 0
                                           and value == default):

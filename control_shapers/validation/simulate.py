@@ -17,14 +17,13 @@ This module computes; drawing lives in :mod:`control_shapers.plot.responses`.
 """
 
 import re
-import warnings
 
 import control as ct
 import numpy as np
 import scipy.linalg
 
 from .. import _validate
-from ..exceptions import RoundingWarning
+from ..exceptions import RoundingWarning, _warn
 from ..plants._adapt import as_statespace
 from ..residual._equal import same_fields
 from ..shapers.profile import BangBang
@@ -133,11 +132,11 @@ def _off_grid(shapers, dt, discrete, method):
                 f"impulse times {off} s are not multiples of the plant's "
                 f"sample time {dt}; use shaper.digitize(dt)")
         if method == "zoh":
-            warnings.warn(
+            _warn(
                 f"impulse times {off} s are not multiples of the sample "
                 f"time {dt:.6g} s; the simulated shaper is "
                 "shaper.digitize(dt), which splits those impulses over "
-                "neighbouring samples", RoundingWarning, stacklevel=3)
+                "neighbouring samples", RoundingWarning)
     return flags
 
 

@@ -16,12 +16,11 @@ import numbers
 import os
 import socket
 import time
-import warnings
 
 import control as ct
 
 from .. import _validate
-from ..exceptions import ShaperWarning
+from ..exceptions import ShaperWarning, _warn
 
 __all__ = ["design_sweep", "map_chunks"]
 
@@ -427,7 +426,7 @@ def map_chunks(function, items, *, executor=None, chunksize=None,
     if elapsed > _SLOWER_FACTOR * estimate + _MIN_PARALLEL_TIME:
         where = ("this process standing by" if standby else
                  "this process computing from the end")
-        warnings.warn(
+        _warn(
             f"the executor took {elapsed:.3g} s for {len(items)} items (the "
             f"first here, then {len(chunks)} chunks of {size} on {workers} "
             f"worker(s), {where}; {local} chunk(s) computed here), against "
@@ -435,7 +434,7 @@ def map_chunks(function, items, *, executor=None, chunksize=None,
             f"s, then {work:.3g} s of CPU time at {ratio:.3g} s wall per "
             "CPU second): run serially "
             "(executor=None) or pass a larger chunksize",
-            ShaperWarning, stacklevel=2)
+            ShaperWarning)
     return [first] + results
 
 
