@@ -29,7 +29,11 @@ if __name__ == "__main__":
     serial = cs.design_sweep(crane, lengths)
     with ThreadPoolExecutor(max_workers=2) as pool:
         parallel = cs.design_sweep(crane, lengths, executor=pool, chunksize=3)
-    assert all(a == b for a, b in zip(serial, parallel))
+    # The same shapers, to the optimizer's tolerance: threads sharing a
+    # multi-threaded BLAS may round a few sums differently.
+    assert all(len(a) == len(b) and np.allclose(a.times, b.times, rtol=1e-6)
+               and np.allclose(a.amplitudes, b.amplitudes, atol=1e-6)
+               for a, b in zip(serial, parallel))
     for L, s in zip(lengths, serial):
         print(f"L = {L:5.2f} m: {len(s)} impulses, duration {s.duration:.3f} s")
 
