@@ -3,6 +3,8 @@
 import numpy as np
 from scipy.optimize import OptimizeResult
 
+from ..residual._equal import same
+
 __all__ = ["DesignResult"]
 
 
@@ -108,7 +110,7 @@ class DesignResult(OptimizeResult):
         # Field by field: a dict's == would ask an array for its truth.
         if not isinstance(other, DesignResult):
             return NotImplemented
-        return _same(dict(self), dict(other))
+        return same(dict(self), dict(other))
 
     def __ne__(self, other):
         # dict's own != would bypass __eq__.
@@ -116,27 +118,6 @@ class DesignResult(OptimizeResult):
         return equal if equal is NotImplemented else not equal
 
     __hash__ = None
-
-
-def _same(a, b):
-    """Whether two result fields hold the same values (NaN equals NaN)."""
-    if isinstance(a, dict) or isinstance(b, dict):
-        return (isinstance(a, dict) and isinstance(b, dict)
-                and a.keys() == b.keys()
-                and all(_same(a[key], b[key]) for key in a))
-    if isinstance(a, (list, tuple)) or isinstance(b, (list, tuple)):
-        return (type(a) is type(b) and len(a) == len(b)
-                and all(map(_same, a, b)))
-    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        a, b = np.asarray(a), np.asarray(b)
-        numeric = a.dtype.kind in "biufc" and b.dtype.kind in "biufc"
-        return a.shape == b.shape and bool(
-            np.array_equal(a, b, equal_nan=numeric) if numeric
-            else all(map(_same, a.reshape(-1).tolist(),
-                         b.reshape(-1).tolist())))
-    if isinstance(a, float) and isinstance(b, float) and a != a and b != b:
-        return True
-    return bool(a == b)
 
 
 def _status(success):

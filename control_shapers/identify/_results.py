@@ -10,6 +10,7 @@ import scipy.stats
 
 from .. import _validate
 from ..exceptions import ConvergenceWarning, _warn
+from ..residual._equal import same
 from . import _fit as fit
 
 __all__ = ["ModeEstimate", "ModeEstimates"]
@@ -76,7 +77,7 @@ class ModeEstimate:
         # a copy or an unpickled estimate equals its original.
         if not isinstance(other, ModeEstimate):
             return NotImplemented
-        return _same(dataclasses.astuple(self), dataclasses.astuple(other))
+        return same(dataclasses.astuple(self), dataclasses.astuple(other))
 
     def __hash__(self):
         return hash((self.wn, self.zeta))     # never NaN
@@ -165,7 +166,7 @@ class ModeEstimates(tuple):
             return False
         mine, theirs = _description(self), _description(other)
         return mine.keys() == theirs.keys() and all(
-            _same(mine[k], theirs[k]) for k in mine)
+            same(mine[k], theirs[k]) for k in mine)
 
     def __ne__(self, other):
         equal = self.__eq__(other)
@@ -203,22 +204,6 @@ def _description(estimates):
     if model is not None:
         out["model"] = (model.A, model.B, model.C, model.D)
     return out
-
-
-def _same(a, b):
-    """Equality that takes NaN as equal to NaN, through tuples, dicts and
-    arrays."""
-    if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
-    if isinstance(a, (tuple, list)) and isinstance(b, (tuple, list)):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
-    if isinstance(a, (np.ndarray, float, complex, np.floating)) or \
-            isinstance(b, (np.ndarray, float, complex, np.floating)):
-        try:
-            return bool(np.array_equal(a, b, equal_nan=True))
-        except TypeError:
-            return False
-    return a == b
 
 
 def _peak_gain(residues, poles):

@@ -1,4 +1,6 @@
-"""Field-by-field equality of the data objects (NaN equal to NaN).
+"""Field-by-field equality of the data objects and results (NaN equal to
+NaN): the one rule of ``residual/`` and ``validation/``'s data objects,
+``DesignResult`` and ``ModeEstimates``.
 
 The data objects of ``residual/`` and ``validation/`` hold arrays, so the
 default ``==`` (identity) makes a pickled or deep-copied object differ
@@ -27,9 +29,9 @@ def same(a, b):
             np.array_equal(a, b, equal_nan=True) if numeric
             else all(map(same, a.reshape(-1).tolist(),
                          b.reshape(-1).tolist())))
-    if isinstance(a, (float, np.floating)) and isinstance(
-            b, (float, np.floating)) and a != a and b != b:
-        return True
+    if isinstance(a, (float, complex, np.inexact)) and isinstance(
+            b, (float, complex, np.inexact)):
+        return bool(np.array_equal(a, b, equal_nan=True))
     return bool(a == b)
 
 
