@@ -620,7 +620,8 @@ class Smoother(_LTIProtocol):
         --------
         >>> import control_shapers as cs
         >>> box = cs.Smoother.from_polynomial([1.0], 1.0, name='box')
-        >>> abs(complex(box.to_frd([1e-9]).frdata[0, 0, 0]))
+        >>> import numpy as np
+        >>> float(np.ravel(box.to_frd([1e-9]).magnitude)[0])
         1.0
         """
         omega = _validate.frequency_array(omega, "omega").reshape(-1)

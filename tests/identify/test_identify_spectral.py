@@ -97,7 +97,9 @@ def test_input_frf_band_is_where_the_input_has_energy():
     # H1 of a noise-free record is the plant's frequency response away
     # from the band's edges (Welch's window smooths the peaks a little).
     inside = (w > 2 * np.pi * 20) & (w < 2 * np.pi * 100)
-    truth = np.squeeze(ct.frequency_response(_axis_plant(), w[inside]).complex)
+    resp = ct.frequency_response(_axis_plant(), w[inside])
+    # (.complex is python-control 0.10.2+)
+    truth = np.squeeze(resp.magnitude * np.exp(1j * resp.phase))
     assert np.max(np.abs(h[inside] / truth - 1)) < 0.2
 
 

@@ -16,6 +16,11 @@ import control_shapers as cs
 from control_shapers.deploy import StreamingShaper
 
 
+def _frdata(frd):
+    """The complex response of an FRD (``frdata`` is python-control
+    0.10.2+; 0.10.1 has ``fresp``)."""
+    return frd.frdata if hasattr(frd, "frdata") else frd.fresp
+
 def _smoother():
     return cs.Smoother.from_bspline([0.0, 1.0, 3.0, 2.5, 1.0, 0.4, 0.0],
                                     1.3, degree=3, name="sm")
@@ -61,7 +66,7 @@ def test_frequency_response_matches_quadrature(w):
     assert abs(value - complex(re, im)) <= 1e-10 * abs(complex(re, im)) \
         + 1e-15
     frd = ct.frequency_response(sm, [w])
-    assert complex(np.squeeze(frd.frdata)) == value
+    assert complex(np.squeeze(_frdata(frd))) == value
 
 
 def test_vibration_vectorised_and_validated():
@@ -252,7 +257,7 @@ def test_bode_plot_and_frd():
     cplt = ct.bode_plot([sm, ct.tf([1], [1, 1])], omega=np.logspace(-1, 2))
     assert isinstance(cplt, ct.ControlPlot)
     frd = sm.to_frd([1.0, 2.0])
-    np.testing.assert_allclose(np.squeeze(frd.frdata), sm(1j * np.array(
+    np.testing.assert_allclose(np.squeeze(_frdata(frd)), sm(1j * np.array(
         [1.0, 2.0])), rtol=1e-15)
     with pytest.raises(TypeError, match="to_frd"):
         sm * ct.tf([1], [1, 1])
