@@ -71,7 +71,7 @@ def _parser():
         "--table1-grid", type=int, default=3, metavar="N",
         help="points of the k grid of the Table 1 comparison (default 3: "
              "k = 0.7, 1, 1.3, where the Eq. 41 design's worst residuals "
-             "are; the simulation side takes about 1.7 s of CPU per point)")
+             "are; the simulation side takes about 2 s of CPU)")
     return parser
 
 

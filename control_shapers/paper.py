@@ -349,8 +349,9 @@ def table1(grid=3, simulation=True, repeat=3):
         Points of the k grid.  The default, 3, is k = 0.7, 1 and 1.3:
         the ends of the box and the nominal, where the Eq. 41 design's
         worst residuals lie; both engines design the same filter on it as
-        on a finer grid, and the simulation side costs about 1.7 s of CPU
-        per point.
+        on a finer grid.  The simulation side integrates the grid's
+        samples as one stacked system, so its cost (about 2 s of CPU) grows
+        little with the grid.
     simulation : bool
         Also run the simulation side (``engine='simulation'``).
     repeat : int

@@ -732,8 +732,9 @@ class IntegrationEngine(ResidualEngine):
     The same interface as :class:`ResidualEngine`, but the state is found
     by integrating ``x' = A x + B u`` over every constant segment of the
     command with :func:`scipy.integrate.solve_ivp` (RK45, ``rtol`` and
-    ``atol`` given), one sample at a time, as a conventional optimizer
-    with a simulation in the loop would.  Derivatives are forward finite
+    ``atol`` given), the samples stacked into one system (vectorised over
+    the samples, as a careful simulation-in-the-loop optimizer would be;
+    the step size is set by the hardest sample).  Derivatives are forward finite
     differences of simulations.  It reproduces the paper's Table 1
     comparison; do not use it for design.
 
@@ -762,19 +763,21 @@ class IntegrationEngine(ResidualEngine):
         order = np.argsort(times, kind="stable")
         bounds = np.append(times[order], tf)
         levels = np.cumsum(amplitudes[order])
-        x = np.zeros((self.nsamples, self.nstates))
-        for s in range(self.nsamples):
-            A, B = self.A[s], self.B[s]
-            xs = np.zeros(self.nstates)
-            for level, t0, t1 in zip(levels, bounds[:-1], bounds[1:]):
-                if t1 <= t0:
-                    continue
-                sol = solve_ivp(lambda t, z, A, b: A @ z + b, (t0, t1), xs,
-                                args=(A, B * level), rtol=self.rtol,
-                                atol=self.atol)
-                xs = sol.y[:, -1]
-            x[s] = xs
-        return x
+        N, n = self.nsamples, self.nstates
+        A = np.broadcast_to(np.asarray(self.A), (N, n, n))
+        B = np.broadcast_to(np.asarray(self.B), (N, n)).ravel()
+
+        def rhs(t, z, b):
+            return np.matmul(A, z.reshape(N, n, 1)).ravel() + b
+
+        z = np.zeros(N * n)
+        for level, t0, t1 in zip(levels, bounds[:-1], bounds[1:]):
+            if t1 <= t0:
+                continue
+            sol = solve_ivp(rhs, (t0, t1), z, args=(B * level,),
+                            rtol=self.rtol, atol=self.atol)
+            z = sol.y[:, -1]
+        return z.reshape(N, n)
 
     def state(self, amplitudes, times, t_final=None, *, jacobian=False):
         """Terminal state ``x(T_f)`` by ``scipy.integrate.solve_ivp``.
