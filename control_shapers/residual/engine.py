@@ -733,8 +733,10 @@ class IntegrationEngine(ResidualEngine):
     by integrating ``x' = A x + B u`` over every constant segment of the
     command with :func:`scipy.integrate.solve_ivp` (RK45, ``rtol`` and
     ``atol`` given), the samples stacked into one system (vectorised over
-    the samples, as a careful simulation-in-the-loop optimizer would be;
-    the step size is set by the hardest sample).  Derivatives are forward finite
+    the samples, as a careful simulation-in-the-loop optimizer would be,
+    with the tolerances divided by the square root of the number of
+    samples, so that each sample is integrated as accurately as on its
+    own).  Derivatives are forward finite
     differences of simulations.  It reproduces the paper's Table 1
     comparison; do not use it for design.
 
@@ -770,12 +772,18 @@ class IntegrationEngine(ResidualEngine):
         def rhs(t, z, b):
             return np.matmul(A, z.reshape(N, n, 1)).ravel() + b
 
+        # solve_ivp bounds the RMS error over all N n components: divided
+        # by sqrt(N), the tolerances bound every sample's own RMS error as
+        # an integration of that sample alone would.
+        shrink = np.sqrt(N)
+        rtol = max(self.rtol / shrink, 100 * np.finfo(float).eps)
+        atol = max(self.atol / shrink, np.finfo(float).tiny)
         z = np.zeros(N * n)
         for level, t0, t1 in zip(levels, bounds[:-1], bounds[1:]):
             if t1 <= t0:
                 continue
             sol = solve_ivp(rhs, (t0, t1), z, args=(B * level,),
-                            rtol=self.rtol, atol=self.atol)
+                            rtol=rtol, atol=atol)
             z = sol.y[:, -1]
         return z.reshape(N, n)
 

@@ -184,6 +184,25 @@ def test_integration_engine_agrees():
     np.testing.assert_allclose(dt, ct_, rtol=1e-4, atol=1e-8)
 
 
+def test_integration_engine_stacked_samples_each_as_accurate_as_alone():
+    """The samples are integrated as one system: each one's state is as
+    accurate as an integration of that sample alone, over a wide box whose
+    stiffest sample sets the steps."""
+    plant = cs.UncertainPlant(
+        lambda k: cs.MechanicalSystem(1.0, 0.02, k, k), {"k": (0.2, 20.0)})
+    params = plant.grid(25)
+    amps, times = [0.3, 0.5, 0.2], [0.0, 1.1, 2.9]
+    exact = ResidualEngine(plant, params).state(amps, times)
+    stacked = IntegrationEngine(plant, params, rtol=1e-8, atol=1e-10)
+    x = stacked.state(amps, times)
+    for s in (0, 12, 24):
+        alone = IntegrationEngine(plant, params[s:s + 1], rtol=1e-8,
+                                  atol=1e-10).state(amps, times)[0]
+        # Without the tolerances shared out, the stiffest sample's error
+        # is about twice its error alone.
+        assert np.abs(x[s] - exact[s]).max() <= np.abs(alone - exact[s]).max()
+
+
 def test_mode_residual_vibration_matches_second_order_formula():
     plant = paper.spring_mass_dashpot()
     shaper = cs.ZVD(1.0, 0.1)
