@@ -35,7 +35,8 @@ PARAM_LABELS = {"k": "stiffness k [N/m]"}
 
 
 def spring_mass_dashpot(m=1.0, c=0.2, bounds=(0.7, 1.3), nominal=1.0):
-    """Example A: ``m y'' + c y' + k y = k r`` with k uncertain (Eq. 34).
+    r"""Example A: :math:`m \ddot y + c \dot y + k y = k r` with k uncertain
+    (Eq. 34).
 
     Parameters
     ----------
@@ -52,7 +53,7 @@ def spring_mass_dashpot(m=1.0, c=0.2, bounds=(0.7, 1.3), nominal=1.0):
     -------
     UncertainPlant
         Vectorised over k; its residual energy is Eq. 38,
-        ``sqrt(1/2 m y'^2 + 1/2 k (y - 1)^2)``.
+        :math:`\sqrt{\tfrac12 m \dot y^2 + \tfrac12 k (y - 1)^2}`.
 
     Examples
     --------
@@ -68,13 +69,13 @@ def spring_mass_dashpot(m=1.0, c=0.2, bounds=(0.7, 1.3), nominal=1.0):
 
 def floating_oscillator(m1=1.0, m2=1.0, bounds=(0.7, 1.3), nominal=1.0,
                         target=1.0):
-    """Example B: the floating oscillator of Eq. 44 with k uncertain.
+    r"""Example B: the floating oscillator of Eq. 44 with k uncertain.
 
     Two masses joined by a spring k; the force acts on mass 1; the target
-    is rest at ``y1 = y2 = target``.  The residual energy is Eq. 16,
-    ``sqrt(1/2 y'^T M y' + 1/2 (y - y_f)^T K (y - y_f) + 1/2 (y1 -
-    target)^2)``: a unit virtual spring on mass 1 makes it positive
-    definite.
+    is rest at :math:`y_1 = y_2 = \mathrm{target}`.  The residual energy is
+    Eq. 16, :math:`\sqrt{\tfrac12 \dot y^T M \dot y + \tfrac12 (y - y_f)^T K
+    (y - y_f) + \tfrac12 (y_1 - \mathrm{target})^2}`: a unit virtual spring
+    on mass 1 makes it positive definite.
 
     Parameters
     ----------

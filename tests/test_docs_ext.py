@@ -212,6 +212,19 @@ def _literal(text):
     ("min z subject to F(p_k)**2 <= z", True),
     ("V <= 5 %", True),
     ("H(z) = sum_j c_j z^(-d_j)", True),
+    # Juxtaposed products in an equation, primes, plus-minus.
+    ("x' = A x + B u", True),
+    ("m y'' + c y' + k y = k r", True),
+    ("zeta = (w2 - w1) / (2 wp)", True),
+    ("MDL = n/2 log(RSS/n) + k/2 log(n)", True),
+    ("wn +- z std", True),
+    ("[t_k, t_k+1)", True),
+    # Python that only a formula would write: bare functions of
+    # mathematics, ^ for a power, a subscripted name applied with a space.
+    ("log(z)/dt", True),
+    ("sqrt(g / L)", True),
+    ("L^T e", True),
+    ("sum_k (r_k/(s-p_k) + conj) + D", True),
     # Python stays code, and so does a condition quoted from its left.
     ("x**2 + a[i]", False),
     ("V <= vtol", False),
@@ -221,6 +234,15 @@ def _literal(text):
     ("build(**params) -> plant", False),     # listed code
     ("**", False),
     ("python -m pip install .", False),      # no sign of a formula
+    ("cs.ZV(wn)", False),
+    ("t_final=None", False),
+    ("wn=2.0, zeta=0.1", False),             # an argument list
+    ("np.log(z) / dt", False),
+    ("'ZVD^n'", False),                      # a string, a label
+    ("kind='psd'", False),
+    ("python -m control_shapers --out DIR", False),
+    ("'cross-spectrum + NLS'", False),
+    ("x[k] = A x[k-1]", True),
 ])
 def test_ascii_formulas_in_inline_code(tmp_path, text, formula):
     assert cs_checks.ascii_formula(text) is formula
@@ -229,15 +251,16 @@ def test_ascii_formulas_in_inline_code(tmp_path, text, formula):
     assert bool(math) is formula, math
 
 
-def test_pending_formulas_let_through_and_kept_short(tmp_path):
-    root = _site(tmp_path, {"a.html": _literal("sum_i A_i exp(-s T_i)"),
-                            "b.html": _literal("sum_i A_i exp(-s T_i)")})
-    pending = {("a.html", "sum_i A_i exp(-s T_i)"),
-               ("c.html", "wd = wn sqrt(1 - zeta**2)")}
-    _, math = cs_checks.check_build(root, frozenset(pending))
-    # b.html is not listed; c.html's entry is shown nowhere any more.
+def test_every_ascii_formula_fails(tmp_path):
+    # Nothing is let through: each page with a formula in inline code is a
+    # problem, once per formula, and LaTeX in a literal is one too.
+    root = _site(tmp_path, {
+        "a.html": _literal("sum_i A_i exp(-s T_i)") + _literal("|u| <= u_max"),
+        "b.html": _literal("z^{-k_i}"),
+        "c.html": _literal("cs.ZV(wn)"),
+    })
+    _, math = cs_checks.check_build(root)
     assert sorted((str(page), problem.split(":")[0]) for page, problem
-                  in math) == [("b.html", "an ASCII formula in inline code"),
-                               ("c.html", "listed as pending but not shown "
-                                          "(delete it from cs_ascii_pending"
-                                          ".py)")]
+                  in math) == [("a.html", "an ASCII formula in inline code"),
+                               ("a.html", "an ASCII formula in inline code"),
+                               ("b.html", "LaTeX in inline code")]

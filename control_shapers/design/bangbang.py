@@ -321,9 +321,10 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
                     u_max=1.0, grid=None, initial=None, max_duration=None,
                     weighting=None, refine=True, tol=1e-10, maxiter=500,
                     max_refinements=10):
-    """Time-optimal, robust time-optimal or minimax bang-bang profile.
+    r"""Time-optimal, robust time-optimal or minimax bang-bang profile.
 
-    Designs the switch times of a bang-bang command ``|u| = u_max`` with
+    Designs the switch times of a bang-bang command :math:`|u| = u_{\max}`
+    with
     `num_switches` switches for a rest-to-rest maneuver of an uncertain
     plant with rigid-body modes (T. Singh, "Minimax Design of Robust
     Controllers for Flexible Systems", Secs. III and VI.B).
@@ -335,7 +336,8 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
         :class:`MechanicalSystem` with ``target=`` and a
         ``virtual_spring=`` on the rigid-body coordinates, Eq. 16).
     num_switches : int
-        Number of switches k (odd with `antisymmetric`: ``k = 2 n + 1``).
+        Number of switches k (odd with `antisymmetric`:
+        :math:`k = 2n + 1`).
     objective : {'minimax', 'time'}
         'minimax': minimise the worst residual energy over the box
         (Eqs. 49-53).  'time': minimise the final time subject to the
@@ -458,11 +460,12 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     With `refine` (and `max_refinements` > 0) the minimax is solved by
     exchange, so that its work hardly depends on the size of the grid:
     SLSQP minimises the worst case over a small working set (a coarse
-    grid of the box, ``2 m + 1`` points for m variables and one
+    grid of the box, :math:`2m + 1` points for :math:`m` variables and one
     parameter, and the peaks of the fine check at the start), in
     variables re-centred on the current point and scaled to the local
-    sensitivity of the worst energy (each run at most ``min(maxiter, 50
-    + 10 m)`` iterations, restarted from its best point); then every
+    sensitivity of the worst energy (each run at most
+    :math:`\min(\mathtt{maxiter}, 50 + 10m)` iterations, restarted from its
+    best point); then every
     point of the grid and every polished local maximum of the fine check
     that exceeds the working set's worst by more than 1e-8 relative
     joins it and the solve restarts from there, until none does.  The
@@ -472,9 +475,10 @@ def bangbang_design(plant, num_switches, *, objective="minimax",
     grid and the points the exchange added, ``costs`` the energy at all
     of them.
 
-    The terminal equations are ``L^T d^j e / dp^j = 0`` at the nominal
-    parameters, with ``e`` the terminal state error and ``Q = L L^T`` the
-    nominal energy weight (so that ``||L^T e||^2 = 2 F^2``); linearly
+    The terminal equations are :math:`L^T \partial^j e / \partial p^j = 0`
+    at the nominal parameters, with :math:`e` the terminal state error and
+    :math:`Q = L L^T` the nominal energy weight (so that
+    :math:`\|L^T e\|^2 = 2 F^2`); linearly
     dependent ones are dropped (QR with column pivoting) at a zero of the
     equations, where their rank is that of the zero set.  With the
     antisymmetric profile of the floating oscillator only two of the four

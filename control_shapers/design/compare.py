@@ -54,7 +54,7 @@ _RULE = ("recommended: the shortest candidate (smallest duration) whose worst "
 
 
 class ComparisonRow(NamedTuple):
-    """One candidate of a :class:`ShaperComparison`.
+    r"""One candidate of a :class:`ShaperComparison`.
 
     Parameters
     ----------
@@ -75,10 +75,11 @@ class ComparisonRow(NamedTuple):
     duration : float
         Time of the last impulse, s.
     lag : float
-        The smoothing's delay: the time centroid ``sum A_i t_i / sum A_i``,
-        s.
+        The smoothing's delay: the time centroid
+        :math:`\sum_i A_i t_i / \sum_i A_i`, s.
     peak_jerk : float
-        The smoothing's jerk: ``max|A_i| / |sum A_i|`` (0 for a smoother:
+        The smoothing's jerk: :math:`\max_i |A_i| / |\sum_i A_i|` (0 for a
+        smoother:
         its command has no step).
     meets_vtol : bool
         ``worst_vibration <= vtol (1 + 1e-6)``.
@@ -467,7 +468,7 @@ def _curves(rows, modes, omega):
 def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
                     zeta_uncertain=True, num=None, minimax_options=None,
                     omega=None):
-    """Compare shapers on the worst residual vibration over the uncertainty.
+    r"""Compare shapers on the worst residual vibration over the uncertainty.
 
     Parameters
     ----------
@@ -532,16 +533,18 @@ def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
     The residual vibration is the classic percentage vibration of
     Singh and Seering (:meth:`Shaper.residual_vibration`): the amplitude
     of the vibration a mode is left with after the last impulse, relative
-    to that of an unshaped step, ``V = exp(-zeta wn T) |sum_i A_i
-    exp(zeta wn t_i) exp(j wd t_i)|``, ``wd = wn sqrt(1 - zeta**2)``.
+    to that of an unshaped step,
+    :math:`V = e^{-\zeta \omega_n T} |\sum_i A_i e^{\zeta \omega_n t_i}
+    e^{j \omega_d t_i}|`, :math:`\omega_d = \omega_n \sqrt{1 - \zeta^2}`.
     Its worst value is taken over `num` undamped natural frequencies of
     every mode's band, at that mode's damping (or, with
     `zeta_uncertain`, over 5 damping values of its interval).
 
     Smoothing is what the shaper does to a command that is already
-    smooth: its *lag* is the time centroid ``sum A_i t_i / sum A_i``
-    (s), the delay of a shaped ramp behind the unshaped one (the
-    command's extra lag); its *peak jerk* is ``max|A_i| / |sum A_i|``, the
+    smooth: its *lag* is the time centroid
+    :math:`\sum_i A_i t_i / \sum_i A_i` (s), the delay of a shaped ramp
+    behind the unshaped one (the command's extra lag); its *peak jerk* is
+    :math:`\max_i |A_i| / |\sum_i A_i|`, the
     peak jerk of a shaped acceleration step relative to the unshaped one
     (a ZV shaper for an undamped mode has 0.5, the unshaped command 1).
 

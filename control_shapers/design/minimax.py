@@ -303,11 +303,11 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
                    zero_at_nominal=False, positive=True, max_duration=None,
                    weighting=None, engine="closed_form", refine=True,
                    tol=1e-8, maxiter=None, max_refinements=10):
-    """Minimax robust time-delay filter for an uncertain plant.
+    r"""Minimax robust time-delay filter for an uncertain plant.
 
-    Finds the amplitudes and times of ``A_0 + sum_i A_i exp(-s T_i)`` that
-    minimise the worst (optionally Gaussian-weighted) residual energy over
-    the uncertain box, with ``sum_i A_i = 1`` (T. Singh, "Minimax Design of
+    Finds the amplitudes and times of :math:`A_0 + \sum_i A_i e^{-s T_i}`
+    that minimise the worst (optionally Gaussian-weighted) residual energy
+    over the uncertain box, with :math:`\sum_i A_i = 1` (T. Singh, "Minimax Design of
     Robust Controllers for Flexible Systems", Secs. IV-VI).
 
     Parameters
@@ -442,7 +442,8 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
 
     Notes
     -----
-    The epigraph problem ``min z  s.t.  w_k^2 F_k^2 / s <= z`` is solved
+    The epigraph problem
+    :math:`\min z \ \text{s.t.}\ w_k^2 F_k^2 / s \le z` is solved
     on the grid by SLSQP runs confined to a trust region around the
     current point, each restarted from the best admissible iterate of
     the last with the energies re-normalised by the current worst ``s``

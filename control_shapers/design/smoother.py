@@ -215,14 +215,15 @@ def _zeta_range(zeta):
 def smoother_design(target, *, vtol=None, zeta=None, modes=None,
                     degree=4, pieces=8, zero_ends=True, max_jerk=None,
                     grid=None, name=None):
-    """Shortest positive smoother with ``V <= vtol`` over a band or a
+    r"""Shortest positive smoother with ``V <= vtol`` over a band or a
     plant's modes.
 
     The kernel is a clamped uniform B-spline of `degree` on `pieces`
     equal pieces of ``[0, T]`` with coefficients ``>= 0`` (so ``w >= 0``)
     and unit area.  For a fixed ``T`` the residual vibration is linear in
     the coefficients, so whether a smoother of length ``T`` exists is a
-    linear program (``scipy.optimize.linprog``, HiGHS; ``|P| <= vtol`` by
+    linear program (``scipy.optimize.linprog``, HiGHS;
+    :math:`|P| \le v_\mathrm{tol}` by
     an inscribed 24-gon); a bisection on ``T`` (to 1e-3 relative) finds
     the shortest.  The result is certified with the exact
     :meth:`Smoother.residual_vibration
@@ -257,9 +258,9 @@ def smoother_design(target, *, vtol=None, zeta=None, modes=None,
         Make ``w(0) = w(T) = 0`` (default True): the smoothed command
         starts and ends with zero slope.
     max_jerk : float, optional
-        Bound on ``|w''|`` in 1/s**3: the jerk of the command smoothed
+        Bound on :math:`|w''|` in 1/s**3: the jerk of the command smoothed
         from a unit step (kept through the B-spline coefficients of
-        ``w''``, which bound it); needs ``degree >= 2``.
+        :math:`w''`, which bound it); needs ``degree >= 2``.
     grid : int, optional
         Parameter points per axis of an uncertain plant's design grid
         (default ``shapers.grid``).

@@ -67,7 +67,8 @@ def _linear(pair, name, m):
 
 
 class StepParameterization:
-    """A command ``u = sum_i A_i H(t - T_i)`` affine in design variables.
+    r"""A command :math:`u = \sum_i A_i H(t - T_i)` affine in design
+    variables.
 
     ``amplitudes = amp_matrix @ x + amp_offset`` and ``times =
     time_matrix @ x + time_offset``; the last time is the final time.

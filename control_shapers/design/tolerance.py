@@ -138,7 +138,7 @@ def _design_points(design_pts, vtol, num_impulses, cap, check):
 @single_blas_thread
 def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
                     num_impulses=None, max_impulses=None, name=None):
-    """Shortest positive filter with ``V <= vtol`` at given mode points.
+    r"""Shortest positive filter with ``V <= vtol`` at given mode points.
 
     Finds the amplitudes (>= 0, summing to 1) and times of a time-delay
     filter that minimise its duration subject to the residual vibration
@@ -190,7 +190,8 @@ def shortest_filter(wn_points, zeta_points=0.0, *, vtol=None,
     -----
     For a duration ``T`` and impulses on a time grid of ``[0, T]``,
     positive amplitudes with ``V <= vtol`` at the points (up to 400 per
-    mode) are a linear program: each ``|P| <= vtol`` is the intersection
+    mode) are a linear program: each :math:`|P| \le v_\mathrm{tol}` is the
+    intersection
     of half-planes of the residual phasor ``P``, added as cutting planes
     where the LP's solution violates them (HiGHS).  The duration is
     searched from the ZV length of the slowest mode (bracketing, then

@@ -90,7 +90,7 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
         vector fit weighted by the level before), so that additive and
         multiplicative noise are both weighted right, also on a grid
         that barely resolves a resonance; ``'relative'`` weights by
-        ``1/|H|`` (errors a
+        :math:`1/|H|` (errors a
         fraction of the magnitude), ``'uniform'`` uniformly (additive
         noise).
     frequency_unit : {'rad/s', 'Hz'}, optional
@@ -104,28 +104,32 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     output : {'displacement', 'velocity', 'acceleration'}, optional
         The measured quantity of a frequency response or a spectrum (an
         accelerometer measures acceleration).  The resonance model is
-        ``(j w)**k`` times the displacement's (k = 0, 1, 2): the fitted
-        modes, residues and ``.model`` are the displacement's per unit
-        input for a frequency response (its data divided by ``(j w)**k``,
-        each point weighted as measured), and ``|model(j w)|**2`` is the
-        measured quantity's spectrum less its background for a spectrum.
+        :math:`(j\omega)^k` times the displacement's (:math:`k = 0, 1, 2`):
+        the fitted modes, residues and ``.model`` are the displacement's
+        per unit input for a frequency response (its data divided by
+        :math:`(j\omega)^k`, each point weighted as measured), and
+        :math:`|\mathrm{model}(j\omega)|^2` is the measured quantity's
+        spectrum less its background for a spectrum.
         Time data: the modal model holds for every quantity (the
         derivative of a modal response is modal), and `output` changes
         nothing.  Default ``'displacement'``.
     psd_damping : {'half_power'}, optional
         Spectrum: the damping starts from the half-power bandwidth,
-        ``zeta = (w2 - w1) / (2 wp)`` with ``P(w1) = P(w2) = P(wp)/2``,
+        :math:`\zeta = (\omega_2 - \omega_1) / (2 \omega_p)` with
+        :math:`P(\omega_1) = P(\omega_2) = P(\omega_p)/2`,
         and is refined by the fit of the modal spectrum (see Notes).
 
     Returns
     -------
     ModeEstimates
         The modes sorted by ``wn``, with ``.model``: a ``ct.StateSpace``
-        ``sum_k (r_k/(s-p_k) + conj) + D``.  For a step test its step
+        :math:`\sum_k \bigl(r_k/(s - p_k) + \bar r_k/(s - \bar p_k)\bigr)
+        + D`.  For a step test its step
         response (times the step height) fits the record; for a free
         decay its impulse response does (plus ``.offset``); for
         frequency data it is the fitted frequency response; for a
-        spectrum ``|model(j w)|**2`` is the fitted spectrum less its
+        spectrum :math:`|\mathrm{model}(j\omega)|^2` is the fitted
+        spectrum less its
         background (up to the signs of the modal gains, which a spectrum
         does not show).  Empty, with ``.reason`` saying why, if the data
         show no mode: the model without a mode has the least MDL, no
@@ -163,14 +167,16 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     -----
     Time data (a uniform grid is required): the record from the step (the
     first sample at the final input level) on is the free response of the
-    plant plus a constant, ``y = c0 + sum_k exp(-zeta_k wn_k tau)(a_k
-    cos(wd_k tau) + b_k sin(wd_k tau))``.  The eigensystem realisation
-    algorithm (ERA) on the record's Hankel matrix gives discrete poles
-    ``z``, converted by ``log(z)/dt``.  A general input: a least-squares
-    ARX model of block averages of the record gives the starting poles,
-    and the modal model is simulated with the measured input (exact
-    recursions for the input hold).  Frequency data: vector fitting with
-    relocated poles.  Spectrum: half-power estimates of the peaks.
+    plant plus a constant,
+    :math:`y = c_0 + \sum_k e^{-\zeta_k \omega_{n,k} \tau} (a_k \cos
+    \omega_{d,k} \tau + b_k \sin \omega_{d,k} \tau)`.  The eigensystem
+    realisation algorithm (ERA) on the record's Hankel matrix gives discrete
+    poles :math:`z`, converted by :math:`\log(z) / \Delta t`.  A general
+    input: a least-squares ARX model of block averages of the record gives
+    the starting poles, and the modal model is simulated with the measured
+    input (exact recursions for the input hold).  Frequency data: vector
+    fitting with relocated poles.  Spectrum: half-power estimates of the
+    peaks.
 
     Candidates with ``zeta <= 0`` or ``zeta > zeta_max``, outside the band
     (frequency data; for a general input, where its Welch spectrum is
@@ -178,35 +184,41 @@ def estimate_modes(data, *, inputs=None, timepts=None, kind=None,
     negligible energy are rejected.  For 1, 2, ... candidates (loudest
     first) the modal model is fitted by ``scipy.optimize.least_squares``
     (analytic Jacobian), and the number with the smallest
-    ``MDL = n/2 log(RSS/n) + k/2 log(n)`` (n residuals, k parameters; for
-    time data each mode's frequency counts 3 times, as it is resolved to
-    ``n**-1.5``) is kept; the model without a
+    :math:`\mathrm{MDL} = \frac{n}{2} \log(\mathrm{RSS}/n) + \frac{k}{2}
+    \log n` (:math:`n` residuals, :math:`k` parameters; for time data each
+    mode's frequency counts 3 times, as it is resolved to
+    :math:`n^{-1.5}`) is kept; the model without a
     mode is one of the candidates.  A time-domain mode whose energy is
-    under ``(2 log n + 10)`` times the residuals' local noise variance at
+    under :math:`2 \log n + 10` times the residuals' local noise variance at
     its frequency is noise.  Step and free-decay records over 8000 samples
     are fitted in block means at the rate of their band; a general
     input's model is simulated at the record's rate and compared in block
     means; a general-input record over 16,000 samples starts from its
-    frequency response ``P_uy / P_uu`` (Welch cross-spectra) on the band
-    where the input has energy (``P_uu`` over 1e-2 of its peak), fitted
+    frequency response :math:`P_{uy} / P_{uu}` (Welch cross-spectra) on
+    the band where the input has energy (:math:`P_{uu}` over 1e-2 of its
+    peak), fitted
     as frequency data (vector fitting, order selection, noise checks),
     and the time-domain fit from there takes a few iterations (method
     ``'cross-spectrum + NLS'``; the ARX start if the spectral fit
     fails).  A spectrum's modes
     are its peaks that rise by a factor 2 and by 6 scatters of the
     smoothed log-spectrum (``criterion='prominence'``); the log of
-    ``|sum_k c_k H_k(w)|**2 + b`` with ``H_k = 2 zeta_k wn_k**2 / (wn_k**2
-    - w**2 + 2j zeta_k wn_k w)`` (unit peak; real signed gains ``c_k``, each
+    :math:`|\sum_k c_k H_k(\omega)|^2 + b` with
+    :math:`H_k = 2 \zeta_k \omega_{n,k}^2 / (\omega_{n,k}^2 - \omega^2
+    + 2j \zeta_k \omega_{n,k} \omega)` (unit peak; real signed gains
+    :math:`c_k`, each
     sign pattern tried for up to 4 modes) is fitted around the peaks, and
     quiet peaks that are unresolved, under 2 times their background or
     with their damping undetermined (+-50 %) are dropped as noise.
 
-    Standard errors are from ``s**2 (J^T J)^-1`` with ``s**2 = RSS/(n -
-    k)``, which assumes white residuals (for a spectrum, whose neighbouring
-    bins are correlated, ``s**2`` is inflated by the residuals'
-    autocorrelation).  The interval of ``wn`` is ``wn +- z std`` with ``z
-    = norm.ppf((1 + confidence)/2)``; that of ``zeta`` is the same interval
-    on ``log(zeta/(1 - zeta))`` mapped back, so it stays inside (0, 1).
+    Standard errors are from :math:`s^2 (J^T J)^{-1}` with
+    :math:`s^2 = \mathrm{RSS}/(n - k)`, which assumes white residuals (for
+    a spectrum, whose neighbouring bins are correlated, :math:`s^2` is
+    inflated by the residuals' autocorrelation).  The interval of ``wn``
+    is :math:`\omega_n \pm z \, \mathrm{std}` with
+    ``z = norm.ppf((1 + confidence)/2)``; that of ``zeta`` is the same
+    interval on :math:`\log(\zeta / (1 - \zeta))` mapped back, so it stays
+    inside (0, 1).
     A mode above the Nyquist frequency folds to an alias the samples cannot
     tell from a real mode.
     Real (non-oscillatory) poles and rigid-body modes are not modelled.

@@ -18,7 +18,7 @@ __all__ = ["ModeEstimate", "ModeEstimates"]
 
 @dataclasses.dataclass(frozen=True, repr=False)
 class ModeEstimate:
-    """One estimated mode: ``wn``, ``zeta`` and their confidence intervals.
+    r"""One estimated mode: ``wn``, ``zeta`` and their confidence intervals.
 
     Made by :func:`estimate_modes`; immutable.  Each parameter is kept as
     the attribute of the same name.
@@ -30,16 +30,16 @@ class ModeEstimate:
     zeta : float
         Damping ratio, in (0, 1).
     residue : complex
-        Residue ``r`` of the upper pole ``p`` in the fitted model
-        ``sum_k r_k/(s - p_k) + conj(r_k)/(s - conj(p_k)) + d``: for
+        Residue :math:`r` of the upper pole :math:`p` in the fitted model
+        :math:`\sum_k r_k/(s - p_k) + \bar r_k/(s - \bar p_k) + d`: for
         frequency data and step tests the transfer function's (output per
         unit input); for a zero or absent input (free decay, or
         ``ct.impulse_response``, whose recorded input is zero) that of the
         response's Laplace transform, which is the transfer function's for
         a unit impulse test.  ``nan`` for a power spectrum (no phase).
     amplitude : float
-        Peak gain of the mode's term ``r/(s - p) + conj(r)/(s - conj(p))``,
-        its magnitude at ``s = j wd`` (output per unit input; per unit
+        Peak gain of the mode's term :math:`r/(s - p) + \bar r/(s - \bar
+        p)`, its magnitude at :math:`s = j\omega_d` (output per unit input; per unit
         impulse area for a free decay).  For a power spectrum, the fitted
         peak height of the mode's resonance in the spectrum's units.
     wn_interval : (float, float)
@@ -64,12 +64,14 @@ class ModeEstimate:
 
     @property
     def pole(self):
-        """Upper continuous pole ``-zeta wn + j wn sqrt(1 - zeta**2)``, 1/s."""
+        r"""Upper continuous pole :math:`-\zeta\omega_n + j\omega_n
+        \sqrt{1 - \zeta^2}`, 1/s."""
         return complex(self.wn * (-self.zeta + 1j * np.sqrt(1 - self.zeta ** 2)))
 
     @property
     def wd(self):
-        """Damped natural frequency ``wn sqrt(1 - zeta**2)``, rad/s."""
+        r"""Damped natural frequency :math:`\omega_n \sqrt{1 - \zeta^2}`,
+        rad/s."""
         return float(self.wn * np.sqrt(1 - self.zeta ** 2))
 
     def __eq__(self, other):

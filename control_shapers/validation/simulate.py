@@ -167,7 +167,7 @@ def _names(plant_name, shapers, per_input):
 def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
                     initial_state=0, return_states=None, squeeze=None,
                     transpose=False, schedule=None, **kwargs):
-    """Simulate a plant driven by a shaped command.
+    r"""Simulate a plant driven by a shaped command.
 
     The command `inputs` (a step by default) is shaped by discrete
     convolution with the impulse sequence (:meth:`Shaper.shape
@@ -225,7 +225,7 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
         time of `timepts` (which must be given), as an array of one
         value per time or a callable ``schedule(timepts)`` returning it.
         The plant is frozen at ``s[k]`` over each sample interval
-        ``[t_k, t_k+1)`` and the shaped command held (ZOH): that linear
+        :math:`[t_k, t_{k+1})` and the shaped command held (ZOH): that linear
         time-varying system is simulated exactly, one matrix exponential
         per distinct value of ``s`` (batched).  `shaper` may then be a
         :class:`~control_shapers.ScheduledShaper`, which shapes the
@@ -285,12 +285,12 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
     Notes
     -----
     The default grid starts at 0 and uses the poles of the plant (their
-    undamped natural frequencies ``wn = |p|`` and decay rates
-    ``sigma = -Re p``, continuous-time equivalents ``log(z) / dt`` for a
-    discrete plant):
+    undamped natural frequencies :math:`\omega_n = |p|` and decay rates
+    :math:`\sigma = -\operatorname{Re} p`, continuous-time equivalents
+    :math:`\log(z) / \Delta t` for a discrete plant):
 
-    * resolution ``dt0 = (2 pi / max wn) / samples_per_period``, the
-      shortest undamped period divided by
+    * resolution ``dt0``: the shortest undamped period
+      :math:`2\pi / \max \omega_n` divided by
       ``ct.config.defaults['shapers.samples_per_period']`` (50, an
       integer >= 2, read once per call);
     * sample time: the largest ``dt <= dt0``, at most ten times finer,
@@ -418,34 +418,42 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
 
 def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
                                 output=0, fit_tol=_FIT_TOL):
-    """Residual vibration ratio measured from a simulated step response.
+    r"""Residual vibration ratio measured from a simulated step response.
 
-    For the response of a second-order mode ``g wn**2 / (s**2 + 2 zeta wn
-    s + wn**2)`` (any static gain ``g``), from rest, to a shaped step, the
-    output once the command is constant is
+    For the response of a second-order mode
+    :math:`g \omega_n^2 / (s^2 + 2 \zeta \omega_n s + \omega_n^2)` (any
+    static gain :math:`g`), from rest, to a shaped step, the output once
+    the command is constant is
 
-    ``y(t) = y_f + exp(-sigma tau) (p cos(wd tau) + q sin(wd tau))``,
-    ``tau = t - t_a``,
+    .. math::
 
-    with ``sigma = zeta wn`` and the damped frequency ``wd = wn sqrt(1 -
-    zeta**2)``.  The final value ``y_f`` and ``p``, ``q`` are fitted by
-    linear least squares to all samples from the fit start ``t_a`` on (on
-    exact ZOH samples the fit is exact to rounding).  The vibration
-    amplitude ``hypot(p, q)`` at ``t_a`` is divided by that of the
-    unshaped step to the same final value applied at the end ``T_n`` of
-    the shaped command, at the same time after it,
-    ``|y_f| exp(-sigma (t_a - T_n)) / sqrt(1 - zeta**2)``:
+       y(t) = y_f + e^{-\sigma \tau} (p \cos \omega_d \tau
+       + q \sin \omega_d \tau), \qquad \tau = t - t_a,
 
-    ``V = hypot(p, q) sqrt(1 - zeta**2) exp(sigma (t_a - T_n)) / |y_f|``.
+    with :math:`\sigma = \zeta \omega_n` and the damped frequency
+    :math:`\omega_d = \omega_n \sqrt{1 - \zeta^2}`.  The final value
+    :math:`y_f` and :math:`p`, :math:`q` are fitted by linear least squares
+    to all samples from the fit start :math:`t_a` on (on exact ZOH samples
+    the fit is exact to rounding).  The vibration amplitude
+    :math:`\sqrt{p^2 + q^2}` at :math:`t_a` is divided by that of the
+    unshaped step to the same final value applied at the end :math:`T_n`
+    of the shaped command, at the same time after it,
+    :math:`|y_f| e^{-\sigma (t_a - T_n)} / \sqrt{1 - \zeta^2}`:
+
+    .. math::
+
+       V = \sqrt{p^2 + q^2} \, \sqrt{1 - \zeta^2} \,
+       e^{\sigma (t_a - T_n)} / |y_f|.
 
     This is the classic (Singer-Seering) ratio returned by
     :meth:`Shaper.residual_vibration
     <control_shapers.Shaper.residual_vibration>`: the shaped vibration
     when the command is complete relative to the unshaped vibration when
     its step is applied.  (Relative to the unshaped step applied at the
-    same time as the shaped command, the ratio is larger by ``exp(sigma
-    T_n)``.)  For a shaper whose amplitudes do not sum to 1, the result is
-    ``residual_vibration / |sum A_i|``.
+    same time as the shaped command, the ratio is larger by
+    :math:`e^{\sigma T_n}`.)  For a shaper whose amplitudes do not sum to 1,
+    the result is :meth:`~control_shapers.Shaper.residual_vibration`
+    divided by :math:`|\sum_i A_i|`.
 
     Parameters
     ----------
@@ -470,7 +478,7 @@ def measured_residual_vibration(response, wn, zeta=0.0, *, after=None,
         Largest accepted misfit, in (0, inf]: the rms of what the fitted
         mode leaves unexplained, relative to the rms of the signal's
         deviation from its final value (default 0.01).  A misfit below
-        ``1e-9 |y_f|`` (rounding) is always accepted.  ``np.inf`` accepts
+        :math:`10^{-9} |y_f|` (rounding) is always accepted.  ``np.inf`` accepts
         any fit.
 
     Returns

@@ -10,9 +10,16 @@ problem is a build warning, so ``sphinx -W`` fails.
   inline code, where it shows as raw source (write ``:math:`...``` in a
   docstring or page instead); and no ASCII formula in inline code: a
   literal with a sign of a formula (``exp(``, ``sum_``, ``sqrt(``,
-  ``**``, ``<=``, ``^``, ``|x|``, an index such as ``A_i``) that is not
-  Python either (``sum_i A_i exp(-s T_i)`` is not; ``x**2 <= tol`` is, and
-  stays code).  ``CODE_LITERALS`` lists the code that is neither.
+  ``**``, ``<=``, ``^``, ``|x|``, an index such as ``A_i``, a prime
+  ``x'``, ``+-``, a product written as juxtaposition in an equation:
+  ``2 wp``, ``A x + B u``) that is not Python either (``sum_i A_i
+  exp(-s T_i)`` is not; ``x**2 <= tol`` and ``wn=2.0, zeta=0.1`` are, and
+  stay code), or a sign that only a formula has even where Python parses
+  it: a bare ``exp(``, ``log(``, ``sqrt(``, ... (code writes
+  ``np.exp(``), a power written ``x^2`` outside a string, a subscripted
+  name applied with a space (``sum_k (...)``).  ``CODE_LITERALS`` lists
+  the code that is neither.  Every page is checked; nothing is let
+  through.
 """
 
 import ast
@@ -22,7 +29,6 @@ import re
 from html.parser import HTMLParser
 from urllib.parse import unquote, urlsplit
 
-from cs_ascii_pending import PENDING
 from sphinx.util import logging
 
 logger = logging.getLogger(__name__)
@@ -34,25 +40,53 @@ LATEX = re.compile(r"\^\{|_\{|\\(?:frac|sum|int|sqrt|omega|zeta|left|right|"
 
 # Signs of an ASCII formula in inline code.
 ASCII_MATH = re.compile(r"exp\(|sum_|sqrt\(|\*\*|<=|>=|\^|\||"
-                        r"\b[A-Za-z]_(?:[a-z]|\d)\b")
+                        r"\b[A-Za-z]_(?:[a-z]|\d)\b|"
+                        # a prime (x', y'^2), a plus-minus sign
+                        r"[A-Za-z)]'+(?=[\s=^)(/*+-]|$)|\+-")
+# A product written as juxtaposition (2 wp, A x, n/2 log(n)), a sign in
+# a text with an equation or an operator between spaces (RELATION).
+JUXTAPOSED = re.compile(r"(?:\b\d+(?:\.\d+)?|\b[A-Za-z]\w*|\))\s+[A-Za-z(]")
+RELATION = re.compile(r"[=<>]|\s[-+*/]\s")
+
+# Signs of a formula even in text that Python parses: a bare function of
+# mathematics (code writes np.exp(...)), a power written with ^, a name
+# with a subscript applied with a space (sum_k (...)).
+MATH_ONLY = re.compile(r"(?<![\w.])(?:exp|log|ln|sqrt|sin|cos|tan|conj|"
+                       r"hypot|Re|Im)\(|\w\s*\^\s*[\w({-]|"
+                       r"\b[A-Za-z]\w*_[A-Za-z0-9]\w*\s\(")
 
 # Inline code with those signs that is code, not a formula, though not
 # Python: signatures, shell lines, C.
 CODE_LITERALS = frozenset({"build(**params) -> plant", "**"})
 
 
-def ascii_formula(text):
-    """Whether the inline-code `text` reads as an ASCII formula: it has a
-    sign of one (:data:`ASCII_MATH`) and is not Python source."""
-    text = " ".join(text.split())
-    if not ASCII_MATH.search(text) or text in CODE_LITERALS:
-        return False
-    try:
-        # A condition quoted from its left side ("<= zeta_max") is code.
-        ast.parse(re.sub(r"^(?:<=|>=|==|<|>)\s*", "", text))
-    except SyntaxError:
+def _python(text):
+    """Whether `text` is Python: a statement or expression, an argument
+    list (``wn=2.0, zeta=0.1``), or a condition quoted from its left side
+    (``<= zeta_max``)."""
+    text = re.sub(r"^(?:<=|>=|==|<|>)\s*", "", text)
+    for source in (text, f"f({text})"):
+        try:
+            ast.parse(source)
+        except SyntaxError:
+            continue
         return True
     return False
+
+
+def ascii_formula(text):
+    """Whether the inline-code `text` reads as an ASCII formula: it has a
+    sign of one (:data:`ASCII_MATH`) and is not Python source, or it has
+    a sign that only a formula has (:data:`MATH_ONLY`)."""
+    text = " ".join(text.split())
+    if text in CODE_LITERALS:
+        return False
+    # A string literal ('ZVD^n', a label) is code whatever it holds.
+    if MATH_ONLY.search(re.sub(r"'[^']*'|\"[^\"]*\"", "''", text)):
+        return True
+    signs = ASCII_MATH.search(text) or (
+        JUXTAPOSED.search(text) and RELATION.search(text))
+    return bool(signs) and not _python(text)
 
 
 class _Page(HTMLParser):
@@ -149,34 +183,24 @@ def broken_links(pages, root):
     return broken
 
 
-def check_build(root, pending=frozenset()):
-    """(broken links, math problems) of the HTML files under `root`; the
-    ASCII formulas of `pending` ({(page, text)}) are let through, and an
-    entry that no page shows is a problem."""
+def check_build(root):
+    """(broken links, math problems) of the HTML files under `root`."""
     root = pathlib.Path(root)
     pages = {p.relative_to(root): parse(p.read_text(encoding="utf-8"))
              for p in sorted(root.rglob("*.html"))
              if "_static" not in p.relative_to(root).parts}
     math = [(path, problem) for path, page in pages.items()
             for problem in page.math]
-    seen = set()
-    for path, page in pages.items():
-        for text in page.formulas:
-            if (path.as_posix(), text) in pending:
-                seen.add((path.as_posix(), text))
-            else:
-                math.append((path, f"an ASCII formula in inline code: "
-                                   f"{text!r} (write :math:`...`)"))
-    math.extend((pathlib.Path(page), f"listed as pending but not shown "
-                 f"(delete it from cs_ascii_pending.py): {text!r}")
-                for page, text in sorted(pending - seen))
+    math.extend((path, f"an ASCII formula in inline code: {text!r} "
+                       f"(write :math:`...`)")
+                for path, page in pages.items() for text in page.formulas)
     return broken_links(pages, root), math
 
 
 def _finished(app, exception):
     if exception is not None or app.builder.format != "html":
         return
-    links, math = check_build(app.outdir, PENDING)
+    links, math = check_build(app.outdir)
     for page, link, why in links:
         logger.warning("broken internal link %s in %s (%s)", link, page, why,
                        type="cs_checks")
