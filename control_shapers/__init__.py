@@ -9,7 +9,7 @@ package is layered; each subpackage imports only those listed before it:
   FIR transfer function, digitization, residual vibration, JSON and C
   export) and the bang-bang command :class:`BangBang`.
 * :mod:`~control_shapers.plants`: :class:`MechanicalSystem`
-  (``M y'' + C y' + K y = D u`` with its energy), :class:`UncertainPlant`
+  (:math:`M \ddot y + C \dot y + K y = D u` with its energy), :class:`UncertainPlant`
   (a box of uncertain parameters, optionally :class:`Gaussian`-weighted),
   the uncertain modal plant of estimated modes
   (:func:`uncertain_plant_from_modes`) and the modes of a plant that ring

@@ -514,8 +514,8 @@ def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
         the models built for the scores are those the designers check
         on; a given `num` is the total for several parameters).
     minimax_options : dict, optional
-        Keywords of :func:`minimax_design`; default ``num_impulses = 2 m +
-        1`` for ``m`` modes and ``grid=7`` (fast).
+        Keywords of :func:`minimax_design`; default ``num_impulses=2 * m + 1``
+        for ``m`` modes and ``grid=7`` (fast).
     omega : array_like, optional
         Undamped natural frequencies (rad/s) of the stored curves; default
         600 points from half the lowest band edge to 1.5 times the

@@ -154,7 +154,7 @@ def _default_initial(plant, upper, k, bound, zero_at_nominal, worst):
     closed loop's well-damped servo pair is not what the guess cancels.
     One such mode (or `k - 1` not a multiple of their number m): the
     ``(k-1)``-fold cascade of the Singh-Vadali filter (ZV) of the
-    slowest of them.  Several modes with ``k - 1 = r m``: the multi-mode
+    slowest of them.  Several modes with :math:`k - 1 = r m`: the multi-mode
     filter whose zeros of multiplicity r cancel every one (Eq. 7); where
     no positive such filter exists, the robust cascade of one ZV-D^n
     shaper per mode over the box (with a ConvergenceWarning).  Where that
@@ -320,7 +320,7 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         Initial guess.  Default, as in the paper: the ``(k-1)``-fold
         cascade of the nominal plant's Singh-Vadali time-delay filter
         (ZV shaper) for its slowest mode that rings, which has ``k``
-        impulses.  A plant with m > 1 such modes and ``k - 1 = r m``
+        impulses.  A plant with m > 1 such modes and :math:`k - 1 = r m`
         starts instead from the positive multi-mode filter of
         :func:`~control_shapers.from_poles` with zeros of multiplicity r
         at every mode (its equations solved from all starts at once);
@@ -348,7 +348,7 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
     max_duration : float, optional
         Upper bound on the filter's duration in seconds.  Default
         ``shapers.duration_factor`` (1.2) times the sum over the modes
-        that ring of one nominal damped period ``2 pi / wd`` each (the
+        that ring of one nominal damped period :math:`2\pi / \omega_d` each (the
         duration of the cascade of one ZVD shaper per mode; 1.5 periods
         each, a ZVDD shaper, with `zero_at_nominal`), or times the given
         `initial`'s duration if that is longer.  It does not depend on
@@ -371,8 +371,8 @@ def minimax_design(plant, initial=None, *, num_impulses=None, grid=None,
         Optimizer tolerance (SLSQP ``ftol`` on the objective normalised
         by the current worst cost), finite and > 0.
     maxiter : int, optional
-        Maximum iterations of each SLSQP run; default ``100 + 20 m`` for
-        m design variables (``2 k - 1``).
+        Maximum iterations of each SLSQP run; default :math:`100 + 20 m`
+        for :math:`m` design variables (:math:`2k - 1`).
     max_refinements : int
         Maximum number of grid enlargements (>= 0).
 

@@ -128,7 +128,7 @@ def _summary(cells):
 def scheduled_design(plant, schedule, *, vtol=None, num_cells=None,
                      max_delay=None, max_cells=16, s_error=0.0,
                      cell_design=None, name=None):
-    """Scheduled shaper: a certified shaper per cell of a scheduling
+    r"""Scheduled shaper: a certified shaper per cell of a scheduling
     variable.
 
     The range of the scheduling parameter `schedule` of `plant` (its
@@ -198,7 +198,7 @@ def scheduled_design(plant, schedule, *, vtol=None, num_cells=None,
     Examples
     --------
     A pendulum of length L in [0.8, 1.6] m (undamped natural frequency
-    ``sqrt(g / L)``), driven through its pivot acceleration:
+    :math:`\sqrt{g / L}`), driven through its pivot acceleration:
 
     >>> import control as ct
     >>> import control_shapers as cs

@@ -266,8 +266,8 @@ _EI_NOTES = """
     (Fixing the times to an equal spacing instead leaves the undamped
     system singular: asymmetric amplitude changes do not move :math:`|V|`
     at first order, and the damped solution does not tend to the
-    closed form.)  A zero is two real equations (``Re P = Im P = 0`` for
-    the phasor ``P`` whose modulus is ``V``) and a hump two
+    closed form.)  A zero is two real equations
+    (:math:`\\operatorname{Re} P = \\operatorname{Im} P = 0` for the phasor ``P`` whose modulus is ``V``) and a hump two
     (``V = vtol``, ``dV/dw = 0``); each feature off ``wn`` adds its
     frequency as an unknown.  Non-convergence raises
     ``ValueError`` naming the damping where the continuation stopped:
@@ -319,7 +319,7 @@ class EI(_ExtraInsensitive):
     Notes
     -----
     Undamped: amplitudes ``[(1+V)/4, (1-V)/2, (1+V)/4]`` at times
-    ``[0, T/2, T]``, ``T = 2 pi / wn``.  Unknowns (6): two amplitudes, two
+    ``[0, T/2, T]``, :math:`T = 2\\pi / \\omega_n`.  Unknowns (6): two amplitudes, two
     times, the two zero frequencies; equations (6): ``V(wn) = vtol``,
     ``dV/dw(wn) = 0``, real and imaginary parts of the phasor at each
     zero.  Verified (humps equal to `vtol`, zeros exact, on a grid; see
@@ -387,10 +387,10 @@ class TwoHumpEI(_ExtraInsensitive):
 
     Notes
     -----
-    Undamped: ``X = (V**2 (sqrt(1 - V**2) + 1))**(1/3)``,
+    Undamped: :math:`X = (V^2 (\\sqrt{1 - V^2} + 1))^{1/3}`,
     :math:`A_1 = (3 X^2 + 2 X + 3 V^2) / (16 X)`, ``A2 = 1/2 - A1``,
     amplitudes ``[A1, A2, A2, A1]`` at ``[0, 0.5, 1, 1.5] T``,
-    ``T = 2 pi / wn``.  Unknowns (10): three amplitudes, three times, two
+    :math:`T = 2\\pi / \\omega_n`.  Unknowns (10): three amplitudes, three times, two
     hump and two outer-zero frequencies; equations (10): phasor zero at
     ``wn`` and at the two outer zeros (2 each), ``V = vtol`` and
     ``dV/dw = 0`` at each hump.  Verified (humps equal to `vtol`, zeros
@@ -462,7 +462,7 @@ class ThreeHumpEI(_ExtraInsensitive):
     Undamped: :math:`A_1 = (1 + 3V + 2 \\sqrt{2V (V + 1)}) / 16`,
     ``A2 = (1 - V) / 4``, ``A3 = 1 - 2 (A1 + A2)``, amplitudes
     ``[A1, A2, A3, A2, A1]`` at ``[0, 0.5, 1, 1.5, 2] T``,
-    ``T = 2 pi / wn``.
+    :math:`T = 2\\pi / \\omega_n`.
 
     For ``zeta <= 0.25``: unknowns (14): four amplitudes, four times, two
     side-hump and four zero frequencies; equations (14): ``V = vtol`` and

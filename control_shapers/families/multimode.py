@@ -131,7 +131,7 @@ def from_poles(poles, *, multiplicity=1, positive=True, name=None):
     for the
     robust filter, so must its first ``multiplicity - 1`` derivatives with
     respect to ``s``).  With ``m`` pole pairs that is ``2 m r`` real
-    equations plus the sum; ``k = m r + 1`` impulses give as many
+    equations plus the sum; :math:`k = m r + 1` impulses give as many
     unknowns (``k`` amplitudes, ``k - 1`` free times after ``T_0 = 0``),
     the fewest for which the system is square.
 
@@ -141,7 +141,7 @@ def from_poles(poles, *, multiplicity=1, positive=True, name=None):
         The poles to cancel, in rad/s: a list (conjugates optional, each
         pair counted once) or a python-control system, whose poles
         ``ct.poles(sys)`` are used (for a discrete-time system their
-        continuous equivalents ``log(z) / dt``; a real ``z``, a negative
+        continuous equivalents :math:`\log(z) / \Delta t`; a real :math:`z`, a negative
         one too, is a real pole).  Real poles (:math:`\operatorname{Im} s \le 10^{-9}
         \max(1, |s|)`) are ignored (they do not oscillate); repeated pairs
         (within :math:`10^{-5} |s|`) are counted once, the same rule as
@@ -187,9 +187,9 @@ def from_poles(poles, *, multiplicity=1, positive=True, name=None):
     For one pole pair it reproduces :class:`TimeDelayFilter`.
 
     The filter is usually shorter than the cascade of single-mode
-    filters (``prod_i TimeDelayFilter(wn_i, zeta_i, order=r)``), whose
-    duration is the sum of the single durations, with fewer impulses
-    (``m r + 1`` instead of ``(r + 1)**m``).
+    filters (:math:`\prod_i` ``TimeDelayFilter(wn_i, zeta_i, order=r)``),
+    whose duration is the sum of the single durations, with fewer impulses
+    (:math:`m r + 1` instead of :math:`(r + 1)^m`).
 
     Examples
     --------

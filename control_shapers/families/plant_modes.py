@@ -25,7 +25,7 @@ def from_plant(plant, shaper=ZV, mode=None, **kwargs):
     plant : control.StateSpace, control.TransferFunction or MechanicalSystem
         The plant; transfer functions must be SISO.  For a discrete-time
         system the modes are the continuous-time equivalents ``ct.damp``
-        returns (``s = log(z) / dt``); a real ``z`` (a negative one too)
+        returns (:math:`s = \log(z) / \Delta t`); a real :math:`z` (a negative one too)
         is no mode.
     shaper : type, optional
         The shaper class, called as ``shaper(wn, zeta, **kwargs)``;

@@ -127,9 +127,10 @@ class UMZV(_UnityMagnitude):
     The mode is given by its undamped natural frequency `wn` in rad/s;
     for one in hertz use ``UMZV.from_hz(fn, ...)``.
 
-    Three impulses of amplitudes ``+1, -1, +1`` at times ``0, t1, t2``
+    Three impulses of amplitudes ``+1, -1, +1`` at times :math:`0, t_1, t_2`
     chosen so that the residual vibration of the mode is exactly zero.
-    Undamped: ``t1 = T/6``, ``t2 = T/3`` with ``T = 2 pi / wn`` (duration
+    Undamped: :math:`t_1 = T/6`, :math:`t_2 = T/3` with
+    :math:`T = 2\\pi / \\omega_n` (duration
     a third of the period, against half a damped period for :class:`ZV`).
 
     Parameters
@@ -185,7 +186,7 @@ class UMZVD(_UnityMagnitude):
     Five impulses of alternating sign whose times make the residual
     vibration and its derivative with respect to the frequency exactly
     zero at the design mode.  Undamped: times ``[0, 0.0895, 0.3662,
-    0.6430, 0.7325] T`` (``T = 2 pi / wn``), shorter than :class:`ZVD`'s
+    0.6430, 0.7325] T`` (:math:`T = 2\\pi / \\omega_n`), shorter than :class:`ZVD`'s
     ``T``.
 
     Parameters

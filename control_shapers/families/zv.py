@@ -22,7 +22,7 @@ class ZVDn(_ModalShaper):
     The ``n + 1``-fold cascade of :class:`ZV` (``n = num_derivatives``):
     residual vibration and its first ``n`` derivatives with respect to the
     frequency vanish at the design mode.  Amplitudes :math:`\binom{n+1}{i}
-    K^i` (normalised to sum 1) at times ``i Td / 2``, ``i = 0 .. n+1``,
+    K^i` (normalised to sum 1) at times :math:`i T_d / 2`, :math:`i = 0, \ldots, n+1`,
     with :math:`K = e^{-\zeta \pi / \sqrt{1 - \zeta^2}}`.
 
     Parameters
@@ -49,9 +49,9 @@ class ZVDn(_ModalShaper):
 
     Notes
     -----
-    ``Td = 2 pi / wd`` is the damped period, :math:`\omega_d = \omega_n \sqrt{1 -
-    \zeta^2}`
-    the damped natural frequency; the duration is ``(n + 1) Td / 2``.
+    :math:`T_d = 2\pi / \omega_d` is the damped period,
+    :math:`\omega_d = \omega_n \sqrt{1 - \zeta^2}` the damped natural
+    frequency; the duration is :math:`(n + 1) T_d / 2`.
 
     Examples
     --------
@@ -92,9 +92,9 @@ class ZV(ZVDn):
     for one in hertz use ``ZV.from_hz(fn, ...)``.
 
     Amplitudes ``[1, K] / (1 + K)`` with
-    :math:`K = e^{-\zeta \pi / \sqrt{1 - \zeta^2}}` at times ``[0, Td / 2]``,
-    ``Td = 2 pi / wd`` the damped period, :math:`\omega_d = \omega_n \sqrt{1 -
-    \zeta^2}`.
+    :math:`K = e^{-\zeta \pi / \sqrt{1 - \zeta^2}}` at times :math:`0, T_d / 2`,
+    :math:`T_d = 2\pi / \omega_d` the damped period,
+    :math:`\omega_d = \omega_n \sqrt{1 - \zeta^2}`.
     The residual vibration of the design mode is zero.
 
     Parameters
@@ -134,7 +134,7 @@ class ZVD(ZVDn):
     for one in hertz use ``ZVD.from_hz(fn, ...)``.
 
     Equal to ``ZV(wn, zeta) ** 2``: amplitudes :math:`[1, 2K, K^2]`
-    normalised, at times ``[0, Td/2, Td]`` (``Td`` damped period); see
+    normalised, at times :math:`0, T_d/2, T_d` (:math:`T_d` damped period); see
     :class:`ZVDn`.
 
     Parameters
@@ -317,10 +317,11 @@ class MZV(_ModalShaper):
     The mode is given by its undamped natural frequency `wn` in rad/s;
     for one in hertz use ``MZV.from_hz(fn, ...)``.
 
-    Three impulses at times ``[0, 3 Td / 8, 3 Td / 4]`` (``Td = 2 pi / wd``
-    damped period, :math:`\omega_d = \omega_n \sqrt{1 - \zeta^2}`), shorter than ZVD's
-    ``Td``.  Amplitudes ``[1 - 1/sqrt2, sqrt2 - 1, 1 - 1/sqrt2]`` weighted
-    by ``K**0, K**1, K**2`` with :math:`K = e^{-0.75 \zeta \pi / \sqrt{1
+    Three impulses at times :math:`0, 3 T_d / 8, 3 T_d / 4`
+    (:math:`T_d = 2\pi / \omega_d` damped period,
+    :math:`\omega_d = \omega_n \sqrt{1 - \zeta^2}`), shorter than ZVD's
+    :math:`T_d`.  Amplitudes :math:`1 - 1/\sqrt2, \sqrt2 - 1, 1 - 1/\sqrt2`
+    weighted by :math:`K^0, K^1, K^2` with :math:`K = e^{-0.75 \zeta \pi / \sqrt{1
     - \zeta^2}}` and normalised, which makes the residual vibration of the
     design mode exactly zero at any damping.
 
@@ -337,8 +338,8 @@ class MZV(_ModalShaper):
     Notes
     -----
     ``K`` is the decay of the free vibration over one impulse spacing
-    ``3 Td / 8``; the weights make the decay-compensated impulse vectors
-    those of the undamped shaper, whose phasors ``3 pi / 4`` apart sum
+    :math:`3 T_d / 8`; the weights make the decay-compensated impulse vectors
+    those of the undamped shaper, whose phasors :math:`3\pi / 4` apart sum
     to zero.
 
     Examples

@@ -231,8 +231,10 @@ def uncertain_plant_from_modes(modes, *, widen=1.0, zeta_uncertain=True,
     -------
     UncertainPlant
         Its plant is a :class:`MechanicalSystem` in modal coordinates:
-        unit modal masses ``M = I``, ``K = diag(wn_i**2)``,
-        ``C = diag(2 zeta_i wn_i)`` and input gains :math:`D_i = \omega_{n,i}^2 p_i`,
+        unit modal masses :math:`M = I`,
+        :math:`K = \mathrm{diag}(\omega_{n,i}^2)`,
+        :math:`C = \mathrm{diag}(2 \zeta_i \omega_{n,i})` and input gains
+        :math:`D_i = \omega_{n,i}^2 p_i`,
         so that mode ``i``'s static deflection is its participation
         ``p_i`` at every frequency of the box.  The nominal parameters are
         the estimates.  The plant carries the validated modes as

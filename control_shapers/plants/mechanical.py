@@ -40,7 +40,7 @@ __all__ = ["MechanicalSystem", "residual_model"]
 
 
 class MechanicalSystem:
-    r"""Second-order mechanical model ``M y'' + C y' + K y = D r`` (Eq. 13).
+    r"""Second-order mechanical model :math:`M \ddot y + C \dot y + K y = D r` (Eq. 13).
 
     Parameters
     ----------
@@ -82,7 +82,7 @@ class MechanicalSystem:
 
     Examples
     --------
-    The paper's spring-mass-dashpot, ``m y'' + c y' + k y = k r``:
+    The paper's spring-mass-dashpot, :math:`m \ddot y + c \dot y + k y = k r`:
 
     >>> import control_shapers as cs
     >>> plant = cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0)
@@ -188,7 +188,7 @@ class MechanicalSystem:
         return self.M.shape[-1]
 
     def to_ss(self, *, name=None):
-        """State-space model with state ``[y, y']`` and outputs ``y``.
+        r"""State-space model with state :math:`[y, \dot y]` and outputs ``y``.
 
         Parameters
         ----------
@@ -198,7 +198,7 @@ class MechanicalSystem:
         Returns
         -------
         control.StateSpace
-            ``x' = A x + B u``, ``y = [I 0] x`` with one input.
+            :math:`\dot x = A x + B u`, :math:`y = [I \ 0] x` with one input.
 
         Raises
         ------
@@ -267,8 +267,8 @@ def residual_model(plant, *, Q=None, target=None, modes=None, zeta_max=None,
     * A :class:`MechanicalSystem` weighs ``e`` by its mechanical energy
       (kinetic + potential + virtual spring, the paper's Eqs. 15-16).
     * A state-space plant weighs, by default, the **modes that ring**:
-      with :math:`A = V \operatorname{diag}(\lambda) V^{-1}` and ``w_k^H`` the rows of
-      ``V^-1``
+      with :math:`A = V \operatorname{diag}(\lambda) V^{-1}` and
+      :math:`w_k^H` the rows of :math:`V^{-1}`
       (:math:`w_k^H v_k = 1`), the error rings in the output as
       :math:`\sum_k 2 \operatorname{Re}(C v_k z_k e^{\lambda_k t})` with :math:`z_k =
       w_k^H e`, of

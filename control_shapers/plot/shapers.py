@@ -143,7 +143,7 @@ def residual_vibration_plot(data, *fmt, normalized=False, percent=True,
                             vtol=None, Hz=False, ax=None, label=None,
                             title=None, legend_loc=None, rcParams=None,
                             **kwargs):
-    """Plot the classic residual vibration ratio against mode frequency.
+    r"""Plot the classic residual vibration ratio against mode frequency.
 
     Draws a :func:`~control_shapers.residual_vibration_response`: ``V(w,
     zeta)`` of each shaper over a range of undamped natural frequencies
@@ -166,7 +166,7 @@ def residual_vibration_plot(data, *fmt, normalized=False, percent=True,
         legend; not in ``lines``.
     Hz : bool
         Display only, as in python-control: if True the x axis shows
-        ``w / (2 pi)`` labelled "Undamped natural frequency [Hz]"; the
+        :math:`\omega / (2\pi)` labelled "Undamped natural frequency [Hz]"; the
         response's frequencies are rad/s either way.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into (see :func:`impulse_plot`).

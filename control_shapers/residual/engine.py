@@ -727,10 +727,10 @@ class ResidualEngine:
 
 
 class IntegrationEngine(ResidualEngine):
-    """Terminal states by numerical integration, for comparison only.
+    r"""Terminal states by numerical integration, for comparison only.
 
     The same interface as :class:`ResidualEngine`, but the state is found
-    by integrating ``x' = A x + B u`` over every constant segment of the
+    by integrating :math:`\dot x = A x + B u` over every constant segment of the
     command with :func:`scipy.integrate.solve_ivp` (RK45, ``rtol`` and
     ``atol`` given), the samples stacked into one system (vectorised over
     the samples, as a careful simulation-in-the-loop optimizer would be;

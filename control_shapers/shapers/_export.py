@@ -483,7 +483,7 @@ class _ExportMixin:
         r"""A self-contained C99 header running the shaper at sample time `dt`.
 
         The header defines ``NAME_state`` (a ring buffer of the last
-        ``max delay + 1`` inputs), ``void NAME_init(NAME_state *)`` and
+        :math:`\max_j d[j] + 1` inputs), ``void NAME_init(NAME_state *)`` and
         ``double NAME_step(NAME_state *, double u)``, which returns
         :math:`y[k] = \sum_j c[j] u[k - d[j]]`; the coefficients are printed
         with ``%.17g`` (exact doubles) and the delays ``d[j] = T_j / dt``

@@ -142,7 +142,7 @@ class BangBang:
         switch_times : array_like
             :math:`T_1 \le \dots \le T_n \le T_{n+1}` in seconds: the switch times
             of the first half and, last, the mid-maneuver time
-            :math:`T_{n+1} > 0`.  The profile has ``2 n + 1`` switches,
+            :math:`T_{n+1} > 0`.  The profile has :math:`2n + 1` switches,
             :math:`T_1, \dots, T_n, T_{n+1}, 2 T_{n+1} - T_n, \dots, 2 T_{n+1} - T_1`,
             and ends at :math:`T_f = 2 T_{n+1}`.
         u_max : float

@@ -494,18 +494,19 @@ class Shaper(_LTIProtocol, _ExportMixin):
         dt : float
             Sample time in seconds (> 0).
         method : {'split', 'nearest', 'linear'}, optional
-            How an off-grid impulse ``A`` at ``t = (k + f) dt``
-            (``0 < f < 1``) is moved:
+            How an off-grid impulse :math:`A` at :math:`t = (k + f) \Delta t`
+            (:math:`0 < f < 1`, :math:`\Delta t` = `dt`) is moved:
 
             ``'split'`` (default)
                 Over neighbouring samples so that the filter's value at
                 every design pole is unchanged (after Murphy and
-                Watanabe): for one mode, ``a_lo`` at ``k dt`` and
-                ``a_hi`` at ``(k + 1) dt`` with :math:`a_{\mathrm{lo}} e^{-s k
-                \mathrm{dt}} + a_{\mathrm{hi}} e^{-s (k + 1) \,\mathrm{d}t} = A e^{-s
-                t}` at :math:`s = -\zeta
-                \omega_n + j \omega_n \sqrt{1 - \zeta^2}` (two real equations, two
-                unknowns); for ``m`` modes over ``2 m`` neighbouring
+                Watanabe): for one mode, :math:`a_\mathrm{lo}` at
+                :math:`k \Delta t` and :math:`a_\mathrm{hi}` at
+                :math:`(k + 1) \Delta t` with :math:`a_\mathrm{lo} e^{-s k \Delta t}
+                + a_\mathrm{hi} e^{-s (k + 1) \Delta t} = A e^{-s t}` at
+                :math:`s = -\zeta \omega_n + j \omega_n \sqrt{1 - \zeta^2}` (two
+                real equations, two unknowns); for :math:`m` modes over
+                :math:`2m` neighbouring
                 samples.  The amplitudes are then scaled by one common
                 factor so that their sum (the DC gain) is unchanged.
                 Exactly kept: the DC gain, and a zero of the filter at a
@@ -513,22 +514,25 @@ class Shaper(_LTIProtocol, _ExportMixin):
                 residual vibration).  Not kept exactly: a nonzero value
                 there, such as the hump ``vtol`` an :class:`EI` has at
                 ``wn``; it is scaled by the common factor and, for a
-                damped mode, by :math:`e^{-\zeta \omega_n \Delta T}` where ``dT`` is the
-                shift of the last impulse (the residual vibration is
-                measured from it): ``EI.from_hz(45, 0.05)`` at 1 kHz
-                goes from 0.05 to 0.0493.  Check
+                damped mode, by :math:`e^{-\zeta \omega_n \Delta T}` where
+                :math:`\Delta T` is the shift of the last impulse (the
+                residual vibration is measured from it):
+                ``EI.from_hz(45, 0.05)`` at 1 kHz goes from 0.05 to 0.0493.
+                Check
                 ``result.residual_vibration(wn, zeta)``.  The design
                 modes are `wn` and `zeta`, by default the shaper's
                 :attr:`design_poles` (the families set them, and
                 renaming, scaling and cascading keep them); without any,
                 ``'split'`` falls back to ``'linear'``.  Every design mode
-                must lie below the Nyquist frequency: ``dt < pi / wd``,
-                half the shortest damped period ``2 pi / wd`` (:math:`\omega_d
+                must lie below the Nyquist frequency:
+                :math:`\Delta t < \pi / \omega_d`, half the shortest damped
+                period :math:`2\pi / \omega_d` (:math:`\omega_d
                 = \omega_n \sqrt{1 - \zeta^2}`), else ``ValueError``: a coarser grid
                 aliases the mode (the split can cancel an impulse).
                 Below it, one undamped mode gets positive amplitudes.
             ``'linear'``
-                ``a_lo = A (1 - f)``, ``a_hi = A f``, which keeps the
+                :math:`a_\mathrm{lo} = A (1 - f)`, :math:`a_\mathrm{hi} = A f`,
+                which keeps the
                 sum (DC gain) and the first moment :math:`\sum_i A_i T_i` of
                 the amplitudes, but not the zeros.
             ``'nearest'``

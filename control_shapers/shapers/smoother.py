@@ -302,7 +302,7 @@ class Smoother(_LTIProtocol):
         ``B_i`` of `degree` on ``len(coefficients) - degree`` equal pieces
         of ``[0, duration]``, and ``c`` the factor that makes the area 1.
         Each ``B_i >= 0``, so ``a_i >= 0`` makes the kernel positive;
-        :math:`w(0) = a_0 c` and ``w(duration) = a_last c``.
+        :math:`w(0) = a_0 c` and :math:`w(\mathrm{duration}) = a_\mathrm{last} c`.
 
         Parameters
         ----------
@@ -646,10 +646,10 @@ class Smoother(_LTIProtocol):
         return False
 
     def default_omega(self, omega_num=None):
-        """Default frequency grid of the smoother's Bode plot, rad/s.
+        r"""Default frequency grid of the smoother's Bode plot, rad/s.
 
         From a decade below ``pi / duration`` to two decades above
-        ``2 pi / h`` (``h`` the shortest piece), whole decades.
+        :math:`2\pi / h` (:math:`h` the shortest piece), whole decades.
 
         Parameters
         ----------
@@ -722,7 +722,8 @@ class Smoother(_LTIProtocol):
     def taps(self, dt):
         r"""FIR taps of a zero-order-held command sampled at `dt`, exact.
 
-        A command held at ``u[k]`` over ``[k dt, (k + 1) dt)`` gives,
+        A command held at :math:`u[k]` over :math:`[k \Delta t, (k + 1) \Delta t)`
+        gives,
         through the smoother, :math:`y(n \Delta t) = \sum_m c_m u[n - m]` with
         :math:`c_m = \int_{(m-1) \Delta t}^{m \Delta t} w(t) \,\mathrm{d}t` (``m >=
         1``): the

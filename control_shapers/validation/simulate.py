@@ -299,9 +299,9 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
       time ``T_1``); if there is none, ``dt0`` (and the RoundingWarning
       above).  A discrete plant uses its own sample time.
     * end: the (longest) shaper's duration plus a tail of at least 5
-      periods ``2 pi / min wn`` of the slowest mode, or the 2 % settling
-      time ``4 / min sigma`` of the least damped mode if longer, capped at
-      10 such periods.
+      periods :math:`2\pi / \min \omega_n` of the slowest mode, or the 2 %
+      settling time :math:`4 / \min \sigma` of the least damped mode if
+      longer, capped at 10 such periods.
 
     A plant with only poles at the origin uses the shaper's duration as
     time scale.  The number of samples grows as the ratio of the fastest

@@ -440,7 +440,7 @@ def map_chunks(function, items, *, executor=None, chunksize=None,
 
 def design_sweep(design, points, *, executor=None, chunksize=None,
                  timeout=None, **kwargs):
-    """Run one design per operating point.
+    r"""Run one design per operating point.
 
     Parameters
     ----------
@@ -493,7 +493,7 @@ def design_sweep(design, points, *, executor=None, chunksize=None,
     Examples
     --------
     A ZV shaper for a crane at each cable length (pendulum, undamped
-    natural frequency ``sqrt(g / L)`` rad/s):
+    natural frequency :math:`\sqrt{g / L}` rad/s):
 
     >>> import numpy as np
     >>> import control_shapers as cs
