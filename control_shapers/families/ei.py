@@ -267,7 +267,8 @@ _EI_NOTES = """
     system singular: asymmetric amplitude changes do not move :math:`|V|`
     at first order, and the damped solution does not tend to the
     closed form.)  A zero is two real equations
-    (:math:`\\operatorname{Re} P = \\operatorname{Im} P = 0` for the phasor ``P`` whose modulus is ``V``) and a hump two
+    (:math:`\\operatorname{Re} P = \\operatorname{Im} P = 0` for the phasor
+    ``P`` whose modulus is ``V``) and a hump two
     (``V = vtol``, ``dV/dw = 0``); each feature off ``wn`` adds its
     frequency as an unknown.  Non-convergence raises
     ``ValueError`` naming the damping where the continuation stopped:
