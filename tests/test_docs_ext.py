@@ -16,6 +16,8 @@ pytest.importorskip("sphinx", reason="needs the docs extra")
 
 from docutils.frontend import get_default_settings  # noqa: E402
 from docutils.parsers.rst import Parser  # noqa: E402
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
 from sphinx.ext import autosummary  # noqa: E402
 
 import control_shapers as cs  # noqa: E402
@@ -249,6 +251,34 @@ def test_ascii_formulas_in_inline_code(tmp_path, text, formula):
     root = _site(tmp_path, {"index.html": _literal(text)})
     _, math = cs_checks.check_build(root)
     assert bool(math) is formula, math
+
+
+_NAME = st.from_regex(r"[a-z][a-z0-9]{0,6}(_[a-z0-9]{2,5})?", fullmatch=True)
+
+
+@given(st.text(max_size=80))
+def test_ascii_formula_any_text(text):
+    # Hostile text (quotes, unbalanced brackets, control characters) is
+    # an answer, never an error.
+    assert cs_checks.ascii_formula(text) in (True, False)
+
+
+@given(_NAME, st.lists(st.tuples(_NAME, st.integers(-99, 99)), max_size=3))
+def test_ascii_formula_keeps_calls_as_code(name, kwargs):
+    # A call of the package with keyword arguments is code, and so is the
+    # bare argument list.
+    args = ", ".join(f"{k}={v}" for k, v in kwargs)
+    assert not cs_checks.ascii_formula(f"cs.{name}({args})")
+    if args:
+        assert not cs_checks.ascii_formula(args)
+
+
+@given(st.sampled_from(["x", "A_i", "wn", "(y - 1)"]),
+       st.sampled_from(["exp", "sqrt", "log", "cos"]))
+def test_ascii_formula_finds_bare_functions(arg, fn):
+    # A bare function of mathematics is a formula, its NumPy call code.
+    assert cs_checks.ascii_formula(f"{fn}({arg})")
+    assert not cs_checks.ascii_formula(f"np.{fn}({arg})")
 
 
 def test_every_ascii_formula_fails(tmp_path):
