@@ -227,6 +227,11 @@ def _literal(text):
     ("sqrt(g / L)", True),
     ("L^T e", True),
     ("sum_k (r_k/(s-p_k) + conj) + D", True),
+    ("pi / dt", True),
+    ("cls(2 pi fn, ...)", True),
+    # An equation that is no Python assignment.
+    ("dV/dw = 0", True),
+    ("w(0) = w(T) = 0", True),
     # Python stays code, and so does a condition quoted from its left.
     ("x**2 + a[i]", False),
     ("V <= vtol", False),
@@ -245,6 +250,9 @@ def _literal(text):
     ("python -m control_shapers --out DIR", False),
     ("'cross-spectrum + NLS'", False),
     ("x[k] = A x[k-1]", True),
+    ("np.pi / dt", False),
+    ("cls(2 * np.pi * fn, ...)", False),
+    ("pi_hat = 3", False),
 ])
 def test_ascii_formulas_in_inline_code(tmp_path, text, formula):
     assert cs_checks.ascii_formula(text) is formula

@@ -255,7 +255,7 @@ def smoother_design(target, *, vtol=None, zeta=None, modes=None,
     pieces : int, optional
         Number of equal pieces, 1 to 64 (default 8).
     zero_ends : bool, optional
-        Make ``w(0) = w(T) = 0`` (default True): the smoothed command
+        Make :math:`w(0) = w(T) = 0` (default True): the smoothed command
         starts and ends with zero slope.
     max_jerk : float, optional
         Bound on :math:`|w''|` in 1/s**3: the jerk of the command smoothed

@@ -76,7 +76,7 @@ class _ModalShaper(Shaper):
     def from_hz(cls, fn, *args, **kwargs):
         """Design the shaper for a mode whose natural frequency is in hertz.
 
-        ``cls.from_hz(fn, ...)`` is ``cls(2 pi fn, ...)``: the
+        ``cls.from_hz(fn, ...)`` is ``cls(2 * np.pi * fn, ...)``: the
         constructors take the undamped natural frequency `wn` in rad/s.
 
         Parameters

@@ -269,7 +269,8 @@ _EI_NOTES = """
     closed form.)  A zero is two real equations
     (:math:`\\operatorname{Re} P = \\operatorname{Im} P = 0` for the phasor
     ``P`` whose modulus is ``V``) and a hump two
-    (``V = vtol``, ``dV/dw = 0``); each feature off ``wn`` adds its
+    (:math:`V = v_\\mathrm{tol}`, :math:`\\mathrm{d}V/\\mathrm{d}\\omega = 0`); each
+    feature off ``wn`` adds its
     frequency as an unknown.  Non-convergence raises
     ``ValueError`` naming the damping where the continuation stopped:
     no unconverged shaper is ever returned.  `vtol` must be in
@@ -321,8 +322,10 @@ class EI(_ExtraInsensitive):
     -----
     Undamped: amplitudes ``[(1+V)/4, (1-V)/2, (1+V)/4]`` at times
     ``[0, T/2, T]``, :math:`T = 2\\pi / \\omega_n`.  Unknowns (6): two amplitudes, two
-    times, the two zero frequencies; equations (6): ``V(wn) = vtol``,
-    ``dV/dw(wn) = 0``, real and imaginary parts of the phasor at each
+    times, the two zero frequencies; equations (6):
+    :math:`V(\\omega_n) = v_\\mathrm{tol}`,
+    :math:`\\mathrm{d}V/\\mathrm{d}\\omega(\\omega_n) = 0`, real and imaginary parts of
+    the phasor at each
     zero.  Verified (humps equal to `vtol`, zeros exact, on a grid; see
     ``tests/test_families.py``) for ``zeta`` in [0, 0.5] with ``vtol`` in
     [0.01, 0.15], and ``zeta`` in [0, 0.45] with ``vtol`` up to 0.2.
@@ -393,8 +396,9 @@ class TwoHumpEI(_ExtraInsensitive):
     amplitudes ``[A1, A2, A2, A1]`` at ``[0, 0.5, 1, 1.5] T``,
     :math:`T = 2\\pi / \\omega_n`.  Unknowns (10): three amplitudes, three times, two
     hump and two outer-zero frequencies; equations (10): phasor zero at
-    ``wn`` and at the two outer zeros (2 each), ``V = vtol`` and
-    ``dV/dw = 0`` at each hump.  Verified (humps equal to `vtol`, zeros
+    ``wn`` and at the two outer zeros (2 each), :math:`V = v_\\mathrm{tol}`
+    and :math:`\\mathrm{d}V/\\mathrm{d}\\omega = 0` at each hump.  Verified (humps equal
+    to `vtol`, zeros
     exact, on a grid; see ``tests/test_families.py``) for ``zeta`` in
     [0, 0.4] with ``vtol`` in [0.01, 0.05], ``zeta`` in [0, 0.25] with
     ``vtol`` up to 0.1, and ``zeta`` in [0, 0.2] with ``vtol`` up to 0.2.
@@ -466,8 +470,10 @@ class ThreeHumpEI(_ExtraInsensitive):
     :math:`T = 2\\pi / \\omega_n`.
 
     For ``zeta <= 0.25``: unknowns (14): four amplitudes, four times, two
-    side-hump and four zero frequencies; equations (14): ``V = vtol`` and
-    ``dV/dw = 0`` at the three humps, the phasor zero at the four zeros.
+    side-hump and four zero frequencies; equations (14):
+    :math:`V = v_\\mathrm{tol}` and
+    :math:`\\mathrm{d}V/\\mathrm{d}\\omega = 0` at the three humps, the phasor zero at
+    the four zeros.
     This system has no solution beyond ``zeta`` of about 0.28 (0.2 for
     ``vtol = 0.1``): the outermost upper zero escapes to high frequency
     while the last two impulses close up into a pair that cancels there.

@@ -266,8 +266,9 @@ class SI(Shaper):
     def from_hz(cls, fn_range, *args, **kwargs):
         """Design an SI shaper for a band of natural frequencies in hertz.
 
-        ``SI.from_hz((f_low, f_high), ...)`` is ``SI((2 pi f_low, 2 pi
-        f_high), ...)``: the constructor takes the band in rad/s.
+        ``SI.from_hz((f_low, f_high), ...)`` is
+        ``SI((2 * np.pi * f_low, 2 * np.pi * f_high), ...)``: the constructor takes the
+        band in rad/s.
 
         Parameters
         ----------

@@ -73,7 +73,7 @@ class MechanicalSystem:
     a new system to change them): the residual engine and the model
     caches of :class:`UncertainPlant` rely on them.
 
-    The state is ``x = [y, y']`` and the residual pseudo-energy at the end
+    The state is :math:`x = [y, \dot y]` and the residual pseudo-energy at the end
     of a move is
 
     :math:`F = \sqrt{\tfrac12 e'^T M e' + \tfrac12 e^T K e + \tfrac12 e^T R e}`,
@@ -231,7 +231,7 @@ class MechanicalSystem:
         -------
         ndarray (2n, 2n) or (N, 2n, 2n)
             :math:`\tfrac12 x^T Q x` is the kinetic plus potential energy (with
-            the virtual spring ``R``) of the state ``x = [y, y']``.
+            the virtual spring ``R``) of the state :math:`x = [y, \dot y]`.
         """
         lead = () if self.batch_size is None else (self.batch_size,)
         return energy_weight(self.M, self.K, self.virtual_spring, lead)

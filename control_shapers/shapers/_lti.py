@@ -156,11 +156,12 @@ class _LTIProtocol:
         return float(self._amplitudes.sum())
 
     def default_omega(self, omega_num=None):
-        """Default frequency grid of the shaper's Bode plot, rad/s.
+        r"""Default frequency grid of the shaper's Bode plot, rad/s.
 
-        Logarithmic, from a decade below ``pi / duration`` (the lowest
-        frequency the impulse spacing acts on: a ZV shaper's damped design
-        frequency) to a decade above ``pi / dmin`` (``dmin`` the shortest
+        Logarithmic, from a decade below :math:`\pi / T` (:math:`T` the
+        duration; the lowest frequency the impulse spacing acts on: a ZV
+        shaper's damped design frequency) to a decade above
+        :math:`\pi / d_\mathrm{min}` (:math:`d_\mathrm{min}` the shortest
         impulse spacing), both rounded to whole decades as python-control
         rounds its default range; 0.1 to 10 rad/s for a single impulse
         at 0.

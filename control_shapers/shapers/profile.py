@@ -33,7 +33,7 @@ def _alternating(num_levels, u_max):
 class BangBang:
     r"""Piecewise-constant (bang-bang) command with switch times.
 
-    The command is ``u(t) = levels[j]`` on :math:`[t_j, t_{j+1})` with
+    The command is :math:`u(t)` = ``levels[j]`` on :math:`[t_j, t_{j+1})` with
     :math:`t_0 = 0`, :math:`t_1, \dots, t_k` the switch times and
     :math:`t_{k+1} = t_\mathrm{final}`;
     ``u = 0`` before 0 and from `t_final` on.

@@ -566,7 +566,8 @@ class Shaper(_LTIProtocol, _ExportMixin):
         ------
         ValueError
             For an unknown `method`, a bad `dt`, or a ``'split'`` with
-            a design mode at or above the Nyquist frequency ``pi / dt``
+            a design mode at or above the Nyquist frequency
+            :math:`\pi / \Delta t`
             (the message gives the largest `dt` that works).
 
         Examples

@@ -648,7 +648,8 @@ class Smoother(_LTIProtocol):
     def default_omega(self, omega_num=None):
         r"""Default frequency grid of the smoother's Bode plot, rad/s.
 
-        From a decade below ``pi / duration`` to two decades above
+        From a decade below :math:`\pi / T` (:math:`T` the duration) to two
+        decades above
         :math:`2\pi / h` (:math:`h` the shortest piece), whole decades.
 
         Parameters

@@ -11,15 +11,15 @@ problem is a build warning, so ``sphinx -W`` fails.
   docstring or page instead); and no ASCII formula in inline code: a
   literal with a sign of a formula (``exp(``, ``sum_``, ``sqrt(``,
   ``**``, ``<=``, ``^``, ``|x|``, an index such as ``A_i``, a prime
-  ``x'``, ``+-``, a product written as juxtaposition in an equation:
-  ``2 wp``, ``A x + B u``) that is not Python either (``sum_i A_i
-  exp(-s T_i)`` is not; ``x**2 <= tol`` and ``wn=2.0, zeta=0.1`` are, and
-  stay code), or a sign that only a formula has even where Python parses
-  it: a bare ``exp(``, ``log(``, ``sqrt(``, ... (code writes
-  ``np.exp(``), a power written ``x^2`` outside a string, a subscripted
-  name applied with a space (``sum_k (...)``).  ``CODE_LITERALS`` lists
-  the code that is neither.  Every page is checked; nothing is let
-  through.
+  ``x'``, ``+-``, an equation ``dV/dw = 0``, a product written as
+  juxtaposition in an equation: ``2 wp``, ``A x + B u``) that is not
+  Python either (``sum_i A_i exp(-s T_i)`` is not; ``x**2 <= tol`` and
+  ``wn=2.0, zeta=0.1`` are, and stay code), or a sign that only a
+  formula has even where Python parses it: a bare ``exp(``, ``log(``,
+  ``sqrt(``, ``pi``, ... (code writes ``np.exp(``), a power written
+  ``x^2`` outside a string, a subscripted name applied with a space
+  (``sum_k (...)``).  ``CODE_LITERALS`` lists the code that is neither.
+  Every page is checked; nothing is let through.
 """
 
 import ast
@@ -42,17 +42,19 @@ LATEX = re.compile(r"\^\{|_\{|\\(?:frac|sum|int|sqrt|omega|zeta|left|right|"
 ASCII_MATH = re.compile(r"exp\(|sum_|sqrt\(|\*\*|<=|>=|\^|\||"
                         r"\b[A-Za-z]_(?:[a-z]|\d)\b|"
                         # a prime (x', y'^2), a plus-minus sign
-                        r"[A-Za-z)]'+(?=[\s=^)(/*+-]|$)|\+-")
+                        r"[A-Za-z)]'+(?=[\s=^)(/*+-]|$)|\+-|"
+                        # an equation (dV/dw = 0)
+                        r"\s=\s")
 # A product written as juxtaposition (2 wp, A x, n/2 log(n)), a sign in
 # a text with an equation or an operator between spaces (RELATION).
 JUXTAPOSED = re.compile(r"(?:\b\d+(?:\.\d+)?|\b[A-Za-z]\w*|\))\s+[A-Za-z(]")
 RELATION = re.compile(r"[=<>]|\s[-+*/]\s")
 
 # Signs of a formula even in text that Python parses: a bare function of
-# mathematics (code writes np.exp(...)), a power written with ^, a name
+# mathematics or pi (code writes np.exp(...), np.pi), a power written with ^, a name
 # with a subscript applied with a space (sum_k (...)).
 MATH_ONLY = re.compile(r"(?<![\w.])(?:exp|log|ln|sqrt|sin|cos|tan|conj|"
-                       r"hypot|Re|Im)\(|\w\s*\^\s*[\w({-]|"
+                       r"hypot|Re|Im)\(|(?<![\w.])pi\b|\w\s*\^\s*[\w({-]|"
                        r"\b[A-Za-z]\w*_[A-Za-z0-9]\w*\s\(")
 
 # Inline code with those signs that is code, not a formula, though not
