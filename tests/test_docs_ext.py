@@ -253,6 +253,7 @@ def _literal(text):
     ("np.pi / dt", False),
     ("cls(2 * np.pi * fn, ...)", False),
     ("pi_hat = 3", False),
+    ("pi=3, x=1", False),                    # a keyword named pi
 ])
 def test_ascii_formulas_in_inline_code(tmp_path, text, formula):
     assert cs_checks.ascii_formula(text) is formula

@@ -54,7 +54,7 @@ RELATION = re.compile(r"[=<>]|\s[-+*/]\s")
 # mathematics or pi (code writes np.exp(...), np.pi), a power written with ^, a name
 # with a subscript applied with a space (sum_k (...)).
 MATH_ONLY = re.compile(r"(?<![\w.])(?:exp|log|ln|sqrt|sin|cos|tan|conj|"
-                       r"hypot|Re|Im)\(|(?<![\w.])pi\b|\w\s*\^\s*[\w({-]|"
+                       r"hypot|Re|Im)\(|(?<![\w.])pi\b(?!\s*=[^=])|\w\s*\^\s*[\w({-]|"
                        r"\b[A-Za-z]\w*_[A-Za-z0-9]\w*\s\(")
 
 # Inline code with those signs that is code, not a formula, though not
