@@ -266,9 +266,11 @@ _EI_NOTES = """
     (Fixing the times to an equal spacing instead leaves the undamped
     system singular: asymmetric amplitude changes do not move :math:`|V|`
     at first order, and the damped solution does not tend to the
-    closed form.)  A zero is two real equations (``Re P = Im P = 0`` for
-    the phasor ``P`` whose modulus is ``V``) and a hump two
-    (``V = vtol``, ``dV/dw = 0``); each feature off ``wn`` adds its
+    closed form.)  A zero is two real equations
+    (:math:`\\operatorname{Re} P = \\operatorname{Im} P = 0` for the phasor
+    ``P`` whose modulus is ``V``) and a hump two
+    (:math:`V = v_\\mathrm{tol}`, :math:`\\mathrm{d}V/\\mathrm{d}\\omega = 0`); each
+    feature off ``wn`` adds its
     frequency as an unknown.  Non-convergence raises
     ``ValueError`` naming the damping where the continuation stopped:
     no unconverged shaper is ever returned.  `vtol` must be in
@@ -319,9 +321,11 @@ class EI(_ExtraInsensitive):
     Notes
     -----
     Undamped: amplitudes ``[(1+V)/4, (1-V)/2, (1+V)/4]`` at times
-    ``[0, T/2, T]``, ``T = 2 pi / wn``.  Unknowns (6): two amplitudes, two
-    times, the two zero frequencies; equations (6): ``V(wn) = vtol``,
-    ``dV/dw(wn) = 0``, real and imaginary parts of the phasor at each
+    ``[0, T/2, T]``, :math:`T = 2\\pi / \\omega_n`.  Unknowns (6): two amplitudes, two
+    times, the two zero frequencies; equations (6):
+    :math:`V(\\omega_n) = v_\\mathrm{tol}`,
+    :math:`\\mathrm{d}V/\\mathrm{d}\\omega(\\omega_n) = 0`, real and imaginary parts of
+    the phasor at each
     zero.  Verified (humps equal to `vtol`, zeros exact, on a grid; see
     ``tests/test_families.py``) for ``zeta`` in [0, 0.5] with ``vtol`` in
     [0.01, 0.15], and ``zeta`` in [0, 0.45] with ``vtol`` up to 0.2.
@@ -387,13 +391,14 @@ class TwoHumpEI(_ExtraInsensitive):
 
     Notes
     -----
-    Undamped: ``X = (V**2 (sqrt(1 - V**2) + 1))**(1/3)``,
+    Undamped: :math:`X = (V^2 (\\sqrt{1 - V^2} + 1))^{1/3}`,
     :math:`A_1 = (3 X^2 + 2 X + 3 V^2) / (16 X)`, ``A2 = 1/2 - A1``,
     amplitudes ``[A1, A2, A2, A1]`` at ``[0, 0.5, 1, 1.5] T``,
-    ``T = 2 pi / wn``.  Unknowns (10): three amplitudes, three times, two
+    :math:`T = 2\\pi / \\omega_n`.  Unknowns (10): three amplitudes, three times, two
     hump and two outer-zero frequencies; equations (10): phasor zero at
-    ``wn`` and at the two outer zeros (2 each), ``V = vtol`` and
-    ``dV/dw = 0`` at each hump.  Verified (humps equal to `vtol`, zeros
+    ``wn`` and at the two outer zeros (2 each), :math:`V = v_\\mathrm{tol}`
+    and :math:`\\mathrm{d}V/\\mathrm{d}\\omega = 0` at each hump.  Verified (humps equal
+    to `vtol`, zeros
     exact, on a grid; see ``tests/test_families.py``) for ``zeta`` in
     [0, 0.4] with ``vtol`` in [0.01, 0.05], ``zeta`` in [0, 0.25] with
     ``vtol`` up to 0.1, and ``zeta`` in [0, 0.2] with ``vtol`` up to 0.2.
@@ -462,11 +467,13 @@ class ThreeHumpEI(_ExtraInsensitive):
     Undamped: :math:`A_1 = (1 + 3V + 2 \\sqrt{2V (V + 1)}) / 16`,
     ``A2 = (1 - V) / 4``, ``A3 = 1 - 2 (A1 + A2)``, amplitudes
     ``[A1, A2, A3, A2, A1]`` at ``[0, 0.5, 1, 1.5, 2] T``,
-    ``T = 2 pi / wn``.
+    :math:`T = 2\\pi / \\omega_n`.
 
     For ``zeta <= 0.25``: unknowns (14): four amplitudes, four times, two
-    side-hump and four zero frequencies; equations (14): ``V = vtol`` and
-    ``dV/dw = 0`` at the three humps, the phasor zero at the four zeros.
+    side-hump and four zero frequencies; equations (14):
+    :math:`V = v_\\mathrm{tol}` and
+    :math:`\\mathrm{d}V/\\mathrm{d}\\omega = 0` at the three humps, the phasor zero at
+    the four zeros.
     This system has no solution beyond ``zeta`` of about 0.28 (0.2 for
     ``vtol = 0.1``): the outermost upper zero escapes to high frequency
     while the last two impulses close up into a pair that cancels there.

@@ -33,7 +33,7 @@ def _alternating(num_levels, u_max):
 class BangBang:
     r"""Piecewise-constant (bang-bang) command with switch times.
 
-    The command is ``u(t) = levels[j]`` on :math:`[t_j, t_{j+1})` with
+    The command is :math:`u(t)` = ``levels[j]`` on :math:`[t_j, t_{j+1})` with
     :math:`t_0 = 0`, :math:`t_1, \dots, t_k` the switch times and
     :math:`t_{k+1} = t_\mathrm{final}`;
     ``u = 0`` before 0 and from `t_final` on.
@@ -142,7 +142,7 @@ class BangBang:
         switch_times : array_like
             :math:`T_1 \le \dots \le T_n \le T_{n+1}` in seconds: the switch times
             of the first half and, last, the mid-maneuver time
-            :math:`T_{n+1} > 0`.  The profile has ``2 n + 1`` switches,
+            :math:`T_{n+1} > 0`.  The profile has :math:`2n + 1` switches,
             :math:`T_1, \dots, T_n, T_{n+1}, 2 T_{n+1} - T_n, \dots, 2 T_{n+1} - T_1`,
             and ends at :math:`T_f = 2 T_{n+1}`.
         u_max : float
