@@ -40,9 +40,12 @@ omega = np.logspace(-1, 1, 400)
 shaped = ct.frd(cs.ZVD(wn, zeta).to_frd(omega) * ct.frd(plant, omega),
                 name="ZVD * plant")
 # Name the FRD explicitly: python-control 0.10.1 leaves it unnamed.
-# The legend on the phase axes, lower left, off the curves (python-control
-# puts it over the magnitude plot's notches).
-cplt = ct.bode_plot([ct.frd(plant, omega, name="plant"), shaped],
+# One call per system, each with the package's line style (python-control
+# varies only the colour); the second overlays the first.  The legend on
+# the phase axes, lower left, off the curves (python-control puts it over
+# the magnitude plot's notches).
+ct.bode_plot(ct.frd(plant, omega, name="plant"), **cs.line_style(0))
+cplt = ct.bode_plot(shaped, **cs.line_style(1),
                     legend_map=np.array([[None], ["lower left"]]),
                     title="Bode plot of the plant, unshaped and with ZVD")
 save(cplt, out, "classic_bode.png")

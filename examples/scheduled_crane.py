@@ -56,19 +56,19 @@ fig, (ax_swing, ax_command) = plt.subplots(2, 1, sharex=True,
                                            layout="constrained")
 bare = cs.shaped_response(crane, cs.Shaper([1.0], [0.0]), t, command,
                           schedule=length)
-ax_swing.plot(t, np.degrees(bare.outputs), color="0.7", label="unshaped")
+ax_swing.plot(t, np.degrees(bare.outputs), color="0.7", label="unshaped",
+              **cs.line_style(0))
 print(f"{'unshaped':>12}: residual swing "
       f"{np.degrees(np.abs(np.asarray(bare.outputs)[after]).max()):.3f} deg")
 # Line styles as well as colours, so the curves read in grey.
-styles = {zv.name: "--", si.name: "-.", scheduled.name: "-"}
-for shaper in (zv, si, scheduled):
+for k, shaper in enumerate((zv, si, scheduled), start=1):
     resp = cs.shaped_response(crane, shaper, t, command, schedule=length)
     swing = np.abs(np.asarray(resp.outputs)[after]).max()
     print(f"{shaper.name:>12}: residual swing {np.degrees(swing):.3f} deg")
-    ax_swing.plot(t, np.degrees(resp.outputs), styles[shaper.name],
-                  label=shaper.name)
+    ax_swing.plot(t, np.degrees(resp.outputs), label=shaper.name,
+                  **cs.line_style(k))
     ax_command.plot(t, np.asarray(resp.inputs).reshape(-1),
-                    styles[shaper.name], label=shaper.name)
+                    label=shaper.name, **cs.line_style(k))
 
 # The controller's filter gives the same command, sample by sample.
 stream = ScheduledStreamingShaper(scheduled, dt)

@@ -37,12 +37,11 @@ w = w0 * np.geomspace(0.3, 20, 2000)
 fig, (ax_v, ax_h) = plt.subplots(2, 1, sharex=True, figsize=(8, 6),
                                  layout="constrained")
 # Line styles as well as colours, so the curves read in grey.
-styles = {"ZV": "--", "smoother": "-", "SI": "-."}
-for s in (zv, smoother, si):
+for k, s in enumerate((zv, smoother, si)):
     label = f"{s.name} ({s.duration * 1e3:.1f} ms)"
     ax_v.semilogx(w / w0, 100 * s.residual_vibration(w, 0.05),
-                  styles[s.name], label=label)
-    ax_h.loglog(w / w0, np.abs(s(1j * w)), styles[s.name], label=label)
+                  label=label, **cs.line_style(k))
+    ax_h.loglog(w / w0, np.abs(s(1j * w)), label=label, **cs.line_style(k))
 ax_v.axhline(5, color="k", lw=0.8, ls=":")
 ax_v.axvspan(band[0] / w0, band[1] / w0, color="0.9")
 ax_v.set_ylabel("Residual vibration V [%]\n(damping ratio 0.05)")
@@ -69,9 +68,12 @@ discrete = ct.sample_system(plant, dt, "zoh")
 shaped = ct.forced_response(discrete, timepts, command)
 unshaped = ct.forced_response(discrete, timepts, np.ones(200))
 fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
-ax.plot(timepts, unshaped.outputs, color="0.6", label="unshaped step")
-ax.plot(timepts, shaped.outputs, "-", label="through the smoother")
-ax.plot(timepts, command, "k:", label="smoothed command")
+ax.plot(timepts, unshaped.outputs, color="0.6", label="unshaped step",
+        **cs.line_style(0))
+ax.plot(timepts, shaped.outputs, label="through the smoother",
+        **cs.line_style(1))
+ax.plot(timepts, command, color="k", label="smoothed command",
+        **cs.line_style(2))
 ax.set_xlabel("Time [s]")
 ax.set_ylabel("Output y [-] (unit step)")
 ax.set_title("A step into the 40 Hz mode, unshaped and smoothed")

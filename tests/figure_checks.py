@@ -9,7 +9,14 @@ figure after it is drawn: :func:`figure_problems` lists what is wrong.
 * no legend over data: no point of a visible line of the figure (sampled
   every 2 pixels along its segments, steps expanded) and no marker lies
   inside a legend's bounding box, in display coordinates after
-  ``fig.canvas.draw()`` (constrained layout included).
+  ``fig.canvas.draw()`` (constrained layout included);
+* lines distinguishable in grey: within one axes, any two labelled lines
+  (the visible lines with a label, and the entries of its legends) differ
+  in line style (dash pattern), marker or grey level (relative luminance
+  of the colour, sRGB linearised and weighted as Rec. 709, at least
+  :data:`MIN_LUMINANCE_STEP` apart).  Filled patches and images are
+  exempt unless they carry a legend entry; then they differ from each
+  other in hatch or grey level, and always from a line.
 
 The checks are independent of the package's own legend placement.
 """
@@ -18,6 +25,9 @@ import re
 
 import numpy as np
 from matplotlib.collections import PathCollection
+from matplotlib.colors import to_rgb
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 # Labels of quantities with no unit the package could know: amplitudes
 # normalised to the command, probabilities, counts, the bare names of
@@ -31,6 +41,9 @@ UNITLESS = re.compile(
     r"^Shaped command( \S+)?$")
 _UNIT = re.compile(r"\[(?!\d+\])[^\]]+\]")      # "y[0]" is no unit
 _PAD = 1.0      # pixels: a point on the legend's frame edge is not "under"
+# Two grey levels a reader tells apart on a greyscale print.
+MIN_LUMINANCE_STEP = 0.25
+_NO_MARKER = ("None", "none", "", " ", None)
 
 
 def _drawn_xy(line):
@@ -105,6 +118,108 @@ def _label_problems(ax, which, label):
     return []
 
 
+def luminance(color):
+    """Relative luminance (0 black, 1 white) of a matplotlib colour: the
+    sRGB components linearised, weighted 0.2126, 0.7152, 0.0722 (Rec. 709)."""
+    rgb = np.asarray(to_rgb(color), dtype=float)
+    linear = np.where(rgb <= 0.04045, rgb / 12.92,
+                      ((rgb + 0.055) / 1.055) ** 2.4)
+    return float(linear @ np.array([0.2126, 0.7152, 0.0722]))
+
+
+def _dashes(artist):
+    """The dash pattern of a line or patch edge ("none" if undrawn)."""
+    ls = artist.get_linestyle()
+    if ls in _NO_MARKER:
+        return "none"
+    # The pattern drawn (a legend's patch copies it, not the name).
+    _, dashes = getattr(artist, "_unscaled_dash_pattern", (0, ls))
+    if dashes is None:
+        return "solid"
+    return dashes if isinstance(dashes, str) else tuple(dashes)
+
+
+def _grey_key(artist):
+    """(kind, style, marker, luminance) of a line or a legend patch, what
+    is left of it on a greyscale print; None for other artists.  An
+    unfilled patch (a step histogram) is its edge, a line."""
+    if isinstance(artist, Patch) and not artist.get_fill():
+        return "line", _dashes(artist), "none", \
+            luminance(artist.get_edgecolor())
+    if isinstance(artist, Line2D):
+        style = _dashes(artist)
+        marker = artist.get_marker()
+        marker = "none" if marker in _NO_MARKER else str(marker)
+        color = artist.get_color() if style != "none" \
+            else artist.get_markerfacecolor()
+        if marker == "none" and style == "none":
+            return None                       # draws nothing
+        return "line", style, marker, luminance(color)
+    if isinstance(artist, Patch):
+        return "patch", artist.get_hatch() or "", "", \
+            luminance(artist.get_facecolor())
+    return None
+
+
+def _alike_in_grey(first, second):
+    return first[:3] == second[:3] and \
+        abs(first[3] - second[3]) < MIN_LUMINANCE_STEP
+
+
+def _labelled(ax):
+    """{label: grey key} of the labelled visible lines of `ax`."""
+    keys = {}
+    for line in ax.get_lines():
+        name = line.get_label()
+        if line.get_visible() and not name.startswith("_") \
+                and name not in keys:
+            key = _grey_key(line)
+            if key is not None:
+                keys[name] = key
+    for patch in ax.patches:            # labelled: a legend entry
+        name = patch.get_label()
+        if patch.get_visible() and not name.startswith("_") \
+                and name not in keys:
+            keys[name] = _grey_key(patch)
+    return keys
+
+
+def _legend_entries(legend):
+    handles = getattr(legend, "legend_handles", None)
+    if handles is None:                       # matplotlib < 3.7
+        handles = legend.legendHandles
+    keys = {}
+    for handle, text in zip(handles, legend.get_texts()):
+        key = _grey_key(handle) if handle is not None else None
+        if key is not None and text.get_text() not in keys:
+            keys[text.get_text()] = key
+    return keys
+
+
+def grey_problems(fig):
+    """Pairs of labelled lines (or legend entries) of one axes of `fig`
+    that look the same in greyscale (a list of str, empty if none)."""
+    groups = []
+    for ax in _plot_axes(fig):
+        groups.append((ax, _labelled(ax)))
+        if ax.get_legend() is not None:
+            groups.append((ax, _legend_entries(ax.get_legend())))
+    groups += [(None, _legend_entries(legend)) for legend in fig.legends]
+    problems = []
+    for ax, keys in groups:
+        names = list(keys)
+        for i, first in enumerate(names):
+            for second in names[i + 1:]:
+                if _alike_in_grey(keys[first], keys[second]):
+                    where = "a figure legend" if ax is None else \
+                        f"the axes {ax.get_ylabel()!r}"
+                    problems.append(
+                        f"{first!r} and {second!r} look alike in grey in "
+                        f"{where} (same style and marker, luminance "
+                        f"{keys[first][3]:.2f} and {keys[second][3]:.2f})")
+    return list(dict.fromkeys(problems))
+
+
 def figure_problems(fig):
     """The problems of `fig` (a list of str, empty if none)."""
     fig.canvas.draw()
@@ -139,4 +254,4 @@ def figure_problems(fig):
                     f"legend {[t.get_text() for t in legend.get_texts()]} "
                     f"covers {int(under.sum())} data points of the axes "
                     f"{ax.get_ylabel()!r}")
-    return problems
+    return problems + grey_problems(fig)

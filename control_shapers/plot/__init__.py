@@ -25,20 +25,23 @@ Frequencies are always in rad/s; ``Hz=True`` only changes the axis
 (values divided by 2 pi, label in Hz), as in python-control.  Curves cycle
 line styles with the colours (and add sparse markers past four curves),
 unless a format string or a style keyword is given, so that they stay
-distinguishable in greyscale.  The default legend (``legend_loc=None``)
+distinguishable in greyscale; :func:`~control_shapers.line_style` gives
+the same styles to a user's own curves.  The default legend (``legend_loc=None``)
 goes to the first corner of the axes that covers no drawn data, else
 outside the axes on the right (``legend_loc='outside'``).
 """
 
-from . import compare, responses, shapers, studies
+from . import compare, responses, shapers, studies, styles
 from .compare import *
 from .responses import *
 from .shapers import *
 from .studies import *
+from .styles import *
 
 __all__ = [
     *shapers.__all__,
     *responses.__all__,
     *studies.__all__,
     *compare.__all__,
+    *styles.__all__,
 ]

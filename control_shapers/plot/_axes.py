@@ -102,6 +102,12 @@ def _cycle(ax, fmt, kwargs):
     index = sum(1 for line in ax.get_lines()
                 if not line.get_label().startswith("_")
                 and line.get_gid() != "vtol")
+    return _style(index)
+
+
+def _style(index):
+    """The style keywords of the `index`-th curve (from 0): the one rule
+    of the package's figures (``line_style``, ``_cycle``)."""
     style = {"linestyle": _LINESTYLES[index % len(_LINESTYLES)]}
     if index >= len(_LINESTYLES):
         style.update(marker=_MARKERS[(index // len(_LINESTYLES) - 1)

@@ -8,7 +8,6 @@ import numpy as np
 from .. import _validate
 from ..validation.analysis import MonteCarloResult
 from ._axes import (
-    _LINESTYLES,
     _STYLE_KEYS,
     ENERGY_LABEL,
     _cycle,
@@ -18,6 +17,7 @@ from ._axes import (
     _lines_array,
     _rc,
     _set_title,
+    _style,
 )
 
 __all__ = ["monte_carlo_plot"]
@@ -97,9 +97,9 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
                                   **kwargs)
                 lines[0, 0].append(line)
             else:
+                # The line style of the rule (a patch takes no marker).
                 style = {} if _STYLE_KEYS & set(kwargs) else {
-                    "linestyle": _LINESTYLES[len(axes.patches)
-                                             % len(_LINESTYLES)]}
+                    "linestyle": _style(len(axes.patches))["linestyle"]}
                 _, _, patches = axes.hist(
                     costs, bins=bins, density=True, histtype="step",
                     label=name, **style, **kwargs)

@@ -6,10 +6,13 @@ labelled axes with units where the quantity has one."""
 import inspect
 
 import control as ct
+import figure_checks
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from figure_checks import figure_problems
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from matplotlib.lines import Line2D
 
 import control_shapers as cs
@@ -179,7 +182,7 @@ def test_figure_checks_see_the_faults():
     fig, ax = plt.subplots()
     t = np.linspace(0.0, 1.0, 50)
     ax.plot(t, np.ones_like(t), label="a")
-    ax.plot(t, np.zeros_like(t), label="b")
+    ax.plot(t, np.zeros_like(t), "--", label="b")
     ax.set_ylim(-0.05, 1.05)
     ax.legend(loc="upper left")
     ax.set_xlabel("Time")
@@ -207,3 +210,113 @@ def test_coincident_impulses_are_drawn_side_by_side():
     for stem, shaper in zip(stems, (ZV, ZVD)):
         xs = np.asarray(stem.get_xdata(), dtype=float)
         np.testing.assert_array_equal(xs[::3], shaper.times)
+
+
+def _two_curves(second_style, legend=True):
+    fig, ax = plt.subplots()
+    t = np.linspace(0.0, 1.0, 50)
+    ax.plot(t, t, color="tab:blue", label="first")
+    ax.plot(t, t**2, label="second", **second_style)
+    ax.set_xlabel("Time [s]")
+    ax.set_ylabel("Energy [J]")
+    ax.set_title("Two curves")
+    if legend:
+        ax.legend(loc="upper left")
+    return fig
+
+
+def test_luminance_is_rec709_of_linear_srgb():
+    # Closed forms: the primaries' weights, and sRGB 0.5 = 0.2140 linear.
+    assert figure_checks.luminance("white") == pytest.approx(1.0)
+    assert figure_checks.luminance("black") == 0.0
+    assert figure_checks.luminance((1, 0, 0)) == pytest.approx(0.2126)
+    assert figure_checks.luminance((0, 1, 0)) == pytest.approx(0.7152)
+    assert figure_checks.luminance((0, 0, 1)) == pytest.approx(0.0722)
+    assert figure_checks.luminance("0.5") == pytest.approx(0.21404, abs=1e-5)
+
+
+def test_figure_checks_see_lines_alike_in_grey():
+    """Two solid curves told apart by colour only (tab:blue and tab:green,
+    luminance 0.17 and 0.26) fail, in the lines and in the legend; a
+    dashed style, a marker or a grey level 0.25 away passes."""
+    plt.close("all")
+    fig = _two_curves({"color": "tab:green"})
+    problems = figure_problems(fig)
+    assert len(problems) == 1 and "look alike in grey" in problems[0]
+    assert "'first' and 'second'" in problems[0]
+    fig = _two_curves({"color": "tab:green"}, legend=False)
+    assert len(figure_problems(fig)) == 1       # labelled, no legend
+    for style in ({"color": "tab:green", "linestyle": "--"},
+                  {"color": "tab:green", "marker": "o"},
+                  {"color": "0.8"},             # luminance 0.60
+                  {"color": "tab:green", "linestyle": (0, (6, 3))}):
+        assert figure_problems(_two_curves(style)) == [], style
+    plt.close("all")
+
+
+def test_figure_checks_grey_legend_entries_and_patches():
+    """Two unfilled histogram patches (lines) alike in grey fail, dashed
+    ones pass; an unlabelled filled patch or an image is exempt."""
+    plt.close("all")
+    rng = np.random.default_rng(0)
+    for styles, count in ((("-", "-"), 1), (("-", "--"), 0)):
+        fig, ax = plt.subplots()
+        for name, color, ls in zip("ab", ("tab:blue", "tab:green"), styles):
+            ax.hist(rng.normal(size=200), histtype="step", color=color,
+                    label=name, linestyle=ls)
+        ax.axvspan(-0.5, 0.5, color="tab:blue", alpha=0.2)
+        ax.imshow(np.eye(3), extent=(-3, -2, 0, 0.1), aspect="auto")
+        ax.set_xlabel("Energy [J]")
+        ax.set_ylabel("Probability density")
+        ax.set_title("Histograms")
+        ax.legend(loc="upper right")
+        grey = [p for p in figure_problems(fig) if "in grey" in p]
+        assert len(grey) == count, grey
+        plt.close(fig)
+
+
+def test_figure_checks_read_legend_entries_as_drawn():
+    """A legend whose entries lost the curves' styles fails: the reader
+    matches curves through the legend."""
+    plt.close("all")
+    fig = _two_curves({"color": "tab:green", "linestyle": "--"})
+    for handle in fig.axes[0].get_legend().legend_handles:
+        handle.set_linestyle("-")
+    problems = figure_checks.grey_problems(fig)
+    assert len(problems) == 1 and "'first' and 'second'" in problems[0]
+    plt.close(fig)
+
+
+def test_package_line_styles_read_in_grey():
+    """Eight curves in one colour, drawn with cs.line_style: no two alike
+    in grey (style or marker differ)."""
+    plt.close("all")
+    fig, ax = plt.subplots()
+    t = np.linspace(0.0, 1.0, 40)
+    for k in range(8):
+        ax.plot(t, t + k, color="k", label=f"c{k}", **cs.line_style(k))
+    ax.set_xlabel("Time [s]")
+    ax.set_ylabel("Energy [J]")
+    ax.set_title("Eight curves")
+    assert figure_checks.grey_problems(fig) == []
+    plt.close(fig)
+
+
+@given(st.one_of(st.integers(-10**6, 10**6), st.floats(allow_nan=True),
+                 st.booleans(), st.text(max_size=3), st.none(),
+                 st.sampled_from([np.int64(3), np.uint8(7), 2.0, 1j])))
+@settings(max_examples=80, deadline=None)
+def test_line_style_refuses_hostile_index(index):
+    integer = isinstance(index, (int, np.integer)) and not isinstance(
+        index, bool)
+    if integer and index >= 0:
+        style = cs.line_style(index)
+        assert style["linestyle"] in ("-", "--", "-.", ":")
+        assert ("marker" in style) == (index >= 4)
+        assert style == cs.line_style(int(index) + 24) or index < 4
+    elif integer:
+        with pytest.raises(ValueError, match="index"):
+            cs.line_style(index)
+    else:
+        with pytest.raises(TypeError, match="index"):
+            cs.line_style(index)
