@@ -320,3 +320,30 @@ def test_line_style_refuses_hostile_index(index):
     else:
         with pytest.raises(TypeError, match="index"):
             cs.line_style(index)
+
+
+@settings(deadline=None, max_examples=8)
+@given(st.integers(2, 12), st.floats(0.0, 0.3))
+def test_any_number_of_curves_reads_in_grey(ncurves, zeta):
+    """Every curve of a plot of 2 to 12 shapers (6 for the impulse plot's
+    markers) differs in grey from the others, in the axes and the
+    legend."""
+    shapers = [cs.ZV(w, zeta).with_name(f"ZV {k}") for k, w in
+               enumerate(np.linspace(0.8, 1.2, ncurves))]
+    plant = paper.spring_mass_dashpot()
+    mode = cs.MechanicalSystem(1.0, 0.2, 1.0, 1.0).to_ss(name="mode")
+    draws = [
+        lambda: cs.residual_vibration_plot(
+            cs.residual_vibration_response(shapers, 1.0, zeta)),
+        lambda: cs.residual_response_plot(cs.residual_response(
+            shapers, plant, num=5)),
+        lambda: cs.profile_plot(cs.profile_response(shapers)),
+        lambda: cs.shaped_response_plot([cs.shaped_response(mode, s)
+                                         for s in shapers]),
+        lambda: cs.impulse_plot(shapers[:6]),
+    ]
+    for draw in draws:
+        plt.close("all")
+        cplt = draw()
+        assert figure_checks.grey_problems(cplt.figure) == []
+    plt.close("all")
