@@ -4,10 +4,13 @@ These need the docs extra (``pip install ".[docs]"``); without it they are
 skipped.  The docs build (``sphinx -W``, CI) exercises them on every page.
 """
 
+import dataclasses
+import functools
 import html
 import inspect
 import pathlib
 import sys
+from typing import NamedTuple
 
 import pytest
 
@@ -16,7 +19,9 @@ pytest.importorskip("sphinx", reason="needs the docs extra")
 
 from docutils.frontend import get_default_settings  # noqa: E402
 from docutils.parsers.rst import Parser  # noqa: E402
+from numpydoc.docscrape import ClassDoc  # noqa: E402
 from sphinx.ext import autosummary  # noqa: E402
+from sphinx.pycode import ModuleAnalyzer  # noqa: E402
 
 import control_shapers as cs  # noqa: E402
 
@@ -241,3 +246,119 @@ def test_pending_formulas_let_through_and_kept_short(tmp_path):
                                ("c.html", "listed as pending but not shown "
                                           "(delete it from cs_ascii_pending"
                                           ".py)")]
+
+
+def _documented_in_sections(cls, sections=("Attributes", "Parameters")):
+    """{name: description} of the entries of `cls`'s docstring sections
+    (``a, b : float`` documents both)."""
+    doc = ClassDoc(cls, config={"show_class_members": False})
+    found = {}
+    for section in sections:
+        for param in doc[section]:
+            for name in param.name.split(","):
+                found.setdefault(name.strip(), " ".join(param.desc).strip())
+    return found
+
+
+def _attribute_comments(cls):
+    """{name: text} of the ``#:`` doc comments of `cls`'s class body, as
+    autodoc reads them."""
+    docs = ModuleAnalyzer.for_module(cls.__module__).find_attr_docs()
+    return {attr: " ".join(lines).strip()
+            for (owner, attr), lines in docs.items()
+            if owner == cls.__qualname__}
+
+
+def _public_members(cls):
+    """{name: (defining package class, raw member)}: the public members
+    of `cls` declared by the package (its own and its package bases')."""
+    members = {}
+    for base in reversed(cls.__mro__):
+        if base.__module__.startswith("control_shapers"):
+            members.update({name: (base, raw)
+                            for name, raw in vars(base).items()
+                            if not name.startswith("_")})
+    return members
+
+
+def _undocumented(cls):
+    """The public members of `cls` a reader finds no description of."""
+    fields = set(getattr(cls, "_fields", ())) if issubclass(cls, tuple) \
+        else set()
+    if dataclasses.is_dataclass(cls):
+        fields |= {f.name for f in dataclasses.fields(cls)}
+    missing = []
+    for name, (owner, raw) in sorted(_public_members(cls).items()):
+        if name in fields:
+            # A field's own docstring is "Alias for field number 0": it
+            # is documented in the class's Attributes (or Parameters).
+            described = _documented_in_sections(cls).get(name)
+        elif isinstance(raw, (classmethod, staticmethod)):
+            described = raw.__func__.__doc__
+        elif callable(raw) or inspect.isdatadescriptor(raw) \
+                or isinstance(raw, functools.cached_property):
+            described = raw.__doc__
+        else:                       # a value: a #: comment, or Attributes
+            described = _attribute_comments(owner).get(name) or \
+                _documented_in_sections(owner, ("Attributes",)).get(name)
+        if not (described and described.strip()):
+            missing.append(f"{cls.__name__}.{name} (from {owner.__name__})")
+    return missing
+
+
+def test_every_public_member_is_described():
+    """numpydoc's class summaries and autodoc's member entries skip a
+    member without a docstring: every public method, property and class
+    attribute of every class of cs.__all__ (those of its package bases
+    included) has one, and every field of a named tuple or dataclass is
+    described in the class's docstring."""
+    missing = []
+    for name in cs.__all__:
+        cls = getattr(cs, name)
+        if isinstance(cls, type):
+            missing += _undocumented(cls)
+    assert missing == []
+
+
+def test_member_check_sees_the_faults():
+    """The check is not vacuous: an undocumented method, property, value
+    and field are reported; documented ones are not."""
+    class Value(cs.Shaper):
+        """A shaper with members.
+
+        Attributes
+        ----------
+        scale : float
+            Described here.
+        """
+
+        scale = 1.0
+        offset = 0.0
+
+        def bare(self):
+            return 1
+
+        @property
+        def size(self):
+            return 0
+
+        def said(self):
+            """Documented."""
+
+    class Pair(NamedTuple):
+        """Two numbers.
+
+        Attributes
+        ----------
+        low : float
+            The smaller.
+        """
+
+        low: float
+        high: float
+
+    Value.__module__ = Pair.__module__ = "control_shapers.shapers.shaper"
+    missing = _undocumented(Value)
+    assert {m.split(" ")[0] for m in missing} == {
+        "Value.bare", "Value.size", "Value.offset"}
+    assert [m.split(" ")[0] for m in _undocumented(Pair)] == ["Pair.high"]

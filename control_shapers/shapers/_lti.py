@@ -49,12 +49,18 @@ class _LTIProtocol:
     element); see the module notes."""
 
     # Not attributes of a TimeResponse: a continuous-time SISO element.
+    #: Sample time, 0: continuous time, as python-control marks a system.
     dt = 0
+    #: Number of inputs, 1 (python-control's ``ninputs``).
     ninputs = 1
+    #: Number of outputs, 1 (python-control's ``noutputs``).
     noutputs = 1
     # bode_plot reads these from response data.
+    #: None: ``ct.bode_plot`` chooses whether to draw the phase.
     plot_phase = None
+    #: None: python-control's default squeezing of responses.
     squeeze = None
+    #: None: ``ct.bode_plot`` makes its default title.
     title = None
 
     @property
