@@ -6,7 +6,7 @@ checks the exit status and that every PNG the script announces exists and
 is not empty.  Every figure is checked as it is saved (a hook on
 ``Figure.savefig`` in the subprocess runs
 :func:`figure_checks.figure_problems`): a title, labelled axes with units,
-no legend over data.
+no legend over data, lines distinguishable in grey.
 """
 
 import json

@@ -156,7 +156,8 @@ def _two_parameter_map(**kw):
 @pytest.mark.parametrize("name", sorted(CASES) + ["two-parameter map"])
 def test_reads_at_a_glance(name):
     """Title, labelled axes with units, no legend over data (after the
-    figure is drawn), for the default call of every plot."""
+    figure is drawn), lines distinguishable in grey, for the default call
+    of every plot."""
     plt.close("all")
     draw = _two_parameter_map if name == "two-parameter map" \
         else CASES[name][0]
