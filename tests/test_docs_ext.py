@@ -362,3 +362,81 @@ def test_member_check_sees_the_faults():
     assert {m.split(" ")[0] for m in missing} == {
         "Value.bare", "Value.size", "Value.offset"}
     assert [m.split(" ")[0] for m in _undocumented(Pair)] == ["Pair.high"]
+
+
+def _explicit_attributes_gaps(cls, shown):
+    """Public attributes (properties, values) of `cls` and of its private
+    package bases (mixins, up to its first public base) that an explicit
+    Attributes section of its
+    docstring leaves out of numpydoc's summary (numpydoc lists the
+    section as written, instead of the class's properties)."""
+    if not ClassDoc(cls, config={"show_class_members": False})["Attributes"]:
+        return []                   # numpydoc lists the properties itself
+    listed = set(_documented_in_sections(cls, ("Attributes",)))
+    fields = set(getattr(cls, "_fields", ())) if issubclass(cls, tuple) \
+        else set()
+    own = [cls]
+    for base in cls.__mro__[1:] if shown else ():
+        if not base.__name__.startswith("_"):
+            break                   # a public base: on its own page
+        if base.__module__.startswith("control_shapers"):
+            own.append(base)
+    gaps = []
+    for base in own:
+        for name, raw in vars(base).items():
+            method = isinstance(raw, (classmethod, staticmethod)) or (
+                callable(raw) and not inspect.isdatadescriptor(raw))
+            if name.startswith("_") or method or name in fields:
+                continue
+            if name not in listed:
+                gaps.append(f"{cls.__name__}.{name}")
+    return sorted(set(gaps))
+
+
+def test_explicit_attribute_sections_list_every_attribute():
+    """A class docstring with an Attributes section lists every public
+    property and attribute of the class and of its private mixins (those
+    of a public base are on the base's page)."""
+    conf = {}
+    exec(compile((DOCS / "conf.py").read_text(encoding="utf-8"),
+                 str(DOCS / "conf.py"), "exec"), conf)
+    inherited = conf["numpydoc_show_inherited_class_members"]
+    gaps = []
+    for name in cs.__all__:
+        cls = getattr(cs, name)
+        if isinstance(cls, type):
+            gaps += _explicit_attributes_gaps(
+                cls, inherited.get(f"control_shapers.{name}", True))
+    assert gaps == []
+
+
+def test_attribute_section_check_sees_the_gaps():
+    class _Mixin:
+        @property
+        def mixed(self):
+            """From a private mixin."""
+
+    class Listed(_Mixin, cs.Shaper):
+        """A shaper.
+
+        Attributes
+        ----------
+        listed : float
+            Listed.
+        """
+
+        listed = 1.0
+        unlisted = 2.0
+
+        @property
+        def hidden(self):
+            """Not in the section."""
+
+        def method(self):
+            """Methods are summarised by numpydoc itself."""
+
+    _Mixin.__module__ = Listed.__module__ = "control_shapers.shapers.shaper"
+    assert _explicit_attributes_gaps(Listed, True) == [
+        "Listed.hidden", "Listed.mixed", "Listed.unlisted"]
+    assert _explicit_attributes_gaps(Listed, False) == [
+        "Listed.hidden", "Listed.unlisted"]

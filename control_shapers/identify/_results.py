@@ -131,6 +131,10 @@ class ModeEstimates(tuple):
         without a mode).
     reason : str or None
         Why no mode was reported, for an empty result; else None.
+    wn : ndarray
+        Undamped natural frequencies of the modes, rad/s.
+    zeta : ndarray
+        Damping ratios of the modes.
 
     Notes
     -----

@@ -66,6 +66,10 @@ class BangBang:
     u_max : float
         The control bound.
     name : str or None
+    duration : float
+        Duration of the maneuver in seconds (= `t_final`).
+    num_switches : int
+        Number of switch times k.
 
     Raises
     ------

@@ -185,6 +185,10 @@ class ScheduledShaper:
         The shaper of each cell.
     name : str or None
         The name.
+    num_cells : int
+        Number of cells.
+    duration : float
+        The longest duration of the cells' shapers, in seconds.
 
     Raises
     ------

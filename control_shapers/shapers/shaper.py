@@ -65,6 +65,21 @@ class Shaper(_LTIProtocol, _ExportMixin):
         Read-only impulse times in seconds, increasing.
     name : str or None
         The shaper's name.
+    duration : float
+        Time of the last impulse in seconds (the delay the shaper adds).
+    design_poles : ndarray
+        Poles of the modes the shaper was designed for (rad/s).
+    sysname : str
+        Name shown in python-control's plot legends.
+    omega, frdata, magnitude, phase : ndarray
+        python-control's frequency-response data of the shaper: the
+        frequencies (rad/s), the exact response, its magnitude and phase
+        (rad).
+    input_labels, output_labels : list of str
+        The signal names python-control gives a SISO element.
+    dt, ninputs, noutputs, plot_phase, squeeze, title
+        python-control's attributes of a continuous-time SISO element
+        (0, 1, 1 and None for its plot defaults).
 
     Notes
     -----

@@ -66,6 +66,8 @@ class MonteCarloResult:
         The percentiles of `costs` for each shaper.
     mean : ndarray (nshapers,)
         Mean residual energy of each shaper.
+    nsamples : int
+        Number of samples.
     """
 
     def __init__(self, samples, names, shapers, labels, costs, percentiles,
