@@ -366,15 +366,17 @@ def test_member_check_sees_the_faults():
 
 def _explicit_attributes_gaps(cls, shown):
     """Public attributes (properties, values) of `cls` and of its private
-    package bases (mixins, up to its first public base) that an explicit
-    Attributes section of its
-    docstring leaves out of numpydoc's summary (numpydoc lists the
-    section as written, instead of the class's properties)."""
-    if not ClassDoc(cls, config={"show_class_members": False})["Attributes"]:
-        return []                   # numpydoc lists the properties itself
+    package bases (mixins, up to its first public base) left out of
+    numpydoc's summary: by an explicit Attributes section of its
+    docstring (numpydoc lists the section as written, instead of the
+    class's properties), or, without one, values that are not None."""
+    explicit = bool(
+        ClassDoc(cls, config={"show_class_members": False})["Attributes"])
     listed = set(_documented_in_sections(cls, ("Attributes",)))
     fields = set(getattr(cls, "_fields", ())) if issubclass(cls, tuple) \
         else set()
+    if dataclasses.is_dataclass(cls):       # in Parameters (tested above)
+        fields |= {f.name for f in dataclasses.fields(cls)}
     own = [cls]
     for base in cls.__mro__[1:] if shown else ():
         if not base.__name__.startswith("_"):
@@ -388,7 +390,11 @@ def _explicit_attributes_gaps(cls, shown):
                 callable(raw) and not inspect.isdatadescriptor(raw))
             if name.startswith("_") or method or name in fields:
                 continue
-            if name not in listed:
+            # Without a section numpydoc lists the properties and the
+            # attributes that are None, not other values.
+            auto = raw is None or inspect.isdatadescriptor(raw) or isinstance(
+                raw, functools.cached_property)
+            if name not in listed and (explicit or not auto):
                 gaps.append(f"{cls.__name__}.{name}")
     return sorted(set(gaps))
 
@@ -440,3 +446,20 @@ def test_attribute_section_check_sees_the_gaps():
         "Listed.hidden", "Listed.mixed", "Listed.unlisted"]
     assert _explicit_attributes_gaps(Listed, False) == [
         "Listed.hidden", "Listed.unlisted"]
+
+
+def test_attribute_check_without_a_section():
+    """Without an Attributes section numpydoc lists properties and None
+    attributes itself, not other values: those are reported."""
+    class Bare(cs.Shaper):
+        """A shaper with no Attributes section."""
+
+        count = 3
+        nothing = None
+
+        @property
+        def shown(self):
+            """Listed by numpydoc."""
+
+    Bare.__module__ = "control_shapers.shapers.shaper"
+    assert _explicit_attributes_gaps(Bare, True) == ["Bare.count"]

@@ -230,6 +230,30 @@ class Smoother(_LTIProtocol):
     name : str, optional
         Name used in printouts and plot legends.
 
+    Attributes
+    ----------
+    breakpoints : ndarray
+        Piece edges in seconds (read-only, increasing).
+    coefficients : ndarray
+        Local polynomial coefficients per piece (read-only).
+    degree : int
+        Polynomial degree of the pieces.
+    duration : float
+        End of the support in seconds (the delay the smoother adds).
+    name : str or None
+        The smoother's name.
+    sysname : str
+        Name shown in python-control's plot legends.
+    omega, frdata, magnitude, phase : ndarray
+        python-control's frequency-response data of the smoother: the
+        frequencies (rad/s), the exact response, its magnitude and phase
+        (rad).
+    input_labels, output_labels : list of str
+        The signal names python-control gives a SISO element.
+    dt, ninputs, noutputs, plot_phase, squeeze, title
+        python-control's attributes of a continuous-time SISO element
+        (0, 1, 1 and None for its plot defaults).
+
     Notes
     -----
     The area ``integral w`` is the DC gain (1 for a smoother built by
