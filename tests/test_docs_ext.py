@@ -4,10 +4,13 @@ These need the docs extra (``pip install ".[docs]"``); without it they are
 skipped.  The docs build (``sphinx -W``, CI) exercises them on every page.
 """
 
+import dataclasses
+import functools
 import html
 import inspect
 import pathlib
 import sys
+from typing import NamedTuple
 
 import pytest
 
@@ -18,7 +21,9 @@ from docutils.frontend import get_default_settings  # noqa: E402
 from docutils.parsers.rst import Parser  # noqa: E402
 from hypothesis import given  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
+from numpydoc.docscrape import ClassDoc  # noqa: E402
 from sphinx.ext import autosummary  # noqa: E402
+from sphinx.pycode import ModuleAnalyzer  # noqa: E402
 
 import control_shapers as cs  # noqa: E402
 
@@ -303,3 +308,220 @@ def test_every_ascii_formula_fails(tmp_path):
                   in math) == [("a.html", "an ASCII formula in inline code"),
                                ("a.html", "an ASCII formula in inline code"),
                                ("b.html", "LaTeX in inline code")]
+
+
+def _documented_in_sections(cls, sections=("Attributes", "Parameters")):
+    """{name: description} of the entries of `cls`'s docstring sections
+    (``a, b : float`` documents both)."""
+    doc = ClassDoc(cls, config={"show_class_members": False})
+    found = {}
+    for section in sections:
+        for param in doc[section]:
+            for name in param.name.split(","):
+                found.setdefault(name.strip(), " ".join(param.desc).strip())
+    return found
+
+
+def _attribute_comments(cls):
+    """{name: text} of the ``#:`` doc comments of `cls`'s class body, as
+    autodoc reads them."""
+    docs = ModuleAnalyzer.for_module(cls.__module__).find_attr_docs()
+    return {attr: " ".join(lines).strip()
+            for (owner, attr), lines in docs.items()
+            if owner == cls.__qualname__}
+
+
+def _public_members(cls):
+    """{name: (defining package class, raw member)}: the public members
+    of `cls` declared by the package (its own and its package bases')."""
+    members = {}
+    for base in reversed(cls.__mro__):
+        if base.__module__.startswith("control_shapers"):
+            members.update({name: (base, raw)
+                            for name, raw in vars(base).items()
+                            if not name.startswith("_")})
+    return members
+
+
+def _undocumented(cls):
+    """The public members of `cls` a reader finds no description of."""
+    fields = set(getattr(cls, "_fields", ())) if issubclass(cls, tuple) \
+        else set()
+    if dataclasses.is_dataclass(cls):
+        fields |= {f.name for f in dataclasses.fields(cls)}
+    missing = []
+    for name, (owner, raw) in sorted(_public_members(cls).items()):
+        if name in fields:
+            # A field's own docstring is "Alias for field number 0": it
+            # is documented in the class's Attributes (or Parameters).
+            described = _documented_in_sections(cls).get(name)
+        elif isinstance(raw, (classmethod, staticmethod)):
+            described = raw.__func__.__doc__
+        elif callable(raw) or inspect.isdatadescriptor(raw) \
+                or isinstance(raw, functools.cached_property):
+            described = raw.__doc__
+        else:                       # a value: a #: comment, or Attributes
+            described = _attribute_comments(owner).get(name) or \
+                _documented_in_sections(owner, ("Attributes",)).get(name)
+        if not (described and described.strip()):
+            missing.append(f"{cls.__name__}.{name} (from {owner.__name__})")
+    return missing
+
+
+def test_every_public_member_is_described():
+    """numpydoc's class summaries and autodoc's member entries skip a
+    member without a docstring: every public method, property and class
+    attribute of every class of cs.__all__ (those of its package bases
+    included) has one, and every field of a named tuple or dataclass is
+    described in the class's docstring."""
+    missing = []
+    for name in cs.__all__:
+        cls = getattr(cs, name)
+        if isinstance(cls, type):
+            missing += _undocumented(cls)
+    assert missing == []
+
+
+def test_member_check_sees_the_faults():
+    """The check is not vacuous: an undocumented method, property, value
+    and field are reported; documented ones are not."""
+    class Value(cs.Shaper):
+        """A shaper with members.
+
+        Attributes
+        ----------
+        scale : float
+            Described here.
+        """
+
+        scale = 1.0
+        offset = 0.0
+
+        def bare(self):
+            return 1
+
+        @property
+        def size(self):
+            return 0
+
+        def said(self):
+            """Documented."""
+
+    class Pair(NamedTuple):
+        """Two numbers.
+
+        Attributes
+        ----------
+        low : float
+            The smaller.
+        """
+
+        low: float
+        high: float
+
+    Value.__module__ = Pair.__module__ = "control_shapers.shapers.shaper"
+    missing = _undocumented(Value)
+    assert {m.split(" ")[0] for m in missing} == {
+        "Value.bare", "Value.size", "Value.offset"}
+    assert [m.split(" ")[0] for m in _undocumented(Pair)] == ["Pair.high"]
+
+
+def _explicit_attributes_gaps(cls, shown):
+    """Public attributes (properties, values) of `cls` and of its private
+    package bases (mixins, up to its first public base) left out of
+    numpydoc's summary: by an explicit Attributes section of its
+    docstring (numpydoc lists the section as written, instead of the
+    class's properties), or, without one, values that are not None."""
+    explicit = bool(
+        ClassDoc(cls, config={"show_class_members": False})["Attributes"])
+    listed = set(_documented_in_sections(cls, ("Attributes",)))
+    fields = set(getattr(cls, "_fields", ())) if issubclass(cls, tuple) \
+        else set()
+    if dataclasses.is_dataclass(cls):       # in Parameters (tested above)
+        fields |= {f.name for f in dataclasses.fields(cls)}
+    own = [cls]
+    for base in cls.__mro__[1:] if shown else ():
+        if not base.__name__.startswith("_"):
+            break                   # a public base: on its own page
+        if base.__module__.startswith("control_shapers"):
+            own.append(base)
+    gaps = []
+    for base in own:
+        for name, raw in vars(base).items():
+            method = isinstance(raw, (classmethod, staticmethod)) or (
+                callable(raw) and not inspect.isdatadescriptor(raw))
+            if name.startswith("_") or method or name in fields:
+                continue
+            # Without a section numpydoc lists the properties and the
+            # attributes that are None, not other values.
+            auto = raw is None or inspect.isdatadescriptor(raw) or isinstance(
+                raw, functools.cached_property)
+            if name not in listed and (explicit or not auto):
+                gaps.append(f"{cls.__name__}.{name}")
+    return sorted(set(gaps))
+
+
+def test_explicit_attribute_sections_list_every_attribute():
+    """A class docstring with an Attributes section lists every public
+    property and attribute of the class and of its private mixins (those
+    of a public base are on the base's page)."""
+    conf = {}
+    exec(compile((DOCS / "conf.py").read_text(encoding="utf-8"),
+                 str(DOCS / "conf.py"), "exec"), conf)
+    inherited = conf["numpydoc_show_inherited_class_members"]
+    gaps = []
+    for name in cs.__all__:
+        cls = getattr(cs, name)
+        if isinstance(cls, type):
+            gaps += _explicit_attributes_gaps(
+                cls, inherited.get(f"control_shapers.{name}", True))
+    assert gaps == []
+
+
+def test_attribute_section_check_sees_the_gaps():
+    class _Mixin:
+        @property
+        def mixed(self):
+            """From a private mixin."""
+
+    class Listed(_Mixin, cs.Shaper):
+        """A shaper.
+
+        Attributes
+        ----------
+        listed : float
+            Listed.
+        """
+
+        listed = 1.0
+        unlisted = 2.0
+
+        @property
+        def hidden(self):
+            """Not in the section."""
+
+        def method(self):
+            """Methods are summarised by numpydoc itself."""
+
+    _Mixin.__module__ = Listed.__module__ = "control_shapers.shapers.shaper"
+    assert _explicit_attributes_gaps(Listed, True) == [
+        "Listed.hidden", "Listed.mixed", "Listed.unlisted"]
+    assert _explicit_attributes_gaps(Listed, False) == [
+        "Listed.hidden", "Listed.unlisted"]
+
+
+def test_attribute_check_without_a_section():
+    """Without an Attributes section numpydoc lists properties and None
+    attributes itself, not other values: those are reported."""
+    class Bare(cs.Shaper):
+        """A shaper with no Attributes section."""
+
+        count = 3
+        nothing = None
+
+        @property
+        def shown(self):
+            """Listed by numpydoc."""
+
+    Bare.__module__ = "control_shapers.shapers.shaper"
+    assert _explicit_attributes_gaps(Bare, True) == ["Bare.count"]
