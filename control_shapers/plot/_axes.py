@@ -276,6 +276,17 @@ def _suptitle_text(fig):
     return text.get_text().replace("\n", " ") if text is not None else ""
 
 
+def _include_zero(axes):
+    """Make the y-limits of `axes` include 0, as autoscaling goes on.
+
+    A command starts from rest: without 0 on the axis its first step
+    looks as if it started from the bottom of the axes.
+    """
+    x0 = axes.dataLim.x0 if np.isfinite(axes.dataLim.x0) else 0.0
+    axes.update_datalim([(x0, 0.0)], updatex=False)
+    axes.autoscale_view()
+
+
 def _lines_array(shape):
     lines = np.empty(shape, dtype=object)
     for index in np.ndindex(shape):

@@ -5,6 +5,8 @@ computed by :func:`~control_shapers.compare_shapers`.  Frequencies are
 undamped natural frequencies in rad/s; ``Hz=True`` only relabels the axis.
 """
 
+import re
+
 import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
@@ -32,6 +34,15 @@ def _tick_label(value, pos=None):
     return f"{value:g}" if value > 0 else ""
 
 
+def _measured_name(data):
+    """Legend entry of the measured curve: an FRD's own name, else
+    'measured'."""
+    name = getattr(data, "name", None)
+    if not name or re.fullmatch(r"sys\[\d+\]", name):
+        return "measured"
+    return name
+
+
 def _measured(data):
     """(omega, magnitude, ylabel, yscale) of `data` for the top axes."""
     if isinstance(data, ct.FrequencyResponseData):
@@ -40,7 +51,7 @@ def _measured(data):
                 "data must be a SISO FrequencyResponseData")
         return (np.asarray(data.omega, dtype=float),
                 np.abs(data(1j * np.asarray(data.omega, dtype=float))),
-                "Magnitude", "log")
+                "Magnitude [output/input]", "log")
     try:
         omega, psd = data
     except (TypeError, ValueError):
@@ -51,7 +62,7 @@ def _measured(data):
     if psd.size != omega.size:
         raise ct.ControlDimension(f"data: omega has {omega.size} points, psd "
                                   f"{psd.size}")
-    return omega, psd, "Power spectral density", "log"
+    return omega, psd, "Power spectral density [unit\u00b2 s/rad]", "log"
 
 
 def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
@@ -121,7 +132,7 @@ def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
             w, y, ylabel, yscale = measured
             top = axs[0, 0]
             lines[0, 0] = top.plot(w * scale, y, color="0.2", lw=1.0,
-                                   label="measured")
+                                   label=_measured_name(data))
             top.set_yscale(yscale)
             top.set_ylabel(ylabel)
         bottom = axs[-1, 0]
@@ -136,6 +147,10 @@ def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
         legends[-1, 0] = _legend(bottom, "outside" if outside else legend_loc,
                                  under=False, fontsize="small",
                                  frameon=not outside)
+        if measured is not None:
+            # The one entry of the measured curve, in a corner off it.
+            legends[0, 0] = _legend(axs[0, 0], "auto" if outside
+                                    else legend_loc, fontsize="small")
         if title is not False and (title is not None or ax is None):
             fig.suptitle("Shaper comparison" if title is None else str(title))
     return ct.ControlPlot(lines, axs, fig, legend=legends)
@@ -169,7 +184,8 @@ def _shade_bands(axs, modes, scale, unit):
             lambda v, _: _tick_label(v) if _mantissa(v) in (2, 5) else ""))
         a.grid(True, which="both", alpha=0.3)
     for i, mode in enumerate(modes):
-        axs[0, 0].annotate(f"mode {i + 1}\n{mode.wn * scale:.3g} {unit}",
+        # The API's 0-based mode index, as in wn0, wn1 of a plant.
+        axs[0, 0].annotate(f"mode {i}\n{mode.wn * scale:.3g} {unit}",
                            (mode.wn_interval[1] * scale, 1.0),
                            xycoords=("data", "axes fraction"), xytext=(3, -4),
                            textcoords="offset points", ha="left", va="top",

@@ -21,6 +21,7 @@ from ._axes import (
     _cycle,
     _fit_suptitle,
     _get_axes,
+    _include_zero,
     _labels,
     _legend,
     _lines_array,
@@ -136,6 +137,7 @@ def shaped_response_plot(responses, *fmt, ax=None, label=None, title=None,
         if with_inputs:
             axs[1, 0].set_ylabel(
                 " ".join(["Shaped command"] + ylabels[1:]).strip())
+            _include_zero(axs[1, 0])
         axs[-1, 0].set_xlabel("Time [s]")
         for axes in axs[:, 0]:
             axes.grid(True)

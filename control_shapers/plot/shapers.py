@@ -10,7 +10,6 @@ band of frequencies and the control profile over time.
 import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.transforms import offset_copy
 
 from .. import _validate
 from ..residual.vibration import ResidualVibrationResponse
@@ -22,6 +21,7 @@ from ._axes import (
     _as_list,
     _cycle,
     _get_axes,
+    _include_zero,
     _labels,
     _legend,
     _lines_array,
@@ -30,8 +30,6 @@ from ._axes import (
 )
 
 __all__ = ["impulse_plot", "residual_vibration_plot", "profile_plot"]
-
-_STEM_OFFSET = 3.0      # points between the stems of successive shapers
 
 # Keywords of impulse_plot that style the stems only (the markers get
 # their own line style and the stems' color).
@@ -103,15 +101,11 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
                 [times, times, np.full_like(times, np.nan)]).ravel()
             ys = np.column_stack(
                 [np.zeros_like(amps), amps, np.full_like(amps, np.nan)]).ravel()
-            # Solid stems (coincident dashed stems look broken); the
-            # markers tell the shapers apart without colour.
+            # Solid stems (coincident dashed stems look broken), drawn at
+            # the true times; a marker shape per shaper, drawn above every
+            # stem, tells coincident impulses apart.
             index = sum(1 for line in axes.get_lines()
                         if not line.get_label().startswith("_"))
-            # Each shaper's stems a few points to the side of the last
-            # one's, so that impulses at equal times do not hide each other
-            # (the offset is in display units: the data stay exact).
-            shift = offset_copy(axes.transData, fig=fig, units="points",
-                                x=_STEM_OFFSET * index)
             stem, = axes.plot(xs, ys, *fmt, label="_nolegend_", **kwargs)
             # Markers in the stems' color, with the marker of fmt/kwargs
             # (else one marker shape per shaper).
@@ -124,9 +118,7 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
                 color=stem.get_color(), label=name,
                 **{key: value for key, value in kwargs.items()
                    if key not in _LINE_ONLY})
-            # Shifted after plotting: the data limits are the data's.
-            stem.set_transform(shift)
-            marks.set_transform(shift)
+            marks.set_zorder(stem.get_zorder() + 0.5)
             lines[0, 0] += [stem, marks]
         axes.set_xlabel("Time [s]")
         axes.set_ylabel("Amplitude")
@@ -292,6 +284,7 @@ def profile_plot(data, *fmt, ax=None, label=None, title=None,
             lines[0, 0].append(line)
         axes.set_xlabel("Time [s]")
         axes.set_ylabel(COMMAND_LABEL)
+        _include_zero(axes)
         axes.grid(True)
         legends = np.full((1, 1), None, dtype=object)
         legends[0, 0] = _legend(axes, legend_loc)

@@ -499,13 +499,14 @@ def test_plot_with_frd_and_hz(comparison):
     assert cplt.axes.shape == (2, 1)
     top, bottom = cplt.axes[:, 0]
     assert bottom.get_xlabel() == "Frequency [Hz]"
-    assert top.get_ylabel() == "Magnitude"
+    assert top.get_ylabel() == "Magnitude [output/input]"
     # Hz only relabels: the curves are the same numbers divided by 2 pi.
     np.testing.assert_allclose(cplt.lines[1, 0][0].get_xdata(),
                                comparison.omega / (2 * np.pi))
     np.testing.assert_allclose(cplt.lines[0, 0][0].get_ydata(),
                                np.abs(sys(1j * omega)), rtol=1e-12)
     assert cplt.legend[1, 0] is None
+    assert cplt.legend[0, 0] is None
     assert cplt.figure._suptitle is None
 
 
@@ -515,7 +516,7 @@ def test_plot_with_psd_and_given_axes(comparison):
     cplt = comparison.plot(data=(omega, 1 / (1 + omega ** 2)), ax=axs,
                            legend_loc="upper right")
     assert cplt.figure is fig
-    assert axs[0].get_ylabel() == "Power spectral density"
+    assert axs[0].get_ylabel() == "Power spectral density [unit\u00b2 s/rad]"
     with pytest.raises(ValueError, match="ax must hold 1 axes"):
         comparison.plot(ax=axs)
     with pytest.raises(TypeError, match="FrequencyResponseData or a pair"):

@@ -4,6 +4,7 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+from figure_checks import figure_problems
 
 import control_shapers as cs
 from control_shapers import paper
@@ -122,3 +123,26 @@ def test_frequency_responses_of_shapers_plot_with_bode():
     np.testing.assert_allclose(
         cplt.lines[0, 0][0].get_ydata(),
         np.abs(cs.Shaper([0.5, 0.5], [0.0, np.pi])(1j * omega)))
+
+
+def test_compare_chart_names_bands_by_index_and_the_measured_curve():
+    """The bands carry the API's 0-based mode index and frequency; the
+    measured FRF has a legend entry of its own (its name), off its curve;
+    its magnitude axis has a unit."""
+    modes = [{"wn": 2.0, "zeta": 0.02, "wn_interval": (1.6, 2.4)},
+             {"wn": 7.0, "zeta": 0.05, "wn_interval": (5.6, 8.4)}]
+    result = cs.compare_shapers(modes, ["ZV", "ZVD"])
+    omega = np.geomspace(0.6, 15, 200)
+    sys = ct.tf([4.0], [1, 0.08, 4]) + ct.tf([24.5], [1, 0.7, 49])
+    cplt = result.plot(data=ct.frd(sys, omega, name="machine"))
+    top = cplt.axes[0, 0]
+    assert [t.get_text() for t in top.texts] == ["mode 0\n2 rad/s",
+                                                 "mode 1\n7 rad/s"]
+    assert top.get_ylabel() == "Magnitude [output/input]"
+    assert [t.get_text() for t in cplt.legend[0, 0].get_texts()] == \
+        ["machine"]
+    unnamed = cs.compare_shapers_plot(result, data=ct.frd(sys, omega))
+    assert [t.get_text() for t in unnamed.legend[0, 0].get_texts()] == \
+        ["measured"]
+    assert figure_problems(cplt.figure) == []
+    plt.close("all")

@@ -194,16 +194,44 @@ def test_figure_checks_see_the_faults():
     assert figure_problems(fig) == []
 
 
-def test_coincident_impulses_are_drawn_side_by_side():
-    """ZV and ZVD both have an impulse at t = 0: their stems are offset on
-    the page, while the lines keep the exact times as data."""
+def test_coincident_impulses_are_told_apart_at_their_true_times():
+    """ZV and ZVD both have an impulse at t = 0: each shaper's stems and
+    markers are drawn at its exact times, with a marker shape of its own
+    drawn above every stem, so that no impulse is hidden or moved."""
     cplt = cs.impulse_plot([ZV, ZVD])
     cplt.figure.canvas.draw()
+    ax = cplt.axes[0, 0]
     stems = [line for line in cplt.lines[0, 0] if line.get_label() ==
              "_nolegend_"]
-    assert len(stems) == 2
+    marks = [line for line in cplt.lines[0, 0] if line.get_label() !=
+             "_nolegend_"]
+    assert len(stems) == 2 and len(marks) == 2
     x0 = [line.get_transform().transform((0.0, 0.0))[0] for line in stems]
-    assert abs(x0[1] - x0[0]) >= 2.0                       # pixels apart
-    for stem, shaper in zip(stems, (ZV, ZVD)):
+    assert x0[0] == x0[1] == ax.transData.transform((0.0, 0.0))[0]
+    assert marks[0].get_marker() != marks[1].get_marker()
+    assert min(m.get_zorder() for m in marks) > max(
+        s.get_zorder() for s in stems)
+    for stem, mark, shaper in zip(stems, marks, (ZV, ZVD)):
         xs = np.asarray(stem.get_xdata(), dtype=float)
         np.testing.assert_array_equal(xs[::3], shaper.times)
+        np.testing.assert_array_equal(mark.get_xdata(), shaper.times)
+        np.testing.assert_array_equal(mark.get_ydata(), shaper.amplitudes)
+        assert mark.get_transform() == ax.transData
+
+
+def test_command_panels_include_zero():
+    """A command starts from rest: its axis shows 0, however far above 0
+    its first level is (ZVD's first impulse is 0.33 of the step)."""
+    plant = ct.tf([1.0], [1.0, 0.2, 1.0])
+    zvd = cs.ZVD(1.0, 0.1)
+    cplt = cs.shaped_response_plot(cs.shaped_response(plant, zvd))
+    lo, hi = cplt.axes[1, 0].get_ylim()
+    assert lo <= 0.0 < 1.0 <= hi
+    profile = cs.profile_plot(cs.profile_response([zvd]))
+    lo, hi = profile.axes[0, 0].get_ylim()
+    assert lo <= 0.0 < 1.0 <= hi
+    # Both signs: 0 lies inside already, the limits stay the data's.
+    bang = cs.Shaper([1.0, -2.0, 2.0], [0.0, 1.0, 2.0], name="bang")
+    profile = cs.profile_plot(cs.profile_response([bang]))
+    lo, hi = profile.axes[0, 0].get_ylim()
+    assert lo < -0.9 and hi > 0.9
