@@ -128,7 +128,7 @@ def classic_section(out, figures):
                                            omega_limits=(0.3, 1.8))
         residual_vibration_plot(data, vtol=vtol, ax=fig.add_subplot(),
                                 title="Classic shapers of the spring-mass-"
-                                      "dashpot (zeta = 0.1)")
+                                      r"dashpot ($\zeta$ = 0.1)")
         _save(fig, out, "classic_residual_vibration.png")
     return []
 

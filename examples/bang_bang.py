@@ -48,7 +48,7 @@ for axes, profile in zip(axs, profiles):
     axes.set_ylabel("Force u [N]")
     if axes is not axs[-1]:
         axes.set_xlabel("")
-fig.suptitle("Bang-bang profiles of the floating oscillator (|u| <= 1 N)")
+fig.suptitle("Bang-bang profiles of the floating oscillator (|u| \u2264 1 N)")
 save(fig, out, "bangbang_profiles.png")
 save(cs.residual_response_plot(
     cs.residual_response(profiles, plant), param_labels={"k": "k [N/m]"},
@@ -62,7 +62,9 @@ print("final state at k = 1:", np.round(response.states[:, -1], 9))
 title = "Time-optimal move of the floating oscillator at k = 1 N/m"
 cplt = cs.shaped_response_plot(response, output=0, label="mass 1 (pushed)",
                                title=title)
-cs.shaped_response_plot(response, output=1, label="mass 2", title=title)
+# Onto the output axes only: the force is one input, drawn once.
+cs.shaped_response_plot(response, output=1, label="mass 2",
+                        ax=cplt.axes[0, 0], title=False)
 cplt.axes[0, 0].set_ylabel("Position [m]")
 cplt.axes[1, 0].set_ylabel("Force u [N]")
 save(cplt, out, "bangbang_response.png")

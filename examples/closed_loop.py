@@ -91,7 +91,7 @@ responses = [cs.shaped_response(worst, sh.digitize(dt), timepts)
 cplt = cs.shaped_response_plot(
     responses, title="Closed loop: load angle at the softest shaft, k = "
     f"{k_soft['k']:.1f} N m/rad")
-cplt.axes[0, 0].set_ylabel("Load angle theta_l [rad]")
+cplt.axes[0, 0].set_ylabel(r"Load angle $\theta_l$ [rad]")
 cplt.axes[1, 0].set_ylabel("Reference r [rad]")
 save(cplt, out, "closed_loop_response.png")
 # The flexible mode's residual vibration over the box (mode 1 by frequency).

@@ -43,7 +43,9 @@ response = machine(1j * omega)
 noise = 0.01 * np.abs(response) * (rng.standard_normal(omega.size)
                                    + 1j * rng.standard_normal(omega.size))
 measured = ct.frd(response + noise, omega, name="measured")
-save(result.plot(data=measured), out, "compare_shapers.png")
+save(result.plot(data=measured, title="Two-mode machine, modes estimated at "
+                 "2 and 7 rad/s (\u00b120 %): the candidates' residual "
+                 "vibration"), out, "compare_shapers.png")
 
 # Verification on the true machine, one simulated mode at a time (exact
 # ZOH simulation: the shaper is put on a 1 ms grid first, keeping the sum

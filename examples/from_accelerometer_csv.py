@@ -10,7 +10,8 @@ zeta 0.105; 2 % sensor noise), written to a CSV file and read back with
 position and the measured acceleration, an SI shaper is designed over
 their intervals and checked on the true modes, and its C header is
 written for the firmware (``shaper_x.h``).  Writes
-from_accelerometer_csv.png (the measured and fitted acceleration).
+from_accelerometer_csv.png (the measured and fitted acceleration, the
+whole record and a zoom of 0.1 s at the first mode).
 """
 
 import os
@@ -78,15 +79,32 @@ print(f"shaper: {len(digital)} taps over {digital.duration * 1e3:.2f} ms; "
 
 # -- the fit ----------------------------------------------------------------
 fitted = ct.forced_response(modes.model, t, command).outputs + modes.offset
-fig, (ax, ax_res) = plt.subplots(2, 1, sharex=True, figsize=(9, 5.5),
-                                 layout="constrained")
+# At full length 6 s of a 3200 Hz record is a solid band: a second panel
+# zooms into 0.1 s around the time the chirp crosses the first mode.
+f_mode = modes.wn[0] / (2 * np.pi)
+t_mode = (f_mode - 10.0) / (120.0 - 10.0) * t[-1]
+zoom = (t_mode - 0.05, t_mode + 0.05)
+inside = (t >= zoom[0]) & (t <= zoom[1])
+fig = plt.figure(figsize=(9, 7.5), layout="constrained")
+ax, ax_zoom, ax_res = fig.subplots(3, 1, height_ratios=[1.0, 1.0, 0.8])
+ax_res.sharex(ax)
 ax.plot(t, record["accel_x"], lw=0.5, color="0.6", label="accel_x (measured)")
 ax.plot(t, fitted, "k-", lw=0.4, label="fitted modes")
+ax.axvspan(*zoom, color="tab:orange", alpha=0.3, lw=0,
+           label="zoomed below")
 ax.set_ylabel("Acceleration [m/s$^2$]")
 ax.set_title("Chirp test of the x axis: measured acceleration and the fitted "
              "modes")
 # Beside the axes: the record fills the panel.
 ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
+ax_zoom.plot(t[inside], record["accel_x"][inside], ".", ms=3, color="0.5",
+             label="accel_x (measured)")
+ax_zoom.plot(t[inside], fitted[inside], "k-", lw=1.0, label="fitted modes")
+ax_zoom.set_ylabel("Acceleration [m/s$^2$]")
+ax_zoom.set_xlabel("Time [s]")
+ax_zoom.set_title(f"Zoom: 0.1 s around {t_mode:.2f} s, where the chirp "
+                  f"crosses the mode at {f_mode:.1f} Hz")
+ax_zoom.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
 ax_res.plot(t, record["accel_x"] - fitted, lw=0.5, color="0.3")
 ax_res.set_ylabel("Residual [m/s$^2$]")
 ax_res.set_xlabel("Time [s]")

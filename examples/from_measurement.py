@@ -71,7 +71,8 @@ bottom.plot(t, y - fitted, lw=0.8)
 bottom.set_ylabel("Fit residual [-]")
 bottom.set_xlabel("Time [s]")
 fig.suptitle("Step test and the fitted modes\n" + "; ".join(
-    f"wn = {m.wn:.3f} rad/s, zeta = {m.zeta:.4f}" for m in modes),
+    rf"mode {i}: $\omega_n$ = {m.wn:.3f} rad/s, $\zeta$ = {m.zeta:.4f}"
+    for i, m in enumerate(modes)),
     fontsize=10)
 save(fig, out, "from_measurement_fit.png")
 

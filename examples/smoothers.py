@@ -49,9 +49,9 @@ ax_v.set_ylabel("Residual vibration V [%]\n(damping ratio 0.05)")
 ax_v.set_ylim(0, 100)
 ax_v.set_title("ZV, smoother and SI for a 40 Hz mode (band -20 % to "
                "+25 %, shaded)")
-ax_h.set_ylabel("Gain |H(jω)| [-]")
+ax_h.set_ylabel(r"Gain $|H(j\omega)|$ [-]")
 ax_h.set_title("Frequency response: the smoother keeps falling above the band")
-ax_h.set_xlabel("Frequency ω / ω₀ [-] (ω₀ = 2π · 40 Hz)")
+ax_h.set_xlabel(r"Frequency $\omega/\omega_0$ [-] ($\omega_0 = 2\pi \cdot 40$ Hz)")
 ax_h.set_ylim(1e-4, 2)
 # Beside the axes: the curves fill both panels.
 ax_v.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))

@@ -34,7 +34,7 @@ for shaper in (zv, zvd):
 
 cplt = cs.shaped_response_plot(
     [cs.shaped_response(stiffer, zv), cs.shaped_response(stiffer, zvd)],
-    title="ZV and ZVD on the stiffer plant (wn = 1.2 rad/s, designed for 1)")
+    title=r"ZV and ZVD on the stiffer plant ($\omega_n$ = 1.2 rad/s, designed for 1)")
 cplt.axes[0, 0].set_ylabel("Output y (normalised)")
 cplt.axes[1, 0].set_ylabel("Command u (normalised)")
 save(cplt, out, "validation_responses.png")

@@ -7,6 +7,7 @@ skipped.  The docs build (``sphinx -W``, CI) exercises them on every page.
 import html
 import inspect
 import pathlib
+import re
 import sys
 
 import pytest
@@ -134,7 +135,72 @@ def test_example_figure_entries():
     content = ["a_b.png: The first", "   figure, on two lines.", "",
                "c.png: Second."]
     assert cs_docs._figure_entries(content) == [
-        ("a_b.png", "The first figure, on two lines."), ("c.png", "Second.")]
+        ("a_b.png", "The first figure, on two lines",
+         "The first figure, on two lines."),
+        ("c.png", "Second", "Second.")]
+
+
+def test_example_figure_alt_text():
+    """An explicit ``[alt]``, else the caption's first sentence without
+    markup."""
+    content = ["fit.png [Step test and its fit]: The noisy step (dots);",
+               "   the fit.",
+               "v.png: Residual vibration of :class:`~cs.ZVD` and ``SI``:",
+               "   ZVD fails."]
+    assert cs_docs._figure_entries(content) == [
+        ("fit.png", "Step test and its fit",
+         "The noisy step (dots); the fit."),
+        ("v.png", "Residual vibration of ZVD and SI",
+         "Residual vibration of :class:`~cs.ZVD` and ``SI``: ZVD fails.")]
+
+
+def _plot_directives():
+    """[(page, line number, {option: value})] of every ``.. plot::`` of
+    the docs' rst sources (an option's value continues on the lines
+    indented below it)."""
+    found = []
+    for page in sorted(DOCS.rglob("*.rst")):
+        lines = page.read_text(encoding="utf-8").splitlines()
+        for number, line in enumerate(lines, 1):
+            match = re.match(r"^(\s*)\.\. plot::", line)
+            if not match:
+                continue
+            indent, options, key = len(match.group(1)), {}, None
+            for body in lines[number:]:
+                option = re.match(r"^\s+:([\w-]+):(.*)$", body)
+                if option and len(body) - len(body.lstrip()) > indent:
+                    key = option.group(1)
+                    options[key] = option.group(2).strip()
+                elif key and body.strip() and len(body) - len(
+                        body.lstrip()) > indent + 3:
+                    options[key] += " " + body.strip()
+                else:
+                    break
+            found.append((page.relative_to(DOCS).as_posix(), number,
+                          options))
+    return found
+
+
+def test_every_plot_has_a_caption_and_alt_text():
+    plots = _plot_directives()
+    assert len(plots) >= 20
+    missing = [f"{page}:{number} has no :{key}:"
+               for page, number, options in plots
+               for key in ("caption", "alt") if not options.get(key)]
+    assert missing == []
+    # Alt text is a short description; the caption says what to see.
+    long_alt = [f"{page}:{number}" for page, number, options in plots
+                if len(options["alt"]) > 150]
+    assert long_alt == []
+
+
+def test_plot_directives_parsed_with_continued_options():
+    options = _plot_directives()
+    assert all(isinstance(o, dict) for _, _, o in options)
+    bangbang = [o for page, _, o in options if page ==
+                "user_guide/bangbang.rst"]
+    assert bangbang and bangbang[0]["caption"].endswith(".") and \
+        "minimax" in bangbang[0]["caption"]
 
 
 DOCS = pathlib.Path(__file__).resolve().parents[1] / "docs"

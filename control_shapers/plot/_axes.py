@@ -151,8 +151,9 @@ def _data_points(ax):
 
 
 def _place_legend(ax, handles, names):
-    """A legend in the corner of `ax` that covers no data (the first such
-    of _CORNERS), else outside the axes on the right."""
+    """A legend in the corner of `ax` that covers no data and no text of
+    the axes (the first such of _CORNERS), else outside the axes on the
+    right."""
     fig = ax.figure
     get_renderer = getattr(fig.canvas, "get_renderer", None)
     if get_renderer is None:                # a backend without one
@@ -160,12 +161,15 @@ def _place_legend(ax, handles, names):
     renderer = get_renderer()
     ax.autoscale_view()
     points = _data_points(ax)
+    # Annotations (a band's name, a tolerance's value) stay readable too.
+    texts = [text.get_window_extent(renderer) for text in ax.texts
+             if text.get_visible() and text.get_text()]
     for loc in _CORNERS:
         legend = ax.legend(handles, names, loc=loc)
         box = legend.get_window_extent(renderer).padded(_LEGEND_PAD)
         inside = ((points[:, 0] >= box.x0) & (points[:, 0] <= box.x1)
                   & (points[:, 1] >= box.y0) & (points[:, 1] <= box.y1))
-        if not inside.any():
+        if not inside.any() and not any(box.overlaps(t) for t in texts):
             return legend
     return _outside_legend(ax, handles, names, renderer)
 

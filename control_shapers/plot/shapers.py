@@ -230,7 +230,7 @@ def residual_vibration_plot(data, *fmt, normalized=False, percent=True,
         axes.grid(True)
         legends = np.full((1, 1), None, dtype=object)
         legends[0, 0] = _legend(axes, legend_loc)
-        suffix = f" (zeta = {data.zeta:g})" if data.zeta > 0 else ""
+        suffix = f" ($\\zeta$ = {data.zeta:g})" if data.zeta > 0 else ""
         _set_title(fig, title, "Residual vibration of ", labels, suffix,
                    created, ax)
     return ct.ControlPlot(lines, axs, fig, legend=legends)

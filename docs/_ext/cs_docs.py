@@ -20,10 +20,14 @@ Directives
 ``.. example-figures:: script.py``
     Runs ``examples/script.py`` once per build (``--out`` a folder of the
     docs source, ``docs/_example_figures``, whose PNGs git ignores) and
-    shows the figures its content lines name, ``name.png: caption``.
+    shows the figures its content lines name, ``name.png [alt text]:
+    caption``; without ``[alt text]`` the alt text is the caption's first
+    sentence.
 
 The designs are computed once per build and shared with the plot
-directive's code through :func:`example_a` and :func:`example_b`.
+directive's code through :func:`example_a` and :func:`example_b`;
+:func:`paper_figure` draws one of the paper's figures as ``python -m
+control_shapers`` does, so that each gets a caption of its own.
 """
 
 import functools
@@ -34,6 +38,7 @@ import re
 import subprocess
 import sys
 
+import matplotlib.pyplot as plt
 import numpy
 import scipy
 from docutils import nodes
@@ -41,6 +46,7 @@ from docutils.statemachine import StringList
 from sphinx.util.docutils import SphinxDirective
 
 from control_shapers import families, paper
+from control_shapers.__main__ import figures_a, figures_b
 
 
 @functools.lru_cache(maxsize=None)
@@ -53,6 +59,21 @@ def example_a():
 def example_b():
     """``paper.example_b()``, computed once per build."""
     return paper.example_b()
+
+
+def paper_figure(number):
+    """Draw Fig. `number` (3 to 8) of the paper with the code of ``python
+    -m control_shapers``, leaving only that figure open for the plot
+    directive."""
+    draw, designs = ((figures_a, example_a) if number in (3, 4)
+                     else (figures_b, example_b))
+    made = draw(designs()[0])
+    if not any(name.startswith(f"fig{number}_") for name, _ in made):
+        raise ValueError(f"number must be a figure of the paper, 3 to 8; "
+                         f"got {number!r}")
+    for name, fig in made:
+        if not name.startswith(f"fig{number}_"):
+            plt.close(fig)
 
 
 def _fmt(values):
@@ -200,16 +221,27 @@ def run_example(script):
 
 
 def _figure_entries(content):
-    """[(name.png, caption)] of lines ``name.png: caption`` (a caption
-    continues on the lines that follow)."""
+    """[(name.png, alt, caption)] of lines ``name.png [alt]: caption`` (a
+    caption continues on the lines that follow; without ``[alt]`` the alt
+    text is the caption's first sentence, without markup)."""
     entries = []
     for line in content:
-        match = re.match(r"^\s*([\w.-]+\.png):(.*)$", line)
+        match = re.match(r"^\s*([\w.-]+\.png)\s*(?:\[([^\]]+)\])?:(.*)$",
+                         line)
         if match:
-            entries.append([match.group(1), match.group(2).strip()])
+            entries.append([match.group(1), (match.group(2) or "").strip(),
+                            match.group(3).strip()])
         elif line.strip() and entries:
-            entries[-1][1] += " " + line.strip()
-    return [tuple(e) for e in entries]
+            entries[-1][2] += " " + line.strip()
+    return [(name, alt or _first_sentence(caption), caption)
+            for name, alt, caption in entries]
+
+
+def _first_sentence(text):
+    """The first sentence of `text` as plain words: an alt text."""
+    plain = re.sub(r":\w+:`~?([^`<]*?)(?:\s*<[^>]*>)?`", r"\1", text)
+    plain = plain.replace("``", "").replace("*", "")
+    return re.split(r"(?<=[.:;])\s", plain, maxsplit=1)[0].rstrip(".:;")
 
 
 class ExampleFigures(_TableDirective):
@@ -225,14 +257,14 @@ class ExampleFigures(_TableDirective):
         except RuntimeError as exc:
             raise self.error(str(exc)) from None
         lines = []
-        for name, caption in _figure_entries(self.content):
+        for name, alt, caption in _figure_entries(self.content):
             path = out / name
             if not path.is_file():
                 raise self.error(f"examples/{script} wrote no {name.strip()}")
             # A path from the source root: "/_example_figures/...".
             rel = path.relative_to(_FIGURES.parent).as_posix()
-            lines += [f".. figure:: /{rel}", "   :width: 100%", "",
-                      f"   {caption}", ""]
+            lines += [f".. figure:: /{rel}", "   :width: 100%",
+                      f"   :alt: {alt}", "", f"   {caption}", ""]
         return self.render(lines)
 
 

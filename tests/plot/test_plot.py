@@ -145,7 +145,7 @@ def test_residual_vibration_plot_default():
     # the threshold is labelled in the legend
     assert legend_texts(cplt.legend[0, 0]) == ["ZV", "ZVD", "tolerance 5 %"]
     assert suptitle(cplt.figure) == \
-        "Residual vibration of ZV, ZVD (zeta = 0.05)"
+        "Residual vibration of ZV, ZVD ($\\zeta$ = 0.05)"
     for line, shaper in zip(lines, shapers):
         x = line.get_xdata()
         assert x.size == 500
@@ -203,7 +203,7 @@ def test_residual_vibration_plot_hz_normalized_ratio():
     np.testing.assert_allclose(
         line.get_ydata(), 100 * shaper.residual_vibration(omega, ZETA))
     assert "omega/\\omega_n" in norm.axes[0, 0].get_xlabel()
-    assert suptitle(norm.figure) == "Residual vibration of ZV (zeta = 0.05)"
+    assert suptitle(norm.figure) == "Residual vibration of ZV ($\\zeta$ = 0.05)"
 
 
 def test_residual_vibration_plot_overlay_same_figure_and_errors():
