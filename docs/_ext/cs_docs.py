@@ -239,7 +239,11 @@ def _figure_entries(content):
 
 def _first_sentence(text):
     """The first sentence of `text` as plain words: an alt text."""
-    plain = re.sub(r":\w+:`~?([^`<]*?)(?:\s*<[^>]*>)?`", r"\1", text)
+    def role(match):                    # :class:`~a.B` reads "B"
+        target = match.group(2).strip()
+        return target.rsplit(".", 1)[-1] if match.group(1) else target
+
+    plain = re.sub(r":[\w:]+:`(~?)([^`<]*?)(?:\s*<[^>]*>)?`", role, text)
     plain = plain.replace("``", "").replace("*", "")
     return re.split(r"(?<=[.:;])\s", plain, maxsplit=1)[0].rstrip(".:;")
 
