@@ -8,6 +8,7 @@ classic_impulses.png and classic_bode.png.
 """
 
 import control as ct
+import matplotlib.pyplot as plt
 import numpy as np
 from _common import output_dir, save
 
@@ -33,7 +34,18 @@ print("FIR filter of ZV(1 rad/s) at dt = pi/4 s:", cs.ZV(1.0).to_tf(np.pi / 4))
 band = cs.residual_vibration_response(shapers, wn, zeta,
                                       omega_limits=(0.4, 1.6))
 save(cs.residual_vibration_plot(band, vtol=vtol), out, "classic_residual_vibration.png")
-save(cs.impulse_plot(shapers[:4]), out, "classic_impulses.png")
+# One row per shaper on a shared time axis (small multiples): stems at
+# equal times on one axes hide each other.
+fig, axs = plt.subplots(4, 1, sharex=True, figsize=(6.4, 6.4),
+                        layout="constrained")
+for axes, shaper in zip(axs, shapers[:4]):
+    cs.impulse_plot(shaper, ax=axes)
+    axes.set_title(shaper.name, fontsize="medium")
+    if axes is not axs[-1]:
+        axes.set_xlabel("")
+fig.suptitle(rf"Impulse sequences of the classic shapers ($\omega_n$ = {wn:g} "
+             rf"rad/s, $\zeta$ = {zeta:g})")
+save(fig, out, "classic_impulses.png")
 
 plant = ct.tf([wn**2], [1.0, 2 * zeta * wn, wn**2], name="plant")
 omega = np.logspace(-1, 1, 400)
