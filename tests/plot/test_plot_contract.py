@@ -10,6 +10,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from figure_checks import figure_problems
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from matplotlib.lines import Line2D
 
 import control_shapers as cs
@@ -235,3 +237,21 @@ def test_command_panels_include_zero():
     profile = cs.profile_plot(cs.profile_response([bang]))
     lo, hi = profile.axes[0, 0].get_ylim()
     assert lo < -0.9 and hi > 0.9
+
+
+@settings(deadline=None, max_examples=25)
+@given(st.lists(st.floats(-1e6, 1e6, allow_subnormal=True), min_size=1,
+                max_size=6),
+       st.floats(1e-3, 1e3))
+def test_command_axis_holds_zero_and_every_level(amplitudes, spacing):
+    """Any staircase, all above 0, all below, huge or tiny: the command
+    axis shows 0 and every level of the profile."""
+    assume(abs(sum(amplitudes)) > 1e-9 * max(1.0, max(map(abs, amplitudes))))
+    shaper = cs.Shaper(amplitudes, spacing * np.arange(len(amplitudes)))
+    data = cs.profile_response([shaper])
+    cplt = cs.profile_plot(data, ax=plt.figure().add_subplot())
+    lo, hi = cplt.axes[0, 0].get_ylim()
+    levels = np.asarray(data.levels[0], dtype=float)
+    assert lo <= 0.0 <= hi
+    assert lo <= levels.min() and levels.max() <= hi
+    plt.close("all")
