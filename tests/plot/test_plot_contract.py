@@ -232,6 +232,9 @@ def test_command_panels_include_zero():
     profile = cs.profile_plot(cs.profile_response([zvd]))
     lo, hi = profile.axes[0, 0].get_ylim()
     assert lo <= 0.0 < 1.0 <= hi
+    impulses = cs.impulse_plot(zvd)
+    lo, hi = impulses.axes[0, 0].get_ylim()
+    assert lo <= 0.0 and hi >= zvd.amplitudes.max()
     # Both signs: 0 lies inside already, the limits stay the data's.
     bang = cs.Shaper([1.0, -2.0, 2.0], [0.0, 1.0, 2.0], name="bang")
     profile = cs.profile_plot(cs.profile_response([bang]))
