@@ -591,3 +591,26 @@ def test_attribute_check_without_a_section():
 
     Bare.__module__ = "control_shapers.shapers.shaper"
     assert _explicit_attributes_gaps(Bare, True) == ["Bare.count"]
+
+
+def test_named_tuple_fields_read_their_class_description():
+    """autodoc shows a named tuple field with its class's Parameters
+    entry, never Python's "Alias for field number N"."""
+    tuples = [getattr(cs, n) for n in cs.__all__
+              if isinstance(getattr(cs, n), type)
+              and issubclass(getattr(cs, n), tuple)
+              and hasattr(getattr(cs, n), "_fields")]
+    assert {"ModeBand", "ComparisonRow"} <= {t.__name__ for t in tuples}
+    for cls in tuples:
+        for number, field in enumerate(cls._fields):
+            lines = [f"Alias for field number {number}"]
+            cs_docs._field_description(None, "attribute",
+                                       f"control_shapers.{cls.__name__}."
+                                       f"{field}", None, None, lines)
+            assert lines and "Alias for field" not in " ".join(lines), (
+                cls.__name__, field)
+    # Any other docstring is left as it is.
+    lines = ["Frequency of the mode."]
+    cs_docs._field_description(None, "attribute", "control_shapers.ModeBand"
+                               ".wn", None, None, lines)
+    assert lines == ["Frequency of the mode."]

@@ -31,6 +31,7 @@ control_shapers`` does, so that each gets a caption of its own.
 """
 
 import functools
+import importlib
 import os
 import pathlib
 import platform
@@ -43,6 +44,7 @@ import numpy
 import scipy
 from docutils import nodes
 from docutils.statemachine import StringList
+from numpydoc.docscrape import ClassDoc
 from sphinx.util.docutils import SphinxDirective
 
 from control_shapers import families, paper
@@ -284,8 +286,40 @@ def _klipper_table(app):
         namespace["table"](namespace["compare"]()), encoding="utf-8")
 
 
+_FIELD_ALIAS = re.compile(r"Alias for field number \d+")
+
+
+def _field_description(app, what, name, obj, options, lines):
+    """A named tuple's field documented by its class's Parameters (or
+    Attributes) entry, not by Python's "Alias for field number N"."""
+    if not lines or not _FIELD_ALIAS.fullmatch(" ".join(lines).strip()):
+        return
+    module, _, rest = name.rpartition(".")
+    owner, field = None, rest
+    while module and owner is None:
+        try:
+            owner = importlib.import_module(module)
+        except ImportError:
+            module, _, head = module.rpartition(".")
+            rest = f"{head}.{rest}"
+    cls = owner
+    for part in rest.split(".")[:-1]:
+        cls = getattr(cls, part, None)
+    if not isinstance(cls, type):
+        return
+    doc = ClassDoc(cls, config={"show_class_members": False})
+    for section in ("Parameters", "Attributes"):
+        for param in doc[section]:
+            if field in (n.strip() for n in param.name.split(",")):
+                lines[:] = list(param.desc)
+                return
+
+
 def setup(app):
     app.connect("builder-inited", _klipper_table)
+    # Before numpydoc (priority 500) turns the docstring into rst.
+    app.connect("autodoc-process-docstring", _field_description,
+                priority=400)
     app.add_directive("example-figures", ExampleFigures)
     app.add_directive("paper-checks", PaperChecks)
     app.add_directive("paper-notes", PaperNotes)
