@@ -234,6 +234,27 @@ class _LTIProtocol:
             self(1j * omega).reshape(1, 1, -1), omega, squeeze=squeeze,
             name=self.sysname, plot_type="bode")
 
+    def _at_points(self, s, squeeze, evaluate):
+        """``evaluate(s)`` at the finite complex points `s`, shaped as a
+        python-control system's ``__call__`` shapes its value."""
+        try:
+            s = np.asarray(s, dtype=complex)
+        except (TypeError, ValueError):
+            raise TypeError(f"s must be complex numbers, got "
+                            f"{type(s).__name__}") from None
+        if not np.all(np.isfinite(s)):
+            raise ValueError("s must be finite")
+        value = evaluate(s)
+        if squeeze is False:
+            return value.reshape((1, 1) + s.shape)
+        return value[()] if value.ndim == 0 else value
+
+    def _frd(self, omega, name):
+        """The exact response on `omega` as an FRD named `name` (never
+        None: python-control 0.10.1 cannot plot an FRD built without one)."""
+        omega = _validate.frequency_array(omega, "omega").reshape(-1)
+        return ct.frd(self(1j * omega), omega, name=name)
+
     def _omega_vector(self, omega):
         # The validation of to_frd; one message for both.
         arr = np.atleast_1d(_validate.real_array(omega, "omega"))

@@ -16,6 +16,7 @@ engine (:mod:`control_shapers.residual.engine`) takes it like a :class:`Shaper`.
 import numpy as np
 
 from .. import _validate
+from ._value import _ValueType
 from .shaper import Shaper
 
 __all__ = ["BangBang"]
@@ -30,7 +31,7 @@ def _alternating(num_levels, u_max):
     return u_max * (1.0 - 2.0 * (np.arange(num_levels) % 2))
 
 
-class BangBang:
+class BangBang(_ValueType):
     r"""Piecewise-constant (bang-bang) command with switch times.
 
     The command is ``u(t) = levels[j]`` on :math:`[t_j, t_{j+1})` with
@@ -360,17 +361,6 @@ class BangBang:
                                atol=atol)
                 and np.allclose(self._levels, other._levels, rtol=rtol,
                                 atol=atol))
-
-    def __eq__(self, other):
-        if not isinstance(other, BangBang):
-            return NotImplemented
-        return self.allclose(other)
-
-    __hash__ = None
-
-    # Pickle and deepcopy restore arrays writeable: keep them read-only.
-    __getstate__ = _validate.readonly_state
-    __setstate__ = _validate.restore_readonly_state
 
     def __repr__(self):
         times = np.array2string(self._switch_times, precision=6,

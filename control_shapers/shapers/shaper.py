@@ -34,6 +34,7 @@ from ._impulses import (
     _split_poles,
 )
 from ._lti import _LTIProtocol
+from ._value import _ValueType
 from ._vibration import vibration_ratio
 
 __all__ = ["Shaper"]
@@ -43,7 +44,7 @@ __all__ = ["Shaper"]
 _VTOL_SLACK = 1e-9
 
 
-class Shaper(_LTIProtocol, _ExportMixin):
+class Shaper(_LTIProtocol, _ExportMixin, _ValueType):
     r"""Impulse sequence (time-delay filter) :math:`\sum_i A_i e^{-s T_i}`.
 
     Parameters
@@ -111,14 +112,6 @@ class Shaper(_LTIProtocol, _ExportMixin):
         # set by the families, kept by renaming, scaling and cascading;
         # digitize() keeps the filter's value there.
         self._zeros_at = np.zeros(0, dtype=complex)
-
-    def __setstate__(self, state):
-        # Pickle and copy restore the arrays writeable: make them read-only
-        # again (subclasses too: their arrays are in the same __dict__).
-        for value in state.values():
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)
-        self.__dict__.update(state)
 
     @staticmethod
     def _as_vector(values, argname):
@@ -259,12 +252,6 @@ class Shaper(_LTIProtocol, _ExportMixin):
                 and np.allclose(self._times, other._times,
                                 rtol=rtol, atol=atol))
 
-    def __eq__(self, other):
-        if not isinstance(other, Shaper):
-            return NotImplemented
-        return self.allclose(other)
-
-    __hash__ = None
     # numpy defers to __mul__/__rmul__ instead of broadcasting over the
     # shaper (an object array of shapers).
     __array_ufunc__ = None
@@ -360,13 +347,9 @@ class Shaper(_LTIProtocol, _ExportMixin):
         >>> complex(cs.Shaper([0.5, 0.5], [0.0, 1.0])(0.0))
         (1+0j)
         """
-        try:
-            s = np.asarray(s, dtype=complex)
-        except (TypeError, ValueError):
-            raise TypeError(f"s must be complex numbers, got "
-                            f"{type(s).__name__}") from None
-        if not np.all(np.isfinite(s)):
-            raise ValueError("s must be finite")
+        return self._at_points(s, squeeze, self._sum_of_delays)
+
+    def _sum_of_delays(self, s):
         value = np.empty(s.shape, dtype=complex)
         flat, out = s.reshape(-1), value.reshape(-1)
         # Chunks of points: a (points x impulses) array, bounded.
@@ -378,9 +361,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
                 part = slice(start, start + step)
                 out[part] = np.exp(-flat[part, np.newaxis] * self._times) \
                     @ self._amplitudes
-        if squeeze is False:
-            return value.reshape((1, 1) + s.shape)
-        return value[()] if value.ndim == 0 else value
+        return value
 
     def to_frd(self, omega, *, name=None):
         """Exact frequency response as a ``ct.FrequencyResponseData``.
@@ -398,14 +379,11 @@ class Shaper(_LTIProtocol, _ExportMixin):
         control.FrequencyResponseData
             The response ``H(j omega)``.
         """
-        omega = _validate.frequency_array(omega, "omega").reshape(-1)
-        response = self(1j * omega)
         name = name or self._name
         if name is None:
-            # An explicit name: python-control 0.10.1 cannot plot an FRD
-            # built without one; take its generic name.
-            name = ct.frd(response[:1], omega[:1]).name
-        return ct.frd(response, omega, name=name)
+            # python-control's generic name for a new system.
+            name = ct.frd([1.0], [1.0]).name
+        return self._frd(omega, name)
 
     def to_tf(self, dt, *, rounding=None, name=None, inputs=None,
               outputs=None):

@@ -29,6 +29,7 @@ from ._export import (
     _to_c,
 )
 from ._lti import _LTIProtocol
+from ._value import _ValueType
 from .shaper import Shaper
 
 __all__ = ["Smoother"]
@@ -212,7 +213,7 @@ def _convolve_pieces(p, h1, q, h2):
     return out
 
 
-class Smoother(_LTIProtocol):
+class Smoother(_LTIProtocol, _ValueType):
     r"""Piecewise-polynomial kernel ``w(t)``: a continuous command filter.
 
     :math:`H(s) = \int w(t) e^{-s t} dt` with :math:`w` a polynomial on
@@ -286,12 +287,6 @@ class Smoother(_LTIProtocol):
         self._breaks = breaks
         self._coef = coef
         self._name = name
-
-    def __setstate__(self, state):
-        for value in state.values():
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)
-        self.__dict__.update(state)
 
     # -- constructors ------------------------------------------------------
     @classmethod
@@ -498,12 +493,6 @@ class Smoother(_LTIProtocol):
                 and np.allclose(self._coef, other._coef, rtol=rtol,
                                 atol=atol))
 
-    def __eq__(self, other):
-        if not isinstance(other, Smoother):
-            return NotImplemented
-        return self.allclose(other)
-
-    __hash__ = None
     __array_ufunc__ = None
 
     def _joined_name(self, other):
@@ -589,17 +578,8 @@ class Smoother(_LTIProtocol):
         >>> complex(box(0.0))
         (1+0j)
         """
-        try:
-            s = np.asarray(s, dtype=complex)
-        except (TypeError, ValueError):
-            raise TypeError(f"s must be complex numbers, got "
-                            f"{type(s).__name__}") from None
-        if not np.all(np.isfinite(s)):
-            raise ValueError("s must be finite")
-        value = _piece_phasors(self._breaks, self._coef, -s)
-        if squeeze is False:
-            return value.reshape((1, 1) + s.shape)
-        return value[()] if value.ndim == 0 else value
+        return self._at_points(s, squeeze, lambda s: _piece_phasors(
+            self._breaks, self._coef, -s))
 
     def to_frd(self, omega, *, name=None):
         """Exact frequency response as a ``ct.FrequencyResponseData``.
@@ -624,11 +604,7 @@ class Smoother(_LTIProtocol):
         >>> float(np.ravel(box.to_frd([1e-9]).magnitude)[0])
         1.0
         """
-        omega = _validate.frequency_array(omega, "omega").reshape(-1)
-        response = self(1j * omega)
-        name = name or self._name or "smoother"
-        return ct.FrequencyResponseData(response.reshape(1, 1, -1), omega,
-                                        name=name)
+        return self._frd(omega, name or self._name or "smoother")
 
     def dcgain(self):
         """DC gain ``H(0)``: the kernel's area.

@@ -1,0 +1,38 @@
+"""The immutable value types of the shapers layer (private).
+
+:class:`~control_shapers.Shaper`, :class:`~control_shapers.Smoother` and
+:class:`~control_shapers.BangBang` are values: their arrays are read-only
+(and stay so through pickling and copying), two values of one kind are
+equal when :meth:`allclose` holds at its default tolerances, and a value
+is unhashable (equality within tolerance is not transitive).
+"""
+
+import numpy as np
+
+__all__ = []
+
+
+class _ValueType:
+    """Pickling, equality and hashing of a value type; the class that
+    names this mixin among its bases is the kind its values compare
+    with (its subclasses compare with each other)."""
+
+    __hash__ = None
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if _ValueType in cls.__bases__:
+            cls._value_kind = cls
+
+    def __setstate__(self, state):
+        # Pickle and copy restore the arrays writeable: make them read-only
+        # again (subclasses too: their arrays are in the same __dict__).
+        for value in state.values():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+        self.__dict__.update(state)
+
+    def __eq__(self, other):
+        if not isinstance(other, self._value_kind):
+            return NotImplemented
+        return self.allclose(other)
