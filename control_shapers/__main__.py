@@ -218,15 +218,23 @@ def figures_b(designs):
     return made
 
 
-def example_a_section(out, figures, grid):
-    _progress("Example A: minimax designs of Eqs. 41 and 43")
-    designs, checks = paper.example_a(grid=grid)
-    _print_checks("Example A: spring-mass-dashpot, k in [0.7, 1.3] "
-                  "(worst F = worst residual energy over the box)", checks)
+def _example_section(out, figures, grid, example, title, draw):
+    """One example of the paper: its designs and checks (printed under
+    `title`), and with `figures` its figures drawn by `draw`."""
+    designs, checks = example(grid=grid)
+    _print_checks(title, checks)
     if figures:
-        for name, fig in figures_a(designs):
+        for name, fig in draw(designs):
             _save(fig, out, name)
     return checks
+
+
+def example_a_section(out, figures, grid):
+    _progress("Example A: minimax designs of Eqs. 41 and 43")
+    return _example_section(
+        out, figures, grid, paper.example_a,
+        "Example A: spring-mass-dashpot, k in [0.7, 1.3] "
+        "(worst F = worst residual energy over the box)", figures_a)
 
 
 def _style(fig, styles):
@@ -252,13 +260,10 @@ def _style(fig, styles):
 
 def example_b_section(out, figures, grid):
     _progress("Example B: bang-bang designs of Eqs. 50-53")
-    designs, checks = paper.example_b(grid=grid)
-    _print_checks("Example B: floating oscillator, k in [0.7, 1.3], |u| <= 1 "
-                  "(switch times and final time in s)", checks)
-    if figures:
-        for name, fig in figures_b(designs):
-            _save(fig, out, name)
-    return checks
+    return _example_section(
+        out, figures, grid, paper.example_b,
+        "Example B: floating oscillator, k in [0.7, 1.3], |u| <= 1 "
+        "(switch times and final time in s)", figures_b)
 
 
 def table1_section(quick, grid):

@@ -537,14 +537,23 @@ class ResidualEngine:
         """:meth:`error` of validated steps (see :meth:`_steps`)."""
         out = self._state(steps, jacobian)
         x = out[0] if jacobian else out
-        level = float(np.sum(steps[0])) if self.scaled_target else 1.0
-        e = x - level * self.target
+        e = self._target_error(x, float(np.sum(steps[0])))
         if not jacobian:
             return e
         de_damplitudes = out[1]
         if self.scaled_target:
             de_damplitudes = de_damplitudes - self.target[:, :, np.newaxis]
         return e, de_damplitudes, out[2]
+
+    def _target_error(self, x, level):
+        """``x - x_f``: the target scaled by the command's final `level`
+        (for a scaled target)."""
+        return x - (level if self.scaled_target else 1.0) * self.target
+
+    def _energy_of(self, e):
+        """:math:`\tfrac12 e^T Q e` (N,) and ``Q e`` (N, n)."""
+        Qe = self._weigh(e)
+        return 0.5 * np.einsum("si,si->s", e, Qe), Qe
 
     @single_blas_thread
     def energy_squared(self, amplitudes, times, t_final=None, *,
@@ -580,9 +589,7 @@ class ResidualEngine:
         """:meth:`energy_squared` of validated steps (see :meth:`_steps`)."""
         out = self._error(steps, gradient)
         e = out[0] if gradient else out
-        # Stacked matrix-vector products (see _matvec).
-        Qe = self._weigh(e)
-        J = 0.5 * np.einsum("si,si->s", e, Qe)
+        J, Qe = self._energy_of(e)
         if not np.all(np.isfinite(J)):
             self._refuse_overflow(J)
         if not gradient:
@@ -714,10 +721,9 @@ class ResidualEngine:
         F : ndarray (N,)
             Residual energy at every sample.
         """
-        x = self._smoother_state(smoother, t_final)
-        level = smoother.dcgain() if self.scaled_target else 1.0
-        e = x - level * self.target
-        J = 0.5 * np.einsum("si,si->s", e, self._weigh(e))
+        e = self._target_error(self._smoother_state(smoother, t_final),
+                               smoother.dcgain())
+        J = self._energy_of(e)[0]
         return np.sqrt(np.maximum(J, 0.0))
 
     # Pickle and deepcopy restore arrays writeable: the read-only ones
@@ -801,9 +807,6 @@ class IntegrationEngine(ResidualEngine):
         return self._unbalance(
             self._state(self._steps(amplitudes, times, t_final), jacobian))
 
-    def _unbalance(self, out):
-        return _unbalanced(out, self._scaling)
-
     def _state(self, steps, jacobian):
         """:meth:`state` of validated steps, by integration."""
         amplitudes, times, tf, tied = steps
@@ -863,11 +866,16 @@ def _chunked(plant, params, Q, evaluate):
     return evaluate(_engine(plant, params, Q))
 
 
+def _instance(value, kind, name):
+    """`value`, checked to be a `kind` (the argument `name`)."""
+    if not isinstance(value, kind):
+        raise TypeError(f"{name} must be a control_shapers.{kind.__name__}, "
+                        f"got {type(value).__name__}")
+    return value
+
+
 def _shaper(shaper):
-    if not isinstance(shaper, Shaper):
-        raise TypeError(f"shaper must be a control_shapers.Shaper, got "
-                        f"{type(shaper).__name__}")
-    return shaper
+    return _instance(shaper, Shaper, "shaper")
 
 
 def _squeeze(values, plant):
@@ -911,20 +919,18 @@ def terminal_state(plant, shaper, params=None, *, t_final=None):
     array([1., 0.])
     """
     if isinstance(shaper, Smoother):
-        state = _chunked(plant, params, None, lambda engine:
-                         engine.smoother_state(shaper, t_final))
-        return _squeeze(state, plant)
-    shaper = _shaper(shaper)
-    state = _chunked(plant, params, None, lambda engine: engine.state(
-        shaper.amplitudes, shaper.times, t_final))
-    return _squeeze(state, plant)
+        def evaluate(engine):
+            return engine.smoother_state(shaper, t_final)
+    else:
+        shaper = _shaper(shaper)
+
+        def evaluate(engine):
+            return engine.state(shaper.amplitudes, shaper.times, t_final)
+    return _squeeze(_chunked(plant, params, None, evaluate), plant)
 
 
 def _smoother(smoother):
-    if not isinstance(smoother, Smoother):
-        raise TypeError(f"smoother must be a control_shapers.Smoother, got "
-                        f"{type(smoother).__name__}")
-    return smoother
+    return _instance(smoother, Smoother, "smoother")
 
 
 def _factorials(n):
