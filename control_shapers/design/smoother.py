@@ -20,6 +20,7 @@ from scipy.optimize import linprog
 
 from .. import _validate, config
 from .._threads import single_blas_thread
+from ..families._shortest_lp import _RTOL, _half_planes
 from ..plants._box import _check_num
 from ..plants.mechanical import MechanicalSystem
 from ..plants.uncertain import UncertainPlant
@@ -39,8 +40,6 @@ __all__ = ["smoother_design"]
 _DIRECTIONS = 24
 # Relative resolution of the bisection on the length.
 _T_RTOL = 1e-3
-# Certification slack, as the tolerance designs (V <= vtol (1 + 1e-6)).
-_RTOL = 1e-6
 # Cutting-plane rounds and points added per round.
 _ROUNDS = 12
 _ADD_MAX = 40
@@ -95,8 +94,9 @@ def _feasible(basis, points, T, vtol, zero_ends, max_jerk, jerk_matrix):
     # same at every time scale.
     P = basis.phasors(points[0], points[1], T) / T
     theta = 2 * np.pi * np.arange(_DIRECTIONS) / _DIRECTIONS
-    rows = (P[:, None, :] * np.exp(-1j * theta)[None, :, None]).real
-    A_ub = rows.reshape(-1, basis.size)
+    # Every direction at every point (point-major rows).
+    A_ub = _half_planes(np.repeat(P, _DIRECTIONS, axis=0),
+                        np.tile(theta, P.shape[0]))
     b_ub = np.full(A_ub.shape[0], vtol * np.cos(np.pi / _DIRECTIONS))
     if max_jerk is not None:
         D = jerk_matrix / T ** 3
@@ -134,10 +134,11 @@ def _bisect(basis, points, T_lo, T_hi, solve, counts):
     return coef, T_hi
 
 
-def _band_points(band, zeta, num):
+def _band_mesh(band, zeta, num, num_zeta):
+    """`num` frequencies (geometric) by `num_zeta` damping ratios (one for
+    a single damping) of the band, as flat arrays."""
     w = np.geomspace(band[0], band[1], num)
-    z = np.unique(np.linspace(zeta[0], zeta[1], 3 if zeta[1] > zeta[0]
-                              else 1))
+    z = np.unique(np.linspace(zeta[0], zeta[1], num_zeta))
     W, Z = np.meshgrid(w, z)
     return W.ravel(), Z.ravel()
 
@@ -156,8 +157,8 @@ def _targets(target, zeta, modes, num):
                 "its band a smoother's V keeps falling, so cap the upper "
                 "edge")
         zeta = _zeta_range(zeta)
-        return (_band_points(band, zeta, _BAND_POINTS),
-                [_band_grid(band, zeta)], "on a fine grid of the band",
+        return (_band_mesh(band, zeta, _BAND_POINTS, 3),
+                [_band_mesh(band, zeta, _FINE_POINTS, 5)], "on a fine grid of the band",
                 dict(band=band, zeta=zeta), None)
     if zeta is not None:
         raise ValueError("zeta is given by the plant's modes: pass it only "
@@ -190,13 +191,6 @@ def _subsample(wn, zeta):
         w_out.append(wn[pick, j])
         z_out.append(zeta[pick, j])
     return np.concatenate(w_out), np.concatenate(z_out)
-
-
-def _band_grid(band, zeta):
-    w = np.geomspace(band[0], band[1], _FINE_POINTS)
-    z = np.unique(np.linspace(zeta[0], zeta[1], 5))
-    W, Z = np.meshgrid(w, z)
-    return W.ravel(), Z.ravel()
 
 
 def _zeta_range(zeta):

@@ -54,6 +54,13 @@ def _basis(w, z, t, T):
                   + 1j * wd[:, None] * t[None, :])
 
 
+def _half_planes(P, theta):
+    r"""Rows :math:`\operatorname{Re}(P_k e^{-j \theta_k})` (K, n) of the
+    half-planes that keep a phasor linear in the variables inside a
+    polygon: row `k` is phasor row ``P[k]`` (K, n) turned by ``theta[k]``."""
+    return (P * np.exp(-1j * theta)[:, None]).real
+
+
 class _GridLP:
     """Min-max ``V`` over the pool points for impulses on a time grid of
     ``[0, T]``, by cutting planes; the working set is kept across
@@ -83,7 +90,7 @@ class _GridLP:
         return np.linspace(0.0, T, n)
 
     def _lp(self, C, n):
-        rows = (C[self.cut_p] * np.exp(-1j * self.cut_theta)[:, None]).real
+        rows = _half_planes(C[self.cut_p], self.cut_theta)
         A_ub = np.hstack([rows, -np.ones((rows.shape[0], 1))])
         c = np.zeros(n + 1)
         c[-1] = 1.0

@@ -39,7 +39,7 @@ def test_shortest_within_the_basis():
     # 0.2 % shorter than the design, no smoother of this basis exists.
     result = cs.smoother_design((0.9 * W, 1.1 * W), zeta=0.05)
     basis = design._Basis(8, 4)
-    pts = design._band_points((0.9 * W, 1.1 * W), (0.05, 0.05), 200)
+    pts = design._band_mesh((0.9 * W, 1.1 * W), (0.05, 0.05), 200, 3)
     shorter = design._feasible(basis, pts, result.smoother.duration
                                * (1 - 2e-3), 0.05 / np.cos(np.pi / 24),
                                True, None, None)
