@@ -30,6 +30,7 @@ Usage::
 
 import argparse
 import cProfile
+import pathlib
 import pstats
 import statistics
 import time
@@ -164,48 +165,20 @@ def profile(bb):
 # Each case is a snippet run in a fresh interpreter (``PYTHONPATH`` set to
 # the revision), which prints the process CPU time of one call: CPU time,
 # not wall time, so that the load of a shared machine distorts it less.
+# The plants the tests share (tests/example_plants.py), read as text so
+# that an old revision runs the same ones.
+_PLANTS = (pathlib.Path(__file__).resolve().parents[1] / "tests"
+           / "example_plants.py").read_text()
 _CASE_SETUP = """
 import time, warnings
 import numpy as np
 import control as ct
 import control_shapers as cs
 warnings.simplefilter("ignore")
-W, Z = np.array([2.0, 7.0]), np.array([0.02, 0.05])
-
-def two_modes(p):
-    w = W * p
-    return cs.MechanicalSystem(np.diag(1 / w ** 2), np.diag(2 * Z / w),
-                               np.eye(2), [1, 1])
+""" + _PLANTS + """
 
 def crane(L):
     return cs.MechanicalSystem(1.0, 0.0, 9.81 / L, 9.81 / L)
-
-def pd_crane(L, g=9.81, m_t=5.0, m_p=1.0, kp=400.0, kd=60.0):
-    M = np.array([[m_t + m_p, m_p * L], [m_p * L, m_p * L ** 2]])
-    K = np.array([[kp, 0.0], [0.0, m_p * g * L]])
-    C = np.array([[kd, 0.0], [0.0, 0.0]])
-    Mi = np.linalg.inv(M)
-    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Mi @ K, -Mi @ C]])
-    B = np.concatenate([np.zeros(2), Mi @ np.array([kp, 0.0])])[:, None]
-    return ct.ss(A, B, [[1.0, L, 0.0, 0.0]], 0)
-
-Jm, Jl, c = 0.05, 0.01, 0.002
-_s = ct.tf("s")
-PID = ct.ss(0.06 * 100 + 0.06 * 1000 / 10 / _s
-            + 2 * 0.7 * 10 * 0.06 * _s / (_s / 200 + 1),
-            inputs="e", outputs="tau")
-ERROR = ct.summing_junction(["r", "-theta_m"], "e")
-
-def motor_load(k):
-    A = [[0, 0, 1, 0], [0, 0, 0, 1],
-         [-k / Jm, k / Jm, -c / Jm, c / Jm],
-         [k / Jl, -k / Jl, c / Jl, -c / Jl]]
-    return ct.ss(A, [[0], [0], [1 / Jm], [0]], [[1, 0, 0, 0], [0, 1, 0, 0]],
-                 0, inputs="tau", outputs=["theta_m", "theta_l"])
-
-def closed_loop(k):
-    return ct.interconnect([motor_load(k), PID, ERROR], inputs="r",
-                           outputs="theta_l")
 
 def uncertain(build, name, lo, hi, nom):
     return cs.UncertainPlant(build, {name: (lo, hi)}, nominal={name: nom})

@@ -1,6 +1,7 @@
-"""Shared test setup: headless plots, deterministic hypothesis, and the
-shared test helpers (``reference``, ``fuzzlib``) importable from every
-test folder."""
+"""Shared test setup: headless plots, deterministic hypothesis, the
+shared test helpers (``reference``, ``fuzzlib``, ``threadlib``,
+``example_plants``) importable from every test folder, and the
+``two_threads`` fixture."""
 
 import os
 import sys
@@ -15,7 +16,9 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
+import threadpoolctl  # noqa: E402
 from hypothesis import HealthCheck, settings  # noqa: E402
+from threadlib import blas_threads  # noqa: E402
 
 import control_shapers as cs  # noqa: E402
 
@@ -31,6 +34,15 @@ def _restore_defaults():
     yield
     cs.reset_defaults()
     plt.close("all")
+
+
+@pytest.fixture
+def two_threads():
+    """BLAS at 2 threads for the test (the suite runs with 1)."""
+    if not blas_threads():
+        pytest.skip("no BLAS library that threadpoolctl can control")
+    with threadpoolctl.threadpool_limits(limits=2, user_api="blas"):
+        yield blas_threads()
 
 
 def pytest_collection_modifyitems(items):

@@ -7,7 +7,7 @@ import threading
 
 import numpy as np
 import pytest
-import threadpoolctl
+from threadlib import blas_threads
 
 import control_shapers as cs
 from control_shapers import _threads
@@ -17,28 +17,14 @@ from control_shapers.design import minimax as _minimax
 from control_shapers.identify import estimate_modes
 
 
-def _blas_threads():
-    return [info["num_threads"] for info in threadpoolctl.threadpool_info()
-            if info["user_api"] == "blas"]
-
-
-@pytest.fixture
-def two_threads():
-    """BLAS at 2 threads for the test (the suite runs with 1)."""
-    if not _blas_threads():
-        pytest.skip("no BLAS library that threadpoolctl can control")
-    with threadpoolctl.threadpool_limits(limits=2, user_api="blas"):
-        yield _blas_threads()
-
-
 def test_context_manager_limits_and_restores(two_threads):
     before = two_threads
     with single_blas_thread():
-        assert set(_blas_threads()) == {1}
+        assert set(blas_threads()) == {1}
         with single_blas_thread():            # nested: still one
-            assert set(_blas_threads()) == {1}
-        assert set(_blas_threads()) == {1}
-    assert _blas_threads() == before
+            assert set(blas_threads()) == {1}
+        assert set(blas_threads()) == {1}
+    assert blas_threads() == before
     assert _threads._state["depth"] == 0
 
 
@@ -48,24 +34,24 @@ def test_decorator_limits_restores_and_keeps_signature(two_threads):
     @single_blas_thread
     def probe(a, *, b=2):
         """Doc."""
-        seen.append(_blas_threads())
+        seen.append(blas_threads())
         return a + b
 
     assert probe(1, b=3) == 4
     assert set(seen[0]) == {1}
-    assert _blas_threads() == two_threads
+    assert blas_threads() == two_threads
     assert probe.__doc__ == "Doc." and probe.__name__ == "probe"
 
 
 def test_restored_after_exception(two_threads):
     @single_blas_thread
     def fails():
-        assert set(_blas_threads()) == {1}
+        assert set(blas_threads()) == {1}
         raise RuntimeError("boom")
 
     with pytest.raises(RuntimeError, match="boom"):
         fails()
-    assert _blas_threads() == two_threads
+    assert blas_threads() == two_threads
     assert _threads._state["depth"] == 0
 
 
@@ -76,7 +62,7 @@ def test_concurrent_threads_restore_once(two_threads):
     def work():
         with single_blas_thread():
             barrier.wait(timeout=10)
-            inside.append(set(_blas_threads()))
+            inside.append(set(blas_threads()))
             barrier.wait(timeout=10)
 
     # The main thread enters first (OpenBLAS started with one thread
@@ -89,9 +75,9 @@ def test_concurrent_threads_restore_once(two_threads):
         for w in workers:
             w.join()
         assert _threads._state["depth"] == 1
-        assert set(_blas_threads()) == {1}
+        assert set(blas_threads()) == {1}
     assert inside == [{1}] * 4
-    assert _blas_threads() == two_threads
+    assert blas_threads() == two_threads
 
 
 def test_public_entry_points_run_with_one_thread(two_threads, monkeypatch):
@@ -100,7 +86,7 @@ def test_public_entry_points_run_with_one_thread(two_threads, monkeypatch):
     real = _identify._estimate_time
 
     def spy(*args, **kwargs):
-        seen.append(_blas_threads())
+        seen.append(blas_threads())
         return real(*args, **kwargs)
 
     monkeypatch.setattr(_identify, "_estimate_time", spy)
@@ -108,7 +94,7 @@ def test_public_entry_points_run_with_one_thread(two_threads, monkeypatch):
     y = 1 - np.exp(-0.04 * t) * np.cos(2 * t)
     estimate_modes((t, y, np.ones_like(t)))
     assert seen and set(seen[0]) == {1}
-    assert _blas_threads() == two_threads
+    assert blas_threads() == two_threads
     assert hasattr(_minimax.minimax_design, "__wrapped__")
 
 

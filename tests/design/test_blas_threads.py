@@ -3,8 +3,7 @@ setting: read from the thread counts threadpoolctl reports inside their
 solves (not a timing test)."""
 
 import numpy as np
-import pytest
-import threadpoolctl
+from threadlib import blas_threads
 
 import control_shapers as cs
 from control_shapers import paper
@@ -13,26 +12,12 @@ from control_shapers.design import smoother as _smoother
 from control_shapers.families import insensitive as _insensitive
 
 
-def _blas_threads():
-    return [info["num_threads"] for info in threadpoolctl.threadpool_info()
-            if info["user_api"] == "blas"]
-
-
-@pytest.fixture
-def two_threads():
-    """BLAS at 2 threads for the test (the suite runs with 1)."""
-    if not _blas_threads():
-        pytest.skip("no BLAS library that threadpoolctl can control")
-    with threadpoolctl.threadpool_limits(limits=2, user_api="blas"):
-        yield _blas_threads()
-
-
 def _spy(monkeypatch, module, name, seen):
     """Record the BLAS thread counts each time module.name is called."""
     inner = getattr(module, name)
 
     def spy(*args, **kwargs):
-        seen.append(set(_blas_threads()))
+        seen.append(set(blas_threads()))
         return inner(*args, **kwargs)
     monkeypatch.setattr(module, name, spy)
 
@@ -42,7 +27,7 @@ def test_si_band_solves_with_one_thread(two_threads, monkeypatch):
     _spy(monkeypatch, _insensitive._shortest_lp, "shortest", seen)
     si = cs.SI((2.48, 3.50), 0.004, vtol=0.05)
     assert seen and all(s == {1} for s in seen)
-    assert _blas_threads() == two_threads
+    assert blas_threads() == two_threads
     w = np.linspace(2.48, 3.50, 2001)
     assert si.residual_vibration(w, 0.004).max() <= 0.05 * (1 + 1e-6)
 
@@ -53,7 +38,7 @@ def test_smoother_design_solves_with_one_thread(two_threads, monkeypatch):
     result = cs.smoother_design((1.8, 2.2), vtol=0.05)
     assert result.success
     assert seen and all(s == {1} for s in seen)
-    assert _blas_threads() == two_threads
+    assert blas_threads() == two_threads
 
 
 def test_scheduled_design_solves_with_one_thread(two_threads, monkeypatch):
@@ -63,4 +48,4 @@ def test_scheduled_design_solves_with_one_thread(two_threads, monkeypatch):
                                  vtol=0.05, num_cells=2)
     assert result.success
     assert seen and all(s == {1} for s in seen)
-    assert _blas_threads() == two_threads
+    assert blas_threads() == two_threads

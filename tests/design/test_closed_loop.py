@@ -10,32 +10,11 @@ written out here.
 import control as ct
 import numpy as np
 import pytest
+from example_plants import closed_loop
 
 import control_shapers as cs
 
-Jm, Jl, c = 0.05, 0.01, 0.002
 K_NOM = 25.0
-
-
-def motor_load(k):
-    A = [[0, 0, 1, 0], [0, 0, 0, 1],
-         [-k / Jm, k / Jm, -c / Jm, c / Jm],
-         [k / Jl, -k / Jl, c / Jl, -c / Jl]]
-    return ct.ss(A, [[0], [0], [1 / Jm], [0]], [[1, 0, 0, 0], [0, 1, 0, 0]],
-                 0, inputs="tau", outputs=["theta_m", "theta_l"])
-
-
-_s = ct.tf("s")
-_J, _WC = Jm + Jl, 10.0
-PID = ct.ss(_J * _WC ** 2 + _J * _WC ** 3 / 10 / _s
-            + 2 * 0.7 * _WC * _J * _s / (_s / 200 + 1),
-            inputs="e", outputs="tau")
-ERROR = ct.summing_junction(["r", "-theta_m"], "e")
-
-
-def closed_loop(k):
-    return ct.interconnect([motor_load(k), PID, ERROR], inputs="r",
-                           outputs="theta_l")
 
 
 def flexible_mode(k):

@@ -13,6 +13,7 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+from example_plants import pd_crane as _pd_crane
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -533,19 +534,6 @@ def test_result_types(comparison):
 
 
 # -- on a plant: the designers' modes, SI and never a failing default --------
-
-def _pd_crane(L, g=9.81, m_t=5.0, m_p=1.0, kp=400.0, kd=60.0):
-    """A trolley under a PD position servo carrying a pendulum of length
-    L (linearised), from the trolley reference to the load position: a
-    well-damped servo pair (zeta about 0.66) and a lightly damped swing."""
-    M = np.array([[m_t + m_p, m_p * L], [m_p * L, m_p * L ** 2]])
-    K = np.array([[kp, 0.0], [0.0, m_p * g * L]])
-    C = np.array([[kd, 0.0], [0.0, 0.0]])
-    Mi = np.linalg.inv(M)
-    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Mi @ K, -Mi @ C]])
-    B = np.concatenate([np.zeros(2), Mi @ np.array([kp, 0.0])])[:, None]
-    return ct.ss(A, B, [[1.0, L, 0.0, 0.0]], 0)
-
 
 def _swing_modes(Ls):
     """(wn, zeta) of the least damped pole pair of each crane sample,

@@ -10,31 +10,10 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
+from example_plants import W, Z
 
 import control_shapers as cs
-from control_shapers import paper
 from control_shapers.exceptions import ConvergenceWarning
-
-W = np.array([2.0, 7.0])
-Z = np.array([0.02, 0.05])
-
-
-def two_modes(p):
-    """The modes of tf(2 rad/s, 0.02) * tf(7 rad/s, 0.05) in modal form,
-    both scaled by p (unit-DC modes of equal energy weight)."""
-    w = W * p
-    return cs.MechanicalSystem(np.diag(1 / w ** 2), np.diag(2 * Z / w),
-                               np.eye(2), [1, 1])
-
-
-@pytest.fixture(scope="module")
-def example_a():
-    return paper.spring_mass_dashpot()
-
-
-@pytest.fixture(scope="module")
-def two_mode_plant():
-    return cs.UncertainPlant(two_modes, {"p": (0.8, 1.2)}, nominal={"p": 1.0})
 
 
 def dense_worst(plant, shaper, num=4001):

@@ -13,32 +13,13 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
+from example_plants import W, Z
 from fuzzlib import fuzz_settings
 from hypothesis import given
 from hypothesis import strategies as st
 
 import control_shapers as cs
-from control_shapers import paper
 from control_shapers.design import minimax as minimax_module
-
-W = np.array([2.0, 7.0])
-Z = np.array([0.02, 0.05])
-
-
-def two_modes(p):
-    w = W * p
-    return cs.MechanicalSystem(np.diag(1 / w ** 2), np.diag(2 * Z / w),
-                               np.eye(2), [1, 1])
-
-
-@pytest.fixture(scope="module")
-def example_a():
-    return paper.spring_mass_dashpot()
-
-
-@pytest.fixture(scope="module")
-def two_mode_plant():
-    return cs.UncertainPlant(two_modes, {"p": (0.8, 1.2)}, nominal={"p": 1.0})
 
 
 @pytest.fixture(scope="module")

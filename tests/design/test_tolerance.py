@@ -5,6 +5,7 @@ designer (poles of every plant sample by ``numpy.linalg.eigvals`` of
 import control as ct
 import numpy as np
 import pytest
+from example_plants import W, Z, two_modes
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -12,18 +13,7 @@ import control_shapers as cs
 from control_shapers.design import _cascade, tolerance
 from control_shapers.exceptions import ConvergenceWarning
 
-W = np.array([2.0, 7.0])
-Z = np.array([0.02, 0.05])
 VTOL = 0.05
-
-
-def two_modes(p):
-    """Modal form of tf(2 rad/s, 0.02) * tf(7 rad/s, 0.05)'s modes, both
-    scaled by p; unit-DC modes, so that the energy of each mode is half
-    its squared residual amplitude."""
-    w = W * p
-    return cs.MechanicalSystem(np.diag(1 / w ** 2), np.diag(2 * Z / w),
-                               np.eye(2), [1, 1])
 
 
 def independent_v(shaper, wn, zeta):
@@ -49,11 +39,6 @@ def sample_modes(build, ps):
         wn.append(np.abs(lam))
         zeta.append(-lam.real / np.abs(lam))
     return np.array(wn), np.array(zeta)
-
-
-@pytest.fixture(scope="module")
-def two_mode_plant():
-    return cs.UncertainPlant(two_modes, {"p": (0.8, 1.2)}, nominal={"p": 1.0})
 
 
 @pytest.fixture(scope="module")
