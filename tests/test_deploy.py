@@ -3,11 +3,11 @@
 import json
 import math
 import shutil
-import subprocess
 
 import control as ct
 import numpy as np
 import pytest
+from clib import C99, build_and_run
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -379,23 +379,6 @@ def test_json_hand_written_integers():
 
 # -- C header ----------------------------------------------------------------
 CC = shutil.which("cc") or shutil.which("gcc")
-CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
-DRIVER = """\
-#include <stdio.h>
-#include "{name}.h"
-#include "{name}.h"   /* the include guard works */
-
-int main(void)
-{{
-    {name}_state state;
-    double u;
-    {name}_init(&state);
-    while (scanf("%lf", &u) == 1) {{
-        printf("%.17g\\n", {name}_step(&state, u));
-    }}
-    return 0;
-}}
-"""
 
 
 def test_c_header_text():
@@ -440,19 +423,8 @@ def test_c_off_grid():
 
 
 def _run_c(shaper, dt, u, tmp_path, name):
-    (tmp_path / f"{name}.h").write_text(shaper.to_c(dt, name=name))
-    source = tmp_path / "driver.c"
-    source.write_text(DRIVER.format(name=name))
-    exe = tmp_path / "driver"
-    build = subprocess.run([CC, *CFLAGS, str(source), "-o", str(exe)],
-                           capture_output=True, text=True, timeout=60,
-                           check=False)
-    assert build.returncode == 0, build.stderr
-    stdin = "\n".join(f"{x:.17g}" for x in u) + "\n"
-    run = subprocess.run([str(exe)], input=stdin, capture_output=True,
-                         text=True, timeout=60, check=False)
-    assert run.returncode == 0, run.stderr
-    return np.array([float(line) for line in run.stdout.split()])
+    return build_and_run(CC, C99, shaper.to_c(dt, name=name), name, [u],
+                         tmp_path)
 
 
 @pytest.mark.skipif(CC is None, reason="no C compiler (cc or gcc) on PATH")

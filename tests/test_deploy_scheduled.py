@@ -2,10 +2,10 @@
 ScheduledShaper.shape and with the C header, hostile inputs."""
 
 import shutil
-import subprocess
 
 import numpy as np
 import pytest
+from clib import C99, build_and_run
 from fuzzlib import any_kind, bad_scalars, call, fuzz_settings
 from hypothesis import given
 from hypothesis import strategies as st
@@ -161,23 +161,6 @@ def test_fuzz_entry_points(u, s, block, schedule):
 
 # -- C header ----------------------------------------------------------------
 CC = shutil.which("cc") or shutil.which("gcc")
-CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
-DRIVER = """\
-#include <stdio.h>
-#include "{name}.h"
-#include "{name}.h"   /* the include guard works */
-
-int main(void)
-{{
-    {name}_state state;
-    double u, s;
-    {name}_init(&state);
-    while (scanf("%lf %lf", &u, &s) == 2) {{
-        printf("%.17g\\n", {name}_step(&state, u, s));
-    }}
-    return 0;
-}}
-"""
 
 
 def test_c_header_text():
@@ -194,7 +177,7 @@ def test_c_header_text():
 
 @pytest.mark.skipif(CC is None, reason="no C compiler (cc or gcc) on PATH")
 @pytest.mark.parametrize("flags", [
-    CFLAGS,
+    C99,
     ["-std=gnu11", "-O3", "-march=native"],
     ["-std=gnu99", "-O3", "-march=native", "-ffp-contract=fast"],
 ], ids=["c99-pedantic", "gnu11-O3-native", "fp-contract-fast"])
@@ -205,19 +188,8 @@ def test_c_header_compiles_and_matches_streaming(tmp_path, flags):
     u = np.cumsum(rng.normal(size=n))
     u[200:260] = u[199]                 # a constant stretch over switches
     s = np.repeat(rng.uniform(-1.0, 4.0, size=n // 10), 10)
-    (tmp_path / "cs_sched.h").write_text(sched.to_c(DT, name="cs_sched"))
-    source = tmp_path / "driver.c"
-    source.write_text(DRIVER.format(name="cs_sched"))
-    exe = tmp_path / "driver"
-    build = subprocess.run([CC, *flags, str(source), "-o", str(exe)],
-                           capture_output=True, text=True, timeout=60,
-                           check=False)
-    assert build.returncode == 0, build.stderr
-    stdin = "".join(f"{a:.17g} {b:.17g}\n" for a, b in zip(u, s))
-    run = subprocess.run([str(exe)], input=stdin, capture_output=True,
-                         text=True, timeout=60, check=False)
-    assert run.returncode == 0, run.stderr
-    out = np.array([float(line) for line in run.stdout.split()])
+    out = build_and_run(CC, flags, sched.to_c(DT, name="cs_sched"),
+                        "cs_sched", [u, s], tmp_path)
     expected = ScheduledStreamingShaper(sched, DT).process(u, s)
     # No product is fused into a multiply-add, whatever the flags.
     np.testing.assert_array_equal(out, expected)

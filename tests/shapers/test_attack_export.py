@@ -6,10 +6,10 @@ documents)."""
 import json
 import re
 import shutil
-import subprocess
 
 import numpy as np
 import pytest
+from clib import build_and_run
 from fuzzlib import fuzz_settings
 from hypothesis import given
 from hypothesis import strategies as st
@@ -28,21 +28,6 @@ FLAGS = {
     "contract-fast": ["-std=gnu99", "-O3", "-march=native",
                       "-ffp-contract=fast"],
 }
-DRIVER = """\
-#include <stdio.h>
-#include "{name}.h"
-
-int main(void)
-{{
-    {name}_state state;
-    double u;
-    {name}_init(&state);
-    while (scanf("%lf", &u) == 1) {{
-        printf("%.17g\\n", {name}_step(&state, u));
-    }}
-    return 0;
-}}
-"""
 DT = 5e-4
 
 
@@ -69,22 +54,8 @@ def _inputs():
 
 
 def _build_and_run(compiler, flags, header, name, u, tmp_path):
-    (tmp_path / f"{name}.h").write_text(header)
-    source = tmp_path / f"{name}.c"
-    source.write_text(DRIVER.format(name=name))
-    exe = tmp_path / name
-    build = subprocess.run([compiler, *flags, str(source), "-o", str(exe)],
-                           capture_output=True, text=True, timeout=60,
-                           check=False)
-    if build.returncode != 0 and "-march=native" in flags and (
-            "march" in build.stderr):
-        pytest.skip(f"{compiler} does not know -march=native here")
-    assert build.returncode == 0, build.stderr
-    stdin = "\n".join(f"{x:.17g}" for x in u) + "\n"
-    run = subprocess.run([str(exe)], input=stdin, capture_output=True,
-                         text=True, timeout=60, check=False)
-    assert run.returncode == 0, run.stderr
-    return np.array([float(line) for line in run.stdout.split()])
+    return build_and_run(compiler, flags, header, name, [u], tmp_path,
+                         skip_unknown_native=True)
 
 
 def _streamed(shaper, u):
