@@ -168,6 +168,19 @@ def _save(fig, out, name):
     print(f"{'':2}wrote {path}")
 
 
+def _energy_figure(number, shapers, plant, styles):
+    """The paper's figure `number`: the residual energy of `shapers` on
+    `plant` against the stiffness, in the paper's line `styles`."""
+    fig = _figure()
+    residual_response_plot(
+        residual_response(shapers, plant), ax=fig.add_subplot(),
+        param_labels=PARAM_LABELS,
+        title=f"Fig. {number}: residual energy against stiffness k")
+    fig.axes[0].set_ylabel(_F_LABEL)
+    _style(fig, styles)
+    return fig
+
+
 def figures_a(designs):
     """Figs. 3 and 4 of the designs of ``paper.example_a()``, as a list of
     (file name, figure)."""
@@ -178,15 +191,8 @@ def figures_a(designs):
              "fig3_residual_energy_eq40_eq41.png"),
             (("cascade3", "eq43", "printed43"), ["-", "--", "-."], 4,
              "fig4_residual_energy_eq43.png")):
-        fig = _figure()
-        residual_response_plot(
-            residual_response([designs[k] for k in keys], plant),
-            ax=fig.add_subplot(),
-            param_labels=PARAM_LABELS,
-            title=f"Fig. {number}: residual energy against stiffness k")
-        fig.axes[0].set_ylabel(_F_LABEL)
-        _style(fig, styles)
-        made.append((name, fig))
+        made.append((name, _energy_figure(
+            number, [designs[k] for k in keys], plant, styles)))
     return made
 
 
@@ -200,27 +206,24 @@ def figures_b(designs):
             (6, ("eq50", "eq51"), "fig6_residual_energy_three_switch.png"),
             (7, ("eq52", "eq53"), "fig7_residual_energy_five_switch.png"),
             (8, ("eq52", "eq53"), "fig8_profiles_five_switch.png")):
-        fig = _figure()
+        shown = [designs[k] for k in keys]
         if number in (5, 8):
-            profile_plot(profile_response([designs[k] for k in keys]),
-                         ax=fig.add_subplot(),
+            fig = _figure()
+            profile_plot(profile_response(shown), ax=fig.add_subplot(),
                          title=f"Fig. {number}: control profiles")
             fig.axes[0].set_ylabel("Force u on mass 1 [N]")
+            _style(fig, ["-", "--"])
         else:
-            residual_response_plot(
-                residual_response([designs[k] for k in keys], plant),
-                ax=fig.add_subplot(),
-                param_labels=PARAM_LABELS,
-                title=f"Fig. {number}: residual energy against stiffness k")
-            fig.axes[0].set_ylabel(_F_LABEL)
-        _style(fig, ["-", "--"])
+            fig = _energy_figure(number, shown, plant, ["-", "--"])
         made.append((name, fig))
     return made
 
 
-def _example_section(out, figures, grid, example, title, draw):
-    """One example of the paper: its designs and checks (printed under
-    `title`), and with `figures` its figures drawn by `draw`."""
+def _example_section(out, figures, grid, progress, example, title, draw):
+    """One example of the paper (`progress` said first): its designs and
+    checks (printed under `title`), and with `figures` its figures drawn
+    by `draw`."""
+    _progress(progress)
     designs, checks = example(grid=grid)
     _print_checks(title, checks)
     if figures:
@@ -230,10 +233,9 @@ def _example_section(out, figures, grid, example, title, draw):
 
 
 def example_a_section(out, figures, grid):
-    _progress("Example A: minimax designs of Eqs. 41 and 43")
     return _example_section(
-        out, figures, grid, paper.example_a,
-        "Example A: spring-mass-dashpot, k in [0.7, 1.3] "
+        out, figures, grid, "Example A: minimax designs of Eqs. 41 and 43",
+        paper.example_a, "Example A: spring-mass-dashpot, k in [0.7, 1.3] "
         "(worst F = worst residual energy over the box)", figures_a)
 
 
@@ -259,11 +261,10 @@ def _style(fig, styles):
 
 
 def example_b_section(out, figures, grid):
-    _progress("Example B: bang-bang designs of Eqs. 50-53")
     return _example_section(
-        out, figures, grid, paper.example_b,
-        "Example B: floating oscillator, k in [0.7, 1.3], |u| <= 1 "
-        "(switch times and final time in s)", figures_b)
+        out, figures, grid, "Example B: bang-bang designs of Eqs. 50-53",
+        paper.example_b, "Example B: floating oscillator, k in [0.7, 1.3], "
+        "|u| <= 1 (switch times and final time in s)", figures_b)
 
 
 def table1_section(quick, grid):
