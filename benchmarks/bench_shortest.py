@@ -52,6 +52,11 @@ from scipy.optimize import linprog
 
 import control_shapers as cs
 
+# The plants the design tests share (tests/example_plants.py).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(
+    os.path.abspath(__file__))), "tests"))
+import example_plants  # noqa: E402
+
 G = 9.81
 
 
@@ -120,22 +125,10 @@ def chain_plant(n=5):
 
 
 def two_mode_plant():
-    def build(p):
-        w = p * np.array([2.0, 7.0])
-        return cs.MechanicalSystem(np.diag(1 / w ** 2),
-                                   np.diag(2 * np.array([0.02, 0.05]) / w),
-                                   np.eye(2), [1, 1])
-    return cs.UncertainPlant(build, {"p": (0.8, 1.2)})
+    return cs.UncertainPlant(example_plants.two_modes, {"p": (0.8, 1.2)})
 
 
-def smd3_plant():
-    """Spring-mass-dashpot with k, c and m uncertain."""
-    def build(k, c, m):
-        return cs.MechanicalSystem(m, c, k, k)
-    return cs.UncertainPlant(build, {"k": (0.7, 1.3), "c": (0.15, 0.25),
-                                     "m": (0.9, 1.1)},
-                             nominal={"k": 1.0, "c": 0.2, "m": 1.0},
-                             vectorized=True)
+smd3_plant = example_plants.smd3
 
 
 CASES = {

@@ -9,6 +9,8 @@ NumPy, python-control and control_shapers).
   pendulum of length ``L`` (linearised), from the trolley reference to
   the load position: a well-damped servo pair (zeta about 0.66) and a
   lightly damped swing.
+* ``smd3()``: the spring-mass-dashpot with k, c and m uncertain (an
+  UncertainPlant, vectorised builder).
 * ``closed_loop(k)``: a PID-closed motor with a flexible load of shaft
   stiffness ``k`` (``motor_load``, ``PID``, ``ERROR``), from the
   reference to the load angle.
@@ -37,6 +39,15 @@ def pd_crane(L, g=9.81, m_t=5.0, m_p=1.0, kp=400.0, kd=60.0):
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Mi @ K, -Mi @ C]])
     B = np.concatenate([np.zeros(2), Mi @ np.array([kp, 0.0])])[:, None]
     return ct.ss(A, B, [[1.0, L, 0.0, 0.0]], 0)
+
+
+def smd3():
+    def build(k, c, m):
+        return cs.MechanicalSystem(m, c, k, k)
+    return cs.UncertainPlant(build, {"k": (0.7, 1.3), "c": (0.15, 0.25),
+                                     "m": (0.9, 1.1)},
+                             nominal={"k": 1.0, "c": 0.2, "m": 1.0},
+                             vectorized=True)
 
 
 Jm, Jl, c = 0.05, 0.01, 0.002

@@ -5,7 +5,7 @@ designer (poles of every plant sample by ``numpy.linalg.eigvals`` of
 import control as ct
 import numpy as np
 import pytest
-from example_plants import W, Z, two_modes
+from example_plants import W, Z, smd3, two_modes
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -308,18 +308,8 @@ def test_three_modes_shorter_than_the_si_cascade():
     assert independent_v(design, wn, zeta).max() <= VTOL * (1 + 1e-6)
 
 
-def _smd3():
-    """Spring-mass-dashpot, k, c and m uncertain (vectorised builder)."""
-    def build(k, c, m):
-        return cs.MechanicalSystem(m, c, k, k)
-    return cs.UncertainPlant(build, {"k": (0.7, 1.3), "c": (0.15, 0.25),
-                                     "m": (0.9, 1.1)},
-                             nominal={"k": 1.0, "c": 0.2, "m": 1.0},
-                             vectorized=True)
-
-
 def test_three_parameters_certified_on_the_true_modes():
-    result = cs.tolerance_design(_smd3(), vtol=0.05)
+    result = cs.tolerance_design(smd3(), vtol=0.05)
     assert result.success
     # The closed form on the exact modes of a dense grid of the box:
     # wn = sqrt(k / m), zeta = c / (2 sqrt(k m)).
