@@ -9,6 +9,8 @@ is unhashable (equality within tolerance is not transitive).
 
 import numpy as np
 
+from .. import _validate
+
 __all__ = []
 
 
@@ -31,6 +33,18 @@ class _ValueType:
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)
         self.__dict__.update(state)
+
+    def _allclose(self, other, rtol, atol):
+        """:meth:`allclose` of the arrays :meth:`_compared` returns: False
+        for another kind or other shapes."""
+        rtol = _validate.nonnegative(rtol, "rtol")
+        atol = _validate.nonnegative(atol, "atol")
+        if not isinstance(other, self._value_kind):
+            return False
+        return all(
+            mine.shape == theirs.shape
+            and np.allclose(mine, theirs, rtol=rtol, atol=atol)
+            for mine, theirs in zip(self._compared(), other._compared()))
 
     def __eq__(self, other):
         if not isinstance(other, self._value_kind):

@@ -242,15 +242,10 @@ class Shaper(_LTIProtocol, _ExportMixin, _ValueType):
         TypeError, ValueError
             If `rtol` or `atol` is not a finite real number >= 0.
         """
-        rtol = _validate.nonnegative(rtol, "rtol")
-        atol = _validate.nonnegative(atol, "atol")
-        if not isinstance(other, Shaper):
-            return False
-        return (len(self) == len(other)
-                and np.allclose(self._amplitudes, other._amplitudes,
-                                rtol=rtol, atol=atol)
-                and np.allclose(self._times, other._times,
-                                rtol=rtol, atol=atol))
+        return self._allclose(other, rtol, atol)
+
+    def _compared(self):
+        return self._amplitudes, self._times
 
     # numpy defers to __mul__/__rmul__ instead of broadcasting over the
     # shaper (an object array of shapers).

@@ -483,15 +483,11 @@ class Smoother(_LTIProtocol, _ValueType):
             False for a non-smoother or different numbers of pieces or
             degrees.
         """
-        rtol = _validate.nonnegative(rtol, "rtol")
-        atol = _validate.nonnegative(atol, "atol")
-        if not isinstance(other, Smoother):
-            return False
-        return (self._coef.shape == other._coef.shape
-                and np.allclose(self._breaks, other._breaks, rtol=rtol,
-                                atol=atol)
-                and np.allclose(self._coef, other._coef, rtol=rtol,
-                                atol=atol))
+        return self._allclose(other, rtol, atol)
+
+    def _compared(self):
+        # The coefficients' shape fixes the breakpoints' (pieces + 1).
+        return self._coef, self._breaks
 
     __array_ufunc__ = None
 
