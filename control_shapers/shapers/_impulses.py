@@ -144,6 +144,28 @@ def _place_on_grid(amplitudes, times_in, dt, method, poles):
     return amps, np.concatenate(times)
 
 
+def _sampled_command(timepts, inputs, *, finite_times=False):
+    """The step `dt` of the uniform grid `timepts` and the command
+    `inputs` on it (a number: a step from ``timepts[0]``), checked; the
+    arguments of :meth:`Shaper.shape` and :meth:`Smoother.shape`."""
+    timepts = _validate.real_array(timepts, "timepts", finite=finite_times)
+    if timepts.ndim != 1 or timepts.size < 2:
+        raise ValueError("timepts must be a 1-D array of >= 2 points")
+    dt = np.diff(timepts)
+    # Relative to the step: grids far from t = 0 carry rounding of
+    # order eps * |t| in every difference.
+    if np.any(dt <= 0) or not np.allclose(dt, dt[0], rtol=1e-6, atol=0):
+        raise ValueError("timepts must be uniformly spaced and increasing")
+    inputs = _validate.real_array(inputs, "inputs", finite=True)
+    if inputs.ndim == 0:
+        inputs = np.full(timepts.shape, float(inputs))
+    if inputs.shape[-1] != timepts.size:
+        raise ct.ControlDimension(
+            f"inputs has {inputs.shape[-1]} samples along its last axis, "
+            f"timepts has {timepts.size}")
+    return dt[0], inputs
+
+
 def _delay_sum(amplitudes, times, inputs, dt):
     r""":math:`\sum_i A_i u(t - T_i)` on a grid of step `dt` (:meth:`Shaper.shape`):
     linear interpolation between samples, zero before the start."""

@@ -31,6 +31,7 @@ from ._impulses import (
     _merge,
     _place_on_grid,
     _sample_indices,
+    _sampled_command,
     _split_poles,
 )
 from ._lti import _LTIProtocol
@@ -617,22 +618,7 @@ class Shaper(_LTIProtocol, _ExportMixin, _ValueType):
         >>> cs.Shaper([0.5, 0.5], [0.0, 1.0]).shape(t, 1.0)
         array([0.5, 0.5, 1. , 1. , 1. ])
         """
-        timepts = _validate.real_array(timepts, "timepts")
-        if timepts.ndim != 1 or timepts.size < 2:
-            raise ValueError("timepts must be a 1-D array of >= 2 points")
-        dt = np.diff(timepts)
-        # Relative to the step: grids far from t = 0 carry rounding of
-        # order eps * |t| in every difference.
-        if np.any(dt <= 0) or not np.allclose(dt, dt[0], rtol=1e-6, atol=0):
-            raise ValueError("timepts must be uniformly spaced and increasing")
-        dt = dt[0]
-        inputs = _validate.real_array(inputs, "inputs", finite=True)
-        if inputs.ndim == 0:
-            inputs = np.full(timepts.shape, float(inputs))
-        if inputs.shape[-1] != timepts.size:
-            raise ct.ControlDimension(
-                f"inputs has {inputs.shape[-1]} samples along its last axis, "
-                f"timepts has {timepts.size}")
+        dt, inputs = _sampled_command(timepts, inputs)
         return _delay_sum(self._amplitudes, self._times, inputs, dt)
 
     # -- classic residual vibration ---------------------------------------

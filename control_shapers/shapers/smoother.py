@@ -28,6 +28,7 @@ from ._export import (
     _smoother_to_json,
     _to_c,
 )
+from ._impulses import _sampled_command
 from ._lti import _LTIProtocol
 from ._value import _ValueType
 from .shaper import Shaper
@@ -832,22 +833,9 @@ class Smoother(_LTIProtocol, _ValueType):
         >>> box.shape(np.arange(4) * 0.5, 1.0)
         array([0. , 0.5, 1. , 1. ])
         """
-        timepts = _validate.real_array(timepts, "timepts", finite=True)
-        if timepts.ndim != 1 or timepts.size < 2:
-            raise ValueError("timepts must be a 1-D array of >= 2 points")
-        step = np.diff(timepts)
-        if np.any(step <= 0) or not np.allclose(step, step[0], rtol=1e-6,
-                                                atol=0):
-            raise ValueError("timepts must be uniformly spaced and increasing")
-        inputs = _validate.real_array(inputs, "inputs", finite=True)
-        if inputs.ndim == 0:
-            inputs = np.full(timepts.shape, float(inputs))
-        if inputs.shape[-1] != timepts.size:
-            raise ct.ControlDimension(
-                f"inputs has {inputs.shape[-1]} samples along its last axis, "
-                f"timepts has {timepts.size}")
-        delays, coefficients = self.taps(float(step[0]))
-        n = timepts.size
+        dt, inputs = _sampled_command(timepts, inputs, finite_times=True)
+        delays, coefficients = self.taps(float(dt))
+        n = inputs.shape[-1]
         out = np.zeros(inputs.shape)
         # The taps in increasing delay, as StreamingShaper sums them.
         for c, d in zip(coefficients.tolist(), delays.tolist()):
