@@ -285,6 +285,22 @@ class _LTIProtocol:
         return np.angle(self.frdata)
 
     # -- series connections ------------------------------------------------
+    # numpy defers to __mul__/__rmul__ instead of broadcasting over the
+    # shaper (an object array of shapers).
+    __array_ufunc__ = None
+
+    def __rmul__(self, other):
+        # Cascades of linear filters commute: scaling by a number or
+        # ``sys * shaper``.
+        if isinstance(other, ct.InputOutputSystem):
+            return self._series(other, shaper_first=True)
+        return self.__mul__(other)
+
+    def _joined_name(self, other):
+        """Name of a cascade: both names joined by ``*``, else None."""
+        names = [n for n in (self.name, other.name) if n]
+        return "*".join(names) if len(names) == 2 else None
+
     def _series(self, other, shaper_first):
         if isinstance(other, ct.FrequencyResponseData):
             mine = self.to_frd(other.omega)

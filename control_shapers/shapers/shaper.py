@@ -248,20 +248,14 @@ class Shaper(_LTIProtocol, _ExportMixin, _ValueType):
     def _compared(self):
         return self._amplitudes, self._times
 
-    # numpy defers to __mul__/__rmul__ instead of broadcasting over the
-    # shaper (an object array of shapers).
-    __array_ufunc__ = None
-
     def __mul__(self, other):
         if isinstance(other, ct.InputOutputSystem):
             return self._series(other, shaper_first=False)
         if isinstance(other, Shaper):
             amps = np.multiply.outer(self._amplitudes, other._amplitudes)
             times = np.add.outer(self._times, other._times)
-            names = [n for n in (self._name, other._name) if n]
-            name = "*".join(names) if len(names) == 2 else None
             return self._derived(
-                amps.ravel(), times.ravel(), name,
+                amps.ravel(), times.ravel(), self._joined_name(other),
                 np.concatenate([self._zeros_at, other._zeros_at]))
         if isinstance(other, numbers.Real) and not isinstance(
                 other, (bool, np.bool_)):
@@ -271,12 +265,6 @@ class Shaper(_LTIProtocol, _ExportMixin, _ValueType):
             raise TypeError("other must be a real number, a Shaper or a "
                             "python-control system, got ndarray")
         return NotImplemented
-
-    def __rmul__(self, other):
-        # Cascades commute: scaling by a number or ``sys * shaper``.
-        if isinstance(other, ct.InputOutputSystem):
-            return self._series(other, shaper_first=True)
-        return self.__mul__(other)
 
     def __pow__(self, n):
         """``shaper ** n`` cascades `n` copies (``n >= 1``)."""

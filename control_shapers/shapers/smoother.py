@@ -490,12 +490,6 @@ class Smoother(_LTIProtocol, _ValueType):
         # The coefficients' shape fixes the breakpoints' (pieces + 1).
         return self._coef, self._breaks
 
-    __array_ufunc__ = None
-
-    def _joined_name(self, other):
-        names = [n for n in (self._name, other.name) if n]
-        return "*".join(names) if len(names) == 2 else None
-
     def __mul__(self, other):
         if isinstance(other, Smoother):
             return self._convolve(other)
@@ -508,12 +502,6 @@ class Smoother(_LTIProtocol, _ValueType):
             return Smoother(self._breaks, float(other) * self._coef,
                             name=self._name)
         return NotImplemented
-
-    def __rmul__(self, other):
-        # Cascades of linear filters commute.
-        if isinstance(other, ct.InputOutputSystem):
-            return self._series(other, shaper_first=True)
-        return self.__mul__(other)
 
     def _shifted_sum(self, shaper):
         pieces = [(self._breaks, self._coef, amp, time)
