@@ -95,8 +95,7 @@ def _feasible(basis, points, T, vtol, zero_ends, max_jerk, jerk_matrix):
     P = basis.phasors(points[0], points[1], T) / T
     theta = 2 * np.pi * np.arange(_DIRECTIONS) / _DIRECTIONS
     # Every direction at every point (point-major rows).
-    A_ub = _half_planes(np.repeat(P, _DIRECTIONS, axis=0),
-                        np.tile(theta, P.shape[0]))
+    A_ub = _half_planes(P[:, None, :], theta).reshape(-1, basis.size)
     b_ub = np.full(A_ub.shape[0], vtol * np.cos(np.pi / _DIRECTIONS))
     if max_jerk is not None:
         D = jerk_matrix / T ** 3

@@ -55,10 +55,11 @@ def _basis(w, z, t, T):
 
 
 def _half_planes(P, theta):
-    r"""Rows :math:`\operatorname{Re}(P_k e^{-j \theta_k})` (K, n) of the
+    r"""Rows :math:`\operatorname{Re}(P_k e^{-j \theta_k})` of the
     half-planes that keep a phasor linear in the variables inside a
-    polygon: row `k` is phasor row ``P[k]`` (K, n) turned by ``theta[k]``."""
-    return (P * np.exp(-1j * theta)[:, None]).real
+    polygon: phasor rows `P` (..., n) turned by the directions `theta`
+    (...), the leading axes broadcast against each other."""
+    return (P * np.exp(-1j * theta)[..., None]).real
 
 
 class _GridLP:
