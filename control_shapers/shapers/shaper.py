@@ -31,9 +31,11 @@ from ._impulses import (
     _merge,
     _place_on_grid,
     _sample_indices,
+    _sampled_command,
     _split_poles,
 )
 from ._lti import _LTIProtocol
+from ._value import _ValueType
 from ._vibration import vibration_ratio
 
 __all__ = ["Shaper"]
@@ -43,7 +45,7 @@ __all__ = ["Shaper"]
 _VTOL_SLACK = 1e-9
 
 
-class Shaper(_LTIProtocol, _ExportMixin):
+class Shaper(_LTIProtocol, _ExportMixin, _ValueType):
     r"""Impulse sequence (time-delay filter) :math:`\sum_i A_i e^{-s T_i}`.
 
     Parameters
@@ -126,14 +128,6 @@ class Shaper(_LTIProtocol, _ExportMixin):
         # set by the families, kept by renaming, scaling and cascading;
         # digitize() keeps the filter's value there.
         self._zeros_at = np.zeros(0, dtype=complex)
-
-    def __setstate__(self, state):
-        # Pickle and copy restore the arrays writeable: make them read-only
-        # again (subclasses too: their arrays are in the same __dict__).
-        for value in state.values():
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)
-        self.__dict__.update(state)
 
     @staticmethod
     def _as_vector(values, argname):
@@ -264,25 +258,10 @@ class Shaper(_LTIProtocol, _ExportMixin):
         TypeError, ValueError
             If `rtol` or `atol` is not a finite real number >= 0.
         """
-        rtol = _validate.nonnegative(rtol, "rtol")
-        atol = _validate.nonnegative(atol, "atol")
-        if not isinstance(other, Shaper):
-            return False
-        return (len(self) == len(other)
-                and np.allclose(self._amplitudes, other._amplitudes,
-                                rtol=rtol, atol=atol)
-                and np.allclose(self._times, other._times,
-                                rtol=rtol, atol=atol))
+        return self._allclose(other, rtol, atol)
 
-    def __eq__(self, other):
-        if not isinstance(other, Shaper):
-            return NotImplemented
-        return self.allclose(other)
-
-    __hash__ = None
-    # numpy defers to __mul__/__rmul__ instead of broadcasting over the
-    # shaper (an object array of shapers).
-    __array_ufunc__ = None
+    def _compared(self):
+        return self._amplitudes, self._times
 
     def __mul__(self, other):
         if isinstance(other, ct.InputOutputSystem):
@@ -290,10 +269,8 @@ class Shaper(_LTIProtocol, _ExportMixin):
         if isinstance(other, Shaper):
             amps = np.multiply.outer(self._amplitudes, other._amplitudes)
             times = np.add.outer(self._times, other._times)
-            names = [n for n in (self._name, other._name) if n]
-            name = "*".join(names) if len(names) == 2 else None
             return self._derived(
-                amps.ravel(), times.ravel(), name,
+                amps.ravel(), times.ravel(), self._joined_name(other),
                 np.concatenate([self._zeros_at, other._zeros_at]))
         if isinstance(other, numbers.Real) and not isinstance(
                 other, (bool, np.bool_)):
@@ -303,12 +280,6 @@ class Shaper(_LTIProtocol, _ExportMixin):
             raise TypeError("other must be a real number, a Shaper or a "
                             "python-control system, got ndarray")
         return NotImplemented
-
-    def __rmul__(self, other):
-        # Cascades commute: scaling by a number or ``sys * shaper``.
-        if isinstance(other, ct.InputOutputSystem):
-            return self._series(other, shaper_first=True)
-        return self.__mul__(other)
 
     def __pow__(self, n):
         """``shaper ** n`` cascades `n` copies (``n >= 1``)."""
@@ -375,13 +346,9 @@ class Shaper(_LTIProtocol, _ExportMixin):
         >>> complex(cs.Shaper([0.5, 0.5], [0.0, 1.0])(0.0))
         (1+0j)
         """
-        try:
-            s = np.asarray(s, dtype=complex)
-        except (TypeError, ValueError):
-            raise TypeError(f"s must be complex numbers, got "
-                            f"{type(s).__name__}") from None
-        if not np.all(np.isfinite(s)):
-            raise ValueError("s must be finite")
+        return self._at_points(s, squeeze, self._sum_of_delays)
+
+    def _sum_of_delays(self, s):
         value = np.empty(s.shape, dtype=complex)
         flat, out = s.reshape(-1), value.reshape(-1)
         # Chunks of points: a (points x impulses) array, bounded.
@@ -393,9 +360,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
                 part = slice(start, start + step)
                 out[part] = np.exp(-flat[part, np.newaxis] * self._times) \
                     @ self._amplitudes
-        if squeeze is False:
-            return value.reshape((1, 1) + s.shape)
-        return value[()] if value.ndim == 0 else value
+        return value
 
     def to_frd(self, omega, *, name=None):
         """Exact frequency response as a ``ct.FrequencyResponseData``.
@@ -413,14 +378,11 @@ class Shaper(_LTIProtocol, _ExportMixin):
         control.FrequencyResponseData
             The response ``H(j omega)``.
         """
-        omega = _validate.frequency_array(omega, "omega").reshape(-1)
-        response = self(1j * omega)
         name = name or self._name
         if name is None:
-            # An explicit name: python-control 0.10.1 cannot plot an FRD
-            # built without one; take its generic name.
-            name = ct.frd(response[:1], omega[:1]).name
-        return ct.frd(response, omega, name=name)
+            # python-control's generic name for a new system.
+            name = ct.frd([1.0], [1.0]).name
+        return self._frd(omega, name)
 
     def to_tf(self, dt, *, rounding=None, name=None, inputs=None,
               outputs=None):
@@ -664,22 +626,7 @@ class Shaper(_LTIProtocol, _ExportMixin):
         >>> cs.Shaper([0.5, 0.5], [0.0, 1.0]).shape(t, 1.0)
         array([0.5, 0.5, 1. , 1. , 1. ])
         """
-        timepts = _validate.real_array(timepts, "timepts")
-        if timepts.ndim != 1 or timepts.size < 2:
-            raise ValueError("timepts must be a 1-D array of >= 2 points")
-        dt = np.diff(timepts)
-        # Relative to the step: grids far from t = 0 carry rounding of
-        # order eps * |t| in every difference.
-        if np.any(dt <= 0) or not np.allclose(dt, dt[0], rtol=1e-6, atol=0):
-            raise ValueError("timepts must be uniformly spaced and increasing")
-        dt = dt[0]
-        inputs = _validate.real_array(inputs, "inputs", finite=True)
-        if inputs.ndim == 0:
-            inputs = np.full(timepts.shape, float(inputs))
-        if inputs.shape[-1] != timepts.size:
-            raise ct.ControlDimension(
-                f"inputs has {inputs.shape[-1]} samples along its last axis, "
-                f"timepts has {timepts.size}")
+        dt, inputs = _sampled_command(timepts, inputs)
         return _delay_sum(self._amplitudes, self._times, inputs, dt)
 
     # -- classic residual vibration ---------------------------------------

@@ -28,7 +28,9 @@ from ._export import (
     _smoother_to_json,
     _to_c,
 )
+from ._impulses import _sampled_command
 from ._lti import _LTIProtocol
+from ._value import _ValueType
 from .shaper import Shaper
 
 __all__ = ["Smoother"]
@@ -212,7 +214,7 @@ def _convolve_pieces(p, h1, q, h2):
     return out
 
 
-class Smoother(_LTIProtocol):
+class Smoother(_LTIProtocol, _ValueType):
     r"""Piecewise-polynomial kernel ``w(t)``: a continuous command filter.
 
     :math:`H(s) = \int w(t) e^{-s t} dt` with :math:`w` a polynomial on
@@ -310,12 +312,6 @@ class Smoother(_LTIProtocol):
         self._breaks = breaks
         self._coef = coef
         self._name = name
-
-    def __setstate__(self, state):
-        for value in state.values():
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)
-        self.__dict__.update(state)
 
     # -- constructors ------------------------------------------------------
     @classmethod
@@ -512,27 +508,11 @@ class Smoother(_LTIProtocol):
             False for a non-smoother or different numbers of pieces or
             degrees.
         """
-        rtol = _validate.nonnegative(rtol, "rtol")
-        atol = _validate.nonnegative(atol, "atol")
-        if not isinstance(other, Smoother):
-            return False
-        return (self._coef.shape == other._coef.shape
-                and np.allclose(self._breaks, other._breaks, rtol=rtol,
-                                atol=atol)
-                and np.allclose(self._coef, other._coef, rtol=rtol,
-                                atol=atol))
+        return self._allclose(other, rtol, atol)
 
-    def __eq__(self, other):
-        if not isinstance(other, Smoother):
-            return NotImplemented
-        return self.allclose(other)
-
-    __hash__ = None
-    __array_ufunc__ = None
-
-    def _joined_name(self, other):
-        names = [n for n in (self._name, other.name) if n]
-        return "*".join(names) if len(names) == 2 else None
+    def _compared(self):
+        # The coefficients' shape fixes the breakpoints' (pieces + 1).
+        return self._coef, self._breaks
 
     def __mul__(self, other):
         if isinstance(other, Smoother):
@@ -546,12 +526,6 @@ class Smoother(_LTIProtocol):
             return Smoother(self._breaks, float(other) * self._coef,
                             name=self._name)
         return NotImplemented
-
-    def __rmul__(self, other):
-        # Cascades of linear filters commute.
-        if isinstance(other, ct.InputOutputSystem):
-            return self._series(other, shaper_first=True)
-        return self.__mul__(other)
 
     def _shifted_sum(self, shaper):
         pieces = [(self._breaks, self._coef, amp, time)
@@ -613,17 +587,8 @@ class Smoother(_LTIProtocol):
         >>> complex(box(0.0))
         (1+0j)
         """
-        try:
-            s = np.asarray(s, dtype=complex)
-        except (TypeError, ValueError):
-            raise TypeError(f"s must be complex numbers, got "
-                            f"{type(s).__name__}") from None
-        if not np.all(np.isfinite(s)):
-            raise ValueError("s must be finite")
-        value = _piece_phasors(self._breaks, self._coef, -s)
-        if squeeze is False:
-            return value.reshape((1, 1) + s.shape)
-        return value[()] if value.ndim == 0 else value
+        return self._at_points(s, squeeze, lambda s: _piece_phasors(
+            self._breaks, self._coef, -s))
 
     def to_frd(self, omega, *, name=None):
         """Exact frequency response as a ``ct.FrequencyResponseData``.
@@ -648,11 +613,7 @@ class Smoother(_LTIProtocol):
         >>> float(np.ravel(box.to_frd([1e-9]).magnitude)[0])
         1.0
         """
-        omega = _validate.frequency_array(omega, "omega").reshape(-1)
-        response = self(1j * omega)
-        name = name or self._name or "smoother"
-        return ct.FrequencyResponseData(response.reshape(1, 1, -1), omega,
-                                        name=name)
+        return self._frd(omega, name or self._name or "smoother")
 
     def dcgain(self):
         """DC gain ``H(0)``: the kernel's area.
@@ -886,22 +847,9 @@ class Smoother(_LTIProtocol):
         >>> box.shape(np.arange(4) * 0.5, 1.0)
         array([0. , 0.5, 1. , 1. ])
         """
-        timepts = _validate.real_array(timepts, "timepts", finite=True)
-        if timepts.ndim != 1 or timepts.size < 2:
-            raise ValueError("timepts must be a 1-D array of >= 2 points")
-        step = np.diff(timepts)
-        if np.any(step <= 0) or not np.allclose(step, step[0], rtol=1e-6,
-                                                atol=0):
-            raise ValueError("timepts must be uniformly spaced and increasing")
-        inputs = _validate.real_array(inputs, "inputs", finite=True)
-        if inputs.ndim == 0:
-            inputs = np.full(timepts.shape, float(inputs))
-        if inputs.shape[-1] != timepts.size:
-            raise ct.ControlDimension(
-                f"inputs has {inputs.shape[-1]} samples along its last axis, "
-                f"timepts has {timepts.size}")
-        delays, coefficients = self.taps(float(step[0]))
-        n = timepts.size
+        dt, inputs = _sampled_command(timepts, inputs, finite_times=True)
+        delays, coefficients = self.taps(float(dt))
+        n = inputs.shape[-1]
         out = np.zeros(inputs.shape)
         # The taps in increasing delay, as StreamingShaper sums them.
         for c, d in zip(coefficients.tolist(), delays.tolist()):
