@@ -16,7 +16,6 @@ import numpy as np
 from _common import output_dir, save
 
 import control_shapers as cs
-from control_shapers.design.compare import compare_shapers
 
 out = output_dir(__doc__)
 
@@ -29,7 +28,7 @@ machine = sum((ct.tf([0.5 * w ** 2], [1, 2 * z * w, w ** 2])
 modes = [{"wn": 2.0, "zeta": 0.02, "wn_interval": (1.6, 2.4)},
          {"wn": 7.0, "zeta": 0.05, "wn_interval": (5.6, 8.4)}]
 
-result = compare_shapers(modes, vtol=0.05)
+result = cs.compare_shapers(modes, vtol=0.05)
 print(result)
 
 si = cs.si_from_modes(modes, vtol=0.05)

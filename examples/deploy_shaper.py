@@ -17,7 +17,6 @@ import numpy as np
 from _common import output_dir
 
 import control_shapers as cs
-from control_shapers.deploy import StreamingShaper
 
 output_dir(__doc__)            # --out is accepted; this script draws nothing
 
@@ -29,7 +28,7 @@ print(f"residual vibration at the design mode: "
       f"{digital.residual_vibration(2 * np.pi * 45.0, 0.02):.1e}")
 
 # The real-time loop: a step command arriving in blocks of random length.
-stream = StreamingShaper(digital, dt)
+stream = cs.StreamingShaper(digital, dt)
 print(stream)
 rng = np.random.default_rng(0)
 command = np.ones(500)
@@ -42,7 +41,8 @@ shaped = np.concatenate(outputs)
 timepts = np.arange(command.size) * dt
 assert np.allclose(shaped, digital.shape(timepts, command), rtol=0,
                    atol=1e-12)
-assert np.array_equal(shaped, StreamingShaper(digital, dt).process(command))
+assert np.array_equal(shaped,
+                      cs.StreamingShaper(digital, dt).process(command))
 print(f"streamed {command.size} samples in {len(outputs)} blocks: "
       "matches Shaper.shape, bit-identical to one block")
 

@@ -16,7 +16,6 @@ import numpy as np
 from _common import output_dir, save
 
 import control_shapers as cs
-from control_shapers.identify import estimate_modes
 
 out = output_dir(__doc__)
 
@@ -34,7 +33,7 @@ y = lsb * np.round(y / lsb)
 test = ct.TimeResponseData(t, y, inputs=np.ones_like(t), issiso=True,
                            sysname="step test")
 
-modes = estimate_modes(test)
+modes = cs.estimate_modes(test)
 print(modes)
 
 # -- design over the intervals, check on the true plant ------------------
@@ -54,8 +53,8 @@ omega = np.linspace(0.5, 12.0, 300)
 h = plant(1j * omega)                 # the complex frequency response
 noise = (rng.standard_normal(omega.size)
          + 1j * rng.standard_normal(omega.size)) / np.sqrt(2)
-fmodes = estimate_modes(ct.frd(h * (1 + 0.01 * noise), omega,
-                               name="measured"))
+fmodes = cs.estimate_modes(ct.frd(h * (1 + 0.01 * noise), omega,
+                                  name="measured"))
 print(fmodes)
 for m, w in zip(fmodes, TRUE_WN):
     assert abs(m.wn / w - 1) < 0.01

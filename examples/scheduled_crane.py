@@ -17,7 +17,6 @@ import numpy as np
 from _common import output_dir, save
 
 import control_shapers as cs
-from control_shapers.deploy import ScheduledStreamingShaper
 
 out = output_dir(__doc__)
 g, tau, dt = 9.81, 0.05, 0.01
@@ -71,7 +70,7 @@ for shaper in (zv, si, scheduled):
                     styles[shaper.name], label=shaper.name)
 
 # The controller's filter gives the same command, sample by sample.
-stream = ScheduledStreamingShaper(scheduled, dt)
+stream = cs.ScheduledStreamingShaper(scheduled, dt)
 streamed = [stream.step(u, s) for u, s in zip(command, length)]
 assert np.array_equal(streamed, scheduled.shape(t, command, length))
 

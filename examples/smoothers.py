@@ -15,7 +15,6 @@ import numpy as np
 from _common import output_dir, save
 
 import control_shapers as cs
-from control_shapers.deploy import StreamingShaper
 
 out = output_dir(__doc__)
 
@@ -63,7 +62,7 @@ dt = 1e-3
 plant = ct.tf([w0 ** 2], [1, 2 * 0.05 * w0, w0 ** 2])
 timepts = np.arange(200) * dt
 command = smoother.shape(timepts, 1.0)
-stream = StreamingShaper(smoother, dt)
+stream = cs.StreamingShaper(smoother, dt)
 assert np.array_equal(stream.process(np.ones(200)), command)
 discrete = ct.sample_system(plant, dt, "zoh")
 shaped = ct.forced_response(discrete, timepts, command)

@@ -188,21 +188,26 @@ class ShaperComparison:
         return [row._asdict() for row in self.rows]
 
     def __str__(self):
-        head = ["", "shaper", "impulses", "duration [s]", "worst V [%]",
-                "at wn [rad/s]", "lag [s]", "peak jerk [%]", "meets vtol"]
+        # Names on one header line, units on the next: the table fits in
+        # 78 columns (a docs page's code block) with the default names.
+        head = [("", ""), ("shaper", ""), ("impulses", ""),
+                ("duration", "[s]"), ("worst V", "[%]"), ("at wn", "[rad/s]"),
+                ("lag", "[s]"), ("peak jerk", "[%]"), ("meets", "vtol")]
         body = [["*" if r is self.recommended else "", r.name,
                  _impulses(r.shaper), f"{r.duration:.4f}",
                  f"{100 * r.worst_vibration:.2f}", f"{r.worst_wn:.4g}",
                  f"{r.lag:.4f}", f"{100 * r.peak_jerk:.1f}",
                  "yes" if r.meets_vtol else "no"] for r in self.rows]
-        widths = [max(len(line[i]) for line in [head] + body)
+        table = [[name for name, _ in head], [unit for _, unit in head]]
+        table += body
+        widths = [max(len(line[i]) for line in table)
                   for i in range(len(head))]
         lines = [f"Shaper comparison, vtol = {100 * self.vtol:g} %"]
-        for line in [head] + body:
+        for line in table:
             lines.append("  ".join(
                 cell.ljust(w) if i < 2 else cell.rjust(w)
                 for i, (cell, w) in enumerate(zip(line, widths))).rstrip())
-        lines.extend(textwrap.wrap(f"* {self.rule}", 79))
+        lines.extend(textwrap.wrap(f"* {self.rule}", 78))
         return "\n".join(lines)
 
     def __repr__(self):

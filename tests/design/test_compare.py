@@ -361,9 +361,14 @@ def test_str_and_records(comparison):
     text = str(comparison)
     lines = text.splitlines()
     assert lines[0] == "Shaper comparison, vtol = 5 %"
-    header = lines[1]
-    assert "duration [s]" in header and "worst V [%]" in header
-    rows = lines[2:6]
+    # Names on one header line, each unit right-aligned under its name.
+    header, units = lines[1], lines[2]
+    for name, unit in [("duration", "[s]"), ("worst V", "[%]"),
+                       ("at wn", "[rad/s]"), ("peak jerk", "[%]"),
+                       ("meets", "vtol")]:
+        end = header.index(name) + len(name)
+        assert units[end - len(unit):end] == unit
+    rows = lines[3:7]
     # Aligned: every column ends at the same place in every row.
     assert len({len(line) for line in rows}) == 1
     assert rows[3].startswith("*") and "SI" in rows[3]
@@ -377,6 +382,22 @@ def test_str_and_records(comparison):
     assert len(comparison) == 4 and comparison[1].name == "ZVD"
     with pytest.raises(KeyError, match="no candidate"):
         comparison["ZVDD"]
+
+
+def test_table_fits_78_columns():
+    # Every default candidate, two modes: every line of the text table
+    # fits a docs page's code block, and the rows align with the header.
+    modes = [((1.6, 2.4), 0.02), ((5.6, 8.4), 0.05)]
+    result = compare_shapers(modes, vtol=0.05)
+    lines = str(result).splitlines()
+    assert max(len(line) for line in lines) <= 78
+    table = lines[1:3 + len(result)]
+    assert len({len(line) for line in table[2:]}) == 1
+    assert table[1].endswith("vtol") and table[2].endswith(" no")
+    # The mark column, then the names column (9 wide: "2-hump EI").
+    assert [line[3:12].rstrip() for line in table[2:]] == [
+        "ZV", "MZV", "ZVD", "EI", "2-hump EI", "SI", "minimax"]
+    assert [line[0] for line in table[2:]] == [" "] * 5 + ["*", " "]
 
 
 def test_default_candidates_single_mode():
