@@ -118,14 +118,16 @@ class MonteCarloResult:
         return index
 
     def __str__(self):
+        # Columns as wide as a non-negative cost in .4e: the default table
+        # of a few short labels fits a docs page's code block.
         head = ["shaper".ljust(max(6, *map(len, self.labels)))]
-        head += [f"{'p' + format(q, 'g'):>11}" for q in self.percentiles]
-        head += [f"{'mean':>11}"]
+        head += [f"{'p' + format(q, 'g'):>10}" for q in self.percentiles]
+        head += [f"{'mean':>10}"]
         lines = [f"Monte Carlo residual energy, {self.nsamples} samples "
                  f"({self.method})", "  ".join(head)]
         for label, row, mean in zip(self.labels, self.table, self.mean):
             cells = [label.ljust(len(head[0]))]
-            cells += [f"{v:11.4e}" for v in row] + [f"{mean:11.4e}"]
+            cells += [f"{v:10.4e}" for v in row] + [f"{mean:10.4e}"]
             lines.append("  ".join(cells))
         return "\n".join(lines)
 

@@ -33,6 +33,12 @@ def test_costs_match_closed_form(plant):
     assert np.all((mc.samples >= 0.7) & (mc.samples <= 1.3))
     assert mc.percentile(100, "ZVD") < mc.percentile(100, "ZV")
     assert "ZVD" in str(mc) and "p95" in str(mc)
+    # Aligned columns, within 79 characters for short labels.
+    lines = str(mc).splitlines()
+    assert len({len(line) for line in lines[1:]}) == 1
+    assert max(map(len, lines)) <= 79
+    assert lines[2].split()[1:] == [f"{v:.4e}" for v in [*mc.table[0],
+                                                         mc.mean[0]]]
 
 
 def test_chunks_and_executor_give_same_numbers(plant):
