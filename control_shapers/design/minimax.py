@@ -108,18 +108,21 @@ def _guess(plant, upper, k, bound=np.inf):
             return None, None
         tdf = _multimode_filter(upper, order)
         if tdf is not None:
-            return tdf.with_name(f"multi-mode time-delay filter x{order}"), \
-                None
+            return tdf.with_name(f"multi-mode {_zvd_name(order - 1)}"), None
         note = (f"no positive multi-mode filter with {k} impulses (zeros "
                 f"of multiplicity {order} at the {m} modes) was found")
         cascade = _robust_cascade(plant, k)
         if cascade is not None:
             return cascade.with_name(f"robust cascade of {m} modes"), note
     wn = float(np.abs(slow))
-    # ZV^(n+1) is ZVD^n: named as the ZVDn family names it.
-    n = k - 2
     return (ZV(wn, float(-slow.real / wn)) ** (k - 1)).with_name(
-        "ZV" + "D" * n if n <= 3 else f"ZVD^{n}"), note
+        _zvd_name(k - 2)), note
+
+
+def _zvd_name(n):
+    """The name of ZV^(n+1), a zero of multiplicity n + 1: ZVD^n, named as
+    the ZVDn family names it (ZV, ZVD, ZVDD, ZVDDD, ZVD^4, ...)."""
+    return "ZV" + "D" * n if n <= 3 else f"ZVD^{n}"
 
 
 def _split(shaper, k):

@@ -165,6 +165,22 @@ def test_start_is_named(example_a):
     assert len(seven.initial) == 7
 
 
+def test_multimode_start_is_named_as_the_zv_family(two_mode_plant,
+                                                   two_mode_design):
+    # 5 impulses on 2 modes: zeros of multiplicity 2 at both, a ZVD of each.
+    result = cs.minimax_design(two_mode_plant, num_impulses=5, grid=7,
+                               refine=False)
+    assert result.start == result.initial.name == "multi-mode ZVD"
+    A, t = result.initial.amplitudes, result.initial.times
+    # The nominal poles in closed form: the filter and its derivative in s
+    # vanish at both.
+    for s in -Z * W + 1j * W * np.sqrt(1 - Z ** 2):
+        terms = A * np.exp(-s * t)
+        assert abs(terms.sum()) < 1e-8 and abs((t * terms).sum()) < 1e-7
+    # 7 impulses: multiplicity 3, a ZVDD of each.
+    assert two_mode_design.start.startswith("multi-mode ZVDD")
+
+
 def test_warns_when_the_multimode_start_cannot_be_built(two_mode_plant,
                                                         monkeypatch):
     # As if no positive multi-mode filter existed.
