@@ -19,6 +19,10 @@ wn, zeta, vtol = 1.0, 0.1, 0.05          # undamped natural frequency in rad/s
 shapers = [cs.ZV(wn, zeta), cs.ZVD(wn, zeta), cs.MZV(wn, zeta),
            cs.EI(wn, zeta, vtol=vtol), cs.TwoHumpEI(wn, zeta, vtol=vtol),
            cs.UMZV(wn, zeta)]
+# Plain-ASCII words, not symbols: the output may go to a console or a log
+# file of any encoding.
+print(f"Shapers of one mode: undamped natural frequency {wn:g} rad/s, "
+      f"damping ratio {zeta:g}")
 for s in shapers:
     low, high = s.insensitivity(wn, zeta, vtol=vtol)
     print(f"{s.name:10s} duration {s.duration:7.4f} s, sum A = "
@@ -28,7 +32,9 @@ for s in shapers:
 # conversions.
 assert cs.ZV.from_hz(0.5) == cs.ZV(np.pi)
 assert cs.ZV(wn, zeta) ** 2 == cs.ZVD(wn, zeta)
-print("FIR filter of ZV(1 rad/s) at dt = pi/4 s:", cs.ZV(1.0).to_tf(np.pi / 4))
+dt = np.pi / 4                           # a quarter of ZV(1 rad/s)'s duration
+print(f"FIR filter of ZV(1 rad/s), undamped, at dt = {dt:.4f} s:",
+      cs.ZV(1.0).to_tf(dt))
 
 band = cs.residual_vibration_response(shapers, wn, zeta,
                                       omega_limits=(0.4, 1.6))

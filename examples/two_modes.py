@@ -56,8 +56,12 @@ print(f"minimax: success {minimax.success} in {t_minimax:.1f} s "
 
 ps = np.linspace(0.8, 1.2, 2001)
 wn, zeta = cs.mode_samples(plant, ps[:, None])
+# Modes by the API's 0-based index (as mode_samples' columns), with their
+# nominal frequencies in the header.
+print(f"modes by index: mode 0 at {W[0]:g} rad/s, mode 1 at {W[1]:g} rad/s "
+      "(nominal); V: the worst over p")
 print(f"{'design':<22} {'impulses':>8} {'duration [s]':>12} {'worst F':>9} "
-      f"{'V mode 1':>9} {'V mode 2':>9}")
+      f"{'V mode 0':>9} {'V mode 1':>9}")
 designs = [ei, minimax.shaper.with_name("minimax (7)"), si,
            tolerance.with_name("tolerance design")]
 for d in designs:
@@ -78,8 +82,9 @@ for j in range(2):
     step = ct.forced_response(mode, t, np.ones_like(t)).outputs
     tail = t >= tolerance.duration
     ratio = np.abs(shaped[tail] - 1).max() / np.abs(step - 1).max()
-    print(f"mode {j + 1} at p = {p_worst:.4f}: simulated residual ratio "
-          f"{ratio:.4f}, V = {tolerance.residual_vibration(w, z):.4f}")
+    print(f"mode {j} ({w:.3f} rad/s) at p = {p_worst:.4f}: simulated "
+          f"residual ratio {ratio:.4f}, "
+          f"V = {tolerance.residual_vibration(w, z):.4f}")
 
 save(cs.residual_response_plot(
     cs.residual_response(designs, plant),
