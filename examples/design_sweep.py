@@ -17,7 +17,8 @@ import control_shapers as cs
 def crane(length, g=9.81, spread=0.1):
     """Minimax shaper of a pendulum whose length is known to +-spread."""
     plant = cs.UncertainPlant(
-        lambda L: cs.MechanicalSystem(L, 0.0, g, g),   # L theta'' + g theta = g r
+        # L theta'' + g theta = g r
+        lambda L: cs.MechanicalSystem(L, 0.0, g, g),
         {"L": (length * (1 - spread), length * (1 + spread))},
         nominal={"L": length}, vectorized=True)
     return cs.minimax_design(plant, grid=11).shaper
@@ -35,7 +36,8 @@ if __name__ == "__main__":
                and np.allclose(a.amplitudes, b.amplitudes, atol=1e-6)
                for a, b in zip(serial, parallel))
     for L, s in zip(lengths, serial):
-        print(f"L = {L:5.2f} m: {len(s)} impulses, duration {s.duration:.3f} s")
+        print(f"L = {L:5.2f} m: {len(s)} impulses, "
+              f"duration {s.duration:.3f} s")
 
     fig, ax = plt.subplots()
     ax.plot(lengths, [s.duration for s in serial], "o-")

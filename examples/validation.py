@@ -13,8 +13,8 @@ import control_shapers as cs
 
 out = output_dir(__doc__)
 
-plant = ct.tf([1.0], [1.0, 0.2, 1.0], name="plant")        # wn = 1, zeta = 0.1
-stiffer = ct.tf([1.44], [1.0, 0.24, 1.44], name="stiffer")  # wn = 1.2, zeta = 0.1
+plant = ct.tf([1.0], [1.0, 0.2, 1.0], name="plant")        # 1 rad/s, zeta 0.1
+stiffer = ct.tf([1.44], [1.0, 0.24, 1.44], name="stiffer")  # 1.2 rad/s
 zv, zvd = cs.ZV.from_plant(plant), cs.ZVD.from_plant(plant)
 
 exact = cs.shaped_response(plant, zv)                        # method='zoh'
