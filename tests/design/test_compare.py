@@ -624,3 +624,42 @@ def test_plant_default_candidate_that_cannot_be_built_is_skipped(
     # Asked for explicitly, it raises.
     with pytest.raises(ValueError, match="zeta"):
         compare_shapers(plant, ["EI"], num=41)
+
+
+@given(names=st.lists(st.text(st.characters(blacklist_categories=("Cc", "Cs",
+                                                                   "Zl", "Zp")),
+                                 min_size=1, max_size=9),
+                      min_size=1, max_size=8),
+       values=st.lists(st.tuples(
+           st.floats(0.0, 10.0), st.floats(1e-3, 1e4), st.floats(0.0, 999.0),
+           st.floats(0.0, 1.0), st.booleans()), min_size=8, max_size=8),
+       vtol=st.floats(1e-6, 0.999))
+@settings(max_examples=60, deadline=None, derandomize=True, database=None)
+def test_random_tables_align_and_fit(names, values, vtol):
+    # Hostile names (any printable text up to 9 characters, spaces and
+    # marks included) and values up to V = 1000 %, 999 s, 1e4 rad/s: the
+    # table never breaks its columns, keeps every unit under its name and
+    # fits 78 columns.
+    shaper = cs.Shaper([1.0], [0.0])
+    rows = [ComparisonRow(name, shaper, v, wn, 0.01, 0, duration, lag, jerk,
+                          meets)
+            for name, (v, wn, duration, jerk, meets) in zip(names, values)
+            for lag in [duration / 2]]
+    table = ShaperComparison(rows, rows[-1], vtol, (), np.array([1.0]),
+                             np.array([0.0]), np.zeros((len(rows), 1)))
+    lines = str(table).splitlines()
+    assert lines[0] == f"Shaper comparison, vtol = {100 * vtol:g} %"
+    header, units, body = lines[1], lines[2], lines[3:3 + len(rows)]
+    assert max(map(len, lines)) <= 78
+    for name, unit in [("duration", "[s]"), ("worst V", "[%]"),
+                       ("at wn", "[rad/s]"), ("lag", "[s]"),
+                       ("peak jerk", "[%]"), ("meets", "vtol")]:
+        end = header.index(name) + len(name)
+        assert units[end - len(unit):end] == unit
+    # Every row ends where the header does (the verdict column) and
+    # carries the recommendation mark only on the recommended row.
+    for row, line in zip(rows, body):
+        assert line.endswith("yes" if row.meets_vtol else " no")
+        assert line.startswith("*") == (row is rows[-1])
+        assert f"{row.duration:.4f}" in line
+    assert len({len(line) for line in body}) == 1
