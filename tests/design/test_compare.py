@@ -362,9 +362,14 @@ def test_str_and_records(comparison):
     text = str(comparison)
     lines = text.splitlines()
     assert lines[0] == "Shaper comparison, vtol = 5 %"
-    header = lines[1]
-    assert "duration [s]" in header and "worst V [%]" in header
-    rows = lines[2:6]
+    # Names on one header line, each unit right-aligned under its name.
+    header, units = lines[1], lines[2]
+    for name, unit in [("duration", "[s]"), ("worst V", "[%]"),
+                       ("at wn", "[rad/s]"), ("peak jerk", "[%]"),
+                       ("meets", "vtol")]:
+        end = header.index(name) + len(name)
+        assert units[end - len(unit):end] == unit
+    rows = lines[3:7]
     # Aligned: every column ends at the same place in every row.
     assert len({len(line) for line in rows}) == 1
     assert rows[3].startswith("*") and "SI" in rows[3]
@@ -378,6 +383,22 @@ def test_str_and_records(comparison):
     assert len(comparison) == 4 and comparison[1].name == "ZVD"
     with pytest.raises(KeyError, match="no candidate"):
         comparison["ZVDD"]
+
+
+def test_table_fits_78_columns():
+    # Every default candidate, two modes: every line of the text table
+    # fits a docs page's code block, and the rows align with the header.
+    modes = [((1.6, 2.4), 0.02), ((5.6, 8.4), 0.05)]
+    result = compare_shapers(modes, vtol=0.05)
+    lines = str(result).splitlines()
+    assert max(len(line) for line in lines) <= 78
+    table = lines[1:3 + len(result)]
+    assert len({len(line) for line in table[2:]}) == 1
+    assert table[1].endswith("vtol") and table[2].endswith(" no")
+    # The mark column, then the names column (9 wide: "2-hump EI").
+    assert [line[3:12].rstrip() for line in table[2:]] == [
+        "ZV", "MZV", "ZVD", "EI", "2-hump EI", "SI", "minimax"]
+    assert [line[0] for line in table[2:]] == [" "] * 5 + ["*", " "]
 
 
 def test_default_candidates_single_mode():
@@ -592,3 +613,42 @@ def test_plant_default_candidate_that_cannot_be_built_is_skipped(
     # Asked for explicitly, it raises.
     with pytest.raises(ValueError, match="zeta"):
         compare_shapers(plant, ["EI"], num=41)
+
+
+@given(names=st.lists(st.text(st.characters(blacklist_categories=("Cc", "Cs",
+                                                                   "Zl", "Zp")),
+                                 min_size=1, max_size=9),
+                      min_size=1, max_size=8),
+       values=st.lists(st.tuples(
+           st.floats(0.0, 10.0), st.floats(1e-3, 1e4), st.floats(0.0, 999.0),
+           st.floats(0.0, 1.0), st.booleans()), min_size=8, max_size=8),
+       vtol=st.floats(1e-6, 0.999))
+@settings(max_examples=60, deadline=None, derandomize=True, database=None)
+def test_random_tables_align_and_fit(names, values, vtol):
+    # Hostile names (any printable text up to 9 characters, spaces and
+    # marks included) and values up to V = 1000 %, 999 s, 1e4 rad/s: the
+    # table never breaks its columns, keeps every unit under its name and
+    # fits 78 columns.
+    shaper = cs.Shaper([1.0], [0.0])
+    rows = [ComparisonRow(name, shaper, v, wn, 0.01, 0, duration, lag, jerk,
+                          meets)
+            for name, (v, wn, duration, jerk, meets) in zip(names, values)
+            for lag in [duration / 2]]
+    table = ShaperComparison(rows, rows[-1], vtol, (), np.array([1.0]),
+                             np.array([0.0]), np.zeros((len(rows), 1)))
+    lines = str(table).splitlines()
+    assert lines[0] == f"Shaper comparison, vtol = {100 * vtol:g} %"
+    header, units, body = lines[1], lines[2], lines[3:3 + len(rows)]
+    assert max(map(len, lines)) <= 78
+    for name, unit in [("duration", "[s]"), ("worst V", "[%]"),
+                       ("at wn", "[rad/s]"), ("lag", "[s]"),
+                       ("peak jerk", "[%]"), ("meets", "vtol")]:
+        end = header.index(name) + len(name)
+        assert units[end - len(unit):end] == unit
+    # Every row ends where the header does (the verdict column) and
+    # carries the recommendation mark only on the recommended row.
+    for row, line in zip(rows, body):
+        assert line.endswith("yes" if row.meets_vtol else " no")
+        assert line.startswith("*") == (row is rows[-1])
+        assert f"{row.duration:.4f}" in line
+    assert len({len(line) for line in body}) == 1
