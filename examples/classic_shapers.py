@@ -58,12 +58,16 @@ omega = np.logspace(-1, 1, 400)
 shaped = ct.frd(cs.ZVD(wn, zeta).to_frd(omega) * ct.frd(plant, omega),
                 name="ZVD * plant")
 # Name the FRD explicitly: python-control 0.10.1 leaves it unnamed.
-# One call per system, each with the package's line style (python-control
-# varies only the colour); the second overlays the first.  The legend on
-# the phase axes, lower left, off the curves (python-control puts it over
-# the magnitude plot's notches).
-ct.bode_plot(ct.frd(plant, omega, name="plant"), **cs.line_style(0))
-cplt = ct.bode_plot(shaped, **cs.line_style(1),
+# One call for both systems (a second call into the same figure hides its
+# title); python-control varies only the colour, so the package's line
+# styles are added to the lines and the legend.  The legend on the phase
+# axes, lower left, off the magnitude plot's notches.
+cplt = ct.bode_plot([ct.frd(plant, omega, name="plant"), shaped],
                     legend_map=np.array([[None], ["lower left"]]),
                     title="Bode plot of the plant, unshaped and with ZVD")
+for lines in cplt.lines.flat:
+    for k, line in enumerate(lines):
+        line.set(**cs.line_style(k))
+for k, handle in enumerate(cplt.legend[1, 0].legend_handles):
+    handle.set(**cs.line_style(k))
 save(cplt, out, "classic_bode.png")

@@ -106,8 +106,11 @@ def _plot_axes(fig):
 
 
 def _suptitle(fig):
+    # python-control hides a figure's texts when it draws into it again,
+    # its own title included: a hidden title is no title.
     text = getattr(fig, "_suptitle", None)
-    return text.get_text() if text is not None else ""
+    return text.get_text() if text is not None and text.get_visible() \
+        else ""
 
 
 def _label_problems(ax, which, label):

@@ -397,3 +397,18 @@ def test_any_number_of_curves_reads_in_grey(ncurves, zeta):
         cplt = draw()
         assert figure_checks.grey_problems(cplt.figure) == []
     plt.close("all")
+
+
+def test_figure_checks_see_a_hidden_title():
+    """python-control hides a figure's texts, its title included, when it
+    draws into the figure again: a hidden title is no title."""
+    plt.close("all")
+    fig, ax = plt.subplots()
+    ax.plot([0.0, 1.0], [0.0, 1.0])
+    ax.set_xlabel("Time [s]")
+    ax.set_ylabel("Position [m]")
+    fig.suptitle("A title").set_visible(False)
+    assert any("no title" in p for p in figure_problems(fig))
+    fig._suptitle.set_visible(True)
+    assert figure_problems(fig) == []
+    plt.close("all")
