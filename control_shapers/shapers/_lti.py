@@ -192,10 +192,7 @@ class _LTIProtocol:
         """
         if omega_num is None:
             omega_num = ct.config.defaults["freqplot.number_of_samples"]
-        if isinstance(omega_num, (bool, np.bool_)) or not isinstance(
-                omega_num, (int, np.integer)) or omega_num < 2:
-            raise ValueError(f"omega_num must be an integer >= 2, got "
-                             f"{omega_num!r}")
+        omega_num = _validate.count(omega_num, "omega_num", minimum=2)
         times = self._times
         if self.duration == 0:
             features = np.array([1.0])

@@ -111,8 +111,13 @@ def test_default_omega_from_the_times():
     assert w[0] == pytest.approx(0.1) and w[-1] >= 100 * np.pi
     assert_allclose(cs.Shaper([1.0], [0.0]).default_omega()[[0, -1]],
                     (0.1, 10.0))
-    with pytest.raises(ValueError, match="omega_num must be an integer"):
-        cs.ZV(1.0).default_omega(omega_num=1)
+    # The package's one rule for counts, as Smoother.default_omega has it.
+    box = cs.Smoother.from_polynomial([2.0], 0.5)
+    for shaper in (cs.ZV(1.0), box):
+        with pytest.raises(ValueError, match="omega_num must be >= 2"):
+            shaper.default_omega(omega_num=1)
+        with pytest.raises(TypeError, match="omega_num must be an integer"):
+            shaper.default_omega(omega_num=2.5)
 
 
 def test_bode_plot_of_a_shaper():
