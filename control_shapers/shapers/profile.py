@@ -356,15 +356,17 @@ class BangBang(_ValueType):
         -------
         bool
             False for a non-profile or another number of switches.
+
+        Raises
+        ------
+        TypeError, ValueError
+            If `rtol` or `atol` is not a finite real number >= 0.
         """
-        return (isinstance(other, BangBang)
-                and other.num_switches == self.num_switches
-                and np.allclose(self._switch_times, other._switch_times,
-                                rtol=rtol, atol=atol)
-                and np.isclose(self._t_final, other._t_final, rtol=rtol,
-                               atol=atol)
-                and np.allclose(self._levels, other._levels, rtol=rtol,
-                                atol=atol))
+        return self._allclose(other, rtol, atol)
+
+    def _compared(self):
+        return (self._switch_times, np.atleast_1d(self._t_final),
+                self._levels)
 
     def __repr__(self):
         times = np.array2string(self._switch_times, precision=6,

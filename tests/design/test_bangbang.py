@@ -102,6 +102,18 @@ def test_profile_data_and_steps():
     assert "3 switch(es)" in str(p)
     assert p == cs.BangBang([1, 2, 3], 4, u_max=2.0)
     assert p.with_name("x").name == "x"
+    # Tolerances checked as Shaper.allclose checks them; other switch
+    # counts, final times or levels differ.
+    assert not p.allclose(cs.BangBang([1.0, 2.0], 4.0, u_max=2.0))
+    assert not p.allclose(cs.BangBang([1.0, 2.0, 3.0], 4.5, u_max=2.0))
+    assert not p.allclose(cs.BangBang([1.0, 2.0, 3.0], 4.0, u_max=1.0))
+    assert p.allclose(cs.BangBang([1.0, 2.0, 3.05], 4.0, u_max=2.0),
+                      atol=0.1)
+    assert not p.allclose(cs.ZV(1.0))
+    with pytest.raises(ValueError, match="rtol must be >= 0"):
+        p.allclose(p, rtol=-1.0)
+    with pytest.raises(TypeError, match="atol"):
+        p.allclose(p, atol="small")
 
 
 def test_profile_levels_and_antisymmetric():
