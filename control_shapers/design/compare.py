@@ -18,6 +18,7 @@ import numpy as np
 from .. import _validate, config
 from .._threads import single_blas_thread
 from ..families import EI, MZV, ZV, ZVD, TwoHumpEI
+from ..families._shortest_lp import _RTOL
 from ..plants._box import _check_num
 from ..plants.from_modes import ModeBand, _as_modes, uncertain_plant_from_modes
 from ..plants.modes import _plant_ringing_index
@@ -25,7 +26,6 @@ from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
 from ..shapers.smoother import Smoother
 from .from_modes import (
-    _VTOL_RTOL,
     _band_points,
     _worst_vibration,
     si_from_modes,
@@ -412,7 +412,7 @@ def _score(named, points, vtol):
             jerk = float(np.abs(amps).max() / total)
         rows.append(ComparisonRow(
             name, shaper, worst, float(w[k]), float(zeta[k]), int(index[k]),
-            shaper.duration, lag, jerk, worst <= vtol * (1 + _VTOL_RTOL)))
+            shaper.duration, lag, jerk, worst <= vtol * (1 + _RTOL)))
     return rows
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from .. import _validate, config
 from .._threads import single_blas_thread
 from ..families import SI
-from ..families._shortest_lp import shortest
+from ..families._shortest_lp import _RTOL, shortest
 from ..families.insensitive import _si_check
 from ..plants.from_modes import _as_modes
 from ..shapers._vibration import _vibration_phasor
@@ -24,8 +24,6 @@ from .result import DesignResult, _status, _worst_by_mode
 
 __all__ = ["si_from_modes"]
 
-# Slack on V <= vtol: the tolerance SI itself reports success with.
-_VTOL_RTOL = 1e-6
 # Dense check of a multi-mode SI design (points per band, damping values
 # of a damping range).
 _CHECK_NUM, _CHECK_ZETA = 20001, 21
@@ -195,7 +193,7 @@ def si_from_modes(modes, *, vtol=None, widen=1.0, zeta_uncertain=True,
         worst.append(value)
         at.append((w[k], z[k]))
     worst = np.array(worst)
-    success = bool(worst.max() <= vtol * (1 + _VTOL_RTOL))
+    success = bool(worst.max() <= vtol * (1 + _RTOL))
     message = (f"V <= vtol={vtol:g} over every band ({method} design, "
                f"{len(shaper)} impulses)" if success else
                f"no shaper found with V <= vtol={vtol:g} over every band "
