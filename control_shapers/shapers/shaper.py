@@ -95,7 +95,8 @@ class Shaper(_LTIProtocol, _ExportMixin, _ValueType):
     raises a ``TypeError`` pointing to :meth:`to_frd` and :meth:`to_tf`.
     Equality
     (``==``) compares amplitudes and times within the tolerances of
-    :meth:`allclose`.
+    :meth:`allclose` and ignores the names; equality within a tolerance is
+    not transitive, so shapers are unhashable (no sets or dict keys).
 
     Examples
     --------
