@@ -113,6 +113,14 @@ def _suptitle(fig):
         else ""
 
 
+def _axes_title(ax):
+    # The same for an axes title: ``ax.get_title()`` reads a hidden one.
+    titles = (ax.title, getattr(ax, "_left_title", None),
+              getattr(ax, "_right_title", None))
+    return " ".join(t.get_text() for t in titles
+                    if t is not None and t.get_visible()).strip()
+
+
 def _label_problems(ax, which, label):
     if not label.strip():
         return [f"axes {ax.get_title() or id(ax)!r}: no {which} label"]
@@ -229,7 +237,7 @@ def figure_problems(fig):
     axes = _plot_axes(fig)
     problems = []
     if not _suptitle(fig).strip() and not all(
-            ax.get_title().strip() for ax in axes):
+            _axes_title(ax) for ax in axes):
         problems.append("no title (neither a suptitle nor one per axes)")
     renderer = fig.canvas.get_renderer()
     points = [data_points(ax) for ax in axes]

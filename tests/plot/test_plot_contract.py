@@ -412,3 +412,24 @@ def test_figure_checks_see_a_hidden_title():
     fig._suptitle.set_visible(True)
     assert figure_problems(fig) == []
     plt.close("all")
+
+
+def test_figure_checks_see_hidden_axes_titles():
+    """A title on every axes is a title only if each one is visible
+    (``ax.get_title()`` still reads a hidden one)."""
+    plt.close("all")
+    fig, axs = plt.subplots(1, 2)
+    for ax in axs:
+        ax.plot([0.0, 1.0], [0.0, 1.0])
+        ax.set_xlabel("Time [s]")
+        ax.set_ylabel("Position [m]")
+        ax.set_title("A panel")
+    assert figure_problems(fig) == []
+    axs[1].title.set_visible(False)
+    assert axs[1].get_title() == "A panel"
+    assert any("no title" in p for p in figure_problems(fig))
+    axs[1].title.set_visible(True)
+    axs[1].set_title("")
+    axs[1].set_title("Left", loc="left")
+    assert figure_problems(fig) == []
+    plt.close("all")
