@@ -8,6 +8,7 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.legend import Legend
 
 from ..shapers.shaper import Shaper
 
@@ -212,6 +213,38 @@ def _outside_legend(ax, handles, names, renderer=None, *, under=True,
                 <= ax.bbox.width:
             return legend
     return legend
+
+
+def _check_legend_loc(legend_loc):
+    """`legend_loc` if it is one the plots take (None, False, 'auto',
+    'outside' or a matplotlib ``loc``: a name, a code 0-10 or an (x, y)
+    pair in axes fractions), else raise naming it."""
+    if legend_loc is None or legend_loc is False:
+        return legend_loc
+    if isinstance(legend_loc, str):
+        if legend_loc in ("auto", "outside") or legend_loc in Legend.codes:
+            return legend_loc
+        raise ValueError(
+            "legend_loc must be None, False, 'auto', 'outside' or a "
+            f"matplotlib location ({', '.join(map(repr, Legend.codes))}), "
+            f"got {legend_loc!r:.60}")
+    if isinstance(legend_loc, (bool, np.bool_)):
+        raise TypeError("legend_loc must be None, False, a str, an int or "
+                        "an (x, y) pair, got True")
+    if isinstance(legend_loc, (int, np.integer)):
+        if 0 <= legend_loc <= 10:
+            return int(legend_loc)
+        raise ValueError("legend_loc as a matplotlib code must be in "
+                         f"0..10, got {legend_loc}")
+    if isinstance(legend_loc, tuple) and len(legend_loc) == 2 and all(
+            isinstance(v, (int, float, np.integer, np.floating))
+            and not isinstance(v, (bool, np.bool_)) for v in legend_loc):
+        if all(np.isfinite(float(v)) for v in legend_loc):
+            return legend_loc
+        raise ValueError("legend_loc as an (x, y) pair must be finite, got "
+                         f"{legend_loc!r:.60}")
+    raise TypeError("legend_loc must be None, False, a str, an int or an "
+                    f"(x, y) pair, got {type(legend_loc).__name__}")
 
 
 def _legend(ax, legend_loc, *, under=True, **style):

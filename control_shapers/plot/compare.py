@@ -14,7 +14,14 @@ from matplotlib.ticker import FuncFormatter
 
 from .. import _validate
 from ..design.compare import ShaperComparison
-from ._axes import _get_axes, _labels, _legend, _lines_array, _rc
+from ._axes import (
+    _check_legend_loc,
+    _get_axes,
+    _labels,
+    _legend,
+    _lines_array,
+    _rc,
+)
 
 __all__ = ["compare_shapers_plot"]
 
@@ -38,6 +45,12 @@ def _measured_name(data):
     """Legend entry of the measured curve: an FRD's own name, else
     'measured'."""
     name = getattr(data, "name", None)
+    # ct.frd(sys, omega) names the FRD after sys with python-control's
+    # suffix of a sampled system: the reader knows the plant's name.
+    suffix = ct.config.defaults.get("iosys.sampled_system_name_suffix",
+                                    "$sampled")
+    if name and suffix and name.endswith(suffix) and name != suffix:
+        name = name[:-len(suffix)]
     if not name or re.fullmatch(r"sys\[\d+\]", name):
         return "measured"
     return name
@@ -59,6 +72,10 @@ def _measured(data):
                         "pair (omega, psd)") from None
     omega = _validate.frequency_array(omega, "data[0] (omega)").reshape(-1)
     psd = _validate.real_array(psd, "data[1] (psd)").reshape(-1)
+    if not np.all(np.isfinite(psd)):
+        raise ValueError("data: the psd (data[1]) must be finite, got "
+                         f"{int(np.sum(~np.isfinite(psd)))} non-finite "
+                         "value(s)")
     if psd.size != omega.size:
         raise ct.ControlDimension(f"data: omega has {omega.size} points, psd "
                                   f"{psd.size}")
@@ -95,8 +112,10 @@ def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
         Figure title; default ``'Shaper comparison'`` on a new figure (none
         with `ax`); False for none.
     legend_loc : str, int or False, optional
-        Default (None or ``'outside'``): a legend right of the axes; a
-        matplotlib location puts it inside; False: no legend.
+        The candidates' legend.  Default (None or ``'outside'``): right of
+        the axes; a matplotlib location puts it inside; False: no legend
+        at all.  The measured curve's legend (with `data`) always goes to
+        a corner that covers no data and no band name.
     rcParams : dict, optional
         Matplotlib parameters; default
         ``ct.config.defaults['ctrlplot.rcParams']``.
@@ -120,6 +139,7 @@ def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
                         "compare_shapers)")
     if label is not None:
         label = _labels(label, [row.name for row in result.rows])
+    _check_legend_loc(legend_loc)
     measured = None if data is None else _measured(data)
     nrows = 1 if measured is None else 2
     scale = 1 / (2 * np.pi) if Hz else 1.0
@@ -147,10 +167,10 @@ def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
         legends[-1, 0] = _legend(bottom, "outside" if outside else legend_loc,
                                  under=False, fontsize="small",
                                  frameon=not outside)
-        if measured is not None:
-            # The one entry of the measured curve, in a corner off it.
-            legends[0, 0] = _legend(axs[0, 0], "auto" if outside
-                                    else legend_loc, fontsize="small")
+        if measured is not None and legend_loc is not False:
+            # The one entry of the measured curve, in a corner off it and
+            # off the bands' names (legend_loc places the candidates').
+            legends[0, 0] = _legend(axs[0, 0], "auto", fontsize="small")
         if title is not False and (title is not None or ax is None):
             fig.suptitle("Shaper comparison" if title is None else str(title))
     return ct.ControlPlot(lines, axs, fig, legend=legends)

@@ -18,6 +18,7 @@ from ..residual.response import ResidualResponse
 from ._axes import (
     ENERGY_LABEL,
     _as_list,
+    _check_legend_loc,
     _cycle,
     _fit_suptitle,
     _get_axes,
@@ -110,6 +111,7 @@ def shaped_response_plot(responses, *fmt, ax=None, label=None, title=None,
             raise ValueError("responses must record their inputs")
     labels = _labels(label, _response_names(responses))
 
+    _check_legend_loc(legend_loc)
     rc = _rc(rcParams)
     with plt.rc_context(rc):
         fig, axs, created, with_inputs = _response_axes(ax, plot_inputs)
@@ -234,6 +236,7 @@ def residual_response_plot(data, *fmt, percent=True, param_labels=None,
             "residual_response_plot draws one or two parameters; the data "
             f"has {nparams} ({', '.join(data.param_names)})")
     xlabels = _param_labels(param_labels, data.param_names)
+    _check_legend_loc(legend_loc)
     rc = _rc(rcParams)
     with plt.rc_context(rc):
         if nparams == 1:

@@ -19,6 +19,7 @@ from ._axes import (
     _MARKERS,
     COMMAND_LABEL,
     _as_list,
+    _check_legend_loc,
     _cycle,
     _get_axes,
     _include_zero,
@@ -85,6 +86,7 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
     shapers = _as_list(shapers, Shaper, "shapers")
     names = [s.name or f"shaper[{k}]" for k, s in enumerate(shapers)]
     labels = _labels(label, names)
+    _check_legend_loc(legend_loc)
     rc = _rc(rcParams)
     with plt.rc_context(rc):
         fig, axs, created = _get_axes(ax, (1, 1))
@@ -208,6 +210,7 @@ def residual_vibration_plot(data, *fmt, normalized=False, percent=True,
         else omega
     unit = "Hz" if Hz else "rad/s"
 
+    _check_legend_loc(legend_loc)
     rc = _rc(rcParams)
     with plt.rc_context(rc):
         fig, axs, created = _get_axes(ax, (1, 1))
@@ -273,6 +276,7 @@ def profile_plot(data, *fmt, ax=None, label=None, title=None,
         raise TypeError("data must be a ProfileResponse (from "
                         f"profile_response), got {type(data).__name__}")
     labels = _labels(label, data.labels)
+    _check_legend_loc(legend_loc)
     rc = _rc(rcParams)
     with plt.rc_context(rc):
         fig, axs, created = _get_axes(ax, (1, 1))

@@ -10,6 +10,7 @@ from ..validation.analysis import MonteCarloResult
 from ._axes import (
     _STYLE_KEYS,
     ENERGY_LABEL,
+    _check_legend_loc,
     _cycle,
     _get_axes,
     _labels,
@@ -82,6 +83,7 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
         raise ValueError(f"kind must be 'ecdf' or 'hist', got {kind!r}")
     bins = _validate.count(bins, "bins", minimum=1)
     labels = _labels(label, result.labels)
+    _check_legend_loc(legend_loc)
     rc = _rc(rcParams)
     with plt.rc_context(rc):
         fig, axs, created = _get_axes(ax, (1, 1))

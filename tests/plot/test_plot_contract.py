@@ -13,13 +13,14 @@ import pytest
 from figure_checks import figure_problems
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 
 import control_shapers as cs
 from control_shapers import paper
 from control_shapers.plot import compare as compare_plot
 from control_shapers.plot import responses, shapers, studies
-from control_shapers.plot._axes import _suptitle_text
+from control_shapers.plot._axes import _check_legend_loc, _suptitle_text
 
 ZV, ZVD = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
 
@@ -433,3 +434,78 @@ def test_figure_checks_see_hidden_axes_titles():
     axs[1].set_title("Left", loc="left")
     assert figure_problems(fig) == []
     plt.close("all")
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+@pytest.mark.parametrize("bad, error", [
+    ("nowhere", ValueError), (11, ValueError), (-1, ValueError),
+    (True, TypeError), (1.5, TypeError), ((0.1, np.nan), ValueError),
+    ([0.1, 0.2], TypeError), (object(), TypeError)])
+def test_bad_legend_loc_names_legend_loc(name, bad, error):
+    """Every plot that takes legend_loc refuses a bad one with an error
+    naming legend_loc (not matplotlib's loc)."""
+    plt.close("all")
+    with pytest.raises(error, match="legend_loc"):
+        CASES[name][0](legend_loc=bad)
+    plt.close("all")
+
+
+@settings(deadline=None, max_examples=30)
+@given(st.one_of(st.text(max_size=12), st.integers(-5, 15),
+                 st.floats(allow_nan=True), st.none(), st.booleans(),
+                 st.tuples(st.floats(allow_nan=True),
+                           st.floats(allow_nan=True))))
+def test_legend_loc_check_takes_exactly_matplotlib_locations(loc):
+    """The one check accepts what the plots and matplotlib take and
+    refuses the rest with an error naming legend_loc."""
+    valid = loc is None or loc is False or loc in ("auto", "outside") or (
+        isinstance(loc, str) and loc in Legend.codes) or (
+        type(loc) is int and 0 <= loc <= 10) or (
+        isinstance(loc, tuple) and all(np.isfinite(v) for v in loc))
+    if valid:
+        assert _check_legend_loc(loc) == loc
+    else:
+        with pytest.raises((TypeError, ValueError), match="legend_loc"):
+            _check_legend_loc(loc)
+
+
+def test_compare_chart_measured_legend_stays_off_band_names():
+    """An explicit legend_loc places the candidates' legend only: the
+    measured curve's legend covers no band name, and names the plant of
+    ct.frd(sys, omega) without python-control's '$sampled'."""
+    plt.close("all")
+    result = cs.compare_shapers([((0.8, 1.2), 0.02), ((2.6, 3.4), 0.02)],
+                                ["ZV", "ZVD", "EI"])
+    plant = ct.tf([1.0], [1.0, 0.04, 1.0], name="plant")
+    omega = np.logspace(-0.5, 0.8, 200)
+    data = ct.frd(plant, omega)
+    cplt = cs.compare_shapers_plot(result, data=data,
+                                   legend_loc="upper right")
+    fig = cplt.figure
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    top = cplt.axes[0, 0]
+    legend = cplt.legend[0, 0]
+    assert [t.get_text() for t in legend.get_texts()] == ["plant"]
+    box = legend.get_window_extent(renderer)
+    for text in top.texts:
+        assert not box.overlaps(text.get_window_extent(renderer)), \
+            text.get_text()
+    assert cplt.legend[-1, 0]._loc == _legend_code("upper right")
+    cplt = cs.compare_shapers_plot(result, data=data, legend_loc=False)
+    assert cplt.legend[0, 0] is None and cplt.legend[-1, 0] is None
+    plt.close("all")
+
+
+def _legend_code(name):
+    return Legend.codes[name]
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_compare_chart_refuses_non_finite_psd(bad):
+    result = _comparison()
+    omega = np.linspace(0.5, 2.0, 20)
+    psd = np.ones_like(omega)
+    psd[3] = bad
+    with pytest.raises(ValueError, match="data"):
+        cs.compare_shapers_plot(result, data=(omega, psd))
