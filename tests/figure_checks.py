@@ -12,7 +12,8 @@ figure after it is drawn: :func:`figure_problems` lists what is wrong.
   ``fig.canvas.draw()`` (constrained layout included);
 * lines distinguishable in grey: within one axes, any two labelled lines
   (the visible lines with a label, and the entries of its legends) differ
-  in line style (dash pattern), marker or grey level (relative luminance
+  in line style (dash pattern), marker (shape and fill: full, open or
+  half-filled) or grey level (relative luminance
   of the colour, sRGB linearised and weighted as Rec. 709, at least
   :data:`MIN_LUMINANCE_STEP` apart).  Filled patches and images are
   exempt unless they carry a legend entry; then they differ from each
@@ -161,8 +162,13 @@ def _grey_key(artist):
         style = _dashes(artist)
         marker = artist.get_marker()
         marker = "none" if marker in _NO_MARKER else str(marker)
-        color = artist.get_color() if style != "none" \
-            else artist.get_markerfacecolor()
+        fill = artist.get_fillstyle()
+        if marker != "none" and fill != "full":
+            marker += f" ({fill})"     # an open or half-filled marker
+        face = artist.get_markerfacecolor()
+        color = artist.get_color() if style != "none" else (
+            artist.get_markeredgecolor() if fill == "none"
+            or str(face).lower() == "none" else face)
         if marker == "none" and style == "none":
             return None                       # draws nothing
         return "line", style, marker, luminance(color)

@@ -117,6 +117,21 @@ def _style(index):
     return style
 
 
+# An impulse plot's markers: a shape per shaper, and a fill per round of
+# the shapes (full, open, then half-filled), so that 24 shapers differ in
+# grey without the stems' line style (coincident dashed stems look
+# broken).
+_FILLSTYLES = ("full", "none", "top", "right")
+
+
+def _impulse_marker(index):
+    """Marker keywords of the `index`-th shaper (from 0) of an impulse
+    plot."""
+    return {"marker": _MARKERS[index % len(_MARKERS)],
+            "fillstyle": _FILLSTYLES[(index // len(_MARKERS))
+                                     % len(_FILLSTYLES)]}
+
+
 def _as_drawn(line):
     """Display coordinates (n, 2) of a line as drawn (steps expanded)."""
     x = np.asarray(line.get_xdata(orig=False), dtype=float).ravel()

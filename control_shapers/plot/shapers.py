@@ -16,12 +16,12 @@ from ..residual.vibration import ResidualVibrationResponse
 from ..shapers.shaper import Shaper
 from ..validation.profile import ProfileResponse
 from ._axes import (
-    _MARKERS,
     COMMAND_LABEL,
     _as_list,
     _check_legend_loc,
     _cycle,
     _get_axes,
+    _impulse_marker,
     _include_zero,
     _labels,
     _legend,
@@ -36,6 +36,35 @@ __all__ = ["impulse_plot", "residual_vibration_plot", "profile_plot"]
 # their own line style and the stems' color).
 _LINE_ONLY = {"linestyle", "ls", "color", "c", "marker", "drawstyle", "ds",
               "dashes", "linewidth", "lw"}
+
+
+# Coincident markers (nearly the same time and amplitude, as fractions of
+# the impulses' spans) are drawn concentric: each one this many points
+# larger than the one drawn on top of it, so that a ring of each shows.
+_COINCIDENT = 0.01
+_MARKER_STEP = 2.0
+
+
+def _coincidence_ranks(shapers):
+    """For each shaper, an int array (one per impulse) of how many
+    concentric markers are drawn above that impulse's: 0 if no later
+    shaper has an impulse there, else one more than the largest rank of
+    those later impulses (so each coincident marker is larger than all
+    drawn above it)."""
+    points = [np.column_stack([np.asarray(s.times, dtype=float),
+                               np.asarray(s.amplitudes, dtype=float)])
+              for s in shapers]
+    span = np.ptp(np.vstack(points), axis=0)
+    span = np.where(span > 0, span, 1.0)
+    ranks = [np.zeros(len(p), dtype=int) for p in points]
+    for a in range(len(shapers) - 1, -1, -1):
+        for b in range(a + 1, len(shapers)):
+            gap = np.abs(points[a][:, None, :] - points[b][None, :, :]) \
+                / span
+            near = np.all(gap <= _COINCIDENT, axis=2)       # (n_a, n_b)
+            above = np.where(near, ranks[b][None, :] + 1, 0).max(axis=1)
+            ranks[a] = np.maximum(ranks[a], above)
+    return ranks
 
 
 # -- impulses ----------------------------------------------------------------
@@ -76,6 +105,15 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
         The x axis is time in seconds, the y axis the (dimensionless)
         amplitude.
 
+    Notes
+    -----
+    Each shaper has a marker shape and fill of its own (full, then open,
+    then half-filled), so that up to 24 shapers read apart in grey.  Where
+    impulses of several shapers coincide (nearly the same time and
+    amplitude), each stays visible at its true time: the markers are
+    concentric, each earlier shaper's larger (an unlabelled marker line
+    under the later ones, not in ``lines``).
+
     Examples
     --------
     >>> import control_shapers as cs
@@ -96,7 +134,8 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
                    for line in axes.get_lines()):
             axes.axhline(0.0, color="0.4", linewidth=0.8,
                          label="_nolegend_", gid="impulse_baseline")
-        for shaper, name in zip(shapers, labels):
+        ranks = _coincidence_ranks(shapers)
+        for shaper, name, rank in zip(shapers, labels, ranks):
             times = np.asarray(shaper.times)
             amps = np.asarray(shaper.amplitudes)
             xs = np.column_stack(
@@ -104,22 +143,36 @@ def impulse_plot(shapers, *fmt, ax=None, label=None, title=None,
             ys = np.column_stack(
                 [np.zeros_like(amps), amps, np.full_like(amps, np.nan)]).ravel()
             # Solid stems (coincident dashed stems look broken), drawn at
-            # the true times; a marker shape per shaper, drawn above every
-            # stem, tells coincident impulses apart.
+            # the true times; a marker shape and fill per shaper, drawn
+            # above every stem, tells coincident impulses apart.
             index = sum(1 for line in axes.get_lines()
                         if not line.get_label().startswith("_"))
             stem, = axes.plot(xs, ys, *fmt, label="_nolegend_", **kwargs)
             # Markers in the stems' color, with the marker of fmt/kwargs
-            # (else one marker shape per shaper).
-            marker = stem.get_marker()
-            if marker in ("None", "none", "", " ", None):
-                marker = "o" if fmt else _MARKERS[index % len(_MARKERS)]
+            # (else the rule's marker of this shaper).
+            style = _impulse_marker(index)
+            if stem.get_marker() not in ("None", "none", "", " ", None):
+                style["marker"] = stem.get_marker()
+            elif fmt:
+                style["marker"] = "o"
+            style.update({key: value for key, value in kwargs.items()
+                          if key not in _LINE_ONLY})
+            size = style.pop("markersize", style.pop("ms", None))
+            size = plt.rcParams["lines.markersize"] if size is None \
+                else size
             stem.set_marker("")
+            # Where impulses coincide, a larger marker of this shaper
+            # under the smaller ones drawn after it (concentric).
+            for level in np.unique(rank[rank > 0]):
+                at = rank == level
+                ring, = axes.plot(
+                    times[at], amps[at], linestyle="none",
+                    color=stem.get_color(), label="_nolegend_",
+                    markersize=size + _MARKER_STEP * level, **style)
+                ring.set_zorder(stem.get_zorder() + 0.5)
             marks, = axes.plot(
-                times, amps, linestyle="none", marker=marker,
-                color=stem.get_color(), label=name,
-                **{key: value for key, value in kwargs.items()
-                   if key not in _LINE_ONLY})
+                times, amps, linestyle="none", color=stem.get_color(),
+                label=name, markersize=size, **style)
             marks.set_zorder(stem.get_zorder() + 0.5)
             lines[0, 0] += [stem, marks]
         axes.set_xlabel("Time [s]")

@@ -8,7 +8,6 @@ import numpy as np
 from .. import _validate
 from ..validation.analysis import MonteCarloResult
 from ._axes import (
-    _STYLE_KEYS,
     ENERGY_LABEL,
     _check_legend_loc,
     _cycle,
@@ -18,7 +17,6 @@ from ._axes import (
     _lines_array,
     _rc,
     _set_title,
-    _style,
 )
 
 __all__ = ["monte_carlo_plot"]
@@ -33,7 +31,8 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
     result : MonteCarloResult
         The result of :func:`~control_shapers.monte_carlo`.
     *fmt : str, optional
-        Matplotlib format string (ECDF lines only).
+        Matplotlib format string for the lines (ECDF staircases or
+        histogram outlines).
     kind : {'ecdf', 'hist'}, optional
         Empirical cumulative distribution function (default; a staircase
         per shaper) or histogram (step outlines, density normalised).
@@ -54,14 +53,14 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
         Matplotlib rc parameters; default
         ``ct.config.defaults['ctrlplot.rcParams']``.
     **kwargs
-        Passed to ``matplotlib.axes.Axes.plot`` (ECDF) or
-        ``matplotlib.axes.Axes.hist`` (histogram).
+        Passed to ``matplotlib.axes.Axes.plot`` (for both kinds: a
+        histogram is drawn as the step outline of ``numpy.histogram``).
 
     Returns
     -------
     control.ControlPlot
-        ``lines[0, 0]`` lists one artist per shaper (a ``Line2D`` for the
-        ECDF, the histogram's patch for ``kind='hist'``).  The x axis is
+        ``lines[0, 0]`` lists one ``Line2D`` per shaper (the ECDF's
+        staircase, or the histogram's outline for ``kind='hist'``).  The x axis is
         the residual energy ``F``, the y axis the cumulative probability
         or the probability density.
 
@@ -99,13 +98,17 @@ def monte_carlo_plot(result, *fmt, kind="ecdf", bins=50, ax=None, label=None,
                                   **kwargs)
                 lines[0, 0].append(line)
             else:
-                # The line style of the rule (a patch takes no marker).
-                style = {} if _STYLE_KEYS & set(kwargs) else {
-                    "linestyle": _style(len(axes.patches))["linestyle"]}
-                _, _, patches = axes.hist(
-                    costs, bins=bins, density=True, histtype="step",
-                    label=name, **style, **kwargs)
-                lines[0, 0].append(patches[0])
+                # The outline as a line, so that it takes the one rule's
+                # markers too (a patch takes none): from 0 up the first
+                # edge, across each bin, down to 0 at the last edge.
+                density, edges = np.histogram(costs, bins=bins,
+                                              density=True)
+                x = np.concatenate([edges[:1], edges])
+                y = np.concatenate([[0.0], density, [0.0]])
+                line, = axes.plot(x, y, *fmt, drawstyle="steps-post",
+                                  label=name, **_cycle(axes, fmt, kwargs),
+                                  **kwargs)
+                lines[0, 0].append(line)
         axes.set_xlabel(ENERGY_LABEL)
         axes.set_ylabel("Cumulative probability" if kind == "ecdf"
                         else "Probability density")

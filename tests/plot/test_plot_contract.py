@@ -376,9 +376,9 @@ def test_line_style_refuses_hostile_index(index):
 @settings(deadline=None, max_examples=8)
 @given(st.integers(2, 12), st.floats(0.0, 0.3))
 def test_any_number_of_curves_reads_in_grey(ncurves, zeta):
-    """Every curve of a plot of 2 to 12 shapers (6 for the impulse plot's
-    markers) differs in grey from the others, in the axes and the
-    legend."""
+    """Every curve of a plot of 2 to 12 shapers (histogram outlines and
+    impulse markers included) differs in grey from the others, in the
+    axes and the legend."""
     shapers = [cs.ZV(w, zeta).with_name(f"ZV {k}") for k, w in
                enumerate(np.linspace(0.8, 1.2, ncurves))]
     plant = paper.spring_mass_dashpot()
@@ -391,7 +391,9 @@ def test_any_number_of_curves_reads_in_grey(ncurves, zeta):
         lambda: cs.profile_plot(cs.profile_response(shapers)),
         lambda: cs.shaped_response_plot([cs.shaped_response(mode, s)
                                          for s in shapers]),
-        lambda: cs.impulse_plot(shapers[:6]),
+        lambda: cs.impulse_plot(shapers),
+        lambda: cs.monte_carlo_plot(cs.monte_carlo(
+            plant, shapers, num=16, seed=0), kind="hist", bins=8),
     ]
     for draw in draws:
         plt.close("all")
@@ -509,3 +511,124 @@ def test_compare_chart_refuses_non_finite_psd(bad):
     psd[3] = bad
     with pytest.raises(ValueError, match="data"):
         cs.compare_shapers_plot(result, data=(omega, psd))
+
+
+def test_histogram_outlines_are_densities_in_the_one_style():
+    """Each outline of kind='hist' is a Line2D of the one style rule
+    (markers from the 5th), from 0 at the first edge to 0 at the last,
+    enclosing unit area (a density), in grey apart from the others."""
+    plt.close("all")
+    shapers = [cs.ZV(w, 0.1).with_name(f"ZV {k}") for k, w in
+               enumerate(np.linspace(0.8, 1.2, 6))]
+    mc = cs.monte_carlo(paper.spring_mass_dashpot(), shapers, num=32,
+                        seed=2)
+    cplt = cs.monte_carlo_plot(mc, kind="hist", bins=7)
+    outlines = cplt.lines[0, 0]
+    assert len(outlines) == 6
+    for k, (line, costs) in enumerate(zip(outlines, mc.costs)):
+        assert isinstance(line, Line2D)
+        assert line.get_drawstyle() == "steps-post"
+        style = cs.line_style(k)
+        assert line.get_linestyle() == Line2D([], [], **style)\
+            .get_linestyle()
+        assert line.get_marker() == style.get("marker", "None")
+        x = np.asarray(line.get_xdata(), dtype=float)
+        y = np.asarray(line.get_ydata(), dtype=float)
+        assert y[0] == y[-1] == 0.0 and x[0] == x[1]
+        # Unit area, summed bin by bin (steps-post holds y[i] on x[i:i+2]).
+        np.testing.assert_allclose(np.sum(y[:-1] * np.diff(x)), 1.0,
+                                   rtol=1e-12)
+        assert x[1] <= np.min(costs) and x[-1] >= np.max(costs)
+    assert figure_checks.grey_problems(cplt.figure) == []
+    plt.close("all")
+
+
+def _marker_lines_by_shaper(ax):
+    """The marker lines of each shaper of an impulse plot, in draw order
+    (each shaper's stems come first)."""
+    groups = []
+    for line in ax.get_lines():
+        if line.get_gid() == "impulse_baseline":
+            continue
+        if line.get_linestyle() not in ("None", "none", "", " "):
+            groups.append([])                  # a shaper's stems
+        else:
+            groups[-1].append(line)
+    return groups
+
+
+def _size_at(lines, point):
+    """The largest marker size of `lines` drawn at `point` (0 if none)."""
+    return max((line.get_markersize() for line in lines if np.any(
+        np.all(np.isclose(np.column_stack([line.get_xdata(),
+                                           line.get_ydata()]), point),
+               axis=1))), default=0.0)
+
+
+@pytest.mark.parametrize("count", [7, 12])
+def test_many_impulse_sequences_read_apart(count):
+    """7 or 12 ZV shapers (all with an impulse of the same amplitude at
+    t = 0): each has its own marker shape and fill (read apart in grey),
+    its markers at its exact times, and the coincident markers at t = 0
+    are concentric, each larger than every one drawn above it, so that
+    each stays visible; the others keep the default size."""
+    plt.close("all")
+    zvs = [cs.ZV(w, 0.05).with_name(f"ZV {k}") for k, w in
+           enumerate(np.linspace(0.8, 1.2, count))]
+    cplt = cs.impulse_plot(zvs)
+    assert figure_problems(cplt.figure) == []
+    marks = [line for line in cplt.lines[0, 0]
+             if line.get_label() != "_nolegend_"]
+    keys = {(m.get_marker(), m.get_fillstyle()) for m in marks}
+    assert len(keys) == count
+    base = plt.rcParams["lines.markersize"]
+    for mark, shaper in zip(marks, zvs):
+        np.testing.assert_array_equal(mark.get_xdata(), shaper.times)
+        np.testing.assert_array_equal(mark.get_ydata(), shaper.amplitudes)
+        assert mark.get_markersize() == base
+    groups = _marker_lines_by_shaper(cplt.axes[0, 0])
+    assert len(groups) == count
+    first = (0.0, zvs[0].amplitudes[0])
+    assert all(np.isclose(s.amplitudes[0], first[1]) for s in zvs)
+    sizes = [_size_at(group, first) for group in groups]
+    # Drawn in order at one zorder: each later marker smaller.
+    assert len({line.get_zorder() for g in groups for line in g}) == 1
+    assert all(a > b for a, b in zip(sizes, sizes[1:]))
+    assert sizes[-1] == base
+    # The second impulses, at distinct times, keep the default size.
+    for group, shaper in zip(groups, zvs):
+        assert _size_at(group, (shaper.times[1], shaper.amplitudes[1])) \
+            == base
+    plt.close("all")
+
+
+def test_impulse_markers_grow_only_where_impulses_coincide():
+    """Shapers with no impulse in common keep the default marker size;
+    ZV and ZVD (t = 0 but different amplitudes) too."""
+    plt.close("all")
+    size = plt.rcParams["lines.markersize"]
+    for pair in ([cs.Shaper([0.5, 0.5], [0.0, 1.0]),
+                  cs.Shaper([0.5, 0.5], [0.5, 2.0])], [ZV, ZVD]):
+        cplt = cs.impulse_plot(pair)
+        groups = _marker_lines_by_shaper(cplt.axes[0, 0])
+        assert [[m.get_markersize() for m in g] for g in groups] == \
+            [[size], [size]]
+        plt.close("all")
+    cplt = cs.impulse_plot([ZV, ZV.with_name("again")], markersize=4.0)
+    first, second = _marker_lines_by_shaper(cplt.axes[0, 0])
+    for t, a in zip(ZV.times, ZV.amplitudes):
+        assert _size_at(second, (t, a)) == 4.0 < _size_at(first, (t, a))
+    plt.close("all")
+
+
+def test_figure_checks_tell_open_from_filled_markers():
+    """Markers of one shape read apart in grey by their fill only."""
+    plt.close("all")
+    fig, ax = plt.subplots()
+    ax.plot([0.0, 1.0], [0.0, 1.0], "o", color="C0", label="filled")
+    ax.plot([0.0, 1.0], [0.5, 0.2], "o", color="C6", fillstyle="none",
+            label="open")
+    assert figure_checks.grey_problems(fig) == []
+    ax.lines[1].set_fillstyle("full")
+    assert len(figure_checks.grey_problems(fig)) == 1
+    plt.close("all")
