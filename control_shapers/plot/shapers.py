@@ -38,10 +38,10 @@ _LINE_ONLY = {"linestyle", "ls", "color", "c", "marker", "drawstyle", "ds",
               "dashes", "linewidth", "lw"}
 
 
-# Coincident markers (nearly the same time and amplitude, as fractions of
-# the impulses' spans) are drawn concentric: each one this many points
-# larger than the one drawn on top of it, so that a ring of each shows.
-_COINCIDENT = 0.01
+# Coincident markers (that overlap: nearly the same time and amplitude,
+# as fractions of the impulses' spans) are drawn concentric: each this
+# many points larger than the one drawn on top of it: a ring of each shows.
+_COINCIDENT = 0.025
 _MARKER_STEP = 2.0
 
 
