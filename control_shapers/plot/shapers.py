@@ -40,8 +40,9 @@ _LINE_ONLY = {"linestyle", "ls", "color", "c", "marker", "drawstyle", "ds",
 
 # Coincident markers (that overlap: nearly the same time and amplitude,
 # as fractions of the impulses' spans) are drawn concentric: each this
-# many points larger than the one drawn on top of it: a ring of each shows.
-_COINCIDENT = 0.025
+# many points larger than the one drawn on top of it: a ring of each
+# shows.
+_COINCIDENT = 0.015
 _MARKER_STEP = 2.0
 
 
@@ -54,7 +55,9 @@ def _coincidence_ranks(shapers):
     points = [np.column_stack([np.asarray(s.times, dtype=float),
                                np.asarray(s.amplitudes, dtype=float)])
               for s in shapers]
-    span = np.ptp(np.vstack(points), axis=0)
+    # The spans of the axes: the baseline at 0 is in view.
+    every = np.vstack(points + [np.zeros((1, 2))])
+    span = np.ptp(every, axis=0)
     span = np.where(span > 0, span, 1.0)
     ranks = [np.zeros(len(p), dtype=int) for p in points]
     for a in range(len(shapers) - 1, -1, -1):
