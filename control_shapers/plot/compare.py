@@ -33,6 +33,9 @@ _MARKERS = ["o", "s", "^", "v", "D", "x", "P", "*"]
 _GREYS = ["0.45", "0.6", "0.3", "0.55", "0.4", "0.65", "0.35"]
 
 
+_NOTE_PAD = 4.0     # pixels kept between two band names
+
+
 def _mantissa(value):
     return round(value / 10 ** np.floor(np.log10(value) + 1e-9))
 
@@ -173,6 +176,7 @@ def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
             legends[0, 0] = _legend(axs[0, 0], "auto", fontsize="small")
         if title is not False and (title is not None or ax is None):
             fig.suptitle("Shaper comparison" if title is None else str(title))
+        _name_bands(axs[0, 0], result.modes, scale, unit)
     return ct.ControlPlot(lines, axs, fig, legend=legends)
 
 
@@ -189,7 +193,7 @@ def _axes(ax, nrows):
 
 def _shade_bands(axs, modes, scale, unit):
     """Shade each mode's band on every axes (the estimate dotted), with
-    plain-number log ticks, and name the bands on the top axes."""
+    plain-number log ticks."""
     for a in axs[:, 0]:
         for mode in modes:
             a.axvspan(mode.wn_interval[0] * scale, mode.wn_interval[1] * scale,
@@ -203,13 +207,35 @@ def _shade_bands(axs, modes, scale, unit):
         a.xaxis.set_minor_formatter(FuncFormatter(
             lambda v, _: _tick_label(v) if _mantissa(v) in (2, 5) else ""))
         a.grid(True, which="both", alpha=0.3)
+
+
+def _name_bands(ax, modes, scale, unit):
+    """Name each band above the top axes, over its estimate, where no
+    curve passes; a name that would overlap the previous one goes a line
+    higher."""
+    get_renderer = getattr(ax.figure.canvas, "get_renderer", None)
+    renderer = None if get_renderer is None else get_renderer()
+    if renderer is not None and modes:
+        # The layout first: the names' overlap is in display pixels.
+        ax.figure.draw_without_rendering()
+    placed = []
     for i, mode in enumerate(modes):
         # The API's 0-based mode index, as in wn0, wn1 of a plant.
-        axs[0, 0].annotate(f"mode {i}\n{mode.wn * scale:.3g} {unit}",
-                           (mode.wn_interval[1] * scale, 1.0),
-                           xycoords=("data", "axes fraction"), xytext=(3, -4),
-                           textcoords="offset points", ha="left", va="top",
-                           fontsize="small", color="tab:blue")
+        note = ax.annotate(f"mode {i}: {mode.wn * scale:.3g} {unit}",
+                           (mode.wn * scale, 1.0),
+                           xycoords=("data", "axes fraction"), xytext=(0, 2),
+                           textcoords="offset points", ha="center",
+                           va="bottom", fontsize="small", color="tab:blue",
+                           annotation_clip=False)
+        if renderer is None:
+            continue
+        rise = 2.0
+        box = note.get_window_extent(renderer).padded(_NOTE_PAD)
+        while any(box.overlaps(other) for other in placed):
+            rise += note.get_fontsize() * 1.2
+            note.set_position((0, rise))
+            box = note.get_window_extent(renderer).padded(_NOTE_PAD)
+        placed.append(box)
 
 
 def _tolerance_band(ax, pct):

@@ -136,8 +136,8 @@ def test_compare_chart_names_bands_by_index_and_the_measured_curve():
     sys = ct.tf([4.0], [1, 0.08, 4]) + ct.tf([24.5], [1, 0.7, 49])
     cplt = result.plot(data=ct.frd(sys, omega, name="machine"))
     top = cplt.axes[0, 0]
-    assert [t.get_text() for t in top.texts] == ["mode 0\n2 rad/s",
-                                                 "mode 1\n7 rad/s"]
+    assert [t.get_text() for t in top.texts] == ["mode 0: 2 rad/s",
+                                                 "mode 1: 7 rad/s"]
     assert top.get_ylabel() == "Magnitude [output/input]"
     assert [t.get_text() for t in cplt.legend[0, 0].get_texts()] == \
         ["machine"]

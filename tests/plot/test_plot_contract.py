@@ -632,3 +632,43 @@ def test_figure_checks_tell_open_from_filled_markers():
     ax.lines[1].set_fillstyle("full")
     assert len(figure_checks.grey_problems(fig)) == 1
     plt.close("all")
+
+
+@pytest.mark.parametrize("with_data", [False, True])
+def test_compare_chart_names_bands_where_no_curve_passes(with_data):
+    """Band names sit above the top axes, centred on each estimate (so
+    no curve of 12 candidates passes under them), clear of each other
+    (two close modes), of every legend and of the title."""
+    plt.close("all")
+    zvs = [cs.ZV(w, 0.01).with_name(f"ZV{w:.2f}") for w in
+           np.linspace(1.5, 2.5, 12)]
+    modes = [{"wn": 2.0, "zeta": 0.01, "wn_interval": (1.6, 2.4)},
+             {"wn": 2.3, "zeta": 0.01, "wn_interval": (2.1, 2.5)}]
+    result = cs.compare_shapers(modes, zvs, num=51)
+    omega = np.geomspace(1.0, 4.0, 100)
+    data = (omega, 1.0 / (1.0 + omega ** 2)) if with_data else None
+    cplt = cs.compare_shapers_plot(result, data=data)
+    fig = cplt.figure
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    top = cplt.axes[0, 0]
+    notes = [t for t in top.texts if t.get_text().startswith("mode")]
+    assert [t.get_text() for t in notes] == ["mode 0: 2 rad/s",
+                                             "mode 1: 2.3 rad/s"]
+    boxes = [t.get_window_extent(renderer) for t in notes]
+    assert not boxes[0].overlaps(boxes[1])
+    for box, mode in zip(boxes, result.modes):
+        assert box.y0 >= top.bbox.y1
+        assert box.y1 <= fig.bbox.y1
+        x = top.transData.transform((mode.wn, 1.0))[0]
+        assert box.x0 < x < box.x1
+        for ax in cplt.axes.flat:
+            pts = figure_checks.data_points(ax)
+            assert not np.any((pts[:, 0] > box.x0) & (pts[:, 0] < box.x1)
+                              & (pts[:, 1] > box.y0) & (pts[:, 1] < box.y1))
+        for legend in cplt.legend.flat:
+            if legend is not None:
+                assert not box.overlaps(legend.get_window_extent(renderer))
+        assert not box.overlaps(fig._suptitle.get_window_extent(renderer))
+    assert figure_problems(fig) == []
+    plt.close("all")
