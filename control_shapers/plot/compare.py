@@ -215,8 +215,9 @@ def _name_bands(ax, modes, scale, unit):
     higher."""
     get_renderer = getattr(ax.figure.canvas, "get_renderer", None)
     renderer = None if get_renderer is None else get_renderer()
-    if renderer is not None and modes:
-        # The layout first: the names' overlap is in display pixels.
+    if renderer is not None and len(modes) > 1:
+        # The layout first: the names' overlap is in display pixels (one
+        # name overlaps none).
         ax.figure.draw_without_rendering()
     placed = []
     for i, mode in enumerate(modes):
@@ -227,7 +228,7 @@ def _name_bands(ax, modes, scale, unit):
                            textcoords="offset points", ha="center",
                            va="bottom", fontsize="small", color="tab:blue",
                            annotation_clip=False)
-        if renderer is None:
+        if renderer is None or len(modes) < 2:
             continue
         rise = 2.0
         box = note.get_window_extent(renderer).padded(_NOTE_PAD)
