@@ -14,7 +14,14 @@ from matplotlib.ticker import FuncFormatter
 
 from .. import _validate
 from ..design.compare import ShaperComparison
-from ._axes import _get_axes, _labels, _legend, _lines_array, _rc
+from ._axes import (
+    _check_legend_loc,
+    _get_axes,
+    _labels,
+    _legend,
+    _lines_array,
+    _rc,
+)
 
 __all__ = ["compare_shapers_plot"]
 
@@ -24,6 +31,9 @@ _STYLES = ["--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (8, 2)),
            (0, (1, 1)), (0, (3, 1, 1, 1))]
 _MARKERS = ["o", "s", "^", "v", "D", "x", "P", "*"]
 _GREYS = ["0.45", "0.6", "0.3", "0.55", "0.4", "0.65", "0.35"]
+
+
+_NOTE_PAD = 4.0     # pixels kept between two band names
 
 
 def _mantissa(value):
@@ -38,6 +48,12 @@ def _measured_name(data):
     """Legend entry of the measured curve: an FRD's own name, else
     'measured'."""
     name = getattr(data, "name", None)
+    # ct.frd(sys, omega) names the FRD after sys with python-control's
+    # suffix of a sampled system: the reader knows the plant's name.
+    suffix = ct.config.defaults.get("iosys.sampled_system_name_suffix",
+                                    "$sampled")
+    if name and suffix and name.endswith(suffix) and name != suffix:
+        name = name[:-len(suffix)]
     if not name or re.fullmatch(r"sys\[\d+\]", name):
         return "measured"
     return name
@@ -59,6 +75,10 @@ def _measured(data):
                         "pair (omega, psd)") from None
     omega = _validate.frequency_array(omega, "data[0] (omega)").reshape(-1)
     psd = _validate.real_array(psd, "data[1] (psd)").reshape(-1)
+    if not np.all(np.isfinite(psd)):
+        raise ValueError("data: the psd (data[1]) must be finite, got "
+                         f"{int(np.sum(~np.isfinite(psd)))} non-finite "
+                         "value(s)")
     if psd.size != omega.size:
         raise ct.ControlDimension(f"data: omega has {omega.size} points, psd "
                                   f"{psd.size}")
@@ -95,8 +115,10 @@ def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
         Figure title; default ``'Shaper comparison'`` on a new figure (none
         with `ax`); False for none.
     legend_loc : str, int or False, optional
-        Default (None or ``'outside'``): a legend right of the axes; a
-        matplotlib location puts it inside; False: no legend.
+        The candidates' legend.  Default (None or ``'outside'``): right of
+        the axes; a matplotlib location puts it inside; False: no legend
+        at all.  The measured curve's legend (with `data`) always goes to
+        a corner that covers no data and no band name.
     rcParams : dict, optional
         Matplotlib parameters; default
         ``ct.config.defaults['ctrlplot.rcParams']``.
@@ -120,6 +142,7 @@ def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
                         "compare_shapers)")
     if label is not None:
         label = _labels(label, [row.name for row in result.rows])
+    _check_legend_loc(legend_loc)
     measured = None if data is None else _measured(data)
     nrows = 1 if measured is None else 2
     scale = 1 / (2 * np.pi) if Hz else 1.0
@@ -147,12 +170,13 @@ def compare_shapers_plot(result, *, data=None, ax=None, Hz=False, label=None,
         legends[-1, 0] = _legend(bottom, "outside" if outside else legend_loc,
                                  under=False, fontsize="small",
                                  frameon=not outside)
-        if measured is not None:
-            # The one entry of the measured curve, in a corner off it.
-            legends[0, 0] = _legend(axs[0, 0], "auto" if outside
-                                    else legend_loc, fontsize="small")
+        if measured is not None and legend_loc is not False:
+            # The one entry of the measured curve, in a corner off it and
+            # off the bands' names (legend_loc places the candidates').
+            legends[0, 0] = _legend(axs[0, 0], "auto", fontsize="small")
         if title is not False and (title is not None or ax is None):
             fig.suptitle("Shaper comparison" if title is None else str(title))
+        _name_bands(axs[0, 0], result.modes, scale, unit)
     return ct.ControlPlot(lines, axs, fig, legend=legends)
 
 
@@ -169,7 +193,7 @@ def _axes(ax, nrows):
 
 def _shade_bands(axs, modes, scale, unit):
     """Shade each mode's band on every axes (the estimate dotted), with
-    plain-number log ticks, and name the bands on the top axes."""
+    plain-number log ticks."""
     for a in axs[:, 0]:
         for mode in modes:
             a.axvspan(mode.wn_interval[0] * scale, mode.wn_interval[1] * scale,
@@ -183,13 +207,36 @@ def _shade_bands(axs, modes, scale, unit):
         a.xaxis.set_minor_formatter(FuncFormatter(
             lambda v, _: _tick_label(v) if _mantissa(v) in (2, 5) else ""))
         a.grid(True, which="both", alpha=0.3)
+
+
+def _name_bands(ax, modes, scale, unit):
+    """Name each band above the top axes, over its estimate, where no
+    curve passes; a name that would overlap the previous one goes a line
+    higher."""
+    get_renderer = getattr(ax.figure.canvas, "get_renderer", None)
+    renderer = None if get_renderer is None else get_renderer()
+    if renderer is not None and len(modes) > 1:
+        # The layout first: the names' overlap is in display pixels (one
+        # name overlaps none).
+        ax.figure.draw_without_rendering()
+    placed = []
     for i, mode in enumerate(modes):
         # The API's 0-based mode index, as in wn0, wn1 of a plant.
-        axs[0, 0].annotate(f"mode {i}\n{mode.wn * scale:.3g} {unit}",
-                           (mode.wn_interval[1] * scale, 1.0),
-                           xycoords=("data", "axes fraction"), xytext=(3, -4),
-                           textcoords="offset points", ha="left", va="top",
-                           fontsize="small", color="tab:blue")
+        note = ax.annotate(f"mode {i}: {mode.wn * scale:.3g} {unit}",
+                           (mode.wn * scale, 1.0),
+                           xycoords=("data", "axes fraction"), xytext=(0, 2),
+                           textcoords="offset points", ha="center",
+                           va="bottom", fontsize="small", color="tab:blue",
+                           annotation_clip=False)
+        if renderer is None or len(modes) < 2:
+            continue
+        rise = 2.0
+        box = note.get_window_extent(renderer).padded(_NOTE_PAD)
+        while any(box.overlaps(other) for other in placed):
+            rise += note.get_fontsize() * 1.2
+            note.set_position((0, rise))
+            box = note.get_window_extent(renderer).padded(_NOTE_PAD)
+        placed.append(box)
 
 
 def _tolerance_band(ax, pct):

@@ -13,13 +13,14 @@ import pytest
 from figure_checks import figure_problems
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 
 import control_shapers as cs
 from control_shapers import paper
 from control_shapers.plot import compare as compare_plot
 from control_shapers.plot import responses, shapers, studies
-from control_shapers.plot._axes import _suptitle_text
+from control_shapers.plot._axes import _check_legend_loc, _suptitle_text
 
 ZV, ZVD = cs.ZV(1.0, 0.1), cs.ZVD(1.0, 0.1)
 
@@ -375,9 +376,9 @@ def test_line_style_refuses_hostile_index(index):
 @settings(deadline=None, max_examples=8)
 @given(st.integers(2, 12), st.floats(0.0, 0.3))
 def test_any_number_of_curves_reads_in_grey(ncurves, zeta):
-    """Every curve of a plot of 2 to 12 shapers (6 for the impulse plot's
-    markers) differs in grey from the others, in the axes and the
-    legend."""
+    """Every curve of a plot of 2 to 12 shapers (histogram outlines and
+    impulse markers included) differs in grey from the others, in the
+    axes and the legend."""
     shapers = [cs.ZV(w, zeta).with_name(f"ZV {k}") for k, w in
                enumerate(np.linspace(0.8, 1.2, ncurves))]
     plant = paper.spring_mass_dashpot()
@@ -390,7 +391,9 @@ def test_any_number_of_curves_reads_in_grey(ncurves, zeta):
         lambda: cs.profile_plot(cs.profile_response(shapers)),
         lambda: cs.shaped_response_plot([cs.shaped_response(mode, s)
                                          for s in shapers]),
-        lambda: cs.impulse_plot(shapers[:6]),
+        lambda: cs.impulse_plot(shapers),
+        lambda: cs.monte_carlo_plot(cs.monte_carlo(
+            plant, shapers, num=16, seed=0), kind="hist", bins=8),
     ]
     for draw in draws:
         plt.close("all")
@@ -410,5 +413,262 @@ def test_figure_checks_see_a_hidden_title():
     fig.suptitle("A title").set_visible(False)
     assert any("no title" in p for p in figure_problems(fig))
     fig._suptitle.set_visible(True)
+    assert figure_problems(fig) == []
+    plt.close("all")
+
+
+def test_figure_checks_see_hidden_axes_titles():
+    """A title on every axes is a title only if each one is visible
+    (``ax.get_title()`` still reads a hidden one)."""
+    plt.close("all")
+    fig, axs = plt.subplots(1, 2)
+    for ax in axs:
+        ax.plot([0.0, 1.0], [0.0, 1.0])
+        ax.set_xlabel("Time [s]")
+        ax.set_ylabel("Position [m]")
+        ax.set_title("A panel")
+    assert figure_problems(fig) == []
+    axs[1].title.set_visible(False)
+    assert axs[1].get_title() == "A panel"
+    assert any("no title" in p for p in figure_problems(fig))
+    axs[1].title.set_visible(True)
+    axs[1].set_title("")
+    axs[1].set_title("Left", loc="left")
+    assert figure_problems(fig) == []
+    plt.close("all")
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+@pytest.mark.parametrize("bad, error", [
+    ("nowhere", ValueError), (11, ValueError), (-1, ValueError),
+    (True, TypeError), (1.5, TypeError), ((0.1, np.nan), ValueError),
+    ([0.1, 0.2], TypeError), (object(), TypeError)])
+def test_bad_legend_loc_names_legend_loc(name, bad, error):
+    """Every plot that takes legend_loc refuses a bad one with an error
+    naming legend_loc (not matplotlib's loc)."""
+    plt.close("all")
+    with pytest.raises(error, match="legend_loc"):
+        CASES[name][0](legend_loc=bad)
+    plt.close("all")
+
+
+@settings(deadline=None, max_examples=30)
+@given(st.one_of(st.text(max_size=12), st.integers(-5, 15),
+                 st.floats(allow_nan=True), st.none(), st.booleans(),
+                 st.tuples(st.floats(allow_nan=True),
+                           st.floats(allow_nan=True))))
+def test_legend_loc_check_takes_exactly_matplotlib_locations(loc):
+    """The one check accepts what the plots and matplotlib take and
+    refuses the rest with an error naming legend_loc."""
+    valid = loc is None or loc is False or loc in ("auto", "outside") or (
+        isinstance(loc, str) and loc in Legend.codes) or (
+        type(loc) is int and 0 <= loc <= 10) or (
+        isinstance(loc, tuple) and all(np.isfinite(v) for v in loc))
+    if valid:
+        assert _check_legend_loc(loc) == loc
+    else:
+        with pytest.raises((TypeError, ValueError), match="legend_loc"):
+            _check_legend_loc(loc)
+
+
+def test_compare_chart_measured_legend_stays_off_band_names():
+    """An explicit legend_loc places the candidates' legend only: the
+    measured curve's legend covers no band name, and names the plant of
+    ct.frd(sys, omega) without python-control's '$sampled'."""
+    plt.close("all")
+    result = cs.compare_shapers([((0.8, 1.2), 0.02), ((2.6, 3.4), 0.02)],
+                                ["ZV", "ZVD", "EI"])
+    plant = ct.tf([1.0], [1.0, 0.04, 1.0], name="plant")
+    omega = np.logspace(-0.5, 0.8, 200)
+    data = ct.frd(plant, omega)
+    cplt = cs.compare_shapers_plot(result, data=data,
+                                   legend_loc="upper right")
+    fig = cplt.figure
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    top = cplt.axes[0, 0]
+    legend = cplt.legend[0, 0]
+    assert [t.get_text() for t in legend.get_texts()] == ["plant"]
+    box = legend.get_window_extent(renderer)
+    for text in top.texts:
+        assert not box.overlaps(text.get_window_extent(renderer)), \
+            text.get_text()
+    assert cplt.legend[-1, 0]._loc == _legend_code("upper right")
+    cplt = cs.compare_shapers_plot(result, data=data, legend_loc=False)
+    assert cplt.legend[0, 0] is None and cplt.legend[-1, 0] is None
+    plt.close("all")
+
+
+def _legend_code(name):
+    return Legend.codes[name]
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_compare_chart_refuses_non_finite_psd(bad):
+    result = _comparison()
+    omega = np.linspace(0.5, 2.0, 20)
+    psd = np.ones_like(omega)
+    psd[3] = bad
+    with pytest.raises(ValueError, match="data"):
+        cs.compare_shapers_plot(result, data=(omega, psd))
+
+
+def test_histogram_outlines_are_densities_in_the_one_style():
+    """Each outline of kind='hist' is a Line2D of the one style rule
+    (markers from the 5th), from 0 at the first edge to 0 at the last,
+    enclosing unit area (a density), in grey apart from the others."""
+    plt.close("all")
+    shapers = [cs.ZV(w, 0.1).with_name(f"ZV {k}") for k, w in
+               enumerate(np.linspace(0.8, 1.2, 6))]
+    mc = cs.monte_carlo(paper.spring_mass_dashpot(), shapers, num=32,
+                        seed=2)
+    cplt = cs.monte_carlo_plot(mc, kind="hist", bins=7)
+    outlines = cplt.lines[0, 0]
+    assert len(outlines) == 6
+    for k, (line, costs) in enumerate(zip(outlines, mc.costs)):
+        assert isinstance(line, Line2D)
+        assert line.get_drawstyle() == "steps-post"
+        style = cs.line_style(k)
+        assert line.get_linestyle() == Line2D([], [], **style)\
+            .get_linestyle()
+        assert line.get_marker() == style.get("marker", "None")
+        x = np.asarray(line.get_xdata(), dtype=float)
+        y = np.asarray(line.get_ydata(), dtype=float)
+        assert y[0] == y[-1] == 0.0 and x[0] == x[1]
+        # Unit area, summed bin by bin (steps-post holds y[i] on x[i:i+2]).
+        np.testing.assert_allclose(np.sum(y[:-1] * np.diff(x)), 1.0,
+                                   rtol=1e-12)
+        assert x[1] <= np.min(costs) and x[-1] >= np.max(costs)
+    assert figure_checks.grey_problems(cplt.figure) == []
+    plt.close("all")
+
+
+def _marker_lines_by_shaper(ax):
+    """The marker lines of each shaper of an impulse plot, in draw order
+    (each shaper's stems come first)."""
+    groups = []
+    for line in ax.get_lines():
+        if line.get_gid() == "impulse_baseline":
+            continue
+        if line.get_linestyle() not in ("None", "none", "", " "):
+            groups.append([])                  # a shaper's stems
+        else:
+            groups[-1].append(line)
+    return groups
+
+
+def _size_at(lines, point):
+    """The largest marker size of `lines` drawn at `point` (0 if none)."""
+    return max((line.get_markersize() for line in lines if np.any(
+        np.all(np.isclose(np.column_stack([line.get_xdata(),
+                                           line.get_ydata()]), point),
+               axis=1))), default=0.0)
+
+
+@pytest.mark.parametrize("count", [7, 12])
+def test_many_impulse_sequences_read_apart(count):
+    """7 or 12 ZV shapers (all with an impulse of the same amplitude at
+    t = 0): each has its own marker shape and fill (read apart in grey),
+    its markers at its exact times, and the coincident markers at t = 0
+    are concentric, each larger than every one drawn above it, so that
+    each stays visible; the others keep the default size."""
+    plt.close("all")
+    zvs = [cs.ZV(w, 0.05).with_name(f"ZV {k}") for k, w in
+           enumerate(np.linspace(0.8, 1.2, count))]
+    cplt = cs.impulse_plot(zvs)
+    assert figure_problems(cplt.figure) == []
+    marks = [line for line in cplt.lines[0, 0]
+             if line.get_label() != "_nolegend_"]
+    keys = {(m.get_marker(), m.get_fillstyle()) for m in marks}
+    assert len(keys) == count
+    base = plt.rcParams["lines.markersize"]
+    for mark, shaper in zip(marks, zvs):
+        np.testing.assert_array_equal(mark.get_xdata(), shaper.times)
+        np.testing.assert_array_equal(mark.get_ydata(), shaper.amplitudes)
+        assert mark.get_markersize() == base
+    groups = _marker_lines_by_shaper(cplt.axes[0, 0])
+    assert len(groups) == count
+    first = (0.0, zvs[0].amplitudes[0])
+    assert all(np.isclose(s.amplitudes[0], first[1]) for s in zvs)
+    sizes = [_size_at(group, first) for group in groups]
+    # Drawn in order at one zorder: each later marker smaller.
+    assert len({line.get_zorder() for g in groups for line in g}) == 1
+    assert all(a > b for a, b in zip(sizes, sizes[1:]))
+    assert sizes[-1] == base
+    # The second impulses, at distinct times, keep the default size.
+    for group, shaper in zip(groups, zvs):
+        assert _size_at(group, (shaper.times[1], shaper.amplitudes[1])) \
+            == base
+    plt.close("all")
+
+
+def test_impulse_markers_grow_only_where_impulses_coincide():
+    """Shapers with no impulse in common keep the default marker size;
+    ZV and ZVD (t = 0 but different amplitudes) too."""
+    plt.close("all")
+    size = plt.rcParams["lines.markersize"]
+    for pair in ([cs.Shaper([0.5, 0.5], [0.0, 1.0]),
+                  cs.Shaper([0.5, 0.5], [0.5, 2.0])], [ZV, ZVD]):
+        cplt = cs.impulse_plot(pair)
+        groups = _marker_lines_by_shaper(cplt.axes[0, 0])
+        assert [[m.get_markersize() for m in g] for g in groups] == \
+            [[size], [size]]
+        plt.close("all")
+    cplt = cs.impulse_plot([ZV, ZV.with_name("again")], markersize=4.0)
+    first, second = _marker_lines_by_shaper(cplt.axes[0, 0])
+    for t, a in zip(ZV.times, ZV.amplitudes):
+        assert _size_at(second, (t, a)) == 4.0 < _size_at(first, (t, a))
+    plt.close("all")
+
+
+def test_figure_checks_tell_open_from_filled_markers():
+    """Markers of one shape read apart in grey by their fill only."""
+    plt.close("all")
+    fig, ax = plt.subplots()
+    ax.plot([0.0, 1.0], [0.0, 1.0], "o", color="C0", label="filled")
+    ax.plot([0.0, 1.0], [0.5, 0.2], "o", color="C6", fillstyle="none",
+            label="open")
+    assert figure_checks.grey_problems(fig) == []
+    ax.lines[1].set_fillstyle("full")
+    assert len(figure_checks.grey_problems(fig)) == 1
+    plt.close("all")
+
+
+@pytest.mark.parametrize("with_data", [False, True])
+def test_compare_chart_names_bands_where_no_curve_passes(with_data):
+    """Band names sit above the top axes, centred on each estimate (so
+    no curve of 12 candidates passes under them), clear of each other
+    (two close modes), of every legend and of the title."""
+    plt.close("all")
+    zvs = [cs.ZV(w, 0.01).with_name(f"ZV{w:.2f}") for w in
+           np.linspace(1.5, 2.5, 12)]
+    modes = [{"wn": 2.0, "zeta": 0.01, "wn_interval": (1.6, 2.4)},
+             {"wn": 2.3, "zeta": 0.01, "wn_interval": (2.1, 2.5)}]
+    result = cs.compare_shapers(modes, zvs, num=51)
+    omega = np.geomspace(1.0, 4.0, 100)
+    data = (omega, 1.0 / (1.0 + omega ** 2)) if with_data else None
+    cplt = cs.compare_shapers_plot(result, data=data)
+    fig = cplt.figure
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    top = cplt.axes[0, 0]
+    notes = [t for t in top.texts if t.get_text().startswith("mode")]
+    assert [t.get_text() for t in notes] == ["mode 0: 2 rad/s",
+                                             "mode 1: 2.3 rad/s"]
+    boxes = [t.get_window_extent(renderer) for t in notes]
+    assert not boxes[0].overlaps(boxes[1])
+    for box, mode in zip(boxes, result.modes):
+        assert box.y0 >= top.bbox.y1
+        assert box.y1 <= fig.bbox.y1
+        x = top.transData.transform((mode.wn, 1.0))[0]
+        assert box.x0 < x < box.x1
+        for ax in cplt.axes.flat:
+            pts = figure_checks.data_points(ax)
+            assert not np.any((pts[:, 0] > box.x0) & (pts[:, 0] < box.x1)
+                              & (pts[:, 1] > box.y0) & (pts[:, 1] < box.y1))
+        for legend in cplt.legend.flat:
+            if legend is not None:
+                assert not box.overlaps(legend.get_window_extent(renderer))
+        assert not box.overlaps(fig._suptitle.get_window_extent(renderer))
     assert figure_problems(fig) == []
     plt.close("all")
