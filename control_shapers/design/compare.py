@@ -25,6 +25,7 @@ from ..plants.modes import _plant_ringing_index
 from ..plants.uncertain import UncertainPlant
 from ..shapers.shaper import Shaper
 from ..shapers.smoother import Smoother
+from ..validation import _table
 from .from_modes import (
     _band_points,
     _worst_vibration,
@@ -45,9 +46,10 @@ _TIE_RTOL = 1e-6
 # -- comparison -------------------------------------------------------------------
 _DEFAULT_CANDIDATES = ("ZV", "MZV", "ZVD", "EI", "2-hump EI", "SI", "minimax")
 _RULE = ("recommended: the shortest candidate (smallest duration) whose worst "
-         "residual vibration over the uncertainty is <= vtol (to 1e-6 "
-         "relative); durations within 1e-6 relative of the shortest are a "
-         "tie, broken by "
+         f"residual vibration over the uncertainty is <= vtol (to "
+         f"{_table.number(_RTOL, 7)} relative); durations within "
+         f"{_table.number(_TIE_RTOL, 7)} relative of the "
+         "shortest are a tie, broken by "
          "the smaller lag sum(A_i t_i), then the smaller peak jerk "
          "max|A_i|; if no candidate meets vtol, the one with the smallest "
          "worst residual vibration")
@@ -189,22 +191,28 @@ class ShaperComparison:
         return [row._asdict() for row in self.rows]
 
     def __str__(self):
-        # Names on one header line, units on the next: the table fits in
-        # 78 columns (a docs page's code block) with the default names.
+        # Names on one header line, units on the next: every line fits
+        # 78 columns (a docs page's code block); numbers in bounded
+        # widths, names cut to what is left.
         head = [("", ""), ("shaper", ""), ("impulses", ""),
                 ("duration", "[s]"), ("worst V", "[%]"), ("at wn", "[rad/s]"),
                 ("lag", "[s]"), ("peak jerk", "[%]"), ("meets", "vtol")]
-        body = [["*" if r is self.recommended else "", r.name,
-                 _impulses(r.shaper), f"{r.duration:.4f}",
-                 f"{100 * r.worst_vibration:.2f}", f"{r.worst_wn:.4g}",
-                 f"{r.lag:.4f}", f"{100 * r.peak_jerk:.1f}",
+        body = [["*" if r is self.recommended else "", _table.clean(r.name),
+                 _impulses(r.shaper), _table.number(r.duration, 8, 4),
+                 _table.number(100 * r.worst_vibration, 7, 2),
+                 _table.number(r.worst_wn, 7),
+                 _table.number(r.lag, 8, 4),
+                 _table.number(100 * r.peak_jerk, 9, 1),
                  "yes" if r.meets_vtol else "no"] for r in self.rows]
         table = [[name for name, _ in head], [unit for _, unit in head]]
         table += body
         widths = [max(len(line[i]) for line in table)
                   for i in range(len(head))]
+        widths[1] = min(widths[1], 78 - sum(widths) + widths[1]
+                        - 2 * (len(head) - 1))
         lines = [f"Shaper comparison, vtol = {100 * self.vtol:g} %"]
         for line in table:
+            line[1] = _table.fit(line[1], widths[1])
             lines.append("  ".join(
                 cell.ljust(w) if i < 2 else cell.rjust(w)
                 for i, (cell, w) in enumerate(zip(line, widths))).rstrip())
@@ -348,7 +356,7 @@ _CANDIDATES = {
     "mzv": _CandidateDef("MZV", _cascade(MZV)),
     "zvd": _CandidateDef("ZVD", _cascade(ZVD)),
     "ei": _CandidateDef("EI", _cascade(EI, with_vtol=True)),
-    "twohumpei": _CandidateDef("2-hump EI", _cascade(TwoHumpEI,
+    "twohumpei": _CandidateDef("TwoHumpEI", _cascade(TwoHumpEI,
                                                      with_vtol=True)),
     "si": _CandidateDef("SI", _si),
     "minimax": _CandidateDef("minimax", _minimax),
@@ -393,12 +401,9 @@ def _score(named, points, vtol):
     residual vibration over `points`, the duration and the smoothing;
     repeated names get a number."""
     w, zeta, index = points
-    rows, seen = [], set()
-    for name, shaper in named:
-        base, n = name, 2
-        while name in seen:
-            name, n = f"{base} ({n})", n + 1
-        seen.add(name)
+    rows = []
+    names = _table.unique_names([name for name, _ in named])
+    for name, (_, shaper) in zip(names, named):
         if isinstance(shaper, Smoother):
             worst, k, lag, jerk = _smoother_score(shaper, w, zeta)
         else:

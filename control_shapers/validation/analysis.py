@@ -23,6 +23,7 @@ from ..plants.uncertain import UncertainPlant
 from ..residual._equal import same_fields
 from ..residual.engine import ResidualEngine
 from ..shapers.shaper import Shaper
+from . import _table
 from .sweep import map_chunks
 
 __all__ = ["monte_carlo", "MonteCarloResult", "digitize_residuals"]
@@ -49,7 +50,8 @@ class MonteCarloResult:
     shapers : list of Shaper
         The shapers evaluated.
     labels : list of str
-        One label per shaper (its name, or ``'shaper[i]'``).
+        One label per shaper: its name, or ``'shaper[i]'``; a repeated
+        one numbered (the second ``'ZV'`` is ``'ZV (2)'``).
     costs : ndarray (nshapers, n)
         Residual energy ``F`` of each shaper at each sample (unweighted;
         units: square root of the plant's energy units).
@@ -120,17 +122,16 @@ class MonteCarloResult:
         return index
 
     def __str__(self):
-        # Columns as wide as a non-negative cost in .4e: the default table
-        # of a few short labels fits a docs page's code block.
-        head = ["shaper".ljust(max(6, *map(len, self.labels)))]
-        head += [f"{'p' + format(q, 'g'):>10}" for q in self.percentiles]
-        head += [f"{'mean':>10}"]
+        # Costs in .4e (10 columns); names cut and columns wrapped into
+        # blocks so that every line fits 79 columns (a docs page).
+        columns = [(head, [_table.number(v, 10, digits=5, style="e")
+                           for v in values])
+                   for head, values in zip(
+                       [*_table.percentile_headers(self.percentiles, 10),
+                        "mean"], [*self.table.T, self.mean])]
         lines = [f"Monte Carlo residual energy, {self.nsamples} samples "
-                 f"({self.method})", "  ".join(head)]
-        for label, row, mean in zip(self.labels, self.table, self.mean):
-            cells = [label.ljust(len(head[0]))]
-            cells += [f"{v:10.4e}" for v in row] + [f"{mean:10.4e}"]
-            lines.append("  ".join(cells))
+                 f"({self.method})"]
+        lines += _table.blocks("shaper", self.labels, columns, 79)
         return "\n".join(lines)
 
     def __eq__(self, other):
@@ -303,7 +304,8 @@ def monte_carlo(plant, shapers, num=10000, *, method="sobol", seed=None,
                        shapers=shaper_list)
     costs = np.concatenate(parts, axis=1)
     elapsed = time.perf_counter() - start
-    labels = [s.name or f"shaper[{i}]" for i, s in enumerate(shaper_list)]
+    labels = _table.unique_names([s.name or f"shaper[{i}]"
+                                  for i, s in enumerate(shaper_list)])
     return MonteCarloResult(samples, plant.names, shaper_list, labels, costs,
                             levels, method, elapsed)
 

@@ -395,9 +395,9 @@ def test_table_fits_78_columns():
     table = lines[1:3 + len(result)]
     assert len({len(line) for line in table[2:]}) == 1
     assert table[1].endswith("vtol") and table[2].endswith(" no")
-    # The mark column, then the names column (9 wide: "2-hump EI").
+    # The mark column, then the names column (9 wide: "TwoHumpEI").
     assert [line[3:12].rstrip() for line in table[2:]] == [
-        "ZV", "MZV", "ZVD", "EI", "2-hump EI", "SI", "minimax"]
+        "ZV", "MZV", "ZVD", "EI", "TwoHumpEI", "SI", "minimax"]
     assert [line[0] for line in table[2:]] == [" "] * 5 + ["*", " "]
 
 
@@ -405,7 +405,7 @@ def test_default_candidates_single_mode():
     result = compare_shapers([FakeEstimate(2.0, 0.02, (1.6, 2.4),
                                            (0.01, 0.03))])
     assert [r.name for r in result] == ["ZV", "MZV", "ZVD", "EI",
-                                        "2-hump EI", "SI", "minimax"]
+                                        "TwoHumpEI", "SI", "minimax"]
     assert result.recommended.name == "SI"
     assert result["minimax"].shaper.name == "minimax"
 
@@ -579,7 +579,7 @@ def pd_crane():
 def test_plant_default_candidates_shape_only_the_ringing_mode(pd_crane):
     result = compare_shapers(pd_crane)
     assert [r.name for r in result] == ["ZV", "MZV", "ZVD", "EI",
-                                        "2-hump EI", "SI", "minimax"]
+                                        "TwoHumpEI", "SI", "minimax"]
     assert result.skipped == {}
     # One mode: the swing, not the servo pair.
     assert len(result.modes) == 1
@@ -650,5 +650,11 @@ def test_random_tables_align_and_fit(names, values, vtol):
     for row, line in zip(rows, body):
         assert line.endswith("yes" if row.meets_vtol else " no")
         assert line.startswith("*") == (row is rows[-1])
-        assert f"{row.duration:.4f}" in line
+        # Four decimals while they show two significant digits, else
+        # significant digits (a duration of 1e-9 s is not "0.0000").
+        if row.duration == 0 or row.duration >= 1e-3:
+            assert f"{row.duration:.4f}" in line
+        else:
+            assert float(line.split()[-6]) == pytest.approx(row.duration,
+                                                            rel=5e-4)
     assert len({len(line) for line in body}) == 1
