@@ -70,9 +70,14 @@ def number(value, width, decimals=None, digits=4, style="g"):
         # 'g' always with a compact exponent; 'e' (a column of one form)
         # only when needed.
         for candidate in (text, _compact(text))[style == "g":]:
-            if len(candidate) <= width:
+            # Rounded up past the largest float, it would read back inf.
+            if len(candidate) <= width and (
+                    abs(float(candidate)) < float("inf") or not abs(
+                        value) < float("inf")):
                 return candidate
-    return _compact(f"{value:.0e}")
+    # One digit, cut rather than rounded (-1.7e308 -> -1e308).
+    mantissa, exponent = f"{value:.16e}".split("e")
+    return _compact(f"{mantissa[:2 if value < 0 else 1]}e{exponent}")
 
 
 def _level(q, digits=None):

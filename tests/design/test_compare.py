@@ -658,3 +658,120 @@ def test_random_tables_align_and_fit(names, values, vtol):
             assert float(line.split()[-6]) == pytest.approx(row.duration,
                                                             rel=5e-4)
     assert len({len(line) for line in body}) == 1
+
+
+# -- the text table with hostile names and extreme values ------------------------
+
+hostile_name = st.one_of(st.text(max_size=80), st.sampled_from(
+    ["", "ZV", "ZV", "ZV (2)", "\u2026\u00e9\u6f22\u5b57", "a\nb\tc",
+     "x" * 200]))
+extreme = st.one_of(st.floats(-1e300, 1e300), st.sampled_from(
+    [0.0, 1e-9, 1e7, 1e8, -5e-324, 1.7e308, -1.7e308]))
+
+
+def _close(cell, value, decimals):
+    """A printed number against its value: its column's decimals (or
+    four significant digits) in the ordinary range, the right order of
+    magnitude at the extremes (a 7-character column holds one digit of
+    1e-300)."""
+    printed = float(cell)
+    if value == 0 or 1e-3 <= abs(value) < 1e4:
+        return printed == pytest.approx(
+            value, rel=5e-4, abs=0.5 * 10.0 ** -decimals * (1 + 1e-9))
+    return printed == pytest.approx(value, rel=0.5)
+
+
+@given(names=st.lists(hostile_name, min_size=1, max_size=8),
+       values=st.lists(st.tuples(extreme, extreme, extreme, extreme,
+                                 extreme), min_size=8, max_size=8))
+@settings(max_examples=80, deadline=None, derandomize=True, database=None)
+def test_hostile_tables_fit_78_columns_and_align(names, values):
+    # Any names (long, empty, repeated, unicode, control characters) and
+    # values from -1e300 to 1e300: every line within 78 columns, every
+    # row as long as the others, each unit under its name, each name
+    # shown whole or cut with "...", each number readable back.
+    shaper = cs.Shaper([1.0], [0.0])
+    rows = [ComparisonRow(name, shaper, v, wn, 0.01, 0, duration, lag, jerk,
+                          bool(v < 0))
+            for name, (v, wn, duration, lag, jerk) in zip(names, values)]
+    table = ShaperComparison(rows, rows[0], 0.05, (), np.array([1.0]),
+                             np.array([0.0]), np.zeros((len(rows), 1)))
+    lines = str(table).splitlines()
+    assert max(map(len, lines)) <= 78
+    header, units, body = lines[1], lines[2], lines[3:3 + len(rows)]
+    for name, unit in [("duration", "[s]"), ("worst V", "[%]"),
+                       ("at wn", "[rad/s]"), ("lag", "[s]"),
+                       ("peak jerk", "[%]"), ("meets", "vtol")]:
+        end = header.index(name) + len(name)
+        assert units[end - len(unit):end] == unit
+    assert len({len(line) for line in body}) == 1
+    assert len(body[0]) == len(header)
+    start = header.index("shaper")
+    stop = header.index("impulses") - 2
+    for row, line in zip(rows, body):
+        assert line.startswith("*") == (row is rows[0])
+        shown = line[start:stop].rstrip()
+        name = "".join(c if c.isprintable() else " " for c in row.name)
+        if len(name) <= stop - start:
+            assert shown == name.rstrip()
+        else:
+            assert shown.endswith("...")
+            assert name.startswith(shown[:-3])
+        cells = line[stop:].split()
+        assert cells[-1] == ("yes" if row.meets_vtol else "no")
+        for cell, value, decimals in zip(cells[1:-1], [
+                row.duration, 100 * row.worst_vibration, row.worst_wn,
+                row.lag, 100 * row.peak_jerk], [4, 2, 9, 4, 1]):
+            assert _close(cell, value, decimals), (cell, value)
+
+
+def test_table_numbers_keep_their_size():
+    # The attack's shapers: a 1e7 s and a 1e-9 s duration, a peak jerk
+    # of 1e8 %, a 66-character name; the table stays 78 wide.
+    modes = [((1.6, 2.4), 0.02)]
+    long = cs.ZV(2.0, 0.02).with_name(
+        "My very long experimental shaper name for the gantry crane axis X")
+    huge = cs.Shaper([0.5, 0.5], [0, 1e7], name="huge")
+    tiny = cs.Shaper([0.5, 0.5], [0, 1e-9], name="tiny")
+    big = cs.Shaper([1e6, -1e6 + 1], [0, 1.5], name="bigamp")
+    result = compare_shapers(modes, [long, huge, tiny, big, "ZV"], num=51)
+    lines = str(result).splitlines()
+    assert max(map(len, lines)) <= 78
+    assert len({len(line) for line in lines[3:8]}) == 1
+    assert lines[3].split()[1:3] == ["My", "very"]
+    assert "..." in lines[3]
+    huge_cells, tiny_cells = lines[4].split(), lines[5].split()
+    assert huge_cells[2:3] == ["1e7"] and huge_cells[5:6] == ["5e6"]
+    assert tiny_cells[2:3] == ["1e-9"] and tiny_cells[5:6] == ["5e-10"]
+    assert float(lines[6].split()[-2]) == pytest.approx(
+        100 * result["bigamp"].peak_jerk, rel=0.5)
+
+
+def test_repeated_names_and_own_names():
+    # A repeated name is numbered, as monte_carlo numbers its labels; a
+    # family asked for by name shows the shaper's own name.
+    modes = [((1.6, 2.4), 0.02)]
+    shaper = cs.ZV(2.0, 0.02)
+    result = compare_shapers(modes, [shaper, shaper, "2-hump EI", "ZV"],
+                             num=51)
+    assert [r.name for r in result] == ["ZV", "ZV (2)", "TwoHumpEI",
+                                        "ZV (3)"]
+    assert result["TwoHumpEI"].shaper.name == cs.TwoHumpEI(2.0, 0.02).name
+    plant = cs.UncertainPlant(lambda k: cs.MechanicalSystem(1.0, 0.02, k, k),
+                              {"k": (0.7, 1.3)})
+    mc = cs.monte_carlo(plant, [r.shaper for r in result], num=8, seed=0)
+    assert mc.labels == ["ZV", "ZV (2)", "TwoHumpEI", "ZV (3)"]
+    # Without the comparison's names: the same rule.
+    mc = cs.monte_carlo(plant, [shaper, shaper, cs.TwoHumpEI(2.0, 0.02),
+                                shaper], num=8, seed=0)
+    assert mc.labels == ["ZV", "ZV (2)", "TwoHumpEI", "ZV (3)"]
+    assert "ZV (3)" in str(mc).splitlines()[-1]
+
+
+def test_rule_quotes_the_certification_slack():
+    from control_shapers.families._shortest_lp import _RTOL
+    rule = compare_module._RULE
+    quoted = rule.split("(to ")[1].split(" relative")[0]
+    assert float(quoted) == _RTOL
+    quoted = rule.split("durations within ")[1].split(" relative")[0]
+    assert float(quoted) == compare_module._TIE_RTOL
