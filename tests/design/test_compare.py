@@ -25,6 +25,7 @@ from control_shapers.design.compare import (
     compare_shapers,
 )
 from control_shapers.design.from_modes import si_from_modes
+from control_shapers.families._shortest_lp import _RTOL
 from control_shapers.plants.from_modes import (
     ModeBand,
     uncertain_plant_from_modes,
@@ -769,7 +770,6 @@ def test_repeated_names_and_own_names():
 
 
 def test_rule_quotes_the_certification_slack():
-    from control_shapers.families._shortest_lp import _RTOL
     rule = compare_module._RULE
     quoted = rule.split("(to ")[1].split(" relative")[0]
     assert float(quoted) == _RTOL

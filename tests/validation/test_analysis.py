@@ -5,8 +5,11 @@ from concurrent.futures import ThreadPoolExecutor
 import control as ct
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import control_shapers as cs
+from control_shapers.validation import _table
 
 
 def build(k):
@@ -152,3 +155,125 @@ def test_seed_forms_accepted(plant):
     b = cs.monte_carlo(plant, cs.ZV(1.0), num=8,
                        seed=np.random.default_rng(3))
     np.testing.assert_array_equal(a.samples, b.samples)
+
+
+# -- the text table: widths, blocks, headers, names --------------------------------
+
+
+def _blocks(text):
+    """The blocks of a printed table (after its title line), as lists of
+    lines."""
+    return [block.splitlines() for block in
+            "\n".join(text.splitlines()[1:]).split("\n\n")]
+
+
+def _check_table(mc):
+    """Within 79 columns, each block aligned, each cost and mean printed
+    in .4e (fewer digits only for a 3-digit exponent) under the right
+    header, every shaper's name on its rows."""
+    text = str(mc)
+    assert max(map(len, text.splitlines())) <= 79
+    headers = _table.percentile_headers(mc.percentiles, 10) + ["mean"]
+    values = np.column_stack([mc.table, mc.mean])
+    seen = []
+    for block in _blocks(text):
+        assert len({len(line) for line in block}) == 1
+        assert len(block) == 1 + len(mc.labels)
+        names = block[0].split()[1:]
+        seen += names
+        # The costs are each row's last tokens; the names' column is
+        # what is left of the line before them and the two spaces.
+        rows = [line.split()[-len(names):] for line in block[1:]]
+        widths = [max(len(h), *(len(r[i]) for r in rows))
+                  for i, h in enumerate(names)]
+        width = len(block[0]) - sum(w + 1 for w in widths) - 1
+        assert block[0][width:width + 2] == "  "
+        for label, line in zip(mc.labels, block[1:]):
+            shown = line[:width].rstrip()
+            clean = "".join(c if c.isprintable() else " " for c in label)
+            assert shown == clean.rstrip() or (
+                shown.endswith("...") and clean.startswith(shown[:-3]))
+        for r, line in enumerate(block[1:]):
+            cells = line[width:].split()
+            assert len(cells) == len(names)
+            for head, cell in zip(names, cells):
+                value = values[r, len(seen) - len(names) + names.index(head)]
+                if 1e-99 < abs(value) < 1e99 or value == 0:
+                    assert cell == f"{value:.4e}"
+                else:
+                    assert float(cell) == pytest.approx(value, rel=5e-4)
+    assert seen == headers
+
+
+def _result(labels, costs, levels):
+    costs = np.asarray(costs, dtype=float)
+    return cs.MonteCarloResult(
+        np.zeros((costs.shape[1], 1)), ["k"], [cs.Shaper([1.0], [0.0])]
+        * len(labels), labels, costs, levels, "sobol", 0.0)
+
+
+@given(labels=st.lists(st.one_of(st.text(max_size=60), st.sampled_from(
+           ["", "ZV", "\u6f22\u5b57\u2026", "a\nb", "x" * 100])),
+           min_size=1, max_size=5),
+       levels=st.lists(st.one_of(st.floats(0.0, 100.0), st.sampled_from(
+           [50.0, 50.00001, 12.345678, 1e-5, 100 / 3, 99.9999])),
+           min_size=1, max_size=14),
+       scale=st.sampled_from([0.0, 1e-300, 1e-9, 1.0, 1e7, 1e300]),
+       seed=st.integers(0, 3))
+@settings(max_examples=60, deadline=None, derandomize=True, database=None)
+def test_hostile_monte_carlo_tables_fit_79_columns(labels, levels, scale,
+                                                   seed):
+    # Any labels (long, empty, unicode, control characters), up to 14
+    # percentile levels (near-equal ones too) and costs from 0 to 1e300:
+    # the table wraps into aligned blocks within 79 columns, with
+    # headers that tell distinct levels apart.
+    costs = scale * np.random.default_rng(seed).random((len(labels), 7))
+    mc = _result(labels, costs, levels)
+    _check_table(mc)
+    headers = _table.percentile_headers(mc.percentiles, 10)
+    for a, qa in zip(headers, mc.percentiles):
+        for b, qb in zip(headers, mc.percentiles):
+            assert (a == b) == (qa == qb)
+            # Six significant digits for a level long to write (more
+            # only to tell two apart): one digit and 'p' on more.
+            assert len(a) <= max(10, len(f"p{qa:.6g}"))
+
+
+def test_monte_carlo_table_of_the_attack():
+    # A TwoHumpEI with the default percentiles; six levels of which two
+    # are 1e-5 apart; more columns than fit (blocks); repeated names.
+    plant = cs.UncertainPlant(lambda k: cs.MechanicalSystem(1.0, 0.02, k, k),
+                              {"k": (0.7, 1.3)})
+    mc = cs.monte_carlo(plant, [cs.TwoHumpEI(1.0, 0.02)], num=16, seed=0)
+    lines = str(mc).splitlines()
+    assert max(map(len, lines)) <= 79 and lines[2].startswith("TwoHumpEI ")
+    _check_table(mc)
+    many = cs.monte_carlo(plant, [cs.ZV(1.0, 0.02), cs.ZV(1.0, 0.02)],
+                          num=16, seed=0,
+                          percentiles=(0, 1e-5, 12.345678, 50, 50.00001,
+                                       99.9999, 100))
+    _check_table(many)
+    blocks = _blocks(str(many))
+    assert len(blocks) == 2
+    assert blocks[0][0].split() == ["shaper", "p0", "p1e-05",
+                                    "p12.345678", "p50", "p50.00001",
+                                    "p99.9999"]
+    assert blocks[1][0].split() == ["shaper", "p100", "mean"]
+    assert [line.split()[0] for line in blocks[1][1:]] == ["ZV", "ZV"]
+    assert blocks[1][2].split()[1] == "(2)"
+    assert many.labels == ["ZV", "ZV (2)"]
+
+
+def test_table_helpers():
+    assert _table.unique_names(["ZV", "ZV", "ZV (2)", "", "", "ZV"]) == [
+        "ZV", "ZV (2)", "ZV (2) (2)", "", " (2)", "ZV (3)"]
+    assert _table.fit("abcdef", 6) == "abcdef"
+    assert _table.fit("abcdefg", 6) == "abc..."
+    assert _table.fit("a\nb", 6) == "a b"
+    assert [_table.number(v, 8, 4) for v in (1e7, 1e-9, 0.0, 2.5, 999.0)] \
+        == ["1e7", "1e-9", "0.0000", "2.5000", "999.0000"]
+    assert _table.number(1e-100, 10, digits=5, style="e") == "1.000e-100"
+    assert _table.percentile_headers([50, 50.00001]) == ["p50", "p50.00001"]
+    assert _table.percentile_headers([100 / 3]) == ["p33.3333"]
+    assert _table.percentile_headers([50, 50 + 1e-12]) == [
+        "p50", "p50.000000000001"]
