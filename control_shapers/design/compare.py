@@ -493,7 +493,9 @@ def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
         Names (``'ZV'``, ``'MZV'``, ``'ZVD'``, ``'EI'``, ``'2-hump EI'``,
         ``'SI'``, ``'minimax'``, case-insensitive), the families
         (``cs.ZV``, ..., ``cs.TwoHumpEI``) or :class:`Shaper` instances.
-        Default all seven names.  ``'smoother'``, not a default, is
+        Default all seven names.  A row is named by its shaper's own
+        name (``'TwoHumpEI'`` for ``'2-hump EI'``), a repeated name
+        numbered (``'ZV (2)'``).  ``'smoother'``, not a default, is
         :func:`smoother_design` on the same modes (its row's ``lag`` is
         the kernel's time centroid and ``peak_jerk`` 0: its command has
         no step).  A family is designed at every mode's
