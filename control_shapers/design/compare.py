@@ -379,7 +379,7 @@ def _candidate_list(candidates):
 def _candidate(item, i, modes, vtol, setting):
     """(name, shaper) for a candidate given as a name, family or Shaper."""
     if isinstance(item, Shaper):
-        return item.name or f"shaper {i}", item
+        return item.name or f"shaper[{i}]", item
     if isinstance(item, type) and issubclass(item, Shaper):
         key = item.__name__.lower()
     elif isinstance(item, str):
