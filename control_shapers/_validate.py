@@ -165,6 +165,38 @@ def frequency_array(wn, name="wn"):
     return arr
 
 
+def frequency_vector(omega, name="omega"):
+    """The frequencies a response is evaluated or plotted at: a non-empty
+    1-D float array of finite values > 0 (rad/s), sorted increasing.
+
+    A scalar is one frequency.  Unsorted values are sorted, as
+    ``ct.frequency_response`` sorts them; other shapes raise
+    ``ValueError`` naming `name`.
+    """
+    arr = np.atleast_1d(real_array(omega, name))
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError(f"{name} must be a non-empty 1-D array of "
+                         f"frequencies (rad/s), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise ValueError(f"{name} must be finite frequencies > 0 (rad/s)")
+    return np.sort(arr)
+
+
+# Largest number of points of a generated frequency grid (omega_num): as
+# many as the largest ring buffer of shapers/_export.py; numpy's own
+# limit ("Maximum allowed size exceeded") names no argument.
+MAX_GRID_SIZE = 2 ** 24
+
+
+def grid_count(value, name="omega_num"):
+    """The number of points of a frequency grid: an integer in
+    [2, MAX_GRID_SIZE]."""
+    value = count(value, name, minimum=2)
+    if value > MAX_GRID_SIZE:
+        raise ValueError(f"{name} must be <= {MAX_GRID_SIZE}, got {value}")
+    return value
+
+
 def damping_array(zeta, name="zeta"):
     """A float array of damping ratios in [0, 1) (any shape)."""
     arr = real_array(zeta, name)

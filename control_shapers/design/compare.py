@@ -453,7 +453,7 @@ def _curves(rows, modes, omega):
     if omega is None:
         omega = np.geomspace(0.5 * modes[0].wn_interval[0],
                              1.5 * modes[-1].wn_interval[1], 600)
-    omega = _validate.frequency_array(omega, "omega").reshape(-1)
+    omega = _validate.frequency_vector(omega, "omega")
     # Each band at its mode's damping, log-linear in between (continuous).
     edges = np.log([e for m in modes for e in m.wn_interval])
     zetas = np.array([m.zeta for m in modes])
@@ -564,6 +564,9 @@ def compare_shapers(modes_or_plant, candidates=None, *, vtol=None, widen=1.0,
     [False, False, True, True]
     """
     vtol = _validate.tolerance(config._get("vtol", vtol))
+    if omega is not None:
+        # Checked before the designs run, not after them.
+        omega = _validate.frequency_vector(omega, "omega")
     if num is not None:
         num = _validate.count(num, "num", minimum=3)
     if minimax_options is not None and not isinstance(minimax_options, dict):

@@ -486,6 +486,7 @@ class ResidualEngine:
             or (without `t_final`) a step after the last one: the steps
             need not be sorted, but the final time must follow them all.
         """
+        jacobian = _validate.boolean(jacobian, "jacobian")
         return self._unbalance(
             self._state(self._steps(amplitudes, times, t_final), jacobian))
 
@@ -530,6 +531,7 @@ class ResidualEngine:
             With `jacobian`: derivatives as for :meth:`state` (the scaled
             target depends on the amplitudes too).
         """
+        jacobian = _validate.boolean(jacobian, "jacobian")
         return self._unbalance(
             self._error(self._steps(amplitudes, times, t_final), jacobian))
 
@@ -551,7 +553,7 @@ class ResidualEngine:
         return x - (level if self.scaled_target else 1.0) * self.target
 
     def _energy_of(self, e):
-        """:math:`\tfrac12 e^T Q e` (N,) and ``Q e`` (N, n)."""
+        r""":math:`\tfrac12 e^T Q e` (N,) and ``Q e`` (N, n)."""
         Qe = self._weigh(e)
         return 0.5 * np.einsum("si,si->s", e, Qe), Qe
 
@@ -582,6 +584,7 @@ class ResidualEngine:
             and the times (per second; see :meth:`state` for the
             final-time term).
         """
+        gradient = _validate.boolean(gradient, "gradient")
         return self._energy_squared(self._steps(amplitudes, times, t_final),
                                     gradient)
 
@@ -812,6 +815,7 @@ class IntegrationEngine(ResidualEngine):
         dx_damplitudes, dx_dtimes : ndarray (N, n, k)
             With `jacobian`: forward finite differences (step 1e-7).
         """
+        jacobian = _validate.boolean(jacobian, "jacobian")
         return self._unbalance(
             self._state(self._steps(amplitudes, times, t_final), jacobian))
 

@@ -84,7 +84,7 @@ def _omega_grid(wn, omega, omega_limits, omega_num):
         if omega_limits is not None or omega_num is not None:
             raise ct.ControlArgument(
                 "give either omega or omega_limits/omega_num, not both")
-        return _validate.frequency_array(omega, "omega").reshape(-1)
+        return _validate.frequency_vector(omega, "omega")
     if omega_limits is None:
         low, high = _OMEGA_LIMITS[0] * wn, _OMEGA_LIMITS[1] * wn
     else:
@@ -97,8 +97,8 @@ def _omega_grid(wn, omega, omega_limits, omega_num):
         if not (0 < low < high < np.inf):
             raise ValueError(f"omega_limits must satisfy 0 < low < high, "
                              f"got {omega_limits}")
-    num = _OMEGA_NUM if omega_num is None else _validate.count(
-        omega_num, "omega_num", minimum=2)
+    num = _OMEGA_NUM if omega_num is None else _validate.grid_count(
+        omega_num, "omega_num")
     return np.linspace(low, high, num)
 
 

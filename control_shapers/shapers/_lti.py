@@ -192,7 +192,7 @@ class _LTIProtocol:
         """
         if omega_num is None:
             omega_num = ct.config.defaults["freqplot.number_of_samples"]
-        omega_num = _validate.count(omega_num, "omega_num", minimum=2)
+        omega_num = _validate.grid_count(omega_num, "omega_num")
         times = self._times
         if self.duration == 0:
             features = np.array([1.0])
@@ -233,7 +233,7 @@ class _LTIProtocol:
         """
         if omega is None:
             omega = self.default_omega()
-        omega = np.sort(self._omega_vector(omega))
+        omega = _validate.frequency_vector(omega, "omega")
         return ct.FrequencyResponseData(
             self(1j * omega).reshape(1, 1, -1), omega, squeeze=squeeze,
             name=self.sysname, plot_type="bode")
@@ -256,16 +256,8 @@ class _LTIProtocol:
     def _frd(self, omega, name):
         """The exact response on `omega` as an FRD named `name` (never
         None: python-control 0.10.1 cannot plot an FRD built without one)."""
-        omega = _validate.frequency_array(omega, "omega").reshape(-1)
+        omega = _validate.frequency_vector(omega, "omega")
         return ct.frd(self(1j * omega), omega, name=name)
-
-    def _omega_vector(self, omega):
-        # The validation of to_frd; one message for both.
-        arr = np.atleast_1d(_validate.real_array(omega, "omega"))
-        if arr.ndim != 1 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
-            raise ValueError("omega must be a 1-D array of finite "
-                             "frequencies > 0 (rad/s)")
-        return arr
 
     # ct.bode_plot(shaper) reads a lone argument as response data.
     @property

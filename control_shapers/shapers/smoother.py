@@ -650,7 +650,7 @@ class Smoother(_LTIProtocol, _ValueType):
         """
         if omega_num is None:
             omega_num = ct.config.defaults["freqplot.number_of_samples"]
-        omega_num = _validate.count(omega_num, "omega_num", minimum=2)
+        omega_num = _validate.grid_count(omega_num, "omega_num")
         length = self.duration - float(self._breaks[0])
         shortest = float(np.diff(self._breaks).min())
         low = np.floor(np.log10(np.pi / length) - 1)

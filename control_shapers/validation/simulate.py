@@ -345,6 +345,10 @@ def shaped_response(plant, shaper, timepts=None, inputs=1.0, *, method="zoh",
     if method not in _METHODS:
         raise ValueError(
             f"method must be 'zoh' or 'continuous', got {method!r}")
+    # python-control would read any truthy value ("no") as True.
+    transpose = _validate.boolean(transpose, "transpose")
+    if return_states is not None:
+        return_states = _validate.boolean(return_states, "return_states")
     if schedule is not None or isinstance(shaper, ScheduledShaper) or _is_builder(
             plant):
         return _scheduled_response(plant, shaper, timepts, inputs, schedule,
@@ -654,6 +658,8 @@ def bangbang_response(plant, profile, *, samples_per_segment=20, tail=0.0,
         {"initial_state": 0, "return_states": None})
     initial_state, return_states = (values["initial_state"],
                                     values["return_states"])
+    if return_states is not None:
+        return_states = _validate.boolean(return_states, "return_states")
     sys = as_statespace(plant, "plant")
     if not sys.isctime():
         raise ValueError("plant must be a continuous-time system")
