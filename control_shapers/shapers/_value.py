@@ -26,13 +26,10 @@ class _ValueType:
         if _ValueType in cls.__bases__:
             cls._value_kind = cls
 
-    def __setstate__(self, state):
-        # Pickle and copy restore the arrays writeable: make them read-only
-        # again (subclasses too: their arrays are in the same __dict__).
-        for value in state.values():
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)
-        self.__dict__.update(state)
+    # Pickle and copy restore the arrays writeable: the package's one
+    # mechanism records which were read-only and freezes those only.
+    __getstate__ = _validate.readonly_state
+    __setstate__ = _validate.restore_readonly_state
 
     def _allclose(self, other, rtol, atol):
         """:meth:`allclose` of the arrays :meth:`_compared` returns: False
