@@ -178,7 +178,7 @@ def frequency_vector(omega, name="omega"):
         raise ValueError(f"{name} must be a non-empty 1-D array of "
                          f"frequencies (rad/s), got shape {arr.shape}")
     if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
-        raise ValueError(f"{name} must be finite frequencies > 0 (rad/s)")
+        raise ValueError(f"{name} must be finite and > 0 (rad/s)")
     return np.sort(arr)
 
 

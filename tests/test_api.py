@@ -9,8 +9,10 @@ documented (as python-control's docstrings_test.py checks).
   checks listed in ``CHECKS``.
 """
 
+import ast
 import importlib
 import inspect
+import pathlib
 import pkgutil
 
 import numpydoc.validate
@@ -129,3 +131,32 @@ def test_docstring(qualname):
     errors = [f"{code}: {message}" for code, message in result["errors"]
               if code in CHECKS]
     assert not errors, "\n".join(errors)
+
+
+def _docstrings(tree):
+    """The docstring constants of a module's AST: module, classes and
+    functions."""
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef,
+                             ast.AsyncFunctionDef)) and node.body:
+            first = node.body[0]
+            if isinstance(first, ast.Expr) and isinstance(
+                    first.value, ast.Constant) and isinstance(
+                    first.value.value, str):
+                yield first.value
+
+
+def test_docstrings_have_no_control_characters():
+    r"""A backslash in a docstring that is not a raw string becomes a
+    control character (``\tfrac`` a tab, ``\approx`` a bell): every
+    docstring of the package is free of them."""
+    root = pathlib.Path(cs.__file__).parent
+    bad = []
+    for path in sorted(root.rglob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in _docstrings(tree):
+            found = set(node.value) & set("\t\a\b\f\v")
+            if found:
+                bad.append(f"{path.relative_to(root)}:{node.lineno}: "
+                           f"{sorted(found)!r}")
+    assert not bad, "\n".join(bad)

@@ -614,3 +614,25 @@ def test_named_tuple_fields_read_their_class_description():
     cs_docs._field_description(None, "attribute", "control_shapers.ModeBand"
                                ".wn", None, None, lines)
     assert lines == ["Frequency of the mode."]
+
+
+@pytest.mark.parametrize("caption, alt", [
+    ("Fig. 3: residual energy", "Fig. 3: residual energy"),
+    ("A shift (e.g. 0.8 m) of the load. Then more.",
+     "A shift (e.g. 0.8 m) of the load"),
+    ("Eq. 4 and i.e. Fig. 2 agree. Second.", "Eq. 4 and i.e. Fig. 2 agree"),
+    ("Residual energy: The curves", "Residual energy"),
+    ("Residual energy: per mode", "Residual energy: per mode"),
+    ("One; Two", "One"),
+    ("A :class:`~control_shapers.Shaper` at 0.5 s. Next", "A Shaper at 0.5 s"),
+    ("Ends here.", "Ends here"),
+    ("Fig. The end. Next", "Fig. The end"),
+])
+def test_first_sentence_ends_at_a_sentence_end_only(caption, alt):
+    assert cs_docs._first_sentence(caption) == alt
+
+
+@given(st.text(alphabet="ab Fig.e:;0A", max_size=30))
+def test_first_sentence_is_a_prefix_of_the_plain_text(text):
+    alt = cs_docs._first_sentence(text)
+    assert text.strip().startswith(alt)

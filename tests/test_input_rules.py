@@ -228,10 +228,66 @@ def test_value_copies_keep_every_array_flag(kind, how):
     assert "_readonly_arrays" not in duplicate.__dict__
 
 
-def test_shaper_writeable_zeros_stay_writeable_in_a_shallow_copy():
+def test_shaper_design_poles_are_read_only_in_the_original_too():
     original = cs.ZV(1.0)
-    assert original._zeros_at.flags.writeable
-    duplicate = copy.copy(original)
-    assert duplicate._zeros_at.flags.writeable
-    assert original._zeros_at.flags.writeable
-    assert not duplicate.amplitudes.flags.writeable
+    assert original._zeros_at.size == 1
+    assert not original._zeros_at.flags.writeable
+    assert not (original * cs.ZV(3.0))._zeros_at.flags.writeable
+
+
+@pytest.mark.parametrize("how", sorted(COPIES))
+def test_writeable_arrays_stay_writeable(how):
+    # A writeable array attribute (none of the package's own, all
+    # read-only) is neither frozen in the copy nor in the original.
+    original = _zv()
+    original.scratch = np.zeros(3)
+    original.parts = (np.ones(2), ZV_AMPS.copy())
+    original.parts[1].setflags(write=False)
+    duplicate = COPIES[how](original)
+    assert _arrays(duplicate) == _arrays(original) == {
+        "_amplitudes": False, "_times": False, "_zeros_at": False,
+        "scratch": True, ("parts", 0): True, ("parts", 1): False}
+    duplicate.scratch[0] = 1.0  # writeable indeed
+    if how != "copy":
+        assert original.scratch[0] == 0.0
+
+
+# -- IntegrationEngine: the integrated span is bounded ------------------------
+def _integration(wn=1.0):
+    return cs.IntegrationEngine(cs.MechanicalSystem(1.0, 0.02 * wn, wn ** 2,
+                                                    1.0))
+
+
+@pytest.mark.parametrize("t_final", [1e9, 1e300])
+def test_integration_engine_refuses_a_huge_t_final(t_final):
+    engine = _integration()
+    with pytest.raises(ValueError, match="t_final must be within 100000 "
+                                         "periods of the fastest mode"):
+        engine.state([1.0], [0.0], t_final)
+    with pytest.raises(ValueError, match="t_final"):
+        engine.energy_squared([1.0], [0.0], t_final, gradient=True)
+
+
+def test_integration_engine_bound_is_periods_of_the_fastest_mode():
+    # wn = 100 rad/s: 1e5 periods are 2 pi 1e3 s; the span counts from
+    # the first step.
+    engine = _integration(100.0)
+    bound = engine.MAX_PERIODS * 2 * np.pi / 100.0
+    with pytest.raises(ValueError, match="t_final"):
+        engine.state([1.0], [0.0], 1.001 * bound)
+    with pytest.raises(ValueError, match="t_final"):
+        engine.state([0.5, 0.5], [1.0, 2.0], 1.0 + 1.001 * bound)
+
+
+def test_integration_engine_within_the_bound_matches_the_closed_form():
+    engine, exact = _integration(), cs.ResidualEngine(
+        cs.MechanicalSystem(1.0, 0.02, 1.0, 1.0))
+    for t_final in (4.0, 40.0):
+        np.testing.assert_allclose(
+            engine.state(ZV_AMPS, ZV_TIMES, t_final),
+            exact.state(ZV_AMPS, ZV_TIMES, t_final), rtol=1e-6, atol=1e-8)
+
+
+def test_integration_engine_documents_its_tolerance_floor():
+    doc = cs.IntegrationEngine.__doc__
+    assert "100 * eps" in doc and "N >= 21" in doc

@@ -431,7 +431,7 @@ def _seen(Qb, vr):
 
 
 def _check_user_weight(Q, A, name="Q"):
-    """Refuse a weight that is not symmetric PSD, or that sees none of the
+    r"""Refuse a weight that is not symmetric PSD, or that sees none of the
     plant's oscillatory modes (:math:`v_k^H Q v_k \approx 0` for all of them)."""
     if np.any(np.abs(Q - Q.T) > 1e-8 + 1e-5 * np.abs(Q.T)):
         raise ValueError(f"{name} must be symmetric (it weights the state "

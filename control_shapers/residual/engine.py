@@ -745,9 +745,13 @@ class IntegrationEngine(ResidualEngine):
     the samples, as a careful simulation-in-the-loop optimizer would be,
     with the tolerances divided by the square root of the number of
     samples, so that each sample is integrated as accurately as on its
-    own).  Derivatives are forward finite
-    differences of simulations.  It reproduces the paper's Table 1
-    comparison; do not use it for design.
+    own).  The divided tolerances are floored at ``100 * eps`` (2.2e-14,
+    the smallest relative tolerance solve_ivp honours) and at the
+    smallest normal float: with `rtol` below ``100 * eps * sqrt(N)``
+    (for instance `rtol` 1e-13 and N >= 21 samples) each sample is
+    integrated less accurately than on its own.  Derivatives are forward
+    finite differences of simulations.  It reproduces the paper's
+    Table 1 comparison; do not use it for design.
 
     Parameters
     ----------
@@ -756,7 +760,19 @@ class IntegrationEngine(ResidualEngine):
     rtol, atol : float
         Integration tolerances: `rtol` in [1e-13, 1e-3] (solve_ivp loops
         for ever on NaN and is meaningless above), `atol` finite and > 0.
+
+    Notes
+    -----
+    The time integrated, from the first step to the final time, is at
+    most ``MAX_PERIODS`` (1e5) periods :math:`2 \pi / |\lambda|` of
+    the fastest mode (the eigenvalue of largest modulus over the
+    samples): the solver's number of steps grows with it, and beyond it
+    a call would run for minutes or hours.  A longer `t_final` raises
+    ``ValueError``.
     """
+
+    #: Most periods of the fastest mode one call integrates.
+    MAX_PERIODS = 1e5
 
     def __init__(self, plant, params=None, *, Q=None, rtol=1e-10, atol=1e-12):
         rtol = _validate.real_scalar(rtol, "rtol")
@@ -769,6 +785,27 @@ class IntegrationEngine(ResidualEngine):
                              f"1e-3], got {atol}")
         super().__init__(plant, params, Q=Q)
         self.rtol, self.atol = rtol, atol
+        self._fastest_rate = None  # max |eigenvalue|, on first use
+
+    def _steps(self, amplitudes, times, t_final, ordered=True):
+        """:meth:`ResidualEngine._steps`, and the time span bounded by
+        :attr:`MAX_PERIODS` periods of the fastest mode."""
+        steps = ResidualEngine._steps(amplitudes, times, t_final, ordered)
+        span = float(steps[2] - steps[1].min())
+        if self._fastest_rate is None:
+            A = np.asarray(self.A)
+            self._fastest_rate = float(np.abs(np.linalg.eigvals(A)).max(
+                initial=0.0)) if A.size else 0.0
+        periods = span * self._fastest_rate / (2 * np.pi)
+        if periods > self.MAX_PERIODS:
+            raise ValueError(
+                f"t_final must be within {self.MAX_PERIODS:g} periods of "
+                f"the fastest mode after the first step (here "
+                f"{self.MAX_PERIODS * 2 * np.pi / self._fastest_rate:.6g} s"
+                f" after it), got {float(steps[2]):g} s ({periods:.3g} "
+                "periods): the integration would not end in reasonable "
+                "time; use ResidualEngine (closed form) for long horizons")
+        return steps
 
     def _simulate(self, amplitudes, times, tf):
         order = np.argsort(times, kind="stable")

@@ -190,6 +190,19 @@ class Shaper(_LTIProtocol, _ExportMixin, _ValueType):
         """
         return self._zeros_at.copy()
 
+    # The design poles are read-only as the other arrays of a value are
+    # (pickling and copying keep the flag; see _value._ValueType); they
+    # stay in __dict__ under their own name for the field comparisons.
+    @property
+    def _zeros_at(self):
+        return self.__dict__["_zeros_at"]
+
+    @_zeros_at.setter
+    def _zeros_at(self, value):
+        poles = np.array(value, dtype=complex).reshape(-1)
+        poles.setflags(write=False)
+        self.__dict__["_zeros_at"] = poles
+
     @staticmethod
     def _plain(amplitudes, times, name, zeros_at):
         """A plain Shaper with exactly these design poles (as read back,

@@ -247,7 +247,20 @@ def _first_sentence(text):
 
     plain = re.sub(r":[\w:]+:`(~?)([^`<]*?)(?:\s*<[^>]*>)?`", role, text)
     plain = plain.replace("``", "").replace("*", "")
-    return re.split(r"(?<=[.:;])\s", plain, maxsplit=1)[0].rstrip(".:;")
+    # A sentence ends at . : or ; before an upper-case word, except after
+    # an abbreviation ("Fig. 3", "e.g. 0.8 m", "Eq. (4)" go on).
+    for end in re.finditer(r"[.:;](?=\s+[A-Z])", plain):
+        word = re.search(r"(\S*)$", plain[:end.start()]).group(1).lstrip("([")
+        if plain[end.start()] == "." and word.lower() in _ABBREVIATIONS:
+            continue
+        return plain[:end.start()].strip()
+    return plain.strip().rstrip(".:;")
+
+
+# Words whose full stop does not end a sentence (compared lower-case).
+_ABBREVIATIONS = frozenset({"fig", "figs", "eq", "eqs", "e.g", "i.e", "cf",
+                            "vs", "etc", "ref", "refs", "sec", "no", "approx",
+                            "resp", "al"})
 
 
 class ExampleFigures(_TableDirective):
