@@ -165,6 +165,11 @@ def test_engine_flags_must_be_booleans(value):
         engine.error(ZV_AMPS, ZV_TIMES, jacobian=value)
 
 
+def test_engine_cache_flag_must_be_boolean():
+    with pytest.raises(TypeError, match="cache must be True or False"):
+        cs.ResidualEngine(ct.tf([1.0], [1.0, 0.2, 1.0]), cache="no")
+
+
 def test_engine_flags_true_and_false_agree():
     engine = _engine()
     J = engine.energy_squared(ZV_AMPS, ZV_TIMES, gradient=False)
@@ -272,7 +277,7 @@ def test_integration_engine_bound_is_periods_of_the_fastest_mode():
     # wn = 100 rad/s: 1e5 periods are 2 pi 1e3 s; the span counts from
     # the first step.
     engine = _integration(100.0)
-    bound = engine.MAX_PERIODS * 2 * np.pi / 100.0
+    bound = 1e5 * 2 * np.pi / 100.0
     with pytest.raises(ValueError, match="t_final"):
         engine.state([1.0], [0.0], 1.001 * bound)
     with pytest.raises(ValueError, match="t_final"):

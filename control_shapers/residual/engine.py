@@ -125,6 +125,7 @@ class ResidualEngine:
 
     def __init__(self, plant, params=None, *, Q=None, target=None,
                  cache=True):
+        cache = _validate.boolean(cache, "cache")
         models, self.params, self._scaling = as_residual_models(
             plant, params, Q=Q, target=target, cache=cache)
         self._names = None if self.params is None else plant.names
@@ -735,6 +736,12 @@ class ResidualEngine:
     __setstate__ = _validate.restore_readonly_state
 
 
+# Most periods of the fastest mode one IntegrationEngine call integrates:
+# solve_ivp's steps grow with them (1.6e4 periods of a 1 rad/s mode take
+# 8 s), and a longer span would run for hours.
+_MAX_PERIODS = 1e5
+
+
 class IntegrationEngine(ResidualEngine):
     r"""Terminal states by numerical integration, for comparison only.
 
@@ -764,15 +771,12 @@ class IntegrationEngine(ResidualEngine):
     Notes
     -----
     The time integrated, from the first step to the final time, is at
-    most ``MAX_PERIODS`` (1e5) periods :math:`2 \pi / |\lambda|` of
+    most 1e5 periods :math:`2 \pi / |\lambda|` of
     the fastest mode (the eigenvalue of largest modulus over the
     samples): the solver's number of steps grows with it, and beyond it
     a call would run for minutes or hours.  A longer `t_final` raises
     ``ValueError``.
     """
-
-    #: Most periods of the fastest mode one call integrates.
-    MAX_PERIODS = 1e5
 
     def __init__(self, plant, params=None, *, Q=None, rtol=1e-10, atol=1e-12):
         rtol = _validate.real_scalar(rtol, "rtol")
@@ -789,7 +793,7 @@ class IntegrationEngine(ResidualEngine):
 
     def _steps(self, amplitudes, times, t_final, ordered=True):
         """:meth:`ResidualEngine._steps`, and the time span bounded by
-        :attr:`MAX_PERIODS` periods of the fastest mode."""
+        ``_MAX_PERIODS`` periods of the fastest mode."""
         steps = ResidualEngine._steps(amplitudes, times, t_final, ordered)
         span = float(steps[2] - steps[1].min())
         if self._fastest_rate is None:
@@ -797,11 +801,11 @@ class IntegrationEngine(ResidualEngine):
             self._fastest_rate = float(np.abs(np.linalg.eigvals(A)).max(
                 initial=0.0)) if A.size else 0.0
         periods = span * self._fastest_rate / (2 * np.pi)
-        if periods > self.MAX_PERIODS:
+        if periods > _MAX_PERIODS:
             raise ValueError(
-                f"t_final must be within {self.MAX_PERIODS:g} periods of "
+                f"t_final must be within {_MAX_PERIODS:g} periods of "
                 f"the fastest mode after the first step (here "
-                f"{self.MAX_PERIODS * 2 * np.pi / self._fastest_rate:.6g} s"
+                f"{_MAX_PERIODS * 2 * np.pi / self._fastest_rate:.6g} s"
                 f" after it), got {float(steps[2]):g} s ({periods:.3g} "
                 "periods): the integration would not end in reasonable "
                 "time; use ResidualEngine (closed form) for long horizons")
