@@ -295,4 +295,4 @@ def test_integration_engine_within_the_bound_matches_the_closed_form():
 
 def test_integration_engine_documents_its_tolerance_floor():
     doc = cs.IntegrationEngine.__doc__
-    assert "100 * eps" in doc and "N >= 21" in doc
+    assert r"100 \varepsilon \sqrt{N}" in doc and r"N \ge 21" in doc

@@ -752,11 +752,12 @@ class IntegrationEngine(ResidualEngine):
     the samples, as a careful simulation-in-the-loop optimizer would be,
     with the tolerances divided by the square root of the number of
     samples, so that each sample is integrated as accurately as on its
-    own).  The divided tolerances are floored at ``100 * eps`` (2.2e-14,
-    the smallest relative tolerance solve_ivp honours) and at the
-    smallest normal float: with `rtol` below ``100 * eps * sqrt(N)``
-    (for instance `rtol` 1e-13 and N >= 21 samples) each sample is
-    integrated less accurately than on its own.  Derivatives are forward
+    own).  The divided tolerances are floored at :math:`100 \varepsilon`
+    (2.2e-14, the smallest relative tolerance solve_ivp honours) and at
+    the smallest normal float: with `rtol` below
+    :math:`100 \varepsilon \sqrt{N}` (for instance `rtol` 1e-13 and
+    :math:`N \ge 21` samples) each sample is integrated less accurately
+    than on its own.  Derivatives are forward
     finite differences of simulations.  It reproduces the paper's
     Table 1 comparison; do not use it for design.
 
