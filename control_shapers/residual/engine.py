@@ -125,6 +125,7 @@ class ResidualEngine:
 
     def __init__(self, plant, params=None, *, Q=None, target=None,
                  cache=True):
+        cache = _validate.boolean(cache, "cache")
         models, self.params, self._scaling = as_residual_models(
             plant, params, Q=Q, target=target, cache=cache)
         self._names = None if self.params is None else plant.names
@@ -486,6 +487,7 @@ class ResidualEngine:
             or (without `t_final`) a step after the last one: the steps
             need not be sorted, but the final time must follow them all.
         """
+        jacobian = _validate.boolean(jacobian, "jacobian")
         return self._unbalance(
             self._state(self._steps(amplitudes, times, t_final), jacobian))
 
@@ -530,6 +532,7 @@ class ResidualEngine:
             With `jacobian`: derivatives as for :meth:`state` (the scaled
             target depends on the amplitudes too).
         """
+        jacobian = _validate.boolean(jacobian, "jacobian")
         return self._unbalance(
             self._error(self._steps(amplitudes, times, t_final), jacobian))
 
@@ -551,7 +554,7 @@ class ResidualEngine:
         return x - (level if self.scaled_target else 1.0) * self.target
 
     def _energy_of(self, e):
-        """:math:`\tfrac12 e^T Q e` (N,) and ``Q e`` (N, n)."""
+        r""":math:`\tfrac12 e^T Q e` (N,) and ``Q e`` (N, n)."""
         Qe = self._weigh(e)
         return 0.5 * np.einsum("si,si->s", e, Qe), Qe
 
@@ -582,6 +585,7 @@ class ResidualEngine:
             and the times (per second; see :meth:`state` for the
             final-time term).
         """
+        gradient = _validate.boolean(gradient, "gradient")
         return self._energy_squared(self._steps(amplitudes, times, t_final),
                                     gradient)
 
@@ -732,6 +736,12 @@ class ResidualEngine:
     __setstate__ = _validate.restore_readonly_state
 
 
+# Most periods of the fastest mode one IntegrationEngine call integrates:
+# solve_ivp's steps grow with them (1.6e4 periods of a 1 rad/s mode take
+# 8 s), and a longer span would run for hours.
+_MAX_PERIODS = 1e5
+
+
 class IntegrationEngine(ResidualEngine):
     r"""Terminal states by numerical integration, for comparison only.
 
@@ -742,9 +752,14 @@ class IntegrationEngine(ResidualEngine):
     the samples, as a careful simulation-in-the-loop optimizer would be,
     with the tolerances divided by the square root of the number of
     samples, so that each sample is integrated as accurately as on its
-    own).  Derivatives are forward finite
-    differences of simulations.  It reproduces the paper's Table 1
-    comparison; do not use it for design.
+    own).  The divided tolerances are floored at :math:`100 \varepsilon`
+    (2.2e-14, the smallest relative tolerance solve_ivp honours) and at
+    the smallest normal float: with `rtol` below
+    :math:`100 \varepsilon \sqrt{N}` (for instance `rtol` 1e-13 and
+    :math:`N \ge 21` samples) each sample is integrated less accurately
+    than on its own.  Derivatives are forward
+    finite differences of simulations.  It reproduces the paper's
+    Table 1 comparison; do not use it for design.
 
     Parameters
     ----------
@@ -753,6 +768,15 @@ class IntegrationEngine(ResidualEngine):
     rtol, atol : float
         Integration tolerances: `rtol` in [1e-13, 1e-3] (solve_ivp loops
         for ever on NaN and is meaningless above), `atol` finite and > 0.
+
+    Notes
+    -----
+    The time integrated, from the first step to the final time, is at
+    most 1e5 periods :math:`2 \pi / |\lambda|` of
+    the fastest mode (the eigenvalue of largest modulus over the
+    samples): the solver's number of steps grows with it, and beyond it
+    a call would run for minutes or hours.  A longer `t_final` raises
+    ``ValueError``.
     """
 
     def __init__(self, plant, params=None, *, Q=None, rtol=1e-10, atol=1e-12):
@@ -766,6 +790,27 @@ class IntegrationEngine(ResidualEngine):
                              f"1e-3], got {atol}")
         super().__init__(plant, params, Q=Q)
         self.rtol, self.atol = rtol, atol
+        self._fastest_rate = None  # max |eigenvalue|, on first use
+
+    def _steps(self, amplitudes, times, t_final, ordered=True):
+        """:meth:`ResidualEngine._steps`, and the time span bounded by
+        ``_MAX_PERIODS`` periods of the fastest mode."""
+        steps = ResidualEngine._steps(amplitudes, times, t_final, ordered)
+        span = float(steps[2] - steps[1].min())
+        if self._fastest_rate is None:
+            A = np.asarray(self.A)
+            self._fastest_rate = float(np.abs(np.linalg.eigvals(A)).max(
+                initial=0.0)) if A.size else 0.0
+        periods = span * self._fastest_rate / (2 * np.pi)
+        if periods > _MAX_PERIODS:
+            raise ValueError(
+                f"t_final must be within {_MAX_PERIODS:g} periods of "
+                f"the fastest mode after the first step (here "
+                f"{_MAX_PERIODS * 2 * np.pi / self._fastest_rate:.6g} s"
+                f" after it), got {float(steps[2]):g} s ({periods:.3g} "
+                "periods): the integration would not end in reasonable "
+                "time; use ResidualEngine (closed form) for long horizons")
+        return steps
 
     def _simulate(self, amplitudes, times, tf):
         order = np.argsort(times, kind="stable")
@@ -812,6 +857,7 @@ class IntegrationEngine(ResidualEngine):
         dx_damplitudes, dx_dtimes : ndarray (N, n, k)
             With `jacobian`: forward finite differences (step 1e-7).
         """
+        jacobian = _validate.boolean(jacobian, "jacobian")
         return self._unbalance(
             self._state(self._steps(amplitudes, times, t_final), jacobian))
 
