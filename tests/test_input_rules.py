@@ -112,7 +112,11 @@ def test_frequency_arguments_hostile(omega, two_d):
         np.testing.assert_array_equal(out.value.omega, w)
         if name == "Shaper.to_frd":
             np.testing.assert_allclose(
-                np.squeeze(out.value.frdata, axis=(0, 1)), _zv_response(w),
+                # frdata: python-control 0.10.2; fresp: 0.10.1.
+                np.squeeze(getattr(out.value, "frdata", None)
+                           if hasattr(out.value, "frdata")
+                           else out.value.fresp, axis=(0, 1)),
+                _zv_response(w),
                 atol=1e-12)
         else:
             np.testing.assert_allclose(out.value.values[0], _zv_vibration(w),

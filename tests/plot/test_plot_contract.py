@@ -488,7 +488,10 @@ def test_compare_chart_measured_legend_stays_off_band_names():
     renderer = fig.canvas.get_renderer()
     top = cplt.axes[0, 0]
     legend = cplt.legend[0, 0]
-    assert [t.get_text() for t in legend.get_texts()] == ["plant"]
+    # python-control 0.10.2 names the sampled FRD "plant$sampled" (shown
+    # as "plant"); 0.10.1 leaves it unnamed ("measured").
+    expected = "plant" if data.name.startswith("plant") else "measured"
+    assert [t.get_text() for t in legend.get_texts()] == [expected]
     box = legend.get_window_extent(renderer)
     for text in top.texts:
         assert not box.overlaps(text.get_window_extent(renderer)), \
