@@ -327,12 +327,18 @@ def _si(modes, vtol, setting):
                          zeta_uncertain=setting.zeta_uncertain).shaper
 
 
+def _estimates_plant(modes, setting):
+    """The plant the box designers use: the user's, else the modal plant
+    of the estimates (unwidened)."""
+    if setting.plant is not None:
+        return setting.plant
+    return uncertain_plant_from_modes(
+        modes, widen=1.0, zeta_uncertain=setting.zeta_uncertain,
+        participation=[m.participation for m in modes])
+
+
 def _minimax(modes, vtol, setting):
-    plant = setting.plant
-    if plant is None:
-        plant = uncertain_plant_from_modes(
-            modes, widen=1.0, zeta_uncertain=setting.zeta_uncertain,
-            participation=[m.participation for m in modes])
+    plant = _estimates_plant(modes, setting)
     options = {"num_impulses": 2 * len(modes) + 1, "grid": 7}
     options.update(setting.minimax_options or {})
     return minimax_design(plant, **options).shaper
@@ -341,11 +347,7 @@ def _minimax(modes, vtol, setting):
 def _smoother(modes, vtol, setting):
     # The shortest positive smoother over the same modes: the plant's box,
     # or the modal plant of the estimates (as for minimax).
-    plant = setting.plant
-    if plant is None:
-        plant = uncertain_plant_from_modes(
-            modes, widen=1.0, zeta_uncertain=setting.zeta_uncertain,
-            participation=[m.participation for m in modes])
+    plant = _estimates_plant(modes, setting)
     return smoother_design(plant, vtol=vtol).smoother
 
 

@@ -306,14 +306,7 @@ def _estimate_input(t, y, u, dt, hold, *, num_modes, max_order, zeta_max,
         return _empty("time", "ARX + NLS", reason, criteria,
                       coef0[-1] if np.ptp(u) > 0 else 0.0, confidence,
                       coef0[0])
-    mwn, mzeta, residues, d, c0 = model.unpack(res.x)
-    _check_record(t[-1] - t[0], mwn, mzeta, "")
-    poles = fit.upper_pole(mwn, mzeta)
-    cov, rcond = fit.covariance(res)
-    index = [(4 * k, 4 * k + 1) for k in range(model.m)]
-    return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
-                    cov, rcond, index, d, confidence, data_kind="time",
-                    method="ARX + NLS", offset=c0, criteria=criteria)
+    return _time_estimates(res, model, t, confidence, criteria, "ARX + NLS")
 
 
 def _excited(u, dt, wn):
@@ -412,6 +405,13 @@ def _estimate_input_spectral(t, y, u, dt, hold, *, num_modes, zeta_max,
     if not res.success and res.status != 0:
         _warn(f"estimate_modes: the fit did not converge "
               f"({res.message})", ConvergenceWarning)
+    return _time_estimates(res, model, t, confidence, criteria,
+                           "cross-spectrum + NLS")
+
+
+def _time_estimates(res, model, t, confidence, criteria, method):
+    """The estimates of a time-domain modal fit `res` of `model` over the
+    record times `t`, after the record-length check."""
     mwn, mzeta, residues, d, c0 = model.unpack(res.x)
     _check_record(t[-1] - t[0], mwn, mzeta, "")
     poles = fit.upper_pole(mwn, mzeta)
@@ -419,8 +419,7 @@ def _estimate_input_spectral(t, y, u, dt, hold, *, num_modes, zeta_max,
     index = [(4 * k, 4 * k + 1) for k in range(model.m)]
     return _package(res, mwn, mzeta, residues, _peak_gain(residues, poles),
                     cov, rcond, index, d, confidence, data_kind="time",
-                    method="cross-spectrum + NLS", offset=c0,
-                    criteria=criteria)
+                    method=method, offset=c0, criteria=criteria)
 
 
 def _noise_level(h, mag):
